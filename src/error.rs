@@ -1,0 +1,72 @@
+//! The crate's one error type.
+//!
+//! Every variant carries the data needed to say what is wrong and where: the CSV line and column,
+//! the option name, the offending value. `wasm.rs` converts it to a JS `Error` once, at the
+//! boundary; nothing else formats errors.
+
+/// Everything that can go wrong in gyrokit.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A cell that is not a finite number.
+    #[error("CSV line {line}, column {column} ({name}): expected a number, found {text:?}")]
+    BadCell {
+        /// 1-based line of the file.
+        line: u64,
+        /// 1-based column.
+        column: usize,
+        /// The column's name (from the header, or `colN`).
+        name: String,
+        /// The text found in the cell (cut to 40 characters).
+        text: String,
+    },
+    /// A row with a different number of fields than the first row.
+    #[error("CSV line {line}: {found} fields, but the {first} has {expected}")]
+    RaggedRow {
+        /// 1-based line of the file.
+        line: u64,
+        /// Fields found on this row.
+        found: usize,
+        /// Fields of the first row.
+        expected: usize,
+        /// "header" or "first row".
+        first: &'static str,
+    },
+    /// Bytes that are not UTF-8 text.
+    #[error("CSV line {line}: the bytes are not UTF-8 text")]
+    NotUtf8 {
+        /// 1-based line of the file.
+        line: u64,
+    },
+    /// Nothing but whitespace, comments or a BOM.
+    #[error("CSV: the input is empty")]
+    EmptyInput,
+    /// A header line and no data rows.
+    #[error("CSV: the header ({columns} columns) is followed by no data rows")]
+    NoDataRows {
+        /// Number of columns in the header.
+        columns: usize,
+    },
+    /// An option with a wrong value, or an unknown option.
+    #[error("option `{name}`: {message}")]
+    InvalidOption {
+        /// The option's key as the caller wrote it.
+        name: String,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// A series argument that cannot be used (too short, not finite, …).
+    #[error("{what}: {message}")]
+    InvalidInput {
+        /// The argument, e.g. `x` or `describe(x)`.
+        what: &'static str,
+        /// What is wrong with it, with the value and index where it applies.
+        message: String,
+    },
+    /// A push after `finish`, or another misuse of a stateful object.
+    #[error("{0}")]
+    State(&'static str),
+}
+
+/// The crate's result type.
+pub type Result<T> = std::result::Result<T, Error>;

@@ -1,0 +1,3 @@
+//! Bytes in: readers that turn a user's file into numeric columns.
+
+pub mod csv;

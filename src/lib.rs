@@ -1,0 +1,40 @@
+//! # gyrokit
+//!
+//! Modelling and filtering the random error of gyroscopes, after Yang, Wang & Li, "An Adaptive
+//! Filtering Method for HRG Random Error in case of Colored Noise" (read with the corrections of
+//! `shared/paper/READING.md`).
+//!
+//! The pipeline: a gyro record is read from CSV ([`io::csv`]), prepared by a first difference and
+//! checked ([`series`]); an ARMA(p, q) model is identified from its ACF/PACF and AIC/BIC and
+//! estimated by the long-AR residual (Hannan–Rissanen) method or exact maximum likelihood; Kalman
+//! filters (classic, the paper's coloured-noise filter, its adaptive variant, and the exact
+//! optimal filter) turn the model and the measurements into estimates; Allan-variance noise
+//! coefficients compare signal and outputs. The core is plain Rust and builds and tests on the
+//! host; `wasm.rs` (wasm32 only) is the one file that knows about JavaScript.
+//!
+//! ```
+//! use gyrokit::io::csv::{parse_csv, CsvOptions};
+//! use gyrokit::series::{describe, difference};
+//!
+//! let table = parse_csv(b"time,gyro_z\n0.00,0.5\n0.01,0.7\n0.02,0.4\n0.03,0.6\n",
+//!                       CsvOptions::default())?;
+//! assert_eq!(table.sample_rate.map(f64::round), Some(100.0));
+//! let rate = &table.data[1];
+//! let d = describe(&difference(rate, 1)?)?;
+//! assert_eq!(d.n, 3);
+//! # Ok::<(), gyrokit::Error>(())
+//! ```
+//!
+//! References: IEEE Std 952-1997 (gyro noise terms), NIST SP 1065 (Allan variance),
+//! Hannan & Rissanen (1982), Durbin (1960).
+
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod io;
+pub mod series;
+
+#[cfg(target_arch = "wasm32")]
+pub mod wasm;
+
+pub use error::{Error, Result};

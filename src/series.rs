@@ -1,0 +1,198 @@
+//! Preparing a series: summary statistics and differencing.
+//!
+//! [`describe`] gives the moments of Table 1 of the paper and more:
+//! with `m̄ = (1/n) Σ x_i` and central sums `S_k = Σ (x_i - m̄)^k`,
+//! - `variance = S_2 / (n - 1)` (unbiased, numpy `var(ddof=1)`), `std = √variance`;
+//! - `skewness = (S_3/n) / (S_2/n)^{3/2}` (biased g1, scipy `skew`);
+//! - `kurtosis = (S_4/n) / (S_2/n)^2 - 3` (excess, biased, scipy `kurtosis`).
+//!
+//! The mean is a compensated (Neumaier) sum and the central sums are taken about it in a second
+//! pass, with the usual correction `S_2 - (Σ d_i)^2 / n`, so that a large constant offset (a gyro
+//! bias of 1e3 °/h on noise of 1e-3) does not cost digits.
+//!
+//! [`difference`] is the paper's first difference (Fig. 1), of any order:
+//! `∇x(k) = x(k) - x(k-1)`, applied `order` times.
+
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+
+/// Summary statistics of a series.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Description {
+    /// Number of values.
+    pub n: usize,
+    /// Arithmetic mean.
+    pub mean: f64,
+    /// Variance with divisor n - 1.
+    pub variance: f64,
+    /// √variance.
+    pub std: f64,
+    /// Smallest value.
+    pub min: f64,
+    /// Largest value.
+    pub max: f64,
+    /// Biased sample skewness g1; NaN for a constant series.
+    pub skewness: f64,
+    /// Biased excess kurtosis g2; NaN for a constant series.
+    pub kurtosis: f64,
+}
+
+/// Summary statistics of `x`.
+///
+/// ```
+/// let d = gyrokit::series::describe(&[1.0, 2.0, 3.0, 4.0]).unwrap();
+/// assert_eq!((d.n, d.mean, d.min, d.max), (4, 2.5, 1.0, 4.0));
+/// assert!((d.variance - 5.0 / 3.0).abs() < 1e-15);
+/// ```
+///
+/// # Errors
+/// [`Error::InvalidInput`] when `x` has fewer than two values or a value that is not finite.
+pub fn describe(x: &[f64]) -> Result<Description> {
+    check_series("describe(x)", x, 2)?;
+    let n = x.len() as f64;
+    let mean = neumaier_sum(x.iter().copied()) / n;
+    let (mut s1, mut s2, mut s3, mut s4) = (0.0, 0.0, 0.0, 0.0);
+    let (mut min, mut max) = (f64::INFINITY, f64::NEG_INFINITY);
+    for &v in x {
+        let d = v - mean;
+        let d2 = d * d;
+        s1 += d;
+        s2 += d2;
+        s3 += d2 * d;
+        s4 += d2 * d2;
+        min = min.min(v);
+        max = max.max(v);
+    }
+    // Correction for the rounding of the mean (Chan, Golub & LeVeque's corrected two-pass).
+    let s2 = s2 - s1 * s1 / n;
+    let variance = s2 / (n - 1.0);
+    let m2 = s2 / n;
+    let (skewness, kurtosis) = if m2 > 0.0 {
+        (s3 / n / m2.powf(1.5), s4 / n / (m2 * m2) - 3.0)
+    } else {
+        (f64::NAN, f64::NAN)
+    };
+    Ok(Description {
+        n: x.len(),
+        mean,
+        variance,
+        std: variance.sqrt(),
+        min,
+        max,
+        skewness,
+        kurtosis,
+    })
+}
+
+/// The `order`-th difference of `x`: `n - order` values.
+///
+/// ```
+/// let d = gyrokit::series::difference(&[1.0, 4.0, 9.0, 16.0], 2).unwrap();
+/// assert_eq!(d, vec![2.0, 2.0]);
+/// ```
+///
+/// # Errors
+/// [`Error::InvalidInput`] when `order >= x.len()` or a value is not finite.
+pub fn difference(x: &[f64], order: usize) -> Result<Vec<f64>> {
+    check_series("difference(x)", x, order + 1)?;
+    let mut out = x.to_vec();
+    for _ in 0..order {
+        for i in 0..out.len() - 1 {
+            out[i] = out[i + 1] - out[i];
+        }
+        out.pop();
+    }
+    Ok(out)
+}
+
+/// Checks that `x` has at least `min_len` values, all finite.
+///
+/// # Errors
+/// [`Error::InvalidInput`] naming `what`, the length or the first bad index and value.
+pub fn check_series(what: &'static str, x: &[f64], min_len: usize) -> Result<()> {
+    if x.len() < min_len {
+        return Err(Error::InvalidInput {
+            what,
+            message: format!("needs at least {min_len} values, got {}", x.len()),
+        });
+    }
+    if let Some((index, value)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(Error::InvalidInput {
+            what,
+            message: format!("value at index {index} is {value}, not a finite number"),
+        });
+    }
+    Ok(())
+}
+
+/// Σ values with Neumaier's compensation: exact to about one rounding for any n.
+fn neumaier_sum(values: impl Iterator<Item = f64>) -> f64 {
+    let (mut sum, mut compensation) = (0.0_f64, 0.0_f64);
+    for v in values {
+        let t = sum + v;
+        compensation += if sum.abs() >= v.abs() {
+            (sum - t) + v
+        } else {
+            (v - t) + sum
+        };
+        sum = t;
+    }
+    sum + compensation
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn moments_of_a_small_sample() {
+        let d = describe(&[2.0, 4.0, 4.0, 5.0, 9.0, 1.0]).unwrap();
+        assert_eq!(d.n, 6);
+        assert!((d.mean - 25.0 / 6.0).abs() < 1e-15);
+        let s2: f64 = [2.0, 4.0, 4.0, 5.0, 9.0, 1.0]
+            .iter()
+            .map(|v| (v - 25.0 / 6.0_f64).powi(2))
+            .sum();
+        assert!((d.variance - s2 / 5.0).abs() < 1e-14);
+        assert!((d.std - (s2 / 5.0).sqrt()).abs() < 1e-14);
+        assert_eq!((d.min, d.max), (1.0, 9.0));
+    }
+
+    #[test]
+    fn large_offset_costs_no_digits() {
+        let noise: Vec<f64> = (0..1000)
+            .map(|i| ((i * 7919) % 1000) as f64 * 1e-6)
+            .collect();
+        let shifted: Vec<f64> = noise.iter().map(|v| v + 1e3).collect();
+        let a = describe(&noise).unwrap();
+        let b = describe(&shifted).unwrap();
+        assert!((a.variance - b.variance).abs() / a.variance < 1e-7);
+        assert!((b.mean - 1e3 - a.mean).abs() < 1e-12);
+    }
+
+    #[test]
+    fn constant_series_has_zero_variance_and_nan_shape() {
+        let d = describe(&[3.0; 10]).unwrap();
+        assert_eq!(d.variance, 0.0);
+        assert!(d.skewness.is_nan() && d.kurtosis.is_nan());
+    }
+
+    #[test]
+    fn errors_name_the_problem() {
+        let e = describe(&[1.0]).unwrap_err();
+        assert_eq!(e.to_string(), "describe(x): needs at least 2 values, got 1");
+        let e = describe(&[1.0, f64::NAN, 2.0]).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "describe(x): value at index 1 is NaN, not a finite number"
+        );
+        assert!(difference(&[1.0, 2.0], 2).is_err());
+    }
+
+    #[test]
+    fn difference_orders() {
+        assert_eq!(difference(&[1.0, 2.0], 0).unwrap(), vec![1.0, 2.0]);
+        assert_eq!(difference(&[1.0, 3.0, 6.0], 1).unwrap(), vec![2.0, 3.0]);
+    }
+}

@@ -1,0 +1,151 @@
+//! The JavaScript API (wasm32 only): converts arguments and results, calls the core, nothing more.
+//!
+//! Series cross as `Float64Array` (wasm-bindgen copies a `&[f64]` argument in with
+//! `Float64Array.prototype.set`, so a plain `number[]` works too; a non-number becomes NaN and is
+//! reported by index). Small results are plain objects via serde-wasm-bindgen. Errors become a JS
+//! `Error` through wasm-bindgen's `From<E: std::error::Error> for JsError`, once, at `?`.
+//! The names and keys are the contract of `shared/design/API.md`.
+
+use js_sys::{Array, Float64Array, Object, Reflect};
+use serde::Deserialize;
+use wasm_bindgen::prelude::*;
+
+use crate::error::Error;
+use crate::io::csv::{self, CsvOptions, CsvTable, Delimiter};
+use crate::series;
+
+/// `parseCsv(bytes, options?)`: the whole file at once.
+#[wasm_bindgen(js_name = parseCsv)]
+pub fn parse_csv(bytes: &[u8], options: JsValue) -> Result<JsValue, JsError> {
+    let options = csv_options(options)?;
+    Ok(table_to_js(csv::parse_csv(bytes, options)?))
+}
+
+/// `new CsvParser(options?)`, `.push(chunk)`, `.finish()`: the same parser, fed in chunks.
+#[wasm_bindgen(js_name = CsvParser)]
+pub struct JsCsvParser {
+    inner: Option<csv::CsvParser>,
+}
+
+#[wasm_bindgen(js_class = CsvParser)]
+impl JsCsvParser {
+    /// A parser with the options of `parseCsv`.
+    #[wasm_bindgen(constructor)]
+    pub fn new(options: JsValue) -> Result<JsCsvParser, JsError> {
+        Ok(JsCsvParser {
+            inner: Some(csv::CsvParser::new(csv_options(options)?)),
+        })
+    }
+
+    /// Feeds the next chunk (a `Uint8Array`).
+    pub fn push(&mut self, chunk: &[u8]) -> Result<(), JsError> {
+        let parser = self.inner.as_mut().ok_or(Error::State(FINISHED))?;
+        Ok(parser.push(chunk)?)
+    }
+
+    /// Ends the input; returns what `parseCsv` returns.
+    pub fn finish(&mut self) -> Result<JsValue, JsError> {
+        let parser = self.inner.take().ok_or(Error::State(FINISHED))?;
+        Ok(table_to_js(parser.finish()?))
+    }
+}
+
+const FINISHED: &str = "CsvParser: finish() was already called";
+
+/// `describe(x)`: `{ n, mean, variance, std, min, max, skewness, kurtosis }`.
+#[wasm_bindgen]
+pub fn describe(x: &[f64]) -> Result<JsValue, JsError> {
+    let description = series::describe(x)?;
+    Ok(serde_wasm_bindgen::to_value(&description)?)
+}
+
+/// `difference(x, order = 1)`: the `order`-th difference, `n - order` values.
+#[wasm_bindgen]
+pub fn difference(x: &[f64], order: Option<u32>) -> Result<Float64Array, JsError> {
+    let d = series::difference(x, order.unwrap_or(1) as usize)?;
+    Ok(Float64Array::from(d.as_slice()))
+}
+
+/// The options object of `parseCsv`, as written in JS.
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields, rename_all = "camelCase")]
+struct JsCsvOptions {
+    delimiter: Option<String>,
+    header: Option<bool>,
+    /// A one-character string; `""` or `false` turns comments off.
+    comment: Option<CommentOption>,
+}
+
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum CommentOption {
+    Char(String),
+    Off(bool),
+}
+
+fn csv_options(value: JsValue) -> Result<CsvOptions, Error> {
+    if value.is_undefined() || value.is_null() {
+        return Ok(CsvOptions::default());
+    }
+    let js: JsCsvOptions =
+        serde_wasm_bindgen::from_value(value).map_err(|e| Error::InvalidOption {
+            name: "parseCsv options".into(),
+            message: e.to_string(),
+        })?;
+    let comment = match js.comment {
+        None => CsvOptions::default().comment,
+        Some(CommentOption::Off(false)) => None,
+        Some(CommentOption::Char(s)) if s.is_empty() => None,
+        Some(CommentOption::Char(s)) if s.len() == 1 && s.is_ascii() => Some(s.as_bytes()[0]),
+        Some(other) => {
+            let found = match other {
+                CommentOption::Char(s) => format!("{s:?}"),
+                CommentOption::Off(b) => b.to_string(),
+            };
+            return Err(Error::InvalidOption {
+                name: "comment".into(),
+                message: format!("expected one ASCII character, \"\" or false, found {found}"),
+            });
+        }
+    };
+    Ok(CsvOptions {
+        delimiter: js
+            .delimiter
+            .as_deref()
+            .map(Delimiter::from_name)
+            .transpose()?,
+        header: js.header,
+        comment,
+    })
+}
+
+/// `{ columns, data: Float64Array[], rows, sampleRate?, timeColumn?, warnings }`.
+fn table_to_js(table: CsvTable) -> JsValue {
+    let object = Object::new();
+    let set = |key: &str, value: JsValue| {
+        // Setting a property on a fresh plain object cannot fail.
+        let _ = Reflect::set(&object, &JsValue::from_str(key), &value);
+    };
+    let columns: Array = table.columns.iter().map(|c| JsValue::from_str(c)).collect();
+    let data: Array = table
+        .data
+        .iter()
+        .map(|column| JsValue::from(Float64Array::from(column.as_slice())))
+        .collect();
+    let warnings: Array = table
+        .warnings
+        .iter()
+        .map(|w| JsValue::from_str(w))
+        .collect();
+    set("columns", columns.into());
+    set("data", data.into());
+    set("rows", JsValue::from_f64(table.rows as f64));
+    if let Some(rate) = table.sample_rate {
+        set("sampleRate", JsValue::from_f64(rate));
+    }
+    if let Some(i) = table.time_column {
+        set("timeColumn", JsValue::from_str(&table.columns[i]));
+    }
+    set("warnings", warnings.into());
+    object.into()
+}
