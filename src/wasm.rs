@@ -67,8 +67,8 @@ pub fn difference(x: &[f64], order: Option<u32>) -> Result<Float64Array, JsError
 }
 
 /// The options object of `parseCsv`, as written in JS.
-#[derive(Deserialize, Default)]
-#[serde(deny_unknown_fields, rename_all = "camelCase")]
+#[derive(Deserialize)]
+#[serde(rename_all = "camelCase")]
 struct JsCsvOptions {
     delimiter: Option<String>,
     header: Option<bool>,
@@ -84,14 +84,10 @@ enum CommentOption {
 }
 
 fn csv_options(value: JsValue) -> Result<CsvOptions, Error> {
-    if value.is_undefined() || value.is_null() {
+    let Some(js) = options::<JsCsvOptions>(value, "parseCsv", &["delimiter", "header", "comment"])?
+    else {
         return Ok(CsvOptions::default());
-    }
-    let js: JsCsvOptions =
-        serde_wasm_bindgen::from_value(value).map_err(|e| Error::InvalidOption {
-            name: "parseCsv options".into(),
-            message: e.to_string(),
-        })?;
+    };
     let comment = match js.comment {
         None => CsvOptions::default().comment,
         Some(CommentOption::Off(false)) => None,
@@ -117,6 +113,40 @@ fn csv_options(value: JsValue) -> Result<CsvOptions, Error> {
         header: js.header,
         comment,
     })
+}
+
+/// Reads an options object: `None` for `undefined`/`null`, an error naming the key for an
+/// unknown key (serde-wasm-bindgen reads only a struct's own fields, so `deny_unknown_fields`
+/// alone never fires) or a value of the wrong type.
+fn options<T: serde::de::DeserializeOwned>(
+    value: JsValue,
+    function: &str,
+    keys: &[&str],
+) -> Result<Option<T>, Error> {
+    if value.is_undefined() || value.is_null() {
+        return Ok(None);
+    }
+    if !value.is_object() || Array::is_array(&value) {
+        return Err(Error::InvalidOption {
+            name: format!("{function} options"),
+            message: "expected a plain object".into(),
+        });
+    }
+    for key in Object::keys(value.unchecked_ref::<Object>()).iter() {
+        let key = key.as_string().unwrap_or_default();
+        if !keys.contains(&key.as_str()) {
+            return Err(Error::InvalidOption {
+                name: key,
+                message: format!("{function} has no such option (known: {})", keys.join(", ")),
+            });
+        }
+    }
+    serde_wasm_bindgen::from_value(value)
+        .map(Some)
+        .map_err(|e| Error::InvalidOption {
+            name: format!("{function} options"),
+            message: e.to_string(),
+        })
 }
 
 /// `{ columns, data: Float64Array[], rows, sampleRate?, timeColumn?, warnings }`.

@@ -1,0 +1,52 @@
+# gyrokit — the user's verbs. Each target installs what it lacks and skips what is already there,
+# so that `make demo` and `make test` work on a fresh machine with nothing installed by hand.
+#   make demo    build www/pkg/ and serve www/ at http://127.0.0.1:$(PORT)/
+#   make build   build www/pkg/ only (wasm-pack --target web, release, wasm-opt)
+#   make test    format, lints, native + doc tests, browser tests, end-to-end page test
+SHELL := /bin/bash
+.SHELLFLAGS := -eu -o pipefail -c
+PORT ?= 8000
+CHROMEDRIVER ?= /usr/bin/chromedriver
+export PATH := $(HOME)/.cargo/bin:$(PATH)
+
+# The wasm-bindgen CLI must be exactly the version of the wasm-bindgen crate in Cargo.lock.
+WASM_BINDGEN_VERSION = $(shell awk '/^name = "wasm-bindgen"$$/ { getline; gsub(/[^0-9.]/, ""); print }' Cargo.lock)
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+
+.PHONY: demo build test tools browser-tools clean
+
+demo: build
+	node tools/serve.mjs www $(PORT)
+
+build: tools
+	wasm-pack build --release --target web --out-dir www/pkg
+
+test: tools browser-tools
+	cargo fmt --check
+	cargo clippy --all-targets -- -D warnings
+	cargo clippy --target wasm32-unknown-unknown --all-targets -- -D warnings
+	cargo test
+	CHROMEDRIVER=$(CHROMEDRIVER) wasm-pack test --headless --chrome -- --test web
+	$(MAKE) --no-print-directory build
+	node --test tests/e2e/
+
+# The Rust side: rustfmt, clippy, the wasm32 target, wasm-pack, the wasm-bindgen CLI, wasm-opt.
+tools:
+	@rustup component list --installed | grep -q '^rustfmt' || rustup component add rustfmt
+	@rustup component list --installed | grep -q '^clippy' || rustup component add clippy
+	@rustup target list --installed | grep -qx wasm32-unknown-unknown || rustup target add wasm32-unknown-unknown
+	@command -v wasm-pack >/dev/null || cargo install wasm-pack --locked
+	@[ "$$(wasm-bindgen --version 2>/dev/null)" = "wasm-bindgen $(WASM_BINDGEN_VERSION)" ] || \
+	  cargo install wasm-bindgen-cli --version $(WASM_BINDGEN_VERSION) --locked --force || \
+	  cargo install wasm-bindgen-cli --version $(WASM_BINDGEN_VERSION) --force
+	@command -v wasm-opt >/dev/null || npm install -g binaryen
+
+# The browser side: Debian's Chromium and ChromeDriver, and playwright-core (no browser download).
+browser-tools:
+	@{ command -v chromium && command -v chromedriver; } >/dev/null || \
+	  { $(SUDO) apt-get update && $(SUDO) apt-get install -y chromium chromium-driver; }
+	@[ -d node_modules/playwright-core ] || npm ci
+
+clean:
+	cargo clean
+	rm -rf www/pkg node_modules

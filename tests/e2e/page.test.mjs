@@ -1,0 +1,138 @@
+// End-to-end test of the served page in headless Chromium (Debian's, never a downloaded one):
+// upload a CSV through the file input, wait for data-state=done, check the figures shown against
+// the file's true mean and variance, then upload a bad CSV and check the error state.
+// Needs www/pkg/ built (make build). Screenshots go to target/e2e/.
+import { after, before, test } from 'node:test';
+import assert from 'node:assert/strict';
+import { mkdir } from 'node:fs/promises';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+import { startServer } from '../../tools/serve.mjs';
+
+const root = fileURLToPath(new URL('../../www/', import.meta.url));
+const shots = fileURLToPath(new URL('../../target/e2e/', import.meta.url));
+const CHROMIUM = process.env.CHROMIUM ?? '/usr/bin/chromium';
+const ARGS = ['--headless', '--no-sandbox', '--disable-gpu', '--no-first-run',
+  '--disable-background-networking', '--disable-component-update', '--disable-sync'];
+
+let server;
+let base;
+let browser;
+
+before(async () => {
+  ({ server, url: base } = await startServer(root, 0));
+  browser = await chromium.launch({ executablePath: CHROMIUM, args: ARGS, headless: true });
+  await mkdir(shots, { recursive: true });
+});
+
+after(async () => {
+  await browser?.close();
+  server?.close();
+});
+
+/** A seeded gyro-like record: time at 100 Hz and two axes of biased noise, printed as text. */
+function gyroCsv(rows) {
+  let state = 12345;
+  const uniform = () => {
+    state = (state * 16807) % 2147483647;
+    return state / 2147483647;
+  };
+  const lines = ['time,Gyro X [deg/h],Gyro Y [deg/h]'];
+  for (let i = 0; i < rows; i++) {
+    const gx = 1000 + (uniform() - 0.5) * 3;
+    const gy = -2.5 + (uniform() + uniform() - 1) * 0.01;
+    lines.push(`${(i / 100).toFixed(2)},${gx.toPrecision(12)},${gy.toPrecision(12)}`);
+  }
+  return `${lines.join('\n')}\n`;
+}
+
+/** Mean and variance (n - 1) of each column, computed here from the text, independently. */
+function trueStats(csv) {
+  const [header, ...rows] = csv.trim().split('\n');
+  const names = header.split(',');
+  const values = names.map((_, j) => rows.map((row) => Number(row.split(',')[j])));
+  return names.map((name, j) => {
+    const x = values[j];
+    const mean = x.reduce((s, v) => s + v, 0) / x.length;
+    const variance = x.reduce((s, v) => s + (v - mean) ** 2, 0) / (x.length - 1);
+    return { name, mean, variance };
+  });
+}
+
+/** Opens the page, recording console errors and any request that leaves the page's origin. */
+async function openPage() {
+  const page = await browser.newPage({ viewport: { width: 1100, height: 800 } });
+  const problems = { console: [], foreign: [] };
+  page.on('console', (message) => {
+    if (message.type() === 'error') problems.console.push(message.text());
+  });
+  page.on('pageerror', (error) => problems.console.push(error.message));
+  page.on('request', (request) => {
+    const url = request.url();
+    if (!url.startsWith(base) && !url.startsWith('data:') && !url.startsWith('blob:')) {
+      problems.foreign.push(url);
+    }
+  });
+  await page.goto(base);
+  await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
+  return { page, problems };
+}
+
+const relative = (a, b) => Math.abs(a - b) / Math.max(Math.abs(b), 1e-300);
+
+test('a CSV chosen in the file input shows its true mean and variance', async () => {
+  const { page, problems } = await openPage();
+  assert.equal(await page.getAttribute('body', 'data-state'), 'idle');
+  const csv = gyroCsv(500);
+  await page.setInputFiles('#file', { name: 'gyro.csv', mimeType: 'text/csv', buffer: Buffer.from(csv) });
+  await page.waitForSelector('body[data-state="done"]');
+
+  for (const { name, mean, variance } of trueStats(csv)) {
+    const row = page.locator(`tr[data-column="${name}"]`);
+    for (const [field, truth] of [['mean', mean], ['variance', variance]]) {
+      const cell = row.locator(`td[data-field="${field}"]`);
+      const shown = Number(await cell.textContent());
+      const exact = Number(await cell.getAttribute('data-value'));
+      assert.ok(relative(shown, truth) < 1e-6, `${name} ${field}: shown ${shown}, true ${truth}`);
+      assert.ok(relative(exact, truth) < 1e-10, `${name} ${field}: value ${exact}, true ${truth}`);
+    }
+  }
+  const meta = await page.textContent('#table-meta');
+  assert.match(meta, /500 rows/);
+  assert.match(meta, /sample rate 100 Hz/);
+  const report = await page.evaluate(() => window.gyrokit.report);
+  assert.equal(report.table.rows, 500);
+  assert.deepEqual(report.table.columns, ['time', 'Gyro X [deg/h]', 'Gyro Y [deg/h]']);
+
+  await page.screenshot({ path: `${shots}page-done.png`, fullPage: true });
+  assert.deepEqual(problems.console, []);
+  assert.deepEqual(problems.foreign, []);
+  await page.close();
+});
+
+test('a bad CSV sets the error state, names the line, and keeps what was shown', async () => {
+  const { page, problems } = await openPage();
+  await page.setInputFiles('#file', { name: 'good.csv', mimeType: 'text/csv', buffer: Buffer.from(gyroCsv(20)) });
+  await page.waitForSelector('body[data-state="done"]');
+
+  const bad = 'time,gx\n0.00,1.5\n0.01,1.7\n0.02,1,7\n';
+  await page.setInputFiles('#file', { name: 'bad.csv', mimeType: 'text/csv', buffer: Buffer.from(bad) });
+  await page.waitForSelector('body[data-state="error"]');
+  const message = await page.textContent('#error');
+  assert.match(message, /bad\.csv/);
+  assert.match(message, /line 4/);
+
+  const badCell = 'gx,gy\n1,2\n3,abc\n';
+  await page.setInputFiles('#file', { name: 'cell.csv', mimeType: 'text/csv', buffer: Buffer.from(badCell) });
+  await page.waitForFunction(() => document.getElementById('error').textContent.includes('cell.csv'));
+  assert.match(await page.textContent('#error'), /line 3, column 2 \(gy\).*"abc"/);
+  assert.equal(await page.getAttribute('body', 'data-state'), 'error');
+
+  // The table of the good file is still there.
+  assert.equal(await page.locator('tr[data-column="Gyro X [deg/h]"]').count(), 1);
+  assert.equal(await page.evaluate(() => window.gyrokit.report.table.rows), 20);
+  await page.screenshot({ path: `${shots}page-error.png`, fullPage: true });
+  assert.deepEqual(problems.console, []);
+  assert.deepEqual(problems.foreign, []);
+  await page.close();
+});
