@@ -33,6 +33,7 @@
 pub mod error;
 pub mod io;
 pub mod series;
+pub mod stats;
 
 #[cfg(target_arch = "wasm32")]
 pub mod wasm;

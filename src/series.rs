@@ -11,7 +11,9 @@
 //! bias of 1e3 °/h on noise of 1e-3) does not cost digits.
 //!
 //! [`difference`] is the paper's first difference (Fig. 1), of any order:
-//! `∇x(k) = x(k) - x(k-1)`, applied `order` times.
+//! `∇x(k) = x(k) - x(k-1)`, applied `order` times. [`demean`] removes the mean and [`detrend`]
+//! the least-squares line `a + b·k` (fitted about the centre of the record, so that long records
+//! lose no digits).
 
 use serde::Serialize;
 
@@ -51,7 +53,7 @@ pub struct Description {
 pub fn describe(x: &[f64]) -> Result<Description> {
     check_series("describe(x)", x, 2)?;
     let n = x.len() as f64;
-    let mean = neumaier_sum(x.iter().copied()) / n;
+    let mean = mean(x);
     let (mut s1, mut s2, mut s3, mut s4) = (0.0, 0.0, 0.0, 0.0);
     let (mut min, mut max) = (f64::INFINITY, f64::NEG_INFINITY);
     for &v in x {
@@ -104,6 +106,52 @@ pub fn difference(x: &[f64], order: usize) -> Result<Vec<f64>> {
         out.pop();
     }
     Ok(out)
+}
+
+/// The mean of `x` as a compensated sum (0 for an empty slice).
+pub fn mean(x: &[f64]) -> f64 {
+    if x.is_empty() {
+        return 0.0;
+    }
+    neumaier_sum(x.iter().copied()) / x.len() as f64
+}
+
+/// `x` minus its mean.
+///
+/// # Errors
+/// [`Error::InvalidInput`] when `x` is empty or has a value that is not finite.
+pub fn demean(x: &[f64]) -> Result<Vec<f64>> {
+    check_series("demean(x)", x, 1)?;
+    let m = mean(x);
+    Ok(x.iter().map(|v| v - m).collect())
+}
+
+/// `x` minus its least-squares line `a + b·k`.
+///
+/// ```
+/// let r = gyrokit::series::detrend(&[1.0, 3.0, 5.0, 7.0]).unwrap();
+/// assert!(r.iter().all(|v| v.abs() < 1e-12));
+/// ```
+///
+/// # Errors
+/// [`Error::InvalidInput`] when `x` has fewer than two values or a value that is not finite.
+pub fn detrend(x: &[f64]) -> Result<Vec<f64>> {
+    check_series("detrend(x)", x, 2)?;
+    let n = x.len() as f64;
+    let centre = (n - 1.0) / 2.0;
+    let m = mean(x);
+    // With k centred, the slope is Σ (k - c)(x_k - m) / Σ (k - c)², the intercept m.
+    let (mut sxy, mut sxx) = (0.0, 0.0);
+    for (k, v) in x.iter().enumerate() {
+        let t = k as f64 - centre;
+        sxy += t * (v - m);
+        sxx += t * t;
+    }
+    let slope = sxy / sxx;
+    Ok(x.iter()
+        .enumerate()
+        .map(|(k, v)| v - m - slope * (k as f64 - centre))
+        .collect())
 }
 
 /// Checks that `x` has at least `min_len` values, all finite.
@@ -188,6 +236,23 @@ mod tests {
             "describe(x): value at index 1 is NaN, not a finite number"
         );
         assert!(difference(&[1.0, 2.0], 2).is_err());
+    }
+
+    #[test]
+    fn demean_and_detrend_remove_level_and_line() {
+        let x: Vec<f64> = (0..101)
+            .map(|k| 5.0 + 0.25 * k as f64 + ((k * 37) % 11) as f64)
+            .collect();
+        let d = demean(&x).unwrap();
+        assert!(mean(&d).abs() < 1e-13);
+        let r = detrend(&x).unwrap();
+        assert!(mean(&r).abs() < 1e-12);
+        let slope: f64 = r
+            .iter()
+            .enumerate()
+            .map(|(k, v)| (k as f64 - 50.0) * v)
+            .sum();
+        assert!(slope.abs() < 1e-9);
     }
 
     #[test]

@@ -1,0 +1,132 @@
+//! Whiteness and normality tests of a series (or of a model's residuals).
+//!
+//! - **Ljung–Box**, statsmodels `acorr_ljungbox(x, lags, model_df)`: with the ACF `r(k)`,
+//!   `Q(h) = N (N + 2) Σ_{k=1}^{h} r(k)² / (N - k)`, p-value `P(χ²_{h - model_df} > Q(h))`
+//!   (NaN where `h ≤ model_df`). The null: no autocorrelation up to lag h.
+//! - **Jarque–Bera**, statsmodels `jarque_bera(x)`: with the biased skewness S and (non-excess)
+//!   kurtosis K, `JB = N/6 (S² + (K - 3)²/4)`, p-value `P(χ²_2 > JB)`. The null: normal.
+
+use serde::Serialize;
+use statrs::distribution::{ChiSquared, ContinuousCDF};
+
+use crate::error::{Error, Result};
+use crate::series::describe;
+use crate::stats::correlation::acf;
+
+/// Result of [`ljung_box`]: the statistic at every lag 1..=lags, and at the last one.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct LjungBox {
+    /// `Q(lags)`.
+    pub statistic: f64,
+    /// Its p-value.
+    pub p_value: f64,
+    /// `Q(h)` for h = 1..=lags.
+    pub statistics: Vec<f64>,
+    /// p-values for h = 1..=lags.
+    pub p_values: Vec<f64>,
+}
+
+/// The Ljung–Box portmanteau test up to `lags`, with `model_df` fitted parameters subtracted
+/// from the degrees of freedom.
+///
+/// # Errors
+/// [`Error::InvalidInput`] when `lags` is 0 or not below N, a value is not finite, or the series
+/// is constant.
+pub fn ljung_box(x: &[f64], lags: usize, model_df: usize) -> Result<LjungBox> {
+    if lags == 0 {
+        return Err(Error::InvalidOption {
+            name: "lags".into(),
+            message: "must be at least 1".into(),
+        });
+    }
+    let r = acf(x, lags)?.values;
+    let n = x.len() as f64;
+    let mut q = 0.0;
+    let mut statistics = Vec::with_capacity(lags);
+    let mut p_values = Vec::with_capacity(lags);
+    for (h, rh) in r.iter().enumerate().skip(1) {
+        q += rh * rh / (n - h as f64);
+        let statistic = n * (n + 2.0) * q;
+        statistics.push(statistic);
+        p_values.push(chi2_sf(statistic, h as f64 - model_df as f64));
+    }
+    Ok(LjungBox {
+        statistic: statistics[lags - 1],
+        p_value: p_values[lags - 1],
+        statistics,
+        p_values,
+    })
+}
+
+/// Result of [`jarque_bera`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct JarqueBera {
+    /// `JB`.
+    pub statistic: f64,
+    /// `P(χ²_2 > JB)`.
+    pub p_value: f64,
+    /// Biased skewness.
+    pub skewness: f64,
+    /// Kurtosis, not excess (3 for a normal), as statsmodels returns it.
+    pub kurtosis: f64,
+}
+
+/// The Jarque–Bera normality test.
+///
+/// # Errors
+/// [`Error::InvalidInput`] for fewer than 2 values, a non-finite value or a constant series.
+pub fn jarque_bera(x: &[f64]) -> Result<JarqueBera> {
+    let d = describe(x)?;
+    if d.variance <= 0.0 {
+        return Err(Error::InvalidInput {
+            what: "jarqueBera(x)",
+            message: "the series is constant".into(),
+        });
+    }
+    let n = d.n as f64;
+    let statistic = n / 6.0 * (d.skewness.powi(2) + d.kurtosis.powi(2) / 4.0);
+    Ok(JarqueBera {
+        statistic,
+        p_value: chi2_sf(statistic, 2.0),
+        skewness: d.skewness,
+        kurtosis: d.kurtosis + 3.0,
+    })
+}
+
+/// `P(χ²_df > x)`; NaN for `df ≤ 0`.
+pub(crate) fn chi2_sf(x: f64, df: f64) -> f64 {
+    match ChiSquared::new(df) {
+        Ok(chi2) if df > 0.0 => chi2.sf(x),
+        _ => f64::NAN,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn chi2_survival_known_values() {
+        // P(χ²_2 > x) = exp(-x/2).
+        for x in [0.1, 1.0, 5.0, 30.0] {
+            assert!((chi2_sf(x, 2.0) - (-x / 2.0f64).exp()).abs() < 1e-15);
+        }
+        assert!(chi2_sf(1.0, 0.0).is_nan());
+    }
+
+    #[test]
+    fn ljung_box_accumulates() {
+        let x: Vec<f64> = (0..300).map(|k| ((k * 7919) % 97) as f64).collect();
+        let lb = ljung_box(&x, 5, 0).unwrap();
+        assert_eq!(lb.statistics.len(), 5);
+        assert!(lb.statistics.windows(2).all(|w| w[1] >= w[0]));
+        assert_eq!(lb.statistic, lb.statistics[4]);
+        assert!(ljung_box(&x, 2, 2)
+            .unwrap()
+            .p_values
+            .iter()
+            .all(|p| p.is_nan()));
+    }
+}
