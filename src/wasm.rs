@@ -13,6 +13,7 @@ use wasm_bindgen::prelude::*;
 use crate::error::Error;
 use crate::io::csv::{self, CsvOptions, CsvTable, Delimiter};
 use crate::series;
+use crate::stats::{self, AdfOptions, AutoLag, KpssLags};
 
 /// `parseCsv(bytes, options?)`: the whole file at once.
 #[wasm_bindgen(js_name = parseCsv)]
@@ -55,8 +56,7 @@ const FINISHED: &str = "CsvParser: finish() was already called";
 /// `describe(x)`: `{ n, mean, variance, std, min, max, skewness, kurtosis }`.
 #[wasm_bindgen]
 pub fn describe(x: &[f64]) -> Result<JsValue, JsError> {
-    let description = series::describe(x)?;
-    Ok(serde_wasm_bindgen::to_value(&description)?)
+    Ok(to_js(&series::describe(x)?)?)
 }
 
 /// `difference(x, order = 1)`: the `order`-th difference, `n - order` values.
@@ -64,6 +64,122 @@ pub fn describe(x: &[f64]) -> Result<JsValue, JsError> {
 pub fn difference(x: &[f64], order: Option<u32>) -> Result<Float64Array, JsError> {
     let d = series::difference(x, order.unwrap_or(1) as usize)?;
     Ok(Float64Array::from(d.as_slice()))
+}
+
+/// `demean(x)`: `x` minus its mean.
+#[wasm_bindgen]
+pub fn demean(x: &[f64]) -> Result<Float64Array, JsError> {
+    Ok(Float64Array::from(series::demean(x)?.as_slice()))
+}
+
+/// `detrend(x)`: `x` minus its least-squares line.
+#[wasm_bindgen]
+pub fn detrend(x: &[f64]) -> Result<Float64Array, JsError> {
+    Ok(Float64Array::from(series::detrend(x)?.as_slice()))
+}
+
+/// `acf(x, nlags)`: `{ values, band }`, statsmodels `acf(x, nlags, fft=True, adjusted=False)`.
+#[wasm_bindgen]
+pub fn acf(x: &[f64], nlags: u32) -> Result<JsValue, JsError> {
+    Ok(to_js(&stats::acf(x, nlags as usize)?)?)
+}
+
+/// `pacf(x, nlags)`: `{ values, band }`, statsmodels `pacf(x, nlags, method='ywm')`.
+#[wasm_bindgen]
+pub fn pacf(x: &[f64], nlags: u32) -> Result<JsValue, JsError> {
+    Ok(to_js(&stats::pacf(x, nlags as usize)?)?)
+}
+
+/// `adfTest(x, { maxLag?, autolag?, regression? })`: statsmodels `adfuller(x, regression='c')`.
+#[wasm_bindgen(js_name = adfTest)]
+pub fn adf_test(x: &[f64], options: JsValue) -> Result<JsValue, JsError> {
+    #[derive(Deserialize)]
+    #[serde(rename_all = "camelCase")]
+    struct Js {
+        max_lag: Option<u32>,
+        autolag: Option<String>,
+        regression: Option<String>,
+    }
+    let js: Option<Js> = options_of(options, "adfTest", &["maxLag", "autolag", "regression"])?;
+    let mut adf = AdfOptions::default();
+    if let Some(js) = js {
+        constant_regression(js.regression.as_deref())?;
+        adf.max_lag = js.max_lag.map(|m| m as usize);
+        if let Some(name) = js.autolag {
+            adf.autolag = AutoLag::from_name(&name)?;
+        }
+    }
+    Ok(to_js(&stats::adf_test(x, &adf)?)?)
+}
+
+/// `kpssTest(x, { nlags?, regression? })`: statsmodels `kpss(x, regression='c', nlags='auto')`.
+#[wasm_bindgen(js_name = kpssTest)]
+pub fn kpss_test(x: &[f64], options: JsValue) -> Result<JsValue, JsError> {
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Lags {
+        Count(u32),
+        Name(String),
+    }
+    #[derive(Deserialize)]
+    struct Js {
+        nlags: Option<Lags>,
+        regression: Option<String>,
+    }
+    let js: Option<Js> = options_of(options, "kpssTest", &["nlags", "regression"])?;
+    let mut lags = KpssLags::Auto;
+    if let Some(js) = js {
+        constant_regression(js.regression.as_deref())?;
+        lags = match js.nlags {
+            None => KpssLags::Auto,
+            Some(Lags::Count(n)) => KpssLags::Fixed(n as usize),
+            Some(Lags::Name(name)) if name == "auto" => KpssLags::Auto,
+            Some(Lags::Name(name)) if name == "legacy" => KpssLags::Legacy,
+            Some(Lags::Name(name)) => {
+                return Err(Error::InvalidOption {
+                    name: "nlags".into(),
+                    message: format!("expected 'auto', 'legacy' or a number, found {name:?}"),
+                }
+                .into())
+            }
+        };
+    }
+    Ok(to_js(&stats::kpss_test(x, lags)?)?)
+}
+
+/// `ljungBox(x, lags, { modelDf? })`: statsmodels `acorr_ljungbox(x, lags, model_df)`.
+#[wasm_bindgen(js_name = ljungBox)]
+pub fn ljung_box(x: &[f64], lags: u32, options: JsValue) -> Result<JsValue, JsError> {
+    #[derive(Deserialize)]
+    #[serde(rename_all = "camelCase")]
+    struct Js {
+        model_df: Option<u32>,
+    }
+    let js: Option<Js> = options_of(options, "ljungBox", &["modelDf"])?;
+    let model_df = js.and_then(|j| j.model_df).unwrap_or(0) as usize;
+    Ok(to_js(&stats::ljung_box(x, lags as usize, model_df)?)?)
+}
+
+/// `jarqueBera(x)`: `{ statistic, pValue, skewness, kurtosis }`, statsmodels `jarque_bera`.
+#[wasm_bindgen(js_name = jarqueBera)]
+pub fn jarque_bera(x: &[f64]) -> Result<JsValue, JsError> {
+    Ok(to_js(&stats::jarque_bera(x)?)?)
+}
+
+/// Only the constant-only regression of the tests is implemented; say so for any other.
+fn constant_regression(regression: Option<&str>) -> Result<(), Error> {
+    match regression {
+        None | Some("c") => Ok(()),
+        Some(other) => Err(Error::InvalidOption {
+            name: "regression".into(),
+            message: format!("only 'c' (a constant) is implemented, found {other:?}"),
+        }),
+    }
+}
+
+/// A small result as a plain object (NaN stays NaN; `None` becomes `undefined`).
+fn to_js<T: serde::Serialize>(value: &T) -> Result<JsValue, serde_wasm_bindgen::Error> {
+    serde_wasm_bindgen::to_value(value)
 }
 
 /// The options object of `parseCsv`, as written in JS.
@@ -84,7 +200,8 @@ enum CommentOption {
 }
 
 fn csv_options(value: JsValue) -> Result<CsvOptions, Error> {
-    let Some(js) = options::<JsCsvOptions>(value, "parseCsv", &["delimiter", "header", "comment"])?
+    let Some(js) =
+        options_of::<JsCsvOptions>(value, "parseCsv", &["delimiter", "header", "comment"])?
     else {
         return Ok(CsvOptions::default());
     };
@@ -118,7 +235,7 @@ fn csv_options(value: JsValue) -> Result<CsvOptions, Error> {
 /// Reads an options object: `None` for `undefined`/`null`, an error naming the key for an
 /// unknown key (serde-wasm-bindgen reads only a struct's own fields, so `deny_unknown_fields`
 /// alone never fires) or a value of the wrong type.
-fn options<T: serde::de::DeserializeOwned>(
+fn options_of<T: serde::de::DeserializeOwned>(
     value: JsValue,
     function: &str,
     keys: &[&str],

@@ -91,3 +91,85 @@ fn describe_and_difference() {
         vec![2.0]
     );
 }
+
+fn js_numbers(value: &JsValue) -> Vec<f64> {
+    Array::from(value)
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect()
+}
+
+fn ar1(n: usize) -> Vec<f64> {
+    let mut s = 7u64;
+    let mut prev = 0.0;
+    (0..n)
+        .map(|_| {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            prev = 0.5 * prev + ((s >> 11) as f64 / (1u64 << 53) as f64 - 0.5);
+            prev
+        })
+        .collect()
+}
+
+#[wasm_bindgen_test]
+fn correlograms_equal_the_core() {
+    let x = ar1(400);
+    let a = wasm::acf(&x, 10).unwrap();
+    assert_eq!(
+        js_numbers(&get(&a, "values")),
+        gyrokit::stats::acf(&x, 10).unwrap().values
+    );
+    assert_eq!(js_numbers(&get(&a, "band")).len(), 11);
+    let p = wasm::pacf(&x, 10).unwrap();
+    assert_eq!(
+        js_numbers(&get(&p, "values")),
+        gyrokit::stats::pacf(&x, 10).unwrap().values
+    );
+    assert!(error_message(wasm::pacf(&x, 300)).contains("nlags = 300"));
+}
+
+#[wasm_bindgen_test]
+fn hypothesis_tests_return_plain_objects() {
+    let x = ar1(500);
+    let adf = wasm::adf_test(&x, JsValue::UNDEFINED).unwrap();
+    let core = gyrokit::stats::adf_test(&x, &Default::default()).unwrap();
+    assert_eq!(get(&adf, "statistic").as_f64(), Some(core.statistic));
+    assert_eq!(get(&adf, "pValue").as_f64(), Some(core.p_value));
+    assert_eq!(get(&adf, "usedLag").as_f64(), Some(core.used_lag as f64));
+    let crit = get(&adf, "criticalValues");
+    assert_eq!(get(&crit, "5%").as_f64(), Some(core.critical_values.five));
+
+    let opts = js_sys::JSON::parse(r#"{"autolag": "BIC", "maxLag": 4}"#).unwrap();
+    let adf = wasm::adf_test(&x, opts).unwrap();
+    assert_eq!(get(&adf, "maxLag").as_f64(), Some(4.0));
+    let opts = js_sys::JSON::parse(r#"{"regression": "ct"}"#).unwrap();
+    assert!(error_message(wasm::adf_test(&x, opts)).contains("only 'c'"));
+
+    let opts = js_sys::JSON::parse(r#"{"nlags": "legacy"}"#).unwrap();
+    let kpss = wasm::kpss_test(&x, opts).unwrap();
+    assert_eq!(
+        get(&kpss, "statistic").as_f64(),
+        Some(
+            gyrokit::stats::kpss_test(&x, gyrokit::stats::KpssLags::Legacy)
+                .unwrap()
+                .statistic
+        )
+    );
+    let opts = js_sys::JSON::parse(r#"{"nlags": 3}"#).unwrap();
+    assert_eq!(
+        get(&wasm::kpss_test(&x, opts).unwrap(), "lags").as_f64(),
+        Some(3.0)
+    );
+
+    let opts = js_sys::JSON::parse(r#"{"modelDf": 2}"#).unwrap();
+    let lb = wasm::ljung_box(&x, 6, opts).unwrap();
+    assert_eq!(js_numbers(&get(&lb, "statistics")).len(), 6);
+    assert!(get(&lb, "pValue").as_f64().unwrap() > 0.0);
+
+    let jb = wasm::jarque_bera(&x).unwrap();
+    assert!(get(&jb, "kurtosis").as_f64().unwrap() > 1.0);
+    assert_eq!(wasm::detrend(&[1.0, 2.0, 3.0]).unwrap().to_vec().len(), 3);
+    assert!(wasm::demean(&[1.0, 3.0]).unwrap().to_vec() == vec![-1.0, 1.0]);
+}
