@@ -11,7 +11,7 @@ use serde::Deserialize;
 use wasm_bindgen::prelude::*;
 
 use crate::error::Error;
-use crate::io::csv::{self, CsvOptions, CsvTable, Delimiter};
+use crate::io::csv::{self, BadRows, CsvOptions, CsvTable, Delimiter, TimeColumn};
 use crate::series;
 use crate::stats::{self, AdfOptions, AutoLag, KpssLags};
 
@@ -190,8 +190,15 @@ struct JsCsvOptions {
     header: Option<bool>,
     /// A one-character string; `""` or `false` turns comments off.
     comment: Option<CommentOption>,
+    /// `'error'` (default) or `'skip'`.
+    on_bad_row: Option<String>,
+    /// A column name, `'first-increasing'`, or `false`.
+    time_column: Option<CommentOption>,
+    /// Total bytes expected (e.g. `file.size`), for a single reservation of the columns.
+    size_hint: Option<f64>,
 }
 
+/// A string, or `false` to turn the thing off.
 #[derive(Deserialize)]
 #[serde(untagged)]
 enum CommentOption {
@@ -200,9 +207,15 @@ enum CommentOption {
 }
 
 fn csv_options(value: JsValue) -> Result<CsvOptions, Error> {
-    let Some(js) =
-        options_of::<JsCsvOptions>(value, "parseCsv", &["delimiter", "header", "comment"])?
-    else {
+    let keys = [
+        "delimiter",
+        "header",
+        "comment",
+        "onBadRow",
+        "timeColumn",
+        "sizeHint",
+    ];
+    let Some(js) = options_of::<JsCsvOptions>(value, "parseCsv", &keys)? else {
         return Ok(CsvOptions::default());
     };
     let comment = match js.comment {
@@ -221,6 +234,38 @@ fn csv_options(value: JsValue) -> Result<CsvOptions, Error> {
             });
         }
     };
+    let on_bad_row = match js.on_bad_row.as_deref() {
+        None | Some("error") => BadRows::Error,
+        Some("skip") => BadRows::Skip,
+        Some(other) => {
+            return Err(Error::InvalidOption {
+                name: "onBadRow".into(),
+                message: format!("expected 'error' or 'skip', found {other:?}"),
+            })
+        }
+    };
+    let time_column = match js.time_column {
+        None => TimeColumn::ByName,
+        Some(CommentOption::Off(false)) => TimeColumn::Off,
+        Some(CommentOption::Char(s)) if s == "first-increasing" => TimeColumn::FirstIncreasing,
+        Some(CommentOption::Char(s)) if !s.is_empty() => TimeColumn::Named(s),
+        Some(_) => {
+            return Err(Error::InvalidOption {
+                name: "timeColumn".into(),
+                message: "expected a column name, 'first-increasing' or false".into(),
+            })
+        }
+    };
+    let size_hint = match js.size_hint {
+        Some(n) if n.is_finite() && n >= 0.0 => Some(n as usize),
+        None => None,
+        Some(n) => {
+            return Err(Error::InvalidOption {
+                name: "sizeHint".into(),
+                message: format!("expected a number of bytes, found {n}"),
+            })
+        }
+    };
     Ok(CsvOptions {
         delimiter: js
             .delimiter
@@ -229,6 +274,9 @@ fn csv_options(value: JsValue) -> Result<CsvOptions, Error> {
             .transpose()?,
         header: js.header,
         comment,
+        on_bad_row,
+        time_column,
+        size_hint,
     })
 }
 

@@ -1,11 +1,19 @@
 //! The CSV reader gives the same table, or the same error, for every way of cutting the input.
+//!
+//! Cut into single bytes, no chunk ever holds a whole line, so everything goes through the
+//! general path (csv-core); whole, the fast path takes every line it can. Equal results on the
+//! same input are the proof that the two paths read the same language.
 #![cfg(not(target_arch = "wasm32"))]
 
-use gyrokit::io::csv::{parse_csv, CsvOptions, CsvParser};
+use gyrokit::io::csv::{parse_csv, BadRows, CsvOptions, CsvParser, CsvTable};
 use proptest::prelude::*;
 
-fn parse_in_pieces(bytes: &[u8], cuts: &[usize]) -> gyrokit::Result<gyrokit::io::csv::CsvTable> {
-    let mut parser = CsvParser::new(CsvOptions::default());
+fn parse_in_pieces(
+    bytes: &[u8],
+    cuts: &[usize],
+    options: &CsvOptions,
+) -> gyrokit::Result<CsvTable> {
+    let mut parser = CsvParser::new(options.clone());
     let mut start = 0;
     for &cut in cuts {
         let cut = cut.min(bytes.len()).max(start);
@@ -16,38 +24,74 @@ fn parse_in_pieces(bytes: &[u8], cuts: &[usize]) -> gyrokit::Result<gyrokit::io:
     parser.finish()
 }
 
-/// Text that looks like a gyro log: optional BOM, comments, header, quoted cells, CRLF, blanks,
-/// the occasional bad cell or ragged row.
-fn gyro_csv() -> impl Strategy<Value = Vec<u8>> {
-    let delimiter = prop::sample::select(vec![",", ";", "\t", "   "]);
-    let cell = prop_oneof![
+/// Tables are equal when their values are bit for bit equal (NaN never appears).
+fn same(a: &gyrokit::Result<CsvTable>, b: &gyrokit::Result<CsvTable>) -> bool {
+    match (a, b) {
+        (Ok(a), Ok(b)) => {
+            a.columns == b.columns
+                && a.rows == b.rows
+                && a.warnings == b.warnings
+                && a.time_column == b.time_column
+                && a.sample_rate.map(f64::to_bits) == b.sample_rate.map(f64::to_bits)
+                && a.data.len() == b.data.len()
+                && a.data.iter().zip(&b.data).all(|(x, y)| {
+                    x.len() == y.len() && x.iter().zip(y).all(|(u, v)| u.to_bits() == v.to_bits())
+                })
+        }
+        (Err(a), Err(b)) => a == b,
+        _ => false,
+    }
+}
+
+/// A cell as loggers and people write them, good and bad.
+fn cell() -> impl Strategy<Value = String> {
+    prop_oneof![
         8 => (-1e6f64..1e6).prop_map(|v| format!("{v}")),
-        2 => (-1e3f64..1e3).prop_map(|v| format!("{v:e}")),
-        1 => Just("\"2.5\"".to_string()),
-        1 => Just("x".to_string()),
-    ];
-    let row = prop::collection::vec(cell, 3..=3);
+        3 => (-1e3f64..1e3).prop_map(|v| format!("{v:e}")),
+        2 => (-1e3f64..1e3).prop_map(|v| format!("{v:.3}")),
+        2 => any::<i32>().prop_map(|v| v.to_string()),
+        1 => any::<f64>().prop_filter("finite", |v| v.is_finite()).prop_map(|v| format!("{v:e}")),
+        1 => prop::sample::select(vec![
+            "+1", "-0", "1.", ".5", "1e5", "1E-5", "1e+05", "0001.5000", "12345678901234567890123",
+            "9007199254740993", "1e400", "2.2250738585072011e-308", "nan", "inf", "-inf", "x", "",
+            " 2.5", "2.5 ", "\t3", "\"2.5\"", "\"1,5\"", "\"\"", "1e", "--1", "0x1A", "1_000",
+        ])
+        .prop_map(str::to_string),
+    ]
+}
+
+/// Text that looks like a gyro log: optional BOM, comments, header, CRLF, blanks, bad cells and
+/// ragged rows now and then.
+fn gyro_csv() -> impl Strategy<Value = Vec<u8>> {
+    let delimiter = prop::sample::select(vec![",", ";", "\t", "   ", " "]);
+    let row = prop::collection::vec(cell(), 2..=4);
     (
         delimiter,
         any::<bool>(),
         any::<bool>(),
-        prop::collection::vec(row, 1..30),
-        prop::collection::vec(0usize..4, 30),
+        any::<bool>(),
+        prop::collection::vec(row, 1..40),
+        prop::collection::vec(0usize..12, 40),
     )
-        .prop_map(|(d, bom, crlf, rows, noise)| {
+        .prop_map(|(d, bom, crlf, header, rows, noise)| {
             let nl = if crlf { "\r\n" } else { "\n" };
-            let quoted_ok = d != "   ";
+            let whitespace = d.trim().is_empty();
             let mut s = String::new();
             if bom {
                 s.push('\u{feff}');
             }
-            s.push_str(&format!("# gyro log{nl}time{d}Gyro X [deg/h]{d}gy{nl}"));
+            s.push_str(&format!("# gyro log{nl}"));
+            if header {
+                s.push_str(&["time", "Gyro X [deg/h]", "gy"].join(d));
+                s.push_str(nl);
+            }
             for (i, r) in rows.iter().enumerate() {
+                // Whitespace mode has no quoting and no empty cells: keep those to delimiters.
                 let r: Vec<String> = r
                     .iter()
                     .map(|c| {
-                        if !quoted_ok && c.starts_with('"') {
-                            "2.5".into()
+                        if whitespace && (c.contains('"') || c.trim().is_empty()) {
+                            "7".to_string()
                         } else {
                             c.clone()
                         }
@@ -56,9 +100,13 @@ fn gyro_csv() -> impl Strategy<Value = Vec<u8>> {
                 match noise[i % noise.len()] {
                     0 => s.push_str(nl),
                     1 => s.push_str(&format!("# pause{nl}")),
+                    2 => s.push('\r'),
                     _ => {}
                 }
                 s.push_str(&r.join(d));
+                if noise[i % noise.len()] == 3 {
+                    s.push_str(d);
+                }
                 s.push_str(nl);
             }
             s.into_bytes()
@@ -66,20 +114,46 @@ fn gyro_csv() -> impl Strategy<Value = Vec<u8>> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(400))]
+    #![proptest_config(ProptestConfig::with_cases(1000))]
 
     #[test]
-    fn any_chunking_gives_the_same_result(bytes in gyro_csv(), mut cuts in prop::collection::vec(0usize..2000, 0..12)) {
+    fn fast_and_general_paths_agree_for_any_chunking(
+        bytes in gyro_csv(),
+        mut cuts in prop::collection::vec(0usize..3000, 0..12),
+        skip in any::<bool>(),
+    ) {
         cuts.sort_unstable();
-        let whole = parse_csv(&bytes, CsvOptions::default());
-        let pieces = parse_in_pieces(&bytes, &cuts);
-        prop_assert_eq!(&whole, &pieces);
+        let options = CsvOptions {
+            on_bad_row: if skip { BadRows::Skip } else { BadRows::Error },
+            ..CsvOptions::default()
+        };
+        let whole = parse_in_pieces(&bytes, &[], &options);
+        let pieces = parse_in_pieces(&bytes, &cuts, &options);
+        prop_assert!(same(&whole, &pieces), "whole {:?}\npieces {:?}", whole, pieces);
         let bytewise: Vec<usize> = (0..bytes.len()).collect();
-        prop_assert_eq!(&whole, &parse_in_pieces(&bytes, &bytewise));
+        let general = parse_in_pieces(&bytes, &bytewise, &options);
+        prop_assert!(same(&whole, &general), "whole {:?}\nbyte by byte {:?}", whole, general);
+        // parse_csv (with its size hint) reads the same table.
+        prop_assert!(same(&whole, &parse_csv(&bytes, options)));
+    }
+
+    /// A fuzz test: bytes from the alphabet CSV is made of, plus a few that are not UTF-8, never
+    /// panic and read the same whole and byte by byte.
+    #[test]
+    fn random_bytes_never_panic_and_agree(
+        bytes in prop::collection::vec(
+            prop::sample::select(b"0123456789.,;\t \n\r\"#e-+xE\xef\xbb\xbf\xff".to_vec()), 0..300),
+        cut in 0usize..300,
+    ) {
+        let options = CsvOptions::default();
+        let whole = parse_in_pieces(&bytes, &[], &options);
+        prop_assert!(same(&whole, &parse_in_pieces(&bytes, &[cut], &options)));
+        let bytewise: Vec<usize> = (0..bytes.len()).collect();
+        prop_assert!(same(&whole, &parse_in_pieces(&bytes, &bytewise, &options)));
     }
 
     #[test]
-    fn random_bytes_never_panic(bytes in prop::collection::vec(any::<u8>(), 0..400), cut in 0usize..400) {
-        let _ = parse_in_pieces(&bytes, &[cut]);
+    fn any_bytes_never_panic(bytes in prop::collection::vec(any::<u8>(), 0..400), cut in 0usize..400) {
+        let _ = parse_in_pieces(&bytes, &[cut], &CsvOptions::default());
     }
 }

@@ -48,7 +48,7 @@ fn unknown_options_are_errors() {
     let message = error_message(wasm::parse_csv(b"1\n", options));
     assert_eq!(
         message,
-        "option `delimter`: parseCsv has no such option (known: delimiter, header, comment)"
+        "option `delimter`: parseCsv has no such option (known: delimiter, header, comment, onBadRow, timeColumn, sizeHint)"
     );
     let options = js_sys::JSON::parse(r#"{"header": "yes"}"#).unwrap();
     let message = error_message(wasm::parse_csv(b"1\n", options));
@@ -172,4 +172,30 @@ fn hypothesis_tests_return_plain_objects() {
     assert!(get(&jb, "kurtosis").as_f64().unwrap() > 1.0);
     assert_eq!(wasm::detrend(&[1.0, 2.0, 3.0]).unwrap().to_vec().len(), 3);
     assert!(wasm::demean(&[1.0, 3.0]).unwrap().to_vec() == vec![-1.0, 1.0]);
+}
+
+#[wasm_bindgen_test]
+fn csv_options_skip_time_column_and_size_hint() {
+    let options = js_sys::JSON::parse(
+        r#"{"onBadRow": "skip", "timeColumn": "first-increasing", "sizeHint": 40}"#,
+    )
+    .unwrap();
+    let table = wasm::parse_csv(b"a,tick\n5,0\n2,x\n3,0.5\n4,1\n", options).unwrap();
+    assert_eq!(get(&table, "rows").as_f64(), Some(3.0));
+    assert_eq!(
+        get(&table, "timeColumn").as_string().as_deref(),
+        Some("tick")
+    );
+    assert_eq!(get(&table, "sampleRate").as_f64(), Some(2.0));
+    let warnings = Array::from(&get(&table, "warnings"));
+    assert_eq!(
+        warnings.get(0).as_string().as_deref(),
+        Some("skipped 1 bad row (line 3)")
+    );
+
+    let options = js_sys::JSON::parse(r#"{"timeColumn": false}"#).unwrap();
+    let table = wasm::parse_csv(b"t,x\n0,1\n1,2\n", options).unwrap();
+    assert!(get(&table, "sampleRate").is_undefined());
+    let options = js_sys::JSON::parse(r#"{"onBadRow": "drop"}"#).unwrap();
+    assert!(error_message(wasm::parse_csv(b"1\n", options)).contains("onBadRow"));
 }

@@ -16,6 +16,10 @@ const coreReady = new Promise((resolve, reject) => {
 worker.addEventListener('message', ({ data }) => {
   const call = pending.get(data.id);
   if (!call) return;
+  if (data.progress) {
+    call.onProgress?.(data.progress);
+    return;
+  }
   pending.delete(data.id);
   if (data.ok) call.resolve(data.result);
   else call.reject(new Error(data.error));
@@ -26,10 +30,10 @@ worker.addEventListener('error', (event) => {
 });
 
 /** Sends one request to the worker; resolves with its result or rejects with its error. */
-function callWorker(op, args, transfer = []) {
+function callWorker(op, args, { transfer = [], onProgress } = {}) {
   const id = nextId++;
   return new Promise((resolve, reject) => {
-    pending.set(id, { resolve, reject });
+    pending.set(id, { resolve, reject, onProgress });
     worker.postMessage({ id, op, args }, transfer);
   });
 }
@@ -58,9 +62,18 @@ async function loadFile(file) {
   showStatus(`Reading ${file.name} (${formatBytes(file.size)})…`);
   try {
     await coreReady;
-    const bytes = await file.arrayBuffer();
     const settings = { source: { name: file.name, bytes: file.size }, csv: {} };
-    const table = await callWorker('load', { bytes, options: settings.csv }, [bytes]);
+    const onProgress = ({ done, total }) => {
+      const percent = total > 0 ? Math.round((100 * done) / total) : 100;
+      showStatus(`Reading ${file.name}: ${percent} % of ${formatBytes(total)}…`);
+      $('progress').value = percent;
+    };
+    $('progress').hidden = false;
+    $('progress').value = 0;
+    const table = await callWorker('load', { file, options: settings.csv }, { onProgress })
+      .finally(() => {
+        $('progress').hidden = true;
+      });
     const report = { table };
     render(report, settings);
     window.gyrokit.report = report;
@@ -129,6 +142,8 @@ window.gyrokit = {
 
 $('file').addEventListener('change', (event) => {
   const [file] = event.target.files;
+  // Cleared so that choosing the same file again (after editing it, say) loads it again.
+  event.target.value = '';
   if (file) loadFile(file);
 });
 

@@ -1,12 +1,36 @@
 // The page's computation runs here, off the main thread: the wasm core is loaded once, each
-// request { id, op, args } gets one reply { id, ok, result | error }. Large arrays travel as
-// transferables. A "ready" (or "fatal") message says whether the core could be loaded.
-import init, { parseCsv, describe } from './pkg/gyrokit.js';
+// request { id, op, args } gets one reply { id, ok, result | error }, and long operations send
+// { id, progress: { done, total } } on the way. A "ready" (or "fatal") message says whether the
+// core could be loaded.
+import init, { CsvParser, describe } from './pkg/gyrokit.js';
+
+/** Progress is posted at most this often (ms). */
+const PROGRESS_EVERY = 100;
 
 const ops = {
-  // Parse a CSV file and describe each column.
-  load({ bytes, options }) {
-    const table = parseCsv(new Uint8Array(bytes), options ?? {});
+  // Stream a CSV file through the parser (memory: the columns plus one chunk) and describe
+  // each column.
+  async load({ file, options }, progress) {
+    const parser = new CsvParser({ ...options, sizeHint: file.size });
+    const reader = file.stream().getReader();
+    let done = 0;
+    let last = 0;
+    try {
+      for (;;) {
+        const { value, done: end } = await reader.read();
+        if (end) break;
+        parser.push(value);
+        done += value.length;
+        if (performance.now() - last > PROGRESS_EVERY) {
+          last = performance.now();
+          progress({ done, total: file.size });
+        }
+      }
+    } finally {
+      reader.releaseLock();
+    }
+    const table = parser.finish();
+    parser.free();
     const stats = table.data.map((column) => describe(column));
     return {
       columns: table.columns,
@@ -25,7 +49,8 @@ self.onmessage = async ({ data: { id, op, args } }) => {
   try {
     await ready;
     if (!Object.hasOwn(ops, op)) throw new Error(`unknown operation ${op}`);
-    self.postMessage({ id, ok: true, result: ops[op](args) });
+    const result = await ops[op](args, (progress) => self.postMessage({ id, progress }));
+    self.postMessage({ id, ok: true, result });
   } catch (error) {
     self.postMessage({ id, ok: false, error: error?.message ?? String(error) });
   }

@@ -11,17 +11,24 @@
 //! - a header, detected when the first row has a cell that is not a number; names are kept
 //!   verbatim (trimmed), headerless files get `col1`, `col2`, …;
 //! - `#` comment lines, blank lines, a UTF-8 BOM, one trailing delimiter at the end of a line;
-//! - cells parsed with `fast-float2`; a cell that is not a finite number is an error naming its
-//!   line, column and text.
+//! - cells parsed as correctly rounded f64; a cell that is not a finite number is an error naming
+//!   its line, column and text, or with [`BadRows::Skip`] its row is skipped and counted.
 //!
-//! A column named like time (`t`, `time`, `timestamp`, `seconds`, … with an optional unit such as
-//! `time [s]`) gives `sample_rate` = 1 / mean step when it increases without gaps; steps that are
-//! irregular, gaps (a step over 1.5 × the median) and non-increasing time are reported in
+//! Two paths read the same language: lines of plain unquoted numbers go through a fused
+//! tokenise-and-parse loop ([`fast`]), everything else through csv-core; the general path is the
+//! reference, and the two are property-tested against each other.
+//!
+//! A time column (by default one named `t`, `time`, `timestamp`, `seconds`, … with an optional
+//! unit such as `time [s]`) gives `sample_rate` = 1 / mean step when it increases without gaps;
+//! irregular steps, gaps (a step over 1.5 × the median) and non-increasing time are reported in
 //! `warnings` with their data-row numbers (1-based, header not counted).
+
+mod fast;
 
 use std::ops::Range;
 
 use crate::error::{Error, Result};
+use fast::Separator;
 
 /// How fields are separated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -42,7 +49,11 @@ impl Delimiter {
         match name {
             "\t" | "tab" => Ok(Delimiter::Byte(b'\t')),
             " " | "whitespace" => Ok(Delimiter::Whitespace),
-            s if s.len() == 1 && s.is_ascii() && s != "\"" && s != "\n" && s != "\r" => {
+            s if s.len() == 1
+                && s.is_ascii()
+                && !matches!(s, "\"" | "\n" | "\r")
+                && !s.as_bytes()[0].is_ascii_digit() =>
+            {
                 Ok(Delimiter::Byte(s.as_bytes()[0]))
             }
             _ => Err(Error::InvalidOption {
@@ -55,6 +66,30 @@ impl Delimiter {
     }
 }
 
+/// What to do with a data row that has a bad cell or the wrong number of fields.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum BadRows {
+    /// Stop with an error naming the line, column and text (the default).
+    #[default]
+    Error,
+    /// Skip the row; `warnings` says how many and where.
+    Skip,
+}
+
+/// Which column is time.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub enum TimeColumn {
+    /// The first column named like time (the default).
+    #[default]
+    ByName,
+    /// The column with this name.
+    Named(String),
+    /// The first column whose values strictly increase.
+    FirstIncreasing,
+    /// None.
+    Off,
+}
+
 /// What the caller may set; every field left `None` is detected.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct CsvOptions {
@@ -64,6 +99,13 @@ pub struct CsvOptions {
     pub header: Option<bool>,
     /// Lines starting with this byte are skipped; `None` turns comments off. Default `#`.
     pub comment: Option<u8>,
+    /// Bad data rows: an error (default) or skipped.
+    pub on_bad_row: BadRows,
+    /// Which column gives the sample rate.
+    pub time_column: TimeColumn,
+    /// The total size of the input, when known: the columns are then reserved once, near their
+    /// final size, instead of grown by doubling (peak memory ≈ 1× the data instead of up to 3×).
+    pub size_hint: Option<usize>,
 }
 
 impl Default for CsvOptions {
@@ -72,6 +114,9 @@ impl Default for CsvOptions {
             delimiter: None,
             header: None,
             comment: Some(b'#'),
+            on_bad_row: BadRows::Error,
+            time_column: TimeColumn::ByName,
+            size_hint: None,
         }
     }
 }
@@ -87,7 +132,7 @@ pub struct CsvTable {
     pub rows: usize,
     /// Samples per second, from the time column, when its steps are regular.
     pub sample_rate: Option<f64>,
-    /// Index of the column recognised as time.
+    /// Index of the column taken as time.
     pub time_column: Option<usize>,
     /// Things the caller should know that did not stop the parse.
     pub warnings: Vec<String>,
@@ -111,6 +156,10 @@ pub struct CsvParser {
     pending: Vec<u8>,
     tokenizer: Option<Tokenizer>,
     table: TableBuilder,
+    /// Newlines consumed so far, by either path: the line of the next byte is `line + 1`.
+    line: u64,
+    /// Bytes consumed so far (for the size estimate).
+    consumed: usize,
     /// The first error; every later call returns it again.
     failed: Option<Error>,
 }
@@ -118,12 +167,14 @@ pub struct CsvParser {
 impl CsvParser {
     /// A parser with these options.
     pub fn new(options: CsvOptions) -> Self {
-        let table = TableBuilder::new(options.header);
+        let table = TableBuilder::new(&options);
         CsvParser {
             options,
             pending: Vec::new(),
             tokenizer: None,
             table,
+            line: 0,
+            consumed: 0,
             failed: None,
         }
     }
@@ -135,24 +186,28 @@ impl CsvParser {
     /// returns it again.
     pub fn push(&mut self, chunk: &[u8]) -> Result<()> {
         let result = self.push_inner(chunk);
-        self.remember(result)
+        if let Err(error) = &result {
+            self.failed = Some(error.clone());
+        }
+        result
     }
 
     /// Ends the input and returns the table.
     ///
     /// # Errors
-    /// As [`push`](Self::push), and [`Error::EmptyInput`] or [`Error::NoDataRows`].
+    /// As [`push`](Self::push), and [`Error::EmptyInput`] or [`Error::NoDataRows`]; an unknown
+    /// [`TimeColumn::Named`] is an [`Error::InvalidOption`].
     pub fn finish(mut self) -> Result<CsvTable> {
         if let Some(error) = self.failed.take() {
             return Err(error);
         }
         if self.tokenizer.is_none() {
             self.start(true);
+            let pending = std::mem::take(&mut self.pending);
+            self.feed(&pending)?;
         }
         if let Some(tokenizer) = self.tokenizer.as_mut() {
-            let pending = std::mem::take(&mut self.pending);
-            tokenizer.feed(&pending, &mut self.table)?;
-            tokenizer.finish(&mut self.table)?;
+            tokenizer.finish(&mut self.table, &mut self.line)?;
         }
         self.table.into_table()
     }
@@ -165,26 +220,60 @@ impl CsvParser {
             // csv-core reads an empty buffer as the end of the input: that is `finish`'s job.
             return Ok(());
         }
-        match self.tokenizer.as_mut() {
-            Some(tokenizer) => tokenizer.feed(chunk, &mut self.table),
-            None => {
-                self.pending.extend_from_slice(chunk);
-                if self.start(false) {
-                    let pending = std::mem::take(&mut self.pending);
-                    if let Some(tokenizer) = self.tokenizer.as_mut() {
-                        tokenizer.feed(&pending, &mut self.table)?;
-                    }
-                }
-                Ok(())
-            }
+        if self.tokenizer.is_some() {
+            return self.feed(chunk);
         }
+        self.pending.extend_from_slice(chunk);
+        if self.start(false) {
+            let pending = std::mem::take(&mut self.pending);
+            self.feed(&pending)?;
+        }
+        Ok(())
     }
 
-    fn remember(&mut self, result: Result<()>) -> Result<()> {
-        if let Err(error) = &result {
-            self.failed = Some(error.clone());
+    /// Alternates the paths: the fast one over whole lines while the general one is between
+    /// records, the general one for one record where the fast one stops.
+    fn feed(&mut self, mut input: &[u8]) -> Result<()> {
+        let Some(tokenizer) = self.tokenizer.as_mut() else {
+            return Ok(());
+        };
+        while !input.is_empty() {
+            if self.table.width.is_some() && tokenizer.between_records() {
+                // Until the columns are reserved, scan a window at a time so the reservation
+                // comes early.
+                let window = if self.table.reserved {
+                    input.len()
+                } else {
+                    input.len().min(ESTIMATE_WINDOW)
+                };
+                let whole = window == input.len();
+                let scanned = fast::scan_lines(
+                    &input[..window],
+                    tokenizer.separator(),
+                    self.options.comment,
+                    &mut self.table.columns,
+                );
+                input = &input[scanned.consumed..];
+                self.line += scanned.lines;
+                self.consumed += scanned.consumed;
+                self.table.reserve_for(self.consumed);
+                if input.is_empty() {
+                    break;
+                }
+                if scanned.all_lines && scanned.consumed > 0 && !whole {
+                    continue;
+                }
+            }
+            let used = tokenizer.feed_record(input, &mut self.table, &mut self.line)?;
+            input = &input[used..];
+            self.consumed += used;
+            if self.table.width.is_some() && self.table.data_start.is_none() {
+                self.table.data_start = Some(self.consumed);
+            }
+            self.table.reserve_for(self.consumed);
         }
-        result
+        self.table.reserve_for(self.consumed);
+        Ok(())
     }
 
     /// Chooses the tokenizer once the first content line is complete (or the input ended).
@@ -195,6 +284,7 @@ impl CsvParser {
         }
         if self.pending.starts_with(b"\xef\xbb\xbf") {
             self.pending.drain(..3);
+            self.consumed += 3;
         }
         let delimiter = match self.options.delimiter {
             Some(d) => d,
@@ -209,11 +299,12 @@ impl CsvParser {
     }
 }
 
-/// Parses a whole buffer: [`CsvParser`] with one chunk.
+/// Parses a whole buffer: [`CsvParser`] with one chunk (and its size as the size hint).
 ///
 /// # Errors
 /// As [`CsvParser::push`] and [`CsvParser::finish`].
-pub fn parse_csv(bytes: &[u8], options: CsvOptions) -> Result<CsvTable> {
+pub fn parse_csv(bytes: &[u8], mut options: CsvOptions) -> Result<CsvTable> {
+    options.size_hint.get_or_insert(bytes.len());
     let mut parser = CsvParser::new(options);
     parser.push(bytes)?;
     parser.finish()
@@ -230,9 +321,8 @@ fn first_content_line(bytes: &[u8], comment: Option<u8>, at_end: bool) -> Option
         if !complete && !at_end {
             return None;
         }
-        let trimmed = line.trim_ascii();
         let is_comment = comment.is_some_and(|c| line.first() == Some(&c));
-        if !trimmed.is_empty() && !is_comment {
+        if !line.trim_ascii().is_empty() && !is_comment {
             return Some(line);
         }
         if !complete {
@@ -265,7 +355,7 @@ fn detect_delimiter(line: &[u8]) -> Delimiter {
     }
 }
 
-/// Splits bytes into records of fields and hands each record to the table.
+/// The general path: splits bytes into records of fields, one record at a time.
 #[derive(Debug)]
 enum Tokenizer {
     Delimited(Box<Delimited>),
@@ -280,17 +370,38 @@ impl Tokenizer {
         }
     }
 
-    fn feed(&mut self, input: &[u8], table: &mut TableBuilder) -> Result<()> {
+    fn separator(&self) -> Separator {
         match self {
-            Tokenizer::Delimited(t) => t.feed(input, table),
-            Tokenizer::Whitespace(t) => t.feed(input, table),
+            Tokenizer::Delimited(t) => Separator::Byte(t.delimiter),
+            Tokenizer::Whitespace(_) => Separator::Whitespace,
         }
     }
 
-    fn finish(&mut self, table: &mut TableBuilder) -> Result<()> {
+    /// Whether no record is half read (so the fast path may take the next line).
+    fn between_records(&self) -> bool {
         match self {
-            Tokenizer::Delimited(t) => t.feed(&[], table),
-            Tokenizer::Whitespace(t) => t.finish(table),
+            Tokenizer::Delimited(t) => !t.mid_record,
+            Tokenizer::Whitespace(t) => t.partial.is_empty(),
+        }
+    }
+
+    /// Reads up to the end of one record; returns the bytes consumed.
+    fn feed_record(
+        &mut self,
+        input: &[u8],
+        table: &mut TableBuilder,
+        line: &mut u64,
+    ) -> Result<usize> {
+        match self {
+            Tokenizer::Delimited(t) => t.feed_record(input, table, line),
+            Tokenizer::Whitespace(t) => t.feed_record(input, table, line),
+        }
+    }
+
+    fn finish(&mut self, table: &mut TableBuilder, line: &mut u64) -> Result<()> {
+        match self {
+            Tokenizer::Delimited(t) => t.finish(table, line),
+            Tokenizer::Whitespace(t) => t.finish(table, line),
         }
     }
 }
@@ -299,11 +410,14 @@ impl Tokenizer {
 /// `ends` (csv-core writes them as if `out` were one contiguous buffer).
 struct Delimited {
     reader: csv_core::Reader,
+    delimiter: u8,
     out: Vec<u8>,
     out_len: usize,
     ends: Vec<usize>,
     ends_len: usize,
     fields: Vec<Range<usize>>,
+    /// csv-core has consumed bytes since its last record (it may be inside one).
+    mid_record: bool,
 }
 
 impl std::fmt::Debug for Delimited {
@@ -320,46 +434,85 @@ impl Delimited {
             .build();
         Delimited {
             reader,
+            delimiter,
             out: vec![0; 1024],
             out_len: 0,
             ends: vec![0; 16],
             ends_len: 0,
             fields: Vec::new(),
+            mid_record: false,
         }
     }
 
-    /// An empty `input` means the end of the data.
-    fn feed(&mut self, mut input: &[u8], table: &mut TableBuilder) -> Result<()> {
-        use csv_core::ReadRecordResult as R;
+    fn feed_record(
+        &mut self,
+        input: &[u8],
+        table: &mut TableBuilder,
+        line: &mut u64,
+    ) -> Result<usize> {
+        let mut used = 0;
         loop {
-            let (result, nin, nout, nends) = self.reader.read_record(
-                input,
-                &mut self.out[self.out_len..],
-                &mut self.ends[self.ends_len..],
-            );
-            let consumed = &input[..nin];
-            input = &input[nin..];
-            self.out_len += nout;
-            self.ends_len += nends;
-            match result {
-                R::InputEmpty | R::End => return Ok(()),
-                R::OutputFull => self.out.resize(self.out.len() * 2, 0),
-                R::OutputEndsFull => self.ends.resize(self.ends.len() * 2, 0),
-                R::Record => {
-                    // `line()` is the 1-based line being read: past the '\n' that ended this
-                    // record, still on it when '\r' or the end of the input ended it.
-                    let line = self.reader.line() - u64::from(consumed.last() == Some(&b'\n'));
-                    self.fields.clear();
-                    let mut start = 0;
-                    for &end in &self.ends[..self.ends_len] {
-                        self.fields.push(start..end);
-                        start = end;
-                    }
-                    let result = table.record(&self.out[..self.out_len], &self.fields, line);
-                    self.out_len = 0;
-                    self.ends_len = 0;
-                    result?;
+            let (done, n) = self.step(&input[used..], table, line)?;
+            used += n;
+            if done || used == input.len() {
+                return Ok(used);
+            }
+        }
+    }
+
+    fn finish(&mut self, table: &mut TableBuilder, line: &mut u64) -> Result<()> {
+        // An empty input tells csv-core the data ended; it may complete one last record.
+        while !self.step(&[], table, line)?.0 {}
+        Ok(())
+    }
+
+    /// One call of csv-core; returns (a record ended or the input is over, bytes consumed).
+    fn step(
+        &mut self,
+        input: &[u8],
+        table: &mut TableBuilder,
+        line: &mut u64,
+    ) -> Result<(bool, usize)> {
+        use csv_core::ReadRecordResult as R;
+        let (result, nin, nout, nends) = self.reader.read_record(
+            input,
+            &mut self.out[self.out_len..],
+            &mut self.ends[self.ends_len..],
+        );
+        let consumed = &input[..nin];
+        let newlines = memchr::memchr_iter(b'\n', consumed).count() as u64;
+        *line += newlines;
+        self.out_len += nout;
+        self.ends_len += nends;
+        match result {
+            R::InputEmpty => {
+                self.mid_record = true;
+                Ok((input.is_empty(), nin))
+            }
+            R::End => Ok((true, nin)),
+            R::OutputFull => {
+                self.out.resize(self.out.len() * 2, 0);
+                Ok((false, nin))
+            }
+            R::OutputEndsFull => {
+                self.ends.resize(self.ends.len() * 2, 0);
+                Ok((false, nin))
+            }
+            R::Record => {
+                // A record ended by '\n' is on the line that newline closes; one ended by '\r'
+                // or by the end of the input is on the line after the last counted newline.
+                let record_line = *line + u64::from(consumed.last() != Some(&b'\n'));
+                self.fields.clear();
+                let mut start = 0;
+                for &end in &self.ends[..self.ends_len] {
+                    self.fields.push(start..end);
+                    start = end;
                 }
+                let result = table.record(&self.out[..self.out_len], &self.fields, record_line);
+                self.out_len = 0;
+                self.ends_len = 0;
+                self.mid_record = false;
+                result.map(|()| (true, nin))
             }
         }
     }
@@ -371,7 +524,6 @@ struct WhitespaceLines {
     comment: Option<u8>,
     /// The unfinished last line of the previous chunk.
     partial: Vec<u8>,
-    line: u64,
     fields: Vec<Range<usize>>,
 }
 
@@ -380,37 +532,40 @@ impl WhitespaceLines {
         WhitespaceLines {
             comment,
             partial: Vec::new(),
-            line: 0,
             fields: Vec::new(),
         }
     }
 
-    fn feed(&mut self, input: &[u8], table: &mut TableBuilder) -> Result<()> {
-        let mut rest = input;
-        while let Some(i) = memchr::memchr(b'\n', rest) {
-            if self.partial.is_empty() {
-                self.line(&rest[..i], table)?;
-            } else {
-                let mut joined = std::mem::take(&mut self.partial);
-                joined.extend_from_slice(&rest[..i]);
-                self.line(&joined, table)?;
-            }
-            rest = &rest[i + 1..];
+    fn feed_record(
+        &mut self,
+        input: &[u8],
+        table: &mut TableBuilder,
+        line: &mut u64,
+    ) -> Result<usize> {
+        let Some(i) = memchr::memchr(b'\n', input) else {
+            self.partial.extend_from_slice(input);
+            return Ok(input.len());
+        };
+        *line += 1;
+        if self.partial.is_empty() {
+            self.line(&input[..i], table, *line)?;
+        } else {
+            let mut joined = std::mem::take(&mut self.partial);
+            joined.extend_from_slice(&input[..i]);
+            self.line(&joined, table, *line)?;
         }
-        self.partial.extend_from_slice(rest);
-        Ok(())
+        Ok(i + 1)
     }
 
-    fn finish(&mut self, table: &mut TableBuilder) -> Result<()> {
+    fn finish(&mut self, table: &mut TableBuilder, line: &mut u64) -> Result<()> {
         if self.partial.is_empty() {
             return Ok(());
         }
         let last = std::mem::take(&mut self.partial);
-        self.line(&last, table)
+        self.line(&last, table, *line + 1)
     }
 
-    fn line(&mut self, text: &[u8], table: &mut TableBuilder) -> Result<()> {
-        self.line += 1;
+    fn line(&mut self, text: &[u8], table: &mut TableBuilder, line: u64) -> Result<()> {
         if text.trim_ascii().is_empty() || self.comment.is_some_and(|c| text.first() == Some(&c)) {
             return Ok(());
         }
@@ -429,7 +584,7 @@ impl WhitespaceLines {
         if let Some(s) = start {
             self.fields.push(s..text.len());
         }
-        table.record(text, &self.fields, self.line)
+        table.record(text, &self.fields, line)
     }
 }
 
@@ -450,28 +605,86 @@ const TIME_NAMES: [&str; 10] = [
 /// At most this many rows are listed in one warning.
 const LISTED_ROWS: usize = 5;
 
+/// Rows read before the size hint is turned into a reservation.
+const ROWS_BEFORE_ESTIMATE: usize = 1024;
+
+/// Bytes the fast path takes at a time until the reservation is made.
+const ESTIMATE_WINDOW: usize = 64 * 1024;
+
 /// Turns records into columns, deciding the header on the first record.
 #[derive(Debug)]
 struct TableBuilder {
     header: Option<bool>,
+    on_bad_row: BadRows,
+    time_column: TimeColumn,
+    size_hint: Option<usize>,
+    reserved: bool,
     names: Vec<String>,
     columns: Vec<Vec<f64>>,
     /// Fields per row, fixed by the first record.
     width: Option<usize>,
     first: &'static str,
+    /// Byte offset where the data rows start (after the header), for the size estimate.
+    data_start: Option<usize>,
+    /// Lines of the rows skipped under [`BadRows::Skip`] (the first few) and their count.
+    skipped_lines: Vec<u64>,
+    skipped: usize,
+    /// Scratch for the values of one row.
+    row: Vec<f64>,
 }
 
 impl TableBuilder {
-    fn new(header: Option<bool>) -> Self {
+    fn new(options: &CsvOptions) -> Self {
         TableBuilder {
-            header,
+            header: options.header,
+            on_bad_row: options.on_bad_row,
+            time_column: options.time_column.clone(),
+            size_hint: options.size_hint,
+            reserved: false,
             names: Vec::new(),
             columns: Vec::new(),
             width: None,
             first: "first row",
+            data_start: None,
+            skipped_lines: Vec::new(),
+            skipped: 0,
+            row: Vec::new(),
         }
     }
 
+    fn rows(&self) -> usize {
+        self.columns.first().map_or(0, Vec::len)
+    }
+
+    /// A row of `width` values (the fast path has checked the width).
+    #[inline]
+    fn push_row(&mut self, values: &[f64]) {
+        for (column, &v) in self.columns.iter_mut().zip(values) {
+            column.push(v);
+        }
+    }
+
+    /// Once enough rows are read, reserves each column for the rows the size hint implies
+    /// (2 % over, so one reservation usually suffices; past it the Vec grows as usual).
+    fn reserve_for(&mut self, consumed: usize) {
+        let rows = self.rows();
+        if self.reserved || rows < ROWS_BEFORE_ESTIMATE {
+            return;
+        }
+        self.reserved = true;
+        let (Some(total), Some(start)) = (self.size_hint, self.data_start) else {
+            return;
+        };
+        let per_row = consumed.saturating_sub(start) as f64 / rows as f64;
+        if per_row > 0.0 {
+            let expected = (total.saturating_sub(start) as f64 / per_row * 1.02) as usize + 16;
+            for column in &mut self.columns {
+                column.reserve_exact(expected.saturating_sub(column.len()));
+            }
+        }
+    }
+
+    /// One record of the general path, on 1-based line `line`.
     fn record(&mut self, bytes: &[u8], fields: &[Range<usize>], line: u64) -> Result<()> {
         // One trailing delimiter at the end of a line ("1,2,") is not an extra column: an empty
         // last field is dropped from the first record, and from a later one only when it makes
@@ -489,6 +702,27 @@ impl TableBuilder {
         let Some(width) = self.width else {
             return self.first_record(bytes, fields, line);
         };
+        match self.data_row(bytes, fields, line, width) {
+            Err(Error::BadCell { .. } | Error::RaggedRow { .. } | Error::NotUtf8 { .. })
+                if self.on_bad_row == BadRows::Skip =>
+            {
+                self.skipped += 1;
+                if self.skipped_lines.len() < LISTED_ROWS {
+                    self.skipped_lines.push(line);
+                }
+                Ok(())
+            }
+            result => result,
+        }
+    }
+
+    fn data_row(
+        &mut self,
+        bytes: &[u8],
+        fields: &[Range<usize>],
+        line: u64,
+        width: usize,
+    ) -> Result<()> {
         if fields.len() != width {
             return Err(Error::RaggedRow {
                 line,
@@ -497,10 +731,19 @@ impl TableBuilder {
                 first: self.first,
             });
         }
+        let mut row = std::mem::take(&mut self.row);
+        row.clear();
         for (column, field) in fields.iter().enumerate() {
-            let value = self.cell(&bytes[field.clone()], line, column)?;
-            self.columns[column].push(value);
+            match self.cell(&bytes[field.clone()], line, column) {
+                Ok(v) => row.push(v),
+                Err(e) => {
+                    self.row = row;
+                    return Err(e);
+                }
+            }
         }
+        self.push_row(&row);
+        self.row = row;
         Ok(())
     }
 
@@ -547,12 +790,46 @@ impl TableBuilder {
         let Some(width) = self.width else {
             return Err(Error::EmptyInput);
         };
-        let rows = self.columns.first().map_or(0, Vec::len);
+        let rows = self.rows();
         if rows == 0 {
             return Err(Error::NoDataRows { columns: width });
         }
-        let time_column = self.names.iter().position(|n| is_time_name(n));
         let mut warnings = Vec::new();
+        if self.skipped > 0 {
+            let lines: Vec<String> = self.skipped_lines.iter().map(u64::to_string).collect();
+            let more = self.skipped - self.skipped_lines.len();
+            let more = if more > 0 {
+                format!(" and {more} more")
+            } else {
+                String::new()
+            };
+            warnings.push(format!(
+                "skipped {} bad row{} (line{} {}{more})",
+                self.skipped,
+                if self.skipped == 1 { "" } else { "s" },
+                if self.skipped == 1 { "" } else { "s" },
+                lines.join(", "),
+            ));
+        }
+        let time_column = match &self.time_column {
+            TimeColumn::ByName => self.names.iter().position(|n| is_time_name(n)),
+            TimeColumn::Named(name) => {
+                Some(self.names.iter().position(|n| n == name).ok_or_else(|| {
+                    Error::InvalidOption {
+                        name: "timeColumn".into(),
+                        message: format!(
+                            "no column is named {name:?} (columns: {})",
+                            self.names.join(", ")
+                        ),
+                    }
+                })?)
+            }
+            TimeColumn::FirstIncreasing => self
+                .columns
+                .iter()
+                .position(|c| c.len() >= 2 && c.windows(2).all(|w| w[1] > w[0])),
+            TimeColumn::Off => None,
+        };
         let sample_rate =
             time_column.and_then(|i| sample_rate(&self.names[i], &self.columns[i], &mut warnings));
         Ok(CsvTable {
@@ -588,65 +865,89 @@ fn sample_rate(name: &str, t: &[f64], warnings: &mut Vec<String>) -> Option<f64>
     if t.len() < 2 {
         return None;
     }
-    let steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
-    // Data row k+1 (1-based) is the second sample of step k; the report names that row.
-    let rows_where = |pred: &dyn Fn(f64) -> bool| -> Vec<usize> {
-        steps
-            .iter()
-            .enumerate()
-            .filter(|&(_, &s)| pred(s))
-            .map(|(k, _)| k + 2)
-            .collect()
+    let mean_step = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
+    // The common case in one pass: when every step is within 1 % of the smallest, the median is
+    // too, so there is no gap and no irregular step to report.
+    let (min, max) = t
+        .windows(2)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), w| {
+            let s = w[1] - w[0];
+            (lo.min(s), hi.max(s))
+        });
+    if min > 0.0 && max <= 1.01 * min {
+        return Some(1.0 / mean_step);
+    }
+    let mut steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+    let backwards = Rows::where_step(&steps, |s| s <= 0.0);
+    if backwards.count > 0 {
+        warnings.push(format!(
+            "time column `{name}` does not increase at {backwards}; no sample rate was derived"
+        ));
+        return None;
+    }
+    let median = {
+        // O(n) selection on a copy; `steps` keeps its order for the row numbers.
+        let mut sorted = steps.clone();
+        let middle = sorted.len() / 2;
+        *sorted.select_nth_unstable_by(middle, f64::total_cmp).1
     };
-    let backwards = rows_where(&|s| s <= 0.0);
-    if !backwards.is_empty() {
+    let gaps = Rows::where_step(&steps, |s| s > 1.5 * median);
+    if gaps.count > 0 {
         warnings.push(format!(
-            "time column `{name}` does not increase at {}; no sample rate was derived",
-            list_rows(&backwards)
+            "time column `{name}` has gaps (a step over 1.5 × the median step {median}) at \
+             {gaps}; no sample rate was derived"
         ));
         return None;
     }
-    let mut sorted = steps.clone();
-    sorted.sort_by(f64::total_cmp);
-    let median = sorted[sorted.len() / 2];
-    let gaps = rows_where(&|s| s > 1.5 * median);
-    if !gaps.is_empty() {
+    let irregular = Rows::where_step(&steps, |s| (s - median).abs() > 0.01 * median);
+    if irregular.count > 0 {
+        for s in &mut steps {
+            *s = (*s - median).abs() / median;
+        }
+        let worst = steps.iter().copied().fold(0.0, f64::max);
         warnings.push(format!(
-            "time column `{name}` has gaps (a step over 1.5 × the median step {median}) at {}; \
-             no sample rate was derived",
-            list_rows(&gaps)
-        ));
-        return None;
-    }
-    let mean_step = (t[t.len() - 1] - t[0]) / steps.len() as f64;
-    let irregular = rows_where(&|s| (s - median).abs() > 0.01 * median);
-    if !irregular.is_empty() {
-        let worst = steps
-            .iter()
-            .map(|s| (s - median).abs() / median)
-            .fold(0.0, f64::max);
-        warnings.push(format!(
-            "time column `{name}` has irregular steps (up to {:.1} % off the median) at {}; \
-             the sample rate is 1 / mean step",
-            100.0 * worst,
-            list_rows(&irregular)
+            "time column `{name}` has irregular steps (up to {:.1} % off the median) at \
+             {irregular}; the sample rate is 1 / mean step",
+            100.0 * worst
         ));
     }
     Some(1.0 / mean_step)
 }
 
-fn list_rows(rows: &[usize]) -> String {
-    let shown: Vec<String> = rows
-        .iter()
-        .take(LISTED_ROWS)
-        .map(usize::to_string)
-        .collect();
-    let more = rows.len().saturating_sub(LISTED_ROWS);
-    let noun = if rows.len() == 1 { "row" } else { "rows" };
-    if more > 0 {
-        format!("{noun} {} and {more} more", shown.join(", "))
-    } else {
-        format!("{noun} {}", shown.join(", "))
+/// The data rows where something holds: the first few, and how many in all.
+struct Rows {
+    first: Vec<usize>,
+    count: usize,
+}
+
+impl Rows {
+    /// Rows whose step from the previous row satisfies `pred` (step k ends at data row k + 2).
+    fn where_step(steps: &[f64], pred: impl Fn(f64) -> bool) -> Rows {
+        let mut rows = Rows {
+            first: Vec::new(),
+            count: 0,
+        };
+        for (k, &s) in steps.iter().enumerate() {
+            if pred(s) {
+                rows.count += 1;
+                if rows.first.len() < LISTED_ROWS {
+                    rows.first.push(k + 2);
+                }
+            }
+        }
+        rows
+    }
+}
+
+impl std::fmt::Display for Rows {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let shown: Vec<String> = self.first.iter().map(usize::to_string).collect();
+        let noun = if self.count == 1 { "row" } else { "rows" };
+        write!(f, "{noun} {}", shown.join(", "))?;
+        if self.count > self.first.len() {
+            write!(f, " and {} more", self.count - self.first.len())?;
+        }
+        Ok(())
     }
 }
 
@@ -774,6 +1075,7 @@ mod tests {
             delimiter: Some(Delimiter::Byte(b'|')),
             header: Some(false),
             comment: None,
+            ..CsvOptions::default()
         };
         let t = parse_csv(b"1|2\n3|4\n", options).unwrap();
         assert_eq!(t.columns, ["col1", "col2"]);
@@ -805,6 +1107,62 @@ mod tests {
         let t = parse("t,x\n0,1\n0.1,1\n0.205,1\n0.3,1\n").unwrap();
         assert!((t.sample_rate.unwrap() - 10.0).abs() < 1e-9);
         assert!(t.warnings[0].contains("irregular"), "{:?}", t.warnings);
+    }
+
+    #[test]
+    fn bad_rows_can_be_skipped_and_are_counted() {
+        let options = CsvOptions {
+            on_bad_row: BadRows::Skip,
+            ..CsvOptions::default()
+        };
+        let t = parse_csv(b"a,b\n1,2\n3,x\n4\n5,6\n", options).unwrap();
+        assert_eq!(t.data, vec![vec![1.0, 5.0], vec![2.0, 6.0]]);
+        assert_eq!(t.warnings, ["skipped 2 bad rows (lines 3, 4)"]);
+    }
+
+    #[test]
+    fn time_column_by_name_by_monotonicity_or_off() {
+        let text = b"x,tick\n5,0\n4,2\n3,4\n";
+        let t = parse_csv(text, CsvOptions::default()).unwrap();
+        assert_eq!((t.time_column, t.sample_rate), (None, None));
+        let first = CsvOptions {
+            time_column: TimeColumn::FirstIncreasing,
+            ..CsvOptions::default()
+        };
+        let t = parse_csv(text, first).unwrap();
+        assert_eq!((t.time_column, t.sample_rate), (Some(1), Some(0.5)));
+        let named = CsvOptions {
+            time_column: TimeColumn::Named("tick".into()),
+            ..CsvOptions::default()
+        };
+        assert_eq!(parse_csv(text, named).unwrap().time_column, Some(1));
+        let missing = CsvOptions {
+            time_column: TimeColumn::Named("t".into()),
+            ..CsvOptions::default()
+        };
+        let e = parse_csv(text, missing).unwrap_err();
+        assert!(e.to_string().contains("no column is named \"t\""), "{e}");
+        let off = CsvOptions {
+            time_column: TimeColumn::Off,
+            ..CsvOptions::default()
+        };
+        assert_eq!(
+            parse_csv(b"t,x\n0,1\n1,2\n", off).unwrap().sample_rate,
+            None
+        );
+    }
+
+    #[test]
+    fn size_hint_reserves_once() {
+        let mut text = String::from("t,x\n");
+        for i in 0..40_000 {
+            text.push_str(&format!("{i:06},{}\n", i % 7));
+        }
+        let t = parse_csv(text.as_bytes(), CsvOptions::default()).unwrap();
+        assert_eq!(t.rows, 40_000);
+        // Doubling would leave 65536; the estimate from the first rows is a little over.
+        let capacity = t.data[1].capacity();
+        assert!((40_000..=42_000).contains(&capacity), "capacity {capacity}");
     }
 
     #[test]

@@ -4,7 +4,7 @@
 // Needs www/pkg/ built (make build). Screenshots go to target/e2e/.
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { mkdir } from 'node:fs/promises';
+import { mkdir, writeFile } from 'node:fs/promises';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
 import { startServer } from '../../tools/serve.mjs';
@@ -103,6 +103,16 @@ test('a CSV chosen in the file input shows its true mean and variance', async ()
   const report = await page.evaluate(() => window.gyrokit.report);
   assert.equal(report.table.rows, 500);
   assert.deepEqual(report.table.columns, ['time', 'Gyro X [deg/h]', 'Gyro Y [deg/h]']);
+
+  // Choosing the same file from disk twice (after editing it, say) loads it twice.
+  const onDisk = `${shots}same.csv`;
+  await writeFile(onDisk, csv);
+  for (let i = 0; i < 2; i++) {
+    await page.evaluate(() => { window.previousReport = window.gyrokit.report; });
+    await page.setInputFiles('#file', onDisk);
+    await page.waitForFunction(() => window.gyrokit.report !== window.previousReport
+      && document.body.dataset.state === 'done', null, { timeout: 5000 });
+  }
 
   await page.screenshot({ path: `${shots}page-done.png`, fullPage: true });
   assert.deepEqual(problems.console, []);
