@@ -3,6 +3,7 @@
 #   make demo    build www/pkg/ and serve www/ at http://127.0.0.1:$(PORT)/
 #   make build   build www/pkg/ only (wasm-pack --target web, release, wasm-opt)
 #   make test    format, lints, native + doc tests, browser tests, end-to-end page test
+#   make bench   gyrokit (wasm under node) against the Python tools, side by side
 SHELL := /bin/bash
 .SHELLFLAGS := -eu -o pipefail -c
 PORT ?= 8000
@@ -13,7 +14,10 @@ export PATH := $(HOME)/.cargo/bin:$(PATH)
 WASM_BINDGEN_VERSION = $(shell awk '/^name = "wasm-bindgen"$$/ { getline; gsub(/[^0-9.]/, ""); print }' Cargo.lock)
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: demo build test tools browser-tools clean
+.PHONY: demo build test bench tools browser-tools bench-tools clean
+
+BENCH := target/bench
+PYTHON := $(BENCH)/venv/bin/python
 
 demo: build
 	node tools/serve.mjs www $(PORT)
@@ -29,6 +33,16 @@ test: tools browser-tools
 	CHROMEDRIVER=$(CHROMEDRIVER) wasm-pack test --headless --chrome -- --test web
 	$(MAKE) --no-print-directory build
 	node --test tests/e2e/
+
+bench: tools bench-tools
+	wasm-pack build --release --target nodejs --out-dir target/pkg-node
+	$(PYTHON) benches/make_inputs.py $(BENCH)/gyro-100mb.csv
+	node benches/csv_read.mjs $(BENCH)/gyro-100mb.csv $(PYTHON) | tee $(BENCH)/csv.txt
+
+# The Python reference tools for the benchmarks, in a virtual environment of their own.
+bench-tools:
+	@[ -x $(PYTHON) ] || python3 -m venv $(BENCH)/venv
+	@$(PYTHON) -c 'import numpy, pandas' 2>/dev/null || $(PYTHON) -m pip install --quiet numpy pandas
 
 # The Rust side: rustfmt, clippy, the wasm32 target, wasm-pack, the wasm-bindgen CLI, wasm-opt.
 tools:
