@@ -108,9 +108,34 @@ pub fn acf(x: &[f64], nlags: usize) -> Result<Correlogram> {
 pub fn pacf(x: &[f64], nlags: usize) -> Result<Correlogram> {
     let gamma = correlation_input("pacf(x)", x, nlags, (x.len() / 2).saturating_sub(1))?;
     let mut values = vec![1.0];
-    let mut phi: Vec<f64> = Vec::with_capacity(nlags);
+    values.extend(durbin_levinson(&gamma, nlags).partial);
+    let z = normal_quantile_two_sided(0.05);
+    let half_width = z / (x.len() as f64).sqrt();
+    let band = (0..=nlags)
+        .map(|k| if k == 0 { 0.0 } else { half_width })
+        .collect();
+    Ok(Correlogram { values, band })
+}
+
+/// What Durbin–Levinson gives for order k from `γ(0..=k)`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Levinson {
+    /// The Yule–Walker AR(k) coefficients φ₁…φ_k.
+    pub phi: Vec<f64>,
+    /// The partial autocorrelations at lags 1…k (the last coefficient of each order).
+    pub partial: Vec<f64>,
+    /// The innovation variance of the AR(k) fit, `γ(0) Π (1 - a_j²)`.
+    pub variance: f64,
+}
+
+/// Durbin–Levinson: solves the Yule–Walker equations `Σ_j φ_j γ(|i-j|) = γ(i)` for orders
+/// 1…k in O(k²), `a_k = (γ(k) - Σ_{j<k} φ_j γ(k-j)) / v_{k-1}`, `φ_j ← φ_j - a_k φ_{k-j}`,
+/// `v_k = v_{k-1}(1 - a_k²)`.
+pub fn durbin_levinson(gamma: &[f64], order: usize) -> Levinson {
+    let mut phi: Vec<f64> = Vec::with_capacity(order);
+    let mut partial = Vec::with_capacity(order);
     let mut variance = gamma[0];
-    for k in 1..=nlags {
+    for k in 1..=order {
         let num = gamma[k] - (1..k).map(|j| phi[j - 1] * gamma[k - j]).sum::<f64>();
         let a = num / variance;
         let previous = phi.clone();
@@ -118,15 +143,24 @@ pub fn pacf(x: &[f64], nlags: usize) -> Result<Correlogram> {
             phi[j - 1] = previous[j - 1] - a * previous[k - j - 1];
         }
         phi.push(a);
+        partial.push(a);
         variance *= 1.0 - a * a;
-        values.push(a);
     }
-    let z = normal_quantile_two_sided(0.05);
-    let half_width = z / (x.len() as f64).sqrt();
-    let band = (0..=nlags)
-        .map(|k| if k == 0 { 0.0 } else { half_width })
-        .collect();
-    Ok(Correlogram { values, band })
+    Levinson {
+        phi,
+        partial,
+        variance,
+    }
+}
+
+/// Yule–Walker AR(`order`) coefficients of the demeaned series from its biased autocovariance
+/// (statsmodels `yule_walker(x, order, method='mle')`), and the innovation variance.
+///
+/// # Errors
+/// [`Error::InvalidInput`] for a series too short for the order, non-finite or constant.
+pub fn yule_walker(x: &[f64], order: usize) -> Result<Levinson> {
+    let gamma = correlation_input("yule_walker(x)", x, order, x.len().saturating_sub(1))?;
+    Ok(durbin_levinson(&gamma, order))
 }
 
 /// Checks `nlags <= max_lag` and that `x` is not constant; returns `γ(0..=nlags)`.

@@ -5,8 +5,11 @@
 pub mod correlation;
 pub mod diagnostics;
 pub(crate) mod ols;
+pub(crate) use ols::LeastSquares;
 pub mod unit_root;
 
-pub use correlation::{acf, autocovariance, pacf, Correlogram};
+pub use correlation::{
+    acf, autocovariance, durbin_levinson, pacf, yule_walker, Correlogram, Levinson,
+};
 pub use diagnostics::{jarque_bera, ljung_box, JarqueBera, LjungBox};
 pub use unit_root::{adf_test, kpss_test, AdfOptions, AdfResult, AutoLag, KpssLags, KpssResult};

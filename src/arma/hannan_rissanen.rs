@@ -1,0 +1,136 @@
+//! The paper's long-AR residual method (Hannan–Rissanen), eqs. (2)–(4).
+//!
+//! 1. A long AR(m) is fitted (eq. 2): by Yule–Walker on the demeaned series (statsmodels'
+//!    `hannan_rissanen`, always stationary) or by least squares (the paper's wording).
+//! 2. Its residuals `ε̂(k) = x(k) - Σ_{i≤m} a_i x(k-i)`, k ≥ m, estimate the driving noise (eq. 3).
+//! 3. `x(k)` is regressed on `x(k-1..k-p)` and `ε̂(k-1..k-q)` for k ≥ m + q, without a constant
+//!    (eq. 4), by batch least squares, or by recursive least squares started exactly from the
+//!    batch fit of its first rows (then both end at the same estimate). `σ² = SSR/(n_obs - p - q)`.
+//!
+//! With `q = 0` the method is the AR(p) least-squares fit; with `p = q = 0`, `σ²` is the
+//! variance of x. Matches statsmodels `hannan_rissanen(x, ar_order=p, ma_order=q,
+//! initial_ar_order=m, unbiased=False, demean=False)`.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::arma::{ArmaFit, ArmaSpec, LongArMethod, Method};
+use crate::error::{Error, Result};
+use crate::stats::{yule_walker, LeastSquares};
+
+/// Fits `spec` (its method `HannanRissanen` or `Rls`) to `x`, already checked and centred.
+///
+/// # Errors
+/// [`Error::InvalidInput`] when a regression is singular.
+pub fn fit(x: &[f64], spec: &ArmaSpec) -> Result<ArmaFit> {
+    let (p, q) = (spec.p, spec.q);
+    let n = x.len();
+    if p == 0 && q == 0 {
+        let m = crate::series::mean(x);
+        let sigma2 = x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / n as f64;
+        return Ok(result(
+            Vec::new(),
+            Vec::new(),
+            sigma2,
+            x.to_vec(),
+            spec.method,
+        ));
+    }
+    // The residuals ε̂ of the long AR, indexed from `start`: ε̂[t - start] for t ≥ start.
+    let (start, eps) = if q == 0 {
+        (0, Vec::new())
+    } else {
+        let m = spec.long_ar_order_for(n);
+        let a = match spec.long_ar_method {
+            LongArMethod::YuleWalker => yule_walker(x, m)?.phi,
+            LongArMethod::Ols => {
+                let mut ls = LeastSquares::new(m);
+                for t in m..n {
+                    let row: Vec<f64> = (1..=m).map(|i| x[t - i]).collect();
+                    ls.push(&row, x[t]);
+                }
+                ls.finish()?.fit().coefficients
+            }
+        };
+        let eps = (m..n)
+            .map(|t| x[t] - (1..=m).map(|i| a[i - 1] * x[t - i]).sum::<f64>())
+            .collect();
+        (m, eps)
+    };
+    let first = if q == 0 { p } else { start + q };
+    let row = |t: usize| -> Vec<f64> {
+        let mut h: Vec<f64> = (1..=p).map(|i| x[t - i]).collect();
+        h.extend((1..=q).map(|j| eps[t - j - start]));
+        h
+    };
+    let k = p + q;
+    let beta = match spec.method {
+        Method::Rls => recursive_least_squares(first..n, k, &row, x)?,
+        _ => {
+            let mut ls = LeastSquares::new(k);
+            for (t, &y) in x.iter().enumerate().skip(first) {
+                ls.push(&row(t), y);
+            }
+            ls.finish()?.fit().coefficients
+        }
+    };
+    let residuals: Vec<f64> = (first..n)
+        .map(|t| x[t] - row(t).iter().zip(&beta).map(|(h, b)| h * b).sum::<f64>())
+        .collect();
+    let sigma2 = residuals.iter().map(|e| e * e).sum::<f64>() / (residuals.len() - k) as f64;
+    Ok(result(
+        beta[..p].to_vec(),
+        beta[p..].to_vec(),
+        sigma2,
+        residuals,
+        spec.method,
+    ))
+}
+
+fn result(ar: Vec<f64>, ma: Vec<f64>, sigma2: f64, residuals: Vec<f64>, method: Method) -> ArmaFit {
+    ArmaFit {
+        ar,
+        ma,
+        sigma2,
+        log_likelihood: f64::NAN,
+        aic: f64::NAN,
+        bic: f64::NAN,
+        std_errors: None,
+        mean: None,
+        residuals,
+        converged: true,
+        message: None,
+        method,
+    }
+}
+
+/// Recursive least squares over rows `h(t)`, `y = x[t]`: the first `2k` rows are fitted in a
+/// batch (`θ = (HᵀH)⁻¹Hᵀy`, `P = (HᵀH)⁻¹`), then each row updates
+/// `g = P h / (1 + hᵀ P h)`, `θ ← θ + g (y - hᵀθ)`, `P ← P - g hᵀ P` (kept symmetric).
+/// Started so, the recursion is exact: it ends at the batch estimate of all rows.
+fn recursive_least_squares(
+    rows: std::ops::Range<usize>,
+    k: usize,
+    row: &dyn Fn(usize) -> Vec<f64>,
+    x: &[f64],
+) -> Result<Vec<f64>> {
+    let init = (2 * k).min(rows.len());
+    let h0 = DMatrix::from_fn(init, k, |i, j| row(rows.start + i)[j]);
+    let y0 = DVector::from_fn(init, |i, _| x[rows.start + i]);
+    let gram = h0.transpose() * &h0;
+    let mut p = gram.try_inverse().ok_or_else(|| Error::InvalidInput {
+        what: "recursive least squares",
+        message: "the first rows are singular; the series may be too regular".into(),
+    })?;
+    let mut theta = &p * (h0.transpose() * y0);
+    for (t, &y) in x.iter().enumerate().take(rows.end).skip(rows.start + init) {
+        let h = DVector::from_vec(row(t));
+        let ph = &p * &h;
+        let denominator = 1.0 + h.dot(&ph);
+        let g = &ph / denominator;
+        let error = y - h.dot(&theta);
+        theta += &g * error;
+        p -= &g * ph.transpose();
+        p = (&p + p.transpose()) * 0.5;
+    }
+    Ok(theta.iter().copied().collect())
+}

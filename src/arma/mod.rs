@@ -1,0 +1,270 @@
+//! ARMA(p, q) models: what the user asks for, what a fit produces, and the estimators.
+//!
+//! Convention (statsmodels and R): `x(k) = Σ φ_i x(k-i) + ε(k) + Σ θ_j ε(k-j)`, `ε ~ N(0, σ²)`;
+//! `ar` holds φ, `ma` holds θ. In this convention the paper's eq. (4) is
+//! `φ = (-0.5671, -0.2613, -0.0697)`, `θ₁ = -0.9963` (see `shared/paper/READING.md`).
+//!
+//! An [`ArmaSpec`] is checked against the data before anything is fitted ([`ArmaSpec::check`]);
+//! [`fit`] returns an [`ArmaFit`]. The estimators:
+//! - [`hannan_rissanen`]: the paper's long-AR residual method (eqs. 2–4), second stage by batch
+//!   least squares, or by recursive least squares ([`Method::Rls`]), which gives the same answer
+//!   at the end of the record;
+//! - exact Gaussian likelihood of any (φ, θ, σ²) by the Kalman filter of the exact state space
+//!   ([`state_space`]), reported for every fit so that AIC and BIC compare across methods.
+//!
+//! [`simulate`] draws seeded series, identical on every platform.
+
+pub mod hannan_rissanen;
+pub mod simulate;
+pub mod state_space;
+
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+use crate::series::check_series;
+
+/// An ARMA model: coefficients and innovation variance.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ArmaModel {
+    /// φ₁…φ_p.
+    pub ar: Vec<f64>,
+    /// θ₁…θ_q.
+    pub ma: Vec<f64>,
+    /// σ², the variance of ε.
+    pub sigma2: f64,
+}
+
+/// How the model is estimated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// Exact Gaussian maximum likelihood.
+    Mle,
+    /// Long-AR residuals, then least squares (the paper's eqs. 2–4).
+    HannanRissanen,
+    /// As `HannanRissanen`, the second stage by recursive least squares (the paper's wording).
+    Rls,
+}
+
+impl Method {
+    /// `'mle'`, `'hannan-rissanen'` or `'rls'`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidOption`] naming `method`.
+    pub fn from_name(name: &str) -> Result<Self> {
+        match name {
+            "mle" => Ok(Method::Mle),
+            "hannan-rissanen" => Ok(Method::HannanRissanen),
+            "rls" => Ok(Method::Rls),
+            _ => Err(Error::InvalidOption {
+                name: "method".into(),
+                message: format!("expected 'mle', 'hannan-rissanen' or 'rls', found {name:?}"),
+            }),
+        }
+    }
+}
+
+/// How the long autoregression of the residual methods is fitted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LongArMethod {
+    /// Yule–Walker on the demeaned series (statsmodels' `hannan_rissanen`; always stationary).
+    YuleWalker,
+    /// Least squares (the paper's wording).
+    Ols,
+}
+
+impl LongArMethod {
+    /// `'yule-walker'` or `'ols'`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidOption`] naming `longArMethod`.
+    pub fn from_name(name: &str) -> Result<Self> {
+        match name {
+            "yule-walker" => Ok(LongArMethod::YuleWalker),
+            "ols" => Ok(LongArMethod::Ols),
+            _ => Err(Error::InvalidOption {
+                name: "longArMethod".into(),
+                message: format!("expected 'yule-walker' or 'ols', found {name:?}"),
+            }),
+        }
+    }
+}
+
+/// What the user asks for.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct ArmaSpec {
+    /// AR order.
+    pub p: usize,
+    /// MA order.
+    pub q: usize,
+    /// Estimator.
+    pub method: Method,
+    /// Order of the long AR (residual methods); default `max(⌊ln² N⌋, 2 max(p, q))` as
+    /// statsmodels; the paper uses 6.
+    pub long_ar_order: Option<usize>,
+    /// How the long AR is fitted.
+    pub long_ar_method: LongArMethod,
+    /// Estimate a mean (and fit the model to `x - mean`).
+    pub include_mean: bool,
+}
+
+impl ArmaSpec {
+    /// ARMA(p, q) with the defaults: MLE, Yule–Walker long AR of the default order, no mean.
+    pub fn new(p: usize, q: usize) -> Self {
+        ArmaSpec {
+            p,
+            q,
+            method: Method::Mle,
+            long_ar_order: None,
+            long_ar_method: LongArMethod::YuleWalker,
+            include_mean: false,
+        }
+    }
+
+    /// The long-AR order used on `n` values.
+    pub fn long_ar_order_for(&self, n: usize) -> usize {
+        self.long_ar_order.unwrap_or_else(|| {
+            let ln = (n as f64).ln();
+            ((ln * ln).floor() as usize).max(2 * self.p.max(self.q))
+        })
+    }
+
+    /// Checks the spec against the data: finite values, not constant, enough of them.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] or [`Error::InvalidOption`] saying what does not fit.
+    pub fn check(&self, x: &[f64]) -> Result<()> {
+        const WHAT: &str = "fitArma(x)";
+        let k = self.p + self.q + 1 + usize::from(self.include_mean);
+        check_series(WHAT, x, 2)?;
+        if x.iter().all(|&v| v == x[0]) {
+            return Err(Error::InvalidInput {
+                what: WHAT,
+                message: "the series is constant: there is nothing to model".into(),
+            });
+        }
+        let needed = match self.method {
+            Method::Mle => 3 * k + 10,
+            Method::HannanRissanen | Method::Rls => {
+                let m = self.long_ar_order_for(x.len());
+                if self.q > 0 && m < self.p.max(self.q) {
+                    return Err(Error::InvalidOption {
+                        name: "longArOrder".into(),
+                        message: format!("{m} is below max(p, q) = {}", self.p.max(self.q)),
+                    });
+                }
+                m + self.q + k + 10
+            }
+        };
+        if x.len() < needed {
+            return Err(Error::InvalidInput {
+                what: WHAT,
+                message: format!(
+                    "ARMA({}, {}) by {:?} needs at least {needed} values, got {}",
+                    self.p,
+                    self.q,
+                    self.method,
+                    x.len()
+                ),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// What a fit produced.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct ArmaFit {
+    /// φ̂.
+    pub ar: Vec<f64>,
+    /// θ̂.
+    pub ma: Vec<f64>,
+    /// σ̂².
+    pub sigma2: f64,
+    /// Exact Gaussian log-likelihood at the estimate (NaN when the estimate is not stationary).
+    pub log_likelihood: f64,
+    /// `-2 logL + 2k`, k = p + q + 1 (+1 with a mean), as statsmodels counts.
+    pub aic: f64,
+    /// `-2 logL + k ln N`.
+    pub bic: f64,
+    /// Standard errors of (φ, θ, σ²) where the method gives them.
+    pub std_errors: Option<Vec<f64>>,
+    /// The estimated mean, with `include_mean`.
+    pub mean: Option<f64>,
+    /// The residuals the method defines (for the residual methods: those of the second stage).
+    #[serde(skip)]
+    pub residuals: Vec<f64>,
+    /// Whether the estimate is a proper one (converged; stationary and invertible).
+    pub converged: bool,
+    /// Why not, when `converged` is false.
+    pub message: Option<String>,
+    /// The method used.
+    pub method: Method,
+}
+
+impl ArmaFit {
+    /// The fitted model.
+    pub fn model(&self) -> ArmaModel {
+        ArmaModel {
+            ar: self.ar.clone(),
+            ma: self.ma.clone(),
+            sigma2: self.sigma2,
+        }
+    }
+}
+
+/// Fits `spec` to `x`.
+///
+/// # Errors
+/// As [`ArmaSpec::check`]; [`Error::InvalidOption`] for a method not available yet.
+pub fn fit(x: &[f64], spec: &ArmaSpec) -> Result<ArmaFit> {
+    spec.check(x)?;
+    let mean = spec.include_mean.then(|| crate::series::mean(x));
+    let centred: Vec<f64>;
+    let data = match mean {
+        Some(m) => {
+            centred = x.iter().map(|v| v - m).collect();
+            &centred[..]
+        }
+        None => x,
+    };
+    let mut fitted = match spec.method {
+        Method::HannanRissanen | Method::Rls => hannan_rissanen::fit(data, spec)?,
+        Method::Mle => {
+            return Err(Error::InvalidOption {
+                name: "method".into(),
+                message: "'mle' is not implemented yet; use 'hannan-rissanen' or 'rls'".into(),
+            })
+        }
+    };
+    fitted.mean = mean;
+    score(&mut fitted, data, spec);
+    Ok(fitted)
+}
+
+/// Fills the exact log-likelihood, AIC and BIC of a fit, and marks improper estimates.
+fn score(fit: &mut ArmaFit, x: &[f64], spec: &ArmaSpec) {
+    let k = (spec.p + spec.q + 1 + usize::from(spec.include_mean)) as f64;
+    let stationary = state_space::is_stationary(&fit.ar);
+    let invertible = state_space::is_invertible(&fit.ma);
+    fit.log_likelihood = match state_space::innovations(&fit.model(), x) {
+        Ok(inn) if stationary => inn.log_likelihood,
+        _ => f64::NAN,
+    };
+    fit.aic = -2.0 * fit.log_likelihood + 2.0 * k;
+    fit.bic = -2.0 * fit.log_likelihood + k * (x.len() as f64).ln();
+    if !stationary || !invertible {
+        fit.converged = false;
+        fit.message = Some(format!(
+            "the estimate is {}",
+            match (stationary, invertible) {
+                (false, false) => "neither stationary nor invertible",
+                (false, true) => "not stationary",
+                _ => "not invertible",
+            }
+        ));
+    }
+}

@@ -1,0 +1,305 @@
+//! The exact state space of an ARMA(p, q) process and its Gaussian likelihood.
+//!
+//! Harvey's form (the one statsmodels' SARIMAX uses), with `r = max(p, q + 1)`:
+//! `α_{t+1} = T α_t + R ε_{t+1}`, `x_t = Z α_t`, `ε ~ N(0, σ²)`, where `T` has φ₁…φ_r (zero past
+//! p) in its first column and ones on its superdiagonal, `R = [1, θ₁, …, θ_{r-1}]ᵀ` (zero past q)
+//! and `Z = [1, 0, …, 0]`. The state starts from its stationary distribution `N(0, P₀)`, `P₀` the
+//! solution of the discrete Lyapunov equation `P₀ = T P₀ Tᵀ + σ² R Rᵀ`.
+//!
+//! The Kalman filter on this form gives the innovations `v_t = x_t - x̂_{t|t-1}`, their variances
+//! `F_t`, and the exact log-likelihood `-½ Σ_t (ln 2π + ln F_t + v_t²/F_t)`. Once `F_t` has
+//! settled (relative change below 1e-13 for a few steps) the covariance recursion is frozen at its
+//! steady state, which is exact to that tolerance and removes the O(r²) work from the rest of the
+//! record. This is the likelihood the ARMA MLE maximises, and the filter that `kalman`'s `exact`
+//! method extends with measurement noise.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::arma::ArmaModel;
+use crate::error::{Error, Result};
+
+/// `|F_t - F_{t-1}| ≤ STEADY · F_t` for [`STEADY_RUN`] steps in a row counts as converged.
+const STEADY: f64 = 1e-13;
+const STEADY_RUN: usize = 5;
+
+/// The Harvey-form system matrices of an ARMA model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ArmaStateSpace {
+    /// State dimension `max(p, q + 1)`.
+    pub dim: usize,
+    /// First column of `T`: φ padded with zeros.
+    pub phi: Vec<f64>,
+    /// `R`: `[1, θ₁, …]` padded with zeros.
+    pub r: Vec<f64>,
+    /// Innovation variance σ².
+    pub sigma2: f64,
+}
+
+impl ArmaStateSpace {
+    /// The state space of `model`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] when the model is not stationary or σ² is not positive.
+    pub fn new(model: &ArmaModel) -> Result<Self> {
+        if !(model.sigma2 > 0.0 && model.sigma2.is_finite()) {
+            return Err(Error::InvalidInput {
+                what: "ARMA model",
+                message: format!("sigma2 must be positive, found {}", model.sigma2),
+            });
+        }
+        if !is_stationary(&model.ar) {
+            return Err(Error::InvalidInput {
+                what: "ARMA model",
+                message: format!("the AR part {:?} is not stationary", model.ar),
+            });
+        }
+        let dim = model.ar.len().max(model.ma.len() + 1);
+        let mut phi = model.ar.clone();
+        phi.resize(dim, 0.0);
+        let mut r = vec![1.0];
+        r.extend_from_slice(&model.ma);
+        r.resize(dim, 0.0);
+        Ok(ArmaStateSpace {
+            dim,
+            phi,
+            r,
+            sigma2: model.sigma2,
+        })
+    }
+
+    /// `T P Tᵀ` for a symmetric `P` (row-major, dim × dim), using T's structure.
+    fn t_p_tt(&self, p: &[f64], out: &mut [f64]) {
+        let n = self.dim;
+        let at = |i: usize, j: usize| if i < n && j < n { p[i * n + j] } else { 0.0 };
+        // (T P)_{ij} = φ_i P_{0j} + P_{i+1,j};  (T P Tᵀ)_{ij} = (TP)_{i0} φ_j + (TP)_{i,j+1}.
+        let tp = |i: usize, j: usize| self.phi[i] * at(0, j) + at(i + 1, j);
+        for i in 0..n {
+            for j in 0..n {
+                out[i * n + j] =
+                    tp(i, 0) * self.phi[j] + if j + 1 < n { tp(i, j + 1) } else { 0.0 };
+            }
+        }
+    }
+
+    /// The stationary covariance `P₀` (row-major), from `(I - T⊗T) vec P₀ = σ² vec(R Rᵀ)`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] when the system is singular (a unit root).
+    pub fn stationary_covariance(&self) -> Result<Vec<f64>> {
+        let n = self.dim;
+        let t = DMatrix::from_fn(n, n, |i, j| {
+            if j == 0 {
+                self.phi[i]
+            } else if j == i + 1 {
+                1.0
+            } else {
+                0.0
+            }
+        });
+        let kron = t.kronecker(&t);
+        let system = DMatrix::identity(n * n, n * n) - kron;
+        let rhs = DVector::from_fn(n * n, |k, _| self.sigma2 * self.r[k / n] * self.r[k % n]);
+        let solution = system.lu().solve(&rhs).ok_or_else(|| Error::InvalidInput {
+            what: "ARMA model",
+            message: "no stationary covariance (a root on the unit circle)".into(),
+        })?;
+        // vec is column-major in nalgebra's Kronecker convention; P₀ is symmetric either way.
+        let mut p = vec![0.0; n * n];
+        for i in 0..n {
+            for j in 0..n {
+                p[i * n + j] = 0.5 * (solution[j * n + i] + solution[i * n + j]);
+            }
+        }
+        Ok(p)
+    }
+}
+
+/// The innovations of the exact Kalman filter and the log-likelihood.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Innovations {
+    /// `v_t = x_t - x̂_{t|t-1}`.
+    pub innovations: Vec<f64>,
+    /// `F_t`, the variance of `v_t`.
+    pub variances: Vec<f64>,
+    /// `-½ Σ (ln 2π + ln F_t + v_t²/F_t)`.
+    pub log_likelihood: f64,
+    /// The step from which the steady state was used, if reached.
+    pub steady_from: Option<usize>,
+}
+
+/// The exact Gaussian log-likelihood of `x` under `model` (and its innovations).
+///
+/// # Errors
+/// [`Error::InvalidInput`] for a model that is not stationary or has σ² ≤ 0.
+pub fn innovations(model: &ArmaModel, x: &[f64]) -> Result<Innovations> {
+    let ss = ArmaStateSpace::new(model)?;
+    let n = ss.dim;
+    let mut p = ss.stationary_covariance()?;
+    let mut next = vec![0.0; n * n];
+    let mut a = vec![0.0; n];
+    let mut gain = vec![0.0; n];
+    let mut innovations = Vec::with_capacity(x.len());
+    let mut variances = Vec::with_capacity(x.len());
+    let mut sum = 0.0;
+    let mut steady_from = None;
+    let mut settled = 0;
+    let mut previous_f = f64::NAN;
+    for (t, &xt) in x.iter().enumerate() {
+        let f = p[0];
+        let v = xt - a[0];
+        // K = T P Z / F: the first column of T P, over F.
+        for i in 0..n {
+            let p_next = if i + 1 < n { p[(i + 1) * n] } else { 0.0 };
+            gain[i] = (ss.phi[i] * p[0] + p_next) / f;
+        }
+        // a ← T a + K v.
+        let a0 = a[0];
+        for i in 0..n {
+            let a_next = if i + 1 < n { a[i + 1] } else { 0.0 };
+            a[i] = ss.phi[i] * a0 + a_next + gain[i] * v;
+        }
+        sum += f.ln() + v * v / f;
+        innovations.push(v);
+        variances.push(f);
+        if steady_from.is_none() {
+            // P ← T P Tᵀ + σ² R Rᵀ - K Kᵀ F.
+            ss.t_p_tt(&p, &mut next);
+            for i in 0..n {
+                for j in 0..n {
+                    next[i * n + j] += ss.sigma2 * ss.r[i] * ss.r[j] - gain[i] * gain[j] * f;
+                }
+            }
+            std::mem::swap(&mut p, &mut next);
+            if (p[0] - previous_f).abs() <= STEADY * p[0] {
+                settled += 1;
+                if settled >= STEADY_RUN {
+                    steady_from = Some(t + 1);
+                }
+            } else {
+                settled = 0;
+            }
+            previous_f = p[0];
+        }
+    }
+    let log_likelihood = -0.5 * (x.len() as f64 * (2.0 * std::f64::consts::PI).ln() + sum);
+    Ok(Innovations {
+        innovations,
+        variances,
+        log_likelihood,
+        steady_from,
+    })
+}
+
+/// Whether `1 - φ₁z - … - φ_p z^p` has all roots outside the unit circle: the step-down
+/// (inverse Durbin–Levinson) recursion gives partial autocorrelations all inside (-1, 1).
+pub fn is_stationary(phi: &[f64]) -> bool {
+    ar_to_partial(phi).is_some()
+}
+
+/// Whether `1 + θ₁z + … + θ_q z^q` has all roots outside the unit circle.
+pub fn is_invertible(theta: &[f64]) -> bool {
+    let negated: Vec<f64> = theta.iter().map(|t| -t).collect();
+    is_stationary(&negated)
+}
+
+/// The partial autocorrelations of a stationary AR(p) (step-down recursion), or `None` when
+/// it is not stationary: `a_k = φ_k^{(k)}`, `φ_j^{(k-1)} = (φ_j^{(k)} + a_k φ_{k-j}^{(k)})/(1 - a_k²)`.
+pub fn ar_to_partial(phi: &[f64]) -> Option<Vec<f64>> {
+    let mut current = phi.to_vec();
+    let mut partial = vec![0.0; phi.len()];
+    for k in (1..=phi.len()).rev() {
+        let a = current[k - 1];
+        if a.is_nan() || a.abs() >= 1.0 {
+            return None;
+        }
+        partial[k - 1] = a;
+        let previous: Vec<f64> = (1..k)
+            .map(|j| (current[j - 1] + a * current[k - j - 1]) / (1.0 - a * a))
+            .collect();
+        current = previous;
+    }
+    Some(partial)
+}
+
+/// The AR(p) coefficients with these partial autocorrelations (Durbin–Levinson's step-up):
+/// any values in (-1, 1) give a stationary AR, which is what makes it a reparametrisation.
+pub fn partial_to_ar(partial: &[f64]) -> Vec<f64> {
+    let mut phi: Vec<f64> = Vec::with_capacity(partial.len());
+    for (k, &a) in partial.iter().enumerate() {
+        let previous = phi.clone();
+        for j in 0..k {
+            phi[j] = previous[j] - a * previous[k - 1 - j];
+        }
+        phi.push(a);
+    }
+    phi
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn model(ar: &[f64], ma: &[f64], sigma2: f64) -> ArmaModel {
+        ArmaModel {
+            ar: ar.to_vec(),
+            ma: ma.to_vec(),
+            sigma2,
+        }
+    }
+
+    #[test]
+    fn stationary_covariance_of_ar1_and_ma1() {
+        // AR(1): γ(0) = σ²/(1 - φ²).
+        let ss = ArmaStateSpace::new(&model(&[0.8], &[], 2.0)).unwrap();
+        let p = ss.stationary_covariance().unwrap();
+        assert!((p[0] - 2.0 / (1.0 - 0.64)).abs() < 1e-12);
+        // MA(1): γ(0) = σ²(1 + θ²).
+        let ss = ArmaStateSpace::new(&model(&[], &[0.5], 1.0)).unwrap();
+        let p = ss.stationary_covariance().unwrap();
+        assert!((p[0] - 1.25).abs() < 1e-12);
+        // P₀ = T P₀ Tᵀ + σ² R Rᵀ holds for an ARMA(3,1).
+        let ss =
+            ArmaStateSpace::new(&model(&[-0.5671, -0.2613, -0.0697], &[-0.9963], 5.76)).unwrap();
+        let p = ss.stationary_covariance().unwrap();
+        let mut tpt = vec![0.0; 9];
+        ss.t_p_tt(&p, &mut tpt);
+        for i in 0..3 {
+            for j in 0..3 {
+                let want = tpt[i * 3 + j] + 5.76 * ss.r[i] * ss.r[j];
+                assert!((p[i * 3 + j] - want).abs() < 1e-10, "{i},{j}");
+            }
+        }
+    }
+
+    #[test]
+    fn white_noise_likelihood_is_the_normal_density() {
+        let x = [0.3, -1.2, 0.5, 2.0];
+        let inn = innovations(&model(&[], &[], 1.5), &x).unwrap();
+        let want: f64 = x
+            .iter()
+            .map(|v| -0.5 * ((2.0 * std::f64::consts::PI * 1.5).ln() + v * v / 1.5))
+            .sum();
+        assert!((inn.log_likelihood - want).abs() < 1e-12);
+    }
+
+    #[test]
+    fn partial_autocorrelations_round_trip() {
+        let phi = [-0.5671, -0.2613, -0.0697];
+        let partial = ar_to_partial(&phi).unwrap();
+        let back = partial_to_ar(&partial);
+        for (a, b) in phi.iter().zip(&back) {
+            assert!((a - b).abs() < 1e-14);
+        }
+        assert!(!is_stationary(&[1.0]));
+        assert!(!is_stationary(&[0.5, 0.6]));
+        assert!(is_invertible(&[-0.9963]));
+        assert!(!is_invertible(&[-1.2]));
+    }
+
+    #[test]
+    fn non_stationary_models_are_refused() {
+        let e = ArmaStateSpace::new(&model(&[1.01], &[], 1.0)).unwrap_err();
+        assert!(e.to_string().contains("not stationary"), "{e}");
+        assert!(ArmaStateSpace::new(&model(&[0.5], &[], 0.0)).is_err());
+    }
+}

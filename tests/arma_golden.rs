@@ -1,0 +1,116 @@
+//! gyrokit's ARMA estimators against statsmodels on stored series (tests/data/arma/, made by
+//! tests/data/make_arma.py; see SOURCES.md). The worst deviations are printed
+//! (`cargo test --test arma_golden -- --nocapture`).
+#![cfg(not(target_arch = "wasm32"))]
+
+use std::path::PathBuf;
+
+use gyrokit::arma::{self, state_space, ArmaModel, ArmaSpec, Method};
+use serde_json::Value;
+
+const SERIES: [&str; 6] = [
+    "paper_arma31",
+    "ar2",
+    "ma2",
+    "arma22",
+    "near_unit_ar1",
+    "paper_arma31_long",
+];
+
+fn load(name: &str) -> Value {
+    let path: PathBuf = [env!("CARGO_MANIFEST_DIR"), "tests", "data", "arma"]
+        .iter()
+        .collect::<PathBuf>()
+        .join(format!("{name}.json"));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap()
+}
+
+fn floats(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+fn relative(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs().max(1e-300)
+}
+
+fn worst(got: &[f64], want: &[f64]) -> f64 {
+    assert_eq!(got.len(), want.len());
+    got.iter()
+        .zip(want)
+        .map(|(a, b)| relative(*a, *b))
+        .fold(0.0, f64::max)
+}
+
+fn spec(g: &Value, method: Method) -> ArmaSpec {
+    let mut spec = ArmaSpec::new(
+        g["p"].as_u64().unwrap() as usize,
+        g["q"].as_u64().unwrap() as usize,
+    );
+    spec.method = method;
+    spec.long_ar_order = Some(6);
+    spec
+}
+
+#[test]
+fn hannan_rissanen_matches_statsmodels_and_rls_matches_batch() {
+    println!("series               HR params   HR sigma2   HR resid    RLS - batch");
+    for name in SERIES {
+        let g = load(name);
+        let x = floats(&g["x"]);
+        let want = &g["hannanRissanen"];
+        let fit = arma::fit(&x, &spec(&g, Method::HannanRissanen)).unwrap();
+        let params = [fit.ar.clone(), fit.ma.clone()].concat();
+        let want_params = [floats(&want["ar"]), floats(&want["ma"])].concat();
+        let e_params = worst(&params, &want_params);
+        let e_sigma = relative(fit.sigma2, want["sigma2"].as_f64().unwrap());
+        assert_eq!(
+            fit.residuals.len() as u64,
+            want["residualsLen"].as_u64().unwrap(),
+            "{name}"
+        );
+        let e_resid = worst(&fit.residuals[..20], &floats(&want["residualsHead"]));
+        assert!(
+            e_params < 1e-8 && e_sigma < 1e-8 && e_resid < 1e-8,
+            "{name}: {e_params:e} {e_sigma:e} {e_resid:e}"
+        );
+
+        let rls = arma::fit(&x, &spec(&g, Method::Rls)).unwrap();
+        let rls_params = [rls.ar.clone(), rls.ma.clone()].concat();
+        let e_rls = worst(&rls_params, &params);
+        assert!(e_rls < 1e-8, "{name}: RLS differs from batch by {e_rls:e}");
+        assert!((rls.sigma2 - fit.sigma2).abs() < 1e-8 * fit.sigma2);
+        println!("{name:<20} {e_params:.1e}     {e_sigma:.1e}     {e_resid:.1e}     {e_rls:.1e}");
+    }
+}
+
+#[test]
+fn exact_log_likelihood_matches_statsmodels_at_its_estimate() {
+    println!("series               logL relative deviation at statsmodels' MLE");
+    for name in SERIES {
+        let g = load(name);
+        let x = floats(&g["x"]);
+        let mle = &g["mle"];
+        let model = ArmaModel {
+            ar: floats(&mle["ar"]),
+            ma: floats(&mle["ma"]),
+            sigma2: mle["sigma2"].as_f64().unwrap(),
+        };
+        let inn = state_space::innovations(&model, &x).unwrap();
+        let e = relative(inn.log_likelihood, mle["logLikelihood"].as_f64().unwrap());
+        assert!(
+            e < 1e-9,
+            "{name}: logL {} vs {} ({e:e})",
+            inn.log_likelihood,
+            mle["logLikelihood"]
+        );
+        println!(
+            "{name:<20} {e:.1e} (steady state from step {:?})",
+            inn.steady_from
+        );
+    }
+}
