@@ -114,3 +114,49 @@ fn exact_log_likelihood_matches_statsmodels_at_its_estimate() {
         );
     }
 }
+
+#[test]
+fn mle_matches_statsmodels_arima() {
+    println!("series               max |param diff|   logL (ours - statsmodels)/|theirs|   seconds (statsmodels)");
+    for name in SERIES {
+        let g = load(name);
+        let x = floats(&g["x"]);
+        let want = &g["mle"];
+        let started = std::time::Instant::now();
+        let fit = arma::fit(&x, &spec(&g, Method::Mle)).unwrap();
+        let seconds = started.elapsed().as_secs_f64();
+        assert!(fit.converged, "{name}: {:?}", fit.message);
+        let ours = [fit.ar.clone(), fit.ma.clone()].concat();
+        let theirs = [floats(&want["ar"]), floats(&want["ma"])].concat();
+        let diff = ours
+            .iter()
+            .zip(&theirs)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        let ll_theirs = want["logLikelihood"].as_f64().unwrap();
+        let ll_gain = (fit.log_likelihood - ll_theirs) / ll_theirs.abs();
+        assert!(
+            diff < 5e-4,
+            "{name}: parameters differ by {diff:e}: {ours:?} vs {theirs:?}"
+        );
+        assert!(
+            ll_gain > -1e-6,
+            "{name}: logL {} below statsmodels' {ll_theirs}",
+            fit.log_likelihood
+        );
+        let sigma_rel = relative(fit.sigma2, want["sigma2"].as_f64().unwrap());
+        assert!(sigma_rel < 1e-3, "{name}: sigma2 {sigma_rel:e}");
+        let se = fit.std_errors.clone().expect("standard errors");
+        // Against statsmodels' Hessian-based errors (its `bse` are outer-product-of-gradients).
+        let se_theirs = floats(&want["stdErrorsHessian"]);
+        let se_rel = worst(&se, &se_theirs);
+        assert!(
+            se_rel < 0.01,
+            "{name}: standard errors {se:?} vs {se_theirs:?}"
+        );
+        println!(
+            "{name:<20} {diff:.1e}            {ll_gain:+.1e}                            {seconds:.3}s ({:.1}s) se {se_rel:.1e}",
+            want["seconds"].as_f64().unwrap()
+        );
+    }
+}

@@ -9,12 +9,15 @@
 //! - [`hannan_rissanen`]: the paper's long-AR residual method (eqs. 2–4), second stage by batch
 //!   least squares, or by recursive least squares ([`Method::Rls`]), which gives the same answer
 //!   at the end of the record;
-//! - exact Gaussian likelihood of any (φ, θ, σ²) by the Kalman filter of the exact state space
-//!   ([`state_space`]), reported for every fit so that AIC and BIC compare across methods.
+//! - [`mle`]: exact Gaussian maximum likelihood, stationary and invertible by reparametrisation,
+//!   started from Hannan–Rissanen;
+//! - the exact likelihood of any (φ, θ, σ²) by the Kalman filter of the exact state space
+//!   ([`state_space`]) is reported for every fit, so that AIC and BIC compare across methods.
 //!
 //! [`simulate`] draws seeded series, identical on every platform.
 
 pub mod hannan_rissanen;
+pub mod mle;
 pub mod simulate;
 pub mod state_space;
 
@@ -219,7 +222,7 @@ impl ArmaFit {
 /// Fits `spec` to `x`.
 ///
 /// # Errors
-/// As [`ArmaSpec::check`]; [`Error::InvalidOption`] for a method not available yet.
+/// As [`ArmaSpec::check`].
 pub fn fit(x: &[f64], spec: &ArmaSpec) -> Result<ArmaFit> {
     spec.check(x)?;
     let mean = spec.include_mean.then(|| crate::series::mean(x));
@@ -233,12 +236,7 @@ pub fn fit(x: &[f64], spec: &ArmaSpec) -> Result<ArmaFit> {
     };
     let mut fitted = match spec.method {
         Method::HannanRissanen | Method::Rls => hannan_rissanen::fit(data, spec)?,
-        Method::Mle => {
-            return Err(Error::InvalidOption {
-                name: "method".into(),
-                message: "'mle' is not implemented yet; use 'hannan-rissanen' or 'rls'".into(),
-            })
-        }
+        Method::Mle => mle::fit(data, spec)?,
     };
     fitted.mean = mean;
     score(&mut fitted, data, spec);
@@ -251,7 +249,13 @@ fn score(fit: &mut ArmaFit, x: &[f64], spec: &ArmaSpec) {
     let stationary = state_space::is_stationary(&fit.ar);
     let invertible = state_space::is_invertible(&fit.ma);
     fit.log_likelihood = match state_space::innovations(&fit.model(), x) {
-        Ok(inn) if stationary => inn.log_likelihood,
+        Ok(inn) if stationary => {
+            if fit.method == Method::Mle {
+                // The one-step prediction errors, as statsmodels' `resid`.
+                fit.residuals = inn.innovations;
+            }
+            inn.log_likelihood
+        }
         _ => f64::NAN,
     };
     fit.aic = -2.0 * fit.log_likelihood + 2.0 * k;

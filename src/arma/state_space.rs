@@ -133,54 +133,14 @@ pub struct Innovations {
 /// [`Error::InvalidInput`] for a model that is not stationary or has σ² ≤ 0.
 pub fn innovations(model: &ArmaModel, x: &[f64]) -> Result<Innovations> {
     let ss = ArmaStateSpace::new(model)?;
-    let n = ss.dim;
-    let mut p = ss.stationary_covariance()?;
-    let mut next = vec![0.0; n * n];
-    let mut a = vec![0.0; n];
-    let mut gain = vec![0.0; n];
     let mut innovations = Vec::with_capacity(x.len());
     let mut variances = Vec::with_capacity(x.len());
     let mut sum = 0.0;
-    let mut steady_from = None;
-    let mut settled = 0;
-    let mut previous_f = f64::NAN;
-    for (t, &xt) in x.iter().enumerate() {
-        let f = p[0];
-        let v = xt - a[0];
-        // K = T P Z / F: the first column of T P, over F.
-        for i in 0..n {
-            let p_next = if i + 1 < n { p[(i + 1) * n] } else { 0.0 };
-            gain[i] = (ss.phi[i] * p[0] + p_next) / f;
-        }
-        // a ← T a + K v.
-        let a0 = a[0];
-        for i in 0..n {
-            let a_next = if i + 1 < n { a[i + 1] } else { 0.0 };
-            a[i] = ss.phi[i] * a0 + a_next + gain[i] * v;
-        }
+    let steady_from = ss.filter(x, |v, f| {
         sum += f.ln() + v * v / f;
         innovations.push(v);
         variances.push(f);
-        if steady_from.is_none() {
-            // P ← T P Tᵀ + σ² R Rᵀ - K Kᵀ F.
-            ss.t_p_tt(&p, &mut next);
-            for i in 0..n {
-                for j in 0..n {
-                    next[i * n + j] += ss.sigma2 * ss.r[i] * ss.r[j] - gain[i] * gain[j] * f;
-                }
-            }
-            std::mem::swap(&mut p, &mut next);
-            if (p[0] - previous_f).abs() <= STEADY * p[0] {
-                settled += 1;
-                if settled >= STEADY_RUN {
-                    steady_from = Some(t + 1);
-                }
-            } else {
-                settled = 0;
-            }
-            previous_f = p[0];
-        }
-    }
+    })?;
     let log_likelihood = -0.5 * (x.len() as f64 * (2.0 * std::f64::consts::PI).ln() + sum);
     Ok(Innovations {
         innovations,
@@ -188,6 +148,82 @@ pub fn innovations(model: &ArmaModel, x: &[f64]) -> Result<Innovations> {
         log_likelihood,
         steady_from,
     })
+}
+
+/// The log-likelihood with σ² concentrated out, and the σ̂² that attains it: with the recursion
+/// run at σ² = 1 (innovations `v_t`, variances `f_t`), `σ̂² = (1/N) Σ v_t²/f_t` and
+/// `logL = -N/2 (ln 2π + ln σ̂² + 1) - ½ Σ ln f_t`. No allocation: this is the MLE's objective.
+///
+/// # Errors
+/// As [`innovations`].
+pub fn concentrated_log_likelihood(ar: &[f64], ma: &[f64], x: &[f64]) -> Result<(f64, f64)> {
+    let model = ArmaModel {
+        ar: ar.to_vec(),
+        ma: ma.to_vec(),
+        sigma2: 1.0,
+    };
+    let ss = ArmaStateSpace::new(&model)?;
+    let (mut weighted, mut log_f) = (0.0, 0.0);
+    ss.filter(x, |v, f| {
+        weighted += v * v / f;
+        log_f += f.ln();
+    })?;
+    let n = x.len() as f64;
+    let sigma2 = weighted / n;
+    let ll = -0.5 * n * ((2.0 * std::f64::consts::PI).ln() + sigma2.ln() + 1.0) - 0.5 * log_f;
+    Ok((ll, sigma2))
+}
+
+impl ArmaStateSpace {
+    /// Runs the Kalman filter over `x`, calling `step(v_t, F_t)` for each observation; returns
+    /// the step from which the steady state was used.
+    fn filter(&self, x: &[f64], mut step: impl FnMut(f64, f64)) -> Result<Option<usize>> {
+        let n = self.dim;
+        let mut p = self.stationary_covariance()?;
+        let mut next = vec![0.0; n * n];
+        let mut a = vec![0.0; n];
+        let mut gain = vec![0.0; n];
+        let mut steady_from = None;
+        let mut settled = 0;
+        let mut previous_f = f64::NAN;
+        for (t, &xt) in x.iter().enumerate() {
+            let f = p[0];
+            let v = xt - a[0];
+            // K = T P Z / F: the first column of T P, over F.
+            for i in 0..n {
+                let p_next = if i + 1 < n { p[(i + 1) * n] } else { 0.0 };
+                gain[i] = (self.phi[i] * p[0] + p_next) / f;
+            }
+            // a ← T a + K v.
+            let a0 = a[0];
+            for i in 0..n {
+                let a_next = if i + 1 < n { a[i + 1] } else { 0.0 };
+                a[i] = self.phi[i] * a0 + a_next + gain[i] * v;
+            }
+            step(v, f);
+            if steady_from.is_none() {
+                // P ← T P Tᵀ + σ² R Rᵀ - K Kᵀ F.
+                self.t_p_tt(&p, &mut next);
+                for i in 0..n {
+                    for j in 0..n {
+                        next[i * n + j] +=
+                            self.sigma2 * self.r[i] * self.r[j] - gain[i] * gain[j] * f;
+                    }
+                }
+                std::mem::swap(&mut p, &mut next);
+                if (p[0] - previous_f).abs() <= STEADY * p[0] {
+                    settled += 1;
+                    if settled >= STEADY_RUN {
+                        steady_from = Some(t + 1);
+                    }
+                } else {
+                    settled = 0;
+                }
+                previous_f = p[0];
+            }
+        }
+        Ok(steady_from)
+    }
 }
 
 /// Whether `1 - φ₁z - … - φ_p z^p` has all roots outside the unit circle: the step-down

@@ -3,7 +3,9 @@
 Run from the repository root with numpy and statsmodels installed:
     python tests/data/make_arma.py
 It writes tests/data/arma/<series>.json: the series (exact float repr), the true model, and
-statsmodels' Hannan-Rissanen and exact-MLE results on it. See tests/data/SOURCES.md.
+statsmodels' Hannan-Rissanen and exact-MLE results on it, with the MLE's standard errors both as
+statsmodels reports them (`bse`: outer product of gradients, its default) and from the numerical
+Hessian (`cov_params_approx`). See tests/data/SOURCES.md.
 """
 import json
 import time
@@ -58,7 +60,9 @@ def main():
                 "ar": fit.params[:p].tolist(), "ma": fit.params[p:k].tolist(),
                 "sigma2": float(fit.params[k]), "logLikelihood": float(fit.llf),
                 "aic": float(fit.aic), "bic": float(fit.bic),
-                "stdErrors": fit.bse.tolist(), "converged": bool(fit.mle_retvals.get("converged", True)),
+                "stdErrors": fit.bse.tolist(),
+                "stdErrorsHessian": np.sqrt(np.diag(fit.cov_params_approx)).tolist(),
+                "converged": bool(fit.mle_retvals.get("converged", True)),
                 "seconds": seconds,
             },
             "versions": {"numpy": np.__version__, "statsmodels": statsmodels.__version__},

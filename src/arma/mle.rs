@@ -1,0 +1,268 @@
+//! Exact Gaussian maximum likelihood for ARMA(p, q).
+//!
+//! - Objective: the exact log-likelihood of the state-space Kalman filter with σ² concentrated
+//!   out ([`state_space::concentrated_log_likelihood`]), so the search is over (φ, θ) only; the
+//!   MLE of σ² is then `σ̂² = (1/N) Σ v_t²/f_t`.
+//! - Constraints by reparametrisation (Monahan 1984; Jones 1980): each unconstrained `u` maps to
+//!   a partial autocorrelation `r = u/√(1+u²)` in (-1, 1), and Durbin–Levinson's step-up turns
+//!   those into a stationary φ, or, negated, an invertible θ. Every point of the search is a
+//!   proper model.
+//! - Optimiser: BFGS with central-difference gradients and an Armijo backtracking line search,
+//!   written here (a smooth objective in a handful of dimensions; statsmodels uses L-BFGS on the
+//!   same likelihood). Start: the Hannan–Rissanen estimate when it is proper, else zero.
+//! - Standard errors: the inverse of the numerical Hessian of the full log-likelihood in
+//!   (φ, θ, σ²) at the optimum (statsmodels' `cov_params_approx`; note that statsmodels' `bse`
+//!   default to the outer product of gradients, which differs in finite samples, by 14 % for θ
+//!   near −1 on the paper's model).
+//!
+//! Non-convergence is reported (`converged: false` and why), never hidden.
+
+use nalgebra::DMatrix;
+
+use crate::arma::state_space::{self, ar_to_partial, concentrated_log_likelihood, partial_to_ar};
+use crate::arma::{hannan_rissanen, ArmaFit, ArmaModel, ArmaSpec, Method};
+use crate::error::Result;
+
+/// Iterations of BFGS before giving up.
+const MAX_ITERATIONS: usize = 500;
+/// Converged when the objective (mean negative log-likelihood) changes by less than this and the
+/// gradient is below [`GRADIENT_TOL`].
+const OBJECTIVE_TOL: f64 = 1e-13;
+const GRADIENT_TOL: f64 = 1e-7;
+
+/// Fits ARMA(`spec.p`, `spec.q`) to `x` (checked and centred) by exact maximum likelihood.
+///
+/// # Errors
+/// Only for inputs [`ArmaSpec::check`] lets through but the filter cannot use.
+pub fn fit(x: &[f64], spec: &ArmaSpec) -> Result<ArmaFit> {
+    let p = spec.p;
+    let n = x.len() as f64;
+    let objective = |u: &[f64]| -> f64 {
+        let (ar, ma) = constrain(u, p);
+        match concentrated_log_likelihood(&ar, &ma, x) {
+            Ok((ll, _)) if ll.is_finite() => -ll / n,
+            _ => f64::INFINITY,
+        }
+    };
+    let start = start_values(x, spec);
+    let search = bfgs(&objective, start);
+    let (ar, ma) = constrain(&search.u, p);
+    let (_, sigma2) = concentrated_log_likelihood(&ar, &ma, x)?;
+    let model = ArmaModel { ar, ma, sigma2 };
+    let std_errors = standard_errors(&model, x);
+    Ok(ArmaFit {
+        ar: model.ar,
+        ma: model.ma,
+        sigma2,
+        log_likelihood: f64::NAN,
+        aic: f64::NAN,
+        bic: f64::NAN,
+        std_errors,
+        mean: None,
+        residuals: Vec::new(),
+        converged: search.converged,
+        message: search.message,
+        method: Method::Mle,
+    })
+}
+
+/// `u ↦ (φ, θ)`: stationary and invertible by construction.
+fn constrain(u: &[f64], p: usize) -> (Vec<f64>, Vec<f64>) {
+    let r: Vec<f64> = u.iter().map(|v| v / (1.0 + v * v).sqrt()).collect();
+    let ar = partial_to_ar(&r[..p]);
+    let ma = partial_to_ar(&r[p..]).iter().map(|t| -t).collect();
+    (ar, ma)
+}
+
+/// The inverse of [`constrain`], with partial autocorrelations kept within ±0.999.
+fn unconstrain(ar: &[f64], ma: &[f64]) -> Option<Vec<f64>> {
+    let negated: Vec<f64> = ma.iter().map(|t| -t).collect();
+    let mut r = ar_to_partial(ar)?;
+    r.extend(ar_to_partial(&negated)?);
+    Some(
+        r.iter()
+            .map(|r| {
+                let r = r.clamp(-0.999, 0.999);
+                r / (1.0 - r * r).sqrt()
+            })
+            .collect(),
+    )
+}
+
+/// Hannan–Rissanen (default long AR) when its estimate is proper, else zeros.
+fn start_values(x: &[f64], spec: &ArmaSpec) -> Vec<f64> {
+    let zeros = vec![0.0; spec.p + spec.q];
+    if spec.p + spec.q == 0 {
+        return zeros;
+    }
+    let mut hr_spec = spec.clone();
+    hr_spec.method = Method::HannanRissanen;
+    hannan_rissanen::fit(x, &hr_spec)
+        .ok()
+        .and_then(|hr| unconstrain(&hr.ar, &hr.ma))
+        .unwrap_or(zeros)
+}
+
+struct Search {
+    u: Vec<f64>,
+    converged: bool,
+    message: Option<String>,
+}
+
+/// Central-difference gradient.
+fn gradient(f: &dyn Fn(&[f64]) -> f64, u: &[f64]) -> Vec<f64> {
+    let mut probe = u.to_vec();
+    (0..u.len())
+        .map(|i| {
+            let h = 1e-6 * u[i].abs().max(1.0);
+            probe[i] = u[i] + h;
+            let up = f(&probe);
+            probe[i] = u[i] - h;
+            let down = f(&probe);
+            probe[i] = u[i];
+            (up - down) / (2.0 * h)
+        })
+        .collect()
+}
+
+/// BFGS on the inverse Hessian with Armijo backtracking.
+fn bfgs(f: &dyn Fn(&[f64]) -> f64, start: Vec<f64>) -> Search {
+    let k = start.len();
+    let mut u = start;
+    if k == 0 {
+        return Search {
+            u,
+            converged: true,
+            message: None,
+        };
+    }
+    let mut value = f(&u);
+    if !value.is_finite() {
+        return Search {
+            u,
+            converged: false,
+            message: Some("the likelihood is not finite at the start values".into()),
+        };
+    }
+    let mut g = gradient(f, &u);
+    let mut h = DMatrix::<f64>::identity(k, k);
+    for _ in 0..MAX_ITERATIONS {
+        let g_norm = g.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let mut d: Vec<f64> = (0..k)
+            .map(|i| -(0..k).map(|j| h[(i, j)] * g[j]).sum::<f64>())
+            .collect();
+        let mut slope: f64 = d.iter().zip(&g).map(|(a, b)| a * b).sum();
+        if slope >= 0.0 {
+            h = DMatrix::identity(k, k);
+            d = g.iter().map(|v| -v).collect();
+            slope = -g.iter().map(|v| v * v).sum::<f64>();
+        }
+        let mut step = 1.0;
+        let mut trial: Vec<f64>;
+        let mut trial_value;
+        let mut accepted = false;
+        loop {
+            trial = u.iter().zip(&d).map(|(a, b)| a + step * b).collect();
+            trial_value = f(&trial);
+            if trial_value <= value + 1e-4 * step * slope {
+                accepted = true;
+                break;
+            }
+            step *= 0.5;
+            if step < 1e-12 {
+                break;
+            }
+        }
+        if !accepted {
+            // No descent along the direction: at the optimum to rounding, if the gradient is small.
+            return Search {
+                u,
+                converged: g_norm < 1e-4,
+                message: (g_norm >= 1e-4)
+                    .then(|| format!("the line search failed with gradient {g_norm:.2e}")),
+            };
+        }
+        let new_g = gradient(f, &trial);
+        let s: Vec<f64> = trial.iter().zip(&u).map(|(a, b)| a - b).collect();
+        let y: Vec<f64> = new_g.iter().zip(&g).map(|(a, b)| a - b).collect();
+        let sy: f64 = s.iter().zip(&y).map(|(a, b)| a * b).sum();
+        if sy > 1e-16 {
+            // H ← (I - ρ s yᵀ) H (I - ρ y sᵀ) + ρ s sᵀ.
+            let rho = 1.0 / sy;
+            let sv = DMatrix::from_column_slice(k, 1, &s);
+            let yv = DMatrix::from_column_slice(k, 1, &y);
+            let left = DMatrix::identity(k, k) - &sv * yv.transpose() * rho;
+            h = &left * &h * left.transpose() + &sv * sv.transpose() * rho;
+        }
+        let change = (value - trial_value).abs();
+        u = trial;
+        value = trial_value;
+        g = new_g;
+        let g_norm = g.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        if change <= OBJECTIVE_TOL * value.abs().max(1.0) && g_norm < GRADIENT_TOL {
+            return Search {
+                u,
+                converged: true,
+                message: None,
+            };
+        }
+    }
+    let g_norm = g.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    Search {
+        u,
+        converged: g_norm < 1e-5,
+        message: (g_norm >= 1e-5).then(|| {
+            format!("no convergence in {MAX_ITERATIONS} iterations (gradient {g_norm:.2e})")
+        }),
+    }
+}
+
+/// √diag of the inverse of minus the numerical Hessian of logL in (φ, θ, σ²); `None` when it is
+/// not positive definite.
+fn standard_errors(model: &ArmaModel, x: &[f64]) -> Option<Vec<f64>> {
+    let (p, q) = (model.ar.len(), model.ma.len());
+    let k = p + q + 1;
+    let theta: Vec<f64> = [model.ar.clone(), model.ma.clone(), vec![model.sigma2]].concat();
+    let ll = |t: &[f64]| -> f64 {
+        let m = ArmaModel {
+            ar: t[..p].to_vec(),
+            ma: t[p..p + q].to_vec(),
+            sigma2: t[p + q],
+        };
+        state_space::innovations(&m, x).map_or(f64::NAN, |i| i.log_likelihood)
+    };
+    // Steps of 1e-4 relative: the Hessian is the same to 4 digits from 1e-3 to 1e-5.
+    let h: Vec<f64> = theta.iter().map(|v| 1e-4 * v.abs().max(1e-2)).collect();
+    let mut hessian = DMatrix::<f64>::zeros(k, k);
+    let mut probe = theta.clone();
+    let centre = ll(&theta);
+    for i in 0..k {
+        for j in i..k {
+            let value = if i == j {
+                probe[i] = theta[i] + h[i];
+                let up = ll(&probe);
+                probe[i] = theta[i] - h[i];
+                let down = ll(&probe);
+                probe[i] = theta[i];
+                (up - 2.0 * centre + down) / (h[i] * h[i])
+            } else {
+                let mut corner = |si: f64, sj: f64| {
+                    probe[i] = theta[i] + si * h[i];
+                    probe[j] = theta[j] + sj * h[j];
+                    let v = ll(&probe);
+                    probe[i] = theta[i];
+                    probe[j] = theta[j];
+                    v
+                };
+                (corner(1.0, 1.0) - corner(1.0, -1.0) - corner(-1.0, 1.0) + corner(-1.0, -1.0))
+                    / (4.0 * h[i] * h[j])
+            };
+            hessian[(i, j)] = value;
+            hessian[(j, i)] = value;
+        }
+    }
+    let information = -hessian;
+    let covariance = information.cholesky()?.inverse();
+    let se: Vec<f64> = (0..k).map(|i| covariance[(i, i)].sqrt()).collect();
+    se.iter().all(|v| v.is_finite()).then_some(se)
+}
