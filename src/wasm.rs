@@ -10,6 +10,7 @@ use js_sys::{Array, Float64Array, Object, Reflect};
 use serde::Deserialize;
 use wasm_bindgen::prelude::*;
 
+use crate::arma::{self, ArmaModel, ArmaSpec, LongArMethod, Method};
 use crate::error::Error;
 use crate::io::csv::{self, BadRows, CsvOptions, CsvTable, Delimiter, TimeColumn};
 use crate::series;
@@ -164,6 +165,92 @@ pub fn ljung_box(x: &[f64], lags: u32, options: JsValue) -> Result<JsValue, JsEr
 #[wasm_bindgen(js_name = jarqueBera)]
 pub fn jarque_bera(x: &[f64]) -> Result<JsValue, JsError> {
     Ok(to_js(&stats::jarque_bera(x)?)?)
+}
+
+/// `fitArma(x, { p, q, method?, longArOrder?, longArMethod?, includeMean? })`: `{ ar, ma, sigma2,
+/// logLikelihood, aic, bic, stdErrors?, mean?, residuals: Float64Array, converged, message?,
+/// method }`.
+#[wasm_bindgen(js_name = fitArma)]
+pub fn fit_arma(x: &[f64], options: JsValue) -> Result<JsValue, JsError> {
+    #[derive(Deserialize)]
+    #[serde(rename_all = "camelCase")]
+    struct Js {
+        p: Option<u32>,
+        q: Option<u32>,
+        method: Option<String>,
+        long_ar_order: Option<u32>,
+        long_ar_method: Option<String>,
+        include_mean: Option<bool>,
+    }
+    let keys = [
+        "p",
+        "q",
+        "method",
+        "longArOrder",
+        "longArMethod",
+        "includeMean",
+    ];
+    let js: Js = options_of(options, "fitArma", &keys)?.ok_or_else(|| Error::InvalidOption {
+        name: "fitArma options".into(),
+        message: "p and q are required".into(),
+    })?;
+    let required = |v: Option<u32>, name: &str| {
+        v.ok_or_else(|| Error::InvalidOption {
+            name: name.into(),
+            message: "is required".into(),
+        })
+    };
+    let mut spec = ArmaSpec::new(required(js.p, "p")? as usize, required(js.q, "q")? as usize);
+    if let Some(m) = js.method {
+        spec.method = Method::from_name(&m)?;
+    }
+    spec.long_ar_order = js.long_ar_order.map(|m| m as usize);
+    if let Some(m) = js.long_ar_method {
+        spec.long_ar_method = LongArMethod::from_name(&m)?;
+    }
+    spec.include_mean = js.include_mean.unwrap_or(false);
+    let fitted = arma::fit(x, &spec)?;
+    let object = to_js(&fitted)?;
+    let residuals = Float64Array::from(fitted.residuals.as_slice());
+    Reflect::set(&object, &JsValue::from_str("residuals"), &residuals)
+        .map_err(|_| Error::State("fitArma: could not set the residuals"))?;
+    Ok(object)
+}
+
+/// `simulateArma({ ar, ma, sigma2 }, n, seed)`: a seeded sample, the same on every platform.
+#[wasm_bindgen(js_name = simulateArma)]
+pub fn simulate_arma(model: JsValue, n: u32, seed: f64) -> Result<Float64Array, JsError> {
+    let model = arma_model(model, "simulateArma")?;
+    if !(seed.is_finite() && seed >= 0.0 && seed.fract() == 0.0 && seed < 9_007_199_254_740_992.0) {
+        return Err(Error::InvalidOption {
+            name: "seed".into(),
+            message: format!("expected a non-negative integer below 2^53, found {seed}"),
+        }
+        .into());
+    }
+    let x = arma::simulate::simulate_arma(&model, n as usize, seed as u64)?;
+    Ok(Float64Array::from(x.as_slice()))
+}
+
+/// A `{ ar, ma, sigma2 }` object.
+fn arma_model(value: JsValue, function: &str) -> Result<ArmaModel, Error> {
+    #[derive(Deserialize)]
+    struct Js {
+        ar: Option<Vec<f64>>,
+        ma: Option<Vec<f64>>,
+        sigma2: Option<f64>,
+    }
+    let js: Js = options_of(value, function, &["ar", "ma", "sigma2"])?.ok_or_else(|| {
+        Error::InvalidOption {
+            name: "model".into(),
+            message: format!("{function} needs a model {{ ar, ma, sigma2 }}"),
+        }
+    })?;
+    Ok(ArmaModel {
+        ar: js.ar.unwrap_or_default(),
+        ma: js.ma.unwrap_or_default(),
+        sigma2: js.sigma2.unwrap_or(1.0),
+    })
 }
 
 /// Only the constant-only regression of the tests is implemented; say so for any other.

@@ -199,3 +199,60 @@ fn csv_options_skip_time_column_and_size_hint() {
     let options = js_sys::JSON::parse(r#"{"onBadRow": "drop"}"#).unwrap();
     assert!(error_message(wasm::parse_csv(b"1\n", options)).contains("onBadRow"));
 }
+
+#[wasm_bindgen_test]
+fn fit_arma_and_simulate_arma() {
+    let model = js_sys::JSON::parse(r#"{"ar": [0.6, -0.3], "ma": [0.4], "sigma2": 2.0}"#).unwrap();
+    let x = wasm::simulate_arma(model.clone(), 3000, 11.0)
+        .unwrap()
+        .to_vec();
+    // The same seed gives the same series as the native core (bit for bit).
+    let core = gyrokit::arma::simulate::simulate_arma(
+        &gyrokit::arma::ArmaModel {
+            ar: vec![0.6, -0.3],
+            ma: vec![0.4],
+            sigma2: 2.0,
+        },
+        3000,
+        11,
+    )
+    .unwrap();
+    assert_eq!(x, core);
+
+    let options = js_sys::JSON::parse(r#"{"p": 2, "q": 1}"#).unwrap();
+    let fit = wasm::fit_arma(&x, options).unwrap();
+    let ar = js_numbers(&get(&fit, "ar"));
+    assert!(
+        (ar[0] - 0.6).abs() < 0.1 && (ar[1] + 0.3).abs() < 0.1,
+        "{ar:?}"
+    );
+    assert_eq!(get(&fit, "converged").as_bool(), Some(true));
+    assert_eq!(get(&fit, "method").as_string().as_deref(), Some("mle"));
+    let residuals: Float64Array = get(&fit, "residuals").dyn_into().unwrap();
+    assert_eq!(residuals.length(), 3000);
+    assert_eq!(js_numbers(&get(&fit, "stdErrors")).len(), 4);
+
+    let options =
+        js_sys::JSON::parse(r#"{"p": 2, "q": 1, "method": "hannan-rissanen", "longArOrder": 6}"#)
+            .unwrap();
+    let hr = wasm::fit_arma(&x, options).unwrap();
+    assert!(get(&hr, "logLikelihood").as_f64().unwrap().is_finite());
+
+    let options = js_sys::JSON::parse(r#"{"p": 1}"#).unwrap();
+    assert_eq!(
+        error_message(wasm::fit_arma(&x, options)),
+        "option `q`: is required"
+    );
+    let options = js_sys::JSON::parse(r#"{"p": 1, "q": 0, "method": "ml"}"#).unwrap();
+    assert!(error_message(wasm::fit_arma(&x, options)).contains("'mle'"));
+    let options = js_sys::JSON::parse(r#"{"p": 1, "q": 0}"#).unwrap();
+    assert!(error_message(wasm::fit_arma(&[1.0; 100], options)).contains("constant"));
+    let bad = js_sys::JSON::parse(r#"{"ar": [1.2]}"#).unwrap();
+    let e: JsValue = wasm::simulate_arma(bad, 10, 1.0)
+        .expect_err("not stationary")
+        .into();
+    assert!(get(&e, "message")
+        .as_string()
+        .unwrap()
+        .contains("not stationary"));
+}
