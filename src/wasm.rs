@@ -217,6 +217,38 @@ pub fn fit_arma(x: &[f64], options: JsValue) -> Result<JsValue, JsError> {
     Ok(object)
 }
 
+/// `selectArmaOrder(x, { maxP, maxQ, method?, includeMean? })`: `{ aic: (number|null)[][],
+/// bic, best: { aic: { p, q }, bic: { p, q } }, failures: { p, q, message }[] }`.
+#[wasm_bindgen(js_name = selectArmaOrder)]
+pub fn select_arma_order(x: &[f64], options: JsValue) -> Result<JsValue, JsError> {
+    #[derive(Deserialize)]
+    #[serde(rename_all = "camelCase")]
+    struct Js {
+        max_p: Option<u32>,
+        max_q: Option<u32>,
+        method: Option<String>,
+        include_mean: Option<bool>,
+    }
+    let keys = ["maxP", "maxQ", "method", "includeMean"];
+    let js: Option<Js> = options_of(options, "selectArmaOrder", &keys)?;
+    let (max_p, max_q, method, include_mean) = match js {
+        Some(j) => (j.max_p, j.max_q, j.method, j.include_mean),
+        None => (None, None, None, None),
+    };
+    let mut template = ArmaSpec::new(0, 0);
+    if let Some(m) = method {
+        template.method = Method::from_name(&m)?;
+    }
+    template.include_mean = include_mean.unwrap_or(false);
+    let selection = arma::select::select_order(
+        x,
+        max_p.unwrap_or(4) as usize,
+        max_q.unwrap_or(2) as usize,
+        &template,
+    )?;
+    Ok(to_js(&selection)?)
+}
+
 /// `simulateArma({ ar, ma, sigma2 }, n, seed)`: a seeded sample, the same on every platform.
 #[wasm_bindgen(js_name = simulateArma)]
 pub fn simulate_arma(model: JsValue, n: u32, seed: f64) -> Result<Float64Array, JsError> {
@@ -264,9 +296,13 @@ fn constant_regression(regression: Option<&str>) -> Result<(), Error> {
     }
 }
 
-/// A small result as a plain object (NaN stays NaN; `None` becomes `undefined`).
+/// A small result as a plain object: maps as objects, `None` as `null` (so a report survives
+/// JSON and an unfitted grid cell reads `null`, as API.md says); NaN stays NaN.
 fn to_js<T: serde::Serialize>(value: &T) -> Result<JsValue, serde_wasm_bindgen::Error> {
-    serde_wasm_bindgen::to_value(value)
+    let serializer = serde_wasm_bindgen::Serializer::new()
+        .serialize_missing_as_null(true)
+        .serialize_maps_as_objects(true);
+    value.serialize(&serializer)
 }
 
 /// The options object of `parseCsv`, as written in JS.

@@ -160,3 +160,60 @@ fn mle_matches_statsmodels_arima() {
         );
     }
 }
+
+#[test]
+fn order_selection_matches_arma_order_select_ic() {
+    use gyrokit::arma::select::select_order;
+    for name in ["paper_arma31", "arma22"] {
+        let g = load(name);
+        let x = floats(&g["x"]);
+        let want = &g["orderSelection"];
+        let (max_p, max_q) = (
+            want["maxP"].as_u64().unwrap() as usize,
+            want["maxQ"].as_u64().unwrap() as usize,
+        );
+        let started = std::time::Instant::now();
+        let got = select_order(&x, max_p, max_q, &ArmaSpec::new(0, 0)).unwrap();
+        let seconds = started.elapsed().as_secs_f64();
+        let mut worst_gain: f64 = 0.0;
+        let mut worst_loss: f64 = 0.0;
+        for (criterion, table) in [("aic", &got.aic), ("bic", &got.bic)] {
+            for p in 0..=max_p {
+                for q in 0..=max_q {
+                    let theirs = want[criterion][p][q].as_f64();
+                    let ours = table[p][q];
+                    let (Some(theirs), Some(ours)) = (theirs, ours) else {
+                        panic!(
+                            "{name} {criterion}[{p}][{q}]: ours {ours:?}, statsmodels {theirs:?}"
+                        );
+                    };
+                    // Lower is better: ours may be lower (a better optimum), never higher.
+                    let d = (ours - theirs) / theirs.abs();
+                    assert!(d < 1e-6, "{name} {criterion}[{p}][{q}]: {ours} vs {theirs}");
+                    worst_gain = worst_gain.min(d);
+                    worst_loss = worst_loss.max(d);
+                }
+            }
+        }
+        let order = |v: &Value| {
+            (
+                v[0].as_u64().unwrap() as usize,
+                v[1].as_u64().unwrap() as usize,
+            )
+        };
+        assert_eq!(
+            (got.best.aic.p, got.best.aic.q),
+            order(&want["aicMinOrder"]),
+            "{name} AIC"
+        );
+        assert_eq!(
+            (got.best.bic.p, got.best.bic.q),
+            order(&want["bicMinOrder"]),
+            "{name} BIC"
+        );
+        println!(
+            "{name}: best AIC {:?} BIC {:?}; cells within [{worst_gain:.1e}, {worst_loss:.1e}] of statsmodels; {seconds:.2}s ({:.1}s)",
+            got.best.aic, got.best.bic, want["seconds"].as_f64().unwrap()
+        );
+    }
+}

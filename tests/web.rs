@@ -256,3 +256,22 @@ fn fit_arma_and_simulate_arma() {
         .unwrap()
         .contains("not stationary"));
 }
+
+#[wasm_bindgen_test]
+fn select_arma_order_grid() {
+    let model = js_sys::JSON::parse(r#"{"ar": [0.6], "ma": [0.5], "sigma2": 1.0}"#).unwrap();
+    let x = wasm::simulate_arma(model, 2000, 5.0).unwrap().to_vec();
+    let options = js_sys::JSON::parse(r#"{"maxP": 2, "maxQ": 2}"#).unwrap();
+    let selection = wasm::select_arma_order(&x, options).unwrap();
+    let bic = Array::from(&get(&selection, "bic"));
+    assert_eq!(bic.length(), 3);
+    assert_eq!(Array::from(&bic.get(0)).length(), 3);
+    let best = get(&get(&selection, "best"), "bic");
+    assert_eq!(
+        (get(&best, "p").as_f64(), get(&best, "q").as_f64()),
+        (Some(1.0), Some(1.0))
+    );
+    assert_eq!(Array::from(&get(&selection, "failures")).length(), 0);
+    let options = js_sys::JSON::parse(r#"{"maxP": 1, "maxQ": 1, "maxR": 1}"#).unwrap();
+    assert!(error_message(wasm::select_arma_order(&x, options)).contains("maxR"));
+}

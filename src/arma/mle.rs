@@ -35,6 +35,15 @@ const GRADIENT_TOL: f64 = 1e-7;
 /// # Errors
 /// Only for inputs [`ArmaSpec::check`] lets through but the filter cannot use.
 pub fn fit(x: &[f64], spec: &ArmaSpec) -> Result<ArmaFit> {
+    fit_from(x, spec, None)
+}
+
+/// As [`fit`], the search started from `start` (a model of lower or equal orders, padded with
+/// zero coefficients: the same model, one order up) instead of Hannan–Rissanen.
+///
+/// # Errors
+/// As [`fit`].
+pub fn fit_from(x: &[f64], spec: &ArmaSpec, start: Option<&ArmaModel>) -> Result<ArmaFit> {
     let p = spec.p;
     let n = x.len() as f64;
     let objective = |u: &[f64]| -> f64 {
@@ -44,7 +53,16 @@ pub fn fit(x: &[f64], spec: &ArmaSpec) -> Result<ArmaFit> {
             _ => f64::INFINITY,
         }
     };
-    let start = start_values(x, spec);
+    let warm = start.and_then(|m| {
+        let mut ar = m.ar.clone();
+        let mut ma = m.ma.clone();
+        (ar.len() <= spec.p && ma.len() <= spec.q).then(|| {
+            ar.resize(spec.p, 0.0);
+            ma.resize(spec.q, 0.0);
+            unconstrain(&ar, &ma)
+        })?
+    });
+    let start = warm.unwrap_or_else(|| start_values(x, spec));
     let search = bfgs(&objective, start);
     let (ar, ma) = constrain(&search.u, p);
     let (_, sigma2) = concentrated_log_likelihood(&ar, &ma, x)?;
@@ -229,7 +247,7 @@ fn standard_errors(model: &ArmaModel, x: &[f64]) -> Option<Vec<f64>> {
             ma: t[p..p + q].to_vec(),
             sigma2: t[p + q],
         };
-        state_space::innovations(&m, x).map_or(f64::NAN, |i| i.log_likelihood)
+        state_space::log_likelihood(&m, x).unwrap_or(f64::NAN)
     };
     // Steps of 1e-4 relative: the Hessian is the same to 4 digits from 1e-3 to 1e-5.
     let h: Vec<f64> = theta.iter().map(|v| 1e-4 * v.abs().max(1e-2)).collect();

@@ -14,10 +14,12 @@
 //! - the exact likelihood of any (φ, θ, σ²) by the Kalman filter of the exact state space
 //!   ([`state_space`]) is reported for every fit, so that AIC and BIC compare across methods.
 //!
-//! [`simulate`] draws seeded series, identical on every platform.
+//! [`select::select_order`] scores the AIC/BIC grid; [`simulate`] draws seeded series,
+//! identical on every platform.
 
 pub mod hannan_rissanen;
 pub mod mle;
+pub mod select;
 pub mod simulate;
 pub mod state_space;
 
@@ -225,6 +227,18 @@ impl ArmaFit {
 /// As [`ArmaSpec::check`].
 pub fn fit(x: &[f64], spec: &ArmaSpec) -> Result<ArmaFit> {
     spec.check(x)?;
+    fit_prepared(x, spec, |data| match spec.method {
+        Method::HannanRissanen | Method::Rls => hannan_rissanen::fit(data, spec),
+        Method::Mle => mle::fit(data, spec),
+    })
+}
+
+/// Centres `x` when the spec asks for a mean, runs `estimate` on it, and scores the result.
+pub(crate) fn fit_prepared(
+    x: &[f64],
+    spec: &ArmaSpec,
+    estimate: impl FnOnce(&[f64]) -> Result<ArmaFit>,
+) -> Result<ArmaFit> {
     let mean = spec.include_mean.then(|| crate::series::mean(x));
     let centred: Vec<f64>;
     let data = match mean {
@@ -234,10 +248,7 @@ pub fn fit(x: &[f64], spec: &ArmaSpec) -> Result<ArmaFit> {
         }
         None => x,
     };
-    let mut fitted = match spec.method {
-        Method::HannanRissanen | Method::Rls => hannan_rissanen::fit(data, spec)?,
-        Method::Mle => mle::fit(data, spec)?,
-    };
+    let mut fitted = estimate(data)?;
     fitted.mean = mean;
     score(&mut fitted, data, spec);
     Ok(fitted)

@@ -150,6 +150,24 @@ pub fn innovations(model: &ArmaModel, x: &[f64]) -> Result<Innovations> {
     })
 }
 
+/// The exact log-likelihood alone, without keeping the innovations (no allocation per step).
+///
+/// # Errors
+/// As [`innovations`].
+pub fn log_likelihood(model: &ArmaModel, x: &[f64]) -> Result<f64> {
+    let ss = ArmaStateSpace::new(model)?;
+    let mut sum = 0.0;
+    let (mut last_f, mut last_ln) = (f64::NAN, 0.0);
+    ss.filter(x, |v, f| {
+        if f != last_f {
+            last_f = f;
+            last_ln = f.ln();
+        }
+        sum += last_ln + v * v / f;
+    })?;
+    Ok(-0.5 * (x.len() as f64 * (2.0 * std::f64::consts::PI).ln() + sum))
+}
+
 /// The log-likelihood with σ² concentrated out, and the σ̂² that attains it: with the recursion
 /// run at σ² = 1 (innovations `v_t`, variances `f_t`), `σ̂² = (1/N) Σ v_t²/f_t` and
 /// `logL = -N/2 (ln 2π + ln σ̂² + 1) - ½ Σ ln f_t`. No allocation: this is the MLE's objective.
@@ -164,9 +182,15 @@ pub fn concentrated_log_likelihood(ar: &[f64], ma: &[f64], x: &[f64]) -> Result<
     };
     let ss = ArmaStateSpace::new(&model)?;
     let (mut weighted, mut log_f) = (0.0, 0.0);
+    // F is constant once the filter is steady: one logarithm instead of one per step.
+    let (mut last_f, mut last_ln) = (f64::NAN, 0.0);
     ss.filter(x, |v, f| {
         weighted += v * v / f;
-        log_f += f.ln();
+        if f != last_f {
+            last_f = f;
+            last_ln = f.ln();
+        }
+        log_f += last_ln;
     })?;
     let n = x.len() as f64;
     let sigma2 = weighted / n;
@@ -189,10 +213,12 @@ impl ArmaStateSpace {
         for (t, &xt) in x.iter().enumerate() {
             let f = p[0];
             let v = xt - a[0];
-            // K = T P Z / F: the first column of T P, over F.
-            for i in 0..n {
-                let p_next = if i + 1 < n { p[(i + 1) * n] } else { 0.0 };
-                gain[i] = (self.phi[i] * p[0] + p_next) / f;
+            if steady_from.is_none() {
+                // K = T P Z / F: the first column of T P, over F (constant once P is).
+                for i in 0..n {
+                    let p_next = if i + 1 < n { p[(i + 1) * n] } else { 0.0 };
+                    gain[i] = (self.phi[i] * p[0] + p_next) / f;
+                }
             }
             // a ← T a + K v.
             let a0 = a[0];

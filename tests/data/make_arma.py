@@ -17,6 +17,7 @@ import statsmodels
 from statsmodels.tsa.arima.estimators.hannan_rissanen import hannan_rissanen
 from statsmodels.tsa.arima.model import ARIMA
 from statsmodels.tsa.arima_process import ArmaProcess
+from statsmodels.tsa.stattools import arma_order_select_ic
 
 OUT = Path(__file__).parent / "arma"
 
@@ -67,6 +68,17 @@ def main():
             },
             "versions": {"numpy": np.__version__, "statsmodels": statsmodels.__version__},
         }
+        if name in ("paper_arma31", "arma22"):
+            t0 = time.perf_counter()
+            sel = arma_order_select_ic(x, max_ar=4, max_ma=2, ic=["aic", "bic"], trend="n")
+            golden["orderSelection"] = {
+                "maxP": 4, "maxQ": 2,
+                "aic": [[None if np.isnan(v) else float(v) for v in row] for row in sel.aic.values],
+                "bic": [[None if np.isnan(v) else float(v) for v in row] for row in sel.bic.values],
+                "aicMinOrder": [int(v) for v in sel.aic_min_order],
+                "bicMinOrder": [int(v) for v in sel.bic_min_order],
+                "seconds": time.perf_counter() - t0,
+            }
         (OUT / f"{name}.json").write_text(json.dumps(golden, indent=1) + "\n")
         print(f"wrote {name}.json: HR ar={np.round(hr_params.ar_params, 4)} ma={np.round(hr_params.ma_params, 4)}; "
               f"MLE llf={fit.llf:.4f} in {seconds:.1f}s")

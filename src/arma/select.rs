@@ -1,0 +1,164 @@
+//! Order selection: AIC and BIC over the grid p ≤ max_p, q ≤ max_q.
+//!
+//! Every cell is fitted by the chosen method (exact MLE by default) and scored by its exact
+//! log-likelihood, `AIC = -2 logL + 2k`, `BIC = -2 logL + k ln N`, k = p + q + 1 (+1 with a mean).
+//! Cells are visited by increasing p + q, and each MLE starts from the better (higher
+//! likelihood) of its fitted neighbours (p-1, q) and (p, q-1), padded with a zero coefficient:
+//! the same model one order up, so the search starts no worse than the smaller model. A cell
+//! that fails (an error, no convergence, an improper estimate) is `None`, with its reason kept.
+
+use serde::Serialize;
+
+use crate::arma::{fit, mle, ArmaFit, ArmaSpec, Method};
+use crate::error::{Error, Result};
+
+/// A cell of the grid.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct Order {
+    /// AR order.
+    pub p: usize,
+    /// MA order.
+    pub q: usize,
+}
+
+/// A cell that could not be fitted, and why.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Failure {
+    /// AR order.
+    pub p: usize,
+    /// MA order.
+    pub q: usize,
+    /// What went wrong.
+    pub message: String,
+}
+
+/// The two criteria over the grid, `aic[p][q]`, and the best cell of each.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct OrderSelection {
+    /// AIC per cell; `None` where the fit failed.
+    pub aic: Vec<Vec<Option<f64>>>,
+    /// BIC per cell.
+    pub bic: Vec<Vec<Option<f64>>>,
+    /// The cells with the smallest AIC and the smallest BIC.
+    pub best: Best,
+    /// The cells that failed.
+    pub failures: Vec<Failure>,
+}
+
+/// The chosen orders.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct Best {
+    /// By AIC.
+    pub aic: Order,
+    /// By BIC.
+    pub bic: Order,
+}
+
+/// Fits every ARMA(p, q), p ≤ `max_p`, q ≤ `max_q`, with `template`'s method and options.
+///
+/// # Errors
+/// [`Error::InvalidInput`] when no cell could be fitted; the input errors of [`fit`].
+pub fn select_order(
+    x: &[f64],
+    max_p: usize,
+    max_q: usize,
+    template: &ArmaSpec,
+) -> Result<OrderSelection> {
+    let mut fits: Vec<Vec<Option<ArmaFit>>> = vec![vec![None; max_q + 1]; max_p + 1];
+    let mut failures = Vec::new();
+    let spec_for = |p: usize, q: usize| ArmaSpec {
+        p,
+        q,
+        ..template.clone()
+    };
+    // The input is checked once, for the largest model, so that the errors name the real cause.
+    spec_for(max_p, max_q).check(x)?;
+    for total in 0..=max_p + max_q {
+        for p in 0..=max_p.min(total) {
+            let q = total - p;
+            if q > max_q {
+                continue;
+            }
+            let spec = spec_for(p, q);
+            let result = if template.method == Method::Mle {
+                let neighbour = [(p.wrapping_sub(1), q), (p, q.wrapping_sub(1))]
+                    .iter()
+                    .filter_map(|&(i, j)| {
+                        fits.get(i)
+                            .and_then(|row| row.get(j))
+                            .and_then(Option::as_ref)
+                    })
+                    .max_by(|a, b| a.log_likelihood.total_cmp(&b.log_likelihood))
+                    .map(ArmaFit::model);
+                fit_with_start(x, &spec, neighbour.as_ref())
+            } else {
+                fit(x, &spec)
+            };
+            match result {
+                Ok(f) if f.converged && f.log_likelihood.is_finite() => fits[p][q] = Some(f),
+                Ok(f) => failures.push(Failure {
+                    p,
+                    q,
+                    message: f.message.unwrap_or_else(|| "no finite likelihood".into()),
+                }),
+                Err(e) => failures.push(Failure {
+                    p,
+                    q,
+                    message: e.to_string(),
+                }),
+            }
+        }
+    }
+    let grid = |score: fn(&ArmaFit) -> f64| -> Vec<Vec<Option<f64>>> {
+        fits.iter()
+            .map(|row| row.iter().map(|f| f.as_ref().map(score)).collect())
+            .collect()
+    };
+    let aic = grid(|f| f.aic);
+    let bic = grid(|f| f.bic);
+    let best_of = |table: &Vec<Vec<Option<f64>>>| -> Option<Order> {
+        let mut best: Option<(f64, Order)> = None;
+        for (p, row) in table.iter().enumerate() {
+            for (q, value) in row.iter().enumerate() {
+                if let Some(v) = value {
+                    if best.is_none_or(|(b, _)| *v < b) {
+                        best = Some((*v, Order { p, q }));
+                    }
+                }
+            }
+        }
+        best.map(|(_, o)| o)
+    };
+    let (Some(best_aic), Some(best_bic)) = (best_of(&aic), best_of(&bic)) else {
+        return Err(Error::InvalidInput {
+            what: "selectArmaOrder(x)",
+            message: format!(
+                "no order could be fitted: {}",
+                failures.first().map_or("", |f| f.message.as_str())
+            ),
+        });
+    };
+    Ok(OrderSelection {
+        aic,
+        bic,
+        best: Best {
+            aic: best_aic,
+            bic: best_bic,
+        },
+        failures,
+    })
+}
+
+/// [`fit`] with the MLE started from `start`.
+fn fit_with_start(
+    x: &[f64],
+    spec: &ArmaSpec,
+    start: Option<&crate::arma::ArmaModel>,
+) -> Result<ArmaFit> {
+    match start {
+        None => fit(x, spec),
+        Some(model) => {
+            crate::arma::fit_prepared(x, spec, |data| mle::fit_from(data, spec, Some(model)))
+        }
+    }
+}
