@@ -67,20 +67,6 @@ impl ArmaStateSpace {
         })
     }
 
-    /// `T P Tᵀ` for a symmetric `P` (row-major, dim × dim), using T's structure.
-    fn t_p_tt(&self, p: &[f64], out: &mut [f64]) {
-        let n = self.dim;
-        let at = |i: usize, j: usize| if i < n && j < n { p[i * n + j] } else { 0.0 };
-        // (T P)_{ij} = φ_i P_{0j} + P_{i+1,j};  (T P Tᵀ)_{ij} = (TP)_{i0} φ_j + (TP)_{i,j+1}.
-        let tp = |i: usize, j: usize| self.phi[i] * at(0, j) + at(i + 1, j);
-        for i in 0..n {
-            for j in 0..n {
-                out[i * n + j] =
-                    tp(i, 0) * self.phi[j] + if j + 1 < n { tp(i, j + 1) } else { 0.0 };
-            }
-        }
-    }
-
     /// The stationary covariance `P₀` (row-major), from `(I - T⊗T) vec P₀ = σ² vec(R Rᵀ)`.
     ///
     /// # Errors
@@ -201,11 +187,25 @@ pub fn concentrated_log_likelihood(ar: &[f64], ma: &[f64], x: &[f64]) -> Result<
 impl ArmaStateSpace {
     /// Runs the Kalman filter over `x`, calling `step(v_t, F_t)` for each observation; returns
     /// the step from which the steady state was used.
+    ///
+    /// P is kept in a zero-padded (dim+1)² array so that T's structure gives the update without
+    /// branches: `(T P Tᵀ)_{ij} = φ_iφ_j P₀₀ + φ_i P_{0,j+1} + φ_j P_{i+1,0} + P_{i+1,j+1}`, upper
+    /// triangle only (P is symmetric).
     fn filter(&self, x: &[f64], mut step: impl FnMut(f64, f64)) -> Result<Option<usize>> {
         let n = self.dim;
-        let mut p = self.stationary_covariance()?;
-        let mut next = vec![0.0; n * n];
-        let mut a = vec![0.0; n];
+        let w = n + 1;
+        let p0 = self.stationary_covariance()?;
+        let mut p = vec![0.0; w * w];
+        for i in 0..n {
+            p[i * w..i * w + n].copy_from_slice(&p0[i * n..(i + 1) * n]);
+        }
+        let mut next = vec![0.0; w * w];
+        let mut phi = self.phi.clone();
+        phi.push(0.0);
+        let q: Vec<f64> = (0..n * n)
+            .map(|k| self.sigma2 * self.r[k / n] * self.r[k % n])
+            .collect();
+        let mut a = vec![0.0; w];
         let mut gain = vec![0.0; n];
         let mut steady_from = None;
         let mut settled = 0;
@@ -216,24 +216,28 @@ impl ArmaStateSpace {
             if steady_from.is_none() {
                 // K = T P Z / F: the first column of T P, over F (constant once P is).
                 for i in 0..n {
-                    let p_next = if i + 1 < n { p[(i + 1) * n] } else { 0.0 };
-                    gain[i] = (self.phi[i] * p[0] + p_next) / f;
+                    gain[i] = (phi[i] * p[0] + p[(i + 1) * w]) / f;
                 }
             }
-            // a ← T a + K v.
+            // a ← T a + K v (a[n] stays 0).
             let a0 = a[0];
             for i in 0..n {
-                let a_next = if i + 1 < n { a[i + 1] } else { 0.0 };
-                a[i] = self.phi[i] * a0 + a_next + gain[i] * v;
+                a[i] = phi[i] * a0 + a[i + 1] + gain[i] * v;
             }
             step(v, f);
             if steady_from.is_none() {
                 // P ← T P Tᵀ + σ² R Rᵀ - K Kᵀ F.
-                self.t_p_tt(&p, &mut next);
+                let p00 = p[0];
                 for i in 0..n {
-                    for j in 0..n {
-                        next[i * n + j] +=
-                            self.sigma2 * self.r[i] * self.r[j] - gain[i] * gain[j] * f;
+                    for j in i..n {
+                        let value = phi[i] * phi[j] * p00
+                            + phi[i] * p[j + 1]
+                            + phi[j] * p[(i + 1) * w]
+                            + p[(i + 1) * w + j + 1]
+                            + q[i * n + j]
+                            - gain[i] * gain[j] * f;
+                        next[i * w + j] = value;
+                        next[j * w + i] = value;
                     }
                 }
                 std::mem::swap(&mut p, &mut next);
@@ -301,6 +305,29 @@ pub fn partial_to_ar(partial: &[f64]) -> Vec<f64> {
 mod tests {
     use super::*;
 
+    /// `T P Tᵀ` for a symmetric `P` (row-major), straight from the definition of T, to check the
+    /// Lyapunov solution against.
+    fn t_p_tt(ss: &ArmaStateSpace, p: &[f64], out: &mut [f64]) {
+        let n = ss.dim;
+        let t = |i: usize, j: usize| {
+            if j == 0 {
+                ss.phi[i]
+            } else if j == i + 1 {
+                1.0
+            } else {
+                0.0
+            }
+        };
+        for i in 0..n {
+            for j in 0..n {
+                out[i * n + j] = (0..n)
+                    .flat_map(|k| (0..n).map(move |l| (k, l)))
+                    .map(|(k, l)| t(i, k) * p[k * n + l] * t(j, l))
+                    .sum();
+            }
+        }
+    }
+
     fn model(ar: &[f64], ma: &[f64], sigma2: f64) -> ArmaModel {
         ArmaModel {
             ar: ar.to_vec(),
@@ -324,7 +351,7 @@ mod tests {
             ArmaStateSpace::new(&model(&[-0.5671, -0.2613, -0.0697], &[-0.9963], 5.76)).unwrap();
         let p = ss.stationary_covariance().unwrap();
         let mut tpt = vec![0.0; 9];
-        ss.t_p_tt(&p, &mut tpt);
+        t_p_tt(&ss, &p, &mut tpt);
         for i in 0..3 {
             for j in 0..3 {
                 let want = tpt[i * 3 + j] + 5.76 * ss.r[i] * ss.r[j];

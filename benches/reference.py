@@ -1,0 +1,41 @@
+"""Times one reference computation on a series stored as text (one value a line) and prints
+{"seconds": …, …} as JSON. Used by the node benchmarks, which time gyrokit on the same series.
+
+    python benches/reference.py arima-mle FILE P Q
+    python benches/reference.py order-select FILE MAX_P MAX_Q
+"""
+import json
+import sys
+import time
+import warnings
+
+import numpy as np
+
+
+def main():
+    task, path, *args = sys.argv[1:]
+    x = np.loadtxt(path)
+    warnings.simplefilter("ignore")
+    if task == "arima-mle":
+        from statsmodels.tsa.arima.model import ARIMA
+        p, q = map(int, args)
+        t = time.perf_counter()
+        fit = ARIMA(x, order=(p, 0, q), trend="n").fit()
+        seconds = time.perf_counter() - t
+        out = {"seconds": seconds, "logLikelihood": float(fit.llf), "params": fit.params.tolist()}
+    elif task == "order-select":
+        from statsmodels.tsa.stattools import arma_order_select_ic
+        max_p, max_q = map(int, args)
+        t = time.perf_counter()
+        sel = arma_order_select_ic(x, max_ar=max_p, max_ma=max_q, ic=["aic", "bic"], trend="n")
+        seconds = time.perf_counter() - t
+        out = {"seconds": seconds, "bic": [int(v) for v in sel.bic_min_order]}
+    else:
+        raise SystemExit(f"unknown task {task}")
+    import statsmodels
+    out["version"] = statsmodels.__version__
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()
