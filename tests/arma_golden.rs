@@ -3,10 +3,11 @@
 //! (`cargo test --test arma_golden -- --nocapture`).
 #![cfg(not(target_arch = "wasm32"))]
 
-use std::path::PathBuf;
-
+use common::floats;
 use gyrokit::arma::{self, state_space, ArmaModel, ArmaSpec, Method};
 use serde_json::Value;
+
+mod common;
 
 const SERIES: [&str; 6] = [
     "paper_arma31",
@@ -18,20 +19,7 @@ const SERIES: [&str; 6] = [
 ];
 
 fn load(name: &str) -> Value {
-    let path: PathBuf = [env!("CARGO_MANIFEST_DIR"), "tests", "data", "arma"]
-        .iter()
-        .collect::<PathBuf>()
-        .join(format!("{name}.json"));
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    serde_json::from_str(&text).unwrap()
-}
-
-fn floats(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect()
+    common::load("arma", name)
 }
 
 fn relative(a: f64, b: f64) -> f64 {

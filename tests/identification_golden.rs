@@ -4,13 +4,14 @@
 //! is printed (`cargo test --test identification_golden -- --nocapture`).
 #![cfg(not(target_arch = "wasm32"))]
 
-use std::path::PathBuf;
-
+use common::floats;
 use gyrokit::series::{describe, difference};
 use gyrokit::stats::{
     acf, adf_test, jarque_bera, kpss_test, ljung_box, pacf, AdfOptions, AutoLag, KpssLags,
 };
 use serde_json::Value;
+
+mod common;
 
 const STAT_TOL: f64 = 1e-8;
 const P_TOL: f64 = 1e-4;
@@ -26,25 +27,7 @@ const SERIES: [&str; 6] = [
 ];
 
 fn load(name: &str) -> Value {
-    let path: PathBuf = [
-        env!("CARGO_MANIFEST_DIR"),
-        "tests",
-        "data",
-        "identification",
-    ]
-    .iter()
-    .collect::<PathBuf>()
-    .join(format!("{name}.json"));
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    serde_json::from_str(&text).unwrap()
-}
-
-fn floats(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap_or(f64::NAN))
-        .collect()
+    common::load("identification", name)
 }
 
 fn num(v: &Value) -> f64 {

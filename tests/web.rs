@@ -100,17 +100,12 @@ fn js_numbers(value: &JsValue) -> Vec<f64> {
 }
 
 fn ar1(n: usize) -> Vec<f64> {
-    let mut s = 7u64;
-    let mut prev = 0.0;
-    (0..n)
-        .map(|_| {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            prev = 0.5 * prev + ((s >> 11) as f64 / (1u64 << 53) as f64 - 0.5);
-            prev
-        })
-        .collect()
+    let model = gyrokit::arma::ArmaModel {
+        ar: vec![0.5],
+        ma: vec![],
+        sigma2: 1.0,
+    };
+    gyrokit::arma::simulate::simulate_arma(&model, n, 7).unwrap()
 }
 
 #[wasm_bindgen_test]

@@ -170,18 +170,7 @@ const POW10: [f64; 23] = [
 /// same text. Both are the correctly rounded value, so the result is the general path's.
 #[inline(always)]
 fn scan_number(text: &[u8]) -> Option<(f64, &[u8])> {
-    let mut s = text;
-    let negative = match s {
-        [b'-', rest @ ..] => {
-            s = rest;
-            true
-        }
-        [b'+', rest @ ..] => {
-            s = rest;
-            false
-        }
-        _ => false,
-    };
+    let (negative, mut s) = sign(text);
     let (mut mantissa, int_digits, rest) = digits(s, 0);
     s = rest;
     if int_digits == 0 {
@@ -199,18 +188,8 @@ fn scan_number(text: &[u8]) -> Option<(f64, &[u8])> {
     }
     let mut exponent = -(frac_digits as i64);
     if let [b'e' | b'E', rest @ ..] = s {
-        s = rest;
-        let exp_negative = match s {
-            [b'-', rest @ ..] => {
-                s = rest;
-                true
-            }
-            [b'+', rest @ ..] => {
-                s = rest;
-                false
-            }
-            _ => false,
-        };
+        let exp_negative;
+        (exp_negative, s) = sign(rest);
         let before = s.len();
         let mut e: i64 = 0;
         while let [b @ b'0'..=b'9', rest @ ..] = s {
@@ -234,6 +213,16 @@ fn scan_number(text: &[u8]) -> Option<(f64, &[u8])> {
     let used = text.len() - s.len();
     let value: f64 = fast_float2::parse(&text[..used]).ok()?;
     value.is_finite().then_some((value, s))
+}
+
+/// An optional sign: (negative, the rest).
+#[inline(always)]
+fn sign(s: &[u8]) -> (bool, &[u8]) {
+    match s {
+        [b'-', rest @ ..] => (true, rest),
+        [b'+', rest @ ..] => (false, rest),
+        _ => (false, s),
+    }
 }
 
 /// 10^k as u64 for k = 0..=8.
