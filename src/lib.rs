@@ -33,6 +33,7 @@
 pub mod arma;
 pub mod error;
 pub mod io;
+pub mod kalman;
 pub mod random;
 pub mod series;
 pub mod stats;

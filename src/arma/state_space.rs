@@ -100,6 +100,27 @@ impl ArmaStateSpace {
     }
 }
 
+/// The autocovariances `γ(0..=lags)` of the process: `γ(h) = Z Tʰ P₀ Zᵀ`.
+///
+/// # Errors
+/// As [`ArmaStateSpace::new`].
+pub fn autocovariances(model: &ArmaModel, lags: usize) -> Result<Vec<f64>> {
+    let ss = ArmaStateSpace::new(model)?;
+    let n = ss.dim;
+    let p0 = ss.stationary_covariance()?;
+    // c = P₀ Zᵀ (the first column), then c ← T c for each lag; γ(h) is c's first entry.
+    let mut c: Vec<f64> = (0..n).map(|i| p0[i * n]).collect();
+    let mut gamma = Vec::with_capacity(lags + 1);
+    for _ in 0..=lags {
+        gamma.push(c[0]);
+        let c0 = c[0];
+        for i in 0..n {
+            c[i] = ss.phi[i] * c0 + if i + 1 < n { c[i + 1] } else { 0.0 };
+        }
+    }
+    Ok(gamma)
+}
+
 /// The innovations of the exact Kalman filter and the log-likelihood.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Innovations {
@@ -358,6 +379,18 @@ mod tests {
                 assert!((p[i * 3 + j] - want).abs() < 1e-10, "{i},{j}");
             }
         }
+    }
+
+    #[test]
+    fn autocovariances_of_arma11() {
+        // ARMA(1,1): γ(0) = σ²(1 + 2φθ + θ²)/(1 - φ²), γ(1) = σ²(1 + φθ)(φ + θ)/(1 - φ²),
+        // γ(h) = φ γ(h-1).
+        let (phi, theta, s2) = (0.6f64, 0.4f64, 2.0f64);
+        let g = autocovariances(&model(&[phi], &[theta], s2), 3).unwrap();
+        let g0 = s2 * (1.0 + 2.0 * phi * theta + theta * theta) / (1.0 - phi * phi);
+        let g1 = s2 * (1.0 + phi * theta) * (phi + theta) / (1.0 - phi * phi);
+        assert!((g[0] - g0).abs() < 1e-12 && (g[1] - g1).abs() < 1e-12);
+        assert!((g[3] - phi * phi * g1).abs() < 1e-12);
     }
 
     #[test]

@@ -1,0 +1,283 @@
+//! Kalman filters for an ARMA-modelled gyro error observed in white noise: `z(k) = x(k) + v(k)`,
+//! `x ~ ARMA(p, q)`, `v ~ N(0, R)` (Section 3 of the paper, as corrected in
+//! `shared/paper/READING.md`).
+//!
+//! - [`Method::Classic`]: the ordinary Kalman filter on the paper's companion form (eq. 5),
+//!   state `X_k = [x(k), …, x(k-p+1)]`, `Φ` the companion matrix of φ, process noise
+//!   `W_k = e₁(ε(k) + Σθ_j ε(k-j))` with `Q = σ²(1 + Σθ_j²) e₁e₁ᵀ`, its correlation over time
+//!   ignored.
+//! - [`Method::Colored`]: the corrected coloured-noise recursion (eqs. 19, 21, 22, 24), for
+//!   q = 1, where `M = E[W_k W_{k-1}ᵀ] = σ²θ₁ e₁e₁ᵀ`:
+//!   `x̂_{k|k-1} = Φ x̂_{k-1|k-1} + M Hᵀ S_{k-1}⁻¹ e_{k-1}`,
+//!   `C_{k-1} = (I - K_{k-1} H) Mᵀ`,
+//!   `P_{k|k-1} = Φ P_{k-1|k-1} Φᵀ + Q + Φ C_{k-1} + C_{k-1}ᵀ Φᵀ - M Hᵀ S_{k-1}⁻¹ H Mᵀ`,
+//!   then the usual gain and the Joseph-form update. With fixed Q, M, R this is the optimal
+//!   linear filter: it equals [`Method::Exact`] to rounding (tested).
+//! - [`Method::Exact`]: the ordinary Kalman filter on the exact ARMA state space
+//!   ([`crate::arma::state_space`], Harvey's form, any p, q), with the log-likelihood; and
+//!   [`smooth`], its Rauch–Tung–Striebel smoother.
+//!
+//! All start from `x̂_{0|-1} = 0` and the stationary covariance of the state. `estimate[k]` is
+//! `x̂(k|k)`, `variance[k]` its error variance, `innovation_variance[k] = S_k`.
+//! These are the dense, obviously-correct forms (nalgebra `DMatrix`).
+
+use nalgebra::{DMatrix, DVector};
+use serde::Serialize;
+
+use crate::arma::state_space::{autocovariances, ArmaStateSpace};
+use crate::arma::ArmaModel;
+use crate::error::{Error, Result};
+use crate::series::check_series;
+
+/// Which filter.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// The ordinary Kalman filter on the companion form, the noise correlation ignored.
+    Classic,
+    /// The corrected coloured-noise filter (q = 1).
+    Colored,
+    /// The ordinary Kalman filter on the exact ARMA state space.
+    Exact,
+}
+
+/// What a filter returns.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FilterOutput {
+    /// `x̂(k|k)`.
+    pub estimate: Vec<f64>,
+    /// `e_k = z_k - x̂(k|k-1)`.
+    pub innovations: Vec<f64>,
+    /// `S_k`, the variance of `e_k`.
+    pub innovation_variance: Vec<f64>,
+    /// `P(k|k)[0,0]`, the error variance of `x̂(k|k)`.
+    pub variance: Vec<f64>,
+    /// `-½ Σ (ln 2π + ln S_k + e_k²/S_k)` (the exact filter only).
+    pub log_likelihood: Option<f64>,
+}
+
+/// The measurement-noise variance of the paper's eq. (27): `R = (1/N) Σ (r z(k))²`.
+pub fn paper_measurement_noise(z: &[f64], r: f64) -> f64 {
+    z.iter().map(|v| (r * v).powi(2)).sum::<f64>() / z.len() as f64
+}
+
+/// Runs `method` on the measurements `z` for `model` with measurement-noise variance `r`.
+///
+/// # Errors
+/// [`Error::InvalidInput`] for a non-stationary model, `r ≤ 0`, non-finite measurements, a model
+/// the method does not cover (`classic`/`colored` need p ≥ 1; `colored` needs q ≤ 1).
+pub fn filter(z: &[f64], model: &ArmaModel, method: Method, r: f64) -> Result<FilterOutput> {
+    check_inputs(z, r)?;
+    match method {
+        Method::Exact => exact(z, model, r),
+        Method::Classic | Method::Colored => companion(z, model, method, r),
+    }
+}
+
+/// Finite measurements and a positive measurement-noise variance.
+fn check_inputs(z: &[f64], r: f64) -> Result<()> {
+    check_series("kalmanFilter(z)", z, 1)?;
+    if !(r > 0.0 && r.is_finite()) {
+        return Err(Error::InvalidOption {
+            name: "r".into(),
+            message: format!("the measurement-noise variance must be positive, found {r}"),
+        });
+    }
+    Ok(())
+}
+
+/// T of the Harvey form: φ in the first column, ones on the superdiagonal.
+fn transition(ss: &ArmaStateSpace) -> DMatrix<f64> {
+    DMatrix::from_fn(ss.dim, ss.dim, |i, j| {
+        if j == 0 {
+            ss.phi[i]
+        } else if j == i + 1 {
+            1.0
+        } else {
+            0.0
+        }
+    })
+}
+
+/// Classic and coloured filters on the companion form.
+fn companion(z: &[f64], model: &ArmaModel, method: Method, r: f64) -> Result<FilterOutput> {
+    let p = model.ar.len();
+    if p == 0 {
+        return Err(Error::InvalidInput {
+            what: "kalmanFilter(model)",
+            message: "the companion form needs p ≥ 1; use method 'exact' for a pure MA".into(),
+        });
+    }
+    if method == Method::Colored && model.ma.len() > 1 {
+        return Err(Error::InvalidInput {
+            what: "kalmanFilter(model)",
+            message: format!(
+                "the coloured filter is derived for MA(1) process noise (the paper's case), \
+                 the model has q = {}; use method 'exact'",
+                model.ma.len()
+            ),
+        });
+    }
+    let gamma = autocovariances(model, p)?;
+    let phi = DMatrix::from_fn(p, p, |i, j| {
+        if i == 0 {
+            model.ar[j]
+        } else if j + 1 == i {
+            1.0
+        } else {
+            0.0
+        }
+    });
+    let e1 = |value: f64| DMatrix::from_fn(p, p, |i, j| if i == 0 && j == 0 { value } else { 0.0 });
+    let sum_theta2: f64 = model.ma.iter().map(|t| t * t).sum();
+    let q = e1(model.sigma2 * (1.0 + sum_theta2));
+    let m = match (method, model.ma.first()) {
+        (Method::Colored, Some(theta)) => e1(model.sigma2 * theta),
+        _ => DMatrix::zeros(p, p),
+    };
+    let h = DMatrix::from_fn(1, p, |_, j| if j == 0 { 1.0 } else { 0.0 });
+    let identity = DMatrix::<f64>::identity(p, p);
+
+    // Stationary covariance of [x(k), …, x(k-p+1)]: the Toeplitz matrix of γ.
+    let mut pred_p = DMatrix::from_fn(p, p, |i, j| gamma[i.abs_diff(j)]);
+    let mut pred_x = DVector::<f64>::zeros(p);
+    let mut out = FilterOutput::with_capacity(z.len());
+    let mut filtered_x = DVector::<f64>::zeros(p);
+    let mut filtered_p = pred_p.clone();
+    let mut last: Option<(f64, f64, DMatrix<f64>)> = None; // (e, S, K) of the previous step
+    for (k, &zk) in z.iter().enumerate() {
+        if k > 0 {
+            // Step k-1 has run, so its innovation, variance and gain are there.
+            let (e, s, gain) = last.clone().unwrap_or((0.0, 1.0, DMatrix::zeros(p, 1)));
+            let m_ht = &m * h.transpose();
+            pred_x = &phi * &filtered_x + &m_ht * (e / s);
+            let c = (&identity - &gain * &h) * m.transpose();
+            pred_p = &phi * &filtered_p * phi.transpose()
+                + &q
+                + &phi * &c
+                + c.transpose() * phi.transpose()
+                - &m_ht * m_ht.transpose() / s;
+        }
+        let e = zk - pred_x[0];
+        let s = pred_p[(0, 0)] + r;
+        let gain = pred_p.column(0).clone_owned() / s;
+        filtered_x = &pred_x + &gain * e;
+        let i_kh = &identity - &gain * &h;
+        filtered_p = &i_kh * &pred_p * i_kh.transpose() + &gain * gain.transpose() * r;
+        out.push(filtered_x[0], e, s, filtered_p[(0, 0)]);
+        last = Some((e, s, DMatrix::from_column_slice(p, 1, gain.as_slice())));
+    }
+    Ok(out)
+}
+
+/// The exact filter followed by the Rauch–Tung–Striebel smoother: `estimate[k] = x̂(k|N)`,
+/// `variance[k] = P(k|N)[0,0]` (innovations and the likelihood are the filter's). With
+/// `J_t = P_{t|t} Tᵀ P_{t+1|t}⁻¹`: `a_{t|N} = a_{t|t} + J_t (a_{t+1|N} - a_{t+1|t})`,
+/// `P_{t|N} = P_{t|t} + J_t (P_{t+1|N} - P_{t+1|t}) J_tᵀ`.
+///
+/// # Errors
+/// As [`filter`].
+pub fn smooth(z: &[f64], model: &ArmaModel, r: f64) -> Result<FilterOutput> {
+    check_inputs(z, r)?;
+    let mut steps = Vec::with_capacity(z.len());
+    let mut out = exact_with(z, model, r, |step| steps.push(step))?;
+    let t = transition(&ArmaStateSpace::new(model)?);
+    let n = steps.len();
+    let mut a_s = steps[n - 1].filtered_x.clone();
+    let mut p_s = steps[n - 1].filtered_p.clone();
+    out.estimate[n - 1] = a_s[0];
+    out.variance[n - 1] = p_s[(0, 0)];
+    for k in (0..n - 1).rev() {
+        let step = &steps[k];
+        let next = &steps[k + 1];
+        let inverse = next
+            .predicted_p
+            .clone()
+            .try_inverse()
+            .or_else(|| next.predicted_p.clone().pseudo_inverse(1e-14).ok())
+            .ok_or_else(|| Error::InvalidInput {
+                what: "kalmanFilter(smooth)",
+                message: "the predicted covariance cannot be inverted".into(),
+            })?;
+        let j = &step.filtered_p * t.transpose() * inverse;
+        a_s = &step.filtered_x + &j * (&a_s - &next.predicted_x);
+        p_s = &step.filtered_p + &j * (&p_s - &next.predicted_p) * j.transpose();
+        out.estimate[k] = a_s[0];
+        out.variance[k] = p_s[(0, 0)];
+    }
+    Ok(out)
+}
+
+/// One step of the exact filter, kept for the smoother.
+struct Step {
+    predicted_x: DVector<f64>,
+    predicted_p: DMatrix<f64>,
+    filtered_x: DVector<f64>,
+    filtered_p: DMatrix<f64>,
+}
+
+/// The ordinary Kalman filter on the exact (Harvey) state space with measurement noise.
+fn exact(z: &[f64], model: &ArmaModel, r: f64) -> Result<FilterOutput> {
+    exact_with(z, model, r, |_| {})
+}
+
+/// [`exact`], handing every step to `keep`.
+fn exact_with(
+    z: &[f64],
+    model: &ArmaModel,
+    r: f64,
+    mut keep: impl FnMut(Step),
+) -> Result<FilterOutput> {
+    let ss = ArmaStateSpace::new(model)?;
+    let n = ss.dim;
+    let t = transition(&ss);
+    let rr = DVector::from_column_slice(&ss.r);
+    let q = &rr * rr.transpose() * ss.sigma2;
+    let identity = DMatrix::<f64>::identity(n, n);
+    let h = DMatrix::from_fn(1, n, |_, j| if j == 0 { 1.0 } else { 0.0 });
+    let mut a = DVector::<f64>::zeros(n);
+    let mut p = DMatrix::from_row_slice(n, n, &ss.stationary_covariance()?);
+    let mut out = FilterOutput::with_capacity(z.len());
+    let mut sum = 0.0;
+    for &zk in z {
+        let e = zk - a[0];
+        let s = p[(0, 0)] + r;
+        let gain = p.column(0).clone_owned() / s;
+        let filtered = &a + &gain * e;
+        let i_kh = &identity - &gain * &h;
+        let filtered_p = &i_kh * &p * i_kh.transpose() + &gain * gain.transpose() * r;
+        out.push(filtered[0], e, s, filtered_p[(0, 0)]);
+        sum += s.ln() + e * e / s;
+        let next_a = &t * &filtered;
+        let next_p = &t * &filtered_p * t.transpose() + &q;
+        keep(Step {
+            predicted_x: a,
+            predicted_p: p,
+            filtered_x: filtered,
+            filtered_p,
+        });
+        a = next_a;
+        p = next_p;
+    }
+    out.log_likelihood = Some(-0.5 * (z.len() as f64 * (2.0 * std::f64::consts::PI).ln() + sum));
+    Ok(out)
+}
+
+impl FilterOutput {
+    fn with_capacity(n: usize) -> Self {
+        FilterOutput {
+            estimate: Vec::with_capacity(n),
+            innovations: Vec::with_capacity(n),
+            innovation_variance: Vec::with_capacity(n),
+            variance: Vec::with_capacity(n),
+            log_likelihood: None,
+        }
+    }
+
+    fn push(&mut self, estimate: f64, innovation: f64, s: f64, variance: f64) {
+        self.estimate.push(estimate);
+        self.innovations.push(innovation);
+        self.innovation_variance.push(s);
+        self.variance.push(variance);
+    }
+}

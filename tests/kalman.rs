@@ -1,0 +1,186 @@
+//! The Kalman filters: the corrected coloured-noise filter is the optimal filter (it equals the
+//! exact state-space filter), and the filters behave as filters.
+#![cfg(not(target_arch = "wasm32"))]
+
+use gyrokit::arma::{simulate::simulate_arma, ArmaModel};
+use gyrokit::kalman::{filter, paper_measurement_noise, Method};
+use gyrokit::random::Rng;
+
+fn measured(model: &ArmaModel, n: usize, r: f64, seed: u64) -> (Vec<f64>, Vec<f64>) {
+    let x = simulate_arma(model, n, seed).unwrap();
+    let mut rng = Rng::new(seed + 1);
+    let z = x.iter().map(|v| v + r.sqrt() * rng.normal()).collect();
+    (x, z)
+}
+
+fn max_relative(a: &[f64], b: &[f64]) -> f64 {
+    let scale = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs() / scale)
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn colored_equals_exact_for_ma1_noise() {
+    let models = [
+        (
+            "paper ARMA(3,1)",
+            ArmaModel {
+                ar: vec![-0.5671, -0.2613, -0.0697],
+                ma: vec![-0.9963],
+                sigma2: 5.812,
+            },
+        ),
+        (
+            "ARMA(1,1)",
+            ArmaModel {
+                ar: vec![0.7],
+                ma: vec![0.4],
+                sigma2: 1.0,
+            },
+        ),
+        (
+            "ARMA(2,1)",
+            ArmaModel {
+                ar: vec![0.5, -0.3],
+                ma: vec![-0.6],
+                sigma2: 2.0,
+            },
+        ),
+    ];
+    for (name, model) in &models {
+        for r in [0.1, 1.0, 10.0] {
+            let (_, z) = measured(model, 5000, r, 3);
+            let colored = filter(&z, model, Method::Colored, r).unwrap();
+            let exact = filter(&z, model, Method::Exact, r).unwrap();
+            let e = max_relative(&colored.estimate, &exact.estimate);
+            let v = max_relative(&colored.variance, &exact.variance);
+            let s = max_relative(&colored.innovation_variance, &exact.innovation_variance);
+            println!(
+                "{name}, R = {r}: estimate {e:.1e}, variance {v:.1e}, innovation variance {s:.1e}"
+            );
+            assert!(
+                e < 1e-9 && v < 1e-9 && s < 1e-9,
+                "{name} R={r}: {e:e} {v:e} {s:e}"
+            );
+        }
+    }
+}
+
+#[test]
+fn filters_reduce_the_error_and_the_optimal_one_most() {
+    let model = ArmaModel {
+        ar: vec![-0.5671, -0.2613, -0.0697],
+        ma: vec![-0.9963],
+        sigma2: 5.812,
+    };
+    let r = 4.0;
+    let (x, z) = measured(&model, 20_000, r, 11);
+    let mse = |est: &[f64]| {
+        est.iter()
+            .zip(&x)
+            .map(|(a, b)| (a - b).powi(2))
+            .sum::<f64>()
+            / x.len() as f64
+    };
+    let raw = mse(&z);
+    let classic = mse(&filter(&z, &model, Method::Classic, r).unwrap().estimate);
+    let exact = filter(&z, &model, Method::Exact, r).unwrap();
+    let optimal = mse(&exact.estimate);
+    println!("MSE: raw {raw:.3}, classic {classic:.3}, exact {optimal:.3}");
+    assert!(optimal < classic && classic < raw);
+    // The exact filter's own error variance is what it achieves (the Riccati bound), within 3 %.
+    let claimed = exact.variance[x.len() - 1];
+    assert!(
+        (optimal / claimed - 1.0).abs() < 0.03,
+        "{optimal} vs {claimed}"
+    );
+    assert!(exact.log_likelihood.unwrap().is_finite());
+}
+
+#[test]
+fn bad_inputs_are_refused() {
+    let ma2 = ArmaModel {
+        ar: vec![0.5],
+        ma: vec![0.3, 0.2],
+        sigma2: 1.0,
+    };
+    let z = [0.1, 0.2, 0.3];
+    let e = filter(&z, &ma2, Method::Colored, 1.0).unwrap_err();
+    assert!(e.to_string().contains("MA(1)"), "{e}");
+    assert!(filter(&z, &ma2, Method::Exact, 1.0).is_ok());
+    assert!(filter(&z, &ma2, Method::Exact, 0.0)
+        .unwrap_err()
+        .to_string()
+        .contains("positive"));
+    let unit = ArmaModel {
+        ar: vec![1.0],
+        ma: vec![],
+        sigma2: 1.0,
+    };
+    assert!(filter(&z, &unit, Method::Classic, 1.0).is_err());
+    assert!((paper_measurement_noise(&[1.0, -3.0], 0.1) - 0.05).abs() < 1e-15);
+}
+
+#[test]
+fn exact_filter_and_smoother_match_statsmodels_sarimax() {
+    use gyrokit::kalman::smooth;
+    #[path = "common/mod.rs"]
+    mod common;
+    for name in ["paper_arma31_r2", "arma22_r05"] {
+        let g = common::load("kalman", name);
+        let z = common::floats(&g["z"]);
+        let model = ArmaModel {
+            ar: common::floats(&g["model"]["ar"]),
+            ma: common::floats(&g["model"]["ma"]),
+            sigma2: g["model"]["sigma2"].as_f64().unwrap(),
+        };
+        let r = g["r"].as_f64().unwrap();
+        let f = filter(&z, &model, Method::Exact, r).unwrap();
+        let s = smooth(&z, &model, r).unwrap();
+        let checks = [
+            (
+                "filtered state",
+                max_relative(&f.estimate, &common::floats(&g["filteredState"])),
+            ),
+            (
+                "filtered variance",
+                max_relative(&f.variance, &common::floats(&g["filteredVariance"])),
+            ),
+            (
+                "innovations",
+                max_relative(&f.innovations, &common::floats(&g["innovations"])),
+            ),
+            (
+                "innovation variance",
+                max_relative(
+                    &f.innovation_variance,
+                    &common::floats(&g["innovationVariance"]),
+                ),
+            ),
+            (
+                "smoothed state",
+                max_relative(&s.estimate, &common::floats(&g["smoothedState"])),
+            ),
+            (
+                "smoothed variance",
+                max_relative(&s.variance, &common::floats(&g["smoothedVariance"])),
+            ),
+        ];
+        let ll = f.log_likelihood.unwrap();
+        let ll_e = (ll - g["logLikelihood"].as_f64().unwrap()).abs() / ll.abs();
+        println!(
+            "{name}: {} logL {ll_e:.1e}",
+            checks
+                .iter()
+                .map(|(n, e)| format!("{n} {e:.1e}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        for (what, e) in checks {
+            assert!(e < 1e-9, "{name} {what}: {e:e}");
+        }
+        assert!(ll_e < 1e-10, "{name} logL {ll_e:e}");
+    }
+}
