@@ -184,3 +184,74 @@ fn exact_filter_and_smoother_match_statsmodels_sarimax() {
         assert!(ll_e < 1e-10, "{name} logL {ll_e:e}");
     }
 }
+
+#[test]
+fn adaptive_q_stays_psd_where_the_plain_update_would_not() {
+    let model = ArmaModel {
+        ar: vec![-0.5671, -0.2613, -0.0697],
+        ma: vec![-0.9963],
+        sigma2: 5.812,
+    };
+    // Told R = 25 while the true noise variance is 0.01, the filter sees innovations far smaller
+    // than it expects (e² ≪ S): each Sage-Husa term K(e² - S)Kᵀ pulls Q̂ down along K, away from
+    // e₁, and the plain estimate loses definiteness.
+    let (_, z) = measured(&model, 4000, 0.01, 5);
+    let out = filter(&z, &model, Method::Adaptive { rho: 0.5 }, 25.0).unwrap();
+    let clipped = out.q_clipped.unwrap();
+    println!(
+        "adaptive: Q̂ clipped to PSD at {clipped} of {} steps, P(k|k-1) at {:?}",
+        z.len(),
+        out.p_clipped
+    );
+    assert!(
+        clipped > 0,
+        "the series should drive the plain update indefinite"
+    );
+    assert!(out.estimate.iter().all(|v| v.is_finite()));
+    assert!(out.variance.iter().all(|&v| v >= -1e-9 && v.is_finite()));
+    assert!(filter(&z, &model, Method::Adaptive { rho: -1.0 }, 25.0).is_err());
+    // Told eq. (27)'s R on a record whose true noise is 25, with ρ = 0.1, it diverges (the
+    // innovations feed Q̂, Q̂ feeds M̂, M̂ feeds the prediction), and says so.
+    let (_, noisy) = measured(&model, 4000, 25.0, 5);
+    let r = paper_measurement_noise(&noisy, 0.1);
+    let Err(e) = filter(&noisy, &model, Method::Adaptive { rho: 0.1 }, r) else {
+        panic!("expected the adaptive filter to diverge");
+    };
+    let e = e.to_string();
+    assert!(
+        e.contains("diverged at step") && e.contains("eq. (27)"),
+        "{e}"
+    );
+}
+
+#[test]
+fn adaptive_lowers_the_output_variance_the_paper_reports() {
+    // The paper's Table 1 metric (output variance) and the error against the truth, side by side.
+    let model = ArmaModel {
+        ar: vec![-0.5671, -0.2613, -0.0697],
+        ma: vec![-0.9963],
+        sigma2: 5.812,
+    };
+    let (x, z) = measured(&model, 20_000, 1.0, 21);
+    let r = paper_measurement_noise(&z, 0.1);
+    let var = |v: &[f64]| {
+        let m = v.iter().sum::<f64>() / v.len() as f64;
+        v.iter().map(|a| (a - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64
+    };
+    let mse = |est: &[f64]| {
+        est.iter()
+            .zip(&x)
+            .map(|(a, b)| (a - b).powi(2))
+            .sum::<f64>()
+            / x.len() as f64
+    };
+    let colored = filter(&z, &model, Method::Colored, r).unwrap().estimate;
+    let adaptive = filter(&z, &model, Method::Adaptive { rho: 0.9 }, r)
+        .unwrap()
+        .estimate;
+    println!(
+        "variance: signal {:.3}, colored {:.3}, adaptive {:.3}; MSE vs truth: colored {:.3}, adaptive {:.3}",
+        var(&z), var(&colored), var(&adaptive), mse(&colored), mse(&adaptive)
+    );
+    assert!(var(&adaptive) < var(&colored));
+}

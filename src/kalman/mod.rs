@@ -13,6 +13,16 @@
 //!   `P_{k|k-1} = Φ P_{k-1|k-1} Φᵀ + Q + Φ C_{k-1} + C_{k-1}ᵀ Φᵀ - M Hᵀ S_{k-1}⁻¹ H Mᵀ`,
 //!   then the usual gain and the Joseph-form update. With fixed Q, M, R this is the optimal
 //!   linear filter: it equals [`Method::Exact`] to rounding (tested).
+//! - [`Method::Adaptive`]: the paper's "improved" filter: `colored` with the gain of eq. (23)
+//!   divided by `α_k = (1 - ρᵏ)/(1 - ρ)` (k from 1), Q estimated by eq. (25) (Sage–Husa,
+//!   `d_k = 1/k`, with `Φ P_{k-1|k-1} Φᵀ` where the print has a scalar) from `Q₀ = σ² I`
+//!   (eq. 26, σ² the ARMA residual variance), `M̂ = θ₁/(1 + θ₁²) Q̂`. The plain update loses
+//!   positive definiteness and diverges; here Q̂ is replaced at every step by the nearest
+//!   symmetric PSD matrix (negative eigenvalues clipped to zero), and so is the predicted
+//!   covariance, which a fast-moving Q̂ can push out of the PSD cone; the number of steps where
+//!   each happened is reported (`q_clipped`, `p_clipped`). R is the caller's, eq. (27) by default
+//!   ([`paper_measurement_noise`]). Note that `α_k → 1/(1 - ρ)` shrinks the gain: the output
+//!   is smoothed harder, which lowers its variance whether or not it is closer to the truth.
 //! - [`Method::Exact`]: the ordinary Kalman filter on the exact ARMA state space
 //!   ([`crate::arma::state_space`], Harvey's form, any p, q), with the log-likelihood; and
 //!   [`smooth`], its Rauch–Tung–Striebel smoother.
@@ -30,13 +40,19 @@ use crate::error::{Error, Result};
 use crate::series::check_series;
 
 /// Which filter.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Method {
     /// The ordinary Kalman filter on the companion form, the noise correlation ignored.
     Classic,
     /// The corrected coloured-noise filter (q = 1).
     Colored,
+    /// The coloured filter with the paper's adaptive gain and noise estimate (eqs. 23, 25–27),
+    /// with weight `rho`.
+    Adaptive {
+        /// ρ of eq. (23).
+        rho: f64,
+    },
     /// The ordinary Kalman filter on the exact ARMA state space.
     Exact,
 }
@@ -54,6 +70,11 @@ pub struct FilterOutput {
     pub variance: Vec<f64>,
     /// `-½ Σ (ln 2π + ln S_k + e_k²/S_k)` (the exact filter only).
     pub log_likelihood: Option<f64>,
+    /// Steps at which the adaptive filter's Q̂ had a negative eigenvalue clipped to zero.
+    pub q_clipped: Option<usize>,
+    /// Steps at which the adaptive filter's predicted covariance had one clipped (a Q̂ that moved
+    /// faster than M̂ = θ₁/(1+θ₁²) Q̂ can follow makes the recursion leave the PSD cone).
+    pub p_clipped: Option<usize>,
 }
 
 /// The measurement-noise variance of the paper's eq. (27): `R = (1/N) Σ (r z(k))²`.
@@ -70,7 +91,13 @@ pub fn filter(z: &[f64], model: &ArmaModel, method: Method, r: f64) -> Result<Fi
     check_inputs(z, r)?;
     match method {
         Method::Exact => exact(z, model, r),
-        Method::Classic | Method::Colored => companion(z, model, method, r),
+        Method::Adaptive { rho } if !(rho.is_finite() && rho > 0.0) => Err(Error::InvalidOption {
+            name: "rho".into(),
+            message: format!("the weight of eq. (23) must be positive, found {rho}"),
+        }),
+        Method::Classic | Method::Colored | Method::Adaptive { .. } => {
+            companion(z, model, method, r)
+        }
     }
 }
 
@@ -108,7 +135,7 @@ fn companion(z: &[f64], model: &ArmaModel, method: Method, r: f64) -> Result<Fil
             message: "the companion form needs p ≥ 1; use method 'exact' for a pure MA".into(),
         });
     }
-    if method == Method::Colored && model.ma.len() > 1 {
+    if method != Method::Classic && model.ma.len() > 1 {
         return Err(Error::InvalidInput {
             what: "kalmanFilter(model)",
             message: format!(
@@ -130,11 +157,24 @@ fn companion(z: &[f64], model: &ArmaModel, method: Method, r: f64) -> Result<Fil
     });
     let e1 = |value: f64| DMatrix::from_fn(p, p, |i, j| if i == 0 && j == 0 { value } else { 0.0 });
     let sum_theta2: f64 = model.ma.iter().map(|t| t * t).sum();
-    let q = e1(model.sigma2 * (1.0 + sum_theta2));
-    let m = match (method, model.ma.first()) {
-        (Method::Colored, Some(theta)) => e1(model.sigma2 * theta),
+    let theta1 = model.ma.first().copied().unwrap_or(0.0);
+    let adaptive_rho = match method {
+        Method::Adaptive { rho } => Some(rho),
+        _ => None,
+    };
+    // Adaptive: Q₀ = σ² I (eq. 26, σ² the ARMA residual variance), M̂ = θ₁/(1+θ₁²) Q̂.
+    let mut q = match adaptive_rho {
+        Some(_) => DMatrix::identity(p, p) * model.sigma2,
+        None => e1(model.sigma2 * (1.0 + sum_theta2)),
+    };
+    let ma_share = theta1 / (1.0 + theta1 * theta1);
+    let mut m = match method {
+        Method::Colored => e1(model.sigma2 * theta1),
+        Method::Adaptive { .. } => &q * ma_share,
         _ => DMatrix::zeros(p, p),
     };
+    let mut clipped = 0;
+    let mut p_clipped = 0;
     let h = DMatrix::from_fn(1, p, |_, j| if j == 0 { 1.0 } else { 0.0 });
     let identity = DMatrix::<f64>::identity(p, p);
 
@@ -157,17 +197,85 @@ fn companion(z: &[f64], model: &ArmaModel, method: Method, r: f64) -> Result<Fil
                 + &phi * &c
                 + c.transpose() * phi.transpose()
                 - &m_ht * m_ht.transpose() / s;
+            if adaptive_rho.is_some() {
+                let (psd, was_clipped) = nearest_psd(&pred_p);
+                p_clipped += usize::from(was_clipped);
+                pred_p = psd;
+            }
         }
         let e = zk - pred_x[0];
         let s = pred_p[(0, 0)] + r;
-        let gain = pred_p.column(0).clone_owned() / s;
+        // Eq. (23): the gain divided by α_k = (1 - ρᵏ)/(1 - ρ), k counted from 1 (α = 1 first).
+        let alpha = adaptive_rho.map_or(1.0, |rho| {
+            let k1 = (k + 1) as f64;
+            if (rho - 1.0).abs() < 1e-12 {
+                k1
+            } else {
+                (1.0 - rho.powf(k1)) / (1.0 - rho)
+            }
+        });
+        let gain = pred_p.column(0).clone_owned() / (alpha * s);
+        let previous_p = filtered_p.clone();
         filtered_x = &pred_x + &gain * e;
         let i_kh = &identity - &gain * &h;
         filtered_p = &i_kh * &pred_p * i_kh.transpose() + &gain * gain.transpose() * r;
+        if !(filtered_x[0].is_finite() && filtered_p[(0, 0)].is_finite()) {
+            return Err(diverged(k, adaptive_rho.is_some(), r));
+        }
         out.push(filtered_x[0], e, s, filtered_p[(0, 0)]);
+        if adaptive_rho.is_some() && k > 0 {
+            // Eq. (25), d_k = 1/k: Q̂ ← (1-d)Q̂ + d (K e eᵀ Kᵀ + P_{k|k} - Φ P_{k-1|k-1} Φᵀ),
+            // kept symmetric PSD by clipping negative eigenvalues (the plain update diverges).
+            let d = 1.0 / k as f64;
+            let innovation_term = &gain * gain.transpose() * (e * e);
+            let update = innovation_term + &filtered_p - &phi * &previous_p * phi.transpose();
+            let raw = &q * (1.0 - d) + update * d;
+            if !raw.iter().all(|v| v.is_finite()) {
+                // Checked before the eigen-decomposition, which need not end on NaN.
+                return Err(diverged(k, true, r));
+            }
+            let (psd, was_clipped) = nearest_psd(&raw);
+            clipped += usize::from(was_clipped);
+            q = psd;
+            m = &q * ma_share;
+        }
         last = Some((e, s, DMatrix::from_column_slice(p, 1, gain.as_slice())));
     }
+    if adaptive_rho.is_some() {
+        out.q_clipped = Some(clipped);
+        out.p_clipped = Some(p_clipped);
+    }
     Ok(out)
+}
+
+/// The error of a companion-form filter whose estimates stopped being finite at step `k`.
+fn diverged(k: usize, adaptive: bool, r: f64) -> Error {
+    let why = if adaptive {
+        format!(
+            " (the noise estimate Q̂ grew without bound; the measurement-noise variance R = {r} \
+             may be far from the truth: eq. (27) takes 1 % of the mean square of z)"
+        )
+    } else {
+        String::new()
+    };
+    Error::InvalidInput {
+        what: "kalmanFilter",
+        message: format!(
+            "the filter diverged at step {k}: its estimates are no longer finite{why}"
+        ),
+    }
+}
+
+/// The symmetric part of `a` with negative eigenvalues set to zero, and whether any were.
+fn nearest_psd(a: &DMatrix<f64>) -> (DMatrix<f64>, bool) {
+    let symmetric = (a + a.transpose()) * 0.5;
+    let eigen = symmetric.clone().symmetric_eigen();
+    if eigen.eigenvalues.iter().all(|&l| l >= 0.0) {
+        return (symmetric, false);
+    }
+    let clipped = eigen.eigenvalues.map(|l| l.max(0.0));
+    let v = &eigen.eigenvectors;
+    (v * DMatrix::from_diagonal(&clipped) * v.transpose(), true)
 }
 
 /// The exact filter followed by the Rauch–Tung–Striebel smoother: `estimate[k] = x̂(k|N)`,
@@ -271,6 +379,8 @@ impl FilterOutput {
             innovation_variance: Vec::with_capacity(n),
             variance: Vec::with_capacity(n),
             log_likelihood: None,
+            q_clipped: None,
+            p_clipped: None,
         }
     }
 
