@@ -13,6 +13,7 @@ use wasm_bindgen::prelude::*;
 use crate::arma::{self, ArmaModel, ArmaSpec, LongArMethod, Method};
 use crate::error::Error;
 use crate::io::csv::{self, BadRows, CsvOptions, CsvTable, Delimiter, TimeColumn};
+use crate::kalman;
 use crate::series;
 use crate::stats::{self, AdfOptions, AutoLag, KpssLags};
 
@@ -247,6 +248,80 @@ pub fn select_arma_order(x: &[f64], options: JsValue) -> Result<JsValue, JsError
         &template,
     )?;
     Ok(to_js(&selection)?)
+}
+
+/// `kalmanFilter(z, { ar, ma, sigma2 }, { method, r?, rho?, smooth? })`: `{ estimate,
+/// innovations, innovationVariance, variance }` as `Float64Array`s, `logLikelihood` (exact), and
+/// `qClipped`, `pClipped` (adaptive). `r` absent: the paper's eq. (27) with r = 0.1.
+#[wasm_bindgen(js_name = kalmanFilter)]
+pub fn kalman_filter(z: &[f64], model: JsValue, options: JsValue) -> Result<JsValue, JsError> {
+    #[derive(Deserialize)]
+    struct Js {
+        method: Option<String>,
+        r: Option<f64>,
+        rho: Option<f64>,
+        smooth: Option<bool>,
+    }
+    let model = arma_model(model, "kalmanFilter")?;
+    let js: Js = options_of(options, "kalmanFilter", &["method", "r", "rho", "smooth"])?
+        .ok_or_else(|| Error::InvalidOption {
+            name: "method".into(),
+            message: "is required: 'classic', 'colored', 'adaptive' or 'exact'".into(),
+        })?;
+    let method = match js.method.as_deref() {
+        Some("classic") => kalman::Method::Classic,
+        Some("colored") => kalman::Method::Colored,
+        Some("exact") => kalman::Method::Exact,
+        Some("adaptive") => kalman::Method::Adaptive {
+            rho: js.rho.ok_or_else(|| Error::InvalidOption {
+                name: "rho".into(),
+                message: "is required for 'adaptive' (the paper gives no value for eq. (23))"
+                    .into(),
+            })?,
+        },
+        other => {
+            return Err(Error::InvalidOption {
+                name: "method".into(),
+                message: format!(
+                    "expected 'classic', 'colored', 'adaptive' or 'exact', found {other:?}"
+                ),
+            }
+            .into())
+        }
+    };
+    let r =
+        js.r.unwrap_or_else(|| kalman::paper_measurement_noise(z, 0.1));
+    let smooth = js.smooth.unwrap_or(false);
+    let out = match (smooth, method) {
+        (false, _) => kalman::filter(z, &model, method, r)?,
+        (true, kalman::Method::Exact) => kalman::smooth(z, &model, r)?,
+        (true, _) => {
+            return Err(Error::InvalidOption {
+                name: "smooth".into(),
+                message: "the smoother is that of the exact filter: use method 'exact'".into(),
+            }
+            .into())
+        }
+    };
+    let object = Object::new();
+    let set = |key: &str, value: JsValue| {
+        // Setting a property on a fresh plain object cannot fail.
+        let _ = Reflect::set(&object, &JsValue::from_str(key), &value);
+    };
+    let array = |v: &[f64]| JsValue::from(Float64Array::from(v));
+    set("estimate", array(&out.estimate));
+    set("innovations", array(&out.innovations));
+    set("innovationVariance", array(&out.innovation_variance));
+    set("variance", array(&out.variance));
+    set("r", JsValue::from_f64(r));
+    if let Some(ll) = out.log_likelihood {
+        set("logLikelihood", JsValue::from_f64(ll));
+    }
+    if let (Some(q), Some(p)) = (out.q_clipped, out.p_clipped) {
+        set("qClipped", JsValue::from_f64(q as f64));
+        set("pClipped", JsValue::from_f64(p as f64));
+    }
+    Ok(object.into())
 }
 
 /// `simulateArma({ ar, ma, sigma2 }, n, seed)`: a seeded sample, the same on every platform.

@@ -270,3 +270,57 @@ fn select_arma_order_grid() {
     let options = js_sys::JSON::parse(r#"{"maxP": 1, "maxQ": 1, "maxR": 1}"#).unwrap();
     assert!(error_message(wasm::select_arma_order(&x, options)).contains("maxR"));
 }
+
+#[wasm_bindgen_test]
+fn kalman_filter_methods_and_errors() {
+    let model = js_sys::JSON::parse(
+        r#"{"ar": [-0.5671, -0.2613, -0.0697], "ma": [-0.9963], "sigma2": 5.812}"#,
+    )
+    .unwrap();
+    let x = wasm::simulate_arma(model.clone(), 2000, 3.0)
+        .unwrap()
+        .to_vec();
+    let z: Vec<f64> = x
+        .iter()
+        .enumerate()
+        .map(|(k, v)| v + if k % 2 == 0 { 0.7 } else { -0.7 })
+        .collect();
+    let run = |options: &str| {
+        wasm::kalman_filter(&z, model.clone(), js_sys::JSON::parse(options).unwrap())
+    };
+    let colored = run(r#"{"method": "colored", "r": 0.49}"#).unwrap();
+    let exact = run(r#"{"method": "exact", "r": 0.49}"#).unwrap();
+    let a: Float64Array = get(&colored, "estimate").dyn_into().unwrap();
+    let b: Float64Array = get(&exact, "estimate").dyn_into().unwrap();
+    let worst = a
+        .to_vec()
+        .iter()
+        .zip(b.to_vec())
+        .map(|(p, q)| (p - q).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-9, "colored vs exact {worst}");
+    assert!(get(&exact, "logLikelihood").as_f64().unwrap().is_finite());
+    let smoothed = run(r#"{"method": "exact", "r": 0.49, "smooth": true}"#).unwrap();
+    assert_eq!(
+        Float64Array::from(get(&smoothed, "estimate")).length(),
+        2000
+    );
+    // Without r: the paper's eq. (27), 1 % of the mean square of z.
+    let default_r = run(r#"{"method": "classic"}"#).unwrap();
+    let mean_square = z.iter().map(|v| v * v).sum::<f64>() / z.len() as f64;
+    assert!((get(&default_r, "r").as_f64().unwrap() - 0.01 * mean_square).abs() < 1e-12);
+    let adaptive = run(r#"{"method": "adaptive", "rho": 0.5, "r": 0.49}"#).unwrap();
+    assert!(get(&adaptive, "qClipped").as_f64().is_some());
+
+    assert!(error_message(run(r#"{"method": "adaptive"}"#)).contains("rho"));
+    assert!(error_message(run(r#"{"method": "kalman"}"#)).contains("'exact'"));
+    assert!(error_message(run(r#"{"method": "classic", "smooth": true}"#)).contains("smoother"));
+    assert!(error_message(run(r#"{"method": "exact", "r": -1}"#)).contains("positive"));
+    let bad = js_sys::JSON::parse(r#"{"ar": [1.1]}"#).unwrap();
+    let e = wasm::kalman_filter(
+        &z,
+        bad,
+        js_sys::JSON::parse(r#"{"method": "exact"}"#).unwrap(),
+    );
+    assert!(error_message(e).contains("not stationary"));
+}
