@@ -30,6 +30,7 @@
 
 #![warn(missing_docs)]
 
+pub mod allan;
 pub mod arma;
 pub mod error;
 pub mod io;

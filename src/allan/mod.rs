@@ -1,0 +1,352 @@
+//! Allan-type deviations of a gyro record (NIST SP 1065; allantools' conventions).
+//!
+//! Input is rate samples `y` (allantools' `'freq'`) or integrated angle `x` (`'phase'`), at
+//! `rate` Hz (τ₀ = 1/rate). Rate input becomes phase as allantools does: the mean is removed
+//! (which changes none of these deviations, only keeps a large bias from costing digits), then
+//! `x_0 = 0`, `x_{i+1} = x_i + y_i τ₀`: N + 1 phase points. With L phase points, `τ = m τ₀`:
+//! - `adev` / `oadev`: second differences `v_i = x_{i+2m} - 2x_{i+m} + x_i` at stride m or 1,
+//!   `σ = √(Σ v_i² / (2n)) / τ`;
+//! - `hdev` / `ohdev`: third differences `x_{i+3m} - 3x_{i+2m} + 3x_{i+m} - x_i`, stride m or 1,
+//!   `σ = √(Σ v_i² / (6n)) / τ`;
+//! - `mdev`: `σ² = Σ_j (Σ_{i=j}^{j+m-1} v_i)² / (2 m² τ² n)`, n = L - 3m + 1 (the inner sums by a
+//!   running update, O(L) per τ);
+//! - `tdev`: `τ · mdev / √3`.
+//!
+//! τ grids as allantools' `tau_generator`: `octave` (m = 2^k), `decade` (1, 2, 4 × 10^k), `all`
+//! (every m), or explicit τ; m = round(τ·rate), kept while 0 < m < L, and a τ with n ≤ 1
+//! differences is dropped. `error = σ/√n` is allantools' `deverr`.
+
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+use crate::series::{check_series, mean};
+
+/// Which deviation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Kind {
+    /// Non-overlapping Allan deviation.
+    Adev,
+    /// Overlapping Allan deviation.
+    Oadev,
+    /// Modified Allan deviation.
+    Mdev,
+    /// Non-overlapping Hadamard deviation.
+    Hdev,
+    /// Overlapping Hadamard deviation.
+    Ohdev,
+    /// Time deviation, τ·mdev/√3.
+    Tdev,
+}
+
+impl Kind {
+    /// `'adev'`, `'oadev'`, `'mdev'`, `'hdev'`, `'ohdev'` or `'tdev'`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidOption`] naming `kind`.
+    pub fn from_name(name: &str) -> Result<Self> {
+        Ok(match name {
+            "adev" => Kind::Adev,
+            "oadev" => Kind::Oadev,
+            "mdev" => Kind::Mdev,
+            "hdev" => Kind::Hdev,
+            "ohdev" => Kind::Ohdev,
+            "tdev" => Kind::Tdev,
+            _ => {
+                return Err(Error::InvalidOption {
+                    name: "kind".into(),
+                    message: format!(
+                    "expected 'adev', 'oadev', 'mdev', 'hdev', 'ohdev' or 'tdev', found {name:?}"
+                ),
+                })
+            }
+        })
+    }
+}
+
+/// Which τ values.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Taus {
+    /// τ₀ · 2^k.
+    Octave,
+    /// τ₀ · {1, 2, 4} · 10^k.
+    Decade,
+    /// Every multiple of τ₀.
+    All,
+    /// These τ, in seconds.
+    Explicit(Vec<f64>),
+}
+
+/// What the samples are.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DataType {
+    /// Angular-rate samples (allantools' `'freq'`).
+    Rate,
+    /// Integrated angle (allantools' `'phase'`).
+    Phase,
+}
+
+/// A deviation per τ.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AllanCurve {
+    /// τ in seconds.
+    pub tau: Vec<f64>,
+    /// The deviation, in the unit of the rate samples.
+    pub dev: Vec<f64>,
+    /// `dev / √count` (allantools' `deverr`).
+    pub error: Vec<f64>,
+    /// Number of differences averaged.
+    pub count: Vec<usize>,
+}
+
+/// The deviation `kind` of `data` sampled at `rate` Hz over the τ grid `taus`.
+///
+/// ```
+/// use gyrokit::allan::{allan_deviation, DataType, Kind, Taus};
+/// // White rate noise: the Allan deviation falls as τ^(-1/2).
+/// let mut rng = gyrokit::random::Rng::new(1);
+/// let y: Vec<f64> = (0..100_000).map(|_| rng.normal()).collect();
+/// let a = allan_deviation(&y, 1.0, Kind::Oadev, &Taus::Explicit(vec![1.0, 100.0]), DataType::Rate)?;
+/// assert!((a.dev[0] / a.dev[1] - 10.0).abs() < 0.5);
+/// # Ok::<(), gyrokit::Error>(())
+/// ```
+///
+/// # Errors
+/// [`Error::InvalidInput`] for fewer than 3 samples or a non-finite one; [`Error::InvalidOption`]
+/// for a rate that is not positive, or a grid that leaves no τ.
+pub fn allan_deviation(
+    data: &[f64],
+    rate: f64,
+    kind: Kind,
+    taus: &Taus,
+    data_type: DataType,
+) -> Result<AllanCurve> {
+    check_series("allanDeviation(y)", data, 3)?;
+    if !(rate > 0.0 && rate.is_finite()) {
+        return Err(Error::InvalidOption {
+            name: "rate".into(),
+            message: format!("the sample rate must be positive (Hz), found {rate}"),
+        });
+    }
+    let phase = match data_type {
+        DataType::Phase => data.to_vec(),
+        DataType::Rate => rate_to_phase(data, rate),
+    };
+    let mut curve = AllanCurve {
+        tau: Vec::new(),
+        dev: Vec::new(),
+        error: Vec::new(),
+        count: Vec::new(),
+    };
+    for m in averaging_factors(phase.len(), rate, taus) {
+        let tau = m as f64 / rate;
+        let (dev, n) = match kind {
+            Kind::Adev => difference_deviation(&phase, m, m, 2, tau),
+            Kind::Oadev => difference_deviation(&phase, m, 1, 2, tau),
+            Kind::Hdev => difference_deviation(&phase, m, m, 3, tau),
+            Kind::Ohdev => difference_deviation(&phase, m, 1, 3, tau),
+            Kind::Mdev => modified(&phase, m, tau),
+            Kind::Tdev => {
+                let (mdev, n) = modified(&phase, m, tau);
+                (tau * mdev / 3f64.sqrt(), n)
+            }
+        };
+        if n > 1 {
+            curve.tau.push(tau);
+            curve.dev.push(dev);
+            curve.error.push(dev / (n as f64).sqrt());
+            curve.count.push(n);
+        }
+    }
+    if curve.tau.is_empty() {
+        return Err(Error::InvalidOption {
+            name: "taus".into(),
+            message: format!("no τ of the grid fits a record of {} samples", data.len()),
+        });
+    }
+    Ok(curve)
+}
+
+/// `x_0 = 0`, `x_{i+1} = x_i + (y_i - ȳ)/rate`.
+fn rate_to_phase(y: &[f64], rate: f64) -> Vec<f64> {
+    let centre = mean(y);
+    let tau0 = 1.0 / rate;
+    let mut phase = Vec::with_capacity(y.len() + 1);
+    let mut x = 0.0;
+    phase.push(x);
+    for v in y {
+        x += (v - centre) * tau0;
+        phase.push(x);
+    }
+    phase
+}
+
+/// The averaging factors m of the grid for L phase points: sorted, unique, 0 < m < L.
+fn averaging_factors(len: usize, rate: f64, taus: &Taus) -> Vec<usize> {
+    let mut ms: Vec<usize> = match taus {
+        Taus::All => (1..len).collect(),
+        Taus::Octave => {
+            let top = (len as f64).log2().floor() as u32;
+            (0..=top).map(|k| 1usize << k).collect()
+        }
+        Taus::Decade => {
+            let top = (len as f64).log10().floor() as u32;
+            (0..=top)
+                .flat_map(|k| [1, 2, 4].map(|f| f * 10usize.pow(k)))
+                .collect()
+        }
+        Taus::Explicit(taus) => taus
+            .iter()
+            .filter(|t| t.is_finite() && **t > 0.0)
+            .map(|t| (t * rate).round() as usize)
+            .collect(),
+    };
+    ms.retain(|&m| m > 0 && m < len);
+    ms.sort_unstable();
+    ms.dedup();
+    ms
+}
+
+/// Second (`order` 2) or third (`order` 3) differences of span m at `stride`:
+/// `σ = √(Σ v² / (c n)) / τ`, c = 2 or 6.
+fn difference_deviation(
+    x: &[f64],
+    m: usize,
+    stride: usize,
+    order: usize,
+    tau: f64,
+) -> (f64, usize) {
+    if x.len() <= order * m {
+        return (f64::NAN, 0);
+    }
+    let last = x.len() - order * m; // starts i = 0, stride, … below `last`
+    let mut sum = 0.0;
+    let mut n = 0;
+    let mut i = 0;
+    while i < last {
+        let v = if order == 2 {
+            x[i + 2 * m] - 2.0 * x[i + m] + x[i]
+        } else {
+            x[i + 3 * m] - 3.0 * x[i + 2 * m] + 3.0 * x[i + m] - x[i]
+        };
+        sum += v * v;
+        n += 1;
+        i += stride;
+    }
+    let c = if order == 2 { 2.0 } else { 6.0 };
+    ((sum / (c * n as f64)).sqrt() / tau, n)
+}
+
+/// The modified Allan deviation: the window sums `S_j = Σ_{i=j}^{j+m-1} v_i` by
+/// `S_{j+1} = S_j + (x_{j+3m} - 3x_{j+2m} + 3x_{j+m} - x_j)`, n = L - 3m + 1 windows.
+fn modified(x: &[f64], m: usize, tau: f64) -> (f64, usize) {
+    if x.len() < 3 * m + 1 {
+        return (f64::NAN, 0);
+    }
+    let n = x.len() - 3 * m + 1;
+    let mut s: f64 = (0..m).map(|i| x[i + 2 * m] - 2.0 * x[i + m] + x[i]).sum();
+    let mut sum = s * s;
+    for j in 0..n - 1 {
+        s += x[j + 3 * m] - 3.0 * x[j + 2 * m] + 3.0 * x[j + m] - x[j];
+        sum += s * s;
+    }
+    let mm = m as f64;
+    ((sum / (2.0 * mm * mm * tau * tau * n as f64)).sqrt(), n)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The definitions, term by term (O(N·m)): the oracle for the fast paths.
+    fn naive(x: &[f64], m: usize, kind: Kind, tau: f64) -> f64 {
+        let l = x.len();
+        let second = |i: usize| x[i + 2 * m] - 2.0 * x[i + m] + x[i];
+        let third = |i: usize| x[i + 3 * m] - 3.0 * x[i + 2 * m] + 3.0 * x[i + m] - x[i];
+        let rms = |values: Vec<f64>, c: f64| {
+            (values.iter().map(|v| v * v).sum::<f64>() / (c * values.len() as f64)).sqrt() / tau
+        };
+        match kind {
+            Kind::Adev => rms((0..l - 2 * m).step_by(m).map(second).collect(), 2.0),
+            Kind::Oadev => rms((0..l - 2 * m).map(second).collect(), 2.0),
+            Kind::Hdev => rms((0..l - 3 * m).step_by(m).map(third).collect(), 6.0),
+            Kind::Ohdev => rms((0..l - 3 * m).map(third).collect(), 6.0),
+            Kind::Mdev | Kind::Tdev => {
+                let n = l - 3 * m + 1;
+                let sums: Vec<f64> = (0..n).map(|j| (j..j + m).map(second).sum()).collect();
+                let mdev = (sums.iter().map(|s| s * s).sum::<f64>()
+                    / (2.0 * (m * m) as f64 * tau * tau * n as f64))
+                    .sqrt();
+                if kind == Kind::Tdev {
+                    tau * mdev / 3f64.sqrt()
+                } else {
+                    mdev
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn fast_paths_equal_the_definitions() {
+        let mut rng = crate::random::Rng::new(9);
+        let y: Vec<f64> = (0..3000).map(|_| rng.normal()).collect();
+        let x = rate_to_phase(&y, 2.0);
+        for kind in [
+            Kind::Adev,
+            Kind::Oadev,
+            Kind::Mdev,
+            Kind::Hdev,
+            Kind::Ohdev,
+            Kind::Tdev,
+        ] {
+            let curve = allan_deviation(&y, 2.0, kind, &Taus::Octave, DataType::Rate).unwrap();
+            for (tau, dev) in curve.tau.iter().zip(&curve.dev) {
+                let m = (tau * 2.0).round() as usize;
+                let want = naive(&x, m, kind, *tau);
+                assert!(
+                    (dev - want).abs() <= 1e-12 * want,
+                    "{kind:?} m={m}: {dev} vs {want}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_large_bias_changes_nothing() {
+        let mut rng = crate::random::Rng::new(4);
+        let y: Vec<f64> = (0..10_000).map(|_| 1e-3 * rng.normal()).collect();
+        let biased: Vec<f64> = y.iter().map(|v| v + 1e3).collect();
+        for kind in [Kind::Oadev, Kind::Mdev, Kind::Ohdev] {
+            let a = allan_deviation(&y, 1.0, kind, &Taus::Octave, DataType::Rate).unwrap();
+            let b = allan_deviation(&biased, 1.0, kind, &Taus::Octave, DataType::Rate).unwrap();
+            for (u, v) in a.dev.iter().zip(&b.dev) {
+                assert!((u - v).abs() <= 1e-6 * u, "{kind:?}: {u} vs {v}");
+            }
+        }
+    }
+
+    #[test]
+    fn grids_and_errors() {
+        assert_eq!(
+            averaging_factors(1001, 1.0, &Taus::Octave),
+            [1, 2, 4, 8, 16, 32, 64, 128, 256, 512]
+        );
+        assert_eq!(
+            averaging_factors(1001, 1.0, &Taus::Decade),
+            [1, 2, 4, 10, 20, 40, 100, 200, 400, 1000]
+        );
+        assert_eq!(
+            averaging_factors(10, 2.0, &Taus::Explicit(vec![0.5, 1.0, 1.2, 9.0])),
+            [1, 2]
+        );
+        assert!(allan_deviation(
+            &[1.0, 2.0, 3.0],
+            0.0,
+            Kind::Adev,
+            &Taus::All,
+            DataType::Rate
+        )
+        .is_err());
+        assert!(Kind::from_name("avar").is_err());
+    }
+}

@@ -1,0 +1,138 @@
+//! The Allan-type deviations against their references: NIST SP 1065 (Riley 2008), Table 31, on
+//! the NBS14 data sets (frequency data at rate 1, to 1e-6 relative: the table's seven digits),
+//! and allantools on stored random series (tests/data/allan/, made by make_allan.py; to 1e-10).
+#![cfg(not(target_arch = "wasm32"))]
+
+use gyrokit::allan::{allan_deviation, DataType, Kind, Taus};
+
+/// The 1000-point set: n₀ = 1234567890, nᵢ₊₁ = 16807 nᵢ mod 2147483647, values nᵢ/2147483647
+/// for i = 0…999 (n₀ itself is the first value).
+fn nbs14_1000() -> Vec<f64> {
+    let mut n: u64 = 1_234_567_890;
+    (0..1000)
+        .map(|_| {
+            let value = n as f64 / 2_147_483_647.0;
+            n = 16807 * n % 2_147_483_647;
+            value
+        })
+        .collect()
+}
+
+fn check(data: &[f64], kind: Kind, taus: &[f64], want: &[f64]) {
+    let curve = allan_deviation(
+        data,
+        1.0,
+        kind,
+        &Taus::Explicit(taus.to_vec()),
+        DataType::Rate,
+    )
+    .unwrap();
+    assert_eq!(curve.tau, taus, "{kind:?}");
+    for ((tau, got), want) in curve.tau.iter().zip(&curve.dev).zip(want) {
+        let e = (got - want).abs() / want;
+        println!("{kind:?} τ = {tau}: {got:.7e} (SP 1065: {want:.7e}, {e:.1e})");
+        assert!(e < 1e-6, "{kind:?} τ={tau}: {got} vs {want}");
+    }
+}
+
+#[test]
+fn nbs14_1000_point_set() {
+    let y = nbs14_1000();
+    let taus = [1.0, 10.0, 100.0];
+    check(
+        &y,
+        Kind::Adev,
+        &taus,
+        &[2.922319e-01, 9.965736e-02, 3.897804e-02],
+    );
+    check(
+        &y,
+        Kind::Oadev,
+        &taus,
+        &[2.922319e-01, 9.159953e-02, 3.241343e-02],
+    );
+    check(
+        &y,
+        Kind::Mdev,
+        &taus,
+        &[2.922319e-01, 6.172376e-02, 2.170921e-02],
+    );
+    check(
+        &y,
+        Kind::Hdev,
+        &taus,
+        &[2.943883e-01, 1.052754e-01, 3.910860e-02],
+    );
+    check(
+        &y,
+        Kind::Ohdev,
+        &taus,
+        &[2.943883e-01, 9.581083e-02, 3.237638e-02],
+    );
+    check(
+        &y,
+        Kind::Tdev,
+        &taus,
+        &[1.687202e-01, 3.563623e-01, 1.253382e+00],
+    );
+}
+
+#[test]
+fn nbs14_10_point_set() {
+    let y = [
+        892.0, 809.0, 823.0, 798.0, 671.0, 644.0, 883.0, 903.0, 677.0,
+    ];
+    let taus = [1.0, 2.0];
+    check(&y, Kind::Adev, &taus, &[91.22945, 115.8082]);
+    check(&y, Kind::Oadev, &taus, &[91.22945, 85.95287]);
+    check(&y, Kind::Mdev, &taus, &[91.22945, 74.78849]);
+    check(&y, Kind::Hdev, &taus, &[70.80608, 116.7980]);
+    check(&y, Kind::Tdev, &taus, &[52.67135, 86.35831]);
+}
+
+#[test]
+fn allantools_on_stored_series() {
+    #[path = "common/mod.rs"]
+    mod common;
+    let mut worst: f64 = 0.0;
+    for name in ["white_rate", "random_walk_rate", "gauss_markov"] {
+        let g = common::load("allan", name);
+        let y = common::floats(&g["y"]);
+        let rate = g["rate"].as_f64().unwrap();
+        for kind in ["adev", "oadev", "mdev", "hdev", "ohdev", "tdev"] {
+            for (grid, taus) in [("octave", Taus::Octave), ("decade", Taus::Decade)] {
+                let want = &g[format!("{kind}_{grid}")];
+                let got = allan_deviation(
+                    &y,
+                    rate,
+                    Kind::from_name(kind).unwrap(),
+                    &taus,
+                    DataType::Rate,
+                )
+                .unwrap();
+                let counts: Vec<u64> = want["count"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|v| v.as_u64().unwrap())
+                    .collect();
+                assert_eq!(
+                    got.count.iter().map(|&c| c as u64).collect::<Vec<_>>(),
+                    counts,
+                    "{name} {kind} {grid}"
+                );
+                for (field, ours) in [("tau", &got.tau), ("dev", &got.dev), ("error", &got.error)] {
+                    for (a, b) in ours.iter().zip(common::floats(&want[field])) {
+                        let e = (a - b).abs() / b.abs();
+                        worst = worst.max(e);
+                        assert!(
+                            e < 1e-10,
+                            "{name} {kind} {grid} {field}: {a} vs {b} ({e:e})"
+                        );
+                    }
+                }
+            }
+        }
+    }
+    println!("allantools: worst relative deviation {worst:.1e} over 3 series x 6 kinds x 2 grids");
+}
