@@ -255,3 +255,31 @@ fn adaptive_lowers_the_output_variance_the_paper_reports() {
     );
     assert!(var(&adaptive) < var(&colored));
 }
+
+#[test]
+fn exact_filter_reaches_the_riccati_bound() {
+    use gyrokit::kalman::riccati_bound;
+    let model = ArmaModel {
+        ar: vec![-0.5671, -0.2613, -0.0697],
+        ma: vec![-0.9963],
+        sigma2: 5.812,
+    };
+    for r in [0.5, 4.0] {
+        let bound = riccati_bound(&model, r).unwrap();
+        let (x, z) = measured(&model, 100_000, r, 31);
+        let out = filter(&z, &model, Method::Exact, r).unwrap();
+        let mse = out
+            .estimate
+            .iter()
+            .zip(&x)
+            .map(|(a, b)| (a - b).powi(2))
+            .sum::<f64>()
+            / x.len() as f64;
+        println!(
+            "R = {r}: exact filter MSE {mse:.4}, Riccati bound {bound:.4}, ratio {:.4}",
+            mse / bound
+        );
+        assert!((mse / bound - 1.0).abs() < 0.02, "R={r}: {mse} vs {bound}");
+        assert!((out.variance[x.len() - 1] - bound).abs() < 1e-9 * bound);
+    }
+}

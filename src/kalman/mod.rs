@@ -25,7 +25,8 @@
 //!   is smoothed harder, which lowers its variance whether or not it is closer to the truth.
 //! - [`Method::Exact`]: the ordinary Kalman filter on the exact ARMA state space
 //!   ([`crate::arma::state_space`], Harvey's form, any p, q), with the log-likelihood; and
-//!   [`smooth`], its Rauch–Tung–Striebel smoother.
+//!   [`smooth`], its Rauch–Tung–Striebel smoother, and [`riccati_bound`], its steady-state error
+//!   variance: the bound every method is judged by.
 //!
 //! All start from `x̂_{0|-1} = 0` and the stationary covariance of the state. `estimate[k]` is
 //! `x̂(k|k)`, `variance[k]` its error variance, `innovation_variance[k] = S_k`.
@@ -276,6 +277,36 @@ fn nearest_psd(a: &DMatrix<f64>) -> (DMatrix<f64>, bool) {
     let clipped = eigen.eigenvalues.map(|l| l.max(0.0));
     let v = &eigen.eigenvectors;
     (v * DMatrix::from_diagonal(&clipped) * v.transpose(), true)
+}
+
+/// The steady-state error variance of the exact filter, `P∞(k|k)[0,0]`: the Riccati recursion
+/// `P ← T (P - P Zᵀ Z P / (Z P Zᵀ + R)) Tᵀ + σ² R Rᵀ` iterated from the stationary covariance
+/// until it settles (relative change below 1e-14). No linear filter of `z` can estimate x(k)
+/// from z(0…k) with a smaller mean square error: the bound the other methods are judged by.
+///
+/// # Errors
+/// As [`filter`].
+pub fn riccati_bound(model: &ArmaModel, r: f64) -> Result<f64> {
+    check_inputs(&[0.0], r)?;
+    let ss = ArmaStateSpace::new(model)?;
+    let n = ss.dim;
+    let t = transition(&ss);
+    let rr = DVector::from_column_slice(&ss.r);
+    let q = &rr * rr.transpose() * ss.sigma2;
+    let mut p = DMatrix::from_row_slice(n, n, &ss.stationary_covariance()?);
+    let mut previous = f64::INFINITY;
+    for _ in 0..1_000_000 {
+        let s = p[(0, 0)] + r;
+        let column = p.column(0).clone_owned();
+        let filtered = &p - &column * column.transpose() / s;
+        let value = filtered[(0, 0)];
+        if (value - previous).abs() <= 1e-14 * value.abs() {
+            return Ok(value);
+        }
+        previous = value;
+        p = &t * filtered * t.transpose() + &q;
+    }
+    Ok(previous)
 }
 
 /// The exact filter followed by the Rauch–Tung–Striebel smoother: `estimate[k] = x̂(k|N)`,
