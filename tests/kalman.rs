@@ -13,6 +13,15 @@ fn measured(model: &ArmaModel, n: usize, r: f64, seed: u64) -> (Vec<f64>, Vec<f6
     (x, z)
 }
 
+/// The paper's eq. (4) in our sign convention, with its Table 1 variance as σ².
+fn paper() -> ArmaModel {
+    ArmaModel {
+        ar: vec![-0.5671, -0.2613, -0.0697],
+        ma: vec![-0.9963],
+        sigma2: 5.812,
+    }
+}
+
 fn max_relative(a: &[f64], b: &[f64]) -> f64 {
     let scale = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     a.iter()
@@ -70,11 +79,7 @@ fn colored_equals_exact_for_ma1_noise() {
 
 #[test]
 fn filters_reduce_the_error_and_the_optimal_one_most() {
-    let model = ArmaModel {
-        ar: vec![-0.5671, -0.2613, -0.0697],
-        ma: vec![-0.9963],
-        sigma2: 5.812,
-    };
+    let model = paper();
     let r = 4.0;
     let (x, z) = measured(&model, 20_000, r, 11);
     let mse = |est: &[f64]| {
@@ -187,11 +192,7 @@ fn exact_filter_and_smoother_match_statsmodels_sarimax() {
 
 #[test]
 fn adaptive_q_stays_psd_where_the_plain_update_would_not() {
-    let model = ArmaModel {
-        ar: vec![-0.5671, -0.2613, -0.0697],
-        ma: vec![-0.9963],
-        sigma2: 5.812,
-    };
+    let model = paper();
     // Told R = 25 while the true noise variance is 0.01, the filter sees innovations far smaller
     // than it expects (e² ≪ S): each Sage-Husa term K(e² - S)Kᵀ pulls Q̂ down along K, away from
     // e₁, and the plain estimate loses definiteness.
@@ -227,11 +228,7 @@ fn adaptive_q_stays_psd_where_the_plain_update_would_not() {
 #[test]
 fn adaptive_lowers_the_output_variance_the_paper_reports() {
     // The paper's Table 1 metric (output variance) and the error against the truth, side by side.
-    let model = ArmaModel {
-        ar: vec![-0.5671, -0.2613, -0.0697],
-        ma: vec![-0.9963],
-        sigma2: 5.812,
-    };
+    let model = paper();
     let (x, z) = measured(&model, 20_000, 1.0, 21);
     let r = paper_measurement_noise(&z, 0.1);
     let var = |v: &[f64]| {
@@ -259,11 +256,7 @@ fn adaptive_lowers_the_output_variance_the_paper_reports() {
 #[test]
 fn exact_filter_reaches_the_riccati_bound() {
     use gyrokit::kalman::riccati_bound;
-    let model = ArmaModel {
-        ar: vec![-0.5671, -0.2613, -0.0697],
-        ma: vec![-0.9963],
-        sigma2: 5.812,
-    };
+    let model = paper();
     for r in [0.5, 4.0] {
         let bound = riccati_bound(&model, r).unwrap();
         let (x, z) = measured(&model, 100_000, r, 31);

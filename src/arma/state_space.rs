@@ -67,13 +67,9 @@ impl ArmaStateSpace {
         })
     }
 
-    /// The stationary covariance `P₀` (row-major), from `(I - T⊗T) vec P₀ = σ² vec(R Rᵀ)`.
-    ///
-    /// # Errors
-    /// [`Error::InvalidInput`] when the system is singular (a unit root).
-    pub fn stationary_covariance(&self) -> Result<Vec<f64>> {
-        let n = self.dim;
-        let t = DMatrix::from_fn(n, n, |i, j| {
+    /// T as a dense matrix: φ in the first column, ones on the superdiagonal.
+    pub fn transition(&self) -> DMatrix<f64> {
+        DMatrix::from_fn(self.dim, self.dim, |i, j| {
             if j == 0 {
                 self.phi[i]
             } else if j == i + 1 {
@@ -81,7 +77,16 @@ impl ArmaStateSpace {
             } else {
                 0.0
             }
-        });
+        })
+    }
+
+    /// The stationary covariance `P₀` (row-major), from `(I - T⊗T) vec P₀ = σ² vec(R Rᵀ)`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] when the system is singular (a unit root).
+    pub fn stationary_covariance(&self) -> Result<Vec<f64>> {
+        let n = self.dim;
+        let t = self.transition();
         let kron = t.kronecker(&t);
         let system = DMatrix::identity(n * n, n * n) - kron;
         let rhs = DVector::from_fn(n * n, |k, _| self.sigma2 * self.r[k / n] * self.r[k % n]);

@@ -114,19 +114,6 @@ fn check_inputs(z: &[f64], r: f64) -> Result<()> {
     Ok(())
 }
 
-/// T of the Harvey form: φ in the first column, ones on the superdiagonal.
-fn transition(ss: &ArmaStateSpace) -> DMatrix<f64> {
-    DMatrix::from_fn(ss.dim, ss.dim, |i, j| {
-        if j == 0 {
-            ss.phi[i]
-        } else if j == i + 1 {
-            1.0
-        } else {
-            0.0
-        }
-    })
-}
-
 /// Classic and coloured filters on the companion form.
 fn companion(z: &[f64], model: &ArmaModel, method: Method, r: f64) -> Result<FilterOutput> {
     let p = model.ar.len();
@@ -290,7 +277,7 @@ pub fn riccati_bound(model: &ArmaModel, r: f64) -> Result<f64> {
     check_inputs(&[0.0], r)?;
     let ss = ArmaStateSpace::new(model)?;
     let n = ss.dim;
-    let t = transition(&ss);
+    let t = ss.transition();
     let rr = DVector::from_column_slice(&ss.r);
     let q = &rr * rr.transpose() * ss.sigma2;
     let mut p = DMatrix::from_row_slice(n, n, &ss.stationary_covariance()?);
@@ -320,7 +307,7 @@ pub fn smooth(z: &[f64], model: &ArmaModel, r: f64) -> Result<FilterOutput> {
     check_inputs(z, r)?;
     let mut steps = Vec::with_capacity(z.len());
     let mut out = exact_with(z, model, r, |step| steps.push(step))?;
-    let t = transition(&ArmaStateSpace::new(model)?);
+    let t = ArmaStateSpace::new(model)?.transition();
     let n = steps.len();
     let mut a_s = steps[n - 1].filtered_x.clone();
     let mut p_s = steps[n - 1].filtered_p.clone();
@@ -369,7 +356,7 @@ fn exact_with(
 ) -> Result<FilterOutput> {
     let ss = ArmaStateSpace::new(model)?;
     let n = ss.dim;
-    let t = transition(&ss);
+    let t = ss.transition();
     let rr = DVector::from_column_slice(&ss.r);
     let q = &rr * rr.transpose() * ss.sigma2;
     let identity = DMatrix::<f64>::identity(n, n);
