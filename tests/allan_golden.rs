@@ -3,6 +3,8 @@
 //! and allantools on stored random series (tests/data/allan/, made by make_allan.py; to 1e-10).
 #![cfg(not(target_arch = "wasm32"))]
 
+mod common;
+
 use gyrokit::allan::{allan_deviation, DataType, Kind, Taus};
 
 /// The 1000-point set: n₀ = 1234567890, nᵢ₊₁ = 16807 nᵢ mod 2147483647, values nᵢ/2147483647
@@ -92,8 +94,6 @@ fn nbs14_10_point_set() {
 
 #[test]
 fn allantools_on_stored_series() {
-    #[path = "common/mod.rs"]
-    mod common;
     let mut worst: f64 = 0.0;
     for name in ["white_rate", "random_walk_rate", "gauss_markov"] {
         let g = common::load("allan", name);
@@ -135,4 +135,54 @@ fn allantools_on_stored_series() {
         }
     }
     println!("allantools: worst relative deviation {worst:.1e} over 3 series x 6 kinds x 2 grids");
+}
+
+#[test]
+fn noise_identification_and_intervals_match_allantools() {
+    use gyrokit::allan::uncertainty::{confidence_interval, noise_id};
+    let (mut worst_rho, mut cases) = (0.0f64, 0);
+    for name in ["white_rate", "random_walk_rate", "gauss_markov"] {
+        let g = common::load("allan", name);
+        let y = common::floats(&g["y"]);
+        let phase = common::floats(&g["phase"]);
+        for case in g["noiseId"].as_array().unwrap() {
+            let af = case["af"].as_u64().unwrap() as usize;
+            let (data, data_type) = match case["dataType"].as_str().unwrap() {
+                "freq" => (&y, DataType::Rate),
+                _ => (&phase, DataType::Phase),
+            };
+            let id = noise_id(data, af, data_type, 0, 2).unwrap();
+            let what = format!("{name} af={af} {:?}", data_type);
+            assert_eq!(
+                id.alpha_int as i64,
+                case["alphaInt"].as_i64().unwrap(),
+                "{what}"
+            );
+            assert_eq!(id.d as u64, case["d"].as_u64().unwrap(), "{what}");
+            let want_rho = case["rho"].as_f64().unwrap();
+            worst_rho = worst_rho.max((id.rho - want_rho).abs());
+            assert!(
+                (id.rho - want_rho).abs() < 1e-9,
+                "{what}: rho {} vs {want_rho}",
+                id.rho
+            );
+            assert!(
+                (id.alpha - case["alpha"].as_f64().unwrap()).abs() < 2e-9,
+                "{what}"
+            );
+            cases += 1;
+        }
+    }
+    let rows = common::load("allan", "confidence_intervals");
+    let mut worst_ci = 0.0f64;
+    for row in rows.as_array().unwrap() {
+        let f = |k: &str| row[k].as_f64().unwrap();
+        let (low, high) = confidence_interval(f("dev"), f("edf"), f("confidence")).unwrap();
+        for (got, want) in [(low, f("low")), (high, f("high"))] {
+            let e = (got - want).abs() / want;
+            worst_ci = worst_ci.max(e);
+            assert!(e < 1e-8, "{row}: {got} vs {want}");
+        }
+    }
+    println!("noise id: {cases} cases, same α and d, |δ - allantools| ≤ {worst_rho:.1e}; intervals within {worst_ci:.1e}");
 }

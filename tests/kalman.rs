@@ -2,6 +2,8 @@
 //! exact state-space filter), and the filters behave as filters.
 #![cfg(not(target_arch = "wasm32"))]
 
+mod common;
+
 use gyrokit::arma::{simulate::simulate_arma, ArmaModel};
 use gyrokit::kalman::{filter, paper_measurement_noise, Method};
 use gyrokit::random::Rng;
@@ -131,8 +133,6 @@ fn bad_inputs_are_refused() {
 #[test]
 fn exact_filter_and_smoother_match_statsmodels_sarimax() {
     use gyrokit::kalman::smooth;
-    #[path = "common/mod.rs"]
-    mod common;
     for name in ["paper_arma31_r2", "arma22_r05"] {
         let g = common::load("kalman", name);
         let z = common::floats(&g["z"]);

@@ -14,7 +14,10 @@
 //!
 //! τ grids as allantools' `tau_generator`: `octave` (m = 2^k), `decade` (1, 2, 4 × 10^k), `all`
 //! (every m), or explicit τ; m = round(τ·rate), kept while 0 < m < L, and a τ with n ≤ 1
-//! differences is dropped. `error = σ/√n` is allantools' `deverr`.
+//! differences is dropped. `error = σ/√n` is allantools' `deverr`. Noise identification and
+//! confidence intervals: [`uncertainty`].
+
+pub mod uncertainty;
 
 use serde::Serialize;
 

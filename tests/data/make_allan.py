@@ -4,12 +4,15 @@ Run from the repository root with numpy and allantools installed:
     python tests/data/make_allan.py
 It writes tests/data/allan/<series>.json: a rate series (exact float repr), its sample rate, and
 what allantools' adev, oadev, mdev, hdev, ohdev, tdev return on it (data_type='freq') for the
-'octave' and 'decade' grids. See tests/data/SOURCES.md.
+'octave' and 'decade' grids, its phase (allantools.frequency2phase) and ci.autocorr_noise_id at
+several averaging factors for both data types; and confidence_intervals.json, ci.confidence_interval
+on a grid of deviations, degrees of freedom and confidence levels. See tests/data/SOURCES.md.
 """
 import json
 from pathlib import Path
 
 import allantools
+from allantools import ci
 import numpy as np
 
 OUT = Path(__file__).parent / "allan"
@@ -41,9 +44,32 @@ def main():
                     "tau": list(map(float, taus)), "dev": list(map(float, dev)),
                     "error": list(map(float, err)), "count": list(map(int, ns)),
                 }
+        phase = allantools.frequency2phase(y, rate)
+        golden["phase"] = phase.tolist()
+        golden["noiseId"] = []
+        for af in [1, 2, 4, 8, 16, 32, 64, 128]:
+            for data_type, data in [("freq", y), ("phase", phase)]:
+                if len(data) // af < 30:
+                    continue
+                alpha_int, alpha, d, rho = ci.autocorr_noise_id(data, af, data_type=data_type)
+                golden["noiseId"].append({"af": af, "dataType": data_type, "alphaInt": int(alpha_int),
+                                          "alpha": float(alpha), "d": int(d), "rho": float(rho)})
         (OUT / f"{name}.json").write_text(json.dumps(golden) + "\n")
         print(f"wrote {name}.json")
 
 
+def intervals():
+    rows = []
+    for dev in [1e-3, 0.5, 2.0]:
+        for edf in [1.5, 4.0, 37.2, 1000.0]:
+            for confidence in [ci.ONE_SIGMA_CI, 0.9, 0.95]:
+                low, high = ci.confidence_interval(dev, edf, confidence)
+                rows.append({"dev": dev, "edf": edf, "confidence": float(confidence),
+                             "low": float(low), "high": float(high)})
+    (OUT / "confidence_intervals.json").write_text(json.dumps(rows, indent=1) + "\n")
+    print("wrote confidence_intervals.json")
+
+
 if __name__ == "__main__":
+    intervals()
     main()

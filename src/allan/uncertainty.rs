@@ -1,0 +1,171 @@
+//! Noise identification and confidence intervals for Allan-type deviations (allantools' `ci`).
+//!
+//! - [`noise_id`]: the lag-1 autocorrelation method (Riley & Greenhall 2004), as allantools'
+//!   `autocorr_noise_id`. At averaging factor m, rate data are averaged in blocks of m and
+//!   linearly detrended (phase data are decimated by m and quadratically detrended); then, with
+//!   `r₁` the lag-1 autocorrelation and `δ = r₁/(1 + r₁)`, the series is differenced until
+//!   `δ < 0.25` (d times, within dmin…dmax). The power-law exponent of the rate noise is
+//!   `α = -2(δ + d)` (+2 for phase data), rounded `α_int = -round(2δ) - 2d` (+2): 2 white phase,
+//!   1 flicker phase, 0 white rate (angle random walk), −1 flicker rate (bias instability),
+//!   −2 random-walk rate (rate random walk).
+//! - [`confidence_interval`]: with ν equivalent degrees of freedom, `σ²_low = ν σ² / χ²(1-p/2; ν)`,
+//!   `σ²_high = ν σ² / χ²(p/2; ν)` (NIST SP 1065 eq. 45), p = 1 - confidence.
+
+use statrs::distribution::{ChiSquared, ContinuousCDF};
+
+use crate::allan::DataType;
+use crate::error::{Error, Result};
+use crate::stats::LeastSquares;
+
+/// `erf(1/√2)`: the confidence of ±1σ, allantools' default.
+pub const ONE_SIGMA: f64 = 0.682_689_492_137_085_9;
+
+/// The interval `(low, high)` for a deviation `dev` with `edf` degrees of freedom at
+/// `confidence` (e.g. [`ONE_SIGMA`]).
+///
+/// # Errors
+/// [`Error::InvalidOption`] for a confidence outside (0, 1) or `edf ≤ 0`.
+pub fn confidence_interval(dev: f64, edf: f64, confidence: f64) -> Result<(f64, f64)> {
+    if !(confidence > 0.0 && confidence < 1.0) {
+        return Err(Error::InvalidOption {
+            name: "confidence".into(),
+            message: format!("expected a probability in (0, 1), found {confidence}"),
+        });
+    }
+    let chi2 = ChiSquared::new(edf).map_err(|_| Error::InvalidOption {
+        name: "edf".into(),
+        message: format!("degrees of freedom must be positive, found {edf}"),
+    })?;
+    let tail = confidence.min(1.0 - confidence) / 2.0;
+    let variance = dev * dev;
+    let low = (edf * variance / chi2.inverse_cdf(1.0 - tail)).sqrt();
+    let high = (edf * variance / chi2.inverse_cdf(tail)).sqrt();
+    Ok((low, high))
+}
+
+/// The noise identified at one averaging factor.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NoiseId {
+    /// The rounded power-law exponent α of the rate noise.
+    pub alpha_int: i32,
+    /// The estimated α before rounding.
+    pub alpha: f64,
+    /// Differences taken.
+    pub d: usize,
+    /// `δ = r₁/(1 + r₁)` of the last series.
+    pub rho: f64,
+}
+
+/// The lag-1 autocorrelation `Σ (x_n - x̄)(x_{n+1} - x̄) / Σ (x_n - x̄)²`.
+pub fn lag1_acf(x: &[f64]) -> f64 {
+    let m = x.iter().sum::<f64>() / x.len() as f64;
+    let a: f64 = x.windows(2).map(|w| (w[0] - m) * (w[1] - m)).sum();
+    let b: f64 = x.iter().map(|v| (v - m) * (v - m)).sum();
+    a / b
+}
+
+/// Lag-1 autocorrelation noise identification at averaging factor `m`, differencing between
+/// `dmin` and `dmax` times (allantools uses 0 and 2).
+///
+/// # Errors
+/// [`Error::InvalidInput`] when fewer than 30 values remain after averaging (too few to tell).
+pub fn noise_id(
+    x: &[f64],
+    m: usize,
+    data_type: DataType,
+    dmin: usize,
+    dmax: usize,
+) -> Result<NoiseId> {
+    let m = m.max(1);
+    let mut series: Vec<f64> = match data_type {
+        DataType::Phase => {
+            let decimated: Vec<f64> = x.iter().step_by(m).copied().collect();
+            polynomial_residuals(&decimated, 2)?
+        }
+        DataType::Rate => {
+            let averaged: Vec<f64> = x
+                .chunks_exact(m)
+                .map(|block| block.iter().sum::<f64>() / m as f64)
+                .collect();
+            polynomial_residuals(&averaged, 1)?
+        }
+    };
+    if series.len() < 30 {
+        return Err(Error::InvalidInput {
+            what: "noise identification",
+            message: format!(
+                "needs at least 30 values at averaging factor {m}, has {}",
+                series.len()
+            ),
+        });
+    }
+    let phase_offset = if data_type == DataType::Phase { 2 } else { 0 };
+    let mut d = 0;
+    loop {
+        let r1 = lag1_acf(&series);
+        let rho = r1 / (1.0 + r1);
+        if d >= dmin && (rho < 0.25 || d >= dmax) {
+            let alpha = -2.0 * (rho + d as f64) + phase_offset as f64;
+            let alpha_int = -((2.0 * rho).round() as i32) - 2 * d as i32 + phase_offset;
+            return Ok(NoiseId {
+                alpha_int,
+                alpha,
+                d,
+                rho,
+            });
+        }
+        series = series.windows(2).map(|w| w[1] - w[0]).collect();
+        d += 1;
+    }
+}
+
+/// `x` minus its least-squares polynomial of degree `degree` in the sample index (fitted on a
+/// centred, scaled index, so that long series lose no digits).
+fn polynomial_residuals(x: &[f64], degree: usize) -> Result<Vec<f64>> {
+    if x.len() <= degree + 1 {
+        return Ok(vec![0.0; x.len()]);
+    }
+    let centre = (x.len() - 1) as f64 / 2.0;
+    let scale = centre.max(1.0);
+    let powers = |k: usize| -> Vec<f64> {
+        let t = (k as f64 - centre) / scale;
+        (0..=degree).map(|p| t.powi(p as i32)).collect()
+    };
+    let mut ls = LeastSquares::new(degree + 1);
+    for (k, &v) in x.iter().enumerate() {
+        ls.push(&powers(k), v);
+    }
+    let beta = ls.finish()?.fit().coefficients;
+    Ok(x.iter()
+        .enumerate()
+        .map(|(k, v)| v - powers(k).iter().zip(&beta).map(|(a, b)| a * b).sum::<f64>())
+        .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn white_and_random_walk_rate_noise_are_told_apart() {
+        let mut rng = crate::random::Rng::new(2);
+        let white: Vec<f64> = (0..5000).map(|_| rng.normal()).collect();
+        let id = noise_id(&white, 1, DataType::Rate, 0, 2).unwrap();
+        assert_eq!(id.alpha_int, 0, "{id:?}");
+        let mut walk = white.clone();
+        for k in 1..walk.len() {
+            walk[k] += walk[k - 1];
+        }
+        let id = noise_id(&walk, 1, DataType::Rate, 0, 2).unwrap();
+        assert_eq!(id.alpha_int, -2, "{id:?}");
+        assert!(noise_id(&white, 200, DataType::Rate, 0, 2).is_err());
+    }
+
+    #[test]
+    fn one_sigma_interval_brackets_the_deviation() {
+        let (low, high) = confidence_interval(1.0, 50.0, ONE_SIGMA).unwrap();
+        assert!(low < 1.0 && 1.0 < high);
+        assert!(confidence_interval(1.0, 0.0, 0.5).is_err());
+        assert!(confidence_interval(1.0, 5.0, 1.0).is_err());
+    }
+}
