@@ -186,3 +186,42 @@ fn noise_identification_and_intervals_match_allantools() {
     }
     println!("noise id: {cases} cases, same α and d, |δ - allantools| ≤ {worst_rho:.1e}; intervals within {worst_ci:.1e}");
 }
+
+#[test]
+fn greenhall_edf_matches_allantools() {
+    use gyrokit::allan::edf::edf_greenhall;
+    let rows = common::load("allan", "edf_greenhall");
+    let (mut worst, mut compared, mut refused) = (0.0f64, 0, 0);
+    for row in rows.as_array().unwrap() {
+        let alpha = row["alpha"].as_i64().unwrap() as i32;
+        let d = row["d"].as_u64().unwrap() as u32;
+        let m = row["m"].as_f64().unwrap();
+        let n = row["n"].as_f64().unwrap();
+        let (ov, modified) = (
+            row["overlapping"].as_bool().unwrap(),
+            row["modified"].as_bool().unwrap(),
+        );
+        let ours = edf_greenhall(alpha, d, m, n, ov, modified);
+        // allantools returns a non-positive EDF (meaningless) for records too short for m, where
+        // gyrokit refuses with the reason; both count as refusals.
+        match row["edf"].as_f64().filter(|&e| e > 0.0) {
+            Some(want) => {
+                let got = ours.unwrap_or_else(|e| panic!("{row}: {e}"));
+                let e = (got - want).abs() / want.abs();
+                worst = worst.max(e);
+                assert!(e < 1e-10, "{row}: {got} vs {want}");
+                compared += 1;
+            }
+            None => {
+                refused += 1;
+                assert!(
+                    ours.is_err()
+                        || !ours.as_ref().unwrap().is_finite()
+                        || *ours.as_ref().unwrap() <= 0.0,
+                    "{row}: allantools refuses, gyrokit gives {ours:?}"
+                );
+            }
+        }
+    }
+    println!("Greenhall EDF: {compared} cases within {worst:.1e} of allantools; {refused} refused by both");
+}

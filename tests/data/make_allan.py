@@ -8,7 +8,9 @@ what allantools' adev, oadev, mdev, hdev, ohdev, tdev return on it (data_type='f
 several averaging factors for both data types; and confidence_intervals.json, ci.confidence_interval
 on a grid of deviations, degrees of freedom and confidence levels. See tests/data/SOURCES.md.
 """
+import itertools
 import json
+import warnings
 from pathlib import Path
 
 import allantools
@@ -70,6 +72,29 @@ def intervals():
     print("wrote confidence_intervals.json")
 
 
+def edf_grid():
+    """ci.edf_greenhall over noise types, difference orders, averaging factors, lengths and the
+    overlapping/modified variants; None where allantools raises."""
+    warnings.simplefilter("ignore")
+    rows = []
+    grid = itertools.product([2, 1, 0, -1, -2, -3, -4], [1, 2, 3], [1, 2, 8, 64, 512],
+                             [100, 1001, 20001], [False, True], [False, True])
+    for alpha, d, m, n, ov, mod in grid:
+        if alpha + 2 * d <= 1:
+            continue
+        try:
+            edf = ci.edf_greenhall(alpha, d, m, n, overlapping=ov, modified=mod)
+        except Exception:
+            edf = None
+        if edf is not None and not (edf == edf):
+            edf = None
+        rows.append({"alpha": alpha, "d": d, "m": m, "n": n, "overlapping": ov, "modified": mod,
+                     "edf": None if edf is None else float(edf)})
+    (OUT / "edf_greenhall.json").write_text(json.dumps(rows) + "\n")
+    print(f"wrote edf_greenhall.json ({len(rows)} cases)")
+
+
 if __name__ == "__main__":
+    edf_grid()
     intervals()
     main()
