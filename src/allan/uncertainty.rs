@@ -23,6 +23,12 @@ pub const ONE_SIGMA: f64 = 0.682_689_492_137_085_9;
 /// The interval `(low, high)` for a deviation `dev` with `edf` degrees of freedom at
 /// `confidence` (e.g. [`ONE_SIGMA`]).
 ///
+/// Known limit: the χ² quantiles come from statrs, whose `inverse_cdf` can stop early and whose
+/// CDF is itself inaccurate for moderate ν: at ν ≈ 300 and p = 0.159 it returns 275.4629 where
+/// scipy gives 275.7367, an interval end off by about 1e-3 relative. For the ν tested against
+/// allantools (1.5, 4, 37.2, 1000) the agreement is 6.6e-15. An incomplete gamma of full accuracy
+/// is the fix; until then, intervals for ν in the hundreds carry that error.
+///
 /// # Errors
 /// [`Error::InvalidOption`] for a confidence outside (0, 1) or `edf ≤ 0`.
 pub fn confidence_interval(dev: f64, edf: f64, confidence: f64) -> Result<(f64, f64)> {
