@@ -7,6 +7,7 @@ mod common;
 use gyrokit::arma::{simulate::simulate_arma, ArmaModel};
 use gyrokit::kalman::{filter, paper_measurement_noise, Method};
 use gyrokit::random::Rng;
+use gyrokit::series::describe;
 
 fn measured(model: &ArmaModel, n: usize, r: f64, seed: u64) -> (Vec<f64>, Vec<f64>) {
     let x = simulate_arma(model, n, seed).unwrap();
@@ -24,6 +25,16 @@ fn paper() -> ArmaModel {
     }
 }
 
+/// Mean square error of an estimate against the truth.
+fn mse(estimate: &[f64], truth: &[f64]) -> f64 {
+    estimate
+        .iter()
+        .zip(truth)
+        .map(|(a, b)| (a - b).powi(2))
+        .sum::<f64>()
+        / truth.len() as f64
+}
+
 fn max_relative(a: &[f64], b: &[f64]) -> f64 {
     let scale = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     a.iter()
@@ -35,14 +46,7 @@ fn max_relative(a: &[f64], b: &[f64]) -> f64 {
 #[test]
 fn colored_equals_exact_for_ma1_noise() {
     let models = [
-        (
-            "paper ARMA(3,1)",
-            ArmaModel {
-                ar: vec![-0.5671, -0.2613, -0.0697],
-                ma: vec![-0.9963],
-                sigma2: 5.812,
-            },
-        ),
+        ("paper ARMA(3,1)", paper()),
         (
             "ARMA(1,1)",
             ArmaModel {
@@ -84,13 +88,7 @@ fn filters_reduce_the_error_and_the_optimal_one_most() {
     let model = paper();
     let r = 4.0;
     let (x, z) = measured(&model, 20_000, r, 11);
-    let mse = |est: &[f64]| {
-        est.iter()
-            .zip(&x)
-            .map(|(a, b)| (a - b).powi(2))
-            .sum::<f64>()
-            / x.len() as f64
-    };
+    let mse = |est: &[f64]| mse(est, &x);
     let raw = mse(&z);
     let classic = mse(&filter(&z, &model, Method::Classic, r).unwrap().estimate);
     let exact = filter(&z, &model, Method::Exact, r).unwrap();
@@ -231,17 +229,8 @@ fn adaptive_lowers_the_output_variance_the_paper_reports() {
     let model = paper();
     let (x, z) = measured(&model, 20_000, 1.0, 21);
     let r = paper_measurement_noise(&z, 0.1);
-    let var = |v: &[f64]| {
-        let m = v.iter().sum::<f64>() / v.len() as f64;
-        v.iter().map(|a| (a - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64
-    };
-    let mse = |est: &[f64]| {
-        est.iter()
-            .zip(&x)
-            .map(|(a, b)| (a - b).powi(2))
-            .sum::<f64>()
-            / x.len() as f64
-    };
+    let var = |v: &[f64]| describe(v).unwrap().variance;
+    let mse = |est: &[f64]| mse(est, &x);
     let colored = filter(&z, &model, Method::Colored, r).unwrap().estimate;
     let adaptive = filter(&z, &model, Method::Adaptive { rho: 0.9 }, r)
         .unwrap()
@@ -261,13 +250,7 @@ fn exact_filter_reaches_the_riccati_bound() {
         let bound = riccati_bound(&model, r).unwrap();
         let (x, z) = measured(&model, 100_000, r, 31);
         let out = filter(&z, &model, Method::Exact, r).unwrap();
-        let mse = out
-            .estimate
-            .iter()
-            .zip(&x)
-            .map(|(a, b)| (a - b).powi(2))
-            .sum::<f64>()
-            / x.len() as f64;
+        let mse = mse(&out.estimate, &x);
         println!(
             "R = {r}: exact filter MSE {mse:.4}, Riccati bound {bound:.4}, ratio {:.4}",
             mse / bound

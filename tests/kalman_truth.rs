@@ -7,12 +7,12 @@
 use gyrokit::arma::{simulate::simulate_arma, ArmaModel};
 use gyrokit::kalman::{filter, riccati_bound, Method};
 use gyrokit::random::Rng;
+use gyrokit::series::describe;
 
 const N: usize = 20_000;
 
 fn variance(v: &[f64]) -> f64 {
-    let m = v.iter().sum::<f64>() / v.len() as f64;
-    v.iter().map(|a| (a - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64
+    describe(v).unwrap().variance
 }
 
 #[test]
