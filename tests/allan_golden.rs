@@ -181,7 +181,7 @@ fn noise_identification_and_intervals_match_allantools() {
         for (got, want) in [(low, f("low")), (high, f("high"))] {
             let e = (got - want).abs() / want;
             worst_ci = worst_ci.max(e);
-            assert!(e < 1e-8, "{row}: {got} vs {want}");
+            assert!(e < 1e-11, "{row}: {got} vs {want}");
         }
     }
     println!("noise id: {cases} cases, same α and d, |δ - allantools| ≤ {worst_rho:.1e}; intervals within {worst_ci:.1e}");

@@ -7,7 +7,7 @@
 //!   kurtosis K, `JB = N/6 (S² + (K - 3)²/4)`, p-value `P(χ²_2 > JB)`. The null: normal.
 
 use serde::Serialize;
-use statrs::distribution::{ChiSquared, ContinuousCDF};
+use statrs::distribution::{ChiSquared, Continuous, ContinuousCDF};
 
 use crate::error::{Error, Result};
 use crate::series::describe;
@@ -103,6 +103,59 @@ pub(crate) fn chi2_sf(x: f64, df: f64) -> f64 {
     }
 }
 
+/// The χ² quantile: x with `P(χ²_df ≤ x) = p`, for 0 < p < 1 and df > 0 (NaN otherwise).
+///
+/// statrs' own `inverse_cdf` stops its bisection early (at ν = 300, p = 0.1587 it returns
+/// 275.4629 for 275.5324), while its CDF, the regularised incomplete gamma, is accurate to about
+/// 1e-13. So: a Wilson–Hilferty start, then Newton steps on whichever tail is smaller (the
+/// complement keeps its digits), each kept inside a bracket that halves when a step leaves it.
+pub(crate) fn chi2_quantile(p: f64, df: f64) -> f64 {
+    let Ok(chi2) = ChiSquared::new(df) else {
+        return f64::NAN;
+    };
+    if !(p > 0.0 && p < 1.0) {
+        return f64::NAN;
+    }
+    let upper = p > 0.5;
+    // g(x) increases in x and is zero at the quantile.
+    let g = |x: f64| {
+        if upper {
+            (1.0 - p) - chi2.sf(x)
+        } else {
+            chi2.cdf(x) - p
+        }
+    };
+    let z = statrs::distribution::Normal::standard().inverse_cdf(p);
+    let h = 2.0 / (9.0 * df);
+    let mut x = (df * (1.0 - h + z * h.sqrt()).powi(3)).max(df * 1e-3);
+    let (mut lo, mut hi) = (0.0, f64::INFINITY);
+    for _ in 0..200 {
+        let gx = g(x);
+        if gx == 0.0 {
+            return x;
+        }
+        if gx < 0.0 {
+            lo = x;
+        } else {
+            hi = x;
+        }
+        let density = chi2.pdf(x);
+        let mut next = x - gx / density;
+        if !(next > lo && next < hi && next.is_finite()) {
+            next = if hi.is_finite() {
+                0.5 * (lo + hi)
+            } else {
+                2.0 * x
+            };
+        }
+        if (next - x).abs() <= 4.0 * f64::EPSILON * x {
+            return next;
+        }
+        x = next;
+    }
+    x
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -114,6 +167,30 @@ mod tests {
             assert!((chi2_sf(x, 2.0) - (-x / 2.0f64).exp()).abs() < 1e-15);
         }
         assert!(chi2_sf(1.0, 0.0).is_nan());
+    }
+
+    #[test]
+    fn chi2_quantiles_equal_scipy() {
+        // scipy.stats.chi2.ppf(p, df), printed with repr.
+        let cases = [
+            (0.158_655_253_931_457_07, 300.0, 275.532_422_703_778_14),
+            (0.841_344_746_068_542_9, 300.0, 324.467_775_102_452_7),
+            (0.025, 1.5, 0.013_113_021_163_018_94),
+            (0.975, 1.5, 6.275_807_973_333_609),
+            (0.5, 4.0, 3.356_693_980_033_322_4),
+            (0.001, 37.2, 16.094_098_020_68),
+            (0.999_999, 2.0, 27.631_021_115_871_036),
+            (0.158_655_253_931_457_07, 1e5, 99_552.787_895_509_1),
+        ];
+        for (p, df, want) in cases {
+            let got = chi2_quantile(p, df);
+            assert!(
+                (got - want).abs() <= 1e-12 * want,
+                "p={p} df={df}: {got} vs {want}"
+            );
+        }
+        assert!(chi2_quantile(0.0, 3.0).is_nan());
+        assert!(chi2_quantile(0.5, -1.0).is_nan());
     }
 
     #[test]

@@ -63,7 +63,7 @@ def main():
 def intervals():
     rows = []
     for dev in [1e-3, 0.5, 2.0]:
-        for edf in [1.5, 4.0, 37.2, 1000.0]:
+        for edf in [1.5, 4.0, 37.2, 150.0, 300.0, 777.7, 1000.0, 1e5]:
             for confidence in [ci.ONE_SIGMA_CI, 0.9, 0.95]:
                 low, high = ci.confidence_interval(dev, edf, confidence)
                 rows.append({"dev": dev, "edf": edf, "confidence": float(confidence),
