@@ -10,6 +10,7 @@ use js_sys::{Array, Float64Array, Object, Reflect};
 use serde::Deserialize;
 use wasm_bindgen::prelude::*;
 
+use crate::allan;
 use crate::arma::{self, ArmaModel, ArmaSpec, LongArMethod, Method};
 use crate::error::Error;
 use crate::io::csv::{self, BadRows, CsvOptions, CsvTable, Delimiter, TimeColumn};
@@ -322,6 +323,62 @@ pub fn kalman_filter(z: &[f64], model: JsValue, options: JsValue) -> Result<JsVa
         set("pClipped", JsValue::from_f64(p as f64));
     }
     Ok(object.into())
+}
+
+/// `allanDeviation(y, { rate, kind?, taus?, dataType?, confidence? })`:
+/// `{ kind, tau, dev, error, count, alpha, edf, low, high, confidence }` (plain arrays; NaN where
+/// an interval does not exist). `confidence: null` skips the intervals.
+#[wasm_bindgen(js_name = allanDeviation)]
+pub fn allan_deviation(y: &[f64], options: JsValue) -> Result<JsValue, JsError> {
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum JsTaus {
+        Name(String),
+        Values(Vec<f64>),
+    }
+    #[derive(Deserialize)]
+    #[serde(rename_all = "camelCase")]
+    struct Js {
+        rate: Option<f64>,
+        kind: Option<String>,
+        taus: Option<JsTaus>,
+        data_type: Option<String>,
+        #[serde(default, deserialize_with = "present_or_null")]
+        confidence: Option<Option<f64>>,
+    }
+    let keys = ["rate", "kind", "taus", "dataType", "confidence"];
+    let js: Js = options_of(options, "allanDeviation", &keys)?.ok_or_else(rate_required)?;
+    let mut options = allan::AllanOptions::new(js.rate.ok_or_else(rate_required)?);
+    if let Some(kind) = js.kind {
+        options.kind = allan::Kind::from_name(&kind)?;
+    }
+    match js.taus {
+        None => {}
+        Some(JsTaus::Name(name)) => options.taus = allan::Taus::from_name(&name)?,
+        Some(JsTaus::Values(taus)) => options.taus = allan::Taus::Explicit(taus),
+    }
+    if let Some(data_type) = js.data_type {
+        options.data_type = allan::DataType::from_name(&data_type)?;
+    }
+    if let Some(confidence) = js.confidence {
+        options.confidence = confidence;
+    }
+    Ok(to_js(&allan::allan_deviation(y, &options)?)?)
+}
+
+fn rate_required() -> Error {
+    Error::InvalidOption {
+        name: "rate".into(),
+        message: "allanDeviation needs the sample rate in Hz: { rate }".into(),
+    }
+}
+
+/// `Some(None)` for an explicit `null`, `Some(Some(v))` for a value (with `#[serde(default)]`, an
+/// absent key stays `None`).
+fn present_or_null<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> Result<Option<Option<f64>>, D::Error> {
+    Option::<f64>::deserialize(d).map(Some)
 }
 
 /// `simulateArma({ ar, ma, sigma2 }, n, seed)`: a seeded sample, the same on every platform.

@@ -5,7 +5,7 @@
 
 mod common;
 
-use gyrokit::allan::{allan_deviation, DataType, Kind, Taus};
+use gyrokit::allan::{allan_deviation, AllanOptions, DataType, Kind, Taus};
 
 /// The 1000-point set: n₀ = 1234567890, nᵢ₊₁ = 16807 nᵢ mod 2147483647, values nᵢ/2147483647
 /// for i = 0…999 (n₀ itself is the first value).
@@ -21,14 +21,12 @@ fn nbs14_1000() -> Vec<f64> {
 }
 
 fn check(data: &[f64], kind: Kind, taus: &[f64], want: &[f64]) {
-    let curve = allan_deviation(
-        data,
-        1.0,
+    let options = AllanOptions {
         kind,
-        &Taus::Explicit(taus.to_vec()),
-        DataType::Rate,
-    )
-    .unwrap();
+        taus: Taus::Explicit(taus.to_vec()),
+        ..AllanOptions::new(1.0)
+    };
+    let curve = allan_deviation(data, &options).unwrap();
     assert_eq!(curve.tau, taus, "{kind:?}");
     for ((tau, got), want) in curve.tau.iter().zip(&curve.dev).zip(want) {
         let e = (got - want).abs() / want;
@@ -94,22 +92,58 @@ fn nbs14_10_point_set() {
 
 #[test]
 fn allantools_on_stored_series() {
-    let mut worst: f64 = 0.0;
+    let (mut worst, mut worst_interval, mut checked_intervals): (f64, f64, usize) = (0.0, 0.0, 0);
     for name in ["white_rate", "random_walk_rate", "gauss_markov"] {
         let g = common::load("allan", name);
         let y = common::floats(&g["y"]);
+        let phase = common::floats(&g["phase"]);
         let rate = g["rate"].as_f64().unwrap();
         for kind in ["adev", "oadev", "mdev", "hdev", "ohdev", "tdev"] {
             for (grid, taus) in [("octave", Taus::Octave), ("decade", Taus::Decade)] {
                 let want = &g[format!("{kind}_{grid}")];
-                let got = allan_deviation(
-                    &y,
-                    rate,
-                    Kind::from_name(kind).unwrap(),
-                    &taus,
-                    DataType::Rate,
-                )
-                .unwrap();
+                let options = AllanOptions {
+                    kind: Kind::from_name(kind).unwrap(),
+                    taus,
+                    ..AllanOptions::new(rate)
+                };
+                let got = allan_deviation(&y, &options).unwrap();
+                // The same record given as phase (allantools' frequency2phase) gives the same.
+                let phase_options = AllanOptions {
+                    data_type: DataType::Phase,
+                    ..options.clone()
+                };
+                let from_phase = allan_deviation(&phase, &phase_options).unwrap();
+                for (a, b) in got.dev.iter().zip(&from_phase.dev) {
+                    assert!(
+                        (a - b).abs() <= 1e-9 * a,
+                        "{name} {kind} {grid} phase: {a} vs {b}"
+                    );
+                }
+                if want.get("edf").is_some() {
+                    for (field, ours) in [("edf", &got.edf), ("low", &got.low), ("high", &got.high)]
+                    {
+                        for (a, b) in ours.iter().zip(common::floats(&want[field])) {
+                            if a.is_nan() && b.is_nan() {
+                                continue; // Greenhall's algorithm refuses, in both
+                            }
+                            let e = (a - b).abs() / b.abs();
+                            worst_interval = worst_interval.max(e);
+                            assert!(e < 1e-9, "{name} {kind} {grid} {field}: {a} vs {b} ({e:e})");
+                        }
+                    }
+                    let alphas: Vec<i64> = want["alpha"]
+                        .as_array()
+                        .unwrap()
+                        .iter()
+                        .map(|v| v.as_i64().unwrap())
+                        .collect();
+                    assert_eq!(
+                        got.alpha.iter().map(|&a| a as i64).collect::<Vec<_>>(),
+                        alphas,
+                        "{name} {kind} {grid}"
+                    );
+                    checked_intervals += 1;
+                }
                 let counts: Vec<u64> = want["count"]
                     .as_array()
                     .unwrap()
@@ -135,6 +169,8 @@ fn allantools_on_stored_series() {
         }
     }
     println!("allantools: worst relative deviation {worst:.1e} over 3 series x 6 kinds x 2 grids");
+    println!("intervals (noise id, Greenhall EDF, χ²) on {checked_intervals} curves: worst {worst_interval:.1e}");
+    assert!(checked_intervals >= 15);
 }
 
 #[test]

@@ -324,3 +324,50 @@ fn kalman_filter_methods_and_errors() {
     );
     assert!(error_message(e).contains("not stationary"));
 }
+
+#[wasm_bindgen_test]
+fn allan_deviation_with_intervals_and_errors() {
+    // NBS14's 1000-point set: SP 1065's oadev at τ = 1, 10, 100.
+    let mut n: u64 = 1_234_567_890;
+    let y: Vec<f64> = (0..1000)
+        .map(|_| {
+            let v = n as f64 / 2_147_483_647.0;
+            n = 16807 * n % 2_147_483_647;
+            v
+        })
+        .collect();
+    let run = |options: &str| wasm::allan_deviation(&y, js_sys::JSON::parse(options).unwrap());
+    let curve = run(r#"{"rate": 1, "taus": [1, 10, 100]}"#).unwrap();
+    let floats = |key: &str| -> Vec<f64> {
+        Array::from(&get(&curve, key))
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect()
+    };
+    assert_eq!(floats("tau"), [1.0, 10.0, 100.0]);
+    for (got, want) in floats("dev")
+        .iter()
+        .zip([2.922319e-01, 9.159953e-02, 3.241343e-02])
+    {
+        assert!((got - want).abs() < 1e-6 * want, "{got} vs {want}");
+    }
+    assert_eq!(get(&curve, "kind").as_string().as_deref(), Some("oadev"));
+    let (low, high, dev) = (floats("low"), floats("high"), floats("dev"));
+    for k in 0..3 {
+        assert!(low[k] < dev[k] && dev[k] < high[k]);
+    }
+    assert!(floats("edf").iter().all(|e| *e > 1.0));
+    assert_eq!(floats("alpha"), [0.0, 0.0, 0.0]);
+    // The other kinds and grids by name; intervals skipped with confidence: null.
+    let decade =
+        run(r#"{"rate": 2, "kind": "mdev", "taus": "decade", "confidence": null}"#).unwrap();
+    assert_eq!(Array::from(&get(&decade, "low")).length(), 0);
+    assert_eq!(Array::from(&get(&decade, "tau")).get(0).as_f64(), Some(0.5));
+
+    assert!(error_message(run(r#"{}"#)).contains("sample rate"));
+    assert!(error_message(run(r#"{"rate": 1, "kind": "avar"}"#)).contains("'oadev'"));
+    assert!(error_message(run(r#"{"rate": 1, "taus": "weekly"}"#)).contains("'octave'"));
+    assert!(error_message(run(r#"{"rate": 1, "dataType": "freq"}"#)).contains("'phase'"));
+    assert!(error_message(run(r#"{"rate": 1, "confidence": 2}"#)).contains("(0, 1)"));
+    assert!(error_message(run(r#"{"rate": 1, "tau": [1]}"#)).contains("no such option"));
+}

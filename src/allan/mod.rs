@@ -20,6 +20,8 @@
 pub mod edf;
 pub mod uncertainty;
 
+use std::borrow::Cow;
+
 use serde::Serialize;
 
 use crate::error::{Error, Result};
@@ -81,6 +83,28 @@ pub enum Taus {
     Explicit(Vec<f64>),
 }
 
+impl Taus {
+    /// `'octave'`, `'decade'` or `'all'`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidOption`] naming `taus`.
+    pub fn from_name(name: &str) -> Result<Self> {
+        Ok(match name {
+            "octave" => Taus::Octave,
+            "decade" => Taus::Decade,
+            "all" => Taus::All,
+            _ => {
+                return Err(Error::InvalidOption {
+                    name: "taus".into(),
+                    message: format!(
+                        "expected 'octave', 'decade', 'all' or an array of τ in seconds, found {name:?}"
+                    ),
+                })
+            }
+        })
+    }
+}
+
 /// What the samples are.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum DataType {
@@ -90,9 +114,58 @@ pub enum DataType {
     Phase,
 }
 
-/// A deviation per τ.
+impl DataType {
+    /// `'rate'` or `'phase'`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidOption`] naming `dataType`.
+    pub fn from_name(name: &str) -> Result<Self> {
+        match name {
+            "rate" => Ok(DataType::Rate),
+            "phase" => Ok(DataType::Phase),
+            _ => Err(Error::InvalidOption {
+                name: "dataType".into(),
+                message: format!("expected 'rate' or 'phase', found {name:?}"),
+            }),
+        }
+    }
+}
+
+/// What to compute: [`AllanOptions::new`] gives the API's defaults (oadev, octave τ, rate data,
+/// 68.3 % intervals).
+#[derive(Debug, Clone, PartialEq)]
+pub struct AllanOptions {
+    /// Sample rate, Hz.
+    pub rate: f64,
+    /// Which deviation.
+    pub kind: Kind,
+    /// Which τ.
+    pub taus: Taus,
+    /// Rate samples or integrated angle.
+    pub data_type: DataType,
+    /// Confidence of the χ² intervals; `None` computes the deviations alone (allantools'
+    /// `oadev` and friends), skipping noise identification and degrees of freedom.
+    pub confidence: Option<f64>,
+}
+
+impl AllanOptions {
+    /// oadev over octave τ of rate samples at `rate` Hz, with 1σ (68.3 %) intervals.
+    pub fn new(rate: f64) -> Self {
+        AllanOptions {
+            rate,
+            kind: Kind::Oadev,
+            taus: Taus::Octave,
+            data_type: DataType::Rate,
+            confidence: Some(uncertainty::ONE_SIGMA),
+        }
+    }
+}
+
+/// A deviation per τ, with its uncertainty.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct AllanCurve {
+    /// Which deviation this is.
+    pub kind: Kind,
     /// τ in seconds.
     pub tau: Vec<f64>,
     /// The deviation, in the unit of the rate samples.
@@ -101,48 +174,75 @@ pub struct AllanCurve {
     pub error: Vec<f64>,
     /// Number of differences averaged.
     pub count: Vec<usize>,
+    /// The power-law exponent α of the rate noise identified at each τ (2 white phase … −2
+    /// random-walk rate), empty without intervals.
+    pub alpha: Vec<i32>,
+    /// Greenhall's equivalent degrees of freedom (NaN where his algorithm does not apply).
+    pub edf: Vec<f64>,
+    /// The χ² interval at `confidence`: lower end (NaN without an EDF).
+    pub low: Vec<f64>,
+    /// Upper end.
+    pub high: Vec<f64>,
+    /// The confidence of `low`…`high` (NaN without intervals).
+    pub confidence: f64,
 }
 
-/// The deviation `kind` of `data` sampled at `rate` Hz over the τ grid `taus`.
+/// The deviation of `data` as `options` say, with noise type, degrees of freedom and χ²
+/// intervals per τ unless `options.confidence` is `None`.
 ///
 /// ```
-/// use gyrokit::allan::{allan_deviation, DataType, Kind, Taus};
+/// use gyrokit::allan::{allan_deviation, AllanOptions, Taus};
 /// // White rate noise: the Allan deviation falls as τ^(-1/2).
 /// let mut rng = gyrokit::random::Rng::new(1);
 /// let y: Vec<f64> = (0..100_000).map(|_| rng.normal()).collect();
-/// let a = allan_deviation(&y, 1.0, Kind::Oadev, &Taus::Explicit(vec![1.0, 100.0]), DataType::Rate)?;
+/// let options = AllanOptions { taus: Taus::Explicit(vec![1.0, 100.0]), ..AllanOptions::new(1.0) };
+/// let a = allan_deviation(&y, &options)?;
 /// assert!((a.dev[0] / a.dev[1] - 10.0).abs() < 0.5);
+/// assert_eq!(a.alpha, [0, 0]); // white rate noise, identified
+/// assert!(a.low[1] < a.dev[1] && a.dev[1] < a.high[1]);
 /// # Ok::<(), gyrokit::Error>(())
 /// ```
 ///
 /// # Errors
 /// [`Error::InvalidInput`] for fewer than 3 samples or a non-finite one; [`Error::InvalidOption`]
-/// for a rate that is not positive, or a grid that leaves no τ.
-pub fn allan_deviation(
-    data: &[f64],
-    rate: f64,
-    kind: Kind,
-    taus: &Taus,
-    data_type: DataType,
-) -> Result<AllanCurve> {
+/// for a rate that is not positive, a confidence outside (0, 1), or a grid that leaves no τ.
+pub fn allan_deviation(data: &[f64], options: &AllanOptions) -> Result<AllanCurve> {
     check_series("allanDeviation(y)", data, 3)?;
+    let rate = options.rate;
     if !(rate > 0.0 && rate.is_finite()) {
         return Err(Error::InvalidOption {
             name: "rate".into(),
             message: format!("the sample rate must be positive (Hz), found {rate}"),
         });
     }
-    let phase = match data_type {
-        DataType::Phase => data.to_vec(),
-        DataType::Rate => rate_to_phase(data, rate),
+    if let Some(c) = options.confidence {
+        if !(c > 0.0 && c < 1.0) {
+            return Err(Error::InvalidOption {
+                name: "confidence".into(),
+                message: format!("expected a probability in (0, 1), found {c}"),
+            });
+        }
+    }
+    let kind = options.kind;
+    // Phase data are used in place: the only copy is the phase of rate data.
+    let phase: Cow<[f64]> = match options.data_type {
+        DataType::Phase => Cow::Borrowed(data),
+        DataType::Rate => Cow::Owned(rate_to_phase(data, rate)),
     };
     let mut curve = AllanCurve {
+        kind,
         tau: Vec::new(),
         dev: Vec::new(),
         error: Vec::new(),
         count: Vec::new(),
+        alpha: Vec::new(),
+        edf: Vec::new(),
+        low: Vec::new(),
+        high: Vec::new(),
+        confidence: options.confidence.unwrap_or(f64::NAN),
     };
-    for m in averaging_factors(phase.len(), rate, taus) {
+    let mut ms = Vec::new();
+    for m in averaging_factors(phase.len(), rate, &options.taus) {
         let tau = m as f64 / rate;
         let (dev, n) = match kind {
             Kind::Adev => difference_deviation(&phase, m, m, 2, tau),
@@ -156,6 +256,7 @@ pub fn allan_deviation(
             }
         };
         if n > 1 {
+            ms.push(m);
             curve.tau.push(tau);
             curve.dev.push(dev);
             curve.error.push(dev / (n as f64).sqrt());
@@ -167,6 +268,16 @@ pub fn allan_deviation(
             name: "taus".into(),
             message: format!("no τ of the grid fits a record of {} samples", data.len()),
         });
+    }
+    if let Some(confidence) = options.confidence {
+        uncertainty::fill_intervals(
+            &mut curve,
+            &ms,
+            data,
+            phase.len(),
+            options.data_type,
+            confidence,
+        );
     }
     Ok(curve)
 }
@@ -303,7 +414,12 @@ mod tests {
             Kind::Ohdev,
             Kind::Tdev,
         ] {
-            let curve = allan_deviation(&y, 2.0, kind, &Taus::Octave, DataType::Rate).unwrap();
+            let options = AllanOptions {
+                kind,
+                rate: 2.0,
+                ..AllanOptions::new(2.0)
+            };
+            let curve = allan_deviation(&y, &options).unwrap();
             for (tau, dev) in curve.tau.iter().zip(&curve.dev) {
                 let m = (tau * 2.0).round() as usize;
                 let want = naive(&x, m, kind, *tau);
@@ -321,8 +437,12 @@ mod tests {
         let y: Vec<f64> = (0..10_000).map(|_| 1e-3 * rng.normal()).collect();
         let biased: Vec<f64> = y.iter().map(|v| v + 1e3).collect();
         for kind in [Kind::Oadev, Kind::Mdev, Kind::Ohdev] {
-            let a = allan_deviation(&y, 1.0, kind, &Taus::Octave, DataType::Rate).unwrap();
-            let b = allan_deviation(&biased, 1.0, kind, &Taus::Octave, DataType::Rate).unwrap();
+            let options = AllanOptions {
+                kind,
+                ..AllanOptions::new(1.0)
+            };
+            let a = allan_deviation(&y, &options).unwrap();
+            let b = allan_deviation(&biased, &options).unwrap();
             for (u, v) in a.dev.iter().zip(&b.dev) {
                 assert!((u - v).abs() <= 1e-6 * u, "{kind:?}: {u} vs {v}");
             }
@@ -343,14 +463,12 @@ mod tests {
             averaging_factors(10, 2.0, &Taus::Explicit(vec![0.5, 1.0, 1.2, 9.0])),
             [1, 2]
         );
-        assert!(allan_deviation(
-            &[1.0, 2.0, 3.0],
-            0.0,
-            Kind::Adev,
-            &Taus::All,
-            DataType::Rate
-        )
-        .is_err());
+        assert!(allan_deviation(&[1.0, 2.0, 3.0], &AllanOptions::new(0.0)).is_err());
+        let bad_confidence = AllanOptions {
+            confidence: Some(1.0),
+            ..AllanOptions::new(1.0)
+        };
+        assert!(allan_deviation(&[1.0, 2.0, 3.0, 4.0], &bad_confidence).is_err());
         assert!(Kind::from_name("avar").is_err());
     }
 }

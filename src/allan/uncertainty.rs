@@ -11,7 +11,8 @@
 //! - [`confidence_interval`]: with ν equivalent degrees of freedom, `σ²_low = ν σ² / χ²(1-p/2; ν)`,
 //!   `σ²_high = ν σ² / χ²(p/2; ν)` (NIST SP 1065 eq. 45), p = 1 - confidence.
 
-use crate::allan::DataType;
+use crate::allan::edf::edf_greenhall;
+use crate::allan::{AllanCurve, DataType, Kind};
 use crate::error::{Error, Result};
 use crate::stats::diagnostics::chi2_quantile;
 use crate::stats::LeastSquares;
@@ -45,6 +46,51 @@ pub fn confidence_interval(dev: f64, edf: f64, confidence: f64) -> Result<(f64, 
     let low = (edf * variance / chi2_quantile(1.0 - tail, edf)).sqrt();
     let high = (edf * variance / chi2_quantile(tail, edf)).sqrt();
     Ok((low, high))
+}
+
+/// Fills `alpha`, `edf`, `low` and `high` of `curve`, whose τ are the averaging factors `ms` of
+/// `data` (`phase_points` phase points), as Stable32 does: the noise is identified on `data` at
+/// each m while at least 30 averaged values remain, and the last identification is carried on to
+/// the longer τ (white rate noise when even m = 1 has too few). α is clamped to where the variance
+/// converges and Greenhall's algorithm applies (2 - 2d ≤ α ≤ 2, d the difference order of the
+/// kind); where it still refuses, edf, low and high are NaN.
+pub(crate) fn fill_intervals(
+    curve: &mut AllanCurve,
+    ms: &[usize],
+    data: &[f64],
+    phase_points: usize,
+    data_type: DataType,
+    confidence: f64,
+) {
+    let (d, overlapping, modified) = match curve.kind {
+        Kind::Adev => (2, false, false),
+        Kind::Oadev => (2, true, false),
+        Kind::Mdev | Kind::Tdev => (2, true, true),
+        Kind::Hdev => (3, false, false),
+        Kind::Ohdev => (3, true, false),
+    };
+    let mut alpha = 0;
+    for (&m, &dev) in ms.iter().zip(&curve.dev) {
+        if let Ok(id) = noise_id(data, m, data_type, 0, 2) {
+            alpha = id.alpha_int.clamp(2 - 2 * d as i32, 2);
+        }
+        let edf = edf_greenhall(
+            alpha,
+            d,
+            m as f64,
+            phase_points as f64,
+            overlapping,
+            modified,
+        )
+        .ok()
+        .filter(|e| e.is_finite() && *e > 0.0)
+        .unwrap_or(f64::NAN);
+        let (low, high) = confidence_interval(dev, edf, confidence).unwrap_or((f64::NAN, f64::NAN));
+        curve.alpha.push(alpha);
+        curve.edf.push(edf);
+        curve.low.push(low);
+        curve.high.push(high);
+    }
 }
 
 /// The noise identified at one averaging factor.

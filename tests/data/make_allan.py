@@ -21,6 +21,39 @@ OUT = Path(__file__).parent / "allan"
 KINDS = ["adev", "oadev", "mdev", "hdev", "ohdev", "tdev"]
 
 
+# Difference order, overlapping, modified: the arguments of ci.edf_greenhall for each kind.
+EDF_ARGS = {"adev": (2, False, False), "oadev": (2, True, False), "mdev": (2, True, True),
+            "tdev": (2, True, True), "hdev": (3, False, False), "ohdev": (3, True, False)}
+
+
+def stable32_intervals(y, rate, kind, taus, dev):
+    """Stable32's way with allantools' pieces: the noise identified at each averaging factor m
+    (autocorr_noise_id on the rate data) while at least 30 averages remain, else the last one
+    carried on (white rate noise at first); alpha clamped to [2 - 2d, 2]; Greenhall's EDF with
+    N = len(y) + 1 phase points; the chi-squared interval at one sigma. NaN where edf_greenhall
+    raises or returns a non-positive value."""
+    d, overlapping, modified = EDF_ARGS[kind]
+    alpha = 0
+    out = {"alpha": [], "edf": [], "low": [], "high": []}
+    for tau, value in zip(taus, dev):
+        m = int(round(tau * rate))
+        if len(y) // m >= 30:
+            alpha_int = ci.autocorr_noise_id(y, m, data_type="freq")[0]
+            alpha = int(min(max(alpha_int, 2 - 2 * d), 2))
+        try:
+            edf = float(ci.edf_greenhall(alpha, d, m, len(y) + 1, overlapping, modified))
+        except Exception:
+            edf = float("nan")
+        if not edf > 0:
+            edf = float("nan")
+        low, high = (ci.confidence_interval(value, edf, ci.ONE_SIGMA_CI) if edf == edf
+                     else (float("nan"), float("nan")))
+        out["alpha"].append(alpha)
+        for key, v in [("edf", edf), ("low", low), ("high", high)]:
+            out[key].append(None if v != v else float(v))
+    return out
+
+
 def main():
     OUT.mkdir(exist_ok=True)
     rng = np.random.default_rng(20261216)
@@ -45,6 +78,7 @@ def main():
                 golden[f"{kind}_{grid}"] = {
                     "tau": list(map(float, taus)), "dev": list(map(float, dev)),
                     "error": list(map(float, err)), "count": list(map(int, ns)),
+                    **stable32_intervals(y, rate, kind, taus, dev),
                 }
         phase = allantools.frequency2phase(y, rate)
         golden["phase"] = phase.tolist()
