@@ -113,7 +113,7 @@ pub fn mean(x: &[f64]) -> f64 {
     if x.is_empty() {
         return 0.0;
     }
-    neumaier_sum(x.iter().copied()) / x.len() as f64
+    neumaier_sum(x) / x.len() as f64
 }
 
 /// `x` minus its mean.
@@ -174,19 +174,30 @@ pub fn check_series(what: &'static str, x: &[f64], min_len: usize) -> Result<()>
     Ok(())
 }
 
-/// Σ values with Neumaier's compensation: exact to about one rounding for any n.
-fn neumaier_sum(values: impl Iterator<Item = f64>) -> f64 {
-    let (mut sum, mut compensation) = (0.0_f64, 0.0_f64);
-    for v in values {
-        let t = sum + v;
-        compensation += if sum.abs() >= v.abs() {
-            (sum - t) + v
-        } else {
-            (v - t) + sum
-        };
-        sum = t;
+/// Σ x with Neumaier's compensation: exact to about one rounding for any n. Four interleaved
+/// lanes, each compensated without a branch (the select compiles to a blend), run at memory
+/// speed; the lanes are then added the same way.
+fn neumaier_sum(x: &[f64]) -> f64 {
+    #[inline(always)]
+    fn add(sum: &mut f64, compensation: &mut f64, v: f64) {
+        let t = *sum + v;
+        let big_sum = sum.abs() >= v.abs();
+        let (big, small) = if big_sum { (*sum, v) } else { (v, *sum) };
+        *compensation += (big - t) + small;
+        *sum = t;
     }
-    sum + compensation
+    let (mut sums, mut compensations) = ([0.0_f64; 4], [0.0_f64; 4]);
+    let mut blocks = x.chunks_exact(4);
+    for block in &mut blocks {
+        for k in 0..4 {
+            add(&mut sums[k], &mut compensations[k], block[k]);
+        }
+    }
+    let (mut sum, mut compensation) = (0.0, 0.0);
+    for v in sums.into_iter().chain(blocks.remainder().iter().copied()) {
+        add(&mut sum, &mut compensation, v);
+    }
+    sum + (compensation + compensations.iter().sum::<f64>())
 }
 
 #[cfg(test)]
@@ -205,6 +216,14 @@ mod tests {
         assert!((d.variance - s2 / 5.0).abs() < 1e-14);
         assert!((d.std - (s2 / 5.0).sqrt()).abs() < 1e-14);
         assert_eq!((d.min, d.max), (1.0, 9.0));
+    }
+
+    #[test]
+    fn compensated_sum_is_exact_where_a_plain_sum_is_not() {
+        // Lanes of 1e100 and -1e100 cancel; the ones survive. A plain sum gives 0 or 1.
+        let mut x: Vec<f64> = [1.0, 1e100, 1.0, -1e100].repeat(1001);
+        x.extend([1.0, 1e-3, -1.0]);
+        assert_eq!(neumaier_sum(&x), 2002.001);
     }
 
     #[test]

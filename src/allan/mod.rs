@@ -25,7 +25,7 @@ use std::borrow::Cow;
 use serde::Serialize;
 
 use crate::error::{Error, Result};
-use crate::series::{check_series, mean};
+use crate::series::check_series;
 
 /// Which deviation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -207,7 +207,10 @@ pub struct AllanCurve {
 /// [`Error::InvalidInput`] for fewer than 3 samples or a non-finite one; [`Error::InvalidOption`]
 /// for a rate that is not positive, a confidence outside (0, 1), or a grid that leaves no τ.
 pub fn allan_deviation(data: &[f64], options: &AllanOptions) -> Result<AllanCurve> {
-    check_series("allanDeviation(y)", data, 3)?;
+    const WHAT: &str = "allanDeviation(y)";
+    if data.len() < 3 {
+        check_series(WHAT, data, 3)?;
+    }
     let rate = options.rate;
     if !(rate > 0.0 && rate.is_finite()) {
         return Err(Error::InvalidOption {
@@ -226,8 +229,22 @@ pub fn allan_deviation(data: &[f64], options: &AllanOptions) -> Result<AllanCurv
     let kind = options.kind;
     // Phase data are used in place: the only copy is the phase of rate data.
     let phase: Cow<[f64]> = match options.data_type {
-        DataType::Phase => Cow::Borrowed(data),
-        DataType::Rate => Cow::Owned(rate_to_phase(data, rate)),
+        DataType::Phase => {
+            check_series(WHAT, data, 3)?;
+            Cow::Borrowed(data)
+        }
+        DataType::Rate => {
+            // A finite sum means every value is finite: the scan for the bad one runs only then.
+            let centre = sum(data) / data.len() as f64;
+            if !centre.is_finite() {
+                check_series(WHAT, data, 3)?;
+                return Err(Error::InvalidInput {
+                    what: WHAT,
+                    message: "the values are too large to sum (beyond 1e300)".into(),
+                });
+            }
+            Cow::Owned(rate_to_phase(data, rate, centre))
+        }
     };
     let mut curve = AllanCurve {
         kind,
@@ -282,18 +299,29 @@ pub fn allan_deviation(data: &[f64], options: &AllanOptions) -> Result<AllanCurv
     Ok(curve)
 }
 
-/// `x_0 = 0`, `x_{i+1} = x_i + (y_i - ȳ)/rate`.
-fn rate_to_phase(y: &[f64], rate: f64) -> Vec<f64> {
-    let centre = mean(y);
+/// `x_0 = 0`, `x_{i+1} = x_i + (y_i - centre)/rate`. Any centre near the mean does: the
+/// deviations do not depend on it, it only keeps a large bias from costing digits.
+fn rate_to_phase(y: &[f64], rate: f64, centre: f64) -> Vec<f64> {
     let tau0 = 1.0 / rate;
-    let mut phase = Vec::with_capacity(y.len() + 1);
+    let mut phase = vec![0.0; y.len() + 1];
     let mut x = 0.0;
-    phase.push(x);
-    for v in y {
+    for (p, v) in phase[1..].iter_mut().zip(y) {
         x += (v - centre) * tau0;
-        phase.push(x);
+        *p = x;
     }
     phase
+}
+
+/// Σ x in four lanes (which vectorise); NaN or ±∞ when any value is not finite.
+fn sum(x: &[f64]) -> f64 {
+    let mut lanes = [0.0; 4];
+    let mut blocks = x.chunks_exact(4);
+    for block in &mut blocks {
+        for (lane, v) in lanes.iter_mut().zip(block) {
+            *lane += v;
+        }
+    }
+    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + blocks.remainder().iter().sum::<f64>()
 }
 
 /// The averaging factors m of the grid for L phase points: sorted, unique, 0 < m < L.
@@ -335,21 +363,56 @@ fn difference_deviation(
         return (f64::NAN, 0);
     }
     let last = x.len() - order * m; // starts i = 0, stride, … below `last`
-    let mut sum = 0.0;
-    let mut n = 0;
-    let mut i = 0;
-    while i < last {
-        let v = if order == 2 {
-            x[i + 2 * m] - 2.0 * x[i + m] + x[i]
-        } else {
-            x[i + 3 * m] - 3.0 * x[i + 2 * m] + 3.0 * x[i + m] - x[i]
-        };
-        sum += v * v;
-        n += 1;
-        i += stride;
-    }
+    let (sum, n) = match (order, stride) {
+        (2, 1) => (overlapping_sum_of_squares(x, m, [1.0, -2.0, 1.0]), last),
+        (_, 1) => (
+            overlapping_sum_of_squares(x, m, [-1.0, 3.0, -3.0, 1.0]),
+            last,
+        ),
+        _ => {
+            let mut sum = 0.0;
+            let mut n = 0;
+            for i in (0..last).step_by(stride) {
+                let v = if order == 2 {
+                    x[i + 2 * m] - 2.0 * x[i + m] + x[i]
+                } else {
+                    x[i + 3 * m] - 3.0 * x[i + 2 * m] + 3.0 * x[i + m] - x[i]
+                };
+                sum += v * v;
+                n += 1;
+            }
+            (sum, n)
+        }
+    };
     let c = if order == 2 { 2.0 } else { 6.0 };
     ((sum / (c * n as f64)).sqrt() / tau, n)
+}
+
+/// `Σ_i (Σ_j c_j x_{i+jm})²` over every start i: the overlapping kinds' inner loop, the hot
+/// one. Each lane is a slice of the same length (no bounds checks in the loop) and four partial
+/// sums keep the additions from waiting on one another.
+fn overlapping_sum_of_squares<const K: usize>(x: &[f64], m: usize, c: [f64; K]) -> f64 {
+    let n = x.len() - (K - 1) * m;
+    let lanes: [&[f64]; K] = std::array::from_fn(|j| &x[j * m..j * m + n]);
+    let mut blocks: [std::slice::ChunksExact<f64>; K] = lanes.map(|l| l.chunks_exact(4));
+    let mut acc = [0.0; 4];
+    for _ in 0..n / 4 {
+        let block: [&[f64]; K] = std::array::from_fn(|j| blocks[j].next().unwrap_or(&[]));
+        for (k, a) in acc.iter_mut().enumerate() {
+            let mut v = 0.0;
+            for j in 0..K {
+                v += c[j] * block[j][k];
+            }
+            *a += v * v;
+        }
+    }
+    let tail: f64 = (n - n % 4..n)
+        .map(|i| {
+            let v: f64 = (0..K).map(|j| c[j] * lanes[j][i]).sum();
+            v * v
+        })
+        .sum();
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 /// The modified Allan deviation: the window sums `S_j = Σ_{i=j}^{j+m-1} v_i` by
@@ -405,7 +468,7 @@ mod tests {
     fn fast_paths_equal_the_definitions() {
         let mut rng = crate::random::Rng::new(9);
         let y: Vec<f64> = (0..3000).map(|_| rng.normal()).collect();
-        let x = rate_to_phase(&y, 2.0);
+        let x = rate_to_phase(&y, 2.0, crate::series::mean(&y));
         for kind in [
             Kind::Adev,
             Kind::Oadev,

@@ -15,7 +15,6 @@ use crate::allan::edf::edf_greenhall;
 use crate::allan::{AllanCurve, DataType, Kind};
 use crate::error::{Error, Result};
 use crate::stats::diagnostics::chi2_quantile;
-use crate::stats::LeastSquares;
 
 /// `erf(1/√2)`: the confidence of ±1σ, allantools' default.
 pub const ONE_SIGMA: f64 = 0.682_689_492_137_085_9;
@@ -130,14 +129,14 @@ pub fn noise_id(
     let mut series: Vec<f64> = match data_type {
         DataType::Phase => {
             let decimated: Vec<f64> = x.iter().step_by(m).copied().collect();
-            polynomial_residuals(&decimated, 2)?
+            polynomial_residuals(&decimated, 2)
         }
         DataType::Rate => {
             let averaged: Vec<f64> = x
                 .chunks_exact(m)
                 .map(|block| block.iter().sum::<f64>() / m as f64)
                 .collect();
-            polynomial_residuals(&averaged, 1)?
+            polynomial_residuals(&averaged, 1)
         }
     };
     if series.len() < 30 {
@@ -169,27 +168,41 @@ pub fn noise_id(
     }
 }
 
-/// `x` minus its least-squares polynomial of degree `degree` in the sample index (fitted on a
-/// centred, scaled index, so that long series lose no digits).
-fn polynomial_residuals(x: &[f64], degree: usize) -> Result<Vec<f64>> {
+/// `x` minus its least-squares polynomial of degree `degree` (1 or 2) in the sample index, by
+/// the discrete orthogonal (Gram) polynomials of the centred index t = k - (n-1)/2:
+/// `p₀ = 1`, `p₁ = t`, `p₂ = t² - (n²-1)/12`, whose coefficients are `Σ x pⱼ / Σ pⱼ²` with
+/// `Σ p₁² = n(n²-1)/12`, `Σ p₂² = n(n²-1)(n²-4)/180`: two passes, no matrix.
+fn polynomial_residuals(x: &[f64], degree: usize) -> Vec<f64> {
+    let n = x.len() as f64;
     if x.len() <= degree + 1 {
-        return Ok(vec![0.0; x.len()]);
+        return vec![0.0; x.len()];
     }
-    let centre = (x.len() - 1) as f64 / 2.0;
-    let scale = centre.max(1.0);
-    let powers = |k: usize| -> Vec<f64> {
-        let t = (k as f64 - centre) / scale;
-        (0..=degree).map(|p| t.powi(p as i32)).collect()
+    let centre = (n - 1.0) / 2.0;
+    let shift = (n * n - 1.0) / 12.0;
+    let quadratic = degree >= 2;
+    let (mut s0, mut s1, mut s2) = (0.0, 0.0, 0.0);
+    for (k, v) in x.iter().enumerate() {
+        let t = k as f64 - centre;
+        s0 += v;
+        s1 += v * t;
+        if quadratic {
+            s2 += v * (t * t - shift);
+        }
+    }
+    let c0 = s0 / n;
+    let c1 = s1 / (n * (n * n - 1.0) / 12.0);
+    let c2 = if quadratic {
+        s2 / (n * (n * n - 1.0) * (n * n - 4.0) / 180.0)
+    } else {
+        0.0
     };
-    let mut ls = LeastSquares::new(degree + 1);
-    for (k, &v) in x.iter().enumerate() {
-        ls.push(&powers(k), v);
-    }
-    let beta = ls.finish()?.fit().coefficients;
-    Ok(x.iter()
+    x.iter()
         .enumerate()
-        .map(|(k, v)| v - powers(k).iter().zip(&beta).map(|(a, b)| a * b).sum::<f64>())
-        .collect())
+        .map(|(k, v)| {
+            let t = k as f64 - centre;
+            v - c0 - c1 * t - c2 * (t * t - shift)
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -209,6 +222,31 @@ mod tests {
         let id = noise_id(&walk, 1, DataType::Rate, 0, 2).unwrap();
         assert_eq!(id.alpha_int, -2, "{id:?}");
         assert!(noise_id(&white, 200, DataType::Rate, 0, 2).is_err());
+    }
+
+    #[test]
+    fn gram_polynomial_detrending_leaves_what_no_polynomial_explains() {
+        // A quadratic plus a wiggle orthogonal to nothing in particular.
+        let x: Vec<f64> = (0..1001)
+            .map(|k| {
+                let t = f64::from(k);
+                3.0 - 0.5 * t + 2e-3 * t * t + (0.7 * t).sin()
+            })
+            .collect();
+        let r = polynomial_residuals(&x, 2);
+        for power in 0..3 {
+            let dot: f64 = r
+                .iter()
+                .enumerate()
+                .map(|(k, v)| v * (k as f64).powi(power))
+                .sum();
+            let scale: f64 = (0..1001).map(|k| (k as f64).powi(power)).sum();
+            assert!(dot.abs() < 1e-10 * scale, "power {power}: {dot}");
+        }
+        let line: Vec<f64> = (0..50).map(|k| 1.0 + 2.0 * f64::from(k)).collect();
+        assert!(polynomial_residuals(&line, 1)
+            .iter()
+            .all(|v| v.abs() < 1e-12));
     }
 
     #[test]
