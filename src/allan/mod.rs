@@ -18,6 +18,7 @@
 //! confidence intervals: [`uncertainty`].
 
 pub mod edf;
+pub mod simulate;
 pub mod uncertainty;
 
 use std::borrow::Cow;

@@ -1,0 +1,245 @@
+//! Seeded gyro records with the five IEEE Std 952 noise terms, for tests, demos and recovery
+//! studies. Rate samples `y_k` at `rate` Hz (τ₀ = 1/rate), in the user's rate unit u, with the
+//! coefficients of [`GyroNoise`] in the units of `fitNoiseModel` (Q in u·s, N in u·√s, B in u,
+//! K in u/√s, R in u/s), so that the Allan variance is
+//! `σ²(τ) = 3Q²/τ² + N²/τ + (2 ln2/π) B² + K²τ/3 + R²τ²/2` (τ ≫ τ₀):
+//!
+//! - angle random walk: white rate noise of variance `N²/τ₀`;
+//! - rate random walk: `b_{k+1} = b_k + K √τ₀ w_k`;
+//! - quantization: the angle carries independent uniform errors `q_k` of standard deviation Q
+//!   (a quantizer of step `Q√12`), so the rate gains `(q_{k+1} - q_k)/τ₀`;
+//! - bias instability: flicker rate noise of one-sided PSD `B²/(π f)`, made as a sum of
+//!   first-order Gauss–Markov processes with corner frequencies `f_j` three per decade
+//!   (ratio r = 10^⅓) from below `1/(n τ₀)` up to Nyquist. Each has the same variance
+//!   `B² ln r / π`: a Lorentzian `4σ²T/(1 + (2πfT)²)` summed over log-spaced corners with that
+//!   weight integrates to `B²/(π f)` (∫ du/(1+u²) = π/2), so the Allan deviation is flat to a
+//!   ripple of a few per cent between `τ₀` and `n τ₀`. Unlike an FFT (Kasdin) generator this
+//!   streams, needs no memory beyond the output, and gives the same bits natively and in wasm;
+//! - rate ramp: `R t_k`, `t_k = k τ₀`.
+
+use crate::error::{Error, Result};
+use crate::random::Rng;
+
+/// The five coefficients (zero: the term is absent).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct GyroNoise {
+    /// Q, u·s.
+    pub quantization: f64,
+    /// N, u·√s.
+    pub angle_random_walk: f64,
+    /// B, u.
+    pub bias_instability: f64,
+    /// K, u/√s.
+    pub rate_random_walk: f64,
+    /// R, u/s.
+    pub rate_ramp: f64,
+}
+
+/// Corner frequencies per decade of the flicker generator.
+const POLES_PER_DECADE: f64 = 3.0;
+
+/// `n` rate samples at `rate` Hz with the noise `noise`, seeded.
+///
+/// ```
+/// use gyrokit::allan::simulate::{simulate_gyro, GyroNoise};
+/// let noise = GyroNoise { angle_random_walk: 0.01, ..GyroNoise::default() };
+/// let y = simulate_gyro(100.0, 1000, 7, &noise)?;
+/// assert_eq!(y, simulate_gyro(100.0, 1000, 7, &noise)?);
+/// # Ok::<(), gyrokit::Error>(())
+/// ```
+///
+/// # Errors
+/// [`Error::InvalidOption`] for a rate that is not positive, n = 0, or a coefficient that is
+/// negative or not finite.
+pub fn simulate_gyro(rate: f64, n: usize, seed: u64, noise: &GyroNoise) -> Result<Vec<f64>> {
+    if !(rate > 0.0 && rate.is_finite()) {
+        return Err(Error::InvalidOption {
+            name: "rate".into(),
+            message: format!("the sample rate must be positive (Hz), found {rate}"),
+        });
+    }
+    if n == 0 {
+        return Err(Error::InvalidOption {
+            name: "n".into(),
+            message: "the number of samples must be at least 1".into(),
+        });
+    }
+    for (name, value) in [
+        ("quantization", noise.quantization),
+        ("angleRandomWalk", noise.angle_random_walk),
+        ("biasInstability", noise.bias_instability),
+        ("rateRandomWalk", noise.rate_random_walk),
+        ("rateRamp", noise.rate_ramp),
+    ] {
+        if !(value >= 0.0 && value.is_finite()) {
+            return Err(Error::InvalidOption {
+                name: name.into(),
+                message: format!("a noise coefficient must be finite and ≥ 0, found {value}"),
+            });
+        }
+    }
+    let tau0 = 1.0 / rate;
+    let mut rng = Rng::new(seed);
+    let mut y = vec![0.0; n];
+
+    if noise.angle_random_walk > 0.0 {
+        let sigma = noise.angle_random_walk / tau0.sqrt();
+        y.iter_mut().for_each(|v| *v += sigma * rng.normal());
+    }
+    if noise.rate_random_walk > 0.0 {
+        let step = noise.rate_random_walk * tau0.sqrt();
+        let mut b = 0.0;
+        for v in y.iter_mut() {
+            *v += b;
+            b += step * rng.normal();
+        }
+    }
+    if noise.quantization > 0.0 {
+        let half_width = noise.quantization * 3f64.sqrt(); // uniform on ±Q√3: std Q
+        let mut previous = half_width * (2.0 * rng.uniform() - 1.0);
+        for v in y.iter_mut() {
+            let next = half_width * (2.0 * rng.uniform() - 1.0);
+            *v += (next - previous) / tau0;
+            previous = next;
+        }
+    }
+    if noise.bias_instability > 0.0 {
+        add_flicker(&mut y, tau0, noise.bias_instability, &mut rng);
+    }
+    if noise.rate_ramp > 0.0 {
+        for (k, v) in y.iter_mut().enumerate() {
+            *v += noise.rate_ramp * k as f64 * tau0;
+        }
+    }
+    Ok(y)
+}
+
+/// Adds flicker rate noise of one-sided PSD `b²/(π f)` (see the module notes).
+fn add_flicker(y: &mut [f64], tau0: f64, b: f64, rng: &mut Rng) {
+    let ratio = 10f64.powf(1.0 / POLES_PER_DECADE);
+    let variance = b * b * ratio.ln() / std::f64::consts::PI;
+    let nyquist = 0.5 / tau0;
+    // From a decade below the record's lowest frequency up to Nyquist.
+    let mut corner = 0.1 / (y.len() as f64 * tau0);
+    while corner < nyquist {
+        let phi = (-2.0 * std::f64::consts::PI * corner * tau0).exp();
+        let drive = (variance * (1.0 - phi * phi)).sqrt();
+        let mut g = variance.sqrt() * rng.normal(); // stationary start
+        for v in y.iter_mut() {
+            *v += g;
+            g = phi * g + drive * rng.normal();
+        }
+        corner *= ratio;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::allan::{allan_deviation, AllanOptions, Taus};
+
+    /// The Allan variance of a record of `noise` against the model, at the given τ.
+    fn ratios(noise: GyroNoise, rate: f64, n: usize, taus: &[f64], seed: u64) -> Vec<f64> {
+        let y = simulate_gyro(rate, n, seed, &noise).unwrap();
+        let options = AllanOptions {
+            taus: Taus::Explicit(taus.to_vec()),
+            confidence: None,
+            ..AllanOptions::new(rate)
+        };
+        let curve = allan_deviation(&y, &options).unwrap();
+        let (q, nn, b, k, r) = (
+            noise.quantization,
+            noise.angle_random_walk,
+            noise.bias_instability,
+            noise.rate_random_walk,
+            noise.rate_ramp,
+        );
+        curve
+            .tau
+            .iter()
+            .zip(&curve.dev)
+            .map(|(t, d)| {
+                let model = 3.0 * q * q / (t * t)
+                    + nn * nn / t
+                    + 2.0 * std::f64::consts::LN_2 / std::f64::consts::PI * b * b
+                    + k * k * t / 3.0
+                    + r * r * t * t / 2.0;
+                d * d / model
+            })
+            .collect()
+    }
+
+    #[test]
+    fn each_term_has_its_allan_variance() {
+        let taus = [0.1, 1.0, 10.0, 30.0];
+        let one = |noise: GyroNoise, tolerance: f64| {
+            for (tau, r) in taus.iter().zip(ratios(noise, 100.0, 400_000, &taus, 3)) {
+                assert!((r - 1.0).abs() < tolerance, "{noise:?} τ={tau}: ratio {r}");
+            }
+        };
+        let none = GyroNoise::default();
+        one(
+            GyroNoise {
+                angle_random_walk: 0.02,
+                ..none
+            },
+            0.1,
+        );
+        one(
+            GyroNoise {
+                quantization: 1e-3,
+                ..none
+            },
+            0.1,
+        );
+        one(
+            GyroNoise {
+                bias_instability: 0.5,
+                ..none
+            },
+            0.1,
+        );
+        one(
+            GyroNoise {
+                rate_ramp: 1e-3,
+                ..none
+            },
+            0.01,
+        );
+        // The random walk's variance is itself random: average a few records at shorter τ.
+        let mean_ratio: f64 = (0..8)
+            .map(|seed| {
+                ratios(
+                    GyroNoise {
+                        rate_random_walk: 0.01,
+                        ..none
+                    },
+                    100.0,
+                    400_000,
+                    &[1.0, 10.0],
+                    seed,
+                )
+                .iter()
+                .sum::<f64>()
+                    / 2.0
+            })
+            .sum::<f64>()
+            / 8.0;
+        assert!(
+            (mean_ratio - 1.0).abs() < 0.1,
+            "rate random walk: {mean_ratio}"
+        );
+    }
+
+    #[test]
+    fn bad_coefficients_are_named() {
+        let bad = GyroNoise {
+            bias_instability: -1.0,
+            ..GyroNoise::default()
+        };
+        let e = simulate_gyro(1.0, 10, 1, &bad).unwrap_err().to_string();
+        assert!(e.contains("biasInstability"), "{e}");
+        assert!(simulate_gyro(0.0, 10, 1, &GyroNoise::default()).is_err());
+        assert!(simulate_gyro(1.0, 0, 1, &GyroNoise::default()).is_err());
+    }
+}
