@@ -18,6 +18,7 @@
 //! confidence intervals: [`uncertainty`].
 
 pub mod edf;
+pub mod noise_model;
 pub mod simulate;
 pub mod uncertainty;
 
@@ -167,6 +168,8 @@ impl AllanOptions {
 pub struct AllanCurve {
     /// Which deviation this is.
     pub kind: Kind,
+    /// The sample rate, Hz (τ = m/rate).
+    pub rate: f64,
     /// τ in seconds.
     pub tau: Vec<f64>,
     /// The deviation, in the unit of the rate samples.
@@ -249,6 +252,7 @@ pub fn allan_deviation(data: &[f64], options: &AllanOptions) -> Result<AllanCurv
     };
     let mut curve = AllanCurve {
         kind,
+        rate,
         tau: Vec::new(),
         dev: Vec::new(),
         error: Vec::new(),

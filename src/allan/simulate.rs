@@ -9,12 +9,14 @@
 //! - quantization: the angle carries independent uniform errors `q_k` of standard deviation Q
 //!   (a quantizer of step `Q√12`), so the rate gains `(q_{k+1} - q_k)/τ₀`;
 //! - bias instability: flicker rate noise of one-sided PSD `B²/(π f)`, made as a sum of
-//!   first-order Gauss–Markov processes with corner frequencies `f_j` three per decade
-//!   (ratio r = 10^⅓) from below `1/(n τ₀)` up to Nyquist. Each has the same variance
-//!   `B² ln r / π`: a Lorentzian `4σ²T/(1 + (2πfT)²)` summed over log-spaced corners with that
-//!   weight integrates to `B²/(π f)` (∫ du/(1+u²) = π/2), so the Allan deviation is flat to a
-//!   ripple of a few per cent between `τ₀` and `n τ₀`. Unlike an FFT (Kasdin) generator this
-//!   streams, needs no memory beyond the output, and gives the same bits natively and in wasm;
+//!   first-order Gauss–Markov processes with corner frequencies three per decade (ratio
+//!   r = 10^⅓) from `0.3/τ₀` down to `0.01/(n τ₀)`. Each has the same variance `B² ln r / π`:
+//!   Lorentzians `4σ²T/(1 + (2πfT)²)` summed over log-spaced corners with that weight integrate
+//!   to `B²/(π f)` (∫ du/(1+u²) = π/2). The exact Allan variance of this sum is the flat
+//!   `(2 ln2/π) B²` within −1.4 % … +2.1 % from τ = 2τ₀ to a quarter of the record (+16 % at
+//!   τ₀, where no sampled flicker noise is flat; the top corner was chosen for that). Unlike an
+//!   FFT (Kasdin) generator it streams, needs no memory beyond the output, and gives the same
+//!   bits natively and in wasm;
 //! - rate ramp: `R t_k`, `t_k = k τ₀`.
 
 use crate::error::{Error, Result};
@@ -118,10 +120,10 @@ pub fn simulate_gyro(rate: f64, n: usize, seed: u64, noise: &GyroNoise) -> Resul
 fn add_flicker(y: &mut [f64], tau0: f64, b: f64, rng: &mut Rng) {
     let ratio = 10f64.powf(1.0 / POLES_PER_DECADE);
     let variance = b * b * ratio.ln() / std::f64::consts::PI;
-    let nyquist = 0.5 / tau0;
-    // From a decade below the record's lowest frequency up to Nyquist.
-    let mut corner = 0.1 / (y.len() as f64 * tau0);
-    while corner < nyquist {
+    // From 0.3/τ₀ down to two decades below the record's lowest frequency.
+    let lowest = 0.01 / (y.len() as f64 * tau0);
+    let mut corner = 0.3 / tau0;
+    while corner > lowest {
         let phi = (-2.0 * std::f64::consts::PI * corner * tau0).exp();
         let drive = (variance * (1.0 - phi * phi)).sqrt();
         let mut g = variance.sqrt() * rng.normal(); // stationary start
@@ -129,7 +131,7 @@ fn add_flicker(y: &mut [f64], tau0: f64, b: f64, rng: &mut Rng) {
             *v += g;
             g = phi * g + drive * rng.normal();
         }
-        corner *= ratio;
+        corner /= ratio;
     }
 }
 

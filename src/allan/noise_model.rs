@@ -1,0 +1,655 @@
+//! The five gyro noise coefficients read off an Allan variance curve (IEEE Std 952, annex C):
+//! `σ²(τ) = 3Q²/τ² + N²/τ + (2 ln2/π) B² + K²τ/3 + R²τ²/2`, coefficients in the input unit u
+//! (Q in u·s, N in u·√s, B in u, K in u/√s, R in u/s).
+//!
+//! - [`FitMethod::Weighted`], the whole model at once: `c = (Q², N², B², K², R²) ≥ 0` by
+//!   iteratively reweighted least squares on the variances, each step a non-negative least
+//!   squares solved exactly by trying every support (2⁵ at most). The first weights are the
+//!   gamma law's `ν/(2s²)` (each estimate is `σ²χ²_ν/ν`, ν its equivalent degrees of freedom);
+//!   then `1/Var σ̂²` under the current model, computed exactly for the overlapping estimator
+//!   ([`estimate_covariance`]) plus a 1 % model error ([`MODEL_ERROR`]).
+//!   The points are correlated (neighbouring τ share most of their data), so the covariance of
+//!   ĉ is the sandwich `A⁻¹ Fᵀ W Σ W F A⁻¹` with Σ the full covariance of the estimates under
+//!   the fitted model; treating them as independent understated the spread of K by up to two.
+//!   Intervals are `c ± z·se` at the curve's confidence, as square roots. Where the data do not
+//!   show a term — its coefficient is zero, or under three standard errors ([`PRESENCE_Z`]) —
+//!   it is dropped, the rest refitted, and it is reported as `None`.
+//! - [`FitMethod::Slopes`], the classic reading: the tangent lines of slope −1, −½, +½, +1 on the
+//!   log–log Allan deviation, where the local slope is closest (within ±0.2), read at τ = √3, 1,
+//!   3 and √2 for Q, N, K and R; B is the interior minimum over 0.664 (√(2 ln2/π)). Each takes
+//!   the χ² interval of the point it was read at; a term whose slope does not occur is `None`.
+
+use nalgebra::{DMatrix, DVector};
+use serde::Serialize;
+use statrs::distribution::{ContinuousCDF, Normal};
+
+use crate::allan::{AllanCurve, Kind};
+use crate::error::{Error, Result};
+
+/// `√(2 ln 2/π)`: the flat Allan deviation of bias instability B.
+pub const FLICKER_FLOOR: f64 = 0.664_282_089_490_131_5;
+
+/// A term is shown by the data when its coefficient is at least this many standard errors:
+/// at two, sampled flicker noise (not flat at τ₀) made a quantization term appear in 3 of 25
+/// simulated records without one.
+const PRESENCE_Z: f64 = 3.0;
+
+/// The relative accuracy of the IEEE 952 model itself on sampled data. It is a continuous-time
+/// model: sampled flicker noise, anti-alias filters and the like depart from it by about a
+/// per cent near τ₀, where the estimates are most precise (relative error 0.2 % at τ₀ on 1e6
+/// samples). Each point's variance gets `(MODEL_ERROR·μ)²` added, so that those few points do
+/// not bend the other terms (without it, B came out 0.6 % low on simulated records and its
+/// intervals covered the truth in 44 of 50).
+const MODEL_ERROR: f64 = 0.01;
+
+/// How to read the coefficients.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FitMethod {
+    /// The whole model, weighted by each point's uncertainty.
+    Weighted,
+    /// The tangent lines of the classic reading.
+    Slopes,
+}
+
+/// A coefficient with its interval at the curve's confidence.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Coefficient {
+    /// The estimate.
+    pub value: f64,
+    /// Lower end of the interval.
+    pub low: f64,
+    /// Upper end.
+    pub high: f64,
+}
+
+/// The five coefficients (`None`: the data do not show that term).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct NoiseModel {
+    /// Q, u·s.
+    pub quantization: Option<Coefficient>,
+    /// N, u·√s.
+    pub angle_random_walk: Option<Coefficient>,
+    /// B, u.
+    pub bias_instability: Option<Coefficient>,
+    /// K, u/√s.
+    pub rate_random_walk: Option<Coefficient>,
+    /// R, u/s.
+    pub rate_ramp: Option<Coefficient>,
+    /// How they were read.
+    pub method: FitMethod,
+    /// The confidence of the intervals.
+    pub confidence: f64,
+    /// The fitted model's Allan deviation at each τ of the curve (weighted fit only).
+    pub fitted: Vec<f64>,
+}
+
+impl NoiseModel {
+    /// The coefficients in the order Q, N, B, K, R.
+    pub fn terms(&self) -> [Option<Coefficient>; 5] {
+        [
+            self.quantization,
+            self.angle_random_walk,
+            self.bias_instability,
+            self.rate_random_walk,
+            self.rate_ramp,
+        ]
+    }
+}
+
+/// The basis of the model at τ: `σ²(τ) = Σ cⱼ fⱼ(τ)`, c = (Q², N², B², K², R²).
+pub fn basis(tau: f64) -> [f64; 5] {
+    [
+        3.0 / (tau * tau),
+        1.0 / tau,
+        FLICKER_FLOOR * FLICKER_FLOOR,
+        tau / 3.0,
+        tau * tau / 2.0,
+    ]
+}
+
+/// The model's Allan deviation at τ for coefficients Q, N, B, K, R (absent ones zero).
+pub fn model_deviation(coefficients: [f64; 5], tau: f64) -> f64 {
+    basis(tau)
+        .iter()
+        .zip(coefficients)
+        .map(|(f, c)| f * c * c)
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// Fits the noise model to `curve` (an `adev` or `oadev` curve with intervals), using only
+/// the terms marked in `terms` (Q, N, B, K, R; all by default).
+///
+/// # Errors
+/// [`Error::InvalidInput`] for another kind of deviation, a curve without degrees of freedom
+/// (computed with `confidence: None`), or fewer usable points than terms.
+pub fn fit_noise_model(
+    curve: &AllanCurve,
+    method: FitMethod,
+    terms: [bool; 5],
+) -> Result<NoiseModel> {
+    let allowed = match method {
+        FitMethod::Weighted => matches!(curve.kind, Kind::Oadev),
+        FitMethod::Slopes => matches!(curve.kind, Kind::Adev | Kind::Oadev),
+    };
+    if !allowed {
+        return Err(Error::InvalidInput {
+            what: "fitNoiseModel",
+            message: format!(
+                "the IEEE 952 model is that of the Allan variance: the weighted fit needs an 'oadev' \
+                 curve (its uncertainty is computed for the overlapping estimator), the slopes an \
+                 'adev' or 'oadev' one; found {:?}",
+                curve.kind
+            ),
+        });
+    }
+    if curve.edf.len() != curve.tau.len() || !(curve.confidence > 0.0 && curve.confidence < 1.0) {
+        return Err(Error::InvalidInput {
+            what: "fitNoiseModel",
+            message: "the curve has no degrees of freedom: compute it with a confidence".into(),
+        });
+    }
+    match method {
+        FitMethod::Weighted => weighted(curve, terms),
+        FitMethod::Slopes => slopes(curve, terms),
+    }
+}
+
+/// One point of the curve used by the fit.
+struct Point {
+    tau: f64,
+    variance: f64,
+    edf: f64,
+    /// Averaging factor and number of terms of the estimate.
+    m: usize,
+    count: usize,
+}
+
+fn weighted(curve: &AllanCurve, terms: [bool; 5]) -> Result<NoiseModel> {
+    let points: Vec<Point> = (0..curve.tau.len())
+        .filter(|&i| curve.edf[i].is_finite() && curve.edf[i] > 0.0 && curve.dev[i] > 0.0)
+        .map(|i| Point {
+            tau: curve.tau[i],
+            variance: curve.dev[i] * curve.dev[i],
+            edf: curve.edf[i],
+            m: (curve.tau[i] * curve.rate).round() as usize,
+            count: curve.count[i],
+        })
+        .collect();
+    let wanted = terms.iter().filter(|&&t| t).count();
+    if points.len() < wanted.max(1) + 1 {
+        return Err(Error::InvalidInput {
+            what: "fitNoiseModel",
+            message: format!(
+                "{} points with degrees of freedom are too few for {wanted} terms",
+                points.len()
+            ),
+        });
+    }
+    let tau0 = 1.0 / curve.rate;
+    let mut allowed = terms;
+    let (c, covariance) = loop {
+        let (c, weights) = fit_coefficients(&points, allowed, tau0);
+        let covariance = sandwich_covariance(&points, &c, &weights, tau0);
+        // The least significant present term under three standard errors goes, and we refit.
+        let weakest = (0..5)
+            .filter(|&j| allowed[j] && c[j] > 0.0)
+            .map(|j| (j, c[j] / covariance[j].sqrt()))
+            .filter(|(_, z)| z.is_nan() || *z < PRESENCE_Z)
+            .min_by(|a, b| a.1.total_cmp(&b.1));
+        for j in 0..5 {
+            allowed[j] &= c[j] > 0.0;
+        }
+        match weakest {
+            Some((j, _)) => allowed[j] = false,
+            None => break (c, covariance),
+        }
+        if !allowed.iter().any(|&a| a) {
+            break (c, covariance);
+        }
+    };
+    let z = Normal::standard().inverse_cdf(0.5 + curve.confidence / 2.0);
+    let coefficient = |j: usize| -> Option<Coefficient> {
+        (allowed[j] && c[j] > 0.0).then(|| {
+            let se = covariance[j].sqrt();
+            Coefficient {
+                value: c[j].sqrt(),
+                low: (c[j] - z * se).max(0.0).sqrt(),
+                high: (c[j] + z * se).sqrt(),
+            }
+        })
+    };
+    let roots = c.map(|v| v.max(0.0).sqrt());
+    Ok(NoiseModel {
+        quantization: coefficient(0),
+        angle_random_walk: coefficient(1),
+        bias_instability: coefficient(2),
+        rate_random_walk: coefficient(3),
+        rate_ramp: coefficient(4),
+        method: FitMethod::Weighted,
+        confidence: curve.confidence,
+        fitted: curve
+            .tau
+            .iter()
+            .map(|&t| model_deviation(roots, t))
+            .collect(),
+    })
+}
+
+/// The fit of c ≥ 0 on the allowed terms by iteratively reweighted least squares, and its final
+/// weights. The first weights are the gamma law's `ν/(2s²)` at the data s; then `1/Var(σ̂²)` of
+/// each point under the current model ([`estimate_covariance`]), which depends on the data only
+/// through the fit (weights from each point's own noise identification and estimate would add
+/// their own scatter and bias), until the model stops changing.
+fn fit_coefficients(points: &[Point], allowed: [bool; 5], tau0: f64) -> ([f64; 5], Vec<f64>) {
+    let mut weights: Vec<f64> = points
+        .iter()
+        .map(|p| p.edf / (2.0 * p.variance * p.variance))
+        .collect();
+    let mut c = [0.0; 5];
+    let mut mu: Vec<f64> = points.iter().map(|p| p.variance).collect();
+    for _ in 0..50 {
+        c = weighted_nnls(points, &weights, allowed);
+        let next_mu: Vec<f64> = points.iter().map(|p| model_variance(&c, p.tau)).collect();
+        let change = mu
+            .iter()
+            .zip(&next_mu)
+            .map(|(a, b)| ((a - b) / a).abs())
+            .fold(0.0, f64::max);
+        // A model of zero somewhere (every term dropped) keeps the last weights.
+        if next_mu.iter().any(|m| m.is_nan() || *m <= 0.0) || change < 1e-10 {
+            break;
+        }
+        mu = next_mu;
+        weights = points
+            .iter()
+            .zip(&mu)
+            .map(|(p, m)| 1.0 / (estimate_covariance(p, p, &c, tau0) + (MODEL_ERROR * m).powi(2)))
+            .collect();
+    }
+    (c, weights)
+}
+
+/// `Σ cⱼ fⱼ(τ)`: the model's Allan variance for squared coefficients c.
+fn model_variance(c: &[f64; 5], tau: f64) -> f64 {
+    basis(tau).iter().zip(c).map(|(f, c)| f * c).sum()
+}
+
+/// `min Σ wᵢ (sᵢ - Σ cⱼ fⱼ(τᵢ))²` over c ≥ 0 on the allowed terms: exactly,
+/// as the best of the unconstrained solutions on every support that come out non-negative
+/// (the non-negative optimum is one of them).
+fn weighted_nnls(points: &[Point], weights: &[f64], allowed: [bool; 5]) -> [f64; 5] {
+    let rows: Vec<([f64; 5], f64)> = points
+        .iter()
+        .zip(weights)
+        .map(|(p, w)| {
+            let w = w.sqrt();
+            (basis(p.tau).map(|f| f * w), p.variance * w)
+        })
+        .collect();
+    let mut best = ([0.0; 5], rows.iter().map(|(_, s)| s * s).sum::<f64>());
+    for support in 1u32..32 {
+        let columns: Vec<usize> = (0..5)
+            .filter(|&j| support & (1 << j) != 0 && allowed[j])
+            .collect();
+        if columns.len() != support.count_ones() as usize || columns.len() > rows.len() {
+            continue;
+        }
+        // Columns scaled to unit norm: the basis spans many decades.
+        let scale: Vec<f64> = columns
+            .iter()
+            .map(|&j| rows.iter().map(|(f, _)| f[j] * f[j]).sum::<f64>().sqrt())
+            .collect();
+        let a = DMatrix::from_fn(rows.len(), columns.len(), |i, k| {
+            rows[i].0[columns[k]] / scale[k]
+        });
+        let b = DVector::from_iterator(rows.len(), rows.iter().map(|(_, s)| *s));
+        let Ok(solution) = a.clone().svd(true, true).solve(&b, 1e-14) else {
+            continue;
+        };
+        if solution.iter().any(|v| v.is_nan() || *v < 0.0) {
+            continue;
+        }
+        let residual = (&a * &solution - &b).norm_squared();
+        if residual < best.1 {
+            let mut c = [0.0; 5];
+            for (k, &j) in columns.iter().enumerate() {
+                c[j] = solution[k] / scale[k];
+            }
+            best = (c, residual);
+        }
+    }
+    best.0
+}
+
+/// The variances of ĉ, allowing for the correlation between the points: the estimate solves
+/// `Fᵀ W (s - F c) = 0` with the fit's weights W, so `Cov ĉ = A⁻¹ Fᵀ W Σ W F A⁻¹`, `A = Fᵀ W F`
+/// (on the support of c; ∞ elsewhere), with Σ the covariance of the variance estimates under
+/// the fitted model ([`estimate_covariance`]). Treating the points as independent instead
+/// understates the spread by a factor of up to about two for K.
+fn sandwich_covariance(points: &[Point], c: &[f64; 5], weights: &[f64], tau0: f64) -> [f64; 5] {
+    let support: Vec<usize> = (0..5).filter(|&j| c[j] > 0.0).collect();
+    let mut variances = [f64::INFINITY; 5];
+    if support.is_empty() {
+        return variances;
+    }
+    let (n, k) = (points.len(), support.len());
+    let mut wf = DMatrix::<f64>::zeros(n, k); // W F
+    let mut f = DMatrix::<f64>::zeros(n, k);
+    for (i, (p, &w)) in points.iter().zip(weights).enumerate() {
+        let basis = basis(p.tau);
+        for (a, &j) in support.iter().enumerate() {
+            f[(i, a)] = basis[j];
+            wf[(i, a)] = w * basis[j];
+        }
+    }
+    let sigma = DMatrix::from_fn(n, n, |i, j| {
+        let model_error = if i == j {
+            (MODEL_ERROR * model_variance(c, points[i].tau)).powi(2)
+        } else {
+            0.0
+        };
+        estimate_covariance(&points[i], &points[j], c, tau0) + model_error
+    });
+    let a = f.transpose() * &wf;
+    let Some(a_inverse) = a.try_inverse() else {
+        return variances;
+    };
+    let meat = wf.transpose() * sigma * &wf;
+    let covariance = &a_inverse * meat * &a_inverse;
+    for (a, &j) in support.iter().enumerate() {
+        variances[j] = covariance[(a, a)].max(0.0);
+    }
+    variances
+}
+
+/// The generalised covariance of the phase at a lag of `lag` samples under the model
+/// c = (Q², N², B², K², R²): white phase `Q² δ`, random-walk phase `-N²|h|/2`, flicker rate
+/// `B² h² ln|h| / (2π)`, integrated random walk `K²|h|³/12` (h = lag τ₀; the ramp is not random).
+/// Second differences annihilate lines, so these give their covariances exactly; each term
+/// reproduces its Allan variance (e.g. `2[K(2τ) - 4K(τ)]/(2τ²) = K²τ/3`).
+fn phase_covariance(c: &[f64; 5], lag: i64, tau0: f64) -> f64 {
+    if lag == 0 {
+        return c[0];
+    }
+    let h = lag.unsigned_abs() as f64 * tau0;
+    -c[1] * h / 2.0 + c[2] * h * h * h.ln() / (2.0 * std::f64::consts::PI) + c[3] * h * h * h / 12.0
+}
+
+/// Beyond this ratio of averaging factors two points are taken as uncorrelated (their
+/// correlation is then below about 0.1 for every power-law noise).
+const MAX_RATIO: usize = 64;
+
+/// `Cov(σ̂²(m₁), σ̂²(m₂))` of the overlapping Allan variance under the model c, for Gaussian
+/// noise: with `vᵢ = x_{i+2m} - 2x_{i+m} + x_i` and `σ̂² = Σ vᵢ²/(2τ² n)`,
+/// `Cov = 2 Σ_k N(k) C(k)² / (n₁ n₂ 4τ₁²τ₂²)`, `C(k) = Cov(v⁽¹⁾ᵢ, v⁽²⁾ᵢ₊ₖ)` from the phase
+/// covariance and `N(k)` the number of index pairs at offset k. C vanishes once the two windows
+/// stop overlapping, except for flicker noise, whose tail (∝ k⁻⁴) is summed over as far again.
+/// For long windows k runs in steps of m₁/8 (a Riemann sum, good to about 1 %).
+fn estimate_covariance(p1: &Point, p2: &Point, c: &[f64; 5], tau0: f64) -> f64 {
+    let (p1, p2) = if p1.m <= p2.m { (p1, p2) } else { (p2, p1) };
+    let (m1, m2) = (p1.m as i64, p2.m as i64);
+    if p2.m > MAX_RATIO * p1.m || p1.m == 0 {
+        return 0.0;
+    }
+    let (n1, n2) = (p1.count as i64, p2.count as i64);
+    const W: [f64; 3] = [1.0, -2.0, 1.0];
+    // C(k) of the continuous terms, and the white-phase part, nonzero only where two of the
+    // nine sample points coincide: k = a m₁ - b m₂.
+    let smooth = [0.0, c[1], c[2], c[3], 0.0];
+    let cross = |k: i64, c: &[f64; 5]| -> f64 {
+        let mut sum = 0.0;
+        for (a, wa) in W.iter().enumerate() {
+            for (b, wb) in W.iter().enumerate() {
+                sum += wa * wb * phase_covariance(c, k + b as i64 * m2 - a as i64 * m1, tau0);
+            }
+        }
+        sum
+    };
+    let pairs = |k: i64| (n1.min(n2 - k) - 0i64.max(-k)).max(0) as f64;
+    let margin = if c[2] > 0.0 { 2 * (m1 + m2) } else { 0 };
+    let step = (m1 / 8).max(1);
+    let (first, last) = (-2 * m2 - margin, 2 * m1 + margin);
+    let mut sum = 0.0;
+    let mut k = first - first.rem_euclid(step);
+    while k <= last {
+        let ck = cross(k, &smooth);
+        sum += pairs(k) * ck * ck * step as f64;
+        k += step;
+    }
+    if c[0] > 0.0 {
+        let mut special: Vec<i64> = (0..3)
+            .flat_map(|a| (0..3).map(move |b| a * m1 - b * m2))
+            .collect();
+        special.sort_unstable();
+        special.dedup();
+        for k in special {
+            let (total, continuous) = (cross(k, c), cross(k, &smooth));
+            sum += pairs(k) * (total * total - continuous * continuous);
+        }
+    }
+    let scale = 4.0 * p1.tau * p1.tau * p2.tau * p2.tau * n1 as f64 * n2 as f64;
+    2.0 * sum / scale
+}
+
+/// The tangent-line reading.
+fn slopes(curve: &AllanCurve, terms: [bool; 5]) -> Result<NoiseModel> {
+    let n = curve.tau.len();
+    if n < 3 {
+        return Err(Error::InvalidInput {
+            what: "fitNoiseModel",
+            message: format!("the slope reading needs at least 3 points, the curve has {n}"),
+        });
+    }
+    let ln_tau: Vec<f64> = curve.tau.iter().map(|t| t.ln()).collect();
+    let ln_dev: Vec<f64> = curve.dev.iter().map(|d| d.ln()).collect();
+    // The local slope between points i and i+1.
+    let slope: Vec<f64> = (0..n - 1)
+        .map(|i| (ln_dev[i + 1] - ln_dev[i]) / (ln_tau[i + 1] - ln_tau[i]))
+        .collect();
+    // A point's interval, as factors of its deviation.
+    let interval = |i: usize, value: f64| -> Coefficient {
+        let (low, high) = (curve.low[i] / curve.dev[i], curve.high[i] / curve.dev[i]);
+        Coefficient {
+            value,
+            low: if low.is_finite() {
+                value * low
+            } else {
+                f64::NAN
+            },
+            high: if high.is_finite() {
+                value * high
+            } else {
+                f64::NAN
+            },
+        }
+    };
+    const TOLERANCE: f64 = 0.2;
+    // The line of slope `target` through the segment whose slope is closest, read at `at`.
+    let tangent = |target: f64, at: f64| -> Option<Coefficient> {
+        let (i, s) = slope
+            .iter()
+            .enumerate()
+            .min_by(|a, b| (a.1 - target).abs().total_cmp(&(b.1 - target).abs()))?;
+        if (s - target).abs() > TOLERANCE {
+            return None;
+        }
+        // Through the segment's midpoint in log–log; the interval of its better-known end.
+        let (mid_tau, mid_dev) = (
+            (ln_tau[i] + ln_tau[i + 1]) / 2.0,
+            (ln_dev[i] + ln_dev[i + 1]) / 2.0,
+        );
+        let value = (mid_dev + target * (at.ln() - mid_tau)).exp();
+        Some(interval(i, value))
+    };
+    let floor = || -> Option<Coefficient> {
+        let i = (1..n - 1).min_by(|&a, &b| curve.dev[a].total_cmp(&curve.dev[b]))?;
+        let flat = slope[i - 1].abs().min(slope[i].abs()) <= TOLERANCE;
+        let minimum = slope[i - 1] < 0.0 && slope[i] > 0.0;
+        (flat && minimum).then(|| interval(i, curve.dev[i] / FLICKER_FLOOR))
+    };
+    let pick = |j: usize, c: Option<Coefficient>| if terms[j] { c } else { None };
+    Ok(NoiseModel {
+        quantization: pick(0, tangent(-1.0, 3f64.sqrt())),
+        angle_random_walk: pick(1, tangent(-0.5, 1.0)),
+        bias_instability: pick(2, floor()),
+        rate_random_walk: pick(3, tangent(0.5, 3.0)),
+        rate_ramp: pick(4, tangent(1.0, 2f64.sqrt())),
+        method: FitMethod::Slopes,
+        confidence: curve.confidence,
+        fitted: Vec::new(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::allan::edf::edf_greenhall;
+
+    const N: usize = 1 << 20;
+
+    /// A curve that is exactly the model, at 100 Hz over 2^20 samples, with the degrees of
+    /// freedom of white rate noise.
+    fn exact_curve(coefficients: [f64; 5]) -> AllanCurve {
+        let ms: Vec<usize> = (0..19).map(|k| 1 << k).collect();
+        let tau: Vec<f64> = ms.iter().map(|&m| m as f64 / 100.0).collect();
+        let dev: Vec<f64> = tau
+            .iter()
+            .map(|&t| model_deviation(coefficients, t))
+            .collect();
+        let n = tau.len();
+        let edf = ms
+            .iter()
+            .map(|&m| edf_greenhall(0, 2, m as f64, (N + 1) as f64, true, false).unwrap())
+            .collect();
+        AllanCurve {
+            kind: Kind::Oadev,
+            rate: 100.0,
+            low: dev.iter().map(|d| 0.9 * d).collect(),
+            high: dev.iter().map(|d| 1.1 * d).collect(),
+            error: dev.clone(),
+            tau,
+            dev,
+            count: ms.iter().map(|m| N + 1 - 2 * m).collect(),
+            alpha: vec![0; n],
+            edf,
+            confidence: crate::allan::uncertainty::ONE_SIGMA,
+        }
+    }
+
+    #[test]
+    fn estimate_variances_equal_greenhall() {
+        // One noise at a time: Var σ̂² = 2σ⁴/edf, with Greenhall's edf for that noise at long
+        // windows. (At short ones his continuous-time model and the sampled noise part: for
+        // white rate noise at m = 8, 4000 simulated records of 2^14 samples give an edf of 2937,
+        // this computation 3011, Greenhall 2748.)
+        for (j, alpha) in [(0, 2), (1, 0), (2, -1), (3, -2)] {
+            let mut c = [0.0; 5];
+            c[j] = 1.0;
+            for m in [256usize, 2048, 8192] {
+                let point = Point {
+                    tau: m as f64 / 100.0,
+                    variance: 0.0,
+                    edf: 0.0,
+                    m,
+                    count: N + 1 - 2 * m,
+                };
+                let mu: f64 = basis(point.tau).iter().zip(&c).map(|(f, c)| f * c).sum();
+                let ours = estimate_covariance(&point, &point, &c, 0.01);
+                let edf = edf_greenhall(alpha, 2, m as f64, (N + 1) as f64, true, false).unwrap();
+                let want = 2.0 * mu * mu / edf;
+                assert!(
+                    (ours / want - 1.0).abs() < 0.03,
+                    "term {j} m={m}: {ours:e} vs Greenhall {want:e}"
+                );
+            }
+        }
+        // Sampled white rate noise at m = 1: vᵢ = τ₀Δyᵢ is MA(1) with ρ₁ = -1/2, so
+        // Var σ̂² = 3σ⁴/n exactly (up to the ends).
+        let c = [0.0, 1.0, 0.0, 0.0, 0.0];
+        let n = 100_001;
+        let point = Point {
+            tau: 0.01,
+            variance: 0.0,
+            edf: 0.0,
+            m: 1,
+            count: n,
+        };
+        let ours = estimate_covariance(&point, &point, &c, 0.01);
+        let want = 3.0 * 100.0f64.powi(2) / n as f64;
+        assert!((ours / want - 1.0).abs() < 1e-4, "{ours} vs {want}");
+    }
+
+    #[test]
+    fn an_exact_curve_gives_back_its_coefficients() {
+        let truth = [1e-3, 0.02, 0.05, 1e-2, 0.0];
+        let model = fit_noise_model(&exact_curve(truth), FitMethod::Weighted, [true; 5]).unwrap();
+        for (j, (got, want)) in model.terms().iter().zip(truth).enumerate() {
+            match got {
+                Some(c) => {
+                    assert!((c.value - want).abs() < 1e-9 * want, "{j}: {c:?} vs {want}");
+                    assert!(c.low <= c.value && c.value <= c.high);
+                }
+                None => assert_eq!(want, 0.0, "term {j} lost"),
+            }
+        }
+        assert!(model.rate_ramp.is_none());
+        for (f, d) in model.fitted.iter().zip(&exact_curve(truth).dev) {
+            assert!((f - d).abs() < 1e-9 * d);
+        }
+    }
+
+    #[test]
+    fn terms_can_be_left_out_and_kinds_are_checked() {
+        let curve = exact_curve([0.0, 0.02, 0.0, 0.0, 0.0]);
+        let model = fit_noise_model(&curve, FitMethod::Weighted, [true; 5]).unwrap();
+        assert!(model.angle_random_walk.is_some());
+        assert!(model.quantization.is_none() && model.bias_instability.is_none());
+        let only_b = [false, false, true, false, false];
+        let model = fit_noise_model(&curve, FitMethod::Weighted, only_b).unwrap();
+        assert!(model.angle_random_walk.is_none());
+        let mdev = AllanCurve {
+            kind: Kind::Mdev,
+            ..curve.clone()
+        };
+        assert!(fit_noise_model(&mdev, FitMethod::Weighted, [true; 5]).is_err());
+        let no_edf = AllanCurve {
+            edf: Vec::new(),
+            ..curve
+        };
+        assert!(fit_noise_model(&no_edf, FitMethod::Slopes, [true; 5]).is_err());
+    }
+
+    #[test]
+    fn slopes_read_the_tangent_lines() {
+        // Pure angle random walk and pure rate random walk: the lines are the curve.
+        let arw = fit_noise_model(
+            &exact_curve([0.0, 0.02, 0.0, 0.0, 0.0]),
+            FitMethod::Slopes,
+            [true; 5],
+        )
+        .unwrap();
+        let n = arw.angle_random_walk.unwrap();
+        assert!((n.value - 0.02).abs() < 1e-12, "{n:?}");
+        assert!((n.low - 0.018).abs() < 1e-12 && (n.high - 0.022).abs() < 1e-12);
+        assert!(arw.rate_random_walk.is_none() && arw.bias_instability.is_none());
+        let rrw = fit_noise_model(
+            &exact_curve([0.0, 0.0, 0.0, 1e-3, 0.0]),
+            FitMethod::Slopes,
+            [true; 5],
+        )
+        .unwrap();
+        assert!((rrw.rate_random_walk.unwrap().value - 1e-3).abs() < 1e-15);
+        // A bathtub with a flat floor: B from the minimum.
+        let bathtub = fit_noise_model(
+            &exact_curve([0.0, 1e-3, 0.05, 1e-5, 0.0]),
+            FitMethod::Slopes,
+            [true; 5],
+        )
+        .unwrap();
+        let b = bathtub.bias_instability.unwrap().value;
+        assert!((b / 0.05 - 1.0).abs() < 0.05, "{b}");
+    }
+}
