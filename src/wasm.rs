@@ -366,6 +366,280 @@ pub fn allan_deviation(y: &[f64], options: JsValue) -> Result<JsValue, JsError> 
     Ok(to_js(&allan::allan_deviation(y, &options)?)?)
 }
 
+/// `fitNoiseModel(allan, { method?, terms? })`: the five coefficients `{ value, low, high }` or
+/// null, with `method`, `confidence` and `fitted` (the model's deviation at each τ).
+#[wasm_bindgen(js_name = fitNoiseModel)]
+pub fn fit_noise_model(allan: JsValue, options: JsValue) -> Result<JsValue, JsError> {
+    #[derive(Deserialize)]
+    struct Js {
+        method: Option<String>,
+        terms: Option<Vec<String>>,
+    }
+    let curve = allan_curve(allan)?;
+    let js: Option<Js> = options_of(options, "fitNoiseModel", &["method", "terms"])?;
+    let (method, names) = js.map_or((None, None), |j| (j.method, j.terms));
+    let method = match method.as_deref() {
+        None | Some("weighted") => allan::noise_model::FitMethod::Weighted,
+        Some("slopes") => allan::noise_model::FitMethod::Slopes,
+        Some(other) => {
+            return Err(Error::InvalidOption {
+                name: "method".into(),
+                message: format!("expected 'weighted' or 'slopes', found {other:?}"),
+            }
+            .into())
+        }
+    };
+    let mut terms = [true; 5];
+    if let Some(names) = names {
+        terms = [false; 5];
+        for name in names {
+            let j = TERMS
+                .iter()
+                .position(|t| *t == name)
+                .ok_or_else(|| Error::InvalidOption {
+                    name: "terms".into(),
+                    message: format!("no term {name:?} (known: {})", TERMS.join(", ")),
+                })?;
+            terms[j] = true;
+        }
+    }
+    Ok(to_js(&allan::noise_model::fit_noise_model(
+        &curve, method, terms,
+    )?)?)
+}
+
+/// The names of the five terms, in the order Q, N, B, K, R.
+const TERMS: [&str; 5] = [
+    "quantization",
+    "angleRandomWalk",
+    "biasInstability",
+    "rateRandomWalk",
+    "rateRamp",
+];
+
+/// `simulateGyro({ rate, n, seed, quantization?, angleRandomWalk?, biasInstability?,
+/// rateRandomWalk?, rateRamp? })`: seeded rate samples (`Float64Array`).
+#[wasm_bindgen(js_name = simulateGyro)]
+pub fn simulate_gyro(options: JsValue) -> Result<Float64Array, JsError> {
+    #[derive(Deserialize)]
+    #[serde(rename_all = "camelCase")]
+    struct Js {
+        rate: Option<f64>,
+        n: Option<f64>,
+        seed: Option<f64>,
+        quantization: Option<f64>,
+        angle_random_walk: Option<f64>,
+        bias_instability: Option<f64>,
+        rate_random_walk: Option<f64>,
+        rate_ramp: Option<f64>,
+    }
+    let keys = [&["rate", "n", "seed"][..], &TERMS[..]].concat();
+    let js: Js =
+        options_of(options, "simulateGyro", &keys)?.ok_or_else(|| Error::InvalidOption {
+            name: "simulateGyro options".into(),
+            message: "needs { rate, n, seed, … }".into(),
+        })?;
+    let required = |name: &str, v: Option<f64>| {
+        v.ok_or_else(|| Error::InvalidOption {
+            name: name.into(),
+            message: "is required".into(),
+        })
+    };
+    let rate = required("rate", js.rate)?;
+    let n = required("n", js.n)?;
+    if !(n.fract() == 0.0 && (1.0..=1e9).contains(&n)) {
+        return Err(Error::InvalidOption {
+            name: "n".into(),
+            message: format!("expected a whole number of samples from 1 to 1e9, found {n}"),
+        }
+        .into());
+    }
+    let seed = seed_of(required("seed", js.seed)?)?;
+    let noise = allan::simulate::GyroNoise {
+        quantization: js.quantization.unwrap_or(0.0),
+        angle_random_walk: js.angle_random_walk.unwrap_or(0.0),
+        bias_instability: js.bias_instability.unwrap_or(0.0),
+        rate_random_walk: js.rate_random_walk.unwrap_or(0.0),
+        rate_ramp: js.rate_ramp.unwrap_or(0.0),
+    };
+    let y = allan::simulate::simulate_gyro(rate, n as usize, seed, &noise)?;
+    Ok(Float64Array::from(y.as_slice()))
+}
+
+/// `convertNoiseModel(model, { rateUnit, system? })`: the coefficients of a `fitNoiseModel`
+/// result (in `rateUnit`: 'deg/s', 'deg/h', 'rad/s') as `{ value, low, high, unit }` in the
+/// `'gyro'` units (µrad, °/√h, °/h, °/h/√h, °/h², the default) or `'si'` ones (µrad,
+/// rad/s/√Hz, rad/s, rad/s²/√Hz, rad/s²).
+#[wasm_bindgen(js_name = convertNoiseModel)]
+pub fn convert_noise_model(model: JsValue, options: JsValue) -> Result<JsValue, JsError> {
+    let model = noise_model_of(model)?;
+    let (unit, system) = unit_options(options, "convertNoiseModel", "system")?;
+    let system = allan::units::UnitSystem::from_name(system.as_deref().unwrap_or("gyro"))?;
+    Ok(to_js(&allan::units::convert(&model, unit, system))?)
+}
+
+/// `kalibrYaml(model, { rateUnit, rate })`: the gyroscope lines of a Kalibr `imu.yaml`.
+#[wasm_bindgen(js_name = kalibrYaml)]
+pub fn kalibr_yaml(model: JsValue, options: JsValue) -> Result<String, JsError> {
+    #[derive(Deserialize)]
+    #[serde(rename_all = "camelCase")]
+    struct Js {
+        rate_unit: Option<String>,
+        rate: Option<f64>,
+    }
+    let model = noise_model_of(model)?;
+    let js: Js = options_of(options, "kalibrYaml", &["rateUnit", "rate"])?.ok_or_else(|| {
+        Error::InvalidOption {
+            name: "kalibrYaml options".into(),
+            message: "needs { rateUnit, rate }".into(),
+        }
+    })?;
+    let unit = allan::units::RateUnit::from_name(js.rate_unit.as_deref().unwrap_or(""))?;
+    let rate = js.rate.ok_or_else(rate_required)?;
+    Ok(allan::units::kalibr_yaml(&model, unit, rate)?)
+}
+
+/// `{ rateUnit, <other>? }`.
+fn unit_options(
+    options: JsValue,
+    function: &str,
+    other: &str,
+) -> Result<(allan::units::RateUnit, Option<String>), Error> {
+    let keys = ["rateUnit", other];
+    let value: Option<std::collections::HashMap<String, String>> =
+        options_of(options, function, &keys)?;
+    let value = value.unwrap_or_default();
+    let unit = allan::units::RateUnit::from_name(value.get("rateUnit").map_or("", String::as_str))?;
+    Ok((unit, value.get(other).cloned()))
+}
+
+/// A curve as `allanDeviation` returns it (NaN or null where a value does not exist, so that a
+/// report read back from JSON works too).
+fn allan_curve(value: JsValue) -> Result<allan::AllanCurve, Error> {
+    #[derive(Deserialize)]
+    struct Js {
+        kind: String,
+        rate: f64,
+        tau: Vec<f64>,
+        dev: Vec<f64>,
+        error: Option<Vec<Option<f64>>>,
+        count: Vec<f64>,
+        alpha: Option<Vec<i32>>,
+        edf: Option<Vec<Option<f64>>>,
+        low: Option<Vec<Option<f64>>>,
+        high: Option<Vec<Option<f64>>>,
+        confidence: Option<f64>,
+    }
+    let keys = [
+        "kind",
+        "rate",
+        "tau",
+        "dev",
+        "error",
+        "count",
+        "alpha",
+        "edf",
+        "low",
+        "high",
+        "confidence",
+    ];
+    let js: Js =
+        options_of(value, "fitNoiseModel(allan)", &keys)?.ok_or_else(|| Error::InvalidOption {
+            name: "allan".into(),
+            message: "fitNoiseModel needs the result of allanDeviation".into(),
+        })?;
+    let n = js.tau.len();
+    let floats = |name: &str, v: Option<Vec<Option<f64>>>| -> Result<Vec<f64>, Error> {
+        let v: Vec<f64> = v
+            .unwrap_or_default()
+            .into_iter()
+            .map(|x| x.unwrap_or(f64::NAN))
+            .collect();
+        if !v.is_empty() && v.len() != n {
+            return Err(Error::InvalidOption {
+                name: format!("allan.{name}"),
+                message: format!("has {} values for {n} τ", v.len()),
+            });
+        }
+        Ok(v)
+    };
+    if js.dev.len() != n || js.count.len() != n {
+        return Err(Error::InvalidOption {
+            name: "allan".into(),
+            message: format!(
+                "tau, dev and count must have the same length ({n}, {}, {})",
+                js.dev.len(),
+                js.count.len()
+            ),
+        });
+    }
+    Ok(allan::AllanCurve {
+        kind: allan::Kind::from_name(&js.kind)?,
+        rate: js.rate,
+        error: floats("error", js.error)?,
+        count: js.count.iter().map(|c| *c as usize).collect(),
+        alpha: js.alpha.unwrap_or_default(),
+        edf: floats("edf", js.edf)?,
+        low: floats("low", js.low)?,
+        high: floats("high", js.high)?,
+        confidence: js.confidence.unwrap_or(f64::NAN),
+        tau: js.tau,
+        dev: js.dev,
+    })
+}
+
+/// A `fitNoiseModel` result.
+fn noise_model_of(value: JsValue) -> Result<allan::noise_model::NoiseModel, Error> {
+    #[derive(Deserialize)]
+    struct JsCoefficient {
+        value: f64,
+        low: Option<f64>,
+        high: Option<f64>,
+    }
+    #[derive(Deserialize)]
+    #[serde(rename_all = "camelCase")]
+    struct Js {
+        quantization: Option<JsCoefficient>,
+        angle_random_walk: Option<JsCoefficient>,
+        bias_instability: Option<JsCoefficient>,
+        rate_random_walk: Option<JsCoefficient>,
+        rate_ramp: Option<JsCoefficient>,
+        method: Option<String>,
+        confidence: Option<f64>,
+        fitted: Option<Vec<Option<f64>>>,
+    }
+    let keys = [&TERMS[..], &["method", "confidence", "fitted"][..]].concat();
+    let js: Js = options_of(value, "noise model", &keys)?.ok_or_else(|| Error::InvalidOption {
+        name: "model".into(),
+        message: "expected the result of fitNoiseModel".into(),
+    })?;
+    let c = |c: Option<JsCoefficient>| {
+        c.map(|c| allan::noise_model::Coefficient {
+            value: c.value,
+            low: c.low.unwrap_or(f64::NAN),
+            high: c.high.unwrap_or(f64::NAN),
+        })
+    };
+    Ok(allan::noise_model::NoiseModel {
+        quantization: c(js.quantization),
+        angle_random_walk: c(js.angle_random_walk),
+        bias_instability: c(js.bias_instability),
+        rate_random_walk: c(js.rate_random_walk),
+        rate_ramp: c(js.rate_ramp),
+        method: match js.method.as_deref() {
+            Some("slopes") => allan::noise_model::FitMethod::Slopes,
+            _ => allan::noise_model::FitMethod::Weighted,
+        },
+        confidence: js.confidence.unwrap_or(f64::NAN),
+        fitted: js
+            .fitted
+            .unwrap_or_default()
+            .into_iter()
+            .map(|x| x.unwrap_or(f64::NAN))
+            .collect(),
+    })
+}
+
 fn rate_required() -> Error {
     Error::InvalidOption {
         name: "rate".into(),
@@ -385,15 +659,19 @@ fn present_or_null<'de, D: serde::Deserializer<'de>>(
 #[wasm_bindgen(js_name = simulateArma)]
 pub fn simulate_arma(model: JsValue, n: u32, seed: f64) -> Result<Float64Array, JsError> {
     let model = arma_model(model, "simulateArma")?;
+    let x = arma::simulate::simulate_arma(&model, n as usize, seed_of(seed)?)?;
+    Ok(Float64Array::from(x.as_slice()))
+}
+
+/// A seed: a whole number from 0 to 2^53 (what a JS number holds exactly).
+fn seed_of(seed: f64) -> Result<u64, Error> {
     if !(seed.is_finite() && seed >= 0.0 && seed.fract() == 0.0 && seed < 9_007_199_254_740_992.0) {
         return Err(Error::InvalidOption {
             name: "seed".into(),
             message: format!("expected a non-negative integer below 2^53, found {seed}"),
-        }
-        .into());
+        });
     }
-    let x = arma::simulate::simulate_arma(&model, n as usize, seed as u64)?;
-    Ok(Float64Array::from(x.as_slice()))
+    Ok(seed as u64)
 }
 
 /// A `{ ar, ma, sigma2 }` object.

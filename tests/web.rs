@@ -371,3 +371,85 @@ fn allan_deviation_with_intervals_and_errors() {
     assert!(error_message(run(r#"{"rate": 1, "confidence": 2}"#)).contains("(0, 1)"));
     assert!(error_message(run(r#"{"rate": 1, "tau": [1]}"#)).contains("no such option"));
 }
+
+#[wasm_bindgen_test]
+fn simulate_gyro_fit_noise_model_units_and_kalibr() {
+    let options = js_sys::JSON::parse(
+        r#"{"rate": 100, "n": 200000, "seed": 5, "angleRandomWalk": 0.01, "rateRandomWalk": 0.002}"#,
+    )
+    .unwrap();
+    let y = wasm::simulate_gyro(options.clone()).unwrap();
+    assert_eq!(y.length(), 200_000);
+    assert_eq!(y.to_vec(), wasm::simulate_gyro(options).unwrap().to_vec());
+    let curve = wasm::allan_deviation(
+        &y.to_vec(),
+        js_sys::JSON::parse(r#"{"rate": 100}"#).unwrap(),
+    )
+    .unwrap();
+    let model = wasm::fit_noise_model(curve.clone(), JsValue::UNDEFINED).unwrap();
+    let n = get(&get(&model, "angleRandomWalk"), "value")
+        .as_f64()
+        .unwrap();
+    assert!((n / 0.01 - 1.0).abs() < 0.05, "N = {n}");
+    assert!(get(&model, "rateRamp").is_null());
+    assert_eq!(
+        get(&model, "method").as_string().as_deref(),
+        Some("weighted")
+    );
+    // Through JSON and back (NaN becomes null), as an exported report would.
+    let text = js_sys::JSON::stringify(&curve).unwrap();
+    let again = wasm::fit_noise_model(
+        js_sys::JSON::parse(&String::from(text)).unwrap(),
+        JsValue::UNDEFINED,
+    );
+    assert!(again.is_ok());
+    let slopes = wasm::fit_noise_model(
+        curve.clone(),
+        js_sys::JSON::parse(r#"{"method": "slopes", "terms": ["angleRandomWalk"]}"#).unwrap(),
+    )
+    .unwrap();
+    assert!(get(&slopes, "rateRandomWalk").is_null());
+
+    let gyro = wasm::convert_noise_model(
+        model.clone(),
+        js_sys::JSON::parse(r#"{"rateUnit": "deg/s"}"#).unwrap(),
+    )
+    .unwrap();
+    let converted = get(&gyro, "angleRandomWalk");
+    assert_eq!(get(&converted, "unit").as_string().as_deref(), Some("°/√h"));
+    assert!((get(&converted, "value").as_f64().unwrap() - 60.0 * n).abs() < 1e-12);
+    let yaml = wasm::kalibr_yaml(
+        model.clone(),
+        js_sys::JSON::parse(r#"{"rateUnit": "rad/s", "rate": 100}"#).unwrap(),
+    )
+    .unwrap();
+    assert!(yaml.contains("gyroscope_noise_density:") && yaml.contains("update_rate: 100"));
+
+    let bad = |json: &str| wasm::simulate_gyro(js_sys::JSON::parse(json).unwrap());
+    let message = |r: Result<Float64Array, wasm_bindgen::JsError>| {
+        let value: JsValue = r.expect_err("an error").into();
+        get(&value, "message").as_string().unwrap()
+    };
+    assert!(message(bad(r#"{"rate": 100, "n": 10}"#)).contains("seed"));
+    assert!(message(bad(
+        r#"{"rate": 100, "n": 10, "seed": 1, "biasInstability": -1}"#
+    ))
+    .contains("biasInstability"));
+    assert!(message(bad(r#"{"rate": 100, "n": 1.5, "seed": 1}"#)).contains("whole number"));
+    let mdev = wasm::allan_deviation(
+        &y.to_vec(),
+        js_sys::JSON::parse(r#"{"rate": 100, "kind": "mdev"}"#).unwrap(),
+    )
+    .unwrap();
+    assert!(error_message(wasm::fit_noise_model(mdev, JsValue::UNDEFINED)).contains("oadev"));
+    assert!(error_message(wasm::fit_noise_model(
+        curve,
+        js_sys::JSON::parse(r#"{"terms": ["flicker"]}"#).unwrap()
+    ))
+    .contains("no term"));
+    assert!(error_message(wasm::convert_noise_model(
+        model,
+        js_sys::JSON::parse(r#"{"rateUnit": "rpm"}"#).unwrap()
+    ))
+    .contains("'deg/s'"));
+}

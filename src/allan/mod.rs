@@ -21,6 +21,7 @@ pub mod edf;
 pub mod noise_model;
 pub mod simulate;
 pub mod uncertainty;
+pub mod units;
 
 use std::borrow::Cow;
 
