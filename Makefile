@@ -39,12 +39,13 @@ bench: tools bench-tools
 	$(PYTHON) benches/make_inputs.py $(BENCH)/gyro-100mb.csv
 	node benches/csv_read.mjs $(BENCH)/gyro-100mb.csv $(PYTHON) | tee $(BENCH)/csv.txt
 	node benches/arma.mjs $(PYTHON) | tee $(BENCH)/arma.txt
+	node benches/allan.mjs $(PYTHON) | tee $(BENCH)/allan.txt
 
 # The Python reference tools for the benchmarks, in a virtual environment of their own.
 bench-tools:
 	@[ -x $(PYTHON) ] || python3 -m venv $(BENCH)/venv
-	@$(PYTHON) -c 'import numpy, pandas, statsmodels' 2>/dev/null || \
-	  $(PYTHON) -m pip install --quiet numpy pandas statsmodels
+	@$(PYTHON) -c 'import numpy, pandas, statsmodels, allantools' 2>/dev/null || \
+	  $(PYTHON) -m pip install --quiet numpy pandas statsmodels allantools
 
 # The Rust side: rustfmt, clippy, the wasm32 target, wasm-pack, the wasm-bindgen CLI, wasm-opt.
 tools:

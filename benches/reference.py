@@ -3,6 +3,7 @@
 
     python benches/reference.py arima-mle FILE P Q
     python benches/reference.py order-select FILE MAX_P MAX_Q
+    python benches/reference.py oadev FILE.f64 RATE      (raw little-endian float64)
 """
 import json
 import sys
@@ -14,8 +15,17 @@ import numpy as np
 
 def main():
     task, path, *args = sys.argv[1:]
-    x = np.loadtxt(path)
+    x = np.fromfile(path, dtype="<f8") if path.endswith(".f64") else np.loadtxt(path)
     warnings.simplefilter("ignore")
+    if task == "oadev":
+        import allantools
+        rate = float(args[0])
+        t = time.perf_counter()
+        taus, dev, _, _ = allantools.oadev(x, rate=rate, data_type="freq", taus="octave")
+        seconds = time.perf_counter() - t
+        print(json.dumps({"seconds": seconds, "tau": taus.tolist(), "dev": dev.tolist(),
+                          "version": allantools.__version__}))
+        return
     if task == "arima-mle":
         from statsmodels.tsa.arima.model import ARIMA
         p, q = map(int, args)

@@ -13,7 +13,7 @@
 //! - `tdev`: `τ · mdev / √3`.
 //!
 //! τ grids as allantools' `tau_generator`: `octave` (m = 2^k), `decade` (1, 2, 4 × 10^k), `all`
-//! (every m), or explicit τ; m = round(τ·rate), kept while 0 < m < L, and a τ with n ≤ 1
+//! (every m: quadratic in n, bounded by [`MAX_DIFFERENCES`]), or explicit τ; m = round(τ·rate), kept while 0 < m < L, and a τ with n ≤ 1
 //! differences is dropped. `error = σ/√n` is allantools' `deverr`. Noise identification and
 //! confidence intervals: [`uncertainty`].
 
@@ -265,22 +265,48 @@ pub fn allan_deviation(data: &[f64], options: &AllanOptions) -> Result<AllanCurv
         confidence: options.confidence.unwrap_or(f64::NAN),
     };
     let mut ms = Vec::new();
-    for m in averaging_factors(phase.len(), rate, &options.taus) {
-        let tau = m as f64 / rate;
-        let (dev, n) = match kind {
-            Kind::Adev => difference_deviation(&phase, m, m, 2, tau),
-            Kind::Oadev => difference_deviation(&phase, m, 1, 2, tau),
-            Kind::Hdev => difference_deviation(&phase, m, m, 3, tau),
-            Kind::Ohdev => difference_deviation(&phase, m, 1, 3, tau),
-            Kind::Mdev => modified(&phase, m, tau),
-            Kind::Tdev => {
-                let (mdev, n) = modified(&phase, m, tau);
-                (tau * mdev / 3f64.sqrt(), n)
-            }
-        };
+    let factors = averaging_factors(phase.len(), rate, &options.taus);
+    // Every τ costs a pass over the record: `all` is quadratic.
+    let work: f64 = factors
+        .iter()
+        .map(|&m| phase.len().saturating_sub(2 * m) as f64)
+        .sum();
+    if work > MAX_DIFFERENCES {
+        return Err(Error::InvalidOption {
+            name: "taus".into(),
+            message: format!(
+                "{} τ on {} samples would take {work:.1e} differences (about {:.0} s); \
+                 the limit is {MAX_DIFFERENCES:.0e}: use 'octave', 'decade' or fewer τ",
+                factors.len(),
+                data.len(),
+                work * 0.5e-9
+            ),
+        });
+    }
+    let deviations: Vec<(f64, usize)> = match kind {
+        // The overlapping kinds, the common and costly ones: every τ in one sweep.
+        Kind::Oadev => overlapping_deviations(&phase, &factors, rate, [1.0, -2.0, 1.0]),
+        Kind::Ohdev => overlapping_deviations(&phase, &factors, rate, [-1.0, 3.0, -3.0, 1.0]),
+        _ => factors
+            .iter()
+            .map(|&m| {
+                let tau = m as f64 / rate;
+                match kind {
+                    Kind::Adev => strided_deviation(&phase, m, 2, tau),
+                    Kind::Hdev => strided_deviation(&phase, m, 3, tau),
+                    Kind::Mdev => modified(&phase, m, tau),
+                    _ => {
+                        let (mdev, n) = modified(&phase, m, tau);
+                        (tau * mdev / 3f64.sqrt(), n)
+                    }
+                }
+            })
+            .collect(),
+    };
+    for (&m, (dev, n)) in factors.iter().zip(deviations) {
         if n > 1 {
             ms.push(m);
-            curve.tau.push(tau);
+            curve.tau.push(m as f64 / rate);
             curve.dev.push(dev);
             curve.error.push(dev / (n as f64).sqrt());
             curve.count.push(n);
@@ -304,6 +330,10 @@ pub fn allan_deviation(data: &[f64], options: &AllanOptions) -> Result<AllanCurv
     }
     Ok(curve)
 }
+
+/// The most differences one call computes. `all` costs about n²/4 of them, about 0.5 ns each
+/// in the wasm build here: 0.1 s at n = 1e4, 1.9 s at 1e5, and refused beyond 2e5 samples.
+pub const MAX_DIFFERENCES: f64 = 1e10;
 
 /// `x_0 = 0`, `x_{i+1} = x_i + (y_i - centre)/rate`. Any centre near the mean does: the
 /// deviations do not depend on it, it only keeps a large bias from costing digits.
@@ -356,69 +386,100 @@ fn averaging_factors(len: usize, rate: f64, taus: &Taus) -> Vec<usize> {
     ms
 }
 
-/// Second (`order` 2) or third (`order` 3) differences of span m at `stride`:
-/// `σ = √(Σ v² / (c n)) / τ`, c = 2 or 6.
-fn difference_deviation(
-    x: &[f64],
-    m: usize,
-    stride: usize,
-    order: usize,
-    tau: f64,
-) -> (f64, usize) {
+/// Non-overlapping second (`order` 2) or third (`order` 3) differences of span m, starts
+/// 0, m, 2m, …: `σ = √(Σ v² / (c n)) / τ`, c = 2 or 6.
+fn strided_deviation(x: &[f64], m: usize, order: usize, tau: f64) -> (f64, usize) {
     if x.len() <= order * m {
         return (f64::NAN, 0);
     }
-    let last = x.len() - order * m; // starts i = 0, stride, … below `last`
-    let (sum, n) = match (order, stride) {
-        (2, 1) => (overlapping_sum_of_squares(x, m, [1.0, -2.0, 1.0]), last),
-        (_, 1) => (
-            overlapping_sum_of_squares(x, m, [-1.0, 3.0, -3.0, 1.0]),
-            last,
-        ),
-        _ => {
-            let mut sum = 0.0;
-            let mut n = 0;
-            for i in (0..last).step_by(stride) {
-                let v = if order == 2 {
-                    x[i + 2 * m] - 2.0 * x[i + m] + x[i]
-                } else {
-                    x[i + 3 * m] - 3.0 * x[i + 2 * m] + 3.0 * x[i + m] - x[i]
-                };
-                sum += v * v;
-                n += 1;
-            }
-            (sum, n)
-        }
-    };
+    let mut sum = 0.0;
+    let mut n = 0;
+    for i in (0..x.len() - order * m).step_by(m) {
+        let v = if order == 2 {
+            x[i + 2 * m] - 2.0 * x[i + m] + x[i]
+        } else {
+            x[i + 3 * m] - 3.0 * x[i + 2 * m] + 3.0 * x[i + m] - x[i]
+        };
+        sum += v * v;
+        n += 1;
+    }
     let c = if order == 2 { 2.0 } else { 6.0 };
     ((sum / (c * n as f64)).sqrt() / tau, n)
 }
 
-/// `Σ_i (Σ_j c_j x_{i+jm})²` over every start i: the overlapping kinds' inner loop, the hot
-/// one. Each lane is a slice of the same length (no bounds checks in the loop) and four partial
-/// sums keep the additions from waiting on one another.
-fn overlapping_sum_of_squares<const K: usize>(x: &[f64], m: usize, c: [f64; K]) -> f64 {
-    let n = x.len() - (K - 1) * m;
-    let lanes: [&[f64]; K] = std::array::from_fn(|j| &x[j * m..j * m + n]);
-    let mut blocks: [std::slice::ChunksExact<f64>; K] = lanes.map(|l| l.chunks_exact(4));
-    let mut acc = [0.0; 4];
-    for _ in 0..n / 4 {
-        let block: [&[f64]; K] = std::array::from_fn(|j| blocks[j].next().unwrap_or(&[]));
+/// The overlapping deviation with difference coefficients `c` (K = 3: Allan, 4: Hadamard) at
+/// every m of `ms`: `σ = √(Σᵢ vᵢ² / (c n)) / τ`, `vᵢ = Σⱼ cⱼ x_{i+jm}`, c = 2 or 6, every start i.
+///
+/// One sweep over blocks of starts serves all m: within a block, the segments the m read
+/// (offsets 0, m, 2m, … — shared between octave m) stay in cache, where one pass per m would
+/// stream the whole record from memory again for each τ.
+fn overlapping_deviations<const K: usize>(
+    x: &[f64],
+    ms: &[usize],
+    rate: f64,
+    c: [f64; K],
+) -> Vec<(f64, usize)> {
+    const BLOCK: usize = 2048;
+    let counts: Vec<usize> = ms
+        .iter()
+        .map(|&m| x.len().saturating_sub((K - 1) * m))
+        .collect();
+    let longest = counts.iter().copied().max().unwrap_or(0);
+    let mut sums = vec![0.0; ms.len()];
+    for start in (0..longest).step_by(BLOCK) {
+        for ((sum, &m), &n) in sums.iter_mut().zip(ms).zip(&counts) {
+            if start < n {
+                *sum += sum_of_squares(x, m, c, start, (start + BLOCK).min(n));
+            }
+        }
+    }
+    let scale = if K == 3 { 2.0 } else { 6.0 };
+    ms.iter()
+        .zip(counts)
+        .zip(sums)
+        .map(|((&m, n), sum)| {
+            if n == 0 {
+                (f64::NAN, 0)
+            } else {
+                ((sum / (scale * n as f64)).sqrt() * rate / m as f64, n)
+            }
+        })
+        .collect()
+}
+
+/// `Σ_{i=start}^{end-1} (Σ_j c_j x_{i+jm})²`: the hot loop. Each lane is a slice of the same
+/// length (no bounds checks inside) and four partial sums keep the additions from waiting on
+/// one another; it vectorises (f64x2 in wasm).
+fn sum_of_squares<const K: usize>(
+    x: &[f64],
+    m: usize,
+    c: [f64; K],
+    start: usize,
+    end: usize,
+) -> f64 {
+    const W: usize = 4;
+    let n = end - start;
+    let lanes: [&[f64]; K] = std::array::from_fn(|j| &x[start + j * m..end + j * m]);
+    let mut acc = [0.0; W];
+    for b in 0..n / W {
+        let block: [&[f64; W]; K] =
+            std::array::from_fn(|j| lanes[j][W * b..W * b + W].try_into().unwrap_or(&[0.0; W]));
         for (k, a) in acc.iter_mut().enumerate() {
-            let mut v = 0.0;
-            for j in 0..K {
+            // Starting from the first term, not from 0.0 (which cannot be folded away).
+            let mut v = c[0] * block[0][k];
+            for j in 1..K {
                 v += c[j] * block[j][k];
             }
             *a += v * v;
         }
     }
-    let tail: f64 = (n - n % 4..n)
+    let tail: f64 = (n - n % W..n)
         .map(|i| {
             let v: f64 = (0..K).map(|j| c[j] * lanes[j][i]).sum();
             v * v
         })
         .sum();
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+    acc.iter().sum::<f64>() + tail
 }
 
 /// The modified Allan deviation: the window sums `S_j = Σ_{i=j}^{j+m-1} v_i` by
@@ -516,6 +577,20 @@ mod tests {
                 assert!((u - v).abs() <= 1e-6 * u, "{kind:?}: {u} vs {v}");
             }
         }
+    }
+
+    #[test]
+    fn all_is_bounded() {
+        let y = vec![0.0; 300_000];
+        let all = AllanOptions {
+            taus: Taus::All,
+            confidence: None,
+            ..AllanOptions::new(1.0)
+        };
+        let e = allan_deviation(&y, &all).unwrap_err().to_string();
+        assert!(e.contains("'octave'"), "{e}");
+        let small = allan_deviation(&y[..2000], &all).unwrap();
+        assert_eq!(small.tau.len(), 999);
     }
 
     #[test]

@@ -1,0 +1,56 @@
+// Allan deviation: gyrokit's wasm build under node against allantools.oadev (octave τ), on the
+// same seeded gyro record, alternating one run each for ROUNDS rounds; medians reported.
+//   node benches/allan.mjs [PYTHON]
+import { execFileSync } from 'node:child_process';
+import { mkdirSync, writeFileSync } from 'node:fs';
+import { createRequire } from 'node:module';
+import { fileURLToPath } from 'node:url';
+
+const require = createRequire(import.meta.url);
+const gyrokit = require(fileURLToPath(new URL('../target/pkg-node/gyrokit.js', import.meta.url)));
+const python = process.argv[2] ?? 'python3';
+const dir = fileURLToPath(new URL('../target/bench/', import.meta.url));
+const reference = fileURLToPath(new URL('./reference.py', import.meta.url));
+const ROUNDS = Number(process.env.ROUNDS ?? 5);
+mkdirSync(dir, { recursive: true });
+
+const median = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
+const seconds = (f) => {
+  const t = process.hrtime.bigint();
+  const result = f();
+  return { s: Number(process.hrtime.bigint() - t) / 1e9, result };
+};
+const gyro = { angleRandomWalk: 0.05, biasInstability: 0.01, rateRandomWalk: 1e-4 };
+const rate = 100;
+
+const rows = [];
+for (const n of [1_000_000, 10_000_000]) {
+  const y = gyrokit.simulateGyro({ rate, n, seed: 11, ...gyro });
+  const path = `${dir}gyro-${n}.f64`;
+  writeFileSync(path, Buffer.from(y.buffer, y.byteOffset, y.byteLength));
+  gyrokit.allanDeviation(y, { rate, confidence: null }); // grows the wasm memory once
+  const ours = [], withIntervals = [], theirs = [];
+  let last, ref;
+  for (let r = 0; r < ROUNDS; r++) {
+    const a = seconds(() => gyrokit.allanDeviation(y, { rate, confidence: null }));
+    ours.push(a.s);
+    last = a.result;
+    withIntervals.push(seconds(() => gyrokit.allanDeviation(y, { rate })).s);
+    ref = JSON.parse(execFileSync(python, [reference, 'oadev', path, String(rate)], { encoding: 'utf8' }));
+    theirs.push(ref.seconds);
+  }
+  const worst = Math.max(...last.dev.map((d, i) => Math.abs(d - ref.dev[i]) / ref.dev[i]));
+  rows.push({ workload: `oadev, octave τ, n = ${n.toExponential(0)}`, gyrokit: median(ours),
+    reference: median(theirs), tool: `allantools ${ref.version} oadev`,
+    note: `${last.tau.length} τ, same τ as allantools: ${last.tau.length === ref.tau.length}, ` +
+      `largest relative difference ${worst.toExponential(1)}` });
+  rows.push({ workload: `… with noise type, EDF and 68 % intervals, n = ${n.toExponential(0)}`,
+    gyrokit: median(withIntervals), reference: null, tool: '(allantools has no such call)', note: '' });
+}
+
+const line = (r) => `| ${r.workload} | ${r.gyrokit.toFixed(3)} s | ${r.reference == null ? '–' : r.reference.toFixed(3) + ' s'} | ${
+  r.reference == null ? '–' : (r.reference / r.gyrokit).toFixed(1) + '×'} | ${r.tool} | ${r.note} |`;
+const table = ['| workload | gyrokit (wasm, node) | reference | ratio | reference tool | note |',
+  '|---|---|---|---|---|---|', ...rows.map(line)].join('\n');
+console.log(table);
+writeFileSync(`${dir}allan.json`, JSON.stringify(rows, null, 1));
