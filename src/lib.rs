@@ -35,6 +35,7 @@ pub mod arma;
 pub mod error;
 pub mod io;
 pub mod kalman;
+pub mod pipeline;
 pub mod random;
 pub mod series;
 pub mod stats;

@@ -15,6 +15,7 @@ use crate::arma::{self, ArmaModel, ArmaSpec, LongArMethod, Method};
 use crate::error::Error;
 use crate::io::csv::{self, BadRows, CsvOptions, CsvTable, Delimiter, TimeColumn};
 use crate::kalman;
+use crate::pipeline;
 use crate::series;
 use crate::stats::{self, AdfOptions, AutoLag, KpssLags};
 
@@ -323,6 +324,44 @@ pub fn kalman_filter(z: &[f64], model: JsValue, options: JsValue) -> Result<JsVa
         set("pClipped", JsValue::from_f64(p as f64));
     }
     Ok(object.into())
+}
+
+/// `analyze(x, settings?, onProgress?)`: the paper's method end to end (`pipeline::analyze`);
+/// the report as a plain object, each filter's `estimate` a `Float64Array`. `onProgress(stage,
+/// fraction)` is called as the work advances.
+#[wasm_bindgen]
+pub fn analyze(x: &[f64], settings: JsValue, on_progress: JsValue) -> Result<JsValue, JsError> {
+    let settings: pipeline::Settings = if settings.is_undefined() || settings.is_null() {
+        pipeline::Settings::default()
+    } else {
+        serde_wasm_bindgen::from_value(settings).map_err(|e| Error::InvalidOption {
+            name: "analyze settings".into(),
+            message: e.to_string(),
+        })?
+    };
+    let callback = on_progress.dyn_into::<js_sys::Function>().ok();
+    let mut progress = |stage: &str, fraction: f64| {
+        if let Some(f) = &callback {
+            // A throwing callback must not stop the analysis.
+            let _ = f.call2(
+                &JsValue::NULL,
+                &JsValue::from_str(stage),
+                &JsValue::from_f64(fraction),
+            );
+        }
+    };
+    let report = pipeline::analyze(x, &settings, &mut progress)?;
+    let object = to_js(&report)?;
+    let filters =
+        Array::from(&Reflect::get(&object, &JsValue::from_str("filters")).unwrap_or_default());
+    for (i, f) in report.filters.iter().enumerate() {
+        let _ = Reflect::set(
+            &filters.get(i as u32),
+            &JsValue::from_str("estimate"),
+            &Float64Array::from(f.estimate.as_slice()),
+        );
+    }
+    Ok(object)
 }
 
 /// `allanDeviation(y, { rate, kind?, taus?, dataType?, confidence? })`:
