@@ -36,6 +36,7 @@ pub mod error;
 pub mod io;
 pub mod kalman;
 pub mod pipeline;
+pub mod plot;
 pub mod random;
 pub mod series;
 pub mod stats;

@@ -16,6 +16,7 @@ use crate::error::Error;
 use crate::io::csv::{self, BadRows, CsvOptions, CsvTable, Delimiter, TimeColumn};
 use crate::kalman;
 use crate::pipeline;
+use crate::plot;
 use crate::series;
 use crate::stats::{self, AdfOptions, AutoLag, KpssLags};
 
@@ -362,6 +363,145 @@ pub fn analyze(x: &[f64], settings: JsValue, on_progress: JsValue) -> Result<JsV
         );
     }
     Ok(object)
+}
+
+/// `decimate(x, columns)`: `{ index, value }` (`Float64Array`s), the minimum and maximum of
+/// each of `columns` runs of `x`, for drawing a long series.
+#[wasm_bindgen]
+pub fn decimate(x: &[f64], columns: u32) -> JsValue {
+    let (index, value) = plot::decimate(x, columns as usize);
+    let object = Object::new();
+    let _ = Reflect::set(
+        &object,
+        &"index".into(),
+        &Float64Array::from(index.as_slice()),
+    );
+    let _ = Reflect::set(
+        &object,
+        &"value".into(),
+        &Float64Array::from(value.as_slice()),
+    );
+    object.into()
+}
+
+/// The size and labels of a chart.
+#[derive(Deserialize, Default)]
+#[serde(default, rename_all = "camelCase")]
+struct ChartOptions {
+    width: Option<u32>,
+    height: Option<u32>,
+    x_label: Option<String>,
+    y_label: Option<String>,
+    unit: Option<String>,
+    criterion: Option<String>,
+}
+
+fn chart_options(options: JsValue) -> Result<ChartOptions, Error> {
+    let keys = ["width", "height", "xLabel", "yLabel", "unit", "criterion"];
+    Ok(options_of(options, "chart", &keys)?.unwrap_or_default())
+}
+
+/// `x` or `y` of a line: a `Float64Array` or an array of numbers.
+fn floats_of(object: &JsValue, key: &str) -> Vec<f64> {
+    let value = Reflect::get(object, &JsValue::from_str(key)).unwrap_or_default();
+    if value.is_undefined() || value.is_null() {
+        return Vec::new();
+    }
+    Float64Array::new(&value).to_vec()
+}
+
+/// `plotLines([{ name, x, y }], { width?, height?, xLabel?, yLabel? })`: an SVG string.
+#[wasm_bindgen(js_name = plotLines)]
+pub fn plot_lines(lines: JsValue, options: JsValue) -> Result<String, JsError> {
+    let o = chart_options(options)?;
+    let lines = Array::from(&lines);
+    let data: Vec<(String, Vec<f64>, Vec<f64>)> = lines
+        .iter()
+        .map(|l| {
+            let name = Reflect::get(&l, &"name".into())
+                .ok()
+                .and_then(|n| n.as_string());
+            (
+                name.unwrap_or_default(),
+                floats_of(&l, "x"),
+                floats_of(&l, "y"),
+            )
+        })
+        .collect();
+    let lines: Vec<plot::Line> = data
+        .iter()
+        .map(|(name, x, y)| plot::Line { name, x, y })
+        .collect();
+    let (x_label, y_label) = (o.x_label.unwrap_or_default(), o.y_label.unwrap_or_default());
+    Ok(plot::svg(
+        o.width.unwrap_or(720),
+        o.height.unwrap_or(300),
+        |root| plot::draw_lines(root, &lines, &x_label, &y_label),
+    )?)
+}
+
+/// `plotCorrelogram(values, band, { width?, height?, yLabel? })`: an SVG string.
+#[wasm_bindgen(js_name = plotCorrelogram)]
+pub fn plot_correlogram(values: &[f64], band: &[f64], options: JsValue) -> Result<String, JsError> {
+    let o = chart_options(options)?;
+    let label = o.y_label.unwrap_or_default();
+    Ok(plot::svg(
+        o.width.unwrap_or(360),
+        o.height.unwrap_or(240),
+        |root| plot::draw_correlogram(root, values, band, &label),
+    )?)
+}
+
+/// `plotAllan([{ name, curve, fitted? }], { width?, height?, unit? })`: an SVG string; `curve` is
+/// an `allanDeviation` result, `fitted` a `fitNoiseModel` result's `fitted`.
+#[wasm_bindgen(js_name = plotAllan)]
+pub fn plot_allan(lines: JsValue, options: JsValue) -> Result<String, JsError> {
+    let o = chart_options(options)?;
+    let mut data = Vec::new();
+    for l in Array::from(&lines).iter() {
+        let name = Reflect::get(&l, &"name".into())
+            .ok()
+            .and_then(|n| n.as_string());
+        let curve = allan_curve(Reflect::get(&l, &"curve".into()).unwrap_or_default())?;
+        let fitted = floats_of(&l, "fitted");
+        data.push((name.unwrap_or_default(), curve, fitted));
+    }
+    let lines: Vec<plot::AllanLine> = data
+        .iter()
+        .map(|(name, curve, fitted)| plot::AllanLine {
+            name,
+            curve,
+            fitted: (fitted.len() == curve.tau.len()).then_some(fitted.as_slice()),
+        })
+        .collect();
+    let unit = o.unit.unwrap_or_default();
+    Ok(plot::svg(
+        o.width.unwrap_or(720),
+        o.height.unwrap_or(420),
+        |root| plot::draw_allan(root, &lines, &unit),
+    )?)
+}
+
+/// `plotGrid(values, [p, q], { width?, height?, criterion? })`: the AIC or BIC grid (`values[p][q]`,
+/// null where a cell failed) as an SVG heat map with the chosen cell outlined.
+#[wasm_bindgen(js_name = plotGrid)]
+pub fn plot_grid(values: JsValue, chosen: &[u32], options: JsValue) -> Result<String, JsError> {
+    let o = chart_options(options)?;
+    let values: Vec<Vec<Option<f64>>> =
+        serde_wasm_bindgen::from_value(values).map_err(|e| Error::InvalidOption {
+            name: "values".into(),
+            message: e.to_string(),
+        })?;
+    let chosen = (
+        chosen.first().copied().unwrap_or(0) as usize,
+        chosen.get(1).copied().unwrap_or(0) as usize,
+    );
+    let criterion = o.criterion.unwrap_or_else(|| "BIC".into());
+    Ok(plot::svg(
+        o.width.unwrap_or(360),
+        o.height.unwrap_or(260),
+        |root| plot::draw_grid(root, &values, chosen, &criterion),
+    )?)
 }
 
 /// `allanDeviation(y, { rate, kind?, taus?, dataType?, confidence? })`:

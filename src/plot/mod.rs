@@ -1,0 +1,495 @@
+//! The page's charts, generic over plotters' `DrawingBackend` (drawn as SVG strings here and
+//! in the page; tested natively with `SVGBackend::with_string`).
+//!
+//! On wasm, plotters measures text through the DOM, so these run on the page's main thread; the
+//! worker computes, and hands long series over already decimated ([`decimate`]).
+//! Colours are the Okabe–Ito palette, which colour-blind readers can tell apart.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::allan::AllanCurve;
+use crate::error::{Error, Result};
+
+/// Okabe–Ito: black, blue, vermillion, bluish green, reddish purple, orange, sky blue.
+pub const PALETTE: [RGBColor; 7] = [
+    RGBColor(0, 0, 0),
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(230, 159, 0),
+    RGBColor(86, 180, 233),
+];
+
+const FONT: &str = "sans-serif";
+
+fn plot_error<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> Error {
+    Error::InvalidInput {
+        what: "plot",
+        message: e.to_string(),
+    }
+}
+
+/// `x` reduced to the minimum and maximum of each of `columns` equal runs, in order of
+/// occurrence (so a line through them shows every excursion): at most `2·columns` values,
+/// with their sample indices.
+pub fn decimate(x: &[f64], columns: usize) -> (Vec<f64>, Vec<f64>) {
+    let columns = columns.max(1);
+    if x.len() <= 2 * columns {
+        return ((0..x.len()).map(|i| i as f64).collect(), x.to_vec());
+    }
+    let (mut index, mut value) = (Vec::new(), Vec::new());
+    for c in 0..columns {
+        let (start, end) = (c * x.len() / columns, (c + 1) * x.len() / columns);
+        let run = &x[start..end];
+        let (mut lo, mut hi) = (0, 0);
+        for (i, v) in run.iter().enumerate() {
+            if *v < run[lo] {
+                lo = i;
+            }
+            if *v > run[hi] {
+                hi = i;
+            }
+        }
+        for i in if lo <= hi { [lo, hi] } else { [hi, lo] } {
+            index.push((start + i) as f64);
+            value.push(run[i]);
+        }
+    }
+    (index, value)
+}
+
+/// A named line of a time plot: x in seconds, y in the signal's unit.
+pub struct Line<'a> {
+    /// Legend text.
+    pub name: &'a str,
+    /// Abscissae.
+    pub x: &'a [f64],
+    /// Ordinates.
+    pub y: &'a [f64],
+}
+
+fn finite_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    if hi - lo <= f64::EPSILON * hi.abs().max(1.0) {
+        return (lo - 0.5, hi + 0.5);
+    }
+    let pad = 0.04 * (hi - lo);
+    (lo - pad, hi + pad)
+}
+
+/// Overlaid time series.
+///
+/// # Errors
+/// What the backend reports.
+pub fn draw_lines<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    lines: &[Line],
+    x_label: &str,
+    y_label: &str,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(plot_error)?;
+    let (x0, x1) = finite_range(lines.iter().flat_map(|l| l.x.iter().copied()));
+    let (y0, y1) = finite_range(lines.iter().flat_map(|l| l.y.iter().copied()));
+    let mut chart = ChartBuilder::on(root)
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(64)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(plot_error)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .label_style((FONT, 13))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(plot_error)?;
+    for (k, line) in lines.iter().enumerate() {
+        let color = PALETTE[k % PALETTE.len()];
+        chart
+            .draw_series(LineSeries::new(
+                line.x.iter().zip(line.y).map(|(a, b)| (*a, *b)),
+                color.stroke_width(1),
+            ))
+            .map_err(plot_error)?
+            .label(line.name)
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+            });
+    }
+    if lines.len() > 1 {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(200, 200, 200))
+            .label_font((FONT, 13))
+            .draw()
+            .map_err(plot_error)?;
+    }
+    root.present().map_err(plot_error)
+}
+
+/// A correlogram: stems at lags 1…, the ±band as dashed lines.
+///
+/// # Errors
+/// What the backend reports.
+pub fn draw_correlogram<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    values: &[f64],
+    band: &[f64],
+    y_label: &str,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(plot_error)?;
+    let lags = values.len().saturating_sub(1).max(1);
+    let top = values[1.min(values.len())..]
+        .iter()
+        .chain(band)
+        .fold(0.1f64, |m, v| m.max(v.abs()))
+        * 1.1;
+    let mut chart = ChartBuilder::on(root)
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(52)
+        .build_cartesian_2d(0.0..lags as f64 + 0.5, -top..top)
+        .map_err(plot_error)?;
+    chart
+        .configure_mesh()
+        .x_desc("lag")
+        .y_desc(y_label)
+        .label_style((FONT, 13))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(plot_error)?;
+    let blue = PALETTE[1];
+    chart
+        .draw_series((1..values.len()).map(|k| {
+            PathElement::new(
+                vec![(k as f64, 0.0), (k as f64, values[k])],
+                blue.stroke_width(2),
+            )
+        }))
+        .map_err(plot_error)?;
+    chart
+        .draw_series(
+            (1..values.len()).map(|k| Circle::new((k as f64, values[k]), 3, blue.filled())),
+        )
+        .map_err(plot_error)?;
+    let band_line = |sign: f64| {
+        LineSeries::new(
+            (1..band.len()).map(move |k| (k as f64, sign * band[k])),
+            PALETTE[2].stroke_width(1),
+        )
+    };
+    chart.draw_series(band_line(1.0)).map_err(plot_error)?;
+    chart.draw_series(band_line(-1.0)).map_err(plot_error)?;
+    root.present().map_err(plot_error)
+}
+
+/// A named Allan curve, with the fitted model's deviation if any.
+pub struct AllanLine<'a> {
+    /// Legend text.
+    pub name: &'a str,
+    /// The curve (its `low`/`high` drawn as error bars when present).
+    pub curve: &'a AllanCurve,
+    /// The model's deviation at each τ.
+    pub fitted: Option<&'a [f64]>,
+}
+
+/// Log–log Allan deviations with their intervals and fitted models (dashed).
+///
+/// # Errors
+/// What the backend reports.
+pub fn draw_allan<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    lines: &[AllanLine],
+    unit: &str,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(plot_error)?;
+    let positive = |v: &f64| v.is_finite() && *v > 0.0;
+    let taus = lines.iter().flat_map(|l| l.curve.tau.iter().copied());
+    let (t0, t1) = taus
+        .filter(positive)
+        .fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
+    let devs = lines.iter().flat_map(|l| {
+        l.curve
+            .dev
+            .iter()
+            .chain(&l.curve.low)
+            .chain(&l.curve.high)
+            .copied()
+    });
+    let (d0, d1) = devs
+        .filter(positive)
+        .fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
+    let (t0, t1, d0, d1) = if t0.is_finite() && d0.is_finite() {
+        (t0 / 1.3, t1 * 1.3, d0 / 1.5, d1 * 1.5)
+    } else {
+        (0.1, 10.0, 0.1, 10.0)
+    };
+    let mut chart = ChartBuilder::on(root)
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(72)
+        .build_cartesian_2d((t0..t1).log_scale(), (d0..d1).log_scale())
+        .map_err(plot_error)?;
+    chart
+        .configure_mesh()
+        .x_desc("τ (s)")
+        .y_desc(format!("Allan deviation ({unit})"))
+        .label_style((FONT, 13))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(plot_error)?;
+    for (k, line) in lines.iter().enumerate() {
+        let color = PALETTE[k % PALETTE.len()];
+        let c = line.curve;
+        let points: Vec<(f64, f64)> = c
+            .tau
+            .iter()
+            .zip(&c.dev)
+            .filter(|(t, d)| positive(t) && positive(d))
+            .map(|(t, d)| (*t, *d))
+            .collect();
+        chart
+            .draw_series(LineSeries::new(points.clone(), color.stroke_width(2)))
+            .map_err(plot_error)?
+            .label(line.name)
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+            });
+        chart
+            .draw_series(points.iter().map(|p| Circle::new(*p, 2, color.filled())))
+            .map_err(plot_error)?;
+        if c.low.len() == c.tau.len() {
+            chart
+                .draw_series(
+                    (0..c.tau.len())
+                        .filter(|&i| positive(&c.low[i]) && positive(&c.high[i]))
+                        .map(|i| {
+                            ErrorBar::new_vertical(
+                                c.tau[i],
+                                c.low[i],
+                                c.dev[i],
+                                c.high[i],
+                                color.stroke_width(1),
+                                6,
+                            )
+                        }),
+                )
+                .map_err(plot_error)?;
+        }
+        if let Some(fitted) = line.fitted {
+            let dashed: Vec<(f64, f64)> = c
+                .tau
+                .iter()
+                .zip(fitted)
+                .filter(|(t, d)| positive(t) && positive(d))
+                .map(|(t, d)| (*t, *d))
+                .collect();
+            chart
+                .draw_series(DashedLineSeries::new(
+                    dashed,
+                    6,
+                    4,
+                    color.mix(0.8).stroke_width(1),
+                ))
+                .map_err(plot_error)?;
+        }
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(200, 200, 200))
+        .label_font((FONT, 13))
+        .draw()
+        .map_err(plot_error)?;
+    root.present().map_err(plot_error)
+}
+
+/// The criterion over the (p, q) grid as a heat map (lighter: lower), the chosen cell outlined.
+///
+/// # Errors
+/// What the backend reports.
+pub fn draw_grid<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    values: &[Vec<Option<f64>>],
+    chosen: (usize, usize),
+    criterion: &str,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(plot_error)?;
+    let rows = values.len().max(1);
+    let cols = values.first().map_or(1, Vec::len).max(1);
+    let finite: Vec<f64> = values
+        .iter()
+        .flatten()
+        .flatten()
+        .copied()
+        .filter(|v| v.is_finite())
+        .collect();
+    let (lo, hi) = finite
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(*v), b.max(*v))
+        });
+    let mut chart = ChartBuilder::on(root)
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(40)
+        .build_cartesian_2d(-0.5..cols as f64 - 0.5, -0.5..rows as f64 - 0.5)
+        .map_err(plot_error)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_labels(cols)
+        .y_labels(rows)
+        .x_label_formatter(&|v| format!("{:.0}", v))
+        .y_label_formatter(&|v| format!("{:.0}", v))
+        .x_desc("q (MA order)")
+        .y_desc("p (AR order)")
+        .label_style((FONT, 13))
+        .draw()
+        .map_err(plot_error)?;
+    for (p, row) in values.iter().enumerate() {
+        for (q, v) in row.iter().enumerate() {
+            let (x, y) = (q as f64, p as f64);
+            let fill = match v {
+                Some(v) if hi > lo => {
+                    // Blue (high) to light yellow (low): the best cells stand out.
+                    let t = ((v - lo) / (hi - lo)).clamp(0.0, 1.0).sqrt();
+                    let mix = |a: u8, b: u8| (a as f64 + (b as f64 - a as f64) * t) as u8;
+                    RGBColor(mix(255, 0), mix(247, 114), mix(188, 178))
+                }
+                Some(_) => RGBColor(255, 247, 188),
+                None => RGBColor(220, 220, 220),
+            };
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(x - 0.5, y - 0.5), (x + 0.5, y + 0.5)],
+                    fill.filled(),
+                )))
+                .map_err(plot_error)?;
+            let text = v.map_or("failed".to_string(), |v| format!("{v:.1}"));
+            let dark = matches!(fill, RGBColor(r, _, _) if r < 110);
+            let style = TextStyle::from((FONT, 12).into_font())
+                .color(if dark { &WHITE } else { &BLACK })
+                .pos(plotters::style::text_anchor::Pos::new(
+                    plotters::style::text_anchor::HPos::Center,
+                    plotters::style::text_anchor::VPos::Center,
+                ));
+            chart
+                .draw_series(std::iter::once(Text::new(text, (x, y), style)))
+                .map_err(plot_error)?;
+        }
+    }
+    let (cp, cq) = (chosen.0 as f64, chosen.1 as f64);
+    chart
+        .draw_series(std::iter::once(Rectangle::new(
+            [(cq - 0.48, cp - 0.48), (cq + 0.48, cp + 0.48)],
+            PALETTE[2].stroke_width(3),
+        )))
+        .map_err(plot_error)?;
+    let _ = criterion;
+    root.present().map_err(plot_error)
+}
+
+/// Runs `draw` on an SVG of `width × height` and returns the SVG text.
+///
+/// # Errors
+/// What `draw` reports.
+pub fn svg(
+    width: u32,
+    height: u32,
+    draw: impl FnOnce(&DrawingArea<SVGBackend, Shift>) -> Result<()>,
+) -> Result<String> {
+    let mut text = String::new();
+    {
+        let root = SVGBackend::with_string(&mut text, (width, height)).into_drawing_area();
+        draw(&root)?;
+    }
+    Ok(text)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::allan::{allan_deviation, AllanOptions};
+
+    #[test]
+    fn decimation_keeps_every_excursion() {
+        let mut x: Vec<f64> = (0..10_000).map(|k| (k as f64 * 0.01).sin()).collect();
+        x[4321] = 50.0;
+        x[8765] = -60.0;
+        let (index, value) = decimate(&x, 100);
+        assert!(value.len() <= 200);
+        assert!(value.contains(&50.0) && value.contains(&-60.0));
+        assert!(index.windows(2).all(|w| w[0] <= w[1]));
+        assert_eq!(decimate(&x[..50], 100).1.len(), 50);
+    }
+
+    #[test]
+    fn charts_render_as_svg() {
+        let y: Vec<f64> = (0..2000).map(|k| (k as f64 * 0.05).sin()).collect();
+        let t: Vec<f64> = (0..2000).map(|k| k as f64 * 0.1).collect();
+        let lines = [
+            Line {
+                name: "signal",
+                x: &t,
+                y: &y,
+            },
+            Line {
+                name: "exact",
+                x: &t,
+                y: &y,
+            },
+        ];
+        let s = svg(640, 300, |root| {
+            draw_lines(root, &lines, "t (s)", "rate (°/h)")
+        })
+        .unwrap();
+        assert!(s.starts_with("<svg") && s.contains("polyline") && s.contains("exact"));
+
+        let c = crate::stats::acf(&y, 20).unwrap();
+        let s = svg(400, 250, |root| {
+            draw_correlogram(root, &c.values, &c.band, "ACF")
+        })
+        .unwrap();
+        assert!(s.contains("<svg"));
+
+        let mut rng = crate::random::Rng::new(1);
+        let w: Vec<f64> = (0..20_000).map(|_| rng.normal()).collect();
+        let curve = allan_deviation(&w, &AllanOptions::new(10.0)).unwrap();
+        let line = AllanLine {
+            name: "white",
+            curve: &curve,
+            fitted: Some(&curve.dev),
+        };
+        let s = svg(640, 400, |root| draw_allan(root, &[line], "°/h")).unwrap();
+        assert!(s.contains("Allan deviation"));
+
+        let grid = vec![vec![Some(10.0), Some(8.0)], vec![Some(7.5), None]];
+        let s = svg(300, 250, |root| draw_grid(root, &grid, (1, 0), "BIC")).unwrap();
+        assert!(s.contains("failed") && s.contains("7.5"));
+    }
+}
