@@ -1,47 +1,69 @@
-// The main thread: takes the user's file, asks the worker to compute, draws what comes back.
+// The main thread: takes the user's record, asks the worker to compute, draws what comes back.
 // The page reports where it is on <body data-state>: idle, working, done, error; when done,
-// window.gyrokit.report holds what is shown and window.gyrokit.settings what produced it.
-
-const worker = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
-const pending = new Map();
-let nextId = 1;
-
-const coreReady = new Promise((resolve, reject) => {
-  worker.addEventListener('message', ({ data }) => {
-    if (data.type === 'ready') resolve();
-    else if (data.type === 'fatal') reject(new Error(data.error));
-  });
-});
-
-worker.addEventListener('message', ({ data }) => {
-  const call = pending.get(data.id);
-  if (!call) return;
-  if (data.progress) {
-    call.onProgress?.(data.progress);
-    return;
-  }
-  pending.delete(data.id);
-  if (data.ok) call.resolve(data.result);
-  else call.reject(new Error(data.error));
-});
-
-worker.addEventListener('error', (event) => {
-  showError(`The computation worker failed: ${event.message ?? 'unknown error'}`);
-});
-
-/** Sends one request to the worker; resolves with its result or rejects with its error. */
-function callWorker(op, args, { transfer = [], onProgress } = {}) {
-  const id = nextId++;
-  return new Promise((resolve, reject) => {
-    pending.set(id, { resolve, reject, onProgress });
-    worker.postMessage({ id, op, args }, transfer);
-  });
-}
+// window.gyrokit.report holds the analyze report shown (with the record's `table` summary) and
+// window.gyrokit.settings the settings that produced it.
+import initCharts, { plotLines, plotCorrelogram, plotAllan, plotGrid, kalibrYaml } from './pkg/gyrokit.js';
 
 const $ = (id) => document.getElementById(id);
 
+// ---- the worker ---------------------------------------------------------------------------
+
+let worker;
+let coreReady;
+const pending = new Map();
+let nextId = 1;
+
+/** Starts (or restarts, after a cancel) the computation worker. */
+function startWorker() {
+  worker?.terminate();
+  for (const call of pending.values()) call.reject(new Error('cancelled'));
+  pending.clear();
+  worker = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
+  coreReady = new Promise((resolve, reject) => {
+    worker.addEventListener('message', ({ data }) => {
+      if (data.type === 'ready') resolve();
+      else if (data.type === 'fatal') reject(new Error(data.error));
+    });
+  });
+  worker.addEventListener('message', ({ data }) => {
+    const call = pending.get(data.id);
+    if (!call) return;
+    if (data.progress) {
+      call.onProgress?.(data.progress);
+      return;
+    }
+    pending.delete(data.id);
+    if (data.ok) call.resolve(data.result);
+    else call.reject(new Error(data.error));
+  });
+  worker.addEventListener('error', (event) => {
+    showError(`The computation worker failed: ${event.message ?? 'unknown error'}`);
+  });
+  return coreReady;
+}
+
+/** Sends one request to the worker; resolves with its result or rejects with its error. */
+function callWorker(op, args, { onProgress } = {}) {
+  const id = nextId++;
+  return new Promise((resolve, reject) => {
+    pending.set(id, { resolve, reject, onProgress });
+    worker.postMessage({ id, op, args });
+  });
+}
+
+// ---- state --------------------------------------------------------------------------------
+
+/** What is loaded: { kind: 'file', file } or { kind: 'demo', seed, n, rate }. */
+let source = null;
+/** Settings from a share link of a file, applied once a file is loaded. */
+let pendingLinked = null;
+let table = null;
+let shown = null; // { report, plots, settings, column }
+const charts = {}; // id → SVG text of the last drawing
+
 function setState(state) {
   document.body.dataset.state = state;
+  $('cancel').hidden = state !== 'working';
 }
 
 function showStatus(text) {
@@ -55,67 +77,302 @@ function showError(text) {
   setState('error');
 }
 
-/** Reads a File (or Blob with a name) and shows the statistics of its columns. */
+function showProgress(fraction, text) {
+  $('progress').hidden = false;
+  $('progress').value = Math.round(100 * fraction);
+  showStatus(text);
+}
+
+// ---- loading ------------------------------------------------------------------------------
+
+/** Loads a CSV File (or a report .json) and analyses it with the current settings. */
 async function loadFile(file) {
+  if (/\.json$/i.test(file.name)) return importReport(file);
+  await loadSource({ kind: 'file', file }, `Reading ${file.name} (${formatBytes(file.size)})…`);
+}
+
+async function loadDemo(seed, settings) {
+  const rate = 100;
+  await loadSource({ kind: 'demo', seed, n: 100_000, rate }, `Simulating the demo record (seed ${seed})…`, settings);
+}
+
+async function loadSource(next, message, presetSettings) {
   setState('working');
   $('error').hidden = true;
-  showStatus(`Reading ${file.name} (${formatBytes(file.size)})…`);
+  showStatus(message);
+  const name = next.kind === 'file' ? next.file.name : `demo record (seed ${next.seed})`;
   try {
     await coreReady;
-    const settings = { source: { name: file.name, bytes: file.size }, csv: {} };
-    const onProgress = ({ done, total }) => {
-      const percent = total > 0 ? Math.round((100 * done) / total) : 100;
-      showStatus(`Reading ${file.name}: ${percent} % of ${formatBytes(total)}…`);
-      $('progress').value = percent;
-    };
-    $('progress').hidden = false;
-    $('progress').value = 0;
-    const table = await callWorker('load', { file, options: settings.csv }, { onProgress })
-      .finally(() => {
-        $('progress').hidden = true;
-      });
-    const report = { table };
-    render(report, settings);
-    window.gyrokit.report = report;
-    window.gyrokit.settings = settings;
-    showStatus(`${file.name}: ${table.rows} rows, ${table.columns.length} columns.`);
-    setState('done');
+    const onProgress = ({ done, total }) =>
+      showProgress(total > 0 ? done / total : 1, `Reading ${name}: ${Math.round((100 * done) / total)} % of ${formatBytes(total)}…`);
+    const loaded = next.kind === 'file'
+      ? await callWorker('load', { file: next.file, options: {} }, { onProgress })
+      : await callWorker('demo', { seed: next.seed, n: next.n, rate: next.rate });
+    source = next;
+    table = loaded;
+    renderTable(table, name);
+    fillSettings(table, presetSettings ?? pendingLinked ?? undefined);
+    pendingLinked = null;
   } catch (error) {
     // What was shown before stays shown; only the message and the state change.
-    showStatus(`${file.name} could not be read.`);
-    showError(`${file.name}: ${error.message}`);
+    $('progress').hidden = true;
+    if (error.message === 'cancelled') return;
+    showStatus(`${name} could not be read.`);
+    showError(`${name}: ${error.message}`);
+    return;
+  }
+  await runAnalysis();
+}
+
+// ---- settings -----------------------------------------------------------------------------
+
+function numericColumns(t) {
+  return t.columns.filter((c) => c !== t.timeColumn);
+}
+
+function fillSettings(t, preset) {
+  const select = $('s-column');
+  select.replaceChildren(...numericColumns(t).map((c) => element('option', { value: c }, c)));
+  const s = preset ?? {};
+  if (s.column && numericColumns(t).includes(s.column)) select.value = s.column;
+  $('s-rate').value = String(s.rate ?? t.sampleRate ?? 1);
+  const unitGuess = /rad\/s/i.test(select.value) ? 'rad/s' : /deg\/s|°\/s|dps/i.test(select.value) ? 'deg/s' : 'deg/h';
+  $('s-unit').value = s.rateUnit ?? unitGuess;
+  if (s.difference != null) $('s-difference').value = String(s.difference);
+  $('s-order').value = s.p != null ? 'fixed' : 'auto';
+  if (s.p != null) $('s-p').value = String(s.p);
+  if (s.q != null) $('s-q').value = String(s.q);
+  if (s.criterion) $('s-criterion').value = s.criterion;
+  if (s.method) $('s-method').value = s.method;
+  $('s-longar').value = s.longArOrder ?? '';
+  if (s.rho != null) $('s-rho').value = String(s.rho);
+  $('s-r').value = s.r ?? '';
+  syncOrderInputs();
+}
+
+function syncOrderInputs() {
+  const fixed = $('s-order').value === 'fixed';
+  $('s-p').disabled = !fixed;
+  $('s-q').disabled = !fixed;
+  $('s-criterion').disabled = fixed;
+}
+
+/** The settings of the form: the column, and the `analyze` settings. */
+function readSettings() {
+  const number = (id) => ($(id).value === '' ? null : Number($(id).value));
+  const settings = {
+    rate: number('s-rate'),
+    rateUnit: $('s-unit').value,
+    difference: number('s-difference') ?? 1,
+    criterion: $('s-criterion').value,
+    method: $('s-method').value,
+    rho: number('s-rho') ?? 0.5,
+  };
+  if ($('s-order').value === 'fixed') {
+    settings.p = number('s-p');
+    settings.q = number('s-q');
+  }
+  if (number('s-longar') != null) settings.longArOrder = number('s-longar');
+  if (number('s-r') != null) settings.r = number('s-r');
+  return { column: $('s-column').value, settings };
+}
+
+// ---- analysis -----------------------------------------------------------------------------
+
+async function runAnalysis() {
+  const { column, settings } = readSettings();
+  setState('working');
+  $('error').hidden = true;
+  const stages = { prepare: 'preparing', identify: 'identifying the model', estimate: 'estimating',
+    filter: 'filtering', compare: 'computing the Allan deviations', done: 'drawing' };
+  showProgress(0, `Analysing “${column}”…`);
+  try {
+    const { report, plots } = await callWorker('analyze', { column, settings }, {
+      onProgress: ({ stage, fraction }) => showProgress(fraction, `Analysing “${column}”: ${stages[stage] ?? stage}…`),
+    });
+    await chartsReady;
+    render(report, plots);
+    shown = { report, plots, settings, column };
+    const full = { ...settings, column, source: describeSource() };
+    window.gyrokit.report = { ...report, table, column };
+    window.gyrokit.settings = full;
+    updateShareLink(full);
+    $('progress').hidden = true;
+    showStatus(`“${column}”: ${report.raw.n} samples analysed; ARMA(${report.fit.p}, ${report.fit.q}).`);
+    setState('done');
+  } catch (error) {
+    $('progress').hidden = true;
+    if (error.message === 'cancelled') return;
+    showStatus(`The analysis of “${column}” stopped.`);
+    showError(`Analysis of “${column}”: ${error.message}`);
   }
 }
 
-function render(report, settings) {
-  const { table } = report;
-  const rate = table.sampleRate == null ? 'not detected' : `${formatNumber(table.sampleRate)} Hz`;
-  const time = table.timeColumn == null ? 'none' : `“${table.timeColumn}”`;
-  $('table-meta').textContent =
-    `${settings.source.name}: ${table.rows} rows · time column ${time} · sample rate ${rate}`;
+function describeSource() {
+  if (!source) return null;
+  return source.kind === 'demo'
+    ? { kind: 'demo', seed: source.seed, n: source.n, rate: source.rate }
+    : { kind: 'file', name: source.file.name, bytes: source.file.size };
+}
 
-  const warnings = $('warnings');
-  warnings.replaceChildren(...table.warnings.map((text) => element('li', {}, text)));
+// ---- drawing ------------------------------------------------------------------------------
 
+const chartsReady = initCharts();
+
+function renderTable(t, name) {
+  const rate = t.sampleRate == null ? 'not detected' : `${formatNumber(t.sampleRate)} Hz`;
+  const time = t.timeColumn == null ? 'none' : `“${t.timeColumn}”`;
+  $('table-meta').textContent = `${name}: ${t.rows} rows · time column ${time} · sample rate ${rate}`;
+  $('warnings').replaceChildren(...t.warnings.map((text) => element('li', {}, text)));
   const fields = ['n', 'mean', 'variance', 'std', 'min', 'max', 'skewness', 'kurtosis'];
-  const rows = table.columns.map((name, i) => {
-    const stats = table.stats[i];
-    const label = name === table.timeColumn ? `${name} (time)` : name;
+  const rows = t.columns.map((column, i) => {
+    const stats = t.stats[i];
+    const label = column === t.timeColumn ? `${column} (time)` : column;
     const cells = fields.map((field) =>
       element('td', { 'data-field': field, 'data-value': String(stats[field]), title: String(stats[field]) },
         field === 'n' ? String(stats.n) : formatNumber(stats[field])));
-    return element('tr', { 'data-column': name }, element('th', { scope: 'row' }, label), ...cells);
+    return element('tr', { 'data-column': column }, element('th', { scope: 'row' }, label), ...cells);
   });
   $('summary').tBodies[0].replaceChildren(...rows);
   $('columns').hidden = false;
 }
 
+const UNIT_TEXT = { 'deg/h': '°/h', 'deg/s': '°/s', 'rad/s': 'rad/s' };
+
+function render(report, plots) {
+  const s = report.settings;
+  const unit = UNIT_TEXT[s.rateUnit] ?? s.rateUnit;
+  const width = Math.min(1100, Math.max(320, document.querySelector('main').clientWidth - 8));
+
+  // Prepare.
+  const t = report.tests;
+  const verdict = (ok, yes, no) => element('span', { class: ok ? 'good' : 'warn' }, ok ? yes : no);
+  $('prepare-body').replaceChildren(
+    tableOf(['', 'n', 'mean', 'variance', 'std', 'skewness', 'kurtosis'], [
+      ['raw record', report.raw], [`after ${s.difference} difference(s), mean removed`, report.prepared],
+    ].map(([name, d]) => [name, String(d.n), formatNumber(d.mean), formatNumber(d.variance), formatNumber(d.std),
+      formatNumber(d.skewness), formatNumber(d.kurtosis)])),
+    tableOf(['test', 'statistic', 'p-value', 'verdict'], [
+      ['ADF (null: unit root)', formatNumber(t.adf.statistic), formatP(t.adf.pValue),
+        verdict(t.adf.pValue < 0.05, 'stationary (unit root rejected)', 'a unit root is not rejected')],
+      ['KPSS (null: stationary)', formatNumber(t.kpss.statistic), formatP(t.kpss.pValue),
+        verdict(t.kpss.pValue > 0.05, 'stationarity not rejected', 'not stationary')],
+      ['Jarque–Bera (null: normal)', formatNumber(t.jarqueBera.statistic), formatP(t.jarqueBera.pValue),
+        verdict(t.jarqueBera.pValue > 0.05, 'normal', 'not normal')],
+      ['Ljung–Box, 10 lags (null: white)', formatNumber(t.ljungBox.statistic), formatP(t.ljungBox.pValue),
+        verdict(t.ljungBox.pValue < 0.05, 'correlated: a model is worth fitting', 'white')],
+    ]),
+  );
+
+  // Identify.
+  const half = Math.max(300, Math.floor((width - 24) / 3));
+  draw('acf-plot', plotCorrelogram(Float64Array.from(report.acf.values), Float64Array.from(report.acf.band),
+    { width: half, height: 240, yLabel: 'ACF' }), 'ACF of the prepared series');
+  draw('pacf-plot', plotCorrelogram(Float64Array.from(report.pacf.values), Float64Array.from(report.pacf.band),
+    { width: half, height: 240, yLabel: 'PACF' }), 'PACF of the prepared series');
+  if (report.grid) {
+    const criterion = s.criterion.toUpperCase();
+    draw('grid-plot', plotGrid(report.grid[s.criterion], Uint32Array.from([report.fit.p, report.fit.q]),
+      { width: half, height: 240, criterion }), `${criterion} over (p, q); outlined: ARMA(${report.fit.p}, ${report.fit.q})`);
+  } else {
+    $('grid-plot').replaceChildren(element('figcaption', {}, `Order fixed at ARMA(${report.fit.p}, ${report.fit.q}).`));
+  }
+
+  // Estimate.
+  const f = report.fit;
+  const se = f.stdErrors ?? [];
+  const names = [...f.ar.map((_, i) => `φ${sub(i + 1)}`), ...f.ma.map((_, i) => `θ${sub(i + 1)}`), 'σ²'];
+  const values = [...f.ar, ...f.ma, f.sigma2];
+  $('estimate-body').replaceChildren(
+    element('p', { class: 'meta' }, `ARMA(${f.p}, ${f.q}) by ${f.method}, on ${f.samples} samples; `
+      + `log-likelihood ${formatNumber(f.logLikelihood)}, AIC ${formatNumber(f.aic)}, BIC ${formatNumber(f.bic)}`
+      + (f.converged ? '' : ` — did not converge: ${f.message ?? ''}`)),
+    tableOf(['parameter', 'estimate', 'standard error'],
+      names.map((n, i) => [n, formatNumber(values[i]), se[i] == null ? '—' : formatNumber(se[i])])),
+    tableOf(['residual test', 'statistic', 'p-value', 'verdict'], [
+      ['Ljung–Box (null: white)', formatNumber(f.residualLjungBox.statistic), formatP(f.residualLjungBox.pValue),
+        verdict(f.residualLjungBox.pValue > 0.05, 'white: the model took up the correlation', 'still correlated')],
+      ['Jarque–Bera (null: normal)', formatNumber(f.residualJarqueBera.statistic), formatP(f.residualJarqueBera.pValue),
+        verdict(f.residualJarqueBera.pValue > 0.05, 'normal', 'not normal')],
+    ]),
+  );
+
+  // Filter.
+  const dt = 1 / s.rate;
+  const lines = [{ name: 'signal', x: plots.signal.index.map((i) => (i + s.difference) * dt), y: plots.signal.value },
+    ...plots.filters.filter((p) => p.value.length > 0)
+      .map((p) => ({ name: p.method, x: p.index.map((i) => (i + s.difference) * dt), y: p.value }))];
+  draw('filter-plot', plotLines(lines, { width, height: 320, xLabel: 't (s)', yLabel: `${unit} (differenced)` }),
+    'The prepared signal and the filter outputs (min and max per pixel column)');
+  const notes = report.filters.filter((x) => x.note).map((x) => element('li', {}, `${x.method}: ${x.note}`));
+  $('filter-body').replaceChildren(
+    element('p', { class: 'meta' }, `Measurement-noise variance R = ${formatNumber(report.r)} (${unit})²`
+      + (s.r == null ? `, from eq. (27) with r = ${s.rFraction}` : '') + `; adaptive ρ = ${s.rho}.`),
+    tableOf(['Table 1', 'mean', 'variance'], report.table1.map((r) => [r.signal, formatNumber(r.mean), formatNumber(r.variance)])),
+    element('ul', { class: 'warnings' }, ...notes),
+  );
+
+  // Allan.
+  const curves = report.allan.map((a) => ({ name: a.signal, curve: a.curve, fitted: a.model?.fitted ?? null }));
+  draw('allan-plot', plotAllan(curves, { width, height: 420, unit }),
+    'Allan deviation with 68 % intervals; dashed: the fitted model');
+  const terms = [['quantization', 'Q'], ['angleRandomWalk', 'N'], ['biasInstability', 'B'],
+    ['rateRandomWalk', 'K'], ['rateRamp', 'R']];
+  const unitOf = (a, key) => a.converted?.[key]?.unit ?? '';
+  const header = ['Table 2', ...terms.map(([key, symbol]) => {
+    const any = report.allan.find((a) => a.converted?.[key]);
+    return `${symbol} ${any ? `(${unitOf(any, key)})` : ''}`;
+  })];
+  const rows = report.allan.map((a) => [a.signal === 'raw' ? 'raw record (the sensor)' : a.signal,
+    ...terms.map(([key]) => {
+      const c = a.converted?.[key];
+      if (!c) return a.note ? 'no fit' : '—';
+      return `${formatNumber(c.value)} [${formatNumber(c.low)}, ${formatNumber(c.high)}]`;
+    })]);
+  const change = report.allan.filter((a) => a.signal !== 'raw' && a.signal !== 'signal').map((a) => {
+    const sig = report.allan.find((b) => b.signal === 'signal');
+    const parts = terms.map(([key, symbol]) => {
+      const before = sig?.converted?.[key]?.value;
+      const after = a.converted?.[key]?.value;
+      return before && after ? `${symbol} ${((100 * (after - before)) / before).toFixed(1)} %` : null;
+    }).filter(Boolean);
+    return `${a.signal}: ${parts.join(', ') || '—'}`;
+  });
+  $('allan-body').replaceChildren(
+    tableOf(header, rows),
+    element('p', { class: 'meta' }, `Rate of change against the signal (the paper's Table 2): ${change.join('; ')}.`),
+  );
+
+  for (const id of ['prepare', 'identify', 'estimate', 'filter', 'allan', 'share']) $(id).hidden = false;
+}
+
+const chartUrls = {};
+
+/** Shows a chart as an image of its SVG (an <img>, so the page's style policy need not allow
+ * the SVG's inline styles). */
+function draw(id, svg, caption) {
+  charts[id] = svg;
+  if (chartUrls[id]) URL.revokeObjectURL(chartUrls[id]);
+  chartUrls[id] = URL.createObjectURL(new Blob([svg], { type: 'image/svg+xml' }));
+  const image = element('img', { class: 'chart', src: chartUrls[id], alt: caption });
+  $(id).replaceChildren(image, element('figcaption', {}, caption));
+}
+
+function tableOf(header, rows) {
+  const head = element('thead', {}, element('tr', {}, ...header.map((h) => element('th', { scope: 'col' }, h))));
+  const body = element('tbody', {}, ...rows.map((r) => element('tr', {},
+    ...r.map((cell, i) => (i === 0 ? element('th', { scope: 'row' }, cell) : element('td', {}, cell))))));
+  return element('div', { class: 'table-scroll' }, element('table', {}, head, body));
+}
+
 function element(tag, attributes, ...children) {
   const node = document.createElement(tag);
   for (const [key, value] of Object.entries(attributes)) node.setAttribute(key, value);
-  node.append(...children);
+  node.append(...children.filter((c) => c != null));
   return node;
 }
+
+const sub = (k) => String(k).replace(/\d/g, (d) => '₀₁₂₃₄₅₆₇₈₉'[d]);
 
 /** Seven significant digits, exponent form outside 1e-3…1e7; a dash for NaN (e.g. the
  * skewness of a constant column). */
@@ -127,11 +384,112 @@ function formatNumber(value) {
   return String(Number(value.toPrecision(7)));
 }
 
+function formatP(p) {
+  if (!Number.isFinite(p)) return '—';
+  return p < 1e-4 ? '< 0.0001' : p.toFixed(4);
+}
+
 function formatBytes(n) {
   if (n < 1024) return `${n} B`;
   if (n < 1024 ** 2) return `${(n / 1024).toFixed(1)} KiB`;
   return `${(n / 1024 ** 2).toFixed(1)} MiB`;
 }
+
+// ---- export and share ---------------------------------------------------------------------
+
+function download(name, type, content) {
+  const url = URL.createObjectURL(new Blob([content], { type }));
+  const a = element('a', { href: url, download: name });
+  document.body.append(a);
+  a.click();
+  a.remove();
+  setTimeout(() => URL.revokeObjectURL(url), 1000);
+}
+
+function baseName() {
+  return (shown?.column ?? 'gyro').replace(/[^\w.-]+/g, '_');
+}
+
+async function svgToPng(svg) {
+  const image = new Image();
+  const url = URL.createObjectURL(new Blob([svg], { type: 'image/svg+xml' }));
+  try {
+    image.src = url;
+    await image.decode();
+    const canvas = element('canvas', { width: String(image.width * 2), height: String(image.height * 2) });
+    const context = canvas.getContext('2d');
+    context.scale(2, 2);
+    context.fillStyle = '#fff';
+    context.fillRect(0, 0, image.width, image.height);
+    context.drawImage(image, 0, 0);
+    return await new Promise((resolve) => canvas.toBlob(resolve, 'image/png'));
+  } finally {
+    URL.revokeObjectURL(url);
+  }
+}
+
+function updateShareLink(full) {
+  const state = { ...full };
+  const hash = `#${encodeURIComponent(JSON.stringify(state))}`;
+  $('share-link').href = hash;
+  $('share-link').textContent = `${location.href.split('#')[0]}${hash.length > 80 ? `${hash.slice(0, 77)}…` : hash}`;
+  history.replaceState(null, '', hash);
+}
+
+async function importReport(file) {
+  setState('working');
+  try {
+    const saved = JSON.parse(await file.text());
+    if (!saved?.report?.settings || !saved.plots) throw new Error('not a gyrokit report (no settings or plots)');
+    await chartsReady;
+    table = saved.report.table ?? table;
+    if (table) renderTable(table, `${file.name} (a saved report)`);
+    render(saved.report, saved.plots);
+    shown = { report: saved.report, plots: saved.plots, settings: saved.settings, column: saved.report.column };
+    window.gyrokit.report = saved.report;
+    window.gyrokit.settings = saved.settings;
+    showStatus(`${file.name}: a saved report, shown as it was.`);
+    setState('done');
+  } catch (error) {
+    showError(`${file.name}: ${error.message}`);
+  }
+}
+
+$('x-json').addEventListener('click', () => {
+  const report = window.gyrokit.report;
+  download(`${baseName()}-report.json`, 'application/json',
+    JSON.stringify({ gyrokit: 1, settings: window.gyrokit.settings, report, plots: shown.plots }));
+});
+$('x-csv').addEventListener('click', async () => {
+  download(`${baseName()}-filtered.csv`, 'text/csv', await callWorker('exportCsv', {}));
+});
+$('x-svg').addEventListener('click', () => {
+  for (const [id, svg] of Object.entries(charts)) download(`${baseName()}-${id}.svg`, 'image/svg+xml', svg);
+});
+$('x-png').addEventListener('click', async () => {
+  for (const [id, svg] of Object.entries(charts)) download(`${baseName()}-${id}.png`, 'image/png', await svgToPng(svg));
+});
+$('x-kalibr').addEventListener('click', () => {
+  const raw = window.gyrokit.report.allan.find((a) => a.signal === 'raw');
+  const box = $('kalibr');
+  try {
+    box.textContent = kalibrYaml(raw.model, { rateUnit: shown.report.settings.rateUnit, rate: shown.report.settings.rate });
+  } catch (error) {
+    box.textContent = `# ${error.message}`;
+  }
+  box.hidden = false;
+  download(`${baseName()}-imu.yaml`, 'text/yaml', box.textContent);
+});
+$('x-link').addEventListener('click', async () => {
+  try {
+    await navigator.clipboard.writeText($('share-link').href);
+    showStatus('The share link is on the clipboard.');
+  } catch {
+    showStatus('Copy the share link below.');
+  }
+});
+
+// ---- wiring -------------------------------------------------------------------------------
 
 window.gyrokit = {
   report: null,
@@ -145,6 +503,33 @@ $('file').addEventListener('change', (event) => {
   // Cleared so that choosing the same file again (after editing it, say) loads it again.
   event.target.value = '';
   if (file) loadFile(file);
+});
+$('demo').addEventListener('click', () => loadDemo(Number($('demo-seed').value) || 0));
+$('settings').addEventListener('submit', (event) => {
+  event.preventDefault();
+  if (table) runAnalysis();
+});
+$('s-order').addEventListener('change', syncOrderInputs);
+$('paper-order').addEventListener('click', () => {
+  $('s-order').value = 'fixed';
+  $('s-p').value = '3';
+  $('s-q').value = '1';
+  syncOrderInputs();
+  if (table) runAnalysis();
+});
+$('cancel').addEventListener('click', async () => {
+  // A wasm call cannot be interrupted: the worker is replaced, and the record loaded again.
+  const previous = source;
+  startWorker();
+  $('progress').hidden = true;
+  showStatus('Cancelled.');
+  setState(shown ? 'done' : 'idle');
+  if (previous) {
+    await coreReady;
+    table = previous.kind === 'file'
+      ? await callWorker('load', { file: previous.file, options: {} })
+      : await callWorker('demo', { seed: previous.seed, n: previous.n, rate: previous.rate });
+  }
 });
 
 const drop = $('drop');
@@ -166,9 +551,28 @@ drop.addEventListener('drop', (event) => {
 window.addEventListener('dragover', (event) => event.preventDefault());
 window.addEventListener('drop', (event) => event.preventDefault());
 
-coreReady.then(
+/** The settings in the URL hash, if any. */
+function linkedSettings() {
+  if (location.hash.length < 2) return null;
+  try {
+    return JSON.parse(decodeURIComponent(location.hash.slice(1)));
+  } catch {
+    return null;
+  }
+}
+
+startWorker().then(
   () => {
-    if (document.body.dataset.state === 'idle') showStatus('Ready: choose or drop a CSV file.');
+    const linked = linkedSettings();
+    if (linked?.source?.kind === 'demo') {
+      $('demo-seed').value = String(linked.source.seed);
+      loadDemo(linked.source.seed, linked);
+    } else if (linked && document.body.dataset.state === 'idle') {
+      showStatus(`Ready: load ${linked.source?.name ?? 'the record'} to reproduce the linked analysis.`);
+      pendingLinked = linked;
+    } else if (document.body.dataset.state === 'idle') {
+      showStatus('Ready: choose or drop a CSV file, or use the demo record.');
+    }
   },
   (error) => showError(error.message),
 );

@@ -122,7 +122,7 @@ test('a CSV chosen in the file input shows its true mean and variance', async ()
 
 test('a bad CSV sets the error state, names the line, and keeps what was shown', async () => {
   const { page, problems } = await openPage();
-  await page.setInputFiles('#file', { name: 'good.csv', mimeType: 'text/csv', buffer: Buffer.from(gyroCsv(20)) });
+  await page.setInputFiles('#file', { name: 'good.csv', mimeType: 'text/csv', buffer: Buffer.from(gyroCsv(500)) });
   await page.waitForSelector('body[data-state="done"]');
 
   const bad = 'time,gx\n0.00,1.5\n0.01,1.7\n0.02,1,7\n';
@@ -140,7 +140,7 @@ test('a bad CSV sets the error state, names the line, and keeps what was shown',
 
   // The table of the good file is still there.
   assert.equal(await page.locator('tr[data-column="Gyro X [deg/h]"]').count(), 1);
-  assert.equal(await page.evaluate(() => window.gyrokit.report.table.rows), 20);
+  assert.equal(await page.evaluate(() => window.gyrokit.report.table.rows), 500);
   await page.screenshot({ path: `${shots}page-error.png`, fullPage: true });
   assert.deepEqual(problems.console, []);
   assert.deepEqual(problems.foreign, []);
