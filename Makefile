@@ -2,6 +2,7 @@
 # so that `make demo` and `make test` work on a fresh machine with nothing installed by hand.
 #   make demo    build www/pkg/ and serve www/ at http://127.0.0.1:$(PORT)/
 #   make build   build www/pkg/ only (wasm-pack --target web, release, wasm-opt)
+#   make dist    dist/gyrokit.html: one self-contained file that works opened from disk
 #   make test    format, lints, native + doc tests, browser tests, end-to-end page test
 #   make bench   gyrokit (wasm under node) against the Python tools, side by side
 SHELL := /bin/bash
@@ -14,7 +15,7 @@ export PATH := $(HOME)/.cargo/bin:$(PATH)
 WASM_BINDGEN_VERSION = $(shell awk '/^name = "wasm-bindgen"$$/ { getline; gsub(/[^0-9.]/, ""); print }' Cargo.lock)
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: demo build test bench tools browser-tools bench-tools clean
+.PHONY: demo build dist test bench tools browser-tools bench-tools clean
 
 BENCH := target/bench
 PYTHON := $(BENCH)/venv/bin/python
@@ -25,13 +26,16 @@ demo: build
 build: tools
 	wasm-pack build --release --target web --out-dir www/pkg
 
+dist: build
+	node tools/dist.mjs
+
 test: tools browser-tools
 	cargo fmt --check
 	cargo clippy --all-targets -- -D warnings
 	cargo clippy --target wasm32-unknown-unknown --all-targets -- -D warnings
 	cargo test
 	CHROMEDRIVER=$(CHROMEDRIVER) wasm-pack test --headless --chrome -- --test web
-	$(MAKE) --no-print-directory build
+	$(MAKE) --no-print-directory dist
 	node --test tests/e2e/
 
 bench: tools bench-tools

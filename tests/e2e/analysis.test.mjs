@@ -1,0 +1,186 @@
+// End-to-end tests of the whole method in headless Chromium: the demo record through every
+// section, a share link reproducing the same numbers, the self-contained dist/gyrokit.html from
+// file://, and a 1e6-row CSV analysed without a main-thread task over 200 ms.
+// Needs www/pkg/ (make build) and dist/gyrokit.html (make dist).
+import { after, before, test } from 'node:test';
+import assert from 'node:assert/strict';
+import { mkdir } from 'node:fs/promises';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+import { startServer } from '../../tools/serve.mjs';
+
+const root = fileURLToPath(new URL('../../www/', import.meta.url));
+const dist = new URL('../../dist/gyrokit.html', import.meta.url).href;
+const shots = fileURLToPath(new URL('../../target/e2e/', import.meta.url));
+const CHROMIUM = process.env.CHROMIUM ?? '/usr/bin/chromium';
+const ARGS = ['--headless', '--no-sandbox', '--disable-gpu', '--no-first-run',
+  '--disable-background-networking', '--disable-component-update', '--disable-sync'];
+const SECTIONS = ['prepare', 'identify', 'estimate', 'filter', 'allan', 'share'];
+
+let server;
+let base;
+let browser;
+
+before(async () => {
+  ({ server, url: base } = await startServer(root, 0));
+  browser = await chromium.launch({ executablePath: CHROMIUM, args: ARGS, headless: true });
+  await mkdir(shots, { recursive: true });
+});
+
+after(async () => {
+  await browser?.close();
+  server?.close();
+});
+
+/** Opens `url`, recording console errors, foreign requests and main-thread long tasks. */
+async function open(url, origin) {
+  const page = await browser.newPage({ viewport: { width: 1200, height: 900 } });
+  const problems = { console: [], foreign: [] };
+  page.on('console', (m) => { if (m.type() === 'error') problems.console.push(m.text()); });
+  page.on('pageerror', (e) => problems.console.push(e.message));
+  page.on('request', (r) => {
+    const u = r.url();
+    if (!u.startsWith(origin) && !u.startsWith('data:') && !u.startsWith('blob:')) problems.foreign.push(u);
+  });
+  await page.addInitScript(() => {
+    window.longTasks = [];
+    new PerformanceObserver((list) => {
+      for (const entry of list.getEntries()) window.longTasks.push({ start: entry.startTime, duration: entry.duration });
+    }).observe({ type: 'longtask', buffered: true });
+  });
+  await page.goto(url);
+  return { page, problems };
+}
+
+const settled = (page, timeout = 120_000) =>
+  page.waitForFunction(() => ['done', 'error'].includes(document.body.dataset.state)
+    && !document.getElementById('status').textContent.startsWith('Loading'), null, { timeout });
+
+/** Every section shown and filled: tables with rows, charts drawn. */
+async function assertFilled(page) {
+  for (const id of SECTIONS) assert.equal(await page.isHidden(`#${id}`), false, `section ${id} hidden`);
+  for (const id of ['acf-plot', 'pacf-plot', 'filter-plot', 'allan-plot']) {
+    const src = await page.getAttribute(`#${id} img`, 'src');
+    assert.ok(src?.startsWith('blob:'), `${id}: no chart`);
+  }
+  const width = await page.evaluate(() => [...document.querySelectorAll('img.chart')].map((i) => i.naturalWidth));
+  assert.ok(width.every((w) => w > 100), `charts rendered: ${width}`);
+  assert.ok(await page.locator('#allan-body tbody tr').count() >= 3);
+  assert.ok(await page.locator('#filter-body tbody tr').count() >= 2);
+}
+
+/** The numbers of a report that a reproduction must give again exactly. */
+const numbers = (r) => ({ fit: r.fit, table1: r.table1, r: r.r,
+  allan: r.allan.map((a) => ({ signal: a.signal, dev: a.curve.dev, model: a.model })) });
+
+test('the demo record goes through every section, and its share link reproduces the numbers', async () => {
+  const { page, problems } = await open(base, base);
+  await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
+  const start = Date.now();
+  await page.click('#demo');
+  await settled(page);
+  assert.equal(await page.getAttribute('body', 'data-state'), 'done', await page.textContent('#error'));
+  console.log(`demo record (1e5 samples): button to done in ${Date.now() - start} ms`);
+  await assertFilled(page);
+  const report = await page.evaluate(() => window.gyrokit.report);
+  // The demo's difference is the paper's ARMA(3, 1): BIC finds it and the fit is close.
+  assert.deepEqual([report.fit.p, report.fit.q], [3, 1]);
+  assert.ok(Math.abs(report.fit.ma[0] + 0.9963) < 0.01, `θ₁ = ${report.fit.ma[0]}`);
+  assert.equal(report.filters.length, 4);
+  assert.ok(report.filters.every((f) => f.note == null));
+  await page.screenshot({ path: `${shots}page-demo.png`, fullPage: true });
+
+  const link = page.url();
+  assert.match(link, /#/);
+  const again = await open(link, base);
+  await settled(again.page);
+  assert.equal(await again.page.getAttribute('body', 'data-state'), 'done');
+  const reproduced = await again.page.evaluate(() => window.gyrokit.report);
+  assert.deepEqual(numbers(reproduced), numbers(report));
+  assert.deepEqual(await again.page.evaluate(() => window.gyrokit.settings),
+    await page.evaluate(() => window.gyrokit.settings));
+
+  // The paper's order, one click away, then a bad setting: the error state keeps the results.
+  await page.click('#paper-order');
+  await settled(page);
+  assert.equal(await page.getAttribute('body', 'data-state'), 'done');
+  assert.equal((await page.evaluate(() => window.gyrokit.report)).grid, null);
+  await page.fill('#s-rate', '0');
+  await page.click('#run');
+  await page.waitForSelector('body[data-state="error"]');
+  assert.match(await page.textContent('#error'), /sample rate must be positive/);
+  await assertFilled(page);
+  for (const p of [page, again.page]) {
+    assert.deepEqual(problems.console, []);
+    assert.deepEqual(problems.foreign, []);
+    await p.close();
+  }
+  assert.deepEqual(again.problems.console, []);
+});
+
+/** A seeded record of `rows` lines: time at 100 Hz and a rate whose difference is ARMA(1,1). */
+function recordCsv(rows) {
+  let state = 987654321;
+  const normal = () => {
+    let u = 0;
+    for (let k = 0; k < 12; k++) {
+      state = (state * 16807) % 2147483647;
+      u += state / 2147483647;
+    }
+    return u - 6;
+  };
+  const lines = ['t,gyro_z [deg/h]'];
+  let x = 500;
+  let e = 0;
+  let d = 0;
+  for (let i = 0; i < rows; i++) {
+    const next = normal();
+    d = 0.5 * d + next - 0.7 * e;
+    e = next;
+    x += d;
+    lines.push(`${(i / 100).toFixed(2)},${x.toPrecision(10)}`);
+  }
+  return `${lines.join('\n')}\n`;
+}
+
+test('dist/gyrokit.html works opened from disk', async () => {
+  const { page, problems } = await open(dist, 'file://');
+  await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
+  await page.setInputFiles('#file', { name: 'record.csv', mimeType: 'text/csv', buffer: Buffer.from(recordCsv(20_000)) });
+  await settled(page);
+  assert.equal(await page.getAttribute('body', 'data-state'), 'done', await page.textContent('#error'));
+  await assertFilled(page);
+  const report = await page.evaluate(() => window.gyrokit.report);
+  assert.equal(report.raw.n, 20_000);
+  assert.equal(report.settings.rate, 100);
+  await page.screenshot({ path: `${shots}dist-file.png` });
+  assert.deepEqual(problems.console, []);
+  assert.deepEqual(problems.foreign, []);
+  await page.close();
+});
+
+test('a 1e6-row record is analysed with no main-thread task over 200 ms', async () => {
+  const { page, problems } = await open(base, base);
+  await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
+  const csv = Buffer.from(recordCsv(1_000_000));
+  // Only what the page does counts, from the input's change event on: handing a 20 MB buffer
+  // to the page is the test harness's own long task.
+  await page.evaluate(() => document.getElementById('file').addEventListener('change', () => {
+    window.changedAt = performance.now();
+  }, { capture: true }));
+  const start = Date.now();
+  await page.setInputFiles('#file', { name: 'big.csv', mimeType: 'text/csv', buffer: csv });
+  await settled(page, 180_000);
+  const elapsed = Date.now() - start;
+  const fromChange = await page.evaluate(() => performance.now() - window.changedAt);
+  assert.equal(await page.getAttribute('body', 'data-state'), 'done', await page.textContent('#error'));
+  const tasks = await page.evaluate(() => window.longTasks.filter((t) => t.start >= window.changedAt));
+  const longest = Math.max(0, ...tasks.map((t) => t.duration));
+  console.log(`1e6 rows (${(csv.length / 1e6).toFixed(1)} MB): file chosen to done in ${fromChange.toFixed(0)} ms `
+    + `(${elapsed} ms with the harness handing the file over); longest main-thread task after that `
+    + `${longest.toFixed(0)} ms (tasks under 50 ms are not reported by the browser)`);
+  assert.ok(longest < 200, `a main-thread task took ${longest} ms`);
+  await assertFilled(page);
+  assert.deepEqual(problems.console, []);
+  await page.close();
+});
