@@ -327,7 +327,8 @@ function render(report, plots) {
     ...terms.map(([key]) => {
       const c = a.converted?.[key];
       if (!c) return a.note ? 'no fit' : '—';
-      return `${formatNumber(c.value)} [${formatNumber(c.low)}, ${formatNumber(c.high)}]`;
+      return element('span', {}, formatNumber(c.value), element('br', {}),
+        element('small', { class: 'interval' }, `${formatNumber(c.low)} … ${formatNumber(c.high)}`));
     })]);
   const change = report.allan.filter((a) => a.signal !== 'raw' && a.signal !== 'signal').map((a) => {
     const sig = report.allan.find((b) => b.signal === 'signal');
