@@ -38,12 +38,14 @@ test: tools browser-tools
 	$(MAKE) --no-print-directory dist
 	node --test tests/e2e/
 
-bench: tools bench-tools
+bench: tools bench-tools browser-tools
 	wasm-pack build --release --target nodejs --out-dir target/pkg-node
 	$(PYTHON) benches/make_inputs.py $(BENCH)/gyro-100mb.csv
 	node benches/csv_read.mjs $(BENCH)/gyro-100mb.csv $(PYTHON) | tee $(BENCH)/csv.txt
 	node benches/arma.mjs $(PYTHON) | tee $(BENCH)/arma.txt
 	node benches/allan.mjs $(PYTHON) | tee $(BENCH)/allan.txt
+	$(MAKE) --no-print-directory build
+	node benches/page.mjs | tee $(BENCH)/page.txt
 
 # The Python reference tools for the benchmarks, in a virtual environment of their own.
 bench-tools:
