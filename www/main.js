@@ -2,7 +2,7 @@
 // The page reports where it is on <body data-state>: idle, working, done, error; when done,
 // window.gyrokit.report holds the analyze report shown (with the record's `table` summary) and
 // window.gyrokit.settings the settings that produced it.
-import initCharts, { plotLines, plotCorrelogram, plotAllan, plotGrid, kalibrYaml } from './pkg/gyrokit.js';
+import initCharts, { plotLines, plotCorrelogram, plotAllan, plotGrid, kalibrYaml, convertNoiseModel } from './pkg/gyrokit.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -316,25 +316,44 @@ function render(report, plots) {
   const curves = report.allan.map((a) => ({ name: a.signal, curve: a.curve, fitted: a.model?.fitted ?? null }));
   draw('allan-plot', plotAllan(curves, { width, height: 420, unit }),
     'Allan deviation with 68 % intervals; dashed: the fitted model');
-  const terms = [['quantization', 'Q'], ['angleRandomWalk', 'N'], ['biasInstability', 'B'],
-    ['rateRandomWalk', 'K'], ['rateRamp', 'R']];
-  const unitOf = (a, key) => a.converted?.[key]?.unit ?? '';
-  const header = ['Table 2', ...terms.map(([key, symbol]) => {
-    const any = report.allan.find((a) => a.converted?.[key]);
-    return `${symbol} ${any ? `(${unitOf(any, key)})` : ''}`;
+  renderTable2(report);
+
+  for (const id of ['prepare', 'identify', 'estimate', 'filter', 'allan', 'share']) $(id).hidden = false;
+}
+
+const TERMS = [['quantization', 'Q'], ['angleRandomWalk', 'N'], ['biasInstability', 'B'],
+  ['rateRandomWalk', 'K'], ['rateRamp', 'R']];
+
+/** The coefficients of one Allan result in the units chosen above Table 2. */
+function coefficientsIn(a, system, rateUnit) {
+  if (!a.model) return null;
+  if (system === 'gyro') return a.converted;
+  if (system === 'si') return convertNoiseModel(a.model, { rateUnit, system: 'si' });
+  const u = UNIT_TEXT[rateUnit] ?? rateUnit;
+  const units = [`${u}·s`, `${u}·√s`, u, `${u}/√s`, `${u}/s`];
+  return Object.fromEntries(TERMS.map(([key], j) => [key, a.model[key] && { ...a.model[key], unit: units[j] }]));
+}
+
+/** Table 2: the five coefficients of each signal with their intervals, and the rate of change. */
+function renderTable2(report) {
+  const system = $('s-table2').value;
+  const converted = report.allan.map((a) => coefficientsIn(a, system, report.settings.rateUnit));
+  const header = ['Table 2', ...TERMS.map(([key, symbol]) => {
+    const any = converted.find((c) => c?.[key]);
+    return `${symbol}${any ? ` (${any[key].unit})` : ''}`;
   })];
-  const rows = report.allan.map((a) => [a.signal === 'raw' ? 'raw record (the sensor)' : a.signal,
-    ...terms.map(([key]) => {
-      const c = a.converted?.[key];
+  const rows = report.allan.map((a, i) => [a.signal === 'raw' ? 'raw record (the sensor)' : a.signal,
+    ...TERMS.map(([key]) => {
+      const c = converted[i]?.[key];
       if (!c) return a.note ? 'no fit' : '—';
       return element('span', {}, formatNumber(c.value), element('br', {}),
         element('small', { class: 'interval' }, `${formatNumber(c.low)} … ${formatNumber(c.high)}`));
     })]);
+  const signal = report.allan.find((b) => b.signal === 'signal');
   const change = report.allan.filter((a) => a.signal !== 'raw' && a.signal !== 'signal').map((a) => {
-    const sig = report.allan.find((b) => b.signal === 'signal');
-    const parts = terms.map(([key, symbol]) => {
-      const before = sig?.converted?.[key]?.value;
-      const after = a.converted?.[key]?.value;
+    const parts = TERMS.map(([key, symbol]) => {
+      const before = signal?.model?.[key]?.value;
+      const after = a.model?.[key]?.value;
       return before && after ? `${symbol} ${((100 * (after - before)) / before).toFixed(1)} %` : null;
     }).filter(Boolean);
     return `${a.signal}: ${parts.join(', ') || '—'}`;
@@ -343,8 +362,6 @@ function render(report, plots) {
     tableOf(header, rows),
     element('p', { class: 'meta' }, `Rate of change against the signal (the paper's Table 2): ${change.join('; ')}.`),
   );
-
-  for (const id of ['prepare', 'identify', 'estimate', 'filter', 'allan', 'share']) $(id).hidden = false;
 }
 
 const chartUrls = {};
@@ -511,6 +528,7 @@ $('settings').addEventListener('submit', (event) => {
   if (table) runAnalysis();
 });
 $('s-order').addEventListener('change', syncOrderInputs);
+$('s-table2').addEventListener('change', () => { if (shown) renderTable2(shown.report); });
 $('paper-order').addEventListener('click', () => {
   $('s-order').value = 'fixed';
   $('s-p').value = '3';

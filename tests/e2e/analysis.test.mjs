@@ -89,6 +89,12 @@ test('the demo record goes through every section, and its share link reproduces 
   assert.equal(report.filters.length, 4);
   assert.ok(report.filters.every((f) => f.note == null));
   await page.screenshot({ path: `${shots}page-demo.png`, fullPage: true });
+  // Table 2's units are the user's choice.
+  assert.match(await page.textContent('#allan-body thead'), /°\/√h/);
+  await page.selectOption('#s-table2', 'si');
+  assert.match(await page.textContent('#allan-body thead'), /rad\/s\/√Hz/);
+  await page.selectOption('#s-table2', 'input');
+  assert.match(await page.textContent('#allan-body thead'), /°\/h·s/);
 
   const link = page.url();
   assert.match(link, /#/);
