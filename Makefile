@@ -44,6 +44,7 @@ bench: tools bench-tools browser-tools
 	node benches/csv_read.mjs $(BENCH)/gyro-100mb.csv $(PYTHON) | tee $(BENCH)/csv.txt
 	node benches/arma.mjs $(PYTHON) | tee $(BENCH)/arma.txt
 	node benches/allan.mjs $(PYTHON) | tee $(BENCH)/allan.txt
+	node benches/kalman.mjs $(PYTHON) | tee $(BENCH)/kalman.txt
 	$(MAKE) --no-print-directory build
 	node benches/page.mjs | tee $(BENCH)/page.txt
 

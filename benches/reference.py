@@ -4,6 +4,7 @@
     python benches/reference.py arima-mle FILE P Q
     python benches/reference.py order-select FILE MAX_P MAX_Q
     python benches/reference.py oadev FILE.f64 RATE      (raw little-endian float64)
+    python benches/reference.py sarimax-filter FILE.f64 '{"ar": [...], "ma": [...], "sigma2": s, "r": r}'
 """
 import json
 import sys
@@ -25,6 +26,17 @@ def main():
         seconds = time.perf_counter() - t
         print(json.dumps({"seconds": seconds, "tau": taus.tolist(), "dev": dev.tolist(),
                           "version": allantools.__version__}))
+        return
+    if task == "sarimax-filter":
+        from statsmodels.tsa.statespace.sarimax import SARIMAX
+        import statsmodels
+        m = json.loads(args[0])
+        t = time.perf_counter()
+        model = SARIMAX(x, order=(len(m["ar"]), 0, len(m["ma"])), measurement_error=True, trend="n")
+        res = model.filter(np.r_[m["ar"], m["ma"], m["r"], m["sigma2"]])
+        seconds = time.perf_counter() - t
+        print(json.dumps({"seconds": seconds, "logLikelihood": float(res.llf),
+                          "version": statsmodels.__version__}))
         return
     if task == "arima-mle":
         from statsmodels.tsa.arima.model import ARIMA

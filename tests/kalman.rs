@@ -5,7 +5,7 @@
 mod common;
 
 use gyrokit::arma::{simulate::simulate_arma, ArmaModel};
-use gyrokit::kalman::{filter, paper_measurement_noise, Method};
+use gyrokit::kalman::{self, filter, paper_measurement_noise, Method};
 use gyrokit::random::Rng;
 use gyrokit::series::describe;
 
@@ -258,4 +258,60 @@ fn exact_filter_reaches_the_riccati_bound() {
         assert!((mse / bound - 1.0).abs() < 0.02, "R={r}: {mse} vs {bound}");
         assert!((out.variance[x.len() - 1] - bound).abs() < 1e-9 * bound);
     }
+}
+
+#[test]
+fn the_fixed_size_path_equals_the_dense_oracle() {
+    // Several models and dimensions (companion p = 1…4, exact dimension up to 4), both noise
+    // levels; the fast path freezes the covariance once it repeats, the oracle never does.
+    let models = [
+        paper(),
+        ArmaModel {
+            ar: vec![0.6],
+            ma: vec![0.3],
+            sigma2: 1.0,
+        },
+        ArmaModel {
+            ar: vec![0.5, -0.3],
+            ma: vec![],
+            sigma2: 2.0,
+        },
+        ArmaModel {
+            ar: vec![0.4, 0.2, -0.1, 0.05],
+            ma: vec![-0.5],
+            sigma2: 0.7,
+        },
+        ArmaModel {
+            ar: vec![0.3, 0.2],
+            ma: vec![0.4, 0.2, -0.3],
+            sigma2: 1.5,
+        },
+    ];
+    let mut worst: f64 = 0.0;
+    for (i, model) in models.iter().enumerate() {
+        for r in [0.1, 3.0] {
+            let (z, _) = measured(model, 5000, r, 40 + i as u64);
+            let mut methods = vec![Method::Exact, Method::Classic];
+            if model.ma.len() <= 1 {
+                methods.push(Method::Colored);
+            }
+            for method in methods {
+                let fast = filter(&z, model, method, r).unwrap();
+                let dense = kalman::filter_dense(&z, model, method, r).unwrap();
+                for (a, b) in [
+                    (&fast.estimate, &dense.estimate),
+                    (&fast.variance, &dense.variance),
+                    (&fast.innovation_variance, &dense.innovation_variance),
+                ] {
+                    let e = max_relative(a, b);
+                    worst = worst.max(e);
+                    assert!(e < 1e-10, "model {i} {method:?} r={r}: {e:e}");
+                }
+                if let (Some(a), Some(b)) = (fast.log_likelihood, dense.log_likelihood) {
+                    assert!((a - b).abs() < 1e-9 * b.abs(), "model {i}: llf {a} vs {b}");
+                }
+            }
+        }
+    }
+    println!("fixed-size path against the dense oracle: worst relative difference {worst:.1e}");
 }

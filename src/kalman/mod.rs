@@ -30,7 +30,11 @@
 //!
 //! All start from `x̂_{0|-1} = 0` and the stationary covariance of the state. `estimate[k]` is
 //! `x̂(k|k)`, `variance[k]` its error variance, `innovation_variance[k] = S_k`.
-//! These are the dense, obviously-correct forms (nalgebra `DMatrix`).
+//! These are the dense, obviously-correct forms (nalgebra `DMatrix`); classic, coloured and
+//! exact filters of state dimension up to [`fast::MAX_DIM`] run on the fixed-size path of
+//! [`fast`], which the tests compare with these.
+
+pub mod fast;
 
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
@@ -168,6 +172,26 @@ fn companion(z: &[f64], model: &ArmaModel, method: Method, r: f64) -> Result<Fil
 
     // Stationary covariance of [x(k), …, x(k-p+1)]: the Toeplitz matrix of γ.
     let mut pred_p = DMatrix::from_fn(p, p, |i, j| gamma[i.abs_diff(j)]);
+    if adaptive_rho.is_none() && !DENSE_ONLY.with(|d| d.get()) {
+        let (f, qq, mm, p0) = (
+            phi.as_slice(),
+            q.as_slice(),
+            m.as_slice(),
+            pred_p.as_slice(),
+        );
+        let out = match p {
+            1 => Some(fast::companion::<1>(z, f, qq, mm, p0, r)),
+            2 => Some(fast::companion::<2>(z, f, qq, mm, p0, r)),
+            3 => Some(fast::companion::<3>(z, f, qq, mm, p0, r)),
+            4 => Some(fast::companion::<4>(z, f, qq, mm, p0, r)),
+            5 => Some(fast::companion::<5>(z, f, qq, mm, p0, r)),
+            6 => Some(fast::companion::<6>(z, f, qq, mm, p0, r)),
+            _ => None,
+        };
+        if let Some(out) = out {
+            return finite(out, false, r);
+        }
+    }
     let mut pred_x = DVector::<f64>::zeros(p);
     let mut out = FilterOutput::with_capacity(z.len());
     let mut filtered_x = DVector::<f64>::zeros(p);
@@ -344,7 +368,51 @@ struct Step {
 
 /// The ordinary Kalman filter on the exact (Harvey) state space with measurement noise.
 fn exact(z: &[f64], model: &ArmaModel, r: f64) -> Result<FilterOutput> {
+    let ss = ArmaStateSpace::new(model)?;
+    if !DENSE_ONLY.with(|d| d.get()) {
+        let rr = DVector::from_column_slice(&ss.r);
+        let q = &rr * rr.transpose() * ss.sigma2;
+        let t = ss.transition();
+        let p0 = DMatrix::from_row_slice(ss.dim, ss.dim, &ss.stationary_covariance()?);
+        let (tt, qq, pp) = (t.as_slice(), q.as_slice(), p0.as_slice());
+        let out = match ss.dim {
+            1 => Some(fast::exact::<1>(z, tt, qq, pp, r)),
+            2 => Some(fast::exact::<2>(z, tt, qq, pp, r)),
+            3 => Some(fast::exact::<3>(z, tt, qq, pp, r)),
+            4 => Some(fast::exact::<4>(z, tt, qq, pp, r)),
+            5 => Some(fast::exact::<5>(z, tt, qq, pp, r)),
+            6 => Some(fast::exact::<6>(z, tt, qq, pp, r)),
+            _ => None,
+        };
+        if let Some(out) = out {
+            return finite(out, false, r);
+        }
+    }
     exact_with(z, model, r, |_| {})
+}
+
+thread_local! {
+    /// Set by [`filter_dense`]: the dense forms only, as the oracle of the fixed-size path.
+    static DENSE_ONLY: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// [`filter`] on the dense forms only (the oracle the fixed-size path is tested against).
+///
+/// # Errors
+/// As [`filter`].
+pub fn filter_dense(z: &[f64], model: &ArmaModel, method: Method, r: f64) -> Result<FilterOutput> {
+    DENSE_ONLY.with(|d| d.set(true));
+    let out = filter(z, model, method, r);
+    DENSE_ONLY.with(|d| d.set(false));
+    out
+}
+
+/// A fast-path output, or the divergence error if its estimates stopped being finite.
+fn finite(out: FilterOutput, adaptive: bool, r: f64) -> Result<FilterOutput> {
+    match out.estimate.iter().position(|v| !v.is_finite()) {
+        Some(k) => Err(diverged(k, adaptive, r)),
+        None => Ok(out),
+    }
 }
 
 /// [`exact`], handing every step to `keep`.
@@ -407,5 +475,65 @@ impl FilterOutput {
         self.innovations.push(innovation);
         self.innovation_variance.push(s);
         self.variance.push(variance);
+    }
+}
+
+// proptest is a dev-dependency of native builds only.
+#[cfg(all(test, not(target_arch = "wasm32")))]
+mod tests {
+    use super::*;
+    use crate::arma::state_space::partial_to_ar;
+    use proptest::prelude::*;
+
+    /// The smallest eigenvalue of the symmetric part, and the asymmetry, relative to the size.
+    fn psd_defect(p: &DMatrix<f64>) -> (f64, f64) {
+        let scale = p.amax().max(f64::MIN_POSITIVE);
+        let asymmetry = (p - p.transpose()).amax() / scale;
+        let lowest = ((p + p.transpose()) * 0.5)
+            .symmetric_eigen()
+            .eigenvalues
+            .min();
+        (lowest / scale, asymmetry)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        /// Every predicted and filtered covariance of the exact filter is symmetric PSD, and
+        /// every filter's error variance is ≥ 0 with S ≥ R, for random stationary models (AR
+        /// from partial autocorrelations in (-0.95, 0.95)), MA terms, noise levels and data.
+        #[test]
+        fn covariances_stay_symmetric_psd_at_every_step(
+            partial in prop::collection::vec(-0.95f64..0.95, 1..4),
+            ma in prop::collection::vec(-0.95f64..0.95, 0..3),
+            log_r in -4.0f64..3.0,
+            seed in 0u64..1000,
+        ) {
+            let model = ArmaModel { ar: partial_to_ar(&partial), ma, sigma2: 1.3 };
+            let r = log_r.exp();
+            let mut rng = crate::random::Rng::new(seed);
+            let z: Vec<f64> = (0..300).map(|_| 3.0 * rng.normal()).collect();
+            let mut worst = (0.0f64, 0.0f64);
+            exact_with(&z, &model, r, |step| {
+                for p in [&step.predicted_p, &step.filtered_p] {
+                    let (lowest, asymmetry) = psd_defect(p);
+                    worst = (worst.0.min(lowest), worst.1.max(asymmetry));
+                }
+            }).unwrap();
+            prop_assert!(worst.0 > -1e-12, "an eigenvalue {:e}", worst.0);
+            prop_assert!(worst.1 < 1e-12, "asymmetry {:e}", worst.1);
+            let mut methods = vec![Method::Exact, Method::Classic, Method::Adaptive { rho: 0.7 }];
+            if model.ma.len() <= 1 {
+                methods.push(Method::Colored);
+            }
+            for method in methods {
+                let (fast, dense) = (filter(&z, &model, method, r), filter_dense(&z, &model, method, r));
+                for out in [fast, dense] {
+                    let Ok(out) = out else { continue }; // adaptive may refuse a divergent run
+                    prop_assert!(out.variance.iter().all(|v| *v >= -1e-12), "{method:?}");
+                    prop_assert!(out.innovation_variance.iter().all(|s| *s >= r * (1.0 - 1e-12)), "{method:?}");
+                }
+            }
+        }
     }
 }
