@@ -263,7 +263,8 @@ fn exact_filter_reaches_the_riccati_bound() {
 #[test]
 fn the_fixed_size_path_equals_the_dense_oracle() {
     // Several models and dimensions (companion p = 1…4, exact dimension up to 4), both noise
-    // levels; the fast path freezes the covariance once it repeats, the oracle never does.
+    // levels, every method; the fast path freezes the covariance once it repeats, the oracle
+    // never does, and the adaptive one repairs PSD by Cholesky first.
     let models = [
         paper(),
         ArmaModel {
@@ -293,11 +294,16 @@ fn the_fixed_size_path_equals_the_dense_oracle() {
             let (z, _) = measured(model, 5000, r, 40 + i as u64);
             let mut methods = vec![Method::Exact, Method::Classic];
             if model.ma.len() <= 1 {
-                methods.push(Method::Colored);
+                methods.extend([Method::Colored, Method::Adaptive { rho: 0.5 }]);
             }
             for method in methods {
                 let fast = filter(&z, model, method, r).unwrap();
                 let dense = kalman::filter_dense(&z, model, method, r).unwrap();
+                assert_eq!(
+                    (fast.q_clipped, fast.p_clipped),
+                    (dense.q_clipped, dense.p_clipped),
+                    "model {i} {method:?}"
+                );
                 for (a, b) in [
                     (&fast.estimate, &dense.estimate),
                     (&fast.variance, &dense.variance),

@@ -30,9 +30,9 @@
 //!
 //! All start from `x̂_{0|-1} = 0` and the stationary covariance of the state. `estimate[k]` is
 //! `x̂(k|k)`, `variance[k]` its error variance, `innovation_variance[k] = S_k`.
-//! These are the dense, obviously-correct forms (nalgebra `DMatrix`); classic, coloured and
-//! exact filters of state dimension up to [`fast::MAX_DIM`] run on the fixed-size path of
-//! [`fast`], which the tests compare with these.
+//! These are the dense, obviously-correct forms (nalgebra `DMatrix`); filters of state
+//! dimension up to [`fast::MAX_DIM`] run on the fixed-size path of [`fast`], which the tests
+//! compare with these ([`filter_dense`]).
 
 pub mod fast;
 
@@ -172,6 +172,33 @@ fn companion(z: &[f64], model: &ArmaModel, method: Method, r: f64) -> Result<Fil
 
     // Stationary covariance of [x(k), …, x(k-p+1)]: the Toeplitz matrix of γ.
     let mut pred_p = DMatrix::from_fn(p, p, |i, j| gamma[i.abs_diff(j)]);
+    if let (Some(rho), false) = (adaptive_rho, DENSE_ONLY.with(|d| d.get())) {
+        let (f, q0, p0) = (phi.as_slice(), q.as_slice(), pred_p.as_slice());
+        let run = match p {
+            1 => Some(fast::adaptive::<1>(z, f, q0, p0, r, rho, ma_share)),
+            2 => Some(fast::adaptive::<2>(z, f, q0, p0, r, rho, ma_share)),
+            3 => Some(fast::adaptive::<3>(z, f, q0, p0, r, rho, ma_share)),
+            4 => Some(fast::adaptive::<4>(z, f, q0, p0, r, rho, ma_share)),
+            5 => Some(fast::adaptive::<5>(z, f, q0, p0, r, rho, ma_share)),
+            6 => Some(fast::adaptive::<6>(z, f, q0, p0, r, rho, ma_share)),
+            _ => None,
+        };
+        match run {
+            Some((_, fast::AdaptiveEnd::Diverged(k))) => return Err(diverged(k, true, r)),
+            Some((
+                mut out,
+                fast::AdaptiveEnd::Done {
+                    q_clipped,
+                    p_clipped,
+                },
+            )) => {
+                out.q_clipped = Some(q_clipped);
+                out.p_clipped = Some(p_clipped);
+                return Ok(out);
+            }
+            None => {}
+        }
+    }
     if adaptive_rho.is_none() && !DENSE_ONLY.with(|d| d.get()) {
         let (f, qq, mm, p0) = (
             phi.as_slice(),
