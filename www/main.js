@@ -59,6 +59,8 @@ let source = null;
 let pendingLinked = null;
 let table = null;
 let shown = null; // { report, plots, settings, column }
+/** Every analysed axis of the last run: column → { report, plots }. */
+let results = {};
 const charts = {}; // id → SVG text of the last drawing
 
 function setState(state) {
@@ -131,12 +133,19 @@ function numericColumns(t) {
 }
 
 function fillSettings(t, preset) {
-  const select = $('s-column');
-  select.replaceChildren(...numericColumns(t).map((c) => element('option', { value: c }, c)));
   const s = preset ?? {};
-  if (s.column && numericColumns(t).includes(s.column)) select.value = s.column;
+  const columns = numericColumns(t);
+  const wanted = (s.columns ?? (s.column ? [s.column] : [])).filter((c) => columns.includes(c));
+  const checked = wanted.length > 0 ? wanted : columns.slice(0, 1);
+  $('s-columns').replaceChildren(element('legend', {}, 'Axes to analyse'), ...columns.map((c) => {
+    const box = element('input', { type: 'checkbox', value: c });
+    box.checked = checked.includes(c);
+    return element('label', { class: 'check' }, box, ` ${c}`);
+  }));
+  preferredAxis = s.column ?? null;
   $('s-rate').value = String(s.rate ?? t.sampleRate ?? 1);
-  const unitGuess = /rad\/s/i.test(select.value) ? 'rad/s' : /deg\/s|°\/s|dps/i.test(select.value) ? 'deg/s' : 'deg/h';
+  const first = checked[0] ?? '';
+  const unitGuess = /rad\/s/i.test(first) ? 'rad/s' : /deg\/s|°\/s|dps/i.test(first) ? 'deg/s' : 'deg/h';
   $('s-unit').value = s.rateUnit ?? unitGuess;
   if (s.difference != null) $('s-difference').value = String(s.difference);
   $('s-order').value = s.p != null ? 'fixed' : 'auto';
@@ -147,8 +156,12 @@ function fillSettings(t, preset) {
   $('s-longar').value = s.longArOrder ?? '';
   if (s.rho != null) $('s-rho').value = String(s.rho);
   $('s-r').value = s.r ?? '';
+  $('s-rfrac').value = String(s.rFraction ?? 0.1);
   syncOrderInputs();
 }
+
+/** The axis a share link asks to show. */
+let preferredAxis = null;
 
 function syncOrderInputs() {
   const fixed = $('s-order').value === 'fixed';
@@ -174,31 +187,46 @@ function readSettings() {
   }
   if (number('s-longar') != null) settings.longArOrder = number('s-longar');
   if (number('s-r') != null) settings.r = number('s-r');
-  return { column: $('s-column').value, settings };
+  if (number('s-rfrac') != null) settings.rFraction = number('s-rfrac');
+  const columns = [...$('s-columns').querySelectorAll('input:checked')].map((box) => box.value);
+  return { columns, settings };
 }
 
 // ---- analysis -----------------------------------------------------------------------------
 
 async function runAnalysis() {
-  const { column, settings } = readSettings();
+  const { columns, settings } = readSettings();
+  if (columns.length === 0) {
+    showError('Choose at least one axis to analyse.');
+    return;
+  }
   setState('working');
   $('error').hidden = true;
   const stages = { prepare: 'preparing', identify: 'identifying the model', estimate: 'estimating',
     filter: 'filtering', compare: 'computing the Allan deviations', done: 'drawing' };
-  showProgress(0, `Analysing “${column}”…`);
+  const next = {};
+  let column = columns[0];
   try {
-    const { report, plots } = await callWorker('analyze', { column, settings }, {
-      onProgress: ({ stage, fraction }) => showProgress(fraction, `Analysing “${column}”: ${stages[stage] ?? stage}…`),
-    });
+    for (const [i, c] of columns.entries()) {
+      column = c;
+      const axis = columns.length > 1 ? ` (axis ${i + 1} of ${columns.length})` : '';
+      showProgress(i / columns.length, `Analysing “${c}”${axis}…`);
+      next[c] = await callWorker('analyze', { column: c, settings }, {
+        onProgress: ({ stage, fraction }) => showProgress((i + fraction) / columns.length,
+          `Analysing “${c}”${axis}: ${stages[stage] ?? stage}…`),
+      });
+    }
     await chartsReady;
-    render(report, plots);
-    shown = { report, plots, settings, column };
-    const full = { ...settings, column, source: describeSource() };
-    window.gyrokit.report = { ...report, table, column };
-    window.gyrokit.settings = full;
-    updateShareLink(full);
+    results = next;
+    const axis = $('s-axis');
+    axis.replaceChildren(...columns.map((c) => element('option', { value: c }, c)));
+    axis.value = columns.includes(preferredAxis) ? preferredAxis : columns[0];
+    $('axis-bar').hidden = columns.length < 2;
+    showAxis(axis.value, settings, columns);
     $('progress').hidden = true;
-    showStatus(`“${column}”: ${report.raw.n} samples analysed; ARMA(${report.fit.p}, ${report.fit.q}).`);
+    const report = results[axis.value].report;
+    showStatus(`${columns.length > 1 ? `${columns.length} axes` : `“${axis.value}”`}: ${report.raw.n} samples analysed; `
+      + `“${axis.value}” shown, ARMA(${report.fit.p}, ${report.fit.q}).`);
     setState('done');
   } catch (error) {
     $('progress').hidden = true;
@@ -206,6 +234,18 @@ async function runAnalysis() {
     showStatus(`The analysis of “${column}” stopped.`);
     showError(`Analysis of “${column}”: ${error.message}`);
   }
+}
+
+/** Shows one analysed axis, and makes it the report and the link's axis. */
+function showAxis(column, settings, columns) {
+  const { report, plots } = results[column];
+  render(report, plots);
+  shown = { report, plots, settings, column };
+  const full = { ...settings, columns, column, source: describeSource() };
+  window.gyrokit.report = { ...report, table, column };
+  window.gyrokit.reports = Object.fromEntries(Object.entries(results).map(([c, r]) => [c, r.report]));
+  window.gyrokit.settings = full;
+  updateShareLink(full);
 }
 
 function describeSource() {
@@ -479,7 +519,7 @@ $('x-json').addEventListener('click', () => {
     JSON.stringify({ gyrokit: 1, settings: window.gyrokit.settings, report, plots: shown.plots }));
 });
 $('x-csv').addEventListener('click', async () => {
-  download(`${baseName()}-filtered.csv`, 'text/csv', await callWorker('exportCsv', {}));
+  download(`${baseName()}-filtered.csv`, 'text/csv', await callWorker('exportCsv', { column: shown.column }));
 });
 $('x-svg').addEventListener('click', () => {
   for (const [id, svg] of Object.entries(charts)) download(`${baseName()}-${id}.svg`, 'image/svg+xml', svg);
@@ -529,6 +569,11 @@ $('settings').addEventListener('submit', (event) => {
 });
 $('s-order').addEventListener('change', syncOrderInputs);
 $('s-table2').addEventListener('change', () => { if (shown) renderTable2(shown.report); });
+$('s-axis').addEventListener('change', () => {
+  if (!shown) return;
+  showAxis($('s-axis').value, shown.settings, window.gyrokit.settings.columns);
+  showStatus(`“${$('s-axis').value}” shown.`);
+});
 $('paper-order').addEventListener('click', () => {
   $('s-order').value = 'fixed';
   $('s-p').value = '3';

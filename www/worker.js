@@ -14,8 +14,8 @@ const PAPER_MODEL = { ar: [-0.5671, -0.2613, -0.0697], ma: [-0.9963], sigma2: 5.
 
 /** The record the page works on: { columns, data: Float64Array[], sampleRate, … }. */
 let record = null;
-/** The filter outputs of the last analysis, for the CSV export. */
-let outputs = null;
+/** The filter outputs of the last analysis of each column, for the CSV export. */
+let outputs = {};
 
 function summary(table) {
   return {
@@ -55,6 +55,7 @@ const ops = {
     parser.free();
     table.source = { kind: 'file', name: file.name, bytes: file.size };
     record = table;
+    outputs = {};
     return summary(table);
   },
 
@@ -70,6 +71,7 @@ const ops = {
       columns: ['HRG rate [deg/h]'], data: [y], rows: n, sampleRate: rate, timeColumn: null,
       warnings: [], source: { kind: 'demo', seed, n, rate, model: PAPER_MODEL },
     };
+    outputs = {};
     return summary(record);
   },
 
@@ -89,7 +91,7 @@ const ops = {
     // The series the filters saw and their outputs, decimated for drawing; kept in full for the
     // CSV export.
     const signal = decimate(preparedSeries(record.data[index], settings.difference ?? 1), PLOT_COLUMNS);
-    outputs = { column, rate: report.settings.rate, filters: report.filters };
+    outputs[column] = { rate: report.settings.rate, filters: report.filters };
     const plots = {
       signal: { index: signal.index, value: signal.value },
       filters: report.filters.map((f) => {
@@ -101,14 +103,15 @@ const ops = {
     return { report, plots };
   },
 
-  // The filtered series as CSV text: time, then one column per filter.
-  exportCsv() {
-    if (!outputs) throw new Error('nothing analysed yet');
-    const live = outputs.filters.filter((f) => f.estimate.length > 0);
+  // The filtered series of a column as CSV text: time, then one column per filter.
+  exportCsv({ column }) {
+    const output = outputs[column];
+    if (!output) throw new Error(`“${column}” has not been analysed`);
+    const live = output.filters.filter((f) => f.estimate.length > 0);
     const lines = [['t [s]', ...live.map((f) => f.method)].join(',')];
     const n = live[0]?.estimate.length ?? 0;
     for (let k = 0; k < n; k++) {
-      lines.push([(k / outputs.rate).toPrecision(12), ...live.map((f) => f.estimate[k].toPrecision(12))].join(','));
+      lines.push([(k / output.rate).toPrecision(12), ...live.map((f) => f.estimate[k].toPrecision(12))].join(','));
     }
     return `${lines.join('\n')}\n`;
   },

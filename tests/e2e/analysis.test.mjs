@@ -190,3 +190,30 @@ test('a 1e6-row record is analysed with no main-thread task over 200 ms', async 
   assert.deepEqual(problems.console, []);
   await page.close();
 });
+
+test('several axes are analysed at once and each can be shown', async () => {
+  const { page, problems } = await open(base, base);
+  await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
+  const one = recordCsv(20_000).trim().split('\n');
+  const csv = `${one.map((line, i) => (i === 0 ? `${line},gyro_x [deg/h]`
+    : `${line},${(Number(line.split(',')[1]) * 0.5 + (i % 7) * 0.01).toPrecision(10)}`)).join('\n')}\n`;
+  await page.setInputFiles('#file', { name: 'two.csv', mimeType: 'text/csv', buffer: Buffer.from(csv) });
+  await settled(page);
+  assert.equal(await page.getAttribute('body', 'data-state'), 'done', await page.textContent('#error'));
+  assert.equal(await page.isHidden('#axis-bar'), true); // one axis by default
+  await page.check('#s-columns input[value="gyro_x [deg/h]"]');
+  await page.click('#run');
+  await page.waitForFunction(() => document.body.dataset.state === 'done'
+    && Object.keys(window.gyrokit.reports ?? {}).length === 2, null, { timeout: 60_000 });
+  assert.equal(await page.isHidden('#axis-bar'), false);
+  assert.equal(await page.evaluate(() => window.gyrokit.report.column), 'gyro_z [deg/h]');
+  await page.selectOption('#s-axis', 'gyro_x [deg/h]');
+  assert.equal(await page.evaluate(() => window.gyrokit.report.column), 'gyro_x [deg/h]');
+  const settings = await page.evaluate(() => window.gyrokit.settings);
+  assert.deepEqual(settings.columns, ['gyro_z [deg/h]', 'gyro_x [deg/h]']);
+  assert.equal(settings.column, 'gyro_x [deg/h]');
+  await assertFilled(page);
+  assert.deepEqual(problems.console, []);
+  assert.deepEqual(problems.foreign, []);
+  await page.close();
+});
