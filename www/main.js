@@ -516,10 +516,16 @@ async function importReport(file) {
 $('x-json').addEventListener('click', () => {
   const report = window.gyrokit.report;
   download(`${baseName()}-report.json`, 'application/json',
-    JSON.stringify({ gyrokit: 1, settings: window.gyrokit.settings, report, plots: shown.plots }));
+    // Typed arrays as plain arrays (JSON would write them as objects of indices).
+    JSON.stringify({ gyrokit: 1, settings: window.gyrokit.settings, report, plots: shown.plots },
+      (_, value) => (ArrayBuffer.isView(value) ? Array.from(value) : value)));
 });
 $('x-csv').addEventListener('click', async () => {
-  download(`${baseName()}-filtered.csv`, 'text/csv', await callWorker('exportCsv', { column: shown.column }));
+  try {
+    download(`${baseName()}-filtered.csv`, 'text/csv', await callWorker('exportCsv', { column: shown.column }));
+  } catch (error) {
+    showStatus(`The filtered series could not be exported: ${error.message}`);
+  }
 });
 $('x-svg').addEventListener('click', () => {
   for (const [id, svg] of Object.entries(charts)) download(`${baseName()}-${id}.svg`, 'image/svg+xml', svg);

@@ -91,7 +91,10 @@ const ops = {
     // The series the filters saw and their outputs, decimated for drawing; kept in full for the
     // CSV export.
     const signal = decimate(preparedSeries(record.data[index], settings.difference ?? 1), PLOT_COLUMNS);
-    outputs[column] = { rate: report.settings.rate, filters: report.filters };
+    outputs[column] = {
+      rate: report.settings.rate,
+      filters: report.filters.map((f) => ({ method: f.method, estimate: f.estimate })),
+    };
     const plots = {
       signal: { index: signal.index, value: signal.value },
       filters: report.filters.map((f) => {

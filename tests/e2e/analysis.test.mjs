@@ -4,7 +4,7 @@
 // Needs www/pkg/ (make build) and dist/gyrokit.html (make dist).
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { mkdir } from 'node:fs/promises';
+import { mkdir, readFile } from 'node:fs/promises';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
 import { startServer } from '../../tools/serve.mjs';
@@ -215,5 +215,55 @@ test('several axes are analysed at once and each can be shown', async () => {
   await assertFilled(page);
   assert.deepEqual(problems.console, []);
   assert.deepEqual(problems.foreign, []);
+  await page.close();
+});
+
+test('exports download, a saved report restores the view, and Cancel keeps the record', async () => {
+  const { page, problems } = await open(base, base);
+  await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
+  await page.setInputFiles('#file', { name: 'rec.csv', mimeType: 'text/csv', buffer: Buffer.from(recordCsv(20_000)) });
+  await settled(page);
+  assert.equal(await page.getAttribute('body', 'data-state'), 'done', await page.textContent('#error'));
+  const save = async (button) => {
+    const [download] = await Promise.all([page.waitForEvent('download'), page.click(button)]);
+    const path = `${shots}${download.suggestedFilename()}`;
+    await download.saveAs(path);
+    return { name: download.suggestedFilename(), text: await readFile(path, 'utf8'), path };
+  };
+  const csv = await save('#x-csv');
+  const lines = csv.text.trim().split('\n');
+  const live = await page.evaluate(() => window.gyrokit.report.filters.filter((f) => f.note == null).map((f) => f.method));
+  assert.ok(live.includes('exact'));
+  assert.equal(lines[0], ['t [s]', ...live].join(','));
+  assert.equal(lines.length, 20_000); // the differenced series: one sample fewer, plus the header
+  const report = await save('#x-json');
+  const saved = JSON.parse(report.text);
+  assert.equal(saved.report.fit.p, await page.evaluate(() => window.gyrokit.report.fit.p));
+  const [svg] = await Promise.all([page.waitForEvent('download'), page.click('#x-svg')]);
+  assert.match(svg.suggestedFilename(), /\.svg$/);
+  const yaml = await save('#x-kalibr');
+  assert.match(yaml.text, /gyroscope_noise_density/);
+  assert.match(yaml.text, /update_rate: 100/);
+
+  // A fresh page opened on the saved report shows the same numbers, no record needed.
+  const fresh = await open(base, base);
+  await fresh.page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
+  await fresh.page.setInputFiles('#file', report.path);
+  await settled(fresh.page);
+  assert.equal(await fresh.page.getAttribute('body', 'data-state'), 'done');
+  assert.deepEqual(await fresh.page.evaluate(() => window.gyrokit.report.table1), saved.report.table1);
+  assert.equal(await fresh.page.textContent('#filter-body'), await page.textContent('#filter-body'));
+
+  // Cancel during an analysis: the previous results stay, and the record can be analysed again.
+  await page.click('#run');
+  await page.waitForSelector('body[data-state="working"]');
+  await page.click('#cancel');
+  await page.waitForFunction(() => document.body.dataset.state === 'done');
+  await page.click('#run');
+  await settled(page);
+  assert.equal(await page.getAttribute('body', 'data-state'), 'done', await page.textContent('#error'));
+  assert.deepEqual(problems.console, []);
+  assert.deepEqual(fresh.problems.console, []);
+  await fresh.page.close();
   await page.close();
 });
