@@ -588,17 +588,23 @@ $('paper-order').addEventListener('click', () => {
   if (table) runAnalysis();
 });
 $('cancel').addEventListener('click', async () => {
-  // A wasm call cannot be interrupted: the worker is replaced, and the record loaded again.
+  // A wasm call cannot be interrupted: the worker is replaced, and the record loaded into the
+  // new one before the page says it is ready again.
   const previous = source;
   startWorker();
   $('progress').hidden = true;
-  showStatus('Cancelled.');
-  setState(shown ? 'done' : 'idle');
-  if (previous) {
-    await coreReady;
-    table = previous.kind === 'file'
-      ? await callWorker('load', { file: previous.file, options: {} })
-      : await callWorker('demo', { seed: previous.seed, n: previous.n, rate: previous.rate });
+  showStatus('Cancelled; loading the record into a fresh worker…');
+  try {
+    if (previous) {
+      await coreReady;
+      table = previous.kind === 'file'
+        ? await callWorker('load', { file: previous.file, options: {} })
+        : await callWorker('demo', { seed: previous.seed, n: previous.n, rate: previous.rate });
+    }
+    showStatus('Cancelled.');
+    setState(shown ? 'done' : 'idle');
+  } catch (error) {
+    showError(`After the cancel, the record could not be loaded again: ${error.message}`);
   }
 });
 
