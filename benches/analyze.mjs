@@ -1,0 +1,35 @@
+// analyze end to end in the wasm build under node, on 1e6 samples of a seeded record whose
+// difference is the paper's ARMA(3,1) (no peer: an absolute time), with the wasm memory it
+// needed (the linear memory only grows, so its size after the run is the peak).
+//   node benches/analyze.mjs
+import { mkdirSync, writeFileSync } from 'node:fs';
+import { createRequire } from 'node:module';
+import { fileURLToPath } from 'node:url';
+
+const require = createRequire(import.meta.url);
+const gyrokit = require(fileURLToPath(new URL('../target/pkg-node/gyrokit.js', import.meta.url)));
+const dir = fileURLToPath(new URL('../target/bench/', import.meta.url));
+const ROUNDS = Number(process.env.ROUNDS ?? 3);
+mkdirSync(dir, { recursive: true });
+
+const paper = { ar: [-0.5671, -0.2613, -0.0697], ma: [-0.9963], sigma2: 5.812 };
+const n = 1_000_000;
+const d = gyrokit.simulateArma(paper, n - 1, 5);
+const x = new Float64Array(n);
+x[0] = 1000;
+for (let i = 1; i < n; i++) x[i] = x[i - 1] + d[i - 1];
+const times = [];
+let report;
+for (let r = 0; r < ROUNDS; r++) {
+  const t = process.hrtime.bigint();
+  report = gyrokit.analyze(x, { rate: 100 });
+  times.push(Number(process.hrtime.bigint() - t) / 1e9);
+}
+times.sort((a, b) => a - b);
+const seconds = times[Math.floor(times.length / 2)];
+const rss = process.resourceUsage().maxRSS / 1024; // MiB
+const row = `| analyze end to end, n = 1e6 (grid, fit, 4 filters, 6 Allan fits) | ${seconds.toFixed(2)} s | – | – | `
+  + `(no peer) | ARMA(${report.fit.p}, ${report.fit.q}); node peak RSS ${rss.toFixed(0)} MiB for an 8 MB record |`;
+console.log(['| workload | gyrokit (wasm, node) | reference | ratio | reference tool | note |',
+  '|---|---|---|---|---|---|', row].join('\n'));
+writeFileSync(`${dir}analyze.json`, JSON.stringify({ seconds: times, maxRssMiB: rss, order: [report.fit.p, report.fit.q] }));
