@@ -29,6 +29,10 @@ use crate::kalman;
 use crate::series::{self, Description};
 use crate::stats::{self, AdfResult, Correlogram, JarqueBera, KpssLags, KpssResult, LjungBox};
 
+/// The fewest values the prepared series may have: below this the tests, the correlograms and
+/// the grid have nothing to stand on.
+pub const MIN_SAMPLES: usize = 30;
+
 /// Everything `analyze` can be told; every field has a default.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, rename_all = "camelCase", deny_unknown_fields)]
@@ -286,6 +290,7 @@ pub fn analyze(
     progress("prepare", 0.0);
     let raw = series::describe(x)?;
     let prepared = series::demean(&series::difference(x, settings.difference)?)?;
+    crate::series::check_series("analyze (the prepared series)", &prepared, MIN_SAMPLES)?;
     let prepared_description = series::describe(&prepared)?;
     let fit_data = &prepared[..prepared.len().min(settings.fit_samples)];
     let tests = Tests {
@@ -304,7 +309,7 @@ pub fn analyze(
     progress("identify", 0.15);
     let nlags = settings.nlags.min(prepared.len() / 2).max(1);
     let acf = stats::acf(&prepared, nlags)?;
-    let pacf = stats::pacf(&prepared, nlags.min(prepared.len() / 2 - 1).max(1))?;
+    let pacf = stats::pacf(&prepared, nlags.min(prepared.len() / 2 - 1).max(1))?; // len ≥ MIN_SAMPLES
     let template = ArmaSpec {
         method,
         long_ar_order: settings.long_ar_order,
@@ -429,7 +434,7 @@ pub fn analyze(
 /// data, and each lag is a column of the regression).
 fn adf_max_lag(n: usize) -> usize {
     let default = (12.0 * (n as f64 / 100.0).powf(0.25)).ceil() as usize;
-    default.min(24).min(n / 2 - 2)
+    default.min(24).min((n / 2).saturating_sub(2))
 }
 
 /// The Ljung–Box result at its largest lag only.
@@ -517,6 +522,11 @@ mod tests {
             ..Settings::default()
         })
         .contains("'bic'"));
-        assert!(analyze(&x[..5], &Settings::default(), &mut |_, _| {}).is_err());
+        for short in [0, 1, 2, 5, 30] {
+            let e = analyze(&x[..short], &Settings::default(), &mut |_, _| {}).unwrap_err();
+            assert!(!e.to_string().is_empty());
+        }
+        let e = analyze(&x[..20], &Settings::default(), &mut |_, _| {}).unwrap_err();
+        assert!(e.to_string().contains("at least 30"), "{e}");
     }
 }
