@@ -1,24 +1,13 @@
 // Allan deviation: gyrokit's wasm build under node against allantools.oadev (octave τ), on the
 // same seeded gyro record, alternating one run each for ROUNDS rounds; medians reported.
 //   node benches/allan.mjs [PYTHON]
-import { execFileSync } from 'node:child_process';
-import { mkdirSync, writeFileSync } from 'node:fs';
-import { createRequire } from 'node:module';
-import { fileURLToPath } from 'node:url';
+import { writeFileSync } from 'node:fs';
+import { dir, gyrokit, median, referenceRun, time } from './common.mjs';
 
-const require = createRequire(import.meta.url);
-const gyrokit = require(fileURLToPath(new URL('../target/pkg-node/gyrokit.js', import.meta.url)));
-const python = process.argv[2] ?? 'python3';
-const dir = fileURLToPath(new URL('../target/bench/', import.meta.url));
-const reference = fileURLToPath(new URL('./reference.py', import.meta.url));
 const ROUNDS = Number(process.env.ROUNDS ?? 5);
-mkdirSync(dir, { recursive: true });
-
-const median = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
 const seconds = (f) => {
-  const t = process.hrtime.bigint();
-  const result = f();
-  return { s: Number(process.hrtime.bigint() - t) / 1e9, result };
+  const { seconds: s, result } = time(f, 1);
+  return { s, result };
 };
 const gyro = { angleRandomWalk: 0.05, biasInstability: 0.01, rateRandomWalk: 1e-4 };
 const rate = 100;
@@ -36,7 +25,7 @@ for (const n of [1_000_000, 10_000_000]) {
     ours.push(a.s);
     last = a.result;
     withIntervals.push(seconds(() => gyrokit.allanDeviation(y, { rate })).s);
-    ref = JSON.parse(execFileSync(python, [reference, 'oadev', path, String(rate)], { encoding: 'utf8' }));
+    ref = referenceRun('oadev', path, String(rate));
     theirs.push(ref.seconds);
   }
   const worst = Math.max(...last.dev.map((d, i) => Math.abs(d - ref.dev[i]) / ref.dev[i]));

@@ -2,17 +2,10 @@
 // difference is the paper's ARMA(3,1) (no peer: an absolute time), with the wasm memory it
 // needed (the linear memory only grows, so its size after the run is the peak).
 //   node benches/analyze.mjs
-import { mkdirSync, writeFileSync } from 'node:fs';
-import { createRequire } from 'node:module';
-import { fileURLToPath } from 'node:url';
+import { writeFileSync } from 'node:fs';
+import { dir, gyrokit, paper } from './common.mjs';
 
-const require = createRequire(import.meta.url);
-const gyrokit = require(fileURLToPath(new URL('../target/pkg-node/gyrokit.js', import.meta.url)));
-const dir = fileURLToPath(new URL('../target/bench/', import.meta.url));
 const ROUNDS = Number(process.env.ROUNDS ?? 3);
-mkdirSync(dir, { recursive: true });
-
-const paper = { ar: [-0.5671, -0.2613, -0.0697], ma: [-0.9963], sigma2: 5.812 };
 const n = 1_000_000;
 const d = gyrokit.simulateArma(paper, n - 1, 5);
 const x = new Float64Array(n);

@@ -2,38 +2,17 @@
 // series, in the same run. gyrokit's times are medians of ROUNDS; statsmodels' are one run each
 // where a run takes seconds (its times vary less than that matters here).
 //   node benches/arma.mjs [PYTHON]
-import { execFileSync } from 'node:child_process';
-import { mkdirSync, writeFileSync } from 'node:fs';
-import { createRequire } from 'node:module';
-import { fileURLToPath } from 'node:url';
+import { writeFileSync } from 'node:fs';
+import { dir, gyrokit, paper, referenceRun as refRun, time as timeRounds } from './common.mjs';
 
-const require = createRequire(import.meta.url);
-const gyrokit = require(fileURLToPath(new URL('../target/pkg-node/gyrokit.js', import.meta.url)));
-const python = process.argv[2] ?? 'python3';
-const dir = fileURLToPath(new URL('../target/bench/', import.meta.url));
-const reference = fileURLToPath(new URL('./reference.py', import.meta.url));
 const ROUNDS = Number(process.env.ROUNDS ?? 5);
-mkdirSync(dir, { recursive: true });
-
-const paper = { ar: [-0.5671, -0.2613, -0.0697], ma: [-0.9963], sigma2: 5.812 };
-const median = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
-const time = (f, rounds = ROUNDS) => {
-  const times = [];
-  let result;
-  for (let i = 0; i < rounds; i++) {
-    const t = process.hrtime.bigint();
-    result = f();
-    times.push(Number(process.hrtime.bigint() - t) / 1e9);
-  }
-  return { seconds: median(times), result };
-};
+const time = (f, rounds = ROUNDS) => timeRounds(f, rounds);
 const series = (n, seed) => {
   const x = gyrokit.simulateArma(paper, n, seed);
   const path = `${dir}arma-${n}.txt`;
   writeFileSync(path, Array.from(x, (v) => v.toPrecision(17)).join('\n'));
   return { x: Float64Array.from(x.map((v) => Number(v.toPrecision(17)))), path };
 };
-const refRun = (...args) => JSON.parse(execFileSync(python, [reference, ...args], { encoding: 'utf8' }));
 
 const rows = [];
 for (const n of [10_000, 100_000]) {

@@ -3,32 +3,12 @@
 // coloured filter on 1e7 samples (target: under 1 s). gyrokit: median of ROUNDS; SARIMAX: one
 // run (seconds).
 //   node benches/kalman.mjs [PYTHON]
-import { execFileSync } from 'node:child_process';
-import { mkdirSync, writeFileSync } from 'node:fs';
-import { createRequire } from 'node:module';
-import { fileURLToPath } from 'node:url';
+import { writeFileSync } from 'node:fs';
+import { dir, gyrokit, paper, referenceRun, time as timeRounds } from './common.mjs';
 
-const require = createRequire(import.meta.url);
-const gyrokit = require(fileURLToPath(new URL('../target/pkg-node/gyrokit.js', import.meta.url)));
-const python = process.argv[2] ?? 'python3';
-const dir = fileURLToPath(new URL('../target/bench/', import.meta.url));
-const reference = fileURLToPath(new URL('./reference.py', import.meta.url));
 const ROUNDS = Number(process.env.ROUNDS ?? 5);
-mkdirSync(dir, { recursive: true });
-
-const paper = { ar: [-0.5671, -0.2613, -0.0697], ma: [-0.9963], sigma2: 5.812 };
 const r = 2;
-const median = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
-const time = (f, rounds = ROUNDS) => {
-  const times = [];
-  let result;
-  for (let i = 0; i < rounds; i++) {
-    const t = process.hrtime.bigint();
-    result = f();
-    times.push(Number(process.hrtime.bigint() - t) / 1e9);
-  }
-  return { seconds: median(times), result };
-};
+const time = (f, rounds = ROUNDS) => timeRounds(f, rounds);
 /** x ~ the paper's ARMA(3,1), z = x + N(0, r): the noise from a second seeded white series. */
 const measured = (n, seed) => {
   const x = gyrokit.simulateArma(paper, n, seed);
@@ -43,8 +23,7 @@ const rows = [];
   writeFileSync(path, Buffer.from(z.buffer, z.byteOffset, z.byteLength));
   const exact = time(() => gyrokit.kalmanFilter(z, paper, { method: 'exact', r }));
   const colored = time(() => gyrokit.kalmanFilter(z, paper, { method: 'colored', r }));
-  const ref = JSON.parse(execFileSync(python, [reference, 'sarimax-filter', path, JSON.stringify({ ...paper, r })],
-    { encoding: 'utf8' }));
+  const ref = referenceRun('sarimax-filter', path, JSON.stringify({ ...paper, r }));
   const tool = `statsmodels ${ref.version} SARIMAX.filter`;
   rows.push({ workload: 'exact Kalman filter, ARMA(3,1) + noise, 1e6 steps', gyrokit: exact.seconds,
     reference: ref.seconds, tool,

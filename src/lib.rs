@@ -9,7 +9,8 @@
 //! estimated by the long-AR residual (Hannan–Rissanen) method or exact maximum likelihood; Kalman
 //! filters (classic, the paper's coloured-noise filter, its adaptive variant, and the exact
 //! optimal filter) turn the model and the measurements into estimates; Allan-variance noise
-//! coefficients compare signal and outputs. The core is plain Rust and builds and tests on the
+//! coefficients compare signal and outputs. [`pipeline::analyze`] runs all of it on one series,
+//! as the page does; [`plot`] draws its charts. The core is plain Rust and builds and tests on the
 //! host; `wasm.rs` (wasm32 only) is the one file that knows about JavaScript.
 //!
 //! ```

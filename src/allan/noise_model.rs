@@ -7,12 +7,12 @@
 //!   squares solved exactly by trying every support (2⁵ at most). The first weights are the
 //!   gamma law's `ν/(2s²)` (each estimate is `σ²χ²_ν/ν`, ν its equivalent degrees of freedom);
 //!   then `1/Var σ̂²` under the current model, computed exactly for the overlapping estimator
-//!   ([`estimate_covariance`]) plus a 1 % model error ([`MODEL_ERROR`]).
+//!   (`estimate_covariance`) plus a 1 % model error (`MODEL_ERROR`).
 //!   The points are correlated (neighbouring τ share most of their data), so the covariance of
 //!   ĉ is the sandwich `A⁻¹ Fᵀ W Σ W F A⁻¹` with Σ the full covariance of the estimates under
 //!   the fitted model; treating them as independent understated the spread of K by up to two.
 //!   Intervals are `c ± z·se` at the curve's confidence, as square roots. Where the data do not
-//!   show a term — its coefficient is zero, or under three standard errors ([`PRESENCE_Z`]) —
+//!   show a term — its coefficient is zero, or under three standard errors (`PRESENCE_Z`) —
 //!   it is dropped, the rest refitted, and it is reported as `None`.
 //! - [`FitMethod::Slopes`], the classic reading: the tangent lines of slope −1, −½, +½, +1 on the
 //!   log–log Allan deviation, where the local slope is closest (within ±0.2), read at τ = √3, 1,

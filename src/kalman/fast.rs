@@ -5,7 +5,7 @@
 //!
 //! With fixed Q, M and R the covariance recursion does not depend on the data and converges to
 //! its steady state; once the predicted covariance repeats to rounding (no element moves by
-//! more than 4 ulp of the largest, [`settled`]), later steps would compute the same gain and
+//! more than 4 ulp of the largest, `settled`), later steps would compute the same gain and
 //! covariance again, so they are kept and only the state is updated: from there on each step
 //! costs a few multiply-adds. (The dense oracle never freezes; they agree to 1e-13.)
 
