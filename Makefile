@@ -46,12 +46,13 @@ bench: tools bench-tools browser-tools
 	node benches/allan.mjs $(PYTHON) | tee $(BENCH)/allan.txt
 	node benches/kalman.mjs $(PYTHON) | tee $(BENCH)/kalman.txt
 	node benches/analyze.mjs | tee $(BENCH)/analyze.txt
+	node benches/memory.mjs | tee $(BENCH)/memory.txt
 	cargo bench --quiet --manifest-path benches/native/Cargo.toml --bench core 2>/dev/null | \
 	  awk '/time:/ { sub(/^core\//, ""); print "    " $$0 }' | tee $(BENCH)/criterion.txt
 	$(MAKE) --no-print-directory build
 	node benches/page.mjs | tee $(BENCH)/page.txt
 	{ echo "# make bench, $$(date -u +%F), $$(nproc) cores, $$(free -g | awk '/Mem/ {print $$2}') GiB"; \
-	  for f in csv arma allan kalman analyze page; do echo; cat $(BENCH)/$$f.txt; done; \
+	  for f in csv arma allan kalman analyze memory page; do echo; cat $(BENCH)/$$f.txt; done; \
 	  echo; echo "Native core (criterion, [low median high] of 10 samples):"; echo; cat $(BENCH)/criterion.txt; } > $(BENCH)/latest.md
 	@echo "wrote $(BENCH)/latest.md"
 

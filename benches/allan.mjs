@@ -2,19 +2,18 @@
 // same seeded gyro record, alternating one run each for ROUNDS rounds; medians reported.
 //   node benches/allan.mjs [PYTHON]
 import { writeFileSync } from 'node:fs';
-import { dir, gyrokit, median, referenceRun, time } from './common.mjs';
+import { dir, gyrokit, gyroRecord, median, referenceRun, time } from './common.mjs';
 
 const ROUNDS = Number(process.env.ROUNDS ?? 5);
 const seconds = (f) => {
   const { seconds: s, result } = time(f, 1);
   return { s, result };
 };
-const gyro = { angleRandomWalk: 0.05, biasInstability: 0.01, rateRandomWalk: 1e-4 };
-const rate = 100;
+const { rate } = gyroRecord;
 
 const rows = [];
 for (const n of [1_000_000, 10_000_000]) {
-  const y = gyrokit.simulateGyro({ rate, n, seed: 11, ...gyro });
+  const y = gyrokit.simulateGyro({ ...gyroRecord, n, seed: 11 });
   const path = `${dir}gyro-${n}.f64`;
   writeFileSync(path, Buffer.from(y.buffer, y.byteOffset, y.byteLength));
   gyrokit.allanDeviation(y, { rate, confidence: null }); // grows the wasm memory once

@@ -3,14 +3,11 @@
 // needed (the linear memory only grows, so its size after the run is the peak).
 //   node benches/analyze.mjs
 import { writeFileSync } from 'node:fs';
-import { dir, gyrokit, paper } from './common.mjs';
+import { dir, gyrokit, paperRecord } from './common.mjs';
 
 const ROUNDS = Number(process.env.ROUNDS ?? 3);
 const n = 1_000_000;
-const d = gyrokit.simulateArma(paper, n - 1, 5);
-const x = new Float64Array(n);
-x[0] = 1000;
-for (let i = 1; i < n; i++) x[i] = x[i - 1] + d[i - 1];
+const x = paperRecord(n, 5);
 const times = [];
 let report;
 for (let r = 0; r < ROUNDS; r++) {

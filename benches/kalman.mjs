@@ -4,17 +4,12 @@
 // run (seconds).
 //   node benches/kalman.mjs [PYTHON]
 import { writeFileSync } from 'node:fs';
-import { dir, gyrokit, paper, referenceRun, time as timeRounds } from './common.mjs';
+import { dir, gyrokit, measuredArma, paper, referenceRun, time as timeRounds } from './common.mjs';
 
 const ROUNDS = Number(process.env.ROUNDS ?? 5);
 const r = 2;
 const time = (f, rounds = ROUNDS) => timeRounds(f, rounds);
-/** x ~ the paper's ARMA(3,1), z = x + N(0, r): the noise from a second seeded white series. */
-const measured = (n, seed) => {
-  const x = gyrokit.simulateArma(paper, n, seed);
-  const v = gyrokit.simulateArma({ ar: [], ma: [], sigma2: r }, n, seed + 1);
-  return x.map((value, i) => value + v[i]);
-};
+const measured = (n, seed) => measuredArma(n, seed, r);
 
 const rows = [];
 {
