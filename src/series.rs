@@ -174,6 +174,26 @@ pub fn check_series(what: &'static str, x: &[f64], min_len: usize) -> Result<()>
     Ok(())
 }
 
+/// Σ a_i b_i over the shorter of the two, in four lanes (which vectorise).
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut lanes = [0.0; 4];
+    let (mut a4, mut b4) = (a.chunks_exact(4), b.chunks_exact(4));
+    for (u, v) in (&mut a4).zip(&mut b4) {
+        for k in 0..4 {
+            lanes[k] += u[k] * v[k];
+        }
+    }
+    let tail: f64 = a4
+        .remainder()
+        .iter()
+        .zip(b4.remainder())
+        .map(|(u, v)| u * v)
+        .sum();
+    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + tail
+}
+
 /// Σ x with Neumaier's compensation: exact to about one rounding for any n. Four interleaved
 /// lanes, each compensated without a branch (the select compiles to a blend), run at memory
 /// speed; the lanes are then added the same way.

@@ -15,6 +15,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::arma::{ArmaFit, ArmaSpec, LongArMethod, Method};
 use crate::error::{Error, Result};
+use crate::series::dot;
 use crate::stats::{yule_walker, LeastSquares};
 
 /// Fits `spec` (its method `HannanRissanen` or `Rls`) to `x`, already checked and centred.
@@ -51,30 +52,41 @@ pub fn fit(x: &[f64], spec: &ArmaSpec) -> Result<ArmaFit> {
                 ls.finish()?.fit().coefficients
             }
         };
+        // Σ_i a_i x(t-i) as a dot product of the window x(t-m..t) with a reversed.
+        let reversed: Vec<f64> = a.iter().rev().copied().collect();
         let eps = (m..n)
-            .map(|t| x[t] - (1..=m).map(|i| a[i - 1] * x[t - i]).sum::<f64>())
+            .map(|t| x[t] - dot(&reversed, &x[t - m..t]))
             .collect();
         (m, eps)
     };
     let first = if q == 0 { p } else { start + q };
-    let row = |t: usize| -> Vec<f64> {
-        let mut h: Vec<f64> = (1..=p).map(|i| x[t - i]).collect();
-        h.extend((1..=q).map(|j| eps[t - j - start]));
-        h
+    // The regressors of x(t): x(t-1..t-p), then ε̂(t-1..t-q).
+    let row = |t: usize, h: &mut [f64]| {
+        for i in 0..p {
+            h[i] = x[t - 1 - i];
+        }
+        for j in 0..q {
+            h[p + j] = eps[t - 1 - j - start];
+        }
     };
     let k = p + q;
+    let mut h = vec![0.0; k];
     let beta = match spec.method {
         Method::Rls => recursive_least_squares(first..n, k, &row, x)?,
         _ => {
             let mut ls = LeastSquares::new(k);
             for (t, &y) in x.iter().enumerate().skip(first) {
-                ls.push(&row(t), y);
+                row(t, &mut h);
+                ls.push(&h, y);
             }
             ls.finish()?.fit().coefficients
         }
     };
     let residuals: Vec<f64> = (first..n)
-        .map(|t| x[t] - row(t).iter().zip(&beta).map(|(h, b)| h * b).sum::<f64>())
+        .map(|t| {
+            row(t, &mut h);
+            x[t] - dot(&h, &beta)
+        })
         .collect();
     let sigma2 = residuals.iter().map(|e| e * e).sum::<f64>() / (residuals.len() - k) as f64;
     Ok(result(
@@ -110,11 +122,15 @@ fn result(ar: Vec<f64>, ma: Vec<f64>, sigma2: f64, residuals: Vec<f64>, method: 
 fn recursive_least_squares(
     rows: std::ops::Range<usize>,
     k: usize,
-    row: &dyn Fn(usize) -> Vec<f64>,
+    row: &dyn Fn(usize, &mut [f64]),
     x: &[f64],
 ) -> Result<Vec<f64>> {
     let init = (2 * k).min(rows.len());
-    let h0 = DMatrix::from_fn(init, k, |i, j| row(rows.start + i)[j]);
+    let mut h = vec![0.0; k];
+    let h0 = DMatrix::from_fn(init, k, |i, j| {
+        row(rows.start + i, &mut h);
+        h[j]
+    });
     let y0 = DVector::from_fn(init, |i, _| x[rows.start + i]);
     let gram = h0.transpose() * &h0;
     let mut p = gram.try_inverse().ok_or_else(|| Error::InvalidInput {
@@ -123,7 +139,8 @@ fn recursive_least_squares(
     })?;
     let mut theta = &p * (h0.transpose() * y0);
     for (t, &y) in x.iter().enumerate().take(rows.end).skip(rows.start + init) {
-        let h = DVector::from_vec(row(t));
+        let mut h = DVector::zeros(k);
+        row(t, h.as_mut_slice());
         let ph = &p * &h;
         let denominator = 1.0 + h.dot(&ph);
         let g = &ph / denominator;

@@ -8,7 +8,7 @@
 //!   those into a stationary φ, or, negated, an invertible θ. Every point of the search is a
 //!   proper model.
 //! - Optimiser: BFGS with central-difference gradients and an Armijo backtracking line search,
-//!   written here (a smooth objective in a handful of dimensions; statsmodels uses L-BFGS on the
+//!   its inverse Hessian started from the numerical one at the start values, written here (a smooth objective in a handful of dimensions; statsmodels uses L-BFGS on the
 //!   same likelihood). Start: the Hannan–Rissanen estimate when it is proper, else zero.
 //! - Standard errors: the inverse of the numerical Hessian of the full log-likelihood in
 //!   (φ, θ, σ²) at the optimum (statsmodels' `cov_params_approx`; note that statsmodels' `bse`
@@ -27,7 +27,7 @@ use crate::error::Result;
 const MAX_ITERATIONS: usize = 500;
 /// Converged when the objective (mean negative log-likelihood) changes by less than this and the
 /// gradient is below [`GRADIENT_TOL`].
-const OBJECTIVE_TOL: f64 = 1e-13;
+const OBJECTIVE_TOL: f64 = 1e-11;
 const GRADIENT_TOL: f64 = 1e-7;
 
 /// Fits ARMA(`spec.p`, `spec.q`) to `x` (checked and centred) by exact maximum likelihood.
@@ -35,15 +35,21 @@ const GRADIENT_TOL: f64 = 1e-7;
 /// # Errors
 /// Only for inputs [`ArmaSpec::check`] lets through but the filter cannot use.
 pub fn fit(x: &[f64], spec: &ArmaSpec) -> Result<ArmaFit> {
-    fit_from(x, spec, None)
+    fit_from(x, spec, None, true)
 }
 
 /// As [`fit`], the search started from `start` (a model of lower or equal orders, padded with
-/// zero coefficients: the same model, one order up) instead of Hannan–Rissanen.
+/// zero coefficients: the same model, one order up) instead of Hannan–Rissanen, and the
+/// standard errors (a numerical Hessian: a third of the time) left out unless `with_std_errors`.
 ///
 /// # Errors
 /// As [`fit`].
-pub fn fit_from(x: &[f64], spec: &ArmaSpec, start: Option<&ArmaModel>) -> Result<ArmaFit> {
+pub fn fit_from(
+    x: &[f64],
+    spec: &ArmaSpec,
+    start: Option<&ArmaModel>,
+    with_std_errors: bool,
+) -> Result<ArmaFit> {
     let p = spec.p;
     let n = x.len() as f64;
     let objective = |u: &[f64]| -> f64 {
@@ -67,7 +73,9 @@ pub fn fit_from(x: &[f64], spec: &ArmaSpec, start: Option<&ArmaModel>) -> Result
     let (ar, ma) = constrain(&search.u, p);
     let (_, sigma2) = concentrated_log_likelihood(&ar, &ma, x)?;
     let model = ArmaModel { ar, ma, sigma2 };
-    let std_errors = standard_errors(&model, x);
+    let std_errors = with_std_errors
+        .then(|| standard_errors(&model, x))
+        .flatten();
     Ok(ArmaFit {
         ar: model.ar,
         ma: model.ma,
@@ -143,6 +151,47 @@ fn gradient(f: &dyn Fn(&[f64]) -> f64, u: &[f64]) -> Vec<f64> {
         .collect()
 }
 
+/// The inverse of the central-difference Hessian of `f` at `u`, or `None` when it is not
+/// positive definite. BFGS started from the identity creeps along the narrow valley of an MA
+/// root near the unit circle (the paper's θ ≈ -0.996: 17 iterations); started from this, it
+/// takes a few Newton-like steps, for 2k² more evaluations.
+fn inverse_hessian(f: &dyn Fn(&[f64]) -> f64, u: &[f64], value: f64) -> Option<DMatrix<f64>> {
+    let steps: Vec<f64> = u.iter().map(|v| 1e-4 * v.abs().max(1.0)).collect();
+    let inverse = central_hessian(f, u, value, &steps).cholesky()?.inverse();
+    inverse.iter().all(|v| v.is_finite()).then_some(inverse)
+}
+
+/// `∂²f/∂u_i∂u_j` by central differences with steps `h` (f at `u` is `value`): 2k² evaluations.
+fn central_hessian(f: &dyn Fn(&[f64]) -> f64, u: &[f64], value: f64, h: &[f64]) -> DMatrix<f64> {
+    let k = u.len();
+    let mut probe = u.to_vec();
+    // f at u moved by s·h along each listed coordinate.
+    let mut at = |moves: &[(usize, f64)]| {
+        for &(i, s) in moves {
+            probe[i] = u[i] + s * h[i];
+        }
+        let v = f(&probe);
+        for &(i, _) in moves {
+            probe[i] = u[i];
+        }
+        v
+    };
+    let mut hessian = DMatrix::<f64>::zeros(k, k);
+    for i in 0..k {
+        hessian[(i, i)] = (at(&[(i, 1.0)]) - 2.0 * value + at(&[(i, -1.0)])) / (h[i] * h[i]);
+        for j in 0..i {
+            let cross = (at(&[(i, 1.0), (j, 1.0)])
+                - at(&[(i, 1.0), (j, -1.0)])
+                - at(&[(i, -1.0), (j, 1.0)])
+                + at(&[(i, -1.0), (j, -1.0)]))
+                / (4.0 * h[i] * h[j]);
+            hessian[(i, j)] = cross;
+            hessian[(j, i)] = cross;
+        }
+    }
+    hessian
+}
+
 /// BFGS on the inverse Hessian with Armijo backtracking.
 fn bfgs(f: &dyn Fn(&[f64]) -> f64, start: Vec<f64>) -> Search {
     let k = start.len();
@@ -163,7 +212,7 @@ fn bfgs(f: &dyn Fn(&[f64]) -> f64, start: Vec<f64>) -> Search {
         };
     }
     let mut g = gradient(f, &u);
-    let mut h = DMatrix::<f64>::identity(k, k);
+    let mut h = inverse_hessian(f, &u, value).unwrap_or_else(|| DMatrix::identity(k, k));
     for _ in 0..MAX_ITERATIONS {
         let g_norm = g.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let mut d: Vec<f64> = (0..k)
@@ -251,34 +300,7 @@ fn standard_errors(model: &ArmaModel, x: &[f64]) -> Option<Vec<f64>> {
     };
     // Steps of 1e-4 relative: the Hessian is the same to 4 digits from 1e-3 to 1e-5.
     let h: Vec<f64> = theta.iter().map(|v| 1e-4 * v.abs().max(1e-2)).collect();
-    let mut hessian = DMatrix::<f64>::zeros(k, k);
-    let mut probe = theta.clone();
-    let centre = ll(&theta);
-    for i in 0..k {
-        for j in i..k {
-            let value = if i == j {
-                probe[i] = theta[i] + h[i];
-                let up = ll(&probe);
-                probe[i] = theta[i] - h[i];
-                let down = ll(&probe);
-                probe[i] = theta[i];
-                (up - 2.0 * centre + down) / (h[i] * h[i])
-            } else {
-                let mut corner = |si: f64, sj: f64| {
-                    probe[i] = theta[i] + si * h[i];
-                    probe[j] = theta[j] + sj * h[j];
-                    let v = ll(&probe);
-                    probe[i] = theta[i];
-                    probe[j] = theta[j];
-                    v
-                };
-                (corner(1.0, 1.0) - corner(1.0, -1.0) - corner(-1.0, 1.0) + corner(-1.0, -1.0))
-                    / (4.0 * h[i] * h[j])
-            };
-            hessian[(i, j)] = value;
-            hessian[(j, i)] = value;
-        }
-    }
+    let hessian = central_hessian(&ll, &theta, ll(&theta), &h);
     let information = -hessian;
     let covariance = information.cholesky()?.inverse();
     let se: Vec<f64> = (0..k).map(|i| covariance[(i, i)].sqrt()).collect();

@@ -6,6 +6,7 @@
 //! likelihood) of its fitted neighbours (p-1, q) and (p, q-1), padded with a zero coefficient:
 //! the same model one order up, so the search starts no worse than the smaller model. A cell
 //! that fails (an error, no convergence, an improper estimate) is `None`, with its reason kept.
+//! The cells' standard errors are not computed: only the criteria are kept.
 
 use serde::Serialize;
 
@@ -149,16 +150,12 @@ pub fn select_order(
     })
 }
 
-/// [`fit`] with the MLE started from `start`.
+/// The MLE started from `start`, without standard errors (the grid keeps only the criteria).
 fn fit_with_start(
     x: &[f64],
     spec: &ArmaSpec,
     start: Option<&crate::arma::ArmaModel>,
 ) -> Result<ArmaFit> {
-    match start {
-        None => fit(x, spec),
-        Some(model) => {
-            crate::arma::fit_prepared(x, spec, |data| mle::fit_from(data, spec, Some(model)))
-        }
-    }
+    spec.check(x)?;
+    crate::arma::fit_prepared(x, spec, |data| mle::fit_from(data, spec, start, false))
 }

@@ -147,18 +147,19 @@ pub fn innovations(model: &ArmaModel, x: &[f64]) -> Result<Innovations> {
     let ss = ArmaStateSpace::new(model)?;
     let mut innovations = Vec::with_capacity(x.len());
     let mut variances = Vec::with_capacity(x.len());
-    let mut sum = 0.0;
-    let steady_from = ss.filter(x, |v, f| {
-        sum += f.ln() + v * v / f;
+    let mut weighted = 0.0;
+    let filtered = ss.filter(x, |v, f| {
+        weighted += v * v / f;
         innovations.push(v);
         variances.push(f);
     })?;
-    let log_likelihood = -0.5 * (x.len() as f64 * (2.0 * std::f64::consts::PI).ln() + sum);
+    let log_likelihood =
+        -0.5 * (x.len() as f64 * (2.0 * std::f64::consts::PI).ln() + weighted + filtered.log_f);
     Ok(Innovations {
         innovations,
         variances,
         log_likelihood,
-        steady_from,
+        steady_from: filtered.steady_from,
     })
 }
 
@@ -168,16 +169,51 @@ pub fn innovations(model: &ArmaModel, x: &[f64]) -> Result<Innovations> {
 /// As [`innovations`].
 pub fn log_likelihood(model: &ArmaModel, x: &[f64]) -> Result<f64> {
     let ss = ArmaStateSpace::new(model)?;
-    let mut sum = 0.0;
-    let (mut last_f, mut last_ln) = (f64::NAN, 0.0);
-    ss.filter(x, |v, f| {
-        if f != last_f {
-            last_f = f;
-            last_ln = f.ln();
+    let mut weighted = 0.0;
+    let filtered = ss.filter(x, |v, f| weighted += v * v / f)?;
+    Ok(-0.5 * (x.len() as f64 * (2.0 * std::f64::consts::PI).ln() + weighted + filtered.log_f))
+}
+
+/// Σ ln F_t for F_t > 0 as the logarithm of a running product, renormalised when it leaves
+/// [1e-150, 1e150]: one multiplication per step instead of a logarithm (which was half the
+/// MLE's time), with rounding of the same order as the plain sum's, n·ε.
+struct LogSum {
+    product: f64,
+    logs: f64,
+}
+
+impl LogSum {
+    fn new() -> Self {
+        LogSum {
+            product: 1.0,
+            logs: 0.0,
         }
-        sum += last_ln + v * v / f;
-    })?;
-    Ok(-0.5 * (x.len() as f64 * (2.0 * std::f64::consts::PI).ln() + sum))
+    }
+
+    #[inline(always)]
+    fn add(&mut self, f: f64) {
+        if !(1e-150..=1e150).contains(&f) {
+            self.logs += f.ln();
+            return;
+        }
+        self.product *= f;
+        if !(1e-150..=1e150).contains(&self.product) {
+            self.logs += self.product.ln();
+            self.product = 1.0;
+        }
+    }
+
+    fn total(&self) -> f64 {
+        self.logs + self.product.ln()
+    }
+}
+
+/// What a run of the filter gives besides the per-step values.
+struct Filtered {
+    /// The step from which the steady state was used.
+    steady_from: Option<usize>,
+    /// Σ_t ln F_t.
+    log_f: f64,
 }
 
 /// The log-likelihood with σ² concentrated out, and the σ̂² that attains it: with the recursion
@@ -193,92 +229,174 @@ pub fn concentrated_log_likelihood(ar: &[f64], ma: &[f64], x: &[f64]) -> Result<
         sigma2: 1.0,
     };
     let ss = ArmaStateSpace::new(&model)?;
-    let (mut weighted, mut log_f) = (0.0, 0.0);
-    // F is constant once the filter is steady: one logarithm instead of one per step.
-    let (mut last_f, mut last_ln) = (f64::NAN, 0.0);
-    ss.filter(x, |v, f| {
-        weighted += v * v / f;
-        if f != last_f {
-            last_f = f;
-            last_ln = f.ln();
-        }
-        log_f += last_ln;
-    })?;
+    let mut weighted = 0.0;
+    let filtered = ss.filter(x, |v, f| weighted += v * v / f)?;
     let n = x.len() as f64;
     let sigma2 = weighted / n;
-    let ll = -0.5 * n * ((2.0 * std::f64::consts::PI).ln() + sigma2.ln() + 1.0) - 0.5 * log_f;
+    let ll =
+        -0.5 * n * ((2.0 * std::f64::consts::PI).ln() + sigma2.ln() + 1.0) - 0.5 * filtered.log_f;
     Ok((ll, sigma2))
 }
 
 impl ArmaStateSpace {
     /// Runs the Kalman filter over `x`, calling `step(v_t, F_t)` for each observation; returns
-    /// the step from which the steady state was used.
+    /// the step from which the steady state was used and Σ ln F_t.
     ///
     /// P is kept in a zero-padded (dim+1)² array so that T's structure gives the update without
     /// branches: `(T P Tᵀ)_{ij} = φ_iφ_j P₀₀ + φ_i P_{0,j+1} + φ_j P_{i+1,0} + P_{i+1,j+1}`, upper
-    /// triangle only (P is symmetric).
-    fn filter(&self, x: &[f64], mut step: impl FnMut(f64, f64)) -> Result<Option<usize>> {
+    /// triangle only (P is symmetric). Up to dimension 6 the arrays have their size in the type,
+    /// so the recursion unrolls without bounds checks (2–3× faster than on slices of any length).
+    fn filter(&self, x: &[f64], mut step: impl FnMut(f64, f64)) -> Result<Filtered> {
         let n = self.dim;
         let w = n + 1;
         let p0 = self.stationary_covariance()?;
         let mut p = vec![0.0; w * w];
+        let mut q = vec![0.0; w * w];
         for i in 0..n {
             p[i * w..i * w + n].copy_from_slice(&p0[i * n..(i + 1) * n]);
+            for j in 0..n {
+                q[i * w + j] = self.sigma2 * self.r[i] * self.r[j];
+            }
         }
-        let mut next = vec![0.0; w * w];
         let mut phi = self.phi.clone();
         phi.push(0.0);
-        let q: Vec<f64> = (0..n * n)
-            .map(|k| self.sigma2 * self.r[k / n] * self.r[k % n])
-            .collect();
-        let mut a = vec![0.0; w];
-        let mut gain = vec![0.0; n];
-        let mut steady_from = None;
-        let mut settled = 0;
-        let mut previous_f = f64::NAN;
-        for (t, &xt) in x.iter().enumerate() {
-            let f = p[0];
-            let v = xt - a[0];
-            if steady_from.is_none() {
-                // K = T P Z / F: the first column of T P, over F (constant once P is).
-                for i in 0..n {
-                    gain[i] = (phi[i] * p[0] + p[(i + 1) * w]) / f;
-                }
+        let filtered = match w {
+            2 => filter_fixed::<2, 4>(&phi, &q, &p, x, &mut step),
+            3 => filter_fixed::<3, 9>(&phi, &q, &p, x, &mut step),
+            4 => filter_fixed::<4, 16>(&phi, &q, &p, x, &mut step),
+            5 => filter_fixed::<5, 25>(&phi, &q, &p, x, &mut step),
+            6 => filter_fixed::<6, 36>(&phi, &q, &p, x, &mut step),
+            7 => filter_fixed::<7, 49>(&phi, &q, &p, x, &mut step),
+            _ => None,
+        };
+        Ok(match filtered {
+            Some(result) => result,
+            None => {
+                let (mut next, mut a, mut gain) = (vec![0.0; w * w], vec![0.0; w], vec![0.0; w]);
+                filter_steps(&phi, &q, &mut p, &mut next, &mut a, &mut gain, x, &mut step)
             }
-            // a ← T a + K v (a[n] stays 0).
-            let a0 = a[0];
-            for i in 0..n {
-                a[i] = phi[i] * a0 + a[i + 1] + gain[i] * v;
-            }
-            step(v, f);
-            if steady_from.is_none() {
-                // P ← T P Tᵀ + σ² R Rᵀ - K Kᵀ F.
-                let p00 = p[0];
-                for i in 0..n {
-                    for j in i..n {
-                        let value = phi[i] * phi[j] * p00
-                            + phi[i] * p[j + 1]
-                            + phi[j] * p[(i + 1) * w]
-                            + p[(i + 1) * w + j + 1]
-                            + q[i * n + j]
-                            - gain[i] * gain[j] * f;
-                        next[i * w + j] = value;
-                        next[j * w + i] = value;
-                    }
-                }
-                std::mem::swap(&mut p, &mut next);
-                if (p[0] - previous_f).abs() <= STEADY * p[0] {
-                    settled += 1;
-                    if settled >= STEADY_RUN {
-                        steady_from = Some(t + 1);
-                    }
-                } else {
-                    settled = 0;
-                }
-                previous_f = p[0];
+        })
+    }
+}
+
+/// [`filter_steps`] on arrays of `W = dim + 1` and `WW = W²` values; `None` when the slices
+/// are not of those lengths.
+fn filter_fixed<const W: usize, const WW: usize>(
+    phi: &[f64],
+    q: &[f64],
+    p: &[f64],
+    x: &[f64],
+    step: &mut impl FnMut(f64, f64),
+) -> Option<Filtered> {
+    let phi: &[f64; W] = phi.try_into().ok()?;
+    let q: &[f64; WW] = q.try_into().ok()?;
+    let mut p: [f64; WW] = p.try_into().ok()?;
+    let (mut next, mut a, mut gain) = ([0.0; WW], [0.0; W], [0.0; W]);
+    Some(filter_steps(
+        phi, q, &mut p, &mut next, &mut a, &mut gain, x, step,
+    ))
+}
+
+/// The filter proper. `phi`, `a`, `gain` have `w = dim + 1` values (the last zero), `q`, `p`,
+/// `next` are w × w, row-major, zero-padded.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn filter_steps(
+    phi: &[f64],
+    q: &[f64],
+    p: &mut [f64],
+    next: &mut [f64],
+    a: &mut [f64],
+    gain: &mut [f64],
+    x: &[f64],
+    step: &mut impl FnMut(f64, f64),
+) -> Filtered {
+    let w = phi.len();
+    let n = w - 1;
+    let (mut p, mut next) = (p, next);
+    let mut log_f = LogSum::new();
+    let mut settled = 0;
+    let mut previous_f = f64::NAN;
+    for (t, &xt) in x.iter().enumerate() {
+        let f = p[0];
+        let v = xt - a[0];
+        // K = T P Z / F: the first column of T P, over F.
+        for i in 0..n {
+            gain[i] = (phi[i] * p[0] + p[(i + 1) * w]) / f;
+        }
+        // a ← T a + K v (a[n] stays 0).
+        let a0 = a[0];
+        for i in 0..n {
+            a[i] = phi[i] * a0 + a[i + 1] + gain[i] * v;
+        }
+        step(v, f);
+        log_f.add(f);
+        // P ← T P Tᵀ + σ² R Rᵀ - K Kᵀ F.
+        let p00 = p[0];
+        for i in 0..n {
+            for j in i..n {
+                let value = phi[i] * phi[j] * p00
+                    + phi[i] * p[j + 1]
+                    + phi[j] * p[(i + 1) * w]
+                    + p[(i + 1) * w + j + 1]
+                    + q[i * w + j]
+                    - gain[i] * gain[j] * f;
+                next[i * w + j] = value;
+                next[j * w + i] = value;
             }
         }
-        Ok(steady_from)
+        std::mem::swap(&mut p, &mut next);
+        if (p[0] - previous_f).abs() <= STEADY * p[0] {
+            settled += 1;
+        } else {
+            settled = 0;
+        }
+        previous_f = p[0];
+        if settled >= STEADY_RUN {
+            // Frozen: F and K constant, only the state moves.
+            let f = p[0];
+            for i in 0..n {
+                gain[i] = (phi[i] * p[0] + p[(i + 1) * w]) / f;
+            }
+            let rest = &x[t + 1..];
+            // In a local array the state stays in registers once the size is known.
+            if w <= 8 {
+                let mut local = [0.0; 8];
+                local[..w].copy_from_slice(a);
+                steady_steps(phi, gain, &mut local[..w], f, rest, step);
+            } else {
+                steady_steps(phi, gain, a, f, rest, step);
+            }
+            return Filtered {
+                steady_from: Some(t + 1),
+                log_f: log_f.total() + rest.len() as f64 * f.ln(),
+            };
+        }
+    }
+    Filtered {
+        steady_from: None,
+        log_f: log_f.total(),
+    }
+}
+
+/// The filter with `F` and `K` constant: `v = x_t - a₀`, `a ← T a + K v`, for every `x_t`.
+#[inline(always)]
+fn steady_steps(
+    phi: &[f64],
+    gain: &[f64],
+    a: &mut [f64],
+    f: f64,
+    x: &[f64],
+    step: &mut impl FnMut(f64, f64),
+) {
+    let n = a.len() - 1;
+    for &xt in x {
+        let a0 = a[0];
+        let v = xt - a0;
+        for i in 0..n {
+            a[i] = phi[i] * a0 + a[i + 1] + gain[i] * v;
+        }
+        step(v, f);
     }
 }
 
