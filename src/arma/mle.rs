@@ -39,7 +39,8 @@ pub fn fit(x: &[f64], spec: &ArmaSpec) -> Result<ArmaFit> {
 }
 
 /// As [`fit`], the search started from `start` (a model of lower or equal orders, padded with
-/// zero coefficients: the same model, one order up) instead of Hannan–Rissanen, and the
+/// zero coefficients: the same model, one order up) when its likelihood is not below
+/// Hannan–Rissanen's (for a pure AR, Hannan–Rissanen is least squares, near the optimum), and the
 /// standard errors (a numerical Hessian: a third of the time) left out unless `with_std_errors`.
 ///
 /// # Errors
@@ -68,7 +69,11 @@ pub fn fit_from(
             unconstrain(&ar, &ma)
         })?
     });
-    let start = warm.unwrap_or_else(|| start_values(x, spec));
+    let hr = start_values(x, spec);
+    let start = match warm {
+        Some(w) if objective(&w) <= objective(&hr) => w,
+        _ => hr,
+    };
     let search = bfgs(&objective, start);
     let (ar, ma) = constrain(&search.u, p);
     let (_, sigma2) = concentrated_log_likelihood(&ar, &ma, x)?;
@@ -239,6 +244,19 @@ fn bfgs(f: &dyn Fn(&[f64]) -> f64, start: Vec<f64>) -> Search {
             if step < 1e-12 {
                 break;
             }
+        }
+        // A full step that still fell about as fast as the slope promised was too short (the
+        // inverse Hessian is stale, e.g. after a step with no curvature): go on doubling while
+        // the value keeps falling.
+        while accepted && step >= 1.0 && value - trial_value > -0.9 * step * slope {
+            let further: Vec<f64> = u.iter().zip(&d).map(|(a, b)| a + 2.0 * step * b).collect();
+            let further_value = f(&further);
+            if further_value.is_nan() || further_value >= trial_value {
+                break;
+            }
+            step *= 2.0;
+            trial = further;
+            trial_value = further_value;
         }
         if !accepted {
             // No descent along the direction: at the optimum to rounding, if the gradient is small.

@@ -4,7 +4,8 @@
 //! log-likelihood, `AIC = -2 logL + 2k`, `BIC = -2 logL + k ln N`, k = p + q + 1 (+1 with a mean).
 //! Cells are visited by increasing p + q, and each MLE starts from the better (higher
 //! likelihood) of its fitted neighbours (p-1, q) and (p, q-1), padded with a zero coefficient:
-//! the same model one order up, so the search starts no worse than the smaller model. A cell
+//! the same model one order up, so the search starts no worse than the smaller model (or from
+//! Hannan–Rissanen, when that is better still). A cell
 //! that fails (an error, no convergence, an improper estimate) is `None`, with its reason kept.
 //! The cells' standard errors are not computed: only the criteria are kept.
 

@@ -242,130 +242,118 @@ impl ArmaStateSpace {
     /// Runs the Kalman filter over `x`, calling `step(v_t, F_t)` for each observation; returns
     /// the step from which the steady state was used and Σ ln F_t.
     ///
-    /// P is kept in a zero-padded (dim+1)² array so that T's structure gives the update without
-    /// branches: `(T P Tᵀ)_{ij} = φ_iφ_j P₀₀ + φ_i P_{0,j+1} + φ_j P_{i+1,0} + P_{i+1,j+1}`, upper
-    /// triangle only (P is symmetric). Up to dimension 6 the arrays have their size in the type,
-    /// so the recursion unrolls without bounds checks (2–3× faster than on slices of any length).
+    /// The covariance is propagated by the Chandrasekhar (CKMS) recursions rather than the
+    /// Riccati equation: started from the stationary `P₁ = P₀`, `P₂ - P₁ = -K₁K₁ᵀ/F₁` has rank
+    /// one, and so has every later `ΔP_t = -L_t L_tᵀ/F_t`. With `K_t = T P_t Zᵀ` (unscaled),
+    /// `c = Z L_t / F_t`:
+    /// `F_{t+1} = F_t - (Z L_t) c`, `K_{t+1} = K_t - T L_t c`, `L_{t+1} = T L_t - K_t c`,
+    /// `L₁ = K₁` (Morf, Sidhu and Kailath 1974; statsmodels' `filter_chandrasekhar`). That is
+    /// O(dim) per step instead of O(dim²): the MA models, whose filter takes thousands of steps
+    /// to settle, are 2–3× faster. Up to dimension 7 the arrays have their size in the type, so
+    /// the loops unroll without bounds checks.
     fn filter(&self, x: &[f64], mut step: impl FnMut(f64, f64)) -> Result<Filtered> {
         let n = self.dim;
         let w = n + 1;
         let p0 = self.stationary_covariance()?;
-        let mut p = vec![0.0; w * w];
-        let mut q = vec![0.0; w * w];
-        for i in 0..n {
-            p[i * w..i * w + n].copy_from_slice(&p0[i * n..(i + 1) * n]);
-            for j in 0..n {
-                q[i * w + j] = self.sigma2 * self.r[i] * self.r[j];
-            }
-        }
         let mut phi = self.phi.clone();
         phi.push(0.0);
-        let filtered = match w {
-            2 => filter_fixed::<2, 4>(&phi, &q, &p, x, &mut step),
-            3 => filter_fixed::<3, 9>(&phi, &q, &p, x, &mut step),
-            4 => filter_fixed::<4, 16>(&phi, &q, &p, x, &mut step),
-            5 => filter_fixed::<5, 25>(&phi, &q, &p, x, &mut step),
-            6 => filter_fixed::<6, 36>(&phi, &q, &p, x, &mut step),
-            7 => filter_fixed::<7, 49>(&phi, &q, &p, x, &mut step),
+        // K₁ = T P₀ Zᵀ, the first column of T P₀: φ_i P₀₀ + P₀_{i+1,0}; padded with a zero.
+        let mut k = vec![0.0; w];
+        for i in 0..n {
+            let below = if i + 1 < n { p0[(i + 1) * n] } else { 0.0 };
+            k[i] = phi[i] * p0[0] + below;
+        }
+        let f = p0[0];
+        let fixed = match w {
+            2 => filter_fixed::<2>(&phi, &k, f, x, &mut step),
+            3 => filter_fixed::<3>(&phi, &k, f, x, &mut step),
+            4 => filter_fixed::<4>(&phi, &k, f, x, &mut step),
+            5 => filter_fixed::<5>(&phi, &k, f, x, &mut step),
+            6 => filter_fixed::<6>(&phi, &k, f, x, &mut step),
+            7 => filter_fixed::<7>(&phi, &k, f, x, &mut step),
+            8 => filter_fixed::<8>(&phi, &k, f, x, &mut step),
             _ => None,
         };
-        Ok(match filtered {
+        Ok(match fixed {
             Some(result) => result,
             None => {
-                let (mut next, mut a, mut gain) = (vec![0.0; w * w], vec![0.0; w], vec![0.0; w]);
-                filter_steps(&phi, &q, &mut p, &mut next, &mut a, &mut gain, x, &mut step)
+                let (mut l, mut a) = (k.clone(), vec![0.0; w]);
+                filter_steps(&phi, &mut k, &mut l, &mut a, f, x, &mut step)
             }
         })
     }
 }
 
-/// [`filter_steps`] on arrays of `W = dim + 1` and `WW = W²` values; `None` when the slices
-/// are not of those lengths.
-fn filter_fixed<const W: usize, const WW: usize>(
+/// [`filter_steps`] on arrays of `W = dim + 1` values; `None` when the slices are not that long.
+fn filter_fixed<const W: usize>(
     phi: &[f64],
-    q: &[f64],
-    p: &[f64],
+    k: &[f64],
+    f: f64,
     x: &[f64],
     step: &mut impl FnMut(f64, f64),
 ) -> Option<Filtered> {
     let phi: &[f64; W] = phi.try_into().ok()?;
-    let q: &[f64; WW] = q.try_into().ok()?;
-    let mut p: [f64; WW] = p.try_into().ok()?;
-    let (mut next, mut a, mut gain) = ([0.0; WW], [0.0; W], [0.0; W]);
-    Some(filter_steps(
-        phi, q, &mut p, &mut next, &mut a, &mut gain, x, step,
-    ))
+    let mut k: [f64; W] = k.try_into().ok()?;
+    let (mut l, mut a) = (k, [0.0; W]);
+    Some(filter_steps(phi, &mut k, &mut l, &mut a, f, x, step))
 }
 
-/// The filter proper. `phi`, `a`, `gain` have `w = dim + 1` values (the last zero), `q`, `p`,
-/// `next` are w × w, row-major, zero-padded.
+/// The filter proper, from `K₁ = k` and `F₁ = f`. `phi`, `k`, `l`, `a` have `w = dim + 1`
+/// values, the last zero (so that `(T v)_i = φ_i v₀ + v_{i+1}` needs no branch).
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 fn filter_steps(
     phi: &[f64],
-    q: &[f64],
-    p: &mut [f64],
-    next: &mut [f64],
+    k: &mut [f64],
+    l: &mut [f64],
     a: &mut [f64],
-    gain: &mut [f64],
+    f: f64,
     x: &[f64],
     step: &mut impl FnMut(f64, f64),
 ) -> Filtered {
-    let w = phi.len();
-    let n = w - 1;
-    let (mut p, mut next) = (p, next);
+    let n = phi.len() - 1;
+    let mut f = f;
     let mut log_f = LogSum::new();
     let mut settled = 0;
-    let mut previous_f = f64::NAN;
     for (t, &xt) in x.iter().enumerate() {
-        let f = p[0];
-        let v = xt - a[0];
-        // K = T P Z / F: the first column of T P, over F.
-        for i in 0..n {
-            gain[i] = (phi[i] * p[0] + p[(i + 1) * w]) / f;
-        }
-        // a ← T a + K v (a[n] stays 0).
         let a0 = a[0];
+        let v = xt - a0;
+        // One division per step.
+        let inverse_f = 1.0 / f;
+        // a ← T a + (K / F) v (a[n] stays 0).
+        let scaled_v = v * inverse_f;
         for i in 0..n {
-            a[i] = phi[i] * a0 + a[i + 1] + gain[i] * v;
+            a[i] = phi[i] * a0 + a[i + 1] + k[i] * scaled_v;
         }
         step(v, f);
         log_f.add(f);
-        // P ← T P Tᵀ + σ² R Rᵀ - K Kᵀ F.
-        let p00 = p[0];
+        // The rank-one update of F, K and L (the loop reads l[i + 1] before writing it).
+        let zl = l[0];
+        let c = zl * inverse_f;
         for i in 0..n {
-            for j in i..n {
-                let value = phi[i] * phi[j] * p00
-                    + phi[i] * p[j + 1]
-                    + phi[j] * p[(i + 1) * w]
-                    + p[(i + 1) * w + j + 1]
-                    + q[i * w + j]
-                    - gain[i] * gain[j] * f;
-                next[i * w + j] = value;
-                next[j * w + i] = value;
-            }
+            let tl = phi[i] * zl + l[i + 1];
+            l[i] = tl - k[i] * c;
+            k[i] -= tl * c;
         }
-        std::mem::swap(&mut p, &mut next);
-        if (p[0] - previous_f).abs() <= STEADY * p[0] {
+        let next_f = f - zl * c;
+        if (next_f - f).abs() <= STEADY * next_f {
             settled += 1;
         } else {
             settled = 0;
         }
-        previous_f = p[0];
+        f = next_f;
         if settled >= STEADY_RUN {
-            // Frozen: F and K constant, only the state moves.
-            let f = p[0];
-            for i in 0..n {
-                gain[i] = (phi[i] * p[0] + p[(i + 1) * w]) / f;
+            // Frozen: F and the gain K/F constant, only the state moves.
+            for ki in k[..n].iter_mut() {
+                *ki /= f;
             }
             let rest = &x[t + 1..];
             // In a local array the state stays in registers once the size is known.
-            if w <= 8 {
+            if a.len() <= 8 {
                 let mut local = [0.0; 8];
-                local[..w].copy_from_slice(a);
-                steady_steps(phi, gain, &mut local[..w], f, rest, step);
+                local[..a.len()].copy_from_slice(a);
+                steady_steps(phi, k, &mut local[..a.len()], f, rest, step);
             } else {
-                steady_steps(phi, gain, a, f, rest, step);
+                steady_steps(phi, k, a, f, rest, step);
             }
             return Filtered {
                 steady_from: Some(t + 1),
@@ -379,7 +367,7 @@ fn filter_steps(
     }
 }
 
-/// The filter with `F` and `K` constant: `v = x_t - a₀`, `a ← T a + K v`, for every `x_t`.
+/// The filter with `F` and the gain constant: `v = x_t - a₀`, `a ← T a + gain v`, for every `x_t`.
 #[inline(always)]
 fn steady_steps(
     phi: &[f64],
