@@ -1,12 +1,16 @@
 // ARMA estimation: gyrokit's wasm build under node against statsmodels, on the same seeded
-// series, in the same run. gyrokit's times are medians of ROUNDS; statsmodels' are one run each
-// where a run takes seconds (its times vary less than that matters here).
+// series, in the same run. gyrokit's times are medians of ROUNDS after one untimed call (V8
+// compiles the wasm functions to optimised code on their first calls); statsmodels' are one run
+// each where a run takes seconds (its times vary less than that matters here).
 //   node benches/arma.mjs [PYTHON]
 import { writeFileSync } from 'node:fs';
 import { dir, gyrokit, paper, referenceRun as refRun, time as timeRounds } from './common.mjs';
 
 const ROUNDS = Number(process.env.ROUNDS ?? 5);
-const time = (f, rounds = ROUNDS) => timeRounds(f, rounds);
+const time = (f, rounds = ROUNDS) => {
+  f();
+  return timeRounds(f, rounds);
+};
 const series = (n, seed) => {
   const x = gyrokit.simulateArma(paper, n, seed);
   const path = `${dir}arma-${n}.txt`;
@@ -25,7 +29,7 @@ for (const n of [10_000, 100_000]) {
 }
 {
   const { x, path } = series(10_000, 8);
-  const ours = time(() => gyrokit.selectArmaOrder(x, { maxP: 4, maxQ: 2 }), 3);
+  const ours = time(() => gyrokit.selectArmaOrder(x, { maxP: 4, maxQ: 2 }));
   const theirs = refRun('order-select', path, '4', '2');
   const b = ours.result.best.bic;
   rows.push({ workload: 'order grid p ≤ 4, q ≤ 2 by MLE, n = 10000', gyrokit: ours.seconds, reference: theirs.seconds,
@@ -38,7 +42,7 @@ for (const n of [10_000, 100_000]) {
     tool: '(target: under 1 s)', note: '' });
 }
 
-console.log(`ARMA estimation, gyrokit wasm under node ${process.version}, median of ${ROUNDS} (grid: 3)`);
+console.log(`ARMA estimation, gyrokit wasm under node ${process.version}, median of ${ROUNDS} after a warm-up call`);
 for (const r of rows) {
   const ratio = r.reference ? `${(r.reference / r.gyrokit).toFixed(1)}x` : '';
   console.log(`  ${r.workload.padEnd(48)} gyrokit ${r.gyrokit.toFixed(3)} s  ${r.tool} ${r.reference ? r.reference.toFixed(2) + ' s' : ''}  ${ratio}  ${r.note}`);

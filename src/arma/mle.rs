@@ -7,9 +7,11 @@
 //!   a partial autocorrelation `r = u/√(1+u²)` in (-1, 1), and Durbin–Levinson's step-up turns
 //!   those into a stationary φ, or, negated, an invertible θ. Every point of the search is a
 //!   proper model.
-//! - Optimiser: BFGS with central-difference gradients and an Armijo backtracking line search,
-//!   its inverse Hessian started from the numerical one at the start values, written here (a smooth objective in a handful of dimensions; statsmodels uses L-BFGS on the
-//!   same likelihood). Start: the Hannan–Rissanen estimate when it is proper, else zero.
+//! - Optimiser: BFGS with finite-difference gradients (forward far from the optimum, central
+//!   near it) and an Armijo backtracking line search that also extends too short steps,
+//!   its inverse Hessian started from the numerical one at the start values; written here (a
+//!   smooth objective in a handful of dimensions; statsmodels uses L-BFGS on the same
+//!   likelihood). Start: the Hannan–Rissanen estimate when it is proper, else zero.
 //! - Standard errors: the inverse of the numerical Hessian of the full log-likelihood in
 //!   (φ, θ, σ²) at the optimum (statsmodels' `cov_params_approx`; note that statsmodels' `bse`
 //!   default to the outer product of gradients, which differs in finite samples, by 14 % for θ
@@ -29,6 +31,8 @@ const MAX_ITERATIONS: usize = 500;
 /// gradient is below [`GRADIENT_TOL`].
 const OBJECTIVE_TOL: f64 = 1e-11;
 const GRADIENT_TOL: f64 = 1e-7;
+/// Above this gradient (max norm), forward differences are accurate enough.
+const FORWARD_ABOVE: f64 = 1e-4;
 
 /// Fits ARMA(`spec.p`, `spec.q`) to `x` (checked and centred) by exact maximum likelihood.
 ///
@@ -140,18 +144,25 @@ struct Search {
     message: Option<String>,
 }
 
-/// Central-difference gradient.
-fn gradient(f: &dyn Fn(&[f64]) -> f64, u: &[f64]) -> Vec<f64> {
+/// The gradient of `f` at `u` (where `f` is `value`): by forward differences (k evaluations)
+/// while the last gradient was large, where their O(h) error, about 1e-6, is far below it; by
+/// central differences (2k) near the optimum, where the convergence test needs their accuracy.
+fn gradient(f: &dyn Fn(&[f64]) -> f64, u: &[f64], value: f64, last_norm: f64) -> Vec<f64> {
+    let forward = last_norm > FORWARD_ABOVE;
     let mut probe = u.to_vec();
     (0..u.len())
         .map(|i| {
             let h = 1e-6 * u[i].abs().max(1.0);
             probe[i] = u[i] + h;
             let up = f(&probe);
-            probe[i] = u[i] - h;
-            let down = f(&probe);
+            let slope = if forward {
+                (up - value) / h
+            } else {
+                probe[i] = u[i] - h;
+                (up - f(&probe)) / (2.0 * h)
+            };
             probe[i] = u[i];
-            (up - down) / (2.0 * h)
+            slope
         })
         .collect()
 }
@@ -216,7 +227,7 @@ fn bfgs(f: &dyn Fn(&[f64]) -> f64, start: Vec<f64>) -> Search {
             message: Some("the likelihood is not finite at the start values".into()),
         };
     }
-    let mut g = gradient(f, &u);
+    let mut g = gradient(f, &u, value, 0.0);
     let mut h = inverse_hessian(f, &u, value).unwrap_or_else(|| DMatrix::identity(k, k));
     for _ in 0..MAX_ITERATIONS {
         let g_norm = g.iter().fold(0.0f64, |m, v| m.max(v.abs()));
@@ -267,7 +278,7 @@ fn bfgs(f: &dyn Fn(&[f64]) -> f64, start: Vec<f64>) -> Search {
                     .then(|| format!("the line search failed with gradient {g_norm:.2e}")),
             };
         }
-        let new_g = gradient(f, &trial);
+        let new_g = gradient(f, &trial, trial_value, g_norm);
         let s: Vec<f64> = trial.iter().zip(&u).map(|(a, b)| a - b).collect();
         let y: Vec<f64> = new_g.iter().zip(&g).map(|(a, b)| a - b).collect();
         let sy: f64 = s.iter().zip(&y).map(|(a, b)| a * b).sum();
