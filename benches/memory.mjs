@@ -1,8 +1,10 @@
 // Peak memory of each gyrokit workload in the wasm build under node. Each workload runs once in
-// a child process of its own: the child builds the input, resets the kernel's peak-RSS mark
-// (`5` to /proc/self/clear_refs, Linux), runs the workload and reports how far its peak resident
-// set rose above the resident set at the reset. That counts the wasm linear memory the call grew
-// and the arrays handed back to JS, and not the module or the input.
+// a child process of its own: the child builds the input, runs the workload once on its first
+// 2000 values (so that V8 has compiled the functions it uses: that code is not the workload's
+// data), resets the kernel's peak-RSS mark (`5` to /proc/self/clear_refs, Linux), runs the
+// workload and reports how far its peak resident set rose above the resident set at the reset.
+// That counts the wasm linear memory the call grew and the arrays handed back to JS, and not
+// the module, its compiled code or the input.
 //   node benches/memory.mjs
 import { execFileSync } from 'node:child_process';
 import { readFileSync, writeFileSync } from 'node:fs';
@@ -35,6 +37,7 @@ const status = (field) => Number(readFileSync('/proc/self/status', 'utf8').match
 if (process.argv[2] === '--child') {
   const [input, run] = workloads[process.argv[3]];
   const x = input();
+  run(x.subarray(0, 2000));
   global.gc?.();
   writeFileSync('/proc/self/clear_refs', '5');
   const before = status('VmRSS');
