@@ -258,8 +258,11 @@ fn bfgs(f: &dyn Fn(&[f64]) -> f64, start: Vec<f64>) -> Search {
         }
         // A full step that still fell about as fast as the slope promised was too short (the
         // inverse Hessian is stale, e.g. after a step with no curvature): go on doubling while
-        // the value keeps falling.
-        while accepted && step >= 1.0 && value - trial_value > -0.9 * step * slope {
+        // the value keeps falling (at most 2^20 times the step).
+        let mut doublings = 0;
+        while accepted && step >= 1.0 && doublings < 20 && value - trial_value > -0.9 * step * slope
+        {
+            doublings += 1;
             let further: Vec<f64> = u.iter().zip(&d).map(|(a, b)| a + 2.0 * step * b).collect();
             let further_value = f(&further);
             if further_value.is_nan() || further_value >= trial_value {

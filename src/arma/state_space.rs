@@ -10,8 +10,8 @@
 //! `F_t`, and the exact log-likelihood `-½ Σ_t (ln 2π + ln F_t + v_t²/F_t)`. Once `F_t` has
 //! settled (relative change below 1e-13 for a few steps) the covariance recursion (Chandrasekhar
 //! form, O(r) per step) is frozen at its steady state, which is exact to that tolerance and leaves
-//! only the state update for the rest of the record. This is the likelihood the ARMA MLE maximises, and the filter that `kalman`'s `exact`
-//! method extends with measurement noise.
+//! only the state update for the rest of the record. This is the likelihood the ARMA MLE
+//! maximises, and the filter that `kalman`'s `exact` method extends with measurement noise.
 
 use nalgebra::{DMatrix, DVector};
 
