@@ -4,14 +4,11 @@
 //   node benches/page.mjs
 import { mkdirSync, writeFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
-import { chromium } from 'playwright-core';
-import { startServer } from '../tools/serve.mjs';
+import { launch } from '../tools/browser.mjs';
 
 const root = fileURLToPath(new URL('../www/', import.meta.url));
 const dir = fileURLToPath(new URL('../target/bench/', import.meta.url));
 const ROUNDS = Number(process.env.ROUNDS ?? 3);
-const ARGS = ['--headless', '--no-sandbox', '--disable-gpu', '--no-first-run',
-  '--disable-background-networking', '--disable-component-update', '--disable-sync'];
 mkdirSync(dir, { recursive: true });
 
 // A seeded 1e6-row record: time at 100 Hz, a rate whose difference is ARMA(1, 1).
@@ -30,8 +27,7 @@ for (let i = 0; i < 1_000_000; i++) {
 }
 const csv = Buffer.from(`${lines.join('\n')}\n`);
 
-const { server, url } = await startServer(root, 0);
-const browser = await chromium.launch({ executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium', args: ARGS });
+const { server, base: url, browser } = await launch(root);
 const times = [];
 let longest = 0;
 for (let r = 0; r < ROUNDS; r++) {

@@ -23,7 +23,7 @@ use crate::allan::noise_model::{fit_noise_model, FitMethod, NoiseModel};
 use crate::allan::units::{convert, ConvertedModel, RateUnit, UnitSystem};
 use crate::allan::{allan_deviation, AllanCurve, AllanOptions, Kind, Taus};
 use crate::arma::select::{select_order, OrderSelection};
-use crate::arma::{self, ArmaSpec, Method};
+use crate::arma::{self, ArmaFit, ArmaSpec, Method};
 use crate::error::{Error, Result};
 use crate::kalman;
 use crate::series::{self, Description};
@@ -114,7 +114,7 @@ pub struct Tests {
     pub ljung_box: LjungBox,
 }
 
-/// The fitted model, without its residual series.
+/// The fitted model (its residual series is not serialised), with what the report adds.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(rename_all = "camelCase")]
 pub struct FitSummary {
@@ -122,26 +122,9 @@ pub struct FitSummary {
     pub p: usize,
     /// MA order.
     pub q: usize,
-    /// φ.
-    pub ar: Vec<f64>,
-    /// θ.
-    pub ma: Vec<f64>,
-    /// σ².
-    pub sigma2: f64,
-    /// Exact Gaussian log-likelihood.
-    pub log_likelihood: f64,
-    /// AIC.
-    pub aic: f64,
-    /// BIC.
-    pub bic: f64,
-    /// Standard errors of (φ, θ, σ²) where known.
-    pub std_errors: Option<Vec<f64>>,
-    /// Whether the optimiser converged.
-    pub converged: bool,
-    /// Its message, if any.
-    pub message: Option<String>,
-    /// The estimator.
-    pub method: Method,
+    /// The fit itself: coefficients, σ², criteria, standard errors, convergence, method.
+    #[serde(flatten)]
+    pub estimate: ArmaFit,
     /// How many values it used.
     pub samples: usize,
     /// Ljung–Box of the residuals at 10 lags, p + q degrees of freedom taken off.
@@ -330,19 +313,10 @@ pub fn analyze(
     let fit_summary = FitSummary {
         p,
         q,
-        ar: fit.ar.clone(),
-        ma: fit.ma.clone(),
-        sigma2: fit.sigma2,
-        log_likelihood: fit.log_likelihood,
-        aic: fit.aic,
-        bic: fit.bic,
-        std_errors: fit.std_errors.clone(),
-        converged: fit.converged,
-        message: fit.message.clone(),
-        method: fit.method,
         samples: fit_data.len(),
         residual_ljung_box: last_lag(stats::ljung_box(&fit.residuals, 10.max(p + q + 1), p + q)?),
         residual_jarque_bera: stats::jarque_bera(&fit.residuals)?,
+        estimate: fit,
     };
 
     progress("filter", 0.6);
@@ -479,9 +453,9 @@ mod tests {
         assert!(report.prepared.mean.abs() < 1e-12);
         assert_eq!((report.fit.p, report.fit.q), (3, 1));
         assert!(
-            (report.fit.ma[0] + 0.9963).abs() < 0.02,
+            (report.fit.estimate.ma[0] + 0.9963).abs() < 0.02,
             "{:?}",
-            report.fit.ma
+            report.fit.estimate.ma
         );
         assert_eq!(report.filters.len(), 4);
         assert!(report.filters.iter().all(|f| f.estimate.len() == 4000));

@@ -6,15 +6,11 @@ import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { mkdir, readFile } from 'node:fs/promises';
 import { fileURLToPath } from 'node:url';
-import { chromium } from 'playwright-core';
-import { startServer } from '../../tools/serve.mjs';
+import { launch } from '../../tools/browser.mjs';
 
 const root = fileURLToPath(new URL('../../www/', import.meta.url));
 const dist = new URL('../../dist/gyrokit.html', import.meta.url).href;
 const shots = fileURLToPath(new URL('../../target/e2e/', import.meta.url));
-const CHROMIUM = process.env.CHROMIUM ?? '/usr/bin/chromium';
-const ARGS = ['--headless', '--no-sandbox', '--disable-gpu', '--no-first-run',
-  '--disable-background-networking', '--disable-component-update', '--disable-sync'];
 const SECTIONS = ['prepare', 'identify', 'estimate', 'filter', 'allan', 'share'];
 
 let server;
@@ -22,8 +18,7 @@ let base;
 let browser;
 
 before(async () => {
-  ({ server, url: base } = await startServer(root, 0));
-  browser = await chromium.launch({ executablePath: CHROMIUM, args: ARGS, headless: true });
+  ({ server, base, browser } = await launch(root));
   await mkdir(shots, { recursive: true });
 });
 
