@@ -1,5 +1,5 @@
 // What the node benchmarks share: gyrokit's node build, the Python reference runner, the output
-// directory, the paper's model and median timing.
+// directory, the paper's model, the seeded inputs and median timing.
 import { execFileSync } from 'node:child_process';
 import { mkdirSync } from 'node:fs';
 import { createRequire } from 'node:module';
