@@ -157,3 +157,20 @@ proptest! {
         let _ = parse_in_pieces(&bytes, &[cut], &CsvOptions::default());
     }
 }
+
+#[path = "common/numbers.rs"]
+mod numbers;
+
+/// Every cell reads as its correctly rounded value, whichever reader takes it.
+#[test]
+fn every_cell_is_its_correctly_rounded_value() {
+    let (text, want) = numbers::numeric_csv(20_000, 0x9e37_79b9_7f4a_7c15);
+    let table = parse_csv(&text, CsvOptions::default()).unwrap();
+    assert_eq!(table.columns, ["a", "b", "c", "d"]);
+    for (got, want) in table.data.iter().zip(&want) {
+        assert_eq!(got.len(), want.len());
+        for (row, (g, w)) in got.iter().zip(want).enumerate() {
+            assert_eq!(g.to_bits(), w.to_bits(), "row {row}: {g} vs {w}");
+        }
+    }
+}

@@ -453,3 +453,28 @@ fn simulate_gyro_fit_noise_model_units_and_kalibr() {
     ))
     .contains("'deg/s'"));
 }
+
+#[path = "common/numbers.rs"]
+mod numbers;
+
+/// The vector reader (wasm only) gives every cell its correctly rounded value, in one piece and
+/// streamed in odd chunks.
+#[wasm_bindgen_test]
+fn csv_cells_are_correctly_rounded_by_the_vector_reader() {
+    use gyrokit::io::csv::{parse_csv, CsvOptions, CsvParser};
+    let (text, want) = numbers::numeric_csv(5_000, 0x2545_f491_4f6c_dd1d);
+    let whole = parse_csv(&text, CsvOptions::default()).unwrap();
+    let mut parser = CsvParser::new(CsvOptions::default());
+    for chunk in text.chunks(4093) {
+        parser.push(chunk).unwrap();
+    }
+    let streamed = parser.finish().unwrap();
+    for table in [whole, streamed] {
+        for (got, want) in table.data.iter().zip(&want) {
+            assert_eq!(got.len(), want.len());
+            for (row, (g, w)) in got.iter().zip(want).enumerate() {
+                assert_eq!(g.to_bits(), w.to_bits(), "row {row}: {g} vs {w}");
+            }
+        }
+    }
+}

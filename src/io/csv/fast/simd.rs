@@ -1,0 +1,94 @@
+//! The common field in one 16-byte wasm vector (`simd128`): where it ends, whether it is a plain
+//! decimal, and its digits, with no branch on them.
+//!
+//! From the sixteen bytes at the field's start: a bitmask of the bytes that end it (separator,
+//! '\r', '\n') gives its length, a bitmask of its non-digits must be the sign and the point
+//! only, a swizzle drops the sign and the point and right-aligns the digits (leading zeros
+//! fill the rest), and three multiply-adds of neighbours (×10 within each 16-bit lane, then
+//! ×100 and ×10⁴ by `i32x4.dot_i16x8_s` with narrowing between) turn sixteen digits into two
+//! eight-digit numbers, as the SIMD integer parsers of simdjson do. The mantissa, at most 15
+//! digits, and 10^k are then exact, so one division is the correctly rounded value, the same as
+//! the scalar reading gives.
+
+use core::arch::wasm32::{
+    i16x8, i16x8_add, i16x8_mul, i16x8_narrow_i32x4, i32x4_dot_i16x8, i32x4_extract_lane, i8x16,
+    i8x16_add, i8x16_lt, i8x16_splat, i8x16_swizzle, u16x8_shr, u16x8_splat, u64x2, u8x16_bitmask,
+    u8x16_eq, u8x16_gt, u8x16_splat, u8x16_sub, v128, v128_and, v128_or,
+};
+
+use super::number::exact_decimal;
+
+/// See [`super::number::read_field`]: the same contract, read by vector.
+#[inline(always)]
+pub(in crate::io::csv) fn read_field(
+    input: &[u8],
+    start: usize,
+    separator: u8,
+) -> Option<(f64, usize)> {
+    let bytes: &[u8; 16] = input.get(start..start + 16)?.try_into().ok()?;
+    let (low, high) = bytes.split_at(8);
+    let v = u64x2(
+        u64::from_le_bytes(low.try_into().ok()?),
+        u64::from_le_bytes(high.try_into().ok()?),
+    );
+    let ends = u32::from(u8x16_bitmask(v128_or(
+        v128_or(
+            u8x16_eq(v, u8x16_splat(separator)),
+            u8x16_eq(v, u8x16_splat(b'\n')),
+        ),
+        u8x16_eq(v, u8x16_splat(b'\r')),
+    )));
+    let len = ends.trailing_zeros();
+    if len >= 16 {
+        return None;
+    }
+    let digits = u8x16_sub(v, u8x16_splat(b'0'));
+    let not_digit = u32::from(u8x16_bitmask(u8x16_gt(digits, u8x16_splat(9))));
+    let first = bytes[0];
+    let negative = first == b'-';
+    let signed = u32::from(negative | (first == b'+'));
+    // The non-digits of the field after its sign: none, or one point with digits either side.
+    let marks = not_digit & ((1 << len) - 1) & !signed;
+    if marks & marks.wrapping_sub(1) != 0 {
+        return None;
+    }
+    let point = marks.trailing_zeros();
+    let has_point = marks != 0;
+    if has_point && (bytes[point as usize & 15] != b'.' || point == signed || point + 1 == len) {
+        return None;
+    }
+    let frac_digits = if has_point { len - point - 1 } else { 0 };
+    let int_digits = if has_point { point } else { len } - signed;
+    if int_digits == 0 || int_digits + frac_digits > 15 {
+        return None;
+    }
+    let mantissa = mantissa(digits, len, frac_digits, has_point, signed);
+    let value = exact_decimal(mantissa, frac_digits as usize, negative);
+    Some((value, start + len as usize))
+}
+
+/// The number the digits of the field make: output byte j takes input byte
+/// `j + len − 16`, one further left below the fraction when there is a point, and nothing
+/// (swizzle index out of range: zero) left of the first digit.
+#[inline(always)]
+fn mantissa(digits: v128, len: u32, frac_digits: u32, has_point: bool, signed: u32) -> u64 {
+    let lane = i8x16(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+    let mut source = i8x16_add(lane, i8x16_splat(len as i8 - 16));
+    if has_point {
+        // -1 (all ones) in the lanes left of the fraction.
+        source = i8x16_add(source, i8x16_lt(lane, i8x16_splat(16 - frac_digits as i8)));
+    }
+    let outside = i8x16_lt(source, i8x16_splat(signed as i8));
+    let aligned = i8x16_swizzle(digits, v128_or(source, outside));
+    // Each 16-bit lane holds two digits, the first in its low byte: 10·low + high.
+    let pairs = i16x8_add(
+        i16x8_mul(v128_and(aligned, u16x8_splat(0xff)), u16x8_splat(10)),
+        u16x8_shr(aligned, 8),
+    );
+    let quads = i32x4_dot_i16x8(pairs, i16x8(100, 1, 100, 1, 100, 1, 100, 1));
+    let quads = i16x8_narrow_i32x4(quads, quads);
+    let eights = i32x4_dot_i16x8(quads, i16x8(10_000, 1, 10_000, 1, 10_000, 1, 10_000, 1));
+    let high = i32x4_extract_lane::<0>(eights) as u64;
+    let low = i32x4_extract_lane::<1>(eights) as u64;
+    high * 100_000_000 + low
+}
