@@ -7,7 +7,7 @@
 //! property-tested to give the same table on the same input.
 //!
 //! With a one-byte separator a row is first read as plain decimals, each field from sixteen
-//! bytes at its start that also tell where it ends ([`number::read_field`]; one vector in wasm).
+//! bytes at its start that also tell where it ends ([`FieldReader`]; one vector in wasm).
 //! A row that does not fit this mould (blanks, exponents, long numbers, comments, the last
 //! bytes of the input) is read field by field by the general number reader ([`scan_row`]); so
 //! are all rows when runs of blanks separate fields. Either way each value is the correctly
@@ -17,7 +17,7 @@ mod number;
 #[cfg(target_arch = "wasm32")]
 mod simd;
 
-use number::{read_field, scan_number};
+use number::{scan_number, FieldReader};
 
 /// What separates fields.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -52,11 +52,15 @@ pub(super) fn scan_lines(
             all_lines: true,
         };
     };
+    let reader = match separator {
+        Separator::Byte(byte) => Some((FieldReader::new(byte), byte)),
+        Separator::Whitespace => None,
+    };
     let mut pos = 0;
     let mut lines = 0;
     while pos < end {
-        if let Separator::Byte(separator) = separator {
-            if let Some(next) = read_row(input, pos, separator, columns) {
+        if let Some((reader, separator)) = &reader {
+            if let Some(next) = read_row(input, pos, reader, *separator, columns) {
                 pos = next;
                 lines += 1;
                 continue;
@@ -78,35 +82,50 @@ pub(super) fn scan_lines(
 }
 
 /// The row of numbers at `pos` (a line start), each field read where it starts with its end
-/// found on the way ([`read_field`]); the position after its '\n'. `None` leaves the columns
+/// found on the way ([`FieldReader`]); the position after its '\n'. `None` leaves the columns
 /// as they were.
 #[inline]
-fn read_row(input: &[u8], pos: usize, separator: u8, columns: &mut [Vec<f64>]) -> Option<usize> {
-    let width = columns.len();
+fn read_row(
+    input: &[u8],
+    pos: usize,
+    reader: &FieldReader,
+    separator: u8,
+    columns: &mut [Vec<f64>],
+) -> Option<usize> {
+    let last = columns.len().checked_sub(1)?;
     let mut start = pos;
-    for taken in 0..width {
-        let last = taken + 1 == width;
-        let next = read_field(input, start, separator).and_then(|(value, end)| {
-            let ended = input[end];
-            let next = if ended == if last { b'\n' } else { separator } {
+    for taken in 0..=last {
+        let field = reader.read(input, start).and_then(|(value, end)| {
+            let expected = if taken == last { b'\n' } else { separator };
+            let next = if *input.get(end)? == expected {
                 end + 1
-            } else if last && ended == b'\r' && input.get(end + 1) == Some(&b'\n') {
-                end + 2
             } else {
-                return None;
+                crlf_end(input, end, taken == last)?
             };
-            columns[taken].push(value);
-            Some(next)
+            Some((value, next))
         });
-        let Some(next) = next else {
-            for column in &mut columns[..taken] {
-                column.pop();
-            }
+        let Some((value, next)) = field else {
+            undo(columns, taken);
             return None;
         };
+        columns[taken].push(value);
         start = next;
     }
     Some(start)
+}
+
+/// After the last field, a '\r' at `end` followed by '\n' ends the line too: the position after.
+#[cold]
+fn crlf_end(input: &[u8], end: usize, last: bool) -> Option<usize> {
+    (last && input.get(end..end + 2) == Some(b"\r\n")).then_some(end + 2)
+}
+
+/// Takes back the first `taken` values of a row that could not be read whole.
+#[cold]
+fn undo(columns: &mut [Vec<f64>], taken: usize) {
+    for column in &mut columns[..taken] {
+        column.pop();
+    }
 }
 
 /// One line at `pos` the slow way: a blank or comment line skipped, or a row read field by

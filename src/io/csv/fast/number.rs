@@ -1,6 +1,6 @@
 //! Reading one number: exactly, quickly, and the same as the general path.
 //!
-//! [`read_field`] is the common case, a field of plain decimal digits read without a branch on
+//! [`FieldReader`] is the common case, a field of plain decimal digits read without a branch on
 //! them (in wasm by one 16-byte vector, [`super::simd`]); [`scan_number`] reads any finite number
 //! at the start of a text. Both give the correctly rounded value (Clinger's exact case, else
 //! fast-float2), so whichever reads a cell, the table is the one the general path (csv-core)
@@ -21,19 +21,31 @@ const TOP_BYTES: [u64; 9] = {
     table
 };
 
-/// The field at `start` when it is `[+-]? digits [. digits]` with at most 15 digits, ended
-/// within 16 bytes by the separator, '\r' or '\n': its value and the position of that byte.
-/// Else `None`, and the caller reads the field another way.
+/// Reads the field at `start` when it is `[+-]? digits [. digits]` with at most 15 digits,
+/// ended within 16 bytes by the separator, '\r' or '\n': its value and the position of that
+/// byte. Else `None`, and the caller reads the field another way.
 #[cfg(not(target_arch = "wasm32"))]
-#[inline(always)]
-pub(super) fn read_field(input: &[u8], start: usize, separator: u8) -> Option<(f64, usize)> {
-    let bytes: &[u8; 16] = input.get(start..start + 16)?.try_into().ok()?;
-    let end = start + field_length(bytes, separator)?;
-    read_plain(input, start, end).map(|value| (value, end))
+#[derive(Clone, Copy)]
+pub(super) struct FieldReader {
+    separator: u8,
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+impl FieldReader {
+    pub fn new(separator: u8) -> Self {
+        FieldReader { separator }
+    }
+
+    #[inline(always)]
+    pub fn read(&self, input: &[u8], start: usize) -> Option<(f64, usize)> {
+        let bytes: &[u8; 16] = input.get(start..start + 16)?.try_into().ok()?;
+        let end = start + field_length(bytes, self.separator)?;
+        read_plain(input, start, end).map(|value| (value, end))
+    }
 }
 
 #[cfg(target_arch = "wasm32")]
-pub(super) use super::simd::read_field;
+pub(super) use super::simd::FieldReader;
 
 /// Where the first separator, '\r' or '\n' is in sixteen bytes, eight at a time in a word: a
 /// byte is zero exactly where its low seven bits plus 0x7f, or-ed with it, leave the high bit

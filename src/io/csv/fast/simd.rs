@@ -18,77 +18,132 @@ use core::arch::wasm32::{
 
 use super::number::exact_decimal;
 
-/// See [`super::number::read_field`]: the same contract, read by vector.
-#[inline(always)]
-pub(in crate::io::csv) fn read_field(
-    input: &[u8],
-    start: usize,
-    separator: u8,
-) -> Option<(f64, usize)> {
-    let bytes: &[u8; 16] = input.get(start..start + 16)?.try_into().ok()?;
-    let (low, high) = bytes.split_at(8);
-    let v = u64x2(
-        u64::from_le_bytes(low.try_into().ok()?),
-        u64::from_le_bytes(high.try_into().ok()?),
-    );
-    let ends = u32::from(u8x16_bitmask(v128_or(
-        v128_or(
-            u8x16_eq(v, u8x16_splat(separator)),
-            u8x16_eq(v, u8x16_splat(b'\n')),
-        ),
-        u8x16_eq(v, u8x16_splat(b'\r')),
-    )));
-    let len = ends.trailing_zeros();
-    if len >= 16 {
-        return None;
-    }
-    let digits = u8x16_sub(v, u8x16_splat(b'0'));
-    let not_digit = u32::from(u8x16_bitmask(u8x16_gt(digits, u8x16_splat(9))));
-    let first = bytes[0];
-    let negative = first == b'-';
-    let signed = u32::from(negative | (first == b'+'));
-    // The non-digits of the field after its sign: none, or one point with digits either side.
-    let marks = not_digit & ((1 << len) - 1) & !signed;
-    if marks & marks.wrapping_sub(1) != 0 {
-        return None;
-    }
-    let point = marks.trailing_zeros();
-    let has_point = marks != 0;
-    if has_point && (bytes[point as usize & 15] != b'.' || point == signed || point + 1 == len) {
-        return None;
-    }
-    let frac_digits = if has_point { len - point - 1 } else { 0 };
-    let int_digits = if has_point { point } else { len } - signed;
-    if int_digits == 0 || int_digits + frac_digits > 15 {
-        return None;
-    }
-    let mantissa = mantissa(digits, len, frac_digits, has_point, signed);
-    let value = exact_decimal(mantissa, frac_digits as usize, negative);
-    Some((value, start + len as usize))
+/// See [`super::number::FieldReader`]: the same contract, read by vector.
+///
+/// It holds the vectors it compares with and multiplies by: V8 builds a constant vector anew at
+/// each use (three instructions; eight uses a field), while a value made once and opaquely
+/// (`black_box`) lives in a register or one load away across the whole row loop.
+#[derive(Clone, Copy)]
+pub(in crate::io::csv) struct FieldReader {
+    separator: v128,
+    newline: v128,
+    carriage_return: v128,
+    zero: v128,
+    nine: v128,
+    lane: v128,
+    low_bytes: v128,
+    ten: v128,
+    hundred: v128,
+    ten_thousand: v128,
 }
 
-/// The number the digits of the field make: output byte j takes input byte
-/// `j + len − 16`, one further left below the fraction when there is a point, and nothing
-/// (swizzle index out of range: zero) left of the first digit.
-#[inline(always)]
-fn mantissa(digits: v128, len: u32, frac_digits: u32, has_point: bool, signed: u32) -> u64 {
-    let lane = i8x16(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-    let mut source = i8x16_add(lane, i8x16_splat(len as i8 - 16));
-    if has_point {
-        // -1 (all ones) in the lanes left of the fraction.
-        source = i8x16_add(source, i8x16_lt(lane, i8x16_splat(16 - frac_digits as i8)));
+impl FieldReader {
+    pub fn new(separator: u8) -> Self {
+        let [separator, newline, carriage_return, zero, nine, lane, low_bytes, ten, hundred, ten_thousand] =
+            core::hint::black_box([
+                u8x16_splat(separator),
+                u8x16_splat(b'\n'),
+                u8x16_splat(b'\r'),
+                u8x16_splat(b'0'),
+                u8x16_splat(9),
+                i8x16(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
+                u16x8_splat(0xff),
+                u16x8_splat(10),
+                i16x8(100, 1, 100, 1, 100, 1, 100, 1),
+                i16x8(10_000, 1, 10_000, 1, 10_000, 1, 10_000, 1),
+            ]);
+        FieldReader {
+            separator,
+            newline,
+            carriage_return,
+            zero,
+            nine,
+            lane,
+            low_bytes,
+            ten,
+            hundred,
+            ten_thousand,
+        }
     }
-    let outside = i8x16_lt(source, i8x16_splat(signed as i8));
-    let aligned = i8x16_swizzle(digits, v128_or(source, outside));
-    // Each 16-bit lane holds two digits, the first in its low byte: 10·low + high.
-    let pairs = i16x8_add(
-        i16x8_mul(v128_and(aligned, u16x8_splat(0xff)), u16x8_splat(10)),
-        u16x8_shr(aligned, 8),
-    );
-    let quads = i32x4_dot_i16x8(pairs, i16x8(100, 1, 100, 1, 100, 1, 100, 1));
-    let quads = i16x8_narrow_i32x4(quads, quads);
-    let eights = i32x4_dot_i16x8(quads, i16x8(10_000, 1, 10_000, 1, 10_000, 1, 10_000, 1));
-    let high = i32x4_extract_lane::<0>(eights) as u64;
-    let low = i32x4_extract_lane::<1>(eights) as u64;
-    high * 100_000_000 + low
+
+    #[inline(always)]
+    pub fn read(&self, input: &[u8], start: usize) -> Option<(f64, usize)> {
+        let bytes: &[u8; 16] = input.get(start..start + 16)?.try_into().ok()?;
+        let v = vector(bytes);
+        let ends = u32::from(u8x16_bitmask(v128_or(
+            v128_or(u8x16_eq(v, self.separator), u8x16_eq(v, self.newline)),
+            u8x16_eq(v, self.carriage_return),
+        )));
+        let len = ends.trailing_zeros();
+        if len >= 16 {
+            return None;
+        }
+        let digits = u8x16_sub(v, self.zero);
+        let not_digit = u32::from(u8x16_bitmask(u8x16_gt(digits, self.nine)));
+        let first = bytes[0];
+        let negative = first == b'-';
+        let signed = u32::from(negative | (first == b'+'));
+        // The non-digits of the field after its sign: none, or one point with digits either side.
+        let marks = not_digit & ((1 << len) - 1) & !signed;
+        if marks & marks.wrapping_sub(1) != 0 {
+            return None;
+        }
+        let point = marks.trailing_zeros();
+        let has_point = marks != 0;
+        if has_point && (bytes[point as usize & 15] != b'.' || point == signed || point + 1 == len)
+        {
+            return None;
+        }
+        let frac_digits = if has_point { len - point - 1 } else { 0 };
+        let int_digits = if has_point { point } else { len } - signed;
+        if int_digits == 0 || int_digits + frac_digits > 15 {
+            return None;
+        }
+        let mantissa = self.mantissa(digits, len, frac_digits, has_point, signed);
+        let value = exact_decimal(mantissa, frac_digits as usize, negative);
+        Some((value, start + len as usize))
+    }
+
+    /// The number the digits of the field make: output byte j takes input byte
+    /// `j + len − 16`, one further left below the fraction when there is a point, and nothing
+    /// (swizzle index out of range: zero) left of the first digit.
+    #[inline(always)]
+    fn mantissa(
+        &self,
+        digits: v128,
+        len: u32,
+        frac_digits: u32,
+        has_point: bool,
+        signed: u32,
+    ) -> u64 {
+        let mut source = i8x16_add(self.lane, i8x16_splat(len as i8 - 16));
+        if has_point {
+            // -1 (all ones) in the lanes left of the fraction.
+            source = i8x16_add(
+                source,
+                i8x16_lt(self.lane, i8x16_splat(16 - frac_digits as i8)),
+            );
+        }
+        let outside = i8x16_lt(source, i8x16_splat(signed as i8));
+        let aligned = i8x16_swizzle(digits, v128_or(source, outside));
+        // Each 16-bit lane holds two digits, the first in its low byte: 10·low + high.
+        let pairs = i16x8_add(
+            i16x8_mul(v128_and(aligned, self.low_bytes), self.ten),
+            u16x8_shr(aligned, 8),
+        );
+        let quads = i32x4_dot_i16x8(pairs, self.hundred);
+        let quads = i16x8_narrow_i32x4(quads, quads);
+        let eights = i32x4_dot_i16x8(quads, self.ten_thousand);
+        let high = i32x4_extract_lane::<0>(eights) as u64;
+        let low = i32x4_extract_lane::<1>(eights) as u64;
+        high * 100_000_000 + low
+    }
+}
+
+/// Sixteen bytes as a vector (one unaligned `v128.load`).
+#[inline(always)]
+fn vector(bytes: &[u8; 16]) -> v128 {
+    let (low, high) = bytes.split_at(8);
+    let word = |b: &[u8]| u64::from_le_bytes(b.try_into().unwrap_or([0; 8]));
+    u64x2(word(low), word(high))
 }
