@@ -250,9 +250,15 @@ test('exports download, a saved report restores the view, and Cancel keeps the r
   assert.equal(await fresh.page.textContent('#filter-body'), await page.textContent('#filter-body'));
 
   // Cancel during an analysis: the previous results stay, and the record can be analysed again.
-  await page.click('#run');
-  await page.waitForSelector('body[data-state="working"]');
-  await page.click('#cancel');
+  // Both clicks in one task, so the cancel surely lands while the analysis runs: a separate
+  // click can arrive after a 20 000-sample analysis has already ended (and Cancel is hidden).
+  const during = await page.evaluate(() => {
+    document.getElementById('run').click();
+    const state = document.body.dataset.state;
+    document.getElementById('cancel').click();
+    return state;
+  });
+  assert.equal(during, 'working');
   await page.waitForFunction(() => document.body.dataset.state === 'done');
   await page.click('#run');
   await settled(page);
