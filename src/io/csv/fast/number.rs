@@ -21,9 +21,10 @@ const TOP_BYTES: [u64; 9] = {
     table
 };
 
-/// Reads the field at `start` when it is `[+-]? digits [. digits]` with at most 15 digits,
-/// ended within 16 bytes by the separator, '\r' or '\n': its value and the position of that
-/// byte. Else `None`, and the caller reads the field another way.
+/// Reads the field at `start` when it is `[+-]? digits [. digits]` with at most 15 digits (here
+/// at most 8 before the point; the wasm reader takes any split), ended within 16 bytes by the
+/// separator, '\r' or '\n': its value and the position of that byte. Else `None`, and the
+/// caller reads the field another way.
 #[cfg(not(target_arch = "wasm32"))]
 #[derive(Clone, Copy)]
 pub(super) struct FieldReader {
