@@ -53,14 +53,14 @@ pub(super) fn scan_lines(
         };
     };
     let reader = match separator {
-        Separator::Byte(byte) => Some((FieldReader::new(byte), byte)),
+        Separator::Byte(byte) => Some(FieldReader::new(byte)),
         Separator::Whitespace => None,
     };
     let mut pos = 0;
     let mut lines = 0;
     while pos < end {
-        if let Some((reader, separator)) = &reader {
-            if let Some(next) = read_row(input, pos, reader, *separator, columns) {
+        if let Some(reader) = &reader {
+            if let Some(next) = read_row(input, pos, reader, columns) {
                 pos = next;
                 lines += 1;
                 continue;
@@ -89,14 +89,17 @@ fn read_row(
     input: &[u8],
     pos: usize,
     reader: &FieldReader,
-    separator: u8,
     columns: &mut [Vec<f64>],
 ) -> Option<usize> {
     let last = columns.len().checked_sub(1)?;
     let mut start = pos;
     for taken in 0..=last {
         let field = reader.read(input, start).and_then(|(value, end)| {
-            let expected = if taken == last { b'\n' } else { separator };
+            let expected = if taken == last {
+                b'\n'
+            } else {
+                reader.separator()
+            };
             let next = if *input.get(end)? == expected {
                 end + 1
             } else {

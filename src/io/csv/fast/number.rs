@@ -37,6 +37,10 @@ impl FieldReader {
         FieldReader { separator }
     }
 
+    pub fn separator(&self) -> u8 {
+        self.separator
+    }
+
     #[inline(always)]
     pub fn read(&self, input: &[u8], start: usize) -> Option<(f64, usize)> {
         let bytes: &[u8; 16] = input.get(start..start + 16)?.try_into().ok()?;

@@ -25,6 +25,7 @@ use super::number::exact_decimal;
 /// (`black_box`) lives in a register or one load away across the whole row loop.
 #[derive(Clone, Copy)]
 pub(in crate::io::csv) struct FieldReader {
+    separator_byte: u8,
     separator: v128,
     newline: v128,
     carriage_return: v128,
@@ -38,10 +39,10 @@ pub(in crate::io::csv) struct FieldReader {
 }
 
 impl FieldReader {
-    pub fn new(separator: u8) -> Self {
+    pub fn new(separator_byte: u8) -> Self {
         let [separator, newline, carriage_return, zero, nine, lane, low_bytes, ten, hundred, ten_thousand] =
             core::hint::black_box([
-                u8x16_splat(separator),
+                u8x16_splat(separator_byte),
                 u8x16_splat(b'\n'),
                 u8x16_splat(b'\r'),
                 u8x16_splat(b'0'),
@@ -53,6 +54,7 @@ impl FieldReader {
                 i16x8(10_000, 1, 10_000, 1, 10_000, 1, 10_000, 1),
             ]);
         FieldReader {
+            separator_byte,
             separator,
             newline,
             carriage_return,
@@ -64,6 +66,10 @@ impl FieldReader {
             hundred,
             ten_thousand,
         }
+    }
+
+    pub fn separator(&self) -> u8 {
+        self.separator_byte
     }
 
     #[inline(always)]
