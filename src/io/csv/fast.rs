@@ -58,12 +58,20 @@ pub(super) fn scan_lines(
     };
     let mut pos = 0;
     let mut lines = 0;
+    let mut batch = MAX_BATCH_ROWS;
     while pos < end {
         if let Some(reader) = &reader {
-            if let Some(next) = read_row(input, pos, reader, columns) {
-                pos = next;
-                lines += 1;
+            let read = read_rows(input, end, pos, reader, batch, columns);
+            pos = read.end;
+            lines += read.rows as u64;
+            if read.whole {
+                batch = MAX_BATCH_ROWS;
                 continue;
+            }
+            // Where rows stop fitting, shorter batches keep the zero-filling small.
+            batch = (2 * read.rows).clamp(MIN_BATCH_ROWS, MAX_BATCH_ROWS);
+            if pos == end {
+                break;
             }
         }
         match scan_line(&input[..end], pos, separator, comment, columns) {
@@ -81,38 +89,110 @@ pub(super) fn scan_lines(
     }
 }
 
-/// The row of numbers at `pos` (a line start), each field read where it starts with its end
-/// found on the way ([`FieldReader`]); the position after its '\n'. `None` leaves the columns
-/// as they were.
-#[inline]
+/// Rows [`read_rows`] reads at most in one batch: the columns are lengthened by that many zeros
+/// first, so each value is stored in place, with no capacity check or growth call in the row
+/// loop (a call there makes V8 keep the loop's vectors on the stack).
+const MAX_BATCH_ROWS: usize = 512;
+const MIN_BATCH_ROWS: usize = 8;
+
+/// What one batch of rows read.
+struct Rows {
+    /// The position after the last row read.
+    end: usize,
+    rows: usize,
+    /// It read all the rows it set out to: the next line may fit too.
+    whole: bool,
+}
+
+/// Up to `batch` rows of plain numbers from `pos` (a line start) to at most `end` (a line end),
+/// each field read where it
+/// starts with its end found on the way ([`FieldReader`]), appended to the columns. Stops before
+/// the first line that does not fit.
+fn read_rows(
+    input: &[u8],
+    end: usize,
+    pos: usize,
+    reader: &FieldReader,
+    batch: usize,
+    columns: &mut [Vec<f64>],
+) -> Rows {
+    let width = columns.len();
+    let base = columns.first().map_or(0, Vec::len);
+    // No more rows than the input can hold (a row takes at least two bytes a field), nor, once
+    // the columns are reserved, than the room left: the zeros must not make them grow.
+    let room = columns
+        .iter()
+        .map(|c| c.capacity() - c.len())
+        .min()
+        .unwrap_or(0);
+    let mut batch = batch.min((end - pos) / (2 * width.max(1)) + 1);
+    if room > 0 {
+        batch = batch.min(room);
+    }
+    for column in columns.iter_mut() {
+        column.resize(base + batch, 0.0);
+    }
+    let mut outputs: Vec<&mut [f64]> = columns.iter_mut().map(|c| &mut c[base..]).collect();
+    let (next, rows) = rows_into(input, pos, reader, batch, &mut outputs);
+    for column in columns.iter_mut() {
+        column.truncate(base + rows);
+    }
+    Rows {
+        end: next,
+        rows,
+        whole: rows == batch,
+    }
+}
+
+/// Up to `batch` rows from `pos` into `outputs` (one slice a column, row 0 first): the position
+/// after the last row read, and the rows read.
+#[inline(always)]
+fn rows_into(
+    input: &[u8],
+    pos: usize,
+    reader: &FieldReader,
+    batch: usize,
+    outputs: &mut [&mut [f64]],
+) -> (usize, usize) {
+    let mut next = pos;
+    let mut rows = 0;
+    while rows < batch {
+        match read_row(input, next, reader, outputs, rows) {
+            Some(after) => {
+                next = after;
+                rows += 1;
+            }
+            None => break,
+        }
+    }
+    (next, rows)
+}
+
+/// The row at `pos` into row `row` of `outputs` (one slice a column); the position after its
+/// '\n'. `None` when it does not fit, with some of its values perhaps written.
+#[inline(always)]
 fn read_row(
     input: &[u8],
     pos: usize,
     reader: &FieldReader,
-    columns: &mut [Vec<f64>],
+    outputs: &mut [&mut [f64]],
+    row: usize,
 ) -> Option<usize> {
-    let last = columns.len().checked_sub(1)?;
+    let last = outputs.len().checked_sub(1)?;
     let mut start = pos;
-    for taken in 0..=last {
-        let field = reader.read(input, start).and_then(|(value, end)| {
-            let expected = if taken == last {
-                b'\n'
-            } else {
-                reader.separator()
-            };
-            let next = if *input.get(end)? == expected {
-                end + 1
-            } else {
-                crlf_end(input, end, taken == last)?
-            };
-            Some((value, next))
-        });
-        let Some((value, next)) = field else {
-            undo(columns, taken);
-            return None;
+    for (taken, output) in outputs.iter_mut().enumerate() {
+        let (value, end) = reader.read(input, start)?;
+        let expected = if taken == last {
+            b'\n'
+        } else {
+            reader.separator()
         };
-        columns[taken].push(value);
-        start = next;
+        start = if *input.get(end)? == expected {
+            end + 1
+        } else {
+            crlf_end(input, end, taken == last)?
+        };
+        *output.get_mut(row)? = value;
     }
     Some(start)
 }
@@ -121,14 +201,6 @@ fn read_row(
 #[cold]
 fn crlf_end(input: &[u8], end: usize, last: bool) -> Option<usize> {
     (last && input.get(end..end + 2) == Some(b"\r\n")).then_some(end + 2)
-}
-
-/// Takes back the first `taken` values of a row that could not be read whole.
-#[cold]
-fn undo(columns: &mut [Vec<f64>], taken: usize) {
-    for column in &mut columns[..taken] {
-        column.pop();
-    }
 }
 
 /// One line at `pos` the slow way: a blank or comment line skipped, or a row read field by

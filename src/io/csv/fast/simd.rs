@@ -13,7 +13,7 @@
 use core::arch::wasm32::{
     i16x8, i16x8_add, i16x8_mul, i16x8_narrow_i32x4, i32x4_dot_i16x8, i32x4_extract_lane, i8x16,
     i8x16_add, i8x16_lt, i8x16_splat, i8x16_swizzle, u16x8_shr, u16x8_splat, u64x2, u8x16_bitmask,
-    u8x16_eq, u8x16_gt, u8x16_splat, u8x16_sub, v128, v128_and, v128_or,
+    u8x16_eq, u8x16_min, u8x16_splat, u8x16_sub, v128, v128_and,
 };
 
 use super::number::exact_decimal;
@@ -26,9 +26,7 @@ use super::number::exact_decimal;
 #[derive(Clone, Copy)]
 pub(in crate::io::csv) struct FieldReader {
     separator_byte: u8,
-    separator: v128,
-    newline: v128,
-    carriage_return: v128,
+    point: v128,
     zero: v128,
     nine: v128,
     lane: v128,
@@ -40,11 +38,9 @@ pub(in crate::io::csv) struct FieldReader {
 
 impl FieldReader {
     pub fn new(separator_byte: u8) -> Self {
-        let [separator, newline, carriage_return, zero, nine, lane, low_bytes, ten, hundred, ten_thousand] =
+        let [point, zero, nine, lane, low_bytes, ten, hundred, ten_thousand] =
             core::hint::black_box([
-                u8x16_splat(separator_byte),
-                u8x16_splat(b'\n'),
-                u8x16_splat(b'\r'),
+                u8x16_splat(b'.'),
                 u8x16_splat(b'0'),
                 u8x16_splat(9),
                 i8x16(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
@@ -55,9 +51,7 @@ impl FieldReader {
             ]);
         FieldReader {
             separator_byte,
-            separator,
-            newline,
-            carriage_return,
+            point,
             zero,
             nine,
             lane,
@@ -76,62 +70,49 @@ impl FieldReader {
     pub fn read(&self, input: &[u8], start: usize) -> Option<(f64, usize)> {
         let bytes: &[u8; 16] = input.get(start..start + 16)?.try_into().ok()?;
         let v = vector(bytes);
-        let ends = u32::from(u8x16_bitmask(v128_or(
-            v128_or(u8x16_eq(v, self.separator), u8x16_eq(v, self.newline)),
-            u8x16_eq(v, self.carriage_return),
-        )));
-        let len = ends.trailing_zeros();
-        if len >= 16 {
-            return None;
-        }
         let digits = u8x16_sub(v, self.zero);
-        let not_digit = u32::from(u8x16_bitmask(u8x16_gt(digits, self.nine)));
+        let is_digit = u8x16_eq(u8x16_min(digits, self.nine), digits);
         let first = bytes[0];
         let negative = first == b'-';
         let signed = u32::from(negative | (first == b'+'));
-        // The non-digits of the field after its sign: none, or one point with digits either side.
-        let marks = not_digit & ((1 << len) - 1) & !signed;
-        if marks & marks.wrapping_sub(1) != 0 {
+        // The field ends at its first non-digit after the sign that is not its first point; the
+        // caller checks that this byte is the separator or the line's end.
+        let not_digit = !u32::from(u8x16_bitmask(is_digit)) & 0xffff & !signed;
+        let points = u32::from(u8x16_bitmask(u8x16_eq(v, self.point)));
+        let first_mark = not_digit & not_digit.wrapping_neg();
+        let has_point = first_mark & points != 0;
+        let len = if has_point {
+            not_digit ^ first_mark
+        } else {
+            not_digit
+        }
+        .trailing_zeros();
+        if len >= 16 {
             return None;
         }
-        let point = marks.trailing_zeros();
-        let has_point = marks != 0;
-        if has_point && (bytes[point as usize & 15] != b'.' || point == signed || point + 1 == len)
-        {
-            return None;
-        }
+        let point = first_mark.trailing_zeros();
         let frac_digits = if has_point { len - point - 1 } else { 0 };
         let int_digits = if has_point { point } else { len } - signed;
-        if int_digits == 0 || int_digits + frac_digits > 15 {
+        if int_digits == 0 || (has_point && frac_digits == 0) || int_digits + frac_digits > 15 {
             return None;
         }
-        let mantissa = self.mantissa(digits, len, frac_digits, has_point, signed);
+        // The digits alone, zero in the sign's and the point's lanes.
+        let digits = v128_and(digits, is_digit);
+        let mantissa = self.mantissa(digits, len, if has_point { 16 - frac_digits } else { 0 });
         let value = exact_decimal(mantissa, frac_digits as usize, negative);
         Some((value, start + len as usize))
     }
 
-    /// The number the digits of the field make: output byte j takes input byte
-    /// `j + len − 16`, one further left below the fraction when there is a point, and nothing
-    /// (swizzle index out of range: zero) left of the first digit.
+    /// The number the digits of the field make (`digits`: zero where the field has no digit):
+    /// output byte j takes input byte `j + len − 16`, one further left for the bytes left of
+    /// `fraction_lane` (the fraction's first when there is a point, else 0), and nothing
+    /// (swizzle index out of range: zero) left of the field.
     #[inline(always)]
-    fn mantissa(
-        &self,
-        digits: v128,
-        len: u32,
-        frac_digits: u32,
-        has_point: bool,
-        signed: u32,
-    ) -> u64 {
-        let mut source = i8x16_add(self.lane, i8x16_splat(len as i8 - 16));
-        if has_point {
-            // -1 (all ones) in the lanes left of the fraction.
-            source = i8x16_add(
-                source,
-                i8x16_lt(self.lane, i8x16_splat(16 - frac_digits as i8)),
-            );
-        }
-        let outside = i8x16_lt(source, i8x16_splat(signed as i8));
-        let aligned = i8x16_swizzle(digits, v128_or(source, outside));
+    fn mantissa(&self, digits: v128, len: u32, fraction_lane: u32) -> u64 {
+        // -1 (all ones) in the lanes left of the fraction.
+        let shift = i8x16_lt(self.lane, i8x16_splat(fraction_lane as i8));
+        let source = i8x16_add(i8x16_add(self.lane, i8x16_splat(len as i8 - 16)), shift);
+        let aligned = i8x16_swizzle(digits, source);
         // Each 16-bit lane holds two digits, the first in its low byte: 10·low + high.
         let pairs = i16x8_add(
             i16x8_mul(v128_and(aligned, self.low_bytes), self.ten),
