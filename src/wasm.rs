@@ -24,13 +24,85 @@ use crate::stats::{self, AdfOptions, AutoLag, KpssLags};
 #[wasm_bindgen(js_name = parseCsv)]
 pub fn parse_csv(bytes: &[u8], options: JsValue) -> Result<JsValue, JsError> {
     let options = csv_options(options)?;
-    Ok(table_to_js(csv::parse_csv(bytes, options)?))
+    let mut table = csv::parse_csv(bytes, options)?;
+    let data = std::mem::take(&mut table.data)
+        .iter()
+        .map(|column| Float64Array::from(column.as_slice()))
+        .collect();
+    Ok(table_to_js(table, data))
 }
 
 /// `new CsvParser(options?)`, `.push(chunk)`, `.finish()`: the same parser, fed in chunks.
+///
+/// After each chunk the rows read are moved out of wasm memory into the `Float64Array`s that
+/// `finish` returns, so the peak is about the columns once (plus the time column, which the
+/// parser keeps for its analysis) instead of twice: wasm memory never shrinks, and a copy at
+/// the end would hold every value in it and in JS at once.
 #[wasm_bindgen(js_name = CsvParser)]
 pub struct JsCsvParser {
     inner: Option<csv::CsvParser>,
+    columns: JsColumns,
+}
+
+/// The rows drained so far: a `Float64Array` a column, its length the capacity.
+#[derive(Default)]
+struct JsColumns {
+    arrays: Vec<Float64Array>,
+    rows: usize,
+}
+
+impl JsColumns {
+    /// Runs `take` with a sink that appends the rows it is given (see
+    /// [`csv::CsvParser::drain_rows`]) to the arrays.
+    fn take_rows<R>(
+        &mut self,
+        expected: Option<usize>,
+        take: impl FnOnce(&mut dyn FnMut(usize, &[f64])) -> R,
+    ) -> R {
+        let mut added = 0;
+        let result = take(&mut |column, values| added = self.append(expected, column, values));
+        self.rows += added;
+        result
+    }
+
+    /// Writes `values` after the rows of `column` (columns come in order, each drain the same
+    /// number of values), growing its array to the expected rows, or by half, when it is full.
+    fn append(&mut self, expected: Option<usize>, column: usize, values: &[f64]) -> usize {
+        if column == self.arrays.len() {
+            self.arrays.push(Float64Array::new_with_length(0));
+        }
+        let Some(array) = self.arrays.get_mut(column) else {
+            return 0;
+        };
+        let rows = self.rows as u32;
+        let needed = self.rows + values.len();
+        if (array.length() as usize) < needed {
+            let capacity = match expected {
+                Some(e) if e >= needed => e,
+                _ => needed + needed / 2,
+            };
+            let grown = Float64Array::new_with_length(capacity as u32);
+            grown.set(&array.subarray(0, rows), 0);
+            *array = grown;
+        }
+        array.subarray(rows, needed as u32).copy_from(values);
+        values.len()
+    }
+
+    /// The columns, `rows` long (a view when the array has room left).
+    fn finish(self) -> Vec<Float64Array> {
+        let rows = self.rows as u32;
+        self.arrays
+            .into_iter()
+            .map(|a| {
+                if a.length() == rows {
+                    a
+                } else {
+                    a.subarray(0, rows)
+                }
+            })
+            .collect()
+    }
 }
 
 #[wasm_bindgen(js_class = CsvParser)]
@@ -39,20 +111,28 @@ impl JsCsvParser {
     #[wasm_bindgen(constructor)]
     pub fn new(options: JsValue) -> Result<JsCsvParser, JsError> {
         Ok(JsCsvParser {
-            inner: Some(csv::CsvParser::new(csv_options(options)?)),
+            inner: Some(csv::CsvParser::new(csv_options(options)?).draining()),
+            columns: JsColumns::default(),
         })
     }
 
     /// Feeds the next chunk (a `Uint8Array`).
     pub fn push(&mut self, chunk: &[u8]) -> Result<(), JsError> {
         let parser = self.inner.as_mut().ok_or(Error::State(FINISHED))?;
-        Ok(parser.push(chunk)?)
+        parser.push(chunk)?;
+        let expected = parser.expected_rows();
+        self.columns
+            .take_rows(expected, |sink| parser.drain_rows(sink));
+        Ok(())
     }
 
     /// Ends the input; returns what `parseCsv` returns.
     pub fn finish(&mut self) -> Result<JsValue, JsError> {
         let parser = self.inner.take().ok_or(Error::State(FINISHED))?;
-        Ok(table_to_js(parser.finish()?))
+        let mut columns = std::mem::take(&mut self.columns);
+        let expected = parser.expected_rows();
+        let table = columns.take_rows(expected, |sink| parser.finish_draining(sink))?;
+        Ok(table_to_js(table, columns.finish()))
     }
 }
 
@@ -1027,18 +1107,14 @@ fn options_of<T: serde::de::DeserializeOwned>(
 }
 
 /// `{ columns, data: Float64Array[], rows, sampleRate?, timeColumn?, warnings }`.
-fn table_to_js(table: CsvTable) -> JsValue {
+fn table_to_js(table: CsvTable, data: Vec<Float64Array>) -> JsValue {
     let object = Object::new();
     let set = |key: &str, value: JsValue| {
         // Setting a property on a fresh plain object cannot fail.
         let _ = Reflect::set(&object, &JsValue::from_str(key), &value);
     };
     let columns: Array = table.columns.iter().map(|c| JsValue::from_str(c)).collect();
-    let data: Array = table
-        .data
-        .iter()
-        .map(|column| JsValue::from(Float64Array::from(column.as_slice())))
-        .collect();
+    let data: Array = data.into_iter().map(JsValue::from).collect();
     let warnings: Array = table
         .warnings
         .iter()

@@ -5,7 +5,7 @@
 //! same input are the proof that the two paths read the same language.
 #![cfg(not(target_arch = "wasm32"))]
 
-use gyrokit::io::csv::{parse_csv, BadRows, CsvOptions, CsvParser, CsvTable};
+use gyrokit::io::csv::{parse_csv, BadRows, CsvOptions, CsvParser, CsvTable, TimeColumn};
 use proptest::prelude::*;
 
 fn parse_in_pieces(
@@ -22,6 +22,30 @@ fn parse_in_pieces(
     }
     parser.push(&bytes[start..])?;
     parser.finish()
+}
+
+/// As [`parse_in_pieces`], the rows taken out after every chunk ([`CsvParser::drain_rows`], as
+/// the wasm `CsvParser` does) and put back together.
+fn parse_draining(bytes: &[u8], cuts: &[usize], options: &CsvOptions) -> gyrokit::Result<CsvTable> {
+    let mut parser = CsvParser::new(options.clone()).draining();
+    let mut data: Vec<Vec<f64>> = Vec::new();
+    let mut sink = |column: usize, values: &[f64]| {
+        if column == data.len() {
+            data.push(Vec::new());
+        }
+        data[column].extend_from_slice(values);
+    };
+    let mut start = 0;
+    for &cut in cuts.iter().chain([&bytes.len()]) {
+        let cut = cut.min(bytes.len()).max(start);
+        parser.push(&bytes[start..cut])?;
+        parser.drain_rows(&mut sink);
+        start = cut;
+    }
+    let mut table = parser.finish_draining(&mut sink)?;
+    assert!(table.data.is_empty(), "a drained table keeps no values");
+    table.data = data;
+    Ok(table)
 }
 
 /// Tables are equal when their values are bit for bit equal (NaN never appears).
@@ -121,10 +145,18 @@ proptest! {
         bytes in gyro_csv(),
         mut cuts in prop::collection::vec(0usize..3000, 0..12),
         skip in any::<bool>(),
+        time in 0usize..4,
     ) {
         cuts.sort_unstable();
         let options = CsvOptions {
             on_bad_row: if skip { BadRows::Skip } else { BadRows::Error },
+            time_column: [
+                TimeColumn::ByName,
+                TimeColumn::FirstIncreasing,
+                TimeColumn::Named("gy".into()),
+                TimeColumn::Off,
+            ][time]
+            .clone(),
             ..CsvOptions::default()
         };
         let whole = parse_in_pieces(&bytes, &[], &options);
@@ -133,6 +165,9 @@ proptest! {
         let bytewise: Vec<usize> = (0..bytes.len()).collect();
         let general = parse_in_pieces(&bytes, &bytewise, &options);
         prop_assert!(same(&whole, &general), "whole {:?}\nbyte by byte {:?}", whole, general);
+        // Rows taken out after every chunk, then put back, make the same table.
+        let drained = parse_draining(&bytes, &cuts, &options);
+        prop_assert!(same(&whole, &drained), "whole {:?}\ndrained {:?}", whole, drained);
         // parse_csv (with its size hint) reads the same table.
         prop_assert!(same(&whole, &parse_csv(&bytes, options)));
     }
@@ -173,4 +208,57 @@ fn every_cell_is_its_correctly_rounded_value() {
             assert_eq!(g.to_bits(), w.to_bits(), "row {row}: {g} vs {w}");
         }
     }
+}
+
+/// Draining keeps whole what the time analysis reads at the end: the time column (by name or
+/// given), or under `FirstIncreasing` every column until it stops increasing (`a` here, after
+/// row 900, in a later chunk than its first).
+#[test]
+fn draining_keeps_what_the_time_analysis_needs() {
+    use std::fmt::Write;
+    let mut text = String::from("a,time,b,c\n");
+    for i in 0..3000 {
+        let gap = if i >= 700 { 0.05 } else { 0.0 };
+        let late = if i == 1500 { 0.0003 } else { 0.0 };
+        let t = f64::from(i) * 0.01 + gap + late;
+        let a = if i < 900 { i } else { -i };
+        writeln!(text, "{a},{t:.4},{},{}", 2 * i, (i * 7919) % 101).unwrap();
+    }
+    let bytes = text.as_bytes();
+    let cases = [
+        (TimeColumn::ByName, None),
+        (TimeColumn::FirstIncreasing, None),
+        (TimeColumn::Named("b".into()), Some(0.5)),
+        (TimeColumn::Off, None),
+    ];
+    for (time_column, rate) in cases {
+        for size_hint in [None, Some(bytes.len())] {
+            let options = CsvOptions {
+                time_column: time_column.clone(),
+                size_hint,
+                ..CsvOptions::default()
+            };
+            let whole = parse_in_pieces(bytes, &[], &options);
+            assert_eq!(whole.as_ref().unwrap().sample_rate, rate);
+            for chunk in [100, 4096, 1 << 16] {
+                let cuts: Vec<usize> = (chunk..bytes.len()).step_by(chunk).collect();
+                let drained = parse_draining(bytes, &cuts, &options);
+                assert!(
+                    same(&whole, &drained),
+                    "{time_column:?} in chunks of {chunk}:\nwhole {whole:?}\ndrained {drained:?}"
+                );
+            }
+        }
+    }
+    // The gap is reported with its row whichever way the rows went.
+    let options = CsvOptions::default();
+    let table = parse_draining(bytes, &[100, 5000, 40_000], &options).unwrap();
+    assert_eq!(table.time_column, Some(1));
+    assert!(table.warnings[0].contains("gaps") && table.warnings[0].contains("row 701"));
+    let options = CsvOptions {
+        time_column: TimeColumn::FirstIncreasing,
+        ..options
+    };
+    let table = parse_draining(bytes, &[100, 5000, 40_000], &options).unwrap();
+    assert_eq!(table.time_column, Some(1));
 }

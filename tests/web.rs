@@ -72,6 +72,42 @@ fn csv_parser_streams_chunks() {
     assert!(parser.finish().is_err());
 }
 
+/// The JS parser moves rows into its Float64Arrays after every chunk (growing them with no size
+/// hint, sized by it otherwise): the same table as `parseCsv`, time analysis included.
+#[wasm_bindgen_test]
+fn csv_parser_drains_into_the_same_table() {
+    let mut text = String::from("time,gx\n");
+    for i in 0..20_000 {
+        let gap = if i >= 12_345 { 0.5 } else { 0.0 };
+        text.push_str(&format!(
+            "{:.3},{}\n",
+            f64::from(i) * 0.01 + gap,
+            (i * 37) % 1000
+        ));
+    }
+    let bytes = text.as_bytes();
+    let whole = wasm::parse_csv(bytes, JsValue::UNDEFINED).unwrap();
+    let json = |v: &JsValue| js_sys::JSON::stringify(v).unwrap().as_string().unwrap();
+    for (options, chunk) in [
+        ("{}", 997),
+        ("{}", 1 << 16),
+        (&*format!(r#"{{"sizeHint": {}}}"#, bytes.len()), 4093),
+    ] {
+        let mut parser = wasm::JsCsvParser::new(js_sys::JSON::parse(options).unwrap()).unwrap();
+        for piece in bytes.chunks(chunk) {
+            parser.push(piece).unwrap();
+        }
+        let table = parser.finish().unwrap();
+        assert_eq!(json(&table), json(&whole), "{options} in chunks of {chunk}");
+        let data = Array::from(&get(&table, "data"));
+        let gx: Float64Array = data.get(1).dyn_into().unwrap();
+        assert_eq!(gx.length(), 20_000);
+        assert_eq!(gx.get_index(19_999), f64::from((19_999 * 37) % 1000));
+    }
+    let warnings = Array::from(&get(&whole, "warnings"));
+    assert!(warnings.get(0).as_string().unwrap().contains("row 12346"));
+}
+
 #[wasm_bindgen_test]
 fn describe_and_difference() {
     let d = wasm::describe(&[1.0, 2.0, 3.0, 4.0]).unwrap();

@@ -198,6 +198,45 @@ impl CsvParser {
     /// As [`push`](Self::push), and [`Error::EmptyInput`] or [`Error::NoDataRows`]; an unknown
     /// [`TimeColumn::Named`] is an [`Error::InvalidOption`].
     pub fn finish(mut self) -> Result<CsvTable> {
+        self.end_input()?;
+        self.table.into_table()
+    }
+
+    /// Rows are to be taken out as they are read ([`drain_rows`](Self::drain_rows)), so the
+    /// parser holds about one chunk of them: the columns are not reserved to the size hint.
+    #[must_use]
+    pub fn draining(mut self) -> Self {
+        self.table.drains = true;
+        self
+    }
+
+    /// Hands the rows read so far to `sink`, a column at a time (its index and values, every
+    /// column the same number of rows), and forgets them; `rows` and row numbers still count
+    /// them. What the time analysis may need at the end (the time column; under
+    /// [`TimeColumn::FirstIncreasing`] every column that has increased so far) is kept too.
+    pub fn drain_rows(&mut self, sink: impl FnMut(usize, &[f64])) {
+        self.table.drain(sink);
+    }
+
+    /// The number of rows the size hint implies (2 % over), once the first rows have shown how
+    /// long a row is.
+    pub fn expected_rows(&self) -> Option<usize> {
+        self.table.expected_rows
+    }
+
+    /// Ends the input, hands the last rows to `sink` as [`drain_rows`](Self::drain_rows) does,
+    /// and returns the table without its values (`data` empty: `sink` has had them all).
+    ///
+    /// # Errors
+    /// As [`finish`](Self::finish).
+    pub fn finish_draining(mut self, sink: impl FnMut(usize, &[f64])) -> Result<CsvTable> {
+        self.end_input()?;
+        self.table.drain(sink);
+        self.table.into_table()
+    }
+
+    /// Reads what is left: a header or content line still pending, the last unterminated line.
+    fn end_input(&mut self) -> Result<()> {
         if let Some(error) = self.failed.take() {
             return Err(error);
         }
@@ -209,7 +248,7 @@ impl CsvParser {
         if let Some(tokenizer) = self.tokenizer.as_mut() {
             tokenizer.finish(&mut self.table, &mut self.line)?;
         }
-        self.table.into_table()
+        Ok(())
     }
 
     fn push_inner(&mut self, chunk: &[u8]) -> Result<()> {
@@ -631,6 +670,15 @@ struct TableBuilder {
     skipped: usize,
     /// Scratch for the values of one row.
     row: Vec<f64>,
+    /// Rows are taken out as they come (see [`CsvParser::draining`]).
+    drains: bool,
+    /// Rows taken out by [`TableBuilder::drain`].
+    drained: usize,
+    /// Rows the size hint implies, once estimated.
+    expected_rows: Option<usize>,
+    /// Once rows are drained: each column's values so far where the time analysis may need the
+    /// column whole, else `None`.
+    kept: Vec<Option<Vec<f64>>>,
 }
 
 impl TableBuilder {
@@ -649,11 +697,59 @@ impl TableBuilder {
             skipped_lines: Vec::new(),
             skipped: 0,
             row: Vec::new(),
+            drains: false,
+            drained: 0,
+            expected_rows: None,
+            kept: Vec::new(),
         }
     }
 
     fn rows(&self) -> usize {
-        self.columns.first().map_or(0, Vec::len)
+        self.drained + self.columns.first().map_or(0, Vec::len)
+    }
+
+    /// See [`CsvParser::drain_rows`].
+    fn drain(&mut self, mut sink: impl FnMut(usize, &[f64])) {
+        let rows = self.columns.first().map_or(0, Vec::len);
+        if rows == 0 {
+            return;
+        }
+        if self.kept.is_empty() {
+            let time = self.time_column_by_name();
+            let first_increasing = self.time_column == TimeColumn::FirstIncreasing;
+            let capacity = self.expected_rows.unwrap_or(0);
+            self.kept = (0..self.columns.len())
+                .map(|i| {
+                    (first_increasing || time == Some(i)).then(|| Vec::with_capacity(capacity))
+                })
+                .collect();
+        }
+        let first_increasing = self.time_column == TimeColumn::FirstIncreasing;
+        for ((i, column), kept) in self.columns.iter_mut().enumerate().zip(&mut self.kept) {
+            sink(i, column);
+            if let Some(values) = kept {
+                let increasing = || {
+                    values.last().is_none_or(|&last| column[0] > last)
+                        && column.windows(2).all(|w| w[1] > w[0])
+                };
+                if first_increasing && !increasing() {
+                    *kept = None;
+                } else {
+                    values.extend_from_slice(column);
+                }
+            }
+            column.clear();
+        }
+        self.drained += rows;
+    }
+
+    /// The time column when it is given by name (or by the default names), else `None`.
+    fn time_column_by_name(&self) -> Option<usize> {
+        match &self.time_column {
+            TimeColumn::ByName => self.names.iter().position(|n| is_time_name(n)),
+            TimeColumn::Named(name) => self.names.iter().position(|n| n == name),
+            TimeColumn::FirstIncreasing | TimeColumn::Off => None,
+        }
     }
 
     /// A row of `width` values (the fast path has checked the width).
@@ -678,8 +774,11 @@ impl TableBuilder {
         let per_row = consumed.saturating_sub(start) as f64 / rows as f64;
         if per_row > 0.0 {
             let expected = (total.saturating_sub(start) as f64 / per_row * 1.02) as usize + 16;
-            for column in &mut self.columns {
-                column.reserve_exact(expected.saturating_sub(column.len()));
+            self.expected_rows = Some(expected);
+            if !self.drains {
+                for column in &mut self.columns {
+                    column.reserve_exact(expected.saturating_sub(column.len()));
+                }
             }
         }
     }
@@ -786,7 +885,7 @@ impl TableBuilder {
         })
     }
 
-    fn into_table(self) -> Result<CsvTable> {
+    fn into_table(mut self) -> Result<CsvTable> {
         let Some(width) = self.width else {
             return Err(Error::EmptyInput);
         };
@@ -811,30 +910,46 @@ impl TableBuilder {
                 lines.join(", "),
             ));
         }
-        let time_column = match &self.time_column {
-            TimeColumn::ByName => self.names.iter().position(|n| is_time_name(n)),
-            TimeColumn::Named(name) => {
-                Some(self.names.iter().position(|n| n == name).ok_or_else(|| {
-                    Error::InvalidOption {
-                        name: "timeColumn".into(),
-                        message: format!(
-                            "no column is named {name:?} (columns: {})",
-                            self.names.join(", ")
-                        ),
-                    }
-                })?)
+        if let TimeColumn::Named(name) = &self.time_column {
+            if self.time_column_by_name().is_none() {
+                return Err(Error::InvalidOption {
+                    name: "timeColumn".into(),
+                    message: format!(
+                        "no column is named {name:?} (columns: {})",
+                        self.names.join(", ")
+                    ),
+                });
             }
-            TimeColumn::FirstIncreasing => self
-                .columns
-                .iter()
-                .position(|c| c.len() >= 2 && c.windows(2).all(|w| w[1] > w[0])),
+        }
+        // The columns whole: after draining, only the kept ones (a drained column was not kept
+        // because it cannot be the time column).
+        let drained = self.drained > 0;
+        if drained {
+            for (kept, column) in self.kept.iter_mut().zip(&self.columns) {
+                if let Some(values) = kept {
+                    values.extend_from_slice(column);
+                }
+            }
+        }
+        let whole = |i: usize| -> Option<&[f64]> {
+            if drained {
+                self.kept.get(i)?.as_deref()
+            } else {
+                self.columns.get(i).map(Vec::as_slice)
+            }
+        };
+        let time_column = match &self.time_column {
+            TimeColumn::ByName | TimeColumn::Named(_) => self.time_column_by_name(),
+            TimeColumn::FirstIncreasing => (0..width).position(|i| {
+                whole(i).is_some_and(|c| c.len() >= 2 && c.windows(2).all(|w| w[1] > w[0]))
+            }),
             TimeColumn::Off => None,
         };
         let sample_rate =
-            time_column.and_then(|i| sample_rate(&self.names[i], &self.columns[i], &mut warnings));
+            time_column.and_then(|i| sample_rate(&self.names[i], whole(i)?, &mut warnings));
         Ok(CsvTable {
             columns: self.names,
-            data: self.columns,
+            data: if drained { Vec::new() } else { self.columns },
             rows,
             sample_rate,
             time_column,
