@@ -178,29 +178,31 @@ fn read_row(
     outputs: &mut [&mut [f64]],
     row: usize,
 ) -> Option<usize> {
-    let last = outputs.len().checked_sub(1)?;
+    let (last, init) = outputs.split_last_mut()?;
     let mut start = pos;
-    for (taken, output) in outputs.iter_mut().enumerate() {
+    for output in init {
         let (value, end) = reader.read(input, start)?;
-        let expected = if taken == last {
-            b'\n'
-        } else {
-            reader.separator()
-        };
-        start = if *input.get(end)? == expected {
-            end + 1
-        } else {
-            crlf_end(input, end, taken == last)?
-        };
+        if *input.get(end)? != reader.separator() {
+            return None;
+        }
         *output.get_mut(row)? = value;
+        start = end + 1;
     }
-    Some(start)
+    // The last field, ended by the line's end.
+    let (value, end) = reader.read(input, start)?;
+    let next = if *input.get(end)? == b'\n' {
+        end + 1
+    } else {
+        crlf_end(input, end)?
+    };
+    *last.get_mut(row)? = value;
+    Some(next)
 }
 
 /// After the last field, a '\r' at `end` followed by '\n' ends the line too: the position after.
 #[cold]
-fn crlf_end(input: &[u8], end: usize, last: bool) -> Option<usize> {
-    (last && input.get(end..end + 2) == Some(b"\r\n")).then_some(end + 2)
+fn crlf_end(input: &[u8], end: usize) -> Option<usize> {
+    (input.get(end..end + 2) == Some(b"\r\n")).then_some(end + 2)
 }
 
 /// One line at `pos` the slow way: a blank or comment line skipped, or a row read field by

@@ -118,8 +118,9 @@ fn read_plain(input: &[u8], start: usize, end: usize) -> Option<f64> {
 /// `±mantissa / 10^frac_digits`, correctly rounded, for a mantissa below 2^53 and at most 22
 /// fraction digits: one exact conversion and one division. The conversion is the signed one (a
 /// single instruction; the unsigned one is a sequence in wasm), the sign is set on the bits.
+#[cfg(not(target_arch = "wasm32"))]
 #[inline(always)]
-pub(super) fn exact_decimal(mantissa: u64, frac_digits: usize, negative: bool) -> f64 {
+fn exact_decimal(mantissa: u64, frac_digits: usize, negative: bool) -> f64 {
     let value = mantissa as i64 as f64 / POW10[frac_digits];
     f64::from_bits(value.to_bits() | u64::from(negative) << 63)
 }

@@ -11,12 +11,25 @@
 //! the scalar reading gives.
 
 use core::arch::wasm32::{
-    i16x8, i16x8_add, i16x8_mul, i16x8_narrow_i32x4, i32x4_dot_i16x8, i32x4_extract_lane, i8x16,
-    i8x16_add, i8x16_lt, i8x16_splat, i8x16_swizzle, u16x8_shr, u16x8_splat, u64x2, u8x16_bitmask,
-    u8x16_eq, u8x16_min, u8x16_splat, u8x16_sub, v128, v128_and,
+    f64x2, f64x2_convert_low_i32x4, f64x2_extract_lane, f64x2_mul, i16x8, i16x8_add, i16x8_mul,
+    i16x8_narrow_i32x4, i32x4_dot_i16x8, i8x16, i8x16_add, i8x16_lt, i8x16_splat, i8x16_swizzle,
+    u16x8_shr, u16x8_splat, u64x2, u8x16_bitmask, u8x16_eq, u8x16_min, u8x16_splat, u8x16_sub,
+    v128, v128_and,
 };
 
-use super::number::exact_decimal;
+/// 10^k for k = 0..=15, then −10^k: dividing by the second half negates the quotient exactly.
+static SIGNED_POW10: [f64; 32] = {
+    let mut table = [0.0; 32];
+    let mut k = 0;
+    let mut p = 1.0;
+    while k < 16 {
+        table[k] = p;
+        table[k + 16] = -p;
+        p *= 10.0;
+        k += 1;
+    }
+    table
+};
 
 /// See [`super::number::FieldReader`]: the same contract, read by vector.
 ///
@@ -34,11 +47,12 @@ pub(in crate::io::csv) struct FieldReader {
     ten: v128,
     hundred: v128,
     ten_thousand: v128,
+    halves: v128,
 }
 
 impl FieldReader {
     pub fn new(separator_byte: u8) -> Self {
-        let [point, zero, nine, lane, low_bytes, ten, hundred, ten_thousand] =
+        let [point, zero, nine, lane, low_bytes, ten, hundred, ten_thousand, halves] =
             core::hint::black_box([
                 u8x16_splat(b'.'),
                 u8x16_splat(b'0'),
@@ -48,6 +62,7 @@ impl FieldReader {
                 u16x8_splat(10),
                 i16x8(100, 1, 100, 1, 100, 1, 100, 1),
                 i16x8(10_000, 1, 10_000, 1, 10_000, 1, 10_000, 1),
+                f64x2(1e8, 1.0),
             ]);
         FieldReader {
             separator_byte,
@@ -59,6 +74,7 @@ impl FieldReader {
             ten,
             hundred,
             ten_thousand,
+            halves,
         }
     }
 
@@ -68,16 +84,15 @@ impl FieldReader {
 
     #[inline(always)]
     pub fn read(&self, input: &[u8], start: usize) -> Option<(f64, usize)> {
-        let bytes: &[u8; 16] = input.get(start..start + 16)?.try_into().ok()?;
+        let bytes: &[u8; 16] = input.get(start..)?.get(..16)?.try_into().ok()?;
         let v = vector(bytes);
         let digits = u8x16_sub(v, self.zero);
         let is_digit = u8x16_eq(u8x16_min(digits, self.nine), digits);
-        let first = bytes[0];
-        let negative = first == b'-';
-        let signed = u32::from(negative | (first == b'+'));
+        // A leading '-' is the sign ('+' is rare enough to leave to the general reader).
+        let negative = u32::from(bytes[0] == b'-');
         // The field ends at its first non-digit after the sign that is not its first point; the
         // caller checks that this byte is the separator or the line's end.
-        let not_digit = !u32::from(u8x16_bitmask(is_digit)) & 0xffff & !signed;
+        let not_digit = !u32::from(u8x16_bitmask(is_digit)) & 0xffff & !negative;
         let points = u32::from(u8x16_bitmask(u8x16_eq(v, self.point)));
         let first_mark = not_digit & not_digit.wrapping_neg();
         let has_point = first_mark & points != 0;
@@ -87,28 +102,34 @@ impl FieldReader {
             not_digit
         }
         .trailing_zeros();
-        if len >= 16 {
-            return None;
-        }
-        let point = first_mark.trailing_zeros();
-        let frac_digits = if has_point { len - point - 1 } else { 0 };
-        let int_digits = if has_point { point } else { len } - signed;
-        if int_digits == 0 || (has_point && frac_digits == 0) || int_digits + frac_digits > 15 {
+        let point = if has_point {
+            first_mark.trailing_zeros()
+        } else {
+            len
+        };
+        let int_digits = point - negative;
+        let frac_digits = len - point - u32::from(has_point);
+        // At least one digit before the point and one after it, at most 15 in all (which also
+        // rules out a field not ended within the 16 bytes: its `len` is 32).
+        if (int_digits == 0) | (has_point & (frac_digits == 0)) | (int_digits + frac_digits > 15) {
             return None;
         }
         // The digits alone, zero in the sign's and the point's lanes.
         let digits = v128_and(digits, is_digit);
-        let mantissa = self.mantissa(digits, len, if has_point { 16 - frac_digits } else { 0 });
-        let value = exact_decimal(mantissa, frac_digits as usize, negative);
+        let fraction_lane = if has_point { 16 - frac_digits } else { 0 };
+        let mantissa = self.mantissa(digits, len, fraction_lane);
+        // Exact mantissa, exact ±10^k: the quotient is the correctly rounded value, its sign
+        // the divisor's.
+        let value = mantissa / SIGNED_POW10[(negative << 4 | frac_digits) as usize & 31];
         Some((value, start + len as usize))
     }
 
-    /// The number the digits of the field make (`digits`: zero where the field has no digit):
-    /// output byte j takes input byte `j + len − 16`, one further left for the bytes left of
-    /// `fraction_lane` (the fraction's first when there is a point, else 0), and nothing
-    /// (swizzle index out of range: zero) left of the field.
+    /// The number the digits of the field make (`digits`: zero where the field has no digit),
+    /// exactly: output byte j takes input byte `j + len − 16`, one further left for the bytes
+    /// left of `fraction_lane` (the fraction's first when there is a point, else 0), and
+    /// nothing (swizzle index out of range: zero) left of the field.
     #[inline(always)]
-    fn mantissa(&self, digits: v128, len: u32, fraction_lane: u32) -> u64 {
+    fn mantissa(&self, digits: v128, len: u32, fraction_lane: u32) -> f64 {
         // -1 (all ones) in the lanes left of the fraction.
         let shift = i8x16_lt(self.lane, i8x16_splat(fraction_lane as i8));
         let source = i8x16_add(i8x16_add(self.lane, i8x16_splat(len as i8 - 16)), shift);
@@ -121,9 +142,9 @@ impl FieldReader {
         let quads = i32x4_dot_i16x8(pairs, self.hundred);
         let quads = i16x8_narrow_i32x4(quads, quads);
         let eights = i32x4_dot_i16x8(quads, self.ten_thousand);
-        let high = i32x4_extract_lane::<0>(eights) as u64;
-        let low = i32x4_extract_lane::<1>(eights) as u64;
-        high * 100_000_000 + low
+        // high · 10⁸ + low, both below 10⁸: exact in f64 (below 10¹⁵ < 2⁵³).
+        let halves = f64x2_mul(f64x2_convert_low_i32x4(eights), self.halves);
+        f64x2_extract_lane::<0>(halves) + f64x2_extract_lane::<1>(halves)
     }
 }
 
