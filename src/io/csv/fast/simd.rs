@@ -1,20 +1,21 @@
 //! The common field in one 16-byte wasm vector (`simd128`): where it ends, whether it is a plain
 //! decimal, and its digits, with no branch on them.
 //!
-//! From the sixteen bytes at the field's start: a bitmask of the bytes that end it (separator,
-//! '\r', '\n') gives its length, a bitmask of its non-digits must be the sign and the point
-//! only, a swizzle drops the sign and the point and right-aligns the digits (leading zeros
-//! fill the rest), and three multiply-adds of neighbours (×10 within each 16-bit lane, then
-//! ×100 and ×10⁴ by `i32x4.dot_i16x8_s` with narrowing between) turn sixteen digits into two
-//! eight-digit numbers, as the SIMD integer parsers of simdjson do. The mantissa, at most 15
-//! digits, and 10^k are then exact, so one division is the correctly rounded value, the same as
-//! the scalar reading gives.
+//! From the sixteen bytes at the field's start: a bitmask of the bytes that may end it (the
+//! separator and the control bytes, '\n' and '\r' among them) gives its length by a short chain
+//! of operations, so the next field's load need not wait for this one's checks; a bitmask of
+//! its non-digits must be the sign and one point only; a swizzle drops them and right-aligns
+//! the digits (leading zeros fill the rest), and three multiply-adds of neighbours (×10 within
+//! each 16-bit lane, then ×100 and ×10⁴ by `i32x4.dot_i16x8_s` with narrowing between) turn
+//! sixteen digits into two eight-digit numbers, as the SIMD integer parsers of simdjson do. The
+//! mantissa, at most 15 digits, and 10^k are then exact, so one division is the correctly
+//! rounded value, the same as the scalar reading gives.
 
 use core::arch::wasm32::{
     f64x2, f64x2_convert_low_i32x4, f64x2_extract_lane, f64x2_mul, i16x8, i16x8_add, i16x8_mul,
     i16x8_narrow_i32x4, i32x4_dot_i16x8, i8x16, i8x16_add, i8x16_lt, i8x16_splat, i8x16_swizzle,
     u16x8_shr, u16x8_splat, u64x2, u8x16_bitmask, u8x16_eq, u8x16_min, u8x16_splat, u8x16_sub,
-    v128, v128_and,
+    v128, v128_and, v128_or,
 };
 
 /// 10^k for k = 0..=15, then −10^k: dividing by the second half negates the quotient exactly.
@@ -31,7 +32,9 @@ static SIGNED_POW10: [f64; 32] = {
     table
 };
 
-/// See [`super::number::FieldReader`]: the same contract, read by vector.
+/// See [`super::number::FieldReader`]: the same contract, read by vector, except that a '+'
+/// sign is left to the general reader and the field may end at any control byte (the caller
+/// rejects all but the separator and the line's end).
 ///
 /// It holds the vectors it compares with and multiplies by: V8 builds a constant vector anew at
 /// each use (three instructions; eight uses a field), while a value made once and opaquely
@@ -39,6 +42,9 @@ static SIGNED_POW10: [f64; 32] = {
 #[derive(Clone, Copy)]
 pub(in crate::io::csv) struct FieldReader {
     separator_byte: u8,
+    separator: v128,
+    seven: v128,
+    fifteen: v128,
     point: v128,
     zero: v128,
     nine: v128,
@@ -52,8 +58,11 @@ pub(in crate::io::csv) struct FieldReader {
 
 impl FieldReader {
     pub fn new(separator_byte: u8) -> Self {
-        let [point, zero, nine, lane, low_bytes, ten, hundred, ten_thousand, halves] =
+        let [separator, seven, fifteen, point, zero, nine, lane, low_bytes, ten, hundred, ten_thousand, halves] =
             core::hint::black_box([
+                u8x16_splat(separator_byte),
+                u8x16_splat(7),
+                u8x16_splat(15),
                 u8x16_splat(b'.'),
                 u8x16_splat(b'0'),
                 u8x16_splat(9),
@@ -66,6 +75,9 @@ impl FieldReader {
             ]);
         FieldReader {
             separator_byte,
+            separator,
+            seven,
+            fifteen,
             point,
             zero,
             nine,
@@ -86,32 +98,38 @@ impl FieldReader {
     pub fn read(&self, input: &[u8], start: usize) -> Option<(f64, usize)> {
         let bytes: &[u8; 16] = input.get(start..)?.get(..16)?.try_into().ok()?;
         let v = vector(bytes);
+        // The field ends at the first separator or control byte ('\n', '\r', …): a short chain
+        // of operations from the load to the next field's start, the checks beside it. The
+        // caller checks that this byte is the separator or the line's end.
+        let ends = v128_or(
+            u8x16_eq(v, self.separator),
+            u8x16_eq(v128_or(v, self.seven), self.fifteen),
+        );
+        let len = u32::from(u8x16_bitmask(ends)).trailing_zeros();
         let digits = u8x16_sub(v, self.zero);
         let is_digit = u8x16_eq(u8x16_min(digits, self.nine), digits);
         // A leading '-' is the sign ('+' is rare enough to leave to the general reader).
         let negative = u32::from(bytes[0] == b'-');
-        // The field ends at its first non-digit after the sign that is not its first point; the
-        // caller checks that this byte is the separator or the line's end.
-        let not_digit = !u32::from(u8x16_bitmask(is_digit)) & 0xffff & !negative;
+        // Within the field, the non-digits after the sign: none, or one point.
+        let field = (1u32 << (len & 31)) - 1;
+        let marks = !u32::from(u8x16_bitmask(is_digit)) & field & !negative;
         let points = u32::from(u8x16_bitmask(u8x16_eq(v, self.point)));
-        let first_mark = not_digit & not_digit.wrapping_neg();
-        let has_point = first_mark & points != 0;
-        let len = if has_point {
-            not_digit ^ first_mark
-        } else {
-            not_digit
-        }
-        .trailing_zeros();
+        let has_point = marks != 0;
         let point = if has_point {
-            first_mark.trailing_zeros()
+            marks.trailing_zeros()
         } else {
             len
         };
-        let int_digits = point - negative;
-        let frac_digits = len - point - u32::from(has_point);
-        // At least one digit before the point and one after it, at most 15 in all (which also
-        // rules out a field not ended within the 16 bytes: its `len` is 32).
-        if (int_digits == 0) | (has_point & (frac_digits == 0)) | (int_digits + frac_digits > 15) {
+        let int_digits = point.wrapping_sub(negative);
+        let frac_digits = len.wrapping_sub(point + u32::from(has_point));
+        // One mark at most, a point; at least one digit before it and one after it; at most 15
+        // digits in all (which also rules out a field not ended within the 16 bytes: `len` 32).
+        if (marks & !points != 0)
+            | (marks & marks.wrapping_sub(1) != 0)
+            | (int_digits == 0)
+            | (has_point & (frac_digits == 0))
+            | (int_digits.wrapping_add(frac_digits) > 15)
+        {
             return None;
         }
         // The digits alone, zero in the sign's and the point's lanes.
