@@ -1,5 +1,5 @@
 //! A numeric CSV with cells in every shape the fast reader takes (plain decimals of 1 to 20
-//! digits, any sign and point position, leading zeros) and some it leaves to the general one
+//! digits, any sign and point position, leading zeros, a point with digits on one side only) and some it leaves to the general one
 //! (exponents, blanks, long mantissas), with the value each cell must read as: the standard
 //! library's correctly rounded parse of its text. Shared by the native test and the wasm one
 //! (where the fast reader is the vector one).
@@ -40,6 +40,9 @@ fn cell(next: &mut impl FnMut() -> u64) -> String {
     let sign = ["", "-", "+", "-", ""][(next() % 5) as usize];
     match next() % 16 {
         0 => format!("{sign}{}e{}", digits(1 + next() % 6, next), next() % 40),
+        // A point with digits on one side only ("5.", ".25"), as the general reader takes.
+        3 if next() % 2 == 0 => format!("{sign}{}.", digits(1 + next() % 9, next)),
+        3 => format!("{sign}.{}", digits(1 + next() % 9, next)),
         1 => format!(
             " {sign}{}.{}",
             digits(1 + next() % 3, next),

@@ -120,15 +120,13 @@ impl FieldReader {
         } else {
             len
         };
-        let int_digits = point.wrapping_sub(negative);
         let frac_digits = len.wrapping_sub(point + u32::from(has_point));
-        // One mark at most, a point; at least one digit before it and one after it; at most 15
-        // digits in all (which also rules out a field not ended within the 16 bytes: `len` 32).
+        let total_digits = len.wrapping_sub(negative + u32::from(has_point));
+        // One mark at most, a point; 1 to 15 digits ("5." and ".5" too, as the general reader
+        // takes them), which also rules out a field not ended within the 16 bytes (`len` 32).
         if (marks & !points != 0)
             | (marks & marks.wrapping_sub(1) != 0)
-            | (int_digits == 0)
-            | (has_point & (frac_digits == 0))
-            | (int_digits.wrapping_add(frac_digits) > 15)
+            | (total_digits.wrapping_sub(1) > 14)
         {
             return None;
         }
