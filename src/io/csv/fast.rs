@@ -105,9 +105,8 @@ struct Rows {
 }
 
 /// Up to `batch` rows of plain numbers from `pos` (a line start) to at most `end` (a line end),
-/// each field read where it
-/// starts with its end found on the way ([`FieldReader`]), appended to the columns. Stops before
-/// the first line that does not fit.
+/// each field read where it starts with its end found on the way ([`FieldReader`]), appended to
+/// the columns. Stops before the first line that does not fit.
 fn read_rows(
     input: &[u8],
     end: usize,

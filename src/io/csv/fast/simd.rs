@@ -58,36 +58,21 @@ pub(in crate::io::csv) struct FieldReader {
 
 impl FieldReader {
     pub fn new(separator_byte: u8) -> Self {
-        let [separator, seven, fifteen, point, zero, nine, lane, low_bytes, ten, hundred, ten_thousand, halves] =
-            core::hint::black_box([
-                u8x16_splat(separator_byte),
-                u8x16_splat(7),
-                u8x16_splat(15),
-                u8x16_splat(b'.'),
-                u8x16_splat(b'0'),
-                u8x16_splat(9),
-                i8x16(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
-                u16x8_splat(0xff),
-                u16x8_splat(10),
-                i16x8(100, 1, 100, 1, 100, 1, 100, 1),
-                i16x8(10_000, 1, 10_000, 1, 10_000, 1, 10_000, 1),
-                f64x2(1e8, 1.0),
-            ]);
-        FieldReader {
+        core::hint::black_box(FieldReader {
             separator_byte,
-            separator,
-            seven,
-            fifteen,
-            point,
-            zero,
-            nine,
-            lane,
-            low_bytes,
-            ten,
-            hundred,
-            ten_thousand,
-            halves,
-        }
+            separator: u8x16_splat(separator_byte),
+            seven: u8x16_splat(7),
+            fifteen: u8x16_splat(15),
+            point: u8x16_splat(b'.'),
+            zero: u8x16_splat(b'0'),
+            nine: u8x16_splat(9),
+            lane: i8x16(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
+            low_bytes: u16x8_splat(0xff),
+            ten: u16x8_splat(10),
+            hundred: i16x8(100, 1, 100, 1, 100, 1, 100, 1),
+            ten_thousand: i16x8(10_000, 1, 10_000, 1, 10_000, 1, 10_000, 1),
+            halves: f64x2(1e8, 1.0),
+        })
     }
 
     pub fn separator(&self) -> u8 {
