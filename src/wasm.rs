@@ -81,6 +81,9 @@ impl JsColumns {
                 Some(e) if e >= needed => e,
                 _ => needed + needed / 2,
             };
+            // A typed array's length is at most 2³² − 1 here; a size hint far off the truth
+            // must not wrap it.
+            let capacity = capacity.min(u32::MAX as usize);
             let grown = Float64Array::new_with_length(capacity as u32);
             grown.set(&array.subarray(0, rows), 0);
             *array = grown;
