@@ -43,7 +43,10 @@ fn parse_draining(bytes: &[u8], cuts: &[usize], options: &CsvOptions) -> gyrokit
         start = cut;
     }
     let mut table = parser.finish_draining(&mut sink)?;
-    assert!(table.data.is_empty(), "a drained table keeps no values");
+    assert!(
+        table.data.iter().all(Vec::is_empty),
+        "a drained table keeps no values"
+    );
     table.data = data;
     Ok(table)
 }

@@ -126,7 +126,8 @@ impl Default for CsvOptions {
 pub struct CsvTable {
     /// Column names, from the header or `col1…`.
     pub columns: Vec<String>,
-    /// `data[i]` holds column `columns[i]`.
+    /// `data[i]` holds column `columns[i]` (after [`CsvParser::drain_rows`], only the rows
+    /// since the last drain).
     pub data: Vec<Vec<f64>>,
     /// Number of data rows.
     pub rows: usize,
@@ -225,7 +226,8 @@ impl CsvParser {
     }
 
     /// Ends the input, hands the last rows to `sink` as [`drain_rows`](Self::drain_rows) does,
-    /// and returns the table without its values (`data` empty: `sink` has had them all).
+    /// and returns the table without its values (`data` holds empty columns: `sink` has had
+    /// them all).
     ///
     /// # Errors
     /// As [`finish`](Self::finish).
@@ -949,7 +951,7 @@ impl TableBuilder {
             time_column.and_then(|i| sample_rate(&self.names[i], whole(i)?, &mut warnings));
         Ok(CsvTable {
             columns: self.names,
-            data: if drained { Vec::new() } else { self.columns },
+            data: self.columns,
             rows,
             sample_rate,
             time_column,
