@@ -104,7 +104,8 @@ pub struct CsvOptions {
     /// Which column gives the sample rate.
     pub time_column: TimeColumn,
     /// The total size of the input, when known: the columns are then reserved once, near their
-    /// final size, instead of grown by doubling (peak memory ≈ 1× the data instead of up to 3×).
+    /// final size, instead of grown by doubling (peak memory ≈ 1× the data instead of up to 3×);
+    /// a draining parser ([`CsvParser::draining`]) only estimates the rows from it.
     pub size_hint: Option<usize>,
 }
 
@@ -716,9 +717,9 @@ impl TableBuilder {
         if rows == 0 {
             return;
         }
+        let first_increasing = self.time_column == TimeColumn::FirstIncreasing;
         if self.kept.is_empty() {
             let time = self.time_column_by_name();
-            let first_increasing = self.time_column == TimeColumn::FirstIncreasing;
             let capacity = self.expected_rows.unwrap_or(0);
             self.kept = (0..self.columns.len())
                 .map(|i| {
@@ -726,7 +727,6 @@ impl TableBuilder {
                 })
                 .collect();
         }
-        let first_increasing = self.time_column == TimeColumn::FirstIncreasing;
         for ((i, column), kept) in self.columns.iter_mut().enumerate().zip(&mut self.kept) {
             sink(i, column);
             if let Some(values) = kept {
