@@ -4,7 +4,7 @@
 //   node benches/page.mjs
 import { mkdirSync, writeFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
-import { launch } from '../tools/browser.mjs';
+import { launch, openPage } from '../tools/browser.mjs';
 
 const root = fileURLToPath(new URL('../www/', import.meta.url));
 const dir = fileURLToPath(new URL('../target/bench/', import.meta.url));
@@ -31,14 +31,7 @@ const { server, base: url, browser } = await launch(root);
 const times = [];
 let longest = 0;
 for (let r = 0; r < ROUNDS; r++) {
-  const page = await browser.newPage();
-  await page.addInitScript(() => {
-    window.longTasks = [];
-    new PerformanceObserver((list) => {
-      for (const t of list.getEntries()) window.longTasks.push({ start: t.startTime, duration: t.duration });
-    }).observe({ type: 'longtask', buffered: true });
-  });
-  await page.goto(url);
+  const { page } = await openPage(browser, url);
   await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
   await page.evaluate(() => document.getElementById('file').addEventListener('change', () => {
     window.changedAt = performance.now();

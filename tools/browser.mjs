@@ -13,3 +13,27 @@ export async function launch(root) {
   const browser = await chromium.launch({ executablePath: CHROMIUM, args: ARGS, headless: true });
   return { server, base: url, browser };
 }
+
+/**
+ * A new page of `browser` at `url` that records what a test asserts on: console errors and
+ * uncaught exceptions (`problems.console`), requests that leave `origin` (`problems.foreign`;
+ * data: and blob: URLs are the page's own), and main-thread long tasks (`window.longTasks`).
+ */
+export async function openPage(browser, url, { origin = url, viewport } = {}) {
+  const page = await browser.newPage(viewport ? { viewport } : {});
+  const problems = { console: [], foreign: [] };
+  page.on('console', (m) => { if (m.type() === 'error') problems.console.push(m.text()); });
+  page.on('pageerror', (e) => problems.console.push(e.message));
+  page.on('request', (r) => {
+    const u = r.url();
+    if (!u.startsWith(origin) && !u.startsWith('data:') && !u.startsWith('blob:')) problems.foreign.push(u);
+  });
+  await page.addInitScript(() => {
+    window.longTasks = [];
+    new PerformanceObserver((list) => {
+      for (const t of list.getEntries()) window.longTasks.push({ start: t.startTime, duration: t.duration });
+    }).observe({ type: 'longtask', buffered: true });
+  });
+  await page.goto(url);
+  return { page, problems };
+}

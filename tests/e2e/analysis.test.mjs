@@ -6,7 +6,7 @@ import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { mkdir, readFile } from 'node:fs/promises';
 import { fileURLToPath } from 'node:url';
-import { launch } from '../../tools/browser.mjs';
+import { launch, openPage } from '../../tools/browser.mjs';
 
 const root = fileURLToPath(new URL('../../www/', import.meta.url));
 const dist = new URL('../../dist/gyrokit.html', import.meta.url).href;
@@ -27,25 +27,8 @@ after(async () => {
   server?.close();
 });
 
-/** Opens `url`, recording console errors, foreign requests and main-thread long tasks. */
-async function open(url, origin) {
-  const page = await browser.newPage({ viewport: { width: 1200, height: 900 } });
-  const problems = { console: [], foreign: [] };
-  page.on('console', (m) => { if (m.type() === 'error') problems.console.push(m.text()); });
-  page.on('pageerror', (e) => problems.console.push(e.message));
-  page.on('request', (r) => {
-    const u = r.url();
-    if (!u.startsWith(origin) && !u.startsWith('data:') && !u.startsWith('blob:')) problems.foreign.push(u);
-  });
-  await page.addInitScript(() => {
-    window.longTasks = [];
-    new PerformanceObserver((list) => {
-      for (const entry of list.getEntries()) window.longTasks.push({ start: entry.startTime, duration: entry.duration });
-    }).observe({ type: 'longtask', buffered: true });
-  });
-  await page.goto(url);
-  return { page, problems };
-}
+/** Opens `url` at 1200 × 900, recording problems and long tasks (tools/browser.mjs). */
+const open = (url, origin) => openPage(browser, url, { origin, viewport: { width: 1200, height: 900 } });
 
 const settled = (page, timeout = 120_000) =>
   page.waitForFunction(() => ['done', 'error'].includes(document.body.dataset.state)
@@ -111,12 +94,11 @@ test('the demo record goes through every section, and its share link reproduces 
   await page.waitForSelector('body[data-state="error"]');
   assert.match(await page.textContent('#error'), /sample rate must be positive/);
   await assertFilled(page);
-  for (const p of [page, again.page]) {
-    assert.deepEqual(problems.console, []);
-    assert.deepEqual(problems.foreign, []);
-    await p.close();
+  for (const opened of [{ page, problems }, again]) {
+    assert.deepEqual(opened.problems.console, []);
+    assert.deepEqual(opened.problems.foreign, []);
+    await opened.page.close();
   }
-  assert.deepEqual(again.problems.console, []);
 });
 
 /** A seeded record of `rows` lines: time at 100 Hz and a rate whose difference is ARMA(1,1). */

@@ -6,7 +6,7 @@ import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { mkdir, writeFile } from 'node:fs/promises';
 import { fileURLToPath } from 'node:url';
-import { launch } from '../../tools/browser.mjs';
+import { launch, openPage } from '../../tools/browser.mjs';
 
 const root = fileURLToPath(new URL('../../www/', import.meta.url));
 const shots = fileURLToPath(new URL('../../target/e2e/', import.meta.url));
@@ -54,29 +54,17 @@ function trueStats(csv) {
   });
 }
 
-/** Opens the page, recording console errors and any request that leaves the page's origin. */
-async function openPage() {
-  const page = await browser.newPage({ viewport: { width: 1100, height: 800 } });
-  const problems = { console: [], foreign: [] };
-  page.on('console', (message) => {
-    if (message.type() === 'error') problems.console.push(message.text());
-  });
-  page.on('pageerror', (error) => problems.console.push(error.message));
-  page.on('request', (request) => {
-    const url = request.url();
-    if (!url.startsWith(base) && !url.startsWith('data:') && !url.startsWith('blob:')) {
-      problems.foreign.push(url);
-    }
-  });
-  await page.goto(base);
-  await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
-  return { page, problems };
+/** Opens the page at 1100 × 800, recording problems (tools/browser.mjs), once it is ready. */
+async function openReady() {
+  const opened = await openPage(browser, base, { viewport: { width: 1100, height: 800 } });
+  await opened.page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
+  return opened;
 }
 
 const relative = (a, b) => Math.abs(a - b) / Math.max(Math.abs(b), 1e-300);
 
 test('a CSV chosen in the file input shows its true mean and variance', async () => {
-  const { page, problems } = await openPage();
+  const { page, problems } = await openReady();
   assert.equal(await page.getAttribute('body', 'data-state'), 'idle');
   const csv = gyroCsv(500);
   await page.setInputFiles('#file', { name: 'gyro.csv', mimeType: 'text/csv', buffer: Buffer.from(csv) });
@@ -116,7 +104,7 @@ test('a CSV chosen in the file input shows its true mean and variance', async ()
 });
 
 test('a bad CSV sets the error state, names the line, and keeps what was shown', async () => {
-  const { page, problems } = await openPage();
+  const { page, problems } = await openReady();
   await page.setInputFiles('#file', { name: 'good.csv', mimeType: 'text/csv', buffer: Buffer.from(gyroCsv(500)) });
   await page.waitForSelector('body[data-state="done"]');
 
