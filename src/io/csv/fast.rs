@@ -270,7 +270,6 @@ fn scan_field(input: &[u8], pos: usize, separator: Separator, last: bool) -> Opt
         }
         s = rest;
     }
-    let number_start = start.len() - s.len();
     let (value, rest) = scan_number(s)?;
     s = rest;
     let after_number = s.len();
@@ -296,10 +295,7 @@ fn scan_field(input: &[u8], pos: usize, separator: Separator, last: bool) -> Opt
         {
             Some((value, taken(s)))
         }
-        _ => {
-            let _ = number_start;
-            None
-        }
+        _ => None,
     }
 }
 
