@@ -1,8 +1,10 @@
 //! The crate's one error type.
 //!
 //! Every variant carries the data needed to say what is wrong and where: the CSV line and column,
-//! the option name, the offending value. `wasm.rs` converts it to a JS `Error` once, at the
-//! boundary; nothing else formats errors.
+//! the option name, the offending value. The core speaks Rust: an option is named by its Rust
+//! field (`long_ar_order`), a function by its Rust path (`arma::fit`), an argument by its Rust
+//! name (`x`). `wasm.rs` converts an error to a JS `Error` once, at the boundary, and maps those
+//! names to the JavaScript ones there (`longArOrder`, `fitArma`); nothing else formats errors.
 
 /// Everything that can go wrong in gyrokit.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -50,17 +52,18 @@ pub enum Error {
     /// An option with a wrong value, or an unknown option.
     #[error("option `{name}`: {message}")]
     InvalidOption {
-        /// The option's key as the caller wrote it.
+        /// The option: its Rust field name (`long_ar_order`), or a path of them (`terms[2]`).
         name: String,
         /// What is wrong with it.
         message: String,
     },
-    /// A series argument that cannot be used (too short, not finite, …).
+    /// An argument that cannot be used (a series too short, not finite, a model not stationary).
     #[error("{what}: {message}")]
     InvalidInput {
-        /// The argument, e.g. `x` or `describe(x)`.
+        /// The Rust function that refused it, e.g. `arma::fit`.
         what: &'static str,
-        /// What is wrong with it, with the value and index where it applies.
+        /// What is wrong, naming the argument and the quantity: `x has 12 values, at least 30
+        /// needed`, `x[7] is NaN, not a finite number`.
         message: String,
     },
     /// A push after `finish`, or another misuse of a stateful object.
@@ -70,3 +73,14 @@ pub enum Error {
 
 /// The crate's result type.
 pub type Result<T> = std::result::Result<T, Error>;
+
+impl Error {
+    /// The message without the function that raised it: what a result shows beside the thing it
+    /// concerns (a grid cell, a filter, a fit), where the function is known.
+    pub fn detail(&self) -> String {
+        match self {
+            Error::InvalidInput { message, .. } => message.clone(),
+            other => other.to_string(),
+        }
+    }
+}

@@ -29,7 +29,7 @@
 //! References: IEEE Std 952-1997 (gyro noise terms), NIST SP 1065 (Allan variance),
 //! Hannan & Rissanen (1982), Durbin (1960).
 
-#![warn(missing_docs)]
+#![forbid(unsafe_code)]
 
 pub mod allan;
 pub mod arma;

@@ -20,10 +20,11 @@
 use serde::{Deserialize, Serialize};
 
 use crate::allan::noise_model::{fit_noise_model, FitMethod, NoiseModel};
+use crate::allan::terms::Terms;
 use crate::allan::units::{convert, ConvertedModel, RateUnit, UnitSystem};
 use crate::allan::{allan_deviation, AllanCurve, AllanOptions, Kind, Taus};
 use crate::arma::select::{select_order, OrderSelection};
-use crate::arma::{self, ArmaFit, ArmaSpec, Method};
+use crate::arma::{self, ArmaFit, ArmaModel, ArmaSpec, Method};
 use crate::error::{Error, Result};
 use crate::kalman;
 use crate::series::{self, Description};
@@ -33,14 +34,28 @@ use crate::stats::{self, AdfResult, Correlogram, JarqueBera, KpssLags, KpssResul
 /// the grid have nothing to stand on.
 pub const MIN_SAMPLES: usize = 30;
 
+/// The function named in errors.
+const WHAT: &str = "pipeline::analyze";
+
+/// How the order is chosen on the grid: `'bic'` or `'aic'`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Criterion {
+    /// Akaike.
+    Aic,
+    /// Bayesian (Schwarz).
+    #[default]
+    Bic,
+}
+
 /// Everything `analyze` can be told; every field has a default.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, rename_all = "camelCase", deny_unknown_fields)]
 pub struct Settings {
     /// Sample rate, Hz.
     pub rate: f64,
-    /// Unit of the samples: `'deg/h'`, `'deg/s'` or `'rad/s'`.
-    pub rate_unit: String,
+    /// Unit of the samples.
+    pub rate_unit: RateUnit,
     /// How many times to difference (the paper: 1).
     pub difference: usize,
     /// Fixed AR order (with `q`); absent: chosen on the grid.
@@ -51,24 +66,24 @@ pub struct Settings {
     pub max_p: usize,
     /// Largest MA order of the grid.
     pub max_q: usize,
-    /// `'bic'` or `'aic'`.
-    pub criterion: String,
-    /// `'mle'`, `'hannan-rissanen'` or `'rls'`.
-    pub method: String,
+    /// How the grid chooses.
+    pub criterion: Criterion,
+    /// The estimator.
+    pub method: Method,
     /// Long-AR order of the residual methods (the paper: 6); absent: statsmodels' default.
     pub long_ar_order: Option<usize>,
     /// How many values the grid and the fit use at most.
     pub fit_samples: usize,
     /// Measurement-noise variance R; absent: eq. (27).
     pub r: Option<f64>,
-    /// The fraction r of eq. (27): R = r² · mean square / … (the paper: 0.1).
+    /// The fraction r of eq. (27): R = (1/N) Σ (r z(k))² (the paper: 0.1).
     pub r_fraction: f64,
     /// ρ of the adaptive filter's eq. (23).
     pub rho: f64,
-    /// Allan kind: `'oadev'` (the fit needs it), `'adev'`, …
-    pub allan_kind: String,
-    /// `'octave'` or `'decade'`.
-    pub taus: String,
+    /// Allan kind (the noise-model fit needs `oadev`).
+    pub allan_kind: Kind,
+    /// The τ grid (`octave`, `decade` or explicit τ; not `all`, which is quadratic).
+    pub taus: Taus,
     /// Confidence of the intervals.
     pub confidence: f64,
     /// Lags of the ACF and PACF.
@@ -79,23 +94,67 @@ impl Default for Settings {
     fn default() -> Self {
         Settings {
             rate: 1.0,
-            rate_unit: "deg/h".into(),
+            rate_unit: RateUnit::DegPerHour,
             difference: 1,
             p: None,
             q: None,
             max_p: 3,
             max_q: 2,
-            criterion: "bic".into(),
-            method: "mle".into(),
+            criterion: Criterion::Bic,
+            method: Method::Mle,
             long_ar_order: None,
             fit_samples: 10_000,
             r: None,
             r_fraction: 0.1,
             rho: 0.5,
-            allan_kind: "oadev".into(),
-            taus: "octave".into(),
+            allan_kind: Kind::Oadev,
+            taus: Taus::Octave,
             confidence: crate::allan::uncertainty::ONE_SIGMA,
             nlags: 40,
+        }
+    }
+}
+
+/// Where the analysis is, for progress reports.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Stage {
+    /// Differencing, describing, testing.
+    Prepare,
+    /// Correlograms and the order grid.
+    Identify,
+    /// The ARMA fit.
+    Estimate,
+    /// The four filters.
+    Filter,
+    /// Table 1 and the Allan analyses.
+    Compare,
+    /// Finished.
+    Done,
+}
+
+impl Stage {
+    /// The stage's name, as serde writes it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Stage::Prepare => "prepare",
+            Stage::Identify => "identify",
+            Stage::Estimate => "estimate",
+            Stage::Filter => "filter",
+            Stage::Compare => "compare",
+            Stage::Done => "done",
+        }
+    }
+
+    /// The fraction of the work done when the stage starts.
+    pub fn start(self) -> f64 {
+        match self {
+            Stage::Prepare => 0.0,
+            Stage::Identify => 0.15,
+            Stage::Estimate => 0.45,
+            Stage::Filter => 0.6,
+            Stage::Compare => 0.8,
+            Stage::Done => 1.0,
         }
     }
 }
@@ -122,7 +181,8 @@ pub struct FitSummary {
     pub p: usize,
     /// MA order.
     pub q: usize,
-    /// The fit itself: coefficients, σ², criteria, standard errors, convergence, method.
+    /// The fit itself: coefficients, σ², criteria, standard errors, convergence, method (its
+    /// residuals are left out of the report).
     #[serde(flatten)]
     pub estimate: ArmaFit,
     /// How many values it used.
@@ -139,9 +199,8 @@ pub struct FitSummary {
 pub struct FilterResult {
     /// `'classic'`, `'colored'`, `'adaptive'` or `'exact'`.
     pub method: String,
-    /// x̂(k|k), or empty when the filter does not apply. (Not serialised: the JS API hands it
-    /// over as a `Float64Array`.)
-    #[serde(skip)]
+    /// x̂(k|k), or empty when the filter does not apply (a bulk series: a `Float64Array` in JS).
+    #[serde(serialize_with = "crate::series::bulk")]
     pub estimate: Vec<f64>,
     /// Why it does not apply.
     pub note: Option<String>,
@@ -204,8 +263,23 @@ pub struct Report {
     pub allan: Vec<AllanResult>,
 }
 
-/// The paper's method on `x` (see the module notes). `progress(stage, fraction)` is called as
-/// the work advances.
+/// The paper's method on `x` (see the module notes), in its five stages. `progress(stage,
+/// fraction)` is called as the work advances.
+///
+/// ```
+/// use gyrokit::pipeline::{analyze, Settings};
+/// // A random walk of rate: its first difference is white.
+/// let mut rng = gyrokit::random::Rng::new(1);
+/// let mut x = vec![0.0];
+/// for _ in 0..2000 {
+///     x.push(x.last().unwrap() + rng.normal());
+/// }
+/// let settings = Settings { rate: 100.0, max_p: 1, max_q: 1, ..Settings::default() };
+/// let report = analyze(&x, &settings, &mut |_, _| {})?;
+/// assert_eq!((report.fit.p, report.fit.q), (0, 0));
+/// assert_eq!(report.filters.len(), 4);
+/// # Ok::<(), gyrokit::Error>(())
+/// ```
 ///
 /// # Errors
 /// [`Error::InvalidOption`] for a setting out of range; the input errors of each step (too short
@@ -213,148 +287,215 @@ pub struct Report {
 pub fn analyze(
     x: &[f64],
     settings: &Settings,
-    progress: &mut dyn FnMut(&str, f64),
+    progress: &mut dyn FnMut(Stage, f64),
 ) -> Result<Report> {
-    let invalid = |name: &str, message: String| Error::InvalidOption {
-        name: name.into(),
-        message,
+    check(settings)?;
+    progress(Stage::Prepare, Stage::Prepare.start());
+    let prepared = prepare(x, settings)?;
+    let fit_data = &prepared.series[..prepared.series.len().min(settings.fit_samples)];
+    progress(Stage::Identify, Stage::Identify.start());
+    let identified = identify(&prepared.series, fit_data, settings)?;
+    progress(Stage::Estimate, Stage::Estimate.start());
+    let fit = estimate(fit_data, identified.order, settings)?;
+    progress(Stage::Filter, Stage::Filter.start());
+    let model = fit.estimate.model();
+    let (r, filters) = filter(&prepared.series, &model, settings);
+    progress(Stage::Compare, Stage::Compare.start());
+    let (table1, allan) = compare(x, &prepared, &filters, settings)?;
+    progress(Stage::Done, Stage::Done.start());
+    Ok(Report {
+        settings: settings.clone(),
+        raw: prepared.raw,
+        prepared: prepared.description,
+        tests: prepared.tests,
+        acf: identified.acf,
+        pacf: identified.pacf,
+        grid: identified.grid,
+        fit,
+        r,
+        filters,
+        table1,
+        allan,
+    })
+}
+
+/// The settings' ranges (each type already holds only valid names).
+fn check(settings: &Settings) -> Result<()> {
+    let invalid = |name: &str, message: String| {
+        Err(Error::InvalidOption {
+            name: name.into(),
+            message,
+        })
     };
     if !(settings.rate > 0.0 && settings.rate.is_finite()) {
-        return Err(invalid(
+        let rate = settings.rate;
+        return invalid(
             "rate",
-            format!(
-                "the sample rate must be positive (Hz), found {}",
-                settings.rate
-            ),
-        ));
+            format!("the sample rate must be positive (Hz), found {rate}"),
+        );
     }
-    let unit = RateUnit::from_name(&settings.rate_unit)?;
-    let method = Method::from_name(&settings.method)?;
-    let by_aic = match settings.criterion.as_str() {
-        "aic" => true,
-        "bic" => false,
-        other => {
-            return Err(invalid(
-                "criterion",
-                format!("expected 'aic' or 'bic', found {other:?}"),
-            ))
-        }
-    };
-    let kind = Kind::from_name(&settings.allan_kind)?;
-    let taus = match settings.taus.as_str() {
-        "octave" => Taus::Octave,
-        "decade" => Taus::Decade,
-        other => {
-            return Err(invalid(
-                "taus",
-                format!("expected 'octave' or 'decade', found {other:?}"),
-            ))
-        }
-    };
     if !(settings.rho > 0.0 && settings.rho < 1.0) {
-        return Err(invalid(
-            "rho",
-            format!("expected 0 < ρ < 1, found {}", settings.rho),
-        ));
+        return invalid("rho", format!("expected 0 < ρ < 1, found {}", settings.rho));
+    }
+    if !(settings.r_fraction > 0.0 && settings.r_fraction.is_finite()) {
+        let r = settings.r_fraction;
+        return invalid(
+            "r_fraction",
+            format!("expected a positive fraction, found {r}"),
+        );
+    }
+    if let Some(r) = settings.r.filter(|r| !(*r > 0.0 && r.is_finite())) {
+        return invalid("r", format!("R must be positive, found {r}"));
     }
     if settings.p.is_some() != settings.q.is_some() {
-        return Err(invalid(
-            "p",
-            "give both p and q for a fixed order, or neither for the grid".into(),
-        ));
+        let message = "give both p and q for a fixed order, or neither for the grid";
+        return invalid("p", message.into());
     }
     if settings.fit_samples < 50 {
-        return Err(invalid(
-            "fitSamples",
-            format!("at least 50, found {}", settings.fit_samples),
-        ));
+        let n = settings.fit_samples;
+        return invalid("fit_samples", format!("at least 50, found {n}"));
     }
+    if settings.taus == Taus::All {
+        let message = "expected 'octave', 'decade' or explicit τ ('all' is quadratic in n)";
+        return invalid("taus", message.into());
+    }
+    Ok(())
+}
 
-    progress("prepare", 0.0);
+/// Stage 1's result: the descriptions, the prepared series and its tests.
+struct Prepared {
+    raw: Description,
+    series: Vec<f64>,
+    description: Description,
+    tests: Tests,
+}
+
+/// Stage 1: difference, demean, describe and test.
+fn prepare(x: &[f64], settings: &Settings) -> Result<Prepared> {
     let raw = series::describe(x)?;
     let prepared = series::demean(&series::difference(x, settings.difference)?)?;
-    crate::series::check_series("analyze (the prepared series)", &prepared, MIN_SAMPLES)?;
-    let prepared_description = series::describe(&prepared)?;
+    series::check_series(WHAT, "the prepared series", &prepared, MIN_SAMPLES)?;
+    let description = series::describe(&prepared)?;
     let fit_data = &prepared[..prepared.len().min(settings.fit_samples)];
+    let adf = stats::AdfOptions {
+        max_lag: Some(adf_max_lag(fit_data.len())),
+        ..stats::AdfOptions::default()
+    };
     let tests = Tests {
-        adf: stats::adf_test(
-            fit_data,
-            &stats::AdfOptions {
-                max_lag: Some(adf_max_lag(fit_data.len())),
-                ..stats::AdfOptions::default()
-            },
-        )?,
+        adf: stats::adf_test(fit_data, &adf)?,
         kpss: stats::kpss_test(fit_data, KpssLags::Auto)?,
         jarque_bera: stats::jarque_bera(&prepared)?,
         ljung_box: last_lag(stats::ljung_box(&prepared, 10, 0)?),
     };
+    Ok(Prepared {
+        raw,
+        series: prepared,
+        description,
+        tests,
+    })
+}
 
-    progress("identify", 0.15);
+/// Stage 2's result: the correlograms, the grid (unless the order was given) and the order.
+struct Identified {
+    acf: Correlogram,
+    pacf: Correlogram,
+    grid: Option<OrderSelection>,
+    order: (usize, usize),
+}
+
+/// Stage 2: ACF and PACF of the whole prepared series; the order given or chosen on the grid.
+fn identify(prepared: &[f64], fit_data: &[f64], settings: &Settings) -> Result<Identified> {
     let nlags = settings.nlags.min(prepared.len() / 2).max(1);
-    let acf = stats::acf(&prepared, nlags)?;
-    let pacf = stats::pacf(&prepared, nlags.min(prepared.len() / 2 - 1).max(1))?; // len ≥ MIN_SAMPLES
-    let template = ArmaSpec {
-        method,
-        long_ar_order: settings.long_ar_order,
-        ..ArmaSpec::new(0, 0)
-    };
-    let (grid, (p, q)) = match (settings.p, settings.q) {
+    let acf = stats::acf(prepared, nlags)?;
+    // len ≥ MIN_SAMPLES, so the PACF's bound len/2 - 1 is at least 14.
+    let pacf = stats::pacf(prepared, nlags.min(prepared.len() / 2 - 1).max(1))?;
+    let (grid, order) = match (settings.p, settings.q) {
         (Some(p), Some(q)) => (None, (p, q)),
         _ => {
+            let template = spec(settings, 0, 0);
             let grid = select_order(fit_data, settings.max_p, settings.max_q, &template)?;
-            let best = if by_aic { grid.best.aic } else { grid.best.bic };
+            let best = match settings.criterion {
+                Criterion::Aic => grid.best.aic,
+                Criterion::Bic => grid.best.bic,
+            };
             (Some(grid), (best.p, best.q))
         }
     };
+    Ok(Identified {
+        acf,
+        pacf,
+        grid,
+        order,
+    })
+}
 
-    progress("estimate", 0.45);
-    let fit = arma::fit(fit_data, &ArmaSpec { p, q, ..template })?;
-    let model = fit.model();
-    let fit_summary = FitSummary {
+/// The ARMA(p, q) spec of the settings.
+fn spec(settings: &Settings, p: usize, q: usize) -> ArmaSpec {
+    ArmaSpec {
+        method: settings.method,
+        long_ar_order: settings.long_ar_order,
+        ..ArmaSpec::new(p, q)
+    }
+}
+
+/// Stage 3: the fit and the tests of its residuals.
+fn estimate(fit_data: &[f64], (p, q): (usize, usize), settings: &Settings) -> Result<FitSummary> {
+    let mut fit = arma::fit(fit_data, &spec(settings, p, q))?;
+    let lags = 10.max(p + q + 1);
+    // The residuals are tested here and not carried in the report.
+    let residuals = std::mem::take(&mut fit.residuals);
+    Ok(FitSummary {
         p,
         q,
         samples: fit_data.len(),
-        residual_ljung_box: last_lag(stats::ljung_box(&fit.residuals, 10.max(p + q + 1), p + q)?),
-        residual_jarque_bera: stats::jarque_bera(&fit.residuals)?,
+        residual_ljung_box: last_lag(stats::ljung_box(&residuals, lags, p + q)?),
+        residual_jarque_bera: stats::jarque_bera(&residuals)?,
         estimate: fit,
-    };
+    })
+}
 
-    progress("filter", 0.6);
-    let r = match settings.r {
-        Some(r) if r > 0.0 && r.is_finite() => r,
-        Some(r) => return Err(invalid("r", format!("R must be positive, found {r}"))),
-        None => kalman::paper_measurement_noise(&prepared, settings.r_fraction),
-    };
+/// Stage 4: the four filters with R given or from eq. (27); a filter that cannot run says why.
+fn filter(prepared: &[f64], model: &ArmaModel, settings: &Settings) -> (f64, Vec<FilterResult>) {
+    let r = settings
+        .r
+        .unwrap_or_else(|| kalman::paper_measurement_noise(prepared, settings.r_fraction));
     let methods = [
         ("classic", kalman::Method::Classic),
         ("colored", kalman::Method::Colored),
         ("adaptive", kalman::Method::Adaptive { rho: settings.rho }),
         ("exact", kalman::Method::Exact),
     ];
-    let mut filters = Vec::new();
-    for (name, method) in methods {
-        let result = match kalman::filter(&prepared, &model, method, r) {
-            Ok(out) => FilterResult {
+    let filters = methods
+        .into_iter()
+        .map(|(name, method)| {
+            let (estimate, note) = match kalman::filter(prepared, model, method, r) {
+                Ok(out) => (out.estimate, None),
+                Err(e) => (Vec::new(), Some(e.detail())),
+            };
+            FilterResult {
                 method: name.into(),
-                estimate: out.estimate,
-                note: None,
-            },
-            Err(e) => FilterResult {
-                method: name.into(),
-                estimate: Vec::new(),
-                note: Some(e.to_string()),
-            },
-        };
-        filters.push(result);
-    }
+                estimate,
+                note,
+            }
+        })
+        .collect();
+    (r, filters)
+}
 
-    progress("compare", 0.8);
+/// Stage 5: Table 1 and the Allan analysis of the raw record, the signal and each output.
+fn compare(
+    x: &[f64],
+    prepared: &Prepared,
+    filters: &[FilterResult],
+    settings: &Settings,
+) -> Result<(Vec<Table1Row>, Vec<AllanResult>)> {
+    let live: Vec<&FilterResult> = filters.iter().filter(|f| !f.estimate.is_empty()).collect();
     let mut table1 = vec![Table1Row {
         signal: "signal".into(),
-        mean: prepared_description.mean,
-        variance: prepared_description.variance,
+        mean: prepared.description.mean,
+        variance: prepared.description.variance,
     }];
-    for f in filters.iter().filter(|f| !f.estimate.is_empty()) {
+    for f in &live {
         let d = series::describe(&f.estimate)?;
         table1.push(Table1Row {
             signal: f.method.clone(),
@@ -363,44 +504,42 @@ pub fn analyze(
         });
     }
     let options = AllanOptions {
-        kind,
-        taus,
+        kind: settings.allan_kind,
+        taus: settings.taus.clone(),
         confidence: Some(settings.confidence),
         ..AllanOptions::new(settings.rate)
     };
-    let mut signals: Vec<(String, &[f64])> = vec![("raw".into(), x), ("signal".into(), &prepared)];
-    for f in filters.iter().filter(|f| !f.estimate.is_empty()) {
-        signals.push((f.method.clone(), &f.estimate));
-    }
-    let mut allan = Vec::new();
-    for (signal, data) in signals {
-        let curve = allan_deviation(data, &options)?;
-        let (model, note) = match fit_noise_model(&curve, FitMethod::Weighted, [true; 5]) {
-            Ok(m) => (Some(m), None),
-            Err(e) => (None, Some(e.to_string())),
-        };
-        allan.push(AllanResult {
-            signal,
-            converted: model.as_ref().map(|m| convert(m, unit, UnitSystem::Gyro)),
-            curve,
-            model,
-            note,
-        });
-    }
-    progress("done", 1.0);
-    Ok(Report {
-        settings: settings.clone(),
-        raw,
-        prepared: prepared_description,
-        tests,
-        acf,
-        pacf,
-        grid,
-        fit: fit_summary,
-        r,
-        filters,
-        table1,
-        allan,
+    let mut signals: Vec<(String, &[f64])> =
+        vec![("raw".into(), x), ("signal".into(), &prepared.series)];
+    signals.extend(
+        live.iter()
+            .map(|f| (f.method.clone(), f.estimate.as_slice())),
+    );
+    let allan = signals
+        .into_iter()
+        .map(|(signal, data)| allan_result(signal, data, &options, settings.rate_unit))
+        .collect::<Result<_>>()?;
+    Ok((table1, allan))
+}
+
+/// The Allan curve of one signal and its five coefficients (or why there are none).
+fn allan_result(
+    signal: String,
+    data: &[f64],
+    options: &AllanOptions,
+    unit: RateUnit,
+) -> Result<AllanResult> {
+    let curve = allan_deviation(data, options)?;
+    let (model, note) = match fit_noise_model(&curve, FitMethod::Weighted, Terms::splat(true)) {
+        Ok(m) => (Some(m), None),
+        Err(e) => (None, Some(e.detail())),
+    };
+    Ok(AllanResult {
+        signal,
+        converted: model.as_ref().map(|m| convert(m, unit, UnitSystem::Gyro)),
+        curve,
+        model,
+        note,
     })
 }
 
@@ -447,8 +586,8 @@ mod tests {
             ..Settings::default()
         };
         let mut stages = Vec::new();
-        let report = analyze(&x, &settings, &mut |s, f| stages.push((s.to_string(), f))).unwrap();
-        assert_eq!(stages.last().unwrap().0, "done");
+        let report = analyze(&x, &settings, &mut |s, f| stages.push((s, f))).unwrap();
+        assert_eq!(stages.last().unwrap(), &(Stage::Done, 1.0));
         assert_eq!(report.prepared.n, 4000);
         assert!(report.prepared.mean.abs() < 1e-12);
         assert_eq!((report.fit.p, report.fit.q), (3, 1));
@@ -492,13 +631,41 @@ mod tests {
         })
         .contains("both p and q"));
         assert!(run(Settings {
-            criterion: "hqic".into(),
+            r_fraction: 0.0,
             ..Settings::default()
         })
-        .contains("'bic'"));
-        for short in [0, 1, 2, 5, 30] {
+        .contains("option `r_fraction`: expected a positive fraction, found 0"));
+        // Names and keys are the serde types': a wrong name or an unknown key is an error that
+        // names the valid ones.
+        let named = serde_json::from_str::<Settings>(r#"{"criterion": "hqic"}"#).unwrap_err();
+        assert!(
+            named.to_string().contains("expected `aic` or `bic`"),
+            "{named}"
+        );
+        let unknown = serde_json::from_str::<Settings>(r#"{"fitsamples": 100}"#).unwrap_err();
+        assert!(
+            unknown.to_string().contains("unknown field `fitsamples`"),
+            "{unknown}"
+        );
+        // Each too-short record is refused by the step that cannot work, with its length.
+        for (short, message) in [
+            (0, "series::describe: x has 0 values, at least 2 needed"),
+            (1, "series::describe: x has 1 values, at least 2 needed"),
+            (
+                2,
+                "pipeline::analyze: the prepared series has 1 values, at least 30 needed",
+            ),
+            (
+                5,
+                "pipeline::analyze: the prepared series has 4 values, at least 30 needed",
+            ),
+            (
+                30,
+                "pipeline::analyze: the prepared series has 29 values, at least 30 needed",
+            ),
+        ] {
             let e = analyze(&x[..short], &Settings::default(), &mut |_, _| {}).unwrap_err();
-            assert!(!e.to_string().is_empty());
+            assert_eq!(e.to_string(), message);
         }
         let e = analyze(&x[..20], &Settings::default(), &mut |_, _| {}).unwrap_err();
         assert!(e.to_string().contains("at least 30"), "{e}");

@@ -51,7 +51,7 @@ pub struct Description {
 /// # Errors
 /// [`Error::InvalidInput`] when `x` has fewer than two values or a value that is not finite.
 pub fn describe(x: &[f64]) -> Result<Description> {
-    check_series("describe(x)", x, 2)?;
+    check_series("series::describe", "x", x, 2)?;
     let n = x.len() as f64;
     let mean = mean(x);
     let (mut s1, mut s2, mut s3, mut s4) = (0.0, 0.0, 0.0, 0.0);
@@ -97,7 +97,7 @@ pub fn describe(x: &[f64]) -> Result<Description> {
 /// # Errors
 /// [`Error::InvalidInput`] when `order >= x.len()` or a value is not finite.
 pub fn difference(x: &[f64], order: usize) -> Result<Vec<f64>> {
-    check_series("difference(x)", x, order + 1)?;
+    check_series("series::difference", "x", x, order.saturating_add(1))?;
     let mut out = x.to_vec();
     for _ in 0..order {
         for i in 0..out.len() - 1 {
@@ -121,7 +121,7 @@ pub fn mean(x: &[f64]) -> f64 {
 /// # Errors
 /// [`Error::InvalidInput`] when `x` is empty or has a value that is not finite.
 pub fn demean(x: &[f64]) -> Result<Vec<f64>> {
-    check_series("demean(x)", x, 1)?;
+    check_series("series::demean", "x", x, 1)?;
     let m = mean(x);
     Ok(x.iter().map(|v| v - m).collect())
 }
@@ -136,7 +136,7 @@ pub fn demean(x: &[f64]) -> Result<Vec<f64>> {
 /// # Errors
 /// [`Error::InvalidInput`] when `x` has fewer than two values or a value that is not finite.
 pub fn detrend(x: &[f64]) -> Result<Vec<f64>> {
-    check_series("detrend(x)", x, 2)?;
+    check_series("series::detrend", "x", x, 2)?;
     let n = x.len() as f64;
     let centre = (n - 1.0) / 2.0;
     let m = mean(x);
@@ -154,24 +154,63 @@ pub fn detrend(x: &[f64]) -> Result<Vec<f64>> {
         .collect())
 }
 
-/// Checks that `x` has at least `min_len` values, all finite.
+/// Checks that the series `arg` of the function `what` has at least `min_len` values, all finite.
 ///
 /// # Errors
-/// [`Error::InvalidInput`] naming `what`, the length or the first bad index and value.
-pub fn check_series(what: &'static str, x: &[f64], min_len: usize) -> Result<()> {
+/// [`Error::InvalidInput`] naming `what` and `arg`, with the length or the first bad index and
+/// value.
+pub fn check_series(what: &'static str, arg: &str, x: &[f64], min_len: usize) -> Result<()> {
     if x.len() < min_len {
         return Err(Error::InvalidInput {
             what,
-            message: format!("needs at least {min_len} values, got {}", x.len()),
+            message: format!("{arg} has {} values, at least {min_len} needed", x.len()),
         });
     }
     if let Some((index, value)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
         return Err(Error::InvalidInput {
             what,
-            message: format!("value at index {index} is {value}, not a finite number"),
+            message: format!("{arg} has {value} at index {index}, not a finite number"),
         });
     }
     Ok(())
+}
+
+/// Marks a bulk series in a result type: `#[serde(serialize_with = "crate::series::bulk")]` on a
+/// `Vec<f64>` field. Natively (JSON) it is a plain sequence; the JS binding (`wasm.rs`, which
+/// implements [`Serialize`] for [`Bulk`] on wasm32) hands it over as one `Float64Array`, so that a
+/// result carries its long series without a plain JS array per value.
+pub struct Bulk<'a>(pub &'a [f64]);
+
+#[cfg(not(target_arch = "wasm32"))]
+impl Serialize for Bulk<'_> {
+    fn serialize<S: serde::Serializer>(
+        &self,
+        serializer: S,
+    ) -> std::result::Result<S::Ok, S::Error> {
+        self.0.serialize(serializer)
+    }
+}
+
+/// `serialize_with` for a bulk `Vec<f64>` field (see [`Bulk`]).
+///
+/// # Errors
+/// The serializer's.
+pub fn bulk<S: serde::Serializer>(
+    values: &[f64],
+    serializer: S,
+) -> std::result::Result<S::Ok, S::Error> {
+    Bulk(values).serialize(serializer)
+}
+
+/// `serialize_with` for a field of bulk columns (`Vec<Vec<f64>>`, see [`Bulk`]).
+///
+/// # Errors
+/// The serializer's.
+pub fn bulk_columns<S: serde::Serializer>(
+    columns: &[Vec<f64>],
+    serializer: S,
+) -> std::result::Result<S::Ok, S::Error> {
+    serializer.collect_seq(columns.iter().map(|c| Bulk(c)))
 }
 
 /// Σ a_i b_i over the shorter of the two, in four lanes (which vectorise).
@@ -268,11 +307,14 @@ mod tests {
     #[test]
     fn errors_name_the_problem() {
         let e = describe(&[1.0]).unwrap_err();
-        assert_eq!(e.to_string(), "describe(x): needs at least 2 values, got 1");
+        assert_eq!(
+            e.to_string(),
+            "series::describe: x has 1 values, at least 2 needed"
+        );
         let e = describe(&[1.0, f64::NAN, 2.0]).unwrap_err();
         assert_eq!(
             e.to_string(),
-            "describe(x): value at index 1 is NaN, not a finite number"
+            "series::describe: x has NaN at index 1, not a finite number"
         );
         assert!(difference(&[1.0, 2.0], 2).is_err());
     }

@@ -102,7 +102,7 @@ fn allantools_on_stored_series() {
             for (grid, taus) in [("octave", Taus::Octave), ("decade", Taus::Decade)] {
                 let want = &g[format!("{kind}_{grid}")];
                 let options = AllanOptions {
-                    kind: Kind::from_name(kind).unwrap(),
+                    kind: serde_json::from_value(serde_json::Value::from(kind)).unwrap(),
                     taus,
                     ..AllanOptions::new(rate)
                 };

@@ -10,6 +10,7 @@
 
 use gyrokit::allan::noise_model::{fit_noise_model, FitMethod};
 use gyrokit::allan::simulate::{simulate_gyro, GyroNoise};
+use gyrokit::allan::terms::Terms;
 use gyrokit::allan::{allan_deviation, AllanOptions};
 
 const SEEDS: u64 = 50;
@@ -36,8 +37,8 @@ fn fifty_records_recover_n_b_k_with_covering_intervals() {
         };
         let curve = allan_deviation(&y, &options).unwrap();
         (
-            fit_noise_model(&curve, FitMethod::Weighted, [true; 5]).unwrap(),
-            fit_noise_model(&curve, FitMethod::Slopes, [true; 5]).unwrap(),
+            fit_noise_model(&curve, FitMethod::Weighted, Terms::splat(true)).unwrap(),
+            fit_noise_model(&curve, FitMethod::Slopes, Terms::splat(true)).unwrap(),
         )
     };
     // Two threads, one per core, seeds interleaved.
@@ -62,7 +63,7 @@ fn fifty_records_recover_n_b_k_with_covering_intervals() {
     for (seed, (model, slopes)) in fits {
         for j in 0..5 {
             let want = true_values[j];
-            match (model.terms()[j], want > 0.0) {
+            match (model.terms.into_array()[j], want > 0.0) {
                 (Some(c), true) => {
                     errors[j].push(c.value / want - 1.0);
                     if c.low <= want && want <= c.high {
@@ -74,7 +75,7 @@ fn fifty_records_recover_n_b_k_with_covering_intervals() {
                 (None, false) => {}
             }
             if want > 0.0 {
-                let e = slopes.terms()[j].map_or(f64::NAN, |c| c.value / want - 1.0);
+                let e = slopes.terms.into_array()[j].map_or(f64::NAN, |c| c.value / want - 1.0);
                 slope_errors[j].push(e);
             }
         }

@@ -139,8 +139,8 @@ fn identification_statistics_match_statsmodels() {
             let got = adf_test(
                 &x,
                 &AdfOptions {
-                    max_lag: None,
                     autolag,
+                    ..AdfOptions::default()
                 },
             )
             .unwrap();

@@ -12,8 +12,10 @@ fn get(object: &JsValue, key: &str) -> JsValue {
     Reflect::get(object, &JsValue::from_str(key)).unwrap()
 }
 
-fn error_message(result: Result<JsValue, wasm_bindgen::JsError>) -> String {
+/// The message of the JS `Error` an export throws.
+fn error_message<T: std::fmt::Debug>(result: Result<T, wasm::Failure>) -> String {
     let value: JsValue = result.expect_err("an error").into();
+    assert!(value.is_instance_of::<js_sys::Error>());
     get(&value, "message").as_string().unwrap()
 }
 
@@ -52,9 +54,9 @@ fn unknown_options_are_errors() {
     );
     let options = js_sys::JSON::parse(r#"{"header": "yes"}"#).unwrap();
     let message = error_message(wasm::parse_csv(b"1\n", options));
-    assert!(
-        message.starts_with("option `parseCsv options`"),
-        "{message}"
+    assert_eq!(
+        message,
+        "option `header`: invalid type: string \"yes\", expected a boolean"
     );
     let options = js_sys::JSON::parse(r#"{"delimiter": ";", "header": false}"#).unwrap();
     let table = wasm::parse_csv(b"1;2\n", options).unwrap();
@@ -115,13 +117,21 @@ fn describe_and_difference() {
     assert_eq!(get(&d, "mean").as_f64(), Some(2.5));
     assert!((get(&d, "variance").as_f64().unwrap() - 5.0 / 3.0).abs() < 1e-15);
     let message = error_message(wasm::describe(&[1.0, f64::NAN]));
-    assert!(message.contains("index 1"), "{message}");
+    assert_eq!(
+        message,
+        "describe: x has NaN at index 1, not a finite number"
+    );
+    // Whole numbers are checked, not wrapped into u32.
+    for bad in [-1.0, 1.5, f64::NAN, 4_294_967_297.0] {
+        let message = error_message(wasm::difference(&[1.0, 2.0, 3.0], Some(bad)));
+        assert!(message.starts_with("option `order`"), "{bad}: {message}");
+    }
     assert_eq!(
         wasm::difference(&[1.0, 4.0, 9.0], None).unwrap().to_vec(),
         vec![3.0, 5.0]
     );
     assert_eq!(
-        wasm::difference(&[1.0, 4.0, 9.0], Some(2))
+        wasm::difference(&[1.0, 4.0, 9.0], Some(2.0))
             .unwrap()
             .to_vec(),
         vec![2.0]
@@ -147,18 +157,21 @@ fn ar1(n: usize) -> Vec<f64> {
 #[wasm_bindgen_test]
 fn correlograms_equal_the_core() {
     let x = ar1(400);
-    let a = wasm::acf(&x, 10).unwrap();
+    let a = wasm::acf(&x, 10.0).unwrap();
     assert_eq!(
         js_numbers(&get(&a, "values")),
         gyrokit::stats::acf(&x, 10).unwrap().values
     );
     assert_eq!(js_numbers(&get(&a, "band")).len(), 11);
-    let p = wasm::pacf(&x, 10).unwrap();
+    let p = wasm::pacf(&x, 10.0).unwrap();
     assert_eq!(
         js_numbers(&get(&p, "values")),
         gyrokit::stats::pacf(&x, 10).unwrap().values
     );
-    assert!(error_message(wasm::pacf(&x, 300)).contains("nlags = 300"));
+    assert_eq!(
+        error_message(wasm::pacf(&x, 300.0)),
+        "pacf: nlags = 300 is too large for 400 values (at most 199)"
+    );
 }
 
 #[wasm_bindgen_test]
@@ -176,7 +189,10 @@ fn hypothesis_tests_return_plain_objects() {
     let adf = wasm::adf_test(&x, opts).unwrap();
     assert_eq!(get(&adf, "maxLag").as_f64(), Some(4.0));
     let opts = js_sys::JSON::parse(r#"{"regression": "ct"}"#).unwrap();
-    assert!(error_message(wasm::adf_test(&x, opts)).contains("only 'c'"));
+    assert_eq!(
+        error_message(wasm::adf_test(&x, opts)),
+        "option `regression`: unknown variant `ct`, expected `c`"
+    );
 
     let opts = js_sys::JSON::parse(r#"{"nlags": "legacy"}"#).unwrap();
     let kpss = wasm::kpss_test(&x, opts).unwrap();
@@ -195,7 +211,7 @@ fn hypothesis_tests_return_plain_objects() {
     );
 
     let opts = js_sys::JSON::parse(r#"{"modelDf": 2}"#).unwrap();
-    let lb = wasm::ljung_box(&x, 6, opts).unwrap();
+    let lb = wasm::ljung_box(&x, 6.0, opts).unwrap();
     assert_eq!(js_numbers(&get(&lb, "statistics")).len(), 6);
     assert!(get(&lb, "pValue").as_f64().unwrap() > 0.0);
 
@@ -228,13 +244,16 @@ fn csv_options_skip_time_column_and_size_hint() {
     let table = wasm::parse_csv(b"t,x\n0,1\n1,2\n", options).unwrap();
     assert!(get(&table, "sampleRate").is_undefined());
     let options = js_sys::JSON::parse(r#"{"onBadRow": "drop"}"#).unwrap();
-    assert!(error_message(wasm::parse_csv(b"1\n", options)).contains("onBadRow"));
+    assert_eq!(
+        error_message(wasm::parse_csv(b"1\n", options)),
+        "option `onBadRow`: unknown variant `drop`, expected `error` or `skip`"
+    );
 }
 
 #[wasm_bindgen_test]
 fn fit_arma_and_simulate_arma() {
     let model = js_sys::JSON::parse(r#"{"ar": [0.6, -0.3], "ma": [0.4], "sigma2": 2.0}"#).unwrap();
-    let x = wasm::simulate_arma(model.clone(), 3000, 11.0)
+    let x = wasm::simulate_arma(model.clone(), 3000.0, 11.0)
         .unwrap()
         .to_vec();
     // The same seed gives the same series as the native core (bit for bit).
@@ -275,23 +294,29 @@ fn fit_arma_and_simulate_arma() {
         "option `q`: is required"
     );
     let options = js_sys::JSON::parse(r#"{"p": 1, "q": 0, "method": "ml"}"#).unwrap();
-    assert!(error_message(wasm::fit_arma(&x, options)).contains("'mle'"));
+    assert_eq!(
+        error_message(wasm::fit_arma(&x, options)),
+        "option `method`: unknown variant `ml`, expected one of `mle`, `hannan-rissanen`, `rls`"
+    );
     let options = js_sys::JSON::parse(r#"{"p": 1, "q": 0}"#).unwrap();
-    assert!(error_message(wasm::fit_arma(&[1.0; 100], options)).contains("constant"));
+    assert_eq!(
+        error_message(wasm::fit_arma(&[1.0; 100], options)),
+        "fitArma: x is constant: there is nothing to model"
+    );
     let bad = js_sys::JSON::parse(r#"{"ar": [1.2]}"#).unwrap();
-    let e: JsValue = wasm::simulate_arma(bad, 10, 1.0)
-        .expect_err("not stationary")
-        .into();
-    assert!(get(&e, "message")
-        .as_string()
-        .unwrap()
-        .contains("not stationary"));
+    assert!(error_message(wasm::simulate_arma(bad, 10.0, 1.0)).contains("not stationary"));
+    assert_eq!(
+        error_message(wasm::simulate_arma(JsValue::UNDEFINED, 10.0, 1.0)),
+        "option `model`: is required: an ARMA model { ar, ma, sigma2 }"
+    );
+    let typo = js_sys::JSON::parse(r#"{"ar": [0.5], "sigma": 2}"#).unwrap();
+    assert!(error_message(wasm::simulate_arma(typo, 10.0, 1.0)).starts_with("option `sigma`"));
 }
 
 #[wasm_bindgen_test]
 fn select_arma_order_grid() {
     let model = js_sys::JSON::parse(r#"{"ar": [0.6], "ma": [0.5], "sigma2": 1.0}"#).unwrap();
-    let x = wasm::simulate_arma(model, 2000, 5.0).unwrap().to_vec();
+    let x = wasm::simulate_arma(model, 2000.0, 5.0).unwrap().to_vec();
     let options = js_sys::JSON::parse(r#"{"maxP": 2, "maxQ": 2}"#).unwrap();
     let selection = wasm::select_arma_order(&x, options).unwrap();
     let bic = Array::from(&get(&selection, "bic"));
@@ -304,7 +329,10 @@ fn select_arma_order_grid() {
     );
     assert_eq!(Array::from(&get(&selection, "failures")).length(), 0);
     let options = js_sys::JSON::parse(r#"{"maxP": 1, "maxQ": 1, "maxR": 1}"#).unwrap();
-    assert!(error_message(wasm::select_arma_order(&x, options)).contains("maxR"));
+    assert_eq!(
+        error_message(wasm::select_arma_order(&x, options)),
+        "option `maxR`: selectArmaOrder has no such option (known: maxP, maxQ, method, includeMean)"
+    );
 }
 
 #[wasm_bindgen_test]
@@ -313,7 +341,7 @@ fn kalman_filter_methods_and_errors() {
         r#"{"ar": [-0.5671, -0.2613, -0.0697], "ma": [-0.9963], "sigma2": 5.812}"#,
     )
     .unwrap();
-    let x = wasm::simulate_arma(model.clone(), 2000, 3.0)
+    let x = wasm::simulate_arma(model.clone(), 2000.0, 3.0)
         .unwrap()
         .to_vec();
     let z: Vec<f64> = x
@@ -348,8 +376,15 @@ fn kalman_filter_methods_and_errors() {
     let adaptive = run(r#"{"method": "adaptive", "rho": 0.5, "r": 0.49}"#).unwrap();
     assert!(get(&adaptive, "qClipped").as_f64().is_some());
 
-    assert!(error_message(run(r#"{"method": "adaptive"}"#)).contains("rho"));
-    assert!(error_message(run(r#"{"method": "kalman"}"#)).contains("'exact'"));
+    assert_eq!(
+        error_message(run(r#"{"method": "adaptive"}"#)),
+        "option `rho`: is required for 'adaptive' (the paper gives no value for eq. (23))"
+    );
+    assert_eq!(
+        error_message(run(r#"{"method": "kalman"}"#)),
+        "option `method`: unknown variant `kalman`, expected one of `classic`, `colored`, `adaptive`, `exact`"
+    );
+    assert_eq!(error_message(run(r#"{}"#)), "option `method`: is required");
     assert!(error_message(run(r#"{"method": "classic", "smooth": true}"#)).contains("smoother"));
     assert!(error_message(run(r#"{"method": "exact", "r": -1}"#)).contains("positive"));
     let bad = js_sys::JSON::parse(r#"{"ar": [1.1]}"#).unwrap();
@@ -400,10 +435,10 @@ fn allan_deviation_with_intervals_and_errors() {
     assert_eq!(Array::from(&get(&decade, "low")).length(), 0);
     assert_eq!(Array::from(&get(&decade, "tau")).get(0).as_f64(), Some(0.5));
 
-    assert!(error_message(run(r#"{}"#)).contains("sample rate"));
-    assert!(error_message(run(r#"{"rate": 1, "kind": "avar"}"#)).contains("'oadev'"));
+    assert_eq!(error_message(run(r#"{}"#)), "option `rate`: is required");
+    assert!(error_message(run(r#"{"rate": 1, "kind": "avar"}"#)).contains("`oadev`"));
     assert!(error_message(run(r#"{"rate": 1, "taus": "weekly"}"#)).contains("'octave'"));
-    assert!(error_message(run(r#"{"rate": 1, "dataType": "freq"}"#)).contains("'phase'"));
+    assert!(error_message(run(r#"{"rate": 1, "dataType": "freq"}"#)).contains("`phase`"));
     assert!(error_message(run(r#"{"rate": 1, "confidence": 2}"#)).contains("(0, 1)"));
     assert!(error_message(run(r#"{"rate": 1, "tau": [1]}"#)).contains("no such option"));
 }
@@ -437,8 +472,10 @@ fn simulate_gyro_fit_noise_model_units_and_kalibr() {
     let again = wasm::fit_noise_model(
         js_sys::JSON::parse(&String::from(text)).unwrap(),
         JsValue::UNDEFINED,
-    );
-    assert!(again.is_ok());
+    )
+    .unwrap();
+    let json = |v: &JsValue| String::from(js_sys::JSON::stringify(v).unwrap());
+    assert_eq!(json(&again), json(&model), "the model read back from JSON");
     let slopes = wasm::fit_noise_model(
         curve.clone(),
         js_sys::JSON::parse(r#"{"method": "slopes", "terms": ["angleRandomWalk"]}"#).unwrap(),
@@ -462,16 +499,21 @@ fn simulate_gyro_fit_noise_model_units_and_kalibr() {
     assert!(yaml.contains("gyroscope_noise_density:") && yaml.contains("update_rate: 100"));
 
     let bad = |json: &str| wasm::simulate_gyro(js_sys::JSON::parse(json).unwrap());
-    let message = |r: Result<Float64Array, wasm_bindgen::JsError>| {
-        let value: JsValue = r.expect_err("an error").into();
-        get(&value, "message").as_string().unwrap()
-    };
-    assert!(message(bad(r#"{"rate": 100, "n": 10}"#)).contains("seed"));
-    assert!(message(bad(
-        r#"{"rate": 100, "n": 10, "seed": 1, "biasInstability": -1}"#
-    ))
-    .contains("biasInstability"));
-    assert!(message(bad(r#"{"rate": 100, "n": 1.5, "seed": 1}"#)).contains("whole number"));
+    assert_eq!(
+        error_message(bad(r#"{"rate": 100, "n": 10}"#)),
+        "option `seed`: is required"
+    );
+    assert_eq!(
+        error_message(bad(
+            r#"{"rate": 100, "n": 10, "seed": 1, "biasInstability": -1}"#
+        )),
+        "option `biasInstability`: a noise coefficient must be finite and ≥ 0, found -1"
+    );
+    assert!(error_message(bad(r#"{"rate": 100, "n": 1.5, "seed": 1}"#)).starts_with("option `n`"));
+    assert!(
+        error_message(bad(r#"{"rate": 100, "n": 10, "seed": 1, "flicker": 1}"#))
+            .contains("unknown field `flicker`")
+    );
     let mdev = wasm::allan_deviation(
         &y.to_vec(),
         js_sys::JSON::parse(r#"{"rate": 100, "kind": "mdev"}"#).unwrap(),
@@ -482,12 +524,12 @@ fn simulate_gyro_fit_noise_model_units_and_kalibr() {
         curve,
         js_sys::JSON::parse(r#"{"terms": ["flicker"]}"#).unwrap()
     ))
-    .contains("no term"));
+    .starts_with("option `terms[0]`: unknown variant `flicker`"));
     assert!(error_message(wasm::convert_noise_model(
         model,
         js_sys::JSON::parse(r#"{"rateUnit": "rpm"}"#).unwrap()
     ))
-    .contains("'deg/s'"));
+    .contains("`deg/s`"));
 }
 
 #[path = "common/numbers.rs"]
@@ -513,4 +555,385 @@ fn csv_cells_are_correctly_rounded_by_the_vector_reader() {
             }
         }
     }
+}
+
+/// Whether the JS value an export returned is the core's result serialised by serde (the form
+/// of a native JSON report): the same keys, strings and booleans, numbers bit for bit (NaN as
+/// `null`), arrays and `Float64Array`s alike.
+fn same_as_core(js: &JsValue, core: &serde_json::Value, path: &str) -> Result<(), String> {
+    use serde_json::Value;
+    let differ = || Err(format!("{path}: {js:?} vs {core}"));
+    match core {
+        Value::Null => {
+            let nan = js.as_f64().is_some_and(f64::is_nan);
+            if js.is_null() || js.is_undefined() || nan {
+                Ok(())
+            } else {
+                differ()
+            }
+        }
+        Value::Bool(b) => (js.as_bool() == Some(*b))
+            .then_some(())
+            .ok_or(())
+            .or_else(|_| differ()),
+        Value::Number(n) => match (js.as_f64(), n.as_f64()) {
+            (Some(a), Some(b)) if a.to_bits() == b.to_bits() || a == b => Ok(()),
+            _ => differ(),
+        },
+        Value::String(s) => (js.as_string().as_deref() == Some(s.as_str()))
+            .then_some(())
+            .ok_or(())
+            .or_else(|_| differ()),
+        Value::Array(items) => {
+            let values: Vec<JsValue> = if let Some(a) = js.dyn_ref::<Float64Array>() {
+                a.to_vec().into_iter().map(JsValue::from).collect()
+            } else if Array::is_array(js) {
+                Array::from(js).iter().collect()
+            } else {
+                return differ();
+            };
+            if values.len() != items.len() {
+                return Err(format!(
+                    "{path}: {} values vs {}",
+                    values.len(),
+                    items.len()
+                ));
+            }
+            for (i, (v, item)) in values.iter().zip(items).enumerate() {
+                same_as_core(v, item, &format!("{path}[{i}]"))?;
+            }
+            Ok(())
+        }
+        Value::Object(map) => {
+            let keys: Vec<String> = js_sys::Object::keys(js.unchecked_ref::<js_sys::Object>())
+                .iter()
+                .map(|k| k.as_string().unwrap())
+                .collect();
+            let mut want: Vec<&String> = map.keys().collect();
+            let mut got: Vec<&String> = keys.iter().collect();
+            want.sort();
+            got.sort();
+            if want != got {
+                return Err(format!("{path}: keys {got:?} vs {want:?}"));
+            }
+            for (key, item) in map {
+                same_as_core(&get(js, key), item, &format!("{path}.{key}"))?;
+            }
+            Ok(())
+        }
+    }
+}
+
+/// A core result as serde writes it.
+fn v<T: serde::Serialize>(result: gyrokit::Result<T>) -> serde_json::Value {
+    serde_json::to_value(result.unwrap()).unwrap()
+}
+
+/// Every export, table-driven: the wasm result on an input equals the core's result on the same
+/// input, the options read by serde from the same JSON text in both.
+#[wasm_bindgen_test]
+fn every_export_equals_the_core() {
+    use gyrokit::{allan, arma, io::csv, kalman, pipeline, plot, series, stats};
+    use serde_json::{from_str, to_value, Value};
+    let js = |text: &str| js_sys::JSON::parse(text).unwrap();
+    let x = ar1(600);
+    let walk: Vec<f64> = x
+        .iter()
+        .scan(100.0, |s, v| {
+            *s += v;
+            Some(*s)
+        })
+        .collect();
+    let paper = r#"{"ar": [-0.5671, -0.2613, -0.0697], "ma": [-0.9963], "sigma2": 5.812}"#;
+    let model: arma::ArmaModel = from_str(paper).unwrap();
+    let z = arma::simulate::simulate_arma(&model, 1500, 4).unwrap();
+    let csv_text = b"time,gx,gy\n0,1.5,2\n0.01,2.5,3\n0.02,4,-1\n0.03,4.5,0\n";
+    let gyro =
+        r#"{"rate": 50, "n": 20000, "seed": 3, "angleRandomWalk": 0.02, "biasInstability": 0.005}"#;
+    let y = allan::simulate::simulate_gyro(
+        50.0,
+        20_000,
+        3,
+        &from_str::<allan::simulate::SimulateOptions>(gyro)
+            .unwrap()
+            .noise,
+    )
+    .unwrap();
+    let curve_core = allan::allan_deviation(&y, &allan::AllanOptions::new(50.0)).unwrap();
+    let curve_js = wasm::allan_deviation(&y, js(r#"{"rate": 50}"#)).unwrap();
+    let fit_core = allan::noise_model::fit_noise_model(
+        &curve_core,
+        Default::default(),
+        allan::terms::Terms::splat(true),
+    )
+    .unwrap();
+    let fit_js = wasm::fit_noise_model(curve_js.clone(), JsValue::UNDEFINED).unwrap();
+    let settings = r#"{"rate": 10, "maxP": 1, "maxQ": 1}"#;
+    let lines = r#"[{"name": "a", "x": [0, 1, 2], "y": [1, -1, 0.5]}]"#;
+    let grid = r#"[[1.5, 2.5], [null, 0.5]]"#;
+    let cases: Vec<(&str, JsValue, Value)> = vec![
+        (
+            "parseCsv",
+            wasm::parse_csv(csv_text, js(r#"{"header": true}"#)).unwrap(),
+            v(csv::parse_csv(
+                csv_text,
+                from_str(r#"{"header": true}"#).unwrap(),
+            )),
+        ),
+        (
+            "describe",
+            wasm::describe(&x).unwrap(),
+            v(series::describe(&x)),
+        ),
+        (
+            "difference",
+            wasm::difference(&walk, Some(2.0)).unwrap().into(),
+            v(series::difference(&walk, 2)),
+        ),
+        (
+            "demean",
+            wasm::demean(&x).unwrap().into(),
+            v(series::demean(&x)),
+        ),
+        (
+            "detrend",
+            wasm::detrend(&walk).unwrap().into(),
+            v(series::detrend(&walk)),
+        ),
+        ("acf", wasm::acf(&x, 12.0).unwrap(), v(stats::acf(&x, 12))),
+        (
+            "pacf",
+            wasm::pacf(&x, 12.0).unwrap(),
+            v(stats::pacf(&x, 12)),
+        ),
+        (
+            "adfTest",
+            wasm::adf_test(&x, js(r#"{"autolag": "BIC"}"#)).unwrap(),
+            v(stats::adf_test(
+                &x,
+                &from_str(r#"{"autolag": "BIC"}"#).unwrap(),
+            )),
+        ),
+        (
+            "kpssTest",
+            wasm::kpss_test(&x, js(r#"{"nlags": 5}"#)).unwrap(),
+            v(stats::kpss_test(
+                &x,
+                from_str::<stats::KpssOptions>(r#"{"nlags": 5}"#)
+                    .unwrap()
+                    .nlags,
+            )),
+        ),
+        (
+            "ljungBox",
+            wasm::ljung_box(&x, 8.0, js(r#"{"modelDf": 1}"#)).unwrap(),
+            v(stats::ljung_box(&x, 8, 1)),
+        ),
+        (
+            "jarqueBera",
+            wasm::jarque_bera(&x).unwrap(),
+            v(stats::jarque_bera(&x)),
+        ),
+        (
+            "fitArma",
+            wasm::fit_arma(&x, js(r#"{"p": 1, "q": 1}"#)).unwrap(),
+            v(arma::fit(&x, &from_str(r#"{"p": 1, "q": 1}"#).unwrap())),
+        ),
+        (
+            "fitArma hannan-rissanen",
+            wasm::fit_arma(
+                &x,
+                js(r#"{"p": 1, "q": 1, "method": "hannan-rissanen", "longArOrder": 6}"#),
+            )
+            .unwrap(),
+            v(arma::fit(
+                &x,
+                &from_str(r#"{"p": 1, "q": 1, "method": "hannan-rissanen", "longArOrder": 6}"#)
+                    .unwrap(),
+            )),
+        ),
+        (
+            "selectArmaOrder",
+            wasm::select_arma_order(&x, js(r#"{"maxP": 2, "maxQ": 1}"#)).unwrap(),
+            {
+                let o: arma::select::SelectOptions = from_str(r#"{"maxP": 2, "maxQ": 1}"#).unwrap();
+                v(arma::select::select_order(
+                    &x,
+                    o.max_p,
+                    o.max_q,
+                    &o.template(),
+                ))
+            },
+        ),
+        (
+            "simulateArma",
+            wasm::simulate_arma(js(paper), 700.0, 9.0).unwrap().into(),
+            v(arma::simulate::simulate_arma(&model, 700, 9)),
+        ),
+        (
+            "kalmanFilter classic",
+            wasm::kalman_filter(&z, js(paper), js(r#"{"method": "classic", "r": 2}"#)).unwrap(),
+            v(kalman::run(
+                &z,
+                &model,
+                &from_str(r#"{"method": "classic", "r": 2}"#).unwrap(),
+            )),
+        ),
+        (
+            "kalmanFilter colored",
+            wasm::kalman_filter(&z, js(paper), js(r#"{"method": "colored"}"#)).unwrap(),
+            v(kalman::run(
+                &z,
+                &model,
+                &from_str(r#"{"method": "colored"}"#).unwrap(),
+            )),
+        ),
+        (
+            "kalmanFilter adaptive",
+            wasm::kalman_filter(
+                &z,
+                js(paper),
+                js(r#"{"method": "adaptive", "rho": 0.5, "r": 2}"#),
+            )
+            .unwrap(),
+            v(kalman::run(
+                &z,
+                &model,
+                &from_str(r#"{"method": "adaptive", "rho": 0.5, "r": 2}"#).unwrap(),
+            )),
+        ),
+        (
+            "kalmanFilter exact smooth",
+            wasm::kalman_filter(
+                &z,
+                js(paper),
+                js(r#"{"method": "exact", "smooth": true, "r": 2}"#),
+            )
+            .unwrap(),
+            v(kalman::run(
+                &z,
+                &model,
+                &from_str(r#"{"method": "exact", "smooth": true, "r": 2}"#).unwrap(),
+            )),
+        ),
+        (
+            "analyze",
+            wasm::analyze(&walk, js(settings), JsValue::UNDEFINED).unwrap(),
+            v(pipeline::analyze(
+                &walk,
+                &from_str(settings).unwrap(),
+                &mut |_, _| {},
+            )),
+        ),
+        (
+            "allanDeviation",
+            curve_js.clone(),
+            to_value(&curve_core).unwrap(),
+        ),
+        (
+            "allanDeviation mdev decade",
+            wasm::allan_deviation(
+                &y,
+                js(r#"{"rate": 50, "kind": "mdev", "taus": "decade", "confidence": null}"#),
+            )
+            .unwrap(),
+            v(allan::allan_deviation(
+                &y,
+                &from_str(r#"{"rate": 50, "kind": "mdev", "taus": "decade", "confidence": null}"#)
+                    .unwrap(),
+            )),
+        ),
+        (
+            "fitNoiseModel",
+            fit_js.clone(),
+            to_value(&fit_core).unwrap(),
+        ),
+        (
+            "fitNoiseModel slopes",
+            wasm::fit_noise_model(curve_js.clone(), js(r#"{"method": "slopes"}"#)).unwrap(),
+            v(allan::noise_model::fit_noise_model(
+                &curve_core,
+                allan::noise_model::FitMethod::Slopes,
+                allan::terms::Terms::splat(true),
+            )),
+        ),
+        (
+            "simulateGyro",
+            wasm::simulate_gyro(js(gyro)).unwrap().into(),
+            to_value(&y).unwrap(),
+        ),
+        (
+            "convertNoiseModel",
+            wasm::convert_noise_model(
+                fit_js.clone(),
+                js(r#"{"rateUnit": "rad/s", "system": "si"}"#),
+            )
+            .unwrap(),
+            to_value(allan::units::convert(
+                &fit_core,
+                allan::units::RateUnit::RadPerSecond,
+                allan::units::UnitSystem::Si,
+            ))
+            .unwrap(),
+        ),
+        (
+            "kalibrYaml",
+            wasm::kalibr_yaml(fit_js.clone(), js(r#"{"rateUnit": "rad/s", "rate": 50}"#))
+                .unwrap()
+                .into(),
+            v(allan::units::kalibr_yaml(
+                &fit_core,
+                allan::units::RateUnit::RadPerSecond,
+                50.0,
+            )),
+        ),
+        (
+            "decimate",
+            wasm::decimate(&z, 37.0).unwrap(),
+            to_value(plot::decimated(&z, 37)).unwrap(),
+        ),
+        (
+            "plotLines",
+            wasm::plot_lines(js(lines), js(r#"{"xLabel": "t"}"#))
+                .unwrap()
+                .into(),
+            v(plot::lines_svg(
+                &from_str::<Vec<plot::LineData>>(lines).unwrap(),
+                &from_str(r#"{"xLabel": "t"}"#).unwrap(),
+            )),
+        ),
+        (
+            "plotCorrelogram",
+            wasm::plot_correlogram(&[1.0, 0.5, -0.2], &[0.0, 0.3, 0.3], JsValue::UNDEFINED)
+                .unwrap()
+                .into(),
+            v(plot::correlogram_svg(
+                &[1.0, 0.5, -0.2],
+                &[0.0, 0.3, 0.3],
+                &Default::default(),
+            )),
+        ),
+        (
+            "plotGrid",
+            wasm::plot_grid(js(grid), &[1.0, 1.0], JsValue::UNDEFINED)
+                .unwrap()
+                .into(),
+            v(plot::grid_svg(
+                &from_str::<Vec<Vec<Option<f64>>>>(grid).unwrap(),
+                (1, 1),
+                &Default::default(),
+            )),
+        ),
+    ];
+    let failures: Vec<String> = cases
+        .iter()
+        .filter_map(|(name, js, core)| same_as_core(js, core, name).err())
+        .collect();
+    assert!(
+        failures.is_empty(),
+        "{} of {} exports differ:\n{}",
+        failures.len(),
+        cases.len(),
+        failures.join("\n")
+    );
 }

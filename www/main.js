@@ -313,7 +313,7 @@ function render(report, plots) {
   if (report.grid) {
     const criterion = s.criterion.toUpperCase();
     draw('grid-plot', plotGrid(report.grid[s.criterion], Uint32Array.from([report.fit.p, report.fit.q]),
-      { width: half, height: 240, criterion }), `${criterion} over (p, q); outlined: ARMA(${report.fit.p}, ${report.fit.q})`);
+      { width: half, height: 240 }), `${criterion} over (p, q); outlined: ARMA(${report.fit.p}, ${report.fit.q})`);
   } else {
     $('grid-plot').replaceChildren(element('figcaption', {}, `Order fixed at ARMA(${report.fit.p}, ${report.fit.q}).`));
   }

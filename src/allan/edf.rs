@@ -30,7 +30,7 @@ pub fn edf_greenhall(
     modified: bool,
 ) -> Result<f64> {
     let invalid = |message: String| Error::InvalidInput {
-        what: "equivalent degrees of freedom",
+        what: "allan::edf_greenhall",
         message,
     };
     if !(1..=3).contains(&d) || !(-4..=2).contains(&alpha) || alpha + 2 * d as i32 <= 1 {

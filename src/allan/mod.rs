@@ -20,23 +20,25 @@
 pub mod edf;
 pub mod noise_model;
 pub mod simulate;
+pub mod terms;
 pub mod uncertainty;
 pub mod units;
 
 use std::borrow::Cow;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::series::check_series;
 
-/// Which deviation.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+/// Which deviation: `'adev'`, `'oadev'`, `'mdev'`, `'hdev'`, `'ohdev'` or `'tdev'`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Kind {
     /// Non-overlapping Allan deviation.
     Adev,
     /// Overlapping Allan deviation.
+    #[default]
     Oadev,
     /// Modified Allan deviation.
     Mdev,
@@ -48,107 +50,88 @@ pub enum Kind {
     Tdev,
 }
 
-impl Kind {
-    /// `'adev'`, `'oadev'`, `'mdev'`, `'hdev'`, `'ohdev'` or `'tdev'`.
-    ///
-    /// # Errors
-    /// [`Error::InvalidOption`] naming `kind`.
-    pub fn from_name(name: &str) -> Result<Self> {
-        Ok(match name {
-            "adev" => Kind::Adev,
-            "oadev" => Kind::Oadev,
-            "mdev" => Kind::Mdev,
-            "hdev" => Kind::Hdev,
-            "ohdev" => Kind::Ohdev,
-            "tdev" => Kind::Tdev,
-            _ => {
-                return Err(Error::InvalidOption {
-                    name: "kind".into(),
-                    message: format!(
-                    "expected 'adev', 'oadev', 'mdev', 'hdev', 'ohdev' or 'tdev', found {name:?}"
-                ),
-                })
-            }
-        })
-    }
-}
-
-/// Which τ values.
-#[derive(Debug, Clone, PartialEq)]
+/// Which τ values: `'octave'`, `'decade'`, `'all'` or an array of τ in seconds.
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Taus {
     /// τ₀ · 2^k.
+    #[default]
     Octave,
     /// τ₀ · {1, 2, 4} · 10^k.
     Decade,
     /// Every multiple of τ₀.
     All,
     /// These τ, in seconds.
+    #[serde(untagged)]
     Explicit(Vec<f64>),
 }
 
-impl Taus {
-    /// `'octave'`, `'decade'` or `'all'`.
-    ///
-    /// # Errors
-    /// [`Error::InvalidOption`] naming `taus`.
-    pub fn from_name(name: &str) -> Result<Self> {
-        Ok(match name {
-            "octave" => Taus::Octave,
-            "decade" => Taus::Decade,
-            "all" => Taus::All,
-            _ => {
-                return Err(Error::InvalidOption {
-                    name: "taus".into(),
-                    message: format!(
-                        "expected 'octave', 'decade', 'all' or an array of τ in seconds, found {name:?}"
-                    ),
-                })
+impl<'de> Deserialize<'de> for Taus {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct Grid;
+        impl<'de> serde::de::Visitor<'de> for Grid {
+            type Value = Taus;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("'octave', 'decade', 'all' or an array of τ in seconds")
             }
-        })
+            fn visit_str<E: serde::de::Error>(self, s: &str) -> std::result::Result<Taus, E> {
+                match s {
+                    "octave" => Ok(Taus::Octave),
+                    "decade" => Ok(Taus::Decade),
+                    "all" => Ok(Taus::All),
+                    _ => Err(E::invalid_value(serde::de::Unexpected::Str(s), &self)),
+                }
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> std::result::Result<Taus, A::Error> {
+                let mut taus = Vec::new();
+                while let Some(t) = seq.next_element::<f64>()? {
+                    taus.push(t);
+                }
+                Ok(Taus::Explicit(taus))
+            }
+        }
+        d.deserialize_any(Grid)
     }
 }
 
-/// What the samples are.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// What the samples are: `'rate'` or `'phase'`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum DataType {
     /// Angular-rate samples (allantools' `'freq'`).
+    #[default]
     Rate,
     /// Integrated angle (allantools' `'phase'`).
     Phase,
 }
 
-impl DataType {
-    /// `'rate'` or `'phase'`.
-    ///
-    /// # Errors
-    /// [`Error::InvalidOption`] naming `dataType`.
-    pub fn from_name(name: &str) -> Result<Self> {
-        match name {
-            "rate" => Ok(DataType::Rate),
-            "phase" => Ok(DataType::Phase),
-            _ => Err(Error::InvalidOption {
-                name: "dataType".into(),
-                message: format!("expected 'rate' or 'phase', found {name:?}"),
-            }),
-        }
-    }
-}
-
 /// What to compute: [`AllanOptions::new`] gives the API's defaults (oadev, octave τ, rate data,
-/// 68.3 % intervals).
-#[derive(Debug, Clone, PartialEq)]
+/// 68.3 % intervals). `rate` is required.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
 pub struct AllanOptions {
     /// Sample rate, Hz.
     pub rate: f64,
     /// Which deviation.
+    #[serde(default)]
     pub kind: Kind,
     /// Which τ.
+    #[serde(default)]
     pub taus: Taus,
     /// Rate samples or integrated angle.
+    #[serde(default)]
     pub data_type: DataType,
-    /// Confidence of the χ² intervals; `None` computes the deviations alone (allantools'
-    /// `oadev` and friends), skipping noise identification and degrees of freedom.
+    /// Confidence of the χ² intervals; `None` (a `null`) computes the deviations alone
+    /// (allantools' `oadev` and friends), skipping noise identification and degrees of freedom.
+    #[serde(default = "one_sigma")]
     pub confidence: Option<f64>,
+}
+
+fn one_sigma() -> Option<f64> {
+    Some(uncertainty::ONE_SIGMA)
 }
 
 impl AllanOptions {
@@ -159,13 +142,14 @@ impl AllanOptions {
             kind: Kind::Oadev,
             taus: Taus::Octave,
             data_type: DataType::Rate,
-            confidence: Some(uncertainty::ONE_SIGMA),
+            confidence: one_sigma(),
         }
     }
 }
 
-/// A deviation per τ, with its uncertainty.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// A deviation per τ, with its uncertainty. Read back (from a report, or from JS) a value that
+/// does not exist may be `null`; it becomes NaN.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AllanCurve {
     /// Which deviation this is.
     pub kind: Kind,
@@ -176,20 +160,91 @@ pub struct AllanCurve {
     /// The deviation, in the unit of the rate samples.
     pub dev: Vec<f64>,
     /// `dev / √count` (allantools' `deverr`).
+    #[serde(default, deserialize_with = "nullable_floats")]
     pub error: Vec<f64>,
     /// Number of differences averaged.
     pub count: Vec<usize>,
     /// The power-law exponent α of the rate noise identified at each τ (2 white phase … −2
     /// random-walk rate), empty without intervals.
+    #[serde(default)]
     pub alpha: Vec<i32>,
     /// Greenhall's equivalent degrees of freedom (NaN where his algorithm does not apply).
+    #[serde(default, deserialize_with = "nullable_floats")]
     pub edf: Vec<f64>,
     /// The χ² interval at `confidence`: lower end (NaN without an EDF).
+    #[serde(default, deserialize_with = "nullable_floats")]
     pub low: Vec<f64>,
     /// Upper end.
+    #[serde(default, deserialize_with = "nullable_floats")]
     pub high: Vec<f64>,
     /// The confidence of `low`…`high` (NaN without intervals).
+    #[serde(default = "no_value", deserialize_with = "nullable_float")]
     pub confidence: f64,
+}
+
+impl AllanCurve {
+    /// Checks that a curve read back is one: τ, deviations and counts of one length, each τ
+    /// positive, each deviation finite and ≥ 0, each count at least 1; the optional columns
+    /// empty or of that length.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] naming the column and the first bad index.
+    pub fn check(&self, what: &'static str) -> Result<()> {
+        let n = self.tau.len();
+        let bad = |message: String| Err(Error::InvalidInput { what, message });
+        for (name, len) in [("dev", self.dev.len()), ("count", self.count.len())] {
+            if len != n {
+                return bad(format!("the curve has {n} τ but {len} values of {name}"));
+            }
+        }
+        for (name, len) in [
+            ("error", self.error.len()),
+            ("alpha", self.alpha.len()),
+            ("edf", self.edf.len()),
+            ("low", self.low.len()),
+            ("high", self.high.len()),
+        ] {
+            if len != 0 && len != n {
+                return bad(format!("the curve has {n} τ but {len} values of {name}"));
+            }
+        }
+        if !(self.rate > 0.0 && self.rate.is_finite()) {
+            return bad(format!(
+                "the curve's rate must be positive (Hz), found {}",
+                self.rate
+            ));
+        }
+        if let Some(i) = self.tau.iter().position(|t| !(*t > 0.0 && t.is_finite())) {
+            return bad(format!("tau[{i}] = {} is not a positive τ", self.tau[i]));
+        }
+        if let Some(i) = self.dev.iter().position(|d| !(*d >= 0.0 && d.is_finite())) {
+            return bad(format!("dev[{i}] = {} is not a deviation", self.dev[i]));
+        }
+        if let Some(i) = self.count.iter().position(|&c| c == 0) {
+            return bad(format!("count[{i}] = 0: no differences were averaged"));
+        }
+        Ok(())
+    }
+}
+
+/// A value that does not exist.
+pub(crate) fn no_value() -> f64 {
+    f64::NAN
+}
+
+/// A number, or `null` for one that does not exist (NaN).
+pub(crate) fn nullable_float<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
+/// Numbers, `null` for those that do not exist (NaN).
+pub(crate) fn nullable_floats<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<Vec<f64>, D::Error> {
+    let values = Vec::<Option<f64>>::deserialize(d)?;
+    Ok(values.into_iter().map(|v| v.unwrap_or(f64::NAN)).collect())
 }
 
 /// The deviation of `data` as `options` say, with noise type, degrees of freedom and χ²
@@ -212,9 +267,9 @@ pub struct AllanCurve {
 /// [`Error::InvalidInput`] for fewer than 3 samples or a non-finite one; [`Error::InvalidOption`]
 /// for a rate that is not positive, a confidence outside (0, 1), or a grid that leaves no τ.
 pub fn allan_deviation(data: &[f64], options: &AllanOptions) -> Result<AllanCurve> {
-    const WHAT: &str = "allanDeviation(y)";
+    const WHAT: &str = "allan::allan_deviation";
     if data.len() < 3 {
-        check_series(WHAT, data, 3)?;
+        check_series(WHAT, "y", data, 3)?;
     }
     let rate = options.rate;
     if !(rate > 0.0 && rate.is_finite()) {
@@ -235,14 +290,14 @@ pub fn allan_deviation(data: &[f64], options: &AllanOptions) -> Result<AllanCurv
     // Phase data are used in place: the only copy is the phase of rate data.
     let phase: Cow<[f64]> = match options.data_type {
         DataType::Phase => {
-            check_series(WHAT, data, 3)?;
+            check_series(WHAT, "y", data, 3)?;
             Cow::Borrowed(data)
         }
         DataType::Rate => {
             // A finite sum means every value is finite: the scan for the bad one runs only then.
             let centre = sum(data) / data.len() as f64;
             if !centre.is_finite() {
-                check_series(WHAT, data, 3)?;
+                check_series(WHAT, "y", data, 3)?;
                 return Err(Error::InvalidInput {
                     what: WHAT,
                     message: "the values are too large to sum (beyond 1e300)".into(),
@@ -613,6 +668,6 @@ mod tests {
             ..AllanOptions::new(1.0)
         };
         assert!(allan_deviation(&[1.0, 2.0, 3.0, 4.0], &bad_confidence).is_err());
-        assert!(Kind::from_name("avar").is_err());
+        assert!(serde_json::from_str::<Kind>("\"avar\"").is_err());
     }
 }

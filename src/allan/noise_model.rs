@@ -20,9 +20,10 @@
 //!   the χ² interval of the point it was read at; a term whose slope does not occur is `None`.
 
 use nalgebra::{DMatrix, DVector};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use statrs::distribution::{ContinuousCDF, Normal};
 
+use crate::allan::terms::{Term, Terms};
 use crate::allan::{AllanCurve, Kind};
 use crate::error::{Error, Result};
 
@@ -42,59 +43,78 @@ const PRESENCE_Z: f64 = 3.0;
 /// intervals covered the truth in 44 of 50).
 const MODEL_ERROR: f64 = 0.01;
 
-/// How to read the coefficients.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+/// The function named in errors.
+const WHAT: &str = "allan::fit_noise_model";
+
+/// How to read the coefficients: `'weighted'` or `'slopes'`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum FitMethod {
     /// The whole model, weighted by each point's uncertainty.
+    #[default]
     Weighted,
     /// The tangent lines of the classic reading.
     Slopes,
 }
 
-/// A coefficient with its interval at the curve's confidence.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+/// A coefficient with its interval at the curve's confidence (`null` ends read back as NaN).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Coefficient {
     /// The estimate.
     pub value: f64,
     /// Lower end of the interval.
+    #[serde(
+        default = "crate::allan::no_value",
+        deserialize_with = "crate::allan::nullable_float"
+    )]
     pub low: f64,
     /// Upper end.
+    #[serde(
+        default = "crate::allan::no_value",
+        deserialize_with = "crate::allan::nullable_float"
+    )]
     pub high: f64,
 }
 
-/// The five coefficients (`None`: the data do not show that term).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// The five coefficients (`None`: the data do not show that term), in the input unit u:
+/// Q in u·s, N in u·√s, B in u, K in u/√s, R in u/s.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "camelCase")]
 pub struct NoiseModel {
-    /// Q, u·s.
-    pub quantization: Option<Coefficient>,
-    /// N, u·√s.
-    pub angle_random_walk: Option<Coefficient>,
-    /// B, u.
-    pub bias_instability: Option<Coefficient>,
-    /// K, u/√s.
-    pub rate_random_walk: Option<Coefficient>,
-    /// R, u/s.
-    pub rate_ramp: Option<Coefficient>,
+    /// The coefficients.
+    #[serde(flatten)]
+    pub terms: Terms<Option<Coefficient>>,
     /// How they were read.
+    #[serde(default)]
     pub method: FitMethod,
     /// The confidence of the intervals.
+    #[serde(
+        default = "crate::allan::no_value",
+        deserialize_with = "crate::allan::nullable_float"
+    )]
     pub confidence: f64,
     /// The fitted model's Allan deviation at each τ of the curve (weighted fit only).
+    #[serde(default, deserialize_with = "crate::allan::nullable_floats")]
     pub fitted: Vec<f64>,
 }
 
-impl NoiseModel {
-    /// The coefficients in the order Q, N, B, K, R.
-    pub fn terms(&self) -> [Option<Coefficient>; 5] {
-        [
-            self.quantization,
-            self.angle_random_walk,
-            self.bias_instability,
-            self.rate_random_walk,
-            self.rate_ramp,
-        ]
+/// What [`fit_noise_model`] is asked: the method and the terms allowed (all by default).
+#[derive(Debug, Clone, PartialEq, Eq, Default, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FitOptions {
+    /// How to read the coefficients.
+    pub method: FitMethod,
+    /// The terms the model may have; `None`: all five.
+    pub terms: Option<Vec<Term>>,
+}
+
+impl FitOptions {
+    /// The allowed terms as flags.
+    pub fn allowed(&self) -> Terms<bool> {
+        match &self.terms {
+            None => Terms::from_fn(|_| true),
+            Some(list) => Terms::from_fn(|t| list.contains(&t)),
+        }
     }
 }
 
@@ -128,15 +148,17 @@ pub fn model_deviation(coefficients: [f64; 5], tau: f64) -> f64 {
 pub fn fit_noise_model(
     curve: &AllanCurve,
     method: FitMethod,
-    terms: [bool; 5],
+    terms: Terms<bool>,
 ) -> Result<NoiseModel> {
+    curve.check(WHAT)?;
+    let terms = terms.into_array();
     let allowed = match method {
         FitMethod::Weighted => matches!(curve.kind, Kind::Oadev),
         FitMethod::Slopes => matches!(curve.kind, Kind::Adev | Kind::Oadev),
     };
     if !allowed {
         return Err(Error::InvalidInput {
-            what: "fitNoiseModel",
+            what: WHAT,
             message: format!(
                 "the IEEE 952 model is that of the Allan variance: the weighted fit needs an 'oadev' \
                  curve (its uncertainty is computed for the overlapping estimator), the slopes an \
@@ -147,7 +169,7 @@ pub fn fit_noise_model(
     }
     if curve.edf.len() != curve.tau.len() || !(curve.confidence > 0.0 && curve.confidence < 1.0) {
         return Err(Error::InvalidInput {
-            what: "fitNoiseModel",
+            what: WHAT,
             message: "the curve has no degrees of freedom: compute it with a confidence".into(),
         });
     }
@@ -181,7 +203,7 @@ fn weighted(curve: &AllanCurve, terms: [bool; 5]) -> Result<NoiseModel> {
     let wanted = terms.iter().filter(|&&t| t).count();
     if points.len() < wanted.max(1) + 1 {
         return Err(Error::InvalidInput {
-            what: "fitNoiseModel",
+            what: WHAT,
             message: format!(
                 "{} points with degrees of freedom are too few for {wanted} terms",
                 points.len()
@@ -223,11 +245,7 @@ fn weighted(curve: &AllanCurve, terms: [bool; 5]) -> Result<NoiseModel> {
     };
     let roots = c.map(|v| v.max(0.0).sqrt());
     Ok(NoiseModel {
-        quantization: coefficient(0),
-        angle_random_walk: coefficient(1),
-        bias_instability: coefficient(2),
-        rate_random_walk: coefficient(3),
-        rate_ramp: coefficient(4),
+        terms: Terms::from_fn(|t| coefficient(t.index())),
         method: FitMethod::Weighted,
         confidence: curve.confidence,
         fitted: curve
@@ -439,7 +457,7 @@ fn slopes(curve: &AllanCurve, terms: [bool; 5]) -> Result<NoiseModel> {
     let n = curve.tau.len();
     if n < 3 {
         return Err(Error::InvalidInput {
-            what: "fitNoiseModel",
+            what: WHAT,
             message: format!("the slope reading needs at least 3 points, the curve has {n}"),
         });
     }
@@ -492,11 +510,13 @@ fn slopes(curve: &AllanCurve, terms: [bool; 5]) -> Result<NoiseModel> {
     };
     let pick = |j: usize, c: Option<Coefficient>| if terms[j] { c } else { None };
     Ok(NoiseModel {
-        quantization: pick(0, tangent(-1.0, 3f64.sqrt())),
-        angle_random_walk: pick(1, tangent(-0.5, 1.0)),
-        bias_instability: pick(2, floor()),
-        rate_random_walk: pick(3, tangent(0.5, 3.0)),
-        rate_ramp: pick(4, tangent(1.0, 2f64.sqrt())),
+        terms: Terms::from_array([
+            pick(0, tangent(-1.0, 3f64.sqrt())),
+            pick(1, tangent(-0.5, 1.0)),
+            pick(2, floor()),
+            pick(3, tangent(0.5, 3.0)),
+            pick(4, tangent(1.0, 2f64.sqrt())),
+        ]),
         method: FitMethod::Slopes,
         confidence: curve.confidence,
         fitted: Vec::new(),
@@ -507,6 +527,14 @@ fn slopes(curve: &AllanCurve, terms: [bool; 5]) -> Result<NoiseModel> {
 mod tests {
     use super::*;
     use crate::allan::edf::edf_greenhall;
+
+    const ALL: Terms<bool> = Terms {
+        quantization: true,
+        angle_random_walk: true,
+        bias_instability: true,
+        rate_random_walk: true,
+        rate_ramp: true,
+    };
 
     const N: usize = 1 << 20;
 
@@ -585,8 +613,8 @@ mod tests {
     #[test]
     fn an_exact_curve_gives_back_its_coefficients() {
         let truth = [1e-3, 0.02, 0.05, 1e-2, 0.0];
-        let model = fit_noise_model(&exact_curve(truth), FitMethod::Weighted, [true; 5]).unwrap();
-        for (j, (got, want)) in model.terms().iter().zip(truth).enumerate() {
+        let model = fit_noise_model(&exact_curve(truth), FitMethod::Weighted, ALL).unwrap();
+        for (j, (got, want)) in model.terms.into_array().iter().zip(truth).enumerate() {
             match got {
                 Some(c) => {
                     assert!((c.value - want).abs() < 1e-9 * want, "{j}: {c:?} vs {want}");
@@ -595,7 +623,7 @@ mod tests {
                 None => assert_eq!(want, 0.0, "term {j} lost"),
             }
         }
-        assert!(model.rate_ramp.is_none());
+        assert!(model.terms.rate_ramp.is_none());
         for (f, d) in model.fitted.iter().zip(&exact_curve(truth).dev) {
             assert!((f - d).abs() < 1e-9 * d);
         }
@@ -604,22 +632,22 @@ mod tests {
     #[test]
     fn terms_can_be_left_out_and_kinds_are_checked() {
         let curve = exact_curve([0.0, 0.02, 0.0, 0.0, 0.0]);
-        let model = fit_noise_model(&curve, FitMethod::Weighted, [true; 5]).unwrap();
-        assert!(model.angle_random_walk.is_some());
-        assert!(model.quantization.is_none() && model.bias_instability.is_none());
-        let only_b = [false, false, true, false, false];
+        let model = fit_noise_model(&curve, FitMethod::Weighted, ALL).unwrap();
+        assert!(model.terms.angle_random_walk.is_some());
+        assert!(model.terms.quantization.is_none() && model.terms.bias_instability.is_none());
+        let only_b = Terms::from_array([false, false, true, false, false]);
         let model = fit_noise_model(&curve, FitMethod::Weighted, only_b).unwrap();
-        assert!(model.angle_random_walk.is_none());
+        assert!(model.terms.angle_random_walk.is_none());
         let mdev = AllanCurve {
             kind: Kind::Mdev,
             ..curve.clone()
         };
-        assert!(fit_noise_model(&mdev, FitMethod::Weighted, [true; 5]).is_err());
+        assert!(fit_noise_model(&mdev, FitMethod::Weighted, ALL).is_err());
         let no_edf = AllanCurve {
             edf: Vec::new(),
             ..curve
         };
-        assert!(fit_noise_model(&no_edf, FitMethod::Slopes, [true; 5]).is_err());
+        assert!(fit_noise_model(&no_edf, FitMethod::Slopes, ALL).is_err());
     }
 
     #[test]
@@ -628,28 +656,28 @@ mod tests {
         let arw = fit_noise_model(
             &exact_curve([0.0, 0.02, 0.0, 0.0, 0.0]),
             FitMethod::Slopes,
-            [true; 5],
+            ALL,
         )
         .unwrap();
-        let n = arw.angle_random_walk.unwrap();
+        let n = arw.terms.angle_random_walk.unwrap();
         assert!((n.value - 0.02).abs() < 1e-12, "{n:?}");
         assert!((n.low - 0.018).abs() < 1e-12 && (n.high - 0.022).abs() < 1e-12);
-        assert!(arw.rate_random_walk.is_none() && arw.bias_instability.is_none());
+        assert!(arw.terms.rate_random_walk.is_none() && arw.terms.bias_instability.is_none());
         let rrw = fit_noise_model(
             &exact_curve([0.0, 0.0, 0.0, 1e-3, 0.0]),
             FitMethod::Slopes,
-            [true; 5],
+            ALL,
         )
         .unwrap();
-        assert!((rrw.rate_random_walk.unwrap().value - 1e-3).abs() < 1e-15);
+        assert!((rrw.terms.rate_random_walk.unwrap().value - 1e-3).abs() < 1e-15);
         // A bathtub with a flat floor: B from the minimum.
         let bathtub = fit_noise_model(
             &exact_curve([0.0, 1e-3, 0.05, 1e-5, 0.0]),
             FitMethod::Slopes,
-            [true; 5],
+            ALL,
         )
         .unwrap();
-        let b = bathtub.bias_instability.unwrap().value;
+        let b = bathtub.terms.bias_instability.unwrap().value;
         assert!((b / 0.05 - 1.0).abs() < 0.05, "{b}");
     }
 }

@@ -19,23 +19,86 @@
 //!   bits natively and in wasm;
 //! - rate ramp: `R t_k`, `t_k = k τ₀`.
 
+use serde::Deserialize;
+
+use crate::allan::terms::{Term, Terms};
 use crate::error::{Error, Result};
 use crate::random::Rng;
 
-/// The five coefficients (zero: the term is absent).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct GyroNoise {
-    /// Q, u·s.
-    pub quantization: f64,
-    /// N, u·√s.
-    pub angle_random_walk: f64,
-    /// B, u.
-    pub bias_instability: f64,
-    /// K, u/√s.
-    pub rate_random_walk: f64,
-    /// R, u/s.
-    pub rate_ramp: f64,
+/// The five coefficients (zero: the term is absent), in the units of the module notes.
+pub type GyroNoise = Terms<f64>;
+
+/// What [`simulate_gyro`] is asked, as the JS API writes it: `{ rate, n, seed, quantization?,
+/// angleRandomWalk?, biasInstability?, rateRandomWalk?, rateRamp? }` (absent terms are zero).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimulateOptions {
+    /// Sample rate, Hz.
+    pub rate: f64,
+    /// Number of samples.
+    pub n: usize,
+    /// Seed of the generator.
+    pub seed: u64,
+    /// The noise.
+    pub noise: GyroNoise,
 }
+
+impl<'de> serde::Deserialize<'de> for SimulateOptions {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        d.deserialize_map(SimulateVisitor)
+    }
+}
+
+/// Reads the three settings and the terms, by the terms' own names.
+struct SimulateVisitor;
+
+impl<'de> serde::de::Visitor<'de> for SimulateVisitor {
+    type Value = SimulateOptions;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("{ rate, n, seed } and the noise terms")
+    }
+
+    fn visit_map<A: serde::de::MapAccess<'de>>(
+        self,
+        mut map: A,
+    ) -> std::result::Result<SimulateOptions, A::Error> {
+        use serde::de::{Error as _, IntoDeserializer};
+        const KEYS: [&str; 8] = [
+            "rate",
+            "n",
+            "seed",
+            "quantization",
+            "angleRandomWalk",
+            "biasInstability",
+            "rateRandomWalk",
+            "rateRamp",
+        ];
+        let (mut rate, mut n, mut seed) = (None, None, None);
+        let mut noise = GyroNoise::default();
+        while let Some(key) = map.next_key::<String>()? {
+            match key.as_str() {
+                "rate" => rate = Some(map.next_value()?),
+                "n" => n = Some(map.next_value()?),
+                "seed" => seed = Some(map.next_value()?),
+                name => {
+                    let term = Term::deserialize(name.into_deserializer()).map_err(
+                        |_: serde::de::value::Error| A::Error::unknown_field(name, &KEYS),
+                    )?;
+                    noise[term] = map.next_value()?;
+                }
+            }
+        }
+        Ok(SimulateOptions {
+            rate: rate.ok_or_else(|| A::Error::missing_field("rate"))?,
+            n: n.ok_or_else(|| A::Error::missing_field("n"))?,
+            seed: seed.ok_or_else(|| A::Error::missing_field("seed"))?,
+            noise,
+        })
+    }
+}
+
+/// The longest record simulated.
+pub const MAX_SAMPLES: usize = 1_000_000_000;
 
 /// Corner frequencies per decade of the flicker generator.
 const POLES_PER_DECADE: f64 = 3.0;
@@ -60,22 +123,16 @@ pub fn simulate_gyro(rate: f64, n: usize, seed: u64, noise: &GyroNoise) -> Resul
             message: format!("the sample rate must be positive (Hz), found {rate}"),
         });
     }
-    if n == 0 {
+    if !(1..=MAX_SAMPLES).contains(&n) {
         return Err(Error::InvalidOption {
             name: "n".into(),
-            message: "the number of samples must be at least 1".into(),
+            message: format!("expected a whole number of samples from 1 to 1e9, found {n}"),
         });
     }
-    for (name, value) in [
-        ("quantization", noise.quantization),
-        ("angleRandomWalk", noise.angle_random_walk),
-        ("biasInstability", noise.bias_instability),
-        ("rateRandomWalk", noise.rate_random_walk),
-        ("rateRamp", noise.rate_ramp),
-    ] {
+    for (term, &value) in noise.iter() {
         if !(value >= 0.0 && value.is_finite()) {
             return Err(Error::InvalidOption {
-                name: name.into(),
+                name: term.field().into(),
                 message: format!("a noise coefficient must be finite and ≥ 0, found {value}"),
             });
         }
@@ -240,7 +297,7 @@ mod tests {
             ..GyroNoise::default()
         };
         let e = simulate_gyro(1.0, 10, 1, &bad).unwrap_err().to_string();
-        assert!(e.contains("biasInstability"), "{e}");
+        assert!(e.contains("option `bias_instability`"), "{e}");
         assert!(simulate_gyro(0.0, 10, 1, &GyroNoise::default()).is_err());
         assert!(simulate_gyro(1.0, 0, 1, &GyroNoise::default()).is_err());
     }

@@ -141,7 +141,7 @@ pub fn noise_id(
     };
     if series.len() < 30 {
         return Err(Error::InvalidInput {
-            what: "noise identification",
+            what: "allan::noise_id",
             message: format!(
                 "needs at least 30 values at averaging factor {m}, has {}",
                 series.len()

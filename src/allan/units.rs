@@ -13,39 +13,28 @@
 
 use std::f64::consts::PI;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-use crate::allan::noise_model::{Coefficient, NoiseModel};
+use crate::allan::noise_model::NoiseModel;
+use crate::allan::terms::{Term, Terms};
 use crate::error::{Error, Result};
 
-/// The unit of the rate samples.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// The unit of the rate samples: `'deg/s'`, `'deg/h'` or `'rad/s'`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum RateUnit {
     /// °/s.
+    #[serde(rename = "deg/s")]
     DegPerSecond,
     /// °/h.
+    #[default]
+    #[serde(rename = "deg/h")]
     DegPerHour,
     /// rad/s.
+    #[serde(rename = "rad/s")]
     RadPerSecond,
 }
 
 impl RateUnit {
-    /// `'deg/s'`, `'deg/h'` or `'rad/s'`.
-    ///
-    /// # Errors
-    /// [`Error::InvalidOption`] naming `rateUnit`.
-    pub fn from_name(name: &str) -> Result<Self> {
-        match name {
-            "deg/s" => Ok(RateUnit::DegPerSecond),
-            "deg/h" => Ok(RateUnit::DegPerHour),
-            "rad/s" => Ok(RateUnit::RadPerSecond),
-            _ => Err(Error::InvalidOption {
-                name: "rateUnit".into(),
-                message: format!("expected 'deg/s', 'deg/h' or 'rad/s', found {name:?}"),
-            }),
-        }
-    }
-
     /// rad/s per unit.
     pub fn to_rad_per_second(self) -> f64 {
         match self {
@@ -56,30 +45,36 @@ impl RateUnit {
     }
 }
 
-/// Which units to give.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Which units to give: `'gyro'` or `'si'`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum UnitSystem {
     /// µrad, °/√h, °/h, °/h/√h, °/h².
+    #[default]
     Gyro,
     /// µrad, rad/s/√Hz, rad/s, rad/s²/√Hz, rad/s².
     Si,
 }
 
-impl UnitSystem {
-    /// `'gyro'` or `'si'`.
-    ///
-    /// # Errors
-    /// [`Error::InvalidOption`] naming `system`.
-    pub fn from_name(name: &str) -> Result<Self> {
-        match name {
-            "gyro" => Ok(UnitSystem::Gyro),
-            "si" => Ok(UnitSystem::Si),
-            _ => Err(Error::InvalidOption {
-                name: "system".into(),
-                message: format!("expected 'gyro' or 'si', found {name:?}"),
-            }),
-        }
-    }
+/// What [`convert`] is asked: the unit of the samples and the system wanted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+pub struct ConvertOptions {
+    /// The unit of the rate samples the model was fitted to.
+    pub rate_unit: RateUnit,
+    /// The units wanted (default gyro).
+    #[serde(default)]
+    pub system: UnitSystem,
+}
+
+/// What [`kalibr_yaml`] is asked: the unit of the samples and their rate.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+pub struct KalibrOptions {
+    /// The unit of the rate samples the model was fitted to.
+    pub rate_unit: RateUnit,
+    /// The sample rate, Hz.
+    pub rate: f64,
 }
 
 /// A coefficient in a named unit.
@@ -95,39 +90,25 @@ pub struct Converted {
     pub unit: &'static str,
 }
 
-/// The five coefficients in `system`'s units (`None` where the term is absent).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(rename_all = "camelCase")]
-pub struct ConvertedModel {
-    /// Q.
-    pub quantization: Option<Converted>,
-    /// N.
-    pub angle_random_walk: Option<Converted>,
-    /// B.
-    pub bias_instability: Option<Converted>,
-    /// K.
-    pub rate_random_walk: Option<Converted>,
-    /// R.
-    pub rate_ramp: Option<Converted>,
-}
+/// The five coefficients in a system's units (`None` where the term is absent).
+pub type ConvertedModel = Terms<Option<Converted>>;
 
-/// Time exponents p of Q, N, B, K, R (each is an angle times `s^p`).
-const TIME_POWER: [f64; 5] = [0.0, -0.5, -1.0, -1.5, -2.0];
-
+/// The unit of each term, Q … R, per system.
 const UNITS: [[&str; 5]; 2] = [
     ["µrad", "°/√h", "°/h", "°/h/√h", "°/h²"],
     ["µrad", "rad/s/√Hz", "rad/s", "rad/s²/√Hz", "rad/s²"],
 ];
 
-/// The factor from the user's unit to `system`'s for coefficient j (0 = Q … 4 = R).
-pub fn factor(j: usize, unit: RateUnit, system: UnitSystem) -> f64 {
+/// The factor from the user's unit to `system`'s for `term`.
+pub fn factor(term: Term, unit: RateUnit, system: UnitSystem) -> f64 {
     let si = unit.to_rad_per_second(); // A/s → rad/s, so A → rad
-    if j == 0 {
+    if term == Term::Quantization {
         return si * 1e6; // µrad in both systems
     }
     match system {
         UnitSystem::Si => si,
-        UnitSystem::Gyro => si * 180.0 / PI * 3600f64.powf(-TIME_POWER[j]),
+        // u·s^p = A·s^(p-1) with A the angle, and s^e = 3600^(-e) h^e.
+        UnitSystem::Gyro => si * 180.0 / PI * 3600f64.powf(1.0 - term.time_power()),
     }
 }
 
@@ -137,25 +118,17 @@ pub fn convert(model: &NoiseModel, unit: RateUnit, system: UnitSystem) -> Conver
         UnitSystem::Gyro => 0,
         UnitSystem::Si => 1,
     };
-    let one = |j: usize, c: Option<Coefficient>| {
+    model.terms.map(|term, c| {
         c.map(|c| {
-            let f = factor(j, unit, system);
+            let f = factor(term, unit, system);
             Converted {
                 value: c.value * f,
                 low: c.low * f,
                 high: c.high * f,
-                unit: UNITS[row][j],
+                unit: UNITS[row][term.index()],
             }
         })
-    };
-    let t = model.terms();
-    ConvertedModel {
-        quantization: one(0, t[0]),
-        angle_random_walk: one(1, t[1]),
-        bias_instability: one(2, t[2]),
-        rate_random_walk: one(3, t[3]),
-        rate_ramp: one(4, t[4]),
-    }
+    })
 }
 
 /// The gyroscope lines of a Kalibr `imu.yaml`: `gyroscope_noise_density` (N) and
@@ -203,7 +176,7 @@ pub fn kalibr_yaml(model: &NoiseModel, unit: RateUnit, rate: f64) -> Result<Stri
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::allan::noise_model::FitMethod;
+    use crate::allan::noise_model::{Coefficient, FitMethod};
 
     fn model(n: f64, k: f64) -> NoiseModel {
         let c = |v: f64| {
@@ -214,11 +187,13 @@ mod tests {
             })
         };
         NoiseModel {
-            quantization: None,
-            angle_random_walk: c(n),
-            bias_instability: c(1.0),
-            rate_random_walk: (k > 0.0).then(|| c(k).unwrap()),
-            rate_ramp: None,
+            terms: Terms {
+                quantization: None,
+                angle_random_walk: c(n),
+                bias_instability: c(1.0),
+                rate_random_walk: (k > 0.0).then(|| c(k).unwrap()),
+                rate_ramp: None,
+            },
             method: FitMethod::Weighted,
             confidence: 0.95,
             fitted: Vec::new(),
@@ -261,6 +236,6 @@ mod tests {
             "{no_k}"
         );
         assert!(kalibr_yaml(&model(1.0, 1.0), RateUnit::RadPerSecond, 0.0).is_err());
-        assert!(RateUnit::from_name("rpm").is_err());
+        assert!(serde_json::from_str::<RateUnit>("\"rpm\"").is_err());
     }
 }

@@ -134,8 +134,9 @@ fn recursive_least_squares(
     let y0 = DVector::from_fn(init, |i, _| x[rows.start + i]);
     let gram = h0.transpose() * &h0;
     let mut p = gram.try_inverse().ok_or_else(|| Error::InvalidInput {
-        what: "recursive least squares",
-        message: "the first rows are singular; the series may be too regular".into(),
+        what: "arma::hannan_rissanen",
+        message: "recursive least squares: the first rows are singular; x may be too regular"
+            .into(),
     })?;
     let mut theta = &p * (h0.transpose() * y0);
     for (t, &y) in x.iter().enumerate().take(rows.end).skip(rows.start + init) {

@@ -23,27 +23,36 @@ pub mod select;
 pub mod simulate;
 pub mod state_space;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::series::check_series;
 
-/// An ARMA model: coefficients and innovation variance.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// An ARMA model: coefficients and innovation variance (absent: no AR or MA terms, σ² = 1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ArmaModel {
     /// φ₁…φ_p.
+    #[serde(default)]
     pub ar: Vec<f64>,
     /// θ₁…θ_q.
+    #[serde(default)]
     pub ma: Vec<f64>,
     /// σ², the variance of ε.
+    #[serde(default = "unit_variance")]
     pub sigma2: f64,
 }
 
-/// How the model is estimated.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+fn unit_variance() -> f64 {
+    1.0
+}
+
+/// How the model is estimated: `'mle'`, `'hannan-rissanen'` or `'rls'`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Method {
     /// Exact Gaussian maximum likelihood.
+    #[default]
     Mle,
     /// Long-AR residuals, then least squares (the paper's eqs. 2–4).
     HannanRissanen,
@@ -51,67 +60,37 @@ pub enum Method {
     Rls,
 }
 
-impl Method {
-    /// `'mle'`, `'hannan-rissanen'` or `'rls'`.
-    ///
-    /// # Errors
-    /// [`Error::InvalidOption`] naming `method`.
-    pub fn from_name(name: &str) -> Result<Self> {
-        match name {
-            "mle" => Ok(Method::Mle),
-            "hannan-rissanen" => Ok(Method::HannanRissanen),
-            "rls" => Ok(Method::Rls),
-            _ => Err(Error::InvalidOption {
-                name: "method".into(),
-                message: format!("expected 'mle', 'hannan-rissanen' or 'rls', found {name:?}"),
-            }),
-        }
-    }
-}
-
-/// How the long autoregression of the residual methods is fitted.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+/// How the long autoregression of the residual methods is fitted: `'yule-walker'` or `'ols'`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum LongArMethod {
     /// Yule–Walker on the demeaned series (statsmodels' `hannan_rissanen`; always stationary).
+    #[default]
     YuleWalker,
     /// Least squares (the paper's wording).
     Ols,
 }
 
-impl LongArMethod {
-    /// `'yule-walker'` or `'ols'`.
-    ///
-    /// # Errors
-    /// [`Error::InvalidOption`] naming `longArMethod`.
-    pub fn from_name(name: &str) -> Result<Self> {
-        match name {
-            "yule-walker" => Ok(LongArMethod::YuleWalker),
-            "ols" => Ok(LongArMethod::Ols),
-            _ => Err(Error::InvalidOption {
-                name: "longArMethod".into(),
-                message: format!("expected 'yule-walker' or 'ols', found {name:?}"),
-            }),
-        }
-    }
-}
-
-/// What the user asks for.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(rename_all = "camelCase")]
+/// What the user asks for: `p` and `q` are required, the rest has defaults.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
 pub struct ArmaSpec {
     /// AR order.
     pub p: usize,
     /// MA order.
     pub q: usize,
     /// Estimator.
+    #[serde(default)]
     pub method: Method,
     /// Order of the long AR (residual methods); default `max(⌊ln² N⌋, 2 max(p, q))` as
     /// statsmodels; the paper uses 6.
+    #[serde(default)]
     pub long_ar_order: Option<usize>,
     /// How the long AR is fitted.
+    #[serde(default)]
     pub long_ar_method: LongArMethod,
     /// Estimate a mean (and fit the model to `x - mean`).
+    #[serde(default)]
     pub include_mean: bool,
 }
 
@@ -141,13 +120,13 @@ impl ArmaSpec {
     /// # Errors
     /// [`Error::InvalidInput`] or [`Error::InvalidOption`] saying what does not fit.
     pub fn check(&self, x: &[f64]) -> Result<()> {
-        const WHAT: &str = "fitArma(x)";
+        const WHAT: &str = "arma::fit";
         let k = self.p + self.q + 1 + usize::from(self.include_mean);
-        check_series(WHAT, x, 2)?;
+        check_series(WHAT, "x", x, 2)?;
         if x.iter().all(|&v| v == x[0]) {
             return Err(Error::InvalidInput {
                 what: WHAT,
-                message: "the series is constant: there is nothing to model".into(),
+                message: "x is constant: there is nothing to model".into(),
             });
         }
         let needed = match self.method {
@@ -156,7 +135,7 @@ impl ArmaSpec {
                 let m = self.long_ar_order_for(x.len());
                 if self.q > 0 && m < self.p.max(self.q) {
                     return Err(Error::InvalidOption {
-                        name: "longArOrder".into(),
+                        name: "long_ar_order".into(),
                         message: format!("{m} is below max(p, q) = {}", self.p.max(self.q)),
                     });
                 }
@@ -167,11 +146,11 @@ impl ArmaSpec {
             return Err(Error::InvalidInput {
                 what: WHAT,
                 message: format!(
-                    "ARMA({}, {}) by {:?} needs at least {needed} values, got {}",
+                    "x has {} values, at least {needed} needed for ARMA({}, {}) by {:?}",
+                    x.len(),
                     self.p,
                     self.q,
                     self.method,
-                    x.len()
                 ),
             });
         }
@@ -199,8 +178,12 @@ pub struct ArmaFit {
     pub std_errors: Option<Vec<f64>>,
     /// The estimated mean, with `include_mean`.
     pub mean: Option<f64>,
-    /// The residuals the method defines (for the residual methods: those of the second stage).
-    #[serde(skip)]
+    /// The residuals the method defines (for the residual methods: those of the second stage);
+    /// a bulk series (a `Float64Array` in JS), left out when empty.
+    #[serde(
+        serialize_with = "crate::series::bulk",
+        skip_serializing_if = "Vec::is_empty"
+    )]
     pub residuals: Vec<f64>,
     /// Whether the estimate is a proper one (converged; stationary and invertible).
     pub converged: bool,

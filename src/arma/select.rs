@@ -9,10 +9,46 @@
 //! that fails (an error, no convergence, an improper estimate) is `None`, with its reason kept.
 //! The cells' standard errors are not computed: only the criteria are kept.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::arma::{fit, mle, ArmaFit, ArmaSpec, Method};
 use crate::error::{Error, Result};
+
+/// The grid and the fits of [`select_order`], as a caller gives them.
+#[derive(Debug, Clone, PartialEq, Eq, Deserialize)]
+#[serde(default, rename_all = "camelCase", deny_unknown_fields)]
+pub struct SelectOptions {
+    /// Largest AR order (default 4).
+    pub max_p: usize,
+    /// Largest MA order (default 2).
+    pub max_q: usize,
+    /// The estimator of every cell (default exact maximum likelihood).
+    pub method: Method,
+    /// Estimate a mean in every cell.
+    pub include_mean: bool,
+}
+
+impl Default for SelectOptions {
+    fn default() -> Self {
+        SelectOptions {
+            max_p: 4,
+            max_q: 2,
+            method: Method::Mle,
+            include_mean: false,
+        }
+    }
+}
+
+impl SelectOptions {
+    /// The spec every cell starts from (its p and q are set per cell).
+    pub fn template(&self) -> ArmaSpec {
+        ArmaSpec {
+            method: self.method,
+            include_mean: self.include_mean,
+            ..ArmaSpec::new(0, 0)
+        }
+    }
+}
 
 /// A cell of the grid.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -106,7 +142,7 @@ pub fn select_order(
                 Err(e) => failures.push(Failure {
                     p,
                     q,
-                    message: e.to_string(),
+                    message: e.detail(),
                 }),
             }
         }
@@ -133,7 +169,7 @@ pub fn select_order(
     };
     let (Some(best_aic), Some(best_bic)) = (best_of(&aic), best_of(&bic)) else {
         return Err(Error::InvalidInput {
-            what: "selectArmaOrder(x)",
+            what: "arma::select_order",
             message: format!(
                 "no order could be fitted: {}",
                 failures.first().map_or("", |f| f.message.as_str())

@@ -43,14 +43,17 @@ impl ArmaStateSpace {
     pub fn new(model: &ArmaModel) -> Result<Self> {
         if !(model.sigma2 > 0.0 && model.sigma2.is_finite()) {
             return Err(Error::InvalidInput {
-                what: "ARMA model",
-                message: format!("sigma2 must be positive, found {}", model.sigma2),
+                what: "arma::state_space",
+                message: format!(
+                    "the model's sigma2 must be positive, found {}",
+                    model.sigma2
+                ),
             });
         }
         if !is_stationary(&model.ar) {
             return Err(Error::InvalidInput {
-                what: "ARMA model",
-                message: format!("the AR part {:?} is not stationary", model.ar),
+                what: "arma::state_space",
+                message: format!("the model's AR part {:?} is not stationary", model.ar),
             });
         }
         let dim = model.ar.len().max(model.ma.len() + 1);
@@ -91,8 +94,8 @@ impl ArmaStateSpace {
         let system = DMatrix::identity(n * n, n * n) - kron;
         let rhs = DVector::from_fn(n * n, |k, _| self.sigma2 * self.r[k / n] * self.r[k % n]);
         let solution = system.lu().solve(&rhs).ok_or_else(|| Error::InvalidInput {
-            what: "ARMA model",
-            message: "no stationary covariance (a root on the unit circle)".into(),
+            what: "arma::state_space",
+            message: "the model has no stationary covariance (a root on the unit circle)".into(),
         })?;
         // vec is column-major in nalgebra's Kronecker convention; P₀ is symmetric either way.
         let mut p = vec![0.0; n * n];

@@ -27,6 +27,8 @@ mod fast;
 
 use std::ops::Range;
 
+use serde::Deserialize;
+
 use crate::error::{Error, Result};
 use fast::Separator;
 
@@ -66,8 +68,17 @@ impl Delimiter {
     }
 }
 
-/// What to do with a data row that has a bad cell or the wrong number of fields.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+impl<'de> Deserialize<'de> for Delimiter {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        let name = String::deserialize(d)?;
+        Delimiter::from_name(&name).map_err(|e| serde::de::Error::custom(e.detail()))
+    }
+}
+
+/// What to do with a data row that has a bad cell or the wrong number of fields: `'error'` or
+/// `'skip'`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum BadRows {
     /// Stop with an error naming the line, column and text (the default).
     #[default]
@@ -76,7 +87,8 @@ pub enum BadRows {
     Skip,
 }
 
-/// Which column is time.
+/// Which column is time: a column name, `'first-increasing'`, or `false` (none); by default the
+/// first column named like time.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub enum TimeColumn {
     /// The first column named like time (the default).
@@ -91,13 +103,16 @@ pub enum TimeColumn {
 }
 
 /// What the caller may set; every field left `None` is detected.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq, Deserialize)]
+#[serde(default, rename_all = "camelCase", deny_unknown_fields)]
 pub struct CsvOptions {
     /// Field separator; detected from the first content line when `None`.
     pub delimiter: Option<Delimiter>,
     /// Whether the first row is a header; detected when `None`.
     pub header: Option<bool>,
     /// Lines starting with this byte are skipped; `None` turns comments off. Default `#`.
+    /// Written as one ASCII character, or `""` or `false` for none.
+    #[serde(deserialize_with = "comment_byte")]
     pub comment: Option<u8>,
     /// Bad data rows: an error (default) or skipped.
     pub on_bad_row: BadRows,
@@ -106,7 +121,60 @@ pub struct CsvOptions {
     /// The total size of the input, when known: the columns are then reserved once, near their
     /// final size, instead of grown by doubling (peak memory ≈ 1× the data instead of up to 3×);
     /// a draining parser ([`CsvParser::draining`]) only estimates the rows from it.
+    #[serde(deserialize_with = "byte_count")]
     pub size_hint: Option<usize>,
+}
+
+/// A string, or `false` to turn the thing off.
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum TextOrOff {
+    Text(String),
+    Off(bool),
+}
+
+/// `comment`: one ASCII character, or `""` / `false` for none.
+fn comment_byte<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<Option<u8>, D::Error> {
+    let bad = |found: String| {
+        serde::de::Error::custom(format!(
+            "expected one ASCII character, \"\" or false, found {found}"
+        ))
+    };
+    match TextOrOff::deserialize(d).map_err(|_| bad("another type".into()))? {
+        TextOrOff::Off(false) => Ok(None),
+        TextOrOff::Text(s) if s.is_empty() => Ok(None),
+        TextOrOff::Text(s) if s.len() == 1 && s.is_ascii() => Ok(Some(s.as_bytes()[0])),
+        TextOrOff::Text(s) => Err(bad(format!("{s:?}"))),
+        TextOrOff::Off(true) => Err(bad("true".into())),
+    }
+}
+
+impl<'de> Deserialize<'de> for TimeColumn {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        let bad =
+            || serde::de::Error::custom("expected a column name, 'first-increasing' or false");
+        match TextOrOff::deserialize(d).map_err(|_| bad())? {
+            TextOrOff::Off(false) => Ok(TimeColumn::Off),
+            TextOrOff::Text(s) if s == "first-increasing" => Ok(TimeColumn::FirstIncreasing),
+            TextOrOff::Text(s) if !s.is_empty() => Ok(TimeColumn::Named(s)),
+            _ => Err(bad()),
+        }
+    }
+}
+
+/// `size_hint`: a number of bytes (a hint: one beyond the address space is taken as its end).
+fn byte_count<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<Option<usize>, D::Error> {
+    match Option::<f64>::deserialize(d)? {
+        None => Ok(None),
+        Some(n) if n.is_finite() && n >= 0.0 => Ok(Some(n as usize)),
+        Some(n) => Err(serde::de::Error::custom(format!(
+            "expected a number of bytes, found {n}"
+        ))),
+    }
 }
 
 impl Default for CsvOptions {
@@ -138,6 +206,37 @@ pub struct CsvTable {
     pub time_column: Option<usize>,
     /// Things the caller should know that did not stop the parse.
     pub warnings: Vec<String>,
+}
+
+/// As the JS API gives it: `{ columns, data, rows, sampleRate?, timeColumn?, warnings }`, the
+/// time column by name and each column a bulk series (a `Float64Array` in JS).
+impl serde::Serialize for CsvTable {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let time = self.time_column.and_then(|i| self.columns.get(i));
+        let fields = 4 + usize::from(self.sample_rate.is_some()) + usize::from(time.is_some());
+        let mut table = s.serialize_struct("CsvTable", fields)?;
+        table.serialize_field("columns", &self.columns)?;
+        table.serialize_field("data", &Columns(&self.data))?;
+        table.serialize_field("rows", &self.rows)?;
+        if let Some(rate) = self.sample_rate {
+            table.serialize_field("sampleRate", &rate)?;
+        }
+        if let Some(name) = time {
+            table.serialize_field("timeColumn", name)?;
+        }
+        table.serialize_field("warnings", &self.warnings)?;
+        table.end()
+    }
+}
+
+/// The columns of a table as bulk series.
+struct Columns<'a>(&'a [Vec<f64>]);
+
+impl serde::Serialize for Columns<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        crate::series::bulk_columns(self.0, s)
+    }
 }
 
 /// Streaming parser: [`push`](Self::push) chunks, then [`finish`](Self::finish).
@@ -915,7 +1014,7 @@ impl TableBuilder {
         if let TimeColumn::Named(name) = &self.time_column {
             if self.time_column_by_name().is_none() {
                 return Err(Error::InvalidOption {
-                    name: "timeColumn".into(),
+                    name: "time_column".into(),
                     message: format!(
                         "no column is named {name:?} (columns: {})",
                         self.names.join(", ")

@@ -35,6 +35,9 @@
 //! compare with these ([`filter_dense`]).
 
 pub mod fast;
+pub mod options;
+
+pub use options::{run, FilterName, KalmanOptions, KalmanRun};
 
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
@@ -62,23 +65,31 @@ pub enum Method {
     Exact,
 }
 
-/// What a filter returns.
-#[derive(Debug, Clone, PartialEq)]
+/// What a filter returns (its series are bulk: `Float64Array`s in JS).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "camelCase")]
 pub struct FilterOutput {
     /// `x̂(k|k)`.
+    #[serde(serialize_with = "crate::series::bulk")]
     pub estimate: Vec<f64>,
     /// `e_k = z_k - x̂(k|k-1)`.
+    #[serde(serialize_with = "crate::series::bulk")]
     pub innovations: Vec<f64>,
     /// `S_k`, the variance of `e_k`.
+    #[serde(serialize_with = "crate::series::bulk")]
     pub innovation_variance: Vec<f64>,
     /// `P(k|k)[0,0]`, the error variance of `x̂(k|k)`.
+    #[serde(serialize_with = "crate::series::bulk")]
     pub variance: Vec<f64>,
     /// `-½ Σ (ln 2π + ln S_k + e_k²/S_k)` (the exact filter only).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub log_likelihood: Option<f64>,
     /// Steps at which the adaptive filter's Q̂ had a negative eigenvalue clipped to zero.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub q_clipped: Option<usize>,
     /// Steps at which the adaptive filter's predicted covariance had one clipped (a Q̂ that moved
     /// faster than M̂ = θ₁/(1+θ₁²) Q̂ can follow makes the recursion leave the PSD cone).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub p_clipped: Option<usize>,
 }
 
@@ -108,7 +119,7 @@ pub fn filter(z: &[f64], model: &ArmaModel, method: Method, r: f64) -> Result<Fi
 
 /// Finite measurements and a positive measurement-noise variance.
 fn check_inputs(z: &[f64], r: f64) -> Result<()> {
-    check_series("kalmanFilter(z)", z, 1)?;
+    check_series("kalman::filter", "z", z, 1)?;
     if !(r > 0.0 && r.is_finite()) {
         return Err(Error::InvalidOption {
             name: "r".into(),
@@ -123,13 +134,13 @@ fn companion(z: &[f64], model: &ArmaModel, method: Method, r: f64) -> Result<Fil
     let p = model.ar.len();
     if p == 0 {
         return Err(Error::InvalidInput {
-            what: "kalmanFilter(model)",
+            what: "kalman::filter",
             message: "the companion form needs p ≥ 1; use method 'exact' for a pure MA".into(),
         });
     }
     if method != Method::Classic && model.ma.len() > 1 {
         return Err(Error::InvalidInput {
-            what: "kalmanFilter(model)",
+            what: "kalman::filter",
             message: format!(
                 "the coloured filter is derived for MA(1) process noise (the paper's case), \
                  the model has q = {}; use method 'exact'",
@@ -298,7 +309,7 @@ fn diverged(k: usize, adaptive: bool, r: f64) -> Error {
         String::new()
     };
     Error::InvalidInput {
-        what: "kalmanFilter",
+        what: "kalman::filter",
         message: format!(
             "the filter diverged at step {k}: its estimates are no longer finite{why}"
         ),
@@ -373,7 +384,7 @@ pub fn smooth(z: &[f64], model: &ArmaModel, r: f64) -> Result<FilterOutput> {
             .try_inverse()
             .or_else(|| next.predicted_p.clone().pseudo_inverse(1e-14).ok())
             .ok_or_else(|| Error::InvalidInput {
-                what: "kalmanFilter(smooth)",
+                what: "kalman::smooth",
                 message: "the predicted covariance cannot be inverted".into(),
             })?;
         let j = &step.filtered_p * t.transpose() * inverse;

@@ -8,6 +8,13 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+mod inputs;
+
+pub use inputs::{
+    allan_svg, correlogram_svg, decimated, grid_svg, lines_svg, AllanLineData, ChartOptions,
+    Decimated, LineData,
+};
+
 use crate::allan::AllanCurve;
 use crate::error::{Error, Result};
 
@@ -41,7 +48,7 @@ fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
 
 fn plot_error<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> Error {
     Error::InvalidInput {
-        what: "plot",
+        what: "plot::svg",
         message: e.to_string(),
     }
 }

@@ -40,7 +40,7 @@ pub(crate) fn normal_quantile_two_sided(alpha: f64) -> f64 {
 /// # Errors
 /// [`Error::InvalidInput`] for fewer than `nlags + 1` values or a value that is not finite.
 pub fn autocovariance(x: &[f64], nlags: usize) -> Result<Vec<f64>> {
-    check_series("autocovariance(x)", x, nlags + 1)?;
+    check_series("stats::autocovariance", "x", x, nlags.saturating_add(1))?;
     let n = x.len();
     let m = x.len() + nlags;
     let size = fast_fft_len(m.max(2));
@@ -80,7 +80,7 @@ pub fn autocovariance(x: &[f64], nlags: usize) -> Result<Vec<f64>> {
 /// # Errors
 /// [`Error::InvalidInput`] when `nlags >= x.len()`, a value is not finite, or `x` is constant.
 pub fn acf(x: &[f64], nlags: usize) -> Result<Correlogram> {
-    let gamma = correlation_input("acf(x)", x, nlags, x.len().saturating_sub(1))?;
+    let gamma = correlation_input("stats::acf", x, nlags, x.len().saturating_sub(1))?;
     let values: Vec<f64> = gamma.iter().map(|g| g / gamma[0]).collect();
     let z = normal_quantile_two_sided(0.05);
     let n = x.len() as f64;
@@ -106,7 +106,7 @@ pub fn acf(x: &[f64], nlags: usize) -> Result<Correlogram> {
 /// [`Error::InvalidInput`] when `nlags >= x.len() / 2` (statsmodels' limit), a value is not
 /// finite, or `x` is constant.
 pub fn pacf(x: &[f64], nlags: usize) -> Result<Correlogram> {
-    let gamma = correlation_input("pacf(x)", x, nlags, (x.len() / 2).saturating_sub(1))?;
+    let gamma = correlation_input("stats::pacf", x, nlags, (x.len() / 2).saturating_sub(1))?;
     let mut values = vec![1.0];
     values.extend(durbin_levinson(&gamma, nlags).partial);
     let z = normal_quantile_two_sided(0.05);
@@ -159,7 +159,7 @@ pub fn durbin_levinson(gamma: &[f64], order: usize) -> Levinson {
 /// # Errors
 /// [`Error::InvalidInput`] for a series too short for the order, non-finite or constant.
 pub fn yule_walker(x: &[f64], order: usize) -> Result<Levinson> {
-    let gamma = correlation_input("yule_walker(x)", x, order, x.len().saturating_sub(1))?;
+    let gamma = correlation_input("stats::yule_walker", x, order, x.len().saturating_sub(1))?;
     Ok(durbin_levinson(&gamma, order))
 }
 
@@ -170,7 +170,7 @@ fn correlation_input(
     nlags: usize,
     max_lag: usize,
 ) -> Result<Vec<f64>> {
-    check_series(what, x, 2)?;
+    check_series(what, "x", x, 2)?;
     if nlags > max_lag {
         return Err(Error::InvalidInput {
             what,
@@ -184,7 +184,7 @@ fn correlation_input(
     if gamma[0] <= 0.0 {
         return Err(Error::InvalidInput {
             what,
-            message: "the series is constant: its autocorrelation is undefined".into(),
+            message: "x is constant: its autocorrelation is undefined".into(),
         });
     }
     Ok(gamma)
@@ -209,7 +209,7 @@ fn fast_fft_len(n: usize) -> usize {
 
 fn internal(message: String) -> Error {
     Error::InvalidInput {
-        what: "autocovariance(x)",
+        what: "stats::autocovariance",
         message: format!("FFT failed: {message}"),
     }
 }

@@ -6,7 +6,7 @@
 //! - **Jarque–Bera**, statsmodels `jarque_bera(x)`: with the biased skewness S and (non-excess)
 //!   kurtosis K, `JB = N/6 (S² + (K - 3)²/4)`, p-value `P(χ²_2 > JB)`. The null: normal.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use statrs::distribution::{ChiSquared, Continuous, ContinuousCDF};
 
 use crate::error::{Error, Result};
@@ -25,6 +25,15 @@ pub struct LjungBox {
     pub statistics: Vec<f64>,
     /// p-values for h = 1..=lags.
     pub p_values: Vec<f64>,
+}
+
+/// Options of [`ljung_box`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(default, rename_all = "camelCase", deny_unknown_fields)]
+pub struct LjungBoxOptions {
+    /// Parameters fitted to the series (e.g. p + q of an ARMA whose residuals are tested),
+    /// subtracted from the degrees of freedom.
+    pub model_df: usize,
 }
 
 /// The Ljung–Box portmanteau test up to `lags`, with `model_df` fitted parameters subtracted
@@ -81,8 +90,8 @@ pub fn jarque_bera(x: &[f64]) -> Result<JarqueBera> {
     let d = describe(x)?;
     if d.variance <= 0.0 {
         return Err(Error::InvalidInput {
-            what: "jarqueBera(x)",
-            message: "the series is constant".into(),
+            what: "stats::jarque_bera",
+            message: "x is constant".into(),
         });
     }
     let n = d.n as f64;

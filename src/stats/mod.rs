@@ -11,5 +11,8 @@ pub mod unit_root;
 pub use correlation::{
     acf, autocovariance, durbin_levinson, pacf, yule_walker, Correlogram, Levinson,
 };
-pub use diagnostics::{jarque_bera, ljung_box, JarqueBera, LjungBox};
-pub use unit_root::{adf_test, kpss_test, AdfOptions, AdfResult, AutoLag, KpssLags, KpssResult};
+pub use diagnostics::{jarque_bera, ljung_box, JarqueBera, LjungBox, LjungBoxOptions};
+pub use unit_root::{
+    adf_test, kpss_test, AdfOptions, AdfResult, AutoLag, KpssLags, KpssOptions, KpssResult,
+    Regression,
+};

@@ -78,7 +78,7 @@ impl LeastSquares {
         let k = self.k;
         if self.rows <= k {
             return Err(Error::InvalidInput {
-                what: "least squares",
+                what: "stats::ols",
                 message: format!("{} observations for {k} regressors", self.rows),
             });
         }
@@ -86,7 +86,7 @@ impl LeastSquares {
             let column_norm = self.r.view((0, i), (i + 1, 1)).norm();
             if self.r[(i, i)].abs() <= 1e-11 * column_norm || column_norm == 0.0 {
                 return Err(Error::InvalidInput {
-                    what: "least squares",
+                    what: "stats::ols",
                     message: format!("regressor {i} is a linear combination of the others"),
                 });
             }

@@ -15,51 +15,49 @@
 //! `η/σ̂²`. `l` by Hobijn, Franses & Ooms (1998) (`'auto'`), `⌈12 (N/100)^{1/4}⌉` (`'legacy'`) or
 //! given. p-value interpolated in the KPSS (1992) table, so it lies in [0.01, 0.10].
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::series::check_series;
 use crate::stats::ols::LeastSquares;
 
-/// How the ADF lag is chosen.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// How the ADF lag is chosen: `'AIC'`, `'BIC'`, `'t-stat'` or `'none'` (statsmodels' names;
+/// lower case accepted too).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 pub enum AutoLag {
     /// Minimum Akaike criterion (statsmodels' default).
+    #[serde(rename = "AIC", alias = "aic")]
     Aic,
     /// Minimum Bayesian criterion.
+    #[serde(rename = "BIC", alias = "bic")]
     Bic,
     /// From maxlag down, the first lag whose t-value is significant at 5 % (|t| ≥ 1.645).
+    #[serde(rename = "t-stat")]
     TStat,
     /// No search: use maxlag.
+    #[serde(rename = "none")]
     Fixed,
 }
 
-impl AutoLag {
-    /// `'AIC'`/`'aic'`, `'BIC'`, `'t-stat'`, or `'none'`.
-    ///
-    /// # Errors
-    /// [`Error::InvalidOption`] naming `autolag`.
-    pub fn from_name(name: &str) -> Result<Self> {
-        match name.to_ascii_lowercase().as_str() {
-            "aic" => Ok(AutoLag::Aic),
-            "bic" => Ok(AutoLag::Bic),
-            "t-stat" => Ok(AutoLag::TStat),
-            "none" => Ok(AutoLag::Fixed),
-            _ => Err(Error::InvalidOption {
-                name: "autolag".into(),
-                message: format!("expected 'AIC', 'BIC', 't-stat' or 'none', found {name:?}"),
-            }),
-        }
-    }
+/// The deterministic terms of the test regression: only the constant is implemented.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+pub enum Regression {
+    /// A constant (statsmodels' `'c'`).
+    #[default]
+    #[serde(rename = "c")]
+    Constant,
 }
 
 /// Options of [`adf_test`].
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq, Deserialize)]
+#[serde(default, rename_all = "camelCase", deny_unknown_fields)]
 pub struct AdfOptions {
     /// Largest lag tried; default `min(⌈12 (N/100)^{1/4}⌉, N/2 - 2)`.
     pub max_lag: Option<usize>,
     /// Lag selection; default AIC.
     pub autolag: AutoLag,
+    /// The regression's deterministic terms (the constant only).
+    pub regression: Regression,
 }
 
 impl Default for AdfOptions {
@@ -67,6 +65,7 @@ impl Default for AdfOptions {
         AdfOptions {
             max_lag: None,
             autolag: AutoLag::Aic,
+            regression: Regression::Constant,
         }
     }
 }
@@ -111,12 +110,12 @@ pub struct AdfResult {
 /// [`Error::InvalidInput`] for a constant or too short series or a non-finite value;
 /// [`Error::InvalidOption`] for a `max_lag` the series cannot support.
 pub fn adf_test(x: &[f64], options: &AdfOptions) -> Result<AdfResult> {
-    const WHAT: &str = "adfTest(x)";
-    check_series(WHAT, x, 6)?;
+    const WHAT: &str = "stats::adf_test";
+    check_series(WHAT, "x", x, 6)?;
     if x.iter().all(|&v| v == x[0]) {
         return Err(Error::InvalidInput {
             what: WHAT,
-            message: "the series is constant".into(),
+            message: "x is constant".into(),
         });
     }
     let n = x.len();
@@ -127,7 +126,7 @@ pub fn adf_test(x: &[f64], options: &AdfOptions) -> Result<AdfResult> {
         Some(m) if m <= limit => m,
         Some(m) => {
             return Err(Error::InvalidOption {
-                name: "maxLag".into(),
+                name: "max_lag".into(),
                 message: format!("{m} is too large for {n} values (at most {limit})"),
             })
         }
@@ -250,15 +249,56 @@ fn standard_normal_cdf(z: f64) -> f64 {
     Normal::standard().cdf(z)
 }
 
-/// How many lags the KPSS long-run variance uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// How many lags the KPSS long-run variance uses: `'auto'`, `'legacy'` or a number.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum KpssLags {
     /// Hobijn, Franses & Ooms (1998), statsmodels' `'auto'`.
+    #[default]
     Auto,
     /// `⌈12 (N/100)^{1/4}⌉`, statsmodels' `'legacy'`.
     Legacy,
     /// This many.
     Fixed(usize),
+}
+
+impl<'de> Deserialize<'de> for KpssLags {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct Lags;
+        impl serde::de::Visitor<'_> for Lags {
+            type Value = KpssLags;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("'auto', 'legacy' or a whole number of lags")
+            }
+            fn visit_str<E: serde::de::Error>(self, s: &str) -> std::result::Result<KpssLags, E> {
+                match s {
+                    "auto" => Ok(KpssLags::Auto),
+                    "legacy" => Ok(KpssLags::Legacy),
+                    _ => Err(E::invalid_value(serde::de::Unexpected::Str(s), &self)),
+                }
+            }
+            fn visit_i64<E: serde::de::Error>(self, n: i64) -> std::result::Result<KpssLags, E> {
+                u64::try_from(n)
+                    .map_err(|_| E::invalid_value(serde::de::Unexpected::Signed(n), &self))
+                    .and_then(|n| self.visit_u64(n))
+            }
+            fn visit_u64<E: serde::de::Error>(self, n: u64) -> std::result::Result<KpssLags, E> {
+                usize::try_from(n)
+                    .map(KpssLags::Fixed)
+                    .map_err(|_| E::invalid_value(serde::de::Unexpected::Unsigned(n), &self))
+            }
+        }
+        d.deserialize_any(Lags)
+    }
+}
+
+/// Options of [`kpss_test`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct KpssOptions {
+    /// The lags of the long-run variance; default `'auto'`.
+    pub nlags: KpssLags,
+    /// The regression's deterministic terms (the constant only).
+    pub regression: Regression,
 }
 
 /// KPSS critical values of the statistic at 10 %, 5 %, 2.5 % and 1 %.
@@ -300,8 +340,8 @@ pub struct KpssResult {
 /// [`Error::InvalidInput`] for fewer than 3 values, a non-finite value or a constant series;
 /// [`Error::InvalidOption`] for lags ≥ N.
 pub fn kpss_test(x: &[f64], lags: KpssLags) -> Result<KpssResult> {
-    const WHAT: &str = "kpssTest(x)";
-    check_series(WHAT, x, 3)?;
+    const WHAT: &str = "stats::kpss_test";
+    check_series(WHAT, "x", x, 3)?;
     let n = x.len();
     let m = crate::series::mean(x);
     let e: Vec<f64> = x.iter().map(|v| v - m).collect();
@@ -310,7 +350,7 @@ pub fn kpss_test(x: &[f64], lags: KpssLags) -> Result<KpssResult> {
     if sum_sq == 0.0 {
         return Err(Error::InvalidInput {
             what: WHAT,
-            message: "the series is constant".into(),
+            message: "x is constant".into(),
         });
     }
     let lags = match lags {
@@ -416,10 +456,14 @@ mod tests {
         assert!(adf_test(&[1.0; 50], &AdfOptions::default()).is_err());
         let opts = AdfOptions {
             max_lag: Some(40),
-            autolag: AutoLag::Aic,
+            ..AdfOptions::default()
         };
         assert!(adf_test(&noise(50, 1), &opts).is_err());
         assert!(kpss_test(&noise(10, 1), KpssLags::Fixed(10)).is_err());
-        assert!(AutoLag::from_name("aicc").is_err());
+        assert!(serde_json::from_str::<AutoLag>("\"aicc\"").is_err());
+        assert_eq!(
+            serde_json::from_str::<AutoLag>("\"aic\"").unwrap(),
+            AutoLag::Aic
+        );
     }
 }

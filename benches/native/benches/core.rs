@@ -3,6 +3,7 @@
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 
 use gyrokit::allan::noise_model::{fit_noise_model, FitMethod};
+use gyrokit::allan::terms::Terms;
 use gyrokit::allan::{allan_deviation, AllanOptions};
 use gyrokit::arma::{self, simulate::simulate_arma, ArmaModel, ArmaSpec};
 use gyrokit::io::csv::{parse_csv, CsvOptions};
@@ -62,11 +63,11 @@ fn core(c: &mut Criterion) {
     group.bench_function("oadev+ci+fit 1e5", |b| {
         b.iter(|| {
             let curve = allan_deviation(black_box(&x), &AllanOptions::new(100.0)).unwrap();
-            fit_noise_model(&curve, FitMethod::Weighted, [true; 5]).unwrap()
+            fit_noise_model(&curve, FitMethod::Weighted, Terms::splat(true)).unwrap()
         })
     });
     group.bench_function("fit alone 1e5", |b| {
-        b.iter(|| fit_noise_model(black_box(&curve), FitMethod::Weighted, [true; 5]).unwrap())
+        b.iter(|| fit_noise_model(black_box(&curve), FitMethod::Weighted, Terms::splat(true)).unwrap())
     });
     group.finish();
 }

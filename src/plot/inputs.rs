@@ -1,0 +1,141 @@
+//! The charts as a caller asks for them: owned lines and curves read from plain data (a report
+//! read back, the page's decimated series), a size and labels with the page's defaults, and one
+//! function per chart that returns its SVG text.
+
+use serde::{Deserialize, Serialize};
+
+use crate::allan::{nullable_floats, AllanCurve};
+use crate::error::Result;
+use crate::plot::{
+    decimate, draw_allan, draw_correlogram, draw_grid, draw_lines, svg, AllanLine, Line,
+};
+
+/// The size (pixels) and labels of a chart; absent sizes take each chart's default.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Deserialize)]
+#[serde(default, rename_all = "camelCase", deny_unknown_fields)]
+pub struct ChartOptions {
+    /// Width.
+    pub width: Option<u32>,
+    /// Height.
+    pub height: Option<u32>,
+    /// Title of the x axis.
+    pub x_label: String,
+    /// Title of the y axis.
+    pub y_label: String,
+    /// The unit of the deviations (Allan chart).
+    pub unit: String,
+}
+
+impl ChartOptions {
+    /// The width and height, or the defaults.
+    fn size(&self, width: u32, height: u32) -> (u32, u32) {
+        (self.width.unwrap_or(width), self.height.unwrap_or(height))
+    }
+}
+
+/// One line of [`lines_svg`].
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[serde(default)]
+pub struct LineData {
+    /// Legend text.
+    pub name: String,
+    /// Abscissae.
+    pub x: Vec<f64>,
+    /// Ordinates.
+    pub y: Vec<f64>,
+}
+
+/// One curve of [`allan_svg`]: an Allan curve and, optionally, the fitted model's deviation at
+/// each of its τ (drawn only when it has one value per τ).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+pub struct AllanLineData {
+    /// Legend text.
+    #[serde(default)]
+    pub name: String,
+    /// The curve.
+    pub curve: AllanCurve,
+    /// The fitted model's deviation per τ.
+    #[serde(default, deserialize_with = "nullable_floats")]
+    pub fitted: Vec<f64>,
+}
+
+/// Overlaid time series (default 720 × 300).
+///
+/// # Errors
+/// What the backend reports.
+pub fn lines_svg(lines: &[LineData], options: &ChartOptions) -> Result<String> {
+    let lines: Vec<Line> = lines
+        .iter()
+        .map(|l| Line {
+            name: &l.name,
+            x: &l.x,
+            y: &l.y,
+        })
+        .collect();
+    let (width, height) = options.size(720, 300);
+    svg(width, height, |root| {
+        draw_lines(root, &lines, &options.x_label, &options.y_label)
+    })
+}
+
+/// A correlogram with its band (default 360 × 240).
+///
+/// # Errors
+/// What the backend reports.
+pub fn correlogram_svg(values: &[f64], band: &[f64], options: &ChartOptions) -> Result<String> {
+    let (width, height) = options.size(360, 240);
+    svg(width, height, |root| {
+        draw_correlogram(root, values, band, &options.y_label)
+    })
+}
+
+/// Allan deviations with intervals and fitted models (default 720 × 420).
+///
+/// # Errors
+/// What the backend reports.
+pub fn allan_svg(lines: &[AllanLineData], options: &ChartOptions) -> Result<String> {
+    let lines: Vec<AllanLine> = lines
+        .iter()
+        .map(|l| AllanLine {
+            name: &l.name,
+            curve: &l.curve,
+            fitted: (l.fitted.len() == l.curve.tau.len()).then_some(l.fitted.as_slice()),
+        })
+        .collect();
+    let (width, height) = options.size(720, 420);
+    svg(width, height, |root| {
+        draw_allan(root, &lines, &options.unit)
+    })
+}
+
+/// The AIC or BIC grid (`values[p][q]`, `None` where a cell failed) as a heat map with the
+/// chosen cell outlined (default 360 × 260).
+///
+/// # Errors
+/// What the backend reports.
+pub fn grid_svg(
+    values: &[Vec<Option<f64>>],
+    chosen: (usize, usize),
+    options: &ChartOptions,
+) -> Result<String> {
+    let (width, height) = options.size(360, 260);
+    svg(width, height, |root| draw_grid(root, values, chosen, ""))
+}
+
+/// A long series cut to `columns` runs, each drawn by its minimum and maximum (in their order):
+/// the sample indices and the values, bulk series (`Float64Array`s in JS).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Decimated {
+    /// The index of each value kept.
+    #[serde(serialize_with = "crate::series::bulk")]
+    pub index: Vec<f64>,
+    /// The values kept.
+    #[serde(serialize_with = "crate::series::bulk")]
+    pub value: Vec<f64>,
+}
+
+/// [`decimate`] as a [`Decimated`].
+pub fn decimated(x: &[f64], columns: usize) -> Decimated {
+    let (index, value) = decimate(x, columns);
+    Decimated { index, value }
+}
