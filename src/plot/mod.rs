@@ -5,8 +5,13 @@
 //! worker computes, and hands long series over already decimated ([`decimate`]).
 //! Colours are the Okabe–Ito palette, which colour-blind readers can tell apart.
 
+mod frame;
+
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+use frame::{legend_entry, Frame, LinearChart, Ticks};
 
 use crate::allan::AllanCurve;
 use crate::error::{Error, Result};
@@ -23,21 +28,6 @@ pub const PALETTE: [RGBColor; 7] = [
 ];
 
 const FONT: &str = "sans-serif";
-
-/// The series' legend at `position`, on a light box.
-fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
-    chart: &mut ChartContext<'a, DB, CT>,
-    position: SeriesLabelPosition,
-) -> Result<()> {
-    chart
-        .configure_series_labels()
-        .position(position)
-        .background_style(WHITE.mix(0.85))
-        .border_style(RGBColor(200, 200, 200))
-        .label_font((FONT, 13))
-        .draw()
-        .map_err(plot_error)
-}
 
 fn plot_error<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> Error {
     Error::InvalidInput {
@@ -56,7 +46,10 @@ pub fn decimate(x: &[f64], columns: usize) -> (Vec<f64>, Vec<f64>) {
     }
     let (mut index, mut value) = (Vec::new(), Vec::new());
     for c in 0..columns {
-        let (start, end) = (c * x.len() / columns, (c + 1) * x.len() / columns);
+        let (start, end) = (
+            run_start(c, x.len(), columns),
+            run_start(c + 1, x.len(), columns),
+        );
         let run = &x[start..end];
         let (mut lo, mut hi) = (0, 0);
         for (i, v) in run.iter().enumerate() {
@@ -73,6 +66,13 @@ pub fn decimate(x: &[f64], columns: usize) -> (Vec<f64>, Vec<f64>) {
         }
     }
     (index, value)
+}
+
+/// The first sample of run `c` (0 ≤ c ≤ `columns`) of `columns` equal runs over `len` samples:
+/// ⌊c·len / columns⌋. The product is taken in u128: in usize it wraps on wasm32 (32 bits) from
+/// about 4.77e6 samples at 900 columns. The quotient is at most `len`, so it fits a usize.
+fn run_start(c: usize, len: usize, columns: usize) -> usize {
+    (c as u128 * len as u128 / columns as u128) as usize
 }
 
 /// A named line of a time plot: x in seconds, y in the signal's unit.
@@ -114,40 +114,27 @@ pub fn draw_lines<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    root.fill(&WHITE).map_err(plot_error)?;
     let (x0, x1) = finite_range(lines.iter().flat_map(|l| l.x.iter().copied()));
     let (y0, y1) = finite_range(lines.iter().flat_map(|l| l.y.iter().copied()));
-    let mut chart = ChartBuilder::on(root)
-        .margin(12)
-        .x_label_area_size(36)
-        .y_label_area_size(64)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(plot_error)?;
-    chart
-        .configure_mesh()
-        .x_desc(x_label)
-        .y_desc(y_label)
-        .label_style((FONT, 13))
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()
-        .map_err(plot_error)?;
+    let frame = Frame {
+        x_title: x_label,
+        y_title: y_label,
+        y_label_width: 64,
+        ticks: Ticks::Mesh,
+        legend: (lines.len() > 1).then_some(SeriesLabelPosition::MiddleRight),
+    };
+    let mut chart = frame.open(root, x0..x1, y0..y1)?;
     for (k, line) in lines.iter().enumerate() {
         let color = PALETTE[k % PALETTE.len()];
-        chart
+        let series = chart
             .draw_series(LineSeries::new(
                 line.x.iter().zip(line.y).map(|(a, b)| (*a, *b)),
                 color.stroke_width(1),
             ))
-            .map_err(plot_error)?
-            .label(line.name)
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
-            });
+            .map_err(plot_error)?;
+        legend_entry(series, line.name, color);
     }
-    if lines.len() > 1 {
-        draw_legend(&mut chart, SeriesLabelPosition::MiddleRight)?;
-    }
-    root.present().map_err(plot_error)
+    frame.close(root, &mut chart)
 }
 
 /// A correlogram: stems at lags 1…, the ±band as dashed lines.
@@ -163,27 +150,37 @@ pub fn draw_correlogram<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    root.fill(&WHITE).map_err(plot_error)?;
     let lags = values.len().saturating_sub(1).max(1);
     let top = values[1.min(values.len())..]
         .iter()
         .chain(band)
         .fold(0.1f64, |m, v| m.max(v.abs()))
         * 1.1;
-    let mut chart = ChartBuilder::on(root)
-        .margin(12)
-        .x_label_area_size(36)
-        .y_label_area_size(52)
-        .build_cartesian_2d(0.0..lags as f64 + 0.5, -top..top)
-        .map_err(plot_error)?;
-    chart
-        .configure_mesh()
-        .x_desc("lag")
-        .y_desc(y_label)
-        .label_style((FONT, 13))
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()
-        .map_err(plot_error)?;
+    let frame = Frame {
+        x_title: "lag",
+        y_title: y_label,
+        y_label_width: 52,
+        ticks: Ticks::Mesh,
+        legend: None,
+    };
+    let mut chart = frame.open(root, 0.0..lags as f64 + 0.5, -top..top)?;
+    draw_stems(&mut chart, values)?;
+    let band_line = |sign: f64| {
+        LineSeries::new(
+            (1..band.len()).map(move |k| (k as f64, sign * band[k])),
+            PALETTE[2].stroke_width(1),
+        )
+    };
+    chart.draw_series(band_line(1.0)).map_err(plot_error)?;
+    chart.draw_series(band_line(-1.0)).map_err(plot_error)?;
+    frame.close(root, &mut chart)
+}
+
+/// The correlogram's stems at lags 1…, each topped by a dot.
+fn draw_stems<DB: DrawingBackend>(chart: &mut LinearChart<'_, DB>, values: &[f64]) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
     let blue = PALETTE[1];
     chart
         .draw_series((1..values.len()).map(|k| {
@@ -198,15 +195,7 @@ where
             (1..values.len()).map(|k| Circle::new((k as f64, values[k]), 3, blue.filled())),
         )
         .map_err(plot_error)?;
-    let band_line = |sign: f64| {
-        LineSeries::new(
-            (1..band.len()).map(move |k| (k as f64, sign * band[k])),
-            PALETTE[2].stroke_width(1),
-        )
-    };
-    chart.draw_series(band_line(1.0)).map_err(plot_error)?;
-    chart.draw_series(band_line(-1.0)).map_err(plot_error)?;
-    root.present().map_err(plot_error)
+    Ok(())
 }
 
 /// A named Allan curve, with the fitted model's deviation if any.
@@ -217,6 +206,30 @@ pub struct AllanLine<'a> {
     pub curve: &'a AllanCurve,
     /// The model's deviation at each τ.
     pub fitted: Option<&'a [f64]>,
+}
+
+/// A log–log chart.
+type LogChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<LogCoord<f64>, LogCoord<f64>>>;
+
+/// What a log axis can show: finite and positive.
+fn positive(v: &f64) -> bool {
+    v.is_finite() && *v > 0.0
+}
+
+/// The smallest and largest positive finite value.
+fn positive_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    values
+        .filter(positive)
+        .fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v), b.max(v)))
+}
+
+/// The (τ, value) pairs a log–log chart can show.
+fn positive_points(tau: &[f64], values: &[f64]) -> Vec<(f64, f64)> {
+    tau.iter()
+        .zip(values)
+        .filter(|(t, d)| positive(t) && positive(d))
+        .map(|(t, d)| (*t, *d))
+        .collect()
 }
 
 /// Log–log Allan deviations with their intervals and fitted models (dashed).
@@ -231,103 +244,85 @@ pub fn draw_allan<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    root.fill(&WHITE).map_err(plot_error)?;
-    let positive = |v: &f64| v.is_finite() && *v > 0.0;
-    let taus = lines.iter().flat_map(|l| l.curve.tau.iter().copied());
-    let (t0, t1) = taus
-        .filter(positive)
-        .fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
-    let devs = lines.iter().flat_map(|l| {
-        l.curve
-            .dev
-            .iter()
-            .chain(&l.curve.low)
-            .chain(&l.curve.high)
-            .copied()
-    });
-    let (d0, d1) = devs
-        .filter(positive)
-        .fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
+    let (t0, t1) = positive_range(lines.iter().flat_map(|l| l.curve.tau.iter().copied()));
+    let (d0, d1) = positive_range(lines.iter().flat_map(|l| {
+        let c = l.curve;
+        c.dev.iter().chain(&c.low).chain(&c.high).copied()
+    }));
     let (t0, t1, d0, d1) = if t0.is_finite() && d0.is_finite() {
         (t0 / 1.3, t1 * 1.3, d0 / 1.5, d1 * 1.5)
     } else {
         (0.1, 10.0, 0.1, 10.0)
     };
-    let mut chart = ChartBuilder::on(root)
-        .margin(12)
-        .x_label_area_size(36)
-        .y_label_area_size(72)
-        .build_cartesian_2d((t0..t1).log_scale(), (d0..d1).log_scale())
-        .map_err(plot_error)?;
-    chart
-        .configure_mesh()
-        .x_desc("τ (s)")
-        .y_desc(format!("Allan deviation ({unit})"))
-        .label_style((FONT, 13))
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()
-        .map_err(plot_error)?;
+    let y_title = format!("Allan deviation ({unit})");
+    let frame = Frame {
+        x_title: "τ (s)",
+        y_title: &y_title,
+        y_label_width: 72,
+        ticks: Ticks::Mesh,
+        legend: Some(SeriesLabelPosition::LowerLeft),
+    };
+    let mut chart = frame.open(root, (t0..t1).log_scale(), (d0..d1).log_scale())?;
     for (k, line) in lines.iter().enumerate() {
-        let color = PALETTE[k % PALETTE.len()];
-        let c = line.curve;
-        let points: Vec<(f64, f64)> = c
-            .tau
-            .iter()
-            .zip(&c.dev)
-            .filter(|(t, d)| positive(t) && positive(d))
-            .map(|(t, d)| (*t, *d))
-            .collect();
-        chart
-            .draw_series(LineSeries::new(points.clone(), color.stroke_width(2)))
-            .map_err(plot_error)?
-            .label(line.name)
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
-            });
-        chart
-            .draw_series(points.iter().map(|p| Circle::new(*p, 2, color.filled())))
-            .map_err(plot_error)?;
-        if c.low.len() == c.tau.len() {
-            chart
-                .draw_series(
-                    (0..c.tau.len())
-                        .filter(|&i| positive(&c.low[i]) && positive(&c.high[i]))
-                        .map(|i| {
-                            ErrorBar::new_vertical(
-                                c.tau[i],
-                                c.low[i],
-                                c.dev[i],
-                                c.high[i],
-                                color.stroke_width(1),
-                                6,
-                            )
-                        }),
-                )
-                .map_err(plot_error)?;
-        }
-        if let Some(fitted) = line.fitted {
-            let dashed: Vec<(f64, f64)> = c
-                .tau
-                .iter()
-                .zip(fitted)
-                .filter(|(t, d)| positive(t) && positive(d))
-                .map(|(t, d)| (*t, *d))
-                .collect();
-            chart
-                .draw_series(DashedLineSeries::new(
-                    dashed,
-                    6,
-                    4,
-                    color.mix(0.8).stroke_width(1),
-                ))
-                .map_err(plot_error)?;
-        }
+        draw_allan_line(&mut chart, line, PALETTE[k % PALETTE.len()])?;
     }
-    draw_legend(&mut chart, SeriesLabelPosition::LowerLeft)?;
-    root.present().map_err(plot_error)
+    frame.close(root, &mut chart)
+}
+
+/// One Allan curve: the deviation as a line with dots, its interval as error bars (when the
+/// curve has one), the fitted model as a dashed line (when given).
+fn draw_allan_line<'a, DB: DrawingBackend + 'a>(
+    chart: &mut LogChart<'a, DB>,
+    line: &AllanLine,
+    color: RGBColor,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let c = line.curve;
+    let points = positive_points(&c.tau, &c.dev);
+    let series = chart
+        .draw_series(LineSeries::new(points.clone(), color.stroke_width(2)))
+        .map_err(plot_error)?;
+    legend_entry(series, line.name, color);
+    chart
+        .draw_series(points.iter().map(|p| Circle::new(*p, 2, color.filled())))
+        .map_err(plot_error)?;
+    if c.low.len() == c.tau.len() {
+        chart
+            .draw_series(
+                (0..c.tau.len())
+                    .filter(|&i| positive(&c.low[i]) && positive(&c.high[i]))
+                    .map(|i| {
+                        ErrorBar::new_vertical(
+                            c.tau[i],
+                            c.low[i],
+                            c.dev[i],
+                            c.high[i],
+                            color.stroke_width(1),
+                            6,
+                        )
+                    }),
+            )
+            .map_err(plot_error)?;
+    }
+    if let Some(fitted) = line.fitted {
+        let dashed = positive_points(&c.tau, fitted);
+        chart
+            .draw_series(DashedLineSeries::new(
+                dashed,
+                6,
+                4,
+                color.mix(0.8).stroke_width(1),
+            ))
+            .map_err(plot_error)?;
+    }
+    Ok(())
 }
 
 /// The criterion over the (p, q) grid as a heat map (lighter: lower), the chosen cell outlined.
+///
+/// `criterion` (the criterion's name) is not drawn: the chart carries no title.
 ///
 /// # Errors
 /// What the backend reports.
@@ -340,69 +335,31 @@ pub fn draw_grid<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    root.fill(&WHITE).map_err(plot_error)?;
     let rows = values.len().max(1);
     let cols = values.first().map_or(1, Vec::len).max(1);
-    let finite: Vec<f64> = values
+    let (lo, hi) = values
         .iter()
         .flatten()
         .flatten()
-        .copied()
         .filter(|v| v.is_finite())
-        .collect();
-    let (lo, hi) = finite
-        .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
             (a.min(*v), b.max(*v))
         });
-    let mut chart = ChartBuilder::on(root)
-        .margin(12)
-        .x_label_area_size(36)
-        .y_label_area_size(40)
-        .build_cartesian_2d(-0.5..cols as f64 - 0.5, -0.5..rows as f64 - 0.5)
-        .map_err(plot_error)?;
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .x_labels(cols)
-        .y_labels(rows)
-        .x_label_formatter(&|v| format!("{:.0}", v))
-        .y_label_formatter(&|v| format!("{:.0}", v))
-        .x_desc("q (MA order)")
-        .y_desc("p (AR order)")
-        .label_style((FONT, 13))
-        .draw()
-        .map_err(plot_error)?;
+    let frame = Frame {
+        x_title: "q (MA order)",
+        y_title: "p (AR order)",
+        y_label_width: 40,
+        ticks: Ticks::Cells {
+            columns: cols,
+            rows,
+        },
+        legend: None,
+    };
+    let x_range = -0.5..cols as f64 - 0.5;
+    let mut chart = frame.open(root, x_range, -0.5..rows as f64 - 0.5)?;
     for (p, row) in values.iter().enumerate() {
         for (q, v) in row.iter().enumerate() {
-            let (x, y) = (q as f64, p as f64);
-            let fill = match v {
-                Some(v) if hi > lo => {
-                    // Blue (high) to light yellow (low): the best cells stand out.
-                    let t = ((v - lo) / (hi - lo)).clamp(0.0, 1.0).sqrt();
-                    let mix = |a: u8, b: u8| (a as f64 + (b as f64 - a as f64) * t) as u8;
-                    RGBColor(mix(255, 0), mix(247, 114), mix(188, 178))
-                }
-                Some(_) => RGBColor(255, 247, 188),
-                None => RGBColor(220, 220, 220),
-            };
-            chart
-                .draw_series(std::iter::once(Rectangle::new(
-                    [(x - 0.5, y - 0.5), (x + 0.5, y + 0.5)],
-                    fill.filled(),
-                )))
-                .map_err(plot_error)?;
-            let text = v.map_or("failed".to_string(), |v| format!("{v:.1}"));
-            let dark = matches!(fill, RGBColor(r, _, _) if r < 110);
-            let style = TextStyle::from((FONT, 12).into_font())
-                .color(if dark { &WHITE } else { &BLACK })
-                .pos(plotters::style::text_anchor::Pos::new(
-                    plotters::style::text_anchor::HPos::Center,
-                    plotters::style::text_anchor::VPos::Center,
-                ));
-            chart
-                .draw_series(std::iter::once(Text::new(text, (x, y), style)))
-                .map_err(plot_error)?;
+            draw_cell(&mut chart, (p, q), *v, (lo, hi))?;
         }
     }
     let (cp, cq) = (chosen.0 as f64, chosen.1 as f64);
@@ -413,7 +370,46 @@ where
         )))
         .map_err(plot_error)?;
     let _ = criterion;
-    root.present().map_err(plot_error)
+    frame.close(root, &mut chart)
+}
+
+/// Cell (p, q) of the grid: coloured by its value within `lo..hi` (grey where the fit failed),
+/// its value (or "failed") written in it.
+fn draw_cell<DB: DrawingBackend>(
+    chart: &mut LinearChart<'_, DB>,
+    (p, q): (usize, usize),
+    v: Option<f64>,
+    (lo, hi): (f64, f64),
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let (x, y) = (q as f64, p as f64);
+    let fill = match v {
+        Some(v) if hi > lo => {
+            // Blue (high) to light yellow (low): the best cells stand out.
+            let t = ((v - lo) / (hi - lo)).clamp(0.0, 1.0).sqrt();
+            let mix = |a: u8, b: u8| (a as f64 + (b as f64 - a as f64) * t) as u8;
+            RGBColor(mix(255, 0), mix(247, 114), mix(188, 178))
+        }
+        Some(_) => RGBColor(255, 247, 188),
+        None => RGBColor(220, 220, 220),
+    };
+    chart
+        .draw_series(std::iter::once(Rectangle::new(
+            [(x - 0.5, y - 0.5), (x + 0.5, y + 0.5)],
+            fill.filled(),
+        )))
+        .map_err(plot_error)?;
+    let text = v.map_or("failed".to_string(), |v| format!("{v:.1}"));
+    let dark = matches!(fill, RGBColor(r, _, _) if r < 110);
+    let style = TextStyle::from((FONT, 12).into_font())
+        .color(if dark { &WHITE } else { &BLACK })
+        .pos(Pos::new(HPos::Center, VPos::Center));
+    chart
+        .draw_series(std::iter::once(Text::new(text, (x, y), style)))
+        .map_err(plot_error)?;
+    Ok(())
 }
 
 /// Runs `draw` on an SVG of `width × height` and returns the SVG text.
