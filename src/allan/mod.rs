@@ -212,7 +212,50 @@ pub struct AllanCurve {
 /// [`Error::InvalidInput`] for fewer than 3 samples or a non-finite one; [`Error::InvalidOption`]
 /// for a rate that is not positive, a confidence outside (0, 1), or a grid that leaves no τ.
 pub fn allan_deviation(data: &[f64], options: &AllanOptions) -> Result<AllanCurve> {
-    const WHAT: &str = "allanDeviation(y)";
+    check_options(data, options)?;
+    let rate = options.rate;
+    let phase = phase_of(data, options.data_type, rate)?;
+    let factors = tau_grid(phase.len(), data.len(), rate, &options.taus)?;
+    let deviations = sweep(&phase, &factors, rate, options.kind);
+    let mut curve = AllanCurve {
+        kind: options.kind,
+        rate,
+        tau: Vec::new(),
+        dev: Vec::new(),
+        error: Vec::new(),
+        count: Vec::new(),
+        alpha: Vec::new(),
+        edf: Vec::new(),
+        low: Vec::new(),
+        high: Vec::new(),
+        confidence: options.confidence.unwrap_or(f64::NAN),
+    };
+    let ms = keep_defined(&mut curve, &factors, deviations);
+    if curve.tau.is_empty() {
+        return Err(Error::InvalidOption {
+            name: "taus".into(),
+            message: format!("no τ of the grid fits a record of {} samples", data.len()),
+        });
+    }
+    if let Some(confidence) = options.confidence {
+        uncertainty::fill_intervals(
+            &mut curve,
+            &ms,
+            data,
+            phase.len(),
+            options.data_type,
+            confidence,
+        );
+    }
+    Ok(curve)
+}
+
+/// The name [`allan_deviation`]'s input errors carry.
+const WHAT: &str = "allanDeviation(y)";
+
+/// At least 3 samples, a positive finite rate, a confidence in (0, 1) if any. (The samples'
+/// finiteness is checked with the phase, where it costs no extra pass.)
+fn check_options(data: &[f64], options: &AllanOptions) -> Result<()> {
     if data.len() < 3 {
         check_series(WHAT, data, 3)?;
     }
@@ -231,12 +274,16 @@ pub fn allan_deviation(data: &[f64], options: &AllanOptions) -> Result<AllanCurv
             });
         }
     }
-    let kind = options.kind;
-    // Phase data are used in place: the only copy is the phase of rate data.
-    let phase: Cow<[f64]> = match options.data_type {
+    Ok(())
+}
+
+/// The phase of `data`: phase data in place (checked), rate data integrated about their mean
+/// (the only copy), refused when a value is not finite or the sum overflows.
+fn phase_of(data: &[f64], data_type: DataType, rate: f64) -> Result<Cow<'_, [f64]>> {
+    match data_type {
         DataType::Phase => {
             check_series(WHAT, data, 3)?;
-            Cow::Borrowed(data)
+            Ok(Cow::Borrowed(data))
         }
         DataType::Rate => {
             // A finite sum means every value is finite: the scan for the bad one runs only then.
@@ -248,28 +295,20 @@ pub fn allan_deviation(data: &[f64], options: &AllanOptions) -> Result<AllanCurv
                     message: "the values are too large to sum (beyond 1e300)".into(),
                 });
             }
-            Cow::Owned(rate_to_phase(data, rate, centre))
+            Ok(Cow::Owned(rate_to_phase(data, rate, centre)))
         }
-    };
-    let mut curve = AllanCurve {
-        kind,
-        rate,
-        tau: Vec::new(),
-        dev: Vec::new(),
-        error: Vec::new(),
-        count: Vec::new(),
-        alpha: Vec::new(),
-        edf: Vec::new(),
-        low: Vec::new(),
-        high: Vec::new(),
-        confidence: options.confidence.unwrap_or(f64::NAN),
-    };
-    let mut ms = Vec::new();
-    let factors = averaging_factors(phase.len(), rate, &options.taus);
+    }
+}
+
+/// The averaging factors of `taus` for `phase_len` phase points ([`averaging_factors`]),
+/// refused when their passes over the record would exceed [`MAX_DIFFERENCES`] (`samples`, the
+/// record's length, is named in the refusal).
+fn tau_grid(phase_len: usize, samples: usize, rate: f64, taus: &Taus) -> Result<Vec<usize>> {
+    let factors = averaging_factors(phase_len, rate, taus);
     // Every τ costs a pass over the record: `all` is quadratic.
     let work: f64 = factors
         .iter()
-        .map(|&m| phase.len().saturating_sub(2 * m) as f64)
+        .map(|&m| phase_len.saturating_sub(2 * m) as f64)
         .sum();
     if work > MAX_DIFFERENCES {
         return Err(Error::InvalidOption {
@@ -278,57 +317,56 @@ pub fn allan_deviation(data: &[f64], options: &AllanOptions) -> Result<AllanCurv
                 "{} τ on {} samples would take {work:.1e} differences (about {:.0} s); \
                  the limit is {MAX_DIFFERENCES:.0e}: use 'octave', 'decade' or fewer τ",
                 factors.len(),
-                data.len(),
+                samples,
                 work * 0.5e-9
             ),
         });
     }
-    let deviations: Vec<(f64, usize)> = match kind {
+    Ok(factors)
+}
+
+/// The deviation of `kind` and its number of differences at each averaging factor.
+fn sweep(phase: &[f64], factors: &[usize], rate: f64, kind: Kind) -> Vec<(f64, usize)> {
+    match kind {
         // The overlapping kinds, the common and costly ones: every τ in one sweep.
-        Kind::Oadev => overlapping_deviations(&phase, &factors, rate, [1.0, -2.0, 1.0]),
-        Kind::Ohdev => overlapping_deviations(&phase, &factors, rate, [-1.0, 3.0, -3.0, 1.0]),
+        Kind::Oadev => overlapping_deviations(phase, factors, rate, [1.0, -2.0, 1.0]),
+        Kind::Ohdev => overlapping_deviations(phase, factors, rate, [-1.0, 3.0, -3.0, 1.0]),
         _ => factors
             .iter()
             .map(|&m| {
                 let tau = m as f64 / rate;
                 match kind {
-                    Kind::Adev => strided_deviation(&phase, m, 2, tau),
-                    Kind::Hdev => strided_deviation(&phase, m, 3, tau),
-                    Kind::Mdev => modified(&phase, m, tau),
+                    Kind::Adev => strided_deviation(phase, m, 2, tau),
+                    Kind::Hdev => strided_deviation(phase, m, 3, tau),
+                    Kind::Mdev => modified(phase, m, tau),
                     _ => {
-                        let (mdev, n) = modified(&phase, m, tau);
+                        let (mdev, n) = modified(phase, m, tau);
                         (tau * mdev / 3f64.sqrt(), n)
                     }
                 }
             })
             .collect(),
-    };
+    }
+}
+
+/// Appends to `curve` the τ with more than one difference (τ, deviation, `deverr`, count);
+/// returns their averaging factors.
+fn keep_defined(
+    curve: &mut AllanCurve,
+    factors: &[usize],
+    deviations: Vec<(f64, usize)>,
+) -> Vec<usize> {
+    let mut ms = Vec::new();
     for (&m, (dev, n)) in factors.iter().zip(deviations) {
         if n > 1 {
             ms.push(m);
-            curve.tau.push(m as f64 / rate);
+            curve.tau.push(m as f64 / curve.rate);
             curve.dev.push(dev);
             curve.error.push(dev / (n as f64).sqrt());
             curve.count.push(n);
         }
     }
-    if curve.tau.is_empty() {
-        return Err(Error::InvalidOption {
-            name: "taus".into(),
-            message: format!("no τ of the grid fits a record of {} samples", data.len()),
-        });
-    }
-    if let Some(confidence) = options.confidence {
-        uncertainty::fill_intervals(
-            &mut curve,
-            &ms,
-            data,
-            phase.len(),
-            options.data_type,
-            confidence,
-        );
-    }
-    Ok(curve)
+    ms
 }
 
 /// The most differences one call computes. `all` costs about n²/4 of them, about 0.5 ns each
