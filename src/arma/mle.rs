@@ -230,49 +230,9 @@ fn bfgs(f: &dyn Fn(&[f64]) -> f64, start: Vec<f64>) -> Search {
     let mut g = gradient(f, &u, value, 0.0);
     let mut h = inverse_hessian(f, &u, value).unwrap_or_else(|| DMatrix::identity(k, k));
     for _ in 0..MAX_ITERATIONS {
-        let g_norm = g.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let mut d: Vec<f64> = (0..k)
-            .map(|i| -(0..k).map(|j| h[(i, j)] * g[j]).sum::<f64>())
-            .collect();
-        let mut slope: f64 = d.iter().zip(&g).map(|(a, b)| a * b).sum();
-        if slope >= 0.0 {
-            h = DMatrix::identity(k, k);
-            d = g.iter().map(|v| -v).collect();
-            slope = -g.iter().map(|v| v * v).sum::<f64>();
-        }
-        let mut step = 1.0;
-        let mut trial: Vec<f64>;
-        let mut trial_value;
-        let mut accepted = false;
-        loop {
-            trial = u.iter().zip(&d).map(|(a, b)| a + step * b).collect();
-            trial_value = f(&trial);
-            if trial_value <= value + 1e-4 * step * slope {
-                accepted = true;
-                break;
-            }
-            step *= 0.5;
-            if step < 1e-12 {
-                break;
-            }
-        }
-        // A full step that still fell about as fast as the slope promised was too short (the
-        // inverse Hessian is stale, e.g. after a step with no curvature): go on doubling while
-        // the value keeps falling (at most 2^20 times the step).
-        let mut doublings = 0;
-        while accepted && step >= 1.0 && doublings < 20 && value - trial_value > -0.9 * step * slope
-        {
-            doublings += 1;
-            let further: Vec<f64> = u.iter().zip(&d).map(|(a, b)| a + 2.0 * step * b).collect();
-            let further_value = f(&further);
-            if further_value.is_nan() || further_value >= trial_value {
-                break;
-            }
-            step *= 2.0;
-            trial = further;
-            trial_value = further_value;
-        }
-        if !accepted {
+        let g_norm = max_norm(&g);
+        let (d, slope) = descent_direction(&mut h, &g);
+        let Some((trial, trial_value)) = line_search(f, &u, value, &d, slope) else {
             // No descent along the direction: at the optimum to rounding, if the gradient is small.
             return Search {
                 u,
@@ -280,25 +240,14 @@ fn bfgs(f: &dyn Fn(&[f64]) -> f64, start: Vec<f64>) -> Search {
                 message: (g_norm >= 1e-4)
                     .then(|| format!("the line search failed with gradient {g_norm:.2e}")),
             };
-        }
+        };
         let new_g = gradient(f, &trial, trial_value, g_norm);
-        let s: Vec<f64> = trial.iter().zip(&u).map(|(a, b)| a - b).collect();
-        let y: Vec<f64> = new_g.iter().zip(&g).map(|(a, b)| a - b).collect();
-        let sy: f64 = s.iter().zip(&y).map(|(a, b)| a * b).sum();
-        if sy > 1e-16 {
-            // H ← (I - ρ s yᵀ) H (I - ρ y sᵀ) + ρ s sᵀ.
-            let rho = 1.0 / sy;
-            let sv = DMatrix::from_column_slice(k, 1, &s);
-            let yv = DMatrix::from_column_slice(k, 1, &y);
-            let left = DMatrix::identity(k, k) - &sv * yv.transpose() * rho;
-            h = &left * &h * left.transpose() + &sv * sv.transpose() * rho;
-        }
+        update_inverse_hessian(&mut h, &trial, &u, &new_g, &g);
         let change = (value - trial_value).abs();
         u = trial;
         value = trial_value;
         g = new_g;
-        let g_norm = g.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        if change <= OBJECTIVE_TOL * value.abs().max(1.0) && g_norm < GRADIENT_TOL {
+        if change <= OBJECTIVE_TOL * value.abs().max(1.0) && max_norm(&g) < GRADIENT_TOL {
             return Search {
                 u,
                 converged: true,
@@ -306,13 +255,101 @@ fn bfgs(f: &dyn Fn(&[f64]) -> f64, start: Vec<f64>) -> Search {
             };
         }
     }
-    let g_norm = g.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let g_norm = max_norm(&g);
     Search {
         u,
         converged: g_norm < 1e-5,
         message: (g_norm >= 1e-5).then(|| {
             format!("no convergence in {MAX_ITERATIONS} iterations (gradient {g_norm:.2e})")
         }),
+    }
+}
+
+/// `max |g_i|`.
+fn max_norm(g: &[f64]) -> f64 {
+    g.iter().fold(0.0f64, |m, v| m.max(v.abs()))
+}
+
+/// The quasi-Newton direction `d = -H g` and the slope `dᵀg` along it; when that is not a
+/// descent (slope ≥ 0), `h` is reset to the identity and the direction is steepest descent.
+fn descent_direction(h: &mut DMatrix<f64>, g: &[f64]) -> (Vec<f64>, f64) {
+    let k = g.len();
+    let d: Vec<f64> = (0..k)
+        .map(|i| -(0..k).map(|j| h[(i, j)] * g[j]).sum::<f64>())
+        .collect();
+    let slope: f64 = d.iter().zip(g).map(|(a, b)| a * b).sum();
+    if slope >= 0.0 {
+        *h = DMatrix::identity(k, k);
+        return (
+            g.iter().map(|v| -v).collect(),
+            -g.iter().map(|v| v * v).sum::<f64>(),
+        );
+    }
+    (d, slope)
+}
+
+/// The point along `d` from `u` (where `f` is `value`, and falls at `slope`) that the line
+/// search accepts, with its value: the first of the steps 1, 1/2, 1/4, … (down to 1e-12) with
+/// Armijo's sufficient decrease, then a full step extended by doubling while it pays.
+/// `None` when no step decreases `f` enough.
+fn line_search(
+    f: &dyn Fn(&[f64]) -> f64,
+    u: &[f64],
+    value: f64,
+    d: &[f64],
+    slope: f64,
+) -> Option<(Vec<f64>, f64)> {
+    let mut step = 1.0;
+    let (mut trial, mut trial_value) = loop {
+        let trial: Vec<f64> = u.iter().zip(d).map(|(a, b)| a + step * b).collect();
+        let trial_value = f(&trial);
+        if trial_value <= value + 1e-4 * step * slope {
+            break (trial, trial_value);
+        }
+        step *= 0.5;
+        if step < 1e-12 {
+            return None;
+        }
+    };
+    // A full step that still fell about as fast as the slope promised was too short (the
+    // inverse Hessian is stale, e.g. after a step with no curvature): go on doubling while
+    // the value keeps falling (at most 2^20 times the step).
+    let mut doublings = 0;
+    while step >= 1.0 && doublings < 20 && value - trial_value > -0.9 * step * slope {
+        doublings += 1;
+        let further: Vec<f64> = u.iter().zip(d).map(|(a, b)| a + 2.0 * step * b).collect();
+        let further_value = f(&further);
+        if further_value.is_nan() || further_value >= trial_value {
+            break;
+        }
+        step *= 2.0;
+        trial = further;
+        trial_value = further_value;
+    }
+    Some((trial, trial_value))
+}
+
+/// The BFGS update of the inverse Hessian `h` for the step from `u` to `trial`, where the
+/// gradient went from `g` to `new_g`: `H ← (I - ρ s yᵀ) H (I - ρ y sᵀ) + ρ s sᵀ`, `s` the step,
+/// `y` the change of gradient, `ρ = 1/(sᵀy)`; skipped unless `sᵀy > 1e-16` (the curvature
+/// condition, which keeps `h` positive definite).
+fn update_inverse_hessian(
+    h: &mut DMatrix<f64>,
+    trial: &[f64],
+    u: &[f64],
+    new_g: &[f64],
+    g: &[f64],
+) {
+    let k = u.len();
+    let s: Vec<f64> = trial.iter().zip(u).map(|(a, b)| a - b).collect();
+    let y: Vec<f64> = new_g.iter().zip(g).map(|(a, b)| a - b).collect();
+    let sy: f64 = s.iter().zip(&y).map(|(a, b)| a * b).sum();
+    if sy > 1e-16 {
+        let rho = 1.0 / sy;
+        let sv = DMatrix::from_column_slice(k, 1, &s);
+        let yv = DMatrix::from_column_slice(k, 1, &y);
+        let left = DMatrix::identity(k, k) - &sv * yv.transpose() * rho;
+        *h = &left * &*h * left.transpose() + &sv * sv.transpose() * rho;
     }
 }
 
