@@ -20,6 +20,23 @@ fn nbs14_1000() -> Vec<f64> {
         .collect()
 }
 
+/// `got` and `want` side by side, once their lengths are seen to agree (a τ dropped or added
+/// fails here rather than shortening the comparison, as a bare `zip` would).
+fn paired<'a>(
+    what: &str,
+    got: &'a [f64],
+    want: &'a [f64],
+) -> impl Iterator<Item = (f64, f64)> + 'a {
+    assert_eq!(
+        got.len(),
+        want.len(),
+        "{what}: {} values, {} expected",
+        got.len(),
+        want.len()
+    );
+    got.iter().copied().zip(want.iter().copied())
+}
+
 fn check(data: &[f64], kind: Kind, taus: &[f64], want: &[f64]) {
     let options = AllanOptions {
         kind,
@@ -27,8 +44,9 @@ fn check(data: &[f64], kind: Kind, taus: &[f64], want: &[f64]) {
         ..AllanOptions::new(1.0)
     };
     let curve = allan_deviation(data, &options).unwrap();
+    assert_eq!(want.len(), taus.len(), "{kind:?}: the reference's length");
     assert_eq!(curve.tau, taus, "{kind:?}");
-    for ((tau, got), want) in curve.tau.iter().zip(&curve.dev).zip(want) {
+    for (tau, (got, want)) in curve.tau.iter().zip(paired("dev", &curve.dev, want)) {
         let e = (got - want).abs() / want;
         println!("{kind:?} τ = {tau}: {got:.7e} (SP 1065: {want:.7e}, {e:.1e})");
         assert!(e < 1e-6, "{kind:?} τ={tau}: {got} vs {want}");
@@ -113,7 +131,8 @@ fn allantools_on_stored_series() {
                     ..options.clone()
                 };
                 let from_phase = allan_deviation(&phase, &phase_options).unwrap();
-                for (a, b) in got.dev.iter().zip(&from_phase.dev) {
+                assert_eq!(got.tau, from_phase.tau, "{name} {kind} {grid} phase");
+                for (a, b) in paired("dev from phase", &got.dev, &from_phase.dev) {
                     assert!(
                         (a - b).abs() <= 1e-9 * a,
                         "{name} {kind} {grid} phase: {a} vs {b}"
@@ -122,7 +141,7 @@ fn allantools_on_stored_series() {
                 if want.get("edf").is_some() {
                     for (field, ours) in [("edf", &got.edf), ("low", &got.low), ("high", &got.high)]
                     {
-                        for (a, b) in ours.iter().zip(common::floats(&want[field])) {
+                        for (a, b) in paired(field, ours, &common::floats(&want[field])) {
                             if a.is_nan() && b.is_nan() {
                                 continue; // Greenhall's algorithm refuses, in both
                             }
@@ -156,7 +175,7 @@ fn allantools_on_stored_series() {
                     "{name} {kind} {grid}"
                 );
                 for (field, ours) in [("tau", &got.tau), ("dev", &got.dev), ("error", &got.error)] {
-                    for (a, b) in ours.iter().zip(common::floats(&want[field])) {
+                    for (a, b) in paired(field, ours, &common::floats(&want[field])) {
                         let e = (a - b).abs() / b.abs();
                         worst = worst.max(e);
                         assert!(
