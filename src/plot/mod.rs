@@ -41,7 +41,8 @@ fn plot_error<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) ->
 /// with their sample indices.
 pub fn decimate(x: &[f64], columns: usize) -> (Vec<f64>, Vec<f64>) {
     let columns = columns.max(1);
-    if x.len() <= 2 * columns {
+    // In u128: 2·columns wraps a 32-bit usize from 2^31 columns (the binding takes a u32).
+    if x.len() as u128 <= 2 * columns as u128 {
         return ((0..x.len()).map(|i| i as f64).collect(), x.to_vec());
     }
     let (mut index, mut value) = (Vec::new(), Vec::new());

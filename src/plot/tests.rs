@@ -349,6 +349,8 @@ fn decimation_keeps_every_excursion() {
     assert!(value.contains(&50.0) && value.contains(&-60.0));
     assert!(index.windows(2).all(|w| w[0] <= w[1]));
     assert_eq!(decimate(&x[..50], 100).1.len(), 50);
+    // 2·columns would overflow a usize: every sample is kept, none lost to a wrapped bound.
+    assert_eq!(decimate(&x[..50], usize::MAX), decimate(&x[..50], 100));
 }
 
 /// 1e7 samples on 900 columns: `c · len` passes 2^32 from column 430 on, where a 32-bit
