@@ -119,7 +119,7 @@ pub fn grid_svg(
     options: &ChartOptions,
 ) -> Result<String> {
     let (width, height) = options.size(360, 260);
-    svg(width, height, |root| draw_grid(root, values, chosen, ""))
+    svg(width, height, |root| draw_grid(root, values, chosen))
 }
 
 /// A long series cut to `columns` runs, each drawn by its minimum and maximum (in their order):
