@@ -5,7 +5,9 @@
 mod common;
 
 use gyrokit::arma::{simulate::simulate_arma, ArmaModel};
-use gyrokit::kalman::{self, filter, paper_measurement_noise, Method};
+use gyrokit::kalman::{
+    self, filter, paper_measurement_noise, FilterOptions, Guard, MeasurementNoise, Method, Path,
+};
 use gyrokit::random::Rng;
 use gyrokit::series::describe;
 
@@ -43,43 +45,58 @@ fn max_relative(a: &[f64], b: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// A stationary, invertible ARMA(p, q) with distinct, non-trivial coefficients for each order.
+fn model_of(p: usize, q: usize) -> ArmaModel {
+    let ar_all = [0.5, -0.3, 0.2, -0.1];
+    let ma_all = [-0.6, 0.3, -0.2];
+    ArmaModel {
+        ar: ar_all[..p].to_vec(),
+        ma: ma_all[..q].to_vec(),
+        sigma2: 1.3,
+    }
+}
+
 #[test]
-fn colored_equals_exact_for_ma1_noise() {
-    let models = [
-        ("paper ARMA(3,1)", paper()),
-        (
-            "ARMA(1,1)",
-            ArmaModel {
-                ar: vec![0.7],
-                ma: vec![0.4],
-                sigma2: 1.0,
-            },
-        ),
-        (
-            "ARMA(2,1)",
-            ArmaModel {
-                ar: vec![0.5, -0.3],
-                ma: vec![-0.6],
-                sigma2: 2.0,
-            },
-        ),
-    ];
-    for (name, model) in &models {
-        for r in [0.1, 1.0, 10.0] {
-            let (_, z) = measured(model, 5000, r, 3);
-            let colored = filter(&z, model, Method::Colored, r).unwrap();
-            let exact = filter(&z, model, Method::Exact, r).unwrap();
-            let e = max_relative(&colored.estimate, &exact.estimate);
-            let v = max_relative(&colored.variance, &exact.variance);
-            let s = max_relative(&colored.innovation_variance, &exact.innovation_variance);
-            println!(
-                "{name}, R = {r}: estimate {e:.1e}, variance {v:.1e}, innovation variance {s:.1e}"
-            );
-            assert!(
-                e < 1e-9 && v < 1e-9 && s < 1e-9,
-                "{name} R={r}: {e:e} {v:e} {s:e}"
-            );
+fn colored_equals_exact_for_every_order() {
+    // p = 0…4, q = 0…3 (the MA(q) generalisation), plus the paper's ARMA(3,1), at two noise
+    // levels; both paths.
+    let mut cases: Vec<(String, ArmaModel)> = Vec::new();
+    for p in 0..=4 {
+        for q in 0..=3 {
+            cases.push((format!("ARMA({p},{q})"), model_of(p, q)));
         }
+    }
+    cases.push(("paper ARMA(3,1)".into(), paper()));
+    let mut worst: f64 = 0.0;
+    for (name, model) in &cases {
+        for r in [0.1, 10.0] {
+            let (_, z) = measured(model, 3000, r, 3);
+            let exact = filter(&z, model, Method::Exact, r).unwrap();
+            for path in [Path::Fast, Path::Dense] {
+                let colored =
+                    kalman::filter_with(&z, model, Method::Colored, &given(r, path)).unwrap();
+                let e = max_relative(&colored.estimate, &exact.estimate);
+                let v = max_relative(&colored.variance, &exact.variance);
+                let s = max_relative(&colored.innovation_variance, &exact.innovation_variance);
+                let i = max_relative(&colored.innovations, &exact.innovations);
+                let m = e.max(v).max(s).max(i);
+                worst = worst.max(m);
+                if path == Path::Fast {
+                    println!("{name}, R = {r}: max relative |colored - exact| {m:.1e}");
+                }
+                assert!(m < 1e-9, "{name} R={r} {path:?}: {e:e} {v:e} {s:e} {i:e}");
+            }
+        }
+    }
+    println!("colored against exact, worst over all orders: {worst:.1e}");
+}
+
+/// Options with R given and the path chosen.
+fn given(r: f64, path: Path) -> FilterOptions {
+    FilterOptions {
+        r: MeasurementNoise::Given(r),
+        path,
+        ..FilterOptions::default()
     }
 }
 
@@ -112,8 +129,7 @@ fn bad_inputs_are_refused() {
         sigma2: 1.0,
     };
     let z = [0.1, 0.2, 0.3];
-    let e = filter(&z, &ma2, Method::Colored, 1.0).unwrap_err();
-    assert!(e.to_string().contains("MA(1)"), "{e}");
+    assert!(filter(&z, &ma2, Method::Colored, 1.0).is_ok());
     assert!(filter(&z, &ma2, Method::Exact, 1.0).is_ok());
     assert!(filter(&z, &ma2, Method::Exact, 0.0)
         .unwrap_err()
@@ -209,18 +225,27 @@ fn adaptive_q_stays_psd_where_the_plain_update_would_not() {
     assert!(out.estimate.iter().all(|v| v.is_finite()));
     assert!(out.variance.iter().all(|&v| v >= -1e-9 && v.is_finite()));
     assert!(filter(&z, &model, Method::Adaptive { rho: -1.0 }, 25.0).is_err());
-    // Told eq. (27)'s R on a record whose true noise is 25, with ρ = 0.1, it diverges (the
-    // innovations feed Q̂, Q̂ feeds M̂, M̂ feeds the prediction), and says so.
+    // Told eq. (27)'s R on a record whose true noise is 25, with ρ = 0.1, the paper's rules
+    // diverge (the innovations feed Q̂, Q̂ feeds M̂, M̂ feeds the prediction), and say so in one
+    // line that names the setting that makes it run; the guarded default runs.
     let (_, noisy) = measured(&model, 4000, 25.0, 5);
     let r = paper_measurement_noise(&noisy, 0.1);
-    let Err(e) = filter(&noisy, &model, Method::Adaptive { rho: 0.1 }, r) else {
-        panic!("expected the adaptive filter to diverge");
+    let paper_rules = FilterOptions {
+        r: MeasurementNoise::Given(r),
+        guard: Guard::Paper,
+        ..FilterOptions::default()
+    };
+    let Err(e) = kalman::filter_with(&noisy, &model, Method::Adaptive { rho: 0.1 }, &paper_rules)
+    else {
+        panic!("expected the paper's adaptive filter to diverge");
     };
     let e = e.to_string();
     assert!(
-        e.contains("diverged at step") && e.contains("eq. (27)"),
+        e.contains("diverged at step") && e.contains("guard 'floor'") && !e.contains('\n'),
         "{e}"
     );
+    let guarded = filter(&noisy, &model, Method::Adaptive { rho: 0.1 }, r).unwrap();
+    assert!(guarded.estimate.iter().all(|v| v.is_finite()));
 }
 
 #[test]
@@ -262,56 +287,64 @@ fn exact_filter_reaches_the_riccati_bound() {
 
 #[test]
 fn the_fixed_size_path_equals_the_dense_oracle() {
-    // Several models and dimensions (companion p = 1…4, exact dimension up to 4), both noise
-    // levels, every method; the fast path freezes the covariance once it repeats, the oracle
-    // never does, and the adaptive one repairs PSD by Cholesky first.
-    let models = [
-        paper(),
-        ArmaModel {
-            ar: vec![0.6],
-            ma: vec![0.3],
-            sigma2: 1.0,
-        },
-        ArmaModel {
-            ar: vec![0.5, -0.3],
-            ma: vec![],
-            sigma2: 2.0,
-        },
-        ArmaModel {
-            ar: vec![0.4, 0.2, -0.1, 0.05],
-            ma: vec![-0.5],
-            sigma2: 0.7,
-        },
-        ArmaModel {
-            ar: vec![0.3, 0.2],
-            ma: vec![0.4, 0.2, -0.3],
-            sigma2: 1.5,
-        },
-    ];
+    // Every order p = 0…4, q = 0…3 and the paper's model, two noise levels, every method (the
+    // adaptive one under both guards), on measurements z = x + v (the truth x plus the noise
+    // whose variance the filters are told). The fast path freezes the covariance once it
+    // repeats, the oracle never does, and the adaptive one repairs PSD by Cholesky first.
+    let mut models = vec![paper()];
+    for p in 0..=4 {
+        for q in 0..=3 {
+            models.push(model_of(p, q));
+        }
+    }
     let mut worst: f64 = 0.0;
+    let mut repairs = [0usize; 4];
     for (i, model) in models.iter().enumerate() {
         for r in [0.1, 3.0] {
-            let (z, _) = measured(model, 5000, r, 40 + i as u64);
-            let mut methods = vec![Method::Exact, Method::Classic];
-            if model.ma.len() <= 1 {
-                methods.extend([Method::Colored, Method::Adaptive { rho: 0.5 }]);
-            }
-            for method in methods {
-                let fast = filter(&z, model, method, r).unwrap();
-                let dense = kalman::filter_dense(&z, model, method, r).unwrap();
+            let (_, z) = measured(model, 4000, r, 40 + i as u64);
+            for (method, guard) in [
+                (Method::Exact, Guard::Floor),
+                (Method::Classic, Guard::Floor),
+                (Method::Colored, Guard::Floor),
+                (Method::Adaptive { rho: 0.5 }, Guard::Floor),
+                (Method::Adaptive { rho: 0.5 }, Guard::Paper),
+            ] {
+                let options = |path| FilterOptions {
+                    guard,
+                    ..given(r, path)
+                };
+                let fast = kalman::filter_with(&z, model, method, &options(Path::Fast));
+                let dense = kalman::filter_with(&z, model, method, &options(Path::Dense));
+                let (fast, dense) = match (fast, dense) {
+                    (Ok(f), Ok(d)) => (f, d),
+                    (Err(f), Err(d)) => {
+                        assert_eq!(f, d, "model {i} {method:?} {guard:?}: different refusals");
+                        continue;
+                    }
+                    (f, d) => panic!("model {i} {method:?} {guard:?}: {f:?} vs {d:?}"),
+                };
+                let counts =
+                    |o: &kalman::FilterOutput| (o.q_clipped, o.p_clipped, o.p_floored, o.s_floored);
                 assert_eq!(
-                    (fast.q_clipped, fast.p_clipped),
-                    (dense.q_clipped, dense.p_clipped),
-                    "model {i} {method:?}"
+                    counts(&fast),
+                    counts(&dense),
+                    "model {i} {method:?} {guard:?}"
                 );
+                if let (Some(q), Some(p), Some(f), Some(s)) = counts(&fast) {
+                    for (total, n) in repairs.iter_mut().zip([q, p, f, s]) {
+                        *total += n;
+                    }
+                }
                 for (a, b) in [
                     (&fast.estimate, &dense.estimate),
+                    (&fast.innovations, &dense.innovations),
                     (&fast.variance, &dense.variance),
                     (&fast.innovation_variance, &dense.innovation_variance),
                 ] {
+                    assert_eq!(a.len(), b.len());
                     let e = max_relative(a, b);
                     worst = worst.max(e);
-                    assert!(e < 1e-10, "model {i} {method:?} r={r}: {e:e}");
+                    assert!(e < 1e-10, "model {i} {method:?} {guard:?} r={r}: {e:e}");
                 }
                 if let (Some(a), Some(b)) = (fast.log_likelihood, dense.log_likelihood) {
                     assert!((a - b).abs() < 1e-9 * b.abs(), "model {i}: llf {a} vs {b}");
@@ -319,5 +352,149 @@ fn the_fixed_size_path_equals_the_dense_oracle() {
             }
         }
     }
-    println!("fixed-size path against the dense oracle: worst relative difference {worst:.1e}");
+    println!(
+        "fixed-size path against the dense oracle: worst relative difference {worst:.1e}; \
+         adaptive repairs exercised (Q̂ clipped, P clipped, P floored, S floored): {repairs:?}"
+    );
+    // The comparison must have exercised the adaptive filter's Q̂ clipping and both floors.
+    assert!(
+        repairs[0] > 0 && repairs[2] > 0 && repairs[3] > 0,
+        "{repairs:?}"
+    );
+}
+
+#[test]
+fn r_by_maximum_likelihood_matches_statsmodels_sarimax() {
+    // SARIMAX(order=(p,0,q), measurement_error=True): joint cases estimate φ, θ, σ², R; held
+    // cases fix φ, θ at the drawing model (fit_constrained) and estimate σ², R.
+    for name in [
+        "r_mle_ar1_joint",
+        "r_mle_ar2_joint",
+        "r_mle_arma21_joint",
+        "r_mle_arma11_held",
+        "r_mle_ma2_held",
+    ] {
+        let g = common::load("kalman", name);
+        let z = common::floats(&g["z"]);
+        let joint = g["joint"].as_bool().unwrap();
+        let drawn = ArmaModel {
+            ar: common::floats(&g["drawn"]["ar"]),
+            ma: common::floats(&g["drawn"]["ma"]),
+            sigma2: g["drawn"]["sigma2"].as_f64().unwrap(),
+        };
+        let want = &g["estimate"];
+        let fit = kalman::estimate_r(&z, &drawn, joint).unwrap();
+        assert!(fit.converged, "{name}: {:?}", fit.message);
+        let ll_want = g["logLikelihood"].as_f64().unwrap();
+        let ll_e = (fit.log_likelihood - ll_want).abs() / ll_want.abs();
+        let r_want = want["r"].as_f64().unwrap();
+        let r_e = (fit.r - r_want).abs() / r_want;
+        let s_want = want["sigma2"].as_f64().unwrap();
+        let s_e = (fit.model.sigma2 - s_want).abs() / s_want;
+        let coef_e = fit
+            .model
+            .ar
+            .iter()
+            .chain(&fit.model.ma)
+            .zip(
+                common::floats(&want["ar"])
+                    .iter()
+                    .chain(&common::floats(&want["ma"])),
+            )
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        println!(
+            "{name}: R {:.6} vs {r_want:.6} (rel {r_e:.1e}), σ² rel {s_e:.1e}, coefficients {coef_e:.1e}, logL rel {ll_e:.1e}",
+            fit.r
+        );
+        assert!(
+            ll_e < 1e-6,
+            "{name}: logL {} vs {ll_want}",
+            fit.log_likelihood
+        );
+        assert!(r_e < 1e-3, "{name}: R {} vs {r_want}", fit.r);
+        assert!(
+            s_e < 1e-3 && coef_e < 1e-3,
+            "{name}: σ² {s_e:e}, coefficients {coef_e:e}"
+        );
+        // The filter says which R it used and where it came from.
+        let out = kalman::filter_with(
+            &z,
+            &drawn,
+            Method::Exact,
+            &FilterOptions {
+                r: MeasurementNoise::Mle { joint },
+                ..FilterOptions::default()
+            },
+        )
+        .unwrap();
+        assert_eq!(out.r, fit.r);
+        assert_eq!(
+            out.r_source,
+            if joint {
+                kalman::RSource::MleJoint
+            } else {
+                kalman::RSource::Mle
+            }
+        );
+        assert!((out.log_likelihood.unwrap() - fit.log_likelihood).abs() < 1e-9 * ll_want.abs());
+    }
+}
+
+#[test]
+fn joint_r_is_refused_where_it_is_not_identified() {
+    // ARMA(p, q) plus white noise is an ARMA(p, max(p, q)): for p ≤ q, R is not identified.
+    let model = ArmaModel {
+        ar: vec![],
+        ma: vec![-0.5],
+        sigma2: 1.0,
+    };
+    let (_, z) = measured(&model, 500, 0.5, 9);
+    let e = kalman::estimate_r(&z, &model, true)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("not identified") && e.contains("joint = false"),
+        "{e}"
+    );
+    assert!(kalman::estimate_r(&z, &model, false).unwrap().converged);
+}
+
+#[test]
+fn the_paper_rules_diverge_where_the_guard_runs() {
+    // A simulated ARMA(1,1) near the first difference of white rate noise (θ ≈ -1), eq. (27)'s R
+    // and ρ = 0.5: the page's defaults. The paper's rules clip the predicted variance to zero,
+    // S = R, and the innovation feedback exceeds 1; the guarded filter completes.
+    let model = ArmaModel {
+        ar: vec![0.18],
+        ma: vec![-0.999],
+        sigma2: 0.118,
+    };
+    let (_, z) = measured(&model, 20_000, 0.002, 17);
+    let r = paper_measurement_noise(&z, 0.1);
+    let paper = kalman::filter_with(
+        &z,
+        &model,
+        Method::Adaptive { rho: 0.5 },
+        &FilterOptions {
+            r: MeasurementNoise::Given(r),
+            guard: Guard::Paper,
+            ..FilterOptions::default()
+        },
+    );
+    let guarded = filter(&z, &model, Method::Adaptive { rho: 0.5 }, r).unwrap();
+    println!(
+        "paper rules: {:?}; guarded: P floored {:?}, S floored {:?}, loop shrunk {:?}",
+        paper.as_ref().map(|_| "ran").map_err(|e| e.to_string()),
+        guarded.p_floored,
+        guarded.s_floored,
+        guarded.loop_shrunk
+    );
+    let e = paper.unwrap_err().to_string();
+    assert!(
+        e.contains("diverged at step") && e.contains("guard 'floor'"),
+        "{e}"
+    );
+    assert!(!e.contains('\n'), "one line: {e}");
+    assert!(guarded.estimate.iter().all(|v| v.is_finite()));
 }

@@ -102,7 +102,7 @@ pub fn fit_from(
 }
 
 /// `u ↦ (φ, θ)`: stationary and invertible by construction.
-fn constrain(u: &[f64], p: usize) -> (Vec<f64>, Vec<f64>) {
+pub(crate) fn constrain(u: &[f64], p: usize) -> (Vec<f64>, Vec<f64>) {
     let r: Vec<f64> = u.iter().map(|v| v / (1.0 + v * v).sqrt()).collect();
     let ar = partial_to_ar(&r[..p]);
     let ma = partial_to_ar(&r[p..]).iter().map(|t| -t).collect();
@@ -110,7 +110,7 @@ fn constrain(u: &[f64], p: usize) -> (Vec<f64>, Vec<f64>) {
 }
 
 /// The inverse of [`constrain`], with partial autocorrelations kept within ±0.999.
-fn unconstrain(ar: &[f64], ma: &[f64]) -> Option<Vec<f64>> {
+pub(crate) fn unconstrain(ar: &[f64], ma: &[f64]) -> Option<Vec<f64>> {
     let negated: Vec<f64> = ma.iter().map(|t| -t).collect();
     let mut r = ar_to_partial(ar)?;
     r.extend(ar_to_partial(&negated)?);
@@ -138,10 +138,14 @@ fn start_values(x: &[f64], spec: &ArmaSpec) -> Vec<f64> {
         .unwrap_or(zeros)
 }
 
-struct Search {
-    u: Vec<f64>,
-    converged: bool,
-    message: Option<String>,
+/// Where BFGS stopped.
+pub(crate) struct Search {
+    /// The point.
+    pub u: Vec<f64>,
+    /// Whether it converged.
+    pub converged: bool,
+    /// Why not.
+    pub message: Option<String>,
 }
 
 /// The gradient of `f` at `u` (where `f` is `value`): by forward differences (k evaluations)
@@ -209,7 +213,7 @@ fn central_hessian(f: &dyn Fn(&[f64]) -> f64, u: &[f64], value: f64, h: &[f64]) 
 }
 
 /// BFGS on the inverse Hessian with Armijo backtracking.
-fn bfgs(f: &dyn Fn(&[f64]) -> f64, start: Vec<f64>) -> Search {
+pub(crate) fn bfgs(f: &dyn Fn(&[f64]) -> f64, start: Vec<f64>) -> Search {
     let k = start.len();
     let mut u = start;
     if k == 0 {

@@ -1,92 +1,277 @@
 //! The fast path of the four filters: the same recursions as the dense
-//! forms of [`super`] (which stay as their oracle, compared in the tests), on nalgebra's
-//! fixed-size matrices (`SMatrix<f64, N, N>`, on the stack, no allocation per step) for the
-//! state dimensions of gyro models, N ≤ 6.
+//! forms of [`super`] and [`super::companion`] (which stay as their oracle, compared in the
+//! tests), on nalgebra's fixed-size matrices (`SMatrix<f64, N, N>`, on the stack, no
+//! allocation per step) for the state dimensions of gyro models, N ≤ 6. One dispatch on the
+//! dimension per filter family ([`companion`], [`exact`]); larger states take the dense forms.
 //!
 //! With fixed Q, M and R the covariance recursion does not depend on the data and converges to
-//! its steady state; once the predicted covariance repeats to rounding (no element moves by
-//! more than 4 ulp of the largest, `settled`), later steps would compute the same gain and
-//! covariance again, so they are kept and only the state is updated: from there on each step
-//! costs a few multiply-adds. (The dense oracle never freezes; they agree to 1e-13.)
+//! its steady state; once the predicted covariance and the cross-covariances `G^{(l)}` with the
+//! coming noise repeat to rounding (no element moves by more than 4 ulp of the largest,
+//! `settled`) for q + 1 steps in a row, later steps would compute the same gain and covariance
+//! again, so they are kept and only the state is updated: from there on each step costs a few
+//! multiply-adds. (The dense oracle never freezes; they agree to 1e-13.) The adaptive filter's
+//! Q̂ changes with the data, so it has no steady state and runs the full recursion throughout;
+//! its PSD repair first tries a Cholesky factorisation (which succeeds on nearly every step) and
+//! only when that fails takes the eigen-decomposition of the dense form.
 
-use nalgebra::{RowSVector, SMatrix, SVector};
+use std::collections::VecDeque;
 
-use super::FilterOutput;
+use nalgebra::{DMatrix, DVector, RowSVector, SMatrix, SVector};
+
+use super::companion::{self, alpha, Repairs, System};
+use super::{diverged, Divergence, FilterOutput, Guard};
+use crate::error::Result;
 
 /// The largest state dimension with a fixed-size path.
 pub const MAX_DIM: usize = 6;
 
-/// The companion-form filter (classic: `m = 0`; coloured: `m = σ²θ₁ e₁e₁ᵀ`) for `N = p`.
-/// Arguments as the dense form builds them: Φ, Q, M, the initial covariance, R.
-pub(super) fn companion<const N: usize>(
+/// The companion-form filters of `sys` (classic, coloured, adaptive), fixed-size for
+/// `sys.dim ≤ MAX_DIM`, else the dense form.
+///
+/// # Errors
+/// The divergence of the filter.
+pub(super) fn companion(z: &[f64], sys: &System, r: f64) -> Result<FilterOutput> {
+    match sys.dim {
+        1 => companion_n::<1>(z, sys, r),
+        2 => companion_n::<2>(z, sys, r),
+        3 => companion_n::<3>(z, sys, r),
+        4 => companion_n::<4>(z, sys, r),
+        5 => companion_n::<5>(z, sys, r),
+        6 => companion_n::<6>(z, sys, r),
+        _ => companion::dense(z, sys, r),
+    }
+}
+
+/// The exact filter on Harvey's form (transition `t`, `Q = σ² R Rᵀ`, initial covariance `p0`),
+/// fixed-size for dimensions up to `MAX_DIM` (the caller checks).
+pub(super) fn exact(
     z: &[f64],
-    phi: &[f64],
-    q: &[f64],
-    m: &[f64],
-    p0: &[f64],
+    t: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    p0: &DMatrix<f64>,
     r: f64,
 ) -> FilterOutput {
-    let phi = SMatrix::<f64, N, N>::from_column_slice(phi);
-    let q = SMatrix::<f64, N, N>::from_column_slice(q);
-    let m = SMatrix::<f64, N, N>::from_column_slice(m);
+    let (t, q, p0) = (t.as_slice(), q.as_slice(), p0.as_slice());
+    match p0.len() {
+        1 => exact_n::<1>(z, t, q, p0, r),
+        4 => exact_n::<2>(z, t, q, p0, r),
+        9 => exact_n::<3>(z, t, q, p0, r),
+        16 => exact_n::<4>(z, t, q, p0, r),
+        25 => exact_n::<5>(z, t, q, p0, r),
+        _ => exact_n::<6>(z, t, q, p0, r),
+    }
+}
+
+/// One past step: innovation, variance, `u^{(l)}`, l = 1…q.
+struct Past<const N: usize> {
+    e: f64,
+    s: f64,
+    u: Vec<SVector<f64, N>>,
+}
+
+/// The fixed-size matrix of a dense one of the same size.
+fn fixed<const N: usize>(a: &DMatrix<f64>) -> SMatrix<f64, N, N> {
+    SMatrix::<f64, N, N>::from_column_slice(a.as_slice())
+}
+
+/// The companion recursion of [`companion::dense`] on `N × N` matrices: the transient, then
+/// (fixed Q, M) the steady state.
+fn companion_n<const N: usize>(z: &[f64], sys: &System, r: f64) -> Result<FilterOutput> {
+    let lags = sys.shares.len();
+    let adaptive = sys.adaptive();
+    let phi = fixed::<N>(&sys.phi);
+    let mut q = fixed::<N>(&sys.q0);
     let identity = SMatrix::<f64, N, N>::identity();
     let h = RowSVector::<f64, N>::from_fn(|_, j| if j == 0 { 1.0 } else { 0.0 });
-    let m_ht: SVector<f64, N> = m * h.transpose();
-    let mut pred_p = SMatrix::<f64, N, N>::from_column_slice(p0);
-    let mut pred_x = SVector::<f64, N>::zeros();
-    let mut filtered_x = SVector::<f64, N>::zeros();
-    let mut filtered_p = pred_p;
+    let mut x = SVector::<f64, N>::zeros();
+    let mut p = fixed::<N>(&sys.p0);
+    let mut f = vec![SMatrix::<f64, N, N>::zeros(); lags];
+    let mut g_last = vec![SMatrix::<f64, N, N>::zeros(); lags];
+    let mut history: VecDeque<Past<N>> = VecDeque::with_capacity(lags + 1);
+    let mut repairs = Repairs::default();
+    let mut shrink = 1.0;
     let mut out = FilterOutput::with_capacity(z.len());
-    let mut last: Option<(f64, f64, SVector<f64, N>)> = None;
-    let mut k = 0;
-    // The transient: the full recursion until the covariance settles.
+    let (mut pred_last, mut run, mut k) = (p, 0usize, 0usize);
+    let mut gain = SVector::<f64, N>::zeros();
     while k < z.len() {
-        let mut steady = false;
-        if k > 0 {
-            let (e, s, gain) = last.unwrap_or((0.0, 1.0, SVector::zeros()));
-            pred_x = phi * filtered_x + m_ht * (e / s);
-            let c = (identity - gain * h) * m.transpose();
-            let next =
-                phi * filtered_p * phi.transpose() + q + phi * c + c.transpose() * phi.transpose()
-                    - m_ht * m_ht.transpose() / s;
-            steady = settled(&next, &pred_p);
-            pred_p = next;
-        }
+        let (pred_x, pred_p) = if k == 0 {
+            (x, p)
+        } else {
+            let mut px = phi * x;
+            let mut pp = phi * p * phi.transpose() + q;
+            if let Some(f1) = f.first() {
+                let phi_f = phi * f1;
+                pp += phi_f + phi_f.transpose();
+            }
+            for (j, past) in history.iter().enumerate() {
+                let u = past.u[j];
+                px += u * (shrink * past.e / past.s);
+                pp -= u * u.transpose() / past.s;
+            }
+            if let Some((_, guard)) = adaptive {
+                pp = repair(pp, &q, sys.unpredictable, guard, k, &mut repairs);
+            }
+            (px, pp)
+        };
         let e = z[k] - pred_x[0];
         let s = pred_p[(0, 0)] + r;
-        let gain: SVector<f64, N> = pred_p.column(0).into_owned() / s;
-        filtered_x = pred_x + gain * e;
+        let a = adaptive.map_or(1.0, |(rho, _)| alpha(rho, k));
+        gain = pred_p.column(0).into_owned() / (a * s);
+        let previous_p = p;
+        x = pred_x + gain * e;
         let i_kh = identity - gain * h;
-        filtered_p = i_kh * pred_p * i_kh.transpose() + gain * gain.transpose() * r;
-        out.push(filtered_x[0], e, s, filtered_p[(0, 0)]);
-        last = Some((e, s, gain));
+        p = i_kh * pred_p * i_kh.transpose() + gain * gain.transpose() * r;
+        if !(x[0].is_finite() && p[(0, 0)].is_finite()) {
+            return Err(diverged(k, Divergence::of(sys, &repairs, r)));
+        }
+        out.push(x[0], e, s, p[(0, 0)]);
+        if adaptive.is_some() && k > 0 {
+            let d = 1.0 / k as f64;
+            let update = gain * gain.transpose() * (e * e) + p - phi * previous_p * phi.transpose();
+            let raw = q * (1.0 - d) + update * d;
+            if !raw.iter().all(|v| v.is_finite()) {
+                return Err(diverged(k, Divergence::of(sys, &repairs, r)));
+            }
+            let (psd, clipped) = nearest_psd(&raw);
+            repairs.q_clipped += usize::from(clipped);
+            q = psd;
+        }
+        // Guard::Floor: the innovation variances the noise projection divides by are at least
+        // σ̂² + R for the current Q̂ (zero otherwise).
+        let s_floor = match sys.adaptive() {
+            Some((_, Guard::Floor)) => q[(0, 0)] * sys.unpredictable + r,
+            _ => 0.0,
+        };
+        let mut steady = k > 0 && settled(&pred_p, &pred_last);
+        if lags > 0 {
+            for past in history.iter_mut() {
+                if past.s < s_floor {
+                    past.s = s_floor;
+                    repairs.s_floored += 1;
+                }
+            }
+            let g = next_cross(sys, &phi, &q, &f, &history, k);
+            steady &= g.iter().zip(&g_last).all(|(a, b)| settled(a, b));
+            f = g.iter().map(|g| i_kh * g).collect();
+            let u = g.iter().map(|g| g.row(0).transpose()).collect();
+            repairs.s_floored += usize::from(s < s_floor);
+            history.push_front(Past {
+                e,
+                s: s.max(s_floor),
+                u,
+            });
+            history.truncate(lags);
+            g_last = g;
+            if s_floor > 0.0 {
+                let weights: Vec<DVector<f64>> = (history.iter().enumerate())
+                    .map(|(j, past)| DVector::from_column_slice((past.u[j] / past.s).as_slice()))
+                    .collect();
+                let dense_gain = DVector::from_column_slice(gain.as_slice());
+                shrink = companion::loop_scale(&sys.phi, &dense_gain, &weights);
+                repairs.loop_shrunk += usize::from(shrink < 1.0);
+            }
+        }
+        pred_last = pred_p;
+        run = if steady { run + 1 } else { 0 };
         k += 1;
-        if steady {
+        if adaptive.is_none() && run > lags {
             break;
         }
     }
-    // The steady state: gain, S and P(k|k) fixed; only the state moves.
-    if let Some((mut e, s, gain)) = last {
-        let (variance, correction) = (filtered_p[(0, 0)], m_ht / s);
-        for &zk in &z[k..] {
-            pred_x = phi * filtered_x + correction * e;
-            e = zk - pred_x[0];
-            filtered_x = pred_x + gain * e;
-            out.push(filtered_x[0], e, s, variance);
+    if k < z.len() {
+        steady_state(&z[k..], &phi, &history, gain, &mut x, p[(0, 0)], &mut out);
+    }
+    out.set_repairs(sys, &repairs);
+    Ok(out)
+}
+
+/// The steady state of a fixed companion filter: gain, S, P(k|k) and the noise projection's
+/// weights `u^{(j)}/S` fixed; only the state and the last q innovations move.
+fn steady_state<const N: usize>(
+    z: &[f64],
+    phi: &SMatrix<f64, N, N>,
+    history: &VecDeque<Past<N>>,
+    gain: SVector<f64, N>,
+    x: &mut SVector<f64, N>,
+    variance: f64,
+    out: &mut FilterOutput,
+) {
+    let weights: Vec<SVector<f64, N>> = history
+        .iter()
+        .enumerate()
+        .map(|(j, past)| past.u[j] / past.s)
+        .collect();
+    let mut innovations: VecDeque<f64> = history.iter().map(|past| past.e).collect();
+    let s = history.front().map_or(f64::NAN, |past| past.s);
+    for &zk in z {
+        let mut pred_x = phi * *x;
+        for (w, e) in weights.iter().zip(&innovations) {
+            pred_x += w * *e;
+        }
+        let e = zk - pred_x[0];
+        *x = pred_x + gain * e;
+        out.push(x[0], e, s, variance);
+        if !innovations.is_empty() {
+            innovations.pop_back();
+            innovations.push_front(e);
         }
     }
-    out
+}
+
+/// `G_k^{(l)}`, l = 1…q, as [`companion`]'s dense form computes them.
+fn next_cross<const N: usize>(
+    sys: &System,
+    phi: &SMatrix<f64, N, N>,
+    q: &SMatrix<f64, N, N>,
+    f: &[SMatrix<f64, N, N>],
+    history: &VecDeque<Past<N>>,
+    k: usize,
+) -> Vec<SMatrix<f64, N, N>> {
+    let lags = sys.shares.len();
+    if k == 0 {
+        return sys.g0.iter().map(fixed::<N>).collect();
+    }
+    (1..=lags)
+        .map(|l| {
+            let mut g = q.transpose() * sys.shares[l - 1];
+            if let Some(next) = f.get(l) {
+                g += phi * next;
+            }
+            for j in 1..=lags - l {
+                if let Some(past) = history.get(j - 1) {
+                    g -= past.u[j - 1] * past.u[l + j - 1].transpose() / past.s;
+                }
+            }
+            g
+        })
+        .collect()
+}
+/// The adaptive filter's repairs of the predicted covariance, as the dense form's.
+fn repair<const N: usize>(
+    pp: SMatrix<f64, N, N>,
+    q: &SMatrix<f64, N, N>,
+    unpredictable: f64,
+    guard: Guard,
+    k: usize,
+    repairs: &mut Repairs,
+) -> SMatrix<f64, N, N> {
+    let (mut pp, clipped) = nearest_psd(&pp);
+    repairs.p_clipped += usize::from(clipped);
+    let floor = q[(0, 0)] * unpredictable;
+    let floored = guard == Guard::Floor && pp[(0, 0)] < floor;
+    if floored {
+        pp[(0, 0)] = floor;
+        repairs.p_floored += 1;
+    }
+    if (clipped || floored) && repairs.first.is_none() {
+        repairs.first = Some(k);
+    }
+    pp
 }
 
 /// The exact filter on Harvey's form (transition `t`, `Q = σ² R Rᵀ`) for `N` = its dimension,
 /// with the log-likelihood.
-pub(super) fn exact<const N: usize>(
-    z: &[f64],
-    t: &[f64],
-    q: &[f64],
-    p0: &[f64],
-    r: f64,
-) -> FilterOutput {
+fn exact_n<const N: usize>(z: &[f64], t: &[f64], q: &[f64], p0: &[f64], r: f64) -> FilterOutput {
     let t = SMatrix::<f64, N, N>::from_column_slice(t);
     let q = SMatrix::<f64, N, N>::from_column_slice(q);
     let identity = SMatrix::<f64, N, N>::identity();
@@ -138,100 +323,6 @@ pub(super) fn exact<const N: usize>(
 fn settled<const N: usize>(next: &SMatrix<f64, N, N>, previous: &SMatrix<f64, N, N>) -> bool {
     let scale = previous.amax();
     (next - previous).amax() <= 4.0 * f64::EPSILON * scale
-}
-
-/// What the adaptive filter returns besides the output: steps at which Q̂ and the predicted
-/// covariance were clipped, or the step at which it diverged.
-pub(super) enum AdaptiveEnd {
-    /// It ran to the end.
-    Done {
-        /// Steps with Q̂ clipped.
-        q_clipped: usize,
-        /// Steps with P(k|k-1) clipped.
-        p_clipped: usize,
-    },
-    /// The estimates stopped being finite at this step.
-    Diverged(usize),
-}
-
-/// The adaptive filter (eqs. 23, 25, 26 with `M̂ = θ₁/(1+θ₁²) Q̂`), the dense form's recursion on
-/// fixed-size matrices. Q̂ changes with the data, so there is no steady state; the PSD repair
-/// first tries a Cholesky factorisation (which succeeds on nearly every step) and only when
-/// that fails takes the eigen-decomposition of [`super::nearest_psd`].
-#[allow(clippy::too_many_arguments)]
-pub(super) fn adaptive<const N: usize>(
-    z: &[f64],
-    phi: &[f64],
-    q0: &[f64],
-    p0: &[f64],
-    r: f64,
-    rho: f64,
-    ma_share: f64,
-) -> (FilterOutput, AdaptiveEnd) {
-    let phi = SMatrix::<f64, N, N>::from_column_slice(phi);
-    let mut q = SMatrix::<f64, N, N>::from_column_slice(q0);
-    let mut m = q * ma_share;
-    let identity = SMatrix::<f64, N, N>::identity();
-    let h = RowSVector::<f64, N>::from_fn(|_, j| if j == 0 { 1.0 } else { 0.0 });
-    let mut pred_p = SMatrix::<f64, N, N>::from_column_slice(p0);
-    let mut pred_x = SVector::<f64, N>::zeros();
-    let mut filtered_x = SVector::<f64, N>::zeros();
-    let mut filtered_p = pred_p;
-    let mut out = FilterOutput::with_capacity(z.len());
-    let (mut q_clipped, mut p_clipped) = (0, 0);
-    let mut last: Option<(f64, f64, SVector<f64, N>)> = None;
-    for (k, &zk) in z.iter().enumerate() {
-        if k > 0 {
-            let (e, s, gain) = last.unwrap_or((0.0, 1.0, SVector::zeros()));
-            let m_ht: SVector<f64, N> = m * h.transpose();
-            pred_x = phi * filtered_x + m_ht * (e / s);
-            let c = (identity - gain * h) * m.transpose();
-            pred_p =
-                phi * filtered_p * phi.transpose() + q + phi * c + c.transpose() * phi.transpose()
-                    - m_ht * m_ht.transpose() / s;
-            let (psd, was_clipped) = nearest_psd(&pred_p);
-            p_clipped += usize::from(was_clipped);
-            pred_p = psd;
-        }
-        let e = zk - pred_x[0];
-        let s = pred_p[(0, 0)] + r;
-        let k1 = (k + 1) as f64;
-        let alpha = if (rho - 1.0).abs() < 1e-12 {
-            k1
-        } else {
-            (1.0 - rho.powf(k1)) / (1.0 - rho)
-        };
-        let gain: SVector<f64, N> = pred_p.column(0).into_owned() / (alpha * s);
-        let previous_p = filtered_p;
-        filtered_x = pred_x + gain * e;
-        let i_kh = identity - gain * h;
-        filtered_p = i_kh * pred_p * i_kh.transpose() + gain * gain.transpose() * r;
-        if !(filtered_x[0].is_finite() && filtered_p[(0, 0)].is_finite()) {
-            return (out, AdaptiveEnd::Diverged(k));
-        }
-        out.push(filtered_x[0], e, s, filtered_p[(0, 0)]);
-        if k > 0 {
-            let d = 1.0 / k as f64;
-            let update =
-                gain * gain.transpose() * (e * e) + filtered_p - phi * previous_p * phi.transpose();
-            let raw = q * (1.0 - d) + update * d;
-            if !raw.iter().all(|v| v.is_finite()) {
-                return (out, AdaptiveEnd::Diverged(k));
-            }
-            let (psd, was_clipped) = nearest_psd(&raw);
-            q_clipped += usize::from(was_clipped);
-            q = psd;
-            m = q * ma_share;
-        }
-        last = Some((e, s, gain));
-    }
-    (
-        out,
-        AdaptiveEnd::Done {
-            q_clipped,
-            p_clipped,
-        },
-    )
 }
 
 /// The symmetric part of `a`, and, unless it has a Cholesky factor (so no negative eigenvalue),

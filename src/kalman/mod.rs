@@ -1,28 +1,36 @@
 //! Kalman filters for an ARMA-modelled gyro error observed in white noise: `z(k) = x(k) + v(k)`,
 //! `x ~ ARMA(p, q)`, `v ~ N(0, R)` (Section 3 of the paper, as corrected in
-//! `shared/paper/READING.md`).
+//! `shared/paper/READING.md`), for every (p, q).
 //!
 //! - [`Method::Classic`]: the ordinary Kalman filter on the paper's companion form (eq. 5),
-//!   state `X_k = [x(k), …, x(k-p+1)]`, `Φ` the companion matrix of φ, process noise
-//!   `W_k = e₁(ε(k) + Σθ_j ε(k-j))` with `Q = σ²(1 + Σθ_j²) e₁e₁ᵀ`, its correlation over time
-//!   ignored.
-//! - [`Method::Colored`]: the corrected coloured-noise recursion (eqs. 19, 21, 22, 24), for
-//!   q = 1, where `M = E[W_k W_{k-1}ᵀ] = σ²θ₁ e₁e₁ᵀ`:
-//!   `x̂_{k|k-1} = Φ x̂_{k-1|k-1} + M Hᵀ S_{k-1}⁻¹ e_{k-1}`,
-//!   `C_{k-1} = (I - K_{k-1} H) Mᵀ`,
-//!   `P_{k|k-1} = Φ P_{k-1|k-1} Φᵀ + Q + Φ C_{k-1} + C_{k-1}ᵀ Φᵀ - M Hᵀ S_{k-1}⁻¹ H Mᵀ`,
-//!   then the usual gain and the Joseph-form update. With fixed Q, M, R this is the optimal
-//!   linear filter: it equals [`Method::Exact`] to rounding (tested).
+//!   state `X_k = [x(k), …, x(k-d+1)]`, `d = max(p, 1)`, `Φ` the companion matrix of φ, process
+//!   noise `W_k = e₁(ε(k) + Σθ_j ε(k-j))` with `Q = σ²(1 + Σθ_j²) e₁e₁ᵀ`, its correlation over
+//!   time ignored.
+//! - [`Method::Colored`]: the corrected coloured-noise recursion (eqs. 19, 21, 22, 24),
+//!   generalised from MA(1) to MA(q) process noise: the prediction adds the projection of `W_k`
+//!   on the last q innovations, whose cross-covariances with the state are carried along
+//!   (see [`companion`] and `docs/filters-colored-maq.md`). For q = 1 it is READING.md's
+//!   `x̂_{k|k-1} = Φ x̂_{k-1|k-1} + M Hᵀ S_{k-1}⁻¹ e_{k-1}`, `C_{k-1} = (I - K_{k-1} H) Mᵀ`,
+//!   `P_{k|k-1} = Φ P_{k-1|k-1} Φᵀ + Q + Φ C_{k-1} + C_{k-1}ᵀ Φᵀ - M Hᵀ S_{k-1}⁻¹ H Mᵀ`.
+//!   With fixed Q, M, R this is the optimal linear filter: it equals [`Method::Exact`] to
+//!   rounding (tested for p = 0…4, q = 0…3).
 //! - [`Method::Adaptive`]: the paper's "improved" filter: `colored` with the gain of eq. (23)
 //!   divided by `α_k = (1 - ρᵏ)/(1 - ρ)` (k from 1), Q estimated by eq. (25) (Sage–Husa,
 //!   `d_k = 1/k`, with `Φ P_{k-1|k-1} Φᵀ` where the print has a scalar) from `Q₀ = σ² I`
-//!   (eq. 26, σ² the ARMA residual variance), `M̂ = θ₁/(1 + θ₁²) Q̂`. The plain update loses
-//!   positive definiteness and diverges; here Q̂ is replaced at every step by the nearest
-//!   symmetric PSD matrix (negative eigenvalues clipped to zero), and so is the predicted
-//!   covariance, which a fast-moving Q̂ can push out of the PSD cone; the number of steps where
-//!   each happened is reported (`q_clipped`, `p_clipped`). R is the caller's, eq. (27) by default
-//!   ([`paper_measurement_noise`]). Note that `α_k → 1/(1 - ρ)` shrinks the gain: the output
-//!   is smoothed harder, which lowers its variance whether or not it is closer to the truth.
+//!   (eq. 26, σ² the ARMA residual variance), and `M̂_l = s_l Q̂` for every lag l ≤ q, `s_l` the
+//!   MA's autocorrelation at lag l (for q = 1, `s₁ = θ₁/(1 + θ₁²)`: the paper's rule). The plain
+//!   update loses positive definiteness; Q̂ is replaced at every step by the nearest symmetric
+//!   PSD matrix (negative eigenvalues clipped to zero), and so is the predicted covariance
+//!   (`q_clipped`, `p_clipped` count the steps). Those are the paper's rules as READING.md
+//!   keeps them ([`Guard::Paper`]). They diverge on common records: once the predicted variance
+//!   is clipped to zero, `S = R` and the prediction's innovation feedback `M̂ Hᵀ/S` exceeds 1,
+//!   so each innovation is a multiple of the last. The default, [`Guard::Floor`], also keeps
+//!   `P(k|k-1)[0,0] ≥ σ̂² = Q̂[0,0]/(1 + Σθ²)`, the variance of the part of the noise that no
+//!   past data can predict (the `ε(k)` in `w(k)`); the optimal filter meets that bound on its
+//!   own, and with it the feedback of an MA(1) is at most |θ₁| < 1 (`p_floored` counts the
+//!   steps where it acted). R is the caller's ([`MeasurementNoise`]). Note that
+//!   `α_k → 1/(1 - ρ)` shrinks the gain: the output is smoothed harder, which lowers its variance
+//!   whether or not it is closer to the truth.
 //! - [`Method::Exact`]: the ordinary Kalman filter on the exact ARMA state space
 //!   ([`crate::arma::state_space`], Harvey's form, any p, q), with the log-likelihood; and
 //!   [`smooth`], its Rauch–Tung–Striebel smoother, and [`riccati_bound`], its steady-state error
@@ -30,27 +38,36 @@
 //!
 //! All start from `x̂_{0|-1} = 0` and the stationary covariance of the state. `estimate[k]` is
 //! `x̂(k|k)`, `variance[k]` its error variance, `innovation_variance[k] = S_k`.
-//! These are the dense, obviously-correct forms (nalgebra `DMatrix`); filters of state
-//! dimension up to [`fast::MAX_DIM`] run on the fixed-size path of [`fast`], which the tests
-//! compare with these ([`filter_dense`]).
+//! The dense forms (nalgebra `DMatrix`) are the obviously-correct ones; filters of state
+//! dimension up to [`fast::MAX_DIM`] run on the fixed-size path of [`fast`] unless
+//! [`Path::Dense`] is asked for, and the tests compare the two.
+//!
+//! The measurement-noise variance R is given, eq. (27)'s ([`paper_measurement_noise`]), or the
+//! maximum-likelihood one of [`noise`] (the model statsmodels fits as
+//! `SARIMAX(order=(p, 0, q), measurement_error=True)`); every output says which
+//! (`r`, `r_source`).
 
+pub mod companion;
 pub mod fast;
+pub mod noise;
 
 use nalgebra::{DMatrix, DVector};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-use crate::arma::state_space::{autocovariances, ArmaStateSpace};
+use crate::arma::state_space::ArmaStateSpace;
 use crate::arma::ArmaModel;
 use crate::error::{Error, Result};
 use crate::series::check_series;
+use companion::{Kind, Repairs, System};
+pub use noise::{estimate_r, MeasurementNoise, RFit, RSource};
 
 /// Which filter.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Method {
     /// The ordinary Kalman filter on the companion form, the noise correlation ignored.
     Classic,
-    /// The corrected coloured-noise filter (q = 1).
+    /// The corrected coloured-noise filter (MA(q) process noise, any q).
     Colored,
     /// The coloured filter with the paper's adaptive gain and noise estimate (eqs. 23, 25–27),
     /// with weight `rho`.
@@ -60,6 +77,52 @@ pub enum Method {
     },
     /// The ordinary Kalman filter on the exact ARMA state space.
     Exact,
+}
+
+/// Which implementation runs the recursion.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Path {
+    /// The fixed-size path of [`fast`] for state dimensions up to [`fast::MAX_DIM`] (the dense
+    /// forms above it).
+    #[default]
+    Fast,
+    /// The dense forms only: the oracle the fixed-size path is tested against.
+    Dense,
+}
+
+/// The adaptive filter's safeguard on its predicted covariance.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Guard {
+    /// Also keep `P(k|k-1)[0,0] ≥ Q̂[0,0]/(1 + Σθ²)`, the unpredictable part of the noise.
+    #[default]
+    Floor,
+    /// The paper's rules unchanged (Q̂ and P(k|k-1) kept PSD by clipping eigenvalues only), as
+    /// in its Table 1; may diverge.
+    Paper,
+}
+
+/// How a filter runs besides its method.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields, rename_all = "camelCase")]
+pub struct FilterOptions {
+    /// The measurement-noise variance R, or how to get it.
+    pub r: MeasurementNoise,
+    /// Fixed-size or dense recursion.
+    pub path: Path,
+    /// The adaptive filter's safeguard.
+    pub guard: Guard,
+}
+
+impl Default for FilterOptions {
+    fn default() -> Self {
+        FilterOptions {
+            r: MeasurementNoise::Paper { fraction: 0.1 },
+            path: Path::Fast,
+            guard: Guard::Floor,
+        }
+    }
 }
 
 /// What a filter returns.
@@ -78,37 +141,111 @@ pub struct FilterOutput {
     /// Steps at which the adaptive filter's Q̂ had a negative eigenvalue clipped to zero.
     pub q_clipped: Option<usize>,
     /// Steps at which the adaptive filter's predicted covariance had one clipped (a Q̂ that moved
-    /// faster than M̂ = θ₁/(1+θ₁²) Q̂ can follow makes the recursion leave the PSD cone).
+    /// faster than M̂ = s Q̂ can follow makes the recursion leave the PSD cone).
     pub p_clipped: Option<usize>,
+    /// Steps at which [`Guard::Floor`] raised `P(k|k-1)[0,0]` to `Q̂[0,0]/(1 + Σθ²)` (adaptive
+    /// only; `Some(0)` under [`Guard::Paper`]).
+    pub p_floored: Option<usize>,
+    /// Times [`Guard::Floor`] raised a past innovation variance that the noise projection
+    /// divides by to `σ̂² + R` for the current Q̂ (adaptive only; `Some(0)` under
+    /// [`Guard::Paper`]).
+    pub s_floored: Option<usize>,
+    /// Steps at which [`Guard::Floor`] shrank the noise projection's weights so that the state
+    /// prediction's closed loop stays stable (spectral radius ≤ 0.9999; adaptive only).
+    pub loop_shrunk: Option<usize>,
+    /// The measurement-noise variance the filter used.
+    pub r: f64,
+    /// Where it came from.
+    pub r_source: RSource,
+    /// The model the filter ran on (re-estimated with R by [`MeasurementNoise::Mle`] with
+    /// `joint`, else the caller's).
+    pub model: ArmaModel,
 }
 
 /// The measurement-noise variance of the paper's eq. (27): `R = (1/N) Σ (r z(k))²`.
 pub fn paper_measurement_noise(z: &[f64], r: f64) -> f64 {
-    z.iter().map(|v| (r * v).powi(2)).sum::<f64>() / z.len() as f64
+    z.iter().map(|v| (r * v).powi(2)).sum::<f64>() / z.len().max(1) as f64
 }
 
-/// Runs `method` on the measurements `z` for `model` with measurement-noise variance `r`.
+/// Runs `method` on the measurements `z` for `model` with measurement-noise variance `r`
+/// (given), on the fast path, with the default adaptive safeguard.
 ///
 /// # Errors
-/// [`Error::InvalidInput`] for a non-stationary model, `r ≤ 0`, non-finite measurements, a model
-/// the method does not cover (`classic`/`colored` need p ≥ 1; `colored` needs q ≤ 1).
+/// [`Error::InvalidInput`] for a non-stationary model, non-finite measurements, or a filter
+/// that diverged (the message names the cause and the setting that makes it run);
+/// [`Error::InvalidOption`] for `r ≤ 0` or `ρ ≤ 0`.
 pub fn filter(z: &[f64], model: &ArmaModel, method: Method, r: f64) -> Result<FilterOutput> {
-    check_inputs(z, r)?;
-    match method {
-        Method::Exact => exact(z, model, r),
-        Method::Adaptive { rho } if !(rho.is_finite() && rho > 0.0) => Err(Error::InvalidOption {
-            name: "rho".into(),
-            message: format!("the weight of eq. (23) must be positive, found {rho}"),
-        }),
-        Method::Classic | Method::Colored | Method::Adaptive { .. } => {
-            companion(z, model, method, r)
-        }
-    }
+    filter_with(
+        z,
+        model,
+        method,
+        &FilterOptions {
+            r: MeasurementNoise::Given(r),
+            ..FilterOptions::default()
+        },
+    )
 }
 
-/// Finite measurements and a positive measurement-noise variance.
-fn check_inputs(z: &[f64], r: f64) -> Result<()> {
-    check_series("kalmanFilter(z)", z, 1)?;
+/// [`filter`] on the dense forms only (the oracle the fixed-size path is tested against).
+///
+/// # Errors
+/// As [`filter`].
+pub fn filter_dense(z: &[f64], model: &ArmaModel, method: Method, r: f64) -> Result<FilterOutput> {
+    filter_with(
+        z,
+        model,
+        method,
+        &FilterOptions {
+            r: MeasurementNoise::Given(r),
+            path: Path::Dense,
+            ..FilterOptions::default()
+        },
+    )
+}
+
+/// Runs `method` on `z` for `model`, R and the path as `options` say.
+///
+/// # Errors
+/// As [`filter`], and those of [`estimate_r`] for [`MeasurementNoise::Mle`].
+pub fn filter_with(
+    z: &[f64],
+    model: &ArmaModel,
+    method: Method,
+    options: &FilterOptions,
+) -> Result<FilterOutput> {
+    check_series("kalman::filter(z)", z, 1)?;
+    let (r, r_source, model) = noise::resolve(z, model, &options.r)?;
+    check_r(r)?;
+    let kind = match method {
+        Method::Exact => {
+            let mut out = exact(z, &model, r, options.path)?;
+            out.set_source(r, r_source, model);
+            return Ok(out);
+        }
+        Method::Adaptive { rho } if !(rho.is_finite() && rho > 0.0) => {
+            return Err(Error::InvalidOption {
+                name: "rho".into(),
+                message: format!("the weight of eq. (23) must be positive, found {rho}"),
+            })
+        }
+        Method::Adaptive { rho } => Kind::Adaptive {
+            rho,
+            guard: options.guard,
+        },
+        Method::Classic => Kind::Classic,
+        Method::Colored => Kind::Colored,
+    };
+    let system = System::new(&model, kind)?;
+    let mut out = match options.path {
+        Path::Fast => fast::companion(z, &system, r)?,
+        Path::Dense => companion::dense(z, &system, r)?,
+    };
+    out.set_source(r, r_source, model);
+    Ok(out)
+}
+
+/// A positive, finite measurement-noise variance.
+fn check_r(r: f64) -> Result<()> {
     if !(r > 0.0 && r.is_finite()) {
         return Err(Error::InvalidOption {
             name: "r".into(),
@@ -118,190 +255,63 @@ fn check_inputs(z: &[f64], r: f64) -> Result<()> {
     Ok(())
 }
 
-/// Classic and coloured filters on the companion form.
-fn companion(z: &[f64], model: &ArmaModel, method: Method, r: f64) -> Result<FilterOutput> {
-    let p = model.ar.len();
-    if p == 0 {
-        return Err(Error::InvalidInput {
-            what: "kalmanFilter(model)",
-            message: "the companion form needs p ≥ 1; use method 'exact' for a pure MA".into(),
-        });
-    }
-    if method != Method::Classic && model.ma.len() > 1 {
-        return Err(Error::InvalidInput {
-            what: "kalmanFilter(model)",
-            message: format!(
-                "the coloured filter is derived for MA(1) process noise (the paper's case), \
-                 the model has q = {}; use method 'exact'",
-                model.ma.len()
-            ),
-        });
-    }
-    let gamma = autocovariances(model, p)?;
-    let phi = DMatrix::from_fn(p, p, |i, j| {
-        if i == 0 {
-            model.ar[j]
-        } else if j + 1 == i {
-            1.0
-        } else {
-            0.0
-        }
-    });
-    let e1 = |value: f64| DMatrix::from_fn(p, p, |i, j| if i == 0 && j == 0 { value } else { 0.0 });
-    let sum_theta2: f64 = model.ma.iter().map(|t| t * t).sum();
-    let theta1 = model.ma.first().copied().unwrap_or(0.0);
-    let adaptive_rho = match method {
-        Method::Adaptive { rho } => Some(rho),
-        _ => None,
-    };
-    // Adaptive: Q₀ = σ² I (eq. 26, σ² the ARMA residual variance), M̂ = θ₁/(1+θ₁²) Q̂.
-    let mut q = match adaptive_rho {
-        Some(_) => DMatrix::identity(p, p) * model.sigma2,
-        None => e1(model.sigma2 * (1.0 + sum_theta2)),
-    };
-    let ma_share = theta1 / (1.0 + theta1 * theta1);
-    let mut m = match method {
-        Method::Colored => e1(model.sigma2 * theta1),
-        Method::Adaptive { .. } => &q * ma_share,
-        _ => DMatrix::zeros(p, p),
-    };
-    let mut clipped = 0;
-    let mut p_clipped = 0;
-    let h = DMatrix::from_fn(1, p, |_, j| if j == 0 { 1.0 } else { 0.0 });
-    let identity = DMatrix::<f64>::identity(p, p);
-
-    // Stationary covariance of [x(k), …, x(k-p+1)]: the Toeplitz matrix of γ.
-    let mut pred_p = DMatrix::from_fn(p, p, |i, j| gamma[i.abs_diff(j)]);
-    if let (Some(rho), false) = (adaptive_rho, DENSE_ONLY.with(|d| d.get())) {
-        let (f, q0, p0) = (phi.as_slice(), q.as_slice(), pred_p.as_slice());
-        let run = match p {
-            1 => Some(fast::adaptive::<1>(z, f, q0, p0, r, rho, ma_share)),
-            2 => Some(fast::adaptive::<2>(z, f, q0, p0, r, rho, ma_share)),
-            3 => Some(fast::adaptive::<3>(z, f, q0, p0, r, rho, ma_share)),
-            4 => Some(fast::adaptive::<4>(z, f, q0, p0, r, rho, ma_share)),
-            5 => Some(fast::adaptive::<5>(z, f, q0, p0, r, rho, ma_share)),
-            6 => Some(fast::adaptive::<6>(z, f, q0, p0, r, rho, ma_share)),
-            _ => None,
-        };
-        match run {
-            Some((_, fast::AdaptiveEnd::Diverged(k))) => return Err(diverged(k, true, r)),
-            Some((
-                mut out,
-                fast::AdaptiveEnd::Done {
-                    q_clipped,
-                    p_clipped,
-                },
-            )) => {
-                out.q_clipped = Some(q_clipped);
-                out.p_clipped = Some(p_clipped);
-                return Ok(out);
-            }
-            None => {}
-        }
-    }
-    if adaptive_rho.is_none() && !DENSE_ONLY.with(|d| d.get()) {
-        let (f, qq, mm, p0) = (
-            phi.as_slice(),
-            q.as_slice(),
-            m.as_slice(),
-            pred_p.as_slice(),
-        );
-        let out = match p {
-            1 => Some(fast::companion::<1>(z, f, qq, mm, p0, r)),
-            2 => Some(fast::companion::<2>(z, f, qq, mm, p0, r)),
-            3 => Some(fast::companion::<3>(z, f, qq, mm, p0, r)),
-            4 => Some(fast::companion::<4>(z, f, qq, mm, p0, r)),
-            5 => Some(fast::companion::<5>(z, f, qq, mm, p0, r)),
-            6 => Some(fast::companion::<6>(z, f, qq, mm, p0, r)),
-            _ => None,
-        };
-        if let Some(out) = out {
-            return finite(out, false, r);
-        }
-    }
-    let mut pred_x = DVector::<f64>::zeros(p);
-    let mut out = FilterOutput::with_capacity(z.len());
-    let mut filtered_x = DVector::<f64>::zeros(p);
-    let mut filtered_p = pred_p.clone();
-    let mut last: Option<(f64, f64, DMatrix<f64>)> = None; // (e, S, K) of the previous step
-    for (k, &zk) in z.iter().enumerate() {
-        if k > 0 {
-            // Step k-1 has run, so its innovation, variance and gain are there.
-            let (e, s, gain) = last.clone().unwrap_or((0.0, 1.0, DMatrix::zeros(p, 1)));
-            let m_ht = &m * h.transpose();
-            pred_x = &phi * &filtered_x + &m_ht * (e / s);
-            let c = (&identity - &gain * &h) * m.transpose();
-            pred_p = &phi * &filtered_p * phi.transpose()
-                + &q
-                + &phi * &c
-                + c.transpose() * phi.transpose()
-                - &m_ht * m_ht.transpose() / s;
-            if adaptive_rho.is_some() {
-                let (psd, was_clipped) = nearest_psd(&pred_p);
-                p_clipped += usize::from(was_clipped);
-                pred_p = psd;
-            }
-        }
-        let e = zk - pred_x[0];
-        let s = pred_p[(0, 0)] + r;
-        // Eq. (23): the gain divided by α_k = (1 - ρᵏ)/(1 - ρ), k counted from 1 (α = 1 first).
-        let alpha = adaptive_rho.map_or(1.0, |rho| {
-            let k1 = (k + 1) as f64;
-            if (rho - 1.0).abs() < 1e-12 {
-                k1
-            } else {
-                (1.0 - rho.powf(k1)) / (1.0 - rho)
-            }
-        });
-        let gain = pred_p.column(0).clone_owned() / (alpha * s);
-        let previous_p = filtered_p.clone();
-        filtered_x = &pred_x + &gain * e;
-        let i_kh = &identity - &gain * &h;
-        filtered_p = &i_kh * &pred_p * i_kh.transpose() + &gain * gain.transpose() * r;
-        if !(filtered_x[0].is_finite() && filtered_p[(0, 0)].is_finite()) {
-            return Err(diverged(k, adaptive_rho.is_some(), r));
-        }
-        out.push(filtered_x[0], e, s, filtered_p[(0, 0)]);
-        if adaptive_rho.is_some() && k > 0 {
-            // Eq. (25), d_k = 1/k: Q̂ ← (1-d)Q̂ + d (K e eᵀ Kᵀ + P_{k|k} - Φ P_{k-1|k-1} Φᵀ),
-            // kept symmetric PSD by clipping negative eigenvalues (the plain update diverges).
-            let d = 1.0 / k as f64;
-            let innovation_term = &gain * gain.transpose() * (e * e);
-            let update = innovation_term + &filtered_p - &phi * &previous_p * phi.transpose();
-            let raw = &q * (1.0 - d) + update * d;
-            if !raw.iter().all(|v| v.is_finite()) {
-                // Checked before the eigen-decomposition, which need not end on NaN.
-                return Err(diverged(k, true, r));
-            }
-            let (psd, was_clipped) = nearest_psd(&raw);
-            clipped += usize::from(was_clipped);
-            q = psd;
-            m = &q * ma_share;
-        }
-        last = Some((e, s, DMatrix::from_column_slice(p, 1, gain.as_slice())));
-    }
-    if adaptive_rho.is_some() {
-        out.q_clipped = Some(clipped);
-        out.p_clipped = Some(p_clipped);
-    }
-    Ok(out)
+/// What is known about a companion filter when it diverges.
+pub(crate) struct Divergence {
+    /// ρ and the guard, for the adaptive filter.
+    adaptive: Option<(f64, Guard)>,
+    /// The first step at which the predicted covariance was repaired.
+    first_repair: Option<usize>,
+    /// R.
+    r: f64,
 }
 
-/// The error of a companion-form filter whose estimates stopped being finite at step `k`.
-fn diverged(k: usize, adaptive: bool, r: f64) -> Error {
-    let why = if adaptive {
-        format!(
-            " (the noise estimate Q̂ grew without bound; the measurement-noise variance R = {r} \
-             may be far from the truth: eq. (27) takes 1 % of the mean square of z)"
-        )
-    } else {
-        String::new()
+impl Divergence {
+    fn of(sys: &System, repairs: &Repairs, r: f64) -> Self {
+        Divergence {
+            adaptive: sys.adaptive(),
+            first_repair: repairs.first,
+            r,
+        }
+    }
+
+    fn plain(r: f64) -> Self {
+        Divergence {
+            adaptive: None,
+            first_repair: None,
+            r,
+        }
+    }
+}
+
+/// The one-line error of a filter whose estimates stopped being finite at step `k`: the cause
+/// and the one setting that makes it run.
+fn diverged(k: usize, why: Divergence) -> Error {
+    let r = why.r;
+    let message = match why.adaptive {
+        Some((_, Guard::Paper)) => {
+            let from = why
+                .first_repair
+                .map_or(String::new(), |j| format!(" from step {j}"));
+            format!(
+                "the adaptive filter (the paper's rules) diverged at step {k}: its predicted \
+                 variance was clipped to zero{from}, so S = R = {r:e} and the prediction's \
+                 innovation feedback M̂/S exceeded 1, multiplying each innovation by it; set \
+                 guard 'floor' (the default) to run it"
+            )
+        }
+        Some((rho, Guard::Floor)) => format!(
+            "the adaptive filter diverged at step {k}: the noise estimate Q̂ of eq. (25) grew \
+                 without bound with R = {r:e} and ρ = {rho}; set r to 'mle' (R by maximum \
+                 likelihood) to run it"
+        ),
+        None => format!(
+            "the filter diverged at step {k}: its estimates are no longer finite with \
+                 R = {r:e}; set r to 'mle' to run it"
+        ),
     };
     Error::InvalidInput {
-        what: "kalmanFilter",
-        message: format!(
-            "the filter diverged at step {k}: its estimates are no longer finite{why}"
-        ),
+        what: "kalman::filter",
+        message,
     }
 }
 
@@ -325,7 +335,7 @@ fn nearest_psd(a: &DMatrix<f64>) -> (DMatrix<f64>, bool) {
 /// # Errors
 /// As [`filter`].
 pub fn riccati_bound(model: &ArmaModel, r: f64) -> Result<f64> {
-    check_inputs(&[0.0], r)?;
+    check_r(r)?;
     let ss = ArmaStateSpace::new(model)?;
     let n = ss.dim;
     let t = ss.transition();
@@ -355,7 +365,8 @@ pub fn riccati_bound(model: &ArmaModel, r: f64) -> Result<f64> {
 /// # Errors
 /// As [`filter`].
 pub fn smooth(z: &[f64], model: &ArmaModel, r: f64) -> Result<FilterOutput> {
-    check_inputs(z, r)?;
+    check_series("kalman::smooth(z)", z, 1)?;
+    check_r(r)?;
     let mut steps = Vec::with_capacity(z.len());
     let mut out = exact_with(z, model, r, |step| steps.push(step))?;
     let t = ArmaStateSpace::new(model)?.transition();
@@ -373,7 +384,7 @@ pub fn smooth(z: &[f64], model: &ArmaModel, r: f64) -> Result<FilterOutput> {
             .try_inverse()
             .or_else(|| next.predicted_p.clone().pseudo_inverse(1e-14).ok())
             .ok_or_else(|| Error::InvalidInput {
-                what: "kalmanFilter(smooth)",
+                what: "kalman::smooth",
                 message: "the predicted covariance cannot be inverted".into(),
             })?;
         let j = &step.filtered_p * t.transpose() * inverse;
@@ -394,52 +405,20 @@ struct Step {
 }
 
 /// The ordinary Kalman filter on the exact (Harvey) state space with measurement noise.
-fn exact(z: &[f64], model: &ArmaModel, r: f64) -> Result<FilterOutput> {
+fn exact(z: &[f64], model: &ArmaModel, r: f64, path: Path) -> Result<FilterOutput> {
     let ss = ArmaStateSpace::new(model)?;
-    if !DENSE_ONLY.with(|d| d.get()) {
+    if path == Path::Fast && ss.dim <= fast::MAX_DIM {
         let rr = DVector::from_column_slice(&ss.r);
         let q = &rr * rr.transpose() * ss.sigma2;
         let t = ss.transition();
         let p0 = DMatrix::from_row_slice(ss.dim, ss.dim, &ss.stationary_covariance()?);
-        let (tt, qq, pp) = (t.as_slice(), q.as_slice(), p0.as_slice());
-        let out = match ss.dim {
-            1 => Some(fast::exact::<1>(z, tt, qq, pp, r)),
-            2 => Some(fast::exact::<2>(z, tt, qq, pp, r)),
-            3 => Some(fast::exact::<3>(z, tt, qq, pp, r)),
-            4 => Some(fast::exact::<4>(z, tt, qq, pp, r)),
-            5 => Some(fast::exact::<5>(z, tt, qq, pp, r)),
-            6 => Some(fast::exact::<6>(z, tt, qq, pp, r)),
-            _ => None,
+        let out = fast::exact(z, &t, &q, &p0, r);
+        return match out.estimate.iter().position(|v| !v.is_finite()) {
+            Some(k) => Err(diverged(k, Divergence::plain(r))),
+            None => Ok(out),
         };
-        if let Some(out) = out {
-            return finite(out, false, r);
-        }
     }
     exact_with(z, model, r, |_| {})
-}
-
-thread_local! {
-    /// Set by [`filter_dense`]: the dense forms only, as the oracle of the fixed-size path.
-    static DENSE_ONLY: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-}
-
-/// [`filter`] on the dense forms only (the oracle the fixed-size path is tested against).
-///
-/// # Errors
-/// As [`filter`].
-pub fn filter_dense(z: &[f64], model: &ArmaModel, method: Method, r: f64) -> Result<FilterOutput> {
-    DENSE_ONLY.with(|d| d.set(true));
-    let out = filter(z, model, method, r);
-    DENSE_ONLY.with(|d| d.set(false));
-    out
-}
-
-/// A fast-path output, or the divergence error if its estimates stopped being finite.
-fn finite(out: FilterOutput, adaptive: bool, r: f64) -> Result<FilterOutput> {
-    match out.estimate.iter().position(|v| !v.is_finite()) {
-        Some(k) => Err(diverged(k, adaptive, r)),
-        None => Ok(out),
-    }
 }
 
 /// [`exact`], handing every step to `keep`.
@@ -459,6 +438,7 @@ fn exact_with(
     let mut a = DVector::<f64>::zeros(n);
     let mut p = DMatrix::from_row_slice(n, n, &ss.stationary_covariance()?);
     let mut out = FilterOutput::with_capacity(z.len());
+    out.model = model.clone();
     let mut sum = 0.0;
     for &zk in z {
         let e = zk - a[0];
@@ -494,6 +474,34 @@ impl FilterOutput {
             log_likelihood: None,
             q_clipped: None,
             p_clipped: None,
+            p_floored: None,
+            s_floored: None,
+            loop_shrunk: None,
+            r: f64::NAN,
+            r_source: RSource::Given,
+            model: ArmaModel {
+                ar: Vec::new(),
+                ma: Vec::new(),
+                sigma2: f64::NAN,
+            },
+        }
+    }
+
+    /// Records R, its source and the model.
+    fn set_source(&mut self, r: f64, source: RSource, model: ArmaModel) {
+        self.r = r;
+        self.r_source = source;
+        self.model = model;
+    }
+
+    /// Records the adaptive filter's repair counts.
+    fn set_repairs(&mut self, sys: &System, repairs: &Repairs) {
+        if sys.adaptive().is_some() {
+            self.q_clipped = Some(repairs.q_clipped);
+            self.p_clipped = Some(repairs.p_clipped);
+            self.p_floored = Some(repairs.p_floored);
+            self.s_floored = Some(repairs.s_floored);
+            self.loop_shrunk = Some(repairs.loop_shrunk);
         }
     }
 
@@ -549,17 +557,29 @@ mod tests {
             }).unwrap();
             prop_assert!(worst.0 > -1e-12, "an eigenvalue {:e}", worst.0);
             prop_assert!(worst.1 < 1e-12, "asymmetry {:e}", worst.1);
-            let mut methods = vec![Method::Exact, Method::Classic, Method::Adaptive { rho: 0.7 }];
-            if model.ma.len() <= 1 {
-                methods.push(Method::Colored);
-            }
+            // Every method on every model (all (p, q) now), both paths: each must run (the
+            // guarded adaptive filter included), and its variances be ≥ 0 with S ≥ R.
+            let methods = [Method::Exact, Method::Classic, Method::Colored, Method::Adaptive { rho: 0.7 }];
+            let mut checked = 0;
             for method in methods {
-                let (fast, dense) = (filter(&z, &model, method, r), filter_dense(&z, &model, method, r));
-                for out in [fast, dense] {
-                    let Ok(out) = out else { continue }; // adaptive may refuse a divergent run
+                for path in [Path::Fast, Path::Dense] {
+                    let options = FilterOptions { r: MeasurementNoise::Given(r), path, ..FilterOptions::default() };
+                    let out = filter_with(&z, &model, method, &options);
+                    prop_assert!(out.is_ok(), "{method:?} {path:?}: {:?}", out.err());
+                    let out = out.unwrap();
+                    prop_assert_eq!(out.estimate.len(), z.len());
+                    prop_assert!(out.estimate.iter().all(|v| v.is_finite()), "{method:?}");
                     prop_assert!(out.variance.iter().all(|v| *v >= -1e-12), "{method:?}");
                     prop_assert!(out.innovation_variance.iter().all(|s| *s >= r * (1.0 - 1e-12)), "{method:?}");
+                    checked += 1;
                 }
+            }
+            prop_assert_eq!(checked, 8);
+            // The paper's rules may diverge, but only with the one-line divergence message.
+            let paper = FilterOptions { r: MeasurementNoise::Given(r), guard: Guard::Paper, ..FilterOptions::default() };
+            if let Err(e) = filter_with(&z, &model, Method::Adaptive { rho: 0.7 }, &paper) {
+                let e = e.to_string();
+                prop_assert!(e.contains("diverged at step") && !e.contains('\n'), "{}", e);
             }
         }
     }

@@ -1,0 +1,401 @@
+//! The companion-form filters (`classic`, `colored`, `adaptive`) for any ARMA(p, q): the system
+//! they run on, and their dense recursion (the oracle of [`super::fast`]).
+//!
+//! State `X_k = [x(k), …, x(k-d+1)]ᵀ`, `d = max(p, 1)` (for p = 0 the state is x(k) itself and
+//! `Φ = [0]`), `X_k = Φ X_{k-1} + W_k`, `W_k = e₁ w(k)`, `w(k) = ε(k) + Σ_{j=1}^{q} θ_j ε(k-j)`,
+//! `Z_k = H X_k + V_k`, `H = e₁ᵀ`. The process noise is MA(q): with θ₀ = 1,
+//! `M_l = E[W_{k+l} W_kᵀ] = σ² Σ_{i=0}^{q-l} θ_i θ_{i+l} · e₁e₁ᵀ` for `l = 0…q` (`M₀ = Q`), and
+//! zero beyond q. Written `M_l = s_l Q` with the MA's autocorrelations `s_l = γ_w(l)/γ_w(0)`.
+//!
+//! The coloured recursion for MA(q) noise (derived in `docs/filters-colored-maq.md`): the
+//! one-step prediction adds the projection of `W_k` on the last q innovations,
+//! `Ŵ_{k|k-1} = Σ_{j=1}^{q} u_{k-j}^{(j)} e_{k-j} / S_{k-j}`, with
+//! `u_i^{(l)} = E[W_{i+l} e_iᵀ] = (H G_i^{(l)})ᵀ` and `G_i^{(l)} = E[x̃_{i|i-1} W_{i+l}ᵀ]`, kept by
+//! `G_k^{(l)} = Φ F_{k-1}^{(l+1)} + M_lᵀ - Σ_{j=1}^{q-l} u_{k-j}^{(j)} (u_{k-j}^{(l+j)})ᵀ / S_{k-j}`,
+//! `F_k^{(l)} = E[x̃_{k|k} W_{k+l}ᵀ] = (I - K_k H) G_k^{(l)}` (`F^{(q+1)} = 0`), and
+//! `P_{k|k-1} = Φ P_{k-1|k-1} Φᵀ + Φ F_{k-1}^{(1)} + F_{k-1}^{(1)ᵀ} Φᵀ + Q - Σ_j u u ᵀ / S`.
+//! For q = 1 this is READING.md's eqs. (19, 21): `G^{(1)} = M₁ᵀ`, `F^{(1)} = C`.
+//! `classic` is the same recursion with no lags (the correlation ignored, `Q = σ²(1+Σθ²) e₁e₁ᵀ`);
+//! `adaptive` uses `Q̂` of eq. (25) from `Q̂₀ = σ² I` (eq. 26), `M̂_l = s_l Q̂` (for q = 1,
+//! `s₁ = θ₁/(1+θ₁²)`, the paper's rule), and the gain of eq. (23).
+//!
+//! Start: `x̂_{0|-1} = 0`, `P_{0|-1}` the Toeplitz matrix of γ(0…d-1), and for `colored` the
+//! exact `G_0^{(l)} = E[X_0 W_lᵀ]`, whose first column holds `E[x(-i) w(l)] = σ² Σ_j θ_j ψ_{j-l-i}`
+//! (ψ the MA(∞) weights, zero at negative lags); `adaptive` starts from `G_0^{(l)} = M̂_lᵀ`, as
+//! the q = 1 rule always has.
+
+use std::collections::VecDeque;
+
+use nalgebra::{DMatrix, DVector};
+
+use super::{diverged, nearest_psd, Divergence, FilterOutput, Guard};
+use crate::arma::state_space::autocovariances;
+use crate::arma::ArmaModel;
+use crate::error::Result;
+
+/// Which companion filter, with the adaptive settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum Kind {
+    /// The MA correlation ignored.
+    Classic,
+    /// The coloured recursion with the model's noise.
+    Colored,
+    /// Eqs. (23, 25, 26) on the coloured recursion.
+    Adaptive {
+        /// ρ of eq. (23).
+        rho: f64,
+        /// The safeguard on the predicted variance.
+        guard: Guard,
+    },
+}
+
+/// What the companion filters run on (column-major matrices of size `dim`).
+#[derive(Debug, Clone)]
+pub(super) struct System {
+    /// d = max(p, 1).
+    pub dim: usize,
+    /// Φ, the companion matrix of φ.
+    pub phi: DMatrix<f64>,
+    /// Q (fixed filters) or Q̂₀ (adaptive).
+    pub q0: DMatrix<f64>,
+    /// `s_l`, l = 1…q: `M_l = s_l Q` (empty for `classic`).
+    pub shares: Vec<f64>,
+    /// `P_{0|-1}`.
+    pub p0: DMatrix<f64>,
+    /// `G_0^{(l)}`, l = 1…q.
+    pub g0: Vec<DMatrix<f64>>,
+    /// `1/(1 + Σθ²)`: the share of `Q̂[0,0]` that no past data can predict (σ̂² = it · Q̂[0,0]).
+    pub unpredictable: f64,
+    /// The filter.
+    pub kind: Kind,
+}
+
+impl System {
+    /// The system of `kind` for `model`.
+    pub fn new(model: &ArmaModel, kind: Kind) -> Result<Self> {
+        let p = model.ar.len();
+        let d = p.max(1);
+        let gamma = autocovariances(model, d)?;
+        let phi = DMatrix::from_fn(d, d, |i, j| match (i, model.ar.get(j)) {
+            (0, Some(&a)) => a,
+            _ if j + 1 == i => 1.0,
+            _ => 0.0,
+        });
+        let theta: Vec<f64> = std::iter::once(1.0)
+            .chain(model.ma.iter().copied())
+            .collect();
+        let q = model.ma.len();
+        let gamma_w = |l: usize| -> f64 { (0..=q - l).map(|i| theta[i] * theta[i + l]).sum() };
+        let e1 = |v: f64| DMatrix::from_fn(d, d, |i, j| if i == 0 && j == 0 { v } else { 0.0 });
+        let lag0 = gamma_w(0);
+        let shares: Vec<f64> = match kind {
+            Kind::Classic => Vec::new(),
+            _ => (1..=q).map(|l| gamma_w(l) / lag0).collect(),
+        };
+        let q0 = match kind {
+            Kind::Adaptive { .. } => DMatrix::identity(d, d) * model.sigma2,
+            _ => e1(model.sigma2 * lag0),
+        };
+        let g0 = match kind {
+            Kind::Classic => Vec::new(),
+            Kind::Adaptive { .. } => shares.iter().map(|s| q0.transpose() * *s).collect(),
+            Kind::Colored => {
+                let psi = psi_weights(model, q + d);
+                (1..=q)
+                    .map(|l| {
+                        DMatrix::from_fn(d, d, |i, j| match j {
+                            0 => {
+                                model.sigma2
+                                    * (0..=q)
+                                        .filter(|&m| m >= l + i)
+                                        .map(|m| theta[m] * psi[m - l - i])
+                                        .sum::<f64>()
+                            }
+                            _ => 0.0,
+                        })
+                    })
+                    .collect()
+            }
+        };
+        Ok(System {
+            dim: d,
+            phi,
+            q0,
+            shares,
+            p0: DMatrix::from_fn(d, d, |i, j| gamma[i.abs_diff(j)]),
+            g0,
+            unpredictable: 1.0 / lag0,
+            kind,
+        })
+    }
+
+    /// ρ and the guard of an adaptive filter.
+    pub fn adaptive(&self) -> Option<(f64, Guard)> {
+        match self.kind {
+            Kind::Adaptive { rho, guard } => Some((rho, guard)),
+            _ => None,
+        }
+    }
+}
+
+/// `ψ_0…ψ_n` of `x = Σ ψ_m ε(k-m)`: `ψ_0 = 1`, `ψ_m = θ_m + Σ_i φ_i ψ_{m-i}`.
+fn psi_weights(model: &ArmaModel, n: usize) -> Vec<f64> {
+    let mut psi: Vec<f64> = Vec::with_capacity(n + 1);
+    for m in 0..=n {
+        let ma = if m == 0 {
+            1.0
+        } else {
+            model.ma.get(m - 1).copied().unwrap_or(0.0)
+        };
+        let ar: f64 = (1..=m.min(model.ar.len()))
+            .map(|i| model.ar[i - 1] * psi[m - i])
+            .sum();
+        psi.push(ma + ar);
+    }
+    psi
+}
+
+/// `α_k = (1 - ρ^{k+1})/(1 - ρ)` of eq. (23), k counted from 0 (α = 1 at the first step).
+pub(super) fn alpha(rho: f64, k: usize) -> f64 {
+    let k1 = (k + 1) as f64;
+    if (rho - 1.0).abs() < 1e-12 {
+        k1
+    } else {
+        (1.0 - rho.powf(k1)) / (1.0 - rho)
+    }
+}
+
+/// One past step: its innovation, variance and `u^{(l)} = E[W_{k+l} e_kᵀ]`, l = 1…q.
+struct Past {
+    e: f64,
+    s: f64,
+    u: Vec<DVector<f64>>,
+}
+
+/// Counts of the adaptive filter's repairs.
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct Repairs {
+    pub q_clipped: usize,
+    pub p_clipped: usize,
+    pub p_floored: usize,
+    /// Steps at which the noise projection's weights were shrunk to keep the state prediction's
+    /// closed loop stable ([`loop_scale`]).
+    pub loop_shrunk: usize,
+    /// Past innovation variances raised to `σ̂² + R` for the projection (each time one was raised).
+    pub s_floored: usize,
+    /// The first step at which the predicted variance was clipped or floored.
+    pub first: Option<usize>,
+}
+
+/// The dense recursion: the derivation, term by term, with no shortcut.
+pub(super) fn dense(z: &[f64], sys: &System, r: f64) -> Result<FilterOutput> {
+    let (n, lags) = (sys.dim, sys.shares.len());
+    let h = DMatrix::from_fn(1, n, |_, j| if j == 0 { 1.0 } else { 0.0 });
+    let identity = DMatrix::<f64>::identity(n, n);
+    let mut q = sys.q0.clone();
+    let mut x = DVector::<f64>::zeros(n);
+    let mut p = sys.p0.clone();
+    let mut f: Vec<DMatrix<f64>> = vec![DMatrix::zeros(n, n); lags];
+    let mut history: VecDeque<Past> = VecDeque::with_capacity(lags + 1);
+    let mut repairs = Repairs::default();
+    let mut shrink = 1.0;
+    let mut out = FilterOutput::with_capacity(z.len());
+    for (k, &zk) in z.iter().enumerate() {
+        let (pred_x, pred_p) = if k == 0 {
+            (DVector::zeros(n), sys.p0.clone())
+        } else {
+            let mut px = &sys.phi * &x;
+            let mut pp = &sys.phi * &p * sys.phi.transpose() + &q;
+            if let Some(f1) = f.first() {
+                let phi_f = &sys.phi * f1;
+                pp += &phi_f + phi_f.transpose();
+            }
+            for (j, past) in history.iter().enumerate() {
+                let u = &past.u[j];
+                px += u * (shrink * past.e / past.s);
+                pp -= u * u.transpose() / past.s;
+            }
+            if let Some((_, guard)) = sys.adaptive() {
+                pp = repair(pp, &q, sys.unpredictable, guard, k, &mut repairs);
+            }
+            (px, pp)
+        };
+        let e = zk - pred_x[0];
+        let s = pred_p[(0, 0)] + r;
+        let a = sys.adaptive().map_or(1.0, |(rho, _)| alpha(rho, k));
+        let gain = pred_p.column(0).clone_owned() / (a * s);
+        let previous_p = std::mem::replace(&mut p, DMatrix::zeros(n, n));
+        x = &pred_x + &gain * e;
+        let i_kh = &identity - &gain * &h;
+        p = &i_kh * &pred_p * i_kh.transpose() + &gain * gain.transpose() * r;
+        if !(x[0].is_finite() && p[(0, 0)].is_finite()) {
+            return Err(diverged(k, Divergence::of(sys, &repairs, r)));
+        }
+        out.push(x[0], e, s, p[(0, 0)]);
+        if sys.adaptive().is_some() && k > 0 {
+            // Eq. (25), d_k = 1/k: Q̂ ← (1-d)Q̂ + d (K e eᵀ Kᵀ + P_{k|k} - Φ P_{k-1|k-1} Φᵀ).
+            let d = 1.0 / k as f64;
+            let update = &gain * gain.transpose() * (e * e) + &p
+                - &sys.phi * &previous_p * sys.phi.transpose();
+            let raw = &q * (1.0 - d) + update * d;
+            if !raw.iter().all(|v| v.is_finite()) {
+                return Err(diverged(k, Divergence::of(sys, &repairs, r)));
+            }
+            let (psd, clipped) = nearest_psd(&raw);
+            repairs.q_clipped += usize::from(clipped);
+            q = psd;
+        }
+        // Guard::Floor: the innovation variances the noise projection divides by are at least
+        // σ̂² + R for the current Q̂ (zero otherwise).
+        let s_floor = match sys.adaptive() {
+            Some((_, Guard::Floor)) => q[(0, 0)] * sys.unpredictable + r,
+            _ => 0.0,
+        };
+        if lags > 0 {
+            for past in history.iter_mut() {
+                if past.s < s_floor {
+                    past.s = s_floor;
+                    repairs.s_floored += 1;
+                }
+            }
+            let g = next_cross(sys, &q, &f, &history, k);
+            f = g.iter().map(|g| &i_kh * g).collect();
+            let u = g.iter().map(|g| g.row(0).transpose()).collect();
+            repairs.s_floored += usize::from(s < s_floor);
+            history.push_front(Past {
+                e,
+                s: s.max(s_floor),
+                u,
+            });
+            history.truncate(lags);
+            if s_floor > 0.0 {
+                let weights: Vec<DVector<f64>> = (history.iter().enumerate())
+                    .map(|(j, past)| &past.u[j] / past.s)
+                    .collect();
+                shrink = loop_scale(&sys.phi, &gain, &weights);
+                repairs.loop_shrunk += usize::from(shrink < 1.0);
+            }
+        }
+    }
+    out.set_repairs(sys, &repairs);
+    Ok(out)
+}
+
+/// The spectral radius the closed loop of the guarded adaptive filter's state prediction is
+/// kept within.
+pub(super) const LOOP_BOUND: f64 = 0.9999;
+
+/// [`Guard::Floor`]'s last safeguard: the factor γ ∈ (0, 1] by which the noise projection's
+/// weights `w_j = u^{(j)}/S` of the next prediction are shrunk so that the frozen closed loop of
+/// the state prediction is stable. With `ξ_k = [x̂_{k|k-1}; e_{k-1}; …; e_{k-q+1}]`, the
+/// recursion `x̂_{k+1|k} = Φ (x̂_{k|k-1} + K_k e_k) + Σ_j w_j e_{k+1-j}`, `e_k = z_k - H x̂_{k|k-1}`
+/// is `ξ_{k+1} = A ξ_k + (input)` with
+/// `A = [[Φ(I - K_k H) - w_1 H, w_2 … w_q], [-H, 0], [0, shift]]`. When its spectral radius
+/// exceeds [`LOOP_BOUND`] (each innovation would be a growing multiple of the last: the
+/// divergence of the paper's rules), γ is the largest factor, found by bisection, that brings it
+/// within; else 1.
+pub(super) fn loop_scale(phi: &DMatrix<f64>, gain: &DVector<f64>, weights: &[DVector<f64>]) -> f64 {
+    let radius = |gamma: f64| closed_loop_radius(phi, gain, weights, gamma);
+    if weights.is_empty() || radius(1.0) <= LOOP_BOUND {
+        return 1.0;
+    }
+    let (mut lo, mut hi) = (0.0, 1.0);
+    if radius(0.0) > LOOP_BOUND {
+        return 0.0;
+    }
+    for _ in 0..30 {
+        let mid = 0.5 * (lo + hi);
+        if radius(mid) <= LOOP_BOUND {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
+/// The spectral radius of [`loop_scale`]'s `A` with the weights scaled by `gamma`.
+fn closed_loop_radius(
+    phi: &DMatrix<f64>,
+    gain: &DVector<f64>,
+    weights: &[DVector<f64>],
+    gamma: f64,
+) -> f64 {
+    let d = phi.nrows();
+    let q = weights.len();
+    let n = d + q - 1;
+    let mut a = DMatrix::<f64>::zeros(n, n);
+    // Φ(I - K H) - γ w₁ H = Φ with ΦK + γ w₁ taken from its first column.
+    let phi_k = phi * gain;
+    a.view_mut((0, 0), (d, d)).copy_from(phi);
+    for i in 0..d {
+        a[(i, 0)] -= phi_k[i] + gamma * weights[0][i];
+    }
+    for (j, w) in weights.iter().enumerate().skip(1) {
+        for i in 0..d {
+            a[(i, d + j - 1)] = gamma * w[i];
+        }
+    }
+    if q > 1 {
+        a[(d, 0)] = -1.0;
+        for j in 1..q - 1 {
+            a[(d + j, d + j - 1)] = 1.0;
+        }
+    }
+    a.complex_eigenvalues()
+        .iter()
+        .map(|c| c.norm())
+        .fold(0.0, f64::max)
+}
+
+/// `G_k^{(l)}`, l = 1…q, from `F_{k-1}` and the past steps (most recent first).
+fn next_cross(
+    sys: &System,
+    q: &DMatrix<f64>,
+    f: &[DMatrix<f64>],
+    history: &VecDeque<Past>,
+    k: usize,
+) -> Vec<DMatrix<f64>> {
+    let lags = sys.shares.len();
+    if k == 0 {
+        return sys.g0.clone();
+    }
+    (1..=lags)
+        .map(|l| {
+            let mut g = q.transpose() * sys.shares[l - 1];
+            if let Some(next) = f.get(l) {
+                g += &sys.phi * next;
+            }
+            for j in 1..=lags - l {
+                if let Some(past) = history.get(j - 1) {
+                    g -= &past.u[j - 1] * past.u[l + j - 1].transpose() / past.s;
+                }
+            }
+            g
+        })
+        .collect()
+}
+/// The adaptive filter's repairs of the predicted covariance: the nearest symmetric PSD matrix
+/// (the paper's rules as READING.md keeps them), then, with [`Guard::Floor`], `P[0,0]` raised
+/// to `σ̂² = Q̂[0,0]/(1 + Σθ²)`.
+fn repair(
+    pp: DMatrix<f64>,
+    q: &DMatrix<f64>,
+    unpredictable: f64,
+    guard: Guard,
+    k: usize,
+    repairs: &mut Repairs,
+) -> DMatrix<f64> {
+    let (mut pp, clipped) = nearest_psd(&pp);
+    repairs.p_clipped += usize::from(clipped);
+    let floor = q[(0, 0)] * unpredictable;
+    let floored = guard == Guard::Floor && pp[(0, 0)] < floor;
+    if floored {
+        pp[(0, 0)] = floor;
+        repairs.p_floored += 1;
+    }
+    if (clipped || floored) && repairs.first.is_none() {
+        repairs.first = Some(k);
+    }
+    pp
+}

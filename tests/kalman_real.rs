@@ -1,0 +1,115 @@
+//! The four filters on real gyro records (issue 17, point 5): MTi-G gyro X and ADIS16405 X, Y, Z
+//! from `../shared/realdata/`, read at test time and never copied into the repository (their
+//! licences forbid it); skipped with a printed reason when the folder is absent.
+//!
+//! At the page's defaults: first difference, demeaned; the model by BIC over p ≤ 3, q ≤ 2 by
+//! exact MLE on the first 10 000 values; R from eq. (27) with r = 0.1; ρ = 0.5. For each record
+//! it prints the model, R and its source, each filter's output variance and the Ljung–Box
+//! p-value (10 lags, p + q degrees of freedom taken) of its innovations, and asserts that all four
+//! filters complete with finite outputs. Run with
+//! `cargo test --release --test kalman_real -- --nocapture`.
+#![cfg(not(target_arch = "wasm32"))]
+
+use gyrokit::arma::select::select_order;
+use gyrokit::arma::{fit, ArmaSpec};
+use gyrokit::kalman::{
+    filter_with, FilterOptions, FilterOutput, MeasurementNoise, Method, RSource,
+};
+use gyrokit::series::{demean, describe, difference};
+use gyrokit::stats::ljung_box;
+
+const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/realdata");
+
+/// Column `column` of a CSV with a header line, or why not.
+fn read_column(file: &str, column: usize) -> Result<Vec<f64>, String> {
+    let path = format!("{DIR}/{file}");
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{path}: {e}"))?;
+    text.lines()
+        .skip(1)
+        .map(|line| {
+            line.split(',')
+                .nth(column)
+                .and_then(|v| v.trim().parse::<f64>().ok())
+                .ok_or_else(|| format!("{path}: a row without a number in column {column}"))
+        })
+        .collect()
+}
+
+/// The records: name, file, column.
+const RECORDS: [(&str, &str, usize); 4] = [
+    ("MTi-G X", "smac_imudata_mtig_cont_imu1_gyro_x.csv", 1),
+    ("ADIS X", "smac_imudata_adis16405_imu1_gyro.csv", 0),
+    ("ADIS Y", "smac_imudata_adis16405_imu1_gyro.csv", 1),
+    ("ADIS Z", "smac_imudata_adis16405_imu1_gyro.csv", 2),
+];
+
+fn source_name(source: RSource) -> &'static str {
+    match source {
+        RSource::Given => "given",
+        RSource::Paper => "eq. (27), r = 0.1",
+        RSource::Mle => "mle (φ, θ held)",
+        RSource::MleJoint => "mle (joint)",
+    }
+}
+
+#[test]
+fn the_four_filters_complete_on_the_real_records_at_the_defaults() {
+    if !std::path::Path::new(DIR).is_dir() {
+        println!("skipped: {DIR} is absent (the real records are not part of the repository)");
+        return;
+    }
+    println!("| record | model | R (source) | method | output variance | innovations' Ljung–Box p | repairs |");
+    println!("|---|---|---|---|---|---|---|");
+    for (name, file, column) in RECORDS {
+        let x = match read_column(file, column) {
+            Ok(x) => x,
+            Err(why) => {
+                println!("skipped {name}: {why}");
+                continue;
+            }
+        };
+        let prepared = demean(&difference(&x, 1).unwrap()).unwrap();
+        let fit_data = &prepared[..prepared.len().min(10_000)];
+        let grid = select_order(fit_data, 3, 2, &ArmaSpec::new(0, 0)).unwrap();
+        let (p, q) = (grid.best.bic.p, grid.best.bic.q);
+        let model = fit(fit_data, &ArmaSpec::new(p, q)).unwrap().model();
+        let options = FilterOptions {
+            r: MeasurementNoise::Paper { fraction: 0.1 },
+            ..FilterOptions::default()
+        };
+        for (label, method) in [
+            ("classic", Method::Classic),
+            ("colored", Method::Colored),
+            ("adaptive ρ=0.5", Method::Adaptive { rho: 0.5 }),
+            ("exact", Method::Exact),
+        ] {
+            let out: FilterOutput = filter_with(&prepared, &model, method, &options)
+                .unwrap_or_else(|e| panic!("{name} {label}: {e}"));
+            let variance = describe(&out.estimate).unwrap().variance;
+            let lb = ljung_box(&out.innovations, 10.max(p + q + 1), p + q).unwrap();
+            let repairs = match (
+                out.q_clipped,
+                out.p_clipped,
+                out.p_floored,
+                out.s_floored,
+                out.loop_shrunk,
+            ) {
+                (Some(a), Some(b), Some(c), Some(d), Some(e)) => {
+                    format!("Q̂ clipped {a}, P clipped {b}, P floored {c}, S floored {d}, loop shrunk {e}")
+                }
+                _ => String::new(),
+            };
+            println!(
+                "| {name} | ARMA({p},{q}) φ={:?} θ={:?} σ²={:.4e} | {:.4e} ({}) | {label} | {variance:.4e} | {:.3e} | {repairs} |",
+                model.ar, model.ma, model.sigma2, out.r, source_name(out.r_source), lb.p_value
+            );
+            assert_eq!(out.estimate.len(), prepared.len());
+            assert!(out.estimate.iter().all(|v| v.is_finite()), "{name} {label}");
+            assert!(
+                variance.is_finite() && lb.p_value.is_finite(),
+                "{name} {label}"
+            );
+            assert_eq!(out.r_source, RSource::Paper);
+        }
+    }
+}
