@@ -37,7 +37,12 @@ fn mse(estimate: &[f64], truth: &[f64]) -> f64 {
         / truth.len() as f64
 }
 
+/// The largest |a - b| relative to the largest |b|; infinite when the lengths differ or any
+/// value is not finite (f64::max would drop a NaN silently).
 fn max_relative(a: &[f64], b: &[f64]) -> f64 {
+    if a.len() != b.len() || !a.iter().chain(b).all(|v| v.is_finite()) {
+        return f64::INFINITY;
+    }
     let scale = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     a.iter()
         .zip(b)

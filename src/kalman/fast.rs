@@ -93,6 +93,7 @@ fn companion_n<const N: usize>(z: &[f64], sys: &System, r: f64) -> Result<Filter
     let mut out = FilterOutput::with_capacity(z.len());
     let (mut pred_last, mut run, mut k) = (p, 0usize, 0usize);
     let mut gain = SVector::<f64, N>::zeros();
+    let mut last_s = f64::NAN;
     while k < z.len() {
         let (pred_x, pred_p) = if k == 0 {
             (x, p)
@@ -115,6 +116,7 @@ fn companion_n<const N: usize>(z: &[f64], sys: &System, r: f64) -> Result<Filter
         };
         let e = z[k] - pred_x[0];
         let s = pred_p[(0, 0)] + r;
+        last_s = s;
         let a = adaptive.map_or(1.0, |(rho, _)| alpha(rho, k));
         gain = pred_p.column(0).into_owned() / (a * s);
         let previous_p = p;
@@ -179,7 +181,15 @@ fn companion_n<const N: usize>(z: &[f64], sys: &System, r: f64) -> Result<Filter
         }
     }
     if k < z.len() {
-        steady_state(&z[k..], &phi, &history, gain, &mut x, p[(0, 0)], &mut out);
+        steady_state(
+            &z[k..],
+            &phi,
+            &history,
+            (gain, last_s),
+            &mut x,
+            p[(0, 0)],
+            &mut out,
+        );
     }
     out.set_repairs(sys, &repairs);
     Ok(out)
@@ -191,7 +201,7 @@ fn steady_state<const N: usize>(
     z: &[f64],
     phi: &SMatrix<f64, N, N>,
     history: &VecDeque<Past<N>>,
-    gain: SVector<f64, N>,
+    (gain, s): (SVector<f64, N>, f64),
     x: &mut SVector<f64, N>,
     variance: f64,
     out: &mut FilterOutput,
@@ -202,7 +212,6 @@ fn steady_state<const N: usize>(
         .map(|(j, past)| past.u[j] / past.s)
         .collect();
     let mut innovations: VecDeque<f64> = history.iter().map(|past| past.e).collect();
-    let s = history.front().map_or(f64::NAN, |past| past.s);
     for &zk in z {
         let mut pred_x = phi * *x;
         for (w, e) in weights.iter().zip(&innovations) {
