@@ -129,6 +129,18 @@ impl System {
         })
     }
 
+    /// [`Guard::Floor`]'s lower bound `σ̂² + R` on the innovation variances the noise projection
+    /// divides by, `σ̂² = Q̂[0,0]/(1 + Σθ²)` for the current `Q̂[0,0] = q00`; zero otherwise.
+    pub fn s_floor(&self, q00: f64, r: f64) -> f64 {
+        match self.kind {
+            Kind::Adaptive {
+                guard: Guard::Floor,
+                ..
+            } => q00 * self.unpredictable + r,
+            _ => 0.0,
+        }
+    }
+
     /// ρ and the guard of an adaptive filter.
     pub fn adaptive(&self) -> Option<(f64, Guard)> {
         match self.kind {
@@ -247,10 +259,7 @@ pub(super) fn dense(z: &[f64], sys: &System, r: f64) -> Result<FilterOutput> {
         }
         // Guard::Floor: the innovation variances the noise projection divides by are at least
         // σ̂² + R for the current Q̂ (zero otherwise).
-        let s_floor = match sys.adaptive() {
-            Some((_, Guard::Floor)) => q[(0, 0)] * sys.unpredictable + r,
-            _ => 0.0,
-        };
+        let s_floor = sys.s_floor(q[(0, 0)], r);
         if lags > 0 {
             for past in history.iter_mut() {
                 if past.s < s_floor {

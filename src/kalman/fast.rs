@@ -128,30 +128,19 @@ fn companion_n<const N: usize>(z: &[f64], sys: &System, r: f64) -> Result<Filter
         }
         out.push(x[0], e, s, p[(0, 0)]);
         if adaptive.is_some() && k > 0 {
-            let d = 1.0 / k as f64;
-            let update = gain * gain.transpose() * (e * e) + p - phi * previous_p * phi.transpose();
-            let raw = q * (1.0 - d) + update * d;
-            if !raw.iter().all(|v| v.is_finite()) {
+            let terms = (gain, e, p, previous_p);
+            let Some((psd, clipped)) = sage_husa(&phi, &q, terms, k) else {
                 return Err(diverged(k, Divergence::of(sys, &repairs, r)));
-            }
-            let (psd, clipped) = nearest_psd(&raw);
+            };
             repairs.q_clipped += usize::from(clipped);
             q = psd;
         }
         // Guard::Floor: the innovation variances the noise projection divides by are at least
         // σ̂² + R for the current Q̂ (zero otherwise).
-        let s_floor = match sys.adaptive() {
-            Some((_, Guard::Floor)) => q[(0, 0)] * sys.unpredictable + r,
-            _ => 0.0,
-        };
+        let s_floor = sys.s_floor(q[(0, 0)], r);
         let mut steady = k > 0 && settled(&pred_p, &pred_last);
         if lags > 0 {
-            for past in history.iter_mut() {
-                if past.s < s_floor {
-                    past.s = s_floor;
-                    repairs.s_floored += 1;
-                }
-            }
+            repairs.s_floored += floor_history(&mut history, s_floor);
             let g = next_cross(sys, &phi, &q, &f, &history, k);
             steady &= g.iter().zip(&g_last).all(|(a, b)| settled(a, b));
             f = g.iter().map(|g| i_kh * g).collect();
@@ -165,11 +154,7 @@ fn companion_n<const N: usize>(z: &[f64], sys: &System, r: f64) -> Result<Filter
             history.truncate(lags);
             g_last = g;
             if s_floor > 0.0 {
-                let weights: Vec<DVector<f64>> = (history.iter().enumerate())
-                    .map(|(j, past)| DVector::from_column_slice((past.u[j] / past.s).as_slice()))
-                    .collect();
-                let dense_gain = DVector::from_column_slice(gain.as_slice());
-                shrink = companion::loop_scale(&sys.phi, &dense_gain, &weights);
+                shrink = loop_scale(sys, &gain, &history);
                 repairs.loop_shrunk += usize::from(shrink < 1.0);
             }
         }
@@ -181,29 +166,57 @@ fn companion_n<const N: usize>(z: &[f64], sys: &System, r: f64) -> Result<Filter
         }
     }
     if k < z.len() {
-        steady_state(
-            &z[k..],
-            &phi,
-            &history,
-            (gain, last_s),
-            &mut x,
-            p[(0, 0)],
-            &mut out,
-        );
+        let frozen = (gain, last_s, p[(0, 0)]);
+        steady_state(&z[k..], (&phi, &history), frozen, &mut x, &mut out);
     }
     out.set_repairs(sys, &repairs);
     Ok(out)
+}
+
+/// Eq. (25), `d_k = 1/k`: `Q̂ ← (1-d)Q̂ + d (K e eᵀ Kᵀ + P_{k|k} - Φ P_{k-1|k-1} Φᵀ)`, kept PSD,
+/// with whether it was clipped; `None` when it is not finite.
+fn sage_husa<const N: usize>(
+    phi: &SMatrix<f64, N, N>,
+    q: &SMatrix<f64, N, N>,
+    (gain, e, p, previous_p): (SVector<f64, N>, f64, SMatrix<f64, N, N>, SMatrix<f64, N, N>),
+    k: usize,
+) -> Option<(SMatrix<f64, N, N>, bool)> {
+    let d = 1.0 / k as f64;
+    let update = gain * gain.transpose() * (e * e) + p - phi * previous_p * phi.transpose();
+    let raw = q * (1.0 - d) + update * d;
+    raw.iter().all(|v| v.is_finite()).then(|| nearest_psd(&raw))
+}
+
+/// Raises the past innovation variances below `floor` to it; how many were.
+fn floor_history<const N: usize>(history: &mut VecDeque<Past<N>>, floor: f64) -> usize {
+    let mut raised = 0;
+    for past in history.iter_mut().filter(|past| past.s < floor) {
+        past.s = floor;
+        raised += 1;
+    }
+    raised
+}
+
+/// [`companion::loop_scale`] for the weights `u^{(j)}/S` of the next prediction.
+fn loop_scale<const N: usize>(
+    sys: &System,
+    gain: &SVector<f64, N>,
+    history: &VecDeque<Past<N>>,
+) -> f64 {
+    let weights: Vec<DVector<f64>> = (history.iter().enumerate())
+        .map(|(j, past)| DVector::from_column_slice((past.u[j] / past.s).as_slice()))
+        .collect();
+    let dense_gain = DVector::from_column_slice(gain.as_slice());
+    companion::loop_scale(&sys.phi, &dense_gain, &weights)
 }
 
 /// The steady state of a fixed companion filter: gain, S, P(k|k) and the noise projection's
 /// weights `u^{(j)}/S` fixed; only the state and the last q innovations move.
 fn steady_state<const N: usize>(
     z: &[f64],
-    phi: &SMatrix<f64, N, N>,
-    history: &VecDeque<Past<N>>,
-    (gain, s): (SVector<f64, N>, f64),
+    (phi, history): (&SMatrix<f64, N, N>, &VecDeque<Past<N>>),
+    (gain, s, variance): (SVector<f64, N>, f64, f64),
     x: &mut SVector<f64, N>,
-    variance: f64,
     out: &mut FilterOutput,
 ) {
     let weights: Vec<SVector<f64, N>> = history
