@@ -74,8 +74,11 @@ pub struct Settings {
     pub long_ar_order: Option<usize>,
     /// How many values the grid and the fit use at most.
     pub fit_samples: usize,
-    /// Measurement-noise variance R; absent: eq. (27).
-    pub r: Option<f64>,
+    /// Measurement-noise variance R: a number, `'mle'` (φ and θ held) or `'mle-joint'`;
+    /// absent: eq. (27).
+    pub r: Option<kalman::RChoice>,
+    /// The adaptive filter's safeguard: `'floor'` (default) or `'paper'` (its rules alone).
+    pub guard: kalman::Guard,
     /// The fraction r of eq. (27): R = (1/N) Σ (r z(k))² (the paper: 0.1).
     pub r_fraction: f64,
     /// ρ of the adaptive filter's eq. (23).
@@ -105,6 +108,7 @@ impl Default for Settings {
             long_ar_order: None,
             fit_samples: 10_000,
             r: None,
+            guard: kalman::Guard::Floor,
             r_fraction: 0.1,
             rho: 0.5,
             allan_kind: Kind::Oadev,
@@ -204,6 +208,38 @@ pub struct FilterResult {
     pub estimate: Vec<f64>,
     /// Why it does not apply.
     pub note: Option<String>,
+    /// How often the adaptive filter's safeguards acted: Q̂ clipped to PSD, `P(k|k-1)` clipped,
+    /// floored, past S floored, the loop's weights shrunk (adaptive only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub repairs: Option<Repairs>,
+}
+
+/// The adaptive filter's repair counts (see [`kalman::FilterOutput`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct Repairs {
+    /// Steps with Q̂ clipped to PSD.
+    pub q_clipped: usize,
+    /// Steps with the predicted covariance clipped to PSD.
+    pub p_clipped: usize,
+    /// Steps with `P(k|k-1)[0,0]` floored.
+    pub p_floored: usize,
+    /// Past innovation variances floored.
+    pub s_floored: usize,
+    /// Steps whose projection weights were shrunk.
+    pub loop_shrunk: usize,
+}
+
+impl Repairs {
+    fn of(out: &kalman::FilterOutput) -> Option<Repairs> {
+        Some(Repairs {
+            q_clipped: out.q_clipped?,
+            p_clipped: out.p_clipped.unwrap_or(0),
+            p_floored: out.p_floored.unwrap_or(0),
+            s_floored: out.s_floored.unwrap_or(0),
+            loop_shrunk: out.loop_shrunk.unwrap_or(0),
+        })
+    }
 }
 
 /// A row of Table 1.
@@ -255,6 +291,8 @@ pub struct Report {
     pub fit: FitSummary,
     /// The measurement-noise variance the filters used.
     pub r: f64,
+    /// Where it came from: given, eq. (27), or maximum likelihood (φ, θ held, or joint).
+    pub r_source: kalman::RSource,
     /// The four filters.
     pub filters: Vec<FilterResult>,
     /// Mean and variance of the prepared signal and each output.
@@ -299,7 +337,9 @@ pub fn analyze(
     let fit = estimate(fit_data, identified.order, settings)?;
     progress(Stage::Filter, Stage::Filter.start());
     let model = fit.estimate.model();
-    let (r, filters) = filter(&prepared.series, &model, settings);
+    let noise = kalman::RChoice::noise(settings.r, settings.r_fraction);
+    let (r, r_source, model) = kalman::noise::resolve(&prepared.series, &model, &noise)?;
+    let filters = filter(&prepared.series, &model, r, settings);
     progress(Stage::Compare, Stage::Compare.start());
     let (table1, allan) = compare(x, &prepared, &filters, settings)?;
     progress(Stage::Done, Stage::Done.start());
@@ -313,6 +353,7 @@ pub fn analyze(
         grid: identified.grid,
         fit,
         r,
+        r_source,
         filters,
         table1,
         allan,
@@ -344,8 +385,10 @@ fn check(settings: &Settings) -> Result<()> {
             format!("expected a positive fraction, found {r}"),
         );
     }
-    if let Some(r) = settings.r.filter(|r| !(*r > 0.0 && r.is_finite())) {
-        return invalid("r", format!("R must be positive, found {r}"));
+    if let Some(kalman::RChoice::Value(r)) = settings.r {
+        if !(r > 0.0 && r.is_finite()) {
+            return invalid("r", format!("R must be positive, found {r}"));
+        }
     }
     if settings.p.is_some() != settings.q.is_some() {
         let message = "give both p and q for a fixed order, or neither for the grid";
@@ -454,32 +497,35 @@ fn estimate(fit_data: &[f64], (p, q): (usize, usize), settings: &Settings) -> Re
     })
 }
 
-/// Stage 4: the four filters with R given or from eq. (27); a filter that cannot run says why.
-fn filter(prepared: &[f64], model: &ArmaModel, settings: &Settings) -> (f64, Vec<FilterResult>) {
-    let r = settings
-        .r
-        .unwrap_or_else(|| kalman::paper_measurement_noise(prepared, settings.r_fraction));
+/// Stage 4: the four filters with R as resolved; a filter that cannot run says why.
+fn filter(prepared: &[f64], model: &ArmaModel, r: f64, settings: &Settings) -> Vec<FilterResult> {
     let methods = [
         ("classic", kalman::Method::Classic),
         ("colored", kalman::Method::Colored),
         ("adaptive", kalman::Method::Adaptive { rho: settings.rho }),
         ("exact", kalman::Method::Exact),
     ];
-    let filters = methods
+    let options = kalman::FilterOptions {
+        r: kalman::MeasurementNoise::Given(r),
+        guard: settings.guard,
+        ..kalman::FilterOptions::default()
+    };
+    methods
         .into_iter()
         .map(|(name, method)| {
-            let (estimate, note) = match kalman::filter(prepared, model, method, r) {
-                Ok(out) => (out.estimate, None),
-                Err(e) => (Vec::new(), Some(e.detail())),
-            };
+            let (repairs, estimate, note) =
+                match kalman::filter_with(prepared, model, method, &options) {
+                    Ok(out) => (Repairs::of(&out), out.estimate, None),
+                    Err(e) => (None, Vec::new(), Some(e.detail())),
+                };
             FilterResult {
                 method: name.into(),
                 estimate,
                 note,
+                repairs,
             }
         })
-        .collect();
-    (r, filters)
+        .collect()
 }
 
 /// Stage 5: Table 1 and the Allan analysis of the raw record, the signal and each output.
