@@ -1,8 +1,9 @@
 //! # gyrokit
 //!
 //! Modelling and filtering the random error of gyroscopes, after Yang, Wang & Li, "An Adaptive
-//! Filtering Method for HRG Random Error in case of Colored Noise" (read with the corrections of
-//! `shared/paper/READING.md`).
+//! Filtering Method for HRG Random Error in case of Colored Noise", whose garbled equations are
+//! corrected as `docs/filters.md` writes them out (the JS API: `docs/api.md`; the layout:
+//! `docs/architecture.md`).
 //!
 //! The pipeline: a gyro record is read from CSV ([`io::csv`]), prepared by a first difference and
 //! checked ([`series`]); an ARMA(p, q) model is identified from its ACF/PACF and AIC/BIC and

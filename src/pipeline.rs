@@ -5,14 +5,15 @@
 //! 1. Prepare: difference `difference` times (the paper: once), then remove the mean; describe
 //!    the raw and prepared series; ADF and KPSS (stationarity), Jarque–Bera (normality),
 //!    Ljung–Box (whiteness).
-//! 2. Identify: ACF and PACF with their bands; the AIC/BIC grid p ≤ maxP, q ≤ maxQ unless
+//! 2. Identify: ACF and PACF with their bands; the AIC/BIC grid p ≤ `max_p`, q ≤ `max_q` unless
 //!    (p, q) is given, the order then the grid's best by `criterion`.
 //! 3. Estimate: ARMA(p, q) by `method`. On long records the tests, the grid and the fit use the
-//!    first `fitSamples` values (1e4 by default: the estimates are settled long before, and the
+//!    first `fit_samples` values (1e4 by default: the estimates are settled long before, and the
 //!    grid costs a dozen likelihood fits); the correlograms, filters and Allan analysis use all.
-//! 4. Filter: classic, colored, adaptive (ρ) and exact on the prepared series, with measurement
-//!    noise R given or from eq. (27) with `rFraction`; colored and adaptive need q = 1 and are
-//!    reported as not applicable otherwise.
+//! 4. Filter: classic, colored, adaptive (ρ, `guard`) and exact on the prepared series, for any
+//!    (p, q), with the measurement noise R given, from eq. (27) with `r_fraction`, or by maximum
+//!    likelihood, resolved once and reported with its source; a filter that cannot run says why
+//!    in its note.
 //! 5. Compare: Table 1 (mean, variance) of the prepared signal and each output; Table 2, the
 //!    Allan deviation and the five coefficients of the raw record (the sensor's own), of the
 //!    prepared signal and of each output (the paper's Table 2), in the input unit and in gyro units.

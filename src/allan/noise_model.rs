@@ -142,6 +142,21 @@ pub fn model_deviation(coefficients: [f64; 5], tau: f64) -> f64 {
 /// Fits the noise model to `curve` (an `adev` or `oadev` curve with intervals), using only
 /// the terms marked in `terms` (Q, N, B, K, R; all by default).
 ///
+/// ```
+/// use gyrokit::allan::noise_model::{fit_noise_model, FitMethod};
+/// use gyrokit::allan::simulate::{simulate_gyro, GyroNoise};
+/// use gyrokit::allan::terms::Terms;
+/// use gyrokit::allan::{allan_deviation, AllanOptions};
+/// let noise = GyroNoise { angle_random_walk: 0.05, rate_random_walk: 1e-3, ..GyroNoise::default() };
+/// let y = simulate_gyro(100.0, 200_000, 1, &noise)?;
+/// let curve = allan_deviation(&y, &AllanOptions::new(100.0))?;
+/// let model = fit_noise_model(&curve, FitMethod::Weighted, Terms::splat(true))?;
+/// let n = model.terms.angle_random_walk.expect("N is shown by the data");
+/// assert!((n.value / 0.05 - 1.0).abs() < 0.03 && n.low < n.value && n.value < n.high);
+/// assert!(model.terms.rate_ramp.is_none());
+/// # Ok::<(), gyrokit::Error>(())
+/// ```
+///
 /// # Errors
 /// [`Error::InvalidInput`] for another kind of deviation, a curve without degrees of freedom
 /// (computed with `confidence: None`), or fewer usable points than terms.

@@ -1,6 +1,6 @@
 //! Seeded gyro records with the five IEEE Std 952 noise terms, for tests, demos and recovery
 //! studies. Rate samples `y_k` at `rate` Hz (τ₀ = 1/rate), in the user's rate unit u, with the
-//! coefficients of [`GyroNoise`] in the units of `fitNoiseModel` (Q in u·s, N in u·√s, B in u,
+//! coefficients of [`GyroNoise`] in the units of the noise-model fit (Q in u·s, N in u·√s, B in u,
 //! K in u/√s, R in u/s), so that the Allan variance is
 //! `σ²(τ) = 3Q²/τ² + N²/τ + (2 ln2/π) B² + K²τ/3 + R²τ²/2` (τ ≫ τ₀):
 //!

@@ -2,7 +2,7 @@
 //!
 //! Convention (statsmodels and R): `x(k) = Σ φ_i x(k-i) + ε(k) + Σ θ_j ε(k-j)`, `ε ~ N(0, σ²)`;
 //! `ar` holds φ, `ma` holds θ. In this convention the paper's eq. (4) is
-//! `φ = (-0.5671, -0.2613, -0.0697)`, `θ₁ = -0.9963` (see `shared/paper/READING.md`).
+//! `φ = (-0.5671, -0.2613, -0.0697)`, `θ₁ = -0.9963` (the worked example of `docs/api.md`).
 //!
 //! An [`ArmaSpec`] is checked against the data before anything is fitted ([`ArmaSpec::check`]);
 //! [`fit`] returns an [`ArmaFit`]. The estimators:
@@ -205,6 +205,20 @@ impl ArmaFit {
 }
 
 /// Fits `spec` to `x`.
+///
+/// ```
+/// use gyrokit::arma::{fit, simulate::simulate_arma, ArmaModel, ArmaSpec, Method};
+/// let model = ArmaModel { ar: vec![0.6], ma: vec![0.3], sigma2: 2.0 };
+/// let x = simulate_arma(&model, 5000, 1)?;
+/// let exact = fit(&x, &ArmaSpec::new(1, 1))?; // exact maximum likelihood
+/// assert!((exact.ar[0] - 0.6).abs() < 0.05 && (exact.ma[0] - 0.3).abs() < 0.05);
+/// assert!(exact.converged && exact.log_likelihood.is_finite());
+/// // The paper's long-AR residual method with its AR(6).
+/// let spec = ArmaSpec { method: Method::HannanRissanen, long_ar_order: Some(6), ..ArmaSpec::new(1, 1) };
+/// let hr = fit(&x, &spec)?;
+/// assert!(hr.log_likelihood <= exact.log_likelihood);
+/// # Ok::<(), gyrokit::Error>(())
+/// ```
 ///
 /// # Errors
 /// As [`ArmaSpec::check`].

@@ -7,14 +7,14 @@
 //! `M_l = E[W_{k+l} W_kᵀ] = σ² Σ_{i=0}^{q-l} θ_i θ_{i+l} · e₁e₁ᵀ` for `l = 0…q` (`M₀ = Q`), and
 //! zero beyond q. Written `M_l = s_l Q` with the MA's autocorrelations `s_l = γ_w(l)/γ_w(0)`.
 //!
-//! The coloured recursion for MA(q) noise (derived in `docs/filters-colored-maq.md`): the
+//! The coloured recursion for MA(q) noise (derived in `docs/filters.md`): the
 //! one-step prediction adds the projection of `W_k` on the last q innovations,
 //! `Ŵ_{k|k-1} = Σ_{j=1}^{q} u_{k-j}^{(j)} e_{k-j} / S_{k-j}`, with
 //! `u_i^{(l)} = E[W_{i+l} e_iᵀ] = (H G_i^{(l)})ᵀ` and `G_i^{(l)} = E[x̃_{i|i-1} W_{i+l}ᵀ]`, kept by
 //! `G_k^{(l)} = Φ F_{k-1}^{(l+1)} + M_lᵀ - Σ_{j=1}^{q-l} u_{k-j}^{(j)} (u_{k-j}^{(l+j)})ᵀ / S_{k-j}`,
 //! `F_k^{(l)} = E[x̃_{k|k} W_{k+l}ᵀ] = (I - K_k H) G_k^{(l)}` (`F^{(q+1)} = 0`), and
 //! `P_{k|k-1} = Φ P_{k-1|k-1} Φᵀ + Φ F_{k-1}^{(1)} + F_{k-1}^{(1)ᵀ} Φᵀ + Q - Σ_j u u ᵀ / S`.
-//! For q = 1 this is READING.md's eqs. (19, 21): `G^{(1)} = M₁ᵀ`, `F^{(1)} = C`.
+//! For q = 1 this is the corrected eqs. (19, 21): `G^{(1)} = M₁ᵀ`, `F^{(1)} = C`.
 //! `classic` is the same recursion with no lags (the correlation ignored, `Q = σ²(1+Σθ²) e₁e₁ᵀ`);
 //! `adaptive` uses `Q̂` of eq. (25) from `Q̂₀ = σ² I` (eq. 26), `M̂_l = s_l Q̂` (for q = 1,
 //! `s₁ = θ₁/(1+θ₁²)`, the paper's rule), and the gain of eq. (23).
@@ -385,7 +385,7 @@ fn next_cross(
         .collect()
 }
 /// The adaptive filter's repairs of the predicted covariance: the nearest symmetric PSD matrix
-/// (the paper's rules as READING.md keeps them), then, with [`Guard::Floor`], `P[0,0]` raised
+/// (the paper's rules, as the corrected reading keeps them), then, with [`Guard::Floor`], `P[0,0]` raised
 /// to `σ̂² = Q̂[0,0]/(1 + Σθ²)`.
 fn repair(
     pp: DMatrix<f64>,

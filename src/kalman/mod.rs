@@ -1,6 +1,6 @@
 //! Kalman filters for an ARMA-modelled gyro error observed in white noise: `z(k) = x(k) + v(k)`,
-//! `x ~ ARMA(p, q)`, `v ~ N(0, R)` (Section 3 of the paper, as corrected in
-//! `shared/paper/READING.md`), for every (p, q).
+//! `x ~ ARMA(p, q)`, `v ~ N(0, R)` (Section 3 of the paper, with its garbled equations corrected as
+//! `docs/filters.md` writes them out), for every (p, q).
 //!
 //! - [`Method::Classic`]: the ordinary Kalman filter on the paper's companion form (eq. 5),
 //!   state `X_k = [x(k), …, x(k-d+1)]`, `d = max(p, 1)`, `Φ` the companion matrix of φ, process
@@ -9,7 +9,7 @@
 //! - [`Method::Colored`]: the corrected coloured-noise recursion (eqs. 19, 21, 22, 24),
 //!   generalised from MA(1) to MA(q) process noise: the prediction adds the projection of `W_k`
 //!   on the last q innovations, whose cross-covariances with the state are carried along
-//!   (see [`companion`] and `docs/filters-colored-maq.md`). For q = 1 it is READING.md's
+//!   (see [`companion`] and `docs/filters.md`). For q = 1 it is the corrected recursion
 //!   `x̂_{k|k-1} = Φ x̂_{k-1|k-1} + M Hᵀ S_{k-1}⁻¹ e_{k-1}`, `C_{k-1} = (I - K_{k-1} H) Mᵀ`,
 //!   `P_{k|k-1} = Φ P_{k-1|k-1} Φᵀ + Q + Φ C_{k-1} + C_{k-1}ᵀ Φᵀ - M Hᵀ S_{k-1}⁻¹ H Mᵀ`.
 //!   With fixed Q, M, R this is the optimal linear filter: it equals [`Method::Exact`] to
@@ -21,8 +21,8 @@
 //!   MA's autocorrelation at lag l (for q = 1, `s₁ = θ₁/(1 + θ₁²)`: the paper's rule). The plain
 //!   update loses positive definiteness; Q̂ is replaced at every step by the nearest symmetric
 //!   PSD matrix (negative eigenvalues clipped to zero), and so is the predicted covariance
-//!   (`q_clipped`, `p_clipped` count the steps). Those are the paper's rules as READING.md
-//!   keeps them ([`Guard::Paper`]). They diverge on common records: once the predicted variance
+//!   (`q_clipped`, `p_clipped` count the steps). Those are the paper's rules as the
+//!   corrected reading keeps them ([`Guard::Paper`]). They diverge on common records: once the predicted variance
 //!   is clipped to zero, `S = R` and the prediction's innovation feedback `M̂ Hᵀ/S` exceeds 1,
 //!   so each innovation is a multiple of the last. The default, [`Guard::Floor`], also keeps
 //!   `P(k|k-1)[0,0] ≥ σ̂² = Q̂[0,0]/(1 + Σθ²)`, the variance of the part of the noise that no
@@ -182,6 +182,22 @@ pub fn paper_measurement_noise(z: &[f64], r: f64) -> f64 {
 
 /// Runs `method` on the measurements `z` for `model` with measurement-noise variance `r`
 /// (given), on the fast path, with the default adaptive safeguard.
+///
+/// ```
+/// use gyrokit::arma::{simulate::simulate_arma, ArmaModel};
+/// use gyrokit::kalman::{filter, Method};
+/// // The paper's ARMA(3, 1), observed in white noise of variance 2.
+/// let model = ArmaModel { ar: vec![-0.5671, -0.2613, -0.0697], ma: vec![-0.9963], sigma2: 5.812 };
+/// let x = simulate_arma(&model, 2000, 1)?;
+/// let mut rng = gyrokit::random::Rng::new(2);
+/// let z: Vec<f64> = x.iter().map(|v| v + 2f64.sqrt() * rng.normal()).collect();
+/// let colored = filter(&z, &model, Method::Colored, 2.0)?;
+/// let exact = filter(&z, &model, Method::Exact, 2.0)?;
+/// // The corrected coloured-noise filter is the optimal one.
+/// let gap = colored.estimate.iter().zip(&exact.estimate).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+/// assert!(gap < 1e-9);
+/// # Ok::<(), gyrokit::Error>(())
+/// ```
 ///
 /// # Errors
 /// [`Error::InvalidInput`] for a non-stationary model, non-finite measurements, or a filter
