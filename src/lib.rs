@@ -36,6 +36,7 @@ pub mod arma;
 pub mod error;
 pub mod io;
 pub mod kalman;
+pub mod noise;
 pub mod pipeline;
 pub mod plot;
 pub mod random;

@@ -1,0 +1,460 @@
+//! The Haar MODWT wavelet variance, classical and robust, with χ² intervals.
+//!
+//! Level j (j = 1, 2, …) has the Haar filter of width `L_j = 2^j`, half-width `m = 2^(j−1)`,
+//! and τ_j = m Δt. Its coefficients unaffected by the boundary are, for
+//! t = 0 … M_j − 1 with `M_j = N − 2m + 1`,
+//!
+//! `W_{j,t} = (Ȳ_{t+m..t+2m} − Ȳ_{t..t+m}) / 2`,
+//!
+//! computed as `(x_{t+2m} − 2x_{t+m} + x_t)/(2m)` from the cumulative sum `x` of the centred
+//! samples (O(N) per scale). The classical estimate is `ν̂²_j = Σ W²/M_j`; it equals half the
+//! overlapping Allan variance at τ = mΔt exactly (the same second differences, the same count).
+//! Scales are kept while M_j ≥ 2, the octave grid of `allanDeviation`.
+//!
+//! **Robust estimate** (the M-estimate of scale of Guerrier et al.): `ν̂²` solves
+//! `(1/M) Σ min(W²/ν², c²) = β(c)`, `β(c) = E min(Z², c²)` (Huber's ψ_c, "proposal 2"), which
+//! is consistent for Gaussian W. c is set by the asymptotic efficiency relative to the classical
+//! estimate for independent Gaussian W, `e(c) = 2 (E Z²1{|Z|<c})² / (E min(Z²,c²)² − β²)` (0.6 by
+//! default: c ≈ 1.22, β ≈ 0.62; see [`huber_constant`]). It is solved by Newton's method on the concave,
+//! piecewise-linear `h(s) = Σ min(W², c² s) − Mβ s`, from `s₀ = ΣW²/(Mβ)` (to the right of the root,
+//! so the iterates decrease monotonically to it). gmwm's own robust estimator uses Tukey's
+//! biweight instead; its values differ slightly.
+//!
+//! **Intervals**: `ν̂² ~ ν² χ²_η/η` with Percival & Walden's equivalent degrees of freedom
+//! `η_j = 2ν⁴/Var ν̂²` taken from a spectral density of known shape (their η₂): here a local power
+//! law `S ∝ |2 sin πf|^α`, α read from the slope of log ν̂² against log m at the neighbouring
+//! scales (`α = −(slope + 1)`, clamped to [−2.4, 2]; the shape alone matters, not the level), and
+//! `Var ν̂²` from [`super::covariance`]. η₃ = max(M_j/2^j, 1) (gmwm's `wvar`) is simpler but,
+//! for white noise, overstates the degrees of freedom by 4/3 at large scales and far more for a
+//! random walk. For the robust estimate η is multiplied by the efficiency (its variance is
+//! 1/efficiency times the classical one for independent data; applied to the correlated
+//! coefficients as an approximation). The default confidence is 0.95, as gmwm's.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::noise::covariance::Grid;
+use crate::series::check_series;
+use crate::stats::diagnostics::chi2_quantile;
+
+/// Options of [`wavelet_variance`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase", default, deny_unknown_fields)]
+pub struct WaveletOptions {
+    /// Sample rate, Hz (required).
+    pub rate: Option<f64>,
+    /// The robust (Huber) M-estimate instead of the mean of squares.
+    pub robust: bool,
+    /// Confidence of the χ² intervals.
+    pub confidence: f64,
+    /// Asymptotic efficiency of the robust estimate, in (0.2, 0.99).
+    pub efficiency: f64,
+}
+
+impl Default for WaveletOptions {
+    fn default() -> Self {
+        WaveletOptions {
+            rate: None,
+            robust: false,
+            confidence: 0.95,
+            efficiency: 0.6,
+        }
+    }
+}
+
+/// The wavelet variance per scale.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct WaveletVariance {
+    /// τ_j = 2^(j−1)/rate, s.
+    pub tau: Vec<f64>,
+    /// ν̂²_j, in u².
+    pub wv: Vec<f64>,
+    /// Lower end of the χ² interval.
+    pub low: Vec<f64>,
+    /// Upper end.
+    pub high: Vec<f64>,
+    /// Whether the robust estimate was used.
+    pub robust: bool,
+    /// Number of coefficients M_j (not serialised: the binding may expose it).
+    #[serde(skip)]
+    pub count: Vec<usize>,
+    /// Equivalent degrees of freedom η_j.
+    #[serde(skip)]
+    pub edf: Vec<f64>,
+    /// The half-widths m_j = 2^(j−1), samples.
+    #[serde(skip)]
+    pub m: Vec<usize>,
+    /// The sample rate, Hz.
+    #[serde(skip)]
+    pub rate: f64,
+    /// The confidence of `low`…`high`.
+    #[serde(skip)]
+    pub confidence: f64,
+    /// The efficiency of the estimate relative to the classical one (1 when not robust).
+    #[serde(skip)]
+    pub efficiency: f64,
+}
+
+/// Checks the rate option.
+pub(crate) fn check_rate(rate: Option<f64>) -> Result<f64> {
+    match rate {
+        Some(r) if r > 0.0 && r.is_finite() => Ok(r),
+        Some(r) => Err(Error::InvalidOption {
+            name: "rate".into(),
+            message: format!("the sample rate must be positive (Hz), found {r}"),
+        }),
+        None => Err(Error::InvalidOption {
+            name: "rate".into(),
+            message: "the sample rate (Hz) is required".into(),
+        }),
+    }
+}
+
+/// Checks a probability-like option in (lo, hi).
+pub(crate) fn check_open(name: &str, value: f64, lo: f64, hi: f64) -> Result<()> {
+    if value > lo && value < hi {
+        Ok(())
+    } else {
+        Err(Error::InvalidOption {
+            name: name.into(),
+            message: format!("expected a value in ({lo}, {hi}), found {value}"),
+        })
+    }
+}
+
+/// The Haar wavelet variance of rate samples `y` (see the module notes).
+///
+/// ```
+/// use gyrokit::noise::{wavelet_variance, WaveletOptions};
+/// let mut rng = gyrokit::random::Rng::new(1);
+/// let y: Vec<f64> = (0..100_000).map(|_| rng.normal()).collect();
+/// let options = WaveletOptions { rate: Some(1.0), ..WaveletOptions::default() };
+/// let wv = wavelet_variance(&y, &options)?;
+/// // White noise of unit variance: ν² = 1/(2m).
+/// assert!((wv.wv[3] * 16.0 - 1.0).abs() < 0.05);
+/// assert!(wv.low[3] < wv.wv[3] && wv.wv[3] < wv.high[3]);
+/// # Ok::<(), gyrokit::Error>(())
+/// ```
+///
+/// # Errors
+/// [`Error::InvalidInput`] for fewer than 4 samples or a non-finite one;
+/// [`Error::InvalidOption`] for a missing or non-positive rate, a confidence outside (0, 1) or
+/// an efficiency outside (0.2, 0.99).
+pub fn wavelet_variance(y: &[f64], options: &WaveletOptions) -> Result<WaveletVariance> {
+    let rate = check_rate(options.rate)?;
+    check_open("confidence", options.confidence, 0.0, 1.0)?;
+    check_open("efficiency", options.efficiency, 0.2, 0.99)?;
+    check_series("noise::wavelet_variance", y, 4)?;
+    let x = cumulative(y)?;
+    let n = y.len();
+    let mut result = WaveletVariance {
+        tau: Vec::new(),
+        wv: Vec::new(),
+        low: Vec::new(),
+        high: Vec::new(),
+        robust: options.robust,
+        count: Vec::new(),
+        edf: Vec::new(),
+        m: Vec::new(),
+        rate,
+        confidence: options.confidence,
+        efficiency: if options.robust {
+            options.efficiency
+        } else {
+            1.0
+        },
+    };
+    let huber = options.robust.then(|| huber_constant(options.efficiency));
+    let mut buffer = Vec::new();
+    let mut m = 1usize;
+    while m <= n / 2 && n - 2 * m + 1 >= 2 {
+        let count = n - 2 * m + 1;
+        let v = match huber {
+            None => sum_of_squares(&x, m) / (4.0 * (m as f64).powi(2) * count as f64),
+            Some((c, beta)) => {
+                coefficients(&x, m, &mut buffer)?;
+                huber_scale(&buffer, c, beta)
+            }
+        };
+        result.tau.push(m as f64 / rate);
+        result.wv.push(v);
+        result.count.push(count);
+        result.m.push(m);
+        m *= 2;
+    }
+    fill_intervals(&mut result);
+    Ok(result)
+}
+
+/// `x_0 = 0`, `x_{i+1} = x_i + (y_i − ȳ)`.
+fn cumulative(y: &[f64]) -> Result<Vec<f64>> {
+    let centre = y.iter().sum::<f64>() / y.len() as f64;
+    let mut x = Vec::new();
+    x.try_reserve_exact(y.len() + 1)
+        .map_err(|_| Error::InvalidInput {
+            what: "noise::wavelet_variance",
+            message: format!("y has {} values, too many to hold twice in memory", y.len()),
+        })?;
+    x.push(0.0);
+    let mut s = 0.0;
+    for v in y {
+        s += v - centre;
+        x.push(s);
+    }
+    Ok(x)
+}
+
+/// `Σ_t (x_{t+2m} − 2x_{t+m} + x_t)²` over t = 0 … L − 2m − 1, in four lanes.
+fn sum_of_squares(x: &[f64], m: usize) -> f64 {
+    let n = x.len() - 2 * m;
+    let (a, b, c) = (&x[..n], &x[m..m + n], &x[2 * m..2 * m + n]);
+    let mut lanes = [0.0; 4];
+    let mut blocks = 0;
+    for ((a4, b4), c4) in a
+        .chunks_exact(4)
+        .zip(b.chunks_exact(4))
+        .zip(c.chunks_exact(4))
+    {
+        for k in 0..4 {
+            let v = c4[k] - 2.0 * b4[k] + a4[k];
+            lanes[k] += v * v;
+        }
+        blocks += 1;
+    }
+    let tail: f64 = (4 * blocks..n)
+        .map(|i| {
+            let v = c[i] - 2.0 * b[i] + a[i];
+            v * v
+        })
+        .sum();
+    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + tail
+}
+
+/// The coefficients `W_t` of half-width m into `out`.
+fn coefficients(x: &[f64], m: usize, out: &mut Vec<f64>) -> Result<()> {
+    let n = x.len() - 2 * m;
+    out.clear();
+    out.try_reserve(n).map_err(|_| Error::InvalidInput {
+        what: "noise::wavelet_variance",
+        message: format!("{n} wavelet coefficients do not fit in memory"),
+    })?;
+    let scale = 0.5 / m as f64;
+    out.extend(
+        x[..n]
+            .iter()
+            .zip(&x[m..m + n])
+            .zip(&x[2 * m..2 * m + n])
+            .map(|((a, b), c)| (c - 2.0 * b + a) * scale),
+    );
+    Ok(())
+}
+
+/// Φ(z), the standard normal distribution function.
+fn normal_cdf(z: f64) -> f64 {
+    0.5 * libm::erfc(-z / std::f64::consts::SQRT_2)
+}
+
+/// `(β(c), efficiency(c))` of Huber's proposal-2 scale estimate at tuning constant c.
+pub fn huber_efficiency(c: f64) -> (f64, f64) {
+    let p = 2.0 * normal_cdf(c) - 1.0;
+    let q = 1.0 - p;
+    let density = (-0.5 * c * c).exp() / (2.0 * std::f64::consts::PI).sqrt();
+    let second = p - 2.0 * c * density; // E Z² 1{|Z|<c}
+    let fourth = 3.0 * p - 2.0 * c * density * (c * c + 3.0); // E Z⁴ 1{|Z|<c}
+    let beta = second + c * c * q;
+    let chi_sq = fourth + c.powi(4) * q - beta * beta;
+    (beta, 2.0 * second * second / chi_sq)
+}
+
+/// The tuning constant c and β(c) for an efficiency in (0.2, 0.99), by bisection.
+pub fn huber_constant(efficiency: f64) -> (f64, f64) {
+    let (mut lo, mut hi) = (1e-3, 10.0);
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if huber_efficiency(mid).1 < efficiency {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let c = 0.5 * (lo + hi);
+    (c, huber_efficiency(c).0)
+}
+
+/// The solution s of `(1/M) Σ min(W²/s, c²) = β` (Newton from the right; see the module notes).
+pub fn huber_scale(w: &[f64], c: f64, beta: f64) -> f64 {
+    let n = w.len() as f64;
+    let total: f64 = w.iter().map(|v| v * v).sum();
+    if total <= 0.0 {
+        return 0.0;
+    }
+    let c2 = c * c;
+    let mut s = total / (n * beta);
+    for _ in 0..100 {
+        let limit = c2 * s;
+        let mut clipped = 0.0;
+        let mut sum = 0.0;
+        for v in w {
+            let v2 = v * v;
+            if v2 > limit {
+                clipped += 1.0;
+                sum += limit;
+            } else {
+                sum += v2;
+            }
+        }
+        let h = sum - n * beta * s;
+        let slope = c2 * clipped - n * beta;
+        if h >= -1e-15 * sum || slope >= 0.0 {
+            break;
+        }
+        let next = s - h / slope;
+        if !(next < s) {
+            break;
+        }
+        s = next;
+    }
+    s
+}
+
+/// The local power-law exponent of the spectral density at each scale.
+fn local_exponents(m: &[usize], wv: &[f64]) -> Vec<f64> {
+    let n = wv.len();
+    (0..n)
+        .map(|j| {
+            let (a, b) = (j.saturating_sub(1), (j + 1).min(n - 1));
+            let slope = if a == b || wv[a] <= 0.0 || wv[b] <= 0.0 {
+                -1.0
+            } else {
+                (wv[b] / wv[a]).log2() / ((m[b] as f64) / (m[a] as f64)).log2()
+            };
+            (-(slope + 1.0)).clamp(-2.4, 2.0)
+        })
+        .collect()
+}
+
+/// η_j for a power-law density of exponent α at each scale (Percival & Walden's η₂).
+pub(crate) fn power_law_edf(m: &[usize], count: &[usize], alpha: &[f64]) -> Vec<f64> {
+    let mf: Vec<f64> = m.iter().map(|&v| v as f64).collect();
+    let cf: Vec<f64> = count.iter().map(|&v| v as f64).collect();
+    let grid = Grid::new(&mf, &cf);
+    alpha
+        .iter()
+        .enumerate()
+        .map(|(j, &a)| {
+            let s: Vec<f64> = grid.s2.iter().map(|&s2| (4.0 * s2).powf(0.5 * a)).collect();
+            let v = grid.wv(j, &s);
+            let var = grid.variance_at(j, &s);
+            (2.0 * v * v / var).max(1.0)
+        })
+        .collect()
+}
+
+/// Fills `edf`, `low` and `high`.
+fn fill_intervals(r: &mut WaveletVariance) {
+    let alpha = local_exponents(&r.m, &r.wv);
+    r.edf = power_law_edf(&r.m, &r.count, &alpha)
+        .into_iter()
+        .map(|e| (e * r.efficiency).max(1.0))
+        .collect();
+    let tail = 0.5 * (1.0 - r.confidence);
+    r.low.clear();
+    r.high.clear();
+    for (v, &eta) in r.wv.iter().zip(&r.edf) {
+        r.low.push(eta * v / chi2_quantile(1.0 - tail, eta));
+        r.high.push(eta * v / chi2_quantile(tail, eta));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The definition: adjacent block means, O(N·m).
+    fn naive(y: &[f64], m: usize) -> f64 {
+        let count = y.len() - 2 * m + 1;
+        let mut sum = 0.0;
+        for t in 0..count {
+            let a: f64 = y[t..t + m].iter().sum::<f64>() / m as f64;
+            let b: f64 = y[t + m..t + 2 * m].iter().sum::<f64>() / m as f64;
+            sum += (0.25 * (b - a) * (b - a)) as f64;
+        }
+        sum / count as f64
+    }
+
+    #[test]
+    fn fast_path_equals_the_definition() {
+        let mut rng = crate::random::Rng::new(5);
+        let mut walk = 0.0;
+        let y: Vec<f64> = (0..3001)
+            .map(|_| {
+                walk += 0.01 * rng.normal();
+                rng.normal() + walk + 3.0
+            })
+            .collect();
+        let options = WaveletOptions {
+            rate: Some(10.0),
+            ..WaveletOptions::default()
+        };
+        let wv = wavelet_variance(&y, &options).unwrap();
+        assert_eq!(wv.m.last().copied(), Some(1024));
+        for (&m, v) in wv.m.iter().zip(&wv.wv) {
+            let want = naive(&y, m);
+            assert!((v - want).abs() <= 1e-10 * want, "m={m}: {v} vs {want}");
+        }
+    }
+
+    #[test]
+    fn huber_constant_has_its_efficiency() {
+        let (c, beta) = huber_constant(0.6);
+        let (b, e) = huber_efficiency(c);
+        assert!((e - 0.6).abs() < 1e-9 && (b - beta).abs() < 1e-12);
+        // β(c) by quadrature.
+        let h = 1e-4;
+        let quad: f64 = (0..100_000)
+            .map(|i| {
+                let z = (i as f64 + 0.5) * h;
+                2.0 * (z * z).min(c * c) * (-0.5 * z * z).exp()
+                    / (2.0 * std::f64::consts::PI).sqrt()
+                    * h
+            })
+            .sum();
+        assert!((quad - beta).abs() < 1e-6, "{quad} vs {beta}");
+        assert!((huber_efficiency(50.0).1 - 1.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn robust_estimate_is_consistent_and_resists_outliers() {
+        let mut rng = crate::random::Rng::new(8);
+        let mut y: Vec<f64> = (0..200_000).map(|_| rng.normal()).collect();
+        let options = WaveletOptions {
+            rate: Some(1.0),
+            robust: true,
+            ..WaveletOptions::default()
+        };
+        let clean = wavelet_variance(&y, &options).unwrap();
+        for (j, v) in clean.wv.iter().take(8).enumerate() {
+            let want = 0.5 / (1u64 << j) as f64;
+            assert!((v / want - 1.0).abs() < 0.05, "j={j}: {v} vs {want}");
+        }
+        for k in (0..y.len()).step_by(100) {
+            y[k] += 50.0;
+        }
+        let dirty = wavelet_variance(&y, &options).unwrap();
+        let classical = wavelet_variance(
+            &y,
+            &WaveletOptions {
+                robust: false,
+                ..options.clone()
+            },
+        )
+        .unwrap();
+        assert!(
+            (dirty.wv[0] / clean.wv[0] - 1.0).abs() < 0.15,
+            "{}",
+            dirty.wv[0]
+        );
+        assert!(classical.wv[0] / clean.wv[0] > 5.0);
+    }
+}
