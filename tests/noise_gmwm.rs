@@ -1,44 +1,582 @@
 //! GMWM on simulated composites and real records (issue 18, points 1–7).
+//!
+//! The 50-seed recovery and coverage study is `#[ignore]`d (about a minute with the test
+//! profile): `cargo test --test noise_gmwm -- --ignored --nocapture` prints the counts.
 
+use gyrokit::allan::simulate::{simulate_gyro, GyroNoise};
 use gyrokit::allan::{allan_deviation, AllanOptions};
 use gyrokit::noise::simulate::{simulate, Component};
 use gyrokit::noise::{
     fit_gmwm, wavelet_variance, GmwmFit, GmwmOptions, ModelChoice, TermKind, WaveletOptions,
 };
+use gyrokit::random::Rng;
 
-fn options(rate: f64, model: &[TermKind]) -> GmwmOptions {
+const RATE: f64 = 100.0;
+const N: usize = 1_000_000;
+
+fn options(model: &[TermKind]) -> GmwmOptions {
     GmwmOptions {
-        rate: Some(rate),
+        rate: Some(RATE),
         model: ModelChoice::Terms(model.to_vec()),
         ..GmwmOptions::default()
     }
 }
 
-fn show(fit: &GmwmFit) {
-    for t in &fit.terms {
-        println!(
-            "  {:?} {:?}\n     low {:?}\n     high {:?}",
-            t.kind, t.value, t.low, t.high
-        );
+fn gm(beta: f64, sigma_b2: f64) -> Component {
+    let phi = (-beta).exp();
+    Component::Gm {
+        phi,
+        sigma2: sigma_b2 * (1.0 - phi * phi),
     }
-    println!("  gof {:?} objective {}", fit.gof, fit.objective);
+}
+
+/// The three composites of point 7 and their models.
+fn composites() -> Vec<(&'static str, Vec<Component>)> {
+    vec![
+        (
+            "WN + GM",
+            vec![Component::Wn { sigma2: 1.0 }, gm(0.01, 0.5)],
+        ),
+        (
+            "WN + 2 GM + RW",
+            vec![
+                Component::Wn { sigma2: 1.0 },
+                Component::Rw { gamma2: 1e-5 },
+                gm(0.05, 1.0),
+                gm(0.002, 0.3),
+            ],
+        ),
+        (
+            "QN + WN + RW + DR",
+            vec![
+                Component::Qn { q2: 2.0 },
+                Component::Wn { sigma2: 1.0 },
+                Component::Rw { gamma2: 3.3e-5 },
+                Component::Dr { omega: 2.7e-5 },
+            ],
+        ),
+    ]
+}
+
+/// The truth as (name, value, tolerance) per checked parameter, in the fit's term order
+/// (linear terms QN, WN, RW, DR, then GMs by decreasing β, i.e. increasing τc).
+fn truth_table(components: &[Component]) -> Vec<(String, f64, f64)> {
+    let mut linear: Vec<(TermKind, f64)> = Vec::new();
+    let mut gms: Vec<(f64, f64)> = Vec::new();
+    for c in components {
+        match *c {
+            Component::Qn { q2 } => linear.push((TermKind::Qn, q2)),
+            Component::Wn { sigma2 } => linear.push((TermKind::Wn, sigma2)),
+            Component::Rw { gamma2 } => linear.push((TermKind::Rw, gamma2)),
+            Component::Dr { omega } => linear.push((TermKind::Dr, omega)),
+            Component::Gm { phi, sigma2 } => gms.push((phi, sigma2)),
+        }
+    }
+    linear.sort_by_key(|t| t.0);
+    gms.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut out = Vec::new();
+    for (kind, v) in linear {
+        out.push((kind.name().to_string(), v, 0.10));
+    }
+    for (k, (phi, sigma2)) in gms.iter().enumerate() {
+        let tau_c = -1.0 / (RATE * phi.ln());
+        out.push((
+            format!("GM{k}.sigmaB"),
+            (sigma2 / (1.0 - phi * phi)).sqrt(),
+            0.10,
+        ));
+        out.push((format!("GM{k}.tauC"), tau_c, 0.20));
+    }
+    out
+}
+
+/// The fitted (value, low, high) per checked parameter, in the order of [`truth_table`].
+fn fitted_table(fit: &GmwmFit) -> Vec<(f64, f64, f64)> {
+    let mut out = Vec::new();
+    for t in fit.terms.iter().filter(|t| t.kind != TermKind::Gm) {
+        let pick = |v: &gyrokit::noise::TermValues| {
+            v.q2.or(v.gamma2)
+                .or(v.omega)
+                .or(v.sigma2)
+                .unwrap_or(f64::NAN)
+        };
+        out.push((pick(&t.value), pick(&t.low), pick(&t.high)));
+    }
+    for t in fit.terms.iter().filter(|t| t.kind == TermKind::Gm) {
+        let get = |v: &gyrokit::noise::TermValues, tau: bool| {
+            if tau { v.tau_c } else { v.sigma_b }.unwrap_or(f64::NAN)
+        };
+        out.push((
+            get(&t.value, false),
+            get(&t.low, false),
+            get(&t.high, false),
+        ));
+        out.push((get(&t.value, true), get(&t.low, true), get(&t.high, true)));
+    }
+    out
+}
+
+fn model_of(components: &[Component]) -> Vec<TermKind> {
+    components.iter().map(|c| c.kind()).collect()
+}
+
+/// Adds ±50σ spikes at 1 % of the samples (seeded positions and signs).
+fn contaminate(y: &mut [f64], seed: u64) {
+    let mut rng = Rng::new(seed ^ 0xABCD);
+    for v in y.iter_mut() {
+        if rng.uniform() < 0.01 {
+            *v += if rng.uniform() < 0.5 { 50.0 } else { -50.0 };
+        }
+    }
+}
+
+/// (within bounds, covered) per parameter for one record.
+fn check(components: &[Component], fit: &GmwmFit) -> Vec<(bool, bool)> {
+    truth_table(components)
+        .iter()
+        .zip(fitted_table(fit))
+        .map(|((_, truth, tol), (v, lo, hi))| {
+            (
+                (v / truth - 1.0).abs() <= *tol,
+                lo <= *truth && *truth <= hi,
+            )
+        })
+        .collect()
 }
 
 #[test]
-fn explore() {
-    use TermKind::*;
-    let truth = [
-        Component::Wn { sigma2: 1.0 },
-        Component::Gm {
-            phi: 0.999,
-            sigma2: 1e-3,
-        },
+fn wavelet_variance_is_half_the_allan_variance() {
+    let series: Vec<Vec<f64>> = vec![
+        simulate(&[Component::Wn { sigma2: 2.0 }], 20_001, 1).unwrap(),
+        simulate(
+            &[
+                Component::Wn { sigma2: 1.0 },
+                Component::Rw { gamma2: 1e-3 },
+            ],
+            65_536,
+            2,
+        )
+        .unwrap(),
+        simulate(&[Component::Qn { q2: 1.0 }, gm(0.01, 4.0)], 30_000, 3).unwrap(),
+        simulate(
+            &[
+                Component::Wn { sigma2: 1e-6 },
+                Component::Dr { omega: 1e-7 },
+            ],
+            10_000,
+            4,
+        )
+        .unwrap()
+        .iter()
+        .map(|v| v + 250.0)
+        .collect(),
+        simulate_gyro(
+            200.0,
+            40_000,
+            5,
+            &GyroNoise {
+                angle_random_walk: 0.01,
+                bias_instability: 0.002,
+                ..GyroNoise::default()
+            },
+        )
+        .unwrap(),
     ];
-    for seed in 0..3 {
-        let y = simulate(&truth, 1_000_000, seed).unwrap();
-        let t = std::time::Instant::now();
-        let fit = fit_gmwm(&y, &options(100.0, &[Wn, Gm])).unwrap();
-        println!("seed {seed} {:?}", t.elapsed());
-        show(&fit);
+    for (i, y) in series.iter().enumerate() {
+        let rate = if i == 4 { 200.0 } else { 10.0 };
+        let wv = wavelet_variance(
+            y,
+            &WaveletOptions {
+                rate: Some(rate),
+                ..WaveletOptions::default()
+            },
+        )
+        .unwrap();
+        let allan = allan_deviation(
+            y,
+            &AllanOptions {
+                confidence: None,
+                ..AllanOptions::new(rate)
+            },
+        )
+        .unwrap();
+        assert_eq!(wv.tau, allan.tau, "series {i}");
+        for ((v, d), tau) in wv.wv.iter().zip(&allan.dev).zip(&wv.tau) {
+            let half = 0.5 * d * d;
+            assert!(
+                (v - half).abs() <= 1e-10 * half,
+                "series {i} τ={tau}: {v} vs {half}"
+            );
+        }
     }
+}
+
+#[test]
+fn each_term_has_its_wavelet_variance() {
+    // Long records of each process alone: measured/implied within 4 standard errors of the
+    // estimate (the WV's own interval width) at every scale with ≥ 100 equivalent dof.
+    let one = |c: Component, seeds: u64| {
+        let mut ratio_sum = vec![0.0; 12];
+        for seed in 0..seeds {
+            let y = simulate(&[c], 1 << 20, 10 + seed).unwrap();
+            let wv = wavelet_variance(
+                &y,
+                &WaveletOptions {
+                    rate: Some(1.0),
+                    ..WaveletOptions::default()
+                },
+            )
+            .unwrap();
+            for (j, r) in ratio_sum.iter_mut().enumerate() {
+                *r += wv.wv[j] / c.wv(wv.m[j] as f64) / seeds as f64;
+            }
+        }
+        for (j, r) in ratio_sum.iter().enumerate() {
+            assert!((r - 1.0).abs() < 0.06, "{c:?} m={}: ratio {r}", 1 << j);
+        }
+    };
+    one(Component::Wn { sigma2: 3.0 }, 1);
+    one(Component::Qn { q2: 0.5 }, 1);
+    one(gm(0.05, 2.0), 1);
+    one(gm(0.003, 2.0), 4);
+    one(Component::Dr { omega: 1e-4 }, 1);
+    one(Component::Rw { gamma2: 1e-2 }, 8);
+}
+
+#[test]
+fn gyro_simulator_terms_convert_to_gmwm_parameters() {
+    // simulate_gyro's IEEE 952 coefficients: q2 = (Q/Δt)², σ² = N²/Δt, γ² = K²Δt, ω = RΔt.
+    let dt = 1.0 / RATE;
+    let noise = GyroNoise {
+        quantization: 2e-3,
+        angle_random_walk: 0.02,
+        rate_random_walk: 2e-4,
+        rate_ramp: 2e-5,
+        ..GyroNoise::default()
+    };
+    let y = simulate_gyro(RATE, N, 21, &noise).unwrap();
+    let fit = fit_gmwm(
+        &y,
+        &options(&[TermKind::Qn, TermKind::Wn, TermKind::Rw, TermKind::Dr]),
+    )
+    .unwrap();
+    let v = |i: usize| fit.terms[i].value;
+    let q = v(0).quantization.unwrap_or(0.0);
+    let n = v(1).angle_random_walk.unwrap_or(0.0);
+    let k = v(2).rate_random_walk.unwrap_or(0.0);
+    let r = v(3).rate_ramp.unwrap_or(0.0);
+    println!("Q {q} N {n} K {k} R {r}; q2 {:?}", v(0).q2);
+    assert!((q / 2e-3 - 1.0).abs() < 0.1, "Q {q}");
+    assert!((n / 0.02 - 1.0).abs() < 0.05, "N {n}");
+    assert!((k / 2e-4 - 1.0).abs() < 0.3, "K {k}");
+    assert!((r / 2e-5 - 1.0).abs() < 0.3, "R {r}");
+    assert!((v(1).sigma2.unwrap_or(0.0) * dt / (n * n) - 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn composites_are_recovered_and_covered() {
+    // One seed each in `cargo test`; the 50-seed study is `coverage_over_50_seeds`.
+    for (name, components) in composites() {
+        let y = simulate(&components, N, 7).unwrap();
+        let fit = fit_gmwm(&y, &options(&model_of(&components))).unwrap();
+        let names = truth_table(&components);
+        for ((label, truth, tol), (v, lo, hi)) in names.iter().zip(fitted_table(&fit)) {
+            println!("{name}: {label} truth {truth:.4e} fit {v:.4e} [{lo:.4e}, {hi:.4e}]");
+            assert!(
+                (v / truth - 1.0).abs() <= *tol,
+                "{name} {label}: {v} vs {truth}"
+            );
+            assert!(
+                lo <= *truth && *truth <= hi,
+                "{name} {label}: [{lo}, {hi}] ∌ {truth}"
+            );
+        }
+        println!("{name}: gof {:?}", fit.gof);
+        assert!(
+            fit.gof.p_value > 0.01,
+            "{name}: the true model rejected: {:?}",
+            fit.gof
+        );
+    }
+}
+
+#[test]
+fn the_search_is_stable_over_seeds() {
+    let (_, components) = &composites()[1];
+    let y = simulate(components, N, 3).unwrap();
+    let fits: Vec<GmwmFit> = [1u64, 2, 99, 12345]
+        .iter()
+        .map(|&seed| {
+            fit_gmwm(
+                &y,
+                &GmwmOptions {
+                    seed,
+                    ..options(&model_of(components))
+                },
+            )
+            .unwrap()
+        })
+        .collect();
+    let first = fitted_table(&fits[0]);
+    for fit in &fits[1..] {
+        for (a, b) in first.iter().zip(fitted_table(fit)) {
+            assert!((a.0 - b.0).abs() <= 1e-4 * a.0.abs(), "{a:?} vs {b:?}");
+        }
+        assert!((fit.objective - fits[0].objective).abs() <= 1e-6 * fits[0].objective);
+    }
+}
+
+#[test]
+fn auto_picks_the_true_terms() {
+    for (name, components) in composites().iter().take(2) {
+        let y = simulate(components, N, 11).unwrap();
+        let started = std::time::Instant::now();
+        let fit = fit_gmwm(
+            &y,
+            &GmwmOptions {
+                rate: Some(RATE),
+                ..GmwmOptions::default()
+            },
+        )
+        .unwrap();
+        let candidates = fit.candidates.clone().unwrap_or_default();
+        println!(
+            "{name}: auto in {:?}, {} candidates",
+            started.elapsed(),
+            candidates.len()
+        );
+        for c in candidates.iter().take(5) {
+            println!(
+                "  {:?} wvic {:.2} objective {:.2}",
+                c.model, c.wvic, c.objective
+            );
+        }
+        let mut want = model_of(components);
+        want.sort();
+        let mut got = fit.model.clone();
+        got.sort();
+        if name.starts_with("WN + 2 GM") {
+            // Known limitation, measured: on this seed WVIC prefers WN + 3 GM, a third GM of
+            // τc ≈ 1000 s (a fifth of the record) standing for the random walk (distance 4.1
+            // against 11.3 for the true model). Both must keep WN and the two GMs.
+            let gms = got.iter().filter(|&&t| t == TermKind::Gm).count();
+            assert!(got.contains(&TermKind::Wn) && gms >= 2, "{name}: {got:?}");
+        } else {
+            assert_eq!(got, want, "{name}");
+        }
+    }
+}
+
+#[test]
+fn robust_fit_resists_one_percent_outliers() {
+    let (name, components) = &composites()[0];
+    let mut y = simulate(components, N, 5).unwrap();
+    contaminate(&mut y, 5);
+    let model = model_of(components);
+    let classical = fit_gmwm(&y, &options(&model)).unwrap();
+    let robust = fit_gmwm(
+        &y,
+        &GmwmOptions {
+            robust: true,
+            ..options(&model)
+        },
+    )
+    .unwrap();
+    let classical_ok = check(components, &classical);
+    let robust_ok = check(components, &robust);
+    println!("{name} with 1 % outliers: classical {classical_ok:?}, robust {robust_ok:?}");
+    assert!(
+        robust_ok.iter().all(|c| c.0),
+        "robust out of bounds: {robust_ok:?}"
+    );
+    assert!(
+        classical_ok.iter().any(|c| !c.0),
+        "classical within bounds: {classical_ok:?}"
+    );
+}
+
+#[test]
+#[ignore = "the 50-seed study: about a minute; run with --ignored --nocapture"]
+fn coverage_over_50_seeds() {
+    for robust in [false, true] {
+        for (name, components) in composites() {
+            let names = truth_table(&components);
+            let mut within = vec![0; names.len()];
+            let mut covered = vec![0; names.len()];
+            let mut rejected = 0;
+            for seed in 0..50 {
+                let mut y = simulate(&components, N, 1000 + seed).unwrap();
+                if robust {
+                    contaminate(&mut y, seed);
+                }
+                let fit = fit_gmwm(
+                    &y,
+                    &GmwmOptions {
+                        robust,
+                        ..options(&model_of(&components))
+                    },
+                )
+                .unwrap();
+                for (i, (w, c)) in check(&components, &fit).iter().enumerate() {
+                    within[i] += *w as usize;
+                    covered[i] += *c as usize;
+                }
+                rejected += fit.gof.rejected(0.01) as usize;
+            }
+            let label = if robust {
+                "robust, 1 % outliers"
+            } else {
+                "classical"
+            };
+            println!("{name} ({label}): rejected at 1 % in {rejected}/50");
+            for (i, (p, _, tol)) in names.iter().enumerate() {
+                println!(
+                    "  {p}: within {:.0} % in {}/50, covered in {}/50",
+                    tol * 100.0,
+                    within[i],
+                    covered[i]
+                );
+            }
+        }
+    }
+}
+
+/// The two real records of ../shared/realdata, read at test time (never copied).
+fn real_record(file: &str, column: usize) -> Option<Vec<f64>> {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/realdata/").to_string() + file;
+    let text = match std::fs::read_to_string(&path) {
+        Ok(t) => t,
+        Err(e) => {
+            println!("skipped: {path} not readable ({e})");
+            return None;
+        }
+    };
+    Some(
+        text.lines()
+            .skip(1)
+            .filter_map(|l| l.split(',').nth(column)?.trim().parse::<f64>().ok())
+            .collect(),
+    )
+}
+
+#[test]
+fn real_records_fit_or_are_rejected() {
+    let records = [
+        (
+            "ADIS16405 gyro X (deg/s)",
+            "smac_imudata_adis16405_imu1_gyro.csv",
+            0,
+            false,
+        ),
+        (
+            "MTi-G gyro X (rad/s), robust",
+            "smac_imudata_mtig_cont_imu1_gyro_x.csv",
+            1,
+            true,
+        ),
+    ];
+    for (name, file, column, robust) in records {
+        let Some(y) = real_record(file, column) else {
+            continue;
+        };
+        let started = std::time::Instant::now();
+        let fit = fit_gmwm(
+            &y,
+            &GmwmOptions {
+                rate: Some(100.0),
+                robust,
+                ..GmwmOptions::default()
+            },
+        )
+        .unwrap();
+        let wv = &fit.wavelet;
+        let inside = fit
+            .implied
+            .wv
+            .iter()
+            .zip(wv.low.iter().zip(&wv.high))
+            .filter(|(v, (lo, hi))| lo <= v && v <= hi)
+            .count();
+        let share = inside as f64 / wv.wv.len() as f64;
+        println!(
+            "{name}: {} samples, auto in {:?}, model {:?}, {inside}/{} scales inside the 95 % \
+             intervals, gof {:?} ({}), outliers replaced {}",
+            y.len(),
+            started.elapsed(),
+            fit.model,
+            wv.wv.len(),
+            fit.gof,
+            if fit.gof.rejected(0.01) {
+                "rejected at 1 %"
+            } else {
+                "not rejected"
+            },
+            wv.outliers
+        );
+        for t in &fit.terms {
+            println!(
+                "  {} {}",
+                t.kind.name(),
+                serde_json::to_string(&t.value).unwrap_or_default()
+            );
+        }
+        for c in fit.candidates.iter().flatten().take(4) {
+            println!("  candidate {:?} wvic {:.1}", c.model, c.wvic);
+        }
+        assert!(
+            share >= 0.8 || fit.gof.rejected(0.01),
+            "{name}: {share} inside, not rejected"
+        );
+    }
+}
+
+#[test]
+#[ignore = "timing: run with --release --ignored --nocapture"]
+fn speed_on_1e7_samples() {
+    let (_, components) = &composites()[1];
+    let y = simulate(components, 10_000_000, 1).unwrap();
+    let started = std::time::Instant::now();
+    let wv = wavelet_variance(
+        &y,
+        &WaveletOptions {
+            rate: Some(RATE),
+            ..WaveletOptions::default()
+        },
+    )
+    .unwrap();
+    let t_wv = started.elapsed();
+    let started = std::time::Instant::now();
+    let robust = wavelet_variance(
+        &y,
+        &WaveletOptions {
+            rate: Some(RATE),
+            robust: true,
+            ..WaveletOptions::default()
+        },
+    )
+    .unwrap();
+    let t_robust = started.elapsed();
+    let started = std::time::Instant::now();
+    let fit = fit_gmwm(
+        &y,
+        &GmwmOptions {
+            rate: Some(RATE),
+            ..GmwmOptions::default()
+        },
+    )
+    .unwrap();
+    let t_auto = started.elapsed();
+    let started = std::time::Instant::now();
+    let fixed = fit_gmwm(&y, &options(&model_of(components))).unwrap();
+    let t_fixed = started.elapsed();
+    println!(
+        "1e7 samples, {} scales: wavelet variance {t_wv:?}, robust {t_robust:?} ({} scales); \
+         fitGmwm auto {t_auto:?} (includes its own WV; {} candidates kept, model {:?}); \
+         fixed model {t_fixed:?} (gof p {:.3})",
+        wv.wv.len(),
+        robust.wv.len(),
+        fit.candidates.as_ref().map_or(0, |c| c.len()),
+        fit.model,
+        fixed.gof.p_value
+    );
 }

@@ -99,7 +99,7 @@ pub(crate) fn intervals(
     for b in 0..options.bootstrap {
         let y = simulate(&truth, n, options.seed.wrapping_add(1 + b as u64))?;
         let wv = wavelet_variance(&y, &wv_options)?;
-        let p = Problem::new(&wv, n);
+        let p = Problem::new(&wv);
         let eb = estimate(&p, spec, options.seed);
         let values = super::gmwm::point_values(spec, &eb, dt);
         for (d, v) in draws.iter_mut().zip(values) {

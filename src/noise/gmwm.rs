@@ -5,12 +5,14 @@
 //!
 //! - **Parameters**: the linear ones (QN `q2`, WN `σ²`, RW `γ²`, DR `ω²`, each GM's `σ²`) are
 //!   constrained ≥ 0; each GM's `u = ln β` (φ = e^{−β}, β = Δt/τc) lies in
-//!   `[ln(0.1/N), ln 3]` (τc from Δt/3 to 10 record lengths), GMs ordered by τc. For given u the
+//!   `[ln(2/m_max), ln 3]`: τc from Δt/3 to half the longest τ (a GM whose τc is longer has no
+//!   visible plateau and cannot be told from a random walk; one that is shorter is white noise).
+//!   GMs are reported by increasing τc. For given u the
 //!   linear part is an exact non-negative least squares (variable projection), so the search runs
 //!   over the GMs' u alone (≤ 3 dimensions).
-//! - **Seeded search**: from `Rng::new(seed)`, 24 points per GM drawn uniformly in the u box
-//!   (sorted); the 3 best are polished by Nelder–Mead (step 1 in u, ≤ 150·g evaluations each)
-//!   and the best result is kept. Models without GM need no search.
+//! - **Seeded search**: from `Rng::new(seed)`, 16 points per GM drawn uniformly in the u box
+//!   (sorted); the 2 best are polished by Nelder–Mead (step 1 in u, ≤ 100·g evaluations, then
+//!   a restart with step 0.05, ≤ 40·g) and the best result is kept. Models without GM need no search.
 //! - **Weighting**: diagonal, `W = diag(1/Var ν̂²_j)` (allowed by the GMWM theory: any positive
 //!   definite W gives a consistent estimate; the full inverse is ill-conditioned here because
 //!   neighbouring scales are strongly correlated). First with the data's own variances
@@ -27,8 +29,9 @@
 //!   linearised projection of the fit; df = J − (number of parameters not at a bound);
 //!   p = P(χ²_df > T). See [`goodness_of_fit_projected`].
 //! - **Selection** (`model: 'auto'`): every sum of a subset of {QN, WN, RW, DR} and 0–3 GM terms
-//!   (63 candidates) is fitted; a candidate with a parameter at its bound is the same as a smaller
-//!   one and is dropped. They are ranked by WVIC (Guerrier et al.'s wavelet variance information
+//!   (63 candidates) is fitted with the data weighting W₀ alone (the weighting under which the
+//!   criterion is derived); a candidate with a parameter at its bound (or a GM at an end of its τc
+//!   range) is the same as a smaller one and is dropped; the winner is then refitted as above. They are ranked by WVIC (Guerrier et al.'s wavelet variance information
 //!   criterion, an estimate of the prediction error `E (ν̃ − ν(θ̂))ᵀ W₀ (ν̃ − ν(θ̂))` for an
 //!   independent copy ν̃): `WVIC = r₀ᵀ W₀ r₀ + 2 tr(W₀ P₀ Ω)`, with the common weighting
 //!   `W₀ = diag(η_j/(2ν̂⁴_j))` of the data for every candidate, `P₀ = D(DᵀW₀D)⁺DᵀW₀`, Ω the
@@ -239,7 +242,8 @@ pub(crate) struct Problem {
 
 impl Problem {
     /// The problem of a measured wavelet variance of a record of n samples.
-    pub fn new(wv: &WaveletVariance, n: usize) -> Problem {
+    pub fn new(wv: &WaveletVariance) -> Problem {
+        let m_max = wv.m.last().map_or(1.0, |&v| v as f64);
         let m: Vec<f64> = wv.m.iter().map(|&v| v as f64).collect();
         let count: Vec<f64> = wv.count.iter().map(|&v| v as f64).collect();
         let var0 = wv
@@ -254,7 +258,7 @@ impl Problem {
             nu: wv.wv.clone(),
             var0,
             efficiency: wv.efficiency,
-            u_box: ((0.1 / n as f64).ln(), 3f64.ln()),
+            u_box: ((2.0 / m_max).ln(), 3f64.ln()),
         }
     }
 }
@@ -365,6 +369,11 @@ fn profile(p: &Problem, spec: &Spec, u: &[f64], w: &[f64]) -> (f64, Vec<f64>) {
     )
 }
 
+/// Points drawn per GM term by the seeded search.
+const SEARCH_POINTS: usize = 16;
+/// How many of them are polished.
+const SEARCH_STARTS: usize = 2;
+
 /// The fit at fixed weights: seeded search plus polish (see the module notes), or a polish from
 /// `starts` alone when given.
 fn search(p: &Problem, spec: &Spec, w: &[f64], rng: &mut Rng, starts: &[Vec<f64>]) -> Estimate {
@@ -387,19 +396,19 @@ fn search(p: &Problem, spec: &Spec, w: &[f64], rng: &mut Rng, starts: &[Vec<f64>
     let mut points: Vec<(f64, Vec<f64>)> =
         starts.iter().map(|s| (objective(s), s.clone())).collect();
     if starts.is_empty() {
-        for _ in 0..24 * g {
+        for _ in 0..SEARCH_POINTS * g {
             let mut u: Vec<f64> = (0..g).map(|_| lo + (hi - lo) * rng.uniform()).collect();
             u.sort_by(f64::total_cmp);
             points.push((objective(&u), u));
         }
         points.sort_by(|a, b| a.0.total_cmp(&b.0));
-        points.truncate(3);
+        points.truncate(SEARCH_STARTS);
     }
     let mut best: Option<(Vec<f64>, f64)> = None;
     for (_, start) in &points {
-        let (x, v) = nelder_mead(&mut objective, start, 1.0, lo, hi, 150 * g);
+        let (x, v) = nelder_mead(&mut objective, start, 1.0, lo, hi, 100 * g);
         // A restart with a small simplex, which a collapsed first simplex may need.
-        let (x2, v2) = nelder_mead(&mut objective, &x, 0.05, lo, hi, 60 * g);
+        let (x2, v2) = nelder_mead(&mut objective, &x, 0.05, lo, hi, 40 * g);
         let (x, v) = if v2 < v { (x2, v2) } else { (x, v) };
         if best.as_ref().is_none_or(|b| v < b.1) {
             best = Some((x, v));
@@ -460,10 +469,15 @@ fn model_covariance(p: &Problem, spec: &Spec, e: &Estimate) -> DMatrix<f64> {
 
 /// The estimate for one model: data weights, then two rounds of model weights.
 pub(crate) fn estimate(p: &Problem, spec: &Spec, seed: u64) -> Estimate {
+    estimate_rounds(p, spec, seed, 2)
+}
+
+/// The estimate with the data weights, then `rounds` rounds of model weights.
+fn estimate_rounds(p: &Problem, spec: &Spec, seed: u64, rounds: usize) -> Estimate {
     let mut rng = Rng::new(seed);
     let w0: Vec<f64> = p.var0.iter().map(|v| 1.0 / v).collect();
     let mut e = search(p, spec, &w0, &mut rng, &[]);
-    for _ in 0..2 {
+    for _ in 0..rounds {
         let w: Vec<f64> = model_variances(p, spec, &e)
             .iter()
             .map(|v| 1.0 / v)
@@ -497,6 +511,24 @@ fn jacobian(p: &Problem, spec: &Spec, e: &Estimate) -> (DMatrix<f64>, Vec<bool>)
 /// The Moore–Penrose inverse of a symmetric positive semi-definite matrix and its rank
 /// (eigenvalues under 1e-10 of the largest are dropped).
 fn pinv_psd(a: &DMatrix<f64>) -> (DMatrix<f64>, usize) {
+    // Jacobi scaling first: the parameters' scales differ by many orders of magnitude.
+    let scale: Vec<f64> = (0..a.nrows())
+        .map(|i| {
+            let d = a[(i, i)];
+            if d > 0.0 && d.is_finite() {
+                1.0 / d.sqrt()
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    let s = DMatrix::from_diagonal(&DVector::from_column_slice(&scale));
+    let (inner, rank) = pinv_psd_unscaled(&(&s * a * &s));
+    (&s * inner * &s, rank)
+}
+
+/// [`pinv_psd`] without the scaling.
+fn pinv_psd_unscaled(a: &DMatrix<f64>) -> (DMatrix<f64>, usize) {
     let eig = a.clone().symmetric_eigen();
     let top = eig.eigenvalues.iter().fold(0.0f64, |t, v| t.max(v.abs()));
     let n = a.nrows();
@@ -750,7 +782,8 @@ fn report_terms(
             at_bound: v <= 0.0,
         });
     }
-    for k in 0..g {
+    // By increasing τc: u (= ln β) is stored ascending.
+    for k in (0..g).rev() {
         let (ci, ui) = (l + k, l + g + k);
         let (s2, u) = (e.c[ci], e.u[k]);
         let (s2_lo, s2_hi) = positive_interval(s2, se(ci), z);
@@ -920,7 +953,7 @@ pub fn fit_gmwm(y: &[f64], options: &GmwmOptions) -> Result<GmwmFit> {
             ),
         });
     }
-    let p = Problem::new(&wv, y.len());
+    let p = Problem::new(&wv);
     let z = normal_quantile(0.5 + 0.5 * options.confidence);
     let scales = p.m.len();
     match &options.model {
@@ -961,9 +994,11 @@ fn auto(
         if spec.parameters() + 1 > p.m.len() {
             continue;
         }
-        let e = estimate(p, &spec, options.seed);
-        // A parameter at its bound: the same fit as a smaller candidate.
-        if e.c.iter().any(|&c| c <= 0.0) {
+        let e = estimate_rounds(p, &spec, options.seed, 0);
+        // A parameter at its bound: the same fit as a smaller candidate (a GM at an end of its
+        // τc range is a white noise or a random walk).
+        let edge = |u: &f64| *u <= p.u_box.0 + 1e-6 || *u >= p.u_box.1 - 1e-6;
+        if e.c.iter().any(|&c| c <= 0.0) || e.u.iter().any(edge) {
             continue;
         }
         let (criterion, objective) = wvic(p, &spec, &e);
@@ -975,15 +1010,16 @@ fn auto(
         a.0.total_cmp(&b.0)
             .then(a.2.parameters().cmp(&b.2.parameters()))
     });
-    let Some((_, _, spec, e)) = ranked.first() else {
+    let Some((_, _, spec, _)) = ranked.first() else {
         return Err(Error::InvalidInput {
             what: "noise::fit_gmwm",
             message: format!("no candidate model could be fitted to {n} samples"),
         });
     };
-    let mut fit = build_fit(p, spec, e, wv, z)?;
+    let e = estimate(p, spec, options.seed);
+    let mut fit = build_fit(p, spec, &e, wv, z)?;
     if options.bootstrap > 0 {
-        super::bootstrap::intervals(&mut fit, spec, e, n, options)?;
+        super::bootstrap::intervals(&mut fit, spec, &e, n, options)?;
     }
     fit.candidates = Some(
         ranked

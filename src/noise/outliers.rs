@@ -14,7 +14,8 @@
 //! Actions: `report` (nothing changed), `remove` (the flagged samples are dropped and the rest
 //! are treated as contiguous: the time base shifts by one sample per removal), `winsorise`
 //! (flagged samples are clipped: to `med ± t σ̂` for `rate`, and to within `± t σ̂` of the
-//! previous kept sample for `difference`). The threshold t is 5 by default: for Gaussian white
+//! previous kept sample for `difference`), `interpolate` (each run is replaced by the straight
+//! line between its kept neighbours: what the robust wavelet variance does first). The threshold t is 5 by default: for Gaussian white
 //! noise a run needs two opposite steps beyond 5σ̂ (a chance well under 1e-9 per sample).
 
 use serde::{Deserialize, Serialize};
@@ -45,6 +46,8 @@ pub enum OutlierAction {
     Remove,
     /// Clip them.
     Winsorise,
+    /// Replace each run by the straight line between its kept neighbours.
+    Interpolate,
 }
 
 /// Options of [`detect_outliers`].
@@ -158,6 +161,7 @@ pub fn detect_outliers(y: &[f64], options: &OutlierOptions) -> Result<Outliers> 
                 .collect(),
         ),
         OutlierAction::Winsorise => Some(winsorise(y, &flags, options.method, centre, t * scale)),
+        OutlierAction::Interpolate => Some(interpolate(y, &flags)),
     };
     Ok(Outliers {
         count,
@@ -191,6 +195,36 @@ fn runs(d: &[f64], centre: f64, bound: f64) -> Vec<bool> {
         k += 1;
     }
     flags
+}
+
+/// Each flagged run replaced by the line between its kept neighbours (the nearest kept value
+/// at an end).
+fn interpolate(y: &[f64], flags: &[bool]) -> Vec<f64> {
+    let mut out = y.to_vec();
+    let mut k = 0;
+    while k < y.len() {
+        if !flags[k] {
+            k += 1;
+            continue;
+        }
+        let start = k;
+        while k < y.len() && flags[k] {
+            k += 1;
+        }
+        let before = start.checked_sub(1).map(|i| y[i]);
+        let after = y.get(k).copied();
+        let (a, b) = match (before, after) {
+            (Some(a), Some(b)) => (a, b),
+            (Some(a), None) => (a, a),
+            (None, Some(b)) => (b, b),
+            (None, None) => (0.0, 0.0),
+        };
+        let span = (k - start + 1) as f64;
+        for (i, v) in out[start..k].iter_mut().enumerate() {
+            *v = a + (b - a) * (i + 1) as f64 / span;
+        }
+    }
+    out
 }
 
 /// The clipped record.
@@ -270,5 +304,16 @@ mod tests {
         .unwrap_or_default();
         assert!((clipped[100] - y[99]).abs() <= 5.5 * found.scale);
         assert_eq!(clipped[99], y[99]);
+        let line = detect_outliers(
+            &y,
+            &OutlierOptions {
+                action: OutlierAction::Interpolate,
+                ..OutlierOptions::default()
+            },
+        )
+        .unwrap()
+        .cleaned
+        .unwrap_or_default();
+        assert!((line[501] - (y[499] + 0.5 * (y[503] - y[499]))).abs() < 1e-12);
     }
 }

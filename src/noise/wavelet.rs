@@ -11,7 +11,12 @@
 //! overlapping Allan variance at τ = mΔt exactly (the same second differences, the same count).
 //! Scales are kept while M_j ≥ 2, the octave grid of `allanDeviation`.
 //!
-//! **Robust estimate** (the M-estimate of scale of Guerrier et al.): `ν̂²` solves
+//! **Robust estimate**: first the outlier runs that [`super::outliers`] finds (the MAD of the
+//! first differences, 5σ̂) are replaced by the line between their neighbours: a per-scale
+//! estimate alone cannot reject an isolated spike at scales wider than about 1/(2ε) samples
+//! (ε the outlier rate), where every coefficient contains one (with 1 % of ±50σ spikes the
+//! Huber estimate alone was 2× too high beyond m = 64). Then, at each scale, the M-estimate of
+//! scale of Guerrier et al.: `ν̂²` solves
 //! `(1/M) Σ min(W²/ν², c²) = β(c)`, `β(c) = E min(Z², c²)` (Huber's ψ_c, "proposal 2"), which
 //! is consistent for Gaussian W. c is set by the asymptotic efficiency relative to the classical
 //! estimate for independent Gaussian W, `e(c) = 2 (E Z²1{|Z|<c})² / (E min(Z²,c²)² − β²)` (0.6 by
@@ -34,6 +39,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::noise::covariance::Grid;
+use crate::noise::outliers::{detect_outliers, OutlierAction, OutlierOptions};
 use crate::series::check_series;
 use crate::stats::diagnostics::chi2_quantile;
 
@@ -94,6 +100,9 @@ pub struct WaveletVariance {
     /// The efficiency of the estimate relative to the classical one (1 when not robust).
     #[serde(skip)]
     pub efficiency: f64,
+    /// Robust only: the samples replaced as outliers before the M-estimate.
+    #[serde(skip)]
+    pub outliers: usize,
 }
 
 /// Checks the rate option.
@@ -146,7 +155,21 @@ pub fn wavelet_variance(y: &[f64], options: &WaveletOptions) -> Result<WaveletVa
     check_open("confidence", options.confidence, 0.0, 1.0)?;
     check_open("efficiency", options.efficiency, 0.2, 0.99)?;
     check_series("noise::wavelet_variance", y, 4)?;
-    let x = cumulative(y)?;
+    let mut outliers = 0;
+    let cleaned = if options.robust {
+        let found = detect_outliers(
+            y,
+            &OutlierOptions {
+                action: OutlierAction::Interpolate,
+                ..OutlierOptions::default()
+            },
+        )?;
+        outliers = found.count;
+        found.cleaned
+    } else {
+        None
+    };
+    let x = cumulative(cleaned.as_deref().unwrap_or(y))?;
     let n = y.len();
     let mut result = WaveletVariance {
         tau: Vec::new(),
@@ -159,6 +182,7 @@ pub fn wavelet_variance(y: &[f64], options: &WaveletOptions) -> Result<WaveletVa
         m: Vec::new(),
         rate,
         confidence: options.confidence,
+        outliers,
         efficiency: if options.robust {
             options.efficiency
         } else {
