@@ -216,7 +216,7 @@ fn each_term_has_its_wavelet_variance() {
     // Long records of each process alone: measured/implied within 4 standard errors of the
     // estimate (the WV's own interval width) at every scale with ≥ 100 equivalent dof.
     let one = |c: Component, seeds: u64| {
-        let mut ratio_sum = vec![0.0; 12];
+        let mut ratio_sum = [0.0; 12];
         for seed in 0..seeds {
             let y = simulate(&[c], 1 << 20, 10 + seed).unwrap();
             let wv = wavelet_variance(

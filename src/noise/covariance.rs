@@ -99,13 +99,13 @@ impl Grid {
     pub fn wv(&self, j: usize, s: &[f64]) -> f64 {
         let split = self.smooth_from[j];
         let mut sum = 0.0;
-        for i in 0..self.f.len() {
+        for (i, (&v, &w)) in s.iter().zip(&self.weight).enumerate() {
             let a = if i < split {
                 self.exact[j][i]
             } else {
                 self.smooth[j][i]
             };
-            sum += a * s[i] * self.weight[i];
+            sum += a * v * w;
         }
         2.0 * sum
     }

@@ -334,7 +334,7 @@ pub fn huber_scale(w: &[f64], c: f64, beta: f64) -> f64 {
             break;
         }
         let next = s - h / slope;
-        if !(next < s) {
+        if next >= s || next.is_nan() {
             break;
         }
         s = next;
@@ -402,7 +402,7 @@ mod tests {
         for t in 0..count {
             let a: f64 = y[t..t + m].iter().sum::<f64>() / m as f64;
             let b: f64 = y[t + m..t + 2 * m].iter().sum::<f64>() / m as f64;
-            sum += (0.25 * (b - a) * (b - a)) as f64;
+            sum += 0.25 * (b - a) * (b - a);
         }
         sum / count as f64
     }
