@@ -14,8 +14,8 @@
 //! **Robust estimate**: first the outlier runs that [`super::outliers`] finds (the MAD of the
 //! first differences, 5σ̂) are replaced by the line between their neighbours: a per-scale
 //! estimate alone cannot reject an isolated spike at scales wider than about 1/(2ε) samples
-//! (ε the outlier rate), where every coefficient contains one (with 1 % of ±50σ spikes the
-//! Huber estimate alone was 2× too high beyond m = 64). Then, at each scale, the M-estimate of
+//! (ε the outlier rate), where every coefficient contains one (with 1 % of ±50σ spikes on
+//! WN + GM, the Huber estimate alone put the GM's σ_b and τc outside 10 %/20 %). Then, at each scale, the M-estimate of
 //! scale of Guerrier et al.: `ν̂²` solves
 //! `(1/M) Σ min(W²/ν², c²) = β(c)`, `β(c) = E min(Z², c²)` (Huber's ψ_c, "proposal 2"), which
 //! is consistent for Gaussian W. c is set by the asymptotic efficiency relative to the classical
