@@ -23,7 +23,7 @@
 //! default: c ≈ 1.22, β ≈ 0.62; see [`huber_constant`]). It is solved by Newton's method on the concave,
 //! piecewise-linear `h(s) = Σ min(W², c² s) − Mβ s`, from `s₀ = ΣW²/(Mβ)` (to the right of the root,
 //! so the iterates decrease monotonically to it). gmwm's own robust estimator uses Tukey's
-//! biweight instead; its values differ slightly.
+//! biweight instead (not compared here).
 //!
 //! **Intervals**: `ν̂² ~ ν² χ²_η/η` with Percival & Walden's equivalent degrees of freedom
 //! `η_j = 2ν⁴/Var ν̂²` taken from a spectral density of known shape (their η₂): here a local power
