@@ -37,6 +37,7 @@ pub mod arma;
 pub mod error;
 pub mod io;
 pub mod kalman;
+pub mod noise;
 pub mod pipeline;
 pub mod plot;
 pub mod random;
