@@ -64,7 +64,7 @@ const JS_NAMES: &[(&str, &str)] = &[
     ("allan::allan_deviation", "allanDeviation"),
     (
         "allan::edf_greenhall",
-        "allanDeviation (equivalent degrees of freedom)",
+        "allanDeviation (degrees of freedom)",
     ),
     ("allan::fit_noise_model", "fitNoiseModel"),
     ("allan::noise_id", "allanDeviation (noise identification)"),
@@ -72,8 +72,20 @@ const JS_NAMES: &[(&str, &str)] = &[
     ("arma::hannan_rissanen", "fitArma (Hannan–Rissanen)"),
     ("arma::select_order", "selectArmaOrder"),
     ("arma::state_space", "the ARMA model"),
+    (
+        "kalman::estimate_r",
+        "kalmanFilter (R by maximum likelihood)",
+    ),
     ("kalman::filter", "kalmanFilter"),
     ("kalman::smooth", "kalmanFilter (smooth)"),
+    ("noise::detect_outliers", "detectOutliers"),
+    ("noise::fit_gmwm", "fitGmwm"),
+    ("noise::goodness_of_fit", "fitGmwm (goodness of fit)"),
+    (
+        "noise::goodness_of_fit_projected",
+        "fitGmwm (goodness of fit)",
+    ),
+    ("noise::wavelet_variance", "waveletVariance"),
     ("pipeline::analyze", "analyze"),
     ("plot::svg", "chart"),
     ("series::demean", "demean"),
@@ -604,6 +616,23 @@ pub fn kalibr_yaml(model: JsValue, options: JsValue) -> Result<String, Failure> 
     let model: NoiseModel = required(model, "model", NOISE_MODEL)?;
     let o: allan::units::KalibrOptions = self::options(options, "kalibrYaml")?;
     Ok(allan::units::kalibr_yaml(&model, o.rate_unit, o.rate)?)
+}
+
+/// `waveletVariance(y, { rate, robust?, confidence?, efficiency? })`: `{ tau, wv, low, high,
+/// robust }`, the Haar MODWT wavelet variance at τ_j = 2^(j−1)/rate (wv = oadev²/2).
+#[wasm_bindgen(js_name = waveletVariance)]
+pub fn wavelet_variance(y: &[f64], options: JsValue) -> Result<JsValue, Failure> {
+    let options: crate::noise::WaveletOptions = self::options(options, "waveletVariance")?;
+    to_js(&crate::noise::wavelet_variance(y, &options)?)
+}
+
+/// `fitGmwm(y, { rate, model?, robust?, seed?, bootstrap?, confidence?, efficiency? })`:
+/// `{ model, terms, objective, gof, implied, candidates? }`, the GMWM fit of QN, WN, RW, DR and
+/// GM terms (`model: 'auto'` by default).
+#[wasm_bindgen(js_name = fitGmwm)]
+pub fn fit_gmwm(y: &[f64], options: JsValue) -> Result<JsValue, Failure> {
+    let options: crate::noise::GmwmOptions = self::options(options, "fitGmwm")?;
+    to_js(&crate::noise::fit_gmwm(y, &options)?)
 }
 
 // ---- charts -------------------------------------------------------------------------------

@@ -118,7 +118,7 @@ fn robust_location_scale(v: &[f64]) -> (f64, f64) {
 /// [`Error::InvalidInput`] for fewer than 3 samples or a non-finite one; [`Error::InvalidOption`]
 /// for a threshold that is not positive.
 pub fn detect_outliers(y: &[f64], options: &OutlierOptions) -> Result<Outliers> {
-    check_series("noise::detect_outliers", y, 3)?;
+    check_series("noise::detect_outliers", "y", y, 3)?;
     let t = options.threshold;
     if !(t > 0.0 && t.is_finite()) {
         return Err(Error::InvalidOption {

@@ -154,7 +154,7 @@ pub fn wavelet_variance(y: &[f64], options: &WaveletOptions) -> Result<WaveletVa
     let rate = check_rate(options.rate)?;
     check_open("confidence", options.confidence, 0.0, 1.0)?;
     check_open("efficiency", options.efficiency, 0.2, 0.99)?;
-    check_series("noise::wavelet_variance", y, 4)?;
+    check_series("noise::wavelet_variance", "y", y, 4)?;
     let mut outliers = 0;
     let cleaned = if options.robust {
         let found = detect_outliers(

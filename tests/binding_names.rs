@@ -1,0 +1,50 @@
+//! Every Rust item the core names in an error has a JS name in the binding's table, so that a
+//! JS user never reads `arma::fit` where the function is `fitArma`.
+
+use std::fs;
+use std::path::Path;
+
+/// The `"module::item"` literals of a source file (the `what` of its errors).
+fn item_paths(text: &str, into: &mut Vec<String>) {
+    for part in text.split('"').skip(1).step_by(2) {
+        let mut words = part.split("::");
+        let module = words.next().unwrap_or("");
+        let item = words.next().unwrap_or("");
+        let plain =
+            |w: &str| !w.is_empty() && w.chars().all(|c| c.is_ascii_lowercase() || c == '_');
+        if words.next().is_none() && plain(module) && plain(item) {
+            into.push(part.to_string());
+        }
+    }
+}
+
+fn sources(dir: &Path, into: &mut Vec<String>) {
+    for entry in fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.is_dir() {
+            sources(&path, into);
+        } else if path.extension().is_some_and(|e| e == "rs") && !path.ends_with("wasm.rs") {
+            item_paths(&fs::read_to_string(&path).unwrap(), into);
+        }
+    }
+}
+
+#[test]
+fn every_item_named_in_an_error_has_a_js_name() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut named = Vec::new();
+    sources(&root.join("src"), &mut named);
+    named.sort();
+    named.dedup();
+    assert!(named.len() > 20, "found only {named:?}");
+    // The table's entries as `("rust::path","js name")`, whatever rustfmt's line breaks.
+    let binding: String = fs::read_to_string(root.join("src/wasm.rs"))
+        .unwrap()
+        .split_whitespace()
+        .collect();
+    let missing: Vec<&String> = named
+        .iter()
+        .filter(|item| !binding.contains(&format!("(\"{item}\",\"")))
+        .collect();
+    assert!(missing.is_empty(), "no JS name for {missing:?}");
+}
