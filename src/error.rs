@@ -66,6 +66,16 @@ pub enum Error {
     /// A push after `finish`, or another misuse of a stateful object.
     #[error("{0}")]
     State(&'static str),
+    /// A robotics log (ROS 1 bag, MCAP, ULog) whose bytes are not what its format says.
+    #[error("{format} file, byte {offset}: {message}")]
+    BadLog {
+        /// `"ROS 1 bag"`, `"MCAP"` or `"ULog"`.
+        format: &'static str,
+        /// Offset in the file of the record or field that is wrong.
+        offset: u64,
+        /// What is wrong, with the values found.
+        message: String,
+    },
 }
 
 /// The crate's result type.

@@ -1,0 +1,466 @@
+//! The topics of a log and the IMU samples kept from them, and the table built from those at
+//! the end (time column, sample rate, warnings).
+
+use std::collections::HashMap;
+
+use super::{LogFormat, LogTable, StampChoice, StampSource, TopicInfo};
+use crate::error::{Error, Result};
+use crate::io::columns::{Axis, ColumnInfo, Role};
+
+/// Which sensor columns an IMU topic gives, in this order: gyro x, y, z, then accel x, y, z.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Columns {
+    Both,
+    Gyro,
+    Accel,
+}
+
+impl Columns {
+    fn count(self) -> usize {
+        match self {
+            Columns::Both => 6,
+            Columns::Gyro | Columns::Accel => 3,
+        }
+    }
+}
+
+/// One topic (ROS topic, MCAP channel topic, ULog message name and instance).
+#[derive(Debug)]
+pub(crate) struct Topic {
+    name: String,
+    type_name: String,
+    /// The IMU columns it gives; `Err` when its type is an IMU type it could not be read as.
+    imu: Option<std::result::Result<Columns, String>>,
+    count: u64,
+    samples: u64,
+    first: Option<i64>,
+    last: Option<i64>,
+    series: Option<Series>,
+}
+
+/// The samples kept from one topic.
+#[derive(Debug, Default)]
+struct Series {
+    stamps: Vec<i64>,
+    columns: Vec<Vec<f64>>,
+    /// The primary stamp (header / timestamp_sample) is used, not the log time.
+    primary: bool,
+    /// Samples whose primary stamp was zero while the primary stamp was used.
+    zero_stamps: u64,
+}
+
+/// Everything read so far.
+#[derive(Debug)]
+pub(crate) struct Collector {
+    topics: Vec<Topic>,
+    by_name: HashMap<String, usize>,
+    wanted: Option<String>,
+    stamp: StampChoice,
+    /// The topic chosen before reading (from an index, or by name).
+    chosen: Option<usize>,
+    /// Counts come from an index: messages are not counted as they are read.
+    counted: bool,
+    /// Warnings of the readers.
+    pub warnings: Vec<String>,
+}
+
+impl Collector {
+    pub(crate) fn new(wanted: Option<String>, stamp: StampChoice) -> Self {
+        Collector {
+            topics: Vec::new(),
+            by_name: HashMap::new(),
+            wanted,
+            stamp,
+            chosen: None,
+            counted: false,
+            warnings: Vec::new(),
+        }
+    }
+
+    /// The index of topic `name`, registered with this type and IMU columns if new.
+    pub(crate) fn topic(
+        &mut self,
+        name: &str,
+        type_name: &str,
+        imu: Option<std::result::Result<Columns, String>>,
+    ) -> usize {
+        if let Some(&i) = self.by_name.get(name) {
+            return i;
+        }
+        let i = self.topics.len();
+        self.topics.push(Topic {
+            name: name.to_owned(),
+            type_name: type_name.to_owned(),
+            imu,
+            count: 0,
+            samples: 0,
+            first: None,
+            last: None,
+            series: None,
+        });
+        self.by_name.insert(name.to_owned(), i);
+        i
+    }
+
+    /// Whether the samples of topic `i` are to be decoded and kept.
+    pub(crate) fn keeps(&self, i: usize) -> bool {
+        let Some(t) = self.topics.get(i) else {
+            return false;
+        };
+        if !matches!(t.imu, Some(Ok(_))) {
+            return false;
+        }
+        match (&self.wanted, self.chosen) {
+            (_, Some(c)) => c == i,
+            (Some(name), None) => *name == t.name,
+            (None, None) => true,
+        }
+    }
+
+    /// Counts one message of topic `i` logged at `log_ns`.
+    pub(crate) fn message(&mut self, i: usize, log_ns: i64) {
+        if self.counted {
+            return;
+        }
+        if let Some(t) = self.topics.get_mut(i) {
+            t.count += 1;
+            t.first = Some(t.first.map_or(log_ns, |f| f.min(log_ns)));
+            t.last = Some(t.last.map_or(log_ns, |l| l.max(log_ns)));
+        }
+    }
+
+    /// Counts from an index, before reading: message counts per topic; then the topic to read
+    /// is chosen and only its messages are kept. Returns the chosen topic.
+    pub(crate) fn counts_from_index(&mut self, counts: &[(usize, u64)]) -> Option<usize> {
+        for &(i, n) in counts {
+            if let Some(t) = self.topics.get_mut(i) {
+                t.count = t.count.saturating_add(n);
+                t.samples = t.count;
+            }
+        }
+        self.counted = true;
+        self.chosen = self.choose().ok();
+        self.chosen
+    }
+
+    /// Keeps one sample of topic `i`: its primary stamp (header stamp, ULog timestamp_sample)
+    /// if it has one, its log time, and its values in [`Columns`] order.
+    pub(crate) fn sample(&mut self, i: usize, primary: Option<i64>, log_ns: i64, values: &[f64]) {
+        let stamp = self.stamp;
+        let Some(t) = self.topics.get_mut(i) else {
+            return;
+        };
+        let Some(Ok(cols)) = t.imu else {
+            return;
+        };
+        if !self.counted {
+            t.samples += 1;
+        }
+        let series = t.series.get_or_insert_with(|| Series {
+            columns: vec![Vec::new(); cols.count()],
+            primary: match stamp {
+                StampChoice::Auto => primary.is_some_and(|p| p != 0),
+                StampChoice::Sensor => true,
+                StampChoice::Log => false,
+            },
+            ..Series::default()
+        });
+        let stamp = if series.primary {
+            let p = primary.unwrap_or(0);
+            if p == 0 {
+                series.zero_stamps += 1;
+            }
+            p
+        } else {
+            log_ns
+        };
+        series.stamps.push(stamp);
+        for (column, &v) in series.columns.iter_mut().zip(values) {
+            column.push(v);
+        }
+    }
+
+    /// The topic to read: the named one, or the IMU topic with the most samples.
+    fn choose(&self) -> Result<usize> {
+        if let Some(name) = &self.wanted {
+            let Some(&i) = self.by_name.get(name) else {
+                return Err(Error::InvalidOption {
+                    name: "topic".into(),
+                    message: format!("no topic {name:?} in the file; {}", self.imu_list()),
+                });
+            };
+            return match &self.topics[i].imu {
+                Some(Ok(_)) => Ok(i),
+                Some(Err(why)) => Err(Error::InvalidOption {
+                    name: "topic".into(),
+                    message: format!("topic {name:?} cannot be read as IMU data: {why}"),
+                }),
+                None => Err(Error::InvalidOption {
+                    name: "topic".into(),
+                    message: format!(
+                        "topic {name:?} is {}, not an IMU message; {}",
+                        self.topics[i].type_name,
+                        self.imu_list()
+                    ),
+                }),
+            };
+        }
+        let best = (0..self.topics.len())
+            .filter(|&i| matches!(self.topics[i].imu, Some(Ok(_))))
+            .max_by_key(|&i| (self.topics[i].samples, std::cmp::Reverse(i)));
+        if let Some(i) = best {
+            return Ok(i);
+        }
+        let bad: Vec<String> = self
+            .topics
+            .iter()
+            .filter_map(|t| match &t.imu {
+                Some(Err(why)) => Some(format!("{} ({}): {why}", t.name, t.type_name)),
+                _ => None,
+            })
+            .collect();
+        let listed: Vec<String> = self
+            .topics
+            .iter()
+            .map(|t| format!("{} ({})", t.name, t.type_name))
+            .collect();
+        Err(Error::InvalidInput {
+            what: "io::log::parse_log",
+            message: if bad.is_empty() {
+                format!(
+                    "the file has no IMU topic (sensor_msgs/Imu, PX4 sensor_combined, sensor_gyro, \
+                     sensor_accel, vehicle_imu, sensor_*_fifo); its topics: {}",
+                    if listed.is_empty() { "none".into() } else { listed.join(", ") }
+                )
+            } else {
+                format!("no IMU topic could be read: {}", bad.join("; "))
+            },
+        })
+    }
+
+    fn imu_list(&self) -> String {
+        let imu: Vec<String> = self
+            .topics
+            .iter()
+            .filter(|t| t.imu.is_some())
+            .map(|t| format!("{} ({} messages)", t.name, t.count))
+            .collect();
+        if imu.is_empty() {
+            "it has no IMU topic".into()
+        } else {
+            format!("its IMU topics: {}", imu.join(", "))
+        }
+    }
+
+    /// The table of the chosen topic.
+    pub(crate) fn into_table(mut self, format: LogFormat) -> Result<LogTable> {
+        let chosen = self.choose()?;
+        let topics = self.topic_infos(chosen);
+        let mut warnings = std::mem::take(&mut self.warnings);
+        let topic = &mut self.topics[chosen];
+        let cols = match topic.imu {
+            Some(Ok(c)) => c,
+            _ => Columns::Both,
+        };
+        let series = topic.series.take().unwrap_or_default();
+        if series.stamps.is_empty() {
+            return Err(Error::InvalidInput {
+                what: "io::log::parse_log",
+                message: format!("topic {} has no message that could be read", topic.name),
+            });
+        }
+        let source = stamp_source(format, series.primary);
+        let t0 = series.stamps[0];
+        warnings.insert(
+            0,
+            format!(
+                "time: {} of {}, in s from the first stamp ({} ns)",
+                source.describe(),
+                topic.name,
+                t0
+            ),
+        );
+        if series.zero_stamps > 0 {
+            warnings.push(format!(
+                "{} of {} messages of {} have a zero {}",
+                series.zero_stamps,
+                series.stamps.len(),
+                topic.name,
+                source.describe()
+            ));
+        }
+        let sample_rate = sample_rate(&series.stamps, &mut warnings);
+        let time: Vec<f64> = series.stamps.iter().map(|&s| s.saturating_sub(t0) as f64 / 1e9).collect();
+        let rows = time.len();
+        let (names, infos) = column_names(cols);
+        let mut data = vec![time];
+        data.extend(series.columns);
+        Ok(LogTable {
+            format,
+            topics,
+            topic: topic.name.clone(),
+            columns: names,
+            data,
+            rows,
+            sample_rate,
+            time_column: Some(0),
+            info: infos,
+            warnings,
+            stamp: source,
+            start_ns: t0,
+        })
+    }
+
+    fn topic_infos(&self, chosen: usize) -> Vec<TopicInfo> {
+        self.topics
+            .iter()
+            .enumerate()
+            .map(|(i, t)| {
+                let (first, last) = match (&t.series, i == chosen) {
+                    (Some(s), true) if !s.stamps.is_empty() => {
+                        let lo = s.stamps.iter().copied().min();
+                        let hi = s.stamps.iter().copied().max();
+                        (lo, hi)
+                    }
+                    _ => (t.first, t.last),
+                };
+                let span = match (first, last) {
+                    (Some(a), Some(b)) if b > a => Some(b.saturating_sub(a) as f64 / 1e9),
+                    _ => None,
+                };
+                let n = if i == chosen { t.samples.max(1) } else { t.count };
+                TopicInfo {
+                    name: t.name.clone(),
+                    type_name: t.type_name.clone(),
+                    count: t.count,
+                    samples: t.samples,
+                    imu: matches!(t.imu, Some(Ok(_))),
+                    rate: span.map(|s| (n.saturating_sub(1)) as f64 / s),
+                    start: first.map(|f| f as f64 / 1e9),
+                    end: last.map(|l| l as f64 / 1e9),
+                }
+            })
+            .collect()
+    }
+}
+
+fn stamp_source(format: LogFormat, primary: bool) -> StampSource {
+    match (format, primary) {
+        (LogFormat::Ulog, true) => StampSource::TimestampSample,
+        (LogFormat::Ulog, false) => StampSource::Timestamp,
+        (_, true) => StampSource::Header,
+        (_, false) => StampSource::LogTime,
+    }
+}
+
+fn column_names(cols: Columns) -> (Vec<String>, Vec<ColumnInfo>) {
+    let mut names = vec!["time".to_owned()];
+    let mut infos = vec![ColumnInfo::new(Role::Time, None, Some("s"))];
+    let axes = [("x", Axis::X), ("y", Axis::Y), ("z", Axis::Z)];
+    if cols != Columns::Accel {
+        for (a, axis) in axes {
+            names.push(format!("gyro_{a}"));
+            infos.push(ColumnInfo::new(Role::Gyro, Some(axis), Some("rad/s")));
+        }
+    }
+    if cols != Columns::Gyro {
+        for (a, axis) in axes {
+            names.push(format!("accel_{a}"));
+            infos.push(ColumnInfo::new(Role::Accel, Some(axis), Some("m/s^2")));
+        }
+    }
+    (names, infos)
+}
+
+/// Samples (1-based) where a step condition holds: the first few and how many.
+struct Where {
+    first: Vec<(usize, f64)>,
+    count: usize,
+}
+
+const LISTED: usize = 5;
+
+impl Where {
+    fn steps(stamps: &[i64], pred: impl Fn(i64) -> bool) -> Where {
+        let mut w = Where {
+            first: Vec::new(),
+            count: 0,
+        };
+        let t0 = stamps.first().copied().unwrap_or(0);
+        for (k, pair) in stamps.windows(2).enumerate() {
+            if pred(pair[1].saturating_sub(pair[0])) {
+                w.count += 1;
+                if w.first.len() < LISTED {
+                    w.first.push((k + 2, pair[1].saturating_sub(t0) as f64 / 1e9));
+                }
+            }
+        }
+        w
+    }
+}
+
+impl std::fmt::Display for Where {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let shown: Vec<String> = self
+            .first
+            .iter()
+            .map(|(k, t)| format!("{k} (t = {t:.6} s)"))
+            .collect();
+        let noun = if self.count == 1 { "sample" } else { "samples" };
+        write!(f, "{} {noun}: {}", self.count, shown.join(", "))?;
+        if self.count > self.first.len() {
+            write!(f, " and {} more", self.count - self.first.len())?;
+        }
+        Ok(())
+    }
+}
+
+/// Samples per second = (n − 1) / (last − first stamp), when the stamps increase without gaps;
+/// warnings (counts and first samples) for out-of-order and repeated stamps, gaps (a step over
+/// 1.5 × the median) and irregular steps (over 1 % off the median).
+fn sample_rate(stamps: &[i64], warnings: &mut Vec<String>) -> Option<f64> {
+    if stamps.len() < 2 {
+        warnings.push("one sample: no sample rate".into());
+        return None;
+    }
+    let backwards = Where::steps(stamps, |d| d < 0);
+    let repeated = Where::steps(stamps, |d| d == 0);
+    if backwards.count > 0 {
+        warnings.push(format!("stamps out of order (earlier than the previous one) at {backwards}"));
+    }
+    if repeated.count > 0 {
+        warnings.push(format!("stamps repeated (equal to the previous one) at {repeated}"));
+    }
+    let mut steps: Vec<i64> = stamps.windows(2).map(|w| w[1].saturating_sub(w[0])).collect();
+    let middle = steps.len() / 2;
+    let median = *steps.select_nth_unstable(middle).1;
+    if median <= 0 {
+        warnings.push("the median step between stamps is not positive: no sample rate".into());
+        return None;
+    }
+    let med = median as f64;
+    let gaps = Where::steps(stamps, |d| d as f64 > 1.5 * med);
+    if gaps.count > 0 {
+        warnings.push(format!(
+            "gaps (a step over 1.5 × the median step {:.6} ms) at {gaps}",
+            med / 1e6
+        ));
+    }
+    if backwards.count > 0 || repeated.count > 0 || gaps.count > 0 {
+        warnings.push(format!(
+            "no sample rate was derived (the median step gives {:.6} Hz)",
+            1e9 / med
+        ));
+        return None;
+    }
+    let irregular = Where::steps(stamps, |d| (d as f64 - med).abs() > 0.01 * med);
+    if irregular.count > 0 {
+        warnings.push(format!(
+            "irregular steps (over 1 % off the median step {:.6} ms) at {irregular}; the sample \
+             rate is 1 / mean step",
+            med / 1e6
+        ));
+    }
+    let span = stamps[stamps.len() - 1].saturating_sub(stamps[0]) as f64;
+    Some((stamps.len() - 1) as f64 * 1e9 / span)
+}

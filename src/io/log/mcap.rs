@@ -1,0 +1,384 @@
+//! MCAP (mcap.dev/spec, version 0).
+//!
+//! Magic `\x89MCAP0\r\n` at both ends; between them records of `u8` opcode, `u64` length,
+//! content. Schemas (0x03: id, name, encoding, data) and channels (0x04: id, schema id, topic,
+//! message encoding, metadata) come before their messages (0x05: channel id, sequence, log time,
+//! publish time, data), directly or inside chunks (0x06: start and end time, uncompressed size
+//! and CRC, compression `""` / `lz4` / `zstd`, records). The footer (0x02) before the closing
+//! magic points to the summary section: schemas, channels, statistics (0x0B, with message counts
+//! per channel) and chunk indexes (0x08: each chunk's offset, length, and the channels in it).
+//!
+//! With the file size known, the footer and summary are read first. When they give the counts
+//! and the chunk index, the topic is chosen and only the chunks that hold it are read, in file
+//! order. Otherwise (no size, no summary, no chunk index, a file cut short) every record is read
+//! in order. Messages: `cdr` with a `ros2msg` schema, or `ros1` with a `ros1msg` schema; IMU
+//! types are `sensor_msgs/msg/Imu` and `sensor_msgs/Imu`.
+
+use std::collections::HashMap;
+
+use super::bytes::{le_u64, Cursor};
+use super::collect::{Collector, Columns};
+use super::decompress::{decompress, MAX_CHUNK};
+use super::msgdef::{normalize_type, Encoding, ImuPlan};
+use super::{Format, Step};
+use crate::error::{Error, Result};
+
+const FORMAT: &str = "MCAP";
+const MAGIC: &[u8] = b"\x89MCAP0\r\n";
+/// Footer record (1 + 8 + 20 bytes) and the closing magic.
+const TAIL: u64 = 29 + 8;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum State {
+    Magic,
+    /// Records in file order.
+    Records,
+    /// The footer, at `size - TAIL`.
+    Footer,
+    /// The summary section, up to the footer.
+    Summary,
+    /// The chunks of the chosen topic.
+    Chunks,
+}
+
+#[derive(Debug)]
+struct Channel {
+    topic: usize,
+    plan: Option<ImuPlan>,
+}
+
+/// The MCAP reader.
+#[derive(Debug)]
+pub(crate) struct Mcap {
+    file_size: Option<u64>,
+    state: State,
+    /// Schemas: id → (name, encoding, text).
+    schemas: HashMap<u16, (String, String, String)>,
+    channels: HashMap<u16, Channel>,
+    /// From the summary: message counts per channel and the chunk indexes (offset, channels).
+    stats: Option<Vec<(u16, u64)>>,
+    chunk_index: Vec<(u64, Vec<u16>)>,
+    summary_start: u64,
+    footer_at: u64,
+    targets: Vec<u64>,
+    /// Decode failures: count and the first.
+    bad: (u64, Option<String>),
+}
+
+fn bad(offset: u64, message: String) -> Error {
+    Error::BadLog {
+        format: FORMAT,
+        offset,
+        message,
+    }
+}
+
+impl Mcap {
+    pub(crate) fn new(file_size: Option<u64>) -> Self {
+        Mcap {
+            file_size,
+            state: State::Magic,
+            schemas: HashMap::new(),
+            channels: HashMap::new(),
+            stats: None,
+            chunk_index: Vec::new(),
+            summary_start: 0,
+            footer_at: 0,
+            targets: Vec::new(),
+            bad: (0, None),
+        }
+    }
+
+    fn schema(&mut self, content: &[u8], at: u64) -> Result<()> {
+        let mut c = Cursor::new(content, at, FORMAT);
+        let id = c.u16("schema id")?;
+        let name = c.string("schema name")?.to_owned();
+        let encoding = c.string("schema encoding")?.to_owned();
+        let n = c.u32("schema data length")?;
+        let data = c.take(u64::from(n), "schema data")?;
+        let text = String::from_utf8_lossy(data).into_owned();
+        self.schemas.entry(id).or_insert((name, encoding, text));
+        Ok(())
+    }
+
+    fn channel(&mut self, content: &[u8], at: u64, col: &mut Collector) -> Result<()> {
+        let mut c = Cursor::new(content, at, FORMAT);
+        let id = c.u16("channel id")?;
+        let schema_id = c.u16("channel schema id")?;
+        let topic = c.string("channel topic")?;
+        let encoding = c.string("channel message encoding")?;
+        if self.channels.contains_key(&id) {
+            return Ok(());
+        }
+        let (type_name, plan) = match self.schemas.get(&schema_id) {
+            None => (String::from("(no schema)"), None),
+            Some((name, schema_enc, text)) => {
+                let is_imu = normalize_type(name) == "sensor_msgs/Imu";
+                let plan = is_imu.then(|| match (encoding, schema_enc.as_str()) {
+                    ("cdr", "ros2msg") => ImuPlan::new(name, text, Encoding::Cdr),
+                    ("ros1", "ros1msg") => ImuPlan::new(name, text, Encoding::Ros1),
+                    (m, s) => Err(format!(
+                        "message encoding {m:?} with schema encoding {s:?} is not read (cdr + \
+                         ros2msg and ros1 + ros1msg are)"
+                    )),
+                });
+                (name.clone(), plan)
+            }
+        };
+        let imu = plan.as_ref().map(|p| p.as_ref().map(|_| Columns::Both).map_err(Clone::clone));
+        let topic = col.topic(topic, &type_name, imu);
+        self.channels.insert(id, Channel { topic, plan: plan.and_then(|p| p.ok()) });
+        Ok(())
+    }
+
+    fn message(&mut self, content: &[u8], at: u64, col: &mut Collector) -> Result<()> {
+        let mut c = Cursor::new(content, at, FORMAT);
+        let id = c.u16("message channel id")?;
+        c.skip(4, "message sequence")?;
+        let log_time = c.u64("message log time")?;
+        c.skip(8, "message publish time")?;
+        let Some(ch) = self.channels.get(&id) else {
+            return Err(bad(at, format!("a message on channel {id}, which no channel record defined before it")));
+        };
+        let log_ns = i64::try_from(log_time).unwrap_or(i64::MAX);
+        col.message(ch.topic, log_ns);
+        if let (true, Some(plan)) = (col.keeps(ch.topic), &ch.plan) {
+            match plan.decode(c.rest()) {
+                Ok(v) => {
+                    let mut values = [0.0; 6];
+                    values[..3].copy_from_slice(&v.gyro);
+                    values[3..].copy_from_slice(&v.accel);
+                    col.sample(ch.topic, plan.has_stamp.then_some(v.stamp), log_ns, &values);
+                }
+                Err(why) => {
+                    self.bad.0 += 1;
+                    if self.bad.1.is_none() {
+                        self.bad.1 = Some(format!("byte {at}: {why}"));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn chunk(&mut self, content: &[u8], at: u64, col: &mut Collector) -> Result<()> {
+        let mut c = Cursor::new(content, at, FORMAT);
+        c.skip(16, "chunk start and end times")?;
+        let size = c.u64("chunk uncompressed size")?;
+        c.skip(4, "chunk CRC")?;
+        let kind = c.string("chunk compression")?.to_owned();
+        let n = c.u64("chunk records length")?;
+        let records = c.take(n, "chunk records")?;
+        let inner = decompress(&kind, records, size, FORMAT, at)?;
+        let mut pos = 0usize;
+        while pos < inner.len() {
+            let (op, len) = match (inner.get(pos), le_u64(&inner, pos + 1)) {
+                (Some(&op), Some(len)) => (op, len),
+                _ => return Err(bad(at, format!("the chunk's record at its byte {pos} is cut"))),
+            };
+            let start = pos + 9;
+            let end = usize::try_from(len).ok().and_then(|l| start.checked_add(l)).filter(|&e| e <= inner.len());
+            let Some(end) = end else {
+                return Err(bad(at, format!("the chunk's record at its byte {pos} says {len} bytes; the chunk has {} after it", inner.len() - start)));
+            };
+            self.record(op, &inner[start..end], at, col).map_err(|e| match e {
+                Error::BadLog { message, .. } => bad(at, format!("in the {kind:?} chunk, record at its byte {pos}: {message}")),
+                other => other,
+            })?;
+            pos = end;
+        }
+        Ok(())
+    }
+
+    fn record(&mut self, op: u8, content: &[u8], at: u64, col: &mut Collector) -> Result<()> {
+        match op {
+            0x03 => self.schema(content, at),
+            0x04 => self.channel(content, at, col),
+            0x05 => self.message(content, at, col),
+            0x06 => self.chunk(content, at, col),
+            _ => Ok(()),
+        }
+    }
+
+    /// The summary's statistics and chunk indexes.
+    fn summary_record(&mut self, op: u8, content: &[u8], at: u64, col: &mut Collector) -> Result<()> {
+        let mut c = Cursor::new(content, at, FORMAT);
+        match op {
+            0x03 => self.schema(content, at)?,
+            0x04 => self.channel(content, at, col)?,
+            0x0B => {
+                c.skip(8 + 2 + 4 + 4 + 4 + 4 + 16, "statistics")?;
+                let n = c.u32("statistics channel counts length")?;
+                let mut m = Cursor::new(c.take(u64::from(n), "statistics channel counts")?, at, FORMAT);
+                let mut counts = Vec::new();
+                while m.remaining() > 0 {
+                    counts.push((m.u16("channel id")?, m.u64("message count")?));
+                }
+                self.stats = Some(counts);
+            }
+            0x08 => {
+                c.skip(16, "chunk index times")?;
+                let offset = c.u64("chunk start offset")?;
+                c.skip(8, "chunk length")?;
+                let n = c.u32("chunk index offsets length")?;
+                let mut m = Cursor::new(c.take(u64::from(n), "chunk index offsets")?, at, FORMAT);
+                let mut ids = Vec::new();
+                while m.remaining() > 0 {
+                    ids.push(m.u16("channel id")?);
+                    m.skip(8, "message index offset")?;
+                }
+                self.chunk_index.push((offset, ids));
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+
+    /// After the summary: choose the topic and the chunks to read, or scan.
+    fn plan_chunks(&mut self, col: &mut Collector) -> Step {
+        let usable = self.stats.is_some() && !self.chunk_index.is_empty();
+        if !usable {
+            self.state = State::Records;
+            return Step::Seek(MAGIC.len() as u64);
+        }
+        let mut per_topic: HashMap<usize, u64> = HashMap::new();
+        for (id, n) in self.stats.iter().flatten() {
+            if let Some(ch) = self.channels.get(id) {
+                *per_topic.entry(ch.topic).or_default() += n;
+            }
+        }
+        let counts: Vec<(usize, u64)> = per_topic.into_iter().collect();
+        let Some(chosen) = col.counts_from_index(&counts) else {
+            return Step::Done;
+        };
+        let end = self.summary_start.min(self.footer_at);
+        let mut targets: Vec<u64> = self
+            .chunk_index
+            .iter()
+            .filter(|(_, ids)| ids.iter().any(|id| self.channels.get(id).is_some_and(|ch| ch.topic == chosen)))
+            .map(|(off, _)| *off)
+            .filter(|&off| off >= MAGIC.len() as u64 && off < end)
+            .collect();
+        targets.sort_unstable();
+        targets.dedup();
+        targets.reverse();
+        self.targets = targets;
+        self.state = State::Chunks;
+        self.next_target()
+    }
+
+    fn next_target(&mut self) -> Step {
+        self.targets.pop().map_or(Step::Done, Step::Seek)
+    }
+
+    fn footer(&mut self, data: &[u8], at: u64) -> Step {
+        // A footer record then the magic; anything else: no summary, scan.
+        let ok = data.len() as u64 >= TAIL
+            && data[0] == 0x02
+            && le_u64(data, 1) == Some(20)
+            && &data[29..37] == MAGIC;
+        self.state = State::Records;
+        if !ok {
+            return Step::Seek(MAGIC.len() as u64);
+        }
+        let start = le_u64(data, 9).unwrap_or(0);
+        if start < MAGIC.len() as u64 || start >= at {
+            return Step::Seek(MAGIC.len() as u64);
+        }
+        self.summary_start = start;
+        self.footer_at = at;
+        self.state = State::Summary;
+        Step::Seek(start)
+    }
+
+    fn record_step(&mut self, data: &[u8], at: u64, col: &mut Collector) -> Result<Step> {
+        let (Some(&op), Some(len)) = (data.first(), le_u64(data, 1)) else {
+            return Ok(Step::NeedMore);
+        };
+        let total = len.saturating_add(9);
+        if let Some(size) = self.file_size {
+            if at.saturating_add(total) > size {
+                return Ok(Step::NeedMore); // cut short: `end` says so
+            }
+        }
+        // Records the reader never needs are skipped without being buffered.
+        if !matches!(op, 0x03..=0x06 | 0x08 | 0x0B | 0x02) {
+            return Ok(Step::Skip(total));
+        }
+        if len > MAX_CHUNK.saturating_mul(2) {
+            return Err(bad(at, format!("a record (opcode {op:#04x}) of {len} bytes; at most {} are read", MAX_CHUNK * 2)));
+        }
+        if (data.len() as u64) < total {
+            return Ok(Step::NeedMore);
+        }
+        let content = &data[9..total as usize];
+        match (self.state, op) {
+            (State::Summary, _) => {
+                self.summary_record(op, content, at, col)?;
+                if at.saturating_add(total) >= self.footer_at {
+                    return Ok(self.plan_chunks(col));
+                }
+            }
+            (_, 0x02) => return Ok(Step::Done), // the footer: the end of the data
+            (State::Chunks, 0x06) => {
+                self.chunk(content, at, col)?;
+                return Ok(self.next_target());
+            }
+            (State::Chunks, _) => {
+                return Err(bad(at, format!("the chunk index points to a record of opcode {op:#04x}, not a chunk")));
+            }
+            _ => self.record(op, content, at, col)?,
+        }
+        Ok(Step::Consumed(total as usize))
+    }
+}
+
+impl Format for Mcap {
+    fn step(&mut self, data: &[u8], at: u64, col: &mut Collector) -> Result<Step> {
+        match self.state {
+            State::Magic => {
+                if data.len() < MAGIC.len() {
+                    return Ok(Step::NeedMore);
+                }
+                self.state = State::Records;
+                match self.file_size {
+                    Some(size) if size >= MAGIC.len() as u64 + TAIL => {
+                        self.state = State::Footer;
+                        Ok(Step::Seek(size - TAIL))
+                    }
+                    _ => Ok(Step::Consumed(MAGIC.len())),
+                }
+            }
+            State::Footer => {
+                if (data.len() as u64) < TAIL {
+                    return Ok(Step::NeedMore);
+                }
+                Ok(self.footer(data, at))
+            }
+            _ => self.record_step(data, at, col),
+        }
+    }
+
+    fn end(&mut self, left: &[u8], at: u64, col: &mut Collector) -> Result<()> {
+        if let (n, Some(first)) = (self.bad.0, self.bad.1.take()) {
+            col.warnings.push(format!("{n} IMU messages could not be decoded and were skipped; the first at {first}"));
+        }
+        match self.state {
+            State::Summary => return Err(bad(at, "the summary section ends inside a record".into())),
+            State::Records => col.warnings.push(
+                "the file does not end with an MCAP footer (cut short, or still being recorded): \
+                 its records were read in order"
+                    .into(),
+            ),
+            _ => {}
+        }
+        if !left.is_empty() || matches!(self.state, State::Magic | State::Footer) {
+            col.warnings.push(format!(
+                "the file ends inside a record at byte {at} ({} bytes of it present): it is cut \
+                 short, the messages before byte {at} were read",
+                left.len()
+            ));
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,458 @@
+//! Robotics logs in: ROS 1 bags, MCAP (ROS 2 and ROS 1 messages), PX4 ULog — the IMU topic of a
+//! log as a table of time, gyro and accelerometer columns, read in pure Rust and in chunks.
+//!
+//! Formats, told apart by their magic bytes:
+//! - ROS 1 bag v2.0 (`#ROSBAG V2.0\n`; wiki.ros.org/Bags/Format/2.0): chunks uncompressed, bz2 or
+//!   lz4; `sensor_msgs/Imu` decoded from the connection's own message definition ([`msgdef`]).
+//! - MCAP (`\x89MCAP0\r\n`; mcap.dev/spec): `sensor_msgs/msg/Imu` in CDR (`ros2msg` schemas) or
+//!   ROS 1 messages (`ros1msg`), chunks uncompressed, zstd or lz4, with or without summary.
+//! - PX4 ULog (`ULog\x01\x12\x35`; docs.px4.io, ULog File Format): `sensor_combined`,
+//!   `sensor_gyro`, `sensor_accel`, `vehicle_imu` (increments over their dt, given as rates) and
+//!   `sensor_gyro_fifo` / `sensor_accel_fifo` unpacked sample by sample: value = raw × scale,
+//!   t_i = timestamp_sample − (N − 1 − i)·dt, the newest sample at timestamp_sample.
+//!
+//! Streaming ([`LogReader`]): bytes are pushed in chunks of any size, from the offset the reader
+//! asks for ([`LogReader::next_offset`]). Without the file's size the reader scans forward once.
+//! With it, it may ask to jump: an MCAP's footer and summary at the end are read first, the topic
+//! is chosen from the statistics, and only the chunks that hold it are read; a ROS 1 bag's index
+//! (connections and chunk infos at `index_pos`) likewise. Only the samples of IMU topics are
+//! kept (of the chosen one when it is known before reading), 8 bytes per value: a multi-GB log is
+//! read in the memory of its IMU columns plus one chunk. [`parse_log`] does it all for a buffer.
+//!
+//! The table: `time` (s from the first stamp, differences taken in integer ns), then `gyro_x…z`
+//! (rad/s) and/or `accel_x…z` (m/s²). Stamps: the sensor's (ROS `header.stamp`, ULog
+//! `timestamp_sample`) unless it is zero or the caller asks for the log time (bag/MCAP log time,
+//! ULog `timestamp`); `stamp` and the first warning say which. The sample rate is (n − 1) / span
+//! when the stamps increase without gaps; out-of-order, repeated and gapped stamps are warned
+//! with counts and first samples, as the CSV reader does.
+//!
+//! Bad input: every size read from a file is checked against the bytes there and against a
+//! limit before anything is allocated; a wrong or truncated file gives an [`Error::BadLog`]
+//! naming the byte offset, except a file cut short, which keeps the messages before the cut and
+//! says so in a warning.
+
+mod bytes;
+mod collect;
+mod decompress;
+mod mcap;
+mod msgdef;
+mod ros1;
+mod ulog;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::io::columns::ColumnInfo;
+use collect::Collector;
+
+/// The container format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LogFormat {
+    /// ROS 1 bag v2.0.
+    Ros1,
+    /// MCAP.
+    Mcap,
+    /// PX4 ULog.
+    Ulog,
+}
+
+/// Which stamp becomes the time column.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StampChoice {
+    /// The sensor's stamp, or the log time when the first sensor stamp is zero (the default).
+    #[default]
+    Auto,
+    /// The sensor's stamp (ROS `header.stamp`, ULog `timestamp_sample`).
+    Sensor,
+    /// The time the logger recorded (bag / MCAP log time, ULog `timestamp`).
+    Log,
+}
+
+/// The stamp the time column was made from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StampSource {
+    /// ROS `header.stamp`.
+    Header,
+    /// The bag's or MCAP's log (receive) time.
+    LogTime,
+    /// ULog `timestamp_sample`.
+    TimestampSample,
+    /// ULog `timestamp` (publication time).
+    Timestamp,
+}
+
+impl StampSource {
+    fn describe(self) -> &'static str {
+        match self {
+            StampSource::Header => "header.stamp (the sensor's time)",
+            StampSource::LogTime => "the log time (when the recorder received each message)",
+            StampSource::TimestampSample => "timestamp_sample (the sensor's sample time)",
+            StampSource::Timestamp => "timestamp (the publication time)",
+        }
+    }
+}
+
+/// What the caller may choose.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields, rename_all = "camelCase")]
+pub struct LogOptions {
+    /// The topic to read (ROS topic, or ULog message name with `:N` for instance N > 0); by
+    /// default the IMU topic with the most samples.
+    pub topic: Option<String>,
+    /// Which stamp gives the time column.
+    pub stamp: StampChoice,
+}
+
+/// One topic of the log.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct TopicInfo {
+    /// Topic name.
+    pub name: String,
+    /// Message type (`sensor_msgs/Imu`, `sensor_msgs/msg/Imu`, ULog message name).
+    #[serde(rename = "type")]
+    pub type_name: String,
+    /// Messages (from the index when the reader used one).
+    pub count: u64,
+    /// Samples it gives (a FIFO message gives several); 0 for a topic that is not IMU data or
+    /// was not read.
+    pub samples: u64,
+    /// Whether it is an IMU topic that can be read.
+    pub imu: bool,
+    /// Messages per second, (count − 1) / (end − start) (samples for the topic read).
+    pub rate: Option<f64>,
+    /// First log time, s (for the topic read: its first stamp); `None` when not read.
+    pub start: Option<f64>,
+    /// Last log time, s.
+    pub end: Option<f64>,
+}
+
+/// A log's IMU topic as a table, like [`crate::io::csv::CsvTable`], plus what the log holds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct LogTable {
+    /// The container format.
+    pub format: LogFormat,
+    /// Every topic of the log.
+    pub topics: Vec<TopicInfo>,
+    /// The topic read.
+    pub topic: String,
+    /// Column names: `time`, then `gyro_x…z` and/or `accel_x…z`.
+    pub columns: Vec<String>,
+    /// `data[i]` holds column `columns[i]`.
+    pub data: Vec<Vec<f64>>,
+    /// Number of samples.
+    pub rows: usize,
+    /// Samples per second, when the stamps are regular.
+    pub sample_rate: Option<f64>,
+    /// Index of the time column (0).
+    pub time_column: Option<usize>,
+    /// Role, axis and unit of every column.
+    pub info: Vec<ColumnInfo>,
+    /// What the caller should know: the stamp used first, then gaps, out-of-order stamps, …
+    pub warnings: Vec<String>,
+    /// The stamp the time column was made from.
+    pub stamp: StampSource,
+    /// The first stamp, ns (the time column counts from it).
+    pub start_ns: i64,
+}
+
+/// What a format reader did with the bytes it was given.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Step {
+    /// Used this many bytes (at least one); call again.
+    Consumed(usize),
+    /// Needs more bytes than it has.
+    NeedMore,
+    /// Skip this many bytes (maybe more than it has).
+    Skip(u64),
+    /// Wants the bytes from this offset next (only asked when the file size is known).
+    Seek(u64),
+    /// Needs nothing more.
+    Done,
+}
+
+/// A format reader: parses whole records from the front of what it is given.
+pub(crate) trait Format {
+    /// Reads from `data`, the file's bytes from offset `at`.
+    fn step(&mut self, data: &[u8], at: u64, c: &mut Collector) -> Result<Step>;
+    /// The input ended at `at` with `left` unread: a warning for a cut record, or an error.
+    fn end(&mut self, left: &[u8], at: u64, c: &mut Collector) -> Result<()>;
+}
+
+#[derive(Debug)]
+enum Inner {
+    Ros1(ros1::Ros1),
+    Mcap(mcap::Mcap),
+    Ulog(ulog::Ulog),
+}
+
+impl Inner {
+    fn format(&mut self) -> &mut dyn Format {
+        match self {
+            Inner::Ros1(r) => r,
+            Inner::Mcap(r) => r,
+            Inner::Ulog(r) => r,
+        }
+    }
+
+    fn kind(&self) -> LogFormat {
+        match self {
+            Inner::Ros1(_) => LogFormat::Ros1,
+            Inner::Mcap(_) => LogFormat::Mcap,
+            Inner::Ulog(_) => LogFormat::Ulog,
+        }
+    }
+}
+
+/// The longest magic: what detection needs at most.
+const MAGIC_LEN: usize = 13;
+
+/// The format of a file from its first bytes: `Ok(None)` while too few bytes have come.
+///
+/// # Errors
+/// [`Error::InvalidInput`] when the bytes are none of the three formats (or a ROS bag of
+/// another version).
+pub fn detect_format(head: &[u8], at_end: bool) -> Result<Option<LogFormat>> {
+    const MAGICS: [(&[u8], LogFormat); 3] = [
+        (b"#ROSBAG V2.0\n", LogFormat::Ros1),
+        (b"\x89MCAP0\r\n", LogFormat::Mcap),
+        (b"ULog\x01\x12\x35", LogFormat::Ulog),
+    ];
+    for (magic, format) in MAGICS {
+        if head.starts_with(magic) {
+            return Ok(Some(format));
+        }
+        if !at_end && magic.starts_with(head) {
+            return Ok(None);
+        }
+    }
+    if !at_end && b"#ROSBAG V".starts_with(&head[..head.len().min(9)]) && head.len() < MAGIC_LEN {
+        return Ok(None);
+    }
+    let shown: String = head
+        .iter()
+        .take(MAGIC_LEN)
+        .map(|&b| if b.is_ascii_graphic() { b as char } else { '.' })
+        .collect();
+    Err(Error::InvalidInput {
+        what: "io::log::parse_log",
+        message: if head.is_empty() {
+            "the file is empty".into()
+        } else if head.starts_with(b"#ROSBAG V") {
+            format!("a ROS bag of version {shown:?}; only version 2.0 is read")
+        } else {
+            format!(
+                "the first bytes {shown:?} are not a ROS 1 bag (#ROSBAG V2.0), an MCAP \
+                 (\\x89MCAP0) or a ULog (ULog\\x01\\x12\\x35) file"
+            )
+        },
+    })
+}
+
+/// Streaming reader: push the bytes from [`next_offset`](Self::next_offset), then
+/// [`finish`](Self::finish).
+///
+/// ```
+/// use gyrokit::io::log::{LogOptions, LogReader};
+/// # fn read(file: &[u8]) -> gyrokit::Result<()> {
+/// let mut reader = LogReader::new(LogOptions::default(), Some(file.len() as u64));
+/// while let Some(offset) = reader.next_offset() {
+///     let start = offset as usize;
+///     if start >= file.len() { break; }
+///     let end = (start + (1 << 20)).min(file.len()); // File.slice(start, end) in a worker
+///     reader.push(&file[start..end])?;
+/// }
+/// let table = reader.finish()?;
+/// # Ok(()) }
+/// ```
+#[derive(Debug)]
+pub struct LogReader {
+    file_size: Option<u64>,
+    inner: Option<Inner>,
+    collector: Collector,
+    /// Bytes not yet used; `buf[0]` is at file offset `at`.
+    buf: Vec<u8>,
+    at: u64,
+    /// Bytes still to drop before buffering again.
+    skip: u64,
+    done: bool,
+    failed: Option<Error>,
+}
+
+impl LogReader {
+    /// A reader with these options. `file_size`, when known, lets it read an index at the end
+    /// of the file first and skip what it does not need (the caller must then push the bytes
+    /// from [`next_offset`](Self::next_offset)); without it, it scans forward.
+    pub fn new(options: LogOptions, file_size: Option<u64>) -> Self {
+        LogReader {
+            file_size,
+            inner: None,
+            collector: Collector::new(options.topic, options.stamp),
+            buf: Vec::new(),
+            at: 0,
+            skip: 0,
+            done: false,
+            failed: None,
+        }
+    }
+
+    /// The file offset the next pushed chunk must start at; `None` when the reader needs
+    /// nothing more (call [`finish`](Self::finish)).
+    pub fn next_offset(&self) -> Option<u64> {
+        if self.done || self.failed.is_some() {
+            return None;
+        }
+        let next = self.at + self.buf.len() as u64 + self.skip;
+        match self.file_size {
+            Some(size) if next >= size => None,
+            _ => Some(next),
+        }
+    }
+
+    /// Feeds the file's bytes from [`next_offset`](Self::next_offset).
+    ///
+    /// # Errors
+    /// The first malformed record, naming its offset; every later call returns it again.
+    pub fn push(&mut self, chunk: &[u8]) -> Result<()> {
+        if let Some(e) = &self.failed {
+            return Err(e.clone());
+        }
+        let result = self.push_inner(chunk);
+        if let Err(e) = &result {
+            self.failed = Some(e.clone());
+        }
+        result
+    }
+
+    fn push_inner(&mut self, mut chunk: &[u8]) -> Result<()> {
+        if self.done || chunk.is_empty() {
+            return Ok(());
+        }
+        if self.skip > 0 {
+            let dropped = usize::try_from(self.skip).unwrap_or(usize::MAX).min(chunk.len());
+            chunk = &chunk[dropped..];
+            self.skip -= dropped as u64;
+            self.at += dropped as u64;
+            if chunk.is_empty() {
+                return Ok(());
+            }
+        }
+        if self.buf.is_empty() {
+            let at = self.at;
+            let used = self.process(chunk, at)?;
+            if let Some(left) = chunk.get(used..) {
+                self.buf.extend_from_slice(left);
+            }
+        } else {
+            self.buf.extend_from_slice(chunk);
+            let buf = std::mem::take(&mut self.buf);
+            let at = self.at;
+            let used = self.process(&buf, at)?;
+            self.buf = buf;
+            self.buf.drain(..used.min(self.buf.len()));
+        }
+        Ok(())
+    }
+
+    /// Runs the format reader over `data` (at file offset `at`); returns the bytes used
+    /// (`data.len()` after a seek or skip past it) and sets `at`/`skip` for what follows.
+    fn process(&mut self, data: &[u8], at: u64) -> Result<usize> {
+        let mut pos = 0usize;
+        loop {
+            if self.inner.is_none() && !self.start(&data[pos..], false)? {
+                self.at = at;
+                return Ok(pos);
+            }
+            let Some(inner) = self.inner.as_mut() else {
+                return Ok(pos);
+            };
+            let here = at + pos as u64;
+            match inner.format().step(&data[pos..], here, &mut self.collector)? {
+                Step::Consumed(n) => pos = (pos + n.max(1)).min(data.len()),
+                Step::NeedMore => {
+                    self.at = here;
+                    return Ok(pos);
+                }
+                Step::Skip(n) => {
+                    let left = (data.len() - pos) as u64;
+                    if n <= left {
+                        pos += n as usize;
+                    } else {
+                        self.at = at + data.len() as u64;
+                        self.skip = n - left;
+                        return Ok(data.len());
+                    }
+                }
+                Step::Seek(offset) => {
+                    self.at = offset;
+                    self.skip = 0;
+                    return Ok(data.len());
+                }
+                Step::Done => {
+                    self.done = true;
+                    self.at = here;
+                    return Ok(data.len());
+                }
+            }
+        }
+    }
+
+    /// Detects the format once enough bytes have come; returns whether a reader is set.
+    fn start(&mut self, head: &[u8], at_end: bool) -> Result<bool> {
+        let Some(format) = detect_format(head, at_end)? else {
+            return Ok(false);
+        };
+        self.inner = Some(match format {
+            LogFormat::Ros1 => Inner::Ros1(ros1::Ros1::new(self.file_size)),
+            LogFormat::Mcap => Inner::Mcap(mcap::Mcap::new(self.file_size)),
+            LogFormat::Ulog => Inner::Ulog(ulog::Ulog::new()),
+        });
+        Ok(true)
+    }
+
+    /// Ends the input and returns the table of the chosen topic.
+    ///
+    /// # Errors
+    /// As [`push`](Self::push); an unknown or non-IMU [`LogOptions::topic`] is an
+    /// [`Error::InvalidOption`]; a log with no readable IMU topic an [`Error::InvalidInput`].
+    pub fn finish(mut self) -> Result<LogTable> {
+        if let Some(e) = self.failed.take() {
+            return Err(e);
+        }
+        if self.inner.is_none() {
+            let head = std::mem::take(&mut self.buf);
+            self.start(&head, true)?;
+            self.buf = head;
+        }
+        let Some(mut inner) = self.inner.take() else {
+            return Err(Error::State("io::log: no format detected"));
+        };
+        if !self.done {
+            let at = self.at;
+            inner.format().end(&self.buf, at, &mut self.collector)?;
+        }
+        self.collector.into_table(inner.kind())
+    }
+}
+
+/// Reads a whole log held in memory: [`LogReader`] with the buffer's size known.
+///
+/// # Errors
+/// As [`LogReader::push`] and [`LogReader::finish`].
+pub fn parse_log(bytes: &[u8], options: LogOptions) -> Result<LogTable> {
+    let mut reader = LogReader::new(options, Some(bytes.len() as u64));
+    while let Some(offset) = reader.next_offset() {
+        let Some(rest) = usize::try_from(offset).ok().and_then(|o| bytes.get(o..)) else {
+            break;
+        };
+        if rest.is_empty() {
+            break;
+        }
+        reader.push(rest)?;
+    }
+    reader.finish()
+}

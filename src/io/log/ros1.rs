@@ -1,0 +1,373 @@
+//! ROS 1 bag v2.0 (wiki.ros.org/Bags/Format/2.0).
+//!
+//! After the 13-byte magic, records: `u32` header length, header fields (`u32` length, then
+//! `name=value`), `u32` data length, data. The bag header (op 0x03) gives `index_pos`; chunks
+//! (op 0x05, `compression` none / bz2 / lz4, `size` uncompressed) hold connection (0x07) and
+//! message data (0x02: `conn`, `time` = u32 sec, u32 nsec) records; the index section at
+//! `index_pos` holds the connections again and one chunk info (0x06: `chunk_pos`, and per
+//! connection its message count) per chunk.
+//!
+//! With the file size known and an index present, the index is read first: the topic is chosen
+//! from its counts and only the chunks that hold it are read. Otherwise (no size, an index that
+//! is missing or does not fit the file — a bag still being recorded or cut short) every record is
+//! read in order.
+
+use std::collections::HashMap;
+
+use super::bytes::{le_u32, Cursor};
+use super::collect::{Collector, Columns};
+use super::decompress::{decompress, MAX_CHUNK};
+use super::msgdef::{Encoding, ImuPlan};
+use super::{Format, Step};
+use crate::error::{Error, Result};
+
+const FORMAT: &str = "ROS 1 bag";
+const MAGIC_LEN: u64 = 13;
+/// The largest record header read (connection headers carry message definitions).
+const MAX_HEADER: u32 = 16 << 20;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum State {
+    Magic,
+    /// Records in file order.
+    Records,
+    /// The index section, from `index_pos` to the end.
+    Index,
+    /// The chunks of the chosen topic, from the index.
+    Chunks,
+}
+
+#[derive(Debug)]
+struct Conn {
+    topic: usize,
+    plan: Option<ImuPlan>,
+}
+
+/// The ROS 1 bag reader.
+#[derive(Debug)]
+pub(crate) struct Ros1 {
+    file_size: Option<u64>,
+    state: State,
+    conns: HashMap<u32, Conn>,
+    /// From the chunk infos: (chunk_pos, [(conn, count)]).
+    chunk_infos: Vec<(u64, Vec<(u32, u32)>)>,
+    /// Chunk positions still to read (index mode), in reverse order.
+    targets: Vec<u64>,
+    index_pos: u64,
+    /// Decode failures, for the warning: (count, first offset and message).
+    bad: (u64, Option<String>),
+}
+
+/// One record's header fields and data.
+struct Record<'a> {
+    fields: Vec<(&'a [u8], &'a [u8])>,
+    data: &'a [u8],
+    len: u64,
+}
+
+impl<'a> Record<'a> {
+    fn field(&self, name: &[u8]) -> Option<&'a [u8]> {
+        self.fields.iter().find(|(n, _)| *n == name).map(|(_, v)| *v)
+    }
+
+    fn op(&self) -> Option<u8> {
+        self.field(b"op").and_then(|v| v.first().copied())
+    }
+
+    fn u32(&self, name: &str, at: u64) -> Result<u32> {
+        self.field(name.as_bytes())
+            .and_then(|v| le_u32(v, 0))
+            .ok_or_else(|| bad(at, format!("the record has no 4-byte field `{name}`")))
+    }
+
+    fn u64(&self, name: &str, at: u64) -> Result<u64> {
+        self.field(name.as_bytes())
+            .and_then(|v| super::bytes::le_u64(v, 0))
+            .ok_or_else(|| bad(at, format!("the record has no 8-byte field `{name}`")))
+    }
+}
+
+fn bad(offset: u64, message: String) -> Error {
+    Error::BadLog {
+        format: FORMAT,
+        offset,
+        message,
+    }
+}
+
+/// The record at the front of `data` (at file offset `at`): `Ok(None)` if it is not all there,
+/// with its total length when the lengths are.
+fn record(data: &[u8], at: u64, limit: Option<u64>) -> Result<std::result::Result<Record<'_>, Option<u64>>> {
+    let Some(header_len) = le_u32(data, 0) else {
+        return Ok(Err(None));
+    };
+    if header_len > MAX_HEADER {
+        return Err(bad(at, format!("a record header of {header_len} bytes (at most {MAX_HEADER})")));
+    }
+    let data_at = 4 + header_len as usize;
+    let Some(data_len) = le_u32(data, data_at) else {
+        return Ok(Err(None));
+    };
+    let total = 8 + u64::from(header_len) + u64::from(data_len);
+    if u64::from(data_len) > MAX_CHUNK {
+        return Err(bad(at, format!("a record of {data_len} bytes of data (at most {MAX_CHUNK})")));
+    }
+    if let Some(limit) = limit {
+        if at.saturating_add(total) > limit {
+            return Ok(Err(Some(total)));
+        }
+    }
+    if (data.len() as u64) < total {
+        return Ok(Err(Some(total)));
+    }
+    let mut c = Cursor::new(&data[4..data_at], at + 4, FORMAT);
+    let mut fields = Vec::new();
+    while c.remaining() > 0 {
+        let n = c.u32("a header field's length")?;
+        let field = c.take(u64::from(n), "a header field")?;
+        let eq = memchr::memchr(b'=', field)
+            .ok_or_else(|| c.error("a header field without `=`"))?;
+        fields.push((&field[..eq], &field[eq + 1..]));
+    }
+    let body = &data[data_at + 4..total as usize];
+    Ok(Ok(Record {
+        fields,
+        data: body,
+        len: total,
+    }))
+}
+
+impl Ros1 {
+    pub(crate) fn new(file_size: Option<u64>) -> Self {
+        Ros1 {
+            file_size,
+            state: State::Magic,
+            conns: HashMap::new(),
+            chunk_infos: Vec::new(),
+            targets: Vec::new(),
+            index_pos: 0,
+            bad: (0, None),
+        }
+    }
+
+    /// Registers a connection record.
+    fn connection(&mut self, rec: &Record<'_>, at: u64, c: &mut Collector) -> Result<()> {
+        let id = rec.u32("conn", at)?;
+        if self.conns.contains_key(&id) {
+            return Ok(());
+        }
+        let topic = String::from_utf8_lossy(rec.field(b"topic").unwrap_or_default()).into_owned();
+        let mut inner = Vec::new();
+        let mut cur = Cursor::new(rec.data, at, FORMAT);
+        while cur.remaining() > 0 {
+            let n = cur.u32("a connection field's length")?;
+            let f = cur.take(u64::from(n), "a connection field")?;
+            if let Some(eq) = memchr::memchr(b'=', f) {
+                inner.push((&f[..eq], &f[eq + 1..]));
+            }
+        }
+        let get = |k: &[u8]| {
+            inner
+                .iter()
+                .find(|(n, _)| *n == k)
+                .map(|(_, v)| String::from_utf8_lossy(v).into_owned())
+                .unwrap_or_default()
+        };
+        let type_name = get(b"type");
+        let is_imu = type_name == "sensor_msgs/Imu";
+        let plan = is_imu.then(|| ImuPlan::new(&type_name, &get(b"message_definition"), Encoding::Ros1));
+        let imu = plan.as_ref().map(|p| p.as_ref().map(|_| Columns::Both).map_err(Clone::clone));
+        let topic = c.topic(&topic, &type_name, imu);
+        self.conns.insert(id, Conn { topic, plan: plan.and_then(|p| p.ok()) });
+        Ok(())
+    }
+
+    /// A message data record.
+    fn message(&mut self, rec: &Record<'_>, at: u64, c: &mut Collector) -> Result<()> {
+        let id = rec.u32("conn", at)?;
+        let time = rec.u64("time", at)?;
+        let log_ns = i64::from(time as u32) * 1_000_000_000 + i64::from((time >> 32) as u32);
+        let Some(conn) = self.conns.get(&id) else {
+            return Err(bad(at, format!("a message of connection {id}, which no connection record defined before it")));
+        };
+        c.message(conn.topic, log_ns);
+        if let (true, Some(plan)) = (c.keeps(conn.topic), &conn.plan) {
+            match plan.decode(rec.data) {
+                Ok(v) => {
+                    let stamp = plan.has_stamp.then_some(v.stamp);
+                    let mut values = [0.0; 6];
+                    values[..3].copy_from_slice(&v.gyro);
+                    values[3..].copy_from_slice(&v.accel);
+                    c.sample(conn.topic, stamp, log_ns, &values);
+                }
+                Err(why) => {
+                    self.bad.0 += 1;
+                    if self.bad.1.is_none() {
+                        self.bad.1 = Some(format!("byte {at}: {why}"));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The records inside a chunk.
+    fn chunk(&mut self, rec: &Record<'_>, at: u64, c: &mut Collector) -> Result<()> {
+        let kind = String::from_utf8_lossy(rec.field(b"compression").unwrap_or(b"none")).into_owned();
+        let size = rec.u32("size", at)?;
+        let inner = decompress(&kind, rec.data, u64::from(size), FORMAT, at)?;
+        let mut pos = 0usize;
+        while pos < inner.len() {
+            let here = pos as u64;
+            let found = record(&inner[pos..], here, None).map_err(|e| in_chunk(e, at, &kind))?;
+            let r = found.map_err(|_| {
+                bad(at, format!("the {kind} chunk's record at its byte {pos} runs past its end ({} bytes)", inner.len()))
+            })?;
+            match r.op() {
+                Some(0x07) => self.connection(&r, at, c),
+                Some(0x02) => self.message(&r, at, c),
+                _ => Ok(()),
+            }
+            .map_err(|e| in_chunk(e, at, &kind))?;
+            pos += r.len as usize;
+        }
+        Ok(())
+    }
+
+    fn chunk_info(&mut self, rec: &Record<'_>, at: u64) -> Result<()> {
+        let pos = rec.u64("chunk_pos", at)?;
+        let mut cur = Cursor::new(rec.data, at, FORMAT);
+        let mut counts = Vec::new();
+        while cur.remaining() >= 8 {
+            counts.push((cur.u32("conn")?, cur.u32("count")?));
+        }
+        self.chunk_infos.push((pos, counts));
+        Ok(())
+    }
+
+    /// After the index: the topic, and the chunks to read.
+    fn plan_chunks(&mut self, c: &mut Collector) -> Step {
+        let mut per_topic: HashMap<usize, u64> = HashMap::new();
+        for (_, counts) in &self.chunk_infos {
+            for (conn, n) in counts {
+                if let Some(k) = self.conns.get(conn) {
+                    *per_topic.entry(k.topic).or_default() += u64::from(*n);
+                }
+            }
+        }
+        let counts: Vec<(usize, u64)> = per_topic.into_iter().collect();
+        let Some(chosen) = c.counts_from_index(&counts) else {
+            return Step::Done; // the error is given at the end
+        };
+        let mut targets: Vec<u64> = self
+            .chunk_infos
+            .iter()
+            .filter(|(_, counts)| {
+                counts.iter().any(|(conn, n)| *n > 0 && self.conns.get(conn).is_some_and(|k| k.topic == chosen))
+            })
+            .map(|(pos, _)| *pos)
+            .filter(|&p| p >= MAGIC_LEN && p < self.index_pos)
+            .collect();
+        targets.sort_unstable();
+        targets.dedup();
+        targets.reverse();
+        self.targets = targets;
+        self.state = State::Chunks;
+        self.next_target()
+    }
+
+    fn next_target(&mut self) -> Step {
+        match self.targets.pop() {
+            Some(p) => Step::Seek(p),
+            None => Step::Done,
+        }
+    }
+
+    fn record_step(&mut self, data: &[u8], at: u64, c: &mut Collector) -> Result<Step> {
+        let limit = self.file_size;
+        let r = match record(data, at, limit)? {
+            Ok(r) => r,
+            Err(Some(total)) if limit.is_some_and(|l| at.saturating_add(total) > l) => {
+                return Ok(Step::NeedMore); // cut short: `end` says so
+            }
+            Err(_) => return Ok(Step::NeedMore),
+        };
+        let len = r.len as usize;
+        match (self.state, r.op()) {
+            (_, Some(0x03)) => {
+                self.index_pos = r.u64("index_pos", at)?;
+                if let Some(size) = self.file_size {
+                    if self.index_pos >= at + r.len && self.index_pos < size {
+                        self.state = State::Index;
+                        return Ok(Step::Seek(self.index_pos));
+                    }
+                    c.warnings.push(format!(
+                        "the bag has no index (index_pos {} in a file of {size} bytes: still being \
+                         recorded, or cut short): its records were read in order",
+                        self.index_pos
+                    ));
+                }
+            }
+            (State::Index, Some(0x07)) => self.connection(&r, at, c)?,
+            (State::Index, Some(0x06)) => self.chunk_info(&r, at)?,
+            (State::Index, _) => {}
+            (State::Chunks, Some(0x05)) => {
+                self.chunk(&r, at, c)?;
+                return Ok(self.next_target());
+            }
+            (State::Chunks, op) => {
+                return Err(bad(at, format!("the index's chunk_pos points to a record of op {op:?}, not a chunk")));
+            }
+            (_, Some(0x05)) => self.chunk(&r, at, c)?,
+            (_, Some(0x07)) => self.connection(&r, at, c)?,
+            (_, Some(0x02)) => self.message(&r, at, c)?,
+            (_, Some(0x04 | 0x06)) => {}
+            (_, op) => return Err(bad(at, format!("a record of unknown op {op:?}"))),
+        }
+        if self.state == State::Index && self.file_size == Some(at + r.len) {
+            return Ok(self.plan_chunks(c));
+        }
+        Ok(Step::Consumed(len))
+    }
+}
+
+fn in_chunk(e: Error, at: u64, kind: &str) -> Error {
+    match e {
+        Error::BadLog { message, offset, .. } => bad(
+            at,
+            format!("in the {kind} chunk, at its uncompressed byte {offset}: {message}"),
+        ),
+        other => other,
+    }
+}
+
+impl Format for Ros1 {
+    fn step(&mut self, data: &[u8], at: u64, c: &mut Collector) -> Result<Step> {
+        if self.state == State::Magic {
+            if (data.len() as u64) < MAGIC_LEN {
+                return Ok(Step::NeedMore);
+            }
+            self.state = State::Records;
+            return Ok(Step::Consumed(MAGIC_LEN as usize));
+        }
+        self.record_step(data, at, c)
+    }
+
+    fn end(&mut self, left: &[u8], at: u64, c: &mut Collector) -> Result<()> {
+        if let (n, Some(first)) = (self.bad.0, self.bad.1.take()) {
+            c.warnings.push(format!("{n} IMU messages could not be decoded and were skipped; the first at {first}"));
+        }
+        if self.state == State::Index {
+            // The index ended early: read what it lists.
+            return Err(bad(at, "the bag's index section ends inside a record".into()));
+        }
+        if !left.is_empty() || self.state == State::Magic {
+            c.warnings.push(format!(
+                "the file ends inside a record at byte {at} ({} bytes of it present): it is cut \
+                 short, the messages before byte {at} were read",
+                left.len()
+            ));
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,435 @@
+//! PX4 ULog (docs.px4.io, "ULog File Format"), version 1.
+//!
+//! A 16-byte header (magic `ULog\x01\x12\x35`, version, timestamp), then messages of `u16` size,
+//! `u8` type, content. Read here: `B` flag bits (an unknown incompatible flag is an error), `F`
+//! formats (`name:type field;…`, types `int8_t` … `uint64_t`, `float`, `double`, `bool`, `char`,
+//! nested formats, arrays `[n]`; fields named `_padding…` take their bytes, and padding at the end
+//! of a message may be left out of its data), `A` subscriptions (multi id, msg id, name), `D` data
+//! (msg id, then the fields packed in format order, little-endian) and `O` dropouts (reported as
+//! warnings); other types are skipped.
+//!
+//! IMU topics (PX4 `msg/`): `sensor_combined` (`gyro_rad[3]`, `accelerometer_m_s2[3]`, time
+//! `timestamp`), `sensor_gyro` / `sensor_accel` (`x`, `y`, `z` at `timestamp_sample`),
+//! `vehicle_imu` (`delta_angle[3]` over `delta_angle_dt` µs and `delta_velocity[3]` over
+//! `delta_velocity_dt` µs, given as their mean rates: increment / dt), and `sensor_gyro_fifo` /
+//! `sensor_accel_fifo` (`samples` values of `x[32]`, `y[32]`, `z[32]` × `scale`, spaced `dt` µs,
+//! the newest at `timestamp_sample`). A topic's name is the message name, with `:N` for multi
+//! instance N > 0. Values are the float32 fields widened to f64 (FIFO: int16 × float32 scale in
+//! f64, exact).
+
+use std::collections::HashMap;
+
+use super::collect::{Collector, Columns};
+use super::{Format, Step};
+use crate::error::{Error, Result};
+
+const FORMAT: &str = "ULog";
+const HEADER: usize = 16;
+const MAX_DEPTH: usize = 8;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    I8,
+    U8,
+    I16,
+    U16,
+    I32,
+    U32,
+    I64,
+    U64,
+    F32,
+    F64,
+}
+
+impl Kind {
+    fn from_name(name: &str) -> Option<Kind> {
+        Some(match name {
+            "int8_t" => Kind::I8,
+            "uint8_t" | "bool" | "char" => Kind::U8,
+            "int16_t" => Kind::I16,
+            "uint16_t" => Kind::U16,
+            "int32_t" => Kind::I32,
+            "uint32_t" => Kind::U32,
+            "int64_t" => Kind::I64,
+            "uint64_t" => Kind::U64,
+            "float" => Kind::F32,
+            "double" => Kind::F64,
+            _ => return None,
+        })
+    }
+
+    fn size(self) -> usize {
+        match self {
+            Kind::I8 | Kind::U8 => 1,
+            Kind::I16 | Kind::U16 => 2,
+            Kind::I32 | Kind::U32 | Kind::F32 => 4,
+            Kind::I64 | Kind::U64 | Kind::F64 => 8,
+        }
+    }
+
+    /// The value at `at` of `data`, if all its bytes are there.
+    fn read(self, data: &[u8], at: usize) -> Option<f64> {
+        let b = data.get(at..at.checked_add(self.size())?)?;
+        let mut raw = [0u8; 8];
+        raw[..b.len()].copy_from_slice(b);
+        Some(match self {
+            Kind::I8 => f64::from(raw[0] as i8),
+            Kind::U8 => f64::from(raw[0]),
+            Kind::I16 => f64::from(i16::from_le_bytes([raw[0], raw[1]])),
+            Kind::U16 => f64::from(u16::from_le_bytes([raw[0], raw[1]])),
+            Kind::I32 => f64::from(i32::from_le_bytes([raw[0], raw[1], raw[2], raw[3]])),
+            Kind::U32 => f64::from(u32::from_le_bytes([raw[0], raw[1], raw[2], raw[3]])),
+            Kind::F32 => f64::from(f32::from_le_bytes([raw[0], raw[1], raw[2], raw[3]])),
+            Kind::I64 => i64::from_le_bytes(raw) as f64,
+            Kind::U64 => u64::from_le_bytes(raw) as f64,
+            Kind::F64 => f64::from_le_bytes(raw),
+        })
+    }
+
+    /// An integer field (timestamps), exactly.
+    fn read_u64(self, data: &[u8], at: usize) -> Option<u64> {
+        let b = data.get(at..at.checked_add(self.size())?)?;
+        let mut raw = [0u8; 8];
+        raw[..b.len()].copy_from_slice(b);
+        matches!(self, Kind::U64 | Kind::I64 | Kind::U32 | Kind::U16 | Kind::U8).then(|| u64::from_le_bytes(raw))
+    }
+}
+
+/// A flattened field: its offset in the data, type and array length.
+#[derive(Debug, Clone, Copy)]
+struct Field {
+    offset: usize,
+    kind: Kind,
+    len: usize,
+}
+
+/// Where the IMU values of a topic are.
+#[derive(Debug, Clone)]
+enum Layout {
+    /// Three-value sources (one sample per message), each a field and an index.
+    Plain {
+        sample: Option<Field>,
+        timestamp: Field,
+        values: Vec<(Field, usize)>,
+        /// Divisors (µs fields) for increments: `vehicle_imu`.
+        per: Vec<Field>,
+    },
+    /// `sensor_*_fifo`.
+    Fifo {
+        sample: Field,
+        timestamp: Field,
+        dt: Field,
+        scale: Field,
+        samples: Field,
+        xyz: [Field; 3],
+    },
+}
+
+#[derive(Debug)]
+struct Sub {
+    topic: usize,
+    layout: Option<Layout>,
+}
+
+/// The ULog reader.
+#[derive(Debug)]
+pub(crate) struct Ulog {
+    header: bool,
+    /// Formats: name → their field text.
+    formats: HashMap<String, String>,
+    subs: HashMap<u16, Sub>,
+    dropouts: (u64, u64),
+    unknown_ids: (u64, Option<u64>),
+    bad: (u64, Option<u64>),
+}
+
+fn bad(offset: u64, message: String) -> Error {
+    Error::BadLog {
+        format: FORMAT,
+        offset,
+        message,
+    }
+}
+
+/// Flattens format `name` into `out` (field path → field), from offset `base`; returns its size.
+fn flatten(
+    formats: &HashMap<String, String>,
+    name: &str,
+    prefix: &str,
+    base: usize,
+    depth: usize,
+    out: &mut HashMap<String, Field>,
+) -> std::result::Result<usize, String> {
+    if depth > MAX_DEPTH {
+        return Err(format!("formats nested over {MAX_DEPTH} deep at {name}"));
+    }
+    let text = formats.get(name).ok_or_else(|| format!("no format {name:?}"))?;
+    let mut offset = base;
+    for decl in text.split(';').map(str::trim).filter(|d| !d.is_empty()) {
+        let (ty, field) = decl.split_once(' ').ok_or_else(|| format!("field {decl:?} of {name}"))?;
+        let (base_ty, len) = match ty.split_once('[') {
+            Some((b, n)) => {
+                let n: usize = n.trim_end_matches(']').parse().map_err(|_| format!("array {ty:?} of {name}"))?;
+                (b, n.min(1 << 16))
+            }
+            None => (ty, 1),
+        };
+        let path = format!("{prefix}{}", field.trim());
+        if let Some(kind) = Kind::from_name(base_ty) {
+            out.insert(path, Field { offset, kind, len });
+            offset = offset.checked_add(kind.size() * len).ok_or("format too large")?;
+        } else {
+            for i in 0..len {
+                let sub = if len == 1 { format!("{path}.") } else { format!("{path}[{i}].") };
+                let size = flatten(formats, base_ty, &sub, offset, depth + 1, out)?;
+                offset = offset.checked_add(size).ok_or("format too large")?;
+            }
+        }
+        if offset > 1 << 20 {
+            return Err(format!("format {name} over 1 MiB"));
+        }
+    }
+    Ok(offset - base)
+}
+
+fn layout(name: &str, fields: &HashMap<String, Field>) -> std::result::Result<(Layout, Columns), String> {
+    let get = |f: &str| fields.get(f).copied().ok_or_else(|| format!("{name} has no field {f}"));
+    let three = |f: &str| -> std::result::Result<Vec<(Field, usize)>, String> {
+        match fields.get(f) {
+            Some(&field) if field.len >= 3 => Ok((0..3).map(|k| (field, k)).collect()),
+            _ => ["x", "y", "z"].iter().map(|a| get(&format!("{f}{a}")).map(|x| (x, 0))).collect(),
+        }
+    };
+    let timestamp = get("timestamp")?;
+    Ok(match name {
+        "sensor_combined" => {
+            let mut values = three("gyro_rad")?;
+            values.extend(three("accelerometer_m_s2")?);
+            (Layout::Plain { sample: None, timestamp, values, per: Vec::new() }, Columns::Both)
+        }
+        "sensor_gyro" | "sensor_accel" => {
+            let values = three("")?;
+            let cols = if name == "sensor_gyro" { Columns::Gyro } else { Columns::Accel };
+            (Layout::Plain { sample: Some(get("timestamp_sample")?), timestamp, values, per: Vec::new() }, cols)
+        }
+        "vehicle_imu" => {
+            let mut values = three("delta_angle")?;
+            values.extend(three("delta_velocity")?);
+            let per = vec![get("delta_angle_dt")?, get("delta_velocity_dt")?];
+            (Layout::Plain { sample: Some(get("timestamp_sample")?), timestamp, values, per }, Columns::Both)
+        }
+        _ => {
+            let xyz = [get("x")?, get("y")?, get("z")?];
+            if xyz.iter().any(|f| f.kind != Kind::I16) {
+                return Err(format!("{name}: x, y, z are not int16_t arrays"));
+            }
+            let cols = if name == "sensor_gyro_fifo" { Columns::Gyro } else { Columns::Accel };
+            let fifo = Layout::Fifo {
+                sample: get("timestamp_sample")?,
+                timestamp,
+                dt: get("dt")?,
+                scale: get("scale")?,
+                samples: get("samples")?,
+                xyz,
+            };
+            (fifo, cols)
+        }
+    })
+}
+
+const IMU_NAMES: [&str; 6] = [
+    "sensor_combined",
+    "sensor_gyro",
+    "sensor_accel",
+    "vehicle_imu",
+    "sensor_gyro_fifo",
+    "sensor_accel_fifo",
+];
+
+impl Ulog {
+    pub(crate) fn new() -> Self {
+        Ulog {
+            header: false,
+            formats: HashMap::new(),
+            subs: HashMap::new(),
+            dropouts: (0, 0),
+            unknown_ids: (0, None),
+            bad: (0, None),
+        }
+    }
+
+    fn subscribe(&mut self, body: &[u8], at: u64, c: &mut Collector) -> Result<()> {
+        if body.len() < 3 {
+            return Err(bad(at, format!("a subscription message of {} bytes", body.len())));
+        }
+        let multi = body[0];
+        let id = u16::from_le_bytes([body[1], body[2]]);
+        let name = String::from_utf8_lossy(&body[3..]).into_owned();
+        let topic_name = if multi == 0 { name.clone() } else { format!("{name}:{multi}") };
+        let (imu, layout) = if IMU_NAMES.contains(&name.as_str()) {
+            let mut fields = HashMap::new();
+            match flatten(&self.formats, &name, "", 0, 0, &mut fields).and_then(|_| layout(&name, &fields)) {
+                Ok((l, cols)) => (Some(Ok(cols)), Some(l)),
+                Err(why) => (Some(Err(why)), None),
+            }
+        } else {
+            (None, None)
+        };
+        let topic = c.topic(&topic_name, &name, imu);
+        self.subs.insert(id, Sub { topic, layout });
+        Ok(())
+    }
+
+    fn data(&mut self, body: &[u8], at: u64, c: &mut Collector) {
+        let Some(id) = body.get(..2).map(|b| u16::from_le_bytes([b[0], b[1]])) else {
+            self.bad.0 += 1;
+            self.bad.1.get_or_insert(at);
+            return;
+        };
+        let Some(sub) = self.subs.get(&id) else {
+            self.unknown_ids.0 += 1;
+            self.unknown_ids.1.get_or_insert(at);
+            return;
+        };
+        let data = &body[2..];
+        let topic = sub.topic;
+        let ts = |f: &Field| f.kind.read_u64(data, f.offset).map(|t| i64::try_from(t.saturating_mul(1000)).unwrap_or(i64::MAX));
+        let log = match &sub.layout {
+            Some(Layout::Plain { timestamp, .. } | Layout::Fifo { timestamp, .. }) => ts(timestamp),
+            None => data.get(..8).map(|b| {
+                let mut raw = [0u8; 8];
+                raw.copy_from_slice(b);
+                i64::try_from(u64::from_le_bytes(raw).saturating_mul(1000)).unwrap_or(i64::MAX)
+            }),
+        };
+        c.message(topic, log.unwrap_or(0));
+        if !c.keeps(topic) {
+            return;
+        }
+        let ok = match &sub.layout {
+            Some(Layout::Plain { sample, values, per, .. }) => (|| {
+                let primary = match sample {
+                    Some(f) => Some(ts(f)?),
+                    None => None,
+                };
+                let mut v = [0.0; 6];
+                for (k, (f, i)) in values.iter().enumerate() {
+                    let x = f.kind.read(data, f.offset + i * f.kind.size())?;
+                    v[k] = match per.get(k / 3) {
+                        Some(d) => {
+                            let dt = d.kind.read(data, d.offset)?;
+                            if dt <= 0.0 {
+                                return None;
+                            }
+                            x / (dt * 1e-6)
+                        }
+                        None => x,
+                    };
+                }
+                c.sample(topic, primary, log?, &v[..values.len()]);
+                Some(())
+            })(),
+            Some(Layout::Fifo { sample, dt, scale, samples, xyz, .. }) => (|| {
+                let newest = ts(sample)?;
+                let dt = dt.kind.read(data, dt.offset)?;
+                let scale = scale.kind.read(data, scale.offset)?;
+                let n = samples.kind.read(data, samples.offset)? as usize;
+                if n > xyz[0].len.min(xyz[1].len).min(xyz[2].len) || !(dt.is_finite() && dt >= 0.0) {
+                    return None;
+                }
+                for i in 0..n {
+                    let back = ((n - 1 - i) as f64 * dt * 1000.0).round() as i64;
+                    let mut v = [0.0; 3];
+                    for (a, f) in xyz.iter().enumerate() {
+                        v[a] = f.kind.read(data, f.offset + 2 * i)? * scale;
+                    }
+                    c.sample(topic, Some(newest.saturating_sub(back)), log?, &v);
+                }
+                Some(())
+            })(),
+            None => Some(()),
+        };
+        if ok.is_none() {
+            self.bad.0 += 1;
+            self.bad.1.get_or_insert(at);
+        }
+    }
+
+    fn message(&mut self, kind: u8, body: &[u8], at: u64, c: &mut Collector) -> Result<()> {
+        match kind {
+            b'D' => self.data(body, at, c),
+            b'F' => {
+                let text = String::from_utf8_lossy(body);
+                let (name, fields) = text
+                    .split_once(':')
+                    .ok_or_else(|| bad(at, "a format message without `:`".into()))?;
+                self.formats.insert(name.to_owned(), fields.to_owned());
+            }
+            b'A' => self.subscribe(body, at, c)?,
+            b'B' => {
+                let incompat = body.get(8..16).unwrap_or(&[]);
+                if incompat.iter().enumerate().any(|(i, &b)| b & if i == 0 { !1 } else { 0xFF } != 0) {
+                    return Err(bad(at, format!("unknown incompatible flags {incompat:?}")));
+                }
+            }
+            b'O' => {
+                self.dropouts.0 += 1;
+                self.dropouts.1 += u64::from(body.get(..2).map_or(0, |b| u16::from_le_bytes([b[0], b[1]])));
+            }
+            b'I' | b'M' | b'P' | b'Q' | b'R' | b'L' | b'C' | b'S' => {}
+            other => {
+                return Err(bad(at, format!("a message of unknown type {other:#04x} ({} bytes)", body.len())));
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Format for Ulog {
+    fn step(&mut self, data: &[u8], at: u64, c: &mut Collector) -> Result<Step> {
+        if !self.header {
+            if data.len() < HEADER {
+                return Ok(Step::NeedMore);
+            }
+            if data[7] != 1 {
+                return Err(bad(7, format!("ULog version {}; version 1 is read", data[7])));
+            }
+            self.header = true;
+            return Ok(Step::Consumed(HEADER));
+        }
+        // As many whole messages as there are.
+        let mut pos = 0usize;
+        while let Some(h) = data.get(pos..pos + 3) {
+            let size = usize::from(u16::from_le_bytes([h[0], h[1]]));
+            let Some(body) = data.get(pos + 3..pos + 3 + size) else {
+                break;
+            };
+            self.message(h[2], body, at + pos as u64, c)?;
+            pos += 3 + size;
+        }
+        Ok(if pos == 0 { Step::NeedMore } else { Step::Consumed(pos) })
+    }
+
+    fn end(&mut self, left: &[u8], at: u64, c: &mut Collector) -> Result<()> {
+        if self.dropouts.0 > 0 {
+            c.warnings.push(format!(
+                "the logger dropped data {} times ({} ms in all): expect gaps",
+                self.dropouts.0, self.dropouts.1
+            ));
+        }
+        if let (n, Some(first)) = self.unknown_ids {
+            c.warnings.push(format!("{n} data messages of no subscription were skipped; the first at byte {first}"));
+        }
+        if let (n, Some(first)) = self.bad {
+            c.warnings.push(format!("{n} IMU messages could not be read and were skipped; the first at byte {first}"));
+        }
+        if !left.is_empty() || !self.header {
+            c.warnings.push(format!(
+                "the file ends inside a message at byte {at} ({} bytes of it present): it is cut \
+                 short, the messages before byte {at} were read",
+                left.len()
+            ));
+        }
+        Ok(())
+    }
+}

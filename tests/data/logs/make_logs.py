@@ -1,0 +1,414 @@
+#!/usr/bin/env python3
+"""Writes the robotics-log test files of tests/data/logs/ and the values the tests compare with.
+
+Every file is written by the ecosystem's own writer (rosbags for ROS 1 bags and a ROS 2 bag in
+MCAP storage; mcap + mcap-ros2-support's CDR encoder for the MCAP variants), except the ULog file,
+which this script writes to PX4's ULog specification and then reads back with pyulog (the
+oracle): the values stored in expected.json are pyulog's.
+
+    python3 -m venv target/venv
+    target/venv/bin/pip install rosbags mcap mcap-ros2-support pyulog numpy zstandard lz4
+    target/venv/bin/python tests/data/logs/make_logs.py            # the small test files
+    target/venv/bin/python tests/data/logs/make_logs.py --big target/logs/imu-400hz.mcap 300
+                                                  # a ~300 MB MCAP of 400 Hz IMU for benches/
+
+expected.json: "series" holds each IMU series as written (stamps in ns as integers, values as
+float64 or, for ULog, the float32 values widened); "files" says per file its format, its topics
+(name, type, message count), the default topic and which series each IMU topic holds.
+"""
+
+import io
+import json
+import os
+import pathlib
+import shutil
+import struct
+import sys
+import tempfile
+
+import numpy as np
+from mcap.writer import CompressionType, IndexType, Writer as McapWriter
+from mcap_ros2._dynamic import serialize_dynamic
+from rosbags.rosbag1 import Writer as Bag1Writer
+from rosbags.rosbag2 import StoragePlugin, Writer as Bag2Writer
+from rosbags.typesys import Stores, get_typestore
+
+OUT = pathlib.Path(__file__).resolve().parent
+T0 = 1_700_000_000_123_456_789  # ns, the first header stamp
+STEP = 2_500_000  # ns: 400 Hz
+LATENCY = 1_000_000  # ns: log (receive) time = stamp + 1 ms + 7 ns per message
+TS1 = get_typestore(Stores.ROS1_NOETIC)
+TS2 = get_typestore(Stores.ROS2_HUMBLE)
+IMU = "sensor_msgs/msg/Imu"
+
+
+def series(seed, n, gap_at=None, swap_at=None):
+    """An IMU series: stamps (a 5-sample gap or one swapped pair if asked) and random values."""
+    rng = np.random.default_rng(seed)
+    stamps = [T0 + i * STEP for i in range(n)]
+    if gap_at is not None:
+        stamps = stamps[:gap_at] + [s + 5 * STEP for s in stamps[gap_at:]]
+    if swap_at is not None:
+        stamps[swap_at], stamps[swap_at + 1] = stamps[swap_at + 1], stamps[swap_at]
+    return {
+        "stamp_ns": stamps,
+        "log_ns": [s + LATENCY + 7 * i for i, s in enumerate(stamps)],
+        "gyro": rng.normal(0.0, 0.01, (n, 3)).tolist(),
+        "accel": rng.normal([0.0, 0.0, 9.81], 0.05, (n, 3)).tolist(),
+        "orientation": rng.normal(0.0, 1.0, (n, 4)).tolist(),
+        # one covariance per series (distinct values, so a misplaced offset shows)
+        "covariance": [rng.normal(0.0, 1e-3, 27).tolist()] * n,
+    }
+
+
+def imu_msg(ts, s, i, ros1):
+    """The i-th message of series s as a rosbags message object."""
+    t = ts.types
+    sec, nsec = divmod(s["stamp_ns"][i], 1_000_000_000)
+    header_args = {"stamp": t["builtin_interfaces/msg/Time"](sec=sec, nanosec=nsec), "frame_id": f"imu_link{i % 3}"}
+    if ros1:
+        header_args["seq"] = i
+    v3 = t["geometry_msgs/msg/Vector3"]
+    q = s["orientation"][i]
+    c = np.array(s["covariance"][i])
+    return t[IMU](
+        header=t["std_msgs/msg/Header"](**header_args),
+        orientation=t["geometry_msgs/msg/Quaternion"](x=q[0], y=q[1], z=q[2], w=q[3]),
+        orientation_covariance=c[0:9],
+        angular_velocity=v3(x=s["gyro"][i][0], y=s["gyro"][i][1], z=s["gyro"][i][2]),
+        angular_velocity_covariance=c[9:18],
+        linear_acceleration=v3(x=s["accel"][i][0], y=s["accel"][i][1], z=s["accel"][i][2]),
+        linear_acceleration_covariance=c[18:27],
+    )
+
+
+def interleave(streams):
+    """(log time, topic, index) of every message of every topic, in log-time order."""
+    events = [(s["log_ns"][i], topic, i) for topic, s in streams.items() for i in range(len(s["log_ns"]))]
+    return sorted(events)
+
+
+def status_series(n):
+    return {"log_ns": [T0 + LATENCY + 100_000_000 * i + 3 for i in range(n)]}
+
+
+def write_ros1(path, compression, imus, status):
+    path.unlink(missing_ok=True)
+    writer = Bag1Writer(path)
+    if compression:
+        writer.set_compression(compression)
+    writer.chunk_threshold = 16 * 1024  # several chunks in a small file
+    with writer:
+        conns = {topic: writer.add_connection(topic, IMU, typestore=TS1) for topic in imus}
+        conns["/status"] = writer.add_connection("/status", "std_msgs/msg/String", typestore=TS1)
+        streams = dict(imus, **{"/status": status})
+        for log_ns, topic, i in interleave(streams):
+            if topic == "/status":
+                data = TS1.serialize_ros1(TS1.types["std_msgs/msg/String"](data=f"ok {i}"), "std_msgs/msg/String")
+            else:
+                data = TS1.serialize_ros1(imu_msg(TS1, imus[topic], i, True), IMU)
+            writer.write(conns[topic], log_ns, data)
+
+
+def write_rosbags_mcap(path, imus, status):
+    """A ROS 2 bag in MCAP storage, written by rosbags; the .mcap inside is the test file."""
+    tmp = pathlib.Path(tempfile.mkdtemp()) / "bag"
+    with Bag2Writer(tmp, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        conns = {topic: writer.add_connection(topic, IMU, typestore=TS2) for topic in imus}
+        conns["/status"] = writer.add_connection("/status", "std_msgs/msg/String", typestore=TS2)
+        streams = dict(imus, **{"/status": status})
+        for log_ns, topic, i in interleave(streams):
+            if topic == "/status":
+                data = TS2.serialize_cdr(TS2.types["std_msgs/msg/String"](data=f"ok {i}"), "std_msgs/msg/String")
+            else:
+                data = TS2.serialize_cdr(imu_msg(TS2, imus[topic], i, False), IMU)
+            writer.write(conns[topic], log_ns, data)
+    (mcap_file,) = tmp.glob("*.mcap")
+    shutil.copyfile(mcap_file, path)
+    shutil.rmtree(tmp.parent)
+
+
+def ros2_imu_dict(s, i):
+    sec, nsec = divmod(s["stamp_ns"][i], 1_000_000_000)
+    g, a, q, c = s["gyro"][i], s["accel"][i], s["orientation"][i], s["covariance"][i]
+    return {
+        "header": {"stamp": {"sec": sec, "nanosec": nsec}, "frame_id": f"imu_link{i % 3}"},
+        "orientation": {"x": q[0], "y": q[1], "z": q[2], "w": q[3]},
+        "orientation_covariance": c[0:9],
+        "angular_velocity": {"x": g[0], "y": g[1], "z": g[2]},
+        "angular_velocity_covariance": c[9:18],
+        "linear_acceleration": {"x": a[0], "y": a[1], "z": a[2]},
+        "linear_acceleration_covariance": c[18:27],
+    }
+
+
+def mcap_writer(out, compression, summary, chunked, chunk_size=4096):
+    kwargs = {"chunk_size": chunk_size, "compression": compression, "use_chunking": chunked}
+    if not summary:
+        kwargs.update(index_types=IndexType.NONE, repeat_channels=False, repeat_schemas=False,
+                      use_statistics=False, use_summary_offsets=False)
+    return McapWriter(out, **kwargs)
+
+
+def write_mcap_ros2(path, compression, summary, chunked, imus, status):
+    """MCAP written by the mcap library, messages CDR-encoded by mcap-ros2-support."""
+    imu_def = TS2.generate_msgdef(IMU, ros_version=2)[0]
+    str_def = TS2.generate_msgdef("std_msgs/msg/String", ros_version=2)[0]
+    encode_imu = serialize_dynamic("sensor_msgs/msg/Imu", imu_def)["sensor_msgs/msg/Imu"]
+    encode_str = serialize_dynamic("std_msgs/msg/String", str_def)["std_msgs/msg/String"]
+    with open(path, "wb") as f:
+        w = mcap_writer(f, compression, summary, chunked)
+        w.start(profile="ros2", library="gyrokit make_logs.py")
+        imu_schema = w.register_schema("sensor_msgs/msg/Imu", "ros2msg", imu_def.encode())
+        str_schema = w.register_schema("std_msgs/msg/String", "ros2msg", str_def.encode())
+        chans = {topic: w.register_channel(topic, "cdr", imu_schema) for topic in imus}
+        chans["/status"] = w.register_channel("/status", "cdr", str_schema)
+        streams = dict(imus, **{"/status": status})
+        for seq, (log_ns, topic, i) in enumerate(interleave(streams)):
+            if topic == "/status":
+                data = encode_str({"data": f"ok {i}"})
+            else:
+                data = encode_imu(ros2_imu_dict(imus[topic], i))
+            w.add_message(chans[topic], log_time=log_ns, data=data, publish_time=log_ns - 10, sequence=seq)
+        w.finish()
+
+
+def write_mcap_ros1(path, imus):
+    """ROS 1 messages in MCAP: rosbags' ROS 1 serializer, the mcap library's writer."""
+    imu_def = TS1.generate_msgdef(IMU, ros_version=1)[0]
+    with open(path, "wb") as f:
+        w = mcap_writer(f, CompressionType.LZ4, True, True)
+        w.start(profile="ros1", library="gyrokit make_logs.py")
+        schema = w.register_schema("sensor_msgs/Imu", "ros1msg", imu_def.encode())
+        chans = {topic: w.register_channel(topic, "ros1", schema) for topic in imus}
+        for log_ns, topic, i in interleave(imus):
+            data = TS1.serialize_ros1(imu_msg(TS1, imus[topic], i, True), IMU)
+            w.add_message(chans[topic], log_time=log_ns, data=data, publish_time=log_ns)
+        w.finish()
+
+
+# --- ULog, written to PX4's spec (docs.px4.io, "ULog File Format") -------------------------
+
+ULOG_FORMATS = {
+    "sensor_combined": "uint64_t timestamp;float[3] gyro_rad;uint32_t gyro_integral_dt;"
+    "int32_t accelerometer_timestamp_relative;float[3] accelerometer_m_s2;"
+    "uint32_t accelerometer_integral_dt;uint8_t accelerometer_clipping;uint8_t gyro_clipping;"
+    "uint8_t accel_calibration_count;uint8_t gyro_calibration_count;",
+    "sensor_gyro": "uint64_t timestamp;uint64_t timestamp_sample;uint32_t device_id;float x;float y;"
+    "float z;float temperature;uint32_t error_count;uint8_t[3] clip_counter;uint8_t samples;"
+    "uint8_t[4] _padding0;",
+    "sensor_accel": "uint64_t timestamp;uint64_t timestamp_sample;uint32_t device_id;float x;"
+    "float y;float z;float temperature;uint32_t error_count;uint8_t[3] clip_counter;"
+    "uint8_t samples;uint8_t[4] _padding0;",
+    "vehicle_imu": "uint64_t timestamp;uint64_t timestamp_sample;uint32_t accel_device_id;"
+    "uint32_t gyro_device_id;float[3] delta_angle;float[3] delta_velocity;uint16_t delta_angle_dt;"
+    "uint16_t delta_velocity_dt;uint8_t delta_angle_clipping;uint8_t delta_velocity_clipping;"
+    "uint8_t accel_calibration_count;uint8_t gyro_calibration_count;",
+    "sensor_gyro_fifo": "uint64_t timestamp;uint64_t timestamp_sample;uint32_t device_id;float dt;"
+    "float scale;uint8_t samples;uint8_t[1] _padding0;int16_t[32] x;int16_t[32] y;int16_t[32] z;",
+    "sensor_accel_fifo": "uint64_t timestamp;uint64_t timestamp_sample;uint32_t device_id;float dt;"
+    "float scale;uint8_t samples;uint8_t[1] _padding0;int16_t[32] x;int16_t[32] y;int16_t[32] z;",
+    "vehicle_status": "uint64_t timestamp;uint8_t arming_state;uint8_t[7] _padding0;",
+}
+
+
+def ulog_msg(kind, payload):
+    return struct.pack("<HB", len(payload), ord(kind)) + payload
+
+
+def ulog_records(rng):
+    """(timestamp µs, subscription index, payload) for every data message."""
+    recs = []
+    t0 = 5_000_000
+    for i in range(200):  # sensor_combined, 250 Hz
+        t = t0 + 4000 * i
+        g = rng.normal(0, 0.01, 3).astype("<f4")
+        a = rng.normal([0, 0, -9.81], 0.05).astype("<f4")
+        p = struct.pack("<Q", t) + g.tobytes() + struct.pack("<Ii", 4000, -120) + a.tobytes()
+        recs.append((t, 0, p + struct.pack("<IBBBB", 4000, 0, 0, 1, 1)))
+    for sub, n, step, dev in ((1, 300, 2500, 1), (2, 100, 10000, 2)):  # sensor_gyro 0 and 1
+        for i in range(n):
+            t = t0 + 300 + step * i
+            v = rng.normal(0, 0.01, 3).astype("<f4")
+            p = struct.pack("<QQI", t + 150, t, dev) + v.tobytes() + struct.pack("<fI", 41.5, 0)
+            recs.append((t + 150, sub, p + bytes([0, 0, 0, 1])))  # trailing padding not logged
+    for i in range(300):  # sensor_accel
+        t = t0 + 310 + 2500 * i
+        v = rng.normal([0, 0, -9.81], 0.05).astype("<f4")
+        p = struct.pack("<QQI", t + 100, t, 7) + v.tobytes() + struct.pack("<fI", 40.0, 0)
+        recs.append((t + 100, 3, p + bytes([0, 0, 0, 1])))
+    for i in range(100):  # vehicle_imu: increments over 4000 µs (5000 µs for one)
+        t = t0 + 900 + 4000 * i
+        dt = 5000 if i == 40 else 4000
+        da = (rng.normal(0, 0.01, 3) * dt * 1e-6).astype("<f4")
+        dv = (rng.normal([0, 0, -9.81], 0.05) * dt * 1e-6).astype("<f4")
+        p = struct.pack("<QQII", t + 50, t, 7, 1) + da.tobytes() + dv.tobytes()
+        recs.append((t + 50, 4, p + struct.pack("<HHBBBB", dt, dt, 0, 0, 1, 1)))
+    for sub, scale, centre in ((5, np.float32(0.00106526), 0), (6, np.float32(0.0047884), -2048)):
+        for i in range(50):  # sensor_*_fifo: 16 samples at 8 kHz (125 µs) per message
+            t = t0 + 1000 + 2000 * i
+            xyz = rng.integers(-300, 300, (3, 32)).astype("<i2") + np.int16(centre)
+            n = 16
+            p = struct.pack("<QQIffBB", t + 40, t, 3, 125.0, scale, n, 0)
+            recs.append((t + 40, sub, p + xyz.tobytes()))
+    for i in range(5):
+        t = t0 + 1_000_000 * i
+        recs.append((t, 7, struct.pack("<QB", t, 1) + bytes(7)))
+    recs.sort(key=lambda r: r[0])
+    return recs
+
+
+SUBSCRIPTIONS = [  # (multi_id, name), index = msg_id
+    (0, "sensor_combined"), (0, "sensor_gyro"), (1, "sensor_gyro"), (0, "sensor_accel"),
+    (0, "vehicle_imu"), (0, "sensor_gyro_fifo"), (0, "sensor_accel_fifo"), (0, "vehicle_status"),
+]
+
+
+def write_ulog(path):
+    rng = np.random.default_rng(20)
+    out = io.BytesIO()
+    out.write(b"ULog\x01\x12\x35" + bytes([1]) + struct.pack("<Q", 4_900_000))
+    out.write(ulog_msg("B", bytes(8) + bytes(8) + bytes(24)))
+    for name, fields in ULOG_FORMATS.items():
+        out.write(ulog_msg("F", f"{name}:{fields}".encode()))
+    key = b"char[12] sys_name"
+    out.write(ulog_msg("I", bytes([len(key)]) + key + b"gyrokit test"))
+    key = b"int32_t BAT_N_CELLS"
+    out.write(ulog_msg("P", bytes([len(key)]) + key + struct.pack("<i", 4)))
+    for msg_id, (multi, name) in enumerate(SUBSCRIPTIONS):
+        out.write(ulog_msg("A", struct.pack("<BH", multi, msg_id) + name.encode()))
+    for k, (t, sub, payload) in enumerate(ulog_records(rng)):
+        out.write(ulog_msg("D", struct.pack("<H", sub) + payload))
+        if k == 500:
+            out.write(ulog_msg("L", bytes([ord("6")]) + struct.pack("<Q", t) + b"a log line"))
+            out.write(ulog_msg("O", struct.pack("<H", 20)))
+        if k == 700:
+            out.write(ulog_msg("S", bytes([0x2F, 0x73, 0x13, 0x20, 0x25, 0x0C, 0xBB, 0x12])))
+    path.write_bytes(out.getvalue())
+
+
+def f32(values):
+    return [float(np.float32(v)) for v in values]
+
+
+def ulog_expected(path):
+    """The IMU series as pyulog reads them, in gyrokit's conventions (see SOURCES.md)."""
+    from pyulog import ULog
+
+    log = ULog(str(path))
+    found, topics = {}, []
+    for d in log.data_list:
+        name = d.name if d.multi_id == 0 else f"{d.name}:{d.multi_id}"
+        x = d.data
+        n = len(x["timestamp"])
+        s = None
+        if d.name == "sensor_combined":
+            s = {"stamp_ns": [int(t) * 1000 for t in x["timestamp"]],
+                 "gyro": list(zip(*(f32(x[f"gyro_rad[{k}]"]) for k in range(3)))),
+                 "accel": list(zip(*(f32(x[f"accelerometer_m_s2[{k}]"]) for k in range(3))))}
+        elif d.name in ("sensor_gyro", "sensor_accel"):
+            key = "gyro" if d.name == "sensor_gyro" else "accel"
+            s = {"stamp_ns": [int(t) * 1000 for t in x["timestamp_sample"]],
+                 key: list(zip(*(f32(x[a]) for a in "xyz")))}
+        elif d.name == "vehicle_imu":
+            s = {"stamp_ns": [int(t) * 1000 for t in x["timestamp_sample"]],
+                 "gyro": [[float(x[f"delta_angle[{k}]"][i]) / (int(x["delta_angle_dt"][i]) * 1e-6) for k in range(3)] for i in range(n)],
+                 "accel": [[float(x[f"delta_velocity[{k}]"][i]) / (int(x["delta_velocity_dt"][i]) * 1e-6) for k in range(3)] for i in range(n)]}
+        elif d.name.endswith("_fifo"):
+            key = "gyro" if "gyro" in d.name else "accel"
+            stamps, vals = [], []
+            for i in range(n):
+                m, dt, scale = int(x["samples"][i]), float(x["dt"][i]), float(x["scale"][i])
+                for j in range(m):
+                    stamps.append(int(x["timestamp_sample"][i]) * 1000 - round((m - 1 - j) * dt * 1000))
+                    vals.append([float(int(x[f"{a}[{j}]"][i])) * scale for a in "xyz"])
+            s = {"stamp_ns": stamps, key: vals}
+        samples = len(s["stamp_ns"]) if s else n
+        topics.append({"name": name, "type": d.name, "count": n, "samples": samples})
+        if s:
+            found[name] = s
+    return log, topics, found
+
+
+def main_small():
+    imu0 = series(1, 200, gap_at=100)
+    imu1 = series(2, 80)
+    swapped = series(3, 200, swap_at=50)
+    plain = series(4, 200)
+    status = status_series(20)
+    all_series = {"imu0_gap": imu0, "imu1": imu1, "imu0_swap": swapped, "imu0_plain": plain}
+    files = {}
+
+    def imus_entry(fmt, imus, imu_type, status_type, names):
+        topics = [{"name": t, "type": imu_type, "count": len(s["stamp_ns"])} for t, s in imus.items()]
+        if status_type:
+            topics.append({"name": "/status", "type": status_type, "count": len(status["log_ns"])})
+        return {"format": fmt, "topics": topics, "default_topic": "/imu0", "series": names}
+
+    two = {"/imu0": imu0, "/imu1": imu1}
+    names2 = {"/imu0": "imu0_gap", "/imu1": "imu1"}
+    for name, comp in (("ros1_lz4.bag", Bag1Writer.CompressionFormat.LZ4), ("ros1_bz2.bag", Bag1Writer.CompressionFormat.BZ2), ("ros1_none.bag", None)):
+        imus = {"/imu0": swapped} if name == "ros1_bz2.bag" else two
+        names = {"/imu0": "imu0_swap"} if name == "ros1_bz2.bag" else names2
+        write_ros1(OUT / name, comp, imus, status)
+        files[name] = imus_entry("ros1", imus, "sensor_msgs/Imu", "std_msgs/String", names)
+    write_rosbags_mcap(OUT / "ros2_rosbags.mcap", two, status)
+    files["ros2_rosbags.mcap"] = imus_entry("mcap", two, "sensor_msgs/msg/Imu", "std_msgs/msg/String", names2)
+    for name, comp, summary, chunked in (
+        ("ros2_zstd.mcap", CompressionType.ZSTD, True, True),
+        ("ros2_lz4.mcap", CompressionType.LZ4, True, True),
+        ("ros2_none.mcap", CompressionType.NONE, True, True),
+        ("ros2_zstd_nosummary.mcap", CompressionType.ZSTD, False, True),
+        ("ros2_unchunked.mcap", CompressionType.NONE, True, False),
+        ("ros2_unchunked_nosummary.mcap", CompressionType.NONE, False, False),
+    ):
+        imus = {"/imu0": plain, "/imu1": imu1}
+        write_mcap_ros2(OUT / name, comp, summary, chunked, imus, status)
+        files[name] = imus_entry("mcap", imus, "sensor_msgs/msg/Imu", "std_msgs/msg/String", {"/imu0": "imu0_plain", "/imu1": "imu1"})
+    write_mcap_ros1(OUT / "ros1_in.mcap", two)
+    files["ros1_in.mcap"] = imus_entry("mcap", two, "sensor_msgs/Imu", None, names2)
+
+    write_ulog(OUT / "px4.ulg")
+    _, topics, found = ulog_expected(OUT / "px4.ulg")
+    for name, s in found.items():
+        all_series["ulog:" + name] = s
+    files["px4.ulg"] = {"format": "ulog", "topics": topics, "default_topic": "sensor_gyro_fifo",
+                        "series": {name: "ulog:" + name for name in found}}
+    for s in all_series.values():
+        s.pop("orientation", None)
+        s.pop("covariance", None)
+    (OUT / "expected.json").write_text(json.dumps({"series": all_series, "files": files}, separators=(",", ":")))
+    for name in sorted(files):
+        print(f"{name}: {os.path.getsize(OUT / name)} bytes")
+
+
+def main_big(path, megabytes):
+    """A large MCAP of one 400 Hz ROS 2 IMU topic, zstd chunks of 1 MiB (the writer's default)."""
+    imu_def = TS2.generate_msgdef(IMU, ros_version=2)[0]
+    encode = serialize_dynamic("sensor_msgs/msg/Imu", imu_def)["sensor_msgs/msg/Imu"]
+    s = series(9, 1000)
+    path = pathlib.Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    templates = [encode(ros2_imu_dict(s, i)) for i in range(1000)]
+    with open(path, "wb") as f:
+        w = McapWriter(f, compression=CompressionType.ZSTD)
+        w.start(profile="ros2", library="gyrokit make_logs.py")
+        schema = w.register_schema("sensor_msgs/msg/Imu", "ros2msg", imu_def.encode())
+        chan = w.register_channel("/imu0", "cdr", schema)
+        i = 0
+        while f.tell() < megabytes * 1_000_000:
+            for _ in range(10_000):
+                t = T0 + STEP * i
+                data = bytearray(templates[i % 1000])
+                struct.pack_into("<iI", data, 4, *divmod(t, 1_000_000_000))  # header.stamp
+                w.add_message(chan, log_time=t + LATENCY, data=bytes(data), publish_time=t + LATENCY)
+                i += 1
+        w.finish()
+    print(f"{path}: {os.path.getsize(path)} bytes, {i} messages")
+
+
+if __name__ == "__main__":
+    if len(sys.argv) >= 2 and sys.argv[1] == "--big":
+        main_big(sys.argv[2], int(sys.argv[3]) if len(sys.argv) > 3 else 300)
+    else:
+        main_small()
