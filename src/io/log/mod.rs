@@ -256,6 +256,11 @@ pub fn detect_format(head: &[u8], at_end: bool) -> Result<Option<LogFormat>> {
 /// Streaming reader: push the bytes from [`next_offset`](Self::next_offset), then
 /// [`finish`](Self::finish).
 ///
+/// The caller always pushes the file's bytes starting at `next_offset()`: usually where the last
+/// push ended, but after a jump (a record it does not need, an index at the end, the next chunk
+/// of the chosen topic) elsewhere. Without the file size it only ever jumps forward, past
+/// records it skips; a caller reading a stream drops the bytes up to that offset.
+///
 /// ```
 /// use gyrokit::io::log::{LogOptions, LogReader};
 /// # fn read(file: &[u8]) -> gyrokit::Result<()> {
@@ -277,8 +282,6 @@ pub struct LogReader {
     /// Bytes not yet used; `buf[0]` is at file offset `at`.
     buf: Vec<u8>,
     at: u64,
-    /// Bytes still to drop before buffering again.
-    skip: u64,
     done: bool,
     failed: Option<Error>,
 }
@@ -294,7 +297,6 @@ impl LogReader {
             collector: Collector::new(options.topic, options.stamp),
             buf: Vec::new(),
             at: 0,
-            skip: 0,
             done: false,
             failed: None,
         }
@@ -306,7 +308,7 @@ impl LogReader {
         if self.done || self.failed.is_some() {
             return None;
         }
-        let next = self.at + self.buf.len() as u64 + self.skip;
+        let next = self.at + self.buf.len() as u64;
         match self.file_size {
             Some(size) if next >= size => None,
             _ => Some(next),
@@ -328,18 +330,9 @@ impl LogReader {
         result
     }
 
-    fn push_inner(&mut self, mut chunk: &[u8]) -> Result<()> {
+    fn push_inner(&mut self, chunk: &[u8]) -> Result<()> {
         if self.done || chunk.is_empty() {
             return Ok(());
-        }
-        if self.skip > 0 {
-            let dropped = usize::try_from(self.skip).unwrap_or(usize::MAX).min(chunk.len());
-            chunk = &chunk[dropped..];
-            self.skip -= dropped as u64;
-            self.at += dropped as u64;
-            if chunk.is_empty() {
-                return Ok(());
-            }
         }
         if self.buf.is_empty() {
             let at = self.at;
@@ -359,7 +352,7 @@ impl LogReader {
     }
 
     /// Runs the format reader over `data` (at file offset `at`); returns the bytes used
-    /// (`data.len()` after a seek or skip past it) and sets `at`/`skip` for what follows.
+    /// (`data.len()` after a jump past it) and sets `at` for what follows.
     fn process(&mut self, data: &[u8], at: u64) -> Result<usize> {
         let mut pos = 0usize;
         loop {
@@ -382,14 +375,13 @@ impl LogReader {
                     if n <= left {
                         pos += n as usize;
                     } else {
-                        self.at = at + data.len() as u64;
-                        self.skip = n - left;
+                        // The next bytes wanted are past this record: a forward jump.
+                        self.at = here.saturating_add(n);
                         return Ok(data.len());
                     }
                 }
                 Step::Seek(offset) => {
                     self.at = offset;
-                    self.skip = 0;
                     return Ok(data.len());
                 }
                 Step::Done => {

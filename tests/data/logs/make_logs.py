@@ -42,17 +42,20 @@ TS2 = get_typestore(Stores.ROS2_HUMBLE)
 IMU = "sensor_msgs/msg/Imu"
 
 
-def series(seed, n, gap_at=None, swap_at=None):
+def series(seed, n, gap_at=None, swap_at=None, t0=T0):
     """An IMU series: stamps (a 5-sample gap or one swapped pair if asked) and random values."""
     rng = np.random.default_rng(seed)
-    stamps = [T0 + i * STEP for i in range(n)]
+    stamps = [t0 + i * STEP for i in range(n)]
     if gap_at is not None:
         stamps = stamps[:gap_at] + [s + 5 * STEP for s in stamps[gap_at:]]
+    # The recorder's log time increases in file order; a swapped pair of sensor stamps stays
+    # swapped in the file (the writers order messages by log time).
+    log_ns = [s + LATENCY + 7 * i for i, s in enumerate(stamps)]
     if swap_at is not None:
         stamps[swap_at], stamps[swap_at + 1] = stamps[swap_at + 1], stamps[swap_at]
     return {
         "stamp_ns": stamps,
-        "log_ns": [s + LATENCY + 7 * i for i, s in enumerate(stamps)],
+        "log_ns": log_ns,
         "gyro": rng.normal(0.0, 0.01, (n, 3)).tolist(),
         "accel": rng.normal([0.0, 0.0, 9.81], 0.05, (n, 3)).tolist(),
         "orientation": rng.normal(0.0, 1.0, (n, 4)).tolist(),
@@ -253,7 +256,7 @@ def ulog_records(rng):
             recs.append((t + 40, sub, p + xyz.tobytes()))
     for i in range(5):
         t = t0 + 1_000_000 * i
-        recs.append((t, 7, struct.pack("<QB", t, 1) + bytes(7)))
+        recs.append((t, 7, struct.pack("<QB", t, 1)))  # trailing padding not logged
     recs.sort(key=lambda r: r[0])
     return recs
 
@@ -323,7 +326,7 @@ def ulog_expected(path):
                     stamps.append(int(x["timestamp_sample"][i]) * 1000 - round((m - 1 - j) * dt * 1000))
                     vals.append([float(int(x[f"{a}[{j}]"][i])) * scale for a in "xyz"])
             s = {"stamp_ns": stamps, key: vals}
-        samples = len(s["stamp_ns"]) if s else n
+        samples = len(s["stamp_ns"]) if s else 0
         topics.append({"name": name, "type": d.name, "count": n, "samples": samples})
         if s:
             found[name] = s
@@ -365,6 +368,15 @@ def main_small():
         imus = {"/imu0": plain, "/imu1": imu1}
         write_mcap_ros2(OUT / name, comp, summary, chunked, imus, status)
         files[name] = imus_entry("mcap", imus, "sensor_msgs/msg/Imu", "std_msgs/msg/String", {"/imu0": "imu0_plain", "/imu1": "imu1"})
+    # One topic after the other: their chunks are apart, and an indexed read skips the other's.
+    late = series(5, 200, t0=T0 + 10**9)
+    split = {"/imu0": late, "/imu1": imu1}
+    all_series["imu0_late"] = late
+    names_split = {"/imu0": "imu0_late", "/imu1": "imu1"}
+    write_mcap_ros2(OUT / "ros2_zstd_split.mcap", CompressionType.ZSTD, True, True, split, status)
+    files["ros2_zstd_split.mcap"] = imus_entry("mcap", split, "sensor_msgs/msg/Imu", "std_msgs/msg/String", names_split)
+    write_ros1(OUT / "ros1_lz4_split.bag", Bag1Writer.CompressionFormat.LZ4, split, status)
+    files["ros1_lz4_split.bag"] = imus_entry("ros1", split, "sensor_msgs/Imu", "std_msgs/String", names_split)
     write_mcap_ros1(OUT / "ros1_in.mcap", two)
     files["ros1_in.mcap"] = imus_entry("mcap", two, "sensor_msgs/Imu", None, names2)
 
