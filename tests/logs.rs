@@ -21,15 +21,28 @@ fn file(name: &str) -> Vec<u8> {
 }
 
 fn files(exp: &Value) -> BTreeMap<String, Value> {
-    exp["files"].as_object().unwrap().clone().into_iter().collect()
+    exp["files"]
+        .as_object()
+        .unwrap()
+        .clone()
+        .into_iter()
+        .collect()
 }
 
 fn ints(v: &Value) -> Vec<i64> {
-    v.as_array().unwrap().iter().map(|x| x.as_i64().unwrap()).collect()
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_i64().unwrap())
+        .collect()
 }
 
 fn column(v: &Value, axis: usize) -> Vec<f64> {
-    v.as_array().unwrap().iter().map(|row| row[axis].as_f64().unwrap()).collect()
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|row| row[axis].as_f64().unwrap())
+        .collect()
 }
 
 /// The table equals the series: stamps exactly (start in ns, time = Δns / 1e9), values bit for bit.
@@ -37,7 +50,10 @@ fn check_series(table: &LogTable, series: &Value, stamps_key: &str, what: &str) 
     let stamps = ints(&series[stamps_key]);
     assert_eq!(table.rows, stamps.len(), "{what}: rows");
     assert_eq!(table.start_ns, stamps[0], "{what}: first stamp");
-    let time: Vec<f64> = stamps.iter().map(|&s| (s - stamps[0]) as f64 / 1e9).collect();
+    let time: Vec<f64> = stamps
+        .iter()
+        .map(|&s| (s - stamps[0]) as f64 / 1e9)
+        .collect();
     assert_eq!(table.data[0], time, "{what}: time column");
     let mut k = 1;
     for (key, role) in [("gyro", Role::Gyro), ("accel", Role::Accel)] {
@@ -46,11 +62,20 @@ fn check_series(table: &LogTable, series: &Value, stamps_key: &str, what: &str) 
         }
         for axis in 0..3 {
             assert_eq!(table.info[k].role, role, "{what}: role of column {k}");
-            assert_eq!(table.data[k], column(&series[key], axis), "{what}: {key} axis {axis}");
+            assert_eq!(
+                table.data[k],
+                column(&series[key], axis),
+                "{what}: {key} axis {axis}"
+            );
             k += 1;
         }
     }
-    assert_eq!(table.columns.len(), k, "{what}: columns {:?}", table.columns);
+    assert_eq!(
+        table.columns.len(),
+        k,
+        "{what}: columns {:?}",
+        table.columns
+    );
 }
 
 fn check_topics(table: &LogTable, entry: &Value, what: &str) {
@@ -60,7 +85,11 @@ fn check_topics(table: &LogTable, entry: &Value, what: &str) {
         .iter()
         .map(|t| {
             let n = t["count"].as_u64().unwrap();
-            (t["name"].as_str().unwrap().into(), t["type"].as_str().unwrap().into(), n)
+            (
+                t["name"].as_str().unwrap().into(),
+                t["type"].as_str().unwrap().into(),
+                n,
+            )
         })
         .collect();
     let mut got: Vec<(String, String, u64)> = table
@@ -88,16 +117,22 @@ fn every_file_reads_every_imu_topic_exactly() {
     let mut checked = 0;
     for (name, entry) in files(&exp) {
         let bytes = file(&name);
-        let table = parse_log(&bytes, LogOptions::default()).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let table =
+            parse_log(&bytes, LogOptions::default()).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(table.format, format_of(&entry), "{name}");
-        assert_eq!(table.topic, entry["default_topic"].as_str().unwrap(), "{name}: default topic");
+        assert_eq!(
+            table.topic,
+            entry["default_topic"].as_str().unwrap(),
+            "{name}: default topic"
+        );
         check_topics(&table, &entry, &name);
         for (topic, series_name) in entry["series"].as_object().unwrap() {
             let options = LogOptions {
                 topic: Some(topic.clone()),
                 ..LogOptions::default()
             };
-            let table = parse_log(&bytes, options).unwrap_or_else(|e| panic!("{name} {topic}: {e}"));
+            let table =
+                parse_log(&bytes, options).unwrap_or_else(|e| panic!("{name} {topic}: {e}"));
             assert_eq!(&table.topic, topic);
             let series = &exp["series"][series_name.as_str().unwrap()];
             check_series(&table, series, "stamp_ns", &format!("{name} {topic}"));
@@ -112,7 +147,11 @@ fn every_file_reads_every_imu_topic_exactly() {
             } else {
                 assert_eq!(source, StampSource::Header, "{name} {topic}");
             }
-            assert!(table.warnings[0].starts_with("time: "), "{:?}", table.warnings);
+            assert!(
+                table.warnings[0].starts_with("time: "),
+                "{:?}",
+                table.warnings
+            );
             checked += 1;
         }
     }
@@ -141,11 +180,19 @@ fn log_time_can_be_chosen_for_ros_files() {
 fn gaps_and_out_of_order_stamps_are_warned_with_their_samples() {
     let t = parse_log(&file("ros1_lz4.bag"), LogOptions::default()).unwrap();
     assert_eq!(t.sample_rate, None);
-    let gap = t.warnings.iter().find(|w| w.contains("gaps")).expect("a gap warning");
+    let gap = t
+        .warnings
+        .iter()
+        .find(|w| w.contains("gaps"))
+        .expect("a gap warning");
     assert!(gap.contains("1 sample: 101"), "{gap}");
     let t = parse_log(&file("ros1_bz2.bag"), LogOptions::default()).unwrap();
     assert_eq!(t.sample_rate, None);
-    let back = t.warnings.iter().find(|w| w.contains("out of order")).expect("an order warning");
+    let back = t
+        .warnings
+        .iter()
+        .find(|w| w.contains("out of order"))
+        .expect("an order warning");
     assert!(back.contains("1 sample: 52"), "{back}");
     let t = parse_log(&file("ros2_zstd.mcap"), LogOptions::default()).unwrap();
     let rate = t.sample_rate.unwrap();
@@ -161,7 +208,10 @@ fn gaps_and_out_of_order_stamps_are_warned_with_their_samples() {
 
 /// Pushes `bytes` in pieces of `step` bytes from wherever the reader asks.
 fn stream(bytes: &[u8], step: usize, size_known: bool) -> gyrokit::Result<LogTable> {
-    let mut reader = LogReader::new(LogOptions::default(), size_known.then_some(bytes.len() as u64));
+    let mut reader = LogReader::new(
+        LogOptions::default(),
+        size_known.then_some(bytes.len() as u64),
+    );
     let mut pushes = 0;
     while let Some(offset) = reader.next_offset() {
         let start = offset as usize;
@@ -186,12 +236,14 @@ fn streaming_in_any_pieces_gives_the_same_table() {
                 if step == 1 && bytes.len() > 120_000 && size_known {
                     continue;
                 }
-                let t = stream(&bytes, step, size_known).unwrap_or_else(|e| panic!("{name} {step}: {e}"));
+                let t = stream(&bytes, step, size_known)
+                    .unwrap_or_else(|e| panic!("{name} {step}: {e}"));
                 assert_eq!(t.data, whole.data, "{name} step {step} size {size_known}");
                 assert_eq!(t.topic, whole.topic);
                 assert_eq!(t.sample_rate, whole.sample_rate);
                 let counts = |t: &LogTable| {
-                    let mut c: Vec<(String, u64)> = t.topics.iter().map(|x| (x.name.clone(), x.count)).collect();
+                    let mut c: Vec<(String, u64)> =
+                        t.topics.iter().map(|x| (x.name.clone(), x.count)).collect();
                     c.sort();
                     c
                 };
@@ -218,9 +270,19 @@ fn an_indexed_file_is_read_by_its_index_and_skips_other_chunks() {
             reader.push(&bytes[start..end]).unwrap();
         }
         let indexed = reader.finish().unwrap();
-        let first_jump = offsets.windows(2).find(|w| w[1] != w[0] + 512).map(|w| w[1]);
-        assert!(first_jump.unwrap() as usize > bytes.len() / 2, "{name}: the index is read first");
-        assert!(given < bytes.len() * 9 / 10, "{name}: given {given} of {} bytes", bytes.len());
+        let first_jump = offsets
+            .windows(2)
+            .find(|w| w[1] != w[0] + 512)
+            .map(|w| w[1]);
+        assert!(
+            first_jump.unwrap() as usize > bytes.len() / 2,
+            "{name}: the index is read first"
+        );
+        assert!(
+            given < bytes.len() * 9 / 10,
+            "{name}: given {given} of {} bytes",
+            bytes.len()
+        );
         let scanned = stream(&bytes, 4096, false).unwrap();
         assert_eq!(indexed.data, scanned.data, "{name}");
         assert_eq!(indexed.rows, 200);
@@ -230,20 +292,29 @@ fn an_indexed_file_is_read_by_its_index_and_skips_other_chunks() {
 #[test]
 fn unknown_topics_and_non_imu_topics_are_refused_by_name() {
     let bytes = file("ros1_lz4.bag");
-    for (topic, needle) in [("/nope", "no topic \"/nope\""), ("/status", "std_msgs/String, not an IMU")] {
+    for (topic, needle) in [
+        ("/nope", "no topic \"/nope\""),
+        ("/status", "std_msgs/String, not an IMU"),
+    ] {
         let options = LogOptions {
             topic: Some(topic.into()),
             ..LogOptions::default()
         };
         let err = parse_log(&bytes, options).unwrap_err().to_string();
-        assert!(err.contains(needle) && err.contains("/imu0 (200 messages)"), "{err}");
+        assert!(
+            err.contains(needle) && err.contains("/imu0 (200 messages)"),
+            "{err}"
+        );
     }
 }
 
 #[test]
 fn options_read_from_json_with_camel_case_and_unknown_keys_refused() {
     let o: LogOptions = serde_json::from_str(r#"{"topic":"/imu1","stamp":"log"}"#).unwrap();
-    assert_eq!((o.topic.as_deref(), o.stamp), (Some("/imu1"), StampChoice::Log));
+    assert_eq!(
+        (o.topic.as_deref(), o.stamp),
+        (Some("/imu1"), StampChoice::Log)
+    );
     assert!(serde_json::from_str::<LogOptions>(r#"{"topics":"/imu1"}"#).is_err());
     let t = parse_log(&file("px4.ulg"), LogOptions::default()).unwrap();
     let json = serde_json::to_value(&t).unwrap();

@@ -238,6 +238,19 @@ impl Collector {
         })
     }
 
+    /// A "nothing to read" error with what the reader noticed (a cut, skipped messages).
+    fn with_warnings(&self, e: Error) -> Error {
+        match e {
+            Error::InvalidInput { what, message } if !self.warnings.is_empty() => {
+                Error::InvalidInput {
+                    what,
+                    message: format!("{message}; {}", self.warnings.join("; ")),
+                }
+            }
+            other => other,
+        }
+    }
+
     fn imu_list(&self) -> String {
         let imu: Vec<String> = self
             .topics
@@ -254,7 +267,10 @@ impl Collector {
 
     /// The table of the chosen topic.
     pub(crate) fn into_table(mut self, format: LogFormat) -> Result<LogTable> {
-        let chosen = self.choose()?;
+        let chosen = match self.choose() {
+            Ok(c) => c,
+            Err(e) => return Err(self.with_warnings(e)),
+        };
         let topics = self.topic_infos(chosen);
         let mut warnings = std::mem::take(&mut self.warnings);
         let topic = &mut self.topics[chosen];
@@ -264,10 +280,12 @@ impl Collector {
         };
         let series = topic.series.take().unwrap_or_default();
         if series.stamps.is_empty() {
-            return Err(Error::InvalidInput {
+            let e = Error::InvalidInput {
                 what: "io::log::parse_log",
                 message: format!("topic {} has no message that could be read", topic.name),
-            });
+            };
+            self.warnings = warnings;
+            return Err(self.with_warnings(e));
         }
         let source = stamp_source(format, series.primary);
         let t0 = series.stamps[0];
@@ -290,7 +308,11 @@ impl Collector {
             ));
         }
         let sample_rate = sample_rate(&series.stamps, &mut warnings);
-        let time: Vec<f64> = series.stamps.iter().map(|&s| s.saturating_sub(t0) as f64 / 1e9).collect();
+        let time: Vec<f64> = series
+            .stamps
+            .iter()
+            .map(|&s| s.saturating_sub(t0) as f64 / 1e9)
+            .collect();
         let rows = time.len();
         let (names, infos) = column_names(cols);
         let mut data = vec![time];
@@ -328,7 +350,11 @@ impl Collector {
                     (Some(a), Some(b)) if b > a => Some(b.saturating_sub(a) as f64 / 1e9),
                     _ => None,
                 };
-                let n = if i == chosen { t.samples.max(1) } else { t.count };
+                let n = if i == chosen {
+                    t.samples.max(1)
+                } else {
+                    t.count
+                };
                 TopicInfo {
                     name: t.name.clone(),
                     type_name: t.type_name.clone(),
@@ -391,7 +417,8 @@ impl Where {
             if pred(pair[1].saturating_sub(pair[0])) {
                 w.count += 1;
                 if w.first.len() < LISTED {
-                    w.first.push((k + 2, pair[1].saturating_sub(t0) as f64 / 1e9));
+                    w.first
+                        .push((k + 2, pair[1].saturating_sub(t0) as f64 / 1e9));
                 }
             }
         }
@@ -426,12 +453,19 @@ fn sample_rate(stamps: &[i64], warnings: &mut Vec<String>) -> Option<f64> {
     let backwards = Where::steps(stamps, |d| d < 0);
     let repeated = Where::steps(stamps, |d| d == 0);
     if backwards.count > 0 {
-        warnings.push(format!("stamps out of order (earlier than the previous one) at {backwards}"));
+        warnings.push(format!(
+            "stamps out of order (earlier than the previous one) at {backwards}"
+        ));
     }
     if repeated.count > 0 {
-        warnings.push(format!("stamps repeated (equal to the previous one) at {repeated}"));
+        warnings.push(format!(
+            "stamps repeated (equal to the previous one) at {repeated}"
+        ));
     }
-    let mut steps: Vec<i64> = stamps.windows(2).map(|w| w[1].saturating_sub(w[0])).collect();
+    let mut steps: Vec<i64> = stamps
+        .windows(2)
+        .map(|w| w[1].saturating_sub(w[0]))
+        .collect();
     let middle = steps.len() / 2;
     let median = *steps.select_nth_unstable(middle).1;
     if median <= 0 {

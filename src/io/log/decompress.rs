@@ -39,9 +39,10 @@ pub(crate) fn decompress<'a>(
         }
         "bz2" => Box::new(bzip2::read::BzDecoder::new(data)),
         "lz4" => Box::new(lz4_flex::frame::FrameDecoder::new(data)),
-        "zstd" => Box::new(ruzstd::decoding::StreamingDecoder::new(data).map_err(|e| {
-            bad(format!("the zstd chunk does not start a zstd frame: {e}"))
-        })?),
+        "zstd" => Box::new(
+            ruzstd::decoding::StreamingDecoder::new(data)
+                .map_err(|e| bad(format!("the zstd chunk does not start a zstd frame: {e}")))?,
+        ),
         other => return Err(bad(format!("unknown chunk compression {other:?}"))),
     };
     // Reserve no more than the compressed bytes could plausibly give; grow past that as the
@@ -62,4 +63,31 @@ pub(crate) fn decompress<'a>(
         )));
     }
     Ok(Cow::Owned(out))
+}
+
+/// What the front of a cut chunk decompresses to (best effort, at most `size` bytes): the
+/// complete records in it can still be read.
+pub(crate) fn decompress_partial(kind: &str, data: &[u8], size: u64) -> Vec<u8> {
+    let size = size.min(MAX_CHUNK);
+    let reader: Box<dyn Read + '_> = match kind {
+        "" | "none" => return data[..data.len().min(size as usize)].to_vec(),
+        "bz2" => Box::new(bzip2::read::BzDecoder::new(data)),
+        "lz4" => Box::new(lz4_flex::frame::FrameDecoder::new(data)),
+        "zstd" => match ruzstd::decoding::StreamingDecoder::new(data) {
+            Ok(d) => Box::new(d),
+            Err(_) => return Vec::new(),
+        },
+        _ => return Vec::new(),
+    };
+    let mut out = Vec::new();
+    let mut reader = reader.take(size);
+    let mut piece = [0u8; 1 << 14];
+    // Read piece by piece and keep what came before the cut.
+    while let Ok(n) = reader.read(&mut piece) {
+        if n == 0 {
+            break;
+        }
+        out.extend_from_slice(&piece[..n]);
+    }
+    out
 }

@@ -18,7 +18,7 @@ use std::collections::HashMap;
 
 use super::bytes::{le_u64, Cursor};
 use super::collect::{Collector, Columns};
-use super::decompress::{decompress, MAX_CHUNK};
+use super::decompress::{decompress, decompress_partial, MAX_CHUNK};
 use super::msgdef::{normalize_type, Encoding, ImuPlan};
 use super::{Format, Step};
 use crate::error::{Error, Result};
@@ -125,9 +125,17 @@ impl Mcap {
                 (name.clone(), plan)
             }
         };
-        let imu = plan.as_ref().map(|p| p.as_ref().map(|_| Columns::Both).map_err(Clone::clone));
+        let imu = plan
+            .as_ref()
+            .map(|p| p.as_ref().map(|_| Columns::Both).map_err(Clone::clone));
         let topic = col.topic(topic, &type_name, imu);
-        self.channels.insert(id, Channel { topic, plan: plan.and_then(|p| p.ok()) });
+        self.channels.insert(
+            id,
+            Channel {
+                topic,
+                plan: plan.and_then(|p| p.ok()),
+            },
+        );
         Ok(())
     }
 
@@ -138,7 +146,10 @@ impl Mcap {
         let log_time = c.u64("message log time")?;
         c.skip(8, "message publish time")?;
         let Some(ch) = self.channels.get(&id) else {
-            return Err(bad(at, format!("a message on channel {id}, which no channel record defined before it")));
+            return Err(bad(
+                at,
+                format!("a message on channel {id}, which no channel record defined before it"),
+            ));
         };
         let log_ns = i64::try_from(log_time).unwrap_or(i64::MAX);
         col.message(ch.topic, log_ns);
@@ -161,33 +172,56 @@ impl Mcap {
         Ok(())
     }
 
-    fn chunk(&mut self, content: &[u8], at: u64, col: &mut Collector) -> Result<()> {
+    /// A chunk record; `cut`: the file ends inside it, read the complete records at its front.
+    /// Returns the messages read.
+    fn chunk(&mut self, content: &[u8], at: u64, col: &mut Collector, cut: bool) -> Result<usize> {
         let mut c = Cursor::new(content, at, FORMAT);
         c.skip(16, "chunk start and end times")?;
         let size = c.u64("chunk uncompressed size")?;
         c.skip(4, "chunk CRC")?;
         let kind = c.string("chunk compression")?.to_owned();
         let n = c.u64("chunk records length")?;
-        let records = c.take(n, "chunk records")?;
-        let inner = decompress(&kind, records, size, FORMAT, at)?;
+        let inner = if cut {
+            std::borrow::Cow::Owned(decompress_partial(&kind, c.rest(), size))
+        } else {
+            decompress(&kind, c.take(n, "chunk records")?, size, FORMAT, at)?
+        };
         let mut pos = 0usize;
+        let mut messages = 0;
         while pos < inner.len() {
             let (op, len) = match (inner.get(pos), le_u64(&inner, pos + 1)) {
                 (Some(&op), Some(len)) => (op, len),
-                _ => return Err(bad(at, format!("the chunk's record at its byte {pos} is cut"))),
+                _ if cut => break,
+                _ => {
+                    return Err(bad(
+                        at,
+                        format!("the chunk's record at its byte {pos} is cut"),
+                    ))
+                }
             };
             let start = pos + 9;
-            let end = usize::try_from(len).ok().and_then(|l| start.checked_add(l)).filter(|&e| e <= inner.len());
+            let end = usize::try_from(len)
+                .ok()
+                .and_then(|l| start.checked_add(l))
+                .filter(|&e| e <= inner.len());
             let Some(end) = end else {
+                if cut {
+                    break;
+                }
                 return Err(bad(at, format!("the chunk's record at its byte {pos} says {len} bytes; the chunk has {} after it", inner.len() - start)));
             };
-            self.record(op, &inner[start..end], at, col).map_err(|e| match e {
-                Error::BadLog { message, .. } => bad(at, format!("in the {kind:?} chunk, record at its byte {pos}: {message}")),
-                other => other,
-            })?;
+            messages += usize::from(op == 0x05);
+            self.record(op, &inner[start..end], at, col)
+                .map_err(|e| match e {
+                    Error::BadLog { message, .. } => bad(
+                        at,
+                        format!("in the {kind:?} chunk, record at its byte {pos}: {message}"),
+                    ),
+                    other => other,
+                })?;
             pos = end;
         }
-        Ok(())
+        Ok(messages)
     }
 
     fn record(&mut self, op: u8, content: &[u8], at: u64, col: &mut Collector) -> Result<()> {
@@ -195,13 +229,19 @@ impl Mcap {
             0x03 => self.schema(content, at),
             0x04 => self.channel(content, at, col),
             0x05 => self.message(content, at, col),
-            0x06 => self.chunk(content, at, col),
+            0x06 => self.chunk(content, at, col, false).map(|_| ()),
             _ => Ok(()),
         }
     }
 
     /// The summary's statistics and chunk indexes.
-    fn summary_record(&mut self, op: u8, content: &[u8], at: u64, col: &mut Collector) -> Result<()> {
+    fn summary_record(
+        &mut self,
+        op: u8,
+        content: &[u8],
+        at: u64,
+        col: &mut Collector,
+    ) -> Result<()> {
         let mut c = Cursor::new(content, at, FORMAT);
         match op {
             0x03 => self.schema(content, at)?,
@@ -209,7 +249,11 @@ impl Mcap {
             0x0B => {
                 c.skip(8 + 2 + 4 + 4 + 4 + 4 + 16, "statistics")?;
                 let n = c.u32("statistics channel counts length")?;
-                let mut m = Cursor::new(c.take(u64::from(n), "statistics channel counts")?, at, FORMAT);
+                let mut m = Cursor::new(
+                    c.take(u64::from(n), "statistics channel counts")?,
+                    at,
+                    FORMAT,
+                );
                 let mut counts = Vec::new();
                 while m.remaining() > 0 {
                     counts.push((m.u16("channel id")?, m.u64("message count")?));
@@ -255,7 +299,10 @@ impl Mcap {
         let mut targets: Vec<u64> = self
             .chunk_index
             .iter()
-            .filter(|(_, ids)| ids.iter().any(|id| self.channels.get(id).is_some_and(|ch| ch.topic == chosen)))
+            .filter(|(_, ids)| {
+                ids.iter()
+                    .any(|id| self.channels.get(id).is_some_and(|ch| ch.topic == chosen))
+            })
             .map(|(off, _)| *off)
             .filter(|&off| off >= MAGIC.len() as u64 && off < end)
             .collect();
@@ -306,7 +353,13 @@ impl Mcap {
             return Ok(Step::Skip(total));
         }
         if len > MAX_CHUNK.saturating_mul(2) {
-            return Err(bad(at, format!("a record (opcode {op:#04x}) of {len} bytes; at most {} are read", MAX_CHUNK * 2)));
+            return Err(bad(
+                at,
+                format!(
+                    "a record (opcode {op:#04x}) of {len} bytes; at most {} are read",
+                    MAX_CHUNK * 2
+                ),
+            ));
         }
         if (data.len() as u64) < total {
             return Ok(Step::NeedMore);
@@ -321,11 +374,14 @@ impl Mcap {
             }
             (_, 0x02) => return Ok(Step::Done), // the footer: the end of the data
             (State::Chunks, 0x06) => {
-                self.chunk(content, at, col)?;
+                self.chunk(content, at, col, false)?;
                 return Ok(self.next_target());
             }
             (State::Chunks, _) => {
-                return Err(bad(at, format!("the chunk index points to a record of opcode {op:#04x}, not a chunk")));
+                return Err(bad(
+                    at,
+                    format!("the chunk index points to a record of opcode {op:#04x}, not a chunk"),
+                ));
             }
             _ => self.record(op, content, at, col)?,
         }
@@ -361,16 +417,29 @@ impl Format for Mcap {
 
     fn end(&mut self, left: &[u8], at: u64, col: &mut Collector) -> Result<()> {
         if let (n, Some(first)) = (self.bad.0, self.bad.1.take()) {
-            col.warnings.push(format!("{n} IMU messages could not be decoded and were skipped; the first at {first}"));
+            col.warnings.push(format!(
+                "{n} IMU messages could not be decoded and were skipped; the first at {first}"
+            ));
         }
         match self.state {
-            State::Summary => return Err(bad(at, "the summary section ends inside a record".into())),
+            State::Summary => {
+                return Err(bad(at, "the summary section ends inside a record".into()))
+            }
             State::Records => col.warnings.push(
                 "the file does not end with an MCAP footer (cut short, or still being recorded): \
                  its records were read in order"
                     .into(),
             ),
             _ => {}
+        }
+        if left.first() == Some(&0x06) && matches!(self.state, State::Records | State::Chunks) {
+            // The cut chunk: its complete messages.
+            let content = left.get(9..).unwrap_or_default();
+            if let Ok(n) = self.chunk(content, at, col, true) {
+                col.warnings.push(format!(
+                    "the chunk at byte {at} is cut: the {n} whole messages at its front were read"
+                ));
+            }
         }
         if !left.is_empty() || matches!(self.state, State::Magic | State::Footer) {
             col.warnings.push(format!(

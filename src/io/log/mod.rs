@@ -364,7 +364,10 @@ impl LogReader {
                 return Ok(pos);
             };
             let here = at + pos as u64;
-            match inner.format().step(&data[pos..], here, &mut self.collector)? {
+            match inner
+                .format()
+                .step(&data[pos..], here, &mut self.collector)?
+            {
                 Step::Consumed(n) => pos = (pos + n.max(1)).min(data.len()),
                 Step::NeedMore => {
                     self.at = here;

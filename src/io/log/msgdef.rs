@@ -304,14 +304,14 @@ impl Flattener<'_> {
                 };
                 self.fields(nested, &nested_owner, &path, depth + 1, &mut one)?;
             }
-            push_array(one, f.array, out);
+            push_array(one, f.array, out)?;
         }
         Ok(())
     }
 }
 
 /// Adds the ops of one field, as an array when it is one.
-fn push_array(one: Vec<Op>, array: Array, out: &mut Vec<Op>) {
+fn push_array(one: Vec<Op>, array: Array, out: &mut Vec<Op>) -> Result<(), String> {
     match array {
         Array::None => out.extend(one),
         Array::Sequence => out.push(Op::Sequence(strip_slots(one))),
@@ -320,6 +320,11 @@ fn push_array(one: Vec<Op>, array: Array, out: &mut Vec<Op>) {
             match one.as_slice() {
                 [Op::Read(p, _)] => out.push(Op::Skip(*p, n)),
                 _ => {
+                    if n.saturating_mul(one.len()).saturating_add(out.len()) > MAX_OPS {
+                        return Err(format!(
+                            "a fixed array of {n} messages: over {MAX_OPS} fields"
+                        ));
+                    }
                     for _ in 0..n {
                         out.extend(one.iter().cloned());
                     }
@@ -327,6 +332,7 @@ fn push_array(one: Vec<Op>, array: Array, out: &mut Vec<Op>) {
             }
         }
     }
+    Ok(())
 }
 
 /// Array elements keep no slot (the IMU fields are never in arrays).
@@ -370,11 +376,20 @@ impl ImuPlan {
             .map(|(n, f)| (n.clone(), f.clone()))
             .ok_or("an empty definition")?;
         let mut ops = Vec::new();
-        Flattener { defs: &defs, ops: 0 }.fields(&fields, &owner, "", 0, &mut ops)?;
-        let has = |slot: Slot| ops.iter().any(|op| matches!(op, Op::Read(_, Some(s)) if *s == slot));
+        Flattener {
+            defs: &defs,
+            ops: 0,
+        }
+        .fields(&fields, &owner, "", 0, &mut ops)?;
+        let has = |slot: Slot| {
+            ops.iter()
+                .any(|op| matches!(op, Op::Read(_, Some(s)) if *s == slot))
+        };
         for (i, axis) in ["x", "y", "z"].iter().enumerate() {
             if !has(Slot::Gyro(i)) {
-                return Err(format!("the definition has no float field angular_velocity.{axis}"));
+                return Err(format!(
+                    "the definition has no float field angular_velocity.{axis}"
+                ));
             }
             if !has(Slot::Accel(i)) {
                 return Err(format!(
@@ -399,7 +414,9 @@ impl ImuPlan {
         let mut r = match self.encoding {
             Encoding::Ros1 => Reader::new(msg, 0, true, 1),
             Encoding::Cdr => {
-                let header = msg.get(..4).ok_or("a CDR message shorter than its 4-byte header")?;
+                let header = msg
+                    .get(..4)
+                    .ok_or("a CDR message shorter than its 4-byte header")?;
                 let (little, max_align) = match (header[0], header[1]) {
                     (0, 0) => (false, 8),
                     (0, 1) => (true, 8),
@@ -549,7 +566,9 @@ impl<'a> Reader<'a> {
                     let n = self.u32()?;
                     if let [Op::Read(p, _)] = elem.as_slice() {
                         self.align(p.align());
-                        let bytes = (n as usize).checked_mul(p.size()).ok_or("a sequence too large")?;
+                        let bytes = (n as usize)
+                            .checked_mul(p.size())
+                            .ok_or("a sequence too large")?;
                         self.take(bytes)?;
                     } else {
                         for _ in 0..n {

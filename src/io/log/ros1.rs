@@ -16,7 +16,7 @@ use std::collections::HashMap;
 
 use super::bytes::{le_u32, Cursor};
 use super::collect::{Collector, Columns};
-use super::decompress::{decompress, MAX_CHUNK};
+use super::decompress::{decompress, decompress_partial, MAX_CHUNK};
 use super::msgdef::{Encoding, ImuPlan};
 use super::{Format, Step};
 use crate::error::{Error, Result};
@@ -56,6 +56,8 @@ pub(crate) struct Ros1 {
     index_pos: u64,
     /// Decode failures, for the warning: (count, first offset and message).
     bad: (u64, Option<String>),
+    /// The index was found unusable: read in order, never jump to it again.
+    scan_only: bool,
 }
 
 /// One record's header fields and data.
@@ -67,7 +69,10 @@ struct Record<'a> {
 
 impl<'a> Record<'a> {
     fn field(&self, name: &[u8]) -> Option<&'a [u8]> {
-        self.fields.iter().find(|(n, _)| *n == name).map(|(_, v)| *v)
+        self.fields
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, v)| *v)
     }
 
     fn op(&self) -> Option<u8> {
@@ -97,12 +102,19 @@ fn bad(offset: u64, message: String) -> Error {
 
 /// The record at the front of `data` (at file offset `at`): `Ok(None)` if it is not all there,
 /// with its total length when the lengths are.
-fn record(data: &[u8], at: u64, limit: Option<u64>) -> Result<std::result::Result<Record<'_>, Option<u64>>> {
+fn record(
+    data: &[u8],
+    at: u64,
+    limit: Option<u64>,
+) -> Result<std::result::Result<Record<'_>, Option<u64>>> {
     let Some(header_len) = le_u32(data, 0) else {
         return Ok(Err(None));
     };
     if header_len > MAX_HEADER {
-        return Err(bad(at, format!("a record header of {header_len} bytes (at most {MAX_HEADER})")));
+        return Err(bad(
+            at,
+            format!("a record header of {header_len} bytes (at most {MAX_HEADER})"),
+        ));
     }
     let data_at = 4 + header_len as usize;
     let Some(data_len) = le_u32(data, data_at) else {
@@ -110,7 +122,10 @@ fn record(data: &[u8], at: u64, limit: Option<u64>) -> Result<std::result::Resul
     };
     let total = 8 + u64::from(header_len) + u64::from(data_len);
     if u64::from(data_len) > MAX_CHUNK {
-        return Err(bad(at, format!("a record of {data_len} bytes of data (at most {MAX_CHUNK})")));
+        return Err(bad(
+            at,
+            format!("a record of {data_len} bytes of data (at most {MAX_CHUNK})"),
+        ));
     }
     if let Some(limit) = limit {
         if at.saturating_add(total) > limit {
@@ -120,21 +135,40 @@ fn record(data: &[u8], at: u64, limit: Option<u64>) -> Result<std::result::Resul
     if (data.len() as u64) < total {
         return Ok(Err(Some(total)));
     }
-    let mut c = Cursor::new(&data[4..data_at], at + 4, FORMAT);
-    let mut fields = Vec::new();
-    while c.remaining() > 0 {
-        let n = c.u32("a header field's length")?;
-        let field = c.take(u64::from(n), "a header field")?;
-        let eq = memchr::memchr(b'=', field)
-            .ok_or_else(|| c.error("a header field without `=`"))?;
-        fields.push((&field[..eq], &field[eq + 1..]));
-    }
+    let fields = header_fields(&data[4..data_at], at + 4)?;
     let body = &data[data_at + 4..total as usize];
     Ok(Ok(Record {
         fields,
         data: body,
         len: total,
     }))
+}
+
+/// The `name=value` fields of a record header.
+fn header_fields(header: &[u8], at: u64) -> Result<Vec<(&[u8], &[u8])>> {
+    let mut c = Cursor::new(header, at, FORMAT);
+    let mut fields = Vec::new();
+    while c.remaining() > 0 {
+        let n = c.u32("a header field's length")?;
+        let field = c.take(u64::from(n), "a header field")?;
+        let eq =
+            memchr::memchr(b'=', field).ok_or_else(|| c.error("a header field without `=`"))?;
+        fields.push((&field[..eq], &field[eq + 1..]));
+    }
+    Ok(fields)
+}
+
+/// The front of a record the file ends inside: its header, and the data that is there.
+fn cut_record(data: &[u8], at: u64) -> Option<Record<'_>> {
+    let header_len = le_u32(data, 0)?;
+    let data_at = 4usize.checked_add(usize::try_from(header_len).ok()?)?;
+    le_u32(data, data_at)?;
+    let fields = header_fields(data.get(4..data_at)?, at + 4).ok()?;
+    Some(Record {
+        fields,
+        data: data.get(data_at + 4..)?,
+        len: data.len() as u64,
+    })
 }
 
 impl Ros1 {
@@ -147,6 +181,7 @@ impl Ros1 {
             targets: Vec::new(),
             index_pos: 0,
             bad: (0, None),
+            scan_only: false,
         }
     }
 
@@ -175,10 +210,19 @@ impl Ros1 {
         };
         let type_name = get(b"type");
         let is_imu = type_name == "sensor_msgs/Imu";
-        let plan = is_imu.then(|| ImuPlan::new(&type_name, &get(b"message_definition"), Encoding::Ros1));
-        let imu = plan.as_ref().map(|p| p.as_ref().map(|_| Columns::Both).map_err(Clone::clone));
+        let plan =
+            is_imu.then(|| ImuPlan::new(&type_name, &get(b"message_definition"), Encoding::Ros1));
+        let imu = plan
+            .as_ref()
+            .map(|p| p.as_ref().map(|_| Columns::Both).map_err(Clone::clone));
         let topic = c.topic(&topic, &type_name, imu);
-        self.conns.insert(id, Conn { topic, plan: plan.and_then(|p| p.ok()) });
+        self.conns.insert(
+            id,
+            Conn {
+                topic,
+                plan: plan.and_then(|p| p.ok()),
+            },
+        );
         Ok(())
     }
 
@@ -188,7 +232,12 @@ impl Ros1 {
         let time = rec.u64("time", at)?;
         let log_ns = i64::from(time as u32) * 1_000_000_000 + i64::from((time >> 32) as u32);
         let Some(conn) = self.conns.get(&id) else {
-            return Err(bad(at, format!("a message of connection {id}, which no connection record defined before it")));
+            return Err(bad(
+                at,
+                format!(
+                    "a message of connection {id}, which no connection record defined before it"
+                ),
+            ));
         };
         c.message(conn.topic, log_ns);
         if let (true, Some(plan)) = (c.keeps(conn.topic), &conn.plan) {
@@ -211,18 +260,30 @@ impl Ros1 {
         Ok(())
     }
 
-    /// The records inside a chunk.
-    fn chunk(&mut self, rec: &Record<'_>, at: u64, c: &mut Collector) -> Result<()> {
-        let kind = String::from_utf8_lossy(rec.field(b"compression").unwrap_or(b"none")).into_owned();
+    /// The records inside a chunk; `cut`: the file ends inside it, read the complete records at
+    /// its front. Returns the messages read.
+    fn chunk(&mut self, rec: &Record<'_>, at: u64, c: &mut Collector, cut: bool) -> Result<usize> {
+        let kind =
+            String::from_utf8_lossy(rec.field(b"compression").unwrap_or(b"none")).into_owned();
         let size = rec.u32("size", at)?;
-        let inner = decompress(&kind, rec.data, u64::from(size), FORMAT, at)?;
+        let inner = if cut {
+            std::borrow::Cow::Owned(decompress_partial(&kind, rec.data, u64::from(size)))
+        } else {
+            decompress(&kind, rec.data, u64::from(size), FORMAT, at)?
+        };
         let mut pos = 0usize;
+        let mut messages = 0;
         while pos < inner.len() {
             let here = pos as u64;
             let found = record(&inner[pos..], here, None).map_err(|e| in_chunk(e, at, &kind))?;
-            let r = found.map_err(|_| {
-                bad(at, format!("the {kind} chunk's record at its byte {pos} runs past its end ({} bytes)", inner.len()))
-            })?;
+            let r = match found {
+                Ok(r) => r,
+                Err(_) if cut => break,
+                Err(_) => {
+                    return Err(bad(at, format!("the {kind} chunk's record at its byte {pos} runs past its end ({} bytes)", inner.len())));
+                }
+            };
+            messages += usize::from(r.op() == Some(0x02));
             match r.op() {
                 Some(0x07) => self.connection(&r, at, c),
                 Some(0x02) => self.message(&r, at, c),
@@ -231,7 +292,7 @@ impl Ros1 {
             .map_err(|e| in_chunk(e, at, &kind))?;
             pos += r.len as usize;
         }
-        Ok(())
+        Ok(messages)
     }
 
     fn chunk_info(&mut self, rec: &Record<'_>, at: u64) -> Result<()> {
@@ -263,7 +324,9 @@ impl Ros1 {
             .chunk_infos
             .iter()
             .filter(|(_, counts)| {
-                counts.iter().any(|(conn, n)| *n > 0 && self.conns.get(conn).is_some_and(|k| k.topic == chosen))
+                counts.iter().any(|(conn, n)| {
+                    *n > 0 && self.conns.get(conn).is_some_and(|k| k.topic == chosen)
+                })
             })
             .map(|(pos, _)| *pos)
             .filter(|&p| p >= MAGIC_LEN && p < self.index_pos)
@@ -288,6 +351,16 @@ impl Ros1 {
         let r = match record(data, at, limit)? {
             Ok(r) => r,
             Err(Some(total)) if limit.is_some_and(|l| at.saturating_add(total) > l) => {
+                if self.state == State::Index {
+                    // The index is cut: read the records in order instead, once.
+                    c.warnings.push(format!(
+                        "the bag's index is cut at byte {at}: its records were read in order"
+                    ));
+                    self.chunk_infos.clear();
+                    self.state = State::Records;
+                    self.scan_only = true;
+                    return Ok(Step::Seek(MAGIC_LEN));
+                }
                 return Ok(Step::NeedMore); // cut short: `end` says so
             }
             Err(_) => return Ok(Step::NeedMore),
@@ -296,7 +369,7 @@ impl Ros1 {
         match (self.state, r.op()) {
             (_, Some(0x03)) => {
                 self.index_pos = r.u64("index_pos", at)?;
-                if let Some(size) = self.file_size {
+                if let (Some(size), false) = (self.file_size, self.scan_only) {
                     if self.index_pos >= at + r.len && self.index_pos < size {
                         self.state = State::Index;
                         return Ok(Step::Seek(self.index_pos));
@@ -312,13 +385,18 @@ impl Ros1 {
             (State::Index, Some(0x06)) => self.chunk_info(&r, at)?,
             (State::Index, _) => {}
             (State::Chunks, Some(0x05)) => {
-                self.chunk(&r, at, c)?;
+                self.chunk(&r, at, c, false)?;
                 return Ok(self.next_target());
             }
             (State::Chunks, op) => {
-                return Err(bad(at, format!("the index's chunk_pos points to a record of op {op:?}, not a chunk")));
+                return Err(bad(
+                    at,
+                    format!("the index's chunk_pos points to a record of op {op:?}, not a chunk"),
+                ));
             }
-            (_, Some(0x05)) => self.chunk(&r, at, c)?,
+            (_, Some(0x05)) => {
+                self.chunk(&r, at, c, false)?;
+            }
             (_, Some(0x07)) => self.connection(&r, at, c)?,
             (_, Some(0x02)) => self.message(&r, at, c)?,
             (_, Some(0x04 | 0x06)) => {}
@@ -333,7 +411,9 @@ impl Ros1 {
 
 fn in_chunk(e: Error, at: u64, kind: &str) -> Error {
     match e {
-        Error::BadLog { message, offset, .. } => bad(
+        Error::BadLog {
+            message, offset, ..
+        } => bad(
             at,
             format!("in the {kind} chunk, at its uncompressed byte {offset}: {message}"),
         ),
@@ -355,11 +435,23 @@ impl Format for Ros1 {
 
     fn end(&mut self, left: &[u8], at: u64, c: &mut Collector) -> Result<()> {
         if let (n, Some(first)) = (self.bad.0, self.bad.1.take()) {
-            c.warnings.push(format!("{n} IMU messages could not be decoded and were skipped; the first at {first}"));
+            c.warnings.push(format!(
+                "{n} IMU messages could not be decoded and were skipped; the first at {first}"
+            ));
         }
         if self.state == State::Index {
             // The index ended early: read what it lists.
-            return Err(bad(at, "the bag's index section ends inside a record".into()));
+            return Err(bad(
+                at,
+                "the bag's index section ends inside a record".into(),
+            ));
+        }
+        if let Some(r) = cut_record(left, at).filter(|r| r.op() == Some(0x05)) {
+            if let Ok(n) = self.chunk(&r, at, c, true) {
+                c.warnings.push(format!(
+                    "the chunk at byte {at} is cut: the {n} whole messages at its front were read"
+                ));
+            }
         }
         if !left.is_empty() || self.state == State::Magic {
             c.warnings.push(format!(

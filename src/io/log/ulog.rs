@@ -26,6 +26,8 @@ use crate::error::{Error, Result};
 const FORMAT: &str = "ULog";
 const HEADER: usize = 16;
 const MAX_DEPTH: usize = 8;
+/// The most fields a flattened format may have.
+const MAX_FIELDS: usize = 1 << 14;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Kind {
@@ -91,7 +93,11 @@ impl Kind {
         let b = data.get(at..at.checked_add(self.size())?)?;
         let mut raw = [0u8; 8];
         raw[..b.len()].copy_from_slice(b);
-        matches!(self, Kind::U64 | Kind::I64 | Kind::U32 | Kind::U16 | Kind::U8).then(|| u64::from_le_bytes(raw))
+        matches!(
+            self,
+            Kind::U64 | Kind::I64 | Kind::U32 | Kind::U16 | Kind::U8
+        )
+        .then(|| u64::from_le_bytes(raw))
     }
 }
 
@@ -163,13 +169,23 @@ fn flatten(
     if depth > MAX_DEPTH {
         return Err(format!("formats nested over {MAX_DEPTH} deep at {name}"));
     }
-    let text = formats.get(name).ok_or_else(|| format!("no format {name:?}"))?;
+    if out.len() > MAX_FIELDS {
+        return Err(format!("format {name} has over {MAX_FIELDS} fields"));
+    }
+    let text = formats
+        .get(name)
+        .ok_or_else(|| format!("no format {name:?}"))?;
     let mut offset = base;
     for decl in text.split(';').map(str::trim).filter(|d| !d.is_empty()) {
-        let (ty, field) = decl.split_once(' ').ok_or_else(|| format!("field {decl:?} of {name}"))?;
+        let (ty, field) = decl
+            .split_once(' ')
+            .ok_or_else(|| format!("field {decl:?} of {name}"))?;
         let (base_ty, len) = match ty.split_once('[') {
             Some((b, n)) => {
-                let n: usize = n.trim_end_matches(']').parse().map_err(|_| format!("array {ty:?} of {name}"))?;
+                let n: usize = n
+                    .trim_end_matches(']')
+                    .parse()
+                    .map_err(|_| format!("array {ty:?} of {name}"))?;
                 (b, n.min(1 << 16))
             }
             None => (ty, 1),
@@ -177,12 +193,27 @@ fn flatten(
         let path = format!("{prefix}{}", field.trim());
         if let Some(kind) = Kind::from_name(base_ty) {
             out.insert(path, Field { offset, kind, len });
-            offset = offset.checked_add(kind.size() * len).ok_or("format too large")?;
+            offset = offset
+                .checked_add(kind.size() * len)
+                .ok_or("format too large")?;
         } else {
             for i in 0..len {
-                let sub = if len == 1 { format!("{path}.") } else { format!("{path}[{i}].") };
+                if out.len() > MAX_FIELDS {
+                    return Err(format!("format {name} has over {MAX_FIELDS} fields"));
+                }
+                let sub = if len == 1 {
+                    format!("{path}.")
+                } else {
+                    format!("{path}[{i}].")
+                };
                 let size = flatten(formats, base_ty, &sub, offset, depth + 1, out)?;
+                if size == 0 {
+                    break; // elements of no bytes: the rest are the same
+                }
                 offset = offset.checked_add(size).ok_or("format too large")?;
+                if offset > 1 << 20 {
+                    return Err(format!("format {name} over 1 MiB"));
+                }
             }
         }
         if offset > 1 << 20 {
@@ -192,12 +223,23 @@ fn flatten(
     Ok(offset - base)
 }
 
-fn layout(name: &str, fields: &HashMap<String, Field>) -> std::result::Result<(Layout, Columns), String> {
-    let get = |f: &str| fields.get(f).copied().ok_or_else(|| format!("{name} has no field {f}"));
+fn layout(
+    name: &str,
+    fields: &HashMap<String, Field>,
+) -> std::result::Result<(Layout, Columns), String> {
+    let get = |f: &str| {
+        fields
+            .get(f)
+            .copied()
+            .ok_or_else(|| format!("{name} has no field {f}"))
+    };
     let three = |f: &str| -> std::result::Result<Vec<(Field, usize)>, String> {
         match fields.get(f) {
             Some(&field) if field.len >= 3 => Ok((0..3).map(|k| (field, k)).collect()),
-            _ => ["x", "y", "z"].iter().map(|a| get(&format!("{f}{a}")).map(|x| (x, 0))).collect(),
+            _ => ["x", "y", "z"]
+                .iter()
+                .map(|a| get(&format!("{f}{a}")).map(|x| (x, 0)))
+                .collect(),
         }
     };
     let timestamp = get("timestamp")?;
@@ -205,25 +247,57 @@ fn layout(name: &str, fields: &HashMap<String, Field>) -> std::result::Result<(L
         "sensor_combined" => {
             let mut values = three("gyro_rad")?;
             values.extend(three("accelerometer_m_s2")?);
-            (Layout::Plain { sample: None, timestamp, values, per: Vec::new() }, Columns::Both)
+            (
+                Layout::Plain {
+                    sample: None,
+                    timestamp,
+                    values,
+                    per: Vec::new(),
+                },
+                Columns::Both,
+            )
         }
         "sensor_gyro" | "sensor_accel" => {
             let values = three("")?;
-            let cols = if name == "sensor_gyro" { Columns::Gyro } else { Columns::Accel };
-            (Layout::Plain { sample: Some(get("timestamp_sample")?), timestamp, values, per: Vec::new() }, cols)
+            let cols = if name == "sensor_gyro" {
+                Columns::Gyro
+            } else {
+                Columns::Accel
+            };
+            (
+                Layout::Plain {
+                    sample: Some(get("timestamp_sample")?),
+                    timestamp,
+                    values,
+                    per: Vec::new(),
+                },
+                cols,
+            )
         }
         "vehicle_imu" => {
             let mut values = three("delta_angle")?;
             values.extend(three("delta_velocity")?);
             let per = vec![get("delta_angle_dt")?, get("delta_velocity_dt")?];
-            (Layout::Plain { sample: Some(get("timestamp_sample")?), timestamp, values, per }, Columns::Both)
+            (
+                Layout::Plain {
+                    sample: Some(get("timestamp_sample")?),
+                    timestamp,
+                    values,
+                    per,
+                },
+                Columns::Both,
+            )
         }
         _ => {
             let xyz = [get("x")?, get("y")?, get("z")?];
             if xyz.iter().any(|f| f.kind != Kind::I16) {
                 return Err(format!("{name}: x, y, z are not int16_t arrays"));
             }
-            let cols = if name == "sensor_gyro_fifo" { Columns::Gyro } else { Columns::Accel };
+            let cols = if name == "sensor_gyro_fifo" {
+                Columns::Gyro
+            } else {
+                Columns::Accel
+            };
             let fifo = Layout::Fifo {
                 sample: get("timestamp_sample")?,
                 timestamp,
@@ -260,15 +334,24 @@ impl Ulog {
 
     fn subscribe(&mut self, body: &[u8], at: u64, c: &mut Collector) -> Result<()> {
         if body.len() < 3 {
-            return Err(bad(at, format!("a subscription message of {} bytes", body.len())));
+            return Err(bad(
+                at,
+                format!("a subscription message of {} bytes", body.len()),
+            ));
         }
         let multi = body[0];
         let id = u16::from_le_bytes([body[1], body[2]]);
         let name = String::from_utf8_lossy(&body[3..]).into_owned();
-        let topic_name = if multi == 0 { name.clone() } else { format!("{name}:{multi}") };
+        let topic_name = if multi == 0 {
+            name.clone()
+        } else {
+            format!("{name}:{multi}")
+        };
         let (imu, layout) = if IMU_NAMES.contains(&name.as_str()) {
             let mut fields = HashMap::new();
-            match flatten(&self.formats, &name, "", 0, 0, &mut fields).and_then(|_| layout(&name, &fields)) {
+            match flatten(&self.formats, &name, "", 0, 0, &mut fields)
+                .and_then(|_| layout(&name, &fields))
+            {
                 Ok((l, cols)) => (Some(Ok(cols)), Some(l)),
                 Err(why) => (Some(Err(why)), None),
             }
@@ -293,7 +376,11 @@ impl Ulog {
         };
         let data = &body[2..];
         let topic = sub.topic;
-        let ts = |f: &Field| f.kind.read_u64(data, f.offset).map(|t| i64::try_from(t.saturating_mul(1000)).unwrap_or(i64::MAX));
+        let ts = |f: &Field| {
+            f.kind
+                .read_u64(data, f.offset)
+                .map(|t| i64::try_from(t.saturating_mul(1000)).unwrap_or(i64::MAX))
+        };
         let log = match &sub.layout {
             Some(Layout::Plain { timestamp, .. } | Layout::Fifo { timestamp, .. }) => ts(timestamp),
             None => data.get(..8).map(|b| {
@@ -307,7 +394,12 @@ impl Ulog {
             return;
         }
         let ok = match &sub.layout {
-            Some(Layout::Plain { sample, values, per, .. }) => (|| {
+            Some(Layout::Plain {
+                sample,
+                values,
+                per,
+                ..
+            }) => (|| {
                 let primary = match sample {
                     Some(f) => Some(ts(f)?),
                     None => None,
@@ -329,12 +421,20 @@ impl Ulog {
                 c.sample(topic, primary, log?, &v[..values.len()]);
                 Some(())
             })(),
-            Some(Layout::Fifo { sample, dt, scale, samples, xyz, .. }) => (|| {
+            Some(Layout::Fifo {
+                sample,
+                dt,
+                scale,
+                samples,
+                xyz,
+                ..
+            }) => (|| {
                 let newest = ts(sample)?;
                 let dt = dt.kind.read(data, dt.offset)?;
                 let scale = scale.kind.read(data, scale.offset)?;
                 let n = samples.kind.read(data, samples.offset)? as usize;
-                if n > xyz[0].len.min(xyz[1].len).min(xyz[2].len) || !(dt.is_finite() && dt >= 0.0) {
+                if n > xyz[0].len.min(xyz[1].len).min(xyz[2].len) || !(dt.is_finite() && dt >= 0.0)
+                {
                     return None;
                 }
                 for i in 0..n {
@@ -368,17 +468,30 @@ impl Ulog {
             b'A' => self.subscribe(body, at, c)?,
             b'B' => {
                 let incompat = body.get(8..16).unwrap_or(&[]);
-                if incompat.iter().enumerate().any(|(i, &b)| b & if i == 0 { !1 } else { 0xFF } != 0) {
+                if incompat
+                    .iter()
+                    .enumerate()
+                    .any(|(i, &b)| b & if i == 0 { !1 } else { 0xFF } != 0)
+                {
                     return Err(bad(at, format!("unknown incompatible flags {incompat:?}")));
                 }
             }
             b'O' => {
                 self.dropouts.0 += 1;
-                self.dropouts.1 += u64::from(body.get(..2).map_or(0, |b| u16::from_le_bytes([b[0], b[1]])));
+                self.dropouts.1 += u64::from(
+                    body.get(..2)
+                        .map_or(0, |b| u16::from_le_bytes([b[0], b[1]])),
+                );
             }
             b'I' | b'M' | b'P' | b'Q' | b'R' | b'L' | b'C' | b'S' => {}
             other => {
-                return Err(bad(at, format!("a message of unknown type {other:#04x} ({} bytes)", body.len())));
+                return Err(bad(
+                    at,
+                    format!(
+                        "a message of unknown type {other:#04x} ({} bytes)",
+                        body.len()
+                    ),
+                ));
             }
         }
         Ok(())
@@ -392,7 +505,10 @@ impl Format for Ulog {
                 return Ok(Step::NeedMore);
             }
             if data[7] != 1 {
-                return Err(bad(7, format!("ULog version {}; version 1 is read", data[7])));
+                return Err(bad(
+                    7,
+                    format!("ULog version {}; version 1 is read", data[7]),
+                ));
             }
             self.header = true;
             return Ok(Step::Consumed(HEADER));
@@ -407,7 +523,11 @@ impl Format for Ulog {
             self.message(h[2], body, at + pos as u64, c)?;
             pos += 3 + size;
         }
-        Ok(if pos == 0 { Step::NeedMore } else { Step::Consumed(pos) })
+        Ok(if pos == 0 {
+            Step::NeedMore
+        } else {
+            Step::Consumed(pos)
+        })
     }
 
     fn end(&mut self, left: &[u8], at: u64, c: &mut Collector) -> Result<()> {
@@ -418,10 +538,14 @@ impl Format for Ulog {
             ));
         }
         if let (n, Some(first)) = self.unknown_ids {
-            c.warnings.push(format!("{n} data messages of no subscription were skipped; the first at byte {first}"));
+            c.warnings.push(format!(
+                "{n} data messages of no subscription were skipped; the first at byte {first}"
+            ));
         }
         if let (n, Some(first)) = self.bad {
-            c.warnings.push(format!("{n} IMU messages could not be read and were skipped; the first at byte {first}"));
+            c.warnings.push(format!(
+                "{n} IMU messages could not be read and were skipped; the first at byte {first}"
+            ));
         }
         if !left.is_empty() || !self.header {
             c.warnings.push(format!(
