@@ -47,6 +47,8 @@ struct Series {
     primary: bool,
     /// Samples whose primary stamp was zero while the primary stamp was used.
     zero_stamps: u64,
+    /// Whether `primary` has been decided (at the first sample).
+    decided: bool,
 }
 
 /// Everything read so far.
@@ -131,7 +133,14 @@ impl Collector {
 
     /// Counts from an index, before reading: message counts per topic; then the topic to read
     /// is chosen and only its messages are kept. Returns the chosen topic.
-    pub(crate) fn counts_from_index(&mut self, counts: &[(usize, u64)]) -> Option<usize> {
+    ///
+    /// The chosen topic's columns are reserved to its count, but to no more than
+    /// `max_samples` (what the file's size allows), so a wrong count allocates nothing absurd.
+    pub(crate) fn counts_from_index(
+        &mut self,
+        counts: &[(usize, u64)],
+        max_samples: u64,
+    ) -> Option<usize> {
         for &(i, n) in counts {
             if let Some(t) = self.topics.get_mut(i) {
                 t.count = t.count.saturating_add(n);
@@ -140,6 +149,21 @@ impl Collector {
         }
         self.counted = true;
         self.chosen = self.choose().ok();
+        if let Some(t) = self.chosen.and_then(|c| self.topics.get_mut(c)) {
+            if let (Some(Ok(cols)), None) = (&t.imu, &t.series) {
+                let n = usize::try_from(t.count.min(max_samples)).unwrap_or(0);
+                let mut series = Series {
+                    columns: vec![Vec::new(); cols.count()],
+                    ..Series::default()
+                };
+                // Best effort: without the memory the columns grow as they are read.
+                let _ = series.stamps.try_reserve_exact(n);
+                for c in &mut series.columns {
+                    let _ = c.try_reserve_exact(n);
+                }
+                t.series = Some(series);
+            }
+        }
         self.chosen
     }
 
@@ -158,13 +182,16 @@ impl Collector {
         }
         let series = t.series.get_or_insert_with(|| Series {
             columns: vec![Vec::new(); cols.count()],
-            primary: match stamp {
+            ..Series::default()
+        });
+        if !series.decided {
+            series.decided = true;
+            series.primary = match stamp {
                 StampChoice::Auto => primary.is_some_and(|p| p != 0),
                 StampChoice::Sensor => true,
                 StampChoice::Log => false,
-            },
-            ..Series::default()
-        });
+            };
+        }
         let stamp = if series.primary {
             let p = primary.unwrap_or(0);
             if p == 0 {
@@ -308,10 +335,11 @@ impl Collector {
             ));
         }
         let sample_rate = sample_rate(&series.stamps, &mut warnings);
+        // In place: the stamps' memory becomes the time column.
         let time: Vec<f64> = series
             .stamps
-            .iter()
-            .map(|&s| s.saturating_sub(t0) as f64 / 1e9)
+            .into_iter()
+            .map(|s| s.saturating_sub(t0) as f64 / 1e9)
             .collect();
         let rows = time.len();
         let (names, infos) = column_names(cols);

@@ -18,7 +18,7 @@ use std::collections::HashMap;
 
 use super::bytes::{le_u64, Cursor};
 use super::collect::{Collector, Columns};
-use super::decompress::{decompress, decompress_partial, MAX_CHUNK};
+use super::decompress::{Decompressor, MAX_CHUNK};
 use super::msgdef::{normalize_type, Encoding, ImuPlan};
 use super::{Format, Step};
 use crate::error::{Error, Result};
@@ -63,6 +63,7 @@ pub(crate) struct Mcap {
     targets: Vec<u64>,
     /// Decode failures: count and the first.
     bad: (u64, Option<String>),
+    dec: Decompressor,
 }
 
 fn bad(offset: u64, message: String) -> Error {
@@ -86,6 +87,7 @@ impl Mcap {
             footer_at: 0,
             targets: Vec::new(),
             bad: (0, None),
+            dec: Decompressor::default(),
         }
     }
 
@@ -181,11 +183,22 @@ impl Mcap {
         c.skip(4, "chunk CRC")?;
         let kind = c.string("chunk compression")?.to_owned();
         let n = c.u64("chunk records length")?;
-        let inner = if cut {
-            std::borrow::Cow::Owned(decompress_partial(&kind, c.rest(), size))
-        } else {
-            decompress(&kind, c.take(n, "chunk records")?, size, FORMAT, at)?
-        };
+        let records = if cut { c.rest() } else { c.take(n, "chunk records")? };
+        let inner = self.dec.chunk(&kind, records, size, cut, FORMAT, at)?;
+        let result = self.chunk_records(&inner, &kind, at, col, cut);
+        self.dec.give_back(inner);
+        result
+    }
+
+    /// The records of a chunk, uncompressed.
+    fn chunk_records(
+        &mut self,
+        inner: &[u8],
+        kind: &str,
+        at: u64,
+        col: &mut Collector,
+        cut: bool,
+    ) -> Result<usize> {
         let mut pos = 0usize;
         let mut messages = 0;
         while pos < inner.len() {
@@ -292,7 +305,7 @@ impl Mcap {
             }
         }
         let counts: Vec<(usize, u64)> = per_topic.into_iter().collect();
-        let Some(chosen) = col.counts_from_index(&counts) else {
+        let Some(chosen) = col.counts_from_index(&counts, self.file_size.unwrap_or(0) / 32) else {
             return Step::Done;
         };
         let end = self.summary_start.min(self.footer_at);

@@ -384,6 +384,12 @@ impl LogReader {
                     }
                 }
                 Step::Seek(offset) => {
+                    // A jump forward within what is here is no jump.
+                    let end = at + data.len() as u64;
+                    if offset >= here && offset < end {
+                        pos = (offset - at) as usize;
+                        continue;
+                    }
                     self.at = offset;
                     return Ok(data.len());
                 }

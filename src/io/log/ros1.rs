@@ -16,7 +16,7 @@ use std::collections::HashMap;
 
 use super::bytes::{le_u32, Cursor};
 use super::collect::{Collector, Columns};
-use super::decompress::{decompress, decompress_partial, MAX_CHUNK};
+use super::decompress::{Decompressor, MAX_CHUNK};
 use super::msgdef::{Encoding, ImuPlan};
 use super::{Format, Step};
 use crate::error::{Error, Result};
@@ -58,6 +58,7 @@ pub(crate) struct Ros1 {
     bad: (u64, Option<String>),
     /// The index was found unusable: read in order, never jump to it again.
     scan_only: bool,
+    dec: Decompressor,
 }
 
 /// One record's header fields and data.
@@ -182,6 +183,7 @@ impl Ros1 {
             index_pos: 0,
             bad: (0, None),
             scan_only: false,
+            dec: Decompressor::default(),
         }
     }
 
@@ -266,11 +268,21 @@ impl Ros1 {
         let kind =
             String::from_utf8_lossy(rec.field(b"compression").unwrap_or(b"none")).into_owned();
         let size = rec.u32("size", at)?;
-        let inner = if cut {
-            std::borrow::Cow::Owned(decompress_partial(&kind, rec.data, u64::from(size)))
-        } else {
-            decompress(&kind, rec.data, u64::from(size), FORMAT, at)?
-        };
+        let inner = self.dec.chunk(&kind, rec.data, u64::from(size), cut, FORMAT, at)?;
+        let result = self.chunk_records(&inner, &kind, at, c, cut);
+        self.dec.give_back(inner);
+        result
+    }
+
+    /// The records of a chunk, uncompressed.
+    fn chunk_records(
+        &mut self,
+        inner: &[u8],
+        kind: &str,
+        at: u64,
+        c: &mut Collector,
+        cut: bool,
+    ) -> Result<usize> {
         let mut pos = 0usize;
         let mut messages = 0;
         while pos < inner.len() {
@@ -317,7 +329,7 @@ impl Ros1 {
             }
         }
         let counts: Vec<(usize, u64)> = per_topic.into_iter().collect();
-        let Some(chosen) = c.counts_from_index(&counts) else {
+        let Some(chosen) = c.counts_from_index(&counts, self.file_size.unwrap_or(0) / 32) else {
             return Step::Done; // the error is given at the end
         };
         let mut targets: Vec<u64> = self

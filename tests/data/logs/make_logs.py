@@ -395,13 +395,21 @@ def main_small():
 
 
 def main_big(path, megabytes):
-    """A large MCAP of one 400 Hz ROS 2 IMU topic, zstd chunks of 1 MiB (the writer's default)."""
+    """A large MCAP of one 400 Hz ROS 2 IMU topic, zstd chunks of 1 MiB (the writer's default).
+
+    Values as a MEMS IMU driver gives them: gyro and accel quantized (int16 counts times a scale,
+    as float64), orientation from a filter (full float64), constant covariances; each message
+    differs, so the chunks compress as real IMU data does (about 2:1).
+    """
     imu_def = TS2.generate_msgdef(IMU, ros_version=2)[0]
     encode = serialize_dynamic("sensor_msgs/msg/Imu", imu_def)["sensor_msgs/msg/Imu"]
-    s = series(9, 1000)
+    s = series(9, 3)
     path = pathlib.Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    templates = [encode(ros2_imu_dict(s, i)) for i in range(1000)]
+    templates = [bytearray(encode(ros2_imu_dict(s, i))) for i in range(3)]
+    # CDR offsets (after the 4-byte header): stamp 0, frame_id 8 ("imu_linkN" + NUL, 14 bytes),
+    # orientation 24, angular_velocity 128, linear_acceleration 224.
+    rng = np.random.default_rng(9)
     with open(path, "wb") as f:
         w = McapWriter(f, compression=CompressionType.ZSTD)
         w.start(profile="ros2", library="gyrokit make_logs.py")
@@ -409,10 +417,16 @@ def main_big(path, megabytes):
         chan = w.register_channel("/imu0", "cdr", schema)
         i = 0
         while f.tell() < megabytes * 1_000_000:
-            for _ in range(10_000):
+            gyro = np.round(rng.normal(0, 0.01, (10_000, 3)) / 1.0653e-3) * 1.0653e-3
+            accel = np.round(rng.normal([0, 0, 9.81], 0.05, (10_000, 3)) / 2.394e-3) * 2.394e-3
+            quat = rng.normal(0, 1, (10_000, 4))
+            for k in range(10_000):
                 t = T0 + STEP * i
-                data = bytearray(templates[i % 1000])
-                struct.pack_into("<iI", data, 4, *divmod(t, 1_000_000_000))  # header.stamp
+                data = templates[i % 3]
+                struct.pack_into("<iI", data, 4, *divmod(t, 1_000_000_000))
+                struct.pack_into("<4d", data, 4 + 24, *quat[k])
+                struct.pack_into("<3d", data, 4 + 128, *gyro[k])
+                struct.pack_into("<3d", data, 4 + 224, *accel[k])
                 w.add_message(chan, log_time=t + LATENCY, data=bytes(data), publish_time=t + LATENCY)
                 i += 1
         w.finish()
