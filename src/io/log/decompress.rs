@@ -49,24 +49,42 @@ impl Decompressor {
         self.out.clear();
         // Reserve no more than the compressed bytes could plausibly give; past that the output
         // grows as it comes.
-        let plausible = (data.len() as u64).saturating_mul(64).saturating_add(1 << 16);
+        let plausible = (data.len() as u64)
+            .saturating_mul(64)
+            .saturating_add(1 << 16);
         let reserve = size.min(plausible) as usize;
         self.out
             .try_reserve(reserve)
             .map_err(|_| bad(format!("no memory for a chunk of {size} bytes")))?;
         let result = match kind {
             "zstd" if size <= plausible => {
-                let decoder = self.zstd.get_or_insert_with(ruzstd::decoding::FrameDecoder::new);
-                decoder
-                    .decode_all_to_vec(data, &mut self.out)
-                    .map_err(|e| e.to_string())
+                let decoder = self
+                    .zstd
+                    .get_or_insert_with(ruzstd::decoding::FrameDecoder::new);
+                match decoder.decode_all_to_vec(data, &mut self.out) {
+                    Err(e) => Err(e.to_string()),
+                    // The frame's content checksum, when it has one, is checked.
+                    Ok(()) => match (
+                        decoder.get_checksum_from_data(),
+                        decoder.get_calculated_checksum(),
+                    ) {
+                        (Some(stored), Some(computed)) if stored != computed => Err(format!(
+                            "its checksum is {stored:#010x}, its content's {computed:#010x}"
+                        )),
+                        _ => Ok(()),
+                    },
+                }
             }
             "zstd" => match ruzstd::decoding::StreamingDecoder::new(data) {
                 Ok(d) => read_into(d, size, &mut self.out),
                 Err(e) => Err(e.to_string()),
             },
             "bz2" => read_into(bzip2::read::BzDecoder::new(data), size, &mut self.out),
-            "lz4" => read_into(lz4_flex::frame::FrameDecoder::new(data), size, &mut self.out),
+            "lz4" => read_into(
+                lz4_flex::frame::FrameDecoder::new(data),
+                size,
+                &mut self.out,
+            ),
             other => return Err(bad(format!("unknown chunk compression {other:?}"))),
         };
         result.map_err(|e| bad(format!("the {kind} chunk does not decompress: {e}")))?;
@@ -74,7 +92,11 @@ impl Decompressor {
             return Err(bad(format!(
                 "the {kind} chunk decompresses to {}{} bytes, but says it has {size}",
                 self.out.len(),
-                if self.out.len() as u64 > size { "+" } else { "" }
+                if self.out.len() as u64 > size {
+                    "+"
+                } else {
+                    ""
+                }
             )));
         }
         Ok(())

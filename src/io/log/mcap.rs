@@ -183,7 +183,11 @@ impl Mcap {
         c.skip(4, "chunk CRC")?;
         let kind = c.string("chunk compression")?.to_owned();
         let n = c.u64("chunk records length")?;
-        let records = if cut { c.rest() } else { c.take(n, "chunk records")? };
+        let records = if cut {
+            c.rest()
+        } else {
+            c.take(n, "chunk records")?
+        };
         let inner = self.dec.chunk(&kind, records, size, cut, FORMAT, at)?;
         let result = self.chunk_records(&inner, &kind, at, col, cut);
         self.dec.give_back(inner);

@@ -335,6 +335,26 @@ fn push_array(one: Vec<Op>, array: Array, out: &mut Vec<Op>) -> Result<(), Strin
     Ok(())
 }
 
+/// Fields read into no slot become skips, and runs of skips of one primitive one skip (the same
+/// bytes and alignment: after its first element a run stays aligned).
+fn merge_skips(ops: Vec<Op>) -> Vec<Op> {
+    let mut out: Vec<Op> = Vec::with_capacity(ops.len());
+    for op in ops {
+        let op = match op {
+            Op::Read(p, None) if p != Prim::Str => Op::Skip(p, 1),
+            other => other,
+        };
+        if let (Some(Op::Skip(last, n)), Op::Skip(p, m)) = (out.last_mut(), &op) {
+            if *last == *p {
+                *n += *m;
+                continue;
+            }
+        }
+        out.push(op);
+    }
+    out
+}
+
 /// Array elements keep no slot (the IMU fields are never in arrays).
 fn strip_slots(ops: Vec<Op>) -> Vec<Op> {
     ops.into_iter()
@@ -399,7 +419,7 @@ impl ImuPlan {
         }
         let has_stamp = has(Slot::StampTime) || (has(Slot::StampSec) && has(Slot::StampNsec));
         Ok(ImuPlan {
-            ops,
+            ops: merge_skips(ops),
             encoding,
             has_stamp,
         })

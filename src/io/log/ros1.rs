@@ -268,7 +268,9 @@ impl Ros1 {
         let kind =
             String::from_utf8_lossy(rec.field(b"compression").unwrap_or(b"none")).into_owned();
         let size = rec.u32("size", at)?;
-        let inner = self.dec.chunk(&kind, rec.data, u64::from(size), cut, FORMAT, at)?;
+        let inner = self
+            .dec
+            .chunk(&kind, rec.data, u64::from(size), cut, FORMAT, at)?;
         let result = self.chunk_records(&inner, &kind, at, c, cut);
         self.dec.give_back(inner);
         result

@@ -9,7 +9,7 @@ oracle): the values stored in expected.json are pyulog's.
     python3 -m venv target/venv
     target/venv/bin/pip install rosbags mcap mcap-ros2-support pyulog numpy zstandard lz4
     target/venv/bin/python tests/data/logs/make_logs.py            # the small test files
-    target/venv/bin/python tests/data/logs/make_logs.py --big target/logs/imu-400hz.mcap 300
+    target/venv/bin/python tests/data/logs/make_logs.py --big target/logs/imu-400hz.mcap 300 [zstd|lz4|none]
                                                   # a ~300 MB MCAP of 400 Hz IMU for benches/
 
 expected.json: "series" holds each IMU series as written (stamps in ns as integers, values as
@@ -394,7 +394,7 @@ def main_small():
         print(f"{name}: {os.path.getsize(OUT / name)} bytes")
 
 
-def main_big(path, megabytes):
+def main_big(path, megabytes, compression="zstd"):
     """A large MCAP of one 400 Hz ROS 2 IMU topic, zstd chunks of 1 MiB (the writer's default).
 
     Values as a MEMS IMU driver gives them: gyro and accel quantized (int16 counts times a scale,
@@ -411,7 +411,7 @@ def main_big(path, megabytes):
     # orientation 24, angular_velocity 128, linear_acceleration 224.
     rng = np.random.default_rng(9)
     with open(path, "wb") as f:
-        w = McapWriter(f, compression=CompressionType.ZSTD)
+        w = McapWriter(f, compression=CompressionType[compression.upper()])
         w.start(profile="ros2", library="gyrokit make_logs.py")
         schema = w.register_schema("sensor_msgs/msg/Imu", "ros2msg", imu_def.encode())
         chan = w.register_channel("/imu0", "cdr", schema)
@@ -435,6 +435,7 @@ def main_big(path, megabytes):
 
 if __name__ == "__main__":
     if len(sys.argv) >= 2 and sys.argv[1] == "--big":
-        main_big(sys.argv[2], int(sys.argv[3]) if len(sys.argv) > 3 else 300)
+        main_big(sys.argv[2], int(sys.argv[3]) if len(sys.argv) > 3 else 300,
+                 sys.argv[4] if len(sys.argv) > 4 else "zstd")
     else:
         main_small()
