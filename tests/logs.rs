@@ -200,6 +200,26 @@ fn gaps_and_out_of_order_stamps_are_warned_with_their_samples() {
     assert_eq!(t.info[1].unit.as_deref(), Some("rad/s"));
     assert_eq!(t.info[4].unit.as_deref(), Some("m/s^2"));
     assert_eq!(t.info[0].unit.as_deref(), Some("s"));
+    for (topic, needle) in [
+        ("vehicle_imu", "delta_angle / delta_angle_dt"),
+        ("sensor_gyro_fifo", "x[i] × scale"),
+        ("sensor_combined", "accelerometer_timestamp_relative"),
+    ] {
+        let options = LogOptions {
+            topic: Some(topic.into()),
+            ..LogOptions::default()
+        };
+        let u = parse_log(&file("px4.ulg"), options).unwrap();
+        assert!(u.warnings[1].contains(needle), "{topic}: {:?}", u.warnings);
+    }
+    let u = parse_log(&file("px4.ulg"), LogOptions::default()).unwrap();
+    assert!(
+        u.warnings
+            .iter()
+            .any(|w| w.contains("dropped data 1 times (20 ms")),
+        "{:?}",
+        u.warnings
+    );
     let imu0 = t.topics.iter().find(|x| x.name == "/imu0").unwrap();
     assert_eq!((imu0.count, imu0.imu), (200, true));
     let rate = imu0.rate.unwrap();

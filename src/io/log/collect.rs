@@ -36,6 +36,8 @@ pub(crate) struct Topic {
     first: Option<i64>,
     last: Option<i64>,
     series: Option<Series>,
+    /// How its columns were made, when that is more than a copy (said in the warnings).
+    note: Option<String>,
 }
 
 /// The samples kept from one topic.
@@ -99,9 +101,17 @@ impl Collector {
             first: None,
             last: None,
             series: None,
+            note: None,
         });
         self.by_name.insert(name.to_owned(), i);
         i
+    }
+
+    /// Says how topic `i`'s columns are made from its fields (a warning when it is read).
+    pub(crate) fn note(&mut self, i: usize, note: String) {
+        if let Some(t) = self.topics.get_mut(i) {
+            t.note = Some(note);
+        }
     }
 
     /// Whether the samples of topic `i` are to be decoded and kept.
@@ -325,6 +335,9 @@ impl Collector {
                 t0
             ),
         );
+        if let Some(note) = topic.note.take() {
+            warnings.insert(1, note);
+        }
         if series.zero_stamps > 0 {
             warnings.push(format!(
                 "{} of {} messages of {} have a zero {}",

@@ -359,6 +359,24 @@ impl Ulog {
             (None, None)
         };
         let topic = c.topic(&topic_name, &name, imu);
+        let note = match name.as_str() {
+            "vehicle_imu" => Some(
+                "vehicle_imu: gyro = delta_angle / delta_angle_dt and accel = delta_velocity / \
+                 delta_velocity_dt (the mean rates over each interval)",
+            ),
+            "sensor_combined" => Some(
+                "sensor_combined: the time is the gyro's (timestamp); each accelerometer sample \
+                 is at timestamp + accelerometer_timestamp_relative",
+            ),
+            "sensor_gyro_fifo" | "sensor_accel_fifo" => Some(
+                "FIFO samples unpacked: value = x[i] × scale, time = timestamp_sample − \
+                 (samples − 1 − i) × dt",
+            ),
+            _ => None,
+        };
+        if let Some(note) = note {
+            c.note(topic, format!("{topic_name} — {note}"));
+        }
         self.subs.insert(id, Sub { topic, layout });
         Ok(())
     }
