@@ -14,10 +14,10 @@ import json
 import os
 import sys
 import time
+from importlib.metadata import version
 
 
 def with_rosbags(path, topic):
-    import rosbags
     from rosbags.rosbag2 import Reader
     from rosbags.typesys import Stores, get_typestore
 
@@ -32,11 +32,10 @@ def with_rosbags(path, topic):
             w, a = m.angular_velocity, m.linear_acceleration
             gx.append(w.x), gy.append(w.y), gz.append(w.z)
             ax.append(a.x), ay.append(a.y), az.append(a.z)
-    return getattr(rosbags, "__version__", "?"), stamps, gx, az
+    return version("rosbags"), stamps, gx, az
 
 
 def with_mcap(path, topic):
-    import mcap
     from mcap.reader import make_reader
     from mcap_ros2.decoder import DecoderFactory
 
@@ -49,7 +48,7 @@ def with_mcap(path, topic):
             w, a = m.angular_velocity, m.linear_acceleration
             gx.append(w.x), gy.append(w.y), gz.append(w.z)
             ax.append(a.x), ay.append(a.y), az.append(a.z)
-    return getattr(mcap, "__version__", "?"), stamps, gx, az
+    return version("mcap") + " + mcap-ros2-support " + version("mcap-ros2-support"), stamps, gx, az
 
 
 def main():

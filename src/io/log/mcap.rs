@@ -206,7 +206,7 @@ impl Mcap {
         let mut pos = 0usize;
         let mut messages = 0;
         while pos < inner.len() {
-            let (op, len) = match (inner.get(pos), le_u64(&inner, pos + 1)) {
+            let (op, len) = match (inner.get(pos), le_u64(inner, pos + 1)) {
                 (Some(&op), Some(len)) => (op, len),
                 _ if cut => break,
                 _ => {

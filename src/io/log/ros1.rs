@@ -289,7 +289,7 @@ impl Ros1 {
         let mut messages = 0;
         while pos < inner.len() {
             let here = pos as u64;
-            let found = record(&inner[pos..], here, None).map_err(|e| in_chunk(e, at, &kind))?;
+            let found = record(&inner[pos..], here, None).map_err(|e| in_chunk(e, at, kind))?;
             let r = match found {
                 Ok(r) => r,
                 Err(_) if cut => break,
@@ -303,7 +303,7 @@ impl Ros1 {
                 Some(0x02) => self.message(&r, at, c),
                 _ => Ok(()),
             }
-            .map_err(|e| in_chunk(e, at, &kind))?;
+            .map_err(|e| in_chunk(e, at, kind))?;
             pos += r.len as usize;
         }
         Ok(messages)

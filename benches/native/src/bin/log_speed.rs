@@ -43,6 +43,7 @@ fn best<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, T) {
     let mut best = f64::INFINITY;
     let mut out = None;
     for _ in 0..runs {
+        drop(out.take()); // one table alive at a time, for the peak memory
         let t = Instant::now();
         let r = f();
         best = best.min(t.elapsed().as_secs_f64());
@@ -54,7 +55,11 @@ fn best<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, T) {
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let path = &args[1];
-    let piece = args.get(2).and_then(|s| s.parse::<usize>().ok()).unwrap_or(16) << 20;
+    let piece = args
+        .get(2)
+        .and_then(|s| s.parse::<usize>().ok())
+        .unwrap_or(16)
+        << 20;
     let size = std::fs::metadata(path).unwrap().len() as f64;
     let (seconds, table) = best(3, || streamed(path, piece));
     let check: f64 = table.data[1].iter().sum();
