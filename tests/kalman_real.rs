@@ -113,3 +113,42 @@ fn the_four_filters_complete_on_the_real_records_at_the_defaults() {
         }
     }
 }
+
+/// `analyze`, as the page runs it at its defaults (rate 100 Hz), gives four finite filter outputs
+/// on each record, Table 1 a row for each, and says where R came from.
+#[test]
+fn analyze_reports_four_filters_on_each_real_record() {
+    use gyrokit::pipeline::{analyze, Settings};
+    if !std::path::Path::new(DIR).is_dir() {
+        println!("skipped: {DIR} is absent (the real records are not part of the repository)");
+        return;
+    }
+    for (name, file, column) in RECORDS {
+        let x = read_column(file, column).unwrap();
+        let settings = Settings {
+            rate: 100.0,
+            ..Settings::default()
+        };
+        let report = analyze(&x, &settings, &mut |_, _| {}).unwrap();
+        assert_eq!(report.r_source, RSource::Paper, "{name}");
+        assert_eq!(report.filters.len(), 4, "{name}");
+        for f in &report.filters {
+            assert!(f.note.is_none(), "{name} {}: {:?}", f.method, f.note);
+            assert_eq!(f.estimate.len(), x.len() - 1, "{name} {}", f.method);
+            assert!(
+                f.estimate.iter().all(|v| v.is_finite()),
+                "{name} {}",
+                f.method
+            );
+        }
+        assert_eq!(report.table1.len(), 5, "{name}");
+        println!(
+            "{name}: ARMA({}, {}), R = {:.4e} ({:?}), Table 1 variances {:?}",
+            report.fit.p,
+            report.fit.q,
+            report.r,
+            report.r_source,
+            report.table1.iter().map(|r| r.variance).collect::<Vec<_>>()
+        );
+    }
+}

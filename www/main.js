@@ -155,7 +155,9 @@ function fillSettings(t, preset) {
   if (s.method) $('s-method').value = s.method;
   $('s-longar').value = s.longArOrder ?? '';
   if (s.rho != null) $('s-rho').value = String(s.rho);
-  $('s-r').value = s.r ?? '';
+  $('s-r').value = typeof s.r === 'number' ? s.r : '';
+  $('s-rsource').value = typeof s.r === 'string' ? s.r : '';
+  $('s-guard').value = s.guard ?? 'floor';
   $('s-rfrac').value = String(s.rFraction ?? 0.1);
   syncOrderInputs();
 }
@@ -187,6 +189,8 @@ function readSettings() {
   }
   if (number('s-longar') != null) settings.longArOrder = number('s-longar');
   if (number('s-r') != null) settings.r = number('s-r');
+  if ($('s-rsource').value) settings.r = $('s-rsource').value;
+  settings.guard = $('s-guard').value;
   if (number('s-rfrac') != null) settings.rFraction = number('s-rfrac');
   const columns = [...$('s-columns').querySelectorAll('input:checked')].map((box) => box.value);
   return { columns, settings };
@@ -345,9 +349,16 @@ function render(report, plots) {
   draw('filter-plot', plotLines(lines, { width, height: 320, xLabel: 't (s)', yLabel: `${unit} (differenced)` }),
     'The prepared signal and the filter outputs (min and max per pixel column)');
   const notes = report.filters.filter((x) => x.note).map((x) => element('li', {}, `${x.method}: ${x.note}`));
+  const source = { given: 'given', paper: `from eq. (27) with r = ${s.rFraction ?? 0.1}`,
+    mle: 'by maximum likelihood (φ, θ held)', 'mle-joint': 'by maximum likelihood with φ, θ and σ²' }[report.rSource] ?? '';
+  const repairs = report.filters.find((x) => x.repairs)?.repairs;
+  const acted = repairs && (s.guard ?? 'floor') === 'floor'
+    ? ` The adaptive filter's safeguard acted: P(k|k-1) floored at ${repairs.pFloored} steps, past S floored ${repairs.sFloored} times, `
+      + `the loop shrunk at ${repairs.loopShrunk} steps (Q̂ clipped to PSD at ${repairs.qClipped}).`
+    : '';
   $('filter-body').replaceChildren(
-    element('p', { class: 'meta' }, `Measurement-noise variance R = ${formatNumber(report.r)} (${unit})²`
-      + (s.r == null ? `, from eq. (27) with r = ${s.rFraction}` : '') + `; adaptive ρ = ${s.rho}.`),
+    element('p', { class: 'meta' }, `Measurement-noise variance R = ${formatNumber(report.r)} (${unit})², ${source}`
+      + `; adaptive ρ = ${s.rho}.${acted}`),
     tableOf(['Table 1', 'mean', 'variance'], report.table1.map((r) => [r.signal, formatNumber(r.mean), formatNumber(r.variance)])),
     element('ul', { class: 'warnings' }, ...notes),
   );
