@@ -131,8 +131,8 @@ pub struct TopicInfo {
 }
 
 /// A log's IMU topic as a table, like [`crate::io::csv::CsvTable`], plus what the log holds.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "camelCase")]
+/// Serialised as the JS API gives it (see the `Serialize` impl).
+#[derive(Debug, Clone, PartialEq)]
 pub struct LogTable {
     /// The container format.
     pub format: LogFormat,
@@ -158,6 +158,50 @@ pub struct LogTable {
     pub stamp: StampSource,
     /// The first stamp, ns (the time column counts from it).
     pub start_ns: i64,
+}
+
+/// `{ format, topics, topic, columns, data, rows, sampleRate?, timeColumn?, roles, axes, units,
+/// info, warnings, stamp, startNs }`: each column a bulk series (a `Float64Array` in JS), the
+/// time column by name, the columns' roles, axes and units as arrays beside `columns` (and as
+/// `info`), and the first stamp in ns as a decimal string (it exceeds 2^53).
+impl Serialize for LogTable {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let roles: Vec<_> = self.info.iter().map(|i| i.role).collect();
+        let axes: Vec<_> = self.info.iter().map(|i| i.axis).collect();
+        let units: Vec<_> = self.info.iter().map(|i| i.unit.as_deref()).collect();
+        let time = self.time_column.and_then(|i| self.columns.get(i));
+        let mut map = s.serialize_map(None)?;
+        map.serialize_entry("format", &self.format)?;
+        map.serialize_entry("topics", &self.topics)?;
+        map.serialize_entry("topic", &self.topic)?;
+        map.serialize_entry("columns", &self.columns)?;
+        map.serialize_entry("data", &BulkColumns(&self.data))?;
+        map.serialize_entry("rows", &self.rows)?;
+        if let Some(rate) = self.sample_rate {
+            map.serialize_entry("sampleRate", &rate)?;
+        }
+        if let Some(name) = time {
+            map.serialize_entry("timeColumn", name)?;
+        }
+        map.serialize_entry("roles", &roles)?;
+        map.serialize_entry("axes", &axes)?;
+        map.serialize_entry("units", &units)?;
+        map.serialize_entry("info", &self.info)?;
+        map.serialize_entry("warnings", &self.warnings)?;
+        map.serialize_entry("stamp", &self.stamp)?;
+        map.serialize_entry("startNs", &self.start_ns.to_string())?;
+        map.end()
+    }
+}
+
+/// The columns as bulk series.
+struct BulkColumns<'a>(&'a [Vec<f64>]);
+
+impl Serialize for BulkColumns<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        crate::series::bulk_columns(self.0, s)
+    }
 }
 
 /// What a format reader did with the bytes it was given.
