@@ -294,6 +294,9 @@ pub struct Report {
     pub r: f64,
     /// Where it came from: given, eq. (27), or maximum likelihood (φ, θ held, or joint).
     pub r_source: kalman::RSource,
+    /// The model the filters ran on: the fit's, or with R by maximum likelihood the fit's φ, θ
+    /// with σ² re-estimated (`'mle'`), or all re-estimated with R (`'mle-joint'`).
+    pub filter_model: ArmaModel,
     /// The four filters.
     pub filters: Vec<FilterResult>,
     /// Mean and variance of the prepared signal and each output.
@@ -341,6 +344,7 @@ pub fn analyze(
     let noise = kalman::RChoice::noise(settings.r, settings.r_fraction);
     let (r, r_source, model) = kalman::noise::resolve(&prepared.series, &model, &noise)?;
     let filters = filter(&prepared.series, &model, r, settings);
+    let filter_model = model;
     progress(Stage::Compare, Stage::Compare.start());
     let (table1, allan) = compare(x, &prepared, &filters, settings)?;
     progress(Stage::Done, Stage::Done.start());
@@ -355,6 +359,7 @@ pub fn analyze(
         fit,
         r,
         r_source,
+        filter_model,
         filters,
         table1,
         allan,

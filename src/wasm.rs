@@ -22,6 +22,7 @@ use crate::allan::{self, noise_model::NoiseModel};
 use crate::arma::{self, select::SelectOptions, ArmaModel, ArmaSpec};
 use crate::error::Error;
 use crate::io::csv::{self, CsvOptions};
+use crate::io::log;
 use crate::kalman::{self, KalmanOptions};
 use crate::pipeline::{self, Settings};
 use crate::plot::{self, AllanLineData, ChartOptions, LineData};
@@ -72,6 +73,7 @@ const JS_NAMES: &[(&str, &str)] = &[
     ("arma::hannan_rissanen", "fitArma (Hannan–Rissanen)"),
     ("arma::select_order", "selectArmaOrder"),
     ("arma::state_space", "the ARMA model"),
+    ("io::log::parse_log", "parseLog"),
     (
         "kalman::estimate_r",
         "kalmanFilter (R by maximum likelihood)",
@@ -432,6 +434,57 @@ impl JsCsvParser {
 }
 
 const FINISHED: &str = "CsvParser: finish() was already called";
+
+/// `parseLog(bytes, { topic?, stamp? })`: a ROS 1 bag, an MCAP file or a PX4 ULog read whole;
+/// what `parseCsv` returns (the IMU topic's columns with their roles, axes and units) plus
+/// `format`, `topics`, `topic`, `stamp` and `startNs`.
+#[wasm_bindgen(js_name = parseLog)]
+pub fn parse_log(bytes: &[u8], options: JsValue) -> Result<JsValue, Failure> {
+    let options: log::LogOptions = self::options(options, "parseLog")?;
+    to_js(&log::parse_log(bytes, options)?)
+}
+
+/// `new LogReader(options?, fileSize?)`, `.nextOffset()`, `.push(chunk)`, `.finish()`: the same
+/// reader fed in pieces, never the whole file: push the bytes that start at `nextOffset()`
+/// (it may jump, to an index at the end and then to the chunks that hold the topic) until it
+/// is `undefined`, then `finish()`.
+#[wasm_bindgen(js_name = LogReader)]
+pub struct JsLogReader {
+    inner: Option<log::LogReader>,
+}
+
+#[wasm_bindgen(js_class = LogReader)]
+impl JsLogReader {
+    /// A reader with the options of `parseLog`; `fileSize` (bytes) lets it read an index.
+    #[wasm_bindgen(constructor)]
+    pub fn new(options: JsValue, file_size: Option<f64>) -> Result<JsLogReader, Failure> {
+        let options: log::LogOptions = self::options(options, "LogReader")?;
+        let size = file_size.map(|s| whole(s, "fileSize")).transpose()?;
+        Ok(JsLogReader {
+            inner: Some(log::LogReader::new(options, size.map(|s| s as u64))),
+        })
+    }
+
+    /// The offset of the next bytes wanted, or `undefined` when the reader needs no more.
+    #[wasm_bindgen(js_name = nextOffset)]
+    pub fn next_offset(&self) -> Option<f64> {
+        self.inner.as_ref()?.next_offset().map(|o| o as f64)
+    }
+
+    /// Feeds the bytes that start at `nextOffset()`.
+    pub fn push(&mut self, chunk: &[u8]) -> Result<(), Failure> {
+        let reader = self.inner.as_mut().ok_or(Error::State(LOG_FINISHED))?;
+        Ok(reader.push(chunk)?)
+    }
+
+    /// Ends the input; returns what `parseLog` returns.
+    pub fn finish(&mut self) -> Result<JsValue, Failure> {
+        let reader = self.inner.take().ok_or(Error::State(LOG_FINISHED))?;
+        to_js(&reader.finish()?)
+    }
+}
+
+const LOG_FINISHED: &str = "LogReader: finish() was already called";
 
 /// `describe(x)`: `{ n, mean, variance, std, min, max, skewness, kurtosis }`.
 #[wasm_bindgen]

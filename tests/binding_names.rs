@@ -4,15 +4,16 @@
 use std::fs;
 use std::path::Path;
 
-/// The `"module::item"` literals of a source file (the `what` of its errors).
+/// The `"module::item"` (or `"a::b::item"`) literals of a source file: the `what` of its
+/// errors (paths into other crates, `crate::…` in serde attributes, are not error names).
 fn item_paths(text: &str, into: &mut Vec<String>) {
-    for part in text.split('"').skip(1).step_by(2) {
-        let mut words = part.split("::");
-        let module = words.next().unwrap_or("");
-        let item = words.next().unwrap_or("");
+    let quotes: Vec<usize> = text.match_indices('"').map(|(i, _)| i).collect();
+    for pair in quotes.windows(2) {
+        let part = &text[pair[0] + 1..pair[1]];
+        let words: Vec<&str> = part.split("::").collect();
         let plain =
-            |w: &str| !w.is_empty() && w.chars().all(|c| c.is_ascii_lowercase() || c == '_');
-        if words.next().is_none() && plain(module) && plain(item) {
+            |w: &&str| !w.is_empty() && w.chars().all(|c| c.is_ascii_lowercase() || c == '_');
+        if words.len() >= 2 && words.iter().all(plain) && words[0] != "crate" {
             into.push(part.to_string());
         }
     }

@@ -925,6 +925,16 @@ fn every_export_equals_the_core() {
             )),
         ),
     ];
+    let mcap: &[u8] = include_bytes!("data/logs/ros2_zstd.mcap");
+    let ulog: &[u8] = include_bytes!("data/logs/px4.ulg");
+    let mut cases = cases;
+    for (name, bytes) in [("parseLog mcap", mcap), ("parseLog ulog", ulog)] {
+        cases.push((
+            name,
+            wasm::parse_log(bytes, JsValue::UNDEFINED).unwrap(),
+            v(gyrokit::io::log::parse_log(bytes, Default::default())),
+        ));
+    }
     let failures: Vec<String> = cases
         .iter()
         .filter_map(|(name, js, core)| same_as_core(js, core, name).err())
@@ -935,5 +945,33 @@ fn every_export_equals_the_core() {
         failures.len(),
         cases.len(),
         failures.join("\n")
+    );
+}
+
+/// The JS LogReader, fed the pieces it asks for, gives parseLog's table.
+#[wasm_bindgen_test]
+fn log_reader_streams_what_it_asks_for() {
+    let json = |v: &JsValue| String::from(js_sys::JSON::stringify(v).unwrap());
+    for bytes in [
+        &include_bytes!("data/logs/ros2_zstd_split.mcap")[..],
+        &include_bytes!("data/logs/ros1_lz4_split.bag")[..],
+        &include_bytes!("data/logs/px4.ulg")[..],
+    ] {
+        let whole = wasm::parse_log(bytes, JsValue::UNDEFINED).unwrap();
+        let mut reader =
+            wasm::JsLogReader::new(JsValue::UNDEFINED, Some(bytes.len() as f64)).unwrap();
+        while let Some(offset) = reader.next_offset() {
+            let start = offset as usize;
+            let end = (start + 4096).min(bytes.len());
+            reader.push(&bytes[start..end]).unwrap();
+        }
+        let streamed = reader.finish().unwrap();
+        assert_eq!(json(&streamed), json(&whole));
+        assert!(error_message(reader.finish()).contains("finish() was already called"));
+    }
+    let message = error_message(wasm::parse_log(b"not a log at all", JsValue::UNDEFINED));
+    assert!(
+        message.starts_with("parseLog: the first bytes"),
+        "{message}"
     );
 }

@@ -60,6 +60,17 @@ pub enum Method {
     Rls,
 }
 
+impl Method {
+    /// The method's name, as serde writes it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Mle => "mle",
+            Method::HannanRissanen => "hannan-rissanen",
+            Method::Rls => "rls",
+        }
+    }
+}
+
 /// How the long autoregression of the residual methods is fitted: `'yule-walker'` or `'ols'`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -146,11 +157,11 @@ impl ArmaSpec {
             return Err(Error::InvalidInput {
                 what: WHAT,
                 message: format!(
-                    "x has {} values, at least {needed} needed for ARMA({}, {}) by {:?}",
+                    "x has {} values, at least {needed} needed for ARMA({}, {}) by '{}'",
                     x.len(),
                     self.p,
                     self.q,
-                    self.method,
+                    self.method.name(),
                 ),
             });
         }
