@@ -10,6 +10,8 @@ const $ = (id) => document.getElementById(id);
 
 let worker;
 let coreReady;
+/** A worker that failed (its `error` event fired): calls to it fail at once, as fatal. */
+let deadWorker = null;
 const pending = new Map();
 let nextId = 1;
 
@@ -37,14 +39,53 @@ function startWorker() {
     else call.reject(new Error(data.error));
   });
   worker.addEventListener('error', (event) => {
-    showError(`The computation worker failed: ${event.message ?? 'unknown error'}`);
+    // The worker itself failed (a script error, out of memory): it is unusable. Every call in
+    // flight fails with a message that marks it fatal, so that its caller replaces the worker.
+    event.preventDefault?.();
+    const error = new Error(`the computation worker failed (${event.message || 'unknown error'})`);
+    error.fatal = true;
+    for (const call of pending.values()) call.reject(error);
+    pending.clear();
+    deadWorker = worker;
   });
   return coreReady;
+}
+
+/** Whether an error means the worker's wasm instance is dead (a trap: a Rust panic, running out
+ * of memory) or the worker itself failed: after it, every call would fail the same way. */
+function isFatal(error) {
+  return Boolean(error?.fatal)
+    || /unreachable|RuntimeError|out of memory|memory access out of bounds|recursive use of an object|worker failed/i
+      .test(String(error?.message ?? error));
+}
+
+/** Replaces a dead worker and loads the current record into the new one, so that the next
+ * action works; says so in the returned sentence (appended to the error shown). */
+async function recoverWorker() {
+  startWorker();
+  try {
+    await coreReady;
+    if (source) {
+      const loaded = source.kind === 'file'
+        ? await callWorker('load', { file: source.file, options: {} })
+        : await callWorker('demo', { seed: source.seed, n: source.n, rate: source.rate });
+      table = withLabels(loaded);
+    }
+    return ' The computation worker was restarted; the page is usable again.';
+  } catch (error) {
+    source = null;
+    return ` The computation worker was restarted, but the record could not be loaded again (${error.message}).`;
+  }
 }
 
 /** Sends one request to the worker; resolves with its result or rejects with its error. */
 function callWorker(op, args, { onProgress } = {}) {
   const id = nextId++;
+  if (deadWorker === worker) {
+    const error = new Error('the computation worker failed');
+    error.fatal = true;
+    return Promise.reject(error);
+  }
   return new Promise((resolve, reject) => {
     pending.set(id, { resolve, reject, onProgress });
     worker.postMessage({ id, op, args });
@@ -58,14 +99,64 @@ let source = null;
 /** Settings from a share link of a file, applied once a file is loaded. */
 let pendingLinked = null;
 let table = null;
-let shown = null; // { report, plots, settings, column }
-/** Every analysed axis of the last run: column → { report, plots }. */
+let shown = null; // { report, plots, settings, column, table, saved }
+/** Every analysed axis of the last run: column label → { report, plots }. */
 let results = {};
+/** The record (table summary) that `results` were computed from. */
+let resultsTable = null;
+/** The record whose summary the table at the top shows. */
+let summaryOf = null;
+/** Bumped by every load, analysis and cancel: a reply for an older one is dropped, so that
+ * `done` (and window.gyrokit.report) always belong to the last request. */
+let generation = 0;
+/** Set when an analysis with a share link's settings failed: the demo button then resets the
+ * form to its defaults instead of failing the same way. */
+let linkedFailed = false;
+/** At most this many columns get a summary row and a checkbox (a file of 1e5 columns must not
+ * block the main thread). */
+const MAX_COLUMNS_SHOWN = 50;
 const charts = {}; // id → SVG text of the last drawing
 
 function setState(state) {
   document.body.dataset.state = state;
   $('cancel').hidden = state !== 'working';
+}
+
+/** The table with `labels`: the column names made unique (`gx`, `gx (2)`), and `indexOf`, a
+ * label → column index map. The worker is addressed by index; the page shows labels. */
+function withLabels(t, sourceRef = source) {
+  const seen = new Map();
+  const labels = t.columns.map((name) => {
+    const k = (seen.get(name) ?? 0) + 1;
+    seen.set(name, k);
+    return k === 1 ? name : `${name} (${k})`;
+  });
+  return { ...t, labels, indexOf: new Map(labels.map((label, i) => [label, i])), sourceRef };
+}
+
+/** Whether two table summaries are of the same record (a reload into a fresh worker gives a
+ * new object for the same record). */
+function sameSource(a, b) {
+  return a != null && b != null && a.sourceRef === b.sourceRef;
+}
+
+/** The table summary without the page's own fields (as reports store it). */
+function plainTable(t) {
+  if (!t) return t;
+  const { labels: _labels, indexOf: _indexOf, sourceRef: _sourceRef, ...rest } = t;
+  return rest;
+}
+
+/** Hides the results of an earlier record (they must never sit under another record's summary). */
+function clearResults() {
+  resultsTable = null;
+  for (const id of ['prepare', 'identify', 'estimate', 'filter', 'allan', 'share']) $(id).hidden = true;
+  $('axis-bar').hidden = true;
+  shown = null;
+  results = {};
+  window.gyrokit.report = null;
+  window.gyrokit.reports = {};
+  window.gyrokit.settings = null;
 }
 
 function showStatus(text) {
@@ -99,10 +190,12 @@ async function loadDemo(seed, settings) {
 }
 
 async function loadSource(next, message, presetSettings) {
+  const gen = ++generation;
   setState('working');
   $('error').hidden = true;
   showStatus(message);
   const name = next.kind === 'file' ? next.file.name : `demo record (seed ${next.seed})`;
+  let linked = false;
   try {
     await coreReady;
     const onProgress = ({ done, total }) =>
@@ -110,39 +203,51 @@ async function loadSource(next, message, presetSettings) {
     const loaded = next.kind === 'file'
       ? await callWorker('load', { file: next.file, options: {} }, { onProgress })
       : await callWorker('demo', { seed: next.seed, n: next.n, rate: next.rate });
+    if (gen !== generation) return;
     source = next;
-    table = loaded;
+    table = withLabels(loaded);
     renderTable(table, name);
-    fillSettings(table, presetSettings ?? pendingLinked ?? undefined);
+    const preset = presetSettings ?? pendingLinked ?? undefined;
+    fillSettings(table, preset);
     pendingLinked = null;
+    linked = preset != null;
   } catch (error) {
     // What was shown before stays shown; only the message and the state change.
+    if (gen !== generation) return;
     $('progress').hidden = true;
     if (error.message === 'cancelled') return;
+    const restarted = isFatal(error) ? await recoverWorker() : '';
+    if (gen !== generation) return;
     showStatus(`${name} could not be read.`);
-    showError(`${name}: ${error.message}`);
+    showError(withNote(`${name}: ${error.message}`, restarted));
     return;
   }
-  await runAnalysis();
+  await runAnalysis({ linked });
 }
 
 // ---- settings -----------------------------------------------------------------------------
 
+/** The labels of the columns that can be analysed (all but the time column). */
 function numericColumns(t) {
-  return t.columns.filter((c) => c !== t.timeColumn);
+  const time = t.timeColumn == null ? -1 : t.columns.indexOf(t.timeColumn);
+  return t.labels.filter((_, i) => i !== time);
 }
 
 function fillSettings(t, preset) {
   const s = preset ?? {};
   const columns = numericColumns(t);
-  const wanted = (s.columns ?? (s.column ? [s.column] : [])).filter((c) => columns.includes(c));
-  const checked = wanted.length > 0 ? wanted : columns.slice(0, 1);
-  $('s-columns').replaceChildren(element('legend', {}, 'Axes to analyse'), ...columns.map((c) => {
+  const listed = Array.isArray(s.columns) ? s.columns : (typeof s.column === 'string' ? [s.column] : []);
+  const shownColumns = columns.slice(0, MAX_COLUMNS_SHOWN);
+  const wanted = listed.filter((c) => typeof c === 'string' && shownColumns.includes(c));
+  const checked = new Set(wanted.length > 0 ? wanted : columns.slice(0, 1));
+  const more = columns.length - shownColumns.length;
+  $('s-columns').replaceChildren(element('legend', {}, 'Axes to analyse'), ...shownColumns.map((c) => {
     const box = element('input', { type: 'checkbox', value: c });
-    box.checked = checked.includes(c);
+    box.checked = checked.has(c);
     return element('label', { class: 'check' }, box, ` ${c}`);
-  }));
-  preferredAxis = s.column ?? null;
+  }), more > 0 ? element('p', { class: 'meta' }, `The first ${MAX_COLUMNS_SHOWN} of ${columns.length} columns are offered; `
+    + `${more} more are not shown.`) : null);
+  preferredAxis = typeof s.column === 'string' ? s.column : null;
   $('s-rate').value = String(s.rate ?? t.sampleRate ?? 1);
   const first = checked[0] ?? '';
   const unitGuess = /rad\/s/i.test(first) ? 'rad/s' : /deg\/s|°\/s|dps/i.test(first) ? 'deg/s' : 'deg/h';
@@ -159,6 +264,11 @@ function fillSettings(t, preset) {
   $('s-rsource').value = typeof s.r === 'string' ? s.r : '';
   $('s-guard').value = s.guard ?? 'floor';
   $('s-rfrac').value = String(s.rFraction ?? 0.1);
+  // A select given a value it does not have shows nothing: back to its default.
+  for (const id of ['s-unit', 's-criterion', 's-method', 's-guard', 's-rsource']) {
+    const select = $(id);
+    if (select.selectedIndex < 0) select.value = [...select.options].find((o) => o.defaultSelected)?.value ?? select.options[0]?.value ?? '';
+  }
   syncOrderInputs();
 }
 
@@ -198,7 +308,8 @@ function readSettings() {
 
 // ---- analysis -----------------------------------------------------------------------------
 
-async function runAnalysis() {
+async function runAnalysis({ linked = false } = {}) {
+  const gen = ++generation;
   const { columns, settings } = readSettings();
   if (columns.length === 0) {
     showError('Choose at least one axis to analyse.');
@@ -210,46 +321,88 @@ async function runAnalysis() {
     filter: 'filtering', compare: 'computing the Allan deviations', done: 'drawing' };
   const next = {};
   let column = columns[0];
+  const analysed = table;
   try {
     for (const [i, c] of columns.entries()) {
       column = c;
+      const index = analysed.indexOf.get(c);
+      if (index == null) throw new Error(`no column “${c}” in the record`);
       const axis = columns.length > 1 ? ` (axis ${i + 1} of ${columns.length})` : '';
       showProgress(i / columns.length, `Analysing “${c}”${axis}…`);
-      next[c] = await callWorker('analyze', { column: c, settings }, {
-        onProgress: ({ stage, fraction }) => showProgress((i + fraction) / columns.length,
-          `Analysing “${c}”${axis}: ${stages[stage] ?? stage}…`),
+      next[c] = await callWorker('analyze', { index, settings }, {
+        onProgress: ({ stage, fraction }) => {
+          if (gen === generation) {
+            showProgress((i + fraction) / columns.length, `Analysing “${c}”${axis}: ${stages[stage] ?? stage}…`);
+          }
+        },
       });
+      // A newer request (another click on Analyse, a new file, a cancel) owns the page now.
+      if (gen !== generation) return;
     }
     await chartsReady;
+    if (gen !== generation) return;
+    if (summaryOf !== analysed) renderTable(analysed, sourceName());
+    const previous = { shown, results, resultsTable };
     results = next;
+    resultsTable = analysed;
     const axis = $('s-axis');
     axis.replaceChildren(...columns.map((c) => element('option', { value: c }, c)));
     axis.value = columns.includes(preferredAxis) ? preferredAxis : columns[0];
     $('axis-bar').hidden = columns.length < 2;
-    showAxis(axis.value, settings, columns);
+    try {
+      showAxis(axis.value, settings, columns);
+    } catch (error) {
+      ({ shown, results, resultsTable } = previous);
+      throw error;
+    }
+    $('x-csv').disabled = false;
     $('progress').hidden = true;
+    linkedFailed = false;
     const report = results[axis.value].report;
     showStatus(`${columns.length > 1 ? `${columns.length} axes` : `“${axis.value}”`}: ${report.raw.n} samples analysed; `
       + `“${axis.value}” shown, ARMA(${report.fit.p}, ${report.fit.q}).`);
     setState('done');
   } catch (error) {
+    if (gen !== generation) return;
     $('progress').hidden = true;
     if (error.message === 'cancelled') return;
+    const restarted = isFatal(error) ? await recoverWorker() : '';
+    if (gen !== generation) return;
+    if (linked) linkedFailed = true;
+    const cleared = shown && !sameSource(shown.table, summaryOf) ? clearStale() : '';
     showStatus(`The analysis of “${column}” stopped.`);
-    showError(`Analysis of “${column}”: ${error.message}`);
+    showError(withNote(`Analysis of “${column}”: ${error.message}`, cleared + restarted));
   }
+}
+
+/** A message followed by further sentences (each starting with a space), with a full stop between. */
+function withNote(message, note) {
+  if (!note) return message;
+  return `${message}${/[.!?]$/.test(message) ? '' : '.'}${note}`;
+}
+
+/** Clears results that belong to another record than the one loaded; returns the sentence
+ * that says so. */
+function clearStale() {
+  clearResults();
+  return ' The results of the previous record were cleared.';
 }
 
 /** Shows one analysed axis, and makes it the report and the link's axis. */
 function showAxis(column, settings, columns) {
   const { report, plots } = results[column];
   render(report, plots);
-  shown = { report, plots, settings, column };
+  shown = { report, plots, settings, column, table: resultsTable };
   const full = { ...settings, columns, column, source: describeSource() };
-  window.gyrokit.report = { ...report, table, column };
+  window.gyrokit.report = { ...report, table: plainTable(resultsTable), column };
   window.gyrokit.reports = Object.fromEntries(Object.entries(results).map(([c, r]) => [c, r.report]));
   window.gyrokit.settings = full;
   updateShareLink(full);
+}
+
+function sourceName() {
+  if (!source) return 'the record';
+  return source.kind === 'file' ? source.file.name : `demo record (seed ${source.seed})`;
 }
 
 function describeSource() {
@@ -267,16 +420,24 @@ function renderTable(t, name) {
   const rate = t.sampleRate == null ? 'not detected' : `${formatNumber(t.sampleRate)} Hz`;
   const time = t.timeColumn == null ? 'none' : `“${t.timeColumn}”`;
   $('table-meta').textContent = `${name}: ${t.rows} rows · time column ${time} · sample rate ${rate}`;
-  $('warnings').replaceChildren(...t.warnings.map((text) => element('li', {}, text)));
+  $('warnings').replaceChildren(...(t.warnings ?? []).slice(0, MAX_COLUMNS_SHOWN).map((text) => element('li', {}, String(text))));
+  summaryOf = t;
   const fields = ['n', 'mean', 'variance', 'std', 'min', 'max', 'skewness', 'kurtosis'];
-  const rows = t.columns.map((column, i) => {
-    const stats = t.stats[i];
-    const label = column === t.timeColumn ? `${column} (time)` : column;
+  const labels = t.labels ?? t.columns;
+  const timeIndex = t.timeColumn == null ? -1 : t.columns.indexOf(t.timeColumn);
+  const rows = labels.slice(0, MAX_COLUMNS_SHOWN).map((column, i) => {
+    const stats = t.stats[i] ?? {};
+    const label = i === timeIndex ? `${column} (time)` : column;
     const cells = fields.map((field) =>
       element('td', { 'data-field': field, 'data-value': String(stats[field]), title: String(stats[field]) },
         field === 'n' ? String(stats.n) : formatNumber(stats[field])));
     return element('tr', { 'data-column': column }, element('th', { scope: 'row' }, label), ...cells);
   });
+  const more = labels.length - MAX_COLUMNS_SHOWN;
+  if (more > 0) {
+    rows.push(element('tr', { class: 'more' }, element('td', { colspan: String(fields.length + 1) },
+      `… and ${more} more columns (${labels.length} in all), not shown.`)));
+  }
   $('summary').tBodies[0].replaceChildren(...rows);
   $('columns').hidden = false;
 }
@@ -421,7 +582,10 @@ const chartUrls = {};
  * the SVG's inline styles). */
 function draw(id, svg, caption) {
   charts[id] = svg;
-  if (chartUrls[id]) URL.revokeObjectURL(chartUrls[id]);
+  if (chartUrls[id]) {
+    if (retiredUrls) retiredUrls.push(chartUrls[id]);
+    else URL.revokeObjectURL(chartUrls[id]);
+  }
   chartUrls[id] = URL.createObjectURL(new Blob([svg], { type: 'image/svg+xml' }));
   const image = element('img', { class: 'chart', src: chartUrls[id], alt: caption });
   $(id).replaceChildren(image, element('figcaption', {}, caption));
@@ -506,21 +670,126 @@ function updateShareLink(full) {
 }
 
 async function importReport(file) {
+  const gen = ++generation;
   setState('working');
+  const before = snapshotView();
   try {
     const saved = JSON.parse(await file.text());
     if (!saved?.report?.settings || !saved.plots) throw new Error('not a gyrokit report (no settings or plots)');
+    // Checked in full before anything is replaced: a report that fails leaves the view as it was.
+    checkReport(saved.report, saved.plots);
     await chartsReady;
-    table = saved.report.table ?? table;
-    if (table) renderTable(table, `${file.name} (a saved report)`);
+    if (gen !== generation) return;
+    if (saved.report.table) renderTable(withLabels(saved.report.table, {}), `${file.name} (a saved report)`);
     render(saved.report, saved.plots);
-    shown = { report: saved.report, plots: saved.plots, settings: saved.settings, column: saved.report.column };
+    before.commit();
+    shown = { report: saved.report, plots: saved.plots, settings: saved.settings, column: saved.report.column, saved: true,
+      table: saved.report.table ? summaryOf : null };
+    results = {};
+    resultsTable = null;
+    // The filtered series of a saved report are not in it: the export would be another record's.
+    $('x-csv').disabled = true;
+    $('axis-bar').hidden = true;
     window.gyrokit.report = saved.report;
+    window.gyrokit.reports = saved.report.column ? { [saved.report.column]: saved.report } : {};
     window.gyrokit.settings = saved.settings;
+    if (saved.settings && typeof saved.settings === 'object') updateShareLink(saved.settings);
+    else history.replaceState(null, '', location.pathname + location.search);
     showStatus(`${file.name}: a saved report, shown as it was.`);
     setState('done');
   } catch (error) {
-    showError(`${file.name}: ${error.message}`);
+    if (gen !== generation) return;
+    before.restore();
+    const message = error instanceof SyntaxError ? `not JSON (${error.message})` : error.message;
+    showError(`${file.name}: ${message}. What was shown before is kept.`.replace(/\.\. What/, '. What'));
+  }
+}
+
+/** The parts of the view that showing a report replaces, saved so that a failure can put them
+ * back: `restore()` puts them back, `commit()` drops the saved copy. */
+function snapshotView() {
+  const ids = ['table-meta', 'warnings', 'prepare-body', 'acf-plot', 'pacf-plot', 'grid-plot', 'estimate-body',
+    'filter-plot', 'filter-body', 'allan-plot', 'allan-body'];
+  const sections = ['columns', 'prepare', 'identify', 'estimate', 'filter', 'allan', 'share'];
+  const nodes = Object.fromEntries(ids.map((id) => [id, [...$(id).childNodes]]));
+  const body = [...$('summary').tBodies[0].childNodes];
+  const hidden = Object.fromEntries(sections.map((id) => [id, $(id).hidden]));
+  const savedCharts = { ...charts };
+  const savedUrls = { ...chartUrls };
+  retiredUrls = [];
+  return {
+    restore() {
+      for (const id of ids) $(id).replaceChildren(...nodes[id]);
+      $('summary').tBodies[0].replaceChildren(...body);
+      for (const id of sections) $(id).hidden = hidden[id];
+      for (const [id, url] of Object.entries(chartUrls)) if (url !== savedUrls[id]) URL.revokeObjectURL(url);
+      Object.assign(charts, savedCharts);
+      Object.assign(chartUrls, savedUrls);
+      retiredUrls = null;
+    },
+    commit() {
+      for (const url of retiredUrls ?? []) URL.revokeObjectURL(url);
+      retiredUrls = null;
+    },
+  };
+}
+
+/** Object URLs of replaced charts, kept (not revoked) while a report import may still fail. */
+let retiredUrls = null;
+
+/** Throws an Error that says, in a sentence, what in a saved report cannot be shown. */
+function checkReport(report, plots) {
+  const fail = (text) => { throw new Error(`the report cannot be shown: ${text}`); };
+  const isObject = (v) => v != null && typeof v === 'object' && !Array.isArray(v);
+  const numbers = (v, path, bound = 1e300) => {
+    if (!Array.isArray(v)) fail(`${path} is not an array of numbers`);
+    for (const [i, x] of v.entries()) {
+      if (x !== null && typeof x !== 'number') fail(`${path}[${i}] is ${JSON.stringify(x)?.slice(0, 40)}, not a number`);
+      if (typeof x === 'number' && Number.isFinite(x) && Math.abs(x) > bound) fail(`${path}[${i}] = ${x} is too large to draw (the limit is ${bound})`);
+    }
+  };
+  const objects = (v, path, keys) => {
+    if (!isObject(v)) fail(`${path} is missing or not an object`);
+    for (const k of keys) if (!isObject(v[k])) fail(`${path}.${k} is missing or not an object`);
+  };
+  const s = report.settings;
+  if (!isObject(s)) fail('settings is not an object');
+  if (typeof s.rateUnit !== 'string') fail('settings.rateUnit is not a text');
+  if (typeof s.rate !== 'number' || !(s.rate > 0) || !Number.isFinite(s.rate)) fail(`settings.rate is ${JSON.stringify(s.rate)}, not a positive sample rate`);
+  if (!Number.isInteger(s.difference) || s.difference < 0) fail(`settings.difference is ${JSON.stringify(s.difference)}, not a difference order`);
+  objects(report, 'report', ['raw', 'prepared', 'tests', 'acf', 'pacf', 'fit']);
+  objects(report.tests, 'tests', ['adf', 'kpss', 'jarqueBera', 'ljungBox']);
+  for (const k of ['acf', 'pacf']) {
+    numbers(report[k].values, `${k}.values`, 1e6);
+    numbers(report[k].band, `${k}.band`, 1e6);
+  }
+  const f = report.fit;
+  if (!Number.isInteger(f.p) || !Number.isInteger(f.q) || f.p < 0 || f.q < 0) fail('fit.p and fit.q are not orders');
+  numbers(f.ar, 'fit.ar');
+  numbers(f.ma, 'fit.ma');
+  if (f.stdErrors != null) numbers(f.stdErrors, 'fit.stdErrors');
+  objects(f, 'fit', ['residualLjungBox', 'residualJarqueBera']);
+  if (report.grid != null) {
+    if (typeof s.criterion !== 'string' || !Array.isArray(report.grid[s.criterion])) fail(`grid has no table for the criterion ${JSON.stringify(s.criterion)}`);
+    for (const [i, row] of report.grid[s.criterion].entries()) numbers(row, `grid.${s.criterion}[${i}]`);
+  }
+  if (!Array.isArray(report.filters) || !report.filters.every(isObject)) fail('filters is not a list of filter results');
+  if (!Array.isArray(report.table1) || !report.table1.every(isObject)) fail('table1 is not a list of rows');
+  if (!Array.isArray(report.allan) || !report.allan.every((a) => isObject(a) && isObject(a.curve))) fail('allan is not a list of Allan results with curves');
+  if (!isObject(plots) || !isObject(plots.signal) || !Array.isArray(plots.filters)) fail('plots has no signal or filters');
+  const series = [['plots.signal', plots.signal], ...plots.filters.map((p, i) => [`plots.filters[${i}]`, p])];
+  for (const [path, p] of series) {
+    if (!isObject(p)) fail(`${path} is not an object`);
+    numbers(p.index, `${path}.index`, 1e15);
+    numbers(p.value, `${path}.value`);
+    if (p.index.length !== p.value.length) fail(`${path}.index and .value differ in length`);
+    const last = Math.max(0, ...p.index.slice(-1));
+    if (!((last + s.difference) / s.rate <= 1e300)) fail(`${path}: the time axis would pass 1e300 s at settings.rate = ${s.rate}`);
+  }
+  if (report.table != null) {
+    const t = report.table;
+    if (!isObject(t) || !Array.isArray(t.columns) || !Array.isArray(t.stats) || !t.stats.every(isObject)
+      || t.stats.length !== t.columns.length || !Array.isArray(t.warnings ?? [])) fail('table is not a record summary (columns, stats, warnings)');
   }
 }
 
@@ -533,7 +802,9 @@ $('x-json').addEventListener('click', () => {
 });
 $('x-csv').addEventListener('click', async () => {
   try {
-    download(`${baseName()}-filtered.csv`, 'text/csv', await callWorker('exportCsv', { column: shown.column }));
+    const index = shown?.saved ? undefined : shown?.table?.indexOf?.get(shown.column);
+    if (index == null) throw new Error('the filtered series are kept only for an analysis run on this page, not for a saved report');
+    download(`${baseName()}-filtered.csv`, 'text/csv', await callWorker('exportCsv', { index }));
   } catch (error) {
     showStatus(`The filtered series could not be exported: ${error.message}`);
   }
@@ -579,10 +850,21 @@ $('file').addEventListener('change', (event) => {
   event.target.value = '';
   if (file) loadFile(file);
 });
-$('demo').addEventListener('click', () => loadDemo(Number($('demo-seed').value) || 0));
+$('demo').addEventListener('click', () => {
+  // A share link's settings that failed are not kept for the demo: the form goes back to its
+  // defaults (the demo with the defaults always works).
+  if (linkedFailed) {
+    $('settings').reset();
+    $('s-longar').value = '';
+    $('s-r').value = '';
+    linkedFailed = false;
+  }
+  loadDemo(Number($('demo-seed').value) || 0);
+});
 $('settings').addEventListener('submit', (event) => {
   event.preventDefault();
   if (table) runAnalysis();
+  else showStatus('Load a record (a CSV file or the demo) to analyse it.');
 });
 $('s-order').addEventListener('change', syncOrderInputs);
 $('s-table2').addEventListener('change', () => { if (shown) renderTable2(shown.report); });
@@ -602,19 +884,30 @@ $('cancel').addEventListener('click', async () => {
   // A wasm call cannot be interrupted: the worker is replaced, and the record loaded into the
   // new one before the page says it is ready again.
   const previous = source;
+  const gen = ++generation;
+  let cleared = false;
   startWorker();
   $('progress').hidden = true;
   showStatus('Cancelled; loading the record into a fresh worker…');
   try {
     if (previous) {
       await coreReady;
-      table = previous.kind === 'file'
+      const loaded = previous.kind === 'file'
         ? await callWorker('load', { file: previous.file, options: {} })
         : await callWorker('demo', { seed: previous.seed, n: previous.n, rate: previous.rate });
+      if (gen !== generation) return;
+      table = withLabels(loaded);
+      // The results of another record must not stay under this record's summary.
+      if (shown && !sameSource(shown.table, summaryOf)) {
+        clearResults();
+        cleared = true;
+      }
     }
-    showStatus('Cancelled.');
+    if (gen !== generation) return;
+    showStatus(cleared ? 'Cancelled; the results of the previous record were cleared.' : 'Cancelled.');
     setState(shown ? 'done' : 'idle');
   } catch (error) {
+    if (gen !== generation) return;
     showError(`After the cancel, the record could not be loaded again: ${error.message}`);
   }
 });

@@ -14,7 +14,7 @@ const PAPER_MODEL = { ar: [-0.5671, -0.2613, -0.0697], ma: [-0.9963], sigma2: 5.
 
 /** The record the page works on: { columns, data: Float64Array[], sampleRate, … }. */
 let record = null;
-/** The filter outputs of the last analysis of each column, for the CSV export. */
+/** The filter outputs of the last analysis of each column (by index), for the CSV export. */
 let outputs = {};
 
 function summary(table) {
@@ -37,6 +37,7 @@ const ops = {
     const reader = file.stream().getReader();
     let done = 0;
     let last = 0;
+    let table;
     try {
       for (;;) {
         const { value, done: end } = await reader.read();
@@ -48,11 +49,13 @@ const ops = {
           progress({ stage: 'read', done, total: file.size });
         }
       }
+      table = parser.finish();
     } finally {
+      // Freed at once, also when a push throws: its buffers are wasm memory the finalizer would
+      // otherwise hold until some later collection.
       reader.releaseLock();
+      try { parser.free(); } catch { /* already consumed, or the instance is dead */ }
     }
-    const table = parser.finish();
-    parser.free();
     table.source = { kind: 'file', name: file.name, bytes: file.size };
     record = table;
     outputs = {};
@@ -75,12 +78,16 @@ const ops = {
     return summary(record);
   },
 
-  // The paper's method on one column of the record.
-  analyze({ column, settings }, progress) {
+  // The paper's method on one column of the record, addressed by its index (names may repeat).
+  analyze({ index, settings }, progress) {
     if (!record) throw new Error('load a record first');
-    const index = record.columns.indexOf(column);
-    if (index < 0) throw new Error(`no column “${column}” in the record`);
-    if (column === record.timeColumn) throw new Error(`“${column}” is the time column`);
+    if (!Number.isInteger(index) || index < 0 || index >= record.data.length) {
+      throw new Error(`no column ${index} in the record (it has ${record.data.length})`);
+    }
+    const column = record.columns[index];
+    if (column === record.timeColumn && record.columns.indexOf(column) === index) {
+      throw new Error(`“${column}” is the time column`);
+    }
     let last = 0;
     const report = analyze(record.data[index], settings, (stage, fraction) => {
       if (performance.now() - last > PROGRESS_EVERY || fraction === 1) {
@@ -91,7 +98,7 @@ const ops = {
     // The series the filters saw and their outputs, decimated for drawing; kept in full for the
     // CSV export.
     const signal = decimate(preparedSeries(record.data[index], settings.difference ?? 1), PLOT_COLUMNS);
-    outputs[column] = {
+    outputs[index] = {
       rate: report.settings.rate,
       filters: report.filters.map((f) => ({ method: f.method, estimate: f.estimate })),
     };
@@ -107,9 +114,9 @@ const ops = {
   },
 
   // The filtered series of a column as CSV text: time, then one column per filter.
-  exportCsv({ column }) {
-    const output = outputs[column];
-    if (!output) throw new Error(`“${column}” has not been analysed`);
+  exportCsv({ index }) {
+    const output = outputs[index];
+    if (!output) throw new Error(`column ${index + 1} (“${record?.columns[index] ?? '?'}”) has not been analysed`);
     const live = output.filters.filter((f) => f.estimate.length > 0);
     const lines = [['t [s]', ...live.map((f) => f.method)].join(',')];
     const n = live[0]?.estimate.length ?? 0;

@@ -1,0 +1,192 @@
+// The page survives bad input and keeps its view consistent (issue 16, the page's part; the
+// P-cases of ../shared/reports/bad-input-2026-12-16.md): duplicate column names (P23), a failed
+// report import (P58–P62, P64), the CSV export after opening a report (P75), a CSV whose analysis
+// fails (P14, P15), Analyse clicked twice (P78), a tampered link (P37, P44, P46), 1e5 columns (P24).
+// Needs www/pkg/ (make build).
+import { after, before, test } from 'node:test';
+import assert from 'node:assert/strict';
+import { fileURLToPath } from 'node:url';
+import { launch, openPage } from '../../tools/browser.mjs';
+
+const root = fileURLToPath(new URL('../../www/', import.meta.url));
+
+let server;
+let base;
+let browser;
+
+before(async () => {
+  ({ server, base, browser } = await launch(root));
+});
+
+after(async () => {
+  await browser?.close();
+  server?.close();
+});
+
+const open = (url) => openPage(browser, url, { origin: base, viewport: { width: 1200, height: 900 } });
+const ready = (page) => page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
+const settled = (page, timeout = 120_000) =>
+  page.waitForFunction(() => ['done', 'error', 'idle'].includes(document.body.dataset.state), null, { timeout });
+const upload = (page, name, text) => page.setInputFiles('#file', { name, mimeType: 'text/csv', buffer: Buffer.from(text) });
+
+/** A seeded random walk plus noise, n values. */
+function walk(n, seed) {
+  let s = seed;
+  const u = () => ((s = (s * 16807) % 2147483647) / 2147483647);
+  let w = 0;
+  return Array.from({ length: n }, () => (w += u() - 0.5) + (u() - 0.5));
+}
+
+test('duplicate column names: each column is analysed, not the first twice (P23)', async () => {
+  const { page, problems } = await open(base);
+  await ready(page);
+  const a = walk(3000, 3);
+  const b = walk(3000, 11).map((v) => v * 10 + 500);
+  await upload(page, 'dup.csv', `gx,gx\n${a.map((v, i) => `${v},${b[i]}`).join('\n')}\n`);
+  await settled(page);
+  assert.equal(await page.getAttribute('body', 'data-state'), 'done', await page.textContent('#error'));
+  await page.check('#s-columns input[value="gx (2)"]');
+  await page.click('#run');
+  await page.waitForFunction(() => document.body.dataset.state === 'done' && Object.keys(window.gyrokit.reports).length === 2);
+  const means = await page.evaluate(() => Object.fromEntries(Object.entries(window.gyrokit.reports).map(([c, r]) => [c, r.raw.mean])));
+  const mean = (x) => x.reduce((s, v) => s + v, 0) / x.length;
+  assert.ok(Math.abs(means.gx - mean(a)) < 1e-9 * Math.max(1, Math.abs(mean(a))), JSON.stringify(means));
+  assert.ok(Math.abs(means['gx (2)'] - mean(b)) < 1e-9 * Math.abs(mean(b)), JSON.stringify(means));
+  assert.deepEqual(problems.console, []);
+  await page.close();
+});
+
+test('a report that cannot be shown leaves the view untouched; a saved report disables the CSV export', async () => {
+  const { page, problems } = await open(base);
+  await ready(page);
+  await page.click('#demo');
+  await settled(page);
+  assert.equal(await page.getAttribute('body', 'data-state'), 'done', await page.textContent('#error'));
+  const view = () => page.evaluate(() => ['summary', 'prepare-body', 'estimate-body', 'filter-body', 'allan-body', 'acf-plot']
+    .map((id) => document.getElementById(id).innerHTML));
+  const before = await view();
+  const [download] = await Promise.all([page.waitForEvent('download'), page.click('#x-json')]);
+  const saved = JSON.parse(await (await download.createReadStream()).toArray().then((c) => Buffer.concat(c).toString()));
+  const broken = {
+    'no-tests': (r) => { delete r.report.tests; },
+    'no-allan': (r) => { delete r.report.allan; },
+    'settings-5': (r) => { r.report.settings = 5; },
+    'ar-string': (r) => { r.report.fit.ar = 'abc'; },
+    'stats-empty': (r) => { r.report.table.stats = []; },
+    'acf-huge': (r) => { r.report.acf.values = [1, 1.7e308, -1.7e308]; },
+    'signal-huge': (r) => { r.plots.signal.value = r.plots.signal.value.map((_, i) => (i % 2 ? 1.7e308 : -1.7e308)); },
+  };
+  for (const [name, spoil] of Object.entries(broken)) {
+    const copy = structuredClone(saved);
+    spoil(copy);
+    await page.setInputFiles('#file', { name: `${name}.json`, mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(copy)) });
+    await page.waitForFunction((n) => document.getElementById('error').textContent.startsWith(`${n}.json`), name, { timeout: 10_000 });
+    const message = await page.textContent('#error');
+    assert.match(message, /cannot be shown|not a gyrokit report/, `${name}: ${message}`);
+    assert.doesNotMatch(message, /Cannot read properties|is not a function/, `${name}: ${message}`);
+    assert.deepEqual(await view(), before, `${name}: the view changed`);
+  }
+  // The saved report itself opens, and the filtered series are not offered for it.
+  await page.setInputFiles('#file', { name: 'good.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(saved)) });
+  await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('good.json'));
+  assert.equal(await page.getAttribute('body', 'data-state'), 'done');
+  assert.equal(await page.isDisabled('#x-csv'), true);
+  assert.deepEqual(problems.console, []);
+  await page.close();
+});
+
+test('a CSV whose analysis fails clears the previous results, and the next file works (P14, P15)', async () => {
+  const { page, problems } = await open(base);
+  await ready(page);
+  await upload(page, 'good.csv', `gx\n${walk(3000, 5).join('\n')}\n`);
+  await settled(page);
+  assert.equal(await page.getAttribute('body', 'data-state'), 'done');
+  await upload(page, 'const.csv', `gx\n${Array(200).fill('3').join('\n')}\n`);
+  await page.waitForFunction(() => document.body.dataset.state === 'error');
+  assert.match(await page.textContent('#error'), /previous record were cleared/);
+  assert.equal(await page.isHidden('#prepare'), true);
+  assert.equal(await page.evaluate(() => window.gyrokit.report), null);
+  await upload(page, 'good2.csv', `gx\n${walk(3000, 9).join('\n')}\n`);
+  await page.waitForFunction(() => document.body.dataset.state === 'done');
+  assert.deepEqual(problems.console, []);
+  await page.close();
+});
+
+test('Analyse clicked twice: done only for the second request (P78)', async () => {
+  const { page, problems } = await open(base);
+  await ready(page);
+  await upload(page, 'rec.csv', `gx\n${walk(100_000, 13).join('\n')}\n`);
+  await settled(page);
+  const states = await page.evaluate(() => new Promise((resolve) => {
+    const seen = [];
+    new MutationObserver(() => {
+      seen.push(document.body.dataset.state);
+      if (document.body.dataset.state !== 'working') resolve(seen);
+    }).observe(document.body, { attributes: true, attributeFilter: ['data-state'] });
+    document.getElementById('s-order').value = 'auto';
+    document.getElementById('run').click();
+    document.getElementById('s-order').value = 'fixed';
+    document.getElementById('s-order').dispatchEvent(new Event('change'));
+    document.getElementById('s-p').value = '2';
+    document.getElementById('s-q').value = '0';
+    document.getElementById('run').click();
+  }));
+  assert.equal(states.at(-1), 'done', await page.textContent('#error'));
+  assert.equal(states.filter((s) => s === 'done').length, 1, states.join(' '));
+  const fit = await page.evaluate(() => window.gyrokit.report.fit);
+  assert.deepEqual([fit.p, fit.q], [2, 0]);
+  assert.deepEqual(problems.console, []);
+  await page.close();
+});
+
+test('a tampered link fails cleanly, and the demo button then works with the defaults (P37, P44, P46)', async () => {
+  const link = { source: { kind: 'demo', seed: 1, n: 100000, rate: 100 }, difference: 4294967295, rho: 5, method: '<b>' };
+  const { page, problems } = await open(`${base}#${encodeURIComponent(JSON.stringify(link))}`);
+  await page.waitForFunction(() => document.body.dataset.state === 'error', null, { timeout: 60_000 });
+  await page.click('#demo');
+  await page.waitForFunction(() => ['done', 'error'].includes(document.body.dataset.state)
+    && !document.getElementById('status').textContent.startsWith('Simulating'), null, { timeout: 60_000 });
+  await settled(page);
+  assert.equal(await page.getAttribute('body', 'data-state'), 'done', await page.textContent('#error'));
+  assert.equal(await page.inputValue('#s-difference'), '1');
+  assert.equal(await page.inputValue('#s-rho'), '0.5');
+  assert.equal(await page.inputValue('#s-method'), 'mle');
+  assert.deepEqual(problems.console, []);
+  await page.close();
+});
+
+test('a file of 1e5 columns is shown within a second, its table bounded (P24)', async () => {
+  const { page, problems } = await open(base);
+  await ready(page);
+  const n = 100_000;
+  const row = (k) => Array.from({ length: n }, (_, i) => ((i * 7 + k) % 13) / 10).join(',');
+  const text = `${Array.from({ length: n }, (_, i) => `c${i}`).join(',')}\n${row(1)}\n${row(2)}\n`;
+  await page.evaluate(() => { window.changedAt = performance.now(); });
+  await upload(page, 'wide.csv', text);
+  await settled(page, 60_000);
+  const rows = await page.locator('#summary tbody tr').count();
+  assert.ok(rows <= 51, `${rows} summary rows`);
+  assert.ok(await page.locator('#s-columns input').count() <= 50);
+  assert.match(await page.textContent('#summary'), /more columns/);
+  const longest = await page.evaluate(() => Math.max(0, ...window.longTasks.filter((t) => t.start >= window.changedAt).map((t) => t.duration)));
+  assert.ok(longest < 1000, `a main-thread task took ${longest} ms`);
+  assert.deepEqual(problems.console, []);
+  await page.close();
+});
+
+test('after a trap in the worker the page replaces it, and the next action works (P25, P46, P54)', async () => {
+  // p = 2^32 − 1 from a link traps in the core today (report #844); once the core refuses it, this
+  // still checks that the next action works after the error.
+  const link = { source: { kind: 'demo', seed: 2, n: 100000, rate: 100 }, p: 4294967295, q: 0 };
+  const { page, problems } = await open(`${base}#${encodeURIComponent(JSON.stringify(link))}`);
+  await page.waitForFunction(() => document.body.dataset.state === 'error', null, { timeout: 60_000 });
+  const message = await page.textContent('#error');
+  if (/unreachable/.test(message)) assert.match(message, /worker was restarted/, message);
+  await page.click('#demo');
+  await page.waitForFunction(() => document.body.dataset.state === 'done', null, { timeout: 60_000 });
+  await page.click('#run');
+  await page.waitForFunction(() => document.body.dataset.state === 'done', null, { timeout: 60_000 });
+  assert.equal(await page.evaluate(() => window.gyrokit.report.raw.n), 100000);
+  assert.deepEqual(problems.console.filter((m) => !/unreachable|RuntimeError|panicked/.test(m)), []);
+  await page.close();
+});
