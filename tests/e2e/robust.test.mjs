@@ -190,3 +190,49 @@ test('after a trap in the worker the page replaces it, and the next action works
   assert.deepEqual(problems.console.filter((m) => !/unreachable|RuntimeError|panicked/.test(m)), []);
   await page.close();
 });
+
+test('the chart exports survive hostile arguments in Chromium, each in a fresh instance', async () => {
+  // The node harness (tests/hostile.test.mjs) skips these: plotters measures text through the DOM.
+  // Not here: ranges near ±1.7e308, which plotters never finishes today (report #956, #958; the
+  // page refuses such reports before drawing), and sizes above 1e4 pixels.
+  const { page } = await open(base);
+  await ready(page);
+  const counts = await page.evaluate(async () => {
+    const line = (y) => [{ name: 'a', x: y.map((_, i) => i), y }];
+    const sizes = [-1, 0, 1, NaN, Infinity, 1.5, null, 'x', 2 ** 32 + 1];
+    const cases = [];
+    for (const lines of [[], null, 5, 'x', [{}], [{ name: 'a', x: [0, 1], y: [NaN, 1] }], line([]), line([1e300, -1e300]), line([1e-320, 0])]) {
+      cases.push(['plotLines', [lines, {}]]);
+    }
+    for (const width of sizes) cases.push(['plotLines', [line([1, 2, 3]), { width, height: width }]]);
+    for (const options of [null, 5, 'x', { bogus: 1 }]) cases.push(['plotLines', [line([1, 2]), options]]);
+    for (const values of [[], [NaN], [1, 2, 3], null, 'x']) cases.push(['plotCorrelogram', [values, [0.1], {}]]);
+    for (const width of sizes) cases.push(['plotCorrelogram', [[1, 0.5], [0.1, 0.1], { width }]]);
+    const curve = { tau: [0.01, 0.02], dev: [1, 0.7], low: [0.9, 0.6], high: [1.1, 0.8], count: [100, 50], edf: [90, 40] };
+    for (const lines of [[], null, 5, [{}], [{ name: 'a', curve: {} }], [{ name: 'a', curve: { ...curve, tau: [0, -1] } }], [{ name: 'a', curve }]]) {
+      cases.push(['plotAllan', [lines, {}]]);
+    }
+    for (const width of sizes) cases.push(['plotAllan', [[{ name: 'a', curve }], { width }]]);
+    for (const [values, chosen] of [[[], []], [[[1, 2], [3]], [0, 0]], [[[1]], [5, 5]], [null, null], [[[NaN]], [0, 0]], [[[1, 2]], [2 ** 32 + 1, -1]]]) {
+      cases.push(['plotGrid', [values, chosen, {}]]);
+    }
+    const tally = { cases: cases.length, ok: 0, clean: 0, panic: 0, dirty: 0, panics: [] };
+    for (const [i, [fn, args]] of cases.entries()) {
+      const gk = await import(`./pkg/gyrokit.js?chart=${i}`);
+      await gk.default({ module_or_path: './pkg/gyrokit_bg.wasm' });
+      try {
+        gk[fn](...args);
+        tally.ok++;
+      } catch (error) {
+        const m = String(error?.message ?? error);
+        if (error instanceof WebAssembly.RuntimeError || /unreachable/.test(m)) { tally.panic++; tally.panics.push(`${fn} #${i}: ${m}`); }
+        else if (!(error instanceof Error) || /Some\(|\bNone\b/.test(m)) { tally.dirty++; tally.panics.push(`${fn} #${i}: ${m}`); }
+        else tally.clean++;
+      }
+    }
+    return tally;
+  });
+  console.log(`charts in Chromium: ${counts.cases} cases, ${counts.ok} ok, ${counts.clean} clean errors, ${counts.panic} panics, ${counts.dirty} dirty errors`);
+  assert.deepEqual(counts.panics, []);
+  await page.close();
+});
