@@ -13,7 +13,11 @@
 //!   the fitted model; treating them as independent understated the spread of K by up to two.
 //!   Intervals are `c ± z·se` at the curve's confidence, as square roots. Where the data do not
 //!   show a term — its coefficient is zero, or under three standard errors (`PRESENCE_Z`) —
-//!   it is dropped, the rest refitted, and it is reported as `None`.
+//!   it is dropped, the rest refitted, and it is reported as `None` (named in `notes` when it
+//!   had two standard errors or more).
+//!   The verdict (`gof`) is `T = rᵀ Σ_r⁺ r` on the residuals r = measured − fitted Allan
+//!   variance, with Σ_r their covariance under the fitted model projected through the fit
+//!   (`crate::noise::goodness_of_fit_projected`), df = points − terms fitted.
 //! - [`FitMethod::Slopes`], the classic reading: the tangent lines of slope −1, −½, +½, +1 on the
 //!   log–log Allan deviation, where the local slope is closest (within ±0.2), read at τ = √3, 1,
 //!   3 and √2 for Q, N, K and R; B is the interior minimum over 0.664 (√(2 ln2/π)). Each takes
@@ -26,14 +30,10 @@ use statrs::distribution::{ContinuousCDF, Normal};
 use crate::allan::terms::{Term, Terms};
 use crate::allan::{AllanCurve, Kind};
 use crate::error::{Error, Result};
+use crate::noise::{goodness_of_fit_projected, Gof};
 
 /// `√(2 ln 2/π)`: the flat Allan deviation of bias instability B.
 pub const FLICKER_FLOOR: f64 = 0.664_282_089_490_131_5;
-
-/// A term is shown by the data when its coefficient is at least this many standard errors:
-/// at two, sampled flicker noise (not flat at τ₀) made a quantization term appear in 3 of 25
-/// simulated records without one.
-const PRESENCE_Z: f64 = 3.0;
 
 /// The relative accuracy of the IEEE 952 model itself on sampled data. It is a continuous-time
 /// model: sampled flicker noise, anti-alias filters and the like depart from it by about a
@@ -96,6 +96,15 @@ pub struct NoiseModel {
     /// The fitted model's Allan deviation at each τ of the curve (weighted fit only).
     #[serde(default, deserialize_with = "crate::allan::nullable_floats")]
     pub fitted: Vec<f64>,
+    /// The χ² verdict on the residuals between the measured and the fitted Allan variances,
+    /// under their full covariance (weighted fit; `None` for the slope reading, which fits no
+    /// curve). Rejected at 1 %: the coefficients are not to be trusted.
+    #[serde(default, skip_deserializing)]
+    pub gof: Option<Gof>,
+    /// Warnings on the fit: terms nearly collinear over the τ range the data support, terms
+    /// left out whose evidence was borderline.
+    #[serde(default)]
+    pub notes: Vec<String>,
 }
 
 /// What [`fit_noise_model`] is asked: the method and the terms allowed (all by default).
@@ -226,27 +235,9 @@ fn weighted(curve: &AllanCurve, terms: [bool; 5]) -> Result<NoiseModel> {
         });
     }
     let tau0 = 1.0 / curve.rate;
-    let mut allowed = terms;
-    let (c, covariance) = loop {
-        let (c, weights) = fit_coefficients(&points, allowed, tau0);
-        let covariance = sandwich_covariance(&points, &c, &weights, tau0);
-        // The least significant present term under three standard errors goes, and we refit.
-        let weakest = (0..5)
-            .filter(|&j| allowed[j] && c[j] > 0.0)
-            .map(|j| (j, c[j] / covariance[j].sqrt()))
-            .filter(|(_, z)| z.is_nan() || *z < PRESENCE_Z)
-            .min_by(|a, b| a.1.total_cmp(&b.1));
-        for j in 0..5 {
-            allowed[j] &= c[j] > 0.0;
-        }
-        match weakest {
-            Some((j, _)) => allowed[j] = false,
-            None => break (c, covariance),
-        }
-        if !allowed.iter().any(|&a| a) {
-            break (c, covariance);
-        }
-    };
+    let (fit, notes) = select_terms(&points, terms, tau0);
+    let (c, covariance) = (fit.c, fit.variances);
+    let allowed = c.map(|v| v > 0.0);
     let z = Normal::standard().inverse_cdf(0.5 + curve.confidence / 2.0);
     let coefficient = |j: usize| -> Option<Coefficient> {
         (allowed[j] && c[j] > 0.0).then(|| {
@@ -268,6 +259,114 @@ fn weighted(curve: &AllanCurve, terms: [bool; 5]) -> Result<NoiseModel> {
             .iter()
             .map(|&t| model_deviation(roots, t))
             .collect(),
+        gof: fit.gof,
+        notes,
+    })
+}
+
+/// One fit on a support: the coefficients, the fit's weights, the variances of ĉ (∞ off the
+/// support) and the verdict.
+struct SupportFit {
+    c: [f64; 5],
+    variances: [f64; 5],
+    gof: Option<Gof>,
+}
+
+/// Fits c ≥ 0 on the allowed terms, with the covariance of ĉ and the verdict.
+fn fit_support(points: &[Point], allowed: [bool; 5], tau0: f64) -> SupportFit {
+    let (c, weights) = fit_coefficients(points, allowed, tau0);
+    let sigma = points_covariance(points, &c, tau0);
+    SupportFit {
+        c,
+        variances: sandwich_covariance(points, &c, &weights, &sigma),
+        gof: verdict(points, &c, &weights, &sigma),
+    }
+}
+
+/// The presence rule: the least significant present term under [`PRESENCE_Z`] standard errors
+/// goes, and the rest is refitted. A term dropped at two standard errors or more is named in
+/// the notes (never dropped silently). (Backward elimination by the rise of the verdict's
+/// statistic, Δχ² < 6.63, was measured beside it and added more spurious terms: 3 and 4 of 50
+/// on Q+N+B and N+K+R against 1 and 0.)
+fn select_terms(points: &[Point], terms: [bool; 5], tau0: f64) -> (SupportFit, Vec<String>) {
+    let mut allowed = terms;
+    let mut notes = Vec::new();
+    loop {
+        let fit = fit_support(points, allowed, tau0);
+        let weakest = (0..5)
+            .filter(|&j| allowed[j] && fit.c[j] > 0.0)
+            .map(|j| (j, fit.c[j] / fit.variances[j].sqrt()))
+            .filter(|(_, z)| z.is_nan() || *z < PRESENCE_Z)
+            .min_by(|a, b| a.1.total_cmp(&b.1));
+        for j in 0..5 {
+            allowed[j] &= fit.c[j] > 0.0;
+        }
+        match weakest {
+            Some((j, z)) => {
+                if z >= NOTE_Z {
+                    notes.push(format!(
+                        "{} left out: {z:.1} standard errors, under the {PRESENCE_Z} needed",
+                        TERM_NAMES[j]
+                    ));
+                }
+                allowed[j] = false;
+            }
+            None => return (fit, notes),
+        }
+        if !allowed.iter().any(|&a| a) {
+            return (fit, notes);
+        }
+    }
+}
+
+/// The terms' names in notes.
+const TERM_NAMES: [&str; 5] = [
+    "quantization Q",
+    "angle random walk N",
+    "bias instability B",
+    "rate random walk K",
+    "rate ramp R",
+];
+
+/// A term is shown by the data when its coefficient is at least this many standard errors:
+/// at two, sampled flicker noise (not flat at τ₀) made a quantization term appear in 3 of 25
+/// simulated records without one.
+const PRESENCE_Z: f64 = 3.0;
+
+/// A term dropped at this many standard errors or more is named in the notes.
+const NOTE_Z: f64 = 2.0;
+
+/// The χ² verdict on the residuals `sᵢ − μᵢ(ĉ)` under their covariance Σ, projected through
+/// the fit (the weights are diagonal, not Σ⁻¹): [`goodness_of_fit_projected`] with the
+/// Jacobian `F` on the support of ĉ, df = points − terms fitted. Everything is taken relative
+/// to μ (the statistic is invariant) so that the units do not reach the eigenvalue cut-off.
+fn verdict(points: &[Point], c: &[f64; 5], weights: &[f64], sigma: &DMatrix<f64>) -> Option<Gof> {
+    let support: Vec<usize> = (0..5).filter(|&j| c[j] > 0.0).collect();
+    let mu: Vec<f64> = points.iter().map(|p| model_variance(c, p.tau)).collect();
+    if support.is_empty() || mu.iter().any(|m| !(m.is_finite() && *m > 0.0)) {
+        return None;
+    }
+    let n = points.len();
+    let residuals: Vec<f64> = (0..n).map(|i| points[i].variance / mu[i] - 1.0).collect();
+    let covariance = DMatrix::from_fn(n, n, |i, k| sigma[(i, k)] / (mu[i] * mu[k]));
+    let jacobian = DMatrix::from_fn(n, support.len(), |i, a| {
+        basis(points[i].tau)[support[a]] / mu[i]
+    });
+    let relative: Vec<f64> = (0..n).map(|i| weights[i] * mu[i] * mu[i]).collect();
+    goodness_of_fit_projected(&residuals, &covariance, &jacobian, &relative).ok()
+}
+
+/// Σ, the covariance of the points' variance estimates under the model c
+/// ([`estimate_covariance`]), plus the model error on the diagonal.
+fn points_covariance(points: &[Point], c: &[f64; 5], tau0: f64) -> DMatrix<f64> {
+    let n = points.len();
+    DMatrix::from_fn(n, n, |i, j| {
+        let model_error = if i == j {
+            (MODEL_ERROR * model_variance(c, points[i].tau)).powi(2)
+        } else {
+            0.0
+        };
+        estimate_covariance(&points[i], &points[j], c, tau0) + model_error
     })
 }
 
@@ -362,7 +461,12 @@ fn weighted_nnls(points: &[Point], weights: &[f64], allowed: [bool; 5]) -> [f64;
 /// (on the support of c; ∞ elsewhere), with Σ the covariance of the variance estimates under
 /// the fitted model ([`estimate_covariance`]). Treating the points as independent instead
 /// understates the spread by a factor of up to about two for K.
-fn sandwich_covariance(points: &[Point], c: &[f64; 5], weights: &[f64], tau0: f64) -> [f64; 5] {
+fn sandwich_covariance(
+    points: &[Point],
+    c: &[f64; 5],
+    weights: &[f64],
+    sigma: &DMatrix<f64>,
+) -> [f64; 5] {
     let support: Vec<usize> = (0..5).filter(|&j| c[j] > 0.0).collect();
     let mut variances = [f64::INFINITY; 5];
     if support.is_empty() {
@@ -378,14 +482,6 @@ fn sandwich_covariance(points: &[Point], c: &[f64; 5], weights: &[f64], tau0: f6
             wf[(i, a)] = w * basis[j];
         }
     }
-    let sigma = DMatrix::from_fn(n, n, |i, j| {
-        let model_error = if i == j {
-            (MODEL_ERROR * model_variance(c, points[i].tau)).powi(2)
-        } else {
-            0.0
-        };
-        estimate_covariance(&points[i], &points[j], c, tau0) + model_error
-    });
     let a = f.transpose() * &wf;
     let Some(a_inverse) = a.try_inverse() else {
         return variances;
@@ -535,6 +631,8 @@ fn slopes(curve: &AllanCurve, terms: [bool; 5]) -> Result<NoiseModel> {
         method: FitMethod::Slopes,
         confidence: curve.confidence,
         fitted: Vec::new(),
+        gof: None,
+        notes: Vec::new(),
     })
 }
 

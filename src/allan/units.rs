@@ -197,6 +197,8 @@ mod tests {
             method: FitMethod::Weighted,
             confidence: 0.95,
             fitted: Vec::new(),
+            gof: None,
+            notes: Vec::new(),
         }
     }
 
