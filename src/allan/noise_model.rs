@@ -298,8 +298,8 @@ fn select_terms(points: &[Point], terms: [bool; 5], tau0: f64) -> (SupportFit, V
             .map(|j| (j, fit.c[j] / fit.variances[j].sqrt()))
             .filter(|(_, z)| z.is_nan() || *z < PRESENCE_Z)
             .min_by(|a, b| a.1.total_cmp(&b.1));
-        for j in 0..5 {
-            allowed[j] &= fit.c[j] > 0.0;
+        for (a, c) in allowed.iter_mut().zip(fit.c) {
+            *a &= c > 0.0;
         }
         match weakest {
             Some((j, z)) => {
