@@ -10,6 +10,7 @@
 //! The 50-seed study is `#[ignore]`d (run it with `cargo test --test allan_selection -- --ignored
 //! --nocapture`); a 5-seed version runs in `cargo test`.
 #![cfg(not(target_arch = "wasm32"))]
+#![allow(clippy::needless_range_loop)] // five terms indexed in parallel arrays
 
 use gyrokit::allan::noise_model::{fit_noise_model, FitMethod, NoiseModel};
 use gyrokit::allan::simulate::{simulate_gyro, GyroNoise};
