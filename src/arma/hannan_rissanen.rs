@@ -59,7 +59,17 @@ pub fn fit(x: &[f64], spec: &ArmaSpec) -> Result<ArmaFit> {
             .collect();
         (m, eps)
     };
-    let first = if q == 0 { p } else { start + q };
+    // x(t-1..t-p) and ε̂(t-1..t-q) must both exist: t ≥ p and t ≥ start + q (the MLE's start
+    // values come here with any long-AR order, so `start + q < p` happens).
+    let first = if q == 0 { p } else { (start + q).max(p) };
+    if n <= first.saturating_add(p + q) {
+        return Err(Error::InvalidInput {
+            what: "arma::fit",
+            message: format!(
+                "x has {n} values, too few for ARMA({p}, {q}) after a long AR of order {start}"
+            ),
+        });
+    }
     // The regressors of x(t): x(t-1..t-p), then ε̂(t-1..t-q).
     let row = |t: usize, h: &mut [f64]| {
         for i in 0..p {

@@ -71,19 +71,26 @@ pub enum LongArMethod {
     Ols,
 }
 
+/// The largest AR or MA order accepted: one MLE of ARMA(12, 12) on 10⁴ values takes seconds,
+/// ARMA(20, 10) minutes.
+pub const MAX_ORDER: usize = 12;
+
+/// The largest long-AR order accepted (the default `⌊ln² N⌋` is 282 at N = 2·10⁷).
+pub const MAX_LONG_AR_ORDER: usize = 1000;
+
 /// What the user asks for: `p` and `q` are required, the rest has defaults.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "camelCase", deny_unknown_fields)]
 pub struct ArmaSpec {
-    /// AR order.
+    /// AR order, at most [`MAX_ORDER`].
     pub p: usize,
-    /// MA order.
+    /// MA order, at most [`MAX_ORDER`].
     pub q: usize,
     /// Estimator.
     #[serde(default)]
     pub method: Method,
     /// Order of the long AR (residual methods); default `max(⌊ln² N⌋, 2 max(p, q))` as
-    /// statsmodels; the paper uses 6.
+    /// statsmodels; the paper uses 6. At most [`MAX_LONG_AR_ORDER`].
     #[serde(default)]
     pub long_ar_order: Option<usize>,
     /// How the long AR is fitted.
@@ -115,12 +122,27 @@ impl ArmaSpec {
         })
     }
 
-    /// Checks the spec against the data: finite values, not constant, enough of them.
+    /// Checks the spec against the data: orders within [`MAX_ORDER`] and the long AR within
+    /// [`MAX_LONG_AR_ORDER`], finite values, not constant, enough of them.
     ///
     /// # Errors
     /// [`Error::InvalidInput`] or [`Error::InvalidOption`] saying what does not fit.
     pub fn check(&self, x: &[f64]) -> Result<()> {
         const WHAT: &str = "arma::fit";
+        for (name, value) in [("p", self.p), ("q", self.q)] {
+            if value > MAX_ORDER {
+                return Err(Error::InvalidOption {
+                    name: name.into(),
+                    message: format!("{name} = {value} is above the limit {MAX_ORDER}"),
+                });
+            }
+        }
+        if let Some(m) = self.long_ar_order.filter(|&m| m > MAX_LONG_AR_ORDER) {
+            return Err(Error::InvalidOption {
+                name: "long_ar_order".into(),
+                message: format!("{m} is above the limit {MAX_LONG_AR_ORDER}"),
+            });
+        }
         let k = self.p + self.q + 1 + usize::from(self.include_mean);
         check_series(WHAT, "x", x, 2)?;
         if x.iter().all(|&v| v == x[0]) {

@@ -14,6 +14,10 @@ use serde::{Deserialize, Serialize};
 use crate::arma::{fit, mle, ArmaFit, ArmaSpec, Method};
 use crate::error::{Error, Result};
 
+/// The largest grid [`select_order`] fits: (max_p + 1)(max_q + 1) cells (the page's form
+/// allows 8 × 4, 45 cells; each cell is one MLE, a few hundred likelihood evaluations).
+pub const MAX_GRID_CELLS: u64 = 64;
+
 /// The grid and the fits of [`select_order`], as a caller gives them.
 #[derive(Debug, Clone, PartialEq, Eq, Deserialize)]
 #[serde(default, rename_all = "camelCase", deny_unknown_fields)]
@@ -95,13 +99,16 @@ pub struct Best {
 /// Fits every ARMA(p, q), p ≤ `max_p`, q ≤ `max_q`, with `template`'s method and options.
 ///
 /// # Errors
-/// [`Error::InvalidInput`] when no cell could be fitted; the input errors of [`fit`].
+/// [`Error::InvalidOption`] for `max_p` or `max_q` above [`crate::arma::MAX_ORDER`] or a
+/// grid of more than [`MAX_GRID_CELLS`] cells; [`Error::InvalidInput`] when no cell could be
+/// fitted; the input errors of [`fit`].
 pub fn select_order(
     x: &[f64],
     max_p: usize,
     max_q: usize,
     template: &ArmaSpec,
 ) -> Result<OrderSelection> {
+    check_grid(max_p, max_q)?;
     let mut fits: Vec<Vec<Option<ArmaFit>>> = vec![vec![None; max_q + 1]; max_p + 1];
     let mut failures = Vec::new();
     let spec_for = |p: usize, q: usize| ArmaSpec {
@@ -185,6 +192,30 @@ pub fn select_order(
         },
         failures,
     })
+}
+
+/// Refuses orders above [`crate::arma::MAX_ORDER`] and grids above [`MAX_GRID_CELLS`].
+fn check_grid(max_p: usize, max_q: usize) -> Result<()> {
+    let limit = crate::arma::MAX_ORDER;
+    for (name, value) in [("max_p", max_p), ("max_q", max_q)] {
+        if value > limit {
+            return Err(Error::InvalidOption {
+                name: name.into(),
+                message: format!("{name} = {value} is above the limit {limit}"),
+            });
+        }
+    }
+    let cells = (max_p as u64 + 1) * (max_q as u64 + 1);
+    if cells > MAX_GRID_CELLS {
+        return Err(Error::InvalidOption {
+            name: "max_p".into(),
+            message: format!(
+                "the grid max_p = {max_p}, max_q = {max_q} has {cells} cells, above the limit \
+                 {MAX_GRID_CELLS}"
+            ),
+        });
+    }
+    Ok(())
 }
 
 /// The MLE started from `start`, without standard errors (the grid keeps only the criteria).

@@ -72,7 +72,7 @@ pub enum Method {
     /// The corrected coloured-noise filter (MA(q) process noise, any q).
     Colored,
     /// The coloured filter with the paper's adaptive gain and noise estimate (eqs. 23, 25–27),
-    /// with weight `rho`.
+    /// with weight `rho`, `0 < rho < 1`.
     Adaptive {
         /// ρ of eq. (23).
         rho: f64,
@@ -251,10 +251,11 @@ pub fn filter_with(
             out.set_source(r, r_source, model);
             return Ok(out);
         }
-        Method::Adaptive { rho } if !(rho.is_finite() && rho > 0.0) => {
+        // ρ ≥ 1 makes the weight (1 − ρᵏ)/(1 − ρ) of eq. (23) grow without bound.
+        Method::Adaptive { rho } if !(rho > 0.0 && rho < 1.0) => {
             return Err(Error::InvalidOption {
                 name: "rho".into(),
-                message: format!("the weight of eq. (23) must be positive, found {rho}"),
+                message: format!("the weight of eq. (23) must satisfy 0 < ρ < 1, found {rho}"),
             })
         }
         Method::Adaptive { rho } => Kind::Adaptive {
