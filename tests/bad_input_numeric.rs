@@ -78,3 +78,38 @@ fn adaptive_filter_refuses_rho_at_or_above_one() {
     }
     assert!(filter(&z, &model, Method::Adaptive { rho: 0.7 }, 1.0).is_ok());
 }
+
+/// Bug 7 (case 793, P64, P65): an overflowing range no longer hangs the chart code, and
+/// absurd sizes are refused.
+#[test]
+fn charts_survive_overflowing_ranges_and_refuse_absurd_sizes() {
+    use gyrokit::plot::{correlogram_svg, lines_svg, ChartOptions, LineData};
+    let options = ChartOptions::default();
+    let huge = [
+        LineData {
+            name: "y".into(),
+            x: vec![0.0, 1.0],
+            y: vec![-1.7e308, 1.7e308],
+        },
+        LineData {
+            name: "x".into(),
+            x: vec![-f64::MAX, f64::MAX],
+            y: vec![0.0, 1.0],
+        },
+    ];
+    for line in &huge {
+        let svg = lines_svg(std::slice::from_ref(line), &options).unwrap();
+        assert!(svg.starts_with("<svg"), "{}", &svg[..40.min(svg.len())]);
+    }
+    correlogram_svg(&[1.0, -1.7e308, 1.7e308], &[0.0, 0.1, 0.1], &options).unwrap();
+    let line = &huge[..1];
+    for (width, height) in [(Some(4_000_000_000), None), (Some(0), None), (None, Some(20_000))] {
+        let options = ChartOptions {
+            width,
+            height,
+            ..ChartOptions::default()
+        };
+        let e = lines_svg(line, &options).unwrap_err();
+        assert!(matches!(e, Error::InvalidOption { .. }), "{e:?}");
+    }
+}

@@ -5,7 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::allan::{nullable_floats, AllanCurve};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::plot::{
     decimate, draw_allan, draw_correlogram, draw_grid, draw_lines, svg, AllanLine, Line,
 };
@@ -14,9 +14,9 @@ use crate::plot::{
 #[derive(Debug, Clone, PartialEq, Eq, Default, Deserialize)]
 #[serde(default, rename_all = "camelCase", deny_unknown_fields)]
 pub struct ChartOptions {
-    /// Width.
+    /// Width, at most [`MAX_CHART_SIZE`].
     pub width: Option<u32>,
-    /// Height.
+    /// Height, at most [`MAX_CHART_SIZE`].
     pub height: Option<u32>,
     /// Title of the x axis.
     pub x_label: String,
@@ -26,10 +26,25 @@ pub struct ChartOptions {
     pub unit: String,
 }
 
+/// The largest width or height (pixels) of a chart: a chart is an SVG for a page, and a larger
+/// one only costs time and memory.
+pub const MAX_CHART_SIZE: u32 = 10_000;
+
 impl ChartOptions {
-    /// The width and height, or the defaults.
-    fn size(&self, width: u32, height: u32) -> (u32, u32) {
-        (self.width.unwrap_or(width), self.height.unwrap_or(height))
+    /// The width and height, or the defaults; each within 1..=[`MAX_CHART_SIZE`].
+    fn size(&self, width: u32, height: u32) -> Result<(u32, u32)> {
+        let size = (self.width.unwrap_or(width), self.height.unwrap_or(height));
+        for (name, value) in [("width", size.0), ("height", size.1)] {
+            if value == 0 || value > MAX_CHART_SIZE {
+                return Err(Error::InvalidOption {
+                    name: name.into(),
+                    message: format!(
+                        "{name} = {value} px is outside 1..={MAX_CHART_SIZE} px"
+                    ),
+                });
+            }
+        }
+        Ok(size)
     }
 }
 
@@ -62,7 +77,8 @@ pub struct AllanLineData {
 /// Overlaid time series (default 720 × 300).
 ///
 /// # Errors
-/// What the backend reports.
+/// [`Error::InvalidOption`] for a width or height outside 1..=[`MAX_CHART_SIZE`]; what the
+/// backend reports.
 pub fn lines_svg(lines: &[LineData], options: &ChartOptions) -> Result<String> {
     let lines: Vec<Line> = lines
         .iter()
@@ -72,7 +88,7 @@ pub fn lines_svg(lines: &[LineData], options: &ChartOptions) -> Result<String> {
             y: &l.y,
         })
         .collect();
-    let (width, height) = options.size(720, 300);
+    let (width, height) = options.size(720, 300)?;
     svg(width, height, |root| {
         draw_lines(root, &lines, &options.x_label, &options.y_label)
     })
@@ -81,9 +97,10 @@ pub fn lines_svg(lines: &[LineData], options: &ChartOptions) -> Result<String> {
 /// A correlogram with its band (default 360 × 240).
 ///
 /// # Errors
-/// What the backend reports.
+/// [`Error::InvalidOption`] for a width or height outside 1..=[`MAX_CHART_SIZE`]; what the
+/// backend reports.
 pub fn correlogram_svg(values: &[f64], band: &[f64], options: &ChartOptions) -> Result<String> {
-    let (width, height) = options.size(360, 240);
+    let (width, height) = options.size(360, 240)?;
     svg(width, height, |root| {
         draw_correlogram(root, values, band, &options.y_label)
     })
@@ -92,7 +109,8 @@ pub fn correlogram_svg(values: &[f64], band: &[f64], options: &ChartOptions) -> 
 /// Allan deviations with intervals and fitted models (default 720 × 420).
 ///
 /// # Errors
-/// What the backend reports.
+/// [`Error::InvalidOption`] for a width or height outside 1..=[`MAX_CHART_SIZE`]; what the
+/// backend reports.
 pub fn allan_svg(lines: &[AllanLineData], options: &ChartOptions) -> Result<String> {
     let lines: Vec<AllanLine> = lines
         .iter()
@@ -102,7 +120,7 @@ pub fn allan_svg(lines: &[AllanLineData], options: &ChartOptions) -> Result<Stri
             fitted: (l.fitted.len() == l.curve.tau.len()).then_some(l.fitted.as_slice()),
         })
         .collect();
-    let (width, height) = options.size(720, 420);
+    let (width, height) = options.size(720, 420)?;
     svg(width, height, |root| {
         draw_allan(root, &lines, &options.unit)
     })
@@ -112,13 +130,14 @@ pub fn allan_svg(lines: &[AllanLineData], options: &ChartOptions) -> Result<Stri
 /// chosen cell outlined (default 360 × 260).
 ///
 /// # Errors
-/// What the backend reports.
+/// [`Error::InvalidOption`] for a width or height outside 1..=[`MAX_CHART_SIZE`]; what the
+/// backend reports.
 pub fn grid_svg(
     values: &[Vec<Option<f64>>],
     chosen: (usize, usize),
     options: &ChartOptions,
 ) -> Result<String> {
-    let (width, height) = options.size(360, 260);
+    let (width, height) = options.size(360, 260)?;
     svg(width, height, |root| draw_grid(root, values, chosen))
 }
 

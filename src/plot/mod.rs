@@ -93,9 +93,15 @@ pub struct Line<'a> {
     pub y: &'a [f64],
 }
 
+/// The largest |value| an axis spans: beyond it `hi - lo` overflows and plotters' tick search
+/// never ends (bug 7 of the bad-input report), so values are clamped to it on the axis (a
+/// point beyond it is drawn at the edge).
+pub const AXIS_LIMIT: f64 = 1e300;
+
 fn finite_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = values
         .filter(|v| v.is_finite())
+        .map(|v| v.clamp(-AXIS_LIMIT, AXIS_LIMIT))
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
             (a.min(v), b.max(v))
         });
@@ -136,7 +142,12 @@ where
         let color = PALETTE[k % PALETTE.len()];
         let series = chart
             .draw_series(LineSeries::new(
-                line.x.iter().zip(line.y).map(|(a, b)| (*a, *b)),
+                // Points beyond the axis (only past ±AXIS_LIMIT) are drawn at its edge: their
+                // pixel coordinates would overflow plotters' integer arithmetic.
+                line.x
+                    .iter()
+                    .zip(line.y)
+                    .map(|(a, b)| (a.clamp(x0, x1), b.clamp(y0, y1))),
                 color.stroke_width(1),
             ))
             .map_err(plot_error)?;
@@ -163,6 +174,7 @@ where
         .iter()
         .chain(band)
         .fold(0.1f64, |m, v| m.max(v.abs()))
+        .min(AXIS_LIMIT)
         * 1.1;
     let frame = Frame {
         x_title: "lag",
@@ -172,10 +184,11 @@ where
         legend: None,
     };
     let mut chart = frame.open(root, 0.0..lags as f64 + 0.5, -top..top)?;
-    draw_stems(&mut chart, values)?;
+    let clamped: Vec<f64> = values.iter().map(|v| v.clamp(-top, top)).collect();
+    draw_stems(&mut chart, &clamped)?;
     let band_line = |sign: f64| {
         LineSeries::new(
-            (1..band.len()).map(move |k| (k as f64, sign * band[k])),
+            (1..band.len()).map(move |k| (k as f64, (sign * band[k]).clamp(-top, top))),
             PALETTE[2].stroke_width(1),
         )
     };
