@@ -103,7 +103,11 @@ fn charts_survive_overflowing_ranges_and_refuse_absurd_sizes() {
     }
     correlogram_svg(&[1.0, -1.7e308, 1.7e308], &[0.0, 0.1, 0.1], &options).unwrap();
     let line = &huge[..1];
-    for (width, height) in [(Some(4_000_000_000), None), (Some(0), None), (None, Some(20_000))] {
+    for (width, height) in [
+        (Some(4_000_000_000), None),
+        (Some(0), None),
+        (None, Some(20_000)),
+    ] {
         let options = ChartOptions {
             width,
             height,
@@ -111,5 +115,28 @@ fn charts_survive_overflowing_ranges_and_refuse_absurd_sizes() {
         };
         let e = lines_svg(line, &options).unwrap_err();
         assert!(matches!(e, Error::InvalidOption { .. }), "{e:?}");
+    }
+}
+
+/// Bug 4 (cases 714, 715): deviations scaled by 1e±200 made nalgebra's SVD panic; now refused
+/// with "values too large or too small".
+#[test]
+fn noise_model_fit_refuses_deviations_it_cannot_square() {
+    use gyrokit::allan::noise_model::{fit_noise_model, FitMethod};
+    use gyrokit::allan::simulate::{simulate_gyro, GyroNoise};
+    use gyrokit::allan::terms::Terms;
+    use gyrokit::allan::{allan_deviation, AllanOptions};
+    let noise = GyroNoise {
+        angle_random_walk: 0.05,
+        ..GyroNoise::default()
+    };
+    let y = simulate_gyro(100.0, 20_000, 1, &noise).unwrap();
+    let curve = allan_deviation(&y, &AllanOptions::new(100.0)).unwrap();
+    assert!(fit_noise_model(&curve, FitMethod::Weighted, Terms::splat(true)).is_ok());
+    for factor in [1e200, 1e-200, 1e100] {
+        let mut scaled = curve.clone();
+        scaled.dev.iter_mut().for_each(|d| *d *= factor);
+        let e = fit_noise_model(&scaled, FitMethod::Weighted, Terms::splat(true)).unwrap_err();
+        assert!(e.to_string().contains("too large or too small"), "{e}");
     }
 }

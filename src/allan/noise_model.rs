@@ -139,6 +139,10 @@ pub fn model_deviation(coefficients: [f64; 5], tau: f64) -> f64 {
         .sqrt()
 }
 
+/// The deviations [`fit_noise_model`] accepts (zero aside): their variances and the squares of
+/// those stay finite and normal.
+pub const DEV_RANGE: (f64, f64) = (1e-70, 1e70);
+
 /// Fits the noise model to `curve` (an `adev` or `oadev` curve with intervals), using only
 /// the terms marked in `terms` (Q, N, B, K, R; all by default).
 ///
@@ -159,13 +163,30 @@ pub fn model_deviation(coefficients: [f64; 5], tau: f64) -> f64 {
 ///
 /// # Errors
 /// [`Error::InvalidInput`] for another kind of deviation, a curve without degrees of freedom
-/// (computed with `confidence: None`), or fewer usable points than terms.
+/// (computed with `confidence: None`), a deviation outside [`DEV_RANGE`] ("values too large
+/// or too small"), or fewer usable points than terms.
 pub fn fit_noise_model(
     curve: &AllanCurve,
     method: FitMethod,
     terms: Terms<bool>,
 ) -> Result<NoiseModel> {
     curve.check(WHAT)?;
+    // The fit works on variances (dev²) and their squares: beyond these bounds they overflow
+    // or vanish, and nalgebra's SVD panics on the non-finite matrix (bug 4 of the report).
+    if let Some(i) = curve
+        .dev
+        .iter()
+        .position(|&d| d != 0.0 && !(DEV_RANGE.0..=DEV_RANGE.1).contains(&d))
+    {
+        return Err(Error::InvalidInput {
+            what: WHAT,
+            message: format!(
+                "dev[{i}] = {:e}: values too large or too small for the noise-model fit \
+                 (deviations from {:e} to {:e}; rescale the record's unit)",
+                curve.dev[i], DEV_RANGE.0, DEV_RANGE.1
+            ),
+        });
+    }
     let terms = terms.into_array();
     let allowed = match method {
         FitMethod::Weighted => matches!(curve.kind, Kind::Oadev),
@@ -339,6 +360,9 @@ fn weighted_nnls(points: &[Point], weights: &[f64], allowed: [bool; 5]) -> [f64;
             rows[i].0[columns[k]] / scale[k]
         });
         let b = DVector::from_iterator(rows.len(), rows.iter().map(|(_, s)| *s));
+        if a.iter().chain(b.iter()).any(|v| !v.is_finite()) {
+            continue; // nalgebra's SVD panics on NaN/∞
+        }
         let Ok(solution) = a.clone().svd(true, true).solve(&b, 1e-14) else {
             continue;
         };

@@ -38,9 +38,7 @@ impl ChartOptions {
             if value == 0 || value > MAX_CHART_SIZE {
                 return Err(Error::InvalidOption {
                     name: name.into(),
-                    message: format!(
-                        "{name} = {value} px is outside 1..={MAX_CHART_SIZE} px"
-                    ),
+                    message: format!("{name} = {value} px is outside 1..={MAX_CHART_SIZE} px"),
                 });
             }
         }
