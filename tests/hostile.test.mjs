@@ -28,15 +28,6 @@ const SKIPPED = new Set(['plotLines', 'plotCorrelogram', 'plotAllan', 'plotGrid'
  * `caseId → report id`.
  */
 export const expectedToPanicToday = {
-  // Integer options that wrap on wasm32 (bug 8) or are unbounded (bug 6): numeric core.
-  'fitArma:arg1.p=2^32-1': '#565',
-  'fitArma:arg1.q=2^32-1': '#565 (q)',
-  'selectArmaOrder:arg1.maxP=2^31': '#849',
-  'selectArmaOrder:arg1.maxP=2^32-1': '#849',
-  'selectArmaOrder:arg1.maxQ=2^31': '#849 (maxQ)',
-  'selectArmaOrder:arg1.maxQ=2^32-1': '#849 (maxQ)',
-  'analyze:arg1.p=2^32-1': '#844',
-  'analyze:arg1.q=2^32-1': '#844 (q)',
   // simulateArma's n unbounded (bugs 8, 9): out of memory is an abort.
   'simulateArma:arg1=2^31': '#579, #584',
   'simulateArma:arg1=2^32-1': '#579',
@@ -54,14 +45,6 @@ export const expectedToPanicToday = {
   'kalmanFilter:arg1.ma=huge': 'new (MA of 200 terms)',
   'kalmanFilter:arg1.ma=scaled1e200': 'new (MA of 200 terms)',
   'kalmanFilter:arg1.ma=plain-array': 'new (MA of 200 terms)',
-  // The MLE's Hannan–Rissanen start with a long AR below p (bug 3).
-  'report#935': '#935',
-  'report#938': '#938 (P28, P48)',
-  'report#858': '#858',
-  // nalgebra's SVD on a non-finite design matrix (bug 4).
-  'report#714': '#714',
-  'report#715': '#715',
-  'report#921': '#921',
 };
 
 // ---- the hostile values ---------------------------------------------------------------------
@@ -245,6 +228,28 @@ function cases() {
   parser('finish-twice', (gk) => { const p = new gk.CsvParser({}); p.push(csv()); p.finish(); return p.finish(); });
   parser('push-after-finish', (gk) => { const p = new gk.CsvParser({}); p.push(csv()); p.finish(); return p.push(csv()); });
   parser('use-after-free', (gk) => { const p = new gk.CsvParser({}); p.free(); return p.push(csv()); });
+  // The streaming log reader: hostile options, sizes and chunks, a real log cut anywhere, misuse.
+  const reader = (what, run) => list.push({ id: `LogReader:${what}`, fn: 'LogReader', make: (gk) => () => run(gk) });
+  const ulog = readFileSync(new URL('./data/logs/px4.ulg', import.meta.url));
+  const drain = (r, bytes, piece = 4096) => {
+    for (let at, n = 0; (at = r.nextOffset()) !== undefined && n < 1e5; n++) r.push(bytes.subarray(at, at + piece));
+    return r.finish();
+  };
+  for (const [k, v] of Object.entries(OPTIONS)) {
+    reader(`options=${k}`, (gk) => drain(new gk.LogReader(v, ulog.length), ulog));
+  }
+  for (const size of [-1, NaN, Infinity, 2 ** 53, 1e300, 0, 3]) {
+    reader(`fileSize=${size}`, (gk) => drain(new gk.LogReader({}, size), ulog));
+  }
+  for (const [k, f] of Object.entries(BYTES)) {
+    reader(`push=${k}`, (gk) => { const r = new gk.LogReader({}); try { r.push(f()); return r.finish(); } finally { r.free?.(); } });
+  }
+  for (const cut of [0, 1, 7, 16, 100, 1000, ulog.length >> 1, ulog.length - 1]) {
+    reader(`cut=${cut}`, (gk) => drain(new gk.LogReader({}, cut), ulog.subarray(0, cut), 997));
+  }
+  reader('finish-twice', (gk) => { const r = new gk.LogReader({}, ulog.length); drain(r, ulog); return r.finish(); });
+  reader('push-after-finish', (gk) => { const r = new gk.LogReader({}); r.finish(); return r.push(ulog); });
+  reader('use-after-free', (gk) => { const r = new gk.LogReader({}); r.free(); return r.push(ulog); });
   return list;
 }
 
@@ -269,7 +274,7 @@ async function workerMain() {
     try {
       const gk = await import(new URL(`gyrokit.js?case=${index}`, PKG));
       gk.initSync({ module });
-      if (c.fn === 'CsvParser') {
+      if (c.fn === 'CsvParser' || c.fn === 'LogReader') {
         c.make(gk)(gk);
       } else {
         const args = c.make(gk);
@@ -347,7 +352,7 @@ if (!isMainThread) {
   test('every export survives hostile arguments: no panic, no hang', { timeout: 240_000 }, async () => {
     const module = await import(new URL('gyrokit.js', PKG));
     const exported = Object.keys(module).filter((k) => k !== 'default' && k !== 'initSync');
-    const covered = new Set([...Object.keys(EXPORTS), 'CsvParser', ...SKIPPED]);
+    const covered = new Set([...Object.keys(EXPORTS), 'CsvParser', 'LogReader', ...SKIPPED]);
     const uncovered = exported.filter((k) => !covered.has(k));
     const all = cases();
     const started = performance.now();
