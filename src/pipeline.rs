@@ -24,7 +24,7 @@ use crate::allan::noise_model::{fit_noise_model, FitMethod, NoiseModel};
 use crate::allan::terms::Terms;
 use crate::allan::units::{convert, ConvertedModel, RateUnit, UnitSystem};
 use crate::allan::{allan_deviation, AllanCurve, AllanOptions, Kind, Taus};
-use crate::arma::select::{select_order, OrderSelection};
+use crate::arma::select::{select_order_with_progress, OrderSelection};
 use crate::arma::{self, ArmaFit, ArmaModel, ArmaSpec, Method};
 use crate::error::{Error, Result};
 use crate::kalman;
@@ -336,7 +336,7 @@ pub fn analyze(
     let prepared = prepare(x, settings)?;
     let fit_data = &prepared.series[..prepared.series.len().min(settings.fit_samples)];
     progress(Stage::Identify, Stage::Identify.start());
-    let identified = identify(&prepared.series, fit_data, settings)?;
+    let identified = identify(&prepared.series, fit_data, settings, progress)?;
     progress(Stage::Estimate, Stage::Estimate.start());
     let fit = estimate(fit_data, identified.order, settings)?;
     progress(Stage::Filter, Stage::Filter.start());
@@ -453,7 +453,12 @@ struct Identified {
 }
 
 /// Stage 2: ACF and PACF of the whole prepared series; the order given or chosen on the grid.
-fn identify(prepared: &[f64], fit_data: &[f64], settings: &Settings) -> Result<Identified> {
+fn identify(
+    prepared: &[f64],
+    fit_data: &[f64],
+    settings: &Settings,
+    progress: &mut dyn FnMut(Stage, f64),
+) -> Result<Identified> {
     let nlags = settings.nlags.min(prepared.len() / 2).max(1);
     let acf = stats::acf(prepared, nlags)?;
     // len ≥ MIN_SAMPLES, so the PACF's bound len/2 - 1 is at least 14.
@@ -462,7 +467,21 @@ fn identify(prepared: &[f64], fit_data: &[f64], settings: &Settings) -> Result<I
         (Some(p), Some(q)) => (None, (p, q)),
         _ => {
             let template = spec(settings, 0, 0);
-            let grid = select_order(fit_data, settings.max_p, settings.max_q, &template)?;
+            // The grid's cells move the progress through the stage.
+            let span = Stage::Estimate.start() - Stage::Identify.start();
+            let mut cell = |done: usize, cells: usize| {
+                progress(
+                    Stage::Identify,
+                    Stage::Identify.start() + span * done as f64 / cells as f64,
+                );
+            };
+            let grid = select_order_with_progress(
+                fit_data,
+                settings.max_p,
+                settings.max_q,
+                &template,
+                &mut cell,
+            )?;
             let best = match settings.criterion {
                 Criterion::Aic => grid.best.aic,
                 Criterion::Bic => grid.best.bic,
@@ -555,12 +574,7 @@ fn compare(
             variance: d.variance,
         });
     }
-    let options = AllanOptions {
-        kind: settings.allan_kind,
-        taus: settings.taus.clone(),
-        confidence: Some(settings.confidence),
-        ..AllanOptions::new(settings.rate)
-    };
+    let options = allan_options(settings);
     let mut signals: Vec<(String, &[f64])> =
         vec![("raw".into(), x), ("signal".into(), &prepared.series)];
     signals.extend(
@@ -572,6 +586,33 @@ fn compare(
         .map(|(signal, data)| allan_result(signal, data, &options, settings.rate_unit))
         .collect::<Result<_>>()?;
     Ok((table1, allan))
+}
+
+/// The Allan options of the settings (kind, τ set, confidence at the record's rate).
+fn allan_options(settings: &Settings) -> AllanOptions {
+    AllanOptions {
+        kind: settings.allan_kind,
+        taus: settings.taus.clone(),
+        confidence: Some(settings.confidence),
+        ..AllanOptions::new(settings.rate)
+    }
+}
+
+/// The sensor's own noise model: the Allan curve of the raw record and its five coefficients,
+/// exactly as [`analyze`] gives them in its `allan` entry for `"raw"`. This is the quick part
+/// of the method (no ARMA fit, no filters), so a page can show every axis's noise model before
+/// the whole method has run on any of them.
+///
+/// # Errors
+/// [`Error::InvalidOption`] for a setting out of range; the Allan deviation's input errors.
+pub fn noise(x: &[f64], settings: &Settings) -> Result<AllanResult> {
+    check(settings)?;
+    allan_result(
+        "raw".into(),
+        x,
+        &allan_options(settings),
+        settings.rate_unit,
+    )
 }
 
 /// The Allan curve of one signal and its five coefficients (or why there are none).
@@ -617,6 +658,29 @@ mod tests {
     use super::*;
     use crate::arma::simulate::simulate_arma;
     use crate::arma::ArmaModel;
+
+    #[test]
+    fn the_noise_model_alone_equals_the_reports_raw_entry() {
+        let mut rng = crate::random::Rng::new(7);
+        let mut x = vec![0.0];
+        for _ in 0..5000 {
+            x.push(0.999 * x.last().unwrap() + rng.normal());
+        }
+        let settings = Settings {
+            rate: 100.0,
+            max_p: 1,
+            max_q: 1,
+            ..Settings::default()
+        };
+        let report = analyze(&x, &settings, &mut |_, _| {}).unwrap();
+        let alone = noise(&x, &settings).unwrap();
+        let raw = &report.allan[0];
+        assert_eq!(raw.signal, "raw");
+        assert_eq!(
+            serde_json::to_string(raw).unwrap(),
+            serde_json::to_string(&alone).unwrap()
+        );
+    }
 
     #[test]
     fn the_papers_method_on_a_simulated_record() {

@@ -620,6 +620,14 @@ pub fn analyze(x: &[f64], settings: JsValue, on_progress: JsValue) -> Result<JsV
     to_js(&pipeline::analyze(x, &settings, &mut progress)?)
 }
 
+/// `analyzeNoise(x, settings?)`: the sensor's noise model alone (`pipeline::noise`), equal to
+/// the `"raw"` entry of `analyze(x, settings).allan`.
+#[wasm_bindgen(js_name = analyzeNoise)]
+pub fn analyze_noise(x: &[f64], settings: JsValue) -> Result<JsValue, Failure> {
+    let settings: Settings = options(settings, "analyzeNoise")?;
+    to_js(&pipeline::noise(x, &settings)?)
+}
+
 // ---- Allan variance and noise models ------------------------------------------------------
 
 /// `allanDeviation(y, { rate, kind?, taus?, dataType?, confidence? })`: `{ kind, rate, tau,

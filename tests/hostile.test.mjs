@@ -158,6 +158,10 @@ const EXPORTS = {
     base: () => [record(2000), { rate: 100, p: 1, q: 1 }], series: [0],
     opts: { 1: { rate: 'num', difference: 'int', p: 'int', q: 'int', maxP: 'int', maxQ: 'int', longArOrder: 'int', rho: 'num', r: 'num', rFraction: 'num', method: 'str', criterion: 'str', rateUnit: 'str', guard: 'str', fitSamples: 'int' } },
   },
+  analyzeNoise: {
+    base: () => [record(2000), { rate: 100 }], series: [0],
+    opts: { 1: { rate: 'num', rateUnit: 'str', confidence: 'num', taus: 'any', allanKind: 'str', maxP: 'int' } },
+  },
   parseCsv: { base: () => [csv(), {}], bytes: [0], opts: { 1: { delimiter: 'str', header: 'any', comment: 'str', sizeHint: 'num' } } },
   parseLog: { base: () => [new Uint8Array(16), {}], bytes: [0], opts: { 1: { topic: 'str' } } },
 };

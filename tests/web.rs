@@ -826,6 +826,11 @@ fn every_export_equals_the_core() {
             )),
         ),
         (
+            "analyzeNoise",
+            wasm::analyze_noise(&walk, js(settings)).unwrap(),
+            v(pipeline::noise(&walk, &from_str(settings).unwrap())),
+        ),
+        (
             "allanDeviation",
             curve_js.clone(),
             to_value(&curve_core).unwrap(),

@@ -108,7 +108,24 @@ pub fn select_order(
     max_q: usize,
     template: &ArmaSpec,
 ) -> Result<OrderSelection> {
+    select_order_with_progress(x, max_p, max_q, template, &mut |_, _| {})
+}
+
+/// [`select_order`], calling `progress(done, cells)` after each cell of the grid is fitted
+/// (the grid is most of an analysis's time on a long record, so a page shows it move).
+///
+/// # Errors
+/// As [`select_order`].
+pub fn select_order_with_progress(
+    x: &[f64],
+    max_p: usize,
+    max_q: usize,
+    template: &ArmaSpec,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<OrderSelection> {
     check_grid(max_p, max_q)?;
+    let cells = (max_p + 1) * (max_q + 1);
+    let mut done = 0;
     let mut fits: Vec<Vec<Option<ArmaFit>>> = vec![vec![None; max_q + 1]; max_p + 1];
     let mut failures = Vec::new();
     let spec_for = |p: usize, q: usize| ArmaSpec {
@@ -152,6 +169,8 @@ pub fn select_order(
                     message: e.detail(),
                 }),
             }
+            done += 1;
+            progress(done, cells);
         }
     }
     let grid = |score: fn(&ArmaFit) -> f64| -> Vec<Vec<Option<f64>>> {
