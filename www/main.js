@@ -3,55 +3,100 @@
 // window.gyrokit.report holds the analyze report shown (with the record's `table` summary) and
 // window.gyrokit.settings the settings that produced it.
 import initCharts, { plotLines, plotCorrelogram, plotAllan, plotGrid, kalibrYaml, convertNoiseModel } from './pkg/gyrokit.js';
+import { UNIT_TEXT, knownUnit, roleOf, sanityChecks, summaryRows, unitsFor } from './imu.js';
 
 const $ = (id) => document.getElementById(id);
 
-// ---- the worker ---------------------------------------------------------------------------
+// ---- the workers --------------------------------------------------------------------------
 
-let worker;
-let coreReady;
-/** A worker that failed (its `error` event fired): calls to it fail at once, as fatal. */
-let deadWorker = null;
-const pending = new Map();
-let nextId = 1;
-
-/** Starts (or restarts, after a cancel) the computation worker. */
-function startWorker() {
-  worker?.terminate();
-  for (const call of pending.values()) call.reject(new Error('cancelled'));
-  pending.clear();
-  worker = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
-  coreReady = new Promise((resolve, reject) => {
-    worker.addEventListener('message', ({ data }) => {
-      if (data.type === 'ready') resolve();
-      else if (data.type === 'fatal') reject(new Error(data.error));
+/** One computation worker: a request/reply channel with progress, and whether it is dead. */
+class Computer {
+  constructor() {
+    this.pending = new Map();
+    this.dead = false;
+    this.worker = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
+    this.ready = new Promise((resolve, reject) => {
+      this.worker.addEventListener('message', ({ data }) => {
+        if (data.type === 'ready') resolve();
+        else if (data.type === 'fatal') reject(new Error(data.error));
+      });
     });
-  });
-  worker.addEventListener('message', ({ data }) => {
-    const call = pending.get(data.id);
-    if (!call) return;
-    if (data.progress) {
-      call.onProgress?.(data.progress);
-      return;
+    this.worker.addEventListener('message', ({ data }) => {
+      const call = this.pending.get(data.id);
+      if (!call) return;
+      if (data.progress) {
+        call.onProgress?.(data.progress);
+        return;
+      }
+      this.pending.delete(data.id);
+      if (data.ok) call.resolve(data.result);
+      else call.reject(new Error(data.error));
+    });
+    this.worker.addEventListener('error', (event) => {
+      // The worker itself failed (a script error, out of memory): it is unusable. Every call in
+      // flight fails with a message that marks it fatal, so that its caller replaces the worker.
+      event.preventDefault?.();
+      const error = new Error(`the computation worker failed (${event.message || 'unknown error'})`);
+      error.fatal = true;
+      this.rejectAll(error);
+      this.dead = true;
+    });
+  }
+
+  /** Sends one request; resolves with its result or rejects with its error. */
+  call(op, args, { onProgress, transfer = [] } = {}) {
+    if (this.dead) {
+      const error = new Error('the computation worker failed');
+      error.fatal = true;
+      return Promise.reject(error);
     }
-    pending.delete(data.id);
-    if (data.ok) call.resolve(data.result);
-    else call.reject(new Error(data.error));
-  });
-  worker.addEventListener('error', (event) => {
-    // The worker itself failed (a script error, out of memory): it is unusable. Every call in
-    // flight fails with a message that marks it fatal, so that its caller replaces the worker.
-    event.preventDefault?.();
-    const error = new Error(`the computation worker failed (${event.message || 'unknown error'})`);
-    error.fatal = true;
-    for (const call of pending.values()) call.reject(error);
-    pending.clear();
-    deadWorker = worker;
-  });
+    const id = nextId++;
+    return new Promise((resolve, reject) => {
+      this.pending.set(id, { resolve, reject, onProgress });
+      this.worker.postMessage({ id, op, args }, transfer);
+    });
+  }
+
+  rejectAll(error) {
+    for (const call of this.pending.values()) call.reject(error);
+    this.pending.clear();
+  }
+
+  terminate() {
+    this.worker.terminate();
+    this.rejectAll(new Error('cancelled'));
+  }
+}
+
+let nextId = 1;
+/** The workers: `pool[0]` holds the loaded record; the others, started when several axes are
+ * analysed, get copies of their columns. One per core, at most eight. */
+let pool = [];
+const POOL_SIZE = Math.max(1, Math.min(8, navigator.hardwareConcurrency || 2));
+let coreReady;
+
+/** Starts (or restarts, after a cancel or a failure) the first worker; the others are stopped
+ * and started again when needed. */
+function startWorker() {
+  for (const computer of pool) computer.terminate();
+  pool = [new Computer()];
+  coreReady = pool[0].ready;
   return coreReady;
 }
 
-/** Whether an error means the worker's wasm instance is dead (a trap: a Rust panic, running out
+/** At least `n` workers (bounded by the pool size), the new ones ready. */
+async function workers(n) {
+  while (pool.length < Math.min(n, POOL_SIZE)) pool.push(new Computer());
+  await Promise.all(pool.map((c) => c.ready));
+  return pool;
+}
+
+/** Sends one request to the worker that holds the record. */
+function callWorker(op, args, options) {
+  return pool[0].call(op, args, options);
+}
+
+/** Whether an error means a worker's wasm instance is dead (a trap: a Rust panic, running out
  * of memory) or the worker itself failed: after it, every call would fail the same way. */
 function isFatal(error) {
   return Boolean(error?.fatal)
@@ -59,37 +104,25 @@ function isFatal(error) {
       .test(String(error?.message ?? error));
 }
 
-/** Replaces a dead worker and loads the current record into the new one, so that the next
+/** Loads `src` into the first worker. */
+function loadInto(src) {
+  return src.kind === 'file'
+    ? callWorker('load', { file: src.file, options: src.options ?? {} })
+    : callWorker('demo', { seed: src.seed, n: src.n, rate: src.rate });
+}
+
+/** Replaces the workers and loads the current record into the new first one, so that the next
  * action works; says so in the returned sentence (appended to the error shown). */
 async function recoverWorker() {
   startWorker();
   try {
     await coreReady;
-    if (source) {
-      const loaded = source.kind === 'file'
-        ? await callWorker('load', { file: source.file, options: {} })
-        : await callWorker('demo', { seed: source.seed, n: source.n, rate: source.rate });
-      table = withLabels(loaded);
-    }
+    if (source) table = withLabels(await loadInto(source));
     return ' The computation worker was restarted; the page is usable again.';
   } catch (error) {
     source = null;
     return ` The computation worker was restarted, but the record could not be loaded again (${error.message}).`;
   }
-}
-
-/** Sends one request to the worker; resolves with its result or rejects with its error. */
-function callWorker(op, args, { onProgress } = {}) {
-  const id = nextId++;
-  if (deadWorker === worker) {
-    const error = new Error('the computation worker failed');
-    error.fatal = true;
-    return Promise.reject(error);
-  }
-  return new Promise((resolve, reject) => {
-    pending.set(id, { resolve, reject, onProgress });
-    worker.postMessage({ id, op, args });
-  });
 }
 
 // ---- state --------------------------------------------------------------------------------
@@ -115,6 +148,11 @@ let linkedFailed = false;
 /** At most this many columns get a summary row and a checkbox (a file of 1e5 columns must not
  * block the main thread). */
 const MAX_COLUMNS_SHOWN = 50;
+/** The longest record per axis for the paper's whole method, and for the noise model alone: a
+ * worker's wasm memory (about 2.2 GB in Chromium) holds about 86 and 34 bytes per sample at
+ * the peak of each (measured; docs/benchmarks.md). Beyond them the page says so before it starts. */
+const MAX_METHOD_SAMPLES = 20_000_000;
+const MAX_NOISE_SAMPLES = 50_000_000;
 const charts = {}; // id → SVG text of the last drawing
 
 function setState(state) {
@@ -150,7 +188,9 @@ function plainTable(t) {
 /** Hides the results of an earlier record (they must never sit under another record's summary). */
 function clearResults() {
   resultsTable = null;
-  for (const id of ['prepare', 'identify', 'estimate', 'filter', 'allan', 'share']) $(id).hidden = true;
+  noiseShown = null;
+  delete document.body.dataset.noise;
+  for (const id of ['noise', 'prepare', 'identify', 'estimate', 'filter', 'allan', 'share']) $(id).hidden = true;
   $('axis-bar').hidden = true;
   shown = null;
   results = {};
@@ -170,18 +210,24 @@ function showError(text) {
   setState('error');
 }
 
+/** When the work shown by the progress bar started (for the elapsed time). */
+let workStarted = 0;
+
 function showProgress(fraction, text) {
+  if ($('progress').hidden) workStarted = performance.now();
   $('progress').hidden = false;
   $('progress').value = Math.round(100 * fraction);
-  showStatus(text);
+  const elapsed = (performance.now() - workStarted) / 1000;
+  showStatus(elapsed >= 1 ? `${text} (${elapsed.toFixed(0)} s)` : text);
 }
 
 // ---- loading ------------------------------------------------------------------------------
 
-/** Loads a CSV File (or a report .json) and analyses it with the current settings. */
-async function loadFile(file) {
+/** Loads a CSV or log File (or a report .json) and analyses it once its rate and units are
+ * known. `options` are the reader's (a log's `topic`). */
+async function loadFile(file, options) {
   if (/\.json$/i.test(file.name)) return importReport(file);
-  await loadSource({ kind: 'file', file }, `Reading ${file.name} (${formatBytes(file.size)})…`);
+  await loadSource({ kind: 'file', file, options }, `Reading ${file.name} (${formatBytes(file.size)})…`);
 }
 
 async function loadDemo(seed, settings) {
@@ -195,22 +241,19 @@ async function loadSource(next, message, presetSettings) {
   $('error').hidden = true;
   showStatus(message);
   const name = next.kind === 'file' ? next.file.name : `demo record (seed ${next.seed})`;
-  let linked = false;
+  let preset;
   try {
     await coreReady;
     const onProgress = ({ done, total }) =>
       showProgress(total > 0 ? done / total : 1, `Reading ${name}: ${Math.round((100 * done) / total)} % of ${formatBytes(total)}…`);
-    const loaded = next.kind === 'file'
-      ? await callWorker('load', { file: next.file, options: {} }, { onProgress })
-      : await callWorker('demo', { seed: next.seed, n: next.n, rate: next.rate });
+    const loaded = await callWorkerFor(next, onProgress);
     if (gen !== generation) return;
     source = next;
     table = withLabels(loaded);
     renderTable(table, name);
-    const preset = presetSettings ?? pendingLinked ?? undefined;
+    preset = presetSettings ?? pendingLinked ?? undefined;
     fillSettings(table, preset);
     pendingLinked = null;
-    linked = preset != null;
   } catch (error) {
     // What was shown before stays shown; only the message and the state change.
     if (gen !== generation) return;
@@ -222,7 +265,28 @@ async function loadSource(next, message, presetSettings) {
     showError(withNote(`${name}: ${error.message}`, restarted));
     return;
   }
-  await runAnalysis({ linked });
+  $('progress').hidden = true;
+  // The analysis starts by itself only when nothing is left to ask.
+  const check = readiness();
+  if (check.missing.length > 0 || check.blocking.length > 0) {
+    clearStaleOnAsk();
+    showStatus(`${name}: ${check.missing.length > 0 ? `tell the page ${check.missing.join(' and ')}` : 'check the warnings above'}, then press Analyse.`);
+    setState('idle');
+    document.body.dataset.needs = check.missing.length > 0 ? 'input' : 'confirm';
+    return;
+  }
+  await runAnalysis({ linked: preset != null });
+}
+
+function callWorkerFor(next, onProgress) {
+  return next.kind === 'file'
+    ? callWorker('load', { file: next.file, options: next.options ?? {} }, { onProgress })
+    : callWorker('demo', { seed: next.seed, n: next.n, rate: next.rate });
+}
+
+/** When the page asks before analysing a new record, the previous record's results go. */
+function clearStaleOnAsk() {
+  if (shown && !sameSource(shown.table, summaryOf)) clearResults();
 }
 
 // ---- settings -----------------------------------------------------------------------------
@@ -233,25 +297,40 @@ function numericColumns(t) {
   return t.labels.filter((_, i) => i !== time);
 }
 
+/** Role, axis and unit of each column as the reader detected them (the unit in the page's
+ * names, null when the page has no such unit), and where each came from. */
+function detected(t, i) {
+  const reader = t.units?.[i] ?? null;
+  const role = roleOf(t.roles?.[i] ?? null, reader);
+  return { role, axis: t.axes?.[i] ?? null, unit: knownUnit(role, reader), readerUnit: reader };
+}
+
 function fillSettings(t, preset) {
   const s = preset ?? {};
   const columns = numericColumns(t);
-  const listed = Array.isArray(s.columns) ? s.columns : (typeof s.column === 'string' ? [s.column] : []);
   const shownColumns = columns.slice(0, MAX_COLUMNS_SHOWN);
-  const wanted = listed.filter((c) => typeof c === 'string' && shownColumns.includes(c));
-  const checked = new Set(wanted.length > 0 ? wanted : columns.slice(0, 1));
+  const listed = Array.isArray(s.columns) ? s.columns : (typeof s.column === 'string' ? [s.column] : null);
+  const wanted = listed?.filter((c) => typeof c === 'string' && shownColumns.includes(c)) ?? [];
+  const linkRoles = isPlain(s.roles) ? s.roles : {};
+  const linkUnits = isPlain(s.units) ? s.units : {};
   const more = columns.length - shownColumns.length;
-  $('s-columns').replaceChildren(element('legend', {}, 'Axes to analyse'), ...shownColumns.map((c) => {
-    const box = element('input', { type: 'checkbox', value: c });
-    box.checked = checked.has(c);
-    return element('label', { class: 'check' }, box, ` ${c}`);
-  }), more > 0 ? element('p', { class: 'meta' }, `The first ${MAX_COLUMNS_SHOWN} of ${columns.length} columns are offered; `
-    + `${more} more are not shown.`) : null);
+  const rows = shownColumns.map((label) => {
+    const i = t.indexOf.get(label);
+    const d = detected(t, i);
+    const role = ['gyro', 'accel', 'other'].includes(linkRoles[label]) ? linkRoles[label] : d.role === 'time' ? 'other' : d.role;
+    // A link's unit (or an old link's one rate unit) counts as the user's own choice.
+    const linked = linkUnits[label] ?? (role === 'gyro' ? s.rateUnit : undefined);
+    const unit = unitsFor(role).includes(linked) ? linked : d.unit;
+    const checked = wanted.length > 0 ? wanted.includes(label) : (role === 'gyro' || role === 'accel');
+    return columnRow(label, { ...d, role, unit }, checked, d);
+  });
+  $('s-columns').replaceChildren(element('legend', {}, 'Axes to analyse: role and unit of each column'), ...rows,
+    ...(more > 0 ? [element('p', { class: 'meta' }, `The first ${MAX_COLUMNS_SHOWN} of ${columns.length} columns are offered; `
+      + `${more} more are not shown.`)] : []));
   preferredAxis = typeof s.column === 'string' ? s.column : null;
-  $('s-rate').value = String(s.rate ?? t.sampleRate ?? 1);
-  const first = checked[0] ?? '';
-  const unitGuess = /rad\/s/i.test(first) ? 'rad/s' : /deg\/s|°\/s|dps/i.test(first) ? 'deg/s' : 'deg/h';
-  $('s-unit').value = s.rateUnit ?? unitGuess;
+  const rate = s.rate ?? t.sampleRate;
+  $('s-rate').value = rate == null ? '' : String(rate);
+  $('rate-evidence').textContent = rateEvidence(t, s.rate);
   if (s.difference != null) $('s-difference').value = String(s.difference);
   $('s-order').value = s.p != null ? 'fixed' : 'auto';
   if (s.p != null) $('s-p').value = String(s.p);
@@ -265,11 +344,105 @@ function fillSettings(t, preset) {
   $('s-guard').value = s.guard ?? 'floor';
   $('s-rfrac').value = String(s.rFraction ?? 0.1);
   // A select given a value it does not have shows nothing: back to its default.
-  for (const id of ['s-unit', 's-criterion', 's-method', 's-guard', 's-rsource']) {
+  for (const id of ['s-criterion', 's-method', 's-guard', 's-rsource']) {
     const select = $(id);
     if (select.selectedIndex < 0) select.value = [...select.options].find((o) => o.defaultSelected)?.value ?? select.options[0]?.value ?? '';
   }
   syncOrderInputs();
+  updateChecks();
+}
+
+const isPlain = (v) => v != null && typeof v === 'object' && !Array.isArray(v);
+
+/** One column of the import step: analyse or not, its role, axis and unit, and what was
+ * detected (shown, so that nothing is taken on trust). */
+function columnRow(label, chosen, checked, found) {
+  const box = element('input', { type: 'checkbox', value: label, 'aria-label': `analyse ${label}` });
+  box.checked = checked;
+  const role = element('select', { class: 'role', 'aria-label': `role of ${label}` },
+    ...[['gyro', 'gyro (angular rate)'], ['accel', 'accelerometer'], ['other', 'other']]
+      .map(([value, text]) => element('option', { value }, text)));
+  role.value = chosen.role === 'time' ? 'other' : chosen.role;
+  const unit = element('select', { class: 'unit', 'aria-label': `unit of ${label}` });
+  const fillUnits = (value) => {
+    const units = unitsFor(role.value);
+    unit.replaceChildren(element('option', { value: '' }, units.length ? 'choose the unit' : '—'),
+      ...units.map((u) => element('option', { value: u }, UNIT_TEXT[u])));
+    unit.value = units.includes(value) ? value : '';
+    unit.disabled = units.length === 0;
+  };
+  fillUnits(chosen.unit);
+  const evidence = element('span', { class: 'evidence' }, columnEvidence(found));
+  role.addEventListener('change', () => {
+    fillUnits(null);
+    // Naming a column a sensor axis means: analyse it.
+    box.checked = role.value !== 'other';
+    updateChecks();
+  });
+  unit.addEventListener('change', updateChecks);
+  box.addEventListener('change', updateChecks);
+  return element('div', { class: 'column-choice', 'data-column': label },
+    element('label', { class: 'check' }, box, ` ${label}`), role, unit, evidence);
+}
+
+function columnEvidence(found) {
+  const parts = [];
+  if (found.role === 'gyro' || found.role === 'accel') parts.push(`detected: ${found.role === 'gyro' ? 'gyro' : 'accelerometer'}${found.axis ? ` ${found.axis}` : ''}`);
+  if (found.unit) parts.push(`unit ${UNIT_TEXT[found.unit]} from the ${table?.format && table.format !== 'csv' ? 'message definition' : 'header'}`);
+  else if (found.readerUnit) parts.push(`the header says “${found.readerUnit}”, a unit the page cannot use here`);
+  else if (found.role === 'gyro' || found.role === 'accel') parts.push('unit not named in the header');
+  return parts.join('; ');
+}
+
+/** Where the sample rate comes from, in words. */
+function rateEvidence(t, linkRate) {
+  if (linkRate != null) return `from the share link (${formatNumber(linkRate)} Hz)`;
+  if (t.sampleRate != null && t.timeColumn != null) {
+    const step = 1 / t.sampleRate;
+    return `detected from the time column “${t.timeColumn}”: mean step ${formatDuration(step)}`;
+  }
+  if (t.sampleRate != null && t.source?.kind === 'demo') return 'the demo record is simulated at this rate';
+  if (t.sampleRate != null) return 'detected from the stamps';
+  return 'not detected (no time column): enter it';
+}
+
+function formatDuration(s) {
+  if (s >= 1) return `${formatNumber(s)} s`;
+  if (s >= 1e-3) return `${formatNumber(s * 1e3)} ms`;
+  return `${formatNumber(s * 1e6)} µs`;
+}
+
+/** The axes chosen in the import step: { label, index, role, unit }. */
+function chosenAxes() {
+  return [...$('s-columns').querySelectorAll('.column-choice')].map((row) => ({
+    label: row.dataset.column,
+    index: table?.indexOf.get(row.dataset.column),
+    checked: row.querySelector('input[type=checkbox]').checked,
+    role: row.querySelector('select.role').value,
+    unit: row.querySelector('select.unit').value || null,
+  })).filter((c) => c.checked);
+}
+
+/** What is missing before an analysis may start, and the blocking sanity warnings. */
+function readiness() {
+  const axes = chosenAxes();
+  const rate = Number($('s-rate').value);
+  const missing = [];
+  if ($('s-rate').value === '' || !(rate > 0)) missing.push('the sample rate');
+  if (axes.length === 0) missing.push('which columns are gyro or accelerometer axes');
+  else if (axes.some((c) => c.role === 'other')) missing.push('the role of each chosen column');
+  else if (axes.some((c) => !c.unit)) missing.push(`the unit of ${axes.filter((c) => !c.unit).map((c) => `“${c.label}”`).join(', ')}`);
+  const checks = missing.length > 0 || !table ? [] : sanityChecks({
+    rate, rows: table.rows,
+    columns: axes.map((c) => ({ ...c, mean: table.stats[c.index]?.mean, spread: table.spreads?.[c.index] ?? null })),
+  });
+  return { missing, checks, blocking: checks.filter((c) => c.blocking) };
+}
+
+/** Shows the sanity warnings for the current choices. */
+function updateChecks() {
+  const { checks } = readiness();
+  $('checks').replaceChildren(...checks.map((c) => element('li', { class: c.blocking ? 'warn' : '' }, c.text)));
 }
 
 /** The axis a share link asks to show. */
@@ -282,12 +455,11 @@ function syncOrderInputs() {
   $('s-criterion').disabled = fixed;
 }
 
-/** The settings of the form: the column, and the `analyze` settings. */
+/** The settings of the form: the axes, and the `analyze` settings common to them. */
 function readSettings() {
   const number = (id) => ($(id).value === '' ? null : Number($(id).value));
   const settings = {
     rate: number('s-rate'),
-    rateUnit: $('s-unit').value,
     difference: number('s-difference') ?? 1,
     criterion: $('s-criterion').value,
     method: $('s-method').value,
@@ -302,66 +474,104 @@ function readSettings() {
   if ($('s-rsource').value) settings.r = $('s-rsource').value;
   settings.guard = $('s-guard').value;
   if (number('s-rfrac') != null) settings.rFraction = number('s-rfrac');
-  const columns = [...$('s-columns').querySelectorAll('input:checked')].map((box) => box.value);
-  return { columns, settings };
+  return { axes: chosenAxes(), settings };
+}
+
+/** The `analyze` settings of one axis: the common ones and its unit. */
+function axisSettings(settings, axis) {
+  return axis.role === 'accel'
+    ? { ...settings, sensor: 'accel', accelUnit: axis.unit }
+    : { ...settings, rateUnit: axis.unit };
+}
+
+/** The values an analysis used, in sentences: printed with every result and export. */
+function usedValues(settings, axes) {
+  const rate = `sample rate ${formatNumber(settings.rate)} Hz (${$('rate-evidence').textContent})`;
+  const units = axes.map((a) => `“${a.label}”: ${a.role === 'accel' ? 'accelerometer' : 'gyro'}, ${UNIT_TEXT[a.unit] ?? a.unit}`);
+  return [rate, ...units];
 }
 
 // ---- analysis -----------------------------------------------------------------------------
 
+/** Runs every chosen axis, in parallel on the workers: first each axis's noise model (then
+ * `data-noise="done"`), then the paper's whole method on each (then `data-state="done"`). */
 async function runAnalysis({ linked = false } = {}) {
   const gen = ++generation;
-  const { columns, settings } = readSettings();
-  if (columns.length === 0) {
-    showError('Choose at least one axis to analyse.');
+  const { axes, settings } = readSettings();
+  const check = readiness();
+  if (check.missing.length > 0) {
+    showError(`Before the analysis, tell the page ${check.missing.join(' and ')}.`);
+    return;
+  }
+  if (table.rows > MAX_NOISE_SAMPLES) {
+    showError(`The record has ${table.rows} samples per axis; this page analyses at most ${MAX_NOISE_SAMPLES} `
+      + '(the memory of a browser worker). Analyse a part of it (split the file), or decimate it.');
     return;
   }
   setState('working');
+  delete document.body.dataset.needs;
+  delete document.body.dataset.noise;
   $('error').hidden = true;
-  const stages = { prepare: 'preparing', identify: 'identifying the model', estimate: 'estimating',
-    filter: 'filtering', compare: 'computing the Allan deviations', done: 'drawing' };
-  const next = {};
-  let column = columns[0];
   const analysed = table;
+  const used = usedValues(settings, axes);
+  let current = axes[0].label;
   try {
-    for (const [i, c] of columns.entries()) {
-      column = c;
-      const index = analysed.indexOf.get(c);
-      if (index == null) throw new Error(`no column “${c}” in the record`);
-      const axis = columns.length > 1 ? ` (axis ${i + 1} of ${columns.length})` : '';
-      showProgress(i / columns.length, `Analysing “${c}”${axis}…`);
-      next[c] = await callWorker('analyze', { index, settings }, {
-        onProgress: ({ stage, fraction }) => {
-          if (gen === generation) {
-            showProgress((i + fraction) / columns.length, `Analysing “${c}”${axis}: ${stages[stage] ?? stage}…`);
-          }
-        },
-      });
-      // A newer request (another click on Analyse, a new file, a cancel) owns the page now.
-      if (gen !== generation) return;
-    }
+    const computers = await assign(axes, analysed, gen);
+    if (gen !== generation) return;
+    // 1. The noise models, every axis.
+    const noise = {};
+    let finished = 0;
+    showProgress(0, `Noise models: 0 of ${axes.length} axes…`);
+    await Promise.all(computers.map(async ({ computer, mine }) => {
+      for (const axis of mine) {
+        current = axis.label;
+        noise[axis.label] = await computer.call('noise', { index: axis.index, settings: axisSettings(settings, axis) });
+        if (gen !== generation) return;
+        finished += 1;
+        showProgress(0.1 * (finished / axes.length), `Noise models: ${finished} of ${axes.length} axes…`);
+      }
+    }));
+    if (gen !== generation) return;
     await chartsReady;
     if (gen !== generation) return;
     if (summaryOf !== analysed) renderTable(analysed, sourceName());
-    const previous = { shown, results, resultsTable };
-    results = next;
-    resultsTable = analysed;
-    const axis = $('s-axis');
-    axis.replaceChildren(...columns.map((c) => element('option', { value: c }, c)));
-    axis.value = columns.includes(preferredAxis) ? preferredAxis : columns[0];
-    $('axis-bar').hidden = columns.length < 2;
-    try {
-      showAxis(axis.value, settings, columns);
-    } catch (error) {
-      ({ shown, results, resultsTable } = previous);
-      throw error;
+    renderNoise(noise, axes, used, settings.rate);
+    document.body.dataset.noise = 'done';
+    if (analysed.rows > MAX_METHOD_SAMPLES) {
+      $('progress').hidden = true;
+      showStatus(`The noise models of ${axes.length} axes are shown. The paper's whole method (ARMA, the four filters) `
+        + `takes at most ${MAX_METHOD_SAMPLES} samples per axis in a browser worker; this record has ${analysed.rows}: `
+        + 'analyse a part of it for that.');
+      setState('done');
+      return;
     }
-    $('x-csv').disabled = false;
-    $('progress').hidden = true;
-    linkedFailed = false;
-    const report = results[axis.value].report;
-    showStatus(`${columns.length > 1 ? `${columns.length} axes` : `“${axis.value}”`}: ${report.raw.n} samples analysed; `
-      + `“${axis.value}” shown, ARMA(${report.fit.p}, ${report.fit.q}).`);
-    setState('done');
+    // 2. The paper's method, every axis, each with its own progress.
+    const next = {};
+    const fraction = Object.fromEntries(axes.map((a) => [a.label, 0]));
+    const stages = { prepare: 'preparing', identify: 'identifying the model', estimate: 'estimating',
+      filter: 'filtering', compare: 'computing the Allan deviations', done: 'drawing' };
+    const say = (label, stage) => {
+      const total = axes.reduce((t, a) => t + fraction[a.label], 0) / axes.length;
+      showProgress(0.1 + 0.9 * total, `The paper's method on “${label}”${axes.length > 1 ? ` (${axes.length} axes)` : ''}: ${stages[stage] ?? stage}…`);
+    };
+    await Promise.all(computers.map(async ({ computer, mine }) => {
+      for (const axis of mine) {
+        current = axis.label;
+        next[axis.label] = await computer.call('analyze', { index: axis.index, settings: axisSettings(settings, axis) }, {
+          onProgress: ({ stage, fraction: f }) => {
+            if (gen !== generation) return;
+            fraction[axis.label] = f;
+            say(axis.label, stage);
+          },
+        });
+        next[axis.label].computer = computer;
+        next[axis.label].axis = axis;
+        if (gen !== generation) return;
+      }
+    }));
+    // A newer request (another click on Analyse, a new file, a cancel) owns the page now.
+    if (gen !== generation) return;
+    showResults(next, axes, settings, analysed, used, linked);
   } catch (error) {
     if (gen !== generation) return;
     $('progress').hidden = true;
@@ -370,9 +580,52 @@ async function runAnalysis({ linked = false } = {}) {
     if (gen !== generation) return;
     if (linked) linkedFailed = true;
     const cleared = shown && !sameSource(shown.table, summaryOf) ? clearStale() : '';
-    showStatus(`The analysis of “${column}” stopped.`);
-    showError(withNote(`Analysis of “${column}”: ${error.message}`, cleared + restarted));
+    showStatus(`The analysis of “${current}” stopped.`);
+    showError(withNote(`Analysis of “${current}”: ${error.message}`, cleared + restarted));
   }
+}
+
+/** The axes shared out over the workers (axis i on worker i mod the pool size); each worker
+ * other than the first gets copies of its columns. */
+async function assign(axes, analysed, gen) {
+  const computers = await workers(axes.length);
+  const plan = computers.map((computer, k) => ({ computer, mine: axes.filter((_, i) => i % computers.length === k) }));
+  for (const { computer, mine } of plan.slice(1)) {
+    const columns = [];
+    for (const axis of mine) {
+      if (gen !== generation) return plan;
+      columns.push({ index: axis.index, data: await callWorker('column', { index: axis.index }) });
+    }
+    await computer.call('hold', { columns }, { transfer: columns.map((c) => c.data.buffer) });
+  }
+  void analysed;
+  return plan;
+}
+
+/** Shows the paper's method's results once every axis has them. */
+function showResults(next, axes, settings, analysed, used, linked) {
+  const previous = { shown, results, resultsTable };
+  results = next;
+  resultsTable = analysed;
+  const labels = axes.map((a) => a.label);
+  const axis = $('s-axis');
+  axis.replaceChildren(...labels.map((c) => element('option', { value: c }, c)));
+  axis.value = labels.includes(preferredAxis) ? preferredAxis : labels[0];
+  $('axis-bar').hidden = labels.length < 2;
+  try {
+    showAxis(axis.value, settings, axes, used);
+  } catch (error) {
+    ({ shown, results, resultsTable } = previous);
+    throw error;
+  }
+  $('x-csv').disabled = false;
+  $('progress').hidden = true;
+  linkedFailed = false;
+  void linked;
+  const report = results[axis.value].report;
+  showStatus(`${labels.length > 1 ? `${labels.length} axes` : `“${axis.value}”`}: ${report.raw.n} samples analysed; `
+    + `“${axis.value}” shown, ARMA(${report.fit.p}, ${report.fit.q}).`);
+  setState('done');
 }
 
 /** A message followed by further sentences (each starting with a space), with a full stop between. */
@@ -389,12 +642,19 @@ function clearStale() {
 }
 
 /** Shows one analysed axis, and makes it the report and the link's axis. */
-function showAxis(column, settings, columns) {
+function showAxis(column, settings, axes, used) {
   const { report, plots } = results[column];
-  render(report, plots);
-  shown = { report, plots, settings, column, table: resultsTable };
-  const full = { ...settings, columns, column, source: describeSource() };
-  window.gyrokit.report = { ...report, table: plainTable(resultsTable), column };
+  render(report, plots, used);
+  shown = { report, plots, settings, column, table: resultsTable, axes, used };
+  const full = {
+    ...settings,
+    columns: axes.map((a) => a.label),
+    roles: Object.fromEntries(axes.map((a) => [a.label, a.role])),
+    units: Object.fromEntries(axes.map((a) => [a.label, a.unit])),
+    column,
+    source: describeSource(),
+  };
+  window.gyrokit.report = { ...report, table: plainTable(resultsTable), column, used };
   window.gyrokit.reports = Object.fromEntries(Object.entries(results).map(([c, r]) => [c, r.report]));
   window.gyrokit.settings = full;
   updateShareLink(full);
@@ -416,10 +676,22 @@ function describeSource() {
 
 const chartsReady = initCharts();
 
+/** A log's IMU topics, when it has several: the one read, and the others to choose from. */
+function renderTopics(t) {
+  const topics = (t.topics ?? []).filter((x) => x.imu);
+  $('topic-row').hidden = topics.length < 2;
+  $('s-topic').replaceChildren(...topics.map((x) => element('option', { value: x.name },
+    `${x.name} (${x.type}, ${x.samples ?? x.count} samples${x.rate ? `, ${formatNumber(x.rate)} Hz` : ''})`)));
+  if (t.topic) $('s-topic').value = t.topic;
+}
+
 function renderTable(t, name) {
   const rate = t.sampleRate == null ? 'not detected' : `${formatNumber(t.sampleRate)} Hz`;
   const time = t.timeColumn == null ? 'none' : `“${t.timeColumn}”`;
-  $('table-meta').textContent = `${name}: ${t.rows} rows · time column ${time} · sample rate ${rate}`;
+  const kind = { ros1: 'ROS 1 bag', mcap: 'MCAP log', ulog: 'PX4 ULog' }[t.format];
+  const layout = { euroc: 'EuRoC / ASL', kalibr: 'Kalibr CSV', 'sensor-logger': 'sensor-logger app', phyphox: 'phyphox' }[t.layout];
+  $('table-meta').textContent = `${name}: ${kind ? `${kind}, topic “${t.topic}”, ` : ''}${layout ? `${layout} layout, ` : ''}`
+    + `${t.rows} rows · time column ${time} · sample rate ${rate}`;
   $('warnings').replaceChildren(...(t.warnings ?? []).slice(0, MAX_COLUMNS_SHOWN).map((text) => element('li', {}, String(text))));
   summaryOf = t;
   const fields = ['n', 'mean', 'variance', 'std', 'min', 'max', 'skewness', 'kurtosis'];
@@ -439,14 +711,20 @@ function renderTable(t, name) {
       `… and ${more} more columns (${labels.length} in all), not shown.`)));
   }
   $('summary').tBodies[0].replaceChildren(...rows);
+  renderTopics(t);
   $('columns').hidden = false;
 }
 
-const UNIT_TEXT = { 'deg/h': '°/h', 'deg/s': '°/s', 'rad/s': 'rad/s' };
+/** The unit of a report's samples, as written on the page. */
+function sampleUnit(s) {
+  const u = s.sensor === 'accel' ? s.accelUnit : s.rateUnit;
+  return UNIT_TEXT[u] ?? u;
+}
 
-function render(report, plots) {
+function render(report, plots, used = []) {
   const s = report.settings;
-  const unit = UNIT_TEXT[s.rateUnit] ?? s.rateUnit;
+  const unit = sampleUnit(s);
+  $('used').replaceChildren(...used.map((line) => element('li', {}, line)));
   const width = Math.min(1100, Math.max(320, document.querySelector('main').clientWidth - 8));
 
   // Prepare.
@@ -532,6 +810,71 @@ function render(report, plots) {
 
   for (const id of ['prepare', 'identify', 'estimate', 'filter', 'allan', 'share']) $(id).hidden = false;
 }
+
+// ---- the noise models of every axis --------------------------------------------------------
+
+/** The three terms a navigation filter takes, per sensor: key, symbol, name. */
+const FILTER_TERMS = {
+  gyro: [['angleRandomWalk', 'N', 'Angle random walk'], ['biasInstability', 'B', 'Bias instability'], ['rateRandomWalk', 'K', 'Rate random walk']],
+  accel: [['angleRandomWalk', 'N', 'Velocity random walk'], ['biasInstability', 'B', 'Bias instability'], ['rateRandomWalk', 'K', 'Acceleration random walk']],
+};
+
+/** The noise models of every axis: one Allan chart per sensor and unit (x, y, z overlaid with
+ * their fitted models, as the ROS tools plot them), and a table per sensor with a summary row
+ * (the largest, as Kalibr users take it, and the mean). */
+function renderNoise(noise, axes, used, rate) {
+  noiseShown = { noise, axes, used, rate };
+  const width = Math.min(1100, Math.max(320, document.querySelector('main').clientWidth - 8));
+  const groups = new Map();
+  for (const a of axes) {
+    const key = `${a.role} ${a.unit}`;
+    if (!groups.has(key)) groups.set(key, []);
+    groups.get(key).push(a);
+  }
+  const figures = [];
+  const tables = [];
+  $('noise-charts').replaceChildren();
+  for (const [key, members] of groups) {
+    const [role, unit] = key.split(' ');
+    const id = `noise-plot-${figures.length}`;
+    const figure = element('figure', { id });
+    figures.push(figure);
+    const curves = members.map((a) => ({ name: a.label, curve: noise[a.label].curve, fitted: noise[a.label].model?.fitted ?? null }));
+    const sensor = role === 'accel' ? 'Accelerometers' : 'Gyros';
+    $('noise-charts').append(figure);
+    draw(id, plotAllan(curves, { width, height: 420, unit: UNIT_TEXT[unit] ?? unit }),
+      `${sensor} (${UNIT_TEXT[unit] ?? unit}): Allan deviation of ${members.map((a) => a.label).join(', ')}; dashed: each fitted model`);
+    tables.push(noiseTable(role, members, noise));
+  }
+  $('noise-charts').replaceChildren(...figures);
+  $('noise-body').replaceChildren(element('ul', { class: 'used' }, ...used.map((line) => element('li', {}, line))), ...tables);
+  $('noise').hidden = false;
+  $('x-kalibr').disabled = false;
+}
+
+/** The per-axis table of one sensor, with its summary rows. */
+function noiseTable(role, members, noise) {
+  const terms = FILTER_TERMS[role] ?? FILTER_TERMS.gyro;
+  const cells = members.map((a) => terms.map(([key]) => noise[a.label].converted?.[key] ?? null));
+  const unitOf = (j) => cells.map((row) => row[j]?.unit).find(Boolean);
+  const header = [role === 'accel' ? 'Accelerometer axis' : 'Gyro axis',
+    ...terms.map(([, symbol, name], j) => `${name} (${symbol})${unitOf(j) ? `, ${unitOf(j)}` : ''}`)];
+  const rows = members.map((a, i) => [a.label, ...cells[i].map((c) => {
+    if (!c) return noise[a.label].note ? 'no fit' : '—';
+    return element('span', {}, formatNumber(c.value), element('br', {}),
+      element('small', { class: 'interval' }, `${formatNumber(c.low)} … ${formatNumber(c.high)}`));
+  })]);
+  if (members.length > 1) {
+    const sums = terms.map((_, j) => summaryRows(cells.map((row) => row[j]?.value)));
+    rows.push(['largest (the filter configs use it)', ...sums.map((x) => (x.largest == null ? '—' : formatNumber(x.largest)))]);
+    rows.push(['mean', ...sums.map((x) => (x.mean == null ? '—' : formatNumber(x.mean)))]);
+  }
+  const notes = members.filter((a) => noise[a.label].note).map((a) => element('li', {}, `${a.label}: ${noise[a.label].note}`));
+  return element('div', {}, tableOf(header, rows), element('ul', { class: 'warnings' }, ...notes));
+}
+
+/** The noise models shown, for the config exports. */
+let noiseShown = null;
 
 const TERMS = [['quantization', 'Q'], ['angleRandomWalk', 'N'], ['biasInstability', 'B'],
   ['rateRandomWalk', 'K'], ['rateRamp', 'R']];
@@ -803,8 +1146,9 @@ $('x-json').addEventListener('click', () => {
 $('x-csv').addEventListener('click', async () => {
   try {
     const index = shown?.saved ? undefined : shown?.table?.indexOf?.get(shown.column);
-    if (index == null) throw new Error('the filtered series are kept only for an analysis run on this page, not for a saved report');
-    download(`${baseName()}-filtered.csv`, 'text/csv', await callWorker('exportCsv', { index }));
+    const computer = results[shown?.column]?.computer;
+    if (index == null || !computer) throw new Error('the filtered series are kept only for an analysis run on this page, not for a saved report');
+    download(`${baseName()}-filtered.csv`, 'text/csv', await computer.call('exportCsv', { index, used: shown.used }));
   } catch (error) {
     showStatus(`The filtered series could not be exported: ${error.message}`);
   }
@@ -816,16 +1160,38 @@ $('x-png').addEventListener('click', async () => {
   for (const [id, svg] of Object.entries(charts)) download(`${baseName()}-${id}.png`, 'image/png', await svgToPng(svg));
 });
 $('x-kalibr').addEventListener('click', () => {
-  const raw = window.gyrokit.report.allan.find((a) => a.signal === 'raw');
   const box = $('kalibr');
   try {
-    box.textContent = kalibrYaml(raw.model, { rateUnit: shown.report.settings.rateUnit, rate: shown.report.settings.rate });
+    box.textContent = kalibrText();
   } catch (error) {
     box.textContent = `# ${error.message}`;
   }
   box.hidden = false;
   download(`${baseName()}-imu.yaml`, 'text/yaml', box.textContent);
 });
+
+/** Kalibr's imu.yaml from the noise models of every axis (each sensor's largest axis), with
+ * the values used as comments. */
+function kalibrText() {
+  if (!noiseShown) throw new Error('no noise model yet');
+  const { noise, axes, used } = noiseShown;
+  const of = (role) => axes.filter((a) => a.role === role);
+  const unitOf = (role) => {
+    const units = [...new Set(of(role).map((a) => a.unit))];
+    if (units.length > 1) throw new Error(`the ${role} axes have different units (${units.join(', ')}): Kalibr takes one model per sensor`);
+    return units[0];
+  };
+  const models = (role) => of(role).map((a) => noise[a.label].model).filter(Boolean);
+  const rate = noiseShown.rate;
+  const options = { rate };
+  const input = {};
+  if (models('gyro').length > 0) { input.gyro = models('gyro'); options.rateUnit = unitOf('gyro'); }
+  if (models('accel').length > 0) { input.accel = models('accel'); options.accelUnit = unitOf('accel'); }
+  if (!input.gyro && !input.accel) throw new Error('no axis has a fitted noise model');
+  const yaml = kalibrYaml(input, options);
+  return `${used.map((line) => `# ${line}`).join('\n')}\n${yaml}`;
+}
+
 $('x-link').addEventListener('click', async () => {
   try {
     await navigator.clipboard.writeText($('share-link').href);
@@ -867,10 +1233,14 @@ $('settings').addEventListener('submit', (event) => {
   else showStatus('Load a record (a CSV file or the demo) to analyse it.');
 });
 $('s-order').addEventListener('change', syncOrderInputs);
+$('s-rate').addEventListener('input', updateChecks);
+$('s-topic').addEventListener('change', () => {
+  if (source?.kind === 'file') loadFile(source.file, { topic: $('s-topic').value });
+});
 $('s-table2').addEventListener('change', () => { if (shown) renderTable2(shown.report); });
 $('s-axis').addEventListener('change', () => {
   if (!shown) return;
-  showAxis($('s-axis').value, shown.settings, window.gyrokit.settings.columns);
+  showAxis($('s-axis').value, shown.settings, shown.axes, shown.used);
   showStatus(`“${$('s-axis').value}” shown.`);
 });
 $('paper-order').addEventListener('click', () => {

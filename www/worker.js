@@ -1,63 +1,133 @@
 // The page's computation runs here, off the main thread: the wasm core is loaded once, each
 // request { id, op, args } gets one reply { id, ok, result | error }, and long operations send
 // { id, progress: { … } } on the way. A "ready" (or "fatal") message says whether the core could
-// be loaded. The loaded record stays here; the main thread gets summaries and decimated series.
-import init, { CsvParser, analyze, decimate, describe, simulateArma } from './pkg/gyrokit.js';
+// be loaded. The page runs one such worker per core: the first holds the loaded record; the
+// others get copies of the columns they analyse (`hold`). The main thread gets summaries and
+// decimated series.
+import init, {
+  CsvParser, LogReader, analyze, analyzeNoise, decimate, describe, difference, simulateArma,
+} from './pkg/gyrokit.js';
 
 /** Progress is posted at most this often (ms). */
 const PROGRESS_EVERY = 100;
 /** Columns of the drawn series (min and max each). */
 const PLOT_COLUMNS = 900;
+/** Bytes read from a log file per slice (the file is never read whole). */
+const LOG_SLICE = 4 << 20;
+/** The readers' file types: a log by its name or its first bytes, else a CSV. */
+const LOG_NAME = /\.(bag|mcap|ulg)$/i;
 
 /** The paper's eq. (4): φ = (−0.5671, −0.2613, −0.0697), θ₁ = −0.9963, σ² = 5.812 (°/h)². */
 const PAPER_MODEL = { ar: [-0.5671, -0.2613, -0.0697], ma: [-0.9963], sigma2: 5.812 };
 
 /** The record the page works on: { columns, data: Float64Array[], sampleRate, … }. */
 let record = null;
+/** Columns handed to this worker by the page (index → Float64Array), when it is not the one
+ * that holds the record. */
+let held = new Map();
 /** The filter outputs of the last analysis of each column (by index), for the CSV export. */
 let outputs = {};
 
 function summary(table) {
+  const n = table.columns.length;
   return {
     columns: table.columns,
     rows: table.rows,
     sampleRate: table.sampleRate ?? null,
     timeColumn: table.timeColumn ?? null,
+    roles: table.roles ?? Array(n).fill(null),
+    axes: table.axes ?? Array(n).fill(null),
+    units: table.units ?? Array(n).fill(null),
+    layout: table.layout ?? null,
+    format: table.format ?? 'csv',
+    topics: table.topics ?? null,
+    topic: table.topic ?? null,
     warnings: table.warnings,
     stats: table.data.map((column) => describe(column)),
+    // The point-to-point spread of each column (the standard deviation of its first
+    // difference), from which the page checks that a unit is plausible.
+    spreads: table.data.map((column, i) => (table.columns[i] === table.timeColumn || column.length < 3
+      ? null : describe(difference(column, 1)).std)),
     source: table.source,
   };
 }
 
-const ops = {
-  // Stream a CSV file through the parser (memory: the columns plus one chunk) and describe
-  // each column. The previous record is replaced only once the new one has parsed.
-  async load({ file, options }, progress) {
-    const parser = new CsvParser({ ...options, sizeHint: file.size });
-    const reader = file.stream().getReader();
-    let done = 0;
-    let last = 0;
-    let table;
-    try {
-      for (;;) {
-        const { value, done: end } = await reader.read();
-        if (end) break;
-        parser.push(value);
-        done += value.length;
-        if (performance.now() - last > PROGRESS_EVERY) {
-          last = performance.now();
-          progress({ stage: 'read', done, total: file.size });
-        }
+/** Whether a file is a log (ROS 1 bag, MCAP, ULog): by its name, or by its magic bytes. */
+async function isLog(file) {
+  if (LOG_NAME.test(file.name)) return true;
+  const head = new Uint8Array(await file.slice(0, 13).arrayBuffer());
+  const text = String.fromCharCode(...head);
+  return text.startsWith('#ROSBAG V2.0') || text.startsWith('\x89MCAP') || text.startsWith('ULog\x01\x12\x35');
+}
+
+/** Streams a CSV through the parser (memory: the columns plus one chunk). */
+async function readCsv(file, options, progress) {
+  const parser = new CsvParser({ ...options, sizeHint: file.size });
+  const reader = file.stream().getReader();
+  let done = 0;
+  let last = 0;
+  try {
+    for (;;) {
+      const { value, done: end } = await reader.read();
+      if (end) break;
+      parser.push(value);
+      done += value.length;
+      if (performance.now() - last > PROGRESS_EVERY) {
+        last = performance.now();
+        progress({ stage: 'read', done, total: file.size });
       }
-      table = parser.finish();
-    } finally {
-      // Freed at once, also when a push throws: its buffers are wasm memory the finalizer would
-      // otherwise hold until some later collection.
-      reader.releaseLock();
-      try { parser.free(); } catch { /* already consumed, or the instance is dead */ }
     }
+    return parser.finish();
+  } finally {
+    // Freed at once, also when a push throws: its buffers are wasm memory the finalizer would
+    // otherwise hold until some later collection.
+    reader.releaseLock();
+    try { parser.free(); } catch { /* already consumed, or the instance is dead */ }
+  }
+}
+
+/** Reads a log by File.slice where the reader asks (it may jump to the index and then to the
+ * chunks that hold the topic): only the topic's columns are kept, never the whole file. */
+async function readLog(file, options, progress) {
+  const reader = new LogReader(options, file.size);
+  let last = 0;
+  try {
+    for (let at; (at = reader.nextOffset()) !== undefined;) {
+      reader.push(new Uint8Array(await file.slice(at, at + LOG_SLICE).arrayBuffer()));
+      if (performance.now() - last > PROGRESS_EVERY) {
+        last = performance.now();
+        progress({ stage: 'read', done: Math.min(file.size, at + LOG_SLICE), total: file.size });
+      }
+    }
+    return reader.finish();
+  } finally {
+    try { reader.free(); } catch { /* already consumed, or the instance is dead */ }
+  }
+}
+
+/** The column an operation is about: one held here, or one of the record. */
+function columnOf(index) {
+  if (held.has(index)) return held.get(index);
+  if (!record) throw new Error('load a record first');
+  if (!Number.isInteger(index) || index < 0 || index >= record.data.length) {
+    throw new Error(`no column ${index} in the record (it has ${record.data.length})`);
+  }
+  const column = record.columns[index];
+  if (column === record.timeColumn && record.columns.indexOf(column) === index) {
+    throw new Error(`“${column}” is the time column`);
+  }
+  return record.data[index];
+}
+
+const ops = {
+  // Reads a CSV or a log file and describes each column. The previous record is replaced only
+  // once the new one has been read. `options` are the reader's (a log's `topic`).
+  async load({ file, options = {} }, progress) {
+    const log = await isLog(file);
+    const table = log ? await readLog(file, options, progress) : await readCsv(file, options, progress);
     table.source = { kind: 'file', name: file.name, bytes: file.size };
     record = table;
+    held = new Map();
     outputs = {};
     return summary(table);
   },
@@ -72,24 +142,36 @@ const ops = {
     for (let i = 1; i < n; i++) y[i] = y[i - 1] + d[i - 1];
     record = {
       columns: ['HRG rate [deg/h]'], data: [y], rows: n, sampleRate: rate, timeColumn: null,
+      roles: ['gyro'], axes: [null], units: ['deg/h'], layout: null,
       warnings: [], source: { kind: 'demo', seed, n, rate, model: PAPER_MODEL },
     };
+    held = new Map();
     outputs = {};
     return summary(record);
   },
 
-  // The paper's method on one column of the record, addressed by its index (names may repeat).
+  // A copy of a column of the record, for another worker (transferred, so the copy is made once).
+  column({ index }) {
+    return Float64Array.from(columnOf(index));
+  },
+
+  // Columns this worker is to analyse (copies from the worker that holds the record).
+  hold({ columns }) {
+    held = new Map(columns.map(({ index, data }) => [index, data]));
+    outputs = {};
+    return held.size;
+  },
+
+  // The sensor's noise model of one column: its Allan deviation and five coefficients.
+  noise({ index, settings }) {
+    return analyzeNoise(columnOf(index), settings);
+  },
+
+  // The paper's method on one column, addressed by its index (names may repeat).
   analyze({ index, settings }, progress) {
-    if (!record) throw new Error('load a record first');
-    if (!Number.isInteger(index) || index < 0 || index >= record.data.length) {
-      throw new Error(`no column ${index} in the record (it has ${record.data.length})`);
-    }
-    const column = record.columns[index];
-    if (column === record.timeColumn && record.columns.indexOf(column) === index) {
-      throw new Error(`“${column}” is the time column`);
-    }
+    const x = columnOf(index);
     let last = 0;
-    const report = analyze(record.data[index], settings, (stage, fraction) => {
+    const report = analyze(x, settings, (stage, fraction) => {
       if (performance.now() - last > PROGRESS_EVERY || fraction === 1) {
         last = performance.now();
         progress({ stage, fraction });
@@ -97,7 +179,7 @@ const ops = {
     });
     // The series the filters saw and their outputs, decimated for drawing; kept in full for the
     // CSV export.
-    const signal = decimate(preparedSeries(record.data[index], settings.difference ?? 1), PLOT_COLUMNS);
+    const signal = decimate(preparedSeries(x, settings.difference ?? 1), PLOT_COLUMNS);
     outputs[index] = {
       rate: report.settings.rate,
       filters: report.filters.map((f) => ({ method: f.method, estimate: f.estimate })),
@@ -113,12 +195,14 @@ const ops = {
     return { report, plots };
   },
 
-  // The filtered series of a column as CSV text: time, then one column per filter.
-  exportCsv({ index }) {
+  // The filtered series of a column as CSV text: the values used first (as comments), then
+  // time and one column per filter.
+  exportCsv({ index, used }) {
     const output = outputs[index];
-    if (!output) throw new Error(`column ${index + 1} (“${record?.columns[index] ?? '?'}”) has not been analysed`);
+    if (!output) throw new Error(`column ${index + 1} has not been analysed`);
     const live = output.filters.filter((f) => f.estimate.length > 0);
-    const lines = [['t [s]', ...live.map((f) => f.method)].join(',')];
+    const lines = (used ?? []).map((line) => `# ${line}`);
+    lines.push(['t [s]', ...live.map((f) => f.method)].join(','));
     const n = live[0]?.estimate.length ?? 0;
     for (let k = 0; k < n; k++) {
       lines.push([(k / output.rate).toPrecision(12), ...live.map((f) => f.estimate[k].toPrecision(12))].join(','));
@@ -148,7 +232,9 @@ self.onmessage = async ({ data: { id, op, args } }) => {
     await ready;
     if (!Object.hasOwn(ops, op)) throw new Error(`unknown operation ${op}`);
     const result = await ops[op](args, (progress) => self.postMessage({ id, progress }));
-    self.postMessage({ id, ok: true, result });
+    // A column copy is moved, not copied again.
+    const transfer = result instanceof Float64Array ? [result.buffer] : [];
+    self.postMessage({ id, ok: true, result }, transfer);
   } catch (error) {
     self.postMessage({ id, ok: false, error: error?.message ?? String(error) });
   }

@@ -1,0 +1,76 @@
+// The page's checks before an analysis (www/imu.js; issue 19, point 0): units named by the
+// readers are mapped, never guessed; a spread that fits another unit, a gravity norm that is 1 g
+// only in another unit, a rate outside 1 Hz … 100 kHz and a short record are reported.
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import {
+  G, GYRO_UNITS, ACCEL_UNITS, impliedDensity, knownUnit, roleOf, sanityChecks, summaryRows, unitsBySpread,
+} from '../www/imu.js';
+
+const DEG = Math.PI / 180;
+/** The first-difference spread of white noise of density n (SI unit/√Hz) sampled at f. */
+const spreadOf = (n, f) => n * Math.sqrt(2 * f);
+
+test('reader units map to the page\'s names, and nothing else does', () => {
+  assert.equal(knownUnit('gyro', 'rad/s'), 'rad/s');
+  assert.equal(knownUnit('gyro', 'deg/s'), 'deg/s');
+  assert.equal(knownUnit('gyro', '°/h'), 'deg/h');
+  assert.equal(knownUnit('accel', 'm/s^2'), 'm/s^2');
+  assert.equal(knownUnit('accel', 'm/s²'), 'm/s^2');
+  assert.equal(knownUnit('accel', 'µg'), 'ug');
+  assert.equal(knownUnit('gyro', 'm/s^2'), null); // a unit of the other sensor
+  assert.equal(knownUnit('gyro', 'furlong'), null);
+  assert.equal(knownUnit('gyro', null), null);
+  assert.equal(roleOf(null, 'deg/h'), 'gyro');
+  assert.equal(roleOf('other', 'g'), 'accel');
+  assert.equal(roleOf(null, null), 'other');
+  assert.equal(roleOf('time', 's'), 'time');
+});
+
+test('the implied density inverts the white-noise spread', () => {
+  const n = 1.888e-4;
+  assert.ok(Math.abs(impliedDensity(spreadOf(n, 400), 400, 1) / n - 1) < 1e-12);
+  // 1 °/√h is (π/180)/60 rad/s/√Hz.
+  const spread = spreadOf((1 * DEG) / 60, 100) / GYRO_UNITS['deg/h'];
+  assert.ok(Math.abs(impliedDensity(spread, 100, GYRO_UNITS['deg/h']) / ((1 * DEG) / 60) - 1) < 1e-12);
+});
+
+test('rad/s read as °/h is caught (the MTi-G case: ARW 1.9 °/√h)', () => {
+  const spread = spreadOf((1.9 * DEG) / 60, 100); // in rad/s
+  const checks = sanityChecks({ rate: 100, rows: 1e5, columns: [{ label: 'gx', role: 'gyro', unit: 'deg/h', mean: 0, spread }] });
+  assert.equal(checks.length, 1, JSON.stringify(checks));
+  assert.ok(checks[0].blocking);
+  assert.match(checks[0].text, /“gx” read as °\/h .* implausible for a gyro; its spread fits °\/s or rad\/s/);
+  assert.deepEqual(sanityChecks({ rate: 100, rows: 1e5, columns: [{ label: 'gx', role: 'gyro', unit: 'rad/s', mean: 0, spread }] }), []);
+  assert.deepEqual(unitsBySpread('gyro', spread, 100), ['deg/s', 'rad/s']);
+});
+
+test('accelerometers: a gravity norm of 1 g only in another unit is caught', () => {
+  const at = (unit, means) => sanityChecks({
+    rate: 200, rows: 1e6,
+    columns: means.map((mean, i) => ({ label: 'xyz'[i], role: 'accel', unit, mean, spread: spreadOf(2.5e-3, 200) / ACCEL_UNITS[unit] })),
+  });
+  // m/s² values read as g.
+  const wrong = at('g', [0.3, -0.2, 9.79]);
+  assert.equal(wrong.filter((c) => /gravity/.test(c.text)).length, 1, JSON.stringify(wrong));
+  // The same values declared in m/s², and g values declared in g: nothing to say about gravity.
+  assert.deepEqual(at('m/s^2', [0.3, -0.2, 9.79]).filter((c) => /gravity/.test(c.text)), []);
+  assert.deepEqual(at('g', [0.03, -0.02, 0.998]).filter((c) => /gravity/.test(c.text)), []);
+  assert.equal(G, 9.80665);
+});
+
+test('a rate outside 1 Hz … 100 kHz blocks; a short record warns without blocking', () => {
+  const col = [{ label: 'gx', role: 'gyro', unit: 'rad/s', mean: 0, spread: spreadOf(1e-4, 0.2) }];
+  const slow = sanityChecks({ rate: 0.2, rows: 1e5, columns: col });
+  assert.ok(slow.some((c) => c.blocking && /0\.2 Hz is outside/.test(c.text)), JSON.stringify(slow));
+  const short = sanityChecks({ rate: 100, rows: 5000, columns: [{ ...col[0], spread: spreadOf(1e-4, 100) }] });
+  assert.equal(short.length, 1);
+  assert.equal(short[0].blocking, false);
+  assert.match(short[0].text, /lasts 50 s, under 100 s/);
+});
+
+test('the summary row takes the largest axis, and the mean', () => {
+  assert.deepEqual(summaryRows([1, 3, 2]), { largest: 3, mean: 2 });
+  assert.deepEqual(summaryRows([null, 2, NaN]), { largest: 2, mean: 2 });
+  assert.deepEqual(summaryRows([null]), { largest: null, mean: null });
+});
