@@ -70,6 +70,7 @@ const JS_NAMES: &[(&str, &str)] = &[
     ("allan::fit_noise_model", "fitNoiseModel"),
     ("allan::noise_id", "allanDeviation (noise identification)"),
     ("arma::fit", "fitArma"),
+    ("io::csv::parse_csv", "parseCsv"),
     ("arma::hannan_rissanen", "fitArma (Hannan–Rissanen)"),
     ("arma::select_order", "selectArmaOrder"),
     ("arma::state_space", "the ARMA model"),

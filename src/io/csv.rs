@@ -51,11 +51,16 @@ impl Delimiter {
         match name {
             "\t" | "tab" => Ok(Delimiter::Byte(b'\t')),
             " " | "whitespace" => Ok(Delimiter::Whitespace),
-            s if s.len() == 1
-                && s.is_ascii()
-                && !matches!(s, "\"" | "\n" | "\r")
-                && !s.as_bytes()[0].is_ascii_digit() =>
-            {
+            s if s.len() == 1 && s.is_ascii() && splits_numbers(s.as_bytes()[0]) => {
+                Err(Error::InvalidOption {
+                    name: "delimiter".into(),
+                    message: format!(
+                        "{name:?} occurs inside numbers (digits, '.', '-', '+', 'e', 'E') and \
+                         would split them; use ',', ';', \"tab\" or \"whitespace\""
+                    ),
+                })
+            }
+            s if s.len() == 1 && s.is_ascii() && !matches!(s, "\"" | "\n" | "\r") => {
                 Ok(Delimiter::Byte(s.as_bytes()[0]))
             }
             _ => Err(Error::InvalidOption {
@@ -133,6 +138,11 @@ enum TextOrOff {
     Off(bool),
 }
 
+/// Whether `byte` can occur inside a number (so it cannot separate fields or start comments).
+fn splits_numbers(byte: u8) -> bool {
+    byte.is_ascii_digit() || matches!(byte, b'.' | b'-' | b'+' | b'e' | b'E')
+}
+
 /// `comment`: one ASCII character, or `""` / `false` for none.
 fn comment_byte<'de, D: serde::Deserializer<'de>>(
     d: D,
@@ -145,6 +155,12 @@ fn comment_byte<'de, D: serde::Deserializer<'de>>(
     match TextOrOff::deserialize(d).map_err(|_| bad("another type".into()))? {
         TextOrOff::Off(false) => Ok(None),
         TextOrOff::Text(s) if s.is_empty() => Ok(None),
+        TextOrOff::Text(s) if s.len() == 1 && s.is_ascii() && splits_numbers(s.as_bytes()[0]) => {
+            Err(serde::de::Error::custom(format!(
+                "{s:?} occurs inside numbers (digits, '.', '-', '+', 'e', 'E'): lines starting \
+                 with it would be dropped as comments; use '#' or another character"
+            )))
+        }
         TextOrOff::Text(s) if s.len() == 1 && s.is_ascii() => Ok(Some(s.as_bytes()[0])),
         TextOrOff::Text(s) => Err(bad(format!("{s:?}"))),
         TextOrOff::Off(true) => Err(bad("true".into())),
@@ -343,6 +359,9 @@ impl CsvParser {
             return Err(error);
         }
         if self.tokenizer.is_none() {
+            check_options(&self.options)?;
+        }
+        if self.tokenizer.is_none() {
             self.start(true);
             let pending = std::mem::take(&mut self.pending);
             self.feed(&pending)?;
@@ -357,6 +376,10 @@ impl CsvParser {
         if let Some(error) = &self.failed {
             return Err(error.clone());
         }
+        if self.tokenizer.is_none() {
+            check_options(&self.options)?;
+        }
+        self.table.pushed = self.table.pushed.saturating_add(chunk.len());
         if chunk.is_empty() {
             // csv-core reads an empty buffer as the end of the input: that is `finish`'s job.
             return Ok(());
@@ -397,7 +420,7 @@ impl CsvParser {
                 input = &input[scanned.consumed..];
                 self.line += scanned.lines;
                 self.consumed += scanned.consumed;
-                self.table.reserve_for(self.consumed);
+                self.table.reserve_for(self.consumed)?;
                 if input.is_empty() {
                     break;
                 }
@@ -411,14 +434,15 @@ impl CsvParser {
             if self.table.width.is_some() && self.table.data_start.is_none() {
                 self.table.data_start = Some(self.consumed);
             }
-            self.table.reserve_for(self.consumed);
+            self.table.reserve_for(self.consumed)?;
         }
-        self.table.reserve_for(self.consumed);
-        Ok(())
+        self.table.reserve_for(self.consumed)
     }
 
-    /// Chooses the tokenizer once the first content line is complete (or the input ended).
-    /// Strips a BOM from `pending`. Returns whether the tokenizer is now set.
+    /// Chooses the tokenizer once the first two content lines are complete (or the input
+    /// ended). Strips a BOM from `pending`; takes a lone `#` line right before the data as the
+    /// header when it has the data's field count (EuRoC/ASL). Returns whether the tokenizer is
+    /// now set.
     fn start(&mut self, at_end: bool) -> bool {
         if self.pending.len() < 3 && !at_end && b"\xef\xbb\xbf".starts_with(&self.pending) {
             return false;
@@ -427,17 +451,105 @@ impl CsvParser {
             self.pending.drain(..3);
             self.consumed += 3;
         }
+        // A line longer than the limit is read now, so that the tokenizer refuses it.
+        let at_end = at_end || self.pending.len() > MAX_LINE_BYTES;
+        let Some(lines) = content_lines(&self.pending, self.options.comment, at_end) else {
+            return false;
+        };
         let delimiter = match self.options.delimiter {
             Some(d) => d,
-            None => match first_content_line(&self.pending, self.options.comment, at_end) {
-                Some(line) => detect_delimiter(line),
-                None if at_end => Delimiter::Byte(b','),
-                None => return false,
+            None => match &lines.first {
+                Some(first) => detect_delimiter(
+                    &self.pending[first.clone()],
+                    lines.second_text(&self.pending),
+                ),
+                None => Delimiter::Byte(b','),
             },
         };
+        self.table.detected_comma = self.options.delimiter.is_none()
+            && delimiter == Delimiter::Byte(b',')
+            && self.options.header.is_none();
+        self.comment_header(&lines, delimiter);
         self.tokenizer = Some(Tokenizer::new(delimiter, self.options.comment));
         true
     }
+
+    /// A single `#` comment line right before the first content line, with that line's field
+    /// count and a cell that is not a number, becomes the header (its `#` turned into a blank).
+    fn comment_header(&mut self, lines: &ContentLines, delimiter: Delimiter) {
+        let (Some(first), Some(comment), [only]) = (
+            &lines.first,
+            self.options.comment,
+            lines.comments.as_slice(),
+        ) else {
+            return;
+        };
+        if self.options.header == Some(false) {
+            return;
+        }
+        let text = &self.pending[only.clone()];
+        let Some(hash) = text.iter().position(|&b| b == comment) else {
+            return;
+        };
+        let names = split_simple(&text[hash + 1..], delimiter);
+        let data = split_simple(&self.pending[first.clone()], delimiter);
+        let numeric =
+            |cells: &[&[u8]]| cells.iter().all(|c| parse_number(c.trim_ascii()).is_some());
+        if names.len() < 2 || names.len() != data.len() || numeric(&names) || !numeric(&data) {
+            return;
+        }
+        let shown: String = String::from_utf8_lossy(text).chars().take(60).collect();
+        self.table.notes.push(format!(
+            "the comment line `{shown}` was taken as the header: it is the only comment before \
+             the data and has the data's {} fields",
+            data.len()
+        ));
+        let at = only.start + hash;
+        if let Some(b) = self.pending.get_mut(at) {
+            *b = b' ';
+        }
+    }
+}
+
+/// The separator and comment options checked: neither may occur inside numbers.
+fn check_options(options: &CsvOptions) -> Result<()> {
+    if let Some(Delimiter::Byte(b)) = options.delimiter {
+        if splits_numbers(b) {
+            return Err(Error::InvalidOption {
+                name: "delimiter".into(),
+                message: format!(
+                    "{:?} occurs inside numbers and would split them",
+                    char::from(b)
+                ),
+            });
+        }
+    }
+    if let Some(b) = options.comment.filter(|&b| splits_numbers(b)) {
+        return Err(Error::InvalidOption {
+            name: "comment".into(),
+            message: format!(
+                "{:?} occurs inside numbers: rows starting with it would be dropped",
+                char::from(b)
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// Cells of a line split without quoting (for detection only).
+fn split_simple(line: &[u8], delimiter: Delimiter) -> Vec<&[u8]> {
+    let line = line.trim_ascii();
+    let mut cells: Vec<&[u8]> = match delimiter {
+        Delimiter::Byte(d) => line.split(move |&b| b == d).collect(),
+        Delimiter::Whitespace => line
+            .split(u8::is_ascii_whitespace)
+            .filter(|c| !c.is_empty())
+            .collect(),
+    };
+    if cells.len() > 1 && cells.last().is_some_and(|c| c.trim_ascii().is_empty()) {
+        cells.pop();
+    }
+    cells
 }
 
 /// Parses a whole buffer: [`CsvParser`] with one chunk (and its size as the size hint).
@@ -451,30 +563,75 @@ pub fn parse_csv(bytes: &[u8], mut options: CsvOptions) -> Result<CsvTable> {
     parser.finish()
 }
 
-/// The first line that is neither blank nor a comment, once it is complete (or at the end).
-fn first_content_line(bytes: &[u8], comment: Option<u8>, at_end: bool) -> Option<&[u8]> {
-    let mut rest = bytes;
-    loop {
-        let (line, complete) = match memchr::memchr(b'\n', rest) {
-            Some(i) => (&rest[..i], true),
-            None => (rest, false),
-        };
-        if !complete && !at_end {
-            return None;
-        }
-        let is_comment = comment.is_some_and(|c| line.first() == Some(&c));
-        if !line.trim_ascii().is_empty() && !is_comment {
-            return Some(line);
-        }
-        if !complete {
-            return None;
-        }
-        rest = &rest[line.len() + 1..];
+/// Where the first lines are: the comment lines before the first content line, and the first
+/// two content lines (neither blank nor a comment), as ranges of the bytes.
+struct ContentLines {
+    comments: Vec<Range<usize>>,
+    first: Option<Range<usize>>,
+    second: Option<Range<usize>>,
+}
+
+impl ContentLines {
+    fn second_text<'a>(&self, bytes: &'a [u8]) -> Option<&'a [u8]> {
+        self.second.clone().map(|r| &bytes[r])
     }
 }
 
+/// Whether a line (without its end) is a comment: its first non-blank byte is `comment`.
+fn is_comment_line(line: &[u8], comment: Option<u8>) -> bool {
+    comment.is_some_and(|c| line.trim_ascii_start().first() == Some(&c))
+}
+
+/// The first lines of `bytes` once two content lines are complete (or at the end); lines end at
+/// `\n`, `\r\n` or a lone `\r`.
+fn content_lines(bytes: &[u8], comment: Option<u8>, at_end: bool) -> Option<ContentLines> {
+    let mut lines = ContentLines {
+        comments: Vec::new(),
+        first: None,
+        second: None,
+    };
+    let mut pos = 0;
+    while pos < bytes.len() {
+        let (end, next) = match memchr::memchr2(b'\n', b'\r', &bytes[pos..]) {
+            Some(i) if bytes[pos + i] == b'\r' && pos + i + 1 == bytes.len() && !at_end => {
+                return None;
+            }
+            Some(i) if bytes[pos + i] == b'\r' && bytes.get(pos + i + 1) == Some(&b'\n') => {
+                (pos + i, pos + i + 2)
+            }
+            Some(i) => (pos + i, pos + i + 1),
+            None if at_end => (bytes.len(), bytes.len()),
+            None => return None,
+        };
+        let line = &bytes[pos..end];
+        if is_comment_line(line, comment) {
+            if lines.first.is_none() {
+                lines.comments.push(pos..end);
+            }
+        } else if !line.trim_ascii().is_empty() {
+            if lines.first.is_none() {
+                lines.first = Some(pos..end);
+            } else {
+                lines.second = Some(pos..end);
+                return Some(lines);
+            }
+        }
+        pos = next;
+    }
+    at_end.then_some(lines)
+}
+
+/// Fields of a line split at runs of blanks.
+fn blank_fields(line: &[u8]) -> usize {
+    line.split(u8::is_ascii_whitespace)
+        .filter(|c| !c.is_empty())
+        .count()
+}
+
 /// Tab, then `;`, then `,` (counted outside double quotes); else whitespace between tokens.
-fn detect_delimiter(line: &[u8]) -> Delimiter {
+/// Tabs beside runs of blanks inside a field of the data line mean whitespace separation; a
+/// first line with blanks followed by a one-field line is one column (a name with spaces).
+fn detect_delimiter(line: &[u8], second: Option<&[u8]>) -> Delimiter {
     let mut counts = [0usize; 3];
     let mut quoted = false;
     for &b in line {
@@ -487,10 +644,23 @@ fn detect_delimiter(line: &[u8]) -> Delimiter {
         }
     }
     if let Some(i) = counts.iter().position(|&c| c > 0) {
+        let data = second.unwrap_or(line);
+        let mixed = i == 0
+            && !line.contains(&b'"')
+            && data
+                .split(|&b| b == b'\t')
+                .any(|f| f.trim_ascii().iter().any(u8::is_ascii_whitespace));
+        if mixed {
+            return Delimiter::Whitespace;
+        }
         return Delimiter::Byte([b'\t', b';', b','][i]);
     }
-    if line.trim_ascii().iter().any(|b| b.is_ascii_whitespace()) {
-        Delimiter::Whitespace
+    if line.trim_ascii().iter().any(u8::is_ascii_whitespace) {
+        if second.is_some_and(|s| blank_fields(s) == 1) {
+            Delimiter::Byte(b',')
+        } else {
+            Delimiter::Whitespace
+        }
     } else {
         Delimiter::Byte(b',')
     }
@@ -521,8 +691,8 @@ impl Tokenizer {
     /// Whether no record is half read (so the fast path may take the next line).
     fn between_records(&self) -> bool {
         match self {
-            Tokenizer::Delimited(t) => !t.mid_record,
-            Tokenizer::Whitespace(t) => t.partial.is_empty(),
+            Tokenizer::Delimited(t) => !t.mid_record && !t.cr_pending,
+            Tokenizer::Whitespace(t) => t.partial.is_empty() && !t.skip_lf,
         }
     }
 
@@ -559,6 +729,8 @@ struct Delimited {
     fields: Vec<Range<usize>>,
     /// csv-core has consumed bytes since its last record (it may be inside one).
     mid_record: bool,
+    /// The last byte consumed was a `\r` whose line end is not counted yet.
+    cr_pending: bool,
 }
 
 impl std::fmt::Debug for Delimited {
@@ -582,6 +754,7 @@ impl Delimited {
             ends_len: 0,
             fields: Vec::new(),
             mid_record: false,
+            cr_pending: false,
         }
     }
 
@@ -607,6 +780,37 @@ impl Delimited {
         Ok(())
     }
 
+    fn fields_over_limit(&self) -> bool {
+        self.ends_len > MAX_FIELDS + 1
+    }
+
+    /// Line ends in `consumed` (`\n`, `\r\n` once, a lone `\r`), given the byte after it when
+    /// known; and whether `consumed` ends in a lone `\r` already counted. A `\r` at the very end
+    /// of the input so far waits for the next byte (`cr_pending`).
+    fn count_lines(&mut self, consumed: &[u8], next: Option<u8>) -> (u64, bool) {
+        let mut count = 0;
+        if std::mem::take(&mut self.cr_pending) && consumed.first() != Some(&b'\n') {
+            count += 1;
+        }
+        count += memchr::memchr_iter(b'\n', consumed).count() as u64;
+        let mut lone_end = false;
+        for i in memchr::memchr_iter(b'\r', consumed) {
+            match consumed
+                .get(i + 1)
+                .copied()
+                .or(if i + 1 == consumed.len() { next } else { None })
+            {
+                Some(b'\n') => {}
+                Some(_) => {
+                    count += 1;
+                    lone_end = i + 1 == consumed.len();
+                }
+                None => self.cr_pending = true,
+            }
+        }
+        (count, lone_end)
+    }
+
     /// One call of csv-core; returns (a record ended or the input is over, bytes consumed).
     fn step(
         &mut self,
@@ -621,7 +825,7 @@ impl Delimited {
             &mut self.ends[self.ends_len..],
         );
         let consumed = &input[..nin];
-        let newlines = memchr::memchr_iter(b'\n', consumed).count() as u64;
+        let (newlines, lone_cr_end) = self.count_lines(consumed, input.get(nin).copied());
         *line += newlines;
         self.out_len += nout;
         self.ends_len += nends;
@@ -632,17 +836,27 @@ impl Delimited {
             }
             R::End => Ok((true, nin)),
             R::OutputFull => {
+                if self.out.len() >= MAX_LINE_BYTES {
+                    return Err(too_long(*line + 1));
+                }
                 self.out.resize(self.out.len() * 2, 0);
                 Ok((false, nin))
             }
             R::OutputEndsFull => {
+                if self.fields_over_limit() {
+                    return Err(too_wide(*line + 1));
+                }
                 self.ends.resize(self.ends.len() * 2, 0);
                 Ok((false, nin))
             }
             R::Record => {
                 // A record ended by '\n' is on the line that newline closes; one ended by '\r'
                 // or by the end of the input is on the line after the last counted newline.
-                let record_line = *line + u64::from(consumed.last() != Some(&b'\n'));
+                let ended = consumed.last() == Some(&b'\n') || lone_cr_end;
+                let record_line = *line + u64::from(!ended);
+                if self.fields_over_limit() {
+                    return Err(too_wide(record_line));
+                }
                 self.fields.clear();
                 let mut start = 0;
                 for &end in &self.ends[..self.ends_len] {
@@ -665,6 +879,8 @@ struct WhitespaceLines {
     comment: Option<u8>,
     /// The unfinished last line of the previous chunk.
     partial: Vec<u8>,
+    /// The last line ended in `\r`: a `\n` right after it belongs to that line end.
+    skip_lf: bool,
     fields: Vec<Range<usize>>,
 }
 
@@ -673,6 +889,7 @@ impl WhitespaceLines {
         WhitespaceLines {
             comment,
             partial: Vec::new(),
+            skip_lf: false,
             fields: Vec::new(),
         }
     }
@@ -683,11 +900,25 @@ impl WhitespaceLines {
         table: &mut TableBuilder,
         line: &mut u64,
     ) -> Result<usize> {
-        let Some(i) = memchr::memchr(b'\n', input) else {
+        if std::mem::take(&mut self.skip_lf) && input.first() == Some(&b'\n') {
+            return Ok(1);
+        }
+        let Some(i) = memchr::memchr2(b'\n', b'\r', input) else {
+            if self.partial.len() + input.len() > MAX_LINE_BYTES {
+                return Err(too_long(*line + 1));
+            }
             self.partial.extend_from_slice(input);
             return Ok(input.len());
         };
         *line += 1;
+        let mut used = i + 1;
+        if input[i] == b'\r' {
+            match input.get(i + 1) {
+                Some(b'\n') => used += 1,
+                Some(_) => {}
+                None => self.skip_lf = true,
+            }
+        }
         if self.partial.is_empty() {
             self.line(&input[..i], table, *line)?;
         } else {
@@ -695,7 +926,7 @@ impl WhitespaceLines {
             joined.extend_from_slice(&input[..i]);
             self.line(&joined, table, *line)?;
         }
-        Ok(i + 1)
+        Ok(used)
     }
 
     fn finish(&mut self, table: &mut TableBuilder, line: &mut u64) -> Result<()> {
@@ -707,7 +938,7 @@ impl WhitespaceLines {
     }
 
     fn line(&mut self, text: &[u8], table: &mut TableBuilder, line: u64) -> Result<()> {
-        if text.trim_ascii().is_empty() || self.comment.is_some_and(|c| text.first() == Some(&c)) {
+        if text.trim_ascii().is_empty() || is_comment_line(text, self.comment) {
             return Ok(());
         }
         self.fields.clear();
@@ -724,6 +955,9 @@ impl WhitespaceLines {
         }
         if let Some(s) = start {
             self.fields.push(s..text.len());
+        }
+        if self.fields.len() > MAX_FIELDS + 1 {
+            return Err(too_wide(line));
         }
         table.record(text, &self.fields, line)
     }
@@ -742,6 +976,37 @@ const TIME_NAMES: [&str; 10] = [
     "elapsed",
     "time_sec",
 ];
+
+/// At most this many fields on a line: a wider one is refused before a column is made for each.
+pub const MAX_FIELDS: usize = 10_000;
+
+/// At most this many bytes on a line (and in a header name, [`MAX_NAME_BYTES`]).
+pub const MAX_LINE_BYTES: usize = 1 << 20;
+
+/// At most this many bytes in one header name.
+pub const MAX_NAME_BYTES: usize = 1024;
+
+/// The refusal of a line with more than [`MAX_FIELDS`] fields.
+fn too_wide(line: u64) -> Error {
+    Error::InvalidInput {
+        what: "io::csv::parse_csv",
+        message: format!(
+            "CSV line {line} has more than {MAX_FIELDS} fields (the limit): is this a table of \
+             numbers with one row per line?"
+        ),
+    }
+}
+
+/// The refusal of a line longer than [`MAX_LINE_BYTES`].
+fn too_long(line: u64) -> Error {
+    Error::InvalidInput {
+        what: "io::csv::parse_csv",
+        message: format!(
+            "CSV line {line} is longer than {MAX_LINE_BYTES} bytes (the limit): is this a table \
+             of numbers with one row per line?"
+        ),
+    }
+}
 
 /// At most this many rows are listed in one warning.
 const LISTED_ROWS: usize = 5;
@@ -781,6 +1046,19 @@ struct TableBuilder {
     /// Once rows are drained: each column's values so far where the time analysis may need the
     /// column whole, else `None`.
     kept: Vec<Option<Vec<f64>>>,
+    /// Warnings found while reading (a comment taken as the header, names made unique).
+    notes: Vec<String>,
+    /// The `,` and the header were both detected (for the decimal-comma check).
+    detected_comma: bool,
+    /// The comment byte (an indented comment line is skipped here).
+    comment: Option<u8>,
+    /// Bytes pushed so far: no reservation goes beyond the rows they can hold.
+    pushed: usize,
+    /// Bytes per data row, once measured.
+    per_row: Option<f64>,
+    /// Over the rows drained so far: column 1 all integers, column 2 all non-negative integers,
+    /// column 2 all in [100, 1000) (the decimal-comma check).
+    comma_suspect: [bool; 3],
 }
 
 impl TableBuilder {
@@ -803,6 +1081,12 @@ impl TableBuilder {
             drained: 0,
             expected_rows: None,
             kept: Vec::new(),
+            notes: Vec::new(),
+            detected_comma: false,
+            comment: options.comment,
+            pushed: 0,
+            per_row: None,
+            comma_suspect: [true; 3],
         }
     }
 
@@ -825,6 +1109,9 @@ impl TableBuilder {
                     (first_increasing || time == Some(i)).then(|| Vec::with_capacity(capacity))
                 })
                 .collect();
+        }
+        if self.detected_comma && self.columns.len() == 2 {
+            self.comma_suspect = comma_flags(&self.columns, self.comma_suspect);
         }
         for ((i, column), kept) in self.columns.iter_mut().enumerate().zip(&mut self.kept) {
             sink(i, column);
@@ -862,30 +1149,63 @@ impl TableBuilder {
     }
 
     /// Once enough rows are read, reserves each column for the rows the size hint implies
-    /// (2 % over, so one reservation usually suffices; past it the Vec grows as usual).
-    fn reserve_for(&mut self, consumed: usize) {
+    /// (2 % over, so one reservation usually suffices; past it the Vec grows as usual), and
+    /// never for more rows than the bytes pushed so far can hold (a wrong hint costs nothing).
+    fn reserve_for(&mut self, consumed: usize) -> Result<()> {
         let rows = self.rows();
-        if self.reserved || rows < ROWS_BEFORE_ESTIMATE {
-            return;
+        if self.per_row.is_none() {
+            if rows < ROWS_BEFORE_ESTIMATE {
+                return Ok(());
+            }
+            let (Some(_), Some(start)) = (self.size_hint, self.data_start) else {
+                self.reserved = true;
+                return Ok(());
+            };
+            let per_row = consumed.saturating_sub(start) as f64 / rows as f64;
+            if per_row <= 0.0 {
+                self.reserved = true;
+                return Ok(());
+            }
+            self.per_row = Some(per_row);
         }
-        self.reserved = true;
-        let (Some(total), Some(start)) = (self.size_hint, self.data_start) else {
-            return;
+        let (Some(total), Some(start), Some(per_row)) =
+            (self.size_hint, self.data_start, self.per_row)
+        else {
+            return Ok(());
         };
-        let per_row = consumed.saturating_sub(start) as f64 / rows as f64;
-        if per_row > 0.0 {
-            let expected = (total.saturating_sub(start) as f64 / per_row * 1.02) as usize + 16;
-            self.expected_rows = Some(expected);
-            if !self.drains {
-                for column in &mut self.columns {
-                    column.reserve_exact(expected.saturating_sub(column.len()));
-                }
+        let estimate =
+            |bytes: usize| (bytes.saturating_sub(start) as f64 / per_row * 1.02) as usize + 16;
+        let expected = estimate(total).min(estimate(self.pushed));
+        if self.expected_rows.is_some_and(|e| e >= expected) {
+            return Ok(());
+        }
+        self.expected_rows = Some(expected);
+        let first = !self.reserved;
+        self.reserved = true;
+        if !self.drains && first {
+            for column in &mut self.columns {
+                let more = expected.saturating_sub(column.len());
+                column.try_reserve_exact(more).map_err(|_| Error::InvalidInput {
+                    what: "io::csv::parse_csv",
+                    message: format!(
+                        "out of memory reserving {expected} rows per column (size hint {total} bytes)"
+                    ),
+                })?;
             }
         }
+        Ok(())
     }
 
     /// One record of the general path, on 1-based line `line`.
     fn record(&mut self, bytes: &[u8], fields: &[Range<usize>], line: u64) -> Result<()> {
+        // A line of blanks is a blank line; an indented comment is a comment.
+        match fields.first() {
+            Some(f) if fields.len() == 1 && bytes[f.clone()].trim_ascii().is_empty() => {
+                return Ok(());
+            }
+            Some(f) if is_comment_line(&bytes[f.clone()], self.comment) => return Ok(()),
+            _ => {}
+        }
         // One trailing delimiter at the end of a line ("1,2,") is not an extra column: an empty
         // last field is dropped from the first record, and from a later one only when it makes
         // the row one wider than the first (otherwise it is an empty cell).
@@ -949,6 +1269,19 @@ impl TableBuilder {
 
     fn first_record(&mut self, bytes: &[u8], fields: &[Range<usize>], line: u64) -> Result<()> {
         let width = fields.len();
+        if width > MAX_FIELDS {
+            return Err(too_wide(line));
+        }
+        if let Some(f) = fields.iter().find(|f| f.len() > MAX_NAME_BYTES) {
+            return Err(Error::InvalidInput {
+                what: "io::csv::parse_csv",
+                message: format!(
+                    "CSV line {line}: a field of {} bytes is longer than {MAX_NAME_BYTES} bytes \
+                     (the limit for a name or a number)",
+                    f.len()
+                ),
+            });
+        }
         self.width = Some(width);
         self.columns = vec![Vec::new(); width];
         let is_header = self.header.unwrap_or_else(|| {
@@ -967,10 +1300,51 @@ impl TableBuilder {
                         .map_err(|_| Error::NotUtf8 { line })
                 })
                 .collect::<Result<_>>()?;
+            self.unique_names();
             Ok(())
         } else {
             self.names = (1..=width).map(|i| format!("col{i}")).collect();
             self.record(bytes, fields, line)
+        }
+    }
+
+    /// Makes repeated header names unique (`gx`, `gx (2)`), saying so in a warning.
+    fn unique_names(&mut self) {
+        let mut seen = std::collections::HashSet::new();
+        let mut renamed = Vec::new();
+        for i in 0..self.names.len() {
+            if seen.insert(self.names[i].clone()) {
+                continue;
+            }
+            let base = self.names[i].clone();
+            let mut k = 2u64;
+            let name = loop {
+                let candidate = format!("{base} ({k})");
+                if !self.names.contains(&candidate) && !seen.contains(&candidate) {
+                    break candidate;
+                }
+                k += 1;
+            };
+            seen.insert(name.clone());
+            renamed.push(format!("column {} `{base}` is now `{name}`", i + 1));
+            self.names[i] = name;
+        }
+        if !renamed.is_empty() {
+            let shown: Vec<&str> = renamed
+                .iter()
+                .take(LISTED_ROWS)
+                .map(String::as_str)
+                .collect();
+            let more = renamed.len().saturating_sub(LISTED_ROWS);
+            let more = if more > 0 {
+                format!(" and {more} more")
+            } else {
+                String::new()
+            };
+            self.notes.push(format!(
+                "the header repeats column names; made unique: {}{more}",
+                shown.join(", ")
+            ));
         }
     }
 
@@ -986,6 +1360,28 @@ impl TableBuilder {
         })
     }
 
+    /// A headerless file split at a detected `,` into two columns, integers then digit groups
+    /// (`12,5` `0,0123` `1,234.5`), is more likely decimal commas or thousands separators than
+    /// two columns: refused, naming the fix.
+    fn check_decimal_comma(&self) -> Result<()> {
+        if !self.detected_comma || self.first != "first row" || self.columns.len() != 2 {
+            return Ok(());
+        }
+        let [whole, ints, thousands] = comma_flags(&self.columns, self.comma_suspect);
+        if whole && (ints || thousands) {
+            return Err(Error::InvalidInput {
+                what: "io::csv::parse_csv",
+                message: "every row has two comma-separated fields, an integer and a digit \
+                          group (like `12,5` or `1,234.5`): are these decimal commas or \
+                          thousands separators? Write decimals with '.' and no thousands \
+                          separator (or separate fields with ';'), or give delimiter ',' to \
+                          read two columns"
+                    .into(),
+            });
+        }
+        Ok(())
+    }
+
     fn into_table(mut self) -> Result<CsvTable> {
         let Some(width) = self.width else {
             return Err(Error::EmptyInput);
@@ -994,7 +1390,8 @@ impl TableBuilder {
         if rows == 0 {
             return Err(Error::NoDataRows { columns: width });
         }
-        let mut warnings = Vec::new();
+        self.check_decimal_comma()?;
+        let mut warnings = std::mem::take(&mut self.notes);
         if self.skipped > 0 {
             let lines: Vec<String> = self.skipped_lines.iter().map(u64::to_string).collect();
             let more = self.skipped - self.skipped_lines.len();
@@ -1059,6 +1456,19 @@ impl TableBuilder {
     }
 }
 
+/// The decimal-comma flags (see `TableBuilder::comma_suspect`) updated with two columns.
+fn comma_flags(columns: &[Vec<f64>], flags: [bool; 3]) -> [bool; 3] {
+    let integer = |v: &f64| v.fract() == 0.0;
+    let (Some(a), Some(b)) = (columns.first(), columns.get(1)) else {
+        return [false; 3];
+    };
+    [
+        flags[0] && a.iter().all(integer),
+        flags[1] && b.iter().all(|v| *v >= 0.0 && integer(v)),
+        flags[2] && b.iter().all(|v| (100.0..1000.0).contains(v)),
+    ]
+}
+
 /// A finite number, or `None`.
 fn parse_number(text: &[u8]) -> Option<f64> {
     fast_float2::parse::<f64, _>(text)
@@ -1073,7 +1483,54 @@ fn is_time_name(name: &str) -> bool {
         .unwrap_or(name)
         .trim()
         .to_ascii_lowercase();
-    TIME_NAMES.contains(&base.as_str())
+    let stem = UNIT_SUFFIXES
+        .iter()
+        .find_map(|(suffix, _)| base.strip_suffix(suffix))
+        .unwrap_or(&base);
+    TIME_NAMES.contains(&base.as_str()) || TIME_NAMES.contains(&stem)
+}
+
+/// Suffixes of time-column names that give the unit, and its length in seconds.
+const UNIT_SUFFIXES: [(&str, f64); 4] = [("_ms", 1e-3), ("_us", 1e-6), ("_ns", 1e-9), ("_s", 1.0)];
+
+/// The unit a time column's name states (`[ms]`, `(us)`, `[µs]`, `time_ns`), in seconds.
+fn unit_of_name(name: &str) -> Option<f64> {
+    let lower = name.trim().to_lowercase();
+    if let Some(open) = lower.find(['[', '(']) {
+        let unit = lower[open + 1..].trim_end_matches([']', ')', ' ']).trim();
+        return match unit {
+            "s" | "sec" | "secs" | "seconds" => Some(1.0),
+            "ms" | "msec" => Some(1e-3),
+            "us" | "µs" | "μs" | "usec" => Some(1e-6),
+            "ns" | "nsec" => Some(1e-9),
+            _ => None,
+        };
+    }
+    UNIT_SUFFIXES
+        .iter()
+        .find(|(suffix, _)| lower.ends_with(suffix))
+        .map(|&(_, unit)| unit)
+}
+
+/// The unit of a time column (seconds per unit): from its name, else from the magnitude of its
+/// first value when that can only be a count since 1970 in ns, µs or ms (stated in a warning).
+fn time_unit(name: &str, t0: f64, warnings: &mut Vec<String>) -> f64 {
+    if let Some(unit) = unit_of_name(name) {
+        return unit;
+    }
+    // Seconds since 1970 are about 1.7e9 today: 1e3, 1e6 and 1e9 times that are ms, µs, ns.
+    let (unit, label) = match t0.abs() {
+        a if a >= 1e17 => (1e-9, "ns"),
+        a if a >= 1e14 => (1e-6, "µs"),
+        a if a >= 1e11 => (1e-3, "ms"),
+        _ => return 1.0,
+    };
+    warnings.push(format!(
+        "time column `{name}` names no unit; its first value {t0:e} is a count since 1970 in \
+         {label} (in seconds it would be after the year 5000), so it was read in {label}; put \
+         the unit in the name (`{name} [s]`) to choose it"
+    ));
+    unit
 }
 
 /// 1 / mean step of an increasing time column without gaps; warnings for anything else.
@@ -1081,6 +1538,19 @@ fn sample_rate(name: &str, t: &[f64], warnings: &mut Vec<String>) -> Option<f64>
     if t.len() < 2 {
         return None;
     }
+    let unit = time_unit(name, t[0], warnings);
+    let rate = sample_rate_in_units(name, t, warnings)? / unit;
+    if !(1e-3..=1e6).contains(&rate) {
+        warnings.push(format!(
+            "the sample rate from time column `{name}` is {rate} Hz, outside 1e-3 … 1e6 Hz: is \
+             the time unit right? (give it in the name, e.g. `time [ms]`)"
+        ));
+    }
+    Some(rate)
+}
+
+/// 1 / mean step in the column's own unit.
+fn sample_rate_in_units(name: &str, t: &[f64], warnings: &mut Vec<String>) -> Option<f64> {
     let mean_step = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
     // The common case in one pass: when every step is within 1 % of the smallest, the median is
     // too, so there is no gap and no irregular step to report.
