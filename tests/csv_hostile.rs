@@ -335,3 +335,68 @@ proptest! {
         same(parse_csv(&bytes, CsvOptions::default()), parse_chunked(&bytes, &cuts))?;
     }
 }
+
+/// Whole and byte by byte, the same table or error (for the exhaustive line-end test).
+fn agree(bytes: &[u8]) -> Result<(), String> {
+    let whole = parse_csv(bytes, CsvOptions::default());
+    let bytewise: Vec<usize> = (0..bytes.len()).collect();
+    let mut cuts = vec![bytewise];
+    cuts.extend((0..=bytes.len()).map(|c| vec![c]));
+    for cuts in cuts {
+        let pieces = parse_chunked(bytes, &cuts);
+        let equal = match (&whole, &pieces) {
+            (Ok(a), Ok(b)) => {
+                a.columns == b.columns
+                    && a.data == b.data
+                    && a.rows == b.rows
+                    && a.warnings == b.warnings
+            }
+            (Err(a), Err(b)) => a == b,
+            _ => false,
+        };
+        if !equal {
+            return Err(format!(
+                "{:?} cut at {cuts:?}: whole {whole:?}, pieces {pieces:?}",
+                String::from_utf8_lossy(bytes)
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// A lone `\r` ends a line everywhere (comments, the header search, the counted lines, both
+/// tokenizers, the fast path) and `\r\n` is one line end even when cut between its bytes: every
+/// short text over a line-end alphabet, after a table start or alone, reads the same whole and in
+/// pieces.
+#[test]
+fn line_ends_agree_exhaustively() {
+    let alphabet = b"0,#\r\n x";
+    let mut failures = Vec::new();
+    let mut word = Vec::new();
+    // Every word of up to 5 letters, as a number in base 7 with a length.
+    for len in 0..=5u32 {
+        for n in 0..7usize.pow(len) {
+            word.clear();
+            let mut k = n;
+            for _ in 0..len {
+                word.push(alphabet[k % 7]);
+                k /= 7;
+            }
+            for prefix in [&b""[..], b"0\n", b"0,0\r\n", b"a b\n1 2\n"] {
+                let text = [prefix, &word].concat();
+                if let Err(e) = agree(&text) {
+                    failures.push(e);
+                }
+            }
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "{} disagree, first: {:?}",
+        failures.len(),
+        &failures[..failures.len().min(3)]
+    );
+    // The report's case: the comment `#` ends at its lone `\r`, the bad `.` is on line 5.
+    let e = parse("0\n#\r0\r0\n.").unwrap_err();
+    assert!(matches!(e, Error::BadCell { line: 5, .. }), "{e}");
+}

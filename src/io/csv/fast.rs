@@ -2,7 +2,7 @@
 //!
 //! It takes a line only when every field is a finite number with optional blanks around it, the
 //! line has exactly the table's width and ends in `\n` or `\r\n`; blank and comment
-//! lines it skips. Anything else (a quote, an empty or bad cell, a ragged or unfinished line) it
+//! lines so ended it skips (a lone `\r`, also a line end, is the general path's). Anything else (a quote, an empty or bad cell, a ragged or unfinished line) it
 //! leaves, untouched, to the general path (csv-core), which is the reference: the two are
 //! property-tested to give the same table on the same input.
 //!
@@ -221,7 +221,14 @@ fn scan_line(
         return Some(pos + 2);
     }
     if Some(first) == comment {
-        return memchr::memchr(b'\n', &input[pos..]).map(|i| pos + i + 1);
+        // A comment ends at '\n', '\r\n' or a lone '\r' (as csv-core ends it); a lone '\r' is
+        // left to the general path, since only '\n' ends the lines this path counts.
+        let i = pos + memchr::memchr2(b'\n', b'\r', &input[pos..])?;
+        return match (input[i], input.get(i + 1)) {
+            (b'\n', _) => Some(i + 1),
+            (_, Some(b'\n')) => Some(i + 2),
+            _ => None,
+        };
     }
     scan_row(input, pos, separator, columns)
 }
@@ -322,5 +329,18 @@ mod tests {
         assert_eq!(columns[2], vec![3.0, 6.0]);
         assert_eq!(s.consumed, 15);
         assert!(s.all_lines);
+    }
+
+    #[test]
+    fn a_comment_ended_by_a_lone_cr_is_left_to_the_general_path() {
+        let mut columns = vec![Vec::new()];
+        let s = scan_lines(
+            b"#a\r\n1\n#b\r2\n",
+            Separator::Byte(b','),
+            Some(b'#'),
+            &mut columns,
+        );
+        assert_eq!(columns, vec![vec![1.0]]);
+        assert_eq!((s.consumed, s.lines, s.all_lines), (6, 2, false));
     }
 }
