@@ -78,14 +78,14 @@ fn size_hint_is_capped_by_the_bytes_pushed() {
 /// Bug 5 (P21, P22): the time unit in the name is honoured.
 #[test]
 fn time_units_from_the_name() {
-    for (name, step, rate) in [
-        ("time [ms]", 5.0, 200.0),
-        ("time_ms", 5.0, 200.0),
-        ("t_us", 5000.0, 200.0),
-        ("time [µs]", 5000.0, 200.0),
-        ("timestamp_ns", 5e6, 200.0),
-        ("timestamp [ns]", 5e6, 200.0),
-        ("time [s]", 0.005, 200.0),
+    for (name, step, rate, unit) in [
+        ("time [ms]", 5.0, 200.0, "ms"),
+        ("time_ms", 5.0, 200.0, "ms"),
+        ("t_us", 5000.0, 200.0, "us"),
+        ("time [µs]", 5000.0, 200.0, "us"),
+        ("timestamp_ns", 5e6, 200.0, "ns"),
+        ("timestamp [ns]", 5e6, 200.0, "ns"),
+        ("time [s]", 0.005, 200.0, "s"),
     ] {
         let mut text = format!("{name},gx\n");
         for i in 0..10 {
@@ -95,7 +95,15 @@ fn time_units_from_the_name() {
         assert_eq!(t.time_column, Some(0), "{name}");
         let r = t.sample_rate.unwrap();
         assert!((r - rate).abs() < 1e-6 * rate, "{name}: {r}");
-        assert!(t.warnings.is_empty(), "{name}: {:?}", t.warnings);
+        // The unit and the mean step are stated (the evidence the page shows).
+        assert_eq!(t.time_unit, Some(unit), "{name}");
+        assert!((t.time_step.unwrap() - 0.005).abs() < 1e-12, "{name}");
+        assert_eq!(
+            t.warnings[0],
+            format!(
+                "time column `{name}`: in {unit} (its name says so); mean step 0.005 s (200 Hz)"
+            )
+        );
     }
 }
 

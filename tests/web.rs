@@ -50,7 +50,7 @@ fn unknown_options_are_errors() {
     let message = error_message(wasm::parse_csv(b"1\n", options));
     assert_eq!(
         message,
-        "option `delimter`: parseCsv has no such option (known: delimiter, header, comment, onBadRow, timeColumn, sizeHint)"
+        "option `delimter`: parseCsv has no such option (known: delimiter, header, comment, onBadRow, timeColumn, sizeHint, fileName)"
     );
     let options = js_sys::JSON::parse(r#"{"header": "yes"}"#).unwrap();
     let message = error_message(wasm::parse_csv(b"1\n", options));

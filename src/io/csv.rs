@@ -24,13 +24,16 @@
 //! `warnings` with their data-row numbers (1-based, header not counted).
 
 mod fast;
+mod imu;
 
 use std::ops::Range;
 
 use serde::Deserialize;
 
 use crate::error::{Error, Result};
+use crate::io::columns::ColumnInfo;
 use fast::Separator;
+pub use imu::Layout;
 
 /// How fields are separated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -128,6 +131,8 @@ pub struct CsvOptions {
     /// a draining parser ([`CsvParser::draining`]) only estimates the rows from it.
     #[serde(deserialize_with = "byte_count")]
     pub size_hint: Option<usize>,
+    /// The file's name, a cue for columns named only `x`, `y`, `z` (`Gyroscope.csv`: gyro).
+    pub file_name: Option<String>,
 }
 
 /// A string, or `false` to turn the thing off.
@@ -202,6 +207,7 @@ impl Default for CsvOptions {
             on_bad_row: BadRows::Error,
             time_column: TimeColumn::ByName,
             size_hint: None,
+            file_name: None,
         }
     }
 }
@@ -220,28 +226,54 @@ pub struct CsvTable {
     pub sample_rate: Option<f64>,
     /// Index of the column taken as time.
     pub time_column: Option<usize>,
-    /// Things the caller should know that did not stop the parse.
+    /// Things the caller should know that did not stop the parse: among them the layout and
+    /// the time column's unit and mean step, with their evidence.
     pub warnings: Vec<String>,
+    /// Role, axis and unit of every column, from its name ([`imu`]'s rules; a unit the name
+    /// does not give is `None`).
+    pub info: Vec<ColumnInfo>,
+    /// The layout the header shows, when it is a known one.
+    pub layout: Option<Layout>,
+    /// The unit of the time column's stamps as the file writes them (`"s"`, `"ms"`, `"us"`,
+    /// `"ns"`), from its name, else from the magnitude of a count since 1970, else seconds.
+    pub time_unit: Option<&'static str>,
+    /// The time column's mean step, s.
+    pub time_step: Option<f64>,
 }
 
-/// As the JS API gives it: `{ columns, data, rows, sampleRate?, timeColumn?, warnings }`, the
-/// time column by name and each column a bulk series (a `Float64Array` in JS).
+/// As the JS API gives it: `{ columns, data, rows, sampleRate?, timeColumn?, roles, axes,
+/// units, info, layout, timeUnit?, timeStep?, warnings }`, the time column by name, each column
+/// a bulk series (a `Float64Array` in JS), and the columns' roles, axes and units as arrays
+/// beside `columns`, as [`crate::io::log::LogTable`] gives them.
 impl serde::Serialize for CsvTable {
     fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
-        use serde::ser::SerializeStruct;
+        use serde::ser::SerializeMap;
+        let roles: Vec<_> = self.info.iter().map(|i| i.role).collect();
+        let axes: Vec<_> = self.info.iter().map(|i| i.axis).collect();
+        let units: Vec<_> = self.info.iter().map(|i| i.unit.as_deref()).collect();
         let time = self.time_column.and_then(|i| self.columns.get(i));
-        let fields = 4 + usize::from(self.sample_rate.is_some()) + usize::from(time.is_some());
-        let mut table = s.serialize_struct("CsvTable", fields)?;
-        table.serialize_field("columns", &self.columns)?;
-        table.serialize_field("data", &Columns(&self.data))?;
-        table.serialize_field("rows", &self.rows)?;
+        let mut table = s.serialize_map(None)?;
+        table.serialize_entry("columns", &self.columns)?;
+        table.serialize_entry("data", &Columns(&self.data))?;
+        table.serialize_entry("rows", &self.rows)?;
         if let Some(rate) = self.sample_rate {
-            table.serialize_field("sampleRate", &rate)?;
+            table.serialize_entry("sampleRate", &rate)?;
         }
         if let Some(name) = time {
-            table.serialize_field("timeColumn", name)?;
+            table.serialize_entry("timeColumn", name)?;
         }
-        table.serialize_field("warnings", &self.warnings)?;
+        table.serialize_entry("roles", &roles)?;
+        table.serialize_entry("axes", &axes)?;
+        table.serialize_entry("units", &units)?;
+        table.serialize_entry("info", &self.info)?;
+        table.serialize_entry("layout", &self.layout)?;
+        if let Some(unit) = self.time_unit {
+            table.serialize_entry("timeUnit", unit)?;
+        }
+        if let Some(step) = self.time_step {
+            table.serialize_entry("timeStep", &step)?;
+        }
+        table.serialize_entry("warnings", &self.warnings)?;
         table.end()
     }
 }
@@ -469,6 +501,7 @@ impl CsvParser {
         self.table.detected_comma = self.options.delimiter.is_none()
             && delimiter == Delimiter::Byte(b',')
             && self.options.header.is_none();
+        self.table.semicolon = delimiter == Delimiter::Byte(b';');
         self.comment_header(&lines, delimiter);
         self.tokenizer = Some(Tokenizer::new(delimiter, self.options.comment));
         true
@@ -964,7 +997,7 @@ impl WhitespaceLines {
 }
 
 /// Names recognised as a time column, compared lower-case, without a unit in brackets.
-const TIME_NAMES: [&str; 10] = [
+const TIME_NAMES: [&str; 11] = [
     "t",
     "time",
     "timestamp",
@@ -975,6 +1008,7 @@ const TIME_NAMES: [&str; 10] = [
     "seconds",
     "elapsed",
     "time_sec",
+    "seconds_elapsed",
 ];
 
 /// At most this many fields on a line: a wider one is refused before a column is made for each.
@@ -1059,6 +1093,12 @@ struct TableBuilder {
     /// Over the rows drained so far: column 1 all integers, column 2 all non-negative integers,
     /// column 2 all in [100, 1000) (the decimal-comma check).
     comma_suspect: [bool; 3],
+    /// Fields are separated by `;`: a comma in a number is a decimal mark.
+    semicolon: bool,
+    /// Cells read with a decimal comma.
+    decimal_commas: usize,
+    /// The file name (a cue for bare axes).
+    file_name: Option<String>,
 }
 
 impl TableBuilder {
@@ -1087,6 +1127,9 @@ impl TableBuilder {
             pushed: 0,
             per_row: None,
             comma_suspect: [true; 3],
+            semicolon: false,
+            decimal_commas: 0,
+            file_name: options.file_name.clone(),
         }
     }
 
@@ -1287,7 +1330,9 @@ impl TableBuilder {
         let is_header = self.header.unwrap_or_else(|| {
             fields.iter().any(|f| {
                 let cell = bytes[f.clone()].trim_ascii();
-                !cell.is_empty() && parse_number(cell).is_none()
+                !cell.is_empty()
+                    && parse_number(cell).is_none()
+                    && !(self.semicolon && decimal_comma(cell).is_some())
             })
         });
         if is_header {
@@ -1348,8 +1393,14 @@ impl TableBuilder {
         }
     }
 
-    fn cell(&self, text: &[u8], line: u64, column: usize) -> Result<f64> {
-        parse_number(text.trim_ascii()).ok_or_else(|| match std::str::from_utf8(text) {
+    fn cell(&mut self, text: &[u8], line: u64, column: usize) -> Result<f64> {
+        let trimmed = text.trim_ascii();
+        let value = parse_number(trimmed).or_else(|| {
+            let value = self.semicolon.then(|| decimal_comma(trimmed)).flatten();
+            self.decimal_commas += usize::from(value.is_some());
+            value
+        });
+        value.ok_or_else(|| match std::str::from_utf8(text) {
             Err(_) => Error::NotUtf8 { line },
             Ok(s) => Error::BadCell {
                 line,
@@ -1443,15 +1494,38 @@ impl TableBuilder {
             }),
             TimeColumn::Off => None,
         };
-        let sample_rate =
-            time_column.and_then(|i| sample_rate(&self.names[i], whole(i)?, &mut warnings));
+        let found = time_column.and_then(|i| {
+            Some((
+                i,
+                analyse_time(self.names.get(i)?, whole(i)?, &mut warnings),
+            ))
+        });
+        let detected = imu::detect(
+            &self.names,
+            found.map(|(i, f)| (i, f.unit)),
+            other_time_unit,
+            self.semicolon,
+            self.file_name.as_deref(),
+        );
+        warnings.extend(detected.warnings);
+        if self.decimal_commas > 0 {
+            warnings.push(format!(
+                "{} cells had a decimal comma (`0,5`) and were read as decimals: the fields are \
+                 separated by ';', so a comma can only be a decimal mark",
+                self.decimal_commas
+            ));
+        }
         Ok(CsvTable {
             columns: self.names,
             data: self.columns,
             rows,
-            sample_rate,
+            sample_rate: found.and_then(|(_, f)| f.rate),
             time_column,
             warnings,
+            info: detected.info,
+            layout: detected.layout,
+            time_unit: found.map(|(_, f)| f.unit),
+            time_step: found.and_then(|(_, f)| f.step),
         })
     }
 }
@@ -1469,11 +1543,39 @@ fn comma_flags(columns: &[Vec<f64>], flags: [bool; 3]) -> [bool; 3] {
     ]
 }
 
+/// A number written with a decimal comma (`-0,5`, `1,25e-3`; one comma, no point), or `None`.
+fn decimal_comma(text: &[u8]) -> Option<f64> {
+    let comma = text.iter().position(|&b| b == b',')?;
+    if text.iter().filter(|&&b| b == b',').count() != 1 || text.contains(&b'.') {
+        return None;
+    }
+    let digit = |i: Option<usize>| i.and_then(|i| text.get(i)).is_some_and(u8::is_ascii_digit);
+    if !digit(comma.checked_sub(1)) || !digit(Some(comma + 1)) {
+        return None;
+    }
+    let mut point = text.to_vec();
+    point[comma] = b'.';
+    parse_number(&point)
+}
+
 /// A finite number, or `None`.
 fn parse_number(text: &[u8]) -> Option<f64> {
     fast_float2::parse::<f64, _>(text)
         .ok()
         .filter(|v: &f64| v.is_finite())
+}
+
+/// For a column named like time that is not the time column: `Some(unit)` (the unit its name
+/// gives, if any); `None` for other names.
+fn other_time_unit(name: &str) -> Option<Option<&'static str>> {
+    if !is_time_name(name) {
+        return None;
+    }
+    let lower = name.trim().to_ascii_lowercase();
+    if lower.starts_with("seconds") {
+        return Some(Some("s"));
+    }
+    Some(unit_of_name(name).map(unit_label))
 }
 
 fn is_time_name(name: &str) -> bool {
@@ -1512,41 +1614,109 @@ fn unit_of_name(name: &str) -> Option<f64> {
         .map(|&(_, unit)| unit)
 }
 
-/// The unit of a time column (seconds per unit): from its name, else from the magnitude of its
-/// first value when that can only be a count since 1970 in ns, µs or ms (stated in a warning).
-fn time_unit(name: &str, t0: f64, warnings: &mut Vec<String>) -> f64 {
-    if let Some(unit) = unit_of_name(name) {
-        return unit;
-    }
-    // Seconds since 1970 are about 1.7e9 today: 1e3, 1e6 and 1e9 times that are ms, µs, ns.
-    let (unit, label) = match t0.abs() {
-        a if a >= 1e17 => (1e-9, "ns"),
-        a if a >= 1e14 => (1e-6, "µs"),
-        a if a >= 1e11 => (1e-3, "ms"),
-        _ => return 1.0,
-    };
-    warnings.push(format!(
-        "time column `{name}` names no unit; its first value {t0:e} is a count since 1970 in \
-         {label} (in seconds it would be after the year 5000), so it was read in {label}; put \
-         the unit in the name (`{name} [s]`) to choose it"
-    ));
-    unit
+/// Where a time column's unit came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum UnitSource {
+    /// The name gives it.
+    Name,
+    /// The first value can only be a count since 1970 in this unit.
+    Epoch,
+    /// Nothing gives it: seconds.
+    Assumed,
 }
 
-/// 1 / mean step of an increasing time column without gaps; warnings for anything else.
-fn sample_rate(name: &str, t: &[f64], warnings: &mut Vec<String>) -> Option<f64> {
-    if t.len() < 2 {
-        return None;
+/// The label of a unit given in seconds.
+fn unit_label(unit: f64) -> &'static str {
+    [(1e-3, "ms"), (1e-6, "us"), (1e-9, "ns")]
+        .into_iter()
+        .find(|&(u, _)| u == unit)
+        .map_or("s", |(_, label)| label)
+}
+
+/// The unit of a time column (seconds per unit): from its name, else from the magnitude of its
+/// first value when that can only be a count since 1970 in ns, µs or ms, else seconds.
+fn time_unit(name: &str, t0: f64) -> (f64, UnitSource) {
+    if let Some(unit) = unit_of_name(name) {
+        return (unit, UnitSource::Name);
     }
-    let unit = time_unit(name, t[0], warnings);
-    let rate = sample_rate_in_units(name, t, warnings)? / unit;
-    if !(1e-3..=1e6).contains(&rate) {
+    // Seconds since 1970 are about 1.7e9 today: 1e3, 1e6 and 1e9 times that are ms, µs, ns.
+    match t0.abs() {
+        a if a >= 1e17 => (1e-9, UnitSource::Epoch),
+        a if a >= 1e14 => (1e-6, UnitSource::Epoch),
+        a if a >= 1e11 => (1e-3, UnitSource::Epoch),
+        _ => (1.0, UnitSource::Assumed),
+    }
+}
+
+/// `x` with about six significant digits, without trailing zeros.
+fn six_digits(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let decimals = (5 - x.abs().log10().floor() as i64).clamp(0, 20) as usize;
+    let text = format!("{x:.decimals$}");
+    if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.').to_owned()
+    } else {
+        text
+    }
+}
+
+/// What the time analysis found.
+#[derive(Debug, Clone, Copy)]
+struct TimeFound {
+    rate: Option<f64>,
+    unit: &'static str,
+    /// Mean step, s.
+    step: Option<f64>,
+}
+
+/// The unit, mean step and rate (1 / mean step, for an increasing column without gaps) of a
+/// time column; warnings for anything odd, and one that states the unit, where it came from,
+/// and the mean step (the evidence the page shows).
+fn analyse_time(name: &str, t: &[f64], warnings: &mut Vec<String>) -> TimeFound {
+    let t0 = t.first().copied().unwrap_or(0.0);
+    let (unit, source) = time_unit(name, t0);
+    let label = unit_label(unit);
+    let mut found = TimeFound {
+        rate: None,
+        unit: label,
+        step: None,
+    };
+    if let (true, Some(last)) = (t.len() >= 2, t.last()) {
+        found.step = Some((last - t0) / (t.len() - 1) as f64 * unit);
+        found.rate = sample_rate_in_units(name, t, warnings).map(|r| r / unit);
+    }
+    let step = match (found.step, found.rate) {
+        (Some(step), Some(rate)) => {
+            format!(
+                "; mean step {} s ({} Hz)",
+                six_digits(step),
+                six_digits(rate)
+            )
+        }
+        (Some(step), None) => format!("; mean step {} s", six_digits(step)),
+        _ => String::new(),
+    };
+    warnings.push(match source {
+        UnitSource::Name => format!("time column `{name}`: in {label} (its name says so){step}"),
+        UnitSource::Epoch => format!(
+            "time column `{name}` names no unit; its first value {t0:e} is a count since 1970 \
+             in {label} (in seconds it would be after the year 5000), so it was read in \
+             {label}{step}; put the unit in the name (`{name} [s]`) to choose it"
+        ),
+        UnitSource::Assumed => format!(
+            "time column `{name}` names no unit: read in seconds{step}; put the unit in the \
+             name (`{name} [ms]`) if it is not seconds"
+        ),
+    });
+    if let Some(rate) = found.rate.filter(|r| !(1e-3..=1e6).contains(r)) {
         warnings.push(format!(
             "the sample rate from time column `{name}` is {rate} Hz, outside 1e-3 … 1e6 Hz: is \
              the time unit right? (give it in the name, e.g. `time [ms]`)"
         ));
     }
-    Some(rate)
+    found
 }
 
 /// 1 / mean step in the column's own unit.
@@ -1775,7 +1945,8 @@ mod tests {
         let t = parse("time [s],x\n0,1\n1,1\n2,1\n5,1\n6,1\n").unwrap();
         assert_eq!(t.time_column, Some(0));
         assert_eq!(t.sample_rate, None);
-        assert_eq!(t.warnings.len(), 1);
+        // The gaps, then the time unit's evidence, then the bare axis `x`.
+        assert_eq!(t.warnings.len(), 3, "{:?}", t.warnings);
         assert!(
             t.warnings[0].contains("gaps") && t.warnings[0].contains("row 4"),
             "{:?}",
