@@ -151,7 +151,7 @@ const MAX_COLUMNS_SHOWN = 50;
 /** The longest record per axis for the paper's whole method, and for the noise model alone: a
  * worker's wasm memory (about 2.2 GB in Chromium) holds about 86 and 34 bytes per sample at
  * the peak of each (measured; docs/benchmarks.md). Beyond them the page says so before it starts. */
-const MAX_METHOD_SAMPLES = 20_000_000;
+const MAX_METHOD_SAMPLES = 30_000_000;
 const MAX_NOISE_SAMPLES = 50_000_000;
 const charts = {}; // id → SVG text of the last drawing
 
@@ -399,7 +399,8 @@ function rateEvidence(t, linkRate) {
   if (linkRate != null) return `from the share link (${formatNumber(linkRate)} Hz)`;
   if (t.sampleRate != null && t.timeColumn != null) {
     const step = 1 / t.sampleRate;
-    return `detected from the time column “${t.timeColumn}”: mean step ${formatDuration(step)}`;
+    const unit = t.timeUnit ? ` (stamps in ${t.timeUnit})` : '';
+    return `detected from the time column “${t.timeColumn}”${unit}: mean step ${formatDuration(step)}`;
   }
   if (t.sampleRate != null && t.source?.kind === 'demo') return 'the demo record is simulated at this rate';
   if (t.sampleRate != null) return 'detected from the stamps';

@@ -39,6 +39,7 @@ function summary(table) {
     axes: table.axes ?? Array(n).fill(null),
     units: table.units ?? Array(n).fill(null),
     layout: table.layout ?? null,
+    timeUnit: table.timeUnit ?? null,
     format: table.format ?? 'csv',
     topics: table.topics ?? null,
     topic: table.topic ?? null,

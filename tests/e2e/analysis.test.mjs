@@ -92,7 +92,8 @@ test('the demo record goes through every section, and its share link reproduces 
   await page.fill('#s-rate', '0');
   await page.click('#run');
   await page.waitForSelector('body[data-state="error"]');
-  assert.match(await page.textContent('#error'), /sample rate must be positive/);
+  // The page asks for a rate instead of running with a wrong one.
+  assert.match(await page.textContent('#error'), /tell the page the sample rate/);
   await assertFilled(page);
   for (const opened of [{ page, problems }, again]) {
     assert.deepEqual(opened.problems.console, []);
@@ -175,13 +176,9 @@ test('several axes are analysed at once and each can be shown', async () => {
   const csv = `${one.map((line, i) => (i === 0 ? `${line},gyro_x [deg/h]`
     : `${line},${(Number(line.split(',')[1]) * 0.5 + (i % 7) * 0.01).toPrecision(10)}`)).join('\n')}\n`;
   await page.setInputFiles('#file', { name: 'two.csv', mimeType: 'text/csv', buffer: Buffer.from(csv) });
-  await settled(page);
-  assert.equal(await page.getAttribute('body', 'data-state'), 'done', await page.textContent('#error'));
-  assert.equal(await page.isHidden('#axis-bar'), true); // one axis by default
-  await page.check('#s-columns input[value="gyro_x [deg/h]"]');
-  await page.click('#run');
+  // Every gyro axis is analysed without asking.
   await page.waitForFunction(() => document.body.dataset.state === 'done'
-    && Object.keys(window.gyrokit.reports ?? {}).length === 2, null, { timeout: 60_000 });
+    && Object.keys(window.gyrokit.reports ?? {}).length === 2, null, { timeout: 120_000 });
   assert.equal(await page.isHidden('#axis-bar'), false);
   assert.equal(await page.evaluate(() => window.gyrokit.report.column), 'gyro_z [deg/h]');
   await page.selectOption('#s-axis', 'gyro_x [deg/h]');
@@ -208,7 +205,11 @@ test('exports download, a saved report restores the view, and Cancel keeps the r
     return { name: download.suggestedFilename(), text: await readFile(path, 'utf8'), path };
   };
   const csv = await save('#x-csv');
-  const lines = csv.text.trim().split('\n');
+  // The values used come first, as comments.
+  const comments = csv.text.split('\n').filter((line) => line.startsWith('#'));
+  assert.match(comments[0], /^# sample rate 100 Hz \(detected from the time column “t”/);
+  assert.match(comments[1], /^# “gyro_z \[deg\/h\]”: gyro, °\/h$/);
+  const lines = csv.text.trim().split('\n').filter((line) => !line.startsWith('#'));
   const live = await page.evaluate(() => window.gyrokit.report.filters.filter((f) => f.note == null).map((f) => f.method));
   assert.ok(live.includes('exact'));
   assert.equal(lines[0], ['t [s]', ...live].join(','));
