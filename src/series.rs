@@ -34,13 +34,19 @@ pub struct Description {
     pub min: f64,
     /// Largest value.
     pub max: f64,
-    /// Biased sample skewness g1; NaN for a constant series.
-    pub skewness: f64,
-    /// Biased excess kurtosis g2; NaN for a constant series.
-    pub kurtosis: f64,
+    /// Biased sample skewness g1; `None` (a `null`) for a constant series, where it is 0/0.
+    pub skewness: Option<f64>,
+    /// Biased excess kurtosis g2; `None` (a `null`) for a constant series.
+    pub kurtosis: Option<f64>,
+    /// Why a field is `None`, when one is.
+    pub note: Option<&'static str>,
 }
 
 /// Summary statistics of `x`.
+///
+/// The moments are computed on `x · 2^-e` (exact), with `2^e` the scale of `max |x|`, and scaled
+/// back (the mean and std by `2^e`, the variance by `2^2e`), so that any finite record gives its
+/// moments to rounding, whatever its scale.
 ///
 /// ```
 /// let d = gyrokit::series::describe(&[1.0, 2.0, 3.0, 4.0]).unwrap();
@@ -49,15 +55,20 @@ pub struct Description {
 /// ```
 ///
 /// # Errors
-/// [`Error::InvalidInput`] when `x` has fewer than two values or a value that is not finite.
+/// [`Error::InvalidInput`] when `x` has fewer than two values or a value that is not finite, or
+/// when the variance (or std) of `x` lies beyond f64's range ("values too large for the
+/// variance", e.g. a spread of 1e200; "values too small", a spread of 1e-200).
 pub fn describe(x: &[f64]) -> Result<Description> {
-    check_series("series::describe", "x", x, 2)?;
+    const WHAT: &str = "series::describe";
+    check_series(WHAT, "x", x, 2)?;
+    let scale = Scale::of(x);
+    let f = scale.down();
     let n = x.len() as f64;
-    let mean = mean(x);
+    let mean = scaled_mean(x, f);
     let (mut s1, mut s2, mut s3, mut s4) = (0.0, 0.0, 0.0, 0.0);
     let (mut min, mut max) = (f64::INFINITY, f64::NEG_INFINITY);
     for &v in x {
-        let d = v - mean;
+        let d = v * f - mean;
         let d2 = d * d;
         s1 += d;
         s2 += d2;
@@ -70,20 +81,29 @@ pub fn describe(x: &[f64]) -> Result<Description> {
     let s2 = s2 - s1 * s1 / n;
     let variance = s2 / (n - 1.0);
     let m2 = s2 / n;
-    let (skewness, kurtosis) = if m2 > 0.0 {
-        (s3 / n / m2.powf(1.5), s4 / n / (m2 * m2) - 3.0)
+    let (skewness, kurtosis, note) = if m2 > 0.0 {
+        (
+            Some(s3 / n / m2.powf(1.5)),
+            Some(s4 / n / (m2 * m2) - 3.0),
+            None,
+        )
     } else {
-        (f64::NAN, f64::NAN)
+        (
+            None,
+            None,
+            Some("x is constant: its skewness and kurtosis are 0/0, undefined"),
+        )
     };
     Ok(Description {
         n: x.len(),
-        mean,
-        variance,
-        std: variance.sqrt(),
+        mean: scale.up(mean, 1, WHAT, "the mean")?,
+        variance: scale.up(variance, 2, WHAT, "the variance")?,
+        std: scale.up(variance.sqrt(), 1, WHAT, "the standard deviation")?,
         min,
         max,
         skewness,
         kurtosis,
+        note,
     })
 }
 
@@ -95,35 +115,62 @@ pub fn describe(x: &[f64]) -> Result<Description> {
 /// ```
 ///
 /// # Errors
-/// [`Error::InvalidInput`] when `order >= x.len()` or a value is not finite.
+/// [`Error::InvalidInput`] when `order >= x.len()`, a value is not finite, or a difference
+/// overflows f64 (`[-1.7e308, 1.7e308]`: "values too large for the difference").
 pub fn difference(x: &[f64], order: usize) -> Result<Vec<f64>> {
-    check_series("series::difference", "x", x, order.saturating_add(1))?;
-    let mut out = x.to_vec();
+    const WHAT: &str = "series::difference";
+    check_series(WHAT, "x", x, order.saturating_add(1))?;
+    let scale = Scale::of(x);
+    let f = scale.down();
+    let mut out = try_collect(
+        x.len(),
+        x.iter().map(|v| v * f),
+        WHAT,
+        "the differenced series",
+    )?;
     for _ in 0..order {
         for i in 0..out.len() - 1 {
             out[i] = out[i + 1] - out[i];
         }
         out.pop();
     }
+    scale.up_all(&mut out, 1, WHAT, "the difference")?;
     Ok(out)
 }
 
-/// The mean of `x` as a compensated sum (0 for an empty slice).
+/// The mean of `x` as a compensated sum (0 for an empty slice). Exact to rounding for any
+/// finite values: the sum is taken on `x · 2^-e` and scaled back.
 pub fn mean(x: &[f64]) -> f64 {
     if x.is_empty() {
         return 0.0;
     }
-    neumaier_sum(x) / x.len() as f64
+    let scale = Scale::of(x);
+    // |mean| ≤ max |x|: scaling back cannot overflow.
+    scale.up_unchecked(scaled_mean(x, scale.down()), 1)
+}
+
+/// The mean of `x · f` (f a power of two): a compensated sum.
+pub(crate) fn scaled_mean(x: &[f64], f: f64) -> f64 {
+    if x.is_empty() {
+        return 0.0;
+    }
+    neumaier_sum(x, f) / x.len() as f64
 }
 
 /// `x` minus its mean.
 ///
 /// # Errors
-/// [`Error::InvalidInput`] when `x` is empty or has a value that is not finite.
+/// [`Error::InvalidInput`] when `x` is empty or has a value that is not finite, or when a
+/// deviation from the mean overflows f64 ("values too large for the deviations from the mean").
 pub fn demean(x: &[f64]) -> Result<Vec<f64>> {
-    check_series("series::demean", "x", x, 1)?;
-    let m = mean(x);
-    Ok(x.iter().map(|v| v - m).collect())
+    const WHAT: &str = "series::demean";
+    check_series(WHAT, "x", x, 1)?;
+    let scale = Scale::of(x);
+    let f = scale.down();
+    let m = scaled_mean(x, f);
+    let mut out = try_collect(x.len(), x.iter().map(|v| v * f - m), WHAT, "the result")?;
+    scale.up_all(&mut out, 1, WHAT, "the deviations from the mean")?;
+    Ok(out)
 }
 
 /// `x` minus its least-squares line `a + b·k`.
@@ -134,24 +181,198 @@ pub fn demean(x: &[f64]) -> Result<Vec<f64>> {
 /// ```
 ///
 /// # Errors
-/// [`Error::InvalidInput`] when `x` has fewer than two values or a value that is not finite.
+/// [`Error::InvalidInput`] when `x` has fewer than two values or a value that is not finite, or
+/// when a residual overflows f64 ("values too large for the residuals").
 pub fn detrend(x: &[f64]) -> Result<Vec<f64>> {
-    check_series("series::detrend", "x", x, 2)?;
+    const WHAT: &str = "series::detrend";
+    check_series(WHAT, "x", x, 2)?;
+    let scale = Scale::of(x);
+    let f = scale.down();
     let n = x.len() as f64;
     let centre = (n - 1.0) / 2.0;
-    let m = mean(x);
+    let m = scaled_mean(x, f);
     // With k centred, the slope is Σ (k - c)(x_k - m) / Σ (k - c)², the intercept m.
     let (mut sxy, mut sxx) = (0.0, 0.0);
     for (k, v) in x.iter().enumerate() {
         let t = k as f64 - centre;
-        sxy += t * (v - m);
+        sxy += t * (v * f - m);
         sxx += t * t;
     }
     let slope = sxy / sxx;
-    Ok(x.iter()
+    let residuals = x
+        .iter()
         .enumerate()
-        .map(|(k, v)| v - m - slope * (k as f64 - centre))
-        .collect())
+        .map(|(k, v)| v * f - m - slope * (k as f64 - centre));
+    let mut out = try_collect(x.len(), residuals, WHAT, "the result")?;
+    scale.up_all(&mut out, 1, WHAT, "the residuals")?;
+    Ok(out)
+}
+
+/// A power of two `2^e` that brings a series to unit scale: `max |x| · 2^-e` lies in [0.5, 1)
+/// (e clamped to [-1022, 1023], so that `2^-e` is a normal number; `e = 0` for zeros).
+/// Multiplying by it is exact, so a computation run on `x · 2^-e` and scaled back gives the
+/// result of any scale to rounding, where `x` itself would overflow (a variance of 1e200 values)
+/// or underflow.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Scale {
+    exponent: i32,
+}
+
+impl Scale {
+    /// The scale of `max |x|` (non-finite values are ignored).
+    pub(crate) fn of(x: &[f64]) -> Scale {
+        let largest = x
+            .iter()
+            .filter(|v| v.is_finite())
+            .fold(0.0_f64, |m, v| m.max(v.abs()));
+        Scale::of_value(largest)
+    }
+
+    /// The scale of one value.
+    pub(crate) fn of_value(v: f64) -> Scale {
+        if v == 0.0 || !v.is_finite() {
+            return Scale { exponent: 0 };
+        }
+        let biased = ((v.abs().to_bits() >> 52) & 0x7ff) as i32;
+        Scale {
+            exponent: (biased - 1022).clamp(-1022, 1023),
+        }
+    }
+
+    /// `e`.
+    pub(crate) fn exponent(self) -> i32 {
+        self.exponent
+    }
+
+    /// `2^-e`: what brings the series to unit scale.
+    pub(crate) fn down(self) -> f64 {
+        2f64.powi(-self.exponent.clamp(-1022, 1023))
+    }
+
+    /// This scale times a factor `c` (finite, non-zero): `(scale', m)` with `2^e · c = 2^e' · m`,
+    /// `|m|` in [0.5, 1). A result is then scaled back by `m` (which cannot overflow) and `2^e'`.
+    pub(crate) fn times(self, c: f64) -> (Scale, f64) {
+        let k = Scale::of_value(c).exponent;
+        let m = c * 2f64.powi(-k);
+        (
+            Scale {
+                exponent: self.exponent.saturating_add(k),
+            },
+            m,
+        )
+    }
+
+    /// `v · 2^(power·e)`, whatever it is (inf or 0 when beyond f64), by steps of at most 2^1000
+    /// (each exact while the value stays normal).
+    pub(crate) fn up_unchecked(self, v: f64, power: i32) -> f64 {
+        let mut remaining = i64::from(power) * i64::from(self.exponent);
+        let mut out = v;
+        while remaining != 0 && out != 0.0 && out.is_finite() {
+            let step = remaining.clamp(-1000, 1000);
+            out *= 2f64.powi(step as i32);
+            remaining -= step;
+        }
+        out
+    }
+
+    /// `v · 2^(power·e)` for a quantity of the unit-scale computation that scales as the data to
+    /// the `power`: refused when it overflows f64 or falls below its smallest normal number.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] from `what`, naming `quantity`, its order of magnitude and the
+    /// limit.
+    pub(crate) fn up(self, v: f64, power: i32, what: &'static str, quantity: &str) -> Result<f64> {
+        let out = self.up_unchecked(v, power);
+        if v == 0.0 || !v.is_finite() || (out.is_finite() && out.abs() >= f64::MIN_POSITIVE) {
+            return Ok(out);
+        }
+        let log10 = v.abs().log10() + f64::from(power) * f64::from(self.exponent) * 2f64.log10();
+        let message = if out.is_finite() {
+            format!(
+                "values too small for {quantity}: it would be about 1e{log10:.0},                  below the smallest normal number 2.2e-308"
+            )
+        } else {
+            format!(
+                "values too large for {quantity}: it would be about 1e{log10:.0},                  beyond the largest number 1.8e308"
+            )
+        };
+        Err(Error::InvalidInput { what, message })
+    }
+
+    /// [`Scale::up`] on every value (power 1 or 2), in place. Values that are exactly 0 stay 0;
+    /// a value that would fall below the smallest normal number becomes a subnormal or 0 (an
+    /// element of a series, unlike a statistic, may be that small beside the others).
+    ///
+    /// # Errors
+    /// As [`Scale::up`], for the first value that overflows.
+    pub(crate) fn up_all(
+        self,
+        values: &mut [f64],
+        power: i32,
+        what: &'static str,
+        quantity: &str,
+    ) -> Result<()> {
+        if self.exponent == 0 {
+            return Ok(());
+        }
+        for (i, v) in values.iter_mut().enumerate() {
+            let out = self.up_unchecked(*v, power);
+            if !out.is_finite() {
+                let quantity = format!("{quantity} (at index {i})");
+                return self.up(*v, power, what, &quantity).map(|_| ());
+            }
+            *v = out;
+        }
+        Ok(())
+    }
+}
+
+/// A vector of `n` values from `values`, its memory reserved fallibly.
+///
+/// # Errors
+/// [`Error::InvalidInput`] from `what` naming `quantity` and its size when the memory is not
+/// there.
+pub(crate) fn try_collect(
+    n: usize,
+    values: impl Iterator<Item = f64>,
+    what: &'static str,
+    quantity: &str,
+) -> Result<Vec<f64>> {
+    let mut out = try_with_capacity(n, what, quantity)?;
+    out.extend(values);
+    Ok(out)
+}
+
+/// An empty vector with room for `n` values, reserved fallibly (running out of memory is an
+/// error naming the size, not an abort).
+///
+/// # Errors
+/// [`Error::InvalidInput`] from `what` naming `quantity`, `n` and the bytes asked.
+pub(crate) fn try_with_capacity<T>(n: usize, what: &'static str, quantity: &str) -> Result<Vec<T>> {
+    let mut out = Vec::new();
+    out.try_reserve_exact(n).map_err(|_| Error::InvalidInput {
+        what,
+        message: format!(
+            "not enough memory for {quantity}: {n} values ({:.1e} bytes)",
+            n as f64 * std::mem::size_of::<T>() as f64
+        ),
+    })?;
+    Ok(out)
+}
+
+/// `n` copies of `value`, reserved fallibly.
+///
+/// # Errors
+/// As [`try_with_capacity`].
+pub(crate) fn try_filled<T: Clone>(
+    n: usize,
+    value: T,
+    what: &'static str,
+    quantity: &str,
+) -> Result<Vec<T>> {
+    let mut out = try_with_capacity(n, what, quantity)?;
+    out.resize(n, value);
+    Ok(out)
 }
 
 /// Checks that the series `arg` of the function `what` has at least `min_len` values, all finite.
@@ -202,6 +423,18 @@ pub fn bulk<S: serde::Serializer>(
     Bulk(values).serialize(serializer)
 }
 
+/// `serialize_with` for a `Vec<f64>` field whose NaN entries mark values that are undefined:
+/// each NaN is written as `null` (JSON has no NaN, and a NaN shown as a number reads as one).
+///
+/// # Errors
+/// The serializer's.
+pub fn nan_as_null<S: serde::Serializer>(
+    values: &[f64],
+    serializer: S,
+) -> std::result::Result<S::Ok, S::Error> {
+    serializer.collect_seq(values.iter().map(|v| (!v.is_nan()).then_some(*v)))
+}
+
 /// `serialize_with` for a field of bulk columns (`Vec<Vec<f64>>`, see [`Bulk`]).
 ///
 /// # Errors
@@ -233,10 +466,10 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + tail
 }
 
-/// Σ x with Neumaier's compensation: exact to about one rounding for any n. Four interleaved
+/// Σ x·f with Neumaier's compensation: exact to about one rounding for any n. Four interleaved
 /// lanes, each compensated without a branch (the select compiles to a blend), run at memory
 /// speed; the lanes are then added the same way.
-fn neumaier_sum(x: &[f64]) -> f64 {
+fn neumaier_sum(x: &[f64], f: f64) -> f64 {
     #[inline(always)]
     fn add(sum: &mut f64, compensation: &mut f64, v: f64) {
         let t = *sum + v;
@@ -249,11 +482,14 @@ fn neumaier_sum(x: &[f64]) -> f64 {
     let mut blocks = x.chunks_exact(4);
     for block in &mut blocks {
         for k in 0..4 {
-            add(&mut sums[k], &mut compensations[k], block[k]);
+            add(&mut sums[k], &mut compensations[k], block[k] * f);
         }
     }
     let (mut sum, mut compensation) = (0.0, 0.0);
-    for v in sums.into_iter().chain(blocks.remainder().iter().copied()) {
+    for v in sums
+        .into_iter()
+        .chain(blocks.remainder().iter().map(|v| v * f))
+    {
         add(&mut sum, &mut compensation, v);
     }
     sum + (compensation + compensations.iter().sum::<f64>())
@@ -282,7 +518,7 @@ mod tests {
         // Lanes of 1e100 and -1e100 cancel; the ones survive. A plain sum gives 0 or 1.
         let mut x: Vec<f64> = [1.0, 1e100, 1.0, -1e100].repeat(1001);
         x.extend([1.0, 1e-3, -1.0]);
-        assert_eq!(neumaier_sum(&x), 2002.001);
+        assert_eq!(neumaier_sum(&x, 1.0), 2002.001);
     }
 
     #[test]
@@ -301,7 +537,8 @@ mod tests {
     fn constant_series_has_zero_variance_and_nan_shape() {
         let d = describe(&[3.0; 10]).unwrap();
         assert_eq!(d.variance, 0.0);
-        assert!(d.skewness.is_nan() && d.kurtosis.is_nan());
+        assert!(d.skewness.is_none() && d.kurtosis.is_none());
+        assert!(d.note.unwrap().contains("constant"));
     }
 
     #[test]

@@ -83,8 +83,8 @@ fn identification_statistics_match_statsmodels() {
             ("std", d.std),
             ("min", d.min),
             ("max", d.max),
-            ("skewness", d.skewness),
-            ("kurtosis", d.kurtosis),
+            ("skewness", d.skewness.unwrap()),
+            ("kurtosis", d.kurtosis.unwrap()),
         ] {
             let c = format!("{name} describe.{field}");
             check.close(&c, got, num(&gd[field]), STAT_TOL, ABS_FLOOR);

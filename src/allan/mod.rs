@@ -29,7 +29,7 @@ use std::borrow::Cow;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::series::check_series;
+use crate::series::{check_series, try_collect, try_with_capacity, Scale};
 
 /// Which deviation: `'adev'`, `'oadev'`, `'mdev'`, `'hdev'`, `'ohdev'` or `'tdev'`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -269,9 +269,11 @@ pub(crate) fn nullable_floats<'de, D: serde::Deserializer<'de>>(
 pub fn allan_deviation(data: &[f64], options: &AllanOptions) -> Result<AllanCurve> {
     check_options(data, options)?;
     let rate = options.rate;
-    let phase = phase_of(data, options.data_type, rate)?;
+    let scale = Scale::of(data);
+    // The deviations are computed at unit scale (data · 2^-e, τ₀ = 1) and scaled back.
+    let phase = phase_of(data, options.data_type, scale)?;
     let factors = tau_grid(phase.len(), data.len(), rate, &options.taus)?;
-    let deviations = sweep(&phase, &factors, rate, options.kind);
+    let deviations = sweep(&phase, &factors, 1.0, options.kind);
     let mut curve = AllanCurve {
         kind: options.kind,
         rate,
@@ -292,6 +294,12 @@ pub fn allan_deviation(data: &[f64], options: &AllanOptions) -> Result<AllanCurv
             message: format!("no τ of the grid fits a record of {} samples", data.len()),
         });
     }
+    if let Some(&tau) = curve.tau.iter().find(|t| !t.is_finite()) {
+        return Err(Error::InvalidOption {
+            name: "rate".into(),
+            message: format!("{rate} Hz makes τ = m/rate {tau}: beyond f64's range"),
+        });
+    }
     if let Some(confidence) = options.confidence {
         uncertainty::fill_intervals(
             &mut curve,
@@ -302,7 +310,33 @@ pub fn allan_deviation(data: &[f64], options: &AllanOptions) -> Result<AllanCurv
             confidence,
         );
     }
+    scale_back(&mut curve, scale, options.data_type)?;
     Ok(curve)
+}
+
+/// Brings the deviations of the unit-scale computation (data · 2^-e, τ₀ = 1) to the data's units:
+/// a rate deviation does not depend on τ₀, a phase one scales by the rate, `tdev` (a phase
+/// quantity) by one over it, and all by `2^e`.
+fn scale_back(curve: &mut AllanCurve, scale: Scale, data_type: DataType) -> Result<()> {
+    let mut factor = 1.0;
+    if data_type == DataType::Phase {
+        factor *= curve.rate;
+    }
+    if curve.kind == Kind::Tdev {
+        factor /= curve.rate;
+    }
+    let (scale, m) = scale.times(factor);
+    for values in [
+        &mut curve.dev,
+        &mut curve.error,
+        &mut curve.low,
+        &mut curve.high,
+    ] {
+        for v in values.iter_mut() {
+            *v = scale.up(*v * m, 1, WHAT, "the deviation")?;
+        }
+    }
+    Ok(())
 }
 
 /// The name [`allan_deviation`]'s input errors carry.
@@ -332,25 +366,33 @@ fn check_options(data: &[f64], options: &AllanOptions) -> Result<()> {
     Ok(())
 }
 
-/// The phase of `data`: phase data in place (checked), rate data integrated about their mean
-/// (the only copy), refused when a value is not finite or the sum overflows.
-fn phase_of(data: &[f64], data_type: DataType, rate: f64) -> Result<Cow<'_, [f64]>> {
+/// The phase of `data` at unit scale (`data · 2^-e`, τ₀ = 1): phase data in place when already
+/// at unit scale (checked), else a scaled copy; rate data integrated about their mean (the only
+/// copy). Refused when a value is not finite.
+fn phase_of(data: &[f64], data_type: DataType, scale: Scale) -> Result<Cow<'_, [f64]>> {
+    let f = scale.down();
     match data_type {
         DataType::Phase => {
             check_series(WHAT, "y", data, 3)?;
-            Ok(Cow::Borrowed(data))
+            if f == 1.0 {
+                Ok(Cow::Borrowed(data))
+            } else {
+                let phase = data.iter().map(|v| v * f);
+                Ok(Cow::Owned(try_collect(
+                    data.len(),
+                    phase,
+                    WHAT,
+                    "the phase",
+                )?))
+            }
         }
         DataType::Rate => {
             // A finite sum means every value is finite: the scan for the bad one runs only then.
-            let centre = sum(data) / data.len() as f64;
+            let centre = sum(data, f) / data.len() as f64;
             if !centre.is_finite() {
                 check_series(WHAT, "y", data, 3)?;
-                return Err(Error::InvalidInput {
-                    what: WHAT,
-                    message: "the values are too large to sum (beyond 1e300)".into(),
-                });
             }
-            Ok(Cow::Owned(rate_to_phase(data, rate, centre)))
+            rate_to_phase(data, f, centre).map(Cow::Owned)
         }
     }
 }
@@ -428,29 +470,32 @@ fn keep_defined(
 /// in the wasm build here: 0.1 s at n = 1e4, 1.9 s at 1e5, and refused beyond 2e5 samples.
 pub const MAX_DIFFERENCES: f64 = 1e10;
 
-/// `x_0 = 0`, `x_{i+1} = x_i + (y_i - centre)/rate`. Any centre near the mean does: the
-/// deviations do not depend on it, it only keeps a large bias from costing digits.
-fn rate_to_phase(y: &[f64], rate: f64, centre: f64) -> Vec<f64> {
-    let tau0 = 1.0 / rate;
-    let mut phase = vec![0.0; y.len() + 1];
+/// `x_0 = 0`, `x_{i+1} = x_i + (y_i · f - centre)` (τ₀ = 1, f the unit scale). Any centre near
+/// the mean does: the deviations do not depend on it, it only keeps a large bias from costing
+/// digits.
+fn rate_to_phase(y: &[f64], f: f64, centre: f64) -> Result<Vec<f64>> {
+    let mut phase = try_with_capacity(y.len().saturating_add(1), WHAT, "the phase")?;
+    phase.push(0.0);
     let mut x = 0.0;
-    for (p, v) in phase[1..].iter_mut().zip(y) {
-        x += (v - centre) * tau0;
-        *p = x;
-    }
-    phase
+    phase.extend(y.iter().map(|v| {
+        x += v * f - centre;
+        x
+    }));
+    Ok(phase)
 }
 
-/// Σ x in four lanes (which vectorise); NaN or ±∞ when any value is not finite.
-fn sum(x: &[f64]) -> f64 {
+/// Σ x·f in four lanes (which vectorise); NaN or ±∞ when any value is not finite.
+fn sum(x: &[f64], f: f64) -> f64 {
     let mut lanes = [0.0; 4];
     let mut blocks = x.chunks_exact(4);
     for block in &mut blocks {
         for (lane, v) in lanes.iter_mut().zip(block) {
-            *lane += v;
+            *lane += v * f;
         }
     }
-    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + blocks.remainder().iter().sum::<f64>()
+    (lanes[0] + lanes[1])
+        + (lanes[2] + lanes[3])
+        + blocks.remainder().iter().map(|v| v * f).sum::<f64>()
 }
 
 /// The averaging factors m of the grid for L phase points: sorted, unique, 0 < m < L.
@@ -628,7 +673,8 @@ mod tests {
     fn fast_paths_equal_the_definitions() {
         let mut rng = crate::random::Rng::new(9);
         let y: Vec<f64> = (0..3000).map(|_| rng.normal()).collect();
-        let x = rate_to_phase(&y, 2.0, crate::series::mean(&y));
+        // The phase with τ₀ = 1/rate = 0.5 (the definitions' units).
+        let x = rate_to_phase(&y, 0.5, 0.5 * crate::series::mean(&y)).unwrap();
         for kind in [
             Kind::Adev,
             Kind::Oadev,

@@ -126,15 +126,17 @@ pub fn noise_id(
     dmax: usize,
 ) -> Result<NoiseId> {
     let m = m.max(1);
+    // The lag-1 correlations are scale-free: taken on x · 2^-e, so that no sum overflows.
+    let f = crate::series::Scale::of(x).down();
     let mut series: Vec<f64> = match data_type {
         DataType::Phase => {
-            let decimated: Vec<f64> = x.iter().step_by(m).copied().collect();
+            let decimated: Vec<f64> = x.iter().step_by(m).map(|v| v * f).collect();
             polynomial_residuals(&decimated, 2)
         }
         DataType::Rate => {
             let averaged: Vec<f64> = x
                 .chunks_exact(m)
-                .map(|block| block.iter().sum::<f64>() / m as f64)
+                .map(|block| block.iter().map(|v| v * f).sum::<f64>() / m as f64)
                 .collect();
             polynomial_residuals(&averaged, 1)
         }

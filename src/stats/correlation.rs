@@ -18,7 +18,7 @@ use serde::Serialize;
 use statrs::distribution::{ContinuousCDF, Normal};
 
 use crate::error::{Error, Result};
-use crate::series::{check_series, mean};
+use crate::series::{check_series, scaled_mean, try_with_capacity, Scale};
 
 /// Values per lag `0..=nlags` and the half-width of the 95 % band around zero.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -38,14 +38,28 @@ pub(crate) fn normal_quantile_two_sided(alpha: f64) -> f64 {
 /// Biased autocovariance `γ(0..=nlags)` of the demeaned series, by FFT.
 ///
 /// # Errors
-/// [`Error::InvalidInput`] for fewer than `nlags + 1` values or a value that is not finite.
+/// [`Error::InvalidInput`] for fewer than `nlags + 1` values or a value that is not finite, or
+/// when `γ(0)` lies beyond f64's range ("values too large for the autocovariance").
 pub fn autocovariance(x: &[f64], nlags: usize) -> Result<Vec<f64>> {
-    check_series("stats::autocovariance", "x", x, nlags.saturating_add(1))?;
+    const WHAT: &str = "stats::autocovariance";
+    check_series(WHAT, "x", x, nlags.saturating_add(1))?;
+    let (mut gamma, scale) = unit_autocovariance(WHAT, x, nlags)?;
+    scale.up(gamma[0], 2, WHAT, "the autocovariance")?;
+    scale.up_all(&mut gamma, 2, WHAT, "the autocovariance")?;
+    Ok(gamma)
+}
+
+/// The autocovariance of `x · 2^-e` (unit scale, see [`Scale`]) and the scale: every ratio of
+/// it (ACF, PACF, Yule–Walker's φ) is that of `x`, whatever the scale of `x`. `x` is checked.
+fn unit_autocovariance(what: &'static str, x: &[f64], nlags: usize) -> Result<(Vec<f64>, Scale)> {
     let n = x.len();
     let m = x.len() + nlags;
     let size = fast_fft_len(m.max(2));
-    let centre = mean(x);
-    let mut buffer: Vec<f64> = x.iter().map(|v| v - centre).collect();
+    let scale = Scale::of(x);
+    let f = scale.down();
+    let centre = scaled_mean(x, f);
+    let mut buffer = try_with_capacity(size, what, "the FFT buffer")?;
+    buffer.extend(x.iter().map(|v| v * f - centre));
     buffer.resize(size, 0.0);
 
     let mut planner = RealFftPlanner::<f64>::new();
@@ -63,8 +77,10 @@ pub fn autocovariance(x: &[f64], nlags: usize) -> Result<Vec<f64>> {
         .process(&mut spectrum, &mut buffer)
         .map_err(|e| internal(e.to_string()))?;
     // realfft does not normalise: the round trip multiplies by `size`.
-    let scale = 1.0 / (size as f64 * n as f64);
-    Ok(buffer[..=nlags].iter().map(|v| v * scale).collect())
+    let norm = 1.0 / (size as f64 * n as f64);
+    buffer.truncate(nlags + 1);
+    buffer.iter_mut().for_each(|v| *v *= norm);
+    Ok((buffer, scale))
 }
 
 /// ACF up to `nlags` with Bartlett's 95 % band.
@@ -80,7 +96,7 @@ pub fn autocovariance(x: &[f64], nlags: usize) -> Result<Vec<f64>> {
 /// # Errors
 /// [`Error::InvalidInput`] when `nlags >= x.len()`, a value is not finite, or `x` is constant.
 pub fn acf(x: &[f64], nlags: usize) -> Result<Correlogram> {
-    let gamma = correlation_input("stats::acf", x, nlags, x.len().saturating_sub(1))?;
+    let (gamma, _) = correlation_input("stats::acf", x, nlags, x.len().saturating_sub(1))?;
     let values: Vec<f64> = gamma.iter().map(|g| g / gamma[0]).collect();
     let z = normal_quantile_two_sided(0.05);
     let n = x.len() as f64;
@@ -106,7 +122,7 @@ pub fn acf(x: &[f64], nlags: usize) -> Result<Correlogram> {
 /// [`Error::InvalidInput`] when `nlags >= x.len() / 2` (statsmodels' limit), a value is not
 /// finite, or `x` is constant.
 pub fn pacf(x: &[f64], nlags: usize) -> Result<Correlogram> {
-    let gamma = correlation_input("stats::pacf", x, nlags, (x.len() / 2).saturating_sub(1))?;
+    let (gamma, _) = correlation_input("stats::pacf", x, nlags, (x.len() / 2).saturating_sub(1))?;
     let mut values = vec![1.0];
     values.extend(durbin_levinson(&gamma, nlags).partial);
     let z = normal_quantile_two_sided(0.05);
@@ -159,17 +175,21 @@ pub fn durbin_levinson(gamma: &[f64], order: usize) -> Levinson {
 /// # Errors
 /// [`Error::InvalidInput`] for a series too short for the order, non-finite or constant.
 pub fn yule_walker(x: &[f64], order: usize) -> Result<Levinson> {
-    let gamma = correlation_input("stats::yule_walker", x, order, x.len().saturating_sub(1))?;
-    Ok(durbin_levinson(&gamma, order))
+    const WHAT: &str = "stats::yule_walker";
+    let (gamma, scale) = correlation_input(WHAT, x, order, x.len().saturating_sub(1))?;
+    let mut fit = durbin_levinson(&gamma, order);
+    fit.variance = scale.up(fit.variance, 2, WHAT, "the innovation variance")?;
+    Ok(fit)
 }
 
-/// Checks `nlags <= max_lag` and that `x` is not constant; returns `γ(0..=nlags)`.
+/// Checks `nlags <= max_lag` and that `x` is not constant; returns `γ(0..=nlags)` at unit
+/// scale and the scale (see [`unit_autocovariance`]).
 fn correlation_input(
     what: &'static str,
     x: &[f64],
     nlags: usize,
     max_lag: usize,
-) -> Result<Vec<f64>> {
+) -> Result<(Vec<f64>, Scale)> {
     check_series(what, "x", x, 2)?;
     if nlags > max_lag {
         return Err(Error::InvalidInput {
@@ -180,14 +200,14 @@ fn correlation_input(
             ),
         });
     }
-    let gamma = autocovariance(x, nlags)?;
+    let (gamma, scale) = unit_autocovariance(what, x, nlags)?;
     if gamma[0] <= 0.0 {
         return Err(Error::InvalidInput {
             what,
             message: "x is constant: its autocorrelation is undefined".into(),
         });
     }
-    Ok(gamma)
+    Ok((gamma, scale))
 }
 
 /// The smallest even length ≥ `n` whose prime factors are 2, 3, 5, 7 (fast for RustFFT).

@@ -2,7 +2,8 @@
 //!
 //! - **Ljung–Box**, statsmodels `acorr_ljungbox(x, lags, model_df)`: with the ACF `r(k)`,
 //!   `Q(h) = N (N + 2) Σ_{k=1}^{h} r(k)² / (N - k)`, p-value `P(χ²_{h - model_df} > Q(h))`
-//!   (NaN where `h ≤ model_df`). The null: no autocorrelation up to lag h.
+//!   (undefined where `h ≤ model_df`: NaN in Rust, `null` in the JSON, with a note). The null: no
+//!   autocorrelation up to lag h. `model_df ≥ lags` is refused.
 //! - **Jarque–Bera**, statsmodels `jarque_bera(x)`: with the biased skewness S and (non-excess)
 //!   kurtosis K, `JB = N/6 (S² + (K - 3)²/4)`, p-value `P(χ²_2 > JB)`. The null: normal.
 
@@ -10,7 +11,7 @@ use serde::{Deserialize, Serialize};
 use statrs::distribution::{ChiSquared, Continuous, ContinuousCDF};
 
 use crate::error::{Error, Result};
-use crate::series::describe;
+use crate::series::{check_series, describe, try_collect, Scale};
 use crate::stats::correlation::acf;
 
 /// Result of [`ljung_box`]: the statistic at every lag 1..=lags, and at the last one.
@@ -23,7 +24,9 @@ pub struct LjungBox {
     pub p_value: f64,
     /// `Q(h)` for h = 1..=lags.
     pub statistics: Vec<f64>,
-    /// p-values for h = 1..=lags.
+    /// p-values for h = 1..=lags; NaN (serialised as `null`) where h ≤ `model_df`, which leaves
+    /// no degree of freedom.
+    #[serde(serialize_with = "crate::series::nan_as_null")]
     pub p_values: Vec<f64>,
 }
 
@@ -41,12 +44,22 @@ pub struct LjungBoxOptions {
 ///
 /// # Errors
 /// [`Error::InvalidInput`] when `lags` is 0 or not below N, a value is not finite, or the series
-/// is constant.
+/// is constant; [`Error::InvalidOption`] (`model_df`) when `model_df ≥ lags` (no degree of
+/// freedom left at the last lag: the p-value would be undefined).
 pub fn ljung_box(x: &[f64], lags: usize, model_df: usize) -> Result<LjungBox> {
     if lags == 0 {
         return Err(Error::InvalidOption {
             name: "lags".into(),
             message: "must be at least 1".into(),
+        });
+    }
+    if model_df >= lags {
+        return Err(Error::InvalidOption {
+            name: "model_df".into(),
+            message: format!(
+                "{model_df} fitted parameters leave no degree of freedom at lag {lags}: \
+                 model_df must be below lags"
+            ),
         });
     }
     let r = acf(x, lags)?.values;
@@ -87,20 +100,26 @@ pub struct JarqueBera {
 /// # Errors
 /// [`Error::InvalidInput`] for fewer than 2 values, a non-finite value or a constant series.
 pub fn jarque_bera(x: &[f64]) -> Result<JarqueBera> {
-    let d = describe(x)?;
-    if d.variance <= 0.0 {
+    const WHAT: &str = "stats::jarque_bera";
+    check_series(WHAT, "x", x, 2)?;
+    // Skewness and kurtosis are scale-free: taken on the unit-scale copy, so that values whose
+    // variance overflows (1e200) are tested too.
+    let f = Scale::of(x).down();
+    let scaled = try_collect(x.len(), x.iter().map(|v| v * f), WHAT, "a copy of x")?;
+    let d = describe(&scaled)?;
+    let (Some(skewness), Some(kurtosis)) = (d.skewness, d.kurtosis) else {
         return Err(Error::InvalidInput {
-            what: "stats::jarque_bera",
-            message: "x is constant".into(),
+            what: WHAT,
+            message: "x is constant: its skewness and kurtosis are undefined".into(),
         });
-    }
+    };
     let n = d.n as f64;
-    let statistic = n / 6.0 * (d.skewness.powi(2) + d.kurtosis.powi(2) / 4.0);
+    let statistic = n / 6.0 * (skewness.powi(2) + kurtosis.powi(2) / 4.0);
     Ok(JarqueBera {
         statistic,
         p_value: chi2_sf(statistic, 2.0),
-        skewness: d.skewness,
-        kurtosis: d.kurtosis + 3.0,
+        skewness,
+        kurtosis: kurtosis + 3.0,
     })
 }
 
@@ -209,10 +228,15 @@ mod tests {
         assert_eq!(lb.statistics.len(), 5);
         assert!(lb.statistics.windows(2).all(|w| w[1] >= w[0]));
         assert_eq!(lb.statistic, lb.statistics[4]);
-        assert!(ljung_box(&x, 2, 2)
-            .unwrap()
-            .p_values
-            .iter()
-            .all(|p| p.is_nan()));
+        // Report cases 523-524: model_df ≥ lags is refused, naming the option.
+        for df in [2, 3] {
+            let e = ljung_box(&x, 2, df).unwrap_err();
+            assert!(e.to_string().starts_with("option `model_df`"), "{e}");
+        }
+        // Below: the p-values without a degree of freedom are undefined, written as null.
+        let lb = ljung_box(&x, 3, 2).unwrap();
+        assert!(lb.p_values[..2].iter().all(|p| p.is_nan()) && lb.p_value.is_finite());
+        let json = serde_json::to_string(&lb).unwrap();
+        assert!(json.contains("\"pValues\":[null,null,"), "{json}");
     }
 }

@@ -18,7 +18,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::series::check_series;
+use crate::series::{check_series, scaled_mean, try_collect, Scale};
 use crate::stats::ols::LeastSquares;
 
 /// How the ADF lag is chosen: `'AIC'`, `'BIC'`, `'t-stat'` or `'none'` (statsmodels' names;
@@ -131,6 +131,10 @@ pub fn adf_test(x: &[f64], options: &AdfOptions) -> Result<AdfResult> {
             })
         }
     };
+    // The statistic is free of the level and the scale of x: the regression runs on
+    // `x · 2^-e - mean` (unit scale, centred), so that neither a record of 1e300 values overflows
+    // nor an offset of 1e12 over unit noise makes the level column collinear with the constant.
+    let (x, scale) = &unit_centred(WHAT, x)?;
     let dx: Vec<f64> = x.windows(2).map(|w| w[1] - w[0]).collect();
 
     let (used_lag, ic_best) = match options.autolag {
@@ -167,7 +171,13 @@ pub fn adf_test(x: &[f64], options: &AdfOptions) -> Result<AdfResult> {
                     }
                 }
             }
-            (best.1, Some(best.0))
+            // The criterion in the units of x: ln(SSR/n) gains 2e·ln 2 at scale 2^e.
+            let units = if criterion == AutoLag::TStat {
+                0.0
+            } else {
+                nobs * 2.0 * f64::from(scale.exponent()) * std::f64::consts::LN_2
+            };
+            (best.1, Some(best.0 + units))
         }
     };
 
@@ -188,6 +198,15 @@ pub fn adf_test(x: &[f64], options: &AdfOptions) -> Result<AdfResult> {
         ic_best,
         max_lag,
     })
+}
+
+/// `x · 2^-e - mean`: `x` at unit scale (see [`crate::series::Scale`]), centred; and the scale.
+fn unit_centred(what: &'static str, x: &[f64]) -> Result<(Vec<f64>, Scale)> {
+    let scale = Scale::of(x);
+    let f = scale.down();
+    let m = scaled_mean(x, f);
+    let centred = try_collect(x.len(), x.iter().map(|v| v * f - m), what, "a copy of x")?;
+    Ok((centred, scale))
 }
 
 /// The ADF regression with `lags` lagged differences on the sample that `sample_lag` leaves:
@@ -343,8 +362,8 @@ pub fn kpss_test(x: &[f64], lags: KpssLags) -> Result<KpssResult> {
     const WHAT: &str = "stats::kpss_test";
     check_series(WHAT, "x", x, 3)?;
     let n = x.len();
-    let m = crate::series::mean(x);
-    let e: Vec<f64> = x.iter().map(|v| v - m).collect();
+    // The statistic is scale-free: the residuals at unit scale.
+    let (e, _) = unit_centred(WHAT, x)?;
     let lagged = |i: usize| -> f64 { e[i..].iter().zip(&e[..n - i]).map(|(a, b)| a * b).sum() };
     let sum_sq: f64 = e.iter().map(|v| v * v).sum();
     if sum_sq == 0.0 {
