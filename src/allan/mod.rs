@@ -13,7 +13,7 @@
 //! - `tdev`: `τ · mdev / √3`.
 //!
 //! τ grids as allantools' `tau_generator`: `octave` (m = 2^k), `decade` (1, 2, 4 × 10^k), `all`
-//! (every m: quadratic in n, bounded by [`MAX_DIFFERENCES`]), or explicit τ; m = round(τ·rate), kept while 0 < m < L, and a τ with n ≤ 1
+//! (every m: quadratic in n, bounded by [`MAX_DIFFERENCES`] operations), or explicit τ; m = round(τ·rate), kept while 0 < m < L, and a τ with n ≤ 1
 //! differences is dropped. `error = σ/√n` is allantools' `deverr`. Noise identification and
 //! confidence intervals: [`uncertainty`].
 
@@ -272,7 +272,8 @@ pub fn allan_deviation(data: &[f64], options: &AllanOptions) -> Result<AllanCurv
     let scale = Scale::of(data);
     // The deviations are computed at unit scale (data · 2^-e, τ₀ = 1) and scaled back.
     let phase = phase_of(data, options.data_type, scale)?;
-    let factors = tau_grid(phase.len(), data.len(), rate, &options.taus)?;
+    let intervals = options.confidence.is_some();
+    let factors = tau_grid(phase.len(), data.len(), rate, &options.taus, intervals)?;
     let deviations = sweep(&phase, &factors, 1.0, options.kind);
     let mut curve = AllanCurve {
         kind: options.kind,
@@ -400,22 +401,30 @@ fn phase_of(data: &[f64], data_type: DataType, scale: Scale) -> Result<Cow<'_, [
 /// The averaging factors of `taus` for `phase_len` phase points ([`averaging_factors`]),
 /// refused when their passes over the record would exceed [`MAX_DIFFERENCES`] (`samples`, the
 /// record's length, is named in the refusal).
-fn tau_grid(phase_len: usize, samples: usize, rate: f64, taus: &Taus) -> Result<Vec<usize>> {
+fn tau_grid(
+    phase_len: usize,
+    samples: usize,
+    rate: f64,
+    taus: &Taus,
+    intervals: bool,
+) -> Result<Vec<usize>> {
     let factors = averaging_factors(phase_len, rate, taus);
-    // Every τ costs a pass over the record: `all` is quadratic.
+    // Every τ costs a pass over the record, and its noise identification (with intervals)
+    // another: `all` is quadratic.
+    let identification = if intervals { samples as f64 } else { 0.0 };
     let work: f64 = factors
         .iter()
-        .map(|&m| phase_len.saturating_sub(2 * m) as f64)
+        .map(|&m| phase_len.saturating_sub(2 * m) as f64 + identification)
         .sum();
     if work > MAX_DIFFERENCES {
         return Err(Error::InvalidOption {
             name: "taus".into(),
             message: format!(
-                "{} τ on {} samples would take {work:.1e} differences (about {:.0} s); \
+                "{} τ on {} samples would take {work:.1e} operations (about {:.0} s); \
                  the limit is {MAX_DIFFERENCES:.0e}: use 'octave', 'decade' or fewer τ",
                 factors.len(),
                 samples,
-                work * 0.5e-9
+                work * 3e-9
             ),
         });
     }
@@ -466,9 +475,11 @@ fn keep_defined(
     ms
 }
 
-/// The most differences one call computes. `all` costs about n²/4 of them, about 0.5 ns each
-/// in the wasm build here: 0.1 s at n = 1e4, 1.9 s at 1e5, and refused beyond 2e5 samples.
-pub const MAX_DIFFERENCES: f64 = 1e10;
+/// The most operations one call does: differences (`all` costs about n²/4 of them) and, with
+/// intervals, a pass per τ for the noise identification (n per τ, so n²/2 for `all`), about 3 ns
+/// each in the wasm build (report case 693: 29 s at n = 2e5 under the old limit of 1e10). So
+/// `all` runs to about 36 500 samples with intervals (about 3 s) and 63 000 without.
+pub const MAX_DIFFERENCES: f64 = 1e9;
 
 /// `x_0 = 0`, `x_{i+1} = x_i + (y_i · f - centre)` (τ₀ = 1, f the unit scale). Any centre near
 /// the mean does: the deviations do not depend on it, it only keeps a large bias from costing

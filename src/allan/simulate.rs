@@ -114,8 +114,10 @@ const POLES_PER_DECADE: f64 = 3.0;
 /// ```
 ///
 /// # Errors
-/// [`Error::InvalidOption`] for a rate that is not positive, n = 0, or a coefficient that is
-/// negative or not finite.
+/// [`Error::InvalidOption`] for a rate that is not positive, n = 0 or above [`MAX_SAMPLES`], or a
+/// coefficient that is negative or not finite; [`Error::InvalidInput`] when the memory for n
+/// samples is not there (naming the size: 1e9 samples are 8 GB, beyond a wasm instance's 4 GB)
+/// or the record overflows f64.
 pub fn simulate_gyro(rate: f64, n: usize, seed: u64, noise: &GyroNoise) -> Result<Vec<f64>> {
     if !(rate > 0.0 && rate.is_finite()) {
         return Err(Error::InvalidOption {
@@ -139,7 +141,7 @@ pub fn simulate_gyro(rate: f64, n: usize, seed: u64, noise: &GyroNoise) -> Resul
     }
     let tau0 = 1.0 / rate;
     let mut rng = Rng::new(seed);
-    let mut y = vec![0.0; n];
+    let mut y = crate::series::try_filled(n, 0.0, WHAT, "the simulated record")?;
 
     if noise.angle_random_walk > 0.0 {
         let sigma = noise.angle_random_walk / tau0.sqrt();
@@ -170,8 +172,20 @@ pub fn simulate_gyro(rate: f64, n: usize, seed: u64, noise: &GyroNoise) -> Resul
             *v += noise.rate_ramp * k as f64 * tau0;
         }
     }
+    if let Some((i, v)) = y.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(Error::InvalidInput {
+            what: WHAT,
+            message: format!(
+                "values too large for the simulated record: sample {i} is {v} \
+                 (the values must stay below 1.8e308)"
+            ),
+        });
+    }
     Ok(y)
 }
+
+/// The name [`simulate_gyro`]'s input errors carry.
+const WHAT: &str = "allan::simulate_gyro";
 
 /// Adds flicker rate noise of one-sided PSD `b²/(π f)` (see the module notes).
 fn add_flicker(y: &mut [f64], tau0: f64, b: f64, rng: &mut Rng) {

@@ -12,8 +12,13 @@ use nalgebra::DMatrix;
 
 use crate::arma::state_space::ArmaStateSpace;
 use crate::arma::ArmaModel;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::random::Rng;
+use crate::series::try_with_capacity;
+
+/// The most samples one call simulates (8 GB of output; a wasm instance holds at most 4 GB, so
+/// there the memory runs out first, which is refused naming the size).
+pub const MAX_SAMPLES: usize = 1_000_000_000;
 
 /// Steps discarded before the first returned sample.
 pub const BURN_IN: usize = 2000;
@@ -28,8 +33,18 @@ pub const BURN_IN: usize = 2000;
 /// ```
 ///
 /// # Errors
-/// [`crate::Error::InvalidInput`] for a model that is not stationary or has σ² ≤ 0.
+/// [`crate::Error::InvalidInput`] for a model that is not stationary or has σ² ≤ 0, when the
+/// series would overflow f64 (σ² of 1e308); [`crate::Error::InvalidOption`] (`n`) for more than
+/// [`MAX_SAMPLES`] samples; [`crate::Error::InvalidInput`] when the memory for n samples is not
+/// there (naming the size).
 pub fn simulate_arma(model: &ArmaModel, n: usize, seed: u64) -> Result<Vec<f64>> {
+    const WHAT: &str = "arma::simulate_arma";
+    if n > MAX_SAMPLES {
+        return Err(Error::InvalidOption {
+            name: "n".into(),
+            message: format!("{n} samples asked, at most {MAX_SAMPLES:.0e}"),
+        });
+    }
     let ss = ArmaStateSpace::new(model)?;
     let dim = ss.dim;
     let mut rng = Rng::new(seed);
@@ -43,7 +58,7 @@ pub fn simulate_arma(model: &ArmaModel, n: usize, seed: u64) -> Result<Vec<f64>>
             state[i] = (0..=i).map(|j| l[(i, j)] * z[j]).sum();
         }
     }
-    let mut out = Vec::with_capacity(n);
+    let mut out = try_with_capacity(n, WHAT, "the simulated series")?;
     for t in 0..BURN_IN + n {
         if t >= BURN_IN {
             out.push(state[0]);
@@ -55,6 +70,16 @@ pub fn simulate_arma(model: &ArmaModel, n: usize, seed: u64) -> Result<Vec<f64>>
             let next = if i + 1 < dim { state[i + 1] } else { 0.0 };
             state[i] = ss.phi[i] * a0 + next + ss.r[i] * e;
         }
+    }
+    if let Some((i, v)) = out.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(Error::InvalidInput {
+            what: WHAT,
+            message: format!(
+                "values too large for the simulated series: sample {i} is {v} \
+                 (sigma2 = {:e}; the values must stay below 1.8e308)",
+                model.sigma2
+            ),
+        });
     }
     Ok(out)
 }

@@ -17,6 +17,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::arma::ArmaModel;
 use crate::error::{Error, Result};
+use crate::series::try_with_capacity;
 
 /// `|F_t - F_{t-1}| ≤ STEADY · F_t` for [`STEADY_RUN`] steps in a row counts as converged.
 const STEADY: f64 = 1e-13;
@@ -50,13 +51,36 @@ impl ArmaStateSpace {
                 ),
             });
         }
+        for (name, coefficients) in [("ar", &model.ar), ("ma", &model.ma)] {
+            if let Some((i, v)) = coefficients
+                .iter()
+                .enumerate()
+                .find(|(_, v)| !v.is_finite())
+            {
+                return Err(Error::InvalidInput {
+                    what: "arma::state_space",
+                    message: format!("the model's {name}[{i}] is {v}, not a finite number"),
+                });
+            }
+        }
+        let dim = model.ar.len().max(model.ma.len().saturating_add(1));
+        if dim > MAX_STATES {
+            return Err(Error::InvalidInput {
+                what: "arma::state_space",
+                message: format!(
+                    "the model has {} AR and {} MA coefficients, a state of {dim}; \
+                     at most {MAX_STATES} states",
+                    model.ar.len(),
+                    model.ma.len()
+                ),
+            });
+        }
         if !is_stationary(&model.ar) {
             return Err(Error::InvalidInput {
                 what: "arma::state_space",
                 message: format!("the model's AR part {:?} is not stationary", model.ar),
             });
         }
-        let dim = model.ar.len().max(model.ma.len() + 1);
         let mut phi = model.ar.clone();
         phi.resize(dim, 0.0);
         let mut r = vec![1.0];
@@ -83,20 +107,31 @@ impl ArmaStateSpace {
         })
     }
 
-    /// The stationary covariance `P₀` (row-major), from `(I - T⊗T) vec P₀ = σ² vec(R Rᵀ)`.
+    /// The stationary covariance `P₀` (row-major), the solution of `P₀ = T P₀ Tᵀ + σ² R Rᵀ`:
+    /// up to [`KRONECKER_DIM`] states from `(I - T⊗T) vec P₀ = σ² vec(R Rᵀ)` (an LU of
+    /// dim² × dim²), above by the doubling iteration (Smith 1968) `P ← P + A P Aᵀ`, `A ← A²`
+    /// from `P = σ² R Rᵀ`, `A = T`, which needs O(dim³) per step where the Kronecker system
+    /// would need O(dim⁶) (a 200-term MA: 10¹⁴ operations and 13 GB).
     ///
     /// # Errors
-    /// [`Error::InvalidInput`] when the system is singular (a unit root).
+    /// [`Error::InvalidInput`] when the system is singular (a unit root), or the doubling does
+    /// not converge.
     pub fn stationary_covariance(&self) -> Result<Vec<f64>> {
+        if self.dim > KRONECKER_DIM {
+            return self.stationary_covariance_by_doubling();
+        }
         let n = self.dim;
         let t = self.transition();
         let kron = t.kronecker(&t);
         let system = DMatrix::identity(n * n, n * n) - kron;
         let rhs = DVector::from_fn(n * n, |k, _| self.sigma2 * self.r[k / n] * self.r[k % n]);
-        let solution = system.lu().solve(&rhs).ok_or_else(|| Error::InvalidInput {
-            what: "arma::state_space",
-            message: "the model has no stationary covariance (a root on the unit circle)".into(),
-        })?;
+        let solution = system
+            .lu()
+            .solve(&rhs)
+            .ok_or_else(no_stationary_covariance)?;
+        if solution.iter().any(|v| !v.is_finite()) {
+            return Err(variance_overflows());
+        }
         // vec is column-major in nalgebra's Kronecker convention; P₀ is symmetric either way.
         let mut p = vec![0.0; n * n];
         for i in 0..n {
@@ -105,6 +140,58 @@ impl ArmaStateSpace {
             }
         }
         Ok(p)
+    }
+
+    /// [`ArmaStateSpace::stationary_covariance`] by doubling: after k steps `P` holds
+    /// `Σ_{j<2^k} T^j Q T^jᵀ`; it stops when a step changes no entry beyond rounding.
+    fn stationary_covariance_by_doubling(&self) -> Result<Vec<f64>> {
+        let n = self.dim;
+        let r = DVector::from_column_slice(&self.r);
+        let mut p = &r * r.transpose() * self.sigma2;
+        let mut a = self.transition();
+        for _ in 0..DOUBLING_STEPS {
+            let step = &a * &p * a.transpose();
+            let largest = p.amax();
+            p += &step;
+            if !p.iter().all(|v| v.is_finite()) {
+                return Err(variance_overflows());
+            }
+            if step.amax() <= 1e-17 * largest {
+                let p = (&p + p.transpose()) * 0.5;
+                // Row-major (symmetric: the same).
+                return Ok((0..n * n).map(|k| p[(k / n, k % n)]).collect());
+            }
+            a = &a * &a;
+        }
+        Err(no_stationary_covariance())
+    }
+}
+
+/// The largest state `max(p, q + 1)` a model may have: its covariance costs O(dim³) per
+/// doubling step (about 0.3 s at 256 in wasm) and a filter O(dim²) per sample.
+pub const MAX_STATES: usize = 256;
+
+/// Up to this many states, [`ArmaStateSpace::stationary_covariance`] solves the Kronecker system
+/// directly (as before; the fitted orders are at most 12, so 13 states); above it doubles.
+pub const KRONECKER_DIM: usize = 13;
+
+/// Doubling steps tried: 2^64 terms of the series, enough for a spectral radius up to
+/// 1 - 1e-17 · ln(1e17)…; a model closer to a unit root is refused.
+const DOUBLING_STEPS: usize = 64;
+
+fn variance_overflows() -> Error {
+    Error::InvalidInput {
+        what: "arma::state_space",
+        message: "values too large for the model's stationary covariance: it overflows f64 \
+                  (beyond 1.8e308)"
+            .into(),
+    }
+}
+
+fn no_stationary_covariance() -> Error {
+    Error::InvalidInput {
+        what: "arma::state_space",
+        message: "the model has no stationary covariance (a root on the unit circle)".into(),
     }
 }
 
@@ -148,8 +235,8 @@ pub struct Innovations {
 /// [`Error::InvalidInput`] for a model that is not stationary or has σ² ≤ 0.
 pub fn innovations(model: &ArmaModel, x: &[f64]) -> Result<Innovations> {
     let ss = ArmaStateSpace::new(model)?;
-    let mut innovations = Vec::with_capacity(x.len());
-    let mut variances = Vec::with_capacity(x.len());
+    let mut innovations = try_with_capacity(x.len(), "arma::state_space", "the innovations")?;
+    let mut variances = try_with_capacity(x.len(), "arma::state_space", "their variances")?;
     let mut weighted = 0.0;
     let filtered = ss.filter(x, |v, f| {
         weighted += v * v / f;

@@ -211,7 +211,7 @@ pub(super) fn dense(z: &[f64], sys: &System, r: f64) -> Result<FilterOutput> {
     let mut history: VecDeque<Past> = VecDeque::with_capacity(lags + 1);
     let mut repairs = Repairs::default();
     let mut shrink = 1.0;
-    let mut out = FilterOutput::with_capacity(z.len());
+    let mut out = FilterOutput::with_capacity(z.len())?;
     for (k, &zk) in z.iter().enumerate() {
         let (pred_x, pred_p) = if k == 0 {
             (DVector::zeros(n), sys.p0.clone())

@@ -50,7 +50,7 @@ pub(super) fn exact(
     q: &DMatrix<f64>,
     p0: &DMatrix<f64>,
     r: f64,
-) -> FilterOutput {
+) -> Result<FilterOutput> {
     let (t, q, p0) = (t.as_slice(), q.as_slice(), p0.as_slice());
     match p0.len() {
         1 => exact_n::<1>(z, t, q, p0, r),
@@ -90,7 +90,7 @@ fn companion_n<const N: usize>(z: &[f64], sys: &System, r: f64) -> Result<Filter
     let mut history: VecDeque<Past<N>> = VecDeque::with_capacity(lags + 1);
     let mut repairs = Repairs::default();
     let mut shrink = 1.0;
-    let mut out = FilterOutput::with_capacity(z.len());
+    let mut out = FilterOutput::with_capacity(z.len())?;
     let (mut pred_last, mut run, mut k) = (p, 0usize, 0usize);
     let mut gain = SVector::<f64, N>::zeros();
     let mut last_s = f64::NAN;
@@ -293,7 +293,13 @@ fn repair<const N: usize>(
 
 /// The exact filter on Harvey's form (transition `t`, `Q = σ² R Rᵀ`) for `N` = its dimension,
 /// with the log-likelihood.
-fn exact_n<const N: usize>(z: &[f64], t: &[f64], q: &[f64], p0: &[f64], r: f64) -> FilterOutput {
+fn exact_n<const N: usize>(
+    z: &[f64],
+    t: &[f64],
+    q: &[f64],
+    p0: &[f64],
+    r: f64,
+) -> Result<FilterOutput> {
     let t = SMatrix::<f64, N, N>::from_column_slice(t);
     let q = SMatrix::<f64, N, N>::from_column_slice(q);
     let identity = SMatrix::<f64, N, N>::identity();
@@ -301,7 +307,7 @@ fn exact_n<const N: usize>(z: &[f64], t: &[f64], q: &[f64], p0: &[f64], r: f64) 
     let mut a = SVector::<f64, N>::zeros();
     let mut p = SMatrix::<f64, N, N>::from_column_slice(p0);
     let mut filtered_p = p;
-    let mut out = FilterOutput::with_capacity(z.len());
+    let mut out = FilterOutput::with_capacity(z.len())?;
     let mut sum = 0.0;
     let mut k = 0;
     // The transient: the full recursion until the covariance settles.
@@ -337,7 +343,7 @@ fn exact_n<const N: usize>(z: &[f64], t: &[f64], q: &[f64], p0: &[f64], r: f64) 
     }
     sum += (z.len() - k) as f64 * log_s + squares / s;
     out.log_likelihood = Some(-0.5 * (z.len() as f64 * (2.0 * std::f64::consts::PI).ln() + sum));
-    out
+    Ok(out)
 }
 
 /// Whether two successive covariances agree to rounding: every element within 4 ulp of the

@@ -58,7 +58,7 @@ use serde::{Deserialize, Serialize};
 use crate::arma::state_space::ArmaStateSpace;
 use crate::arma::ArmaModel;
 use crate::error::{Error, Result};
-use crate::series::check_series;
+use crate::series::{check_series, try_with_capacity};
 use companion::{Kind, Repairs, System};
 pub use noise::{estimate_r, MeasurementNoise, RFit, RSource};
 pub use options::{run, FilterName, KalmanOptions, RChoice};
@@ -397,7 +397,7 @@ pub fn riccati_bound(model: &ArmaModel, r: f64) -> Result<f64> {
 pub fn smooth(z: &[f64], model: &ArmaModel, r: f64) -> Result<FilterOutput> {
     check_series("kalman::smooth", "z", z, 1)?;
     check_r(r)?;
-    let mut steps = Vec::with_capacity(z.len());
+    let mut steps = try_with_capacity(z.len(), "kalman::smooth", "the smoother's steps")?;
     let mut out = exact_with(z, model, r, |step| steps.push(step))?;
     let t = ArmaStateSpace::new(model)?.transition();
     let n = steps.len();
@@ -442,7 +442,7 @@ fn exact(z: &[f64], model: &ArmaModel, r: f64, path: Path) -> Result<FilterOutpu
         let q = &rr * rr.transpose() * ss.sigma2;
         let t = ss.transition();
         let p0 = DMatrix::from_row_slice(ss.dim, ss.dim, &ss.stationary_covariance()?);
-        let out = fast::exact(z, &t, &q, &p0, r);
+        let out = fast::exact(z, &t, &q, &p0, r)?;
         return match out.estimate.iter().position(|v| !v.is_finite()) {
             Some(k) => Err(diverged(k, Divergence::plain(r))),
             None => Ok(out),
@@ -467,7 +467,7 @@ fn exact_with(
     let h = DMatrix::from_fn(1, n, |_, j| if j == 0 { 1.0 } else { 0.0 });
     let mut a = DVector::<f64>::zeros(n);
     let mut p = DMatrix::from_row_slice(n, n, &ss.stationary_covariance()?);
-    let mut out = FilterOutput::with_capacity(z.len());
+    let mut out = FilterOutput::with_capacity(z.len())?;
     out.model = model.clone();
     let mut sum = 0.0;
     for &zk in z {
@@ -495,12 +495,15 @@ fn exact_with(
 }
 
 impl FilterOutput {
-    fn with_capacity(n: usize) -> Self {
-        FilterOutput {
-            estimate: Vec::with_capacity(n),
-            innovations: Vec::with_capacity(n),
-            innovation_variance: Vec::with_capacity(n),
-            variance: Vec::with_capacity(n),
+    /// Room for `n` steps, reserved fallibly: running out of memory (four series of n values) is
+    /// an error naming the size.
+    fn with_capacity(n: usize) -> Result<Self> {
+        let reserve = || try_with_capacity(n, "kalman::filter", "the filter's output series");
+        Ok(FilterOutput {
+            estimate: reserve()?,
+            innovations: reserve()?,
+            innovation_variance: reserve()?,
+            variance: reserve()?,
             log_likelihood: None,
             q_clipped: None,
             p_clipped: None,
@@ -514,7 +517,7 @@ impl FilterOutput {
                 ma: Vec::new(),
                 sigma2: f64::NAN,
             },
-        }
+        })
     }
 
     /// Records R, its source and the model.

@@ -66,16 +66,17 @@ impl Component {
 /// `n` samples of the sum of `components`, seeded.
 ///
 /// # Errors
-/// [`Error::InvalidOption`] for n = 0, a negative or non-finite parameter, or φ outside (0, 1).
+/// [`Error::InvalidOption`] for n = 0 or above 1e9, a negative or non-finite parameter, or φ
+/// outside (0, 1); [`Error::InvalidInput`] when the memory for n samples is not there.
 pub fn simulate(components: &[Component], n: usize, seed: u64) -> Result<Vec<f64>> {
-    if n == 0 {
+    if !(1..=crate::allan::simulate::MAX_SAMPLES).contains(&n) {
         return Err(Error::InvalidOption {
             name: "n".into(),
-            message: "the number of samples must be at least 1".into(),
+            message: format!("expected a number of samples from 1 to 1e9, found {n}"),
         });
     }
     let mut rng = Rng::new(seed);
-    let mut y = vec![0.0; n];
+    let mut y = crate::series::try_filled(n, 0.0, "noise::simulate", "the simulated series")?;
     for c in components {
         let bad = |name: &str, v: f64| Error::InvalidOption {
             name: name.into(),
