@@ -263,24 +263,36 @@ pub fn fit(x: &[f64], spec: &ArmaSpec) -> Result<ArmaFit> {
     })
 }
 
-/// Centres `x` when the spec asks for a mean, runs `estimate` on it, and scores the result.
+/// Brings `x` to unit scale (`x · 2^-e`, exact; see [`crate::series::Scale`]) and centres it when
+/// the spec asks for a mean, runs `estimate` on it, scores the result, and takes it back to the
+/// units of `x`: φ and θ are scale-free, σ² (and its standard error) scale by `2^2e`, the mean
+/// and the residuals by `2^e`, and the log-likelihood loses `N·e·ln 2` (the Jacobian). So a
+/// record of 1e-150 or 1e150 gives the fit of the unit record, to rounding; one whose σ² leaves
+/// f64 (1e200) is refused.
 pub(crate) fn fit_prepared(
     x: &[f64],
     spec: &ArmaSpec,
     estimate: impl FnOnce(&[f64]) -> Result<ArmaFit>,
 ) -> Result<ArmaFit> {
-    let mean = spec.include_mean.then(|| crate::series::mean(x));
-    let centred: Vec<f64>;
-    let data = match mean {
-        Some(m) => {
-            centred = x.iter().map(|v| v - m).collect();
-            &centred[..]
-        }
-        None => x,
-    };
-    let mut fitted = estimate(data)?;
-    fitted.mean = mean;
-    score(&mut fitted, data, spec);
+    const WHAT: &str = "arma::fit";
+    let scale = crate::series::Scale::of(x);
+    let f = scale.down();
+    let mean = spec.include_mean.then(|| crate::series::scaled_mean(x, f));
+    let centre = mean.unwrap_or(0.0);
+    let data = crate::series::try_collect(x.len(), x.iter().map(|v| v * f - centre), WHAT, "x")?;
+    let mut fitted = estimate(&data)?;
+    score(&mut fitted, &data, spec);
+    fitted.mean = mean.map(|m| scale.up_unchecked(m, 1));
+    fitted.sigma2 = scale.up(fitted.sigma2, 2, WHAT, "the innovation variance sigma2")?;
+    let k = spec.p + spec.q;
+    if let Some(se) = fitted.std_errors.as_mut().and_then(|se| se.get_mut(k)) {
+        *se = scale.up(*se, 2, WHAT, "the standard error of sigma2")?;
+    }
+    scale.up_all(&mut fitted.residuals, 1, WHAT, "the residuals")?;
+    let jacobian = x.len() as f64 * f64::from(scale.exponent()) * std::f64::consts::LN_2;
+    fitted.log_likelihood -= jacobian;
+    fitted.aic += 2.0 * jacobian;
+    fitted.bic += 2.0 * jacobian;
     Ok(fitted)
 }
 

@@ -40,7 +40,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result};
 use crate::noise::covariance::Grid;
 use crate::noise::outliers::{detect_outliers, OutlierAction, OutlierOptions};
-use crate::series::check_series;
+use crate::series::{check_series, try_collect, Scale};
 use crate::stats::diagnostics::chi2_quantile;
 
 /// Options of [`wavelet_variance`].
@@ -154,7 +154,19 @@ pub fn wavelet_variance(y: &[f64], options: &WaveletOptions) -> Result<WaveletVa
     let rate = check_rate(options.rate)?;
     check_open("confidence", options.confidence, 0.0, 1.0)?;
     check_open("efficiency", options.efficiency, 0.2, 0.99)?;
-    check_series("noise::wavelet_variance", "y", y, 4)?;
+    const WHAT: &str = "noise::wavelet_variance";
+    check_series(WHAT, "y", y, 4)?;
+    // The variances are computed on y · 2^-e (unit scale, exact) and scaled back by 2^2e, so
+    // that a record of any scale gives them to rounding, or a refusal where they leave f64.
+    let scale = Scale::of(y);
+    let scaled;
+    let y = if scale.exponent() == 0 {
+        y
+    } else {
+        let f = scale.down();
+        scaled = try_collect(y.len(), y.iter().map(|v| v * f), WHAT, "a copy of y")?;
+        &scaled[..]
+    };
     let mut outliers = 0;
     let cleaned = if options.robust {
         let found = detect_outliers(
@@ -208,6 +220,11 @@ pub fn wavelet_variance(y: &[f64], options: &WaveletOptions) -> Result<WaveletVa
         m *= 2;
     }
     fill_intervals(&mut result);
+    for values in [&mut result.wv, &mut result.low, &mut result.high] {
+        for v in values.iter_mut() {
+            *v = scale.up(*v, 2, WHAT, "the wavelet variance")?;
+        }
+    }
     Ok(result)
 }
 
