@@ -64,11 +64,16 @@ impl From<Failure> for JsValue {
 const JS_NAMES: &[(&str, &str)] = &[
     ("allan::allan_deviation", "allanDeviation"),
     (
+        "allan::config",
+        "the config writer (filterConfig, kalibrYaml)",
+    ),
+    (
         "allan::edf_greenhall",
         "allanDeviation (degrees of freedom)",
     ),
     ("allan::fit_noise_model", "fitNoiseModel"),
     ("allan::noise_id", "allanDeviation (noise identification)"),
+    ("allan::units::increments_to_rate", "incrementsToRate"),
     ("arma::fit", "fitArma"),
     ("arma::hannan_rissanen", "fitArma (Hannan–Rissanen)"),
     ("arma::select_order", "selectArmaOrder"),
@@ -654,22 +659,48 @@ pub fn simulate_gyro(options: JsValue) -> Result<Float64Array, Failure> {
     )?))
 }
 
-/// `convertNoiseModel(model, { rateUnit, system? })`: the coefficients of a `fitNoiseModel`
-/// result as `{ value, low, high, unit }` in the `'gyro'` units (the default) or `'si'` ones.
+/// `convertNoiseModel(model, { sensor?, rateUnit?, accelUnit?, system? })`: the coefficients of
+/// a `fitNoiseModel` result as `{ value, low, high, unit, name }` in the `'gyro'` units (the
+/// default; an accelerometer's navigation units) or `'si'` ones. `sensor: 'accel'` takes
+/// `accelUnit` (`'m/s^2' | 'g' | 'mg' | 'ug'`), the gyro (default) `rateUnit`.
 #[wasm_bindgen(js_name = convertNoiseModel)]
 pub fn convert_noise_model(model: JsValue, options: JsValue) -> Result<JsValue, Failure> {
     let model: NoiseModel = required(model, "model", NOISE_MODEL)?;
     let o: allan::units::ConvertOptions = self::options(options, "convertNoiseModel")?;
-    to_js(&allan::units::convert(&model, o.rate_unit, o.system))
+    to_js(&allan::units::convert_with(&model, &o)?)
 }
 
-/// `kalibrYaml(model, { rateUnit, rate })`: the gyroscope lines of a Kalibr `imu.yaml`.
+/// `kalibrYaml(models, { rate, rateUnit?, accelUnit?, topic?, inflation? })`: a Kalibr
+/// `imu.yaml`; `models` is one gyro model (with `{ rateUnit, rate }` only, the text of before,
+/// unchanged) or `{ gyro, accel }`, each a model or one per axis.
 #[wasm_bindgen(js_name = kalibrYaml)]
-pub fn kalibr_yaml(model: JsValue, options: JsValue) -> Result<String, Failure> {
-    let model: NoiseModel = required(model, "model", NOISE_MODEL)?;
-    let o: allan::units::KalibrOptions = self::options(options, "kalibrYaml")?;
-    Ok(allan::units::kalibr_yaml(&model, o.rate_unit, o.rate)?)
+pub fn kalibr_yaml(models: JsValue, options: JsValue) -> Result<String, Failure> {
+    let models: allan::config::ConfigInput = required(models, "model", CONFIG_MODELS)?;
+    let o: allan::config::KalibrOptions = self::options(options, "kalibrYaml")?;
+    Ok(allan::config::kalibr_config(&models, &o)?)
 }
+
+/// `filterConfig(models, { format, rate?, rateUnit?, accelUnit?, topic?, inflation?, predictUs?
+/// })`: the configuration file `format` names (`'kalibr' | 'openvins' | 'vins-fusion' | 'px4' |
+/// 'gauss-markov'`) for `{ gyro, accel }` models, as a string that states its convention.
+#[wasm_bindgen(js_name = filterConfig)]
+pub fn filter_config(models: JsValue, options: JsValue) -> Result<String, Failure> {
+    let models: allan::config::ConfigInput = required(models, "models", CONFIG_MODELS)?;
+    let o: allan::config::ConfigOptions = self::options(options, "filterConfig")?;
+    Ok(allan::config::filter_config(&models, &o)?)
+}
+
+/// `incrementsToRate(x, { unit, rate })`: per-sample increments Δθ (`'rad'`, `'deg'`) or Δv
+/// (`'m/s'`) as rates `Δ·rate`: `{ rates: Float64Array, unit: 'rad/s' | 'deg/s' | 'm/s^2',
+/// sensor }`, ready for `allanDeviation`.
+#[wasm_bindgen(js_name = incrementsToRate)]
+pub fn increments_to_rate(x: &[f64], options: JsValue) -> Result<JsValue, Failure> {
+    let o: allan::units::IncrementOptions = required(options, "options", "{ unit, rate }")?;
+    to_js(&allan::units::increments_to_rate(x, o.unit, o.rate)?)
+}
+
+const CONFIG_MODELS: &str =
+    "a fitNoiseModel result, or { gyro, accel } of fitNoiseModel or fitGmwm results";
 
 /// `waveletVariance(y, { rate, robust?, confidence?, efficiency? })`: `{ tau, wv, low, high,
 /// robust }`, the Haar MODWT wavelet variance at τ_j = 2^(j−1)/rate (wv = oadev²/2).

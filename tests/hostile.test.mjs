@@ -148,7 +148,15 @@ const EXPORTS = {
     opts: { 0: { tau: 'series', dev: 'series', count: 'series', edf: 'series', low: 'series', high: 'series' }, 1: { method: 'str', terms: 'any' } },
   },
   convertNoiseModel: { base: (gk) => [noiseOf(gk), { rateUnit: 'deg/h' }], opts: { 1: { rateUnit: 'str', system: 'str', sensor: 'str', accelUnit: 'str' } } },
-  kalibrYaml: { base: (gk) => [noiseOf(gk), { rateUnit: 'deg/h', rate: 100 }], opts: { 1: { rateUnit: 'str', rate: 'num', topic: 'str' } } },
+  kalibrYaml: {
+    base: (gk) => [noiseOf(gk), { rateUnit: 'deg/h', rate: 100 }],
+    opts: { 0: { gyro: 'any', accel: 'any' }, 1: { rateUnit: 'str', rate: 'num', topic: 'str', accelUnit: 'str', inflation: 'num' } },
+  },
+  filterConfig: {
+    base: (gk) => [{ gyro: [noiseOf(gk), noiseOf(gk), noiseOf(gk)], accel: noiseOf(gk) }, { format: 'kalibr', rate: 100, rateUnit: 'deg/h', accelUnit: 'mg' }],
+    opts: { 0: { gyro: 'any', accel: 'any' }, 1: { format: 'str', rate: 'num', rateUnit: 'str', accelUnit: 'str', topic: 'str', inflation: 'num', predictUs: 'num' } },
+  },
+  incrementsToRate: { base: () => [record(200), { unit: 'rad', rate: 100 }], series: [0], opts: { 1: { unit: 'str', rate: 'num' } } },
   waveletVariance: { base: () => [record(2000), { rate: 100 }], series: [0], opts: { 1: { rate: 'num', robust: 'any', confidence: 'num' } } },
   fitGmwm: {
     base: () => [record(2000), { rate: 100, model: ['WN', 'RW'] }], series: [0],

@@ -935,6 +935,84 @@ fn every_export_equals_the_core() {
             v(gyrokit::io::log::parse_log(bytes, Default::default())),
         ));
     }
+    // The IMU config writers: three gyro axes and one accelerometer model, each format.
+    let imu_js = js_sys::Object::new();
+    Reflect::set(
+        &imu_js,
+        &"gyro".into(),
+        &Array::of3(&fit_js, &fit_js, &fit_js),
+    )
+    .unwrap();
+    Reflect::set(&imu_js, &"accel".into(), &fit_js).unwrap();
+    let fit_value = to_value(&fit_core).unwrap();
+    let imu_core: allan::config::ConfigInput = serde_json::from_value(serde_json::json!({
+        "gyro": [fit_value.clone(), fit_value.clone(), fit_value.clone()],
+        "accel": fit_value,
+    }))
+    .unwrap();
+    for (name, options) in [
+        (
+            "filterConfig kalibr",
+            r#"{"format": "kalibr", "rate": 50, "rateUnit": "deg/h", "accelUnit": "mg"}"#,
+        ),
+        (
+            "filterConfig openvins",
+            r#"{"format": "openvins", "rate": 50, "rateUnit": "deg/h", "accelUnit": "mg", "topic": "/imu"}"#,
+        ),
+        (
+            "filterConfig vins-fusion",
+            r#"{"format": "vins-fusion", "rateUnit": "rad/s", "accelUnit": "g", "inflation": 10}"#,
+        ),
+        (
+            "filterConfig px4",
+            r#"{"format": "px4", "rateUnit": "deg/s", "accelUnit": "m/s^2", "predictUs": 4000}"#,
+        ),
+        (
+            "filterConfig gauss-markov",
+            r#"{"format": "gauss-markov", "rateUnit": "deg/h", "accelUnit": "ug"}"#,
+        ),
+    ] {
+        cases.push((
+            name,
+            wasm::filter_config(imu_js.clone().into(), js(options))
+                .unwrap()
+                .into(),
+            v(allan::config::filter_config(
+                &imu_core,
+                &from_str(options).unwrap(),
+            )),
+        ));
+    }
+    let kalibr_imu =
+        r#"{"rate": 400, "rateUnit": "rad/s", "accelUnit": "m/s^2", "topic": "/imu0"}"#;
+    cases.push((
+        "kalibrYaml imu",
+        wasm::kalibr_yaml(imu_js.clone().into(), js(kalibr_imu))
+            .unwrap()
+            .into(),
+        v(allan::config::kalibr_config(
+            &imu_core,
+            &from_str(kalibr_imu).unwrap(),
+        )),
+    ));
+    let accel = r#"{"sensor": "accel", "accelUnit": "mg", "system": "gyro"}"#;
+    cases.push((
+        "convertNoiseModel accel",
+        wasm::convert_noise_model(fit_js.clone(), js(accel)).unwrap(),
+        v(allan::units::convert_with(
+            &fit_core,
+            &from_str(accel).unwrap(),
+        )),
+    ));
+    cases.push((
+        "incrementsToRate",
+        wasm::increments_to_rate(&x, js(r#"{"unit": "deg", "rate": 400}"#)).unwrap(),
+        v(allan::units::increments_to_rate(
+            &x,
+            allan::units::IncrementUnit::Deg,
+            400.0,
+        )),
+    ));
     let failures: Vec<String> = cases
         .iter()
         .filter_map(|(name, js, core)| same_as_core(js, core, name).err())

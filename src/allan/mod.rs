@@ -17,6 +17,7 @@
 //! differences is dropped. `error = σ/√n` is allantools' `deverr`. Noise identification and
 //! confidence intervals: [`uncertainty`].
 
+pub mod config;
 pub mod edf;
 pub mod noise_model;
 pub mod simulate;

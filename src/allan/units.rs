@@ -1,23 +1,45 @@
-//! Units of the five noise coefficients, made explicit.
+//! Units of the five noise coefficients, made explicit, for gyros and accelerometers.
 //!
-//! A fit gives each coefficient in the user's rate unit u = A/s (A an angle): Q in u·s = A,
-//! N in u·√s = A/√s, B in u = A/s, K in u/√s = A/s^1.5, R in u/s = A/s². So a coefficient is an
-//! angle times `s^p`, p = 0, −½, −1, −³⁄₂, −2; converting is a factor for the angle
-//! (rad, °) and `3600^(−p)` from seconds to hours. Two systems:
+//! A fit gives each coefficient in the user's sample unit u: Q in u·s, N in u·√s, B in u, K in
+//! u/√s, R in u/s, i.e. u times `s^p`, p = 1, ½, 0, −½, −1 ([`Term::time_power`]).
+//!
+//! Gyros (u = A/s, A an angle): converting is a factor for the angle (rad, °) and `3600^(−p')`
+//! from seconds to hours, p' = p − 1 the power of seconds once u is written A/s. Two systems:
 //! - gyro: Q in µrad, N in °/√h, B in °/h, K in °/h/√h, R in °/h²;
 //! - SI: Q in µrad, N in rad/s/√Hz (= rad/√s), B in rad/s, K in rad/s²/√Hz (= rad/s^1.5),
 //!   R in rad/s².
 //!
+//! Accelerometers (u an acceleration: m/s², g, mg, µg; [`AccelUnit`]), IEEE Std 1293's terms
+//! (velocity quantization, velocity random walk, bias instability, acceleration random walk,
+//! acceleration ramp). g is standard gravity, [`STANDARD_GRAVITY`] = 9.80665 m/s² exactly (the
+//! CGPM's value), never a local one. With `a` the factor from u to m/s²:
+//! - SI: Q in m/s (×a), N in m/s²/√Hz (= m/s/√s, ×a), B in m/s² (×a), K in m/s³/√Hz
+//!   (= m/s²/√s, ×a), R in m/s³ (×a);
+//! - the navigation units (`system: 'gyro'`, the same name as for a gyro): Q in m/s (×a),
+//!   N in m/s/√h (×60a: 1/√s = 60/√h), B in µg (×a·10⁶/9.80665), K in m/s²/√h (×60a),
+//!   R in m/s²/h (×3600a).
+//!
 //! N and K in SI are the continuous-time noise densities that Kalibr's `imu.yaml` and most
-//! navigation filters ask for ([`kalibr_yaml`]).
+//! navigation filters ask for ([`kalibr_yaml`], [`crate::allan::config`]).
+//!
+//! Increments: many IMUs (and PX4's `vehicle_imu`) log the angle and velocity integrated over
+//! each sample, Δθ (rad or °) and Δv (m/s), instead of rates. [`increments_to_rate`] turns them
+//! into rates before any Allan analysis: `y_k = Δ_k · rate` (rate in Hz, i.e. Δ_k/τ₀, the mean
+//! rate over the interval), in rad/s, °/s or m/s² ([`IncrementUnit`]). The increment units are a
+//! separate enum on purpose: no fit or conversion accepts them, so a record of increments can
+//! never be analysed as if it were rates (the coefficients would be off by the factor τ₀).
 
 use std::f64::consts::PI;
 
 use serde::{Deserialize, Serialize};
 
 use crate::allan::noise_model::NoiseModel;
-use crate::allan::terms::{Term, Terms};
+use crate::allan::terms::{Sensor, Term, Terms};
 use crate::error::{Error, Result};
+
+/// Standard gravity g₀ = 9.80665 m/s² (exact by definition, 3rd CGPM 1901): the `g` of
+/// [`AccelUnit`]; a local gravity would differ by up to 0.3 %.
+pub const STANDARD_GRAVITY: f64 = 9.806_65;
 
 /// The unit of the rate samples: `'deg/s'`, `'deg/h'` or `'rad/s'`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -56,25 +78,113 @@ pub enum UnitSystem {
     Si,
 }
 
-/// What [`convert`] is asked: the unit of the samples and the system wanted.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "camelCase", deny_unknown_fields)]
+/// The unit of accelerometer samples: `'m/s^2'`, `'g'`, `'mg'` or `'ug'` (g = [`STANDARD_GRAVITY`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum AccelUnit {
+    /// m/s².
+    #[serde(rename = "m/s^2")]
+    MetrePerSecondSquared,
+    /// g (standard gravity, 9.80665 m/s²).
+    #[serde(rename = "g")]
+    G,
+    /// mg = 10⁻³ g.
+    #[serde(rename = "mg")]
+    MilliG,
+    /// µg = 10⁻⁶ g.
+    #[serde(rename = "ug")]
+    MicroG,
+}
+
+impl AccelUnit {
+    /// m/s² per unit.
+    pub fn to_metre_per_second_squared(self) -> f64 {
+        match self {
+            AccelUnit::MetrePerSecondSquared => 1.0,
+            AccelUnit::G => STANDARD_GRAVITY,
+            AccelUnit::MilliG => STANDARD_GRAVITY * 1e-3,
+            AccelUnit::MicroG => STANDARD_GRAVITY * 1e-6,
+        }
+    }
+}
+
+/// The unit of a record's samples, gyro or accelerometer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SampleUnit {
+    /// Angular rate.
+    Gyro(RateUnit),
+    /// Specific force.
+    Accel(AccelUnit),
+}
+
+impl SampleUnit {
+    /// The kind of sensor.
+    pub fn sensor(self) -> Sensor {
+        match self {
+            SampleUnit::Gyro(_) => Sensor::Gyro,
+            SampleUnit::Accel(_) => Sensor::Accel,
+        }
+    }
+}
+
+/// What [`convert_with`] is asked: the sensor, the unit of its samples and the system wanted.
+/// `sensor` is `'gyro'` by default, which needs `rate_unit`; `'accel'` needs `accel_unit`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "camelCase", default, deny_unknown_fields)]
 pub struct ConvertOptions {
-    /// The unit of the rate samples the model was fitted to.
-    pub rate_unit: RateUnit,
-    /// The units wanted (default gyro).
-    #[serde(default)]
+    /// Which sensor the model was fitted to (default gyro).
+    pub sensor: Sensor,
+    /// The unit of the rate samples (gyro).
+    pub rate_unit: Option<RateUnit>,
+    /// The unit of the acceleration samples (accel).
+    pub accel_unit: Option<AccelUnit>,
+    /// The units wanted (default gyro, for an accelerometer the navigation units).
     pub system: UnitSystem,
 }
 
-/// What [`kalibr_yaml`] is asked: the unit of the samples and their rate.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
-#[serde(rename_all = "camelCase", deny_unknown_fields)]
-pub struct KalibrOptions {
-    /// The unit of the rate samples the model was fitted to.
-    pub rate_unit: RateUnit,
-    /// The sample rate, Hz.
-    pub rate: f64,
+impl ConvertOptions {
+    /// The sample unit these options name.
+    ///
+    /// # Errors
+    /// [`Error::InvalidOption`] when the sensor's unit is missing or the other sensor's is given.
+    pub fn unit(&self) -> Result<SampleUnit> {
+        sample_unit(self.sensor, self.rate_unit, self.accel_unit)
+    }
+}
+
+/// The unit of `sensor`'s samples from the two unit options: the sensor's own must be given,
+/// the other's must not (it would be a sign that the sensor is not the one meant).
+///
+/// # Errors
+/// [`Error::InvalidOption`] naming `rate_unit` or `accel_unit`.
+pub fn sample_unit(
+    sensor: Sensor,
+    rate_unit: Option<RateUnit>,
+    accel_unit: Option<AccelUnit>,
+) -> Result<SampleUnit> {
+    let invalid = |name: &str, message: &str| Error::InvalidOption {
+        name: name.into(),
+        message: message.into(),
+    };
+    match (sensor, rate_unit, accel_unit) {
+        (Sensor::Gyro, Some(u), None) => Ok(SampleUnit::Gyro(u)),
+        (Sensor::Accel, None, Some(u)) => Ok(SampleUnit::Accel(u)),
+        (Sensor::Gyro, _, Some(_)) => Err(invalid(
+            "accel_unit",
+            "is for sensor 'accel'; a gyro's unit is `rate_unit`",
+        )),
+        (Sensor::Accel, Some(_), _) => Err(invalid(
+            "rate_unit",
+            "is for sensor 'gyro'; an accelerometer's unit is `accel_unit`",
+        )),
+        (Sensor::Gyro, None, None) => Err(invalid(
+            "rate_unit",
+            "is required: the unit of the gyro samples ('deg/s', 'deg/h' or 'rad/s')",
+        )),
+        (Sensor::Accel, None, None) => Err(invalid(
+            "accel_unit",
+            "is required: the unit of the accelerometer samples ('m/s^2', 'g', 'mg' or 'ug')",
+        )),
+    }
 }
 
 /// A coefficient in a named unit.
@@ -88,16 +198,27 @@ pub struct Converted {
     pub high: f64,
     /// The unit, e.g. `°/√h`.
     pub unit: &'static str,
+    /// The term's name for the sensor, e.g. "angle random walk", "velocity random walk".
+    pub name: &'static str,
 }
 
 /// The five coefficients in a system's units (`None` where the term is absent).
 pub type ConvertedModel = Terms<Option<Converted>>;
 
-/// The unit of each term, Q … R, per system.
+/// The unit of each term, Q … R, per system (gyro, SI).
 const UNITS: [[&str; 5]; 2] = [
     ["µrad", "°/√h", "°/h", "°/h/√h", "°/h²"],
     ["µrad", "rad/s/√Hz", "rad/s", "rad/s²/√Hz", "rad/s²"],
 ];
+
+/// An accelerometer's units, Q … R, per system (navigation, SI).
+const ACCEL_UNITS: [[&str; 5]; 2] = [
+    ["m/s", "m/s/√h", "µg", "m/s²/√h", "m/s²/h"],
+    ["m/s", "m/s²/√Hz", "m/s²", "m/s³/√Hz", "m/s³"],
+];
+
+/// The navigation units' factors from SI, Q … R (module notes).
+const ACCEL_NAV: [f64; 5] = [1.0, 60.0, 1e6 / STANDARD_GRAVITY, 60.0, 3600.0];
 
 /// The factor from the user's unit to `system`'s for `term`.
 pub fn factor(term: Term, unit: RateUnit, system: UnitSystem) -> f64 {
@@ -112,22 +233,143 @@ pub fn factor(term: Term, unit: RateUnit, system: UnitSystem) -> f64 {
     }
 }
 
-/// `model` (in `unit`) in `system`'s units.
-pub fn convert(model: &NoiseModel, unit: RateUnit, system: UnitSystem) -> ConvertedModel {
+/// The factor from the accelerometer unit `unit` to `system`'s for `term`.
+pub fn accel_factor(term: Term, unit: AccelUnit, system: UnitSystem) -> f64 {
+    let si = unit.to_metre_per_second_squared();
+    match system {
+        UnitSystem::Si => si,
+        UnitSystem::Gyro => si * ACCEL_NAV[term.index()],
+    }
+}
+
+/// The factor and the unit of `term` from `unit` to `system`.
+pub fn factor_and_unit(term: Term, unit: SampleUnit, system: UnitSystem) -> (f64, &'static str) {
     let row = match system {
         UnitSystem::Gyro => 0,
         UnitSystem::Si => 1,
     };
+    match unit {
+        SampleUnit::Gyro(u) => (factor(term, u, system), UNITS[row][term.index()]),
+        SampleUnit::Accel(u) => (
+            accel_factor(term, u, system),
+            ACCEL_UNITS[row][term.index()],
+        ),
+    }
+}
+
+/// `model` (in the gyro unit `unit`) in `system`'s units.
+pub fn convert(model: &NoiseModel, unit: RateUnit, system: UnitSystem) -> ConvertedModel {
+    convert_sample(model, SampleUnit::Gyro(unit), system)
+}
+
+/// `model` (fitted to samples in `unit`, gyro or accelerometer) in `system`'s units.
+pub fn convert_sample(model: &NoiseModel, unit: SampleUnit, system: UnitSystem) -> ConvertedModel {
     model.terms.map(|term, c| {
         c.map(|c| {
-            let f = factor(term, unit, system);
+            let (f, unit_name) = factor_and_unit(term, unit, system);
             Converted {
                 value: c.value * f,
                 low: c.low * f,
                 high: c.high * f,
-                unit: UNITS[row][term.index()],
+                unit: unit_name,
+                name: term.name(unit.sensor()),
             }
         })
+    })
+}
+
+/// `model` in the units `options` ask for (what `convertNoiseModel` does).
+///
+/// # Errors
+/// [`Error::InvalidOption`] when the sensor's unit is missing or the other sensor's is given.
+pub fn convert_with(model: &NoiseModel, options: &ConvertOptions) -> Result<ConvertedModel> {
+    Ok(convert_sample(model, options.unit()?, options.system))
+}
+
+/// The unit of per-sample increments: `'rad'` or `'deg'` (Δθ), `'m/s'` (Δv).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum IncrementUnit {
+    /// Δθ in rad per sample.
+    #[serde(rename = "rad")]
+    Rad,
+    /// Δθ in degrees per sample.
+    #[serde(rename = "deg")]
+    Deg,
+    /// Δv in m/s per sample.
+    #[serde(rename = "m/s")]
+    MetrePerSecond,
+}
+
+impl IncrementUnit {
+    /// The unit of the rates `Δ·rate`: rad/s, °/s or m/s².
+    pub fn rate_unit(self) -> SampleUnit {
+        match self {
+            IncrementUnit::Rad => SampleUnit::Gyro(RateUnit::RadPerSecond),
+            IncrementUnit::Deg => SampleUnit::Gyro(RateUnit::DegPerSecond),
+            IncrementUnit::MetrePerSecond => SampleUnit::Accel(AccelUnit::MetrePerSecondSquared),
+        }
+    }
+}
+
+/// What [`increments_to_rate`] is asked: the increments' unit and the sample rate.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+pub struct IncrementOptions {
+    /// The unit of the increments.
+    pub unit: IncrementUnit,
+    /// The sample rate, Hz (one increment per sample).
+    pub rate: f64,
+}
+
+/// Rates made from increments, with their unit.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct Rates {
+    /// `Δ_k · rate`.
+    #[serde(serialize_with = "crate::series::bulk")]
+    pub rates: Vec<f64>,
+    /// Their unit: `'rad/s'`, `'deg/s'` or `'m/s^2'`.
+    pub unit: &'static str,
+    /// `'gyro'` or `'accel'`.
+    pub sensor: Sensor,
+}
+
+/// The function named in errors.
+const INCREMENTS: &str = "allan::units::increments_to_rate";
+
+/// Per-sample increments Δθ or Δv as rates, `y_k = Δ_k · rate` (the mean rate over each
+/// interval), ready for the Allan analysis in the unit [`IncrementUnit::rate_unit`] gives.
+///
+/// # Errors
+/// [`Error::InvalidOption`] for a rate that is not positive and finite;
+/// [`Error::InvalidInput`] for an empty or non-finite series.
+pub fn increments_to_rate(x: &[f64], unit: IncrementUnit, rate: f64) -> Result<Rates> {
+    if !(rate > 0.0 && rate.is_finite()) {
+        return Err(Error::InvalidOption {
+            name: "rate".into(),
+            message: format!("the sample rate must be positive (Hz), found {rate}"),
+        });
+    }
+    crate::series::check_series(INCREMENTS, "x", x, 1)?;
+    let rates: Vec<f64> = x.iter().map(|d| d * rate).collect();
+    if let Some(i) = rates.iter().position(|r| !r.is_finite()) {
+        return Err(Error::InvalidInput {
+            what: INCREMENTS,
+            message: format!(
+                "x[{i}] = {:e} times the rate {rate} Hz overflows",
+                x.get(i).copied().unwrap_or(f64::NAN)
+            ),
+        });
+    }
+    let (unit, sensor) = match unit.rate_unit() {
+        SampleUnit::Gyro(RateUnit::RadPerSecond) => ("rad/s", Sensor::Gyro),
+        SampleUnit::Gyro(_) => ("deg/s", Sensor::Gyro),
+        SampleUnit::Accel(_) => ("m/s^2", Sensor::Accel),
+    };
+    Ok(Rates {
+        rates,
+        unit,
+        sensor,
     })
 }
 
@@ -218,6 +460,86 @@ mod tests {
         let n = si.angle_random_walk.unwrap();
         assert!((n.value - 2.908_882_086_657_216e-5).abs() < 1e-18 && n.unit == "rad/s/√Hz");
         assert!(si.rate_random_walk.is_none());
+    }
+
+    #[test]
+    fn accelerometer_conversions() {
+        // The constants by hand: g₀ = 9.80665 m/s², 1/√s = 60/√h, 1/s = 3600/h.
+        let g0 = 9.806_65;
+        let m = model(1.0, 1.0);
+        let unit = |u: &str| serde_json::from_str::<AccelUnit>(&format!("\"{u}\"")).unwrap();
+        assert_eq!(unit("m/s^2"), AccelUnit::MetrePerSecondSquared);
+        assert!(serde_json::from_str::<AccelUnit>("\"m/s2\"").is_err());
+        // N = 1 mg·√s: 9.80665e-3 m/s²/√Hz, ×60 = 0.588399 m/s/√h.
+        let si = convert_sample(&m, SampleUnit::Accel(unit("mg")), UnitSystem::Si);
+        let n = si.angle_random_walk.unwrap();
+        assert!((n.value - g0 * 1e-3).abs() < 1e-18 && n.unit == "m/s²/√Hz");
+        assert_eq!(n.name, "velocity random walk");
+        assert!((n.low - 0.9 * g0 * 1e-3).abs() < 1e-18);
+        let nav = convert_sample(&m, SampleUnit::Accel(unit("mg")), UnitSystem::Gyro);
+        let n = nav.angle_random_walk.unwrap();
+        assert!((n.value - g0 * 1e-3 * 60.0).abs() < 1e-15 && n.unit == "m/s/√h");
+        // B = 1 mg = 1000 µg; in SI 9.80665e-3 m/s².
+        let b = nav.bias_instability.unwrap();
+        assert!((b.value - 1000.0).abs() < 1e-9 && b.unit == "µg");
+        assert!((si.bias_instability.unwrap().value - g0 * 1e-3).abs() < 1e-18);
+        // K = 1 g/√s = 9.80665 m/s³/√Hz = 588.399 m/s²/√h.
+        let k_si = convert_sample(&m, SampleUnit::Accel(unit("g")), UnitSystem::Si);
+        let k = k_si.rate_random_walk.unwrap();
+        assert!((k.value - g0).abs() < 1e-15 && k.unit == "m/s³/√Hz");
+        assert_eq!(k.name, "acceleration random walk");
+        let k_nav = convert_sample(&m, SampleUnit::Accel(unit("ug")), UnitSystem::Gyro);
+        let k = k_nav.rate_random_walk.unwrap();
+        assert!((k.value - g0 * 1e-6 * 60.0).abs() < 1e-18 && k.unit == "m/s²/√h");
+        // The gyro form is unchanged and names its terms.
+        let gyro = convert(&m, RateUnit::DegPerSecond, UnitSystem::Gyro);
+        assert_eq!(gyro.angle_random_walk.unwrap().name, "angle random walk");
+    }
+
+    #[test]
+    fn convert_options_name_the_sensor_and_its_unit() {
+        let read = |json: &str| serde_json::from_str::<ConvertOptions>(json).unwrap();
+        let gyro = read(r#"{"rateUnit": "rad/s"}"#);
+        assert_eq!(
+            gyro.unit().unwrap(),
+            SampleUnit::Gyro(RateUnit::RadPerSecond)
+        );
+        let accel = read(r#"{"sensor": "accel", "accelUnit": "g", "system": "si"}"#);
+        assert_eq!(accel.unit().unwrap(), SampleUnit::Accel(AccelUnit::G));
+        let name = |json: &str| match read(json).unit() {
+            Err(Error::InvalidOption { name, .. }) => name,
+            other => panic!("{other:?}"),
+        };
+        assert_eq!(name(r#"{}"#), "rate_unit");
+        assert_eq!(name(r#"{"sensor": "accel"}"#), "accel_unit");
+        assert_eq!(
+            name(r#"{"sensor": "accel", "rateUnit": "rad/s"}"#),
+            "rate_unit"
+        );
+        assert_eq!(
+            name(r#"{"rateUnit": "rad/s", "accelUnit": "g"}"#),
+            "accel_unit"
+        );
+        assert!(serde_json::from_str::<ConvertOptions>(r#"{"rateUnit": "rad"}"#).is_err());
+    }
+
+    #[test]
+    fn increments_become_rates() {
+        let r = increments_to_rate(&[1e-3, -2e-3], IncrementUnit::Rad, 400.0).unwrap();
+        assert_eq!(r.rates, vec![0.4, -0.8]);
+        assert_eq!((r.unit, r.sensor), ("rad/s", Sensor::Gyro));
+        let v = increments_to_rate(&[0.01], IncrementUnit::MetrePerSecond, 200.0).unwrap();
+        assert_eq!(
+            (v.rates[0], v.unit, v.sensor),
+            (2.0, "m/s^2", Sensor::Accel)
+        );
+        let d = increments_to_rate(&[0.5], IncrementUnit::Deg, 10.0).unwrap();
+        assert_eq!((d.rates[0], d.unit), (5.0, "deg/s"));
+        assert!(increments_to_rate(&[1.0], IncrementUnit::Rad, 0.0).is_err());
+        assert!(increments_to_rate(&[], IncrementUnit::Rad, 1.0).is_err());
+        assert!(increments_to_rate(&[1e308], IncrementUnit::Rad, 1e3).is_err());
+        let unit: IncrementUnit = serde_json::from_str("\"m/s\"").unwrap();
+        assert_eq!(unit, IncrementUnit::MetrePerSecond);
     }
 
     #[test]

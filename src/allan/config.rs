@@ -1,0 +1,1476 @@
+//! The noise models of a whole IMU written as the configuration files of navigation filters:
+//! Kalibr's `imu.yaml`, OpenVINS's `kalibr_imu_chain.yaml`, VINS-Fusion's IMU keys, PX4 EKF2's
+//! parameters, and a table of first-order Gauss–Markov biases (σ, τc per axis) with the
+//! `imunoise` block of KF-GINS. Each file states its convention in a comment line: continuous or
+//! discrete time, σ or σ², units.
+//!
+//! Input ([`ConfigInput`]): `{ gyro, accel }`, each one model or one per axis, a model being a
+//! `fitNoiseModel` result (coefficients in the sample unit u) or a `fitGmwm` result (its `WN`,
+//! `RW`, `QN`, `DR` terms read as N, K, Q, R; its `GM` terms as Gauss–Markov biases). With
+//! several axes, the filters that take one value per sensor get the largest axis per key, as
+//! Kalibr users take it, and the file says so with every axis's value.
+//!
+//! Conventions used (N the white-noise density, K the bias random walk density, both
+//! continuous-time σ in SI units, from [`crate::allan::units`]):
+//! - Kalibr, OpenVINS: N and K as they are (`*_noise_density` in rad/s/√Hz, m/s²/√Hz;
+//!   `*_random_walk` in rad/s²/√Hz, m/s³/√Hz); both tools discretize them themselves (σ_d =
+//!   N/√Δt, σ_bd = K·√Δt).
+//! - VINS-Fusion: its config calls `acc_n`, `gyr_n`, `acc_w`, `gyr_w` "standard deviations"
+//!   without a time base; the file gives the same continuous-time densities as Kalibr (what
+//!   Kalibr's noise-model page and most VINS users enter) and says so.
+//! - PX4 EKF2: per prediction step dt (`EKF2_PREDICT_US`, 10 000 µs by default), EKF2 adds
+//!   `(dt·EKF2_GYR_NOISE)²` to each angle's variance and `(dt·EKF2_GYR_B_NOISE)²` to each gyro
+//!   bias's (likewise `ACC` for velocity and accelerometer bias), i.e. they are σ of the rate
+//!   (rad/s, m/s²) and of the bias's rate of change (rad/s², m/s³) held over dt. A white density
+//!   N adds N²·dt to the angle over dt and a random walk K adds K²·dt to the bias, so
+//!   `EKF2_*_NOISE = N/√dt` and `EKF2_*_B_NOISE = K/√dt` (read from PX4's `covariance.cpp`).
+//! - Gauss–Markov: `ḃ = −b/τc + w`, `E w(t)w(s) = (2σ²/τc) δ(t−s)`, σ the stationary standard
+//!   deviation. From a GMWM `GM` term σ = `sigmaB`, τc = `tauC`. From an Allan fit's bias
+//!   instability B, the rule of [`gm_from_bias_instability`]: the Allan deviation of such a
+//!   process peaks at `GM_PEAK.1 · σ` (0.6174 σ, i.e. 0.4365·√(q·τc) with q = 2σ²/τc the
+//!   driving noise's density) at τ = `GM_PEAK.0 · τc` (1.8926 τc), matched to the floor
+//!   `0.664·B` at τmin, the minimum of the fitted model's Allan deviation; so
+//!   σ = 0.664 B / 0.6174 = 1.076 B and τc = τmin / 1.8926.
+//!
+//! An optional `inflation` (≥ 1, default 1: off) multiplies every noise value written, since a
+//! static lab record gives a lower bound of what a moving platform sees; the file states it
+//! when it is used. References: Kalibr's wiki "IMU Noise Model"; OpenVINS's propagation notes;
+//! PX4's EKF2 parameter reference and `EKF/covariance.cpp`; KF-GINS's `kf-gins.yaml`.
+
+use serde::Deserialize;
+
+use crate::allan::noise_model::{Coefficient, NoiseModel, FLICKER_FLOOR};
+use crate::allan::terms::{Sensor, Term, Terms};
+use crate::allan::units::{
+    factor_and_unit, kalibr_yaml, sample_unit, AccelUnit, RateUnit, SampleUnit, UnitSystem,
+};
+use crate::error::{Error, Result};
+use crate::noise::TermKind;
+
+/// The function named in errors.
+const WHAT: &str = "allan::config";
+
+/// What the writers are given: one model (a gyro, as `kalibrYaml(model, …)` has always taken)
+/// or the models of an IMU.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(
+    untagged,
+    expecting = "a fitNoiseModel (or fitGmwm) result, or { gyro, accel } of them, each one model or an array with one per axis"
+)]
+pub enum ConfigInput {
+    /// `{ gyro?, accel? }`.
+    Imu(ImuModels),
+    /// One gyro model.
+    Single(AxisModel),
+}
+
+/// The models of an IMU's gyros and accelerometers.
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ImuModels {
+    /// The gyro model(s).
+    pub gyro: Option<Axes>,
+    /// The accelerometer model(s).
+    pub accel: Option<Axes>,
+}
+
+/// One model for a sensor, or one per axis.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(untagged)]
+pub enum Axes {
+    /// One per axis (x, y, z when there are three).
+    Many(Vec<AxisModel>),
+    /// One for the sensor.
+    One(AxisModel),
+}
+
+/// The model of one axis.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(untagged)]
+pub enum AxisModel {
+    /// A `fitGmwm` result (told apart by its `terms` array).
+    Gmwm(GmwmModel),
+    /// A `fitNoiseModel` result.
+    Allan(Box<NoiseModel>),
+}
+
+/// The part of a `fitGmwm` result the writers read (other keys are ignored).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+pub struct GmwmModel {
+    /// The fitted terms.
+    pub terms: Vec<GmwmTerm>,
+}
+
+/// One GMWM term as `fitGmwm` returns it.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+pub struct GmwmTerm {
+    /// `'QN' | 'WN' | 'RW' | 'DR' | 'GM'`.
+    #[serde(rename = "type")]
+    pub kind: TermKind,
+    /// The estimates.
+    #[serde(flatten)]
+    pub value: GmwmValues,
+    /// Lower ends.
+    #[serde(default)]
+    pub low: GmwmValues,
+    /// Upper ends.
+    #[serde(default)]
+    pub high: GmwmValues,
+}
+
+/// The continuous-time parameters of a GMWM term (`null` or absent: not this term's).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Deserialize)]
+#[serde(rename_all = "camelCase", default)]
+pub struct GmwmValues {
+    /// QN: Q, u·s.
+    pub quantization: Option<f64>,
+    /// WN: N, u·√s.
+    pub angle_random_walk: Option<f64>,
+    /// RW: K, u/√s.
+    pub rate_random_walk: Option<f64>,
+    /// DR: R, u/s.
+    pub rate_ramp: Option<f64>,
+    /// GM: stationary σ, u.
+    pub sigma_b: Option<f64>,
+    /// GM: correlation time, s.
+    pub tau_c: Option<f64>,
+}
+
+/// Which file [`filter_config`] writes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Format {
+    /// Kalibr's `imu.yaml`.
+    #[default]
+    Kalibr,
+    /// OpenVINS's `kalibr_imu_chain.yaml`.
+    Openvins,
+    /// VINS-Fusion's IMU keys.
+    VinsFusion,
+    /// PX4 EKF2's parameters.
+    Px4,
+    /// A Gauss–Markov bias table with KF-GINS's `imunoise` block.
+    GaussMarkov,
+}
+
+/// What [`filter_config`] is asked (`filterConfig`'s options).
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[serde(rename_all = "camelCase", default, deny_unknown_fields)]
+pub struct ConfigOptions {
+    /// The file to write (default Kalibr).
+    pub format: Format,
+    /// The IMU's sample rate, Hz (Kalibr and OpenVINS write it as `update_rate`).
+    pub rate: Option<f64>,
+    /// The unit of the gyro samples the gyro models were fitted to.
+    pub rate_unit: Option<RateUnit>,
+    /// The unit of the accelerometer samples.
+    pub accel_unit: Option<AccelUnit>,
+    /// The ROS topic (Kalibr, OpenVINS: `rostopic`, a stated placeholder `/imu0` when absent;
+    /// VINS-Fusion: `imu_topic`, written only when given).
+    pub topic: Option<String>,
+    /// Every noise value × this (≥ 1; default 1, off).
+    pub inflation: Option<f64>,
+    /// PX4: EKF2's prediction period `EKF2_PREDICT_US`, µs (default 10 000, PX4's own).
+    pub predict_us: Option<f64>,
+}
+
+/// What [`kalibr_config`] is asked (`kalibrYaml`'s options).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+pub struct KalibrOptions {
+    /// The sample rate, Hz.
+    pub rate: f64,
+    /// The unit of the gyro samples.
+    #[serde(default)]
+    pub rate_unit: Option<RateUnit>,
+    /// The unit of the accelerometer samples.
+    #[serde(default)]
+    pub accel_unit: Option<AccelUnit>,
+    /// The ROS topic.
+    #[serde(default)]
+    pub topic: Option<String>,
+    /// Every noise value × this (≥ 1; default 1, off).
+    #[serde(default)]
+    pub inflation: Option<f64>,
+}
+
+/// `kalibrYaml(models, options)`: the one-gyro-model form with only `rateUnit` and `rate` is
+/// [`kalibr_yaml`]'s text, unchanged; anything else is [`filter_config`]'s Kalibr file.
+///
+/// # Errors
+/// As [`filter_config`].
+pub fn kalibr_config(input: &ConfigInput, options: &KalibrOptions) -> Result<String> {
+    if let (ConfigInput::Single(AxisModel::Allan(model)), Some(unit), None, None, None) = (
+        input,
+        options.rate_unit,
+        options.accel_unit,
+        &options.topic,
+        options.inflation,
+    ) {
+        return kalibr_yaml(model, unit, options.rate);
+    }
+    filter_config(
+        input,
+        &ConfigOptions {
+            format: Format::Kalibr,
+            rate: Some(options.rate),
+            rate_unit: options.rate_unit,
+            accel_unit: options.accel_unit,
+            topic: options.topic.clone(),
+            inflation: options.inflation,
+            predict_us: None,
+        },
+    )
+}
+
+/// The configuration file `options.format` names, for the models `input`.
+///
+/// # Errors
+/// [`Error::InvalidOption`] for a missing or meaningless option (a unit for a sensor not given,
+/// a rate for a format that has none, an inflation below 1, a topic with a line break);
+/// [`Error::InvalidInput`] when no model is given or a coefficient is negative or not finite.
+pub fn filter_config(input: &ConfigInput, options: &ConfigOptions) -> Result<String> {
+    let imu = Imu::resolve(input, options)?;
+    check_options(options)?;
+    let inflation = options.inflation.unwrap_or(1.0);
+    let w = Writer {
+        imu: &imu,
+        inflation,
+        overflow: std::cell::Cell::new(None),
+    };
+    let text = match options.format {
+        Format::Kalibr => w.kalibr(required_rate(options)?, options.topic.as_deref()),
+        Format::Openvins => w.openvins(required_rate(options)?, options.topic.as_deref()),
+        Format::VinsFusion => w.vins_fusion(options.topic.as_deref()),
+        Format::Px4 => w.px4(options.predict_us.unwrap_or(PX4_PREDICT_US)),
+        Format::GaussMarkov => w.gauss_markov(),
+    };
+    match w.overflow.get() {
+        None => Ok(text),
+        Some(key) => Err(Error::InvalidInput {
+            what: WHAT,
+            message: format!(
+                "{key} comes out infinite or NaN: the model's coefficients (or the inflation, \
+                 predictUs) are out of range"
+            ),
+        }),
+    }
+}
+
+/// PX4's default `EKF2_PREDICT_US`, µs.
+pub const PX4_PREDICT_US: f64 = 10_000.0;
+
+fn invalid(name: &str, message: String) -> Error {
+    Error::InvalidOption {
+        name: name.into(),
+        message,
+    }
+}
+
+/// The options that must be there, the ones that must not, and their ranges.
+fn check_options(o: &ConfigOptions) -> Result<()> {
+    let format = o.format;
+    let unused = |name: &str| {
+        invalid(
+            name,
+            format!("is not used by the {format:?} format (it would be ignored)"),
+        )
+    };
+    let rated = matches!(format, Format::Kalibr | Format::Openvins);
+    if o.rate.is_some() && !rated {
+        return Err(unused("rate"));
+    }
+    if o.topic.is_some() && matches!(format, Format::Px4 | Format::GaussMarkov) {
+        return Err(unused("topic"));
+    }
+    if o.predict_us.is_some() && format != Format::Px4 {
+        return Err(unused("predict_us"));
+    }
+    if let Some(p) = o.predict_us {
+        if !(p > 0.0 && p.is_finite()) {
+            return Err(invalid(
+                "predict_us",
+                format!("EKF2's prediction period must be positive (µs), found {p}"),
+            ));
+        }
+    }
+    if let Some(f) = o.inflation {
+        if !(1.0..=1000.0).contains(&f) {
+            return Err(invalid(
+                "inflation",
+                format!("must be a factor from 1 (off) to 1000, found {f}"),
+            ));
+        }
+    }
+    if let Some(t) = &o.topic {
+        if t.is_empty() || t.chars().any(|c| c.is_control() || c == '#') {
+            return Err(invalid(
+                "topic",
+                format!(
+                    "must be a non-empty topic name without control characters or '#', found {t:?}"
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn required_rate(o: &ConfigOptions) -> Result<f64> {
+    match o.rate {
+        Some(r) if r > 0.0 && r.is_finite() => Ok(r),
+        Some(r) => Err(invalid(
+            "rate",
+            format!("the sample rate must be positive (Hz), found {r}"),
+        )),
+        None => Err(invalid(
+            "rate",
+            format!(
+                "is required by the {:?} format (its update_rate, Hz)",
+                o.format
+            ),
+        )),
+    }
+}
+
+// ---- the models, resolved ---------------------------------------------------------------
+
+/// One axis: its five coefficients in u, where they came from, and its Gauss–Markov terms.
+#[derive(Debug, Clone)]
+struct Axis {
+    terms: Terms<Option<Coefficient>>,
+    /// The confidence of the intervals (NaN: not known).
+    confidence: f64,
+    source: String,
+    /// GMWM `GM` terms: (σ_b, τc) in u and s.
+    gm: Vec<(f64, f64)>,
+}
+
+/// The axes of one sensor with their unit.
+#[derive(Debug, Clone)]
+struct SensorModels {
+    unit: SampleUnit,
+    axes: Vec<Axis>,
+}
+
+/// The IMU as the writers see it.
+#[derive(Debug, Clone)]
+struct Imu {
+    gyro: Option<SensorModels>,
+    accel: Option<SensorModels>,
+}
+
+impl Imu {
+    fn resolve(input: &ConfigInput, o: &ConfigOptions) -> Result<Imu> {
+        let (gyro, accel) = match input {
+            ConfigInput::Single(m) => (Some(std::slice::from_ref(m)), None),
+            ConfigInput::Imu(imu) => (
+                imu.gyro.as_ref().map(Axes::list),
+                imu.accel.as_ref().map(Axes::list),
+            ),
+        };
+        let gyro = gyro.filter(|a| !a.is_empty());
+        let accel = accel.filter(|a| !a.is_empty());
+        if gyro.is_none() && accel.is_none() {
+            return Err(Error::InvalidInput {
+                what: WHAT,
+                message: "no model given: pass { gyro, accel } with at least one model".into(),
+            });
+        }
+        if gyro.is_none() && o.rate_unit.is_some() {
+            return Err(invalid("rate_unit", "is given but no gyro model is".into()));
+        }
+        if accel.is_none() && o.accel_unit.is_some() {
+            return Err(invalid(
+                "accel_unit",
+                "is given but no accel model is".into(),
+            ));
+        }
+        let resolve = |sensor: Sensor, models: &[AxisModel]| -> Result<SensorModels> {
+            let unit = match sensor {
+                Sensor::Gyro => sample_unit(sensor, o.rate_unit, None)?,
+                Sensor::Accel => sample_unit(sensor, None, o.accel_unit)?,
+            };
+            let axes = models
+                .iter()
+                .enumerate()
+                .map(|(i, m)| Axis::resolve(m, sensor, i, models.len()))
+                .collect::<Result<_>>()?;
+            Ok(SensorModels { unit, axes })
+        };
+        Ok(Imu {
+            gyro: gyro.map(|g| resolve(Sensor::Gyro, g)).transpose()?,
+            accel: accel.map(|a| resolve(Sensor::Accel, a)).transpose()?,
+        })
+    }
+}
+
+impl Axes {
+    fn list(&self) -> &[AxisModel] {
+        match self {
+            Axes::Many(v) => v,
+            Axes::One(m) => std::slice::from_ref(m),
+        }
+    }
+}
+
+/// `x`, `y`, `z` for three axes, `1`, `2`, … otherwise.
+fn axis_label(i: usize, n: usize) -> String {
+    match (n, i) {
+        (3, 0) => "x".into(),
+        (3, 1) => "y".into(),
+        (3, 2) => "z".into(),
+        _ => format!("{}", i + 1),
+    }
+}
+
+impl Axis {
+    fn resolve(model: &AxisModel, sensor: Sensor, i: usize, n: usize) -> Result<Axis> {
+        let where_ = || format!("{sensor:?} axis {}", axis_label(i, n)).to_lowercase();
+        let axis = match model {
+            AxisModel::Allan(m) => Axis {
+                terms: m.terms,
+                confidence: m.confidence,
+                source: format!(
+                    "fitNoiseModel, {}",
+                    format!("{:?}", m.method).to_lowercase()
+                ),
+                gm: Vec::new(),
+            },
+            AxisModel::Gmwm(g) => from_gmwm(g),
+        };
+        if axis.terms.iter().all(|(_, c)| c.is_none()) && axis.gm.is_empty() {
+            return Err(Error::InvalidInput {
+                what: WHAT,
+                message: format!(
+                    "{}: the model has no coefficient (expected a fitNoiseModel or fitGmwm result)",
+                    where_()
+                ),
+            });
+        }
+        for (term, c) in axis.terms.iter() {
+            if let Some(c) = c {
+                if !(c.value.is_finite() && c.value >= 0.0) {
+                    return Err(Error::InvalidInput {
+                        what: WHAT,
+                        message: format!(
+                            "{}: {} = {}, not a finite value ≥ 0",
+                            where_(),
+                            term.field(),
+                            c.value
+                        ),
+                    });
+                }
+            }
+        }
+        if let Some((s, t)) = axis
+            .gm
+            .iter()
+            .find(|(s, t)| !(s.is_finite() && *s >= 0.0 && t.is_finite() && *t > 0.0))
+        {
+            return Err(Error::InvalidInput {
+                what: WHAT,
+                message: format!("{}: a GM term with sigmaB = {s}, tauC = {t}", where_()),
+            });
+        }
+        Ok(axis)
+    }
+}
+
+/// The N, K, Q, R and GM terms of a GMWM fit (a term at its bound 0 is kept: its value says so).
+fn from_gmwm(g: &GmwmModel) -> Axis {
+    let mut terms: Terms<Option<Coefficient>> = Terms::splat(None);
+    let mut gm = Vec::new();
+    for t in &g.terms {
+        let pick = |f: fn(&GmwmValues) -> Option<f64>| {
+            f(&t.value).map(|value| Coefficient {
+                value,
+                low: f(&t.low).unwrap_or(f64::NAN),
+                high: f(&t.high).unwrap_or(f64::NAN),
+            })
+        };
+        match t.kind {
+            TermKind::Qn => terms.quantization = pick(|v| v.quantization),
+            TermKind::Wn => terms.angle_random_walk = pick(|v| v.angle_random_walk),
+            TermKind::Rw => terms.rate_random_walk = pick(|v| v.rate_random_walk),
+            TermKind::Dr => terms.rate_ramp = pick(|v| v.rate_ramp),
+            TermKind::Gm => gm.push((
+                t.value.sigma_b.unwrap_or(f64::NAN),
+                t.value.tau_c.unwrap_or(f64::NAN),
+            )),
+        }
+    }
+    Axis {
+        terms,
+        confidence: f64::NAN,
+        source: "fitGmwm".into(),
+        gm,
+    }
+}
+
+/// A term of one sensor in SI: the largest axis's value, and every axis's.
+struct Pick {
+    /// The largest value, its interval, and the axis it came from.
+    value: f64,
+    low: f64,
+    high: f64,
+    axis: usize,
+    /// Every axis's value (None: not shown there).
+    all: Vec<Option<f64>>,
+    unit: &'static str,
+}
+
+impl SensorModels {
+    fn pick(&self, term: Term) -> Option<Pick> {
+        let (f, unit) = factor_and_unit(term, self.unit, UnitSystem::Si);
+        let all: Vec<Option<f64>> = self
+            .axes
+            .iter()
+            .map(|a| a.terms[term].map(|c| c.value * f))
+            .collect();
+        let (axis, value) = all
+            .iter()
+            .enumerate()
+            .filter_map(|(i, v)| v.map(|v| (i, v)))
+            .max_by(|a, b| a.1.total_cmp(&b.1))?;
+        let c = self.axes.get(axis)?.terms[term]?;
+        Some(Pick {
+            value,
+            low: c.low * f,
+            high: c.high * f,
+            axis,
+            all,
+            unit,
+        })
+    }
+
+    fn sensor(&self) -> Sensor {
+        self.unit.sensor()
+    }
+}
+
+// ---- the writers ------------------------------------------------------------------------
+
+struct Writer<'a> {
+    imu: &'a Imu,
+    inflation: f64,
+    /// The first value that came out infinite or NaN (a model or an option far out of range).
+    overflow: std::cell::Cell<Option<&'static str>>,
+}
+
+/// Kalibr's four keys: (sensor, term, key).
+const KALIBR_KEYS: [(Sensor, Term, &str); 4] = [
+    (
+        Sensor::Gyro,
+        Term::AngleRandomWalk,
+        "gyroscope_noise_density",
+    ),
+    (Sensor::Gyro, Term::RateRandomWalk, "gyroscope_random_walk"),
+    (
+        Sensor::Accel,
+        Term::AngleRandomWalk,
+        "accelerometer_noise_density",
+    ),
+    (
+        Sensor::Accel,
+        Term::RateRandomWalk,
+        "accelerometer_random_walk",
+    ),
+];
+
+impl Writer<'_> {
+    /// `x` as written (`{:.6e}`), remembering `key` when it is not finite.
+    fn num(&self, key: &'static str, x: f64) -> String {
+        if !x.is_finite() && self.overflow.get().is_none() {
+            self.overflow.set(Some(key));
+        }
+        format!("{x:.6e}")
+    }
+
+    fn sensor(&self, sensor: Sensor) -> Option<&SensorModels> {
+        match sensor {
+            Sensor::Gyro => self.imu.gyro.as_ref(),
+            Sensor::Accel => self.imu.accel.as_ref(),
+        }
+    }
+
+    /// The comment lines every file opens with: the models' sources and the inflation.
+    fn provenance(&self, largest: bool) -> String {
+        let mut out = String::new();
+        for s in [&self.imu.gyro, &self.imu.accel].into_iter().flatten() {
+            let n = s.axes.len();
+            let mut sources: Vec<&str> = s.axes.iter().map(|a| a.source.as_str()).collect();
+            sources.dedup();
+            out += &format!(
+                "# {}: {n} axis model{} ({}){}\n",
+                sensor_word(s.sensor()),
+                if n == 1 { "" } else { "s" },
+                sources.join(", "),
+                if n > 1 && largest {
+                    "; each key takes the largest axis, as Kalibr users do"
+                } else {
+                    ""
+                }
+            );
+        }
+        if self.inflation != 1.0 {
+            out += &format!(
+                "# inflation: every noise value below is the fit's × {} (option inflation)\n",
+                self.inflation
+            );
+        }
+        out
+    }
+
+    /// `key: value   # what, unit, axes, interval`, or a comment when there is no value.
+    fn line(
+        &self,
+        indent: &str,
+        key: &'static str,
+        sensor: Sensor,
+        term: Term,
+        scale: f64,
+    ) -> String {
+        let Some(s) = self.sensor(sensor) else {
+            return format!("{indent}# {key}: no {} model given\n", sensor_word(sensor));
+        };
+        let name = term.name(sensor);
+        let Some(p) = s.pick(term) else {
+            return format!(
+                "{indent}# {key}: not shown by the data ({name} {}; put an upper bound of your own)\n",
+                term.symbol()
+            );
+        };
+        let f = scale * self.inflation;
+        let unit = if scale == 1.0 {
+            p.unit.to_string()
+        } else {
+            String::new()
+        };
+        format!(
+            "{indent}{key}: {}   # {name} {}{}{}{}\n",
+            self.num(key, p.value * f),
+            term.symbol(),
+            if unit.is_empty() {
+                String::new()
+            } else {
+                format!(", {unit}")
+            },
+            axes_note(&p, f),
+            interval_note(s, &p, f),
+        )
+    }
+
+    fn kalibr(&self, rate: f64, topic: Option<&str>) -> String {
+        let mut out = String::from("# IMU noise from gyrokit, for Kalibr's imu.yaml.\n");
+        out += KALIBR_CONVENTION;
+        out += &self.provenance(true);
+        for (sensor, term, key) in KALIBR_KEYS {
+            out += &self.line("", key, sensor, term, 1.0);
+        }
+        out += &topic_line("", "rostopic", topic);
+        out += &format!("update_rate: {rate}   # Hz\n");
+        out
+    }
+
+    fn openvins(&self, rate: f64, topic: Option<&str>) -> String {
+        let mut out = String::from(
+            "%YAML:1.0 # need to specify the file type at the top!\n\
+             # IMU noise from gyrokit, for OpenVINS's kalibr_imu_chain.yaml.\n",
+        );
+        out += KALIBR_CONVENTION;
+        out += "# OpenVINS discretizes them itself. The IMU intrinsics (model, Dw, Da, Tg, \
+                R_IMUtoGYRO/ACC) are Kalibr's calibration's, not a noise model's: add them.\n";
+        out += &self.provenance(true);
+        out += "imu0:\n  T_i_b:\n";
+        for row in 0..4 {
+            let cells: Vec<&str> = (0..4)
+                .map(|c| if c == row { "1.0" } else { "0.0" })
+                .collect();
+            out += &format!("    - [{}]\n", cells.join(", "));
+        }
+        for (sensor, term, key) in [
+            KALIBR_KEYS[2],
+            KALIBR_KEYS[3],
+            KALIBR_KEYS[0],
+            KALIBR_KEYS[1],
+        ] {
+            out += &self.line("  ", key, sensor, term, 1.0);
+        }
+        out += &topic_line("  ", "rostopic", topic);
+        out += "  time_offset: 0.0   # s, Kalibr's camera-IMU calibration gives it\n";
+        out += &format!("  update_rate: {rate:?}   # Hz\n");
+        out
+    }
+
+    fn vins_fusion(&self, topic: Option<&str>) -> String {
+        let mut out = String::from("# IMU noise from gyrokit, for VINS-Fusion's config yaml.\n");
+        out += "# Convention: continuous-time noise densities as in Kalibr's IMU noise model, σ \
+                (not σ²), SI units: acc_n m/s²/√Hz, gyr_n rad/s/√Hz, acc_w m/s³/√Hz, gyr_w \
+                rad/s²/√Hz. VINS-Fusion calls them standard deviations without a time base; \
+                these are what Kalibr and most VINS users enter. Its example files use values \
+                10–100 times an Allan fit's (see option inflation).\n";
+        out += &self.provenance(true);
+        if topic.is_some() {
+            out += &topic_line("", "imu_topic", topic);
+        }
+        for (sensor, term, key) in [
+            (Sensor::Accel, Term::AngleRandomWalk, "acc_n"),
+            (Sensor::Gyro, Term::AngleRandomWalk, "gyr_n"),
+            (Sensor::Accel, Term::RateRandomWalk, "acc_w"),
+            (Sensor::Gyro, Term::RateRandomWalk, "gyr_w"),
+        ] {
+            out += &self.line("", key, sensor, term, 1.0);
+        }
+        out
+    }
+
+    fn px4(&self, predict_us: f64) -> String {
+        let dt = predict_us * 1e-6;
+        let mut out = String::from(
+            "# PX4 EKF2 IMU noise from gyrokit (`param set NAME VALUE` in the MAVLink shell, or a \
+             parameter file).\n",
+        );
+        out +=
+            "# Convention: discrete, per EKF2 prediction step dt: EKF2 adds (dt·EKF2_GYR_NOISE)² \
+                to each angle's variance and (dt·EKF2_GYR_B_NOISE)² to each gyro bias's (ACC \
+                likewise for velocity and accelerometer bias): σ (not σ²) of the rate in rad/s, \
+                m/s² and of the bias's rate of change in rad/s², m/s³. From the continuous \
+                densities N (white) and K (bias random walk): N²·dt = (dt·σ)² gives σ = N/√dt, \
+                K²·dt = (dt·σ_b)² gives σ_b = K/√dt.\n";
+        out += &format!(
+            "# dt = {dt} s (EKF2_PREDICT_US = {predict_us}{}): 1/√dt = {:.6}\n",
+            if predict_us == PX4_PREDICT_US {
+                ", PX4's default; option predictUs"
+            } else {
+                ", option predictUs"
+            },
+            1.0 / dt.sqrt()
+        );
+        out += "# PX4's own defaults are far larger: they also cover vibration and model error, \
+                which a static record does not show (see option inflation).\n";
+        out += &self.provenance(true);
+        let scale = 1.0 / dt.sqrt();
+        for (sensor, term, key, unit) in [
+            (
+                Sensor::Gyro,
+                Term::AngleRandomWalk,
+                "EKF2_GYR_NOISE",
+                "rad/s",
+            ),
+            (
+                Sensor::Accel,
+                Term::AngleRandomWalk,
+                "EKF2_ACC_NOISE",
+                "m/s²",
+            ),
+            (
+                Sensor::Gyro,
+                Term::RateRandomWalk,
+                "EKF2_GYR_B_NOISE",
+                "rad/s²",
+            ),
+            (
+                Sensor::Accel,
+                Term::RateRandomWalk,
+                "EKF2_ACC_B_NOISE",
+                "m/s³",
+            ),
+        ] {
+            let line = self.line("", key, sensor, term, scale);
+            // `key: v   # …` → `param set key v   # unit, …`
+            out += &match line.split_once(": ") {
+                Some((k, rest)) if !k.starts_with('#') => {
+                    let (v, note) = rest.split_once("   # ").unwrap_or((rest.trim_end(), ""));
+                    format!(
+                        "param set {k} {v}   # {unit}, {}",
+                        if note.is_empty() { "\n" } else { note }
+                    )
+                }
+                _ => line,
+            };
+        }
+        out
+    }
+}
+
+const KALIBR_CONVENTION: &str = "# Convention: continuous-time noise densities of Kalibr's IMU \
+     noise model, σ (not σ²), SI units: *_noise_density (white noise) in rad/s/√Hz and \
+     m/s²/√Hz, *_random_walk (bias random walk) in rad/s²/√Hz and m/s³/√Hz.\n";
+
+fn sensor_word(sensor: Sensor) -> &'static str {
+    match sensor {
+        Sensor::Gyro => "gyroscope",
+        Sensor::Accel => "accelerometer",
+    }
+}
+
+fn topic_line(indent: &str, key: &str, topic: Option<&str>) -> String {
+    match topic {
+        Some(t) => format!("{indent}{key}: {t}\n"),
+        None => {
+            format!("{indent}{key}: /imu0   # a placeholder (option topic): your IMU's topic\n")
+        }
+    }
+}
+
+/// `; axis y of x 1.2e-4, y 1.3e-4, z —` for several axes, nothing for one.
+fn axes_note(p: &Pick, f: f64) -> String {
+    let n = p.all.len();
+    if n < 2 {
+        return String::new();
+    }
+    let all: Vec<String> = p
+        .all
+        .iter()
+        .enumerate()
+        .map(|(i, v)| {
+            let v = v.map_or("—".to_string(), |v| format!("{:.4e}", v * f));
+            format!("{} {v}", axis_label(i, n))
+        })
+        .collect();
+    format!(
+        "; largest: axis {} of {}",
+        axis_label(p.axis, n),
+        all.join(", ")
+    )
+}
+
+/// `; 68 % interval a … b` when the interval is known.
+fn interval_note(s: &SensorModels, p: &Pick, f: f64) -> String {
+    let confidence = s.axes.get(p.axis).map_or(f64::NAN, |a| a.confidence);
+    if !(p.low.is_finite() && p.high.is_finite()) {
+        return String::new();
+    }
+    let level = if confidence.is_finite() {
+        format!("{:.0} % ", 100.0 * confidence)
+    } else {
+        String::new()
+    };
+    format!("; {level}interval {:.3e} … {:.3e}", p.low * f, p.high * f)
+}
+
+// ---- Gauss–Markov -----------------------------------------------------------------------
+
+/// The peak of a first-order Gauss–Markov process's Allan deviation: (τ/τc, σ_A/σ) at the
+/// maximum of `σ_A²/σ² = (2x − 3 + 4e^{−x} − e^{−2x})/x²`, x = τ/τc (computed in the tests;
+/// x = 1.892 618, σ_A/σ = 0.617 364).
+pub const GM_PEAK: (f64, f64) = (1.892_618, 0.617_364);
+
+/// `σ_A²(τ)/σ²` of a first-order Gauss–Markov process, x = τ/τc (series below x = 1e-3, where
+/// the closed form cancels).
+pub fn gm_allan_variance(x: f64) -> f64 {
+    if x < 1e-3 {
+        // 2x/3 − x²/2 + 7x³/30 …
+        return x * (2.0 / 3.0 - x * (0.5 - 7.0 * x / 30.0));
+    }
+    (2.0 * x - 3.0 + 4.0 * (-x).exp() - (-2.0 * x).exp()) / (x * x)
+}
+
+/// The τ of the minimum of the model's Allan deviation (coefficients Q … R), or `None` when
+/// it has none (no rising term K or R, or no falling one Q or N). σ²(τ) is convex, so its
+/// derivative `−6Q²/τ³ − N²/τ² + K²/3 + R²τ` is increasing: bisection on its sign in log τ.
+pub fn model_minimum(c: [f64; 5]) -> Option<f64> {
+    let [q, n, _, k, r] = c.map(|v| v * v);
+    if (q == 0.0 && n == 0.0) || (k == 0.0 && r == 0.0) {
+        return None;
+    }
+    let slope = |tau: f64| -6.0 * q / tau.powi(3) - n / (tau * tau) + k / 3.0 + r * tau;
+    let (mut lo, mut hi) = (-30.0f64, 30.0f64); // log10 τ
+    if slope(10f64.powf(lo)) > 0.0 || slope(10f64.powf(hi)) < 0.0 {
+        return None;
+    }
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if slope(10f64.powf(mid)) < 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Some(10f64.powf(0.5 * (lo + hi)))
+}
+
+/// A Gauss–Markov bias (σ in u, τc in s) from an Allan fit's bias instability B and the
+/// minimum of its fitted curve: σ = FLICKER_FLOOR·B / GM_PEAK.1, τc = τmin / GM_PEAK.0
+/// (module notes); `Err` with the reason when B or the minimum is missing.
+pub fn gm_from_bias_instability(
+    terms: &Terms<Option<Coefficient>>,
+) -> std::result::Result<(f64, f64, f64), &'static str> {
+    let b = terms
+        .bias_instability
+        .ok_or("no bias instability B in the fit")?
+        .value;
+    let c = terms.map(|_, c| c.map_or(0.0, |c| c.value)).into_array();
+    let tau_min =
+        model_minimum(c).ok_or("the fitted curve has no minimum (no K or R term, or no Q or N)")?;
+    Ok((FLICKER_FLOOR * b / GM_PEAK.1, tau_min / GM_PEAK.0, tau_min))
+}
+
+/// One row of the Gauss–Markov table: sensor, axis label, σ (SI), unit, τc (s), source text.
+type GmRow = (Sensor, String, f64, &'static str, f64, String);
+
+impl Writer<'_> {
+    fn gm_rows(&self, s: &SensorModels) -> (Vec<GmRow>, Vec<String>) {
+        let (f, unit) = factor_and_unit(Term::BiasInstability, s.unit, UnitSystem::Si);
+        let n = s.axes.len();
+        let (mut rows, mut missing) = (Vec::new(), Vec::new());
+        for (i, a) in s.axes.iter().enumerate() {
+            let label = axis_label(i, n);
+            let sensor = s.sensor();
+            if !a.gm.is_empty() {
+                for &(sigma, tau) in &a.gm {
+                    rows.push((
+                        sensor,
+                        label.clone(),
+                        sigma * f,
+                        unit,
+                        tau,
+                        "fitGmwm GM term".into(),
+                    ));
+                }
+                continue;
+            }
+            match gm_from_bias_instability(&a.terms) {
+                Ok((sigma, tau, tau_min)) => rows.push((
+                    sensor,
+                    label,
+                    sigma * f,
+                    unit,
+                    tau,
+                    format!(
+                        "B = {:.4e} {unit}, τmin = {:.4} s",
+                        a.terms.bias_instability.map_or(f64::NAN, |c| c.value) * f,
+                        tau_min
+                    ),
+                )),
+                Err(why) => missing.push(format!("{} {label}: {why}", sensor_word(sensor))),
+            }
+        }
+        (rows, missing)
+    }
+
+    fn gauss_markov(&self) -> String {
+        let mut out = String::from(
+            "# First-order Gauss–Markov bias per axis from gyrokit, for INS filters (KF-GINS and the like).\n",
+        );
+        out += "# Convention: continuous time, ḃ = −b/τc + w with E[w(t)w(s)] = (2σ²/τc)·δ(t−s): \
+                sigma is the bias's stationary standard deviation (σ, not σ²) in SI units, tau_c \
+                its correlation time in s.\n";
+        out += &format!(
+            "# From an Allan fit: sigma = 0.664·B/{} = {:.4}·B and tau_c = τmin/{}, τmin the minimum \
+             of the fitted Allan deviation (a Gauss–Markov process's Allan deviation peaks at {}·σ \
+             at τ = {}·τc, matched here to the bias-instability floor 0.664·B). A fitGmwm 'GM' \
+             term is taken as it is.\n",
+            GM_PEAK.1,
+            FLICKER_FLOOR / GM_PEAK.1,
+            GM_PEAK.0,
+            GM_PEAK.1,
+            GM_PEAK.0
+        );
+        out += &self.provenance(false);
+        out += "# sensor axis sigma unit tau_c_s source\n";
+        let mut all_rows = Vec::new();
+        for s in [&self.imu.gyro, &self.imu.accel].into_iter().flatten() {
+            let (rows, missing) = self.gm_rows(s);
+            for (sensor, label, sigma, unit, tau, source) in &rows {
+                out += &format!(
+                    "{} {label} {} {unit} {}   # {source}\n",
+                    sensor_word(*sensor),
+                    self.num("sigma", sigma * self.inflation),
+                    self.num("tau_c", *tau)
+                );
+            }
+            for m in missing {
+                out += &format!("# {m}: no Gauss–Markov bias\n");
+            }
+            all_rows.push((s, rows));
+        }
+        out += &self.kf_gins(&all_rows);
+        out
+    }
+
+    /// KF-GINS's `imunoise` block, when every sensor has one or three axes with their values.
+    fn kf_gins(&self, rows: &[(&SensorModels, Vec<GmRow>)]) -> String {
+        let mut out = String::from(
+            "# KF-GINS (kf-gins.yaml, imunoise): arw deg/√h and vrw m/s/√h from N; gbstd deg/h and \
+             abstd mGal (1e-5 m/s²) from sigma; one corrtime (h) for all axes: the geometric mean \
+             of the tau_c above. gsstd, asstd (scale factors) are not a noise model's: add them.\n",
+        );
+        let mut lines = Vec::new();
+        let mut taus = Vec::new();
+        for (s, gm) in rows {
+            let (n_key, b_key, n_scale, b_scale) = match s.sensor() {
+                Sensor::Gyro => ("arw", "gbstd", 60.0f64.to_degrees(), 3600f64.to_degrees()),
+                Sensor::Accel => ("vrw", "abstd", 60.0, 1e5),
+            };
+            let (f, _) = factor_and_unit(Term::AngleRandomWalk, s.unit, UnitSystem::Si);
+            let n: Option<Vec<f64>> = s
+                .axes
+                .iter()
+                .map(|a| a.terms.angle_random_walk.map(|c| c.value * f * n_scale))
+                .collect();
+            let b: Vec<f64> = gm.iter().map(|r| r.2 * b_scale).collect();
+            let (Some(n), true) = (n, b.len() == s.axes.len()) else {
+                return out + "# not written: an axis lacks N or a Gauss–Markov bias\n";
+            };
+            if !matches!(n.len(), 1 | 3) {
+                return out + "# not written: KF-GINS takes 3 axes (or one model for all three)\n";
+            }
+            let three = |v: &[f64]| {
+                let v: Vec<f64> = if v.len() == 1 {
+                    vec![v[0]; 3]
+                } else {
+                    v.to_vec()
+                };
+                v.iter()
+                    .map(|x| self.num("imunoise", x * self.inflation))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            };
+            lines.push(format!("  {n_key}: [{}]\n", three(&n)));
+            lines.push(format!("  {b_key}: [{}]\n", three(&b)));
+            taus.extend(gm.iter().map(|r| r.4));
+        }
+        let mean = (taus.iter().map(|t| t.ln()).sum::<f64>() / taus.len() as f64).exp();
+        out += "imunoise:\n";
+        for l in lines {
+            out += &l;
+        }
+        out += &format!("  corrtime: {}\n", self.num("corrtime", mean / 3600.0));
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::allan::noise_model::FitMethod;
+
+    /// A fit with N, B, K (B may be zero: absent) and ±10 % intervals.
+    fn model(n: f64, b: f64, k: f64) -> NoiseModel {
+        let c = |v: f64| {
+            (v > 0.0).then_some(Coefficient {
+                value: v,
+                low: 0.9 * v,
+                high: 1.1 * v,
+            })
+        };
+        NoiseModel {
+            terms: Terms {
+                quantization: None,
+                angle_random_walk: c(n),
+                bias_instability: c(b),
+                rate_random_walk: c(k),
+                rate_ramp: None,
+            },
+            method: FitMethod::Weighted,
+            confidence: 0.95,
+            fitted: Vec::new(),
+            gof: None,
+            notes: Vec::new(),
+        }
+    }
+
+    fn imu(gyro: Vec<NoiseModel>, accel: Vec<NoiseModel>) -> ConfigInput {
+        let axes = |v: Vec<NoiseModel>| {
+            (!v.is_empty()).then(|| {
+                Axes::Many(
+                    v.into_iter()
+                        .map(|m| AxisModel::Allan(Box::new(m)))
+                        .collect(),
+                )
+            })
+        };
+        ConfigInput::Imu(ImuModels {
+            gyro: axes(gyro),
+            accel: axes(accel),
+        })
+    }
+
+    fn options(format: Format) -> ConfigOptions {
+        ConfigOptions {
+            format,
+            rate_unit: Some(RateUnit::RadPerSecond),
+            accel_unit: Some(AccelUnit::MetrePerSecondSquared),
+            ..ConfigOptions::default()
+        }
+    }
+
+    /// The number after `key: ` (or `param set key `) on its line.
+    fn value(text: &str, key: &str) -> f64 {
+        let line = text
+            .lines()
+            .find(|l| {
+                l.trim_start().starts_with(&format!("{key}:"))
+                    || l.starts_with(&format!("param set {key} "))
+            })
+            .unwrap_or_else(|| panic!("{key} in\n{text}"));
+        let rest = line.split_once(key).unwrap().1.trim_start_matches(':');
+        rest.split_whitespace().next().unwrap().parse().unwrap()
+    }
+
+    fn six_axes() -> ConfigInput {
+        imu(
+            vec![
+                model(1.8e-4, 0.0, 2.0e-6),
+                model(1.9e-4, 0.0, 2.6e-6),
+                model(1.7e-4, 0.0, 2.4e-6),
+            ],
+            vec![
+                model(2.5e-3, 0.0, 7.0e-5),
+                model(2.4e-3, 0.0, 6.0e-5),
+                model(2.6e-3, 0.0, 5.0e-5),
+            ],
+        )
+    }
+
+    #[test]
+    fn the_gauss_markov_peak_is_where_the_constants_say() {
+        // Golden-section search for the maximum of σ_A²/σ² over x = τ/τc.
+        let (mut lo, mut hi) = (0.5f64, 5.0f64);
+        for _ in 0..200 {
+            let (a, b) = (lo + (hi - lo) / 3.0, hi - (hi - lo) / 3.0);
+            if gm_allan_variance(a) < gm_allan_variance(b) {
+                lo = a
+            } else {
+                hi = b
+            }
+        }
+        let x = 0.5 * (lo + hi);
+        assert!((x - GM_PEAK.0).abs() < 1e-5, "x = {x}");
+        assert!((gm_allan_variance(x).sqrt() - GM_PEAK.1).abs() < 1e-6);
+        // The series and the closed form meet at x = 1e-3; the white-noise limit 2/x.
+        let closed = |x: f64| (2.0 * x - 3.0 + 4.0 * (-x).exp() - (-2.0 * x).exp()) / (x * x);
+        assert!((gm_allan_variance(0.999_999e-3) / closed(1e-3) - 1.0).abs() < 1e-5);
+        assert!((gm_allan_variance(1e6) * 1e6 / 2.0 - 1.0).abs() < 1e-5);
+    }
+
+    #[test]
+    fn the_minimum_of_n_and_k_is_at_root_three_n_over_k() {
+        let (n, k) = (0.3, 0.002);
+        let tau = model_minimum([0.0, n, 1.0, k, 0.0]).unwrap();
+        assert!((tau / (3f64.sqrt() * n / k) - 1.0).abs() < 1e-12, "{tau}");
+        assert!(model_minimum([0.0, n, 1.0, 0.0, 0.0]).is_none());
+        assert!(model_minimum([0.0, 0.0, 1.0, k, 0.0]).is_none());
+    }
+
+    #[test]
+    fn kalibr_takes_the_largest_axis_and_writes_all_four_keys() {
+        let yaml = filter_config(
+            &six_axes(),
+            &ConfigOptions {
+                rate: Some(400.0),
+                ..options(Format::Kalibr)
+            },
+        )
+        .unwrap();
+        assert_eq!(value(&yaml, "gyroscope_noise_density"), 1.9e-4, "{yaml}");
+        assert_eq!(value(&yaml, "gyroscope_random_walk"), 2.6e-6);
+        assert_eq!(value(&yaml, "accelerometer_noise_density"), 2.6e-3);
+        assert_eq!(value(&yaml, "accelerometer_random_walk"), 7.0e-5);
+        assert!(
+            yaml.contains("largest: axis y of x 1.8000e-4, y 1.9000e-4, z 1.7000e-4"),
+            "{yaml}"
+        );
+        assert!(yaml.contains("# Convention: continuous-time noise densities"));
+        assert!(yaml.contains("rostopic: /imu0   # a placeholder"));
+        assert!(yaml.contains("update_rate: 400   # Hz\n"));
+        assert!(!yaml.contains("inflation"));
+        // Accelerometer samples in g: × 9.80665.
+        let g = ConfigOptions {
+            rate: Some(400.0),
+            accel_unit: Some(AccelUnit::G),
+            topic: Some("/imu/data".into()),
+            inflation: Some(2.0),
+            ..options(Format::Kalibr)
+        };
+        let yaml = filter_config(&six_axes(), &g).unwrap();
+        let want = 2.6e-3 * 9.806_65 * 2.0;
+        assert!(
+            (value(&yaml, "accelerometer_noise_density") / want - 1.0).abs() < 1e-6,
+            "{yaml}"
+        );
+        assert!(yaml.contains("# inflation: every noise value below is the fit's × 2"));
+        assert!(yaml.contains("rostopic: /imu/data\n"));
+    }
+
+    #[test]
+    fn the_one_model_form_is_kalibr_yaml_unchanged() {
+        let m = model(2.0e-4, 1e-5, 3.0e-6);
+        let input: ConfigInput = serde_json::from_value(serde_json::to_value(&m).unwrap()).unwrap();
+        assert!(matches!(input, ConfigInput::Single(AxisModel::Allan(_))));
+        let o: KalibrOptions =
+            serde_json::from_str(r#"{"rateUnit": "rad/s", "rate": 200}"#).unwrap();
+        assert_eq!(
+            kalibr_config(&input, &o).unwrap(),
+            kalibr_yaml(&m, RateUnit::RadPerSecond, 200.0).unwrap()
+        );
+        // With a topic it is the IMU file, gyro only, the accelerometer keys left as comments.
+        let o: KalibrOptions =
+            serde_json::from_str(r#"{"rateUnit": "rad/s", "rate": 200, "topic": "/imu0"}"#)
+                .unwrap();
+        let yaml = kalibr_config(&input, &o).unwrap();
+        assert!(
+            yaml.contains("# accelerometer_noise_density: no accelerometer model given"),
+            "{yaml}"
+        );
+        assert_eq!(value(&yaml, "gyroscope_noise_density"), 2.0e-4);
+    }
+
+    #[test]
+    fn inputs_read_from_json() {
+        let m = serde_json::to_value(model(1e-4, 0.0, 1e-6)).unwrap();
+        let json = serde_json::json!({ "gyro": [m.clone(), m.clone(), m.clone()], "accel": m });
+        let input: ConfigInput = serde_json::from_value(json).unwrap();
+        let ConfigInput::Imu(ImuModels {
+            gyro: Some(Axes::Many(g)),
+            accel: Some(Axes::One(_)),
+        }) = &input
+        else {
+            panic!("{input:?}");
+        };
+        assert_eq!(g.len(), 3);
+        let gmwm = serde_json::json!({ "model": ["WN", "GM"], "objective": 1.0, "terms": [
+            { "type": "WN", "sigma2": 1e-6, "angleRandomWalk": 5e-5, "low": { "angleRandomWalk": 4e-5 }, "high": { "angleRandomWalk": 6e-5 }, "wv": [], "atBound": false },
+            { "type": "GM", "phi": 0.99, "sigma2": 1e-9, "sigmaB": 2e-5, "tauC": 150.0, "low": {}, "high": {}, "wv": [], "atBound": false }
+        ]});
+        let input: ConfigInput =
+            serde_json::from_value(serde_json::json!({ "gyro": gmwm })).unwrap();
+        let text = filter_config(
+            &input,
+            &ConfigOptions {
+                accel_unit: None,
+                ..options(Format::GaussMarkov)
+            },
+        )
+        .unwrap();
+        assert!(
+            text.contains("gyroscope 1 2.000000e-5 rad/s 1.500000e2   # fitGmwm GM term"),
+            "{text}"
+        );
+        // One model: KF-GINS gets it on all three axes; arw in deg/√h, gbstd in deg/h.
+        let arw = 5e-5 * 60.0 * 180.0 / std::f64::consts::PI;
+        assert!(
+            text.contains(&format!("  arw: [{arw:.6e}, {arw:.6e}, {arw:.6e}]")),
+            "{text}"
+        );
+        assert!(
+            text.contains(&format!("  corrtime: {:.6e}", 150.0 / 3600.0)),
+            "{text}"
+        );
+        // A misspelt key reads as a model without coefficients, which is refused.
+        for typo in [
+            serde_json::json!({ "gyros": [] }),
+            serde_json::json!({ "gyro": 1 }),
+        ] {
+            let typo: ConfigInput = serde_json::from_value(typo).unwrap();
+            let o = ConfigOptions {
+                accel_unit: None,
+                ..options(Format::Px4)
+            };
+            let e = filter_config(&typo, &o).unwrap_err();
+            assert!(e.to_string().contains("no coefficient"), "{e}");
+        }
+    }
+
+    #[test]
+    fn gauss_markov_from_bias_instability_by_the_stated_rule() {
+        let (n, b, k) = (1e-4, 2e-5, 1e-6);
+        let input = imu(vec![model(n, b, k)], vec![model(2e-3, 0.0, 5e-5)]);
+        let text = filter_config(&input, &options(Format::GaussMarkov)).unwrap();
+        let sigma = FLICKER_FLOOR * b / GM_PEAK.1;
+        let tau = 3f64.sqrt() * n / k / GM_PEAK.0;
+        assert!(
+            text.contains(&format!("gyroscope 1 {sigma:.6e} rad/s {tau:.6e}")),
+            "{text}"
+        );
+        assert!((sigma / b - 1.076).abs() < 1e-3);
+        assert!(
+            text.contains(
+                "# accelerometer 1: no bias instability B in the fit: no Gauss–Markov bias"
+            ),
+            "{text}"
+        );
+        assert!(
+            text.contains("# not written: an axis lacks N or a Gauss–Markov bias"),
+            "{text}"
+        );
+        assert!(text.contains("# Convention: continuous time"));
+    }
+
+    #[test]
+    fn px4_vins_and_openvins() {
+        let px4 = filter_config(&six_axes(), &options(Format::Px4)).unwrap();
+        // dt = 0.01 s: σ = N/√dt = 10 N.
+        assert!(
+            (value(&px4, "EKF2_GYR_NOISE") / 1.9e-3 - 1.0).abs() < 1e-6,
+            "{px4}"
+        );
+        assert!((value(&px4, "EKF2_ACC_B_NOISE") / 7.0e-4 - 1.0).abs() < 1e-6);
+        assert!(
+            px4.contains("param set EKF2_ACC_NOISE 2.600000e-2   # m/s², velocity random walk N"),
+            "{px4}"
+        );
+        assert!(px4.contains("PX4's default"));
+        let slow = filter_config(
+            &six_axes(),
+            &ConfigOptions {
+                predict_us: Some(4000.0),
+                ..options(Format::Px4)
+            },
+        )
+        .unwrap();
+        assert!((value(&slow, "EKF2_GYR_NOISE") / (1.9e-4 / 0.004f64.sqrt()) - 1.0).abs() < 1e-6);
+        let vins = filter_config(&six_axes(), &options(Format::VinsFusion)).unwrap();
+        assert_eq!(value(&vins, "acc_n"), 2.6e-3);
+        assert_eq!(value(&vins, "gyr_w"), 2.6e-6);
+        assert!(!vins.contains("imu_topic"));
+        let ov = filter_config(
+            &six_axes(),
+            &ConfigOptions {
+                rate: Some(200.0),
+                ..options(Format::Openvins)
+            },
+        )
+        .unwrap();
+        assert!(ov.starts_with("%YAML:1.0"));
+        assert!(
+            ov.contains("imu0:\n  T_i_b:\n    - [1.0, 0.0, 0.0, 0.0]\n"),
+            "{ov}"
+        );
+        assert_eq!(value(&ov, "gyroscope_random_walk"), 2.6e-6);
+        assert!(ov.contains("  update_rate: 200.0   # Hz"));
+    }
+
+    #[test]
+    fn bad_options_and_inputs_are_refused_by_name() {
+        let name = |input: &ConfigInput, o: ConfigOptions| match filter_config(input, &o) {
+            Err(Error::InvalidOption { name, .. }) => name,
+            Err(Error::InvalidInput { message, .. }) => message,
+            other => panic!("{other:?}"),
+        };
+        let imu6 = six_axes();
+        assert_eq!(name(&imu6, options(Format::Kalibr)), "rate");
+        assert_eq!(
+            name(
+                &imu6,
+                ConfigOptions {
+                    rate: Some(-1.0),
+                    ..options(Format::Kalibr)
+                }
+            ),
+            "rate"
+        );
+        assert_eq!(
+            name(
+                &imu6,
+                ConfigOptions {
+                    rate: Some(100.0),
+                    ..options(Format::Px4)
+                }
+            ),
+            "rate"
+        );
+        assert_eq!(
+            name(
+                &imu6,
+                ConfigOptions {
+                    predict_us: Some(1.0),
+                    ..options(Format::VinsFusion)
+                }
+            ),
+            "predict_us"
+        );
+        assert_eq!(
+            name(
+                &imu6,
+                ConfigOptions {
+                    predict_us: Some(0.0),
+                    ..options(Format::Px4)
+                }
+            ),
+            "predict_us"
+        );
+        assert_eq!(
+            name(
+                &imu6,
+                ConfigOptions {
+                    inflation: Some(0.5),
+                    ..options(Format::Px4)
+                }
+            ),
+            "inflation"
+        );
+        assert_eq!(
+            name(
+                &imu6,
+                ConfigOptions {
+                    inflation: Some(f64::NAN),
+                    ..options(Format::Px4)
+                }
+            ),
+            "inflation"
+        );
+        assert_eq!(
+            name(
+                &imu6,
+                ConfigOptions {
+                    topic: Some("a\nb".into()),
+                    rate: Some(1.0),
+                    ..options(Format::Kalibr)
+                }
+            ),
+            "topic"
+        );
+        assert_eq!(
+            name(
+                &imu6,
+                ConfigOptions {
+                    accel_unit: None,
+                    ..options(Format::Px4)
+                }
+            ),
+            "accel_unit"
+        );
+        let gyro_only = imu(vec![model(1e-4, 0.0, 1e-6)], vec![]);
+        assert_eq!(name(&gyro_only, options(Format::Px4)), "accel_unit");
+        assert!(name(&imu(vec![], vec![]), options(Format::Px4)).starts_with("no model given"));
+        let bad = imu(
+            vec![model(1e-4, 0.0, 1e-6), model(f64::INFINITY, 0.0, 1e-6)],
+            vec![],
+        );
+        let message = name(
+            &bad,
+            ConfigOptions {
+                accel_unit: None,
+                ..options(Format::Px4)
+            },
+        );
+        assert!(
+            message.contains("gyro axis 2: angle_random_walk = inf"),
+            "{message}"
+        );
+        assert_eq!(
+            name(
+                &imu6,
+                ConfigOptions {
+                    inflation: Some(1001.0),
+                    ..options(Format::Px4)
+                }
+            ),
+            "inflation"
+        );
+        // Finite in, infinite out: refused, not written as `inf`.
+        let huge = imu(vec![model(1e306, 0.0, 1e-6)], vec![]);
+        let o = ConfigOptions {
+            accel_unit: None,
+            inflation: Some(1000.0),
+            ..options(Format::Px4)
+        };
+        let message = name(&huge, o);
+        assert!(
+            message.starts_with("EKF2_GYR_NOISE comes out infinite"),
+            "{message}"
+        );
+    }
+}
