@@ -21,8 +21,10 @@
 use serde::{Deserialize, Serialize};
 
 use crate::allan::noise_model::{fit_noise_model, FitMethod, NoiseModel};
-use crate::allan::terms::Terms;
-use crate::allan::units::{convert, ConvertedModel, RateUnit, UnitSystem};
+use crate::allan::terms::{Sensor, Terms};
+use crate::allan::units::{
+    convert_sample, AccelUnit, ConvertedModel, RateUnit, SampleUnit, UnitSystem,
+};
 use crate::allan::{allan_deviation, AllanCurve, AllanOptions, Kind, Taus};
 use crate::arma::select::{select_order_with_progress, OrderSelection};
 use crate::arma::{self, ArmaFit, ArmaModel, ArmaSpec, Method};
@@ -55,8 +57,13 @@ pub enum Criterion {
 pub struct Settings {
     /// Sample rate, Hz.
     pub rate: f64,
-    /// Unit of the samples.
+    /// Which sensor the samples come from: `'gyro'` (default; unit `rate_unit`) or `'accel'`
+    /// (unit `accel_unit`, which must then be given).
+    pub sensor: Sensor,
+    /// Unit of gyro samples.
     pub rate_unit: RateUnit,
+    /// Unit of accelerometer samples (`sensor: 'accel'` only).
+    pub accel_unit: Option<AccelUnit>,
     /// How many times to difference (the paper: 1).
     pub difference: usize,
     /// Fixed AR order (with `q`); absent: chosen on the grid.
@@ -98,7 +105,9 @@ impl Default for Settings {
     fn default() -> Self {
         Settings {
             rate: 1.0,
+            sensor: Sensor::Gyro,
             rate_unit: RateUnit::DegPerHour,
+            accel_unit: None,
             difference: 1,
             p: None,
             q: None,
@@ -381,6 +390,17 @@ fn check(settings: &Settings) -> Result<()> {
             format!("the sample rate must be positive (Hz), found {rate}"),
         );
     }
+    match (settings.sensor, settings.accel_unit) {
+        (Sensor::Accel, None) => {
+            let message = "an accelerometer's samples need their unit: 'm/s^2', 'g', 'mg' or 'ug'";
+            return invalid("accel_unit", message.into());
+        }
+        (Sensor::Gyro, Some(_)) => {
+            let message = "is for sensor 'accel'; a gyro's unit is `rate_unit`";
+            return invalid("accel_unit", message.into());
+        }
+        _ => {}
+    }
     if !(settings.rho > 0.0 && settings.rho < 1.0) {
         return invalid("rho", format!("expected 0 < ρ < 1, found {}", settings.rho));
     }
@@ -583,7 +603,7 @@ fn compare(
     );
     let allan = signals
         .into_iter()
-        .map(|(signal, data)| allan_result(signal, data, &options, settings.rate_unit))
+        .map(|(signal, data)| allan_result(signal, data, &options, sample_unit(settings)))
         .collect::<Result<_>>()?;
     Ok((table1, allan))
 }
@@ -611,7 +631,7 @@ pub fn noise(x: &[f64], settings: &Settings) -> Result<AllanResult> {
         "raw".into(),
         x,
         &allan_options(settings),
-        settings.rate_unit,
+        sample_unit(settings),
     )
 }
 
@@ -620,7 +640,7 @@ fn allan_result(
     signal: String,
     data: &[f64],
     options: &AllanOptions,
-    unit: RateUnit,
+    unit: SampleUnit,
 ) -> Result<AllanResult> {
     let curve = allan_deviation(data, options)?;
     let (model, note) = match fit_noise_model(&curve, FitMethod::Weighted, Terms::splat(true)) {
@@ -629,11 +649,21 @@ fn allan_result(
     };
     Ok(AllanResult {
         signal,
-        converted: model.as_ref().map(|m| convert(m, unit, UnitSystem::Gyro)),
+        converted: model
+            .as_ref()
+            .map(|m| convert_sample(m, unit, UnitSystem::Gyro)),
         curve,
         model,
         note,
     })
+}
+
+/// The unit of the samples, as the settings name it ([`check`] has made sure it is given).
+fn sample_unit(settings: &Settings) -> SampleUnit {
+    match (settings.sensor, settings.accel_unit) {
+        (Sensor::Accel, Some(unit)) => SampleUnit::Accel(unit),
+        _ => SampleUnit::Gyro(settings.rate_unit),
+    }
 }
 
 /// statsmodels' default ADF lag bound, capped at 24 (the chosen lag is far below it on gyro
@@ -680,6 +710,62 @@ mod tests {
             serde_json::to_string(raw).unwrap(),
             serde_json::to_string(&alone).unwrap()
         );
+    }
+
+    #[test]
+    fn an_accelerometer_axis_gets_the_accelerometer_units() {
+        let mut rng = crate::random::Rng::new(11);
+        let x: Vec<f64> = (0..20_000).map(|_| 1000.0 + rng.normal()).collect();
+        let gyro = Settings {
+            rate: 100.0,
+            ..Settings::default()
+        };
+        let accel = Settings {
+            sensor: Sensor::Accel,
+            accel_unit: Some(AccelUnit::MilliG),
+            ..gyro.clone()
+        };
+        let (g, a) = (noise(&x, &gyro).unwrap(), noise(&x, &accel).unwrap());
+        // The same fit; only the conversion differs.
+        assert_eq!(g.model, a.model);
+        let n = |r: &AllanResult| {
+            r.converted
+                .as_ref()
+                .unwrap()
+                .angle_random_walk
+                .clone()
+                .unwrap()
+        };
+        assert_eq!(n(&g).unit, "°/√h");
+        assert_eq!(n(&a).unit, "m/s/√h");
+        // 1 mg/√Hz white noise: N = 1e-3 · 9.80665 m/s²/√Hz = 60 × that in m/s/√h.
+        let want = n(&a).value / (60.0 * 9.80665e-3);
+        assert!(
+            (want
+                - a.model
+                    .as_ref()
+                    .unwrap()
+                    .terms
+                    .angle_random_walk
+                    .unwrap()
+                    .value)
+                .abs()
+                < 1e-12 * want
+        );
+        let missing = Settings {
+            accel_unit: None,
+            ..accel.clone()
+        };
+        let message = noise(&x, &missing).unwrap_err().to_string();
+        assert!(message.contains("accel_unit"), "{message}");
+        let crossed = Settings {
+            sensor: Sensor::Gyro,
+            ..accel
+        };
+        assert!(noise(&x, &crossed)
+            .unwrap_err()
+            .to_string()
+            .contains("accel_unit"));
     }
 
     #[test]
