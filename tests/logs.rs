@@ -186,8 +186,12 @@ fn gaps_and_out_of_order_stamps_are_warned_with_their_samples() {
         .find(|w| w.contains("gaps"))
         .expect("a gap warning");
     assert!(gap.contains("1 sample: 101"), "{gap}");
+    // No rate, but the median step's, to be offered (the page asks before using it).
+    let median = t.median_rate.expect("the median step's rate");
+    assert!((median - 400.0).abs() < 1e-9, "{median}");
     let t = parse_log(&file("ros1_bz2.bag"), LogOptions::default()).unwrap();
     assert_eq!(t.sample_rate, None);
+    assert!(t.median_rate.is_some());
     let back = t
         .warnings
         .iter()
@@ -197,6 +201,10 @@ fn gaps_and_out_of_order_stamps_are_warned_with_their_samples() {
     let t = parse_log(&file("ros2_zstd.mcap"), LogOptions::default()).unwrap();
     let rate = t.sample_rate.unwrap();
     assert!((rate - 400.0).abs() < 1e-9, "{rate}");
+    assert_eq!(
+        t.median_rate, None,
+        "offered only where no rate was derived"
+    );
     assert_eq!(t.info[1].unit.as_deref(), Some("rad/s"));
     assert_eq!(t.info[4].unit.as_deref(), Some("m/s^2"));
     assert_eq!(t.info[0].unit.as_deref(), Some("s"));

@@ -2,7 +2,7 @@
 // The page reports where it is on <body data-state>: idle, working, done, error; when done,
 // window.gyrokit.report holds the analyze report shown (with the record's `table` summary) and
 // window.gyrokit.settings the settings that produced it.
-import initCharts, { plotLines, plotCorrelogram, plotAllan, plotGrid, kalibrYaml, convertNoiseModel } from './pkg/gyrokit.js';
+import initCharts, { plotLines, plotCorrelogram, plotAllan, plotGrid, kalibrYaml, filterConfig, convertNoiseModel } from './pkg/gyrokit.js';
 import { UNIT_TEXT, knownUnit, roleOf, sanityChecks, summaryRows, unitsFor } from './imu.js';
 
 const $ = (id) => document.getElementById(id);
@@ -192,6 +192,7 @@ function clearResults() {
   delete document.body.dataset.noise;
   for (const id of ['noise', 'prepare', 'identify', 'estimate', 'filter', 'allan', 'share']) $(id).hidden = true;
   $('axis-bar').hidden = true;
+  $('kalibr').hidden = true;
   shown = null;
   results = {};
   window.gyrokit.report = null;
@@ -331,6 +332,10 @@ function fillSettings(t, preset) {
   const rate = s.rate ?? t.sampleRate;
   $('s-rate').value = rate == null ? '' : String(rate);
   $('rate-evidence').textContent = rateEvidence(t, s.rate);
+  // Stamps with gaps give no rate; their median step is offered, never used unasked.
+  const offer = rate == null && t.medianRate > 0 ? t.medianRate : null;
+  $('use-median-rate').hidden = offer == null;
+  if (offer != null) $('use-median-rate').textContent = `Use ${formatNumber(offer)} Hz (the median step)`;
   if (s.difference != null) $('s-difference').value = String(s.difference);
   $('s-order').value = s.p != null ? 'fixed' : 'auto';
   if (s.p != null) $('s-p').value = String(s.p);
@@ -404,6 +409,10 @@ function rateEvidence(t, linkRate) {
   }
   if (t.sampleRate != null && t.source?.kind === 'demo') return 'the demo record is simulated at this rate';
   if (t.sampleRate != null) return 'detected from the stamps';
+  if (t.medianRate > 0) {
+    return `not derived: the stamps have gaps or run backwards (see the warnings above); their median step gives ${formatNumber(t.medianRate)} Hz. Enter the rate, or use that one`;
+  }
+  if (t.timeColumn != null) return `not derived from the time column “${t.timeColumn}” (see the warnings above): enter it`;
   return 'not detected (no time column): enter it';
 }
 
@@ -850,7 +859,7 @@ function renderNoise(noise, axes, used, rate) {
   $('noise-charts').replaceChildren(...figures);
   $('noise-body').replaceChildren(element('ul', { class: 'used' }, ...used.map((line) => element('li', {}, line))), ...tables);
   $('noise').hidden = false;
-  $('x-kalibr').disabled = false;
+  for (const button of CONFIG_BUTTONS) button.disabled = false;
 }
 
 /** The per-axis table of one sensor, with its summary rows. */
@@ -859,19 +868,43 @@ function noiseTable(role, members, noise) {
   const cells = members.map((a) => terms.map(([key]) => noise[a.label].converted?.[key] ?? null));
   const unitOf = (j) => cells.map((row) => row[j]?.unit).find(Boolean);
   const header = [role === 'accel' ? 'Accelerometer axis' : 'Gyro axis',
-    ...terms.map(([, symbol, name], j) => `${name} (${symbol})${unitOf(j) ? `, ${unitOf(j)}` : ''}`)];
-  const rows = members.map((a, i) => [a.label, ...cells[i].map((c) => {
-    if (!c) return noise[a.label].note ? 'no fit' : '—';
-    return element('span', {}, formatNumber(c.value), element('br', {}),
-      element('small', { class: 'interval' }, `${formatNumber(c.low)} … ${formatNumber(c.high)}`));
-  })]);
+    ...terms.map(([, symbol, name], j) => `${name} (${symbol})${unitOf(j) ? `, ${unitOf(j)}` : ''}`), 'Fit (χ² test)'];
+  const rows = members.map((a, i) => {
+    const rejected = fitRejected(noise[a.label].model);
+    return [a.label, ...cells[i].map((c) => {
+      if (!c) return noise[a.label].note ? 'no fit' : '—';
+      return element('span', rejected ? { class: 'rejected' } : {}, formatNumber(c.value), element('br', {}),
+        element('small', { class: 'interval' }, `${formatNumber(c.low)} … ${formatNumber(c.high)}`));
+    }), verdictCell(noise[a.label].model)];
+  });
   if (members.length > 1) {
     const sums = terms.map((_, j) => summaryRows(cells.map((row) => row[j]?.value)));
     rows.push(['largest (the filter configs use it)', ...sums.map((x) => (x.largest == null ? '—' : formatNumber(x.largest)))]);
     rows.push(['mean', ...sums.map((x) => (x.mean == null ? '—' : formatNumber(x.mean)))]);
   }
   const notes = members.filter((a) => noise[a.label].note).map((a) => element('li', {}, `${a.label}: ${noise[a.label].note}`));
+  for (const a of members) {
+    if (fitRejected(noise[a.label].model)) {
+      notes.push(element('li', {}, `${a.label}: the model does not fit the measured Allan deviation (rejected at 1 %): its coefficients are struck through and are not to be trusted as they stand. The curve may hold a term the IEEE 952 model lacks (a Gauss–Markov bias, say), outliers or a temperature drift.`));
+    }
+    for (const line of noise[a.label].model?.notes ?? []) notes.push(element('li', {}, `${a.label}: ${line}`));
+  }
   return element('div', {}, tableOf(header, rows), element('ul', { class: 'warnings' }, ...notes));
+}
+
+/** Whether a fit's goodness-of-fit test rejects it at 1 %. */
+function fitRejected(model) {
+  return model?.gof != null && model.gof.pValue < 0.01;
+}
+
+/** The verdict of a fit: its χ² statistic, df and p-value, and what that means. */
+function verdictCell(model) {
+  if (!model) return '—';
+  if (!model.gof) return 'no test (too few τ)';
+  const { statistic, df, pValue } = model.gof;
+  const said = fitRejected(model) ? 'rejected at 1 %' : 'fits';
+  return element('span', { class: fitRejected(model) ? 'verdict rejected' : 'verdict' }, said, element('br', {}),
+    element('small', {}, `χ² = ${formatNumber(statistic)}, df ${df}, p = ${formatNumber(pValue)}`));
 }
 
 /** The noise models shown, for the config exports. */
@@ -880,31 +913,37 @@ let noiseShown = null;
 const TERMS = [['quantization', 'Q'], ['angleRandomWalk', 'N'], ['biasInstability', 'B'],
   ['rateRandomWalk', 'K'], ['rateRamp', 'R']];
 
-/** The coefficients of one Allan result in the units chosen above Table 2. */
-function coefficientsIn(a, system, rateUnit) {
+/** The coefficients of one Allan result in the units chosen above Table 2, for the sensor and
+ * unit the report was made with. */
+function coefficientsIn(a, system, settings) {
   if (!a.model) return null;
   if (system === 'gyro') return a.converted;
-  if (system === 'si') return convertNoiseModel(a.model, { rateUnit, system: 'si' });
-  const u = UNIT_TEXT[rateUnit] ?? rateUnit;
+  const accel = settings.sensor === 'accel';
+  const unitOptions = accel ? { sensor: 'accel', accelUnit: settings.accelUnit } : { rateUnit: settings.rateUnit };
+  if (system === 'si') return convertNoiseModel(a.model, { ...unitOptions, system: 'si' });
+  const own = accel ? settings.accelUnit : settings.rateUnit;
+  const u = UNIT_TEXT[own] ?? own;
   const units = [`${u}·s`, `${u}·√s`, u, `${u}/√s`, `${u}/s`];
   return Object.fromEntries(TERMS.map(([key], j) => [key, a.model[key] && { ...a.model[key], unit: units[j] }]));
 }
 
-/** Table 2: the five coefficients of each signal with their intervals, and the rate of change. */
+/** Table 2: the five coefficients of each signal with their intervals, the fit's verdict, and
+ * the rate of change. A fit rejected by its test is struck through and said. */
 function renderTable2(report) {
   const system = $('s-table2').value;
-  const converted = report.allan.map((a) => coefficientsIn(a, system, report.settings.rateUnit));
+  const converted = report.allan.map((a) => coefficientsIn(a, system, report.settings));
   const header = ['Table 2', ...TERMS.map(([key, symbol]) => {
     const any = converted.find((c) => c?.[key]);
     return `${symbol}${any ? ` (${any[key].unit})` : ''}`;
-  })];
+  }), 'Fit (χ² test)'];
   const rows = report.allan.map((a, i) => [a.signal === 'raw' ? 'raw record (the sensor)' : a.signal,
     ...TERMS.map(([key]) => {
       const c = converted[i]?.[key];
       if (!c) return a.note ? 'no fit' : '—';
-      return element('span', {}, formatNumber(c.value), element('br', {}),
+      return element('span', fitRejected(a.model) ? { class: 'rejected' } : {}, formatNumber(c.value), element('br', {}),
         element('small', { class: 'interval' }, `${formatNumber(c.low)} … ${formatNumber(c.high)}`));
-    })]);
+    }), verdictCell(a.model)]);
+  const rejected = report.allan.filter((a) => fitRejected(a.model)).map((a) => (a.signal === 'raw' ? 'the raw record' : a.signal));
   const signal = report.allan.find((b) => b.signal === 'signal');
   const change = report.allan.filter((a) => a.signal !== 'raw' && a.signal !== 'signal').map((a) => {
     const parts = TERMS.map(([key, symbol]) => {
@@ -916,6 +955,8 @@ function renderTable2(report) {
   });
   $('allan-body').replaceChildren(
     tableOf(header, rows),
+    ...(rejected.length === 0 ? [] : [element('p', { class: 'warning' },
+      `The IEEE 952 model does not fit ${rejected.join(', ')} (rejected at 1 % by the χ² test on the Allan variances): those coefficients are struck through and are not to be trusted as they stand.`)]),
     element('p', { class: 'meta' }, `Rate of change against the signal (the paper's Table 2): ${change.join('; ')}.`),
   );
 }
@@ -1160,37 +1201,53 @@ $('x-svg').addEventListener('click', () => {
 $('x-png').addEventListener('click', async () => {
   for (const [id, svg] of Object.entries(charts)) download(`${baseName()}-${id}.png`, 'image/png', await svgToPng(svg));
 });
-$('x-kalibr').addEventListener('click', () => {
-  const box = $('kalibr');
-  try {
-    box.textContent = kalibrText();
-  } catch (error) {
-    box.textContent = `# ${error.message}`;
-  }
-  box.hidden = false;
-  download(`${baseName()}-imu.yaml`, 'text/yaml', box.textContent);
-});
+/** The config-file buttons of the noise section: each names its format and file. */
+const CONFIG_BUTTONS = [...document.querySelectorAll('#noise button[data-format]')];
+for (const button of CONFIG_BUTTONS) {
+  button.addEventListener('click', () => {
+    const box = $('kalibr');
+    let ok = true;
+    try {
+      box.textContent = configText(button.dataset.format);
+    } catch (error) {
+      box.textContent = `# ${error.message}`;
+      ok = false;
+    }
+    box.hidden = false;
+    box.dataset.format = button.dataset.format;
+    if (ok) download(`${baseName()}-${button.dataset.file}`, 'text/plain', box.textContent);
+  });
+}
 
-/** Kalibr's imu.yaml from the noise models of every axis (each sensor's largest axis), with
- * the values used as comments. */
-function kalibrText() {
+/** A navigation filter's config from the noise models of every axis (each sensor's largest
+ * axis), with the values used as comments. Kalibr's is kalibrYaml's text. */
+function configText(format) {
   if (!noiseShown) throw new Error('no noise model yet');
   const { noise, axes, used } = noiseShown;
   const of = (role) => axes.filter((a) => a.role === role);
   const unitOf = (role) => {
     const units = [...new Set(of(role).map((a) => a.unit))];
-    if (units.length > 1) throw new Error(`the ${role} axes have different units (${units.join(', ')}): Kalibr takes one model per sensor`);
+    if (units.length > 1) throw new Error(`the ${role} axes have different units (${units.join(', ')}): a filter takes one model per sensor`);
     return units[0];
   };
   const models = (role) => of(role).map((a) => noise[a.label].model).filter(Boolean);
-  const rate = noiseShown.rate;
-  const options = { rate };
+  // Kalibr and OpenVINS write the rate (update_rate); the others take none.
+  const options = ['kalibr', 'openvins'].includes(format) ? { rate: noiseShown.rate } : {};
+  const inflation = Number($('s-inflation').value || 1);
+  if (!(inflation >= 1 && Number.isFinite(inflation))) throw new Error(`the inflation factor must be a number ≥ 1 (1: off), found “${$('s-inflation').value}”`);
+  if (inflation !== 1) options.inflation = inflation;
   const input = {};
   if (models('gyro').length > 0) { input.gyro = models('gyro'); options.rateUnit = unitOf('gyro'); }
   if (models('accel').length > 0) { input.accel = models('accel'); options.accelUnit = unitOf('accel'); }
   if (!input.gyro && !input.accel) throw new Error('no axis has a fitted noise model');
-  const yaml = kalibrYaml(input, options);
-  return `${used.map((line) => `# ${line}`).join('\n')}\n${yaml}`;
+  const text = format === 'kalibr' ? kalibrYaml(input, options) : filterConfig(input, { format, ...options });
+  const rejected = axes.filter((a) => fitRejected(noise[a.label].model)).map((a) => a.label);
+  const warning = rejected.length === 0 ? []
+    : [`WARNING: the noise model of ${rejected.join(', ')} is rejected by its goodness-of-fit test at 1 %; the values below from it are not to be trusted as they stand`];
+  const comments = [...warning, ...used].map((line) => `# ${line}`).join('\n');
+  // OpenCV's reader (OpenVINS) needs its %YAML line first.
+  const directive = text.match(/^%YAML[^\n]*\n/)?.[0] ?? '';
+  return `${directive}${comments}\n${text.slice(directive.length)}`;
 }
 
 $('x-link').addEventListener('click', async () => {
@@ -1234,7 +1291,22 @@ $('settings').addEventListener('submit', (event) => {
   else showStatus('Load a record (a CSV file or the demo) to analyse it.');
 });
 $('s-order').addEventListener('change', syncOrderInputs);
-$('s-rate').addEventListener('input', updateChecks);
+$('s-rate').addEventListener('input', () => {
+  // A rate typed in is the user's: the evidence says so, beside what the stamps gave.
+  const detected = table?.sampleRate;
+  const value = Number($('s-rate').value);
+  $('rate-evidence').textContent = detected != null && value === detected ? rateEvidence(table, null)
+    : `entered by you${detected != null ? ` (the stamps give ${formatNumber(detected)} Hz)` : table?.medianRate > 0 ? ` (the stamps' median step gives ${formatNumber(table.medianRate)} Hz)` : ''}`;
+  $('use-median-rate').hidden = true;
+  updateChecks();
+});
+$('use-median-rate').addEventListener('click', () => {
+  if (!(table?.medianRate > 0)) return;
+  $('s-rate').value = String(table.medianRate);
+  $('rate-evidence').textContent = `${formatNumber(table.medianRate)} Hz from the median step of the stamps, chosen by you (the stamps have gaps or run backwards: see the warnings)`;
+  $('use-median-rate').hidden = true;
+  updateChecks();
+});
 $('s-topic').addEventListener('change', () => {
   if (source?.kind === 'file') loadFile(source.file, { topic: $('s-topic').value });
 });

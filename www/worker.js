@@ -34,6 +34,7 @@ function summary(table) {
     columns: table.columns,
     rows: table.rows,
     sampleRate: table.sampleRate ?? null,
+    medianRate: table.medianRate ?? null,
     timeColumn: table.timeColumn ?? null,
     roles: table.roles ?? Array(n).fill(null),
     axes: table.axes ?? Array(n).fill(null),

@@ -153,6 +153,19 @@ pub enum Format {
     GaussMarkov,
 }
 
+impl Format {
+    /// The name `filterConfig`'s `format` option gives it.
+    pub fn js_name(self) -> &'static str {
+        match self {
+            Format::Kalibr => "kalibr",
+            Format::Openvins => "openvins",
+            Format::VinsFusion => "vins-fusion",
+            Format::Px4 => "px4",
+            Format::GaussMarkov => "gauss-markov",
+        }
+    }
+}
+
 /// What [`filter_config`] is asked (`filterConfig`'s options).
 #[derive(Debug, Clone, PartialEq, Default, Deserialize)]
 #[serde(rename_all = "camelCase", default, deny_unknown_fields)]
@@ -273,7 +286,10 @@ fn check_options(o: &ConfigOptions) -> Result<()> {
     let unused = |name: &str| {
         invalid(
             name,
-            format!("is not used by the {format:?} format (it would be ignored)"),
+            format!(
+                "is not used by the '{}' format (it would be ignored)",
+                format.js_name()
+            ),
         )
     };
     let rated = matches!(format, Format::Kalibr | Format::Openvins);

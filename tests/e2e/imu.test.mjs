@@ -38,15 +38,22 @@ const state = (page) => page.evaluate(() => ({
   checks: document.getElementById('checks').textContent, report: window.gyrokit.report != null,
 }));
 
-/** Seeded white noise of density `n` (unit/√Hz) at `rate`, plus a bias: `rows` values. */
-function white(rows, rate, n, bias, seed) {
+/** Seeded white noise of density `n` (unit/√Hz) at `rate`, plus a bias that starts at `bias`
+ * and walks with density `k` (unit/s/√Hz; 0: constant): `rows` values. */
+function white(rows, rate, n, bias, seed, k = 0) {
   let s = seed;
   const u = () => ((s = (s * 16807) % 2147483647) / 2147483647);
-  const sigma = n * Math.sqrt(rate);
-  return Array.from({ length: rows }, () => {
+  const gauss = () => {
     let g = -6;
-    for (let k = 0; k < 12; k++) g += u();
-    return bias + sigma * g;
+    for (let j = 0; j < 12; j++) g += u();
+    return g;
+  };
+  const sigma = n * Math.sqrt(rate);
+  const step = k / Math.sqrt(rate);
+  let b = bias;
+  return Array.from({ length: rows }, () => {
+    b += step * gauss();
+    return b + sigma * gauss();
   });
 }
 
@@ -119,8 +126,10 @@ test('six axes: every axis analysed, the noise models first, Kalibr with all fou
   await ready(page);
   const rows = 30_000;
   const rate = 100;
-  const g = ['x', 'y', 'z'].map((_, k) => white(rows, rate, 1.888e-4, 0.001 * k, 11 + k));
-  const a = ['x', 'y', 'z'].map((_, k) => white(rows, rate, 2.502e-3, k === 2 ? 9.81 : 0.1, 21 + k));
+  // The simulator's white densities, and random walks large enough for 300 s to show them
+  // (crossing the white noise near τ = 5 s, τ = √3·N/K).
+  const g = ['x', 'y', 'z'].map((_, k) => white(rows, rate, 1.888e-4, 0.001 * k, 11 + k, 6.5e-5));
+  const a = ['x', 'y', 'z'].map((_, k) => white(rows, rate, 2.502e-3, k === 2 ? 9.81 : 0.1, 21 + k, 8.7e-4));
   const header = 't,gyro_x [rad/s],gyro_y [rad/s],gyro_z [rad/s],acc_x [m/s^2],acc_y [m/s^2],acc_z [m/s^2]';
   const lines = Array.from({ length: rows }, (_, i) => [(i / rate).toFixed(2), ...g.map((c) => c[i].toPrecision(10)), ...a.map((c) => c[i].toPrecision(10))].join(','));
   await upload(page, 'imu.csv', `${header}\n${lines.join('\n')}\n`);
@@ -134,10 +143,36 @@ test('six axes: every axis analysed, the noise models first, Kalibr with all fou
   for (const key of ['gyroscope_noise_density', 'gyroscope_random_walk', 'accelerometer_noise_density', 'accelerometer_random_walk', 'update_rate']) {
     assert.match(yaml, new RegExp(`^${key}:`, 'm'), yaml);
   }
-  assert.match(yaml, /^update_rate: 100(\.0)?$/m, yaml);
+  assert.match(yaml, /^update_rate: 100(\.0)?(\s|$)/m, yaml);
   assert.match(yaml, /^# sample rate 100 Hz/m, yaml);
   const density = Number(yaml.match(/^gyroscope_noise_density: (\S+)/m)[1]);
   assert.ok(Math.abs(density / 1.888e-4 - 1) < 0.05, `gyroscope_noise_density ${density}`);
+  // The other filters' files, each with its keys, its convention and the values used.
+  const config = async (button, keys) => {
+    const [file] = await Promise.all([page.waitForEvent('download'), page.click(button)]);
+    const text = await readFile(await file.path(), 'utf8');
+    for (const key of keys) assert.match(text, new RegExp(`^(\\s*|param set )${key}\\b`, 'm'), `${button}: ${key}\n${text}`);
+    assert.match(text, /^# sample rate 100 Hz/m, text);
+    assert.match(text, /continuous|discrete/i, text);
+    return text;
+  };
+  await config('#x-openvins', ['gyroscope_noise_density', 'accelerometer_random_walk']);
+  await config('#x-vins', ['acc_n', 'gyr_n', 'acc_w', 'gyr_w']);
+  const px4 = await config('#x-px4', ['EKF2_GYR_NOISE', 'EKF2_ACC_NOISE']);
+  // EKF2 takes N/√dt with dt = 10 ms by default.
+  const gyrNoise = Number(px4.match(/^param set EKF2_GYR_NOISE (\S+)/m)[1]);
+  assert.ok(Math.abs(gyrNoise / (density / Math.sqrt(0.01)) - 1) < 1e-3, `EKF2_GYR_NOISE ${gyrNoise} for N ${density}`);
+  await config('#x-gm', []);
+  // An inflation factor is applied and said.
+  await page.fill('#s-inflation', '2');
+  const [inflated] = await Promise.all([page.waitForEvent('download'), page.click('#x-kalibr')]);
+  const twice = await readFile(await inflated.path(), 'utf8');
+  const d2 = Number(twice.match(/^gyroscope_noise_density: (\S+)/m)[1]);
+  assert.ok(Math.abs(d2 / (2 * density) - 1) < 1e-3, `inflated ${d2} vs ${density}`);
+  assert.match(twice, /inflat/i);
+  await page.fill('#s-inflation', '0.5');
+  await page.click('#x-kalibr');
+  assert.match(await page.textContent('#kalibr'), /inflation factor must be a number ≥ 1/);
   await page.waitForFunction(() => ['done', 'error'].includes(document.body.dataset.state), null, { timeout: 300_000 });
   const done = await state(page);
   assert.equal(done.state, 'done', JSON.stringify(done));
@@ -148,18 +183,27 @@ test('six axes: every axis analysed, the noise models first, Kalibr with all fou
   await page.close();
 });
 
-for (const [file, format, axes] of [['ros1_lz4.bag', 'ROS 1 bag', 6], ['ros1_bz2.bag', 'ROS 1 bag', 6],
-  ['ros2_zstd.mcap', 'MCAP log', 6], ['px4.ulg', 'PX4 ULog', 3]]) {
+for (const [file, format, axes, gap] of [['ros1_lz4.bag', 'ROS 1 bag', 6, true], ['ros1_bz2.bag', 'ROS 1 bag', 6, true],
+  ['ros2_zstd.mcap', 'MCAP log', 6, false], ['px4.ulg', 'PX4 ULog', 3, false]]) {
   test(`a log opens through the same flow: ${file}`, async () => {
     const { page, problems } = await open();
     await ready(page);
     await page.setInputFiles('#file', `${logs}${file}`);
+    await settled(page);
+    if (gap) {
+      // The bags have a dropped message: no rate is derived, the median step's is offered.
+      assert.equal((await state(page)).needs, 'input');
+      assert.match(await page.textContent('#rate-evidence'), /median step gives 400 Hz/);
+      await page.click('#use-median-rate');
+      assert.match(await page.textContent('#rate-evidence'), /from the median step of the stamps, chosen by you/);
+      await page.click('#run');
+    }
     await page.waitForFunction(() => ['done', 'error'].includes(document.body.dataset.state), null, { timeout: 120_000 });
     const done = await state(page);
     assert.equal(done.state, 'done', JSON.stringify(done));
     assert.match(await page.textContent('#table-meta'), new RegExp(`${format}, topic`));
     assert.equal(await page.evaluate(() => Object.keys(window.gyrokit.reports).length), axes);
-    assert.match(await page.textContent('#rate-evidence'), /detected from the time column/);
+    assert.match(await page.textContent('#rate-evidence'), gap ? /median step/ : /detected from the time column/);
     assert.deepEqual(problems.console, []);
     await page.close();
   });

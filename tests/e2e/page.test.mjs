@@ -36,7 +36,7 @@ function gyroCsv(rows) {
   for (let i = 0; i < rows; i++) {
     const gx = 1000 + (uniform() - 0.5) * 3;
     const gy = -2.5 + (uniform() + uniform() - 1) * 0.01;
-    lines.push(`${(i / 100).toFixed(2)},${gx.toPrecision(12)},${gy.toPrecision(12)}`);
+    lines.push(`${(i / 2).toFixed(1)},${gx.toPrecision(12)},${gy.toPrecision(12)}`);
   }
   return `${lines.join('\n')}\n`;
 }
@@ -82,7 +82,7 @@ test('a CSV chosen in the file input shows its true mean and variance', async ()
   }
   const meta = await page.textContent('#table-meta');
   assert.match(meta, /500 rows/);
-  assert.match(meta, /sample rate 100 Hz/);
+  assert.match(meta, /sample rate 2 Hz/);
   const report = await page.evaluate(() => window.gyrokit.report);
   assert.equal(report.table.rows, 500);
   assert.deepEqual(report.table.columns, ['time', 'Gyro X [deg/h]', 'Gyro Y [deg/h]']);

@@ -26,8 +26,17 @@ after(async () => {
 const open = (url) => openPage(browser, url, { origin: base, viewport: { width: 1200, height: 900 } });
 const ready = (page) => page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
 const settled = (page, timeout = 120_000) =>
-  page.waitForFunction(() => ['done', 'error', 'idle'].includes(document.body.dataset.state), null, { timeout });
+  page.waitForFunction(() => ['done', 'error', 'idle'].includes(document.body.dataset.state) || document.body.dataset.needs, null, { timeout });
 const upload = (page, name, text) => page.setInputFiles('#file', { name, mimeType: 'text/csv', buffer: Buffer.from(text) });
+
+/** A CSV with a time column at `rate` Hz and gyro columns in °/h, so that the page needs to ask
+ * nothing: `columns` maps each name to its values. */
+function record(columns, rate = 10) {
+  const names = Object.keys(columns);
+  const n = columns[names[0]].length;
+  const lines = Array.from({ length: n }, (_, i) => [(i / rate).toFixed(3), ...names.map((c) => columns[c][i])].join(','));
+  return `t,${names.map((c) => `${c} [deg/h]`).join(',')}\n${lines.join('\n')}\n`;
+}
 
 /** A seeded random walk plus noise, n values. */
 function walk(n, seed) {
@@ -42,16 +51,16 @@ test('duplicate column names: each column is analysed, not the first twice (P23)
   await ready(page);
   const a = walk(3000, 3);
   const b = walk(3000, 11).map((v) => v * 10 + 500);
-  await upload(page, 'dup.csv', `gx,gx\n${a.map((v, i) => `${v},${b[i]}`).join('\n')}\n`);
-  await settled(page);
-  assert.equal(await page.getAttribute('body', 'data-state'), 'done', await page.textContent('#error'));
-  await page.check('#s-columns input[value="gx (2)"]');
-  await page.click('#run');
-  await page.waitForFunction(() => document.body.dataset.state === 'done' && Object.keys(window.gyrokit.reports).length === 2);
+  const lines = a.map((v, i) => `${(i / 10).toFixed(1)},${v},${b[i]}`);
+  await upload(page, 'dup.csv', `t,gx [deg/h],gx [deg/h]\n${lines.join('\n')}\n`);
+  // Both are gyro columns, so both are analysed without asking.
+  await page.waitForFunction(() => document.body.dataset.state === 'done' && Object.keys(window.gyrokit.reports).length === 2,
+    null, { timeout: 120_000 });
   const means = await page.evaluate(() => Object.fromEntries(Object.entries(window.gyrokit.reports).map(([c, r]) => [c, r.raw.mean])));
   const mean = (x) => x.reduce((s, v) => s + v, 0) / x.length;
-  assert.ok(Math.abs(means.gx - mean(a)) < 1e-9 * Math.max(1, Math.abs(mean(a))), JSON.stringify(means));
-  assert.ok(Math.abs(means['gx (2)'] - mean(b)) < 1e-9 * Math.abs(mean(b)), JSON.stringify(means));
+  const [first, second] = Object.keys(means).sort();
+  assert.ok(Math.abs(means[first] - mean(a)) < 1e-9 * Math.max(1, Math.abs(mean(a))), JSON.stringify(means));
+  assert.ok(Math.abs(means[second] - mean(b)) < 1e-9 * Math.abs(mean(b)), JSON.stringify(means));
   assert.deepEqual(problems.console, []);
   await page.close();
 });
@@ -98,15 +107,15 @@ test('a report that cannot be shown leaves the view untouched; a saved report di
 test('a CSV whose analysis fails clears the previous results, and the next file works (P14, P15)', async () => {
   const { page, problems } = await open(base);
   await ready(page);
-  await upload(page, 'good.csv', `gx\n${walk(3000, 5).join('\n')}\n`);
+  await upload(page, 'good.csv', record({ gx: walk(3000, 5) }));
   await settled(page);
   assert.equal(await page.getAttribute('body', 'data-state'), 'done');
-  await upload(page, 'const.csv', `gx\n${Array(200).fill('3').join('\n')}\n`);
+  await upload(page, 'const.csv', record({ gx: Array(200).fill('3') }, 1.5));
   await page.waitForFunction(() => document.body.dataset.state === 'error');
   assert.match(await page.textContent('#error'), /previous record were cleared/);
   assert.equal(await page.isHidden('#prepare'), true);
   assert.equal(await page.evaluate(() => window.gyrokit.report), null);
-  await upload(page, 'good2.csv', `gx\n${walk(3000, 9).join('\n')}\n`);
+  await upload(page, 'good2.csv', record({ gx: walk(3000, 9) }));
   await page.waitForFunction(() => document.body.dataset.state === 'done');
   assert.deepEqual(problems.console, []);
   await page.close();
@@ -115,7 +124,7 @@ test('a CSV whose analysis fails clears the previous results, and the next file 
 test('Analyse clicked twice: done only for the second request (P78)', async () => {
   const { page, problems } = await open(base);
   await ready(page);
-  await upload(page, 'rec.csv', `gx\n${walk(100_000, 13).join('\n')}\n`);
+  await upload(page, 'rec.csv', record({ gx: walk(100_000, 13) }, 100));
   await settled(page);
   const states = await page.evaluate(() => new Promise((resolve) => {
     const seen = [];

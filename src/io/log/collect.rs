@@ -347,7 +347,7 @@ impl Collector {
                 source.describe()
             ));
         }
-        let sample_rate = sample_rate(&series.stamps, &mut warnings);
+        let (sample_rate, median_rate) = sample_rate(&series.stamps, &mut warnings);
         // In place: the stamps' memory becomes the time column.
         let time: Vec<f64> = series
             .stamps
@@ -366,6 +366,7 @@ impl Collector {
             data,
             rows,
             sample_rate,
+            median_rate,
             time_column: Some(0),
             info: infos,
             warnings,
@@ -485,11 +486,12 @@ impl std::fmt::Display for Where {
 
 /// Samples per second = (n − 1) / (last − first stamp), when the stamps increase without gaps;
 /// warnings (counts and first samples) for out-of-order and repeated stamps, gaps (a step over
-/// 1.5 × the median) and irregular steps (over 1 % off the median).
-fn sample_rate(stamps: &[i64], warnings: &mut Vec<String>) -> Option<f64> {
+/// 1.5 × the median) and irregular steps (over 1 % off the median). Where no rate is derived
+/// but the median step is positive, 1 / that step comes second, to be offered to the user.
+fn sample_rate(stamps: &[i64], warnings: &mut Vec<String>) -> (Option<f64>, Option<f64>) {
     if stamps.len() < 2 {
         warnings.push("one sample: no sample rate".into());
-        return None;
+        return (None, None);
     }
     let backwards = Where::steps(stamps, |d| d < 0);
     let repeated = Where::steps(stamps, |d| d == 0);
@@ -511,7 +513,7 @@ fn sample_rate(stamps: &[i64], warnings: &mut Vec<String>) -> Option<f64> {
     let median = *steps.select_nth_unstable(middle).1;
     if median <= 0 {
         warnings.push("the median step between stamps is not positive: no sample rate".into());
-        return None;
+        return (None, None);
     }
     let med = median as f64;
     let gaps = Where::steps(stamps, |d| d as f64 > 1.5 * med);
@@ -526,7 +528,7 @@ fn sample_rate(stamps: &[i64], warnings: &mut Vec<String>) -> Option<f64> {
             "no sample rate was derived (the median step gives {:.6} Hz)",
             1e9 / med
         ));
-        return None;
+        return (None, Some(1e9 / med));
     }
     let irregular = Where::steps(stamps, |d| (d as f64 - med).abs() > 0.01 * med);
     if irregular.count > 0 {
@@ -537,5 +539,5 @@ fn sample_rate(stamps: &[i64], warnings: &mut Vec<String>) -> Option<f64> {
         ));
     }
     let span = stamps[stamps.len() - 1].saturating_sub(stamps[0]) as f64;
-    Some((stamps.len() - 1) as f64 * 1e9 / span)
+    (Some((stamps.len() - 1) as f64 * 1e9 / span), None)
 }

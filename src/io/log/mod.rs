@@ -148,6 +148,10 @@ pub struct LogTable {
     pub rows: usize,
     /// Samples per second, when the stamps are regular.
     pub sample_rate: Option<f64>,
+    /// 1 / the median step, Hz, when no sample rate was derived (gaps or disordered stamps)
+    /// but the stamps have a positive median step: a value to offer the user, never to use
+    /// unasked.
+    pub median_rate: Option<f64>,
     /// Index of the time column (0).
     pub time_column: Option<usize>,
     /// Role, axis and unit of every column.
@@ -160,7 +164,7 @@ pub struct LogTable {
     pub start_ns: i64,
 }
 
-/// `{ format, topics, topic, columns, data, rows, sampleRate?, timeColumn?, roles, axes, units,
+/// `{ format, topics, topic, columns, data, rows, sampleRate?, medianRate?, timeColumn?, roles, axes, units,
 /// info, warnings, stamp, startNs }`: each column a bulk series (a `Float64Array` in JS), the
 /// time column by name, the columns' roles, axes and units as arrays beside `columns` (and as
 /// `info`), and the first stamp in ns as a decimal string (it exceeds 2^53).
@@ -180,6 +184,9 @@ impl Serialize for LogTable {
         map.serialize_entry("rows", &self.rows)?;
         if let Some(rate) = self.sample_rate {
             map.serialize_entry("sampleRate", &rate)?;
+        }
+        if let Some(rate) = self.median_rate {
+            map.serialize_entry("medianRate", &rate)?;
         }
         if let Some(name) = time {
             map.serialize_entry("timeColumn", name)?;
