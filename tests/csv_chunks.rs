@@ -60,6 +60,9 @@ fn same(a: &gyrokit::Result<CsvTable>, b: &gyrokit::Result<CsvTable>) -> bool {
                 && a.warnings == b.warnings
                 && a.time_column == b.time_column
                 && a.sample_rate.map(f64::to_bits) == b.sample_rate.map(f64::to_bits)
+                && a.time_step.map(f64::to_bits) == b.time_step.map(f64::to_bits)
+                && a.time_start == b.time_start
+                && a.time_unit == b.time_unit
                 && a.data.len() == b.data.len()
                 && a.data.iter().zip(&b.data).all(|(x, y)| {
                     x.len() == y.len() && x.iter().zip(y).all(|(u, v)| u.to_bits() == v.to_bits())
@@ -140,6 +143,74 @@ fn gyro_csv() -> impl Strategy<Value = Vec<u8>> {
         })
 }
 
+/// A log whose first column is integer time stamps (ns near 1.4e18, ms since 1970, or small
+/// ms), then one to three cells of [`cell`]; a stamp now and then written otherwise (as a
+/// float, with a sign or blanks, quoted, bad); comments, blank lines, a lone CR, CRLF and
+/// trailing delimiters between rows.
+fn stamped_csv() -> impl Strategy<Value = Vec<u8>> {
+    let delimiter = prop::sample::select(vec![",", ";", "\t", "   "]);
+    let row = (
+        -30_000i64..30_000,
+        0u8..40,
+        prop::collection::vec(cell(), 3),
+    );
+    (
+        delimiter,
+        0usize..3,
+        any::<bool>(),
+        1usize..=3,
+        prop::collection::vec(row, 1..60),
+        prop::collection::vec(0usize..12, 40),
+    )
+        .prop_map(|(d, scale, crlf, width, rows, noise)| {
+            let nl = if crlf { "\r\n" } else { "\n" };
+            let whitespace = d.trim().is_empty();
+            let (name, base, step) = [
+                ("timestamp [ns]", 1_400_000_000_000_000_000i64, 5_000_000i64),
+                ("time", 1_700_000_000_000, 5),
+                ("t_ms", 0, 5),
+            ][scale];
+            let mut s = format!("# imu{nl}{name}");
+            for c in 1..=width {
+                s.push_str(&format!("{d}g{c}"));
+            }
+            s.push_str(nl);
+            for (i, (jitter, kind, cells)) in rows.iter().enumerate() {
+                let stamp = base + step * i as i64 + jitter * (step / 5_000_000).max(1);
+                let text = match kind {
+                    0 => format!("{:e}", stamp as f64),
+                    1 => format!(" {stamp}"),
+                    2 => format!("+{stamp}"),
+                    3 if !whitespace => format!("\"{stamp}\""),
+                    4 => "x".to_string(),
+                    5 => format!("{stamp}.0"),
+                    _ => stamp.to_string(),
+                };
+                match noise[i % noise.len()] {
+                    0 => s.push_str(nl),
+                    1 => s.push_str(&format!("# pause{nl}")),
+                    2 => s.push('\r'),
+                    _ => {}
+                }
+                s.push_str(&text);
+                for c in &cells[..width] {
+                    let c = if whitespace && (c.contains('"') || c.trim().is_empty()) {
+                        "7"
+                    } else {
+                        c
+                    };
+                    s.push_str(d);
+                    s.push_str(c);
+                }
+                if noise[i % noise.len()] == 3 {
+                    s.push_str(d);
+                }
+                s.push_str(nl);
+            }
+            s.into_bytes()
+        })
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(1000))]
 
@@ -172,6 +243,30 @@ proptest! {
         let drained = parse_draining(&bytes, &cuts, &options);
         prop_assert!(same(&whole, &drained), "whole {:?}\ndrained {:?}", whole, drained);
         // parse_csv (with its size hint) reads the same table.
+        prop_assert!(same(&whole, &parse_csv(&bytes, options)));
+    }
+
+    /// Integer stamps kept exact: the same values, rate, warnings and first stamp whole, in
+    /// pieces, byte by byte and drained.
+    #[test]
+    fn integer_stamps_agree_for_any_chunking(
+        bytes in stamped_csv(),
+        mut cuts in prop::collection::vec(0usize..6000, 0..12),
+        skip in any::<bool>(),
+    ) {
+        cuts.sort_unstable();
+        let options = CsvOptions {
+            on_bad_row: if skip { BadRows::Skip } else { BadRows::Error },
+            ..CsvOptions::default()
+        };
+        let whole = parse_in_pieces(&bytes, &[], &options);
+        let pieces = parse_in_pieces(&bytes, &cuts, &options);
+        prop_assert!(same(&whole, &pieces), "whole {:?}\npieces {:?}", whole, pieces);
+        let bytewise: Vec<usize> = (0..bytes.len()).collect();
+        let general = parse_in_pieces(&bytes, &bytewise, &options);
+        prop_assert!(same(&whole, &general), "whole {:?}\nbyte by byte {:?}", whole, general);
+        let drained = parse_draining(&bytes, &cuts, &options);
+        prop_assert!(same(&whole, &drained), "whole {:?}\ndrained {:?}", whole, drained);
         prop_assert!(same(&whole, &parse_csv(&bytes, options)));
     }
 

@@ -22,6 +22,29 @@
 //! unit such as `time [s]`) gives `sample_rate` = 1 / mean step when it increases without gaps;
 //! irregular steps, gaps (a step over 1.5 × the median) and non-increasing time are reported in
 //! `warnings` with their data-row numbers (1-based, header not counted).
+//!
+//! The time unit comes from the name (`time [ms]`, `t_us`, `timestamp [ns]`), else from the
+//! first value when it can only be a count since 1970 (≥ 1e11: ms, ≥ 1e14: µs, ≥ 1e17: ns), else
+//! it is seconds; one warning states it, where it came from, and the mean step.
+//!
+//! Stamps in ms, µs or ns. A time column chosen by name (the default names, or
+//! [`TimeColumn::Named`]) in ms, µs or ns is given as **seconds from its first stamp**, and
+//! `time_start` (`timeStart` in JS) holds that first stamp, in `time_unit`, as a decimal string:
+//! ns since 1970 are about 1.7e18, beyond 2^53, where an f64 steps by 256 ns, so the absolute
+//! stamps cannot be f64s without loss, while the offsets (up to 2^53 ns, 104 days) can. While
+//! every stamp is an integer (sign and digits, within `i64`: ns since 1970 fit until 2262) each
+//! is also read as an `i64`, beside its f64 value; then each value is (stamp − first) / 10^k
+//! with the difference taken in integers (correctly rounded, within 2^53 units of the first
+//! stamp), and the mean step, the rate (10^k / mean step: exactly 200 for a 5 000 000 ns step)
+//! and the gap, irregular-step and out-of-order warnings all come from the exact integer
+//! differences. From the first stamp that is not an integer (`1.5e18`, `12.5`) on, the rows
+//! come from their f64 values less the first one. A warning says which of the two it was.
+//! Chunked parsing ([`CsvParser`], drained or not) gives the same values as a whole parse. A
+//! column in seconds, and one found by [`TimeColumn::FirstIncreasing`], is kept as written.
+//!
+//! Every column's role (gyro, accelerometer, time, other), axis and unit, and the file's layout
+//! (EuRoC/ASL, Kalibr, Sensor Logger, phyphox), are read from the header (module `imu`); with `;`
+//! between fields a decimal comma (`0,5`) is read as a decimal mark.
 
 mod fast;
 mod imu;
@@ -218,7 +241,7 @@ pub struct CsvTable {
     /// Column names, from the header or `col1…`.
     pub columns: Vec<String>,
     /// `data[i]` holds column `columns[i]` (after [`CsvParser::drain_rows`], only the rows
-    /// since the last drain).
+    /// since the last drain); a time column in ms, µs or ns holds seconds from its first stamp.
     pub data: Vec<Vec<f64>>,
     /// Number of data rows.
     pub rows: usize,
@@ -229,7 +252,7 @@ pub struct CsvTable {
     /// Things the caller should know that did not stop the parse: among them the layout and
     /// the time column's unit and mean step, with their evidence.
     pub warnings: Vec<String>,
-    /// Role, axis and unit of every column, from its name ([`imu`]'s rules; a unit the name
+    /// Role, axis and unit of every column, from its name (module `imu`; a unit the name
     /// does not give is `None`).
     pub info: Vec<ColumnInfo>,
     /// The layout the header shows, when it is a known one.
@@ -239,11 +262,15 @@ pub struct CsvTable {
     pub time_unit: Option<&'static str>,
     /// The time column's mean step, s.
     pub time_step: Option<f64>,
+    /// When the time column (chosen by name) is in ms, µs or ns, its first stamp in
+    /// `time_unit` (the exact integer when the stamps are integers, else the shortest decimal
+    /// of its f64): the column then holds seconds from that stamp (see the module doc).
+    pub time_start: Option<String>,
 }
 
 /// As the JS API gives it: `{ columns, data, rows, sampleRate?, timeColumn?, roles, axes,
-/// units, info, layout, timeUnit?, timeStep?, warnings }`, the time column by name, each column
-/// a bulk series (a `Float64Array` in JS), and the columns' roles, axes and units as arrays
+/// units, info, layout, timeUnit?, timeStep?, timeStart?, warnings }`, the time column by
+/// name (`timeStart` a string, so that a ns stamp keeps every digit), each column a bulk series (a `Float64Array` in JS), and the columns' roles, axes and units as arrays
 /// beside `columns`, as [`crate::io::log::LogTable`] gives them.
 impl serde::Serialize for CsvTable {
     fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
@@ -272,6 +299,9 @@ impl serde::Serialize for CsvTable {
         }
         if let Some(step) = self.time_step {
             table.serialize_entry("timeStep", &step)?;
+        }
+        if let Some(start) = &self.time_start {
+            table.serialize_entry("timeStart", start)?;
         }
         table.serialize_entry("warnings", &self.warnings)?;
         table.end()
@@ -448,6 +478,11 @@ impl CsvParser {
                     tokenizer.separator(),
                     self.options.comment,
                     &mut self.table.columns,
+                );
+                self.table.capture_lines(
+                    &input[..scanned.consumed],
+                    tokenizer.separator(),
+                    self.options.comment,
                 );
                 input = &input[scanned.consumed..];
                 self.line += scanned.lines;
@@ -1099,6 +1134,14 @@ struct TableBuilder {
     decimal_commas: usize,
     /// The file name (a cue for bare axes).
     file_name: Option<String>,
+    /// The time column chosen by name, once the header is read: its stamps are captured.
+    stamp_column: Option<usize>,
+    /// The time column's stamps read exactly as integers, from the first row on, until one is
+    /// not an integer (`capturing` is then false).
+    stamps: Vec<i64>,
+    capturing: bool,
+    /// The time column's unit, decided on the first row that is converted.
+    scale: Option<TimeScale>,
 }
 
 impl TableBuilder {
@@ -1130,6 +1173,10 @@ impl TableBuilder {
             semicolon: false,
             decimal_commas: 0,
             file_name: options.file_name.clone(),
+            stamp_column: None,
+            stamps: Vec::new(),
+            capturing: false,
+            scale: None,
         }
     }
 
@@ -1143,6 +1190,7 @@ impl TableBuilder {
         if rows == 0 {
             return;
         }
+        self.convert_time();
         let first_increasing = self.time_column == TimeColumn::FirstIncreasing;
         if self.kept.is_empty() {
             let time = self.time_column_by_name();
@@ -1172,6 +1220,112 @@ impl TableBuilder {
             column.clear();
         }
         self.drained += rows;
+    }
+
+    /// Keeps the time column's stamp `text` exactly while every stamp is an integer (`i64`:
+    /// ns since 1970 fit until 2262). A column in seconds (by its name or first value) is not
+    /// kept: it is given as written.
+    fn capture_stamp(&mut self, text: &[u8]) {
+        if !self.capturing {
+            return;
+        }
+        let Some(stamp) = parse_integer(text.trim_ascii()) else {
+            self.capturing = false;
+            return;
+        };
+        if self.stamps.is_empty() {
+            let name = self.stamp_column.and_then(|k| self.names.get(k));
+            if name.is_none_or(|name| time_unit(name, stamp as f64).0 == 1.0) {
+                self.capturing = false;
+                return;
+            }
+        }
+        // Should memory run out, the stamps stop here and the rest come from the values.
+        if self.stamps.len() == self.stamps.capacity()
+            && self
+                .stamps
+                .try_reserve(self.stamps.len().max(1024))
+                .is_err()
+        {
+            self.capturing = false;
+            return;
+        }
+        self.stamps.push(stamp);
+    }
+
+    /// The stamps of the rows the fast path took from `lines` (whole lines ended by `\n`: the
+    /// empty lines and the comments at a line's start it skipped, every other line is a row).
+    fn capture_lines(&mut self, lines: &[u8], separator: Separator, comment: Option<u8>) {
+        let Some(k) = self.stamp_column.filter(|_| self.capturing) else {
+            return;
+        };
+        let mut start = 0;
+        for end in memchr::memchr_iter(b'\n', lines) {
+            let line = &lines[start..end];
+            start = end + 1;
+            let line = line.strip_suffix(b"\r").unwrap_or(line);
+            if line.is_empty() || line.first() == comment.as_ref() {
+                continue;
+            }
+            self.capture_stamp(nth_field(line, separator, k).unwrap_or(b""));
+            if !self.capturing {
+                return;
+            }
+        }
+    }
+
+    /// The rows of the time column (chosen by name) not yet handed out, in ms, µs or ns,
+    /// turned into seconds from the first stamp: from the exact integer stamps where they
+    /// are known, else from the values. The unit is decided on the first row, once.
+    fn convert_time(&mut self) {
+        let Some(k) = self.stamp_column else {
+            return;
+        };
+        let Some(column) = self.columns.get_mut(k) else {
+            return;
+        };
+        if self.scale.is_none() {
+            let Some(&first) = column.first() else {
+                return;
+            };
+            let (unit, source) = time_unit(&self.names[k], first);
+            self.scale = Some(TimeScale {
+                unit,
+                source,
+                first,
+                first_stamp: self.stamps.first().copied(),
+            });
+        }
+        let Some(scale) = self.scale.filter(|s| s.unit != 1.0) else {
+            return;
+        };
+        let per_second = scale.per_second();
+        let exact = self.stamps.get(self.drained..).unwrap_or(&[]);
+        // A stamp kept must be its row's value, rounded (a guard: should they ever disagree,
+        // the stamps from there on are dropped and the values used).
+        let mut agree = exact.len();
+        for (j, v) in column.iter_mut().enumerate() {
+            *v = match (exact.get(j).filter(|_| j < agree), scale.first_stamp) {
+                (Some(&s), Some(s0)) if s as f64 == *v => {
+                    (i128::from(s) - i128::from(s0)) as f64 / per_second
+                }
+                (Some(_), Some(_)) => {
+                    agree = j;
+                    (*v - scale.first) / per_second
+                }
+                _ => (*v - scale.first) / per_second,
+            };
+        }
+        if agree < exact.len() {
+            self.stamps.truncate(self.drained + agree);
+            self.capturing = false;
+            if self.stamps.is_empty() {
+                self.scale = Some(TimeScale {
+                    first_stamp: None,
+                    ..scale
+                });
+            }
+        }
     }
 
     /// The time column when it is given by name (or by the default names), else `None`.
@@ -1234,6 +1388,14 @@ impl TableBuilder {
                         "out of memory reserving {expected} rows per column (size hint {total} bytes)"
                     ),
                 })?;
+            }
+        }
+        // The exact stamps are kept whole, drained or not; without room they stop (the values
+        // are used).
+        if first && self.capturing {
+            let more = expected.saturating_sub(self.stamps.len());
+            if self.stamps.try_reserve_exact(more).is_err() {
+                self.capturing = false;
             }
         }
         Ok(())
@@ -1307,6 +1469,9 @@ impl TableBuilder {
         }
         self.push_row(&row);
         self.row = row;
+        if let Some(field) = self.stamp_column.and_then(|k| fields.get(k)) {
+            self.capture_stamp(&bytes[field.clone()]);
+        }
         Ok(())
     }
 
@@ -1346,9 +1511,13 @@ impl TableBuilder {
                 })
                 .collect::<Result<_>>()?;
             self.unique_names();
+            self.stamp_column = self.time_column_by_name();
+            self.capturing = self.stamp_column.is_some();
             Ok(())
         } else {
             self.names = (1..=width).map(|i| format!("col{i}")).collect();
+            self.stamp_column = self.time_column_by_name();
+            self.capturing = self.stamp_column.is_some();
             self.record(bytes, fields, line)
         }
     }
@@ -1433,6 +1602,78 @@ impl TableBuilder {
         Ok(())
     }
 
+    /// Column `i` whole: after draining, only a kept one (a drained column was not kept because
+    /// it cannot be the time column).
+    fn whole(&self, i: usize) -> Option<&[f64]> {
+        if self.drained > 0 {
+            self.kept.get(i)?.as_deref()
+        } else {
+            self.columns.get(i).map(Vec::as_slice)
+        }
+    }
+
+    /// The analysis of time column `i`: what it found, whether the column was converted to
+    /// seconds from its first stamp, and its unit. Exact integer stamps, when every row has
+    /// one, are differenced as integers.
+    fn analyse_time_column(
+        &self,
+        i: usize,
+        rows: usize,
+        warnings: &mut Vec<String>,
+    ) -> Option<(usize, TimeFound, bool, TimeScale)> {
+        let (name, t) = (self.names.get(i)?, self.whole(i)?);
+        // The column converted to seconds from its first stamp, if it is this one.
+        let converted_scale = self
+            .scale
+            .filter(|s| self.stamp_column == Some(i) && s.unit != 1.0);
+        let scale = match converted_scale.or(self.scale.filter(|_| self.stamp_column == Some(i))) {
+            Some(scale) => scale,
+            None => {
+                let first = *t.first()?;
+                let (unit, source) = time_unit(name, first);
+                TimeScale {
+                    unit,
+                    source,
+                    first,
+                    first_stamp: None,
+                }
+            }
+        };
+        let converted = converted_scale.is_some();
+        let exact = converted && self.stamps.len() == rows;
+        let mut offsets = Vec::new();
+        let found = match scale.first_stamp {
+            Some(s0) if exact && offsets.try_reserve_exact(rows).is_ok() => {
+                // Integer differences, exact in an f64 below 2^53 units (104 days in ns).
+                offsets.extend(
+                    self.stamps
+                        .iter()
+                        .map(|&s| (i128::from(s) - i128::from(s0)) as f64),
+                );
+                analyse_time(name, &offsets, scale.per_second(), scale, warnings)
+            }
+            _ if converted => analyse_time(name, t, 1.0, scale, warnings),
+            _ => analyse_time(name, t, scale.per_second(), scale, warnings),
+        };
+        if converted {
+            let label = unit_label(scale.unit);
+            let start = scale.start();
+            warnings.push(if offsets.is_empty() {
+                format!(
+                    "time column `{name}`: given as seconds from its first stamp, {start} {label} \
+                     (timeStart); its stamps are not all integers, so its steps come from their \
+                     values as floats (exact only below 2^53 {label})"
+                )
+            } else {
+                format!(
+                    "time column `{name}`: given as seconds from its first stamp, {start} {label} \
+                     (timeStart); its steps are the exact integer differences of the stamps"
+                )
+            });
+        }
+        Some((i, found, converted, scale))
+    }
+
     fn into_table(mut self) -> Result<CsvTable> {
         let Some(width) = self.width else {
             return Err(Error::EmptyInput);
@@ -1470,6 +1711,7 @@ impl TableBuilder {
                 });
             }
         }
+        self.convert_time();
         // The columns whole: after draining, only the kept ones (a drained column was not kept
         // because it cannot be the time column).
         let drained = self.drained > 0;
@@ -1480,13 +1722,7 @@ impl TableBuilder {
                 }
             }
         }
-        let whole = |i: usize| -> Option<&[f64]> {
-            if drained {
-                self.kept.get(i)?.as_deref()
-            } else {
-                self.columns.get(i).map(Vec::as_slice)
-            }
-        };
+        let whole = |i: usize| self.whole(i);
         let time_column = match &self.time_column {
             TimeColumn::ByName | TimeColumn::Named(_) => self.time_column_by_name(),
             TimeColumn::FirstIncreasing => (0..width).position(|i| {
@@ -1494,15 +1730,10 @@ impl TableBuilder {
             }),
             TimeColumn::Off => None,
         };
-        let found = time_column.and_then(|i| {
-            Some((
-                i,
-                analyse_time(self.names.get(i)?, whole(i)?, &mut warnings),
-            ))
-        });
+        let found = time_column.and_then(|i| self.analyse_time_column(i, rows, &mut warnings));
         let detected = imu::detect(
             &self.names,
-            found.map(|(i, f)| (i, f.unit)),
+            found.map(|(i, f, converted, _)| (i, if converted { "s" } else { f.unit })),
             other_time_unit,
             self.semicolon,
             self.file_name.as_deref(),
@@ -1519,13 +1750,14 @@ impl TableBuilder {
             columns: self.names,
             data: self.columns,
             rows,
-            sample_rate: found.and_then(|(_, f)| f.rate),
+            sample_rate: found.and_then(|(_, f, _, _)| f.rate),
             time_column,
             warnings,
             info: detected.info,
             layout: detected.layout,
-            time_unit: found.map(|(_, f)| f.unit),
-            time_step: found.and_then(|(_, f)| f.step),
+            time_unit: found.map(|(_, f, _, _)| f.unit),
+            time_step: found.and_then(|(_, f, _, _)| f.step),
+            time_start: found.and_then(|(_, _, converted, scale)| converted.then(|| scale.start())),
         })
     }
 }
@@ -1648,7 +1880,52 @@ fn time_unit(name: &str, t0: f64) -> (f64, UnitSource) {
     }
 }
 
-/// `x` with about six significant digits, without trailing zeros.
+/// An integer as a CSV writes it (an optional sign, then digits), exactly, when it fits an
+/// `i64`; anything else (a point, an exponent, blanks) is `None`.
+fn parse_integer(text: &[u8]) -> Option<i64> {
+    let (negative, digits) = match text {
+        [b'-', rest @ ..] => (true, rest),
+        [b'+', rest @ ..] => (false, rest),
+        _ => (false, text),
+    };
+    if digits.is_empty() {
+        return None;
+    }
+    // Accumulated negatively, so that i64::MIN is read too.
+    let mut value: i64 = 0;
+    for &b in digits {
+        let digit = b.wrapping_sub(b'0');
+        if digit > 9 {
+            return None;
+        }
+        value = value.checked_mul(10)?.checked_sub(i64::from(digit))?;
+    }
+    if negative {
+        Some(value)
+    } else {
+        value.checked_neg()
+    }
+}
+
+/// Field `k` of a line without its line end (fields between `separator`s, or between runs of
+/// blanks, leading blanks ignored), as the fast path splits it.
+fn nth_field(line: &[u8], separator: Separator, k: usize) -> Option<&[u8]> {
+    match separator {
+        // Fields are short: a plain loop beats a search call per field.
+        Separator::Byte(b) => {
+            let mut rest = line;
+            for _ in 0..k {
+                rest = &rest[rest.iter().position(|&c| c == b)? + 1..];
+            }
+            Some(&rest[..rest.iter().position(|&c| c == b).unwrap_or(rest.len())])
+        }
+        Separator::Whitespace => line
+            .split(u8::is_ascii_whitespace)
+            .filter(|f| !f.is_empty())
+            .nth(k),
+    }
+}
+
 fn six_digits(x: f64) -> String {
     if x == 0.0 || !x.is_finite() {
         return format!("{x}");
@@ -1666,26 +1943,58 @@ fn six_digits(x: f64) -> String {
 #[derive(Debug, Clone, Copy)]
 struct TimeFound {
     rate: Option<f64>,
+    /// The unit of the stamps as the file writes them.
     unit: &'static str,
     /// Mean step, s.
     step: Option<f64>,
 }
 
-/// The unit, mean step and rate (1 / mean step, for an increasing column without gaps) of a
-/// time column; warnings for anything odd, and one that states the unit, where it came from,
-/// and the mean step (the evidence the page shows).
-fn analyse_time(name: &str, t: &[f64], warnings: &mut Vec<String>) -> TimeFound {
-    let t0 = t.first().copied().unwrap_or(0.0);
-    let (unit, source) = time_unit(name, t0);
-    let label = unit_label(unit);
+/// The unit of a time column's stamps, decided once from its name or first value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct TimeScale {
+    /// Seconds per unit.
+    unit: f64,
+    source: UnitSource,
+    /// The first stamp as read (a float).
+    first: f64,
+    /// The first stamp, exactly, when it is an integer.
+    first_stamp: Option<i64>,
+}
+
+impl TimeScale {
+    /// Units per second, exactly (1, 1e3, 1e6, 1e9).
+    fn per_second(self) -> f64 {
+        (1.0 / self.unit).round()
+    }
+
+    /// The first stamp as written: exactly when it is an integer.
+    fn start(self) -> String {
+        match self.first_stamp {
+            Some(stamp) => stamp.to_string(),
+            None => self.first.to_string(),
+        }
+    }
+}
+
+/// The mean step and rate (for an increasing column without gaps) of a time column whose values
+/// `t` are in `t_per_second` units a second; warnings for anything odd, and one that states the
+/// unit (of `scale`), where it came from, and the mean step (the evidence the page shows).
+fn analyse_time(
+    name: &str,
+    t: &[f64],
+    t_per_second: f64,
+    scale: TimeScale,
+    warnings: &mut Vec<String>,
+) -> TimeFound {
+    let label = unit_label(scale.unit);
     let mut found = TimeFound {
         rate: None,
         unit: label,
         step: None,
     };
-    if let (true, Some(last)) = (t.len() >= 2, t.last()) {
-        found.step = Some((last - t0) / (t.len() - 1) as f64 * unit);
-        found.rate = sample_rate_in_units(name, t, warnings).map(|r| r / unit);
+    if let ([first, .., last], n) = (t, t.len()) {
+        found.step = Some((last - first) / (n - 1) as f64 / t_per_second);
+        found.rate = mean_step(name, t, t_per_second, warnings).map(|step| t_per_second / step);
     }
     let step = match (found.step, found.rate) {
         (Some(step), Some(rate)) => {
@@ -1698,7 +2007,8 @@ fn analyse_time(name: &str, t: &[f64], warnings: &mut Vec<String>) -> TimeFound 
         (Some(step), None) => format!("; mean step {} s", six_digits(step)),
         _ => String::new(),
     };
-    warnings.push(match source {
+    let t0 = scale.first;
+    warnings.push(match scale.source {
         UnitSource::Name => format!("time column `{name}`: in {label} (its name says so){step}"),
         UnitSource::Epoch => format!(
             "time column `{name}` names no unit; its first value {t0:e} is a count since 1970 \
@@ -1719,8 +2029,9 @@ fn analyse_time(name: &str, t: &[f64], warnings: &mut Vec<String>) -> TimeFound 
     found
 }
 
-/// 1 / mean step in the column's own unit.
-fn sample_rate_in_units(name: &str, t: &[f64], warnings: &mut Vec<String>) -> Option<f64> {
+/// The mean step in the unit of `t` (`t_per_second` of them a second), of an increasing column
+/// without gaps; the warnings give steps in seconds.
+fn mean_step(name: &str, t: &[f64], t_per_second: f64, warnings: &mut Vec<String>) -> Option<f64> {
     let mean_step = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
     // The common case in one pass: when every step is within 1 % of the smallest, the median is
     // too, so there is no gap and no irregular step to report.
@@ -1731,7 +2042,7 @@ fn sample_rate_in_units(name: &str, t: &[f64], warnings: &mut Vec<String>) -> Op
             (lo.min(s), hi.max(s))
         });
     if min > 0.0 && max <= 1.01 * min {
-        return Some(1.0 / mean_step);
+        return Some(mean_step);
     }
     let mut steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
     let backwards = Rows::where_step(&steps, |s| s <= 0.0);
@@ -1750,8 +2061,9 @@ fn sample_rate_in_units(name: &str, t: &[f64], warnings: &mut Vec<String>) -> Op
     let gaps = Rows::where_step(&steps, |s| s > 1.5 * median);
     if gaps.count > 0 {
         warnings.push(format!(
-            "time column `{name}` has gaps (a step over 1.5 × the median step {median}) at \
-             {gaps}; no sample rate was derived"
+            "time column `{name}` has gaps (a step over 1.5 × the median step {} s) at \
+             {gaps}; no sample rate was derived",
+            six_digits(median / t_per_second)
         ));
         return None;
     }
@@ -1767,7 +2079,7 @@ fn sample_rate_in_units(name: &str, t: &[f64], warnings: &mut Vec<String>) -> Op
             100.0 * worst
         ));
     }
-    Some(1.0 / mean_step)
+    Some(mean_step)
 }
 
 /// The data rows where something holds: the first few, and how many in all.
