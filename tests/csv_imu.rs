@@ -631,3 +631,13 @@ fn headerless_named_time_column() {
     assert_eq!(t.sample_rate, Some(200.0));
     assert_eq!(t.time_start.as_deref(), Some("1400000000000000123"));
 }
+
+#[test]
+fn repeated_names_keep_their_role_and_unit() {
+    // Two columns named alike are made unique (`… (2)`), and both keep what the header says.
+    let t = parse("t,gx [deg/h],gx [deg/h]\n0,1,2\n0.1,1,2\n0.2,1,2\n");
+    assert_eq!(t.columns[2], "gx [deg/h] (2)");
+    assert_eq!(roles(&t), [Time, Gyro, Gyro]);
+    assert_eq!(units(&t)[1..], [Some("deg/h"), Some("deg/h")]);
+    assert!(warned(&t, "made unique"));
+}

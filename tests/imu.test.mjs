@@ -4,7 +4,8 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import {
-  G, GYRO_UNITS, ACCEL_UNITS, impliedDensity, knownUnit, roleOf, sanityChecks, summaryRows, unitsBySpread,
+  G, GYRO_UNITS, ACCEL_UNITS, impliedDensity, isIncrement, knownUnit, rateUnitOf, roleOf, sanityChecks, summaryRows,
+  unitsBySpread, unitsFor,
 } from '../www/imu.js';
 
 const DEG = Math.PI / 180;
@@ -42,7 +43,8 @@ test('rad/s read as °/h is caught (the MTi-G case: ARW 1.9 °/√h)', () => {
   assert.ok(checks[0].blocking);
   assert.match(checks[0].text, /“gx” read as °\/h .* implausible for a gyro; its spread fits °\/s or rad\/s/);
   assert.deepEqual(sanityChecks({ rate: 100, rows: 1e5, columns: [{ label: 'gx', role: 'gyro', unit: 'rad/s', mean: 0, spread }] }), []);
-  assert.deepEqual(unitsBySpread('gyro', spread, 100), ['deg/s', 'rad/s']);
+  // (Δθ in ° per sample at 100 Hz is 100 °/s per unit: near rad/s, so it fits too.)
+  assert.deepEqual(unitsBySpread('gyro', spread, 100), ['deg/s', 'rad/s', 'deg']);
 });
 
 test('accelerometers: a gravity norm of 1 g only in another unit is caught', () => {
@@ -73,4 +75,28 @@ test('the summary row takes the largest axis, and the mean', () => {
   assert.deepEqual(summaryRows([1, 3, 2]), { largest: 3, mean: 2 });
   assert.deepEqual(summaryRows([null, 2, NaN]), { largest: 2, mean: 2 });
   assert.deepEqual(summaryRows([null]), { largest: null, mean: null });
+});
+
+test('increments: Δθ and Δv per sample are offered, analysed as Δ·rate, and checked as such', () => {
+  assert.deepEqual(unitsFor('gyro').filter((u) => isIncrement('gyro', u)), ['rad', 'deg']);
+  assert.deepEqual(unitsFor('accel').filter((u) => isIncrement('accel', u)), ['m/s']);
+  assert.equal(rateUnitOf('gyro', 'rad'), 'rad/s');
+  assert.equal(rateUnitOf('gyro', 'deg'), 'deg/s');
+  assert.equal(rateUnitOf('accel', 'm/s'), 'm/s^2');
+  assert.equal(rateUnitOf('gyro', 'deg/h'), 'deg/h');
+  // The readers' spellings of increments (dtheta_x [rad], dv_z_mps) map; the other sensor's do not.
+  assert.equal(knownUnit('gyro', 'rad'), 'rad');
+  assert.equal(knownUnit('accel', 'm/s'), 'm/s');
+  assert.equal(knownUnit('gyro', 'm/s'), null);
+  assert.equal(knownUnit('accel', 'rad'), null);
+  // Δv at 200 Hz at rest: the means add up to g/200 per sample. Declared Δv: nothing to say;
+  // declared m/s², the norm is 1 g only as Δv: said.
+  const rate = 200;
+  const columns = (unit) => [0.0015, -0.001, G / rate].map((mean, i) => ({
+    label: 'xyz'[i], role: 'accel', unit, mean, spread: spreadOf(2.5e-3, rate) / rate,
+  }));
+  assert.deepEqual(sanityChecks({ rate, rows: 1e6, columns: columns('m/s') }), []);
+  const wrong = sanityChecks({ rate, rows: 1e6, columns: columns('m/s^2') }).filter((c) => /gravity/.test(c.text));
+  assert.equal(wrong.length, 1);
+  assert.match(wrong[0].text, /in Δv in m\/s per sample/);
 });

@@ -45,6 +45,20 @@ mainSource = mainSource
     'new Worker(workerUrl)');
 if (!mainSource.includes('new Worker(workerUrl)')) throw new Error('main.js: the worker construction was not found');
 
+// The page's own modules beside main.js (imu.js: the import step's checks), each from a blob.
+const LOCAL_IMPORT = /^import \{([^}]*)\} from '\.\/(\w+)\.js';$/gm;
+const locals = [];
+mainSource = mainSource.replace(LOCAL_IMPORT, (_, names, module) => {
+  const source = read(`${module}.js`);
+  if (/^\s*import\b/m.test(source)) throw new Error(`${module}.js: a module the page inlines may not import`);
+  locals.push([module, source]);
+  return [
+    `const ${module}Module = await import(URL.createObjectURL(new Blob([JSON.parse(document.getElementById('gyrokit-${module}').textContent)], { type: 'text/javascript' })));`,
+    `const { ${names.trim()} } = ${module}Module;`,
+  ].join('\n');
+});
+if (/^import\b/m.test(mainSource)) throw new Error('main.js: an import the single file cannot serve is left');
+
 // JSON inside <script type="application/json"> must not close the element.
 const jsonScript = (id, text) =>
   `<script type="application/json" id="${id}">${JSON.stringify(text).replace(/<\//g, '<\\/')}</script>`;
@@ -59,6 +73,7 @@ const payload = [
   jsonScript('gyrokit-glue', glue),
   jsonScript('gyrokit-classic-glue', classicGlue),
   jsonScript('gyrokit-worker', workerSource),
+  ...locals.map(([module, source]) => jsonScript(`gyrokit-${module}`, source)),
   `<script type="module">\n${mainSource.replace(/<\/script/g, '<\\/script')}\n</script>`,
 ].join('\n');
 html = html.replace('</body>', `${payload}\n</body>`);

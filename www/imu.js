@@ -15,16 +15,37 @@ export const GYRO_UNITS = {
 /** The units an accelerometer column may have, as m/s² per unit. */
 export const ACCEL_UNITS = { 'm/s^2': 1, g: G, mg: G / 1e3, ug: G / 1e6 };
 
+/** Per-sample increments a column may hold instead of rates (Δθ, Δv integrated over one sample,
+ * as many IMUs and PX4 log them), each with the rate unit that Δ·rate is in. */
+export const INCREMENT_UNITS = { gyro: { rad: 'rad/s', deg: 'deg/s' }, accel: { 'm/s': 'm/s^2' } };
+
 /** How each unit is written on the page. */
 export const UNIT_TEXT = {
   'deg/h': '°/h', 'deg/s': '°/s', 'rad/s': 'rad/s', 'm/s^2': 'm/s²', g: 'g', mg: 'mg', ug: 'µg',
+  rad: 'Δθ in rad per sample', deg: 'Δθ in ° per sample', 'm/s': 'Δv in m/s per sample',
 };
 
-/** The units offered for a role (none for time and other columns). */
+/** The units offered for a role (none for time and other columns): rates, then increments. */
 export function unitsFor(role) {
-  if (role === 'gyro') return Object.keys(GYRO_UNITS);
-  if (role === 'accel') return Object.keys(ACCEL_UNITS);
+  if (role === 'gyro') return [...Object.keys(GYRO_UNITS), ...Object.keys(INCREMENT_UNITS.gyro)];
+  if (role === 'accel') return [...Object.keys(ACCEL_UNITS), ...Object.keys(INCREMENT_UNITS.accel)];
   return [];
+}
+
+/** The rate unit a column's values are analysed in: its own, or for increments that of Δ·rate. */
+export function rateUnitOf(role, unit) {
+  return INCREMENT_UNITS[role]?.[unit] ?? unit;
+}
+
+/** Whether `unit` is a per-sample increment for `role`. */
+export function isIncrement(role, unit) {
+  return INCREMENT_UNITS[role]?.[unit] != null;
+}
+
+/** The factor from a column's values to SI rates (rad/s, m/s²) at `rate` Hz. */
+function siFactor(role, unit, rate) {
+  const table = role === 'gyro' ? GYRO_UNITS : ACCEL_UNITS;
+  return isIncrement(role, unit) ? table[rateUnitOf(role, unit)] * rate : table[unit];
 }
 
 /** A detected unit in the reader's spelling (`m/s^2`, `deg/s`, `rad/s`, …) mapped to the page's
@@ -38,6 +59,7 @@ export function knownUnit(role, unit) {
     'rad/s': 'rad/s',
     'm/s^2': 'm/s^2', 'm/s2': 'm/s^2', 'ms^-2': 'm/s^2', mps2: 'm/s^2',
     g: 'g', mg: 'mg', ug: 'ug',
+    rad: 'rad', deg: 'deg', '°': 'deg', 'm/s': 'm/s',
   };
   const name = aliases[u] ?? null;
   return name != null && unitsFor(role).includes(name) ? name : null;
@@ -76,11 +98,9 @@ const PLAUSIBLE = {
  * °/s and rad/s: all of them are given). Empty when none fits or nothing is known. */
 export function unitsBySpread(role, spread, rate) {
   const range = PLAUSIBLE[role];
-  const table = role === 'gyro' ? GYRO_UNITS : role === 'accel' ? ACCEL_UNITS : null;
-  if (!range || !table || !(spread > 0) || !(rate > 0)) return [];
-  return Object.entries(table)
-    .filter(([, f]) => { const n = impliedDensity(spread, rate, f); return n >= range[0] && n <= range[1]; })
-    .map(([u]) => u);
+  if (!range || !(spread > 0) || !(rate > 0)) return [];
+  return unitsFor(role)
+    .filter((u) => { const n = impliedDensity(spread, rate, siFactor(role, u, rate)); return n >= range[0] && n <= range[1]; });
 }
 
 /**
@@ -103,28 +123,27 @@ export function sanityChecks({ columns, rate, rows }) {
     if (!c.unit) continue;
     const fits = unitsBySpread(c.role, c.spread, rate);
     if (fits.length > 0 && !fits.includes(c.unit)) {
-      const table = c.role === 'gyro' ? GYRO_UNITS : ACCEL_UNITS;
-      const n = impliedDensity(c.spread, rate, table[c.unit]);
+      const n = impliedDensity(c.spread, rate, siFactor(c.role, c.unit, rate));
       const sensor = c.role === 'gyro' ? 'gyro' : 'accelerometer';
       out.push({ blocking: true, text: `“${c.label}” read as ${UNIT_TEXT[c.unit]} gives a white-noise density of ${fmt(n)} ${c.role === 'gyro' ? 'rad/s/√Hz' : 'm/s²/√Hz'}, implausible for a ${sensor}; its spread fits ${fits.map((u) => UNIT_TEXT[u]).join(' or ')}. Check the unit.` });
     }
   }
-  out.push(...gravityCheck(columns.filter((c) => c.role === 'accel' && c.unit)));
+  out.push(...gravityCheck(columns.filter((c) => c.role === 'accel' && c.unit), rate));
   return out;
 }
 
 /** At rest the accelerometers' means add up to 1 g: a norm near 1 g only in another unit means
  * the unit is wrong. */
-function gravityCheck(accels) {
+function gravityCheck(accels, rate) {
   if (accels.length === 0) return [];
   const units = new Set(accels.map((c) => c.unit));
   if (units.size !== 1) return [];
   const [unit] = units;
   const raw = Math.hypot(...accels.map((c) => c.mean));
   const near = (v) => Math.abs(v - G) < 0.1 * G;
-  const asDeclared = raw * ACCEL_UNITS[unit];
+  const asDeclared = raw * siFactor('accel', unit, rate);
   if (near(asDeclared)) return [];
-  const other = Object.entries(ACCEL_UNITS).find(([u, f]) => u !== unit && near(raw * f));
+  const other = unitsFor('accel').map((u) => [u, siFactor('accel', u, rate)]).find(([u, f]) => u !== unit && near(raw * f));
   if (!other) return [];
   const names = accels.map((c) => `“${c.label}”`).join(', ');
   return [{ blocking: true, text: `The mean specific force of ${names} is ${fmt(asDeclared)} m/s² in ${UNIT_TEXT[unit]}, but ${fmt(raw * other[1])} m/s² (1 g, gravity at rest) in ${UNIT_TEXT[other[0]]}: check the unit.` }];

@@ -3,7 +3,7 @@
 // window.gyrokit.report holds the analyze report shown (with the record's `table` summary) and
 // window.gyrokit.settings the settings that produced it.
 import initCharts, { plotLines, plotCorrelogram, plotAllan, plotGrid, kalibrYaml, filterConfig, convertNoiseModel } from './pkg/gyrokit.js';
-import { UNIT_TEXT, knownUnit, roleOf, sanityChecks, summaryRows, unitsFor } from './imu.js';
+import { UNIT_TEXT, isIncrement, knownUnit, rateUnitOf, roleOf, sanityChecks, summaryRows, unitsFor } from './imu.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -404,7 +404,7 @@ function rateEvidence(t, linkRate) {
   if (linkRate != null) return `from the share link (${formatNumber(linkRate)} Hz)`;
   if (t.sampleRate != null && t.timeColumn != null) {
     const step = 1 / t.sampleRate;
-    const unit = t.timeUnit ? ` (stamps in ${t.timeUnit})` : '';
+    const unit = t.timeUnit ? ` (stamps in ${t.timeUnit}${t.timeStart != null ? `, from ${t.timeStart}` : ''})` : '';
     return `detected from the time column “${t.timeColumn}”${unit}: mean step ${formatDuration(step)}`;
   }
   if (t.sampleRate != null && t.source?.kind === 'demo') return 'the demo record is simulated at this rate';
@@ -489,15 +489,19 @@ function readSettings() {
 
 /** The `analyze` settings of one axis: the common ones and its unit. */
 function axisSettings(settings, axis) {
+  // Increments are analysed as the rates Δ·rate (the worker converts them first).
+  const unit = rateUnitOf(axis.role, axis.unit);
+  const increment = isIncrement(axis.role, axis.unit) ? { increment: axis.unit } : {};
   return axis.role === 'accel'
-    ? { ...settings, sensor: 'accel', accelUnit: axis.unit }
-    : { ...settings, rateUnit: axis.unit };
+    ? { ...settings, sensor: 'accel', accelUnit: unit, ...increment }
+    : { ...settings, rateUnit: unit, ...increment };
 }
 
 /** The values an analysis used, in sentences: printed with every result and export. */
 function usedValues(settings, axes) {
   const rate = `sample rate ${formatNumber(settings.rate)} Hz (${$('rate-evidence').textContent})`;
-  const units = axes.map((a) => `“${a.label}”: ${a.role === 'accel' ? 'accelerometer' : 'gyro'}, ${UNIT_TEXT[a.unit] ?? a.unit}`);
+  const units = axes.map((a) => `“${a.label}”: ${a.role === 'accel' ? 'accelerometer' : 'gyro'}, ${UNIT_TEXT[a.unit] ?? a.unit}${
+    isIncrement(a.role, a.unit) ? `, analysed as the rate Δ × ${formatNumber(settings.rate)} Hz in ${UNIT_TEXT[rateUnitOf(a.role, a.unit)]}` : ''}`);
   return [rate, ...units];
 }
 
@@ -837,7 +841,7 @@ function renderNoise(noise, axes, used, rate) {
   const width = Math.min(1100, Math.max(320, document.querySelector('main').clientWidth - 8));
   const groups = new Map();
   for (const a of axes) {
-    const key = `${a.role} ${a.unit}`;
+    const key = `${a.role} ${rateUnitOf(a.role, a.unit)}`; // increments were analysed as rates
     if (!groups.has(key)) groups.set(key, []);
     groups.get(key).push(a);
   }
@@ -1226,7 +1230,8 @@ function configText(format) {
   const { noise, axes, used } = noiseShown;
   const of = (role) => axes.filter((a) => a.role === role);
   const unitOf = (role) => {
-    const units = [...new Set(of(role).map((a) => a.unit))];
+    // The unit the models were fitted in (increments were analysed as rates).
+    const units = [...new Set(of(role).map((a) => rateUnitOf(role, a.unit)))];
     if (units.length > 1) throw new Error(`the ${role} axes have different units (${units.join(', ')}): a filter takes one model per sensor`);
     return units[0];
   };

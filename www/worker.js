@@ -5,7 +5,7 @@
 // others get copies of the columns they analyse (`hold`). The main thread gets summaries and
 // decimated series.
 import init, {
-  CsvParser, LogReader, analyze, analyzeNoise, decimate, describe, difference, simulateArma,
+  CsvParser, LogReader, analyze, analyzeNoise, decimate, describe, difference, incrementsToRate, simulateArma,
 } from './pkg/gyrokit.js';
 
 /** Progress is posted at most this often (ms). */
@@ -41,6 +41,7 @@ function summary(table) {
     units: table.units ?? Array(n).fill(null),
     layout: table.layout ?? null,
     timeUnit: table.timeUnit ?? null,
+    timeStart: table.timeStart ?? table.startNs ?? null,
     format: table.format ?? 'csv',
     topics: table.topics ?? null,
     topic: table.topic ?? null,
@@ -165,13 +166,14 @@ const ops = {
   },
 
   // The sensor's noise model of one column: its Allan deviation and five coefficients.
-  noise({ index, settings }) {
-    return analyzeNoise(columnOf(index), settings);
+  noise({ index, settings: asked }) {
+    const { x, settings } = axisInput(index, asked);
+    return analyzeNoise(x, settings);
   },
 
   // The paper's method on one column, addressed by its index (names may repeat).
-  analyze({ index, settings }, progress) {
-    const x = columnOf(index);
+  analyze({ index, settings: asked }, progress) {
+    const { x, settings } = axisInput(index, asked);
     let last = 0;
     const report = analyze(x, settings, (stage, fraction) => {
       if (performance.now() - last > PROGRESS_EVERY || fraction === 1) {
@@ -212,6 +214,14 @@ const ops = {
     return `${lines.join('\n')}\n`;
   },
 };
+
+/** A column and the core's settings for it: per-sample increments (`settings.increment`, Δθ in
+ * rad or deg, Δv in m/s) become the rates Δ·rate first, in the unit the settings name. */
+function axisInput(index, { increment, ...settings }) {
+  const column = columnOf(index);
+  if (increment == null) return { x: column, settings };
+  return { x: incrementsToRate(column, { unit: increment, rate: settings.rate }).rates, settings };
+}
 
 /** The differenced, demeaned series (as analyze prepares it), for drawing. */
 function preparedSeries(x, order) {

@@ -1095,6 +1095,9 @@ struct TableBuilder {
     size_hint: Option<usize>,
     reserved: bool,
     names: Vec<String>,
+    /// The header's names as written, when [`Self::unique_names`] renamed repeats: roles,
+    /// axes and units are read from these (`gx [deg/h] (2)` is still in °/h).
+    written_names: Vec<String>,
     columns: Vec<Vec<f64>>,
     /// Fields per row, fixed by the first record.
     width: Option<usize>,
@@ -1153,6 +1156,7 @@ impl TableBuilder {
             size_hint: options.size_hint,
             reserved: false,
             names: Vec::new(),
+            written_names: Vec::new(),
             columns: Vec::new(),
             width: None,
             first: "first row",
@@ -1524,6 +1528,7 @@ impl TableBuilder {
 
     /// Makes repeated header names unique (`gx`, `gx (2)`), saying so in a warning.
     fn unique_names(&mut self) {
+        let written = self.names.clone();
         let mut seen = std::collections::HashSet::new();
         let mut renamed = Vec::new();
         for i in 0..self.names.len() {
@@ -1544,6 +1549,7 @@ impl TableBuilder {
             self.names[i] = name;
         }
         if !renamed.is_empty() {
+            self.written_names = written;
             let shown: Vec<&str> = renamed
                 .iter()
                 .take(LISTED_ROWS)
@@ -1731,8 +1737,13 @@ impl TableBuilder {
             TimeColumn::Off => None,
         };
         let found = time_column.and_then(|i| self.analyse_time_column(i, rows, &mut warnings));
+        let written = if self.written_names.is_empty() {
+            &self.names
+        } else {
+            &self.written_names
+        };
         let detected = imu::detect(
-            &self.names,
+            written,
             found.map(|(i, f, converted, _)| (i, if converted { "s" } else { f.unit })),
             other_time_unit,
             self.semicolon,

@@ -183,6 +183,30 @@ test('six axes: every axis analysed, the noise models first, Kalibr with all fou
   await page.close();
 });
 
+test('angle increments (Δθ per sample) are detected, analysed as rates and said so', async () => {
+  const { page, problems } = await open();
+  await ready(page);
+  const rows = 40_000;
+  const rate = 200;
+  // Δθ = rate sample / rate: the simulator's gyro density with a random walk, integrated per sample.
+  const g = ['x', 'y', 'z'].map((_, k) => white(rows, rate, 1.888e-4, 0.002 * k, 31 + k, 6.5e-5).map((w) => w / rate));
+  const header = 'timestamp,dtheta_x [rad],dtheta_y [rad],dtheta_z [rad]';
+  const lines = Array.from({ length: rows }, (_, i) => [(i / rate).toFixed(3), ...g.map((c) => c[i].toPrecision(10))].join(','));
+  await upload(page, 'increments.csv', `${header}\n${lines.join('\n')}\n`);
+  await page.waitForFunction(() => document.body.dataset.noise === 'done' || document.body.dataset.state === 'error' || document.body.dataset.needs,
+    null, { timeout: 120_000 });
+  const noise = await state(page);
+  assert.equal(noise.noise, 'done', JSON.stringify(noise));
+  assert.equal(await page.inputValue('.column-choice[data-column="dtheta_x [rad]"] select.unit'), 'rad');
+  const [download] = await Promise.all([page.waitForEvent('download'), page.click('#x-kalibr')]);
+  const yaml = await readFile(await download.path(), 'utf8');
+  assert.match(yaml, /Δθ in rad per sample, analysed as the rate Δ × 200 Hz in rad\/s/, yaml);
+  const density = Number(yaml.match(/^gyroscope_noise_density: (\S+)/m)[1]);
+  assert.ok(Math.abs(density / 1.888e-4 - 1) < 0.05, `gyroscope_noise_density ${density}`);
+  assert.deepEqual(problems.console, []);
+  await page.close();
+});
+
 for (const [file, format, axes, gap] of [['ros1_lz4.bag', 'ROS 1 bag', 6, true], ['ros1_bz2.bag', 'ROS 1 bag', 6, true],
   ['ros2_zstd.mcap', 'MCAP log', 6, false], ['px4.ulg', 'PX4 ULog', 3, false]]) {
   test(`a log opens through the same flow: ${file}`, async () => {

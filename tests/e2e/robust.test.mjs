@@ -164,7 +164,7 @@ test('a tampered link fails cleanly, and the demo button then works with the def
   await page.close();
 });
 
-test('a file of 1e5 columns is shown within a second, its table bounded (P24)', async () => {
+test('a file of 1e5 columns is refused within a second, naming the limit, and the page stays usable (P24)', async () => {
   const { page, problems } = await open(base);
   await ready(page);
   const n = 100_000;
@@ -172,13 +172,20 @@ test('a file of 1e5 columns is shown within a second, its table bounded (P24)', 
   const text = `${Array.from({ length: n }, (_, i) => `c${i}`).join(',')}\n${row(1)}\n${row(2)}\n`;
   await page.evaluate(() => { window.changedAt = performance.now(); });
   await upload(page, 'wide.csv', text);
+  await page.waitForFunction(() => document.body.dataset.state === 'error', null, { timeout: 60_000 });
+  // The reader bounds a line's fields (io::csv), so such a file is named, not drawn.
+  assert.match(await page.textContent('#error'), /wide\.csv: .*line 1 has more than 10000 fields/);
+  const longest = await page.evaluate(() => Math.max(0, ...window.longTasks.filter((t) => t.start >= window.changedAt).map((t) => t.duration)));
+  assert.ok(longest < 1000, `a main-thread task took ${longest} ms`);
+  // A table under the limit but wider than the page shows is bounded.
+  const m = 5000;
+  const wide = (k) => Array.from({ length: m }, (_, i) => ((i * 7 + k) % 13) / 10).join(',');
+  await upload(page, 'wide2.csv', `${Array.from({ length: m }, (_, i) => `c${i}`).join(',')}\n${wide(1)}\n${wide(2)}\n`);
   await settled(page, 60_000);
   const rows = await page.locator('#summary tbody tr').count();
   assert.ok(rows <= 51, `${rows} summary rows`);
   assert.ok(await page.locator('#s-columns input').count() <= 50);
   assert.match(await page.textContent('#summary'), /more columns/);
-  const longest = await page.evaluate(() => Math.max(0, ...window.longTasks.filter((t) => t.start >= window.changedAt).map((t) => t.duration)));
-  assert.ok(longest < 1000, `a main-thread task took ${longest} ms`);
   assert.deepEqual(problems.console, []);
   await page.close();
 });
