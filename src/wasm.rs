@@ -376,8 +376,11 @@ impl JsColumns {
         let rows = self.rows as u32;
         let needed = self.rows + values.len();
         if (array.length() as usize) < needed {
+            // The estimate moves as the bytes come; growing to it alone would copy every
+            // column again on each push once it runs a little short (quadratic on a 0.5 GB
+            // file), so each growth is at least an eighth.
             let capacity = match expected {
-                Some(e) if e >= needed => e,
+                Some(e) if e >= needed => e.max(needed + needed / 8),
                 _ => needed + needed / 2,
             };
             // A typed array's length is at most 2³² − 1 here; a size hint far off the truth

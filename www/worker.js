@@ -5,7 +5,7 @@
 // others get copies of the columns they analyse (`hold`). The main thread gets summaries and
 // decimated series.
 import init, {
-  CsvParser, LogReader, analyze, analyzeNoise, decimate, describe, difference, incrementsToRate, simulateArma,
+  CsvParser, LogReader, analyze, analyzeNoise, decimate, describe, incrementsToRate, simulateArma,
 } from './pkg/gyrokit.js';
 
 /** Progress is posted at most this often (ms). */
@@ -50,9 +50,25 @@ function summary(table) {
     // The point-to-point spread of each column (the standard deviation of its first
     // difference), from which the page checks that a unit is plausible.
     spreads: table.data.map((column, i) => (table.columns[i] === table.timeColumn || column.length < 3
-      ? null : describe(difference(column, 1)).std)),
+      ? null : differenceStd(column))),
     source: table.source,
   };
+}
+
+/** The standard deviation of a column's first difference (n − 1 denominator), in one pass
+ * without a copy (Welford's update; a spread for the unit check, not a reported statistic);
+ * null when it is not finite. */
+function differenceStd(x) {
+  let mean = 0;
+  let m2 = 0;
+  for (let i = 1; i < x.length; i++) {
+    const d = x[i] - x[i - 1];
+    const delta = d - mean;
+    mean += delta / i;
+    m2 += delta * (d - mean);
+  }
+  const std = Math.sqrt(m2 / (x.length - 2));
+  return Number.isFinite(std) ? std : null;
 }
 
 /** Whether a file is a log (ROS 1 bag, MCAP, ULog): by its name, or by its magic bytes. */
