@@ -304,17 +304,26 @@ pub(super) const LOOP_BOUND: f64 = 0.9999;
 /// divergence of the paper's rules), γ is the largest factor, found by bisection, that brings it
 /// within; else 1.
 pub(super) fn loop_scale(phi: &DMatrix<f64>, gain: &DVector<f64>, weights: &[DVector<f64>]) -> f64 {
-    let radius = |gamma: f64| closed_loop_radius(phi, gain, weights, gamma);
-    if weights.is_empty() || radius(1.0) <= LOOP_BOUND {
+    if weights.is_empty() {
         return 1.0;
     }
-    let (mut lo, mut hi) = (0.0, 1.0);
-    if radius(0.0) > LOOP_BOUND {
+    loop_scale_by(|gamma| closed_loop_radius(phi, gain, weights, gamma) <= LOOP_BOUND)
+}
+
+/// [`loop_scale`]'s search, given whether the spectral radius of `A` with the weights scaled by
+/// γ is within [`LOOP_BOUND`]: 1 if it is at γ = 1, 0 if it is not at γ = 0, else the largest
+/// γ that is, to 2⁻³⁰ by bisection.
+pub(super) fn loop_scale_by(mut within: impl FnMut(f64) -> bool) -> f64 {
+    if within(1.0) {
+        return 1.0;
+    }
+    if !within(0.0) {
         return 0.0;
     }
+    let (mut lo, mut hi) = (0.0, 1.0);
     for _ in 0..30 {
         let mid = 0.5 * (lo + hi);
-        if radius(mid) <= LOOP_BOUND {
+        if within(mid) {
             lo = mid;
         } else {
             hi = mid;
@@ -324,7 +333,7 @@ pub(super) fn loop_scale(phi: &DMatrix<f64>, gain: &DVector<f64>, weights: &[DVe
 }
 
 /// The spectral radius of [`loop_scale`]'s `A` with the weights scaled by `gamma`.
-fn closed_loop_radius(
+pub(super) fn closed_loop_radius(
     phi: &DMatrix<f64>,
     gain: &DVector<f64>,
     weights: &[DVector<f64>],

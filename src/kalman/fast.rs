@@ -18,7 +18,8 @@ use std::collections::VecDeque;
 
 use nalgebra::{DMatrix, DVector, RowSVector, SMatrix, SVector};
 
-use super::companion::{self, alpha, Repairs, System};
+use super::companion::{self, alpha, Repairs, System, LOOP_BOUND};
+use super::stability;
 use super::{diverged, Divergence, FilterOutput, Guard};
 use crate::error::Result;
 
@@ -90,6 +91,11 @@ fn companion_n<const N: usize>(z: &[f64], sys: &System, r: f64) -> Result<Filter
     let mut history: VecDeque<Past<N>> = VecDeque::with_capacity(lags + 1);
     let mut repairs = Repairs::default();
     let mut shrink = 1.0;
+    let mut scratch = LoopScratch {
+        phi_row: sys.phi.row(0).iter().copied().collect(),
+        weights: Vec::new(),
+        test: stability::Scratch::default(),
+    };
     let mut out = FilterOutput::with_capacity(z.len())?;
     let (mut pred_last, mut run, mut k) = (p, 0usize, 0usize);
     let mut gain = SVector::<f64, N>::zeros();
@@ -154,7 +160,7 @@ fn companion_n<const N: usize>(z: &[f64], sys: &System, r: f64) -> Result<Filter
             history.truncate(lags);
             g_last = g;
             if s_floor > 0.0 {
-                shrink = loop_scale(sys, &gain, &history);
+                shrink = loop_scale((sys, &phi), &gain, &history, &mut scratch);
                 repairs.loop_shrunk += usize::from(shrink < 1.0);
             }
         }
@@ -197,17 +203,45 @@ fn floor_history<const N: usize>(history: &mut VecDeque<Past<N>>, floor: f64) ->
     raised
 }
 
-/// [`companion::loop_scale`] for the weights `u^{(j)}/S` of the next prediction.
+/// [`companion::loop_scale`] for the weights `w_j = u^{(j)}/S` of the next prediction, with the
+/// same decisions: each by the Schur–Cohn test of [`stability::within`] on `A`'s characteristic
+/// polynomial, and by the eigenvalues of the dense `A` only where that test leaves it (a radius
+/// within its margin of the bound). On most steps this is one test at γ = 1.
 fn loop_scale<const N: usize>(
-    sys: &System,
+    (sys, phi): (&System, &SMatrix<f64, N, N>),
     gain: &SVector<f64, N>,
     history: &VecDeque<Past<N>>,
+    scratch: &mut LoopScratch,
 ) -> f64 {
-    let weights: Vec<DVector<f64>> = (history.iter().enumerate())
-        .map(|(j, past)| DVector::from_column_slice((past.u[j] / past.s).as_slice()))
-        .collect();
-    let dense_gain = DVector::from_column_slice(gain.as_slice());
-    companion::loop_scale(&sys.phi, &dense_gain, &weights)
+    let LoopScratch {
+        phi_row,
+        weights,
+        test,
+    } = scratch;
+    weights.clear();
+    for (j, past) in history.iter().enumerate() {
+        weights.extend_from_slice((past.u[j] / past.s).as_slice());
+    }
+    if weights.is_empty() {
+        return 1.0;
+    }
+    let phi_k = phi * gain;
+    let mut dense: Option<(DVector<f64>, Vec<DVector<f64>>)> = None;
+    stability::loop_scale(phi_row, phi_k.as_slice(), weights, test, |gamma| {
+        let (dense_gain, dense_weights) = dense.get_or_insert_with(|| {
+            let w = weights.chunks_exact(N).map(DVector::from_column_slice);
+            (DVector::from_column_slice(gain.as_slice()), w.collect())
+        });
+        companion::closed_loop_radius(&sys.phi, dense_gain, dense_weights, gamma) <= LOOP_BOUND
+    })
+}
+
+/// What [`loop_scale`] reuses from step to step: Φ's first row, the weights (one after the
+/// other) and the test's buffers.
+struct LoopScratch {
+    phi_row: Vec<f64>,
+    weights: Vec<f64>,
+    test: stability::Scratch,
 }
 
 /// The steady state of a fixed companion filter: gain, S, P(k|k) and the noise projection's

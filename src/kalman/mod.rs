@@ -51,6 +51,7 @@ pub mod companion;
 pub mod fast;
 pub mod noise;
 pub mod options;
+mod stability;
 
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
