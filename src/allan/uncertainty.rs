@@ -69,8 +69,9 @@ pub(crate) fn fill_intervals(
         Kind::Ohdev => (3, true, false),
     };
     let mut alpha = 0;
+    let mut sweep = NoiseIdSweep::new(data, data_type);
     for (&m, &dev) in ms.iter().zip(&curve.dev) {
-        if let Ok(id) = noise_id(data, m, data_type, 0, 2) {
+        if let Ok(id) = sweep.at(m, 0, 2) {
             alpha = id.alpha_int.clamp(2 - 2 * d as i32, 2);
         }
         let edf = edf_greenhall(
@@ -125,22 +126,80 @@ pub fn noise_id(
     dmin: usize,
     dmax: usize,
 ) -> Result<NoiseId> {
-    let m = m.max(1);
-    // The lag-1 correlations are scale-free: taken on x · 2^-e, so that no sum overflows.
-    let f = crate::series::Scale::of(x).down();
-    let mut series: Vec<f64> = match data_type {
-        DataType::Phase => {
-            let decimated: Vec<f64> = x.iter().step_by(m).map(|v| v * f).collect();
-            polynomial_residuals(&decimated, 2)
+    NoiseIdSweep::new(x, data_type).at(m, dmin, dmax)
+}
+
+/// [`noise_id`] at several averaging factors of one record, sharing the work: the record's
+/// scale is found once, and the block means of rate data at m are the means of the block means
+/// kept from an earlier factor m' that divides m (equal up to rounding). On an octave grid each
+/// factor then reads half as many values as the one before, not the whole record again.
+pub(crate) struct NoiseIdSweep<'a> {
+    x: &'a [f64],
+    data_type: DataType,
+    /// 2^-e, so that the lag-1 correlations, which are scale-free, overflow no sum.
+    f: f64,
+    /// The factor and the (scaled) block means last computed, for rate data.
+    means: Option<(usize, Vec<f64>)>,
+}
+
+impl<'a> NoiseIdSweep<'a> {
+    pub(crate) fn new(x: &'a [f64], data_type: DataType) -> Self {
+        NoiseIdSweep {
+            x,
+            data_type,
+            f: crate::series::Scale::of(x).down(),
+            means: None,
         }
-        DataType::Rate => {
-            let averaged: Vec<f64> = x
-                .chunks_exact(m)
-                .map(|block| block.iter().map(|v| v * f).sum::<f64>() / m as f64)
-                .collect();
-            polynomial_residuals(&averaged, 1)
+    }
+
+    /// The noise identified at averaging factor `m` (as [`noise_id`]).
+    pub(crate) fn at(&mut self, m: usize, dmin: usize, dmax: usize) -> Result<NoiseId> {
+        let m = m.max(1);
+        let f = self.f;
+        let series: Vec<f64> = match self.data_type {
+            DataType::Phase => {
+                let decimated: Vec<f64> = self.x.iter().step_by(m).map(|v| v * f).collect();
+                polynomial_residuals(&decimated, 2)
+            }
+            DataType::Rate => {
+                let averaged = self.block_means(m);
+                let residuals = polynomial_residuals(&averaged, 1);
+                self.means = Some((m, averaged));
+                residuals
+            }
+        };
+        identify(series, m, self.data_type, dmin, dmax)
+    }
+
+    /// The means of the blocks of m scaled values (the last, incomplete block left out).
+    fn block_means(&mut self, m: usize) -> Vec<f64> {
+        match self.means.take() {
+            Some((earlier, means)) if earlier < m && m % earlier == 0 => {
+                let k = m / earlier;
+                means
+                    .chunks_exact(k)
+                    .map(|block| block.iter().sum::<f64>() / k as f64)
+                    .collect()
+            }
+            _ => {
+                let f = self.f;
+                self.x
+                    .chunks_exact(m)
+                    .map(|block| block.iter().map(|v| v * f).sum::<f64>() / m as f64)
+                    .collect()
+            }
         }
-    };
+    }
+}
+
+/// The lag-1 method on the averaged, detrended `series` of factor `m`.
+fn identify(
+    mut series: Vec<f64>,
+    m: usize,
+    data_type: DataType,
+    dmin: usize,
+    dmax: usize,
+) -> Result<NoiseId> {
     if series.len() < 30 {
         return Err(Error::InvalidInput {
             what: "allan::noise_id",
@@ -165,7 +224,11 @@ pub fn noise_id(
                 rho,
             });
         }
-        series = series.windows(2).map(|w| w[1] - w[0]).collect();
+        // In place: the first differences, one shorter.
+        for k in 1..series.len() {
+            series[k - 1] = series[k] - series[k - 1];
+        }
+        series.pop();
         d += 1;
     }
 }
@@ -224,6 +287,38 @@ mod tests {
         let id = noise_id(&walk, 1, DataType::Rate, 0, 2).unwrap();
         assert_eq!(id.alpha_int, -2, "{id:?}");
         assert!(noise_id(&white, 200, DataType::Rate, 0, 2).is_err());
+    }
+
+    #[test]
+    fn the_sweep_identifies_as_each_factor_alone() {
+        // White plus random-walk rate noise, so that α moves from 0 towards −2 along τ.
+        let mut rng = crate::random::Rng::new(5);
+        let mut walk = 0.0;
+        let x: Vec<f64> = (0..200_000)
+            .map(|_| {
+                walk += 0.01 * rng.normal();
+                1e6 + walk + rng.normal()
+            })
+            .collect();
+        for data_type in [DataType::Rate, DataType::Phase] {
+            let mut sweep = NoiseIdSweep::new(&x, data_type);
+            let mut seen = std::collections::BTreeSet::new();
+            for m in [1, 2, 3, 4, 8, 12, 16, 64, 256, 1024, 5000, 8192] {
+                let (alone, shared) = (noise_id(&x, m, data_type, 0, 2), sweep.at(m, 0, 2));
+                match (alone, shared) {
+                    (Ok(a), Ok(b)) => {
+                        assert_eq!((a.alpha_int, a.d), (b.alpha_int, b.d), "m {m}");
+                        assert!((a.rho - b.rho).abs() < 1e-9, "m {m}: {} {}", a.rho, b.rho);
+                        seen.insert(a.alpha_int);
+                    }
+                    (Err(_), Err(_)) => {}
+                    (a, b) => panic!("m {m}: {a:?} vs {b:?}"),
+                }
+            }
+            if data_type == DataType::Rate {
+                assert!(seen.len() >= 2, "{seen:?}");
+            }
+        }
     }
 
     #[test]
