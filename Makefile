@@ -53,8 +53,9 @@ bench: tools bench-tools browser-tools
 	  awk '/time:/ { sub(/^core\//, ""); print "    " $$0 }' | tee $(BENCH)/criterion.txt
 	$(MAKE) --no-print-directory build
 	node benches/page.mjs | tee $(BENCH)/page.txt
+	node benches/imu_page.mjs $(PYTHON) | tee $(BENCH)/imu_page.txt
 	{ echo "# make bench, $$(date -u +%F), $$(nproc) cores, $$(free -g | awk '/Mem/ {print $$2}') GiB"; \
-	  for f in csv arma allan kalman analyze memory page; do echo; cat $(BENCH)/$$f.txt; done; \
+	  for f in csv arma allan kalman analyze memory page imu_page; do echo; cat $(BENCH)/$$f.txt; done; \
 	  echo; echo "Native core (criterion, [low median high] of 10 samples):"; echo; cat $(BENCH)/criterion.txt; } > $(BENCH)/latest.md
 	@echo "wrote $(BENCH)/latest.md"
 
