@@ -907,8 +907,10 @@ function verdictCell(model) {
   if (!model.gof) return 'no test (too few τ)';
   const { statistic, df, pValue } = model.gof;
   const said = fitRejected(model) ? 'rejected at 1 %' : 'fits';
+  // A test statistic and its p-value to three and two digits: more would be noise.
+  const p = pValue < 1e-3 ? pValue.toExponential(1) : String(Number(pValue.toPrecision(2)));
   return element('span', { class: fitRejected(model) ? 'verdict rejected' : 'verdict' }, said, element('br', {}),
-    element('small', {}, `χ² = ${formatNumber(statistic)}, df ${df}, p = ${formatNumber(pValue)}`));
+    element('small', {}, `χ² ${Number(statistic.toPrecision(3))}, df ${df}, p ${p}`));
 }
 
 /** The noise models shown, for the config exports. */
