@@ -38,6 +38,7 @@ test: tools browser-tools
 	$(MAKE) --no-print-directory dist
 	node --test tests/e2e/
 	node --test tests/hostile.test.mjs
+	node --test tests/report_cases.test.mjs
 
 bench: tools bench-tools browser-tools
 	wasm-pack build --release --target nodejs --out-dir target/pkg-node

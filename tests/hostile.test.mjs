@@ -11,10 +11,9 @@
 // The chart functions (plotLines, plotCorrelogram, plotAllan, plotGrid) are skipped here: in node
 // they trap because plotters measures text through the DOM (the report's n/a cases); the page's
 // tests run them in Chromium. Needs www/pkg/ built (make build). Run: node --test tests/hostile.test.mjs
-import { isMainThread, parentPort, Worker } from 'node:worker_threads';
+import { isMainThread } from 'node:worker_threads';
 import { readFileSync } from 'node:fs';
-
-const PKG = process.env.GYROKIT_PKG ? new URL(`file://${process.env.GYROKIT_PKG.replace(/\/?$/, '/')}`) : new URL('../www/pkg/', import.meta.url);
+import { classify, PKG, runPool, serveCases } from './wasm_pool.mjs';
 /** A case that has not answered after this long (ms) is a hang. */
 const TIME_BOUND = 8000;
 /** Cases per worker before it is replaced (each fresh instance keeps its memory until then). */
@@ -257,99 +256,27 @@ function cases() {
   return list;
 }
 
-// ---- the worker: one case at a time, each in a fresh instance --------------------------------
+// ---- the worker: one case at a time, each in a fresh instance (tests/wasm_pool.mjs) ----------
 
-/** `done` (a value came back), `clean` (a clean Error), `panic`, or `dirty` (a non-Error, or a
- * message with Rust debug formatting). */
-function classify(error) {
-  if (error instanceof WebAssembly.RuntimeError || /unreachable/i.test(String(error?.message ?? error))) return 'panic';
-  if (!(error instanceof Error)) return 'dirty';
-  if (/Some\(|\bNone\b|recursive use of an object/.test(error.message)) return 'dirty';
-  return 'clean';
-}
-
-async function workerMain() {
-  const module = new WebAssembly.Module(readFileSync(new URL('gyrokit_bg.wasm', PKG)));
-  const all = cases();
-  parentPort.on('message', async ({ index }) => {
-    const c = all[index];
-    let outcome;
-    let message = '';
-    try {
-      const gk = await import(new URL(`gyrokit.js?case=${index}`, PKG));
-      gk.initSync({ module });
-      if (c.fn === 'CsvParser' || c.fn === 'LogReader') {
-        c.make(gk)(gk);
-      } else {
-        const args = c.make(gk);
-        gk[c.fn](...args);
-      }
-      outcome = 'ok';
-    } catch (error) {
-      outcome = classify(error);
-      message = String(error?.message ?? error).slice(0, 200);
+/** Runs case `index` on the fresh instance `gk`: `ok` when it returns, else the throw classified. */
+function runCase(gk, index, all) {
+  const c = all[index];
+  try {
+    if (c.fn === 'CsvParser' || c.fn === 'LogReader') {
+      c.make(gk)(gk);
+    } else {
+      const args = c.make(gk);
+      gk[c.fn](...args);
     }
-    parentPort.postMessage({ index, outcome, message });
-  });
-  parentPort.postMessage({ ready: true });
-}
-
-// ---- the main thread: a small pool with a time bound per case ---------------------------------
-
-async function runAll(all) {
-  const results = new Array(all.length);
-  let next = 0;
-  const lane = () => new Promise((resolveLane) => {
-    let worker;
-    let count = 0;
-    let timer;
-    const spawn = () => {
-      worker = new Worker(new URL(import.meta.url));
-      count = 0;
-      worker.on('message', (m) => {
-        if (m.ready) return feed();
-        clearTimeout(timer);
-        results[m.index] = m;
-        count++;
-        if (count >= CASES_PER_WORKER) {
-          worker.terminate();
-          spawn();
-        } else {
-          feed();
-        }
-      });
-      worker.on('error', (e) => {
-        // A worker that dies (out of memory, say) takes its case with it: a panic.
-        clearTimeout(timer);
-        const index = worker.current;
-        if (index != null && !results[index]) results[index] = { index, outcome: 'panic', message: `worker died: ${e.message}` };
-        spawn();
-      });
-    };
-    const feed = () => {
-      if (next >= all.length) {
-        worker.terminate();
-        resolveLane();
-        return;
-      }
-      const index = next++;
-      worker.current = index;
-      timer = setTimeout(() => {
-        results[index] = { index, outcome: 'hang', message: `no answer in ${TIME_BOUND} ms` };
-        worker.removeAllListeners('error');
-        worker.terminate();
-        spawn();
-      }, TIME_BOUND);
-      worker.postMessage({ index });
-    };
-    spawn();
-  });
-  await Promise.all(Array.from({ length: WORKERS }, lane));
-  return results;
+    return { outcome: 'ok', message: '' };
+  } catch (error) {
+    return { outcome: classify(error), message: String(error?.message ?? error).slice(0, 200) };
+  }
 }
 
 if (!isMainThread) {
-  await workerMain();
+  const all = cases();
+  await serveCases((gk, index) => runCase(gk, index, all));
 } else {
   const { test } = await import('node:test');
   const assert = (await import('node:assert/strict')).default;
@@ -360,7 +287,7 @@ if (!isMainThread) {
     const uncovered = exported.filter((k) => !covered.has(k));
     const all = cases();
     const started = performance.now();
-    const results = await runAll(all);
+    const results = await runPool(new URL(import.meta.url), all.length, { timeBound: TIME_BOUND, workers: WORKERS, casesPerWorker: CASES_PER_WORKER });
     const counts = { cases: all.length, ok: 0, clean: 0, panic: 0, hang: 0, dirty: 0 };
     const unexpected = [];
     const nowPassing = [];
