@@ -427,15 +427,18 @@ impl Axis {
     fn resolve(model: &AxisModel, sensor: Sensor, i: usize, n: usize) -> Result<Axis> {
         let where_ = || format!("{sensor:?} axis {}", axis_label(i, n)).to_lowercase();
         let axis = match model {
-            AxisModel::Allan(m) => Axis {
-                terms: m.terms,
-                confidence: m.confidence,
-                source: format!(
-                    "fitNoiseModel, {}",
-                    format!("{:?}", m.method).to_lowercase()
-                ),
-                gm: Vec::new(),
-            },
+            AxisModel::Allan(m) => {
+                m.check(WHAT, &where_())?;
+                Axis {
+                    terms: m.terms,
+                    confidence: m.confidence,
+                    source: format!(
+                        "fitNoiseModel, {}",
+                        format!("{:?}", m.method).to_lowercase()
+                    ),
+                    gm: Vec::new(),
+                }
+            }
             AxisModel::Gmwm(g) => from_gmwm(g),
         };
         if axis.terms.iter().all(|(_, c)| c.is_none()) && axis.gm.is_empty() {
@@ -1447,9 +1450,25 @@ mod tests {
             },
         );
         assert!(
-            message.contains("gyro axis 2: angle_random_walk = inf"),
+            message.contains("gyro axis 2: `angle_random_walk`.value = inf"),
             "{message}"
         );
+        // An interval end or a confidence no fit gives is refused too, naming where it is.
+        let mut low = model(1e-4, 0.0, 1e-6);
+        low.terms.rate_random_walk.as_mut().unwrap().low = -1e-7;
+        let mut confidence = model(1e-4, 0.0, 1e-6);
+        confidence.confidence = 1.5;
+        for (m, words) in [
+            (low, "gyro axis 1: `rate_random_walk`.low = -0.0000001"),
+            (confidence, "gyro axis 1: confidence = 1.5"),
+        ] {
+            let o = ConfigOptions {
+                accel_unit: None,
+                ..options(Format::Px4)
+            };
+            let message = name(&imu(vec![m], vec![]), o);
+            assert!(message.contains(words), "{message}");
+        }
         assert_eq!(
             name(
                 &imu6,

@@ -107,6 +107,47 @@ pub struct NoiseModel {
     pub notes: Vec<String>,
 }
 
+impl NoiseModel {
+    /// Refuses a model that no fit returns, before it is converted or written to a file (a
+    /// model comes back from JS, where any number can be put in it): a coefficient whose value
+    /// is not finite and ≥ 0, an interval end that is negative or infinite (NaN, JS `null`, is
+    /// "no interval"), or a confidence outside (0, 1). `what` is the function that refuses it,
+    /// `arg` where the model is (`model`, `gyro axis x`).
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] naming the term, the end and the value found.
+    pub fn check(&self, what: &'static str, arg: &str) -> Result<()> {
+        let refuse = |message: String| Err(Error::InvalidInput { what, message });
+        for (term, c) in self.terms.iter() {
+            let Some(c) = c else { continue };
+            let field = term.field();
+            if !(c.value.is_finite() && c.value >= 0.0) {
+                return refuse(format!(
+                    "{arg}: `{field}`.value = {}, not a finite value ≥ 0 (expected a \
+                     fitNoiseModel result)",
+                    c.value
+                ));
+            }
+            for (end, v) in [("low", c.low), ("high", c.high)] {
+                if !(v.is_nan() || v.is_finite() && v >= 0.0) {
+                    return refuse(format!(
+                        "{arg}: `{field}`.{end} = {v}, not a finite value ≥ 0 or null (expected \
+                         a fitNoiseModel result)"
+                    ));
+                }
+            }
+        }
+        let c = self.confidence;
+        if !(c.is_nan() || c > 0.0 && c < 1.0) {
+            return refuse(format!(
+                "{arg}: confidence = {}, not between 0 and 1 (or null)",
+                self.confidence
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// What [`fit_noise_model`] is asked: the method and the terms allowed (all by default).
 #[derive(Debug, Clone, PartialEq, Eq, Default, Deserialize)]
 #[serde(default, deny_unknown_fields)]

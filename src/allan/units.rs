@@ -281,9 +281,12 @@ pub fn convert_sample(model: &NoiseModel, unit: SampleUnit, system: UnitSystem) 
 /// `model` in the units `options` ask for (what `convertNoiseModel` does).
 ///
 /// # Errors
-/// [`Error::InvalidOption`] when the sensor's unit is missing or the other sensor's is given.
+/// [`Error::InvalidOption`] when the sensor's unit is missing or the other sensor's is given;
+/// [`Error::InvalidInput`] for a model no fit returns ([`NoiseModel::check`]).
 pub fn convert_with(model: &NoiseModel, options: &ConvertOptions) -> Result<ConvertedModel> {
-    Ok(convert_sample(model, options.unit()?, options.system))
+    let unit = options.unit()?;
+    model.check("allan::units::convert", "model")?;
+    Ok(convert_sample(model, unit, options.system))
 }
 
 /// The unit of per-sample increments: `'rad'` or `'deg'` (Δθ), `'m/s'` (Δv).
@@ -379,7 +382,8 @@ pub fn increments_to_rate(x: &[f64], unit: IncrementUnit, rate: f64) -> Result<R
 /// an upper bound of your own).
 ///
 /// # Errors
-/// [`Error::InvalidOption`] for a rate that is not positive.
+/// [`Error::InvalidOption`] for a rate that is not positive; [`Error::InvalidInput`] for a
+/// model no fit returns ([`NoiseModel::check`]).
 pub fn kalibr_yaml(model: &NoiseModel, unit: RateUnit, rate: f64) -> Result<String> {
     if !(rate > 0.0 && rate.is_finite()) {
         return Err(Error::InvalidOption {
@@ -387,6 +391,7 @@ pub fn kalibr_yaml(model: &NoiseModel, unit: RateUnit, rate: f64) -> Result<Stri
             message: format!("the sample rate must be positive (Hz), found {rate}"),
         });
     }
+    model.check("allan::units::kalibr_yaml", "model")?;
     let si = convert(model, unit, UnitSystem::Si);
     let line = |key: &str, c: &Option<Converted>, what: &str| match c {
         Some(c) => format!(
@@ -561,5 +566,61 @@ mod tests {
         );
         assert!(kalibr_yaml(&model(1.0, 1.0), RateUnit::RadPerSecond, 0.0).is_err());
         assert!(serde_json::from_str::<RateUnit>("\"rpm\"").is_err());
+    }
+
+    /// Models no fit returns, each with the words its refusal must contain (the report's cases
+    /// #763, #764, #773, #774: NaN and negative coefficients were converted and written).
+    fn malformed() -> Vec<(NoiseModel, &'static str)> {
+        let with_n = |value: f64, low: f64, high: f64| {
+            let mut m = model(1e-3, 1e-5);
+            m.terms.angle_random_walk = Some(Coefficient { value, low, high });
+            m
+        };
+        let mut confidence = model(1e-3, 1e-5);
+        confidence.confidence = 95.0;
+        vec![
+            (
+                with_n(f64::NAN, f64::NAN, f64::NAN),
+                "`angle_random_walk`.value = NaN",
+            ),
+            (with_n(-1.0, -2.0, 0.0), "`angle_random_walk`.value = -1"),
+            (
+                with_n(f64::INFINITY, 1.0, 2.0),
+                "`angle_random_walk`.value = inf",
+            ),
+            (with_n(1.0, -0.5, 2.0), "`angle_random_walk`.low = -0.5"),
+            (
+                with_n(1.0, 0.5, f64::INFINITY),
+                "`angle_random_walk`.high = inf",
+            ),
+            (confidence, "confidence = 95"),
+        ]
+    }
+
+    #[test]
+    fn a_malformed_model_is_refused_by_name_not_converted() {
+        let options: ConvertOptions = serde_json::from_str(r#"{ "rateUnit": "deg/h" }"#).unwrap();
+        for (m, words) in malformed() {
+            let e = convert_with(&m, &options).unwrap_err();
+            assert!(
+                matches!(&e, Error::InvalidInput { what: "allan::units::convert", message } if message.contains(words)),
+                "{e}"
+            );
+            let e = kalibr_yaml(&m, RateUnit::DegPerHour, 100.0).unwrap_err();
+            assert!(
+                matches!(&e, Error::InvalidInput { what: "allan::units::kalibr_yaml", message } if message.contains(words)),
+                "{e}"
+            );
+        }
+        // No interval (JS null) is a model of its own, accepted.
+        let mut m = model(1e-3, 1e-5);
+        m.terms.angle_random_walk = Some(Coefficient {
+            value: 1e-3,
+            low: f64::NAN,
+            high: f64::NAN,
+        });
+        m.confidence = f64::NAN;
+        assert!(convert_with(&m, &options).is_ok());
+        assert!(kalibr_yaml(&m, RateUnit::DegPerHour, 100.0).is_ok());
     }
 }
