@@ -179,12 +179,14 @@ pub fn basis(tau: f64) -> [f64; 5] {
     ]
 }
 
-/// The model's Allan deviation at τ for coefficients Q, N, B, K, R (absent ones zero).
+/// The model's Allan deviation at τ for coefficients Q, N, B, K, R (absent ones zero). An
+/// absent term adds nothing, even where its basis function overflows (τ² beyond f64 at a
+/// rate of 1e-300 Hz: 0·∞ made the fitted curve NaN, the report's case #821).
 pub fn model_deviation(coefficients: [f64; 5], tau: f64) -> f64 {
     basis(tau)
         .iter()
         .zip(coefficients)
-        .map(|(f, c)| f * c * c)
+        .map(|(f, c)| if c == 0.0 { 0.0 } else { f * c * c })
         .sum::<f64>()
         .sqrt()
 }
@@ -468,7 +470,11 @@ fn fit_coefficients(points: &[Point], allowed: [bool; 5], tau0: f64) -> ([f64; 5
 
 /// `Σ cⱼ fⱼ(τ)`: the model's Allan variance for squared coefficients c.
 fn model_variance(c: &[f64; 5], tau: f64) -> f64 {
-    basis(tau).iter().zip(c).map(|(f, c)| f * c).sum()
+    basis(tau)
+        .iter()
+        .zip(c)
+        .map(|(f, &c)| if c == 0.0 { 0.0 } else { f * c })
+        .sum()
 }
 
 /// `min Σ wᵢ (sᵢ - Σ cⱼ fⱼ(τᵢ))²` over c ≥ 0 on the allowed terms: exactly,
@@ -786,6 +792,15 @@ mod tests {
         let ours = estimate_covariance(&point, &point, &c, 0.01);
         let want = 3.0 * 100.0f64.powi(2) / n as f64;
         assert!((ours / want - 1.0).abs() < 1e-4, "{ours} vs {want}");
+    }
+
+    #[test]
+    fn an_absent_term_adds_nothing_where_its_basis_overflows() {
+        // At τ = 1e300 (a rate of 1e-300 Hz), τ²/2 is ∞ and 3/τ² is 0: N alone is still N/√τ.
+        let d = model_deviation([0.0, 2.0, 0.0, 0.0, 0.0], 1e300);
+        assert!((d / 2e-150 - 1.0).abs() < 1e-12, "{d}");
+        let v = model_variance(&[0.0, 4.0, 0.0, 0.0, 0.0], 1e300);
+        assert!((v / 4e-300 - 1.0).abs() < 1e-12, "{v}");
     }
 
     #[test]
