@@ -334,6 +334,7 @@ pub fn analyze(
     check(settings)?;
     progress(Stage::Prepare, Stage::Prepare.start());
     let prepared = prepare(x, settings)?;
+    check_paper_r(&prepared.series, settings)?;
     let fit_data = &prepared.series[..prepared.series.len().min(settings.fit_samples)];
     progress(Stage::Identify, Stage::Identify.start());
     let identified = identify(&prepared.series, fit_data, settings, progress)?;
@@ -409,6 +410,29 @@ fn check(settings: &Settings) -> Result<()> {
         return invalid("taus", message.into());
     }
     Ok(())
+}
+
+/// Eq. (27)'s R, when it is the one used (`r` not given), is a positive finite variance: else
+/// every filter would fail and Table 1 hold the signal alone (the report's cases #875, #876:
+/// `r_fraction` 1e300 or 1e-200). Checked before the order search, which it does not need.
+fn check_paper_r(prepared: &[f64], settings: &Settings) -> Result<()> {
+    if settings.r.is_some() {
+        return Ok(());
+    }
+    let fraction = settings.r_fraction;
+    let r = kalman::paper_measurement_noise(prepared, fraction);
+    if r > 0.0 && r.is_finite() {
+        return Ok(());
+    }
+    let largest = prepared.iter().map(|v| v.abs()).fold(0.0, f64::max);
+    Err(Error::InvalidOption {
+        name: "r_fraction".into(),
+        message: format!(
+            "R of eq. (27), the mean of (`r_fraction`·z)² over the prepared series z (largest \
+             |z| = {largest:e}), is {r:e} with `r_fraction` = {fraction}: not a positive finite \
+             variance; take a fraction nearer the paper's 0.1, or give `r`"
+        ),
+    })
 }
 
 /// Stage 1's result: the descriptions, the prepared series and its tests.
@@ -751,6 +775,28 @@ mod tests {
             ..Settings::default()
         })
         .contains("option `r_fraction`: expected a positive fraction, found 0"));
+        // A fraction that makes eq. (27)'s R leave f64 is refused by name (it passed the range
+        // check, then every filter failed: the report's cases #875, #876).
+        let mut rng = crate::random::Rng::new(3);
+        let mut level = 0.0;
+        let walk: Vec<f64> = (0..500)
+            .map(|_| {
+                level += rng.normal();
+                level + rng.normal()
+            })
+            .collect();
+        let run = |s: Settings| analyze(&walk, &s, &mut |_, _| {}).unwrap_err().to_string();
+        for fraction in [1e300, 1e-200] {
+            let e = run(Settings {
+                r_fraction: fraction,
+                ..Settings::default()
+            });
+            assert!(
+                e.starts_with("option `r_fraction`: R of eq. (27)")
+                    && e.contains(&format!("{fraction}")),
+                "{e}"
+            );
+        }
         // Names and keys are the serde types': a wrong name or an unknown key is an error that
         // names the valid ones.
         let named = serde_json::from_str::<Settings>(r#"{"criterion": "hqic"}"#).unwrap_err();

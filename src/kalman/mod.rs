@@ -175,9 +175,23 @@ pub struct FilterOutput {
     pub model: ArmaModel,
 }
 
-/// The measurement-noise variance of the paper's eq. (27): `R = (1/N) Σ (r z(k))²`.
+/// The measurement-noise variance of the paper's eq. (27): `R = (1/N) Σ (r z(k))²`. Where the
+/// plain sum overflows or vanishes, it is taken relative to the largest |r z(k)|, so that a
+/// finite R is found whenever one exists (∞ or 0 then mean that R itself leaves f64).
 pub fn paper_measurement_noise(z: &[f64], r: f64) -> f64 {
-    z.iter().map(|v| (r * v).powi(2)).sum::<f64>() / z.len().max(1) as f64
+    let n = z.len().max(1) as f64;
+    let plain = z.iter().map(|v| (r * v).powi(2)).sum::<f64>() / n;
+    if plain.is_finite() && plain > 0.0 {
+        return plain;
+    }
+    let scale = z.iter().map(|v| (r * v).abs()).fold(0.0, f64::max);
+    if !(scale.is_finite() && scale > 0.0) {
+        return plain;
+    }
+    let relative = z.iter().map(|v| (r * v / scale).powi(2)).sum::<f64>() / n;
+    // √relative·scale, squared: the order keeps a representable R from overflowing on the way.
+    let root = relative.sqrt() * scale;
+    root * root
 }
 
 /// Runs `method` on the measurements `z` for `model` with measurement-noise variance `r`
@@ -615,5 +629,51 @@ mod tests {
                 prop_assert!(e.contains("diverged at step") && !e.contains('\n'), "{}", e);
             }
         }
+    }
+
+    /// An R out of range is blamed on where it came from: option `r` only when it was given;
+    /// eq. (27)'s on z's scale (the report's cases #418–#421, #436–#439, #648 read "option `r`",
+    /// which was not given).
+    #[test]
+    fn the_r_error_names_where_r_came_from() {
+        let model = ArmaModel {
+            ar: vec![0.5],
+            ma: vec![0.3],
+            sigma2: 1.0,
+        };
+        let z: Vec<f64> = (0..200).map(|k| (k as f64 * 0.7).sin()).collect();
+        let paper = FilterOptions {
+            r: MeasurementNoise::Paper { fraction: 0.1 },
+            path: Path::Fast,
+            guard: Guard::default(),
+        };
+        for scale in [1e300, 1e-300, 1e-310] {
+            let scaled: Vec<f64> = z.iter().map(|v| v * scale).collect();
+            for method in [
+                Method::Colored,
+                Method::Adaptive { rho: 0.5 },
+                Method::Exact,
+            ] {
+                let e = filter_with(&scaled, &model, method, &paper).unwrap_err();
+                assert!(
+                    matches!(&e, Error::InvalidInput { what: "kalman::filter", message }
+                        if message.starts_with("R of eq. (27)") && message.contains("rescale z")),
+                    "{e}"
+                );
+            }
+        }
+        let given = FilterOptions {
+            r: MeasurementNoise::Given(f64::INFINITY),
+            ..paper
+        };
+        let e = filter_with(&z, &model, Method::Colored, &given).unwrap_err();
+        assert!(
+            matches!(&e, Error::InvalidOption { name, .. } if name == "r"),
+            "{e}"
+        );
+        // Values whose squares overflow, but whose eq. (27) R is finite: found, not ∞.
+        assert_eq!(paper_measurement_noise(&[1e160; 10], 0.1), f64::INFINITY);
+        let r = paper_measurement_noise(&[3e153; 100_000], 1.0);
+        assert!((r / 9e306 - 1.0).abs() < 1e-12, "{r}");
     }
 }

@@ -231,6 +231,48 @@ pub fn resolve(
     model: &ArmaModel,
     choice: &MeasurementNoise,
 ) -> Result<(f64, RSource, ArmaModel)> {
+    let (r, source, model) = resolve_unchecked(z, model, choice)?;
+    check_resolved(z, r, source, choice)?;
+    Ok((r, source, model))
+}
+
+/// A positive, finite R, or an error that names where the R came from: option `r` when it was
+/// given, the data's scale when eq. (27) gave it, the estimate when it was maximum likelihood.
+fn check_resolved(z: &[f64], r: f64, source: RSource, choice: &MeasurementNoise) -> Result<()> {
+    if r > 0.0 && r.is_finite() {
+        return Ok(());
+    }
+    match (source, *choice) {
+        (RSource::Paper, MeasurementNoise::Paper { fraction }) => {
+            let largest = z.iter().map(|v| v.abs()).fold(0.0, f64::max);
+            Err(Error::InvalidInput {
+                what: "kalman::filter",
+                message: format!(
+                    "R of eq. (27), the mean of ({fraction}·z)², is {r:e}, not a positive finite \
+                     variance: z's values (largest |z| = {largest:e}) are too large or too \
+                     small for it; rescale z, or give `r`"
+                ),
+            })
+        }
+        (RSource::Mle | RSource::MleJoint, _) => Err(Error::InvalidInput {
+            what: "kalman::estimate_r",
+            message: format!(
+                "R by maximum likelihood is {r:e}, not a positive finite variance; give `r`, \
+                 or take eq. (27)'s"
+            ),
+        }),
+        _ => Err(Error::InvalidOption {
+            name: "r".into(),
+            message: format!("the measurement-noise variance must be positive, found {r}"),
+        }),
+    }
+}
+
+fn resolve_unchecked(
+    z: &[f64],
+    model: &ArmaModel,
+    choice: &MeasurementNoise,
+) -> Result<(f64, RSource, ArmaModel)> {
     match *choice {
         MeasurementNoise::Given(r) => Ok((r, RSource::Given, model.clone())),
         MeasurementNoise::Paper { fraction } => {
