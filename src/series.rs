@@ -134,6 +134,18 @@ pub fn difference(x: &[f64], order: usize) -> Result<Vec<f64>> {
         }
         out.pop();
     }
+    // A pass can double the largest value, so a high order overflows even at unit scale; once
+    // it has, ∞ − ∞ is NaN, which is never finite again (the report's case #834 read "x has NaN
+    // at index 0" from the step after).
+    if let Some(i) = out.iter().position(|v| !v.is_finite()) {
+        return Err(Error::InvalidInput {
+            what: WHAT,
+            message: format!(
+                "values too large for the difference of order {order}: value {i} overflows f64 \
+                 (each differencing can double the largest value); take a lower order"
+            ),
+        });
+    }
     scale.up_all(&mut out, 1, WHAT, "the difference")?;
     Ok(out)
 }
@@ -289,11 +301,13 @@ impl Scale {
         let log10 = v.abs().log10() + f64::from(power) * f64::from(self.exponent) * 2f64.log10();
         let message = if out.is_finite() {
             format!(
-                "values too small for {quantity}: it would be about 1e{log10:.0},                  below the smallest normal number 2.2e-308"
+                "values too small for {quantity}: it would be about 1e{log10:.0}, \
+                 below the smallest normal number 2.2e-308"
             )
         } else {
             format!(
-                "values too large for {quantity}: it would be about 1e{log10:.0},                  beyond the largest number 1.8e308"
+                "values too large for {quantity}: it would be about 1e{log10:.0}, \
+                 beyond the largest number 1.8e308"
             )
         };
         Err(Error::InvalidInput { what, message })
@@ -577,5 +591,21 @@ mod tests {
     fn difference_orders() {
         assert_eq!(difference(&[1.0, 2.0], 0).unwrap(), vec![1.0, 2.0]);
         assert_eq!(difference(&[1.0, 3.0, 6.0], 1).unwrap(), vec![2.0, 3.0]);
+    }
+
+    /// Alternating ±1 doubles with every difference: at order 1100, 2^1100 leaves f64 even at
+    /// unit scale. Refused naming the order (it came out as NaN, blamed on the next step).
+    #[test]
+    fn a_difference_that_overflows_names_its_order() {
+        let x: Vec<f64> = (0..1200)
+            .map(|i| if i % 2 == 0 { 1.0 } else { -1.0 })
+            .collect();
+        let ok = difference(&x, 1000).unwrap();
+        assert!(ok.iter().all(|v| v.abs() == 2f64.powi(1000)));
+        let e = difference(&x, 1100).unwrap_err().to_string();
+        assert!(
+            e.starts_with("series::difference: values too large for the difference of order 1100"),
+            "{e}"
+        );
     }
 }
