@@ -141,7 +141,12 @@ pub fn simulate_gyro(rate: f64, n: usize, seed: u64, noise: &GyroNoise) -> Resul
     }
     let tau0 = 1.0 / rate;
     let mut rng = Rng::new(seed);
-    let mut y = crate::series::try_filled(n, 0.0, WHAT, "the simulated record")?;
+    let mut y = crate::series::try_filled(n, 0.0, WHAT, "the simulated record")
+        // The size is the caller's `n`: say so (the report's #584, #585, #741 read only a count).
+        .map_err(|e| Error::InvalidInput {
+            what: WHAT,
+            message: format!("{}; take a smaller `n`", e.detail()),
+        })?;
 
     if noise.angle_random_walk > 0.0 {
         let sigma = noise.angle_random_walk / tau0.sqrt();

@@ -58,7 +58,12 @@ pub fn simulate_arma(model: &ArmaModel, n: usize, seed: u64) -> Result<Vec<f64>>
             state[i] = (0..=i).map(|j| l[(i, j)] * z[j]).sum();
         }
     }
-    let mut out = try_with_capacity(n, WHAT, "the simulated series")?;
+    let mut out = try_with_capacity(n, WHAT, "the simulated series")
+        // The size is the caller's `n`: say so (the report's #584, #585, #741 read only a count).
+        .map_err(|e| Error::InvalidInput {
+            what: WHAT,
+            message: format!("{}; take a smaller `n`", e.detail()),
+        })?;
     for t in 0..BURN_IN + n {
         if t >= BURN_IN {
             out.push(state[0]);
