@@ -94,3 +94,97 @@ impl Error {
         }
     }
 }
+
+/// The words of the error for a key an options object does not have: its name is the JS key as
+/// the caller wrote it, shown unchanged ([`option_name`]).
+#[cfg_attr(not(target_arch = "wasm32"), allow(dead_code))] // used by the binding only
+pub(crate) const NO_SUCH_OPTION: &str = "has no such option";
+
+/// An option's name as a JS user reads it: a Rust field (`long_ar_order`) in camelCase
+/// (`longArOrder`), but a key the caller wrote that no options type has, verbatim (`__proto__`
+/// read `Proto`, `rate_unit` would have read as the valid `rateUnit`: the report's case #902).
+#[cfg_attr(not(target_arch = "wasm32"), allow(dead_code))] // used by the binding only
+pub(crate) fn option_name(name: &str, message: &str) -> String {
+    if message.contains(NO_SUCH_OPTION) {
+        name.to_string()
+    } else {
+        camel_case(name)
+    }
+}
+
+/// `long_ar_order` → `longArOrder`; what is not a Rust snake_case name (`__proto__`, `a__b`,
+/// `x_`) is left as it is.
+#[cfg_attr(not(target_arch = "wasm32"), allow(dead_code))] // used by the binding only
+pub(crate) fn camel_case(name: &str) -> String {
+    let snake = name.split('_').all(|w| {
+        !w.is_empty()
+            && w.chars()
+                .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit())
+    }) && name.starts_with(|c: char| c.is_ascii_lowercase());
+    if !snake {
+        return name.to_string();
+    }
+    let mut out = String::with_capacity(name.len());
+    let mut upper = false;
+    for c in name.chars() {
+        match c {
+            '_' => upper = true,
+            c if upper => {
+                out.extend(c.to_uppercase());
+                upper = false;
+            }
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// Every `` `snake_case` `` in a message in camelCase.
+#[cfg_attr(not(target_arch = "wasm32"), allow(dead_code))] // used by the binding only
+pub(crate) fn camel_backticks(message: &str) -> String {
+    message
+        .split('`')
+        .enumerate()
+        .map(|(i, part)| {
+            if i % 2 == 1 {
+                camel_case(part)
+            } else {
+                part.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("`")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_become_camel_case_and_foreign_keys_stay_as_written() {
+        assert_eq!(camel_case("long_ar_order"), "longArOrder");
+        assert_eq!(camel_case("rate"), "rate");
+        assert_eq!(camel_case("terms[2]"), "terms[2]");
+        for foreign in [
+            "__proto__",
+            "_x",
+            "x_",
+            "a__b",
+            "Rate_unit",
+            "analyze options",
+        ] {
+            assert_eq!(camel_case(foreign), foreign);
+        }
+        let unknown = format!("analyze {NO_SUCH_OPTION} (known: rate, rateUnit)");
+        assert_eq!(option_name("__proto__", &unknown), "__proto__");
+        assert_eq!(option_name("rate_unit", &unknown), "rate_unit");
+        assert_eq!(
+            option_name("r_fraction", "expected a positive fraction"),
+            "rFraction"
+        );
+        assert_eq!(
+            camel_backticks("give `r`, or `long_ar_order` for `__proto__`"),
+            "give `r`, or `longArOrder` for `__proto__`"
+        );
+    }
+}

@@ -20,7 +20,7 @@ use wasm_bindgen::prelude::*;
 
 use crate::allan::{self, noise_model::NoiseModel};
 use crate::arma::{self, select::SelectOptions, ArmaModel, ArmaSpec};
-use crate::error::Error;
+use crate::error::{camel_backticks, option_name, Error, NO_SUCH_OPTION};
 use crate::io::csv::{self, CsvOptions};
 use crate::io::log;
 use crate::kalman::{self, KalmanOptions};
@@ -121,7 +121,7 @@ fn js_message(e: &Error) -> String {
         Error::InvalidOption { name, message } => {
             format!(
                 "option `{}`: {}",
-                camel_case(name),
+                option_name(name, message),
                 camel_backticks(message)
             )
         }
@@ -135,42 +135,6 @@ fn js_message(e: &Error) -> String {
         }
         other => other.to_string(),
     }
-}
-
-/// `long_ar_order` → `longArOrder`.
-fn camel_case(name: &str) -> String {
-    let mut out = String::with_capacity(name.len());
-    let mut upper = false;
-    for c in name.chars() {
-        match c {
-            '_' => upper = true,
-            c if upper => {
-                out.extend(c.to_uppercase());
-                upper = false;
-            }
-            c => out.push(c),
-        }
-    }
-    out
-}
-
-/// Every `` `snake_case` `` in a message in camelCase.
-fn camel_backticks(message: &str) -> String {
-    message
-        .split('`')
-        .enumerate()
-        .map(|(i, part)| {
-            let ident = part
-                .chars()
-                .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_');
-            if i % 2 == 1 && ident {
-                camel_case(part)
-            } else {
-                part.to_string()
-            }
-        })
-        .collect::<Vec<_>>()
-        .join("`")
 }
 
 /// On wasm32 a bulk series crosses to JS as one `Float64Array`; for any other serializer (JSON
@@ -216,7 +180,7 @@ fn options<T: DeserializeOwned>(value: JsValue, function: &str) -> Result<T, Err
                 let known = known.join(", ");
                 return Err(Error::InvalidOption {
                     name: key,
-                    message: format!("{function} has no such option (known: {known})"),
+                    message: format!("{function} {NO_SUCH_OPTION} (known: {known})"),
                 });
             }
         }
