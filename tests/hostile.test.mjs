@@ -27,23 +27,8 @@ const SKIPPED = new Set(['plotLines', 'plotCorrelogram', 'plotAllan', 'plotGrid'
  * `caseId → report id`.
  */
 export const expectedToPanicToday = {
-  // simulateArma's n unbounded (bugs 8, 9): out of memory is an abort.
-  'simulateArma:arg1=2^31': '#579, #584',
-  'simulateArma:arg1=2^32-1': '#579',
-  // New here: a model with 200 MA coefficients (finite or not) panics in simulateArma and in
-  // kalmanFilter (not in the report; numeric core).
-  'simulateArma:arg0.ma=nan': 'new (MA of 200 terms)',
-  'simulateArma:arg0.ma=inf': 'new (MA of 200 terms)',
-  'simulateArma:arg0.ma=constant': 'new (MA of 200 terms)',
-  'simulateArma:arg0.ma=huge': 'new (MA of 200 terms)',
-  'simulateArma:arg0.ma=scaled1e200': 'new (MA of 200 terms)',
-  'simulateArma:arg0.ma=plain-array': 'new (MA of 200 terms)',
-  'kalmanFilter:arg1.ma=nan': 'new (MA of 200 terms)',
-  'kalmanFilter:arg1.ma=inf': 'new (MA of 200 terms)',
-  'kalmanFilter:arg1.ma=constant': 'new (MA of 200 terms)',
-  'kalmanFilter:arg1.ma=huge': 'new (MA of 200 terms)',
-  'kalmanFilter:arg1.ma=scaled1e200': 'new (MA of 200 terms)',
-  'kalmanFilter:arg1.ma=plain-array': 'new (MA of 200 terms)',
+  // Empty: the 14 entries of before (simulateArma's n of 2^31 and 2^32-1, the 200-term MA models
+  // in simulateArma and kalmanFilter) give clean errors since the numeric fixes (branch num).
 };
 
 // ---- the hostile values ---------------------------------------------------------------------
