@@ -566,6 +566,20 @@ fn check_options(options: &CsvOptions) -> Result<()> {
             ),
         });
     }
+    // A row whose first field is empty starts with the delimiter: it would be read as a
+    // comment and dropped without a word (the report's cases #161, #176).
+    if let (Some(c), Some(Delimiter::Byte(d))) = (options.comment, options.delimiter) {
+        if c == d {
+            return Err(Error::InvalidOption {
+                name: "comment".into(),
+                message: format!(
+                    "{:?} is also the delimiter: rows whose first field is empty would be \
+                     dropped as comments",
+                    char::from(c)
+                ),
+            });
+        }
+    }
     Ok(())
 }
 
@@ -1401,6 +1415,16 @@ impl TableBuilder {
             value
         });
         value.ok_or_else(|| match std::str::from_utf8(text) {
+            // UTF-16 without a BOM is valid UTF-8 with a NUL after every ASCII byte: say so
+            // rather than show the cell (the report's case #12).
+            _ if text.contains(&0) => Error::InvalidInput {
+                what: "io::csv::parse_csv",
+                message: format!(
+                    "CSV line {line}, column {}: NUL (zero) bytes: the file looks like UTF-16 \
+                     or binary, not UTF-8 text (save it as UTF-8)",
+                    column + 1
+                ),
+            },
             Err(_) => Error::NotUtf8 { line },
             Ok(s) => Error::BadCell {
                 line,
@@ -1640,7 +1664,10 @@ fn time_unit(name: &str, t0: f64) -> (f64, UnitSource) {
         return (unit, UnitSource::Name);
     }
     // Seconds since 1970 are about 1.7e9 today: 1e3, 1e6 and 1e9 times that are ms, µs, ns.
-    match t0.abs() {
+    // A count since 1970 is positive and, in ns, below 1e20 (the year 5138): a first stamp of
+    // ±1.7e308 is no such count (it was read in ns, the report's case #101).
+    match t0 {
+        a if a >= 1e20 => (1.0, UnitSource::Assumed),
         a if a >= 1e17 => (1e-9, UnitSource::Epoch),
         a if a >= 1e14 => (1e-6, UnitSource::Epoch),
         a if a >= 1e11 => (1e-3, UnitSource::Epoch),
@@ -1683,9 +1710,18 @@ fn analyse_time(name: &str, t: &[f64], warnings: &mut Vec<String>) -> TimeFound 
         unit: label,
         step: None,
     };
-    if let (true, Some(last)) = (t.len() >= 2, t.last()) {
-        found.step = Some((last - t0) / (t.len() - 1) as f64 * unit);
+    if let (true, Some(&last)) = (t.len() >= 2, t.last()) {
+        found.step = Some(mean_step(t0, last, t.len()) * unit);
         found.rate = sample_rate_in_units(name, t, warnings).map(|r| r / unit);
+        // Steps of 1e-320 s give a rate of ∞, an overflowing one 0: no rate exists in f64
+        // (the report's cases #101, #102 returned them as the rate).
+        if let Some(rate) = found.rate.filter(|r| !(r.is_finite() && *r > 0.0)) {
+            warnings.push(format!(
+                "time column `{name}`: its mean step gives a sample rate of {rate} Hz, which \
+                 is not a usable rate; no sample rate was derived"
+            ));
+            found.rate = None;
+        }
     }
     let step = match (found.step, found.rate) {
         (Some(step), Some(rate)) => {
@@ -1719,9 +1755,21 @@ fn analyse_time(name: &str, t: &[f64], warnings: &mut Vec<String>) -> TimeFound 
     found
 }
 
+/// `(last − first) / (n − 1)`, without overflowing where the span leaves f64 but the mean
+/// step does not (time stamps from −1.7e308 to 1.7e308).
+fn mean_step(first: f64, last: f64, n: usize) -> f64 {
+    let k = (n - 1) as f64;
+    let plain = (last - first) / k;
+    if plain.is_finite() {
+        plain
+    } else {
+        last / k - first / k
+    }
+}
+
 /// 1 / mean step in the column's own unit.
 fn sample_rate_in_units(name: &str, t: &[f64], warnings: &mut Vec<String>) -> Option<f64> {
-    let mean_step = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
+    let mean_step = mean_step(t[0], t[t.len() - 1], t.len());
     // The common case in one pass: when every step is within 1 % of the smallest, the median is
     // too, so there is no gap and no irregular step to report.
     let (min, max) = t
@@ -1822,6 +1870,56 @@ mod tests {
         assert_eq!(t.data, vec![vec![1.0, 3.0], vec![2.0, 4.5]]);
         assert_eq!(t.rows, 2);
         assert_eq!(t.sample_rate, None);
+    }
+
+    /// A rate of ∞ or 0 from the time stamps is no rate; a span that overflows while the mean
+    /// step does not still gives one (the report's cases #101, #102).
+    #[test]
+    fn time_steps_beyond_f64_give_no_rate_or_the_right_one() {
+        let tiny = parse("t,x\n0,1\n1e-320,2\n2e-320,3\n3e-320,4\n").unwrap();
+        assert_eq!(tiny.sample_rate, None);
+        assert!(
+            tiny.warnings
+                .iter()
+                .any(|w| w.contains("no sample rate was derived")),
+            "{:?}",
+            tiny.warnings
+        );
+        // Read in seconds: a first stamp of -1.7e308 is no count since 1970.
+        let wide = parse("t,x\n-1.7e308,1\n0,2\n1.7e308,3\n").unwrap();
+        let rate = wide.sample_rate.unwrap();
+        assert!(
+            (rate * 1.7e308 - 1.0).abs() < 1e-9,
+            "{rate:e} {:?}",
+            wide.warnings
+        );
+    }
+
+    /// UTF-16 text without a BOM is named as such, not shown as a cell with NUL bytes.
+    #[test]
+    fn nul_bytes_are_named_as_utf16_or_binary() {
+        let e = parse_csv(&[0x31, 0, 0x0a, 0, 0x32, 0, 0x0a, 0], CsvOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("NUL (zero) bytes") && e.contains("UTF-16"),
+            "{e}"
+        );
+    }
+
+    /// A comment character that is the delimiter would drop rows with an empty first field.
+    #[test]
+    fn a_comment_equal_to_the_delimiter_is_refused() {
+        let options = CsvOptions {
+            comment: Some(b','),
+            delimiter: Some(Delimiter::Byte(b',')),
+            ..CsvOptions::default()
+        };
+        let e = parse_csv(b",x\n1,2\n", options).unwrap_err();
+        assert!(
+            matches!(&e, Error::InvalidOption { name, message } if name == "comment" && message.contains("also the delimiter")),
+            "{e}"
+        );
     }
 
     #[test]
