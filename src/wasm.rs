@@ -83,6 +83,7 @@ const JS_NAMES: &[(&str, &str)] = &[
     ("arma::simulate_arma", "simulateArma"),
     ("arma::state_space", "the ARMA model"),
     ("io::csv::parse_csv", "parseCsv"),
+    ("io::csv::push", "CsvParser.push"),
     ("io::log::parse_log", "parseLog"),
     (
         "kalman::estimate_r",
@@ -290,11 +291,40 @@ fn series_out(values: Vec<f64>) -> Float64Array {
 
 // ---- data ---------------------------------------------------------------------------------
 
+/// A bytes argument, which must be a `Uint8Array` (a Node `Buffer` is one). wasm-bindgen's
+/// `&[u8]` also took a string, an `ArrayBuffer` or an array of numbers and read them as other
+/// bytes (a string as none, an ArrayBuffer as none, 300 as 44): the CSV reader then reported a
+/// file that was not the one given (the report's cases #141–#145).
+fn bytes_arg(value: &JsValue, what: &'static str) -> Result<Vec<u8>, Error> {
+    if let Some(bytes) = value.dyn_ref::<js_sys::Uint8Array>() {
+        return Ok(bytes.to_vec());
+    }
+    let found = if value.is_string() {
+        "a string: encode it first, new TextEncoder().encode(text)".to_string()
+    } else if value.is_instance_of::<js_sys::ArrayBuffer>() {
+        "an ArrayBuffer: wrap it, new Uint8Array(buffer)".to_string()
+    } else if Array::is_array(value) {
+        "an Array: make it a Uint8Array (its values must be bytes 0…255)".to_string()
+    } else if value.is_undefined() || value.is_null() {
+        "nothing".to_string()
+    } else {
+        format!("a {}", value.js_typeof().as_string().unwrap_or_default())
+    };
+    Err(Error::InvalidInput {
+        what,
+        message: format!("the bytes must be a Uint8Array, found {found}"),
+    })
+}
+
 /// `parseCsv(bytes, options?)`: the whole file at once.
 #[wasm_bindgen(js_name = parseCsv)]
-pub fn parse_csv(bytes: &[u8], options: JsValue) -> Result<JsValue, Failure> {
+pub fn parse_csv(
+    #[wasm_bindgen(unchecked_param_type = "Uint8Array")] bytes: JsValue,
+    options: JsValue,
+) -> Result<JsValue, Failure> {
+    let bytes = bytes_arg(&bytes, "io::csv::parse_csv")?;
     let options: CsvOptions = self::options(options, "parseCsv")?;
-    to_js(&csv::parse_csv(bytes, options)?)
+    to_js(&csv::parse_csv(&bytes, options)?)
 }
 
 /// `new CsvParser(options?)`, `.push(chunk)`, `.finish()`: the same parser, fed in chunks.
@@ -385,9 +415,13 @@ impl JsCsvParser {
     }
 
     /// Feeds the next chunk (a `Uint8Array`).
-    pub fn push(&mut self, chunk: &[u8]) -> Result<(), Failure> {
+    pub fn push(
+        &mut self,
+        #[wasm_bindgen(unchecked_param_type = "Uint8Array")] chunk: JsValue,
+    ) -> Result<(), Failure> {
         let parser = self.inner.as_mut().ok_or(Error::State(FINISHED))?;
-        parser.push(chunk)?;
+        let chunk = bytes_arg(&chunk, "io::csv::push")?;
+        parser.push(&chunk)?;
         let expected = parser.expected_rows();
         self.columns
             .take_rows(expected, |sink| parser.drain_rows(sink));
