@@ -425,11 +425,12 @@ fn check_paper_r(prepared: &[f64], settings: &Settings) -> Result<()> {
         return Ok(());
     }
     let largest = prepared.iter().map(|v| v.abs()).fold(0.0, f64::max);
+    let (r, fraction) = (kalman::noise::short(r), kalman::noise::short(fraction));
     Err(Error::InvalidOption {
         name: "r_fraction".into(),
         message: format!(
             "R of eq. (27), the mean of (`r_fraction`·z)² over the prepared series z (largest \
-             |z| = {largest:e}), is {r:e} with `r_fraction` = {fraction}: not a positive finite \
+             |z| = {largest:e}), is {r} with `r_fraction` = {fraction}: not a positive finite \
              variance; take a fraction nearer the paper's 0.1, or give `r`"
         ),
     })
@@ -793,7 +794,7 @@ mod tests {
             });
             assert!(
                 e.starts_with("option `r_fraction`: R of eq. (27)")
-                    && e.contains(&format!("{fraction}")),
+                    && e.contains(&format!("`r_fraction` = {fraction:e}")),
                 "{e}"
             );
         }

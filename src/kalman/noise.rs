@@ -242,13 +242,14 @@ fn check_resolved(z: &[f64], r: f64, source: RSource, choice: &MeasurementNoise)
     if r > 0.0 && r.is_finite() {
         return Ok(());
     }
+    let r = short(r);
     match (source, *choice) {
         (RSource::Paper, MeasurementNoise::Paper { fraction }) => {
             let largest = z.iter().map(|v| v.abs()).fold(0.0, f64::max);
             Err(Error::InvalidInput {
                 what: "kalman::filter",
                 message: format!(
-                    "R of eq. (27), the mean of ({fraction}·z)², is {r:e}, not a positive finite \
+                    "R of eq. (27), the mean of ({fraction}·z)², is {r}, not a positive finite \
                      variance: z's values (largest |z| = {largest:e}) are too large or too \
                      small for it; rescale z, or give `r`"
                 ),
@@ -257,7 +258,7 @@ fn check_resolved(z: &[f64], r: f64, source: RSource, choice: &MeasurementNoise)
         (RSource::Mle | RSource::MleJoint, _) => Err(Error::InvalidInput {
             what: "kalman::estimate_r",
             message: format!(
-                "R by maximum likelihood is {r:e}, not a positive finite variance; give `r`, \
+                "R by maximum likelihood is {r}, not a positive finite variance; give `r`, \
                  or take eq. (27)'s"
             ),
         }),
@@ -265,6 +266,15 @@ fn check_resolved(z: &[f64], r: f64, source: RSource, choice: &MeasurementNoise)
             name: "r".into(),
             message: format!("the measurement-noise variance must be positive, found {r}"),
         }),
+    }
+}
+
+/// A number for a message: plain where that is short (0, 0.1, 250), else in e notation.
+pub(crate) fn short(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-4..1e6).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
     }
 }
 
