@@ -12,6 +12,11 @@ fn get(object: &JsValue, key: &str) -> JsValue {
     Reflect::get(object, &JsValue::from_str(key)).unwrap()
 }
 
+/// Bytes as the JS API takes them, a `Uint8Array`.
+fn u8s(bytes: &[u8]) -> JsValue {
+    js_sys::Uint8Array::from(bytes).into()
+}
+
 /// The message of the JS `Error` an export throws.
 fn error_message<T: std::fmt::Debug>(result: Result<T, wasm::Failure>) -> String {
     let value: JsValue = result.expect_err("an error").into();
@@ -21,7 +26,7 @@ fn error_message<T: std::fmt::Debug>(result: Result<T, wasm::Failure>) -> String
 
 #[wasm_bindgen_test]
 fn parse_csv_returns_columns_as_float64_arrays() {
-    let table = wasm::parse_csv(b"t,gyro\n0,1.5\n0.5,2.5\n1,4\n", JsValue::UNDEFINED).unwrap();
+    let table = wasm::parse_csv(u8s(b"t,gyro\n0,1.5\n0.5,2.5\n1,4\n"), JsValue::UNDEFINED).unwrap();
     let columns: Vec<String> = Array::from(&get(&table, "columns"))
         .iter()
         .map(|c| c.as_string().unwrap())
@@ -37,7 +42,10 @@ fn parse_csv_returns_columns_as_float64_arrays() {
 
 #[wasm_bindgen_test]
 fn parse_csv_errors_name_line_and_column() {
-    let message = error_message(wasm::parse_csv(b"a,b\n1,2\n3,x4\n", JsValue::UNDEFINED));
+    let message = error_message(wasm::parse_csv(
+        u8s(b"a,b\n1,2\n3,x4\n"),
+        JsValue::UNDEFINED,
+    ));
     assert_eq!(
         message,
         "CSV line 3, column 2 (b): expected a number, found \"x4\""
@@ -47,27 +55,52 @@ fn parse_csv_errors_name_line_and_column() {
 #[wasm_bindgen_test]
 fn unknown_options_are_errors() {
     let options = js_sys::JSON::parse(r#"{"delimter": ";"}"#).unwrap();
-    let message = error_message(wasm::parse_csv(b"1\n", options));
+    let message = error_message(wasm::parse_csv(u8s(b"1\n"), options));
     assert_eq!(
         message,
         "option `delimter`: parseCsv has no such option (known: delimiter, header, comment, onBadRow, timeColumn, sizeHint, fileName)"
     );
     let options = js_sys::JSON::parse(r#"{"header": "yes"}"#).unwrap();
-    let message = error_message(wasm::parse_csv(b"1\n", options));
+    let message = error_message(wasm::parse_csv(u8s(b"1\n"), options));
     assert_eq!(
         message,
         "option `header`: invalid type: string \"yes\", expected a boolean"
     );
     let options = js_sys::JSON::parse(r#"{"delimiter": ";", "header": false}"#).unwrap();
-    let table = wasm::parse_csv(b"1;2\n", options).unwrap();
+    let table = wasm::parse_csv(u8s(b"1;2\n"), options).unwrap();
     assert_eq!(Array::from(&get(&table, "data")).length(), 2);
+}
+
+/// A string, an ArrayBuffer or a number array is refused, not read as other bytes (the
+/// report's #141-#145: 'the input is empty', 'no data rows').
+#[wasm_bindgen_test]
+fn csv_bytes_must_be_a_uint8array() {
+    let buffer = js_sys::Uint8Array::from(&b"x\n1\n"[..]).buffer();
+    for (value, found) in [
+        (JsValue::from_str("x\n1\n"), "a string"),
+        (buffer.into(), "an ArrayBuffer"),
+        (Array::of2(&300.into(), &10.into()).into(), "an Array"),
+    ] {
+        let message = error_message(wasm::parse_csv(value.clone(), JsValue::UNDEFINED));
+        assert!(
+            message.starts_with("parseCsv: the bytes must be a Uint8Array, found")
+                && message.contains(found),
+            "{message}"
+        );
+        let mut parser = wasm::JsCsvParser::new(JsValue::UNDEFINED).unwrap();
+        let message = error_message(parser.push(value));
+        assert!(
+            message.starts_with("CsvParser.push: the bytes must be a Uint8Array"),
+            "{message}"
+        );
+    }
 }
 
 #[wasm_bindgen_test]
 fn csv_parser_streams_chunks() {
     let mut parser = wasm::JsCsvParser::new(JsValue::UNDEFINED).unwrap();
-    parser.push(b"x\n1").unwrap();
-    parser.push(b"0\n2").unwrap();
+    parser.push(u8s(b"x\n1")).unwrap();
+    parser.push(u8s(b"0\n2")).unwrap();
     let table = parser.finish().unwrap();
     let x: Float64Array = Array::from(&get(&table, "data")).get(0).dyn_into().unwrap();
     assert_eq!(x.to_vec(), vec![10.0, 2.0]);
@@ -88,7 +121,7 @@ fn csv_parser_drains_into_the_same_table() {
         ));
     }
     let bytes = text.as_bytes();
-    let whole = wasm::parse_csv(bytes, JsValue::UNDEFINED).unwrap();
+    let whole = wasm::parse_csv(u8s(bytes), JsValue::UNDEFINED).unwrap();
     let json = |v: &JsValue| js_sys::JSON::stringify(v).unwrap().as_string().unwrap();
     for (options, chunk) in [
         ("{}", 997),
@@ -97,7 +130,7 @@ fn csv_parser_drains_into_the_same_table() {
     ] {
         let mut parser = wasm::JsCsvParser::new(js_sys::JSON::parse(options).unwrap()).unwrap();
         for piece in bytes.chunks(chunk) {
-            parser.push(piece).unwrap();
+            parser.push(u8s(piece)).unwrap();
         }
         let table = parser.finish().unwrap();
         assert_eq!(json(&table), json(&whole), "{options} in chunks of {chunk}");
@@ -227,7 +260,7 @@ fn csv_options_skip_time_column_and_size_hint() {
         r#"{"onBadRow": "skip", "timeColumn": "first-increasing", "sizeHint": 40}"#,
     )
     .unwrap();
-    let table = wasm::parse_csv(b"a,tick\n5,0\n2,x\n3,0.5\n4,1\n", options).unwrap();
+    let table = wasm::parse_csv(u8s(b"a,tick\n5,0\n2,x\n3,0.5\n4,1\n"), options).unwrap();
     assert_eq!(get(&table, "rows").as_f64(), Some(3.0));
     assert_eq!(
         get(&table, "timeColumn").as_string().as_deref(),
@@ -241,11 +274,11 @@ fn csv_options_skip_time_column_and_size_hint() {
     );
 
     let options = js_sys::JSON::parse(r#"{"timeColumn": false}"#).unwrap();
-    let table = wasm::parse_csv(b"t,x\n0,1\n1,2\n", options).unwrap();
+    let table = wasm::parse_csv(u8s(b"t,x\n0,1\n1,2\n"), options).unwrap();
     assert!(get(&table, "sampleRate").is_undefined());
     let options = js_sys::JSON::parse(r#"{"onBadRow": "drop"}"#).unwrap();
     assert_eq!(
-        error_message(wasm::parse_csv(b"1\n", options)),
+        error_message(wasm::parse_csv(u8s(b"1\n"), options)),
         "option `onBadRow`: unknown variant `drop`, expected `error` or `skip`"
     );
 }
@@ -674,7 +707,7 @@ fn every_export_equals_the_core() {
     let cases: Vec<(&str, JsValue, Value)> = vec![
         (
             "parseCsv",
-            wasm::parse_csv(csv_text, js(r#"{"header": true}"#)).unwrap(),
+            wasm::parse_csv(u8s(csv_text), js(r#"{"header": true}"#)).unwrap(),
             v(csv::parse_csv(
                 csv_text,
                 from_str(r#"{"header": true}"#).unwrap(),
