@@ -1280,9 +1280,7 @@ impl TableBuilder {
             return self.first_record(bytes, fields, line);
         };
         match self.data_row(bytes, fields, line, width) {
-            Err(Error::BadCell { .. } | Error::RaggedRow { .. } | Error::NotUtf8 { .. })
-                if self.on_bad_row == BadRows::Skip =>
-            {
+            Err(e) if self.on_bad_row == BadRows::Skip && is_bad_row(&e) => {
                 self.skipped += 1;
                 if self.skipped_lines.len() < LISTED_ROWS {
                     self.skipped_lines.push(line);
@@ -1420,8 +1418,8 @@ impl TableBuilder {
             _ if text.contains(&0) => Error::InvalidInput {
                 what: "io::csv::parse_csv",
                 message: format!(
-                    "CSV line {line}, column {}: NUL (zero) bytes: the file looks like UTF-16 \
-                     or binary, not UTF-8 text (save it as UTF-8)",
+                    "CSV line {line}, column {}: {NUL_BYTES}: the file looks like UTF-16 or \
+                     binary, not UTF-8 text (save it as UTF-8)",
                     column + 1
                 ),
             },
@@ -1689,6 +1687,19 @@ fn six_digits(x: f64) -> String {
     }
 }
 
+/// The words of a cell's error for NUL bytes in it.
+const NUL_BYTES: &str = "NUL (zero) bytes";
+
+/// The errors of one row that `onBadRow: 'skip'` skips: a cell that is not a number (NUL bytes
+/// in it included), a row of another width, bytes that are not UTF-8.
+fn is_bad_row(e: &Error) -> bool {
+    match e {
+        Error::BadCell { .. } | Error::RaggedRow { .. } | Error::NotUtf8 { .. } => true,
+        Error::InvalidInput { message, .. } => message.contains(NUL_BYTES),
+        _ => false,
+    }
+}
+
 /// What the time analysis found.
 #[derive(Debug, Clone, Copy)]
 struct TimeFound {
@@ -1905,6 +1916,13 @@ mod tests {
             e.contains("NUL (zero) bytes") && e.contains("UTF-16"),
             "{e}"
         );
+        // A row with a stray NUL is a bad row like any other: skipped when asked.
+        let options = CsvOptions {
+            on_bad_row: BadRows::Skip,
+            ..CsvOptions::default()
+        };
+        let t = parse_csv(b"x\n1\n2\x00\n3\n", options).unwrap();
+        assert_eq!(t.data, vec![vec![1.0, 3.0]]);
     }
 
     /// A comment character that is the delimiter would drop rows with an empty first field.
