@@ -60,6 +60,12 @@ const HEAVY = process.env.REPORT_HEAVY === '1';
  * Each one's test fails once the case gives a clear error or a correct answer: then remove it.
  */
 export const openToday = {
+  // Heavy (REPORT_HEAVY=1), measured on 2026-12-16 with one worker:
+  '#992': "binding: a series of 6e8 values (4.8 GB) does not fit wasm32's 4 GiB; the glue's copy throws 'offset is out of bounds', naming neither the size nor the limit",
+  '#993': "binding: copying a series of 5.3e8 values (4.2 GB) into wasm memory aborts (unreachable) in the glue's allocation, before the core can refuse it",
+  '#999': "allanDeviation of 3e8 samples (octave): an allocation that is not fallible aborts (unreachable); 2e8 gives the clean 'operations' limit",
+  '#1000': 'analyze of 7e7 samples: no answer within the 180 s bound (3e7 take 116 s in Chromium); the core has no size limit (the page refuses beyond 2e7/3e7 per axis)',
+  '#1001': 'analyze of 1e8 samples: no answer within the 180 s bound, as #1000',
   '#972': "CSV reader, blank-separated header whose names hold single spaces ('time [s]  gyro x'): split at every blank, so 'line 2: 2 fields, but the header has 4' instead of reading the names or naming the header",
 };
 
@@ -312,7 +318,9 @@ function buildCases() {
   });
   csv(25, 'panic', 'csv-50MB-single-line-fields', { heavy: true, alone: true, bound: 120_000, run: parse('1.5,'.repeat(12.5e6)), error: [/line 1\b/, /fields|columns|wide/i] });
   csv(26, 'misleading-error', 'csv-50MB-single-number', { alone: true, bound: 30_000, run: parse('1'.repeat(5e7)), error: (m) => /line 1\b/.test(m) && !/no data rows/.test(m) });
-  csv(30, 'panic', 'csv-50MB-whitespace-line', { heavy: true, alone: true, bound: 120_000, run: parse('1.5 '.repeat(12.5e6)), error: [/line 1\b/, /fields|columns|wide/i] });
+  // The blank-separated reader meets the line-length limit before the width limit: either names
+  // line 1 and a limit of the table's shape.
+  csv(30, 'panic', 'csv-50MB-whitespace-line', { heavy: true, alone: true, bound: 120_000, run: parse('1.5 '.repeat(12.5e6)), error: [/line 1\b/, /fields|columns|wide|longer than \d+ bytes \(the limit\)/i] });
   csv(39, 'misleading-error', 'csv-tabs-spaces', { run: parse('  0\t1.0e-5   -2500\n  1\t2.0e-5   -2400\n'), value: valuesAre([[0, 1], [1e-5, 2e-5], [-2500, -2400]]) });
   csv(71, 'silent-wrong', 'csv-decimal-comma-single-col-noheader', {
     run: parse('0,0123\n-0,0456\n0,0789\n'), error: /decimal/i,
