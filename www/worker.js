@@ -5,7 +5,7 @@
 // others get copies of the columns they analyse (`hold`). The main thread gets summaries and
 // decimated series.
 import init, {
-  CsvParser, LogReader, analyze, analyzeNoise, decimate, describe, difference, simulateArma,
+  CsvParser, LogReader, analyze, analyzeNoise, decimate, describe, incrementsToRate, simulateArma,
 } from './pkg/gyrokit.js';
 
 /** Progress is posted at most this often (ms). */
@@ -34,12 +34,14 @@ function summary(table) {
     columns: table.columns,
     rows: table.rows,
     sampleRate: table.sampleRate ?? null,
+    medianRate: table.medianRate ?? null,
     timeColumn: table.timeColumn ?? null,
     roles: table.roles ?? Array(n).fill(null),
     axes: table.axes ?? Array(n).fill(null),
     units: table.units ?? Array(n).fill(null),
     layout: table.layout ?? null,
     timeUnit: table.timeUnit ?? null,
+    timeStart: table.timeStart ?? table.startNs ?? null,
     format: table.format ?? 'csv',
     topics: table.topics ?? null,
     topic: table.topic ?? null,
@@ -48,9 +50,25 @@ function summary(table) {
     // The point-to-point spread of each column (the standard deviation of its first
     // difference), from which the page checks that a unit is plausible.
     spreads: table.data.map((column, i) => (table.columns[i] === table.timeColumn || column.length < 3
-      ? null : describe(difference(column, 1)).std)),
+      ? null : differenceStd(column))),
     source: table.source,
   };
+}
+
+/** The standard deviation of a column's first difference (n − 1 denominator), in one pass
+ * without a copy (Welford's update; a spread for the unit check, not a reported statistic);
+ * null when it is not finite. */
+function differenceStd(x) {
+  let mean = 0;
+  let m2 = 0;
+  for (let i = 1; i < x.length; i++) {
+    const d = x[i] - x[i - 1];
+    const delta = d - mean;
+    mean += delta / i;
+    m2 += delta * (d - mean);
+  }
+  const std = Math.sqrt(m2 / (x.length - 2));
+  return Number.isFinite(std) ? std : null;
 }
 
 /** Whether a file is a log (ROS 1 bag, MCAP, ULog): by its name, or by its magic bytes. */
@@ -164,13 +182,14 @@ const ops = {
   },
 
   // The sensor's noise model of one column: its Allan deviation and five coefficients.
-  noise({ index, settings }) {
-    return analyzeNoise(columnOf(index), settings);
+  noise({ index, settings: asked }) {
+    const { x, settings } = axisInput(index, asked);
+    return analyzeNoise(x, settings);
   },
 
   // The paper's method on one column, addressed by its index (names may repeat).
-  analyze({ index, settings }, progress) {
-    const x = columnOf(index);
+  analyze({ index, settings: asked }, progress) {
+    const { x, settings } = axisInput(index, asked);
     let last = 0;
     const report = analyze(x, settings, (stage, fraction) => {
       if (performance.now() - last > PROGRESS_EVERY || fraction === 1) {
@@ -211,6 +230,14 @@ const ops = {
     return `${lines.join('\n')}\n`;
   },
 };
+
+/** A column and the core's settings for it: per-sample increments (`settings.increment`, Δθ in
+ * rad or deg, Δv in m/s) become the rates Δ·rate first, in the unit the settings name. */
+function axisInput(index, { increment, ...settings }) {
+  const column = columnOf(index);
+  if (increment == null) return { x: column, settings };
+  return { x: incrementsToRate(column, { unit: increment, rate: settings.rate }).rates, settings };
+}
 
 /** The differenced, demeaned series (as analyze prepares it), for drawing. */
 function preparedSeries(x, order) {
