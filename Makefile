@@ -39,6 +39,7 @@ test: tools browser-tools
 	node --test tests/e2e/
 	node --test tests/imu.test.mjs
 	node --test tests/hostile.test.mjs
+	node --test tests/report_cases.test.mjs
 
 bench: tools bench-tools browser-tools
 	wasm-pack build --release --target nodejs --out-dir target/pkg-node

@@ -20,7 +20,7 @@ use wasm_bindgen::prelude::*;
 
 use crate::allan::{self, noise_model::NoiseModel};
 use crate::arma::{self, select::SelectOptions, ArmaModel, ArmaSpec};
-use crate::error::Error;
+use crate::error::{camel_backticks, option_name, Error, NO_SUCH_OPTION};
 use crate::io::csv::{self, CsvOptions};
 use crate::io::log;
 use crate::kalman::{self, KalmanOptions};
@@ -74,13 +74,16 @@ const JS_NAMES: &[(&str, &str)] = &[
     ("allan::fit_noise_model", "fitNoiseModel"),
     ("allan::noise_id", "allanDeviation (noise identification)"),
     ("allan::simulate_gyro", "simulateGyro"),
+    ("allan::units::convert", "convertNoiseModel"),
     ("allan::units::increments_to_rate", "incrementsToRate"),
+    ("allan::units::kalibr_yaml", "kalibrYaml"),
     ("arma::fit", "fitArma"),
     ("arma::hannan_rissanen", "fitArma (Hannan–Rissanen)"),
     ("arma::select_order", "selectArmaOrder"),
     ("arma::simulate_arma", "simulateArma"),
     ("arma::state_space", "the ARMA model"),
     ("io::csv::parse_csv", "parseCsv"),
+    ("io::csv::push", "CsvParser.push"),
     ("io::log::parse_log", "parseLog"),
     (
         "kalman::estimate_r",
@@ -119,7 +122,7 @@ fn js_message(e: &Error) -> String {
         Error::InvalidOption { name, message } => {
             format!(
                 "option `{}`: {}",
-                camel_case(name),
+                option_name(name, message),
                 camel_backticks(message)
             )
         }
@@ -133,42 +136,6 @@ fn js_message(e: &Error) -> String {
         }
         other => other.to_string(),
     }
-}
-
-/// `long_ar_order` → `longArOrder`.
-fn camel_case(name: &str) -> String {
-    let mut out = String::with_capacity(name.len());
-    let mut upper = false;
-    for c in name.chars() {
-        match c {
-            '_' => upper = true,
-            c if upper => {
-                out.extend(c.to_uppercase());
-                upper = false;
-            }
-            c => out.push(c),
-        }
-    }
-    out
-}
-
-/// Every `` `snake_case` `` in a message in camelCase.
-fn camel_backticks(message: &str) -> String {
-    message
-        .split('`')
-        .enumerate()
-        .map(|(i, part)| {
-            let ident = part
-                .chars()
-                .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_');
-            if i % 2 == 1 && ident {
-                camel_case(part)
-            } else {
-                part.to_string()
-            }
-        })
-        .collect::<Vec<_>>()
-        .join("`")
 }
 
 /// On wasm32 a bulk series crosses to JS as one `Float64Array`; for any other serializer (JSON
@@ -214,7 +181,7 @@ fn options<T: DeserializeOwned>(value: JsValue, function: &str) -> Result<T, Err
                 let known = known.join(", ");
                 return Err(Error::InvalidOption {
                     name: key,
-                    message: format!("{function} has no such option (known: {known})"),
+                    message: format!("{function} {NO_SUCH_OPTION} (known: {known})"),
                 });
             }
         }
@@ -324,11 +291,40 @@ fn series_out(values: Vec<f64>) -> Float64Array {
 
 // ---- data ---------------------------------------------------------------------------------
 
+/// A bytes argument, which must be a `Uint8Array` (a Node `Buffer` is one). wasm-bindgen's
+/// `&[u8]` also took a string, an `ArrayBuffer` or an array of numbers and read them as other
+/// bytes (a string as none, an ArrayBuffer as none, 300 as 44): the CSV reader then reported a
+/// file that was not the one given (the report's cases #141–#145).
+fn bytes_arg(value: &JsValue, what: &'static str) -> Result<Vec<u8>, Error> {
+    if let Some(bytes) = value.dyn_ref::<js_sys::Uint8Array>() {
+        return Ok(bytes.to_vec());
+    }
+    let found = if value.is_string() {
+        "a string: encode it first, new TextEncoder().encode(text)".to_string()
+    } else if value.is_instance_of::<js_sys::ArrayBuffer>() {
+        "an ArrayBuffer: wrap it, new Uint8Array(buffer)".to_string()
+    } else if Array::is_array(value) {
+        "an Array: make it a Uint8Array (its values must be bytes 0…255)".to_string()
+    } else if value.is_undefined() || value.is_null() {
+        "nothing".to_string()
+    } else {
+        format!("a {}", value.js_typeof().as_string().unwrap_or_default())
+    };
+    Err(Error::InvalidInput {
+        what,
+        message: format!("the bytes must be a Uint8Array, found {found}"),
+    })
+}
+
 /// `parseCsv(bytes, options?)`: the whole file at once.
 #[wasm_bindgen(js_name = parseCsv)]
-pub fn parse_csv(bytes: &[u8], options: JsValue) -> Result<JsValue, Failure> {
+pub fn parse_csv(
+    #[wasm_bindgen(unchecked_param_type = "Uint8Array")] bytes: JsValue,
+    options: JsValue,
+) -> Result<JsValue, Failure> {
+    let bytes = bytes_arg(&bytes, "io::csv::parse_csv")?;
     let options: CsvOptions = self::options(options, "parseCsv")?;
-    to_js(&csv::parse_csv(bytes, options)?)
+    to_js(&csv::parse_csv(&bytes, options)?)
 }
 
 /// `new CsvParser(options?)`, `.push(chunk)`, `.finish()`: the same parser, fed in chunks.
@@ -422,9 +418,13 @@ impl JsCsvParser {
     }
 
     /// Feeds the next chunk (a `Uint8Array`).
-    pub fn push(&mut self, chunk: &[u8]) -> Result<(), Failure> {
+    pub fn push(
+        &mut self,
+        #[wasm_bindgen(unchecked_param_type = "Uint8Array")] chunk: JsValue,
+    ) -> Result<(), Failure> {
         let parser = self.inner.as_mut().ok_or(Error::State(FINISHED))?;
-        parser.push(chunk)?;
+        let chunk = bytes_arg(&chunk, "io::csv::push")?;
+        parser.push(&chunk)?;
         let expected = parser.expected_rows();
         self.columns
             .take_rows(expected, |sink| parser.drain_rows(sink));
