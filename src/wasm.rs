@@ -85,6 +85,7 @@ const JS_NAMES: &[(&str, &str)] = &[
     ("io::csv::parse_csv", "parseCsv"),
     ("io::csv::push", "CsvParser.push"),
     ("io::log::parse_log", "parseLog"),
+    ("io::log::push", "LogReader.push"),
     (
         "kalman::estimate_r",
         "kalmanFilter (R by maximum likelihood)",
@@ -451,9 +452,13 @@ const FINISHED: &str = "CsvParser: finish() was already called";
 /// what `parseCsv` returns (the IMU topic's columns with their roles, axes and units) plus
 /// `format`, `topics`, `topic`, `stamp` and `startNs`.
 #[wasm_bindgen(js_name = parseLog)]
-pub fn parse_log(bytes: &[u8], options: JsValue) -> Result<JsValue, Failure> {
+pub fn parse_log(
+    #[wasm_bindgen(unchecked_param_type = "Uint8Array")] bytes: JsValue,
+    options: JsValue,
+) -> Result<JsValue, Failure> {
+    let bytes = bytes_arg(&bytes, "io::log::parse_log")?;
     let options: log::LogOptions = self::options(options, "parseLog")?;
-    to_js(&log::parse_log(bytes, options)?)
+    to_js(&log::parse_log(&bytes, options)?)
 }
 
 /// `new LogReader(options?, fileSize?)`, `.nextOffset()`, `.push(chunk)`, `.finish()`: the same
@@ -484,9 +489,13 @@ impl JsLogReader {
     }
 
     /// Feeds the bytes that start at `nextOffset()`.
-    pub fn push(&mut self, chunk: &[u8]) -> Result<(), Failure> {
+    pub fn push(
+        &mut self,
+        #[wasm_bindgen(unchecked_param_type = "Uint8Array")] chunk: JsValue,
+    ) -> Result<(), Failure> {
         let reader = self.inner.as_mut().ok_or(Error::State(LOG_FINISHED))?;
-        Ok(reader.push(chunk)?)
+        let chunk = bytes_arg(&chunk, "io::log::push")?;
+        Ok(reader.push(&chunk)?)
     }
 
     /// Ends the input; returns what `parseLog` returns.

@@ -969,7 +969,7 @@ fn every_export_equals_the_core() {
     for (name, bytes) in [("parseLog mcap", mcap), ("parseLog ulog", ulog)] {
         cases.push((
             name,
-            wasm::parse_log(bytes, JsValue::UNDEFINED).unwrap(),
+            wasm::parse_log(u8s(bytes), JsValue::UNDEFINED).unwrap(),
             v(gyrokit::io::log::parse_log(bytes, Default::default())),
         ));
     }
@@ -1073,21 +1073,39 @@ fn log_reader_streams_what_it_asks_for() {
         &include_bytes!("data/logs/ros1_lz4_split.bag")[..],
         &include_bytes!("data/logs/px4.ulg")[..],
     ] {
-        let whole = wasm::parse_log(bytes, JsValue::UNDEFINED).unwrap();
+        let whole = wasm::parse_log(u8s(bytes), JsValue::UNDEFINED).unwrap();
         let mut reader =
             wasm::JsLogReader::new(JsValue::UNDEFINED, Some(bytes.len() as f64)).unwrap();
         while let Some(offset) = reader.next_offset() {
             let start = offset as usize;
             let end = (start + 4096).min(bytes.len());
-            reader.push(&bytes[start..end]).unwrap();
+            reader.push(u8s(&bytes[start..end])).unwrap();
         }
         let streamed = reader.finish().unwrap();
         assert_eq!(json(&streamed), json(&whole));
         assert!(error_message(reader.finish()).contains("finish() was already called"));
     }
-    let message = error_message(wasm::parse_log(b"not a log at all", JsValue::UNDEFINED));
+    let message = error_message(wasm::parse_log(
+        u8s(b"not a log at all"),
+        JsValue::UNDEFINED,
+    ));
     assert!(
         message.starts_with("parseLog: the first bytes"),
+        "{message}"
+    );
+    // Bytes that are not a Uint8Array are refused by name, not read as other bytes.
+    let message = error_message(wasm::parse_log(
+        JsValue::from_str("#ROSBAG"),
+        JsValue::UNDEFINED,
+    ));
+    assert!(
+        message.starts_with("parseLog: the bytes must be a Uint8Array, found a string"),
+        "{message}"
+    );
+    let mut reader = wasm::JsLogReader::new(JsValue::UNDEFINED, None).unwrap();
+    let message = error_message(reader.push(Array::of2(&300.into(), &10.into()).into()));
+    assert!(
+        message.starts_with("LogReader.push: the bytes must be a Uint8Array, found an Array"),
         "{message}"
     );
 }
