@@ -55,16 +55,18 @@ bench: tools bench-tools browser-tools
 	$(MAKE) --no-print-directory build
 	node benches/page.mjs | tee $(BENCH)/page.txt
 	node benches/imu_page.mjs $(PYTHON) | tee $(BENCH)/imu_page.txt
+	@[ -s $(BENCH)/imu-400hz.mcap ] || $(PYTHON) tests/data/logs/make_logs.py --big $(BENCH)/imu-400hz.mcap 1000 zstd
+	node benches/logs.mjs $(PYTHON) $(BENCH)/imu-400hz.mcap $(BENCH)/gyro-100mb.csv | tee $(BENCH)/logs.txt
 	{ echo "# make bench, $$(date -u +%F), $$(nproc) cores, $$(free -g | awk '/Mem/ {print $$2}') GiB"; \
-	  for f in csv arma allan kalman analyze memory page imu_page; do echo; cat $(BENCH)/$$f.txt; done; \
+	  for f in csv arma allan kalman analyze memory page imu_page logs; do echo; cat $(BENCH)/$$f.txt; done; \
 	  echo; echo "Native core (criterion, [low median high] of 10 samples):"; echo; cat $(BENCH)/criterion.txt; } > $(BENCH)/latest.md
 	@echo "wrote $(BENCH)/latest.md"
 
 # The Python reference tools for the benchmarks, in a virtual environment of their own.
 bench-tools:
 	@[ -x $(PYTHON) ] || python3 -m venv $(BENCH)/venv
-	@$(PYTHON) -c 'import numpy, pandas, statsmodels, allantools' 2>/dev/null || \
-	  $(PYTHON) -m pip install --quiet numpy pandas statsmodels allantools
+	@$(PYTHON) -c 'import numpy, pandas, statsmodels, allantools, rosbags, mcap, mcap_ros2, zstandard, lz4, pyulog' 2>/dev/null || \
+	  $(PYTHON) -m pip install --quiet numpy pandas statsmodels allantools rosbags mcap mcap-ros2-support zstandard lz4 pyulog
 
 # The Rust side: rustfmt, clippy, the wasm32 target, wasm-pack, the wasm-bindgen CLI, wasm-opt.
 tools:

@@ -1,0 +1,94 @@
+// Reading a large MCAP of 400 Hz ROS 2 IMU messages (issue 20, point 5), in the wasm build under
+// node, as the page's worker reads a dropped file: `LogReader` fed 4 MiB pieces at the offsets it
+// asks for (the file is never held whole), beside the Python readers (rosbags; mcap with
+// mcap-ros2-support) on the same file in the same run, and the CSV reader's MB/s on the 100 MB
+// CSV of benches/csv_read.mjs for the issue's "at least as fast as the CSV reader". Peak memory:
+// the wasm memory (it only grows) against the columns kept.
+//   node benches/logs.mjs <python> <file.mcap> [csv]     (the MCAP: tests/data/logs/make_logs.py --big)
+import { execFileSync } from 'node:child_process';
+import { closeSync, openSync, readFileSync, readSync, statSync, writeFileSync } from 'node:fs';
+import { fileURLToPath } from 'node:url';
+import * as gyrokit from '../www/pkg/gyrokit.js';
+
+const [python, path, csvPath] = process.argv.slice(2);
+const wasm = gyrokit.initSync({ module: readFileSync(fileURLToPath(new URL('../www/pkg/gyrokit_bg.wasm', import.meta.url))) });
+const dir = fileURLToPath(new URL('../target/bench/', import.meta.url));
+const ROUNDS = 3;
+const PIECE = 4 << 20;
+
+/** The file through LogReader in pieces, as the worker does with File.slice. */
+function streamed(file) {
+  const size = statSync(file).size;
+  const fd = openSync(file);
+  const reader = new gyrokit.LogReader({}, size);
+  const buffer = new Uint8Array(PIECE);
+  try {
+    for (let at; (at = reader.nextOffset()) !== undefined;) {
+      const n = readSync(fd, buffer, 0, PIECE, at);
+      if (n === 0) break;
+      reader.push(buffer.subarray(0, n));
+    }
+    return reader.finish();
+  } finally {
+    closeSync(fd);
+  }
+}
+
+/** The CSV through CsvParser in pieces, as the worker does. */
+function csvStreamed(file) {
+  const size = statSync(file).size;
+  const fd = openSync(file);
+  const parser = new gyrokit.CsvParser({ sizeHint: size });
+  const buffer = new Uint8Array(PIECE);
+  try {
+    for (let at = 0; ;) {
+      const n = readSync(fd, buffer, 0, PIECE, at);
+      if (n === 0) break;
+      parser.push(buffer.subarray(0, n));
+      at += n;
+    }
+    return parser.finish();
+  } finally {
+    closeSync(fd);
+  }
+}
+
+const best = (run) => {
+  let seconds = Infinity;
+  let result;
+  for (let r = 0; r < ROUNDS; r++) {
+    const t = performance.now();
+    result = run();
+    seconds = Math.min(seconds, (performance.now() - t) / 1000);
+  }
+  return { seconds, result };
+};
+
+const size = statSync(path).size;
+const log = best(() => streamed(path));
+const rows = log.result.rows;
+const kept = log.result.data.reduce((s, c) => s + c.byteLength, 0);
+const peak = wasm.memory.buffer.byteLength;
+const checksum = [log.result.data[1].reduce((s, v) => s + v, 0), log.result.data[6].reduce((s, v) => s + v, 0)];
+const csv = csvPath ? best(() => csvStreamed(csvPath)) : null;
+const csvMbps = csv ? statSync(csvPath).size / 1e6 / csv.seconds : null;
+
+const python_ = execFileSync(python, [fileURLToPath(new URL('./logs_reference.py', import.meta.url)), path, log.result.topic],
+  { encoding: 'utf8', maxBuffer: 1 << 20 }).trim().split('\n').map((line) => JSON.parse(line));
+
+const mbps = size / 1e6 / log.seconds;
+const lines = ['| workload | gyrokit (wasm, node) | reference | ratio | note |', '|---|---|---|---|---|'];
+for (const p of python_) {
+  // The same messages, and the same sums of gyro x and accel z, or the row says so.
+  const same = p.messages === rows && Math.abs(p.checksum[1] - checksum[0]) <= 1e-9 * Math.max(1, Math.abs(checksum[0]))
+    && Math.abs(p.checksum[2] - checksum[1]) <= 1e-9 * Math.abs(checksum[1]);
+  lines.push(`| MCAP, ${(size / 1e6).toFixed(0)} MB, ${(rows / 1e6).toFixed(2)} M IMU messages (zstd) | ${log.seconds.toFixed(2)} s (${mbps.toFixed(0)} MB/s) | `
+    + `${p.reader} ${p.version}: ${p.seconds.toFixed(2)} s (${p.mb_per_s.toFixed(0)} MB/s) | ${(p.seconds / log.seconds).toFixed(1)}× | `
+    + `${same ? 'same messages and sums' : `DIFFERENT: ${p.messages} messages, sums ${p.checksum.slice(1)} vs ${checksum}`}; best of ${ROUNDS}, 4 MiB pieces |`);
+}
+lines.push(`| peak wasm memory reading that MCAP | ${(peak / 2 ** 20).toFixed(0)} MiB | — | — | the columns kept: ${(kept / 2 ** 20).toFixed(0)} MiB (${(peak / kept).toFixed(2)}×); the file is never held whole |`);
+if (csv) {
+  lines.push(`| CSV reader on ${(statSync(csvPath).size / 1e6).toFixed(0)} MB, the same way | ${csv.seconds.toFixed(2)} s (${csvMbps.toFixed(0)} MB/s) | — | MCAP / CSV ${(mbps / csvMbps).toFixed(2)}× in MB/s | |`);
+}
+console.log(lines.join('\n'));
+writeFileSync(`${dir}logs.json`, JSON.stringify({ size, rows, seconds: log.seconds, peak, kept, python: python_, csv: csv && { seconds: csv.seconds, mbps: csvMbps } }));
