@@ -1,14 +1,19 @@
-//! The frame every chart shares: a white ground, 12 px margins, a 36 px band under the x axis
-//! for its tick labels and title, a band of the chart's width left of the y axis, tick labels
-//! and axis titles in 13 px sans-serif, a light grid (or one integer label per cell), and the
-//! legend on a light box. The charts differ only in their ranges and what they draw inside.
+//! The frame every chart shares: a white ground, the plot area boxed, a light grid (or one
+//! integer label per cell), tick labels written by [`TickFormat`], and every text at least
+//! 12 px. The bands around the plot area are sized from the text they hold: left of it the y
+//! tick labels and, clear of them, the y title; under it the x tick labels and, under them, the
+//! x title; right of it half the widest x label; above it the legend, in rows, so that it never
+//! covers the data. The charts differ only in their ranges and what they draw inside.
 
-use plotters::chart::SeriesAnno;
-use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
+use plotters::coord::ranged1d::{AsRangedCoord, BoldPoints, Ranged, ValueFormatter};
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
+use plotters::element::{Drawable, PointCollection};
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+use plotters_backend::{BackendCoord, DrawingErrorKind};
 
+use super::ticks::{text_width, TickFormat};
 use super::{plot_error, FONT};
 use crate::error::Result;
 
@@ -36,19 +41,125 @@ pub(super) enum Ticks {
     },
 }
 
-/// A chart's frame: its axis titles, the width of the y tick labels' band, its ticks and
-/// where its legend goes (`None`: no legend).
+/// A chart's frame: its axis titles, its ticks, whether each axis is logarithmic and its
+/// legend (empty: none).
 pub(super) struct Frame<'t> {
     /// Title under the x axis.
     pub x_title: &'t str,
     /// Title left of the y axis (drawn rotated).
     pub y_title: &'t str,
-    /// Width of the band left of the y axis, px.
-    pub y_label_width: u32,
     /// Which tick labels.
     pub ticks: Ticks,
-    /// The legend's position, if the chart has one.
-    pub legend: Option<SeriesLabelPosition>,
+    /// The x axis is logarithmic.
+    pub x_log: bool,
+    /// The y axis is logarithmic.
+    pub y_log: bool,
+    /// The legend's entries, in order.
+    pub legend: Vec<Entry<'t>>,
+}
+
+/// One entry of a legend: the series' name, colour and how its line is drawn.
+pub(super) struct Entry<'t> {
+    /// The name.
+    pub name: &'t str,
+    /// The colour.
+    pub color: RGBColor,
+    /// Its marker ([`marker`]'s index), if it has one.
+    pub marker: Option<usize>,
+}
+
+/// The size plotters is given for text: its SVG writes `font-size` as this over 1.24, so 16
+/// is 12.9 px.
+pub(super) const TEXT_SIZE: f64 = 16.0;
+
+/// The font size (px) of the SVG's text.
+pub(super) const TEXT_PX: f64 = TEXT_SIZE / 1.24;
+
+/// Room around the chart, px.
+const MARGIN: u32 = 10;
+
+/// Tick length, px (plotters' default); the labels sit twice that from the axis.
+const TICK: u32 = 5;
+
+/// Space between an axis' tick labels and its title, px.
+const GAP: u32 = 6;
+
+/// The legend's mark (a short line, with the series' marker) and the space after an entry.
+const LEGEND_MARK: f64 = 28.0;
+const LEGEND_SPACE: f64 = 20.0;
+const LEGEND_ROW: f64 = 22.0;
+
+/// How an axis' tick values are written.
+type Format<'f> = dyn Fn(&f64) -> String + 'f;
+
+/// The labels plotters will write on an axis (its bold key points for at most `count`).
+fn axis_labels<R: Ranged<ValueType = f64>>(
+    axis: &R,
+    count: usize,
+    format: &dyn Fn(&f64) -> String,
+) -> Vec<String> {
+    axis.key_points(BoldPoints(count))
+        .iter()
+        .map(format)
+        .collect()
+}
+
+/// The most labels (at most 11, plotters' default, at least 2) for which `fit` holds of
+/// the labels plotters writes for that many, with those labels.
+fn fitting<R: Ranged<ValueType = f64>>(
+    axis: &R,
+    format: &dyn Fn(&f64) -> String,
+    fit: impl Fn(&[String]) -> bool,
+) -> (usize, Vec<String>) {
+    let mut count = 11;
+    loop {
+        let labels = axis_labels(axis, count, format);
+        if count <= 2 || fit(&labels) {
+            return (count, labels);
+        }
+        count -= 1;
+    }
+}
+
+/// The band left of the y axis: the y title (one line of text), a gap, the widest label and
+/// twice a tick to the axis (where plotters puts the labels' right end).
+fn band_left(y_labels: &[String]) -> u32 {
+    (TEXT_PX + GAP as f64 + widest(y_labels)).ceil() as u32 + 2 * TICK
+}
+
+/// The widest of `labels` (px).
+fn widest(labels: &[String]) -> f64 {
+    labels
+        .iter()
+        .map(|l| text_width(l, TEXT_PX))
+        .fold(0.0, f64::max)
+}
+
+/// The tick label format of an axis.
+fn format_of<R: Ranged<ValueType = f64>>(axis: &R, log: bool) -> TickFormat {
+    if log {
+        TickFormat::log()
+    } else {
+        let r = axis.range();
+        TickFormat::linear(r.start, r.end)
+    }
+}
+
+/// The legend's entries laid out in rows across `width` px from x = 0: each entry's left edge
+/// and row.
+fn legend_layout(entries: &[Entry], width: f64) -> Vec<(f64, usize)> {
+    let (mut x, mut row) = (0.0, 0);
+    let mut out = Vec::new();
+    for e in entries {
+        let w = LEGEND_MARK + text_width(e.name, TEXT_PX);
+        if x > 0.0 && x + w > width {
+            x = 0.0;
+            row += 1;
+        }
+        out.push((x, row));
+        x += w + LEGEND_SPACE;
+    }
+    out
 }
 
 impl Frame<'_> {
@@ -69,63 +180,188 @@ impl Frame<'_> {
         Y::CoordDescType: ValueFormatter<f64>,
     {
         root.fill(&WHITE).map_err(plot_error)?;
+        let (x, y) = (X::CoordDescType::from(x), Y::CoordDescType::from(y));
+        let (x_format, y_format) = (format_of(&x, self.x_log), format_of(&y, self.y_log));
+        let integer = |v: &f64| TickFormat::linear(0.0, 1.0).label(v.round());
+        let x_label = |v: &f64| x_format.label(*v);
+        let y_label = |v: &f64| y_format.label(*v);
+        let (x_text, y_text): (&Format, &Format) = match self.ticks {
+            Ticks::Mesh => (&x_label, &y_label),
+            Ticks::Cells { .. } => (&integer, &integer),
+        };
+        let (width, height) = root.dim_in_pixel();
+        let (width, height) = (f64::from(width), f64::from(height));
+        // Under: twice a tick, the labels, a gap, the x title.
+        let under = 2 * TICK + (2.0 * TEXT_PX).ceil() as u32 + GAP + 2;
+        let (x_count, y_count, x_labels, y_labels) = match self.ticks {
+            Ticks::Mesh => {
+                // As many labels as fit along each axis with room between them (plotters
+                // takes at most 11), estimated on the whole chart less its bands.
+                let legend = legend_layout(&self.legend, width - f64::from(2 * MARGIN));
+                let rows = legend.last().map_or(0, |l| l.1 + 1) as f64;
+                let y_room = height - f64::from(under + 2 * MARGIN) - rows * LEGEND_ROW;
+                let (y_count, y_labels) = fitting(&y, y_text, |labels| {
+                    labels.len() as f64 * (2.0 * TEXT_PX) <= y_room
+                });
+                let left = band_left(&y_labels);
+                let (x_count, x_labels) = fitting(&x, x_text, |labels| {
+                    let room = width - f64::from(left + MARGIN) - widest(labels) / 2.0;
+                    labels.len() as f64 * (widest(labels) + 12.0) <= room
+                });
+                (x_count, y_count, x_labels, y_labels)
+            }
+            Ticks::Cells { columns, rows } => (
+                columns,
+                rows,
+                axis_labels(&x, columns, x_text),
+                axis_labels(&y, rows, y_text),
+            ),
+        };
+        let left = band_left(&y_labels);
+        // Right: half the widest x label, centred on the axis' end.
+        let right = MARGIN.max((widest(&x_labels) / 2.0).ceil() as u32 + 2);
+        let layout = legend_layout(&self.legend, width - f64::from(left + right));
+        let rows = layout.last().map_or(0, |l| l.1 + 1);
+        let top = MARGIN + (rows as f64 * LEGEND_ROW).ceil() as u32;
         let mut chart = ChartBuilder::on(root)
-            .margin(12)
-            .x_label_area_size(36)
-            .y_label_area_size(self.y_label_width)
+            .margin_top(top)
+            .margin_bottom(MARGIN)
+            .margin_left(MARGIN)
+            .margin_right(right)
+            .x_label_area_size(under)
+            .y_label_area_size(left)
             .build_cartesian_2d(x, y)
             .map_err(plot_error)?;
-        let integer = |v: &f64| format!("{:.0}", v);
+        let font = (FONT, TEXT_SIZE).into_font();
         let mut mesh = chart.configure_mesh();
         match self.ticks {
             Ticks::Mesh => mesh.light_line_style(RGBColor(235, 235, 235)),
-            Ticks::Cells { columns, rows } => mesh
-                .disable_mesh()
-                .x_labels(columns)
-                .y_labels(rows)
-                .x_label_formatter(&integer)
-                .y_label_formatter(&integer),
+            Ticks::Cells { .. } => mesh.disable_mesh(),
         };
-        mesh.x_desc(self.x_title)
+        mesh.x_labels(x_count)
+            .y_labels(y_count)
+            .x_label_formatter(x_text)
+            .y_label_formatter(y_text)
+            .x_desc(self.x_title)
             .y_desc(self.y_title)
-            .label_style((FONT, 13))
+            .label_style(font.clone())
+            .axis_desc_style(font.clone())
             .draw()
             .map_err(plot_error)?;
+        let area = chart.plotting_area();
+        let (x0, y0) = area.get_base_pixel();
+        let (w, h) = area.dim_in_pixel();
+        root.draw(&Rectangle::new(
+            [(x0, y0), (x0 + w as i32 - 1, y0 + h as i32 - 1)],
+            RGBColor(120, 120, 120).stroke_width(1),
+        ))
+        .map_err(plot_error)?;
+        for (e, (at, row)) in self.legend.iter().zip(layout) {
+            let left = x0 + at.round() as i32;
+            let middle = (MARGIN as f64 + (row as f64 + 0.5) * LEGEND_ROW).round() as i32;
+            root.draw(&PathElement::new(
+                vec![(left, middle), (left + 22, middle)],
+                e.color.stroke_width(2),
+            ))
+            .map_err(plot_error)?;
+            if let Some(k) = e.marker {
+                root.draw(&marker(k, (left + 11, middle), e.color))
+                    .map_err(plot_error)?;
+            }
+            let style = TextStyle::from(font.clone())
+                .color(&BLACK)
+                .pos(Pos::new(HPos::Left, VPos::Center));
+            root.draw_text(e.name, &style, (left + LEGEND_MARK as i32, middle))
+                .map_err(plot_error)?;
+        }
         Ok(chart)
     }
 
-    /// Draws the legend (if the frame has one) and presents `root`.
+    /// Presents `root`.
     pub(super) fn close<'a, DB, CT>(
         &self,
         root: &DrawingArea<DB, Shift>,
-        chart: &mut ChartContext<'a, DB, CT>,
+        _chart: &mut ChartContext<'a, DB, CT>,
     ) -> Result<()>
     where
         DB: DrawingBackend + 'a,
         DB::ErrorType: 'static,
         CT: CoordTranslate,
     {
-        if let Some(position) = &self.legend {
-            chart
-                .configure_series_labels()
-                .position(position.clone())
-                .background_style(WHITE.mix(0.85))
-                .border_style(RGBColor(200, 200, 200))
-                .label_font((FONT, 13))
-                .draw()
-                .map_err(plot_error)?;
-        }
         root.present().map_err(plot_error)
     }
 }
 
-/// Names a series in the legend, marked by a short line of its colour.
-pub(super) fn legend_entry<'a, DB: DrawingBackend + 'a>(
-    series: &mut SeriesAnno<'a, DB>,
-    name: &str,
-    color: RGBColor,
-) {
-    series
-        .label(name)
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
+/// Marker `k` (a filled shape, one per series: disc, square, triangle, diamond, inverted
+/// triangle, cross, pentagon) centred on `at`; series are told apart by it as well as by colour.
+pub(super) fn marker<C>(k: usize, at: C, color: RGBColor) -> Marker<C> {
+    Marker {
+        at,
+        shape: marker_shape(k),
+        style: color.filled(),
+    }
+}
+
+/// A filled shape of a fixed size in pixels, centred on a point of the chart.
+pub(super) struct Marker<C> {
+    at: C,
+    shape: Vec<BackendCoord>,
+    style: ShapeStyle,
+}
+
+impl<'a, C> PointCollection<'a, C> for &'a Marker<C> {
+    type Point = &'a C;
+    type IntoIter = std::iter::Once<&'a C>;
+    fn point_iter(self) -> Self::IntoIter {
+        std::iter::once(&self.at)
+    }
+}
+
+impl<C, DB: DrawingBackend> Drawable<DB> for Marker<C> {
+    fn draw<I: Iterator<Item = BackendCoord>>(
+        &self,
+        mut pos: I,
+        backend: &mut DB,
+        _: (u32, u32),
+    ) -> std::result::Result<(), DrawingErrorKind<DB::ErrorType>> {
+        if let Some((x, y)) = pos.next() {
+            let outline = self.shape.iter().map(|(dx, dy)| (x + dx, y + dy));
+            backend.fill_polygon(outline, &self.style)?;
+        }
+        Ok(())
+    }
+}
+
+/// The outline of marker `k` around (0, 0), px.
+fn marker_shape(k: usize) -> Vec<BackendCoord> {
+    let polar = |n: usize, r: f64, turn: f64| -> Vec<BackendCoord> {
+        (0..n)
+            .map(|i| {
+                let a = std::f64::consts::TAU * (i as f64 / n as f64 + turn);
+                ((r * a.sin()).round() as i32, (-r * a.cos()).round() as i32)
+            })
+            .collect()
+    };
+    match k % 7 {
+        0 => polar(12, 4.0, 0.0),
+        1 => vec![(-4, -4), (4, -4), (4, 4), (-4, 4)],
+        2 => polar(3, 5.0, 0.0),
+        3 => polar(4, 5.0, 0.0),
+        4 => polar(3, 5.0, 0.5),
+        5 => vec![
+            (-4, -2),
+            (-2, -4),
+            (0, -2),
+            (2, -4),
+            (4, -2),
+            (2, 0),
+            (4, 2),
+            (2, 4),
+            (0, 2),
+            (-2, 4),
+            (-4, 2),
+            (-2, 0),
+        ],
+        _ => polar(5, 5.0, 0.0),
+    }
 }

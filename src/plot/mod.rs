@@ -3,15 +3,17 @@
 //!
 //! On wasm, plotters measures text through the DOM, so these run on the page's main thread; the
 //! worker computes, and hands long series over already decimated ([`decimate`]).
-//! Colours are the Okabe–Ito palette, which colour-blind readers can tell apart.
+//! Colours are the Okabe–Ito hues, which colour-blind readers can tell apart, the light ones
+//! darkened to at least 3:1 against the white ground; each series also has its own marker.
 
 mod frame;
+mod ticks;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use frame::{legend_entry, Frame, LinearChart, Ticks};
+use frame::{marker, Entry, Frame, LinearChart, Ticks, TEXT_SIZE};
 
 mod inputs;
 
@@ -23,16 +25,20 @@ pub use inputs::{
 use crate::allan::AllanCurve;
 use crate::error::{Error, Result};
 
-/// Okabe–Ito: black, blue, vermillion, bluish green, reddish purple, orange, sky blue.
+/// Okabe–Ito black, blue, vermillion and bluish green; its reddish purple and orange darkened
+/// to 4.2:1 against white (2.25:1 for the orange), and grey for its sky blue (2.3:1).
 pub const PALETTE: [RGBColor; 7] = [
     RGBColor(0, 0, 0),
     RGBColor(0, 114, 178),
     RGBColor(213, 94, 0),
     RGBColor(0, 158, 115),
-    RGBColor(204, 121, 167),
-    RGBColor(230, 159, 0),
-    RGBColor(86, 180, 233),
+    RGBColor(184, 92, 146),
+    RGBColor(170, 110, 0),
+    RGBColor(110, 110, 110),
 ];
+
+/// Markers drawn along a time plot's line, so that lines are told apart without colour.
+const LINE_MARKERS: usize = 12;
 
 const FONT: &str = "sans-serif";
 
@@ -133,25 +139,43 @@ where
     let frame = Frame {
         x_title: x_label,
         y_title: y_label,
-        y_label_width: 64,
         ticks: Ticks::Mesh,
-        legend: (lines.len() > 1).then_some(SeriesLabelPosition::MiddleRight),
+        x_log: false,
+        y_log: false,
+        legend: if lines.len() > 1 {
+            lines
+                .iter()
+                .enumerate()
+                .map(|(k, l)| Entry {
+                    name: l.name,
+                    color: PALETTE[k % PALETTE.len()],
+                    marker: Some(k),
+                })
+                .collect()
+        } else {
+            Vec::new()
+        },
     };
     let mut chart = frame.open(root, x0..x1, y0..y1)?;
     for (k, line) in lines.iter().enumerate() {
         let color = PALETTE[k % PALETTE.len()];
-        let series = chart
-            .draw_series(LineSeries::new(
-                // Points beyond the axis (only past ±AXIS_LIMIT) are drawn at its edge: their
-                // pixel coordinates would overflow plotters' integer arithmetic.
-                line.x
-                    .iter()
-                    .zip(line.y)
-                    .map(|(a, b)| (a.clamp(x0, x1), b.clamp(y0, y1))),
-                color.stroke_width(1),
-            ))
+        // Points beyond the axis (only past ±AXIS_LIMIT) are drawn at its edge: their pixel
+        // coordinates would overflow plotters' integer arithmetic.
+        let point = |i: usize| (line.x[i].clamp(x0, x1), line.y[i].clamp(y0, y1));
+        let n = line.x.len().min(line.y.len());
+        chart
+            .draw_series(LineSeries::new((0..n).map(point), color.stroke_width(1)))
             .map_err(plot_error)?;
-        legend_entry(series, line.name, color);
+        if lines.len() > 1 && n > 0 {
+            // Markers along the line, each series' shifted so that equal lines show both.
+            let shift = (k as f64 + 0.5) / lines.len() as f64;
+            chart
+                .draw_series((0..LINE_MARKERS).map(|j| {
+                    let i = (((j as f64 + shift) / LINE_MARKERS as f64) * n as f64) as usize;
+                    marker(k, point(i.min(n - 1)), color)
+                }))
+                .map_err(plot_error)?;
+        }
     }
     frame.close(root, &mut chart)
 }
@@ -179,16 +203,19 @@ where
     let frame = Frame {
         x_title: "lag",
         y_title: y_label,
-        y_label_width: 52,
         ticks: Ticks::Mesh,
-        legend: None,
+        x_log: false,
+        y_log: false,
+        legend: Vec::new(),
     };
     let mut chart = frame.open(root, 0.0..lags as f64 + 0.5, -top..top)?;
     let clamped: Vec<f64> = values.iter().map(|v| v.clamp(-top, top)).collect();
     draw_stems(&mut chart, &clamped)?;
     let band_line = |sign: f64| {
-        LineSeries::new(
+        DashedLineSeries::new(
             (1..band.len()).map(move |k| (k as f64, (sign * band[k]).clamp(-top, top))),
+            6,
+            4,
             PALETTE[2].stroke_width(1),
         )
     };
@@ -279,35 +306,44 @@ where
     let frame = Frame {
         x_title: "τ (s)",
         y_title: &y_title,
-        y_label_width: 72,
         ticks: Ticks::Mesh,
-        legend: Some(SeriesLabelPosition::LowerLeft),
+        x_log: true,
+        y_log: true,
+        legend: lines
+            .iter()
+            .enumerate()
+            .map(|(k, l)| Entry {
+                name: l.name,
+                color: PALETTE[k % PALETTE.len()],
+                marker: Some(k),
+            })
+            .collect(),
     };
     let mut chart = frame.open(root, (t0..t1).log_scale(), (d0..d1).log_scale())?;
     for (k, line) in lines.iter().enumerate() {
-        draw_allan_line(&mut chart, line, PALETTE[k % PALETTE.len()])?;
+        draw_allan_line(&mut chart, line, k)?;
     }
     frame.close(root, &mut chart)
 }
 
-/// One Allan curve: the deviation as a line with dots, its interval as error bars (when the
-/// curve has one), the fitted model as a dashed line (when given).
+/// Allan curve `k`: the deviation as a line with its marker at each τ, its interval as error
+/// bars (when the curve has one), the fitted model as a dashed line (when given).
 fn draw_allan_line<'a, DB: DrawingBackend + 'a>(
     chart: &mut LogChart<'a, DB>,
     line: &AllanLine,
-    color: RGBColor,
+    k: usize,
 ) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
+    let color = PALETTE[k % PALETTE.len()];
     let c = line.curve;
     let points = positive_points(&c.tau, &c.dev);
-    let series = chart
+    chart
         .draw_series(LineSeries::new(points.clone(), color.stroke_width(2)))
         .map_err(plot_error)?;
-    legend_entry(series, line.name, color);
     chart
-        .draw_series(points.iter().map(|p| Circle::new(*p, 2, color.filled())))
+        .draw_series(points.iter().map(|p| marker(k, *p, color)))
         .map_err(plot_error)?;
     if c.low.len() == c.tau.len() {
         chart
@@ -367,12 +403,13 @@ where
     let frame = Frame {
         x_title: "q (MA order)",
         y_title: "p (AR order)",
-        y_label_width: 40,
         ticks: Ticks::Cells {
             columns: cols,
             rows,
         },
-        legend: None,
+        x_log: false,
+        y_log: false,
+        legend: Vec::new(),
     };
     let x_range = -0.5..cols as f64 - 0.5;
     let mut chart = frame.open(root, x_range, -0.5..rows as f64 - 0.5)?;
@@ -421,7 +458,7 @@ where
         .map_err(plot_error)?;
     let text = v.map_or("failed".to_string(), |v| format!("{v:.1}"));
     let dark = matches!(fill, RGBColor(r, _, _) if r < 110);
-    let style = TextStyle::from((FONT, 12).into_font())
+    let style = TextStyle::from((FONT, TEXT_SIZE - 1.0).into_font())
         .color(if dark { &WHITE } else { &BLACK })
         .pos(Pos::new(HPos::Center, VPos::Center));
     chart
