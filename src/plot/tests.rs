@@ -13,6 +13,8 @@ struct Label {
     anchor: String,
     dy: String,
     rotated: bool,
+    /// `font-size`, px.
+    size: f64,
     text: String,
 }
 
@@ -54,6 +56,7 @@ fn labels(svg: &str) -> Vec<Label> {
             anchor: attribute(tag, "text-anchor").unwrap_or("").to_string(),
             dy: attribute(tag, "dy").unwrap_or("").to_string(),
             rotated: attribute(tag, "transform").is_some_and(|t| t.starts_with("rotate(270")),
+            size: number("font-size"),
             text: unescape(body.trim()),
         });
         rest = &rest[close + "</text>".len()..];
@@ -394,4 +397,359 @@ fn run_bounds_do_not_wrap() {
     assert_eq!(run_start(430, 10_000_000, 900), 4_777_777);
     #[cfg(target_pointer_width = "64")]
     assert_eq!(run_start(3, usize::MAX, 4), 13_835_058_055_282_163_711);
+}
+
+/// A box in the SVG's pixels: x from `x0` to `x1`, y from `y0` to `y1`.
+#[derive(Debug, Clone, Copy)]
+struct Box2 {
+    x0: f64,
+    y0: f64,
+    x1: f64,
+    y1: f64,
+}
+
+impl Box2 {
+    fn overlaps(&self, o: &Box2) -> bool {
+        self.x0 < o.x1 && o.x0 < self.x1 && self.y0 < o.y1 && o.y0 < self.y1
+    }
+}
+
+/// Where a text's glyphs lie, estimated: 0.6·font-size a character wide, one font-size high,
+/// placed by its anchor and `dy` (rotated 270°: running upward, its top to the left).
+fn text_box(l: &Label) -> Box2 {
+    let (w, h) = (0.6 * l.size * l.text.chars().count() as f64, l.size);
+    // Across the line: from the anchor point, where the glyphs' top and bottom are.
+    let (above, below) = match l.dy.as_str() {
+        "0.76em" => (0.0, h),
+        "0.5ex" => (h / 2.0, h / 2.0),
+        _ => (h, 0.0),
+    };
+    // Along the line: how far the text runs back and forward of the anchor point.
+    let (back, forward) = match l.anchor.as_str() {
+        "middle" => (w / 2.0, w / 2.0),
+        "end" => (w, 0.0),
+        _ => (0.0, w),
+    };
+    if l.rotated {
+        // rotate(270): the line runs up (−y), the glyphs' "down" is +x.
+        Box2 {
+            x0: l.x - above,
+            x1: l.x + below,
+            y0: l.y - forward,
+            y1: l.y + back,
+        }
+    } else {
+        Box2 {
+            x0: l.x - back,
+            x1: l.x + forward,
+            y0: l.y - above,
+            y1: l.y + below,
+        }
+    }
+}
+
+/// `-?(\d+(\.\d+)?|\d(\.\d+)?e-?\d+)`, and not a negative zero.
+fn short_number(text: &str) -> bool {
+    let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+    let decimal = |s: &str| match s.split_once('.') {
+        Some((whole, fraction)) => digits(whole) && digits(fraction),
+        None => digits(s),
+    };
+    let unsigned = text.strip_prefix('-').unwrap_or(text);
+    let shape = match unsigned.split_once('e') {
+        Some((mantissa, exponent)) => {
+            decimal(mantissa)
+                && mantissa.split('.').next().is_some_and(|w| w.len() == 1)
+                && digits(exponent.strip_prefix('-').unwrap_or(exponent))
+        }
+        None => decimal(unsigned),
+    };
+    let negative_zero = text.starts_with('-') && unsigned.parse::<f64>() == Ok(0.0);
+    shape && !negative_zero
+}
+
+/// The SVG's width and height.
+fn svg_size(svg: &str) -> (f64, f64) {
+    let tag = &svg[..svg.find('>').unwrap()];
+    let n = |name| attribute(tag, name).unwrap().parse::<f64>().unwrap();
+    (n("width"), n("height"))
+}
+
+/// The plot area: the frame's box (`fill="none"`, grey stroke), the first such `<rect>`.
+fn plot_area(svg: &str) -> Box2 {
+    let at = svg
+        .find("<rect")
+        .and_then(|_| {
+            svg.match_indices("<rect")
+                .map(|(i, _)| &svg[i..i + svg[i..].find('>').unwrap()])
+                .find(|tag| attribute(tag, "fill") == Some("none"))
+        })
+        .expect("no plot-area frame");
+    let n = |name| attribute(at, name).unwrap().parse::<f64>().unwrap();
+    Box2 {
+        x0: n("x"),
+        y0: n("y"),
+        x1: n("x") + n("width"),
+        y1: n("y") + n("height"),
+    }
+}
+
+/// Everything a reader of the chart relies on, read from its `<text>` elements: every tick
+/// label a short number, every text at least 12 px and inside the SVG, the axis titles clear
+/// of the tick labels, tick labels clear of one another, the legend (its text and the mark
+/// before it) outside the plot area. Returns the chart's text by role.
+fn check_legible(svg: &str) -> ChartText {
+    let text = chart_text(svg);
+    let all = labels(svg);
+    let (width, height) = svg_size(svg);
+    let area = plot_area(svg);
+    let is_tick = |l: &Label| {
+        !l.rotated
+            && matches!(
+                (l.anchor.as_str(), l.dy.as_str()),
+                ("end", "0.5ex") | ("middle", "0.76em")
+            )
+    };
+    let ticks: Vec<&Label> = all.iter().filter(|l| is_tick(l)).collect();
+    let titles: Vec<&Label> = all
+        .iter()
+        .filter(|l| l.rotated || (l.anchor == "middle" && l.dy == "-0.5ex"))
+        .collect();
+    for l in &all {
+        assert!(l.size >= 12.0, "{:?} at {} px", l.text, l.size);
+        let b = text_box(l);
+        assert!(
+            b.x0 >= 0.0 && b.y0 >= 0.0 && b.x1 <= width && b.y1 <= height,
+            "{:?} at {b:?} outside {width} × {height}",
+            l.text
+        );
+    }
+    for t in &ticks {
+        assert!(short_number(&t.text), "tick label {:?}", t.text);
+        for title in &titles {
+            assert!(
+                !text_box(t).overlaps(&text_box(title)),
+                "tick label {:?} {:?} under the title {:?} {:?}",
+                t.text,
+                text_box(t),
+                title.text,
+                text_box(title)
+            );
+        }
+    }
+    for (i, a) in ticks.iter().enumerate() {
+        for b in &ticks[i + 1..] {
+            assert!(
+                !text_box(a).overlaps(&text_box(b)),
+                "tick labels {:?} and {:?} overlap",
+                a.text,
+                b.text
+            );
+        }
+    }
+    for l in all.iter().filter(|l| l.anchor == "start") {
+        let mut b = text_box(l);
+        b.x0 -= 28.0; // the mark: a line with the series' marker
+        assert!(
+            !b.overlaps(&area),
+            "legend entry {:?} {b:?} on the plot area {area:?}",
+            l.text
+        );
+    }
+    text
+}
+
+/// An Allan curve over `tau` with deviations `dev` and a ±20 % interval.
+fn curve_of(tau: &[f64], dev: &[f64]) -> AllanCurve {
+    let mut rng = crate::random::Rng::new(3);
+    let w: Vec<f64> = (0..1000).map(|_| rng.normal()).collect();
+    let mut c = allan_deviation(&w, &AllanOptions::new(100.0)).unwrap();
+    c.tau = tau.to_vec();
+    c.dev = dev.to_vec();
+    c.low = dev.iter().map(|d| d * 0.8).collect();
+    c.high = dev.iter().map(|d| d * 1.2).collect();
+    c
+}
+
+#[test]
+fn allan_chart_is_legible_on_record_ranges() {
+    // τ from 0.01 to 1e4 s, deviations from 1e-5 to 0.1, as on the real records: three
+    // filters' curves, each with a fitted model.
+    let tau: Vec<f64> = (0..=24)
+        .map(|k| 10f64.powf(-2.0 + k as f64 / 4.0))
+        .collect();
+    let devs: Vec<Vec<f64>> = [1e-2, 3e-3, 1e-3]
+        .iter()
+        .map(|a| tau.iter().map(|t| a / t.sqrt()).collect())
+        .collect();
+    let curves: Vec<AllanCurve> = devs.iter().map(|d| curve_of(&tau, d)).collect();
+    let names = ["signal", "exact", "adaptive Kalman filter"];
+    let lines: Vec<AllanLine> = curves
+        .iter()
+        .zip(names)
+        .map(|(c, name)| AllanLine {
+            name,
+            curve: c,
+            fitted: Some(&c.dev),
+        })
+        .collect();
+    for (width, height) in [(720, 420), (1100, 420), (320, 420)] {
+        let s = svg(width, height, |root| draw_allan(root, &lines, "rad/s")).unwrap();
+        let text = check_legible(&s);
+        let taus = check_ticks(&text.x_ticks, 3, false, true, 0.01 / 1.3, 1e4 * 1.3);
+        let values = check_ticks(&text.y_ticks, 3, true, true, 1e-5 / 1.5 * 0.8, 0.12 * 1.5);
+        assert!(taus.iter().chain(&values).all(|v| decade(*v)));
+        // Every decade is labelled, on a narrow chart every other one along τ.
+        let written: Vec<String> = labels(&s).into_iter().map(|l| l.text).collect();
+        let expected: &[&str] = if width >= 720 {
+            &[
+                "0.01", "0.1", "1", "10", "100", "1000", "1e4", "1e-5", "1e-4", "0.001",
+            ]
+        } else {
+            &["1e-5", "1e-4", "0.001", "0.01", "0.1"]
+        };
+        for label in expected {
+            assert!(
+                written.iter().any(|w| w == label),
+                "no tick {label} at {width} px: {written:?}"
+            );
+        }
+        assert_eq!(text.legend, names);
+        assert_eq!(text.y_title, ["Allan deviation (rad/s)"]);
+    }
+}
+
+#[test]
+fn correlogram_is_legible_on_record_ranges() {
+    // An ACF from 1 down to −0.2, and a PACF near zero.
+    let acf: Vec<f64> = (0..=40).map(|k| 1.2 * 0.85f64.powi(k) - 0.2).collect();
+    let pacf: Vec<f64> = (0..=40).map(|k| if k == 1 { -0.2 } else { 0.01 }).collect();
+    let band = vec![0.05; 41];
+    for values in [&acf, &pacf] {
+        for (width, height) in [(360, 240), (300, 240)] {
+            let s = svg(width, height, |root| {
+                draw_correlogram(root, values, &band, "ACF")
+            })
+            .unwrap();
+            let text = check_legible(&s);
+            let top = 1.1
+                * values[1..]
+                    .iter()
+                    .chain(&band)
+                    .fold(0.1f64, |m, v| m.max(v.abs()));
+            let ys = check_ticks(&text.y_ticks, 3, true, false, -top, top);
+            assert!(ys.contains(&0.0), "{ys:?}");
+            assert!(text.x_ticks.iter().all(|t| t.1.fract() == 0.0));
+        }
+    }
+}
+
+#[test]
+fn grid_is_legible() {
+    // A 4 × 4 grid of BIC values of a long record, one failed cell.
+    let grid: Vec<Vec<Option<f64>>> = (0..4)
+        .map(|p| {
+            (0..4)
+                .map(|q| (p + q != 5).then(|| -123456.7 + 10.0 * (p * 4 + q) as f64))
+                .collect()
+        })
+        .collect();
+    for (width, height) in [(360, 260), (300, 240)] {
+        let s = svg(width, height, |root| draw_grid(root, &grid, (2, 1))).unwrap();
+        let text = check_legible(&s);
+        assert_eq!(
+            text.x_ticks.iter().map(|t| t.1).collect::<Vec<_>>(),
+            [0.0, 1.0, 2.0, 3.0]
+        );
+        assert_eq!(text.inside.len(), 16);
+    }
+}
+
+#[test]
+fn time_plot_is_legible_on_record_ranges() {
+    // An hour at 100 Hz, decimated, in rad/s (1e-4) and in °/h (tens).
+    let t: Vec<f64> = (0..2000).map(|k| k as f64 * 1.8).collect();
+    for scale in [1e-4, 50.0] {
+        let y: Vec<Vec<f64>> = (0..3)
+            .map(|j| {
+                t.iter()
+                    .map(|x| scale * ((x * 0.01 + j as f64).sin() - 0.1))
+                    .collect()
+            })
+            .collect();
+        let names = ["signal", "exact", "adaptive"];
+        let lines: Vec<Line> = y
+            .iter()
+            .zip(names)
+            .map(|(y, name)| Line { name, x: &t, y })
+            .collect();
+        for (width, height) in [(720, 300), (1100, 320), (320, 320)] {
+            let s = svg(width, height, |root| {
+                draw_lines(root, &lines, "t (s)", "rate (rad/s)")
+            })
+            .unwrap();
+            let text = check_legible(&s);
+            check_ticks(&text.x_ticks, 3, false, false, -200.0, 3800.0);
+            check_ticks(&text.y_ticks, 3, true, false, -1.2 * scale, 1.2 * scale);
+            assert_eq!(text.legend, names);
+        }
+    }
+}
+
+/// WCAG's contrast ratio of `c` against white.
+fn contrast_on_white(c: RGBColor) -> f64 {
+    let channel = |v: u8| {
+        let v = f64::from(v) / 255.0;
+        if v <= 0.03928 {
+            v / 12.92
+        } else {
+            ((v + 0.055) / 1.055).powf(2.4)
+        }
+    };
+    let l = 0.2126 * channel(c.0) + 0.7152 * channel(c.1) + 0.0722 * channel(c.2);
+    1.05 / (l + 0.05)
+}
+
+#[test]
+fn every_series_colour_stands_out_on_white() {
+    for c in PALETTE {
+        assert!(
+            contrast_on_white(c) >= 3.0,
+            "{c:?}: {:.2}",
+            contrast_on_white(c)
+        );
+    }
+}
+
+#[test]
+fn dump_for_a_look() {
+    let Ok(dir) = std::env::var("GYROKIT_DUMP") else {
+        return;
+    };
+    let tau: Vec<f64> = (0..=24)
+        .map(|k| 10f64.powf(-2.0 + k as f64 / 4.0))
+        .collect();
+    let dev: Vec<f64> = tau.iter().map(|t| 1e-2 / t.sqrt()).collect();
+    let dev2: Vec<f64> = tau.iter().map(|t| 1e-3 / t.sqrt()).collect();
+    let (c1, c2) = (curve_of(&tau, &dev), curve_of(&tau, &dev2));
+    let lines = [
+        AllanLine {
+            name: "signal",
+            curve: &c1,
+            fitted: Some(&c1.dev),
+        },
+        AllanLine {
+            name: "exact",
+            curve: &c2,
+            fitted: None,
+        },
+    ];
+    let s = svg(720, 420, |root| draw_allan(root, &lines, "rad/s")).unwrap();
+    std::fs::write(format!("{dir}/allan.svg"), s).unwrap();
+    let acf: Vec<f64> = (0..=40).map(|k| 1.2 * 0.85f64.powi(k) - 0.2).collect();
+    let s = svg(360, 240, |root| {
+        draw_correlogram(root, &acf, &[0.05; 41], "ACF")
+    })
+    .unwrap();
+    std::fs::write(format!("{dir}/acf.svg"), s).unwrap();
 }
