@@ -256,6 +256,9 @@ pub struct AllanLine<'a> {
     pub fitted: Option<&'a [f64]>,
 }
 
+/// The largest ratio of a log axis' ends.
+const LOG_SPAN: f64 = 1e200;
+
 /// A log–log chart.
 type LogChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<LogCoord<f64>, LogCoord<f64>>>;
 
@@ -302,6 +305,9 @@ where
     } else {
         (0.1, 10.0, 0.1, 10.0)
     };
+    // A log axis over more than LOG_SPAN decades is cut at its top end: beyond a ratio of
+    // about 1e308 plotters' count of decades overflows and its tick search never ends.
+    let (t0, d0) = (t0.max(t1 / LOG_SPAN), d0.max(d1 / LOG_SPAN));
     let y_title = format!("Allan deviation ({unit})");
     let frame = Frame {
         x_title: "τ (s)",

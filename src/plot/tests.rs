@@ -753,3 +753,38 @@ fn dump_for_a_look() {
     .unwrap();
     std::fs::write(format!("{dir}/acf.svg"), s).unwrap();
 }
+
+#[test]
+fn odd_sizes_and_values_still_draw() {
+    let t = [0.0, 1.0, 2.0, f64::NAN];
+    let y = [1e300, -1e300, f64::INFINITY, 0.0];
+    let lines = [
+        Line {
+            name: "a very long legend name that does not fit on a narrow chart",
+            x: &t,
+            y: &y,
+        },
+        Line {
+            name: "b",
+            x: &t[..0],
+            y: &y[..0],
+        },
+    ];
+    let tau = [1e-300, 1.0, 1e300];
+    let c = curve_of(&tau, &[1e-300, 1.0, 1e300]);
+    let allan = [AllanLine {
+        name: "x",
+        curve: &c,
+        fitted: None,
+    }];
+    let grid = vec![vec![Some(1.0); 6]; 6];
+    for (w, h) in [(1, 1), (10, 10), (60, 40), (2000, 100)] {
+        svg(w, h, |root| draw_lines(root, &lines, "t", "y")).unwrap();
+        svg(w, h, |root| {
+            draw_correlogram(root, &[1.0, 1e300, -2.0], &[0.1], "ACF")
+        })
+        .unwrap();
+        svg(w, h, |root| draw_allan(root, &allan, "u")).unwrap();
+        svg(w, h, |root| draw_grid(root, &grid, (9, 9))).unwrap();
+    }
+}
