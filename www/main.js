@@ -875,10 +875,14 @@ function noiseTable(role, members, noise) {
     ...terms.map(([, symbol, name], j) => `${name} (${symbol})${unitOf(j) ? `, ${unitOf(j)}` : ''}`), 'Fit (χ² test)'];
   const rows = members.map((a, i) => {
     const rejected = fitRejected(noise[a.label].model);
-    return [a.label, ...cells[i].map((c) => {
+    return [a.label, ...cells[i].map((c, j) => {
       if (!c) return noise[a.label].note ? 'no fit' : '—';
+      // Beside B, the floor datasheets quote (0.664·B) and the τ where it sits.
+      const floor = terms[j][0] === 'biasInstability' ? biasFloor(noise[a.label]) : null;
       return element('span', rejected ? { class: 'rejected' } : {}, formatNumber(c.value), element('br', {}),
-        element('small', { class: 'interval' }, `${formatNumber(c.low)} … ${formatNumber(c.high)}`));
+        element('small', { class: 'interval' }, `${formatNumber(c.low)} … ${formatNumber(c.high)}`),
+        ...(floor ? [element('br', {}), element('small', { class: 'floor' },
+          `floor 0.664·B = ${formatNumber(floor.factor * c.value)} at τ ≈ ${formatNumber(floor.tau)} s`)] : []));
     }), verdictCell(noise[a.label].model)];
   });
   if (members.length > 1) {
@@ -919,6 +923,24 @@ let noiseShown = null;
 const TERMS = [['quantization', 'Q'], ['angleRandomWalk', 'N'], ['biasInstability', 'B'],
   ['rateRandomWalk', 'K'], ['rateRamp', 'R']];
 
+/** The five terms' names (IEEE Std 952 and 1293), by sensor. */
+const TERM_NAMES = {
+  gyro: ['Quantization', 'Angle random walk', 'Bias instability', 'Rate random walk', 'Rate ramp'],
+  accel: ['Velocity quantization', 'Velocity random walk', 'Bias instability', 'Acceleration random walk', 'Acceleration ramp'],
+};
+
+/** The bias-instability floor as datasheets quote it: 0.664·B, at the τ where the fitted
+ * Allan deviation is lowest. */
+function biasFloor(result) {
+  const b = result?.model?.biasInstability;
+  const fitted = result?.model?.fitted;
+  const tau = result?.curve?.tau;
+  if (!b || !fitted || !tau || fitted.length !== tau.length) return null;
+  let at = 0;
+  for (let i = 1; i < fitted.length; i++) if (fitted[i] < fitted[at]) at = i;
+  return { factor: 0.664, tau: tau[at] };
+}
+
 /** The coefficients of one Allan result in the units chosen above Table 2, for the sensor and
  * unit the report was made with. */
 function coefficientsIn(a, system, settings) {
@@ -938,9 +960,10 @@ function coefficientsIn(a, system, settings) {
 function renderTable2(report) {
   const system = $('s-table2').value;
   const converted = report.allan.map((a) => coefficientsIn(a, system, report.settings));
-  const header = ['Table 2', ...TERMS.map(([key, symbol]) => {
+  const names = TERM_NAMES[report.settings.sensor === 'accel' ? 'accel' : 'gyro'];
+  const header = ['Table 2', ...TERMS.map(([key, symbol], j) => {
     const any = converted.find((c) => c?.[key]);
-    return `${symbol}${any ? ` (${any[key].unit})` : ''}`;
+    return `${names[j]} (${symbol})${any ? `, ${any[key].unit}` : ''}`;
   }), 'Fit (χ² test)'];
   const rows = report.allan.map((a, i) => [a.signal === 'raw' ? 'raw record (the sensor)' : a.signal,
     ...TERMS.map(([key]) => {

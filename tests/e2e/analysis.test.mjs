@@ -67,6 +67,12 @@ test('the demo record goes through every section, and its share link reproduces 
   assert.equal(report.filters.length, 4);
   assert.ok(report.filters.every((f) => f.note == null));
   await page.screenshot({ path: `${shots}page-demo.png`, fullPage: true });
+  // The terms are named, and B has the floor datasheets quote beside it.
+  assert.match(await page.textContent('#allan-body thead'), /Angle random walk \(N\), °\/√h/);
+  assert.match(await page.textContent('#allan-body thead'), /Bias instability \(B\)/);
+  if (report.allan[0].model?.biasInstability) {
+    assert.match(await page.textContent('#noise-body'), /floor 0\.664·B = \S+ at τ ≈ \S+ s/);
+  }
   // Table 2's units are the user's choice.
   assert.match(await page.textContent('#allan-body thead'), /°\/√h/);
   await page.selectOption('#s-table2', 'si');
