@@ -3,6 +3,7 @@
 // window.gyrokit.report holds the analyze report shown (with the record's `table` summary) and
 // window.gyrokit.settings the settings that produced it.
 import initCharts, { plotLines, plotCorrelogram, plotAllan, plotGrid, kalibrYaml, filterConfig, convertNoiseModel } from './pkg/gyrokit.js';
+import { formatMeasured } from './format.js';
 import { UNIT_TEXT, isIncrement, knownUnit, rateUnitOf, roleOf, sanityChecks, summaryRows, unitsFor } from './imu.js';
 
 const $ = (id) => document.getElementById(id);
@@ -879,10 +880,12 @@ function noiseTable(role, members, noise) {
       if (!c) return noise[a.label].note ? 'no fit' : '—';
       // Beside B, the floor datasheets quote (0.664·B) and the τ where it sits.
       const floor = terms[j][0] === 'biasInstability' ? biasFloor(noise[a.label]) : null;
-      return element('span', rejected ? { class: 'rejected' } : {}, formatNumber(c.value), element('br', {}),
-        element('small', { class: 'interval' }, `${formatNumber(c.low)} … ${formatNumber(c.high)}`),
+      const shown = formatMeasured(c.value, c.low, c.high, formatNumber);
+      const floorText = floor && formatMeasured(floor.factor * c.value, floor.factor * c.low, floor.factor * c.high, formatNumber).value;
+      return element('span', rejected ? { class: 'rejected' } : {}, shown.value, element('br', {}),
+        element('small', { class: 'interval' }, `${shown.low} … ${shown.high}`),
         ...(floor ? [element('br', {}), element('small', { class: 'floor' },
-          `floor 0.664·B = ${formatNumber(floor.factor * c.value)} at τ ≈ ${formatNumber(floor.tau)} s`)] : []));
+          `floor 0.664·B = ${floorText} at τ ≈ ${Number(floor.tau.toPrecision(3))} s`)] : []));
     }), verdictCell(noise[a.label].model)];
   });
   if (members.length > 1) {
@@ -969,8 +972,9 @@ function renderTable2(report) {
     ...TERMS.map(([key]) => {
       const c = converted[i]?.[key];
       if (!c) return a.note ? 'no fit' : '—';
-      return element('span', fitRejected(a.model) ? { class: 'rejected' } : {}, formatNumber(c.value), element('br', {}),
-        element('small', { class: 'interval' }, `${formatNumber(c.low)} … ${formatNumber(c.high)}`));
+      const shown = formatMeasured(c.value, c.low, c.high, formatNumber);
+      return element('span', fitRejected(a.model) ? { class: 'rejected' } : {}, shown.value, element('br', {}),
+        element('small', { class: 'interval' }, `${shown.low} … ${shown.high}`));
     }), verdictCell(a.model)]);
   const rejected = report.allan.filter((a) => fitRejected(a.model)).map((a) => (a.signal === 'raw' ? 'the raw record' : a.signal));
   const signal = report.allan.find((b) => b.signal === 'signal');

@@ -1,0 +1,27 @@
+// The page's writing of a value with its interval (www/format.js; issue 21, point 2).
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { formatMeasured } from '../www/format.js';
+
+const plain = (v) => String(v);
+
+test('a value and its interval are written to the interval width\'s second digit', () => {
+  assert.deepEqual(formatMeasured(0.001979616, 0.001958038, 0.002000961, plain),
+    { value: '0.001980', low: '0.001958', high: '0.002001' });
+  assert.deepEqual(formatMeasured(0.6498, 0.6483117, 0.6512577, plain),
+    { value: '0.6498', low: '0.6483', high: '0.6513' });
+  assert.deepEqual(formatMeasured(45.9, 43.7, 48.0, plain), { value: '45.9', low: '43.7', high: '48.0' });
+  // A width of 70 has its second digit in the units; of 700, in the tens.
+  assert.deepEqual(formatMeasured(1234.5, 1200, 1270, plain), { value: '1235', low: '1200', high: '1270' });
+  assert.deepEqual(formatMeasured(12345, 12000, 12700, plain), { value: '12350', low: '12000', high: '12700' });
+  // Exponent notation keeps the same digit.
+  assert.deepEqual(formatMeasured(1.8941e-4, 1.885e-4, 1.904e-4, plain),
+    { value: '1.894e-4', low: '1.885e-4', high: '1.904e-4' });
+  assert.deepEqual(formatMeasured(2.557e-6, 1.1e-6, 4.0e-6, plain), { value: '2.6e-6', low: '1.1e-6', high: '4.0e-6' });
+});
+
+test('without a usable interval the fallback writes each number', () => {
+  assert.deepEqual(formatMeasured(1.5, NaN, 2, plain), { value: '1.5', low: 'NaN', high: '2' });
+  assert.deepEqual(formatMeasured(1.5, 2, 2, plain), { value: '1.5', low: '2', high: '2' });
+  assert.deepEqual(formatMeasured(0, -1e-9, 1e-9, plain), { value: '0', low: '-1.0e-9', high: '1.0e-9' });
+});

@@ -1,0 +1,27 @@
+// How the page writes a measured value with its interval (issue 21, point 2): as metrologists
+// do, to the digit of the interval's second significant figure, the value and both ends alike.
+// Pure functions, tested in node (tests/format.test.mjs).
+
+/** `{ value, low, high }` as text, rounded to the decade of the interval width's second
+ * significant digit: 0.001979616 in 0.001958038 … 0.002000961 (width 4.3e-5) is written
+ * 0.001980 in 0.001958 … 0.002001. Fixed notation for magnitudes in [1e-3, 1e7), exponent
+ * notation otherwise (the same digit kept). Without a usable interval: `fallback`. */
+export function formatMeasured(value, low, high, fallback) {
+  const width = high - low;
+  if (![value, low, high].every(Number.isFinite) || !(width > 0)) {
+    return { value: fallback(value), low: fallback(low), high: fallback(high) };
+  }
+  const step = Math.floor(Math.log10(width)) - 1; // the decade of the last digit kept
+  const write = (v) => {
+    if (v === 0) return '0';
+    const magnitude = Math.abs(v);
+    if (magnitude >= 1e-3 && magnitude < 1e7) {
+      if (step >= 0) return String(Math.round(v / 10 ** step) * 10 ** step);
+      return v.toFixed(Math.min(20, -step));
+    }
+    const digits = Math.floor(Math.log10(magnitude)) - step; // digits after the first
+    if (digits < 0) return '0';
+    return v.toExponential(Math.min(16, digits));
+  };
+  return { value: write(value), low: write(low), high: write(high) };
+}
