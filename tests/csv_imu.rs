@@ -641,3 +641,36 @@ fn repeated_names_keep_their_role_and_unit() {
     assert_eq!(units(&t)[1..], [Some("deg/h"), Some("deg/h")]);
     assert!(warned(&t, "made unique"));
 }
+
+#[test]
+fn a_blank_separated_header_with_spaces_in_its_names() {
+    // Names with single blanks, two blanks between them (report case #972): read as two names,
+    // whole and in any pieces, and said.
+    let text = "time [s]  gyro x [deg/h]\n0  1\n0.1  2\n0.2  3\n";
+    let t = parse(text);
+    assert_eq!(t.columns, ["time [s]", "gyro x [deg/h]"]);
+    assert_eq!(roles(&t), [Time, Gyro]);
+    assert_eq!(units(&t)[1], Some("deg/h"));
+    assert_eq!(t.data[1], [1.0, 2.0, 3.0]);
+    assert!(warned(&t, "names hold single blanks"), "{:?}", t.warnings);
+    for piece in [1, 2, 3, 7] {
+        let mut parser = CsvParser::new(CsvOptions::default());
+        for chunk in text.as_bytes().chunks(piece) {
+            parser.push(chunk).unwrap();
+        }
+        let u = parser.finish().unwrap();
+        assert_eq!(
+            (u.columns.clone(), u.data.clone()),
+            (t.columns.clone(), t.data.clone()),
+            "pieces of {piece}"
+        );
+    }
+    // Tabs between names with blanks in them.
+    let t = parse("t [s]\tgyro z\n0\t1\n1\t2\n");
+    assert_eq!(t.columns, ["t [s]", "gyro z"]);
+    // When no grouping fits, the error is as before.
+    let e = parse_csv(b"a b c\n1 2\n", CsvOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("2 fields, but the header has 3"), "{e}");
+}

@@ -66,7 +66,6 @@ export const openToday = {
   '#999': "allanDeviation of 3e8 samples (octave): an allocation that is not fallible aborts (unreachable); 2e8 gives the clean 'operations' limit",
   '#1000': 'analyze of 7e7 samples: no answer within the 180 s bound (3e7 take 116 s in Chromium); the core has no size limit (the page refuses beyond 2e7/3e7 per axis)',
   '#1001': 'analyze of 1e8 samples: no answer within the 180 s bound, as #1000',
-  '#972': "CSV reader, blank-separated header whose names hold single spaces ('time [s]  gyro x'): split at every blank, so 'line 2: 2 fields, but the header has 4' instead of reading the names or naming the header",
 };
 
 // ---- inputs ---------------------------------------------------------------------------------

@@ -1112,6 +1112,9 @@ struct TableBuilder {
     /// The header's names as written, when [`Self::unique_names`] renamed repeats: roles,
     /// axes and units are read from these (`gx [deg/h] (2)` is still in °/h).
     written_names: Vec<String>,
+    /// The header line as written, until the first data row: a blank-separated header whose
+    /// names hold single blanks is read again at wider gaps when the rows are narrower.
+    header_text: Option<String>,
     columns: Vec<Vec<f64>>,
     /// Fields per row, fixed by the first record.
     width: Option<usize>,
@@ -1171,6 +1174,7 @@ impl TableBuilder {
             reserved: false,
             names: Vec::new(),
             written_names: Vec::new(),
+            header_text: None,
             columns: Vec::new(),
             width: None,
             first: "first row",
@@ -1464,6 +1468,15 @@ impl TableBuilder {
         line: u64,
         width: usize,
     ) -> Result<()> {
+        if fields.len() < width && self.rows() == 0 && self.first == "header" {
+            let regrouped =
+                (self.header_text.as_deref()).and_then(|t| names_at_wide_gaps(t, fields.len()));
+            if let Some(names) = regrouped {
+                self.regroup_header(names);
+                return self.data_row(bytes, fields, line, fields.len());
+            }
+        }
+        self.header_text = None;
         if fields.len() != width {
             return Err(Error::RaggedRow {
                 line,
@@ -1518,6 +1531,11 @@ impl TableBuilder {
         });
         if is_header {
             self.first = "header";
+            if let (Some(a), Some(b)) = (fields.first(), fields.last()) {
+                self.header_text = std::str::from_utf8(&bytes[a.start..b.end])
+                    .ok()
+                    .map(str::to_owned);
+            }
             self.names = fields
                 .iter()
                 .map(|f| {
@@ -1536,6 +1554,23 @@ impl TableBuilder {
             self.capturing = self.stamp_column.is_some();
             self.record(bytes, fields, line)
         }
+    }
+
+    /// The header read again as `names` (see [`names_at_wide_gaps`]), before any row.
+    fn regroup_header(&mut self, names: Vec<String>) {
+        let n = names.len();
+        self.notes.push(format!(
+            "the header's names hold single blanks: read at tabs and runs of two or more blanks, \
+             as {n} names for the rows' {n} fields"
+        ));
+        self.names = names;
+        self.written_names = Vec::new();
+        self.header_text = None;
+        self.width = Some(n);
+        self.columns = vec![Vec::new(); n];
+        self.unique_names();
+        self.stamp_column = self.time_column_by_name();
+        self.capturing = self.stamp_column.is_some();
     }
 
     /// Makes repeated header names unique (`gx`, `gx (2)`), saying so in a warning.
@@ -1941,6 +1976,19 @@ fn parse_integer(text: &[u8]) -> Option<i64> {
     } else {
         value.checked_neg()
     }
+}
+
+/// The names of a header split at tabs and at runs of two or more spaces, when that gives
+/// exactly `n` names: `time [s]  gyro x` is two names, not four.
+fn names_at_wide_gaps(text: &str, n: usize) -> Option<Vec<String>> {
+    let names: Vec<String> = text
+        .split('\t')
+        .flat_map(|part| part.split("  "))
+        .map(str::trim)
+        .filter(|name| !name.is_empty())
+        .map(str::to_owned)
+        .collect();
+    (names.len() == n).then_some(names)
 }
 
 /// Field `k` of a line without its line end (fields between `separator`s, or between runs of
