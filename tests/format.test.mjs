@@ -1,7 +1,7 @@
 // The page's writing of a value with its interval (www/format.js; issue 21, point 2).
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { formatMeasured } from '../www/format.js';
+import { formatMean, formatMeasured } from '../www/format.js';
 
 const plain = (v) => String(v);
 
@@ -24,4 +24,11 @@ test('without a usable interval the fallback writes each number', () => {
   assert.deepEqual(formatMeasured(1.5, NaN, 2, plain), { value: '1.5', low: 'NaN', high: '2' });
   assert.deepEqual(formatMeasured(1.5, 2, 2, plain), { value: '1.5', low: '2', high: '2' });
   assert.deepEqual(formatMeasured(0, -1e-9, 1e-9, plain), { value: '0', low: '-1.0e-9', high: '1.0e-9' });
+});
+
+test('a mean below rounding is 0, with its tolerance; others as the fallback writes them', () => {
+  assert.equal(formatMean(-6.2e-17, 0.25, plain), '0 (|mean| < 5e-13, rounding)');
+  assert.equal(formatMean(1e-6, 0.25, plain), String(1e-6));
+  assert.equal(formatMean(3.5, 0, plain), '3.5');
+  assert.equal(formatMean(NaN, 1, plain), 'NaN');
 });

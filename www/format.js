@@ -25,3 +25,17 @@ export function formatMeasured(value, low, high, fallback) {
   };
   return { value: write(value), low: write(low), high: write(high) };
 }
+
+/** The relative size below which a mean is rounding: the mean of n values carries an error of
+ * about ε·√n standard deviations (ε = 2.2e-16), under 1e-12 for any record a page can hold. */
+export const ROUNDING = 1e-12;
+
+/** A mean written as 0 when it is below rounding against the values' spread (a demeaned
+ * signal's −6.2e-17 is 0), with the tolerance said; else `fallback(mean)`. */
+export function formatMean(mean, variance, fallback) {
+  const tolerance = ROUNDING * Math.sqrt(variance);
+  if (Number.isFinite(mean) && tolerance > 0 && Math.abs(mean) < tolerance) {
+    return `0 (|mean| < ${tolerance.toExponential(0)}, rounding)`;
+  }
+  return fallback(mean);
+}

@@ -3,7 +3,7 @@
 // window.gyrokit.report holds the analyze report shown (with the record's `table` summary) and
 // window.gyrokit.settings the settings that produced it.
 import initCharts, { plotLines, plotCorrelogram, plotAllan, plotGrid, kalibrYaml, filterConfig, convertNoiseModel } from './pkg/gyrokit.js';
-import { formatMeasured } from './format.js';
+import { formatMean, formatMeasured } from './format.js';
 import { UNIT_TEXT, isIncrement, knownUnit, rateUnitOf, roleOf, sanityChecks, summaryRows, unitsFor } from './imu.js';
 
 const $ = (id) => document.getElementById(id);
@@ -748,7 +748,7 @@ function render(report, plots, used = []) {
   $('prepare-body').replaceChildren(
     tableOf(['', 'n', 'mean', 'variance', 'std', 'skewness', 'kurtosis'], [
       ['raw record', report.raw], [`after ${s.difference} difference(s), mean removed`, report.prepared],
-    ].map(([name, d]) => [name, String(d.n), formatNumber(d.mean), formatNumber(d.variance), formatNumber(d.std),
+    ].map(([name, d]) => [name, String(d.n), formatMean(d.mean, d.variance, formatNumber), formatNumber(d.variance), formatNumber(d.std),
       formatNumber(d.skewness), formatNumber(d.kurtosis)])),
     tableOf(['test', 'statistic', 'p-value', 'verdict'], [
       ['ADF (null: unit root)', formatNumber(t.adf.statistic), formatP(t.adf.pValue),
@@ -813,7 +813,7 @@ function render(report, plots, used = []) {
   $('filter-body').replaceChildren(
     element('p', { class: 'meta' }, `Measurement-noise variance R = ${formatNumber(report.r)} (${unit})², ${source}`
       + `; adaptive ρ = ${s.rho}.${acted}`),
-    tableOf(['Table 1', 'mean', 'variance'], report.table1.map((r) => [r.signal, formatNumber(r.mean), formatNumber(r.variance)])),
+    tableOf(['Table 1', 'mean', 'variance'], report.table1.map((r) => [r.signal, formatMean(r.mean, r.variance, formatNumber), formatNumber(r.variance)])),
     element('ul', { class: 'warnings' }, ...notes),
   );
 
