@@ -326,44 +326,62 @@ fn the_search_is_stable_over_seeds() {
     }
 }
 
+/// The selection studies: name, truth, rate, length.
+fn selection_studies() -> Vec<(&'static str, Vec<Component>, f64, usize)> {
+    let mut studies = vec![("WN + RW (400 Hz, 2e6)", two_term_gyro(), 400.0, 2_000_000)];
+    for (name, c) in composites() {
+        studies.push((name, c, RATE, N));
+    }
+    studies
+}
+
+fn auto_model(y: &[f64], rate: f64) -> GmwmFit {
+    fit_gmwm(
+        y,
+        &GmwmOptions {
+            rate: Some(rate),
+            ..GmwmOptions::default()
+        },
+    )
+    .unwrap()
+}
+
+fn sorted(mut terms: Vec<TermKind>) -> Vec<TermKind> {
+    terms.sort();
+    terms
+}
+
 #[test]
 fn auto_picks_the_true_terms() {
-    for (name, components) in composites().iter().take(2) {
-        let y = simulate(components, N, 11).unwrap();
+    for (name, components, rate, n) in selection_studies() {
+        let y = simulate(&components, n, 11).unwrap();
         let started = std::time::Instant::now();
-        let fit = fit_gmwm(
-            &y,
-            &GmwmOptions {
-                rate: Some(RATE),
-                ..GmwmOptions::default()
-            },
-        )
-        .unwrap();
+        let fit = auto_model(&y, rate);
         let candidates = fit.candidates.clone().unwrap_or_default();
         println!(
-            "{name}: auto in {:?}, {} candidates",
+            "{name}: auto in {:?}, {} candidates, chose {:?}",
             started.elapsed(),
-            candidates.len()
+            candidates.len(),
+            fit.model
         );
         for c in candidates.iter().take(5) {
             println!(
-                "  {:?} wvic {:.2} objective {:.2}",
-                c.model, c.wvic, c.objective
+                "  {:?} wvic {:.2} distance {:.2} supported {}",
+                c.model, c.wvic, c.objective, c.supported
             );
         }
-        let mut want = model_of(components);
-        want.sort();
-        let mut got = fit.model.clone();
-        got.sort();
-        if name.starts_with("WN + 2 GM") {
-            // Known limitation, measured: on this seed WVIC prefers WN + 3 GM, a third GM of
-            // τc ≈ 1000 s (a fifth of the record) standing for the random walk (distance 4.1
-            // against 11.3 for the true model). Both must keep WN and the two GMs.
-            let gms = got.iter().filter(|&&t| t == TermKind::Gm).count();
-            assert!(got.contains(&TermKind::Wn) && gms >= 2, "{name}: {got:?}");
-        } else {
-            assert_eq!(got, want, "{name}");
-        }
+        assert_eq!(
+            sorted(fit.model.clone()),
+            sorted(model_of(&components)),
+            "{name}"
+        );
+        // The chosen model is among the supported, and the ranking is by WVIC.
+        let chosen = candidates
+            .iter()
+            .find(|c| c.model == fit.model)
+            .expect("the chosen model is a candidate");
+        assert!(chosen.supported, "{name}");
+        assert!(candidates.windows(2).all(|w| w[0].wvic <= w[1].wvic));
     }
 }
 
@@ -579,4 +597,37 @@ fn speed_on_1e7_samples() {
         fit.model,
         fixed.gof.p_value
     );
+}
+
+/// The ROS IMU simulator's two-term gyro (issue 18): white rate noise and a rate random walk,
+/// N = 1.888e-4 rad/s/√Hz, K = 2.557e-6 rad/s²/√Hz at 400 Hz, as per-sample variances.
+fn two_term_gyro() -> Vec<Component> {
+    let rate = 400.0_f64;
+    vec![
+        Component::Wn {
+            sigma2: 1.888e-4_f64.powi(2) * rate,
+        },
+        Component::Rw {
+            gamma2: 2.557e-6_f64.powi(2) / rate,
+        },
+    ]
+}
+
+#[test]
+#[ignore = "the selection study: about a minute; run with --ignored --nocapture"]
+fn auto_selection_over_seeds() {
+    for (name, components, rate, n) in selection_studies() {
+        let want = sorted(model_of(&components));
+        let mut counts: std::collections::BTreeMap<String, usize> = Default::default();
+        let seeds = 20;
+        let mut right = 0u64;
+        for seed in 0..seeds {
+            let y = simulate(&components, n, 7000 + seed).unwrap();
+            let got = sorted(auto_model(&y, rate).model);
+            right += (got == want) as u64;
+            *counts.entry(format!("{got:?}")).or_default() += 1;
+        }
+        println!("{name}: true terms {want:?} in {right}/{seeds}; all: {counts:?}");
+        assert!(right * 10 >= seeds * 8, "{name}: {right}/{seeds}");
+    }
 }

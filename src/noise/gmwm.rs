@@ -29,13 +29,22 @@
 //!   linearised projection of the fit; df = J − (number of parameters not at a bound);
 //!   p = P(χ²_df > T). See [`goodness_of_fit_projected`].
 //! - **Selection** (`model: 'auto'`): every sum of a subset of {QN, WN, RW, DR} and 0–3 GM terms
-//!   (63 candidates) is fitted with the data weighting W₀ alone (the weighting under which the
-//!   criterion is derived); a candidate with a parameter at its bound (or a GM at an end of its τc
-//!   range) is the same as a smaller one and is dropped; the winner is then refitted as above. They are ranked by WVIC (Guerrier et al.'s wavelet variance information
-//!   criterion, an estimate of the prediction error `E (ν̃ − ν(θ̂))ᵀ W₀ (ν̃ − ν(θ̂))` for an
-//!   independent copy ν̃): `WVIC = r₀ᵀ W₀ r₀ + 2 tr(W₀ P₀ Ω)`, with the common weighting
-//!   `W₀ = diag(η_j/(2ν̂⁴_j))` of the data for every candidate, `P₀ = D(DᵀW₀D)⁺DᵀW₀`, Ω the
-//!   candidate's implied covariance.
+//!   (63 candidates) is fitted as above; a candidate with a parameter at its bound (or a GM at an
+//!   end of its τc range) is the same as a smaller one and is dropped. The rest are ranked by
+//!   WVIC (Guerrier et al.'s wavelet variance information criterion, an estimate of the
+//!   prediction error for an independent copy of the data), taken on the bias-corrected log
+//!   residuals `r_j` of the goodness of fit: `WVIC = rᵀ W r + 2 tr(W P Ω_r)`, with the common
+//!   weighting `W = diag(η_j/2)` of the data (the inverse variance of ln ν̂_j, which does not
+//!   depend on the noisy level ν̂_j, so that a low draw at a long scale does not earn the
+//!   candidate that dips to it a large weight), `P = D_r(D_rᵀWD_r)⁺D_rᵀW` and `Ω_r` the
+//!   candidate's relative covariance.
+//! - **Parsimony**: the chosen model is the one with the fewest parameters among those within
+//!   [`SUPPORTED_WITHIN`] of the lowest WVIC (then the lower WVIC). At the longest scales a few
+//!   wavelet coefficients leave room for a rate ramp plus a Gauss–Markov term to mimic a random
+//!   walk; the lowest WVIC alone then picks the wrong terms in most seeds (measured on 20 seeds
+//!   each in `tests/noise_gmwm.rs`, `auto_selection_over_seeds`: WN + RW right in 5/20 by the
+//!   lowest linear-space WVIC, 17/20 with the log residuals and this rule). The candidates within
+//!   the bound are flagged `supported`: the data cannot tell them apart.
 
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
@@ -200,7 +209,12 @@ pub struct Candidate {
     pub wvic: f64,
     /// Its weighted distance under the common weighting.
     pub objective: f64,
+    /// Within [`SUPPORTED_WITHIN`] of the lowest WVIC: as well supported by the data as the best.
+    pub supported: bool,
 }
+
+/// How far above the lowest WVIC a candidate is still as well supported (see the module notes).
+pub const SUPPORTED_WITHIN: f64 = 4.0;
 
 /// A GMWM fit.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -469,15 +483,10 @@ fn model_covariance(p: &Problem, spec: &Spec, e: &Estimate) -> DMatrix<f64> {
 
 /// The estimate for one model: data weights, then two rounds of model weights.
 pub(crate) fn estimate(p: &Problem, spec: &Spec, seed: u64) -> Estimate {
-    estimate_rounds(p, spec, seed, 2)
-}
-
-/// The estimate with the data weights, then `rounds` rounds of model weights.
-fn estimate_rounds(p: &Problem, spec: &Spec, seed: u64, rounds: usize) -> Estimate {
     let mut rng = Rng::new(seed);
     let w0: Vec<f64> = p.var0.iter().map(|v| 1.0 / v).collect();
     let mut e = search(p, spec, &w0, &mut rng, &[]);
-    for _ in 0..rounds {
+    for _ in 0..2 {
         let w: Vec<f64> = model_variances(p, spec, &e)
             .iter()
             .map(|v| 1.0 / v)
@@ -696,6 +705,18 @@ pub fn goodness_of_fit(
     })
 }
 
+/// `ln ν̂_j − ln ν_j − b_j`, `b_j = ψ(η_j/2) − ln(η_j/2)` the mean of `ln(χ²_η/η)` with
+/// `η_j = 2ν_j²/Ω_jj` (ν positive).
+fn log_residuals(p: &Problem, nu: &[f64], omega: &DMatrix<f64>) -> Vec<f64> {
+    (0..nu.len())
+        .map(|j| {
+            let eta = (2.0 * nu[j] * nu[j] / omega[(j, j)]).clamp(0.5, 1e12);
+            let bias = statrs::function::gamma::digamma(0.5 * eta) - (0.5 * eta).ln();
+            p.nu[j].max(1e-300).ln() - nu[j].ln() - bias
+        })
+        .collect()
+}
+
 /// The GMWM verdict: bias-corrected log residuals (see the module notes).
 fn gmwm_gof(
     p: &Problem,
@@ -707,13 +728,7 @@ fn gmwm_gof(
 ) -> Result<Gof> {
     let n = nu.len();
     let fitted: Vec<f64> = nu.iter().map(|v| v.max(1e-300)).collect();
-    let residuals: Vec<f64> = (0..n)
-        .map(|j| {
-            let eta = (2.0 * fitted[j] * fitted[j] / omega[(j, j)]).clamp(0.5, 1e12);
-            let bias = statrs::function::gamma::digamma(0.5 * eta) - (0.5 * eta).ln();
-            p.nu[j].max(1e-300).ln() - fitted[j].ln() - bias
-        })
-        .collect();
+    let residuals = log_residuals(p, &fitted, omega);
     let index: Vec<usize> = (0..free.len()).filter(|&i| free[i]).collect();
     let d_rel = DMatrix::from_fn(n, index.len(), |j, i| d[(j, index[i])] / fitted[j]);
     let omega_rel = DMatrix::from_fn(n, n, |j, k| omega[(j, k)] / (fitted[j] * fitted[k]));
@@ -872,22 +887,28 @@ fn build_fit(
     })
 }
 
-/// WVIC of an estimate under the common data weighting (see the module notes).
+/// WVIC of an estimate on the log residuals, under the common data weighting (see the module
+/// notes): `(criterion, distance)`.
 pub(crate) fn wvic(p: &Problem, spec: &Spec, e: &Estimate) -> (f64, f64) {
-    let w0: Vec<f64> = p.var0.iter().map(|v| 1.0 / v).collect();
-    let nu = implied(p, spec, &e.c, &e.u);
-    let objective: f64 = (0..nu.len())
-        .map(|j| w0[j] * (p.nu[j] - nu[j]).powi(2))
-        .sum();
+    let n = p.nu.len();
+    let nu: Vec<f64> = implied(p, spec, &e.c, &e.u)
+        .iter()
+        .map(|v| v.max(1e-300))
+        .collect();
     let omega = model_covariance(p, spec, e);
+    let residuals = log_residuals(p, &nu, &omega);
+    // η_j/2 = ν̂_j²/Var ν̂_j, the inverse variance of ln ν̂_j.
+    let w: Vec<f64> = (0..n).map(|j| p.nu[j] * p.nu[j] / p.var0[j]).collect();
+    let distance: f64 = (0..n).map(|j| w[j] * residuals[j].powi(2)).sum();
     let (d, free) = jacobian(p, spec, e);
     let index: Vec<usize> = (0..free.len()).filter(|&i| free[i]).collect();
-    let df = d.select_columns(&index);
-    let wd = DMatrix::from_diagonal(&DVector::from_column_slice(&w0)) * &df;
-    let (a_inv, _) = pinv_psd(&(df.transpose() * &wd));
-    // tr(W₀ D A⁺ Dᵀ W₀ Ω) = tr(A⁺ (W₀D)ᵀ Ω (W₀D)).
-    let penalty = 2.0 * (a_inv * (wd.transpose() * omega * &wd)).trace();
-    (objective + penalty, objective)
+    let d_rel = DMatrix::from_fn(n, index.len(), |j, i| d[(j, index[i])] / nu[j]);
+    let omega_rel = DMatrix::from_fn(n, n, |j, k| omega[(j, k)] / (nu[j] * nu[k]));
+    let wd = DMatrix::from_diagonal(&DVector::from_column_slice(&w)) * &d_rel;
+    let (a_inv, _) = pinv_psd(&(d_rel.transpose() * &wd));
+    // tr(W P Ω_r) = tr(A⁺ (W D_r)ᵀ Ω_r (W D_r)).
+    let penalty = 2.0 * (a_inv * (wd.transpose() * omega_rel * &wd)).trace();
+    (distance + penalty, distance)
 }
 
 /// The 63 candidate models of `'auto'`.
@@ -994,40 +1015,47 @@ fn auto(
         if spec.parameters() + 1 > p.m.len() {
             continue;
         }
-        let e = estimate_rounds(p, &spec, options.seed, 0);
+        let e = estimate(p, &spec, options.seed);
         // A parameter at its bound: the same fit as a smaller candidate (a GM at an end of its
         // τc range is a white noise or a random walk).
         let edge = |u: &f64| *u <= p.u_box.0 + 1e-6 || *u >= p.u_box.1 - 1e-6;
         if e.c.iter().any(|&c| c <= 0.0) || e.u.iter().any(edge) {
             continue;
         }
-        let (criterion, objective) = wvic(p, &spec, &e);
+        let (criterion, distance) = wvic(p, &spec, &e);
         if criterion.is_finite() {
-            ranked.push((criterion, objective, spec, e));
+            ranked.push((criterion, distance, spec, e));
         }
     }
     ranked.sort_by(|a, b| {
         a.0.total_cmp(&b.0)
             .then(a.2.parameters().cmp(&b.2.parameters()))
     });
-    let Some((_, _, spec, _)) = ranked.first() else {
+    let Some(lowest) = ranked.first().map(|r| r.0) else {
         return Err(Error::InvalidInput {
             what: "noise::fit_gmwm",
             message: format!("no candidate model could be fitted to {n} samples"),
         });
     };
-    let e = estimate(p, spec, options.seed);
-    let mut fit = build_fit(p, spec, &e, wv, z)?;
+    let supported = |criterion: f64| criterion <= lowest + SUPPORTED_WITHIN;
+    // Parsimony: the fewest parameters among the supported, then the lower WVIC.
+    let chosen = (0..ranked.len())
+        .filter(|&i| supported(ranked[i].0))
+        .min_by_key(|&i| (ranked[i].2.parameters(), i))
+        .unwrap_or(0);
+    let (_, _, spec, e) = &ranked[chosen];
+    let mut fit = build_fit(p, spec, e, wv, z)?;
     if options.bootstrap > 0 {
-        super::bootstrap::intervals(&mut fit, spec, &e, n, options)?;
+        super::bootstrap::intervals(&mut fit, spec, e, n, options)?;
     }
     fit.candidates = Some(
         ranked
             .iter()
-            .map(|(wvic, objective, spec, _)| Candidate {
+            .map(|(wvic, distance, spec, _)| Candidate {
                 model: spec.kinds(),
                 wvic: *wvic,
-                objective: *objective,
+                objective: *distance,
+                supported: supported(*wvic),
             })
             .collect(),
     );
