@@ -190,6 +190,8 @@ function plainTable(t) {
 function clearResults() {
   resultsTable = null;
   noiseShown = null;
+  $('fit-gmwm').disabled = true;
+  resetGmwm();
   delete document.body.dataset.noise;
   for (const id of ['noise', 'prepare', 'identify', 'estimate', 'filter', 'allan', 'share']) $(id).hidden = true;
   $('axis-bar').hidden = true;
@@ -524,6 +526,7 @@ async function runAnalysis({ linked = false } = {}) {
     return;
   }
   setState('working');
+  $('fit-gmwm').disabled = true;
   delete document.body.dataset.needs;
   delete document.body.dataset.noise;
   $('error').hidden = true;
@@ -551,6 +554,9 @@ async function runAnalysis({ linked = false } = {}) {
     if (gen !== generation) return;
     if (summaryOf !== analysed) renderTable(analysed, sourceName());
     renderNoise(noise, axes, used, settings.rate);
+    noiseShown.plan = computers;
+    noiseShown.settings = settings;
+    $('fit-gmwm').disabled = false;
     document.body.dataset.noise = 'done';
     if (analysed.rows > MAX_METHOD_SAMPLES) {
       $('progress').hidden = true;
@@ -838,7 +844,8 @@ const FILTER_TERMS = {
  * their fitted models, as the ROS tools plot them), and a table per sensor with a summary row
  * (the largest, as Kalibr users take it, and the mean). */
 function renderNoise(noise, axes, used, rate) {
-  noiseShown = { noise, axes, used, rate };
+  noiseShown = { noise, axes, used, rate, gmwm: null };
+  resetGmwm();
   const width = Math.min(1100, Math.max(320, document.querySelector('main').clientWidth - 8));
   const groups = new Map();
   for (const a of axes) {
@@ -920,8 +927,232 @@ function verdictCell(model) {
     element('small', {}, `χ² ${Number(statistic.toPrecision(3))}, df ${df}, p ${p}`));
 }
 
-/** The noise models shown, for the config exports. */
+/** The noise models shown, for the config exports: { noise, axes, used, rate, plan, settings,
+ * gmwm: null (IEEE 952) or { choice, robust, fits: label → { fit, wavelet } | { error } } }. */
 let noiseShown = null;
+
+// ---- the GMWM noise model -------------------------------------------------------------------
+
+const GMWM_TERM_IDS = ['gm-qn', 'gm-wn', 'gm-rw', 'gm-dr'];
+
+/** The model the form asks for: null (IEEE 952), 'auto', or the terms ticked. */
+function gmwmChoice() {
+  const kind = $('s-model').value;
+  if (kind === 'ieee') return null;
+  if (kind === 'auto') return 'auto';
+  const terms = GMWM_TERM_IDS.filter((id) => $(id).checked).map((id) => $(id).value);
+  for (let k = 0; k < Number($('gm-count').value); k++) terms.push('GM');
+  return terms;
+}
+
+/** The name of a fit, as the page and the config files say it. */
+function fitName(gmwm) {
+  if (!gmwm) return 'IEEE 952 (fitNoiseModel, the Allan deviation fit)';
+  const how = gmwm.choice === 'auto' ? 'terms chosen by WVIC' : `terms ${gmwm.choice.join(' + ')}`;
+  return `GMWM (fitGmwm, ${how}${gmwm.robust ? ', robust' : ''})`;
+}
+
+/** Back to the IEEE 952 model: the GMWM fits are dropped and the config files use IEEE 952. */
+function resetGmwm() {
+  if (noiseShown) noiseShown.gmwm = null;
+  $('gmwm-out').hidden = true;
+  $('gmwm-charts').replaceChildren();
+  $('gmwm-body').replaceChildren();
+  delete document.body.dataset.gmwm;
+  const asked = $('s-model').value !== 'ieee';
+  $('gmwm-status').textContent = asked
+    ? 'Press “Fit the model”: until then the config files are written from the IEEE 952 fit.'
+    : 'The config files are written from the IEEE 952 fit.';
+}
+
+/** Fits the GMWM model the form asks for on every axis (each on the worker that holds it). */
+async function fitGmwmAll() {
+  const choice = gmwmChoice();
+  if (!noiseShown?.plan || !choice) return;
+  if (Array.isArray(choice) && choice.length === 0) {
+    $('gmwm-status').textContent = 'Tick at least one term (or choose “terms chosen by WVIC”).';
+    return;
+  }
+  const shownNow = noiseShown;
+  const { axes, plan, settings } = shownNow;
+  const robust = $('s-gmwm-robust').checked;
+  const gen = generation;
+  const fits = {};
+  $('fit-gmwm').disabled = true;
+  document.body.dataset.gmwm = 'working';
+  $('gmwm-status').textContent = `Fitting the GMWM model on ${axes.length} ${axes.length > 1 ? 'axes' : 'axis'}…`;
+  try {
+    await Promise.all(plan.map(async ({ computer, mine }) => {
+      for (const axis of mine) {
+        try {
+          fits[axis.label] = await computer.call('gmwm', { index: axis.index, settings: axisSettings(settings, axis), model: choice, robust });
+        } catch (error) {
+          if (isFatal(error) || error.message === 'cancelled') throw error;
+          fits[axis.label] = { error: error.message };
+        }
+      }
+    }));
+  } catch (error) {
+    if (gen !== generation || noiseShown !== shownNow) return;
+    const restarted = isFatal(error) ? await recoverWorker() : '';
+    resetGmwm();
+    $('gmwm-status').textContent = withNote(`The GMWM fit stopped: ${error.message}`, restarted);
+    return;
+  } finally {
+    $('fit-gmwm').disabled = !noiseShown?.plan;
+  }
+  if (gen !== generation || noiseShown !== shownNow) return;
+  shownNow.gmwm = { choice, robust, fits };
+  try {
+    renderGmwm();
+  } catch (error) {
+    resetGmwm();
+    $('gmwm-status').textContent = `The GMWM fit could not be shown: ${error.message}`;
+    return;
+  }
+  document.body.dataset.gmwm = 'done';
+}
+
+/** The GMWM part: the chart of the axis chosen, a table of every axis, the verdicts. */
+function renderGmwm() {
+  const { axes, gmwm } = noiseShown;
+  const labels = axes.map((a) => a.label);
+  const select = $('s-gmwm-axis');
+  const keep = select.value;
+  select.replaceChildren(...labels.map((c) => element('option', { value: c }, c)));
+  select.value = labels.includes(keep) ? keep : labels[0];
+  select.parentElement.hidden = labels.length < 2;
+  drawGmwm(select.value);
+  const failed = axes.filter((a) => gmwm.fits[a.label]?.error);
+  const rejected = axes.filter((a) => fitRejected(gmwm.fits[a.label]?.fit));
+  const byRole = new Map();
+  for (const a of axes) {
+    if (!byRole.has(a.role)) byRole.set(a.role, []);
+    byRole.get(a.role).push(a);
+  }
+  const tables = [...byRole].map(([role, members]) => gmwmTable(role, members, gmwm));
+  const notes = [
+    ...failed.map((a) => `${a.label}: no GMWM fit (${gmwm.fits[a.label].error}); the config files cannot use it: fit other terms, or choose IEEE 952.`),
+    ...rejected.map((a) => `${a.label}: the GMWM model is rejected by its χ² test at 1 %: its values are struck through and are not to be trusted as they stand. Try other terms (“terms chosen by WVIC”, more GM terms), or the robust fit if the record has outliers.`),
+  ];
+  $('gmwm-body').replaceChildren(...tables, element('ul', { class: 'warnings' }, ...notes.map((n) => element('li', {}, n))),
+    ...(gmwm.choice === 'auto' ? [supportedList(axes, gmwm)] : []));
+  $('gmwm-out').hidden = false;
+  const state = failed.length > 0 || rejected.length > 0 ? ' (see the warnings below the table)' : '';
+  $('gmwm-status').textContent = `Shown: ${fitName(gmwm)} on ${axes.length} ${axes.length > 1 ? 'axes' : 'axis'}${state}. The config files are written from it.`;
+}
+
+/** The unit of an axis' samples as the page writes it (increments were analysed as rates). */
+function axisUnitText(a) {
+  const u = rateUnitOf(a.role, a.unit);
+  return UNIT_TEXT[u] ?? u ?? 'u';
+}
+
+/** The chart of one axis: the measured wavelet variance with its intervals and the implied
+ * curve (dashed), and each term's own curve (dashed, no markers). */
+function drawGmwm(label) {
+  const { axes, gmwm } = noiseShown;
+  const axis = axes.find((a) => a.label === label);
+  const entry = gmwm.fits[label];
+  const id = 'gmwm-plot';
+  const figure = element('figure', { id });
+  $('gmwm-charts').replaceChildren(figure);
+  if (!entry?.fit) {
+    figure.append(element('p', { class: 'meta' }, `${label}: no GMWM fit (${entry?.error ?? 'not fitted'}).`));
+    return;
+  }
+  const { fit, wavelet } = entry;
+  const u = axisUnitText(axis);
+  const width = Math.min(1100, Math.max(320, document.querySelector('main').clientWidth - 8));
+  // plotAllan draws any curve in the shape of an Allan result (its kind and counts unused here).
+  const curve = (tau, dev, low = [], high = []) => ({ kind: 'oadev', rate: noiseShown.rate, tau, dev, count: tau.map(() => 0), low, high });
+  const lines = [
+    { name: `${label}: measured (95 %)`, curve: curve(wavelet.tau, wavelet.wv, wavelet.low, wavelet.high), fitted: fit.implied.wv },
+    ...fit.terms.map((t, k) => ({ name: termLabel(t, k, fit.terms), curve: curve(fit.implied.tau, t.wv), dashed: true })),
+  ];
+  const verdict = fitRejected(fit) ? 'rejected by its χ² test at 1 %' : 'not rejected by its χ² test';
+  draw(id, plotAllan(lines, { width, height: 420, unit: u, yLabel: `wavelet variance (${u})²` }),
+    `${label}: Haar wavelet variance with 95 % intervals, the GMWM model ${fit.model.join(' + ')} (dashed, the first curve's colour; ${verdict}) and each term's own curve (dashed)`);
+}
+
+/** A term's legend text: its type, numbered when several GMs. */
+function termLabel(t, k, terms) {
+  if (t.type !== 'GM') return t.type;
+  const gms = terms.filter((x) => x.type === 'GM');
+  return gms.length > 1 ? `GM ${gms.indexOf(t) + 1}` : 'GM';
+}
+
+/** The values of one term, with intervals, in the axis unit u. */
+const GMWM_VALUES = {
+  QN: [['quantization', 'Q', (u) => `${u}·s`]],
+  WN: [['angleRandomWalk', 'N', (u) => `${u}·√s`]],
+  RW: [['rateRandomWalk', 'K', (u) => `${u}/√s`]],
+  DR: [['rateRamp', 'R', (u) => `${u}/s`]],
+  GM: [['sigmaB', 'σ_b', (u) => u], ['tauC', 'τc', () => 's']],
+};
+
+/** The table of one sensor's axes: a column per term type, the verdict last. */
+function gmwmTable(role, members, gmwm) {
+  const kinds = ['QN', 'WN', 'RW', 'DR', 'GM'].filter((k) => members.some((a) => gmwm.fits[a.label]?.fit?.model.includes(k)));
+  const names = { QN: 'Quantization (QN)', WN: role === 'accel' ? 'Velocity random walk (WN)' : 'Angle random walk (WN)',
+    RW: role === 'accel' ? 'Acceleration random walk (RW)' : 'Rate random walk (RW)', DR: 'Drift (DR)', GM: 'Gauss–Markov (GM)' };
+  const header = [role === 'accel' ? 'Accelerometer axis' : 'Gyro axis', 'Model', ...kinds.map((k) => names[k]), 'Fit (χ² test)'];
+  const rows = members.map((a) => {
+    const entry = gmwm.fits[a.label];
+    if (!entry?.fit) return [a.label, 'no fit', ...kinds.map(() => '—'), entry?.error ?? '—'];
+    const { fit } = entry;
+    const u = axisUnitText(a);
+    const rejected = fitRejected(fit);
+    const cells = kinds.map((kind) => {
+      const terms = fit.terms.filter((t) => t.type === kind);
+      if (terms.length === 0) return '—';
+      const parts = [];
+      for (const t of terms) {
+        for (const [key, symbol, unit] of GMWM_VALUES[kind]) {
+          if (parts.length > 0) parts.push(element('br', {}));
+          if (t[key] == null) continue;
+          const shown = formatMeasured(t[key], t.low[key], t.high[key], formatNumber);
+          parts.push(`${symbol} = ${shown.value} ${unit(u)}`, element('br', {}),
+            element('small', { class: 'interval' }, `${shown.low} … ${shown.high}`));
+        }
+        if (t.atBound) parts.push(element('br', {}), element('small', {}, 'at its bound 0: not shown by the data'));
+      }
+      return element('span', rejected ? { class: 'rejected' } : {}, ...parts);
+    });
+    return [a.label, fit.model.join(' + '), ...cells, verdictCell(fit)];
+  });
+  return tableOf(header, rows);
+}
+
+/** For 'auto': per axis, the candidates the data support as well as the one chosen. */
+function supportedList(axes, gmwm) {
+  const items = axes.map((a) => {
+    const fit = gmwm.fits[a.label]?.fit;
+    const candidates = fit?.candidates ?? [];
+    if (candidates.length === 0) return null;
+    const lowest = candidates[0].wvic;
+    const others = candidates.filter((c) => c.supported && c.model.join() !== fit.model.join())
+      .map((c) => `${c.model.join(' + ')} (WVIC +${(c.wvic - lowest).toFixed(1)})`);
+    const chosen = candidates.find((c) => c.model.join() === fit.model.join());
+    const said = `${a.label}: ${fit.model.join(' + ')} chosen (WVIC +${((chosen?.wvic ?? lowest) - lowest).toFixed(1)} above the lowest; the fewest parameters among the ${others.length + 1} the data support equally, within 4)`;
+    return element('li', {}, others.length > 0 ? `${said}; also supported: ${others.join(', ')}.` : `${said}.`);
+  }).filter(Boolean);
+  return element('div', {}, element('p', { class: 'explain' }, 'Model selection (WVIC, 63 candidate sums of terms):'),
+    element('ul', { class: 'used' }, ...items));
+}
+
+$('s-model').addEventListener('change', () => {
+  $('gmwm-terms').hidden = $('s-model').value !== 'terms';
+  resetGmwm();
+});
+for (const id of [...GMWM_TERM_IDS, 'gm-count', 's-gmwm-robust']) $(id).addEventListener('change', resetGmwm);
+$('gmwm-form').addEventListener('submit', (event) => {
+  event.preventDefault();
+  fitGmwmAll();
+});
+$('s-gmwm-axis').addEventListener('change', () => {
+  if (noiseShown?.gmwm) drawGmwm($('s-gmwm-axis').value);
+});
 
 const TERMS = [['quantization', 'Q'], ['angleRandomWalk', 'N'], ['biasInstability', 'B'],
   ['rateRandomWalk', 'K'], ['rateRamp', 'R']];
@@ -1215,9 +1446,18 @@ $('x-json').addEventListener('click', () => {
   const report = window.gyrokit.report;
   download(`${baseName()}-report.json`, 'application/json',
     // Typed arrays as plain arrays (JSON would write them as objects of indices).
-    JSON.stringify({ gyrokit: 1, settings: window.gyrokit.settings, report, plots: shown.plots },
+    JSON.stringify({ gyrokit: 1, settings: window.gyrokit.settings, report, plots: shown.plots, noiseModel: noiseModelExport() },
       (_, value) => (ArrayBuffer.isView(value) ? Array.from(value) : value)));
 });
+/** The noise model the config files are written from, for the report: which fit, and per axis
+ * its model (the GMWM fits without their candidates' list, which the fit names). */
+function noiseModelExport() {
+  if (!noiseShown) return null;
+  const { gmwm, axes, noise } = noiseShown;
+  const fit = gmwm ? 'fitGmwm' : 'fitNoiseModel';
+  const perAxis = Object.fromEntries(axes.map((a) => [a.label, gmwm ? (gmwm.fits[a.label]?.fit ?? { error: gmwm.fits[a.label]?.error }) : noise[a.label].model ?? null]));
+  return { fit, name: fitName(gmwm), ...(gmwm ? { choice: gmwm.choice, robust: gmwm.robust } : {}), axes: perAxis };
+}
 $('x-csv').addEventListener('click', async () => {
   try {
     const index = shown?.saved ? undefined : shown?.table?.indexOf?.get(shown.column);
@@ -1264,7 +1504,14 @@ function configText(format) {
     if (units.length > 1) throw new Error(`the ${role} axes have different units (${units.join(', ')}): a filter takes one model per sensor`);
     return units[0];
   };
-  const models = (role) => of(role).map((a) => noise[a.label].model).filter(Boolean);
+  const { gmwm } = noiseShown;
+  const modelOf = (a) => {
+    if (!gmwm) return noise[a.label].model;
+    const entry = gmwm.fits[a.label];
+    if (!entry?.fit) throw new Error(`${a.label} has no GMWM fit (${entry?.error ?? 'not fitted'}): fit other terms, or choose IEEE 952`);
+    return entry.fit;
+  };
+  const models = (role) => of(role).map(modelOf).filter(Boolean);
   // Kalibr and OpenVINS write the rate (update_rate); the others take none.
   const options = ['kalibr', 'openvins'].includes(format) ? { rate: noiseShown.rate } : {};
   const inflation = Number($('s-inflation').value || 1);
@@ -1275,10 +1522,10 @@ function configText(format) {
   if (models('accel').length > 0) { input.accel = models('accel'); options.accelUnit = unitOf('accel'); }
   if (!input.gyro && !input.accel) throw new Error('no axis has a fitted noise model');
   const text = format === 'kalibr' ? kalibrYaml(input, options) : filterConfig(input, { format, ...options });
-  const rejected = axes.filter((a) => fitRejected(noise[a.label].model)).map((a) => a.label);
+  const rejected = axes.filter((a) => fitRejected(modelOf(a))).map((a) => a.label);
   const warning = rejected.length === 0 ? []
     : [`WARNING: the noise model of ${rejected.join(', ')} is rejected by its goodness-of-fit test at 1 %; the values below from it are not to be trusted as they stand`];
-  const comments = [...warning, ...used].map((line) => `# ${line}`).join('\n');
+  const comments = [...warning, `noise model: ${fitName(gmwm)}`, ...used].map((line) => `# ${line}`).join('\n');
   // OpenCV's reader (OpenVINS) needs its %YAML line first.
   const directive = text.match(/^%YAML[^\n]*\n/)?.[0] ?? '';
   return `${directive}${comments}\n${text.slice(directive.length)}`;
@@ -1298,6 +1545,8 @@ $('x-link').addEventListener('click', async () => {
 window.gyrokit = {
   report: null,
   settings: null,
+  /** The SVG text of each chart shown, by the id of its figure. */
+  charts,
   /** Loads a File or Blob as if it had been dropped on the page. */
   load: loadFile,
 };

@@ -5,7 +5,8 @@
 // others get copies of the columns they analyse (`hold`). The main thread gets summaries and
 // decimated series.
 import init, {
-  CsvParser, LogReader, analyze, analyzeNoise, decimate, describe, incrementsToRate, simulateArma,
+  CsvParser, LogReader, analyze, analyzeNoise, decimate, describe, fitGmwm, incrementsToRate, simulateArma,
+  waveletVariance,
 } from './pkg/gyrokit.js';
 
 /** Progress is posted at most this often (ms). */
@@ -185,6 +186,15 @@ const ops = {
   noise({ index, settings: asked }) {
     const { x, settings } = axisInput(index, asked);
     return analyzeNoise(x, settings);
+  },
+
+  // The GMWM noise model of one column (`model`: 'auto' or the terms), with the measured
+  // wavelet variance it fitted (same robust choice), for the chart.
+  gmwm({ index, settings: asked, model, robust }) {
+    const { x, settings } = axisInput(index, asked);
+    const fit = fitGmwm(x, { rate: settings.rate, model, robust });
+    const wavelet = waveletVariance(x, { rate: settings.rate, robust });
+    return { fit, wavelet };
   },
 
   // The paper's method on one column, addressed by its index (names may repeat).

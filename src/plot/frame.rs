@@ -64,7 +64,7 @@ pub(super) struct Entry<'t> {
     pub name: &'t str,
     /// The colour.
     pub color: RGBColor,
-    /// Its marker ([`marker`]'s index), if it has one.
+    /// Its marker ([`marker`]'s index); a series without one is dashed.
     pub marker: Option<usize>,
 }
 
@@ -259,11 +259,19 @@ impl Frame<'_> {
         for (e, (at, row)) in self.legend.iter().zip(layout) {
             let left = x0 + at.round() as i32;
             let middle = (MARGIN as f64 + (row as f64 + 0.5) * LEGEND_ROW).round() as i32;
-            root.draw(&PathElement::new(
-                vec![(left, middle), (left + 22, middle)],
-                e.color.stroke_width(2),
-            ))
-            .map_err(plot_error)?;
+            // A series without a marker is dashed: its mark is two dashes.
+            let dashes: &[(i32, i32)] = if e.marker.is_some() {
+                &[(0, 22)]
+            } else {
+                &[(0, 8), (14, 22)]
+            };
+            for &(a, b) in dashes {
+                root.draw(&PathElement::new(
+                    vec![(left + a, middle), (left + b, middle)],
+                    e.color.stroke_width(2),
+                ))
+                .map_err(plot_error)?;
+            }
             if let Some(k) = e.marker {
                 root.draw(&marker(k, (left + 11, middle), e.color))
                     .map_err(plot_error)?;

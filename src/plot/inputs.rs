@@ -70,6 +70,9 @@ pub struct AllanLineData {
     /// The fitted model's deviation per τ.
     #[serde(default, deserialize_with = "nullable_floats")]
     pub fitted: Vec<f64>,
+    /// Drawn as a dashed line with no markers or intervals (a model term's own curve).
+    #[serde(default)]
+    pub dashed: bool,
 }
 
 /// Overlaid time series (default 720 × 300).
@@ -104,7 +107,9 @@ pub fn correlogram_svg(values: &[f64], band: &[f64], options: &ChartOptions) -> 
     })
 }
 
-/// Allan deviations with intervals and fitted models (default 720 × 420).
+/// Allan deviations with intervals and fitted models (default 720 × 420); the y title is
+/// `options.y_label`, or "Allan deviation (unit)" when it is empty (a wavelet variance is drawn
+/// the same way under its own title).
 ///
 /// # Errors
 /// [`Error::InvalidOption`] for a width or height outside 1..=[`MAX_CHART_SIZE`]; what the
@@ -116,12 +121,16 @@ pub fn allan_svg(lines: &[AllanLineData], options: &ChartOptions) -> Result<Stri
             name: &l.name,
             curve: &l.curve,
             fitted: (l.fitted.len() == l.curve.tau.len()).then_some(l.fitted.as_slice()),
+            dashed: l.dashed,
         })
         .collect();
     let (width, height) = options.size(720, 420)?;
-    svg(width, height, |root| {
-        draw_allan(root, &lines, &options.unit)
-    })
+    let y_title = if options.y_label.is_empty() {
+        format!("Allan deviation ({})", options.unit)
+    } else {
+        options.y_label.clone()
+    };
+    svg(width, height, |root| draw_allan(root, &lines, &y_title))
 }
 
 /// The AIC or BIC grid (`values[p][q]`, `None` where a cell failed) as a heat map with the

@@ -254,6 +254,8 @@ pub struct AllanLine<'a> {
     pub curve: &'a AllanCurve,
     /// The model's deviation at each τ.
     pub fitted: Option<&'a [f64]>,
+    /// Drawn dashed, without markers or intervals (a model term's own curve).
+    pub dashed: bool,
 }
 
 /// The largest ratio of a log axis' ends.
@@ -290,7 +292,7 @@ fn positive_points(tau: &[f64], values: &[f64]) -> Vec<(f64, f64)> {
 pub fn draw_allan<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     lines: &[AllanLine],
-    unit: &str,
+    y_title: &str,
 ) -> Result<()>
 where
     DB::ErrorType: 'static,
@@ -308,10 +310,9 @@ where
     // A log axis over more than LOG_SPAN decades is cut at its top end: beyond a ratio of
     // about 1e308 plotters' count of decades overflows and its tick search never ends.
     let (t0, d0) = (t0.max(t1 / LOG_SPAN), d0.max(d1 / LOG_SPAN));
-    let y_title = format!("Allan deviation ({unit})");
     let frame = Frame {
         x_title: "τ (s)",
-        y_title: &y_title,
+        y_title,
         ticks: Ticks::Mesh,
         x_log: true,
         y_log: true,
@@ -321,7 +322,7 @@ where
             .map(|(k, l)| Entry {
                 name: l.name,
                 color: PALETTE[k % PALETTE.len()],
-                marker: Some(k),
+                marker: (!l.dashed).then_some(k),
             })
             .collect(),
     };
@@ -345,6 +346,12 @@ where
     let color = PALETTE[k % PALETTE.len()];
     let c = line.curve;
     let points = positive_points(&c.tau, &c.dev);
+    if line.dashed {
+        chart
+            .draw_series(DashedLineSeries::new(points, 6, 4, color.stroke_width(2)))
+            .map_err(plot_error)?;
+        return Ok(());
+    }
     chart
         .draw_series(LineSeries::new(points.clone(), color.stroke_width(2)))
         .map_err(plot_error)?;

@@ -267,14 +267,19 @@ fn allan_chart_has_decades_titles_and_legend() {
             name: "white",
             curve: &curve,
             fitted: Some(&curve.dev),
+            dashed: false,
         },
         AllanLine {
             name: "mdev",
             curve: &mdev,
             fitted: None,
+            dashed: false,
         },
     ];
-    let s = svg(640, 400, |root| draw_allan(root, &lines, "°/h")).unwrap();
+    let s = svg(640, 400, |root| {
+        draw_allan(root, &lines, "Allan deviation (°/h)")
+    })
+    .unwrap();
     let text = chart_text(&s);
     let (t0, t1) = (curve.tau[0], curve.tau[curve.tau.len() - 1]);
     let taus = check_ticks(&text.x_ticks, 3, false, true, t0 / 1.3, t1 * 1.3);
@@ -296,7 +301,10 @@ fn allan_chart_has_decades_titles_and_legend() {
     assert!(text.inside.is_empty());
 
     // No curve: the frame alone, on the default decades.
-    let s = svg(640, 400, |root| draw_allan(root, &[], "rad/s")).unwrap();
+    let s = svg(640, 400, |root| {
+        draw_allan(root, &[], "Allan deviation (rad/s)")
+    })
+    .unwrap();
     let text = chart_text(&s);
     check_ticks(&text.x_ticks, 2, false, true, 0.1, 10.0);
     assert_eq!(text.y_title, ["Allan deviation (rad/s)"]);
@@ -591,10 +599,14 @@ fn allan_chart_is_legible_on_record_ranges() {
             name,
             curve: c,
             fitted: Some(&c.dev),
+            dashed: false,
         })
         .collect();
     for (width, height) in [(720, 420), (1100, 420), (320, 420)] {
-        let s = svg(width, height, |root| draw_allan(root, &lines, "rad/s")).unwrap();
+        let s = svg(width, height, |root| {
+            draw_allan(root, &lines, "Allan deviation (rad/s)")
+        })
+        .unwrap();
         let text = check_legible(&s);
         let taus = check_ticks(&text.x_ticks, 3, false, true, 0.01 / 1.3, 1e4 * 1.3);
         let values = check_ticks(&text.y_ticks, 3, true, true, 1e-5 / 1.5 * 0.8, 0.12 * 1.5);
@@ -737,14 +749,19 @@ fn dump_for_a_look() {
             name: "signal",
             curve: &c1,
             fitted: Some(&c1.dev),
+            dashed: false,
         },
         AllanLine {
             name: "exact",
             curve: &c2,
             fitted: None,
+            dashed: false,
         },
     ];
-    let s = svg(720, 420, |root| draw_allan(root, &lines, "rad/s")).unwrap();
+    let s = svg(720, 420, |root| {
+        draw_allan(root, &lines, "Allan deviation (rad/s)")
+    })
+    .unwrap();
     std::fs::write(format!("{dir}/allan.svg"), s).unwrap();
     let acf: Vec<f64> = (0..=40).map(|k| 1.2 * 0.85f64.powi(k) - 0.2).collect();
     let s = svg(360, 240, |root| {
@@ -776,6 +793,7 @@ fn odd_sizes_and_values_still_draw() {
         name: "x",
         curve: &c,
         fitted: None,
+        dashed: false,
     }];
     let grid = vec![vec![Some(1.0); 6]; 6];
     for (w, h) in [(1, 1), (10, 10), (60, 40), (2000, 100)] {
@@ -787,4 +805,45 @@ fn odd_sizes_and_values_still_draw() {
         svg(w, h, |root| draw_allan(root, &allan, "u")).unwrap();
         svg(w, h, |root| draw_grid(root, &grid, (9, 9))).unwrap();
     }
+}
+
+#[test]
+fn wavelet_chart_takes_its_title_and_dashed_terms() {
+    // The page's GMWM chart: the measured wavelet variance with its intervals and the implied
+    // curve, then each term's own curve dashed (no marker), under the caller's y title.
+    let tau: Vec<f64> = (0..12).map(|j| 0.01 * 2f64.powi(j)).collect();
+    let white: Vec<f64> = tau.iter().map(|t| 1e-4 / t).collect();
+    let walk: Vec<f64> = tau.iter().map(|t| 1e-6 * t).collect();
+    let sum: Vec<f64> = white.iter().zip(&walk).map(|(a, b)| a + b).collect();
+    let curve = |dev: &[f64], bars: bool| {
+        serde_json::json!({ "kind": "oadev", "rate": 100.0, "tau": tau, "dev": dev,
+            "count": vec![0; tau.len()],
+            "low": if bars { dev.iter().map(|d| d * 0.8).collect::<Vec<_>>() } else { vec![] },
+            "high": if bars { dev.iter().map(|d| d * 1.2).collect::<Vec<_>>() } else { vec![] } })
+    };
+    let lines: Vec<AllanLineData> = serde_json::from_value(serde_json::json!([
+        { "name": "x: measured", "curve": curve(&sum, true), "fitted": sum },
+        { "name": "WN", "curve": curve(&white, false), "dashed": true },
+        { "name": "RW", "curve": curve(&walk, false), "dashed": true },
+    ]))
+    .unwrap();
+    let options = ChartOptions {
+        y_label: "wavelet variance (rad/s)²".into(),
+        ..ChartOptions::default()
+    };
+    let s = allan_svg(&lines, &options).unwrap();
+    let text = chart_text(&s);
+    assert_eq!(text.y_title, ["wavelet variance (rad/s)²"]);
+    assert_eq!(text.legend, ["x: measured", "WN", "RW"]);
+    assert!(text.inside.is_empty());
+    // Without a y label the title stays the Allan deviation's.
+    let s = allan_svg(
+        &lines[..1],
+        &ChartOptions {
+            unit: "°/h".into(),
+            ..ChartOptions::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(chart_text(&s).y_title, ["Allan deviation (°/h)"]);
 }
