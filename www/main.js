@@ -726,6 +726,7 @@ function renderTable(t, name) {
       `… and ${more} more columns (${labels.length} in all), not shown.`)));
   }
   $('summary').tBodies[0].replaceChildren(...rows);
+  stackable($('summary'));
   renderTopics(t);
   $('columns').hidden = false;
 }
@@ -746,10 +747,10 @@ function render(report, plots, used = []) {
   const t = report.tests;
   const verdict = (ok, yes, no) => element('span', { class: ok ? 'good' : 'warn' }, ok ? yes : no);
   $('prepare-body').replaceChildren(
-    tableOf(['', 'n', 'mean', 'variance', 'std', 'skewness', 'kurtosis'], [
+    tableOf(['series', 'n', 'mean', 'variance', 'std', 'skewness', 'kurtosis'], [
       ['raw record', report.raw], [`after ${s.difference} difference(s), mean removed`, report.prepared],
     ].map(([name, d]) => [name, String(d.n), formatMean(d.mean, d.variance, formatNumber), formatNumber(d.variance), formatNumber(d.std),
-      formatNumber(d.skewness), formatNumber(d.kurtosis)])),
+      formatNumber(d.skewness), formatNumber(d.kurtosis)]), 'The record before and after preparing'),
     tableOf(['test', 'statistic', 'p-value', 'verdict'], [
       ['ADF (null: unit root)', formatNumber(t.adf.statistic), formatP(t.adf.pValue),
         verdict(t.adf.pValue < 0.05, 'stationary (unit root rejected)', 'a unit root is not rejected')],
@@ -759,7 +760,7 @@ function render(report, plots, used = []) {
         verdict(t.jarqueBera.pValue > 0.05, 'normal', 'not normal')],
       ['Ljung–Box, 10 lags (null: white)', formatNumber(t.ljungBox.statistic), formatP(t.ljungBox.pValue),
         verdict(t.ljungBox.pValue < 0.05, 'correlated: a model is worth fitting', 'white')],
-    ]),
+    ], 'Tests of the prepared series'),
   );
 
   // Identify.
@@ -786,13 +787,13 @@ function render(report, plots, used = []) {
       + `log-likelihood ${formatNumber(f.logLikelihood)}, AIC ${formatNumber(f.aic)}, BIC ${formatNumber(f.bic)}`
       + (f.converged ? '' : ` — did not converge: ${f.message ?? ''}`)),
     tableOf(['parameter', 'estimate', 'standard error'],
-      names.map((n, i) => [n, formatNumber(values[i]), se[i] == null ? '—' : formatNumber(se[i])])),
+      names.map((n, i) => [n, formatNumber(values[i]), se[i] == null ? '—' : formatNumber(se[i])]), 'The model parameters'),
     tableOf(['residual test', 'statistic', 'p-value', 'verdict'], [
       ['Ljung–Box (null: white)', formatNumber(f.residualLjungBox.statistic), formatP(f.residualLjungBox.pValue),
         verdict(f.residualLjungBox.pValue > 0.05, 'white: the model took up the correlation', 'still correlated')],
       ['Jarque–Bera (null: normal)', formatNumber(f.residualJarqueBera.statistic), formatP(f.residualJarqueBera.pValue),
         verdict(f.residualJarqueBera.pValue > 0.05, 'normal', 'not normal')],
-    ]),
+    ], 'Tests of the residuals'),
   );
 
   // Filter.
@@ -900,7 +901,7 @@ function noiseTable(role, members, noise) {
     }
     for (const line of noise[a.label].model?.notes ?? []) notes.push(element('li', {}, `${a.label}: ${line}`));
   }
-  return element('div', {}, tableOf(header, rows), element('ul', { class: 'warnings' }, ...notes));
+  return element('div', {}, tableOf(header, rows, `${role === 'accel' ? 'Accelerometer' : 'Gyro'} noise coefficients`), element('ul', { class: 'warnings' }, ...notes));
 }
 
 /** Whether a fit's goodness-of-fit test rejects it at 1 %. */
@@ -1009,11 +1010,33 @@ function draw(id, svg, caption) {
   $(id).replaceChildren(image, element('figcaption', {}, caption));
 }
 
-function tableOf(header, rows) {
+/** A table in its scroll box. `name` names the box for keyboard and screen-reader users (it
+ * is focusable, so that a table wider than the screen can be scrolled without a mouse); by
+ * default the first header, when it says what the table is. */
+function tableOf(header, rows, name = header[0] || 'Table') {
   const head = element('thead', {}, element('tr', {}, ...header.map((h) => element('th', { scope: 'col' }, h))));
   const body = element('tbody', {}, ...rows.map((r) => element('tr', {},
     ...r.map((cell, i) => (i === 0 ? element('th', { scope: 'row' }, cell) : element('td', {}, cell))))));
-  return element('div', { class: 'table-scroll' }, element('table', {}, head, body));
+  return element('div', { class: 'table-scroll', tabindex: '0', role: 'region', 'aria-label': name },
+    stackable(element('table', {}, head, body)));
+}
+
+/** Lets `table` stack on a phone (style.css, table.stack): each cell gets its column's header
+ * as data-label, and every part its table role, which display: block would otherwise drop. */
+function stackable(table) {
+  table.classList.add('stack');
+  table.setAttribute('role', 'table');
+  const labels = [...(table.tHead?.rows[0]?.cells ?? [])].map((th) => th.textContent.trim());
+  for (const group of [table.tHead, ...table.tBodies]) group?.setAttribute('role', 'rowgroup');
+  for (const row of table.rows) {
+    row.setAttribute('role', 'row');
+    for (const [i, cell] of [...row.cells].entries()) {
+      const header = cell.tagName === 'TH';
+      cell.setAttribute('role', header ? (cell.scope === 'row' ? 'rowheader' : 'columnheader') : 'cell');
+      if (!header && labels[i] && !cell.hasAttribute('colspan')) cell.dataset.label = labels[i];
+    }
+  }
+  return table;
 }
 
 function element(tag, attributes, ...children) {
