@@ -766,13 +766,14 @@ function render(report, plots, used = []) {
   // Identify.
   const half = Math.max(300, Math.floor((width - 24) / 3));
   draw('acf-plot', plotCorrelogram(Float64Array.from(report.acf.values), Float64Array.from(report.acf.band),
-    { width: half, height: 240, yLabel: 'ACF' }), 'ACF of the prepared series');
+    { width: half, height: 240, yLabel: 'ACF' }), 'ACF of the prepared series', correlogramText('ACF', report.acf));
   draw('pacf-plot', plotCorrelogram(Float64Array.from(report.pacf.values), Float64Array.from(report.pacf.band),
-    { width: half, height: 240, yLabel: 'PACF' }), 'PACF of the prepared series');
+    { width: half, height: 240, yLabel: 'PACF' }), 'PACF of the prepared series', correlogramText('PACF', report.pacf));
   if (report.grid) {
     const criterion = s.criterion.toUpperCase();
     draw('grid-plot', plotGrid(report.grid[s.criterion], Uint32Array.from([report.fit.p, report.fit.q]),
-      { width: half, height: 240 }), `${criterion} over (p, q); outlined: ARMA(${report.fit.p}, ${report.fit.q})`);
+      { width: half, height: 240 }), `${criterion} over (p, q); outlined: ARMA(${report.fit.p}, ${report.fit.q})`,
+      gridText(criterion, report.grid[s.criterion], report.fit));
   } else {
     $('grid-plot').replaceChildren(element('figcaption', {}, `Order fixed at ARMA(${report.fit.p}, ${report.fit.q}).`));
   }
@@ -802,7 +803,9 @@ function render(report, plots, used = []) {
     ...plots.filters.filter((p) => p.value.length > 0)
       .map((p) => ({ name: p.method, x: p.index.map((i) => (i + s.difference) * dt), y: p.value }))];
   draw('filter-plot', plotLines(lines, { width, height: 320, xLabel: 't (s)', yLabel: `${unit} (differenced)` }),
-    'The prepared signal and the filter outputs (min and max per pixel column)');
+    'The prepared signal and the filter outputs (min and max per pixel column)',
+    `The prepared signal and the filter outputs over ${formatNumber(report.raw.n * dt)} s; `
+    + `variance (${unit})²: ${report.table1.map((r) => `${r.signal} ${formatNumber(r.variance)}`).join(', ')}.`);
   const notes = report.filters.filter((x) => x.note).map((x) => element('li', {}, `${x.method}: ${x.note}`));
   const source = { given: 'given', paper: `from eq. (27) with r = ${s.rFraction ?? 0.1}`,
     mle: 'by maximum likelihood (φ, θ held)', 'mle-joint': 'by maximum likelihood with φ, θ and σ²' }[report.rSource] ?? '';
@@ -821,7 +824,9 @@ function render(report, plots, used = []) {
   // Allan.
   const curves = report.allan.map((a) => ({ name: a.signal, curve: a.curve, fitted: a.model?.fitted ?? null }));
   draw('allan-plot', plotAllan(curves, { width, height: 420, unit }),
-    'Allan deviation with 68 % intervals; dashed: the fitted model');
+    'Allan deviation with 68 % intervals; dashed: the fitted model',
+    `Allan deviation of ${curves.map((c) => c.name).join(', ')}. Fitted coefficients: `
+    + `${report.allan.map((a) => `${a.signal}: ${coefficientsText(a.converted, s.sensor, a.note, a.signal === 'raw')}`).join('; ')}.`);
   renderTable2(report);
 
   for (const id of ['prepare', 'identify', 'estimate', 'filter', 'allan', 'share']) $(id).hidden = false;
@@ -859,7 +864,9 @@ function renderNoise(noise, axes, used, rate) {
     const sensor = role === 'accel' ? 'Accelerometers' : 'Gyros';
     $('noise-charts').append(figure);
     draw(id, plotAllan(curves, { width, height: 420, unit: UNIT_TEXT[unit] ?? unit }),
-      `${sensor} (${UNIT_TEXT[unit] ?? unit}): Allan deviation of ${members.map((a) => a.label).join(', ')}; dashed: each fitted model`);
+      `${sensor} (${UNIT_TEXT[unit] ?? unit}): Allan deviation of ${members.map((a) => a.label).join(', ')}; dashed: each fitted model`,
+      `${sensor}, Allan deviation in ${UNIT_TEXT[unit] ?? unit}. Fitted coefficients: `
+      + `${members.map((a) => `${a.label}: ${coefficientsText(noise[a.label].converted, role, noise[a.label].note)}`).join('; ')}.`);
     tables.push(noiseTable(role, members, noise));
   }
   $('noise-charts').replaceChildren(...figures);
@@ -997,16 +1004,50 @@ function renderTable2(report) {
 
 const chartUrls = {};
 
+/** The Allan charts' text alternative for one curve: its resolved terms with their units (and
+ * digits, as the tables write them); N, B and K always, said when not resolved, if `required`
+ * (the sensor's own record); or why there is no fit. */
+function coefficientsText(converted, role, note, required = true) {
+  if (!converted) return note ? 'no fit' : 'no model';
+  const names = TERM_NAMES[role === 'accel' ? 'accel' : 'gyro'];
+  const parts = TERMS.map(([key, symbol], j) => {
+    const c = converted[key];
+    if (c) return `${names[j]} (${symbol}) ${formatMeasured(c.value, c.low, c.high, formatNumber).value} ${c.unit}`;
+    return required && 'NBK'.includes(symbol) ? `${names[j]} (${symbol}) not resolved` : null;
+  }).filter(Boolean);
+  return parts.join(', ') || 'no term resolved';
+}
+
+/** A correlogram's text alternative: the first lags' values and the lags outside the band. */
+function correlogramText(name, { values, band }) {
+  const lags = [...values.keys()].slice(1);
+  const outside = lags.filter((k) => Math.abs(values[k]) > (band[k] ?? Infinity));
+  const first = lags.slice(0, 3).map((k) => `lag ${k}: ${values[k].toFixed(3)}`).join(', ');
+  return `${name} at lags 1 to ${lags.length}; ${first}; ${outside.length} of ${lags.length} lags outside the 5 % band`
+    + `${outside.length ? ` (${outside.slice(0, 8).join(', ')}${outside.length > 8 ? ', …' : ''})` : ''}.`;
+}
+
+/** The order grid's text alternative: the chosen order and its criterion, and the lowest. */
+function gridText(criterion, values, fit) {
+  let best = null;
+  values.forEach((row, p) => row.forEach((v, q) => { if (v != null && (best == null || v < best.v)) best = { p, q, v }; }));
+  const chosen = values[fit.p]?.[fit.q];
+  return `${criterion} for p 0 to ${values.length - 1} and q 0 to ${(values[0]?.length ?? 1) - 1}; `
+    + `chosen ARMA(${fit.p}, ${fit.q})${chosen != null ? ` at ${chosen.toFixed(1)}` : ''}`
+    + `${best ? `; lowest ARMA(${best.p}, ${best.q}) at ${best.v.toFixed(1)}` : ''}.`;
+}
+
 /** Shows a chart as an image of its SVG (an <img>, so the page's style policy need not allow
- * the SVG's inline styles). */
-function draw(id, svg, caption) {
+ * the SVG's inline styles). `alt`, its text alternative, states the key values (the caption
+ * under it says what it shows). */
+function draw(id, svg, caption, alt = caption) {
   charts[id] = svg;
   if (chartUrls[id]) {
     if (retiredUrls) retiredUrls.push(chartUrls[id]);
     else URL.revokeObjectURL(chartUrls[id]);
   }
   chartUrls[id] = URL.createObjectURL(new Blob([svg], { type: 'image/svg+xml' }));
-  const image = element('img', { class: 'chart', src: chartUrls[id], alt: caption });
+  const image = element('img', { class: 'chart', src: chartUrls[id], alt });
   $(id).replaceChildren(image, element('figcaption', {}, caption));
 }
 
