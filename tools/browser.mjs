@@ -18,8 +18,9 @@ export async function launch(root) {
  * A new page of `browser` at `url` that records what a test asserts on: console errors and
  * uncaught exceptions (`problems.console`), requests that leave `origin` (`problems.foreign`;
  * data: and blob: URLs are the page's own), and main-thread long tasks (`window.longTasks`).
+ * `init`, a function, runs in the page before its own scripts (a test's instrumentation).
  */
-export async function openPage(browser, url, { origin = url, viewport } = {}) {
+export async function openPage(browser, url, { origin = url, viewport, init } = {}) {
   const page = await browser.newPage(viewport ? { viewport } : {});
   const problems = { console: [], foreign: [] };
   page.on('console', (m) => { if (m.type() === 'error') problems.console.push(m.text()); });
@@ -34,6 +35,7 @@ export async function openPage(browser, url, { origin = url, viewport } = {}) {
       for (const t of list.getEntries()) window.longTasks.push({ start: t.startTime, duration: t.duration });
     }).observe({ type: 'longtask', buffered: true });
   });
+  if (init) await page.addInitScript(init);
   await page.goto(url);
   return { page, problems };
 }
