@@ -8,6 +8,7 @@
 // which it would block. Needs www/pkg/ (make build). Screenshots go to target/e2e/.
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
+import { existsSync } from 'node:fs';
 import { mkdir, readFile } from 'node:fs/promises';
 import { createRequire } from 'node:module';
 import { fileURLToPath } from 'node:url';
@@ -16,6 +17,12 @@ import { launch, openPage } from '../../tools/browser.mjs';
 const root = fileURLToPath(new URL('../../www/', import.meta.url));
 const shots = fileURLToPath(new URL('../../target/e2e/', import.meta.url));
 const axeSource = await readFile(createRequire(import.meta.url).resolve('axe-core/axe.min.js'), 'utf8');
+
+/** The real records (../shared/realdata/SOURCES.md), read at test time; skipped when absent. */
+const realdata = fileURLToPath(new URL('../../../shared/realdata/', import.meta.url));
+/** Recorded files: the two real gyro records, and a six-axis MCAP log (tests/data/logs). */
+const RECORDS = [`${realdata}smac_imudata_adis16405_imu1_gyro.csv`, `${realdata}smac_imudata_mtig_cont_imu1_gyro_x.csv`,
+  fileURLToPath(new URL('../data/logs/ros2_zstd.mcap', import.meta.url))];
 
 const VIEWPORTS = { 1280: { width: 1280, height: 900 }, 390: { width: 390, height: 844 } };
 
@@ -129,6 +136,30 @@ for (const width of [1280, 390]) {
     assert.deepEqual(problems.foreign, []);
     await page.close();
   });
+}
+
+for (const file of RECORDS) {
+  const name = file.split('/').at(-1);
+  test(`a recorded file, ${name}: axe finds nothing serious once done, at 1280 and 390 px; no table scrolls sideways`,
+    { skip: !existsSync(file) && `${file} is absent` }, async () => {
+      for (const width of [1280, 390]) {
+        const { page, problems } = await open(width);
+        await page.setInputFiles('#file', file);
+        await page.waitForFunction(() => document.body.dataset.state !== 'working', null, { timeout: 60_000 });
+        if (await page.getAttribute('body', 'data-needs') === 'input') {
+          // The ADIS record has no time column: the page asks for the rate (100 Hz, SOURCES.md).
+          await assertAccessible(page, `${name}, ${width} px, the rate asked for`);
+          await page.fill('#s-rate', '100');
+          await page.click('#run');
+        }
+        await page.waitForSelector('body[data-state="done"]', { timeout: 300_000 });
+        await assertAccessible(page, `${name}, ${width} px, done`);
+        await assertNoSidewaysTables(page, width);
+        await page.screenshot({ path: `${shots}a11y-${name.replace(/\.\w+$/, '')}-${width}.png`, fullPage: true });
+        assert.deepEqual(problems.console, []);
+        await page.close();
+      }
+    });
 }
 
 /** Each chart's text alternative states values, not its caption again; the Allan chart's
