@@ -123,6 +123,15 @@ for (const width of [1280, 390]) {
     await page.waitForFunction(() => window.heldReplies.length > 0 && !document.getElementById('progress').hidden);
     assert.equal(await state(page), 'working');
     await assertAccessible(page, `${width} px, working (analysing, earlier results shown)`);
+    // The status is words only (no emoji, which shows as a box without an emoji font and is read
+    // aloud), and the progress bar has a name.
+    const status = await page.evaluate(() => {
+      const box = document.getElementById('status');
+      const extra = (pseudo) => getComputedStyle(box, pseudo).content.replace(/^none$|^normal$/, '');
+      return `${extra('::before')}${box.textContent}${extra('::after')}`;
+    });
+    assert.doesNotMatch(status, /\p{Extended_Pictographic}/u, `status: ${status}`);
+    assert.match(await page.getAttribute('#progress', 'aria-label') ?? '', /\w/);
     await page.screenshot({ path: `${shots}a11y-working-${width}.png` });
     await page.evaluate(() => window.releaseReplies());
     await page.waitForSelector('body[data-state="done"]', { timeout: 120_000 });
