@@ -1022,7 +1022,7 @@ function coefficientsText(converted, role, note, required = true) {
 function correlogramText(name, { values, band }) {
   const lags = [...values.keys()].slice(1);
   const outside = lags.filter((k) => Math.abs(values[k]) > (band[k] ?? Infinity));
-  const first = lags.slice(0, 3).map((k) => `lag ${k}: ${values[k].toFixed(3)}`).join(', ');
+  const first = lags.slice(0, 3).map((k) => `lag ${k}: ${Number.isFinite(values[k]) ? values[k].toFixed(3) : '—'}`).join(', ');
   return `${name} at lags 1 to ${lags.length}; ${first}; ${outside.length} of ${lags.length} lags outside the 5 % band`
     + `${outside.length ? ` (${outside.slice(0, 8).join(', ')}${outside.length > 8 ? ', …' : ''})` : ''}.`;
 }
