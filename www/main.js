@@ -732,6 +732,7 @@ function renderTable(t, name) {
       `… and ${more} more columns (${labels.length} in all), not shown.`)));
   }
   $('summary').tBodies[0].replaceChildren(...rows);
+  stackable($('summary'));
   renderTopics(t);
   $('columns').hidden = false;
 }
@@ -752,10 +753,10 @@ function render(report, plots, used = []) {
   const t = report.tests;
   const verdict = (ok, yes, no) => element('span', { class: ok ? 'good' : 'warn' }, ok ? yes : no);
   $('prepare-body').replaceChildren(
-    tableOf(['', 'n', 'mean', 'variance', 'std', 'skewness', 'kurtosis'], [
+    tableOf(['series', 'n', 'mean', 'variance', 'std', 'skewness', 'kurtosis'], [
       ['raw record', report.raw], [`after ${s.difference} difference(s), mean removed`, report.prepared],
     ].map(([name, d]) => [name, String(d.n), formatMean(d.mean, d.variance, formatNumber), formatNumber(d.variance), formatNumber(d.std),
-      formatNumber(d.skewness), formatNumber(d.kurtosis)])),
+      formatNumber(d.skewness), formatNumber(d.kurtosis)]), 'The record before and after preparing'),
     tableOf(['test', 'statistic', 'p-value', 'verdict'], [
       ['ADF (null: unit root)', formatNumber(t.adf.statistic), formatP(t.adf.pValue),
         verdict(t.adf.pValue < 0.05, 'stationary (unit root rejected)', 'a unit root is not rejected')],
@@ -765,19 +766,20 @@ function render(report, plots, used = []) {
         verdict(t.jarqueBera.pValue > 0.05, 'normal', 'not normal')],
       ['Ljung–Box, 10 lags (null: white)', formatNumber(t.ljungBox.statistic), formatP(t.ljungBox.pValue),
         verdict(t.ljungBox.pValue < 0.05, 'correlated: a model is worth fitting', 'white')],
-    ]),
+    ], 'Tests of the prepared series'),
   );
 
   // Identify.
   const half = Math.max(300, Math.floor((width - 24) / 3));
   draw('acf-plot', plotCorrelogram(Float64Array.from(report.acf.values), Float64Array.from(report.acf.band),
-    { width: half, height: 240, yLabel: 'ACF' }), 'ACF of the prepared series');
+    { width: half, height: 240, yLabel: 'ACF' }), 'ACF of the prepared series', correlogramText('ACF', report.acf));
   draw('pacf-plot', plotCorrelogram(Float64Array.from(report.pacf.values), Float64Array.from(report.pacf.band),
-    { width: half, height: 240, yLabel: 'PACF' }), 'PACF of the prepared series');
+    { width: half, height: 240, yLabel: 'PACF' }), 'PACF of the prepared series', correlogramText('PACF', report.pacf));
   if (report.grid) {
     const criterion = s.criterion.toUpperCase();
     draw('grid-plot', plotGrid(report.grid[s.criterion], Uint32Array.from([report.fit.p, report.fit.q]),
-      { width: half, height: 240 }), `${criterion} over (p, q); outlined: ARMA(${report.fit.p}, ${report.fit.q})`);
+      { width: half, height: 240 }), `${criterion} over (p, q); outlined: ARMA(${report.fit.p}, ${report.fit.q})`,
+      gridText(criterion, report.grid[s.criterion], report.fit));
   } else {
     $('grid-plot').replaceChildren(element('figcaption', {}, `Order fixed at ARMA(${report.fit.p}, ${report.fit.q}).`));
   }
@@ -792,13 +794,13 @@ function render(report, plots, used = []) {
       + `log-likelihood ${formatNumber(f.logLikelihood)}, AIC ${formatNumber(f.aic)}, BIC ${formatNumber(f.bic)}`
       + (f.converged ? '' : ` — did not converge: ${f.message ?? ''}`)),
     tableOf(['parameter', 'estimate', 'standard error'],
-      names.map((n, i) => [n, formatNumber(values[i]), se[i] == null ? '—' : formatNumber(se[i])])),
+      names.map((n, i) => [n, formatNumber(values[i]), se[i] == null ? '—' : formatNumber(se[i])]), 'The model parameters'),
     tableOf(['residual test', 'statistic', 'p-value', 'verdict'], [
       ['Ljung–Box (null: white)', formatNumber(f.residualLjungBox.statistic), formatP(f.residualLjungBox.pValue),
         verdict(f.residualLjungBox.pValue > 0.05, 'white: the model took up the correlation', 'still correlated')],
       ['Jarque–Bera (null: normal)', formatNumber(f.residualJarqueBera.statistic), formatP(f.residualJarqueBera.pValue),
         verdict(f.residualJarqueBera.pValue > 0.05, 'normal', 'not normal')],
-    ]),
+    ], 'Tests of the residuals'),
   );
 
   // Filter.
@@ -807,7 +809,9 @@ function render(report, plots, used = []) {
     ...plots.filters.filter((p) => p.value.length > 0)
       .map((p) => ({ name: p.method, x: p.index.map((i) => (i + s.difference) * dt), y: p.value }))];
   draw('filter-plot', plotLines(lines, { width, height: 320, xLabel: 't (s)', yLabel: `${unit} (differenced)` }),
-    'The prepared signal and the filter outputs (min and max per pixel column)');
+    'The prepared signal and the filter outputs (min and max per pixel column)',
+    `The prepared signal and the filter outputs over ${formatNumber(report.raw.n * dt)} s; `
+    + `variance (${unit})²: ${report.table1.map((r) => `${r.signal} ${formatNumber(r.variance)}`).join(', ')}.`);
   const notes = report.filters.filter((x) => x.note).map((x) => element('li', {}, `${x.method}: ${x.note}`));
   const source = { given: 'given', paper: `from eq. (27) with r = ${s.rFraction ?? 0.1}`,
     mle: 'by maximum likelihood (φ, θ held)', 'mle-joint': 'by maximum likelihood with φ, θ and σ²' }[report.rSource] ?? '';
@@ -826,7 +830,9 @@ function render(report, plots, used = []) {
   // Allan.
   const curves = report.allan.map((a) => ({ name: a.signal, curve: a.curve, fitted: a.model?.fitted ?? null }));
   draw('allan-plot', plotAllan(curves, { width, height: 420, unit }),
-    'Allan deviation with 68 % intervals; dashed: the fitted model');
+    'Allan deviation with 68 % intervals; dashed: the fitted model',
+    `Allan deviation of ${curves.map((c) => c.name).join(', ')}. Fitted coefficients: `
+    + `${report.allan.map((a) => `${a.signal}: ${coefficientsText(a.converted, s.sensor, a.note, a.signal === 'raw')}`).join('; ')}.`);
   renderTable2(report);
 
   for (const id of ['prepare', 'identify', 'estimate', 'filter', 'allan', 'share']) $(id).hidden = false;
@@ -865,7 +871,9 @@ function renderNoise(noise, axes, used, rate) {
     const sensor = role === 'accel' ? 'Accelerometers' : 'Gyros';
     $('noise-charts').append(figure);
     draw(id, plotAllan(curves, { width, height: 420, unit: UNIT_TEXT[unit] ?? unit }),
-      `${sensor} (${UNIT_TEXT[unit] ?? unit}): Allan deviation of ${members.map((a) => a.label).join(', ')}; dashed: each fitted model`);
+      `${sensor} (${UNIT_TEXT[unit] ?? unit}): Allan deviation of ${members.map((a) => a.label).join(', ')}; dashed: each fitted model`,
+      `${sensor}, Allan deviation in ${UNIT_TEXT[unit] ?? unit}. Fitted coefficients: `
+      + `${members.map((a) => `${a.label}: ${coefficientsText(noise[a.label].converted, role, noise[a.label].note)}`).join('; ')}.`);
     tables.push(noiseTable(role, members, noise));
   }
   $('noise-charts').replaceChildren(...figures);
@@ -907,7 +915,7 @@ function noiseTable(role, members, noise) {
     }
     for (const line of noise[a.label].model?.notes ?? []) notes.push(element('li', {}, `${a.label}: ${line}`));
   }
-  return element('div', {}, tableOf(header, rows), element('ul', { class: 'warnings' }, ...notes));
+  return element('div', {}, tableOf(header, rows, `${role === 'accel' ? 'Accelerometer' : 'Gyro'} noise coefficients`), element('ul', { class: 'warnings' }, ...notes));
 }
 
 /** Whether a fit's goodness-of-fit test rejects it at 1 %. */
@@ -1227,24 +1235,80 @@ function renderTable2(report) {
 
 const chartUrls = {};
 
+/** The Allan charts' text alternative for one curve: its resolved terms with their units (and
+ * digits, as the tables write them); N, B and K always, said when not resolved, if `required`
+ * (the sensor's own record); or why there is no fit. */
+function coefficientsText(converted, role, note, required = true) {
+  if (!converted) return note ? 'no fit' : 'no model';
+  const names = TERM_NAMES[role === 'accel' ? 'accel' : 'gyro'];
+  const parts = TERMS.map(([key, symbol], j) => {
+    const c = converted[key];
+    if (c) return `${names[j]} (${symbol}) ${formatMeasured(c.value, c.low, c.high, formatNumber).value} ${c.unit}`;
+    return required && 'NBK'.includes(symbol) ? `${names[j]} (${symbol}) not resolved` : null;
+  }).filter(Boolean);
+  return parts.join(', ') || 'no term resolved';
+}
+
+/** A correlogram's text alternative: the first lags' values and the lags outside the band. */
+function correlogramText(name, { values, band }) {
+  const lags = [...values.keys()].slice(1);
+  const outside = lags.filter((k) => Math.abs(values[k]) > (band[k] ?? Infinity));
+  const first = lags.slice(0, 3).map((k) => `lag ${k}: ${Number.isFinite(values[k]) ? values[k].toFixed(3) : '—'}`).join(', ');
+  return `${name} at lags 1 to ${lags.length}; ${first}; ${outside.length} of ${lags.length} lags outside the 5 % band`
+    + `${outside.length ? ` (${outside.slice(0, 8).join(', ')}${outside.length > 8 ? ', …' : ''})` : ''}.`;
+}
+
+/** The order grid's text alternative: the chosen order and its criterion, and the lowest. */
+function gridText(criterion, values, fit) {
+  let best = null;
+  values.forEach((row, p) => row.forEach((v, q) => { if (v != null && (best == null || v < best.v)) best = { p, q, v }; }));
+  const chosen = values[fit.p]?.[fit.q];
+  return `${criterion} for p 0 to ${values.length - 1} and q 0 to ${(values[0]?.length ?? 1) - 1}; `
+    + `chosen ARMA(${fit.p}, ${fit.q})${chosen != null ? ` at ${chosen.toFixed(1)}` : ''}`
+    + `${best ? `; lowest ARMA(${best.p}, ${best.q}) at ${best.v.toFixed(1)}` : ''}.`;
+}
+
 /** Shows a chart as an image of its SVG (an <img>, so the page's style policy need not allow
- * the SVG's inline styles). */
-function draw(id, svg, caption) {
+ * the SVG's inline styles). `alt`, its text alternative, states the key values (the caption
+ * under it says what it shows). */
+function draw(id, svg, caption, alt = caption) {
   charts[id] = svg;
   if (chartUrls[id]) {
     if (retiredUrls) retiredUrls.push(chartUrls[id]);
     else URL.revokeObjectURL(chartUrls[id]);
   }
   chartUrls[id] = URL.createObjectURL(new Blob([svg], { type: 'image/svg+xml' }));
-  const image = element('img', { class: 'chart', src: chartUrls[id], alt: caption });
+  const image = element('img', { class: 'chart', src: chartUrls[id], alt });
   $(id).replaceChildren(image, element('figcaption', {}, caption));
 }
 
-function tableOf(header, rows) {
+/** A table in its scroll box. `name` names the box for keyboard and screen-reader users (it
+ * is focusable, so that a table wider than the screen can be scrolled without a mouse); by
+ * default the first header, when it says what the table is. */
+function tableOf(header, rows, name = header[0] || 'Table') {
   const head = element('thead', {}, element('tr', {}, ...header.map((h) => element('th', { scope: 'col' }, h))));
   const body = element('tbody', {}, ...rows.map((r) => element('tr', {},
     ...r.map((cell, i) => (i === 0 ? element('th', { scope: 'row' }, cell) : element('td', {}, cell))))));
-  return element('div', { class: 'table-scroll' }, element('table', {}, head, body));
+  return element('div', { class: 'table-scroll', tabindex: '0', role: 'region', 'aria-label': name },
+    stackable(element('table', {}, head, body)));
+}
+
+/** Lets `table` stack on a phone (style.css, table.stack): each cell gets its column's header
+ * as data-label, and every part its table role, which display: block would otherwise drop. */
+function stackable(table) {
+  table.classList.add('stack');
+  table.setAttribute('role', 'table');
+  const labels = [...(table.tHead?.rows[0]?.cells ?? [])].map((th) => th.textContent.trim());
+  for (const group of [table.tHead, ...table.tBodies]) group?.setAttribute('role', 'rowgroup');
+  for (const row of table.rows) {
+    row.setAttribute('role', 'row');
+    for (const [i, cell] of [...row.cells].entries()) {
+      const header = cell.tagName === 'TH';
+      cell.setAttribute('role', header ? (cell.scope === 'row' ? 'rowheader' : 'columnheader') : 'cell');
+      if (!header && labels[i] && !cell.hasAttribute('colspan')) cell.dataset.label = labels[i];
+    }
+  }
+  return table;
 }
 
 function element(tag, attributes, ...children) {
