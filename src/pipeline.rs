@@ -171,6 +171,23 @@ impl Stage {
             Stage::Done => 1.0,
         }
     }
+
+    /// The fraction of the work done when `done` of the stage's `parts` equal parts are.
+    pub fn part(self, done: usize, parts: usize) -> f64 {
+        let next = match self {
+            Stage::Prepare => Stage::Identify,
+            Stage::Identify => Stage::Estimate,
+            Stage::Estimate => Stage::Filter,
+            Stage::Filter => Stage::Compare,
+            Stage::Compare | Stage::Done => Stage::Done,
+        };
+        if done >= parts {
+            // Exactly the next stage's start: the fractions never step back.
+            return next.start();
+        }
+        let span = next.start() - self.start();
+        self.start() + span * done as f64 / parts as f64
+    }
 }
 
 /// The statistical tests of the prepared series.
@@ -353,10 +370,10 @@ pub fn analyze(
     let model = fit.estimate.model();
     let noise = kalman::RChoice::noise(settings.r, settings.r_fraction);
     let (r, r_source, model) = kalman::noise::resolve(&prepared.series, &model, &noise)?;
-    let filters = filter(&prepared.series, &model, r, settings);
+    let filters = filter(&prepared.series, &model, r, settings, progress);
     let filter_model = model;
     progress(Stage::Compare, Stage::Compare.start());
-    let (table1, allan) = compare(x, &prepared, &filters, settings)?;
+    let (table1, allan) = compare(x, &prepared, &filters, settings, progress)?;
     progress(Stage::Done, Stage::Done.start());
     Ok(Report {
         settings: settings.clone(),
@@ -513,12 +530,8 @@ fn identify(
         _ => {
             let template = spec(settings, 0, 0);
             // The grid's cells move the progress through the stage.
-            let span = Stage::Estimate.start() - Stage::Identify.start();
             let mut cell = |done: usize, cells: usize| {
-                progress(
-                    Stage::Identify,
-                    Stage::Identify.start() + span * done as f64 / cells as f64,
-                );
+                progress(Stage::Identify, Stage::Identify.part(done, cells))
             };
             let grid = select_order_with_progress(
                 fit_data,
@@ -568,7 +581,13 @@ fn estimate(fit_data: &[f64], (p, q): (usize, usize), settings: &Settings) -> Re
 }
 
 /// Stage 4: the four filters with R as resolved; a filter that cannot run says why.
-fn filter(prepared: &[f64], model: &ArmaModel, r: f64, settings: &Settings) -> Vec<FilterResult> {
+fn filter(
+    prepared: &[f64],
+    model: &ArmaModel,
+    r: f64,
+    settings: &Settings,
+    progress: &mut dyn FnMut(Stage, f64),
+) -> Vec<FilterResult> {
     let methods = [
         ("classic", kalman::Method::Classic),
         ("colored", kalman::Method::Colored),
@@ -580,14 +599,18 @@ fn filter(prepared: &[f64], model: &ArmaModel, r: f64, settings: &Settings) -> V
         guard: settings.guard,
         ..kalman::FilterOptions::default()
     };
+    let count = methods.len();
     methods
         .into_iter()
-        .map(|(name, method)| {
+        .enumerate()
+        .map(|(k, (name, method))| {
             let (repairs, estimate, note) =
                 match kalman::filter_with(prepared, model, method, &options) {
                     Ok(out) => (Repairs::of(&out), out.estimate, None),
                     Err(e) => (None, Vec::new(), Some(e.detail())),
                 };
+            // Each filter moves the progress through the stage (a long record takes seconds).
+            progress(Stage::Filter, Stage::Filter.part(k + 1, count));
             FilterResult {
                 method: name.into(),
                 estimate,
@@ -604,6 +627,7 @@ fn compare(
     prepared: &Prepared,
     filters: &[FilterResult],
     settings: &Settings,
+    progress: &mut dyn FnMut(Stage, f64),
 ) -> Result<(Vec<Table1Row>, Vec<AllanResult>)> {
     let live: Vec<&FilterResult> = filters.iter().filter(|f| !f.estimate.is_empty()).collect();
     let mut table1 = vec![Table1Row {
@@ -626,9 +650,16 @@ fn compare(
         live.iter()
             .map(|f| (f.method.clone(), f.estimate.as_slice())),
     );
+    let count = signals.len();
     let allan = signals
         .into_iter()
-        .map(|(signal, data)| allan_result(signal, data, &options, sample_unit(settings)))
+        .enumerate()
+        .map(|(k, (signal, data))| {
+            let result = allan_result(signal, data, &options, sample_unit(settings));
+            // Each Allan analysis moves the progress through the stage.
+            progress(Stage::Compare, Stage::Compare.part(k + 1, count));
+            result
+        })
         .collect::<Result<_>>()?;
     Ok((table1, allan))
 }
@@ -713,6 +744,38 @@ mod tests {
     use super::*;
     use crate::arma::simulate::simulate_arma;
     use crate::arma::ArmaModel;
+
+    #[test]
+    fn progress_moves_through_every_stage_and_never_back() {
+        let mut rng = crate::random::Rng::new(3);
+        let mut x = vec![0.0];
+        for _ in 0..3000 {
+            x.push(x.last().unwrap() + rng.normal());
+        }
+        let settings = Settings {
+            rate: 100.0,
+            max_p: 1,
+            max_q: 1,
+            ..Settings::default()
+        };
+        let mut seen: Vec<(Stage, f64)> = Vec::new();
+        analyze(&x, &settings, &mut |stage, fraction| {
+            seen.push((stage, fraction))
+        })
+        .unwrap();
+        assert!(seen.windows(2).all(|w| w[0].1 <= w[1].1), "{seen:?}");
+        let inside = |stage: Stage| {
+            seen.iter()
+                .filter(|(s, f)| *s == stage && *f > stage.start())
+                .count()
+        };
+        // The grid's 4 cells, the 4 filters and the 6 Allan analyses each report.
+        assert_eq!(inside(Stage::Identify), 4, "{seen:?}");
+        assert_eq!(inside(Stage::Filter), 4, "{seen:?}");
+        assert_eq!(inside(Stage::Compare), 6, "{seen:?}");
+        assert_eq!(seen.last(), Some(&(Stage::Done, 1.0)));
+        assert_eq!(Stage::Filter.part(4, 4), Stage::Compare.start());
+    }
 
     #[test]
     fn the_noise_model_alone_equals_the_reports_raw_entry() {
