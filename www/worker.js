@@ -191,9 +191,13 @@ const ops = {
   analyze({ index, settings: asked }, progress) {
     const { x, settings } = axisInput(index, asked);
     let last = 0;
+    let lastStage = null;
     const report = analyze(x, settings, (stage, fraction) => {
-      if (performance.now() - last > PROGRESS_EVERY || fraction === 1) {
+      // A new stage is always posted (a short stage's report must not hide the next one's
+      // start); within a stage, at most every PROGRESS_EVERY ms.
+      if (stage !== lastStage || performance.now() - last > PROGRESS_EVERY || fraction === 1) {
         last = performance.now();
+        lastStage = stage;
         progress({ stage, fraction });
       }
     });
