@@ -5,6 +5,7 @@
 import initCharts, { plotLines, plotCorrelogram, plotAllan, plotGrid, kalibrYaml, filterConfig, convertNoiseModel } from './pkg/gyrokit.js';
 import { formatMean, formatMeasured } from './format.js';
 import { UNIT_TEXT, isIncrement, knownUnit, rateUnitOf, roleOf, sanityChecks, summaryRows, unitsFor } from './imu.js';
+import { HASHED_TEXT, compareIdentity, fileIdentity, short } from './identity.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -130,8 +131,24 @@ async function recoverWorker() {
 
 /** What is loaded: { kind: 'file', file } or { kind: 'demo', seed, n, rate }. */
 let source = null;
-/** Settings from a share link of a file, applied once a file is loaded. */
+/** Settings from a share link (or an opened report) of a file, applied once a file with the
+ * same identity is loaded, or another one if the user chooses so. */
 let pendingLinked = null;
+/** Where pendingLinked came from, in words: 'share link' or 'report'. */
+let pendingFrom = 'share link';
+/** Each loaded File's identity (name, size, SHA-256), computed once, beside its reading. */
+const identities = new WeakMap();
+
+/** The identity of a File (see identity.js); without a hash (`sha256: null`) when it could not
+ * be read for it. */
+function identityOf(file) {
+  if (!identities.has(file)) {
+    identities.set(file, fileIdentity(file).catch((error) => ({
+      name: file.name, bytes: file.size, sha256: null, hashError: error?.message ?? String(error),
+    })));
+  }
+  return identities.get(file);
+}
 let table = null;
 let shown = null; // { report, plots, settings, column, table, saved }
 /** Every analysed axis of the last run: column label → { report, plots }. */
@@ -157,8 +174,53 @@ const MAX_NOISE_SAMPLES = 50_000_000;
 const charts = {}; // id → SVG text of the last drawing
 
 function setState(state) {
+  const working = state === 'working';
+  if (working && document.body.dataset.state !== 'working') startClock();
+  if (!working) stopClock();
   document.body.dataset.state = state;
-  $('cancel').hidden = state !== 'working';
+  $('cancel').hidden = !working;
+  lockControls(working);
+}
+
+/** The controls outside the settings form that would start other work (a load, the demo, a
+ * topic's reload): disabled while work runs, as is the whole form; Cancel stays usable. */
+const LOAD_CONTROLS = ['file', 'demo', 'demo-seed', 's-topic'];
+
+/** Disables (or enables again) what would start work that conflicts with the running one. The
+ * form's column rows follow their fieldset; p, q and the criterion follow syncOrderInputs. */
+function lockControls(busy) {
+  for (const id of LOAD_CONTROLS) $(id).disabled = busy;
+  $('s-columns').disabled = busy;
+  for (const control of $('settings').elements) {
+    if (control.closest('#s-columns') || ORDER_INPUTS.includes(control.id)) continue;
+    control.disabled = busy;
+  }
+  syncOrderInputs();
+}
+
+/** When the current work started (performance.now()), and the timer that shows its elapsed
+ * time every second, also while no progress arrives. */
+let workStarted = 0;
+let clock = null;
+
+function startClock() {
+  workStarted = performance.now();
+  stopClock();
+  $('elapsed').textContent = 'elapsed 0 s';
+  $('elapsed').hidden = false;
+  clock = setInterval(() => { $('elapsed').textContent = `elapsed ${formatElapsed(performance.now() - workStarted)}`; }, 1000);
+}
+
+function stopClock() {
+  if (clock != null) clearInterval(clock);
+  clock = null;
+  $('elapsed').hidden = true;
+}
+
+/** A duration in ms as "12 s" or "2 min 05 s". */
+function formatElapsed(ms) {
+  const s = Math.floor(ms / 1000);
+  return s < 60 ? `${s} s` : `${Math.floor(s / 60)} min ${String(s % 60).padStart(2, '0')} s`;
 }
 
 /** The table with `labels`: the column names made unique (`gx`, `gx (2)`), and `indexOf`, a
@@ -212,15 +274,11 @@ function showError(text) {
   setState('error');
 }
 
-/** When the work shown by the progress bar started (for the elapsed time). */
-let workStarted = 0;
-
 function showProgress(fraction, text) {
-  if ($('progress').hidden) workStarted = performance.now();
   $('progress').hidden = false;
-  $('progress').value = Math.round(100 * fraction);
-  const elapsed = (performance.now() - workStarted) / 1000;
-  showStatus(elapsed >= 1 ? `${text} (${elapsed.toFixed(0)} s)` : text);
+  // One decimal: the order grid's cells move it by less than a percent on a long record.
+  $('progress').value = Math.round(1000 * fraction) / 10;
+  showStatus(text);
 }
 
 // ---- loading ------------------------------------------------------------------------------
@@ -243,6 +301,9 @@ async function loadSource(next, message, presetSettings) {
   $('error').hidden = true;
   showStatus(message);
   const name = next.kind === 'file' ? next.file.name : `demo record (seed ${next.seed})`;
+  $('link-check').hidden = true;
+  // The file's identity is hashed beside its reading, for the share link and the link check.
+  if (next.kind === 'file') identityOf(next.file).then((identity) => { next.identity = identity; });
   let preset;
   try {
     await coreReady;
@@ -253,9 +314,30 @@ async function loadSource(next, message, presetSettings) {
     source = next;
     table = withLabels(loaded);
     renderTable(table, name);
-    preset = presetSettings ?? pendingLinked ?? undefined;
+    // A link's settings go to a file only once its identity is checked against the link's.
+    const linked = presetSettings == null && next.kind === 'file' ? pendingLinked : null;
+    if (linked) {
+      showStatus(`${name}: checking that it is the file of the ${pendingFrom} (SHA-256)…`);
+      const identity = await identityOf(next.file);
+      if (gen !== generation) return;
+      const { differences, unchecked } = compareIdentity(linked.source, identity);
+      if (differences.length > 0) {
+        fillSettings(table);
+        $('progress').hidden = true;
+        clearStaleOnAsk();
+        askLinkChoice(linked, identity, differences);
+        showStatus(`${name} is not the file of the ${pendingFrom}: choose below whether to apply its settings.`);
+        setState('idle');
+        document.body.dataset.needs = 'link';
+        return;
+      }
+      pendingLinked = null;
+      showLinkCheck(`${name} is the file of the ${pendingFrom} (${['name', 'size', 'content'].filter((part) => !unchecked.some((u) => u.startsWith(`the ${part}`))).join(', ')} match`
+        + `${identity.sha256 ? `; SHA-256 ${HASHED_TEXT[identity.hashed]}` : ''}): the ${pendingFrom}'s settings are applied.`
+        + `${unchecked.length > 0 ? ` Not checked: ${unchecked.join(', ')}.` : ''}`, []);
+    }
+    preset = presetSettings ?? linked ?? undefined;
     fillSettings(table, preset);
-    pendingLinked = null;
   } catch (error) {
     // What was shown before stays shown; only the message and the state change.
     if (gen !== generation) return;
@@ -278,6 +360,49 @@ async function loadSource(next, message, presetSettings) {
     return;
   }
   await runAnalysis({ linked: preset != null });
+}
+
+/** Says, in the box under the status line, what the link check found; `buttons` are
+ * [text, action] pairs (none: a note that stays until the next load). */
+function showLinkCheck(text, buttons, warn = false) {
+  const box = $('link-check');
+  box.classList.toggle('mismatch', warn);
+  box.replaceChildren(element('p', {}, text), ...(buttons.length === 0 ? [] : [element('div', { class: 'actions' },
+    ...buttons.map(([label, action], i) => {
+      const button = element('button', { type: 'button', class: i === 0 ? 'button' : 'button secondary' }, label);
+      button.addEventListener('click', action);
+      return button;
+    }))]));
+  box.hidden = false;
+}
+
+/** A link (or report) of one file, and another file loaded: the page says how they differ and
+ * lets the user choose; nothing runs until then. */
+function askLinkChoice(linked, identity, differences) {
+  const recorded = linked.source ?? {};
+  const was = `“${recorded.name ?? 'a file'}”${Number.isFinite(recorded.bytes) ? ` (${formatBytes(recorded.bytes)}` : ' ('}`
+    + `${typeof recorded.sha256 === 'string' ? `${Number.isFinite(recorded.bytes) ? ', ' : ''}SHA-256 ${short(recorded.sha256)}…` : ''})`;
+  showLinkCheck(`This ${pendingFrom}'s settings were made for ${was.replace(' ()', '')}. The file loaded, “${identity.name}”, differs in ${differences.join(' and ')}. `
+    + 'Its settings were not applied: the form shows what was detected in this file.', [
+    [`Apply the ${pendingFrom}'s settings to this file`, () => {
+      pendingLinked = null;
+      $('link-check').hidden = true;
+      delete document.body.dataset.needs;
+      fillSettings(table, linked);
+      const check = readiness();
+      if (check.missing.length > 0 || check.blocking.length > 0) {
+        showStatus(`The settings are applied: ${check.missing.length > 0 ? `tell the page ${check.missing.join(' and ')}` : 'check the warnings above'}, then press Analyse.`);
+        return;
+      }
+      runAnalysis({ linked: true });
+    }],
+    ["Keep this file's own settings", () => {
+      pendingLinked = null;
+      $('link-check').hidden = true;
+      delete document.body.dataset.needs;
+      showStatus(`The ${pendingFrom}'s settings are dropped; ${identity.name} is analysed with the settings above when you press Analyse.`);
+    }],
+  ], true);
 }
 
 function callWorkerFor(next, onProgress) {
@@ -459,11 +584,15 @@ function updateChecks() {
 /** The axis a share link asks to show. */
 let preferredAxis = null;
 
+/** The form's inputs that syncOrderInputs enables (by the order choice, and not while work runs). */
+const ORDER_INPUTS = ['s-p', 's-q', 's-criterion'];
+
 function syncOrderInputs() {
   const fixed = $('s-order').value === 'fixed';
-  $('s-p').disabled = !fixed;
-  $('s-q').disabled = !fixed;
-  $('s-criterion').disabled = fixed;
+  const busy = document.body.dataset.state === 'working';
+  $('s-p').disabled = busy || !fixed;
+  $('s-q').disabled = busy || !fixed;
+  $('s-criterion').disabled = busy || fixed;
 }
 
 /** The settings of the form: the axes, and the `analyze` settings common to them. */
@@ -586,6 +715,9 @@ async function runAnalysis({ linked = false } = {}) {
     }));
     // A newer request (another click on Analyse, a new file, a cancel) owns the page now.
     if (gen !== generation) return;
+    // The link records the file's hash: it is computed beside the reading, and waited for here.
+    if (source?.kind === 'file') source.identity = await identityOf(source.file);
+    if (gen !== generation) return;
     showResults(next, axes, settings, analysed, used, linked);
   } catch (error) {
     if (gen !== generation) return;
@@ -680,11 +812,13 @@ function sourceName() {
   return source.kind === 'file' ? source.file.name : `demo record (seed ${source.seed})`;
 }
 
+/** What the share link and the report record of the record: the demo's seed, or a file's
+ * identity (name, size, SHA-256 and what was hashed; never its data). */
 function describeSource() {
   if (!source) return null;
-  return source.kind === 'demo'
-    ? { kind: 'demo', seed: source.seed, n: source.n, rate: source.rate }
-    : { kind: 'file', name: source.file.name, bytes: source.file.size };
+  if (source.kind === 'demo') return { kind: 'demo', seed: source.seed, n: source.n, rate: source.rate };
+  const { sha256 = null, hashed = null } = source.identity ?? {};
+  return { kind: 'file', name: source.file.name, bytes: source.file.size, ...(sha256 ? { sha256, hashed } : {}) };
 }
 
 // ---- drawing ------------------------------------------------------------------------------
@@ -1098,28 +1232,128 @@ async function importReport(file) {
     checkReport(saved.report, saved.plots);
     await chartsReady;
     if (gen !== generation) return;
-    if (saved.report.table) renderTable(withLabels(saved.report.table, {}), `${file.name} (a saved report)`);
-    render(saved.report, saved.plots);
+    const savedTable = saved.report.table ? withLabels(saved.report.table, {}) : null;
+    if (savedTable) renderTable(savedTable, `${file.name} (a saved report)`);
+    const used = Array.isArray(saved.report.used) ? saved.report.used.filter((line) => typeof line === 'string') : [];
+    render(saved.report, saved.plots, used);
     before.commit();
     shown = { report: saved.report, plots: saved.plots, settings: saved.settings, column: saved.report.column, saved: true,
-      table: saved.report.table ? summaryOf : null };
+      table: savedTable ? summaryOf : null, used };
     results = {};
     resultsTable = null;
-    // The filtered series of a saved report are not in it: the export would be another record's.
-    $('x-csv').disabled = true;
+    // The noise models shown before are another record's: they go with it.
+    noiseShown = null;
+    delete document.body.dataset.noise;
+    $('noise').hidden = true;
+    $('kalibr').hidden = true;
+    $('link-check').hidden = true;
+    $('x-csv').disabled = false;
     $('axis-bar').hidden = true;
     window.gyrokit.report = saved.report;
     window.gyrokit.reports = saved.report.column ? { [saved.report.column]: saved.report } : {};
     window.gyrokit.settings = saved.settings;
-    if (saved.settings && typeof saved.settings === 'object') updateShareLink(saved.settings);
+    if (isPlain(saved.settings)) updateShareLink(saved.settings);
     else history.replaceState(null, '', location.pathname + location.search);
-    showStatus(`${file.name}: a saved report, shown as it was.`);
+    // The form takes the report's settings. The record behind it is the report's: the demo's
+    // is simulated again (so that Analyse and the CSV export work at once); a file's is asked
+    // for, and checked against the report's identity when loaded, as a share link's is.
+    const note = await restoreReportRecord(saved, savedTable, gen);
+    if (gen !== generation) return;
+    showStatus(`${file.name}: a saved report, shown as it was; its settings are in the form.${note}`);
     setState('done');
   } catch (error) {
     if (gen !== generation) return;
     before.restore();
     const message = error instanceof SyntaxError ? `not JSON (${error.message})` : error.message;
     showError(`${file.name}: ${message}. What was shown before is kept.`.replace(/\.\. What/, '. What'));
+  }
+}
+
+/** The record of a saved report's settings, for the form and the CSV export: the demo's is
+ * simulated again into the worker; a file's becomes the pending link. Fills the form; returns
+ * a sentence for the status line. */
+async function restoreReportRecord(saved, savedTable, gen) {
+  const settings = isPlain(saved.settings) ? saved.settings : null;
+  const recorded = isPlain(settings?.source) ? settings.source : null;
+  table = null;
+  source = null;
+  pendingLinked = null;
+  let formTable = savedTable;
+  let note = '';
+  const demo = recorded?.kind === 'demo' && Number.isInteger(recorded.seed) && recorded.seed >= 0
+    && Number.isInteger(recorded.n) && recorded.n >= 1000 && recorded.n <= MAX_METHOD_SAMPLES
+    && typeof recorded.rate === 'number' && recorded.rate > 0 && Number.isFinite(recorded.rate);
+  if (demo) {
+    const next = { kind: 'demo', seed: recorded.seed, n: recorded.n, rate: recorded.rate };
+    try {
+      await coreReady;
+      const loaded = await callWorkerFor(next);
+      if (gen !== generation) return '';
+      source = next;
+      table = withLabels(loaded);
+      formTable = table;
+      $('demo-seed').value = String(next.seed);
+      note = ' The demo record was simulated again (seed ' + next.seed + '): Analyse and every export work.';
+    } catch (error) {
+      if (gen !== generation) return '';
+      note = ` The demo record could not be simulated again (${error.message}): its filtered series cannot be exported.`;
+    }
+  } else if (recorded?.kind === 'file' && settings) {
+    pendingLinked = settings;
+    pendingFrom = 'report';
+    note = ` The report holds no data: load ${recorded.name ?? 'its record'} to analyse it again or to export its filtered series.`;
+  }
+  if (formTable && settings) fillSettings(formTable, settings);
+  return note;
+}
+
+/** The analyze settings of a saved report's (or link's) settings: without the page's own fields. */
+function coreSettings(settings) {
+  const { columns: _c, roles: _r, units: _u, column: _col, source: _s, ...core } = settings;
+  return core;
+}
+
+/** The numbers of a report that the filtered series come from, as JSON writes them (NaN and
+ * ±∞ as null), for comparing a recomputation with a saved report. */
+function reportNumbers(report) {
+  return JSON.stringify({ fit: report.fit, r: report.r, table1: report.table1 },
+    (_, value) => (ArrayBuffer.isView(value) ? Array.from(value) : value));
+}
+
+/** The CSV of a saved report: the filtered series computed again from its record (loaded in
+ * the first worker) with its settings, exported only if they give the report's numbers. */
+async function savedReportCsv() {
+  const { report, settings, column } = shown;
+  const recorded = settings?.source;
+  if (!recorded || !table || !source || source.kind !== recorded.kind
+    || (source.kind === 'demo' && (source.seed !== recorded.seed || source.n !== recorded.n || source.rate !== recorded.rate))) {
+    throw new Error(recorded?.kind === 'file'
+      ? `the report holds no data: load ${recorded.name ?? 'its record'} (it is checked against the report's SHA-256), and the analysis runs again with the report's settings`
+      : 'the report names no record this page can compute its filtered series from');
+  }
+  const index = table.indexOf.get(column);
+  if (index == null) throw new Error(`the record has no column “${column}”`);
+  const axis = { label: column, index, role: settings.roles?.[column] ?? 'gyro', unit: settings.units?.[column] ?? report.settings?.rateUnit ?? null };
+  const gen = ++generation;
+  setState('working');
+  try {
+    showProgress(0, `Computing the filtered series of “${column}” again…`);
+    const again = await callWorker('analyze', { index, settings: axisSettings(coreSettings(settings), axis) }, {
+      onProgress: ({ fraction }) => { if (gen === generation) showProgress(fraction, `Computing the filtered series of “${column}” again…`); },
+    });
+    if (gen !== generation) return null;
+    if (reportNumbers(again.report) !== reportNumbers(report)) {
+      throw new Error('the record gives other numbers than the saved report (it was made by another version of gyrokit, or edited): '
+        + 'press Analyse to analyse the record again, then export');
+    }
+    const csv = await callWorker('exportCsv', { index, used: shown.used ?? [] });
+    if (gen !== generation) return null;
+    return csv;
+  } finally {
+    if (gen === generation) {
+      $('progress').hidden = true;
+      setState('done');
+    }
   }
 }
 
@@ -1220,7 +1454,14 @@ $('x-json').addEventListener('click', () => {
 });
 $('x-csv').addEventListener('click', async () => {
   try {
-    const index = shown?.saved ? undefined : shown?.table?.indexOf?.get(shown.column);
+    if (shown?.saved) {
+      const csv = await savedReportCsv();
+      if (csv == null) return;
+      download(`${baseName()}-filtered.csv`, 'text/csv', csv);
+      showStatus('The filtered series, computed again from the record with the report\'s settings (they give the report\'s numbers), are downloaded.');
+      return;
+    }
+    const index = shown?.table?.indexOf?.get(shown.column);
     const computer = results[shown?.column]?.computer;
     if (index == null || !computer) throw new Error('the filtered series are kept only for an analysis run on this page, not for a saved report');
     download(`${baseName()}-filtered.csv`, 'text/csv', await computer.call('exportCsv', { index, used: shown.used }));
@@ -1321,7 +1562,13 @@ $('demo').addEventListener('click', () => {
 });
 $('settings').addEventListener('submit', (event) => {
   event.preventDefault();
+  // Analyse with the form as it stands: a link's settings not chosen are dropped.
+  if (document.body.dataset.needs === 'link') {
+    pendingLinked = null;
+    $('link-check').hidden = true;
+  }
   if (table) runAnalysis();
+  else if (pendingLinked?.source?.name) showStatus(`Load ${pendingLinked.source.name} to analyse it: a report or link holds the settings, not the data.`);
   else showStatus('Load a record (a CSV file or the demo) to analyse it.');
 });
 $('s-order').addEventListener('change', syncOrderInputs);
@@ -1393,6 +1640,11 @@ const drop = $('drop');
 for (const type of ['dragenter', 'dragover']) {
   drop.addEventListener(type, (event) => {
     event.preventDefault();
+    // While work runs the zone takes nothing (the cursor says so).
+    if (document.body.dataset.state === 'working') {
+      event.dataTransfer.dropEffect = 'none';
+      return;
+    }
     drop.classList.add('over');
   });
 }
@@ -1402,7 +1654,13 @@ for (const type of ['dragleave', 'drop']) {
 drop.addEventListener('drop', (event) => {
   event.preventDefault();
   const [file] = event.dataTransfer.files;
-  if (file) loadFile(file);
+  if (!file) return;
+  // As the file input is disabled while work runs, a drop then starts nothing: it says so.
+  if (document.body.dataset.state === 'working') {
+    showStatus(`${file.name} was not loaded: work is running. Wait for it to end, or press Cancel, then drop the file again.`);
+    return;
+  }
+  loadFile(file);
 });
 // A file dropped beside the zone must not make the browser navigate away from the page.
 window.addEventListener('dragover', (event) => event.preventDefault());
@@ -1425,8 +1683,13 @@ startWorker().then(
       $('demo-seed').value = String(linked.source.seed);
       loadDemo(linked.source.seed, linked);
     } else if (linked && document.body.dataset.state === 'idle') {
-      showStatus(`Ready: load ${linked.source?.name ?? 'the record'} to reproduce the linked analysis.`);
+      const file = linked.source ?? {};
+      const identity = [Number.isFinite(file.bytes) ? formatBytes(file.bytes) : null,
+        typeof file.sha256 === 'string' ? `SHA-256 ${short(file.sha256)}…` : null].filter(Boolean).join(', ');
+      showStatus(`Ready: load ${file.name ?? 'the record'}${identity ? ` (${identity})` : ''} to reproduce the linked analysis. `
+        + 'The link carries the settings and the identity of the file, not its data; another file is checked against it before anything is applied.');
       pendingLinked = linked;
+      pendingFrom = 'share link';
     } else if (document.body.dataset.state === 'idle') {
       showStatus('Ready: choose or drop a CSV file, or use the demo record.');
     }
