@@ -65,7 +65,7 @@ test('duplicate column names: each column is analysed, not the first twice (P23)
   await page.close();
 });
 
-test('a report that cannot be shown leaves the view untouched; a saved report disables the CSV export', async () => {
+test('a report that cannot be shown leaves the view untouched; a saved report restores its CSV export', async () => {
   const { page, problems } = await open(base);
   await ready(page);
   await page.click('#demo');
@@ -95,11 +95,20 @@ test('a report that cannot be shown leaves the view untouched; a saved report di
     assert.doesNotMatch(message, /Cannot read properties|is not a function/, `${name}: ${message}`);
     assert.deepEqual(await view(), before, `${name}: the view changed`);
   }
-  // The saved report itself opens, and the filtered series are not offered for it.
+  // The saved report itself opens; its filtered series are computed again from the demo record
+  // (issue 21: the export works), never another record's.
   await page.setInputFiles('#file', { name: 'good.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(saved)) });
   await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('good.json'));
   assert.equal(await page.getAttribute('body', 'data-state'), 'done');
-  assert.equal(await page.isDisabled('#x-csv'), true);
+  assert.equal(await page.isDisabled('#x-csv'), false);
+  // A report whose numbers the record does not give again exports nothing, and says why.
+  const edited = structuredClone(saved);
+  edited.report.table1[0].variance *= 1.5;
+  await page.setInputFiles('#file', { name: 'edited.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(edited)) });
+  await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('edited.json'));
+  await page.click('#x-csv');
+  await page.waitForFunction(() => /could not be exported: the record gives other numbers than the saved report/
+    .test(document.getElementById('status').textContent), null, { timeout: 60_000 });
   assert.deepEqual(problems.console, []);
   await page.close();
 });
@@ -121,7 +130,7 @@ test('a CSV whose analysis fails clears the previous results, and the next file 
   await page.close();
 });
 
-test('Analyse clicked twice: done only for the second request (P78)', async () => {
+test('Analyse clicked twice: the second click, on a disabled button, starts nothing; done once (P78)', async () => {
   const { page, problems } = await open(base);
   await ready(page);
   await upload(page, 'rec.csv', record({ gx: walk(100_000, 13) }, 100));
@@ -142,8 +151,10 @@ test('Analyse clicked twice: done only for the second request (P78)', async () =
   }));
   assert.equal(states.at(-1), 'done', await page.textContent('#error'));
   assert.equal(states.filter((s) => s === 'done').length, 1, states.join(' '));
-  const fit = await page.evaluate(() => window.gyrokit.report.fit);
-  assert.deepEqual([fit.p, fit.q], [2, 0]);
+  // The form is disabled while the first analysis runs (issue 21): the order chosen by the
+  // criterion is the one shown, not the fixed (2, 0) set behind the disabled controls.
+  const report = await page.evaluate(() => window.gyrokit.report);
+  assert.notEqual(report.grid, null);
   assert.deepEqual(problems.console, []);
   await page.close();
 });
