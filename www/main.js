@@ -337,7 +337,7 @@ async function loadSource(next, message, presetSettings) {
         + `${unchecked.length > 0 ? ` Not checked: ${unchecked.join(', ')}.` : ''}`, []);
     }
     preset = presetSettings ?? linked ?? undefined;
-    fillSettings(table, preset);
+    fillSettings(table, preset, presetSettings == null ? pendingFrom : 'share link');
   } catch (error) {
     // What was shown before stays shown; only the message and the state change.
     if (gen !== generation) return;
@@ -388,7 +388,7 @@ function askLinkChoice(linked, identity, differences) {
       pendingLinked = null;
       $('link-check').hidden = true;
       delete document.body.dataset.needs;
-      fillSettings(table, linked);
+      fillSettings(table, linked, pendingFrom);
       const check = readiness();
       if (check.missing.length > 0 || check.blocking.length > 0) {
         showStatus(`The settings are applied: ${check.missing.length > 0 ? `tell the page ${check.missing.join(' and ')}` : 'check the warnings above'}, then press Analyse.`);
@@ -432,7 +432,9 @@ function detected(t, i) {
   return { role, axis: t.axes?.[i] ?? null, unit: knownUnit(role, reader), readerUnit: reader };
 }
 
-function fillSettings(t, preset) {
+/** Fills the form for table `t`: with `preset` settings (from `from`: a share link or a
+ * report) where given, else what was detected. */
+function fillSettings(t, preset, from = 'share link') {
   const s = preset ?? {};
   const columns = numericColumns(t);
   const shownColumns = columns.slice(0, MAX_COLUMNS_SHOWN);
@@ -457,7 +459,7 @@ function fillSettings(t, preset) {
   preferredAxis = typeof s.column === 'string' ? s.column : null;
   const rate = s.rate ?? t.sampleRate;
   $('s-rate').value = rate == null ? '' : String(rate);
-  $('rate-evidence').textContent = rateEvidence(t, s.rate);
+  $('rate-evidence').textContent = rateEvidence(t, s.rate, from);
   // Stamps with gaps give no rate; their median step is offered, never used unasked.
   const offer = rate == null && t.medianRate > 0 ? t.medianRate : null;
   $('use-median-rate').hidden = offer == null;
@@ -526,8 +528,8 @@ function columnEvidence(found) {
 }
 
 /** Where the sample rate comes from, in words. */
-function rateEvidence(t, linkRate) {
-  if (linkRate != null) return `from the share link (${formatNumber(linkRate)} Hz)`;
+function rateEvidence(t, linkRate, from = 'share link') {
+  if (linkRate != null) return `from the ${from} (${formatNumber(linkRate)} Hz)`;
   if (t.sampleRate != null && t.timeColumn != null) {
     const step = 1 / t.sampleRate;
     const unit = t.timeUnit ? ` (stamps in ${t.timeUnit}${t.timeStart != null ? `, from ${t.timeStart}` : ''})` : '';
@@ -1303,7 +1305,7 @@ async function restoreReportRecord(saved, savedTable, gen) {
     pendingFrom = 'report';
     note = ` The report holds no data: load ${recorded.name ?? 'its record'} to analyse it again or to export its filtered series.`;
   }
-  if (formTable && settings) fillSettings(formTable, settings);
+  if (formTable && settings) fillSettings(formTable, settings, 'report');
   return note;
 }
 

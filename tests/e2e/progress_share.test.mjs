@@ -84,26 +84,32 @@ test('while an analysis runs: controls disabled, Cancel live, elapsed shown, pro
       status: document.getElementById('status').textContent, elapsed: document.getElementById('elapsed').textContent });
     new MutationObserver(note).observe(document.getElementById('progress'), { attributes: true, attributeFilter: ['value'] });
     new MutationObserver(note).observe(document.getElementById('status'), { childList: true, characterData: true, subtree: true });
+    new MutationObserver(note).observe(document.getElementById('elapsed'), { childList: true, characterData: true, subtree: true });
   });
-  // Three axes at 200 Hz (10 min): seconds of work, with the order grid run for each axis.
-  const csv = recordCsv(120_000, { rate: 200, axes: 3 });
+  // Three axes at 200 Hz (25 min): seconds of work, with the order grid run for each axis.
+  const csv = recordCsv(300_000, { rate: 200, axes: 3 });
   await page.setInputFiles('#file', { name: 'imu200.csv', mimeType: 'text/csv', buffer: Buffer.from(csv) });
   await page.waitForFunction(() => /paper's method/.test(document.getElementById('status').textContent), null, { timeout: 120_000 });
   const during = await controlStates(page);
   assert.deepEqual(during, { file: true, demo: true, 'demo-seed': true, run: true, 'paper-order': true, 's-rate': true,
     's-method': true, 's-difference': true, 's-columns': true, cancel: false }, JSON.stringify(during));
   assert.equal(await page.isVisible('#cancel'), true);
-  // The elapsed time is shown and counts up, whether or not progress arrives.
-  await page.waitForFunction(() => /^elapsed [2-9] s|^elapsed \d\d+ s|min/.test(document.getElementById('elapsed').textContent), null, { timeout: 60_000 });
   assert.equal(await page.isVisible('#elapsed'), true);
-  await page.screenshot({ path: `${shots}working-1280.png` });
   await page.locator('#settings').screenshot({ path: `${shots}working-form-1280.png` });
+  console.log(`the form's screenshot was taken in the state ${await page.getAttribute('body', 'data-state')}`);
+  await page.evaluate(() => window.scrollTo(0, 0));
+  await page.screenshot({ path: `${shots}working-1280.png` });
   await page.setViewportSize({ width: 390, height: 844 });
   await page.screenshot({ path: `${shots}working-390.png` });
   await page.setViewportSize({ width: 1280, height: 900 });
   await settled(page);
   assert.equal(await page.getAttribute('body', 'data-state'), 'done', await page.textContent('#error'));
   const seen = await page.evaluate(() => window.seen);
+  // The elapsed time counted up each second while the work ran, whether or not progress arrived.
+  const ticks = seen.filter((s, i) => i === 0 || s.elapsed !== seen[i - 1].elapsed).filter((s) => /^elapsed \d+ s$/.test(s.elapsed));
+  const seconds = ticks.map((s) => Number(s.elapsed.match(/\d+/)[0]));
+  // (A tick the busy machine delays can skip a second; it never stands still or goes back.)
+  assert.ok(seconds.length >= 3 && seconds.every((v, i) => i === 0 || (v > seconds[i - 1] && v <= seconds[i - 1] + 2)), `elapsed: ${seconds.join(' ')}`);
   const identify = seen.filter((s) => /identifying the model/.test(s.status));
   const values = [...new Set(identify.map((s) => s.value))];
   const span = identify.length ? identify.at(-1).t - identify[0].t : 0;
@@ -112,6 +118,13 @@ test('while an analysis runs: controls disabled, Cancel live, elapsed shown, pro
   assert.ok(values.length >= 5, `the bar took ${values.length} values in "identifying the model": ${values.join(' ')}`);
   // Each axis's fraction only grows, and so does their mean.
   for (let i = 1; i < values.length; i++) assert.ok(values[i] > values[i - 1], values.join(' '));
+  // Every stage is named when it starts (the worker's throttle once dropped the start of the
+  // filters, which then ran under "identifying the model"), and the bar moves within the
+  // filters and the Allan analyses too.
+  for (const [stage, least] of [['preparing', 1], ['estimating', 1], ['filtering', 3], ['computing the Allan deviations', 3]]) {
+    const during = [...new Set(seen.filter((s) => s.status.includes(`: ${stage}…`)).map((s) => s.value))];
+    assert.ok(during.length >= least, `"${stage}": the bar took ${during.length} values (${during.join(' ')})`);
+  }
   // After the run every control is live again, and the elapsed time goes.
   const afterRun = await controlStates(page);
   assert.ok(Object.entries(afterRun).every(([id, disabled]) => !disabled || id === 'cancel'), JSON.stringify(afterRun));
