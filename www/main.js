@@ -1243,11 +1243,10 @@ async function importReport(file) {
       table: savedTable ? summaryOf : null, used };
     results = {};
     resultsTable = null;
-    // The noise models shown before are another record's: they go with it.
-    noiseShown = null;
-    delete document.body.dataset.noise;
-    $('noise').hidden = true;
-    $('kalibr').hidden = true;
+    // The noise models shown before are another record's: they go. The report's raw-record
+    // entry is the noise model of its axis (the same result as the noise step's), so that
+    // section and its config exports come back for that axis.
+    restoreReportNoise(saved, used);
     $('link-check').hidden = true;
     $('x-csv').disabled = false;
     $('axis-bar').hidden = true;
@@ -1268,6 +1267,30 @@ async function importReport(file) {
     before.restore();
     const message = error instanceof SyntaxError ? `not JSON (${error.message})` : error.message;
     showError(`${file.name}: ${message}. What was shown before is kept.`.replace(/\.\. What/, '. What'));
+  }
+}
+
+/** The noise-model section of a saved report: its one axis, from the report's raw entry; hidden
+ * when the report has none (or it cannot be drawn). */
+function restoreReportNoise(saved, used) {
+  noiseShown = null;
+  delete document.body.dataset.noise;
+  $('noise').hidden = true;
+  $('kalibr').hidden = true;
+  const raw = saved.report.allan.find((a) => a.signal === 'raw');
+  const column = saved.report.column;
+  const settings = isPlain(saved.settings) ? saved.settings : {};
+  const s = saved.report.settings;
+  if (!raw || typeof column !== 'string') return;
+  const role = settings.roles?.[column] ?? (s.sensor === 'accel' ? 'accel' : 'gyro');
+  const unit = settings.units?.[column] ?? (role === 'accel' ? s.accelUnit : s.rateUnit);
+  try {
+    renderNoise({ [column]: raw }, [{ label: column, role, unit }],
+      [...used, `from the saved report: the noise model of “${column}”, the one axis it holds`], s.rate);
+    document.body.dataset.noise = 'done';
+  } catch {
+    noiseShown = null;
+    $('noise').hidden = true;
   }
 }
 

@@ -250,6 +250,7 @@ test('a reimported report fills the form, and its CSV export works (the demo: at
   };
   const csv = await save(page, '#x-csv');
   const json = await save(page, '#x-json');
+  const kalibr = await save(page, '#x-kalibr');
 
   const fresh = await open(base);
   await ready(fresh.page);
@@ -266,6 +267,10 @@ test('a reimported report fills the form, and its CSV export works (the demo: at
   assert.equal(await fresh.page.isDisabled('#x-csv'), false);
   const again = await save(fresh.page, '#x-csv');
   assert.equal(again.text, csv.text);
+  // The noise section comes back for the report's axis, and its config export with it.
+  const values = (text) => text.split('\n').filter((line) => !line.startsWith('#')).join('\n');
+  assert.equal(await fresh.page.isVisible('#noise'), true);
+  assert.equal(values((await save(fresh.page, '#x-kalibr')).text), values(kalibr.text));
   const jsonAgain = JSON.parse((await save(fresh.page, '#x-json')).text);
   assert.deepEqual(jsonAgain.report.fit, JSON.parse(json.text).report.fit);
   for (const width of [1280, 390]) {
@@ -293,8 +298,7 @@ test('a reimported report fills the form, and its CSV export works (the demo: at
   await third.page.setInputFiles('#file', { name: 'rec.csv', mimeType: 'text/csv', buffer: Buffer.from(record) });
   await third.page.waitForFunction(() => document.body.dataset.state === 'done' && window.gyrokit.settings?.source?.sha256);
   // The same series (the comment on where the rate came from now names the report's link).
-  const series = (text) => text.split('\n').filter((line) => !line.startsWith('#')).join('\n');
-  assert.equal(series((await save(third.page, '#x-csv')).text), series(fileCsv.text));
+  assert.equal(values((await save(third.page, '#x-csv')).text), values(fileCsv.text));
   for (const opened of [{ page, problems }, fresh, third]) {
     assert.deepEqual(opened.problems.console, []);
     await opened.page.close();
