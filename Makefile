@@ -50,6 +50,7 @@ bench: tools bench-tools browser-tools
 	node benches/kalman.mjs $(PYTHON) | tee $(BENCH)/kalman.txt
 	node benches/analyze.mjs | tee $(BENCH)/analyze.txt
 	node benches/memory.mjs | tee $(BENCH)/memory.txt
+	node benches/gmwm.mjs | tee $(BENCH)/gmwm.txt
 	cargo bench --quiet --manifest-path benches/native/Cargo.toml --bench core 2>/dev/null | \
 	  awk '/time:/ { sub(/^core\//, ""); print "    " $$0 }' | tee $(BENCH)/criterion.txt
 	$(MAKE) --no-print-directory build
@@ -58,7 +59,7 @@ bench: tools bench-tools browser-tools
 	@[ -s $(BENCH)/imu-400hz.mcap ] || $(PYTHON) tests/data/logs/make_logs.py --big $(BENCH)/imu-400hz.mcap 1000 zstd
 	node benches/logs.mjs $(PYTHON) $(BENCH)/imu-400hz.mcap $(BENCH)/gyro-100mb.csv | tee $(BENCH)/logs.txt
 	{ echo "# make bench, $$(date -u +%F), $$(nproc) cores, $$(free -g | awk '/Mem/ {print $$2}') GiB"; \
-	  for f in csv arma allan kalman analyze memory page imu_page logs; do echo; cat $(BENCH)/$$f.txt; done; \
+	  for f in csv arma allan kalman analyze memory gmwm page imu_page logs; do echo; cat $(BENCH)/$$f.txt; done; \
 	  echo; echo "Native core (criterion, [low median high] of 10 samples):"; echo; cat $(BENCH)/criterion.txt; } > $(BENCH)/latest.md
 	@echo "wrote $(BENCH)/latest.md"
 
@@ -79,11 +80,12 @@ tools:
 	  cargo install wasm-bindgen-cli --version $(WASM_BINDGEN_VERSION) --force
 	@command -v wasm-opt >/dev/null || npm install -g binaryen
 
-# The browser side: Debian's Chromium and ChromeDriver, and playwright-core (no browser download).
+# The browser side: Debian's Chromium and ChromeDriver, playwright-core (no browser download) and
+# axe-core (the accessibility audit of the e2e tests).
 browser-tools:
 	@{ command -v chromium && command -v chromedriver; } >/dev/null || \
 	  { $(SUDO) apt-get update && $(SUDO) apt-get install -y chromium chromium-driver; }
-	@[ -d node_modules/playwright-core ] || npm ci
+	@[ -d node_modules/playwright-core ] && [ -d node_modules/axe-core ] || npm ci
 
 clean:
 	cargo clean

@@ -1215,8 +1215,12 @@ function drawGmwm(label) {
     ...fit.terms.map((t, k) => ({ name: termLabel(t, k, fit.terms), curve: curve(fit.implied.tau, t.wv), dashed: true })),
   ];
   const verdict = fitRejected(fit) ? 'rejected by its χ² test at 1 %' : 'not rejected by its χ² test';
+  // The alt text states the values (a screen reader cannot read the curves).
+  const values = fit.terms.flatMap((t) => GMWM_VALUES[t.type].filter(([key]) => t[key] != null)
+    .map(([key, symbol, unit]) => `${symbol} ${formatMeasured(t[key], t.low[key], t.high[key], formatNumber).value} ${unit(u)}`));
   draw(id, plotAllan(lines, { width, height: 420, unit: u, yLabel: `wavelet variance (${u})²` }),
-    `${label}: Haar wavelet variance with 95 % intervals, the GMWM model ${fit.model.join(' + ')} (dashed, the first curve's colour; ${verdict}) and each term's own curve (dashed)`);
+    `${label}: Haar wavelet variance with 95 % intervals, the GMWM model ${fit.model.join(' + ')} (dashed, the first curve's colour; ${verdict}) and each term's own curve (dashed)`,
+    `${label}: GMWM model ${fit.model.join(' + ')}, ${verdict}: ${values.join(', ')}`);
 }
 
 /** A term's legend text: its type, numbered when several GMs. */

@@ -5,10 +5,21 @@
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFile } from 'node:fs/promises';
+import { createRequire } from 'node:module';
 import { fileURLToPath } from 'node:url';
 import { launch, openPage } from '../../tools/browser.mjs';
 
 const root = fileURLToPath(new URL('../../www/', import.meta.url));
+const axeSource = await readFile(createRequire(import.meta.url).resolve('axe-core/axe.min.js'), 'utf8');
+
+/** axe's serious and critical violations on the page (its source evaluated outside the CSP, as
+ * in a11y.test.mjs). */
+async function graveViolations(page) {
+  if (!(await page.evaluate(() => 'axe' in window))) await page.evaluate(`${axeSource}\n;void 0`);
+  return page.evaluate(async () => (await window.axe.run(document, { resultTypes: ['violations'] })).violations
+    .filter((v) => v.impact === 'serious' || v.impact === 'critical')
+    .map((v) => `${v.impact} ${v.id}: ${v.nodes.map((n) => n.target.join(' ')).join(' | ')}`));
+}
 
 let server;
 let base;
@@ -89,10 +100,15 @@ test('GMWM on three gyro axes: auto, the chart and table, configs from the fit; 
   const svg = await page.evaluate(() => window.gyrokit.charts['gmwm-plot']);
   assert.match(svg, /wavelet variance \(rad\/s\)²/);
   assert.match(svg, />\s*WN\s*<\/text>/);
-  assert.match(await page.getAttribute('#gmwm-plot img', 'alt'), /GMWM model/);
+  assert.match(await page.getAttribute('#gmwm-plot img', 'alt'), /GMWM model WN.*: N [0-9.e-]+ rad\/s·√s/);
   await page.selectOption('#s-gmwm-axis', 'gyro_z [rad/s]');
   const svgZ = await page.evaluate(() => window.gyrokit.charts['gmwm-plot']);
   await page.locator('#gmwm').screenshot({ path: `${process.env.SCREENSHOTS ?? '/tmp'}/gmwm-auto-1280.png` });
+  assert.deepEqual(await graveViolations(page), []);
+  await page.setViewportSize({ width: 390, height: 844 });
+  assert.deepEqual(await graveViolations(page), []);
+  await page.locator('#gmwm').screenshot({ path: `${process.env.SCREENSHOTS ?? '/tmp'}/gmwm-auto-390.png` });
+  await page.setViewportSize({ width: 1280, height: 900 });
   assert.match(svgZ, />\s*GM\s*<\/text>/);
   // The config files come from the GMWM fit and say so; N within 5 % of the truth.
   const yaml = await download(page, '#x-kalibr');
