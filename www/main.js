@@ -1365,12 +1365,59 @@ function renderTable2(report) {
     }).filter(Boolean);
     return `${a.signal}: ${parts.join(', ') || '—'}`;
   });
+  $('allan-headline').replaceChildren(headlineTable(report, converted, names));
   $('allan-body').replaceChildren(
-    tableOf(header, rows),
+    tableOf(header, rows, 'Table 2'),
     ...(rejected.length === 0 ? [] : [element('p', { class: 'warning' },
       `The IEEE 952 model does not fit ${rejected.join(', ')} (rejected at 1 % by the χ² test on the Allan variances): those coefficients are struck through and are not to be trusted as they stand.`)]),
     element('p', { class: 'meta' }, `Rate of change against the signal (the paper's Table 2): ${change.join('; ')}.`),
   );
+}
+
+/** The headline: the sensor's own record (raw) as a datasheet gives it: angle (velocity)
+ * random walk, bias instability as the IEEE coefficient B and as the floor 0.664·B with its τ,
+ * rate (acceleration) random walk, each with its interval and unit; and the fit's verdict. */
+function headlineTable(report, converted, names) {
+  const i = report.allan.findIndex((a) => a.signal === 'raw');
+  const raw = report.allan[i];
+  if (!raw) return element('p', { class: 'meta' }, 'No Allan result of the raw record.');
+  const c = converted[i] ?? {};
+  const rejected = fitRejected(raw.model);
+  const cell = (v, factor = 1) => {
+    if (!v) return raw.note ? 'no fit' : 'not resolved by the data';
+    const shown = formatMeasured(factor * v.value, factor * v.low, factor * v.high, formatNumber);
+    return element('span', rejected ? { class: 'rejected' } : {}, `${shown.value} ${v.unit}`, element('br', {}),
+      element('small', { class: 'interval' }, `${shown.low} … ${shown.high}`));
+  };
+  const floor = biasFloor(raw);
+  const rows = [
+    [`${names[1]} (N)`, cell(c.angleRandomWalk)],
+    [`${names[2]}, the IEEE 952 coefficient (B)`, cell(c.biasInstability)],
+    [`${names[2]}, the floor datasheets quote (0.664·B)`, floor && c.biasInstability
+      ? element('span', {}, cell(c.biasInstability, floor.factor), element('br', {}), element('small', {}, `at τ ≈ ${Number(floor.tau.toPrecision(3))} s`))
+      : cell(null)],
+    [`${names[3]} (K)`, cell(c.rateRandomWalk)],
+    ['Fit (χ² test)', verdictCell(raw.model)],
+  ];
+  const advice = [];
+  if (rejected) {
+    const button = element('button', { type: 'button', class: 'button secondary', id: 'x-try-gmwm' }, 'Fit a GMWM model instead');
+    button.addEventListener('click', tryGmwm);
+    advice.push(element('p', { class: 'warning' }, 'The IEEE 952 model does not fit the raw record (rejected at 1 %): the values above are struck through and are not to be trusted as they stand. '
+      + 'A Gauss–Markov bias, outliers or a drift the five power laws lack may be the cause: the GMWM noise model of section 3 has terms for them. '), button);
+  }
+  return element('div', { class: 'headline' }, element('h3', {}, 'The sensor at a glance (the raw record)'),
+    tableOf(['Term', 'Value (interval)'], rows, 'The sensor at a glance'), ...advice);
+}
+
+/** The advice of a rejected IEEE 952 fit, acted on: the GMWM part with its terms chosen by
+ * WVIC, fitted (when the record is still held) and scrolled to. */
+function tryGmwm() {
+  $('s-model').value = 'auto';
+  $('s-model').dispatchEvent(new Event('change'));
+  $('gmwm').scrollIntoView({ block: 'start' });
+  if (!$('fit-gmwm').disabled) fitGmwmAll();
+  else $('gmwm-status').textContent = 'The GMWM fit needs the record: load it again (or analyse it) to fit the model.';
 }
 
 const chartUrls = {};
@@ -1685,7 +1732,7 @@ async function savedReportCsv() {
  * back: `restore()` puts them back, `commit()` drops the saved copy. */
 function snapshotView() {
   const ids = ['table-meta', 'warnings', 'prepare-body', 'acf-plot', 'pacf-plot', 'grid-plot', 'estimate-body',
-    'filter-plot', 'filter-body', 'allan-plot', 'allan-body'];
+    'filter-plot', 'filter-body', 'allan-plot', 'allan-headline', 'allan-body'];
   const sections = ['columns', 'prepare', 'identify', 'estimate', 'filter', 'allan', 'share'];
   const nodes = Object.fromEntries(ids.map((id) => [id, [...$(id).childNodes]]));
   const body = [...$('summary').tBodies[0].childNodes];

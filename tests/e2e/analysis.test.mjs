@@ -73,6 +73,22 @@ test('the demo record goes through every section, and its share link reproduces 
   if (report.allan[0].model?.biasInstability) {
     assert.match(await page.textContent('#noise-body'), /floor 0\.664·B = \S+ at τ ≈ \S+ s/);
   }
+  // The headline comes before Table 2: N, B as the coefficient and as the floor, K, the verdict.
+  const headline = await page.$$eval('#allan-headline tbody tr', (trs) => trs.map((tr) => tr.textContent));
+  assert.equal(headline.length, 5, JSON.stringify(headline));
+  assert.match(headline[0], /^Angle random walk \(N\)\S* ?[0-9.e-]+ °\/√h/);
+  assert.match(headline[1], /Bias instability, the IEEE 952 coefficient \(B\)/);
+  assert.match(headline[2], /the floor datasheets quote \(0\.664·B\)/);
+  if (report.allan[0].model?.biasInstability) assert.match(headline[2], /at τ ≈ \S+ s/);
+  assert.match(headline[3], /^Rate random walk \(K\)/);
+  assert.match(headline[4], /^Fit \(χ² test\)(fits|rejected)/);
+  if (/rejected/.test(headline[4])) {
+    // The advice can be acted on: the button fits the GMWM model of section 3.
+    await page.click('#x-try-gmwm');
+    await page.waitForFunction(() => document.body.dataset.gmwm === 'done', null, { timeout: 120_000 });
+    assert.equal(await page.inputValue('#s-model'), 'auto');
+    assert.match(await page.textContent('#gmwm-status'), /^Shown: GMWM/);
+  }
   // Table 2's units are the user's choice.
   assert.match(await page.textContent('#allan-body thead'), /°\/√h/);
   await page.selectOption('#s-table2', 'si');
