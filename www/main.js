@@ -941,14 +941,17 @@ function render(report, plots, used = []) {
 
   // Filter.
   const dt = 1 / s.rate;
+  // A filter that could not run keeps its place in every legend and table, said.
+  const failed = report.filters.filter((f) => f.note);
   const lines = [{ name: 'signal', x: plots.signal.index.map((i) => (i + s.difference) * dt), y: plots.signal.value },
     ...plots.filters.filter((p) => p.value.length > 0)
-      .map((p) => ({ name: p.method, x: p.index.map((i) => (i + s.difference) * dt), y: p.value }))];
+      .map((p) => ({ name: p.method, x: p.index.map((i) => (i + s.difference) * dt), y: p.value })),
+    ...failed.map((f) => ({ name: `${f.method}: did not run`, x: [], y: [] }))];
   draw('filter-plot', plotLines(lines, { width, height: 320, xLabel: 't (s)', yLabel: `${unit} (differenced)` }),
     'The prepared signal and the filter outputs (min and max per pixel column)',
     `The prepared signal and the filter outputs over ${formatNumber(report.raw.n * dt)} s; `
     + `variance (${unit})²: ${report.table1.map((r) => `${r.signal} ${formatNumber(r.variance)}`).join(', ')}.`);
-  const notes = report.filters.filter((x) => x.note).map((x) => element('li', {}, `${x.method}: ${x.note}`));
+  const notes = failed.map((x) => element('li', {}, `${x.method} did not run: ${x.note}`, ...filterAdvice(x.note)));
   const source = { given: 'given', paper: `from eq. (27) with r = ${s.rFraction ?? 0.1}`,
     mle: 'by maximum likelihood (φ, θ held)', 'mle-joint': 'by maximum likelihood with φ, θ and σ²' }[report.rSource] ?? '';
   const repairs = report.filters.find((x) => x.repairs)?.repairs;
@@ -959,12 +962,14 @@ function render(report, plots, used = []) {
   $('filter-body').replaceChildren(
     element('p', { class: 'meta' }, `Measurement-noise variance R = ${formatNumber(report.r)} (${unit})², ${source}`
       + `; adaptive ρ = ${s.rho}.${acted}`),
-    tableOf(['Table 1', 'mean', 'variance'], report.table1.map((r) => [r.signal, formatMean(r.mean, r.variance, formatNumber), formatNumber(r.variance)])),
+    tableOf(['Table 1', 'mean', 'variance'], [...report.table1.map((r) => [r.signal, formatMean(r.mean, r.variance, formatNumber), formatNumber(r.variance)]),
+      ...failed.map((f) => [f.method, 'did not run (see below)', '—'])]),
     element('ul', { class: 'warnings' }, ...notes),
   );
 
   // Allan.
-  const curves = report.allan.map((a) => ({ name: a.signal, curve: a.curve, fitted: a.model?.fitted ?? null }));
+  const curves = [...report.allan.map((a) => ({ name: a.signal, curve: a.curve, fitted: a.model?.fitted ?? null })),
+    ...failed.map((f) => ({ name: `${f.method}: did not run`, curve: { kind: 'oadev', rate: s.rate, tau: [], dev: [], count: [] } }))];
   draw('allan-plot', plotAllan(curves, { width, height: 420, unit }),
     'Allan deviation with 68 % intervals; dashed: the fitted model',
     `Allan deviation of ${curves.map((c) => c.name).join(', ')}. Fitted coefficients: `
@@ -1355,6 +1360,7 @@ function renderTable2(report) {
       return element('span', fitRejected(a.model) ? { class: 'rejected' } : {}, shown.value, element('br', {}),
         element('small', { class: 'interval' }, `${shown.low} … ${shown.high}`));
     }), verdictCell(a.model)]);
+  for (const f of report.filters.filter((x) => x.note)) rows.push([f.method, 'did not run (see the filter section)', ...TERMS.map(() => '—'), '—']);
   const rejected = report.allan.filter((a) => fitRejected(a.model)).map((a) => (a.signal === 'raw' ? 'the raw record' : a.signal));
   const signal = report.allan.find((b) => b.signal === 'signal');
   const change = report.allan.filter((a) => a.signal !== 'raw' && a.signal !== 'signal').map((a) => {
@@ -1372,6 +1378,23 @@ function renderTable2(report) {
       `The IEEE 952 model does not fit ${rejected.join(', ')} (rejected at 1 % by the χ² test on the Allan variances): those coefficients are struck through and are not to be trusted as they stand.`)]),
     element('p', { class: 'meta' }, `Rate of change against the signal (the paper's Table 2): ${change.join('; ')}.`),
   );
+}
+
+/** A button that acts on a failed filter's advice (the core names its options: r 'mle', guard
+ * 'floor'): it sets the page's control for it and runs the analysis again. */
+function filterAdvice(note) {
+  const actions = [
+    [/set r to 'mle'/, 'Run again with R by maximum likelihood', () => { $('s-rsource').value = 'mle'; }],
+    [/set guard 'floor'/, 'Run again with the floor safeguard', () => { $('s-guard').value = 'floor'; }],
+  ];
+  return actions.filter(([pattern]) => pattern.test(note)).map(([, text, set]) => {
+    const button = element('button', { type: 'button', class: 'button secondary advice' }, text);
+    button.addEventListener('click', () => {
+      set();
+      if (table) runAnalysis();
+    });
+    return element('span', {}, ' ', button);
+  });
 }
 
 /** The headline: the sensor's own record (raw) as a datasheet gives it: angle (velocity)
@@ -1844,7 +1867,8 @@ $('x-csv').addEventListener('click', async () => {
     const index = shown?.table?.indexOf?.get(shown.column);
     const computer = results[shown?.column]?.computer;
     if (index == null || !computer) throw new Error('the filtered series are kept only for an analysis run on this page, not for a saved report');
-    download(`${baseName()}-filtered.csv`, 'text/csv', await computer.call('exportCsv', { index, used: shown.used }));
+    const failed = (shown.report?.filters ?? []).filter((f) => f.note).map((f) => `${f.method}: did not run (${f.note}); no column`);
+    download(`${baseName()}-filtered.csv`, 'text/csv', await computer.call('exportCsv', { index, used: [...(shown.used ?? []), ...failed] }));
   } catch (error) {
     showStatus(`The filtered series could not be exported: ${error.message}`);
   }

@@ -273,3 +273,39 @@ test('exports download, a saved report restores the view, and Cancel keeps the r
   await fresh.page.close();
   await page.close();
 });
+
+test('a filter that did not run keeps its place: the legends, Table 1 and Table 2 say so, and its advice is a button', async () => {
+  const { page } = await open(base, base);
+  await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
+  await page.click('#demo');
+  await settled(page);
+  const [download] = await Promise.all([page.waitForEvent('download'), page.click('#x-json')]);
+  const saved = JSON.parse(await readFile(await download.path(), 'utf8'));
+  await page.close();
+  // The report of a run whose adaptive filter diverged (as the paper's rules can, issue 11):
+  // its note says why and names the setting that makes it run.
+  const k = saved.report.filters.findIndex((f) => f.method === 'adaptive');
+  saved.report.filters[k].note = "the adaptive filter diverged at step 12: the noise estimate Q̂ of eq. (25) grew without bound with R = 1e0 and ρ = 0.5; set r to 'mle' (R by maximum likelihood) to run it";
+  saved.report.allan = saved.report.allan.filter((a) => a.signal !== 'adaptive');
+  saved.report.table1 = saved.report.table1.filter((r) => r.signal !== 'adaptive');
+  saved.plots.filters[k] = { method: 'adaptive', index: [], value: [] };
+
+  const { page: fresh, problems } = await open(base, base);
+  await fresh.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
+  await fresh.setInputFiles('#file', { name: 'diverged-report.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(saved)) });
+  await settled(fresh);
+  assert.equal(await fresh.getAttribute('body', 'data-state'), 'done', await fresh.textContent('#error'));
+  const charts = await fresh.evaluate(() => window.gyrokit.charts);
+  for (const id of ['filter-plot', 'allan-plot']) assert.match(charts[id], /adaptive: did not run/, id);
+  const rowOf = (selector) => fresh.$$eval(`${selector} tbody tr`, (trs) => trs.map((tr) => tr.textContent).find((t) => t.startsWith('adaptive')));
+  assert.match(await rowOf('#filter-body'), /did not run/);
+  assert.match(await rowOf('#allan-body'), /did not run \(see the filter section\)/);
+  assert.match(await fresh.textContent('#filter-body .warnings'), /adaptive did not run: the adaptive filter diverged/);
+  // The advice acts: R by maximum likelihood, and the record analysed again.
+  await fresh.click('text=Run again with R by maximum likelihood');
+  assert.equal(await fresh.inputValue('#s-rsource'), 'mle');
+  await fresh.waitForFunction(() => document.body.dataset.state === 'done' && window.gyrokit.settings?.r === 'mle', null, { timeout: 120_000 });
+  assert.ok((await fresh.evaluate(() => window.gyrokit.report.filters)).every((f) => f.note == null));
+  assert.deepEqual(problems.console, []);
+  await fresh.close();
+});
