@@ -1,7 +1,7 @@
 // The page's writing of a value with its interval (www/format.js; issue 21, point 2).
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { formatMean, formatMeasured } from '../www/format.js';
+import { columnNotation, formatMean, formatMeasured } from '../www/format.js';
 
 const plain = (v) => String(v);
 
@@ -31,4 +31,17 @@ test('a mean below rounding is 0, with its tolerance; others as the fallback wri
   assert.equal(formatMean(1e-6, 0.25, plain), String(1e-6));
   assert.equal(formatMean(3.5, 0, plain), '3.5');
   assert.equal(formatMean(NaN, 1, plain), 'NaN');
+});
+
+test('one notation per column: exponent as soon as one value needs it, the same digits kept', () => {
+  assert.equal(columnNotation([0.0712, 0.059, 0.081, 1.2]), 'fixed');
+  assert.equal(columnNotation([0.0712, 0.059, 0.081, 1.9e-4]), 'exponent');
+  assert.equal(columnNotation([0, NaN, 2]), 'fixed');
+  assert.equal(columnNotation([]), 'fixed');
+  // 0.071 (0.059 … 0.081) in a column that also holds 1.9e-4: 7.1e-2 (5.9e-2 … 8.1e-2).
+  assert.deepEqual(formatMeasured(0.0712, 0.059, 0.081, plain, 'exponent'), { value: '7.1e-2', low: '5.9e-2', high: '8.1e-2' });
+  // 1.894e-4 in a fixed column keeps its digit: 0.0001894.
+  assert.deepEqual(formatMeasured(1.8941e-4, 1.885e-4, 1.904e-4, plain, 'fixed'), { value: '0.0001894', low: '0.0001885', high: '0.0001904' });
+  // Without a notation each value picks its own, as before.
+  assert.deepEqual(formatMeasured(0.0712, 0.059, 0.081, plain), { value: '0.071', low: '0.059', high: '0.081' });
 });

@@ -5,8 +5,10 @@
 /** `{ value, low, high }` as text, rounded to the decade of the interval width's second
  * significant digit: 0.001979616 in 0.001958038 … 0.002000961 (width 4.3e-5) is written
  * 0.001980 in 0.001958 … 0.002001. Fixed notation for magnitudes in [1e-3, 1e7), exponent
- * notation otherwise (the same digit kept). Without a usable interval: `fallback`. */
-export function formatMeasured(value, low, high, fallback) {
+ * notation otherwise (the same digit kept), unless `notation` ('fixed' or 'exponent', as
+ * columnNotation gives it for a table column) says which. Without a usable interval:
+ * `fallback`. */
+export function formatMeasured(value, low, high, fallback, notation = null) {
   const width = high - low;
   if (![value, low, high].every(Number.isFinite) || !(width > 0)) {
     return { value: fallback(value), low: fallback(low), high: fallback(high) };
@@ -15,7 +17,7 @@ export function formatMeasured(value, low, high, fallback) {
   const write = (v) => {
     if (v === 0) return '0';
     const magnitude = Math.abs(v);
-    if (magnitude >= 1e-3 && magnitude < 1e7) {
+    if (notation === 'fixed' || (notation == null && fixedRange(magnitude))) {
       if (step >= 0) return String(Math.round(v / 10 ** step) * 10 ** step);
       return v.toFixed(Math.min(20, -step));
     }
@@ -24,6 +26,16 @@ export function formatMeasured(value, low, high, fallback) {
     return v.toExponential(Math.min(16, digits));
   };
   return { value: write(value), low: write(low), high: write(high) };
+}
+
+const fixedRange = (magnitude) => magnitude >= 1e-3 && magnitude < 1e7;
+
+/** One notation for a table column (issue 21, point 2): 'exponent' when any of its non-zero
+ * finite `values` (values and interval ends) is outside [1e-3, 1e7), else 'fixed'; the
+ * argument `notation` of formatMeasured. */
+export function columnNotation(values) {
+  const shown = values.filter((v) => Number.isFinite(v) && v !== 0).map(Math.abs);
+  return shown.every(fixedRange) ? 'fixed' : 'exponent';
 }
 
 /** The relative size below which a mean is rounding: the mean of n values carries an error of

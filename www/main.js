@@ -3,7 +3,7 @@
 // window.gyrokit.report holds the analyze report shown (with the record's `table` summary) and
 // window.gyrokit.settings the settings that produced it.
 import initCharts, { plotLines, plotCorrelogram, plotAllan, plotGrid, kalibrYaml, filterConfig, convertNoiseModel } from './pkg/gyrokit.js';
-import { formatMean, formatMeasured } from './format.js';
+import { columnNotation, formatMean, formatMeasured } from './format.js';
 import { UNIT_TEXT, isIncrement, knownUnit, rateUnitOf, roleOf, sanityChecks, summaryRows, unitsFor } from './imu.js';
 import { HASHED_TEXT, compareIdentity, fileIdentity, short } from './identity.js';
 
@@ -1030,14 +1030,15 @@ function noiseTable(role, members, noise) {
   const unitOf = (j) => cells.map((row) => row[j]?.unit).find(Boolean);
   const header = [role === 'accel' ? 'Accelerometer axis' : 'Gyro axis',
     ...terms.map(([, symbol, name], j) => `${name} (${symbol})${unitOf(j) ? `, ${unitOf(j)}` : ''}`), 'Fit (χ² test)'];
+  const notations = terms.map((_, j) => columnNotation(cells.flatMap((row) => (row[j] ? [row[j].value, row[j].low, row[j].high] : []))));
   const rows = members.map((a, i) => {
     const rejected = fitRejected(noise[a.label].model);
     return [a.label, ...cells[i].map((c, j) => {
       if (!c) return noise[a.label].note ? 'no fit' : '—';
       // Beside B, the floor datasheets quote (0.664·B) and the τ where it sits.
       const floor = terms[j][0] === 'biasInstability' ? biasFloor(noise[a.label]) : null;
-      const shown = formatMeasured(c.value, c.low, c.high, formatNumber);
-      const floorText = floor && formatMeasured(floor.factor * c.value, floor.factor * c.low, floor.factor * c.high, formatNumber).value;
+      const shown = formatMeasured(c.value, c.low, c.high, formatNumber, notations[j]);
+      const floorText = floor && formatMeasured(floor.factor * c.value, floor.factor * c.low, floor.factor * c.high, formatNumber, notations[j]).value;
       return element('span', rejected ? { class: 'rejected' } : {}, shown.value, element('br', {}),
         element('small', { class: 'interval' }, `${shown.low} … ${shown.high}`),
         ...(floor ? [element('br', {}), element('small', { class: 'floor' },
@@ -1046,13 +1047,22 @@ function noiseTable(role, members, noise) {
   });
   if (members.length > 1) {
     const sums = terms.map((_, j) => summaryRows(cells.map((row) => row[j]?.value)));
-    rows.push(['largest (the filter configs use it)', ...sums.map((x) => (x.largest == null ? '—' : formatNumber(x.largest)))]);
-    rows.push(['mean', ...sums.map((x) => (x.mean == null ? '—' : formatNumber(x.mean)))]);
+    // The summary rows to the digits of the column: the largest as its own axis writes it, the
+    // mean to the digit of the narrowest interval of the column.
+    const summary = (j, v, which) => {
+      if (v == null) return '—';
+      const column = cells.map((row) => row[j]).filter(Boolean);
+      const own = which === 'largest' ? column.find((c) => c.value === v) : null;
+      const width = own ? own.high - own.low : Math.min(...column.map((c) => c.high - c.low));
+      return formatMeasured(v, own ? own.low : v - width / 2, own ? own.high : v + width / 2, formatNumber, notations[j]).value;
+    };
+    rows.push(['largest (the filter configs use it)', ...sums.map((x, j) => summary(j, x.largest, 'largest'))]);
+    rows.push(['mean', ...sums.map((x, j) => summary(j, x.mean, 'mean'))]);
   }
   const notes = members.filter((a) => noise[a.label].note).map((a) => element('li', {}, `${a.label}: ${noise[a.label].note}`));
   for (const a of members) {
     if (fitRejected(noise[a.label].model)) {
-      notes.push(element('li', {}, `${a.label}: the model does not fit the measured Allan deviation (rejected at 1 %): its coefficients are struck through and are not to be trusted as they stand. The curve may hold a term the IEEE 952 model lacks (a Gauss–Markov bias, say), outliers or a temperature drift.`));
+      notes.push(element('li', {}, `${a.label}: the model does not fit the measured Allan deviation (rejected at 1 %): its coefficients are struck through and are not to be trusted as they stand. The curve may hold a term the IEEE 952 model lacks (a Gauss–Markov bias, say), outliers or a temperature drift: the GMWM noise model below has terms for a Gauss–Markov bias, and a robust fit for outliers.`));
     }
     for (const line of noise[a.label].model?.notes ?? []) notes.push(element('li', {}, `${a.label}: ${line}`));
   }
@@ -1071,7 +1081,8 @@ function verdictCell(model) {
   const { statistic, df, pValue } = model.gof;
   const said = fitRejected(model) ? 'rejected at 1 %' : 'fits';
   // A test statistic and its p-value to three and two digits: more would be noise.
-  const p = pValue < 1e-3 ? pValue.toExponential(1) : String(Number(pValue.toPrecision(2)));
+  // A p-value that underflowed to 0 is below the smallest number the test can write.
+  const p = pValue === 0 ? '< 1e-300' : pValue < 1e-3 ? pValue.toExponential(1) : String(Number(pValue.toPrecision(2)));
   return element('span', { class: fitRejected(model) ? 'verdict rejected' : 'verdict' }, said, element('br', {}),
     element('small', {}, `χ² ${Number(statistic.toPrecision(3))}, df ${df}, p ${p}`));
 }
@@ -1250,6 +1261,9 @@ function gmwmTable(role, members, gmwm) {
   const names = { QN: 'Quantization (QN)', WN: role === 'accel' ? 'Velocity random walk (WN)' : 'Angle random walk (WN)',
     RW: role === 'accel' ? 'Acceleration random walk (RW)' : 'Rate random walk (RW)', DR: 'Drift (DR)', GM: 'Gauss–Markov (GM)' };
   const header = [role === 'accel' ? 'Accelerometer axis' : 'Gyro axis', 'Model', ...kinds.map((k) => names[k]), 'Fit (χ² test)'];
+  // One notation per column and quantity (σ_b and τc share the GM column).
+  const notation = Object.fromEntries(Object.values(GMWM_VALUES).flat().map(([key]) => [key, columnNotation(members
+    .flatMap((a) => gmwm.fits[a.label]?.fit?.terms ?? []).filter((t) => t[key] != null).flatMap((t) => [t[key], t.low[key], t.high[key]]))]));
   const rows = members.map((a) => {
     const entry = gmwm.fits[a.label];
     if (!entry?.fit) return [a.label, 'no fit', ...kinds.map(() => '—'), entry?.error ?? '—'];
@@ -1264,7 +1278,7 @@ function gmwmTable(role, members, gmwm) {
         for (const [key, symbol, unit] of GMWM_VALUES[kind]) {
           if (parts.length > 0) parts.push(element('br', {}));
           if (t[key] == null) continue;
-          const shown = formatMeasured(t[key], t.low[key], t.high[key], formatNumber);
+          const shown = formatMeasured(t[key], t.low[key], t.high[key], formatNumber, notation[key]);
           parts.push(`${symbol} = ${shown.value} ${unit(u)}`, element('br', {}),
             element('small', { class: 'interval' }, `${shown.low} … ${shown.high}`));
         }
@@ -1352,11 +1366,12 @@ function renderTable2(report) {
     const any = converted.find((c) => c?.[key]);
     return `${names[j]} (${symbol})${any ? `, ${any[key].unit}` : ''}`;
   }), 'Fit (χ² test)'];
+  const notations = TERMS.map(([key]) => columnNotation(converted.flatMap((c) => (c?.[key] ? [c[key].value, c[key].low, c[key].high] : []))));
   const rows = report.allan.map((a, i) => [a.signal === 'raw' ? 'raw record (the sensor)' : a.signal,
-    ...TERMS.map(([key]) => {
+    ...TERMS.map(([key], j) => {
       const c = converted[i]?.[key];
       if (!c) return a.note ? 'no fit' : '—';
-      const shown = formatMeasured(c.value, c.low, c.high, formatNumber);
+      const shown = formatMeasured(c.value, c.low, c.high, formatNumber, notations[j]);
       return element('span', fitRejected(a.model) ? { class: 'rejected' } : {}, shown.value, element('br', {}),
         element('small', { class: 'interval' }, `${shown.low} … ${shown.high}`));
     }), verdictCell(a.model)]);
