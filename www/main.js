@@ -4,6 +4,7 @@
 // window.gyrokit.settings the settings that produced it.
 import initCharts, { plotLines, plotCorrelogram, plotAllan, plotGrid, kalibrYaml, filterConfig, convertNoiseModel } from './pkg/gyrokit.js';
 import { columnNotation, formatMean, formatMeasured } from './format.js';
+import { jsonScript, offlineHtml, sourceFiles, withPayload } from './offline.js';
 import { UNIT_TEXT, isIncrement, knownUnit, rateUnitOf, roleOf, sanityChecks, summaryRows, unitsFor } from './imu.js';
 import { HASHED_TEXT, compareIdentity, fileIdentity, short } from './identity.js';
 
@@ -1951,6 +1952,71 @@ function configText(format) {
   return `${directive}${comments}\n${text.slice(directive.length)}`;
 }
 
+// ---- a demo file of the user's own record (issue 21, point 9) -------------------------------
+
+/** The id of the record a demo file carries. */
+const RECORD_ID = 'gyrokit-record';
+
+/** Bytes as base64, in slices (String.fromCharCode takes a bounded number of arguments). */
+function toBase64(bytes) {
+  let text = '';
+  for (let i = 0; i < bytes.length; i += 0x8000) text += String.fromCharCode(...bytes.subarray(i, i + 0x8000));
+  return btoa(text);
+}
+
+/** The bytes of a Blob passed through a (de)compression stream. */
+async function streamed(blob, stream) {
+  return new Uint8Array(await new Response(blob.stream().pipeThrough(stream)).arrayBuffer());
+}
+
+/** This page as one offline HTML file: an offline page writes itself again from its own shell
+ * and scripts; a served page fetches its files and builds it as `make dist` does. */
+async function offlinePage() {
+  const shell = document.getElementById('gyrokit-shell');
+  if (shell) {
+    const scripts = [...document.body.querySelectorAll('script')].filter((s) => s.id !== RECORD_ID).map((s) => s.outerHTML);
+    return withPayload(JSON.parse(shell.textContent), scripts);
+  }
+  const text = async (name) => {
+    const response = await fetch(name);
+    if (!response.ok) throw new Error(`${name}: ${response.status} ${response.statusText}`);
+    return response.text();
+  };
+  const main = await text('main.js');
+  const files = Object.fromEntries(await Promise.all(sourceFiles(main).map(async (name) => [name, name === 'main.js' ? main : await text(name)])));
+  const wasm = new Uint8Array(await (await fetch('pkg/gyrokit_bg.wasm')).arrayBuffer());
+  return offlineHtml((name) => files[name], toBase64(wasm));
+}
+
+$('x-demo-file').addEventListener('click', async () => {
+  const say = (text) => { $('demo-file-status').textContent = text; };
+  try {
+    if (source?.kind !== 'file') throw new Error('the demo record needs no demo file: its share link reproduces it (the seed is all its data)');
+    if (!window.gyrokit.settings) throw new Error('analyse the record first: the demo file carries the settings of the analysis shown');
+    say(`Writing the demo file of ${source.file.name}…`);
+    const data = await streamed(source.file, new CompressionStream('gzip'));
+    const record = { name: source.file.name, type: source.file.type, bytes: source.file.size, gzip: toBase64(data), settings: window.gyrokit.settings };
+    const page = await offlinePage();
+    const html = withPayload(page, [jsonScript(RECORD_ID, record)]);
+    download(`${baseName()}-demo.html`, 'text/html', html);
+    say(`Saved ${baseName()}-demo.html (${formatBytes(html.length)}: the page ${formatBytes(page.length)}, the record ${formatBytes(source.file.size)} compressed to ${formatBytes(data.length)}).`);
+  } catch (error) {
+    say(`No demo file: ${error.message}.`);
+  }
+});
+
+/** The record a demo file carries, as the File it was, with its settings; null on a page
+ * without one. */
+async function embeddedRecord() {
+  const script = document.getElementById(RECORD_ID);
+  if (!script) return null;
+  const record = JSON.parse(script.textContent);
+  const packed = Uint8Array.from(atob(record.gzip), (c) => c.charCodeAt(0));
+  const bytes = await streamed(new Blob([packed]), new DecompressionStream('gzip'));
+  if (bytes.length !== record.bytes) throw new Error(`the demo file's record has ${bytes.length} bytes, not the ${record.bytes} it was saved with`);
+  return { file: new File([bytes], record.name, { type: record.type }), settings: record.settings };
+}
+
 $('x-link').addEventListener('click', async () => {
   try {
     await navigator.clipboard.writeText($('share-link').href);
@@ -2105,7 +2171,23 @@ function linkedSettings() {
 }
 
 startWorker().then(
-  () => {
+  async () => {
+    // A demo file: its record, analysed with the settings it was saved with (checked against
+    // the record's identity as a link's are).
+    let embedded = null;
+    try {
+      embedded = await embeddedRecord();
+    } catch (error) {
+      showError(`This demo file's record could not be read: ${error.message}`);
+      return;
+    }
+    if (embedded) {
+      pendingLinked = embedded.settings;
+      pendingFrom = 'demo file';
+      showStatus(`This demo file holds ${embedded.file.name} (${formatBytes(embedded.file.size)}): analysing it with the settings it was saved with.`);
+      loadFile(embedded.file);
+      return;
+    }
     const linked = linkedSettings();
     if (linked?.source?.kind === 'demo') {
       $('demo-seed').value = String(linked.source.seed);
