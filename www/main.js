@@ -969,7 +969,7 @@ function render(report, plots, used = []) {
   );
 
   // Allan.
-  const curves = [...report.allan.map((a) => ({ name: a.signal, curve: a.curve, fitted: a.model?.fitted ?? null })),
+  const curves = [...report.allan.map((a) => ({ name: `${a.signal}${fitRejected(a.model) ? ' (fit rejected)' : ''}`, curve: a.curve, fitted: a.model?.fitted ?? null })),
     ...failed.map((f) => ({ name: `${f.method}: did not run`, curve: { kind: 'oadev', rate: s.rate, tau: [], dev: [], count: [] } }))];
   draw('allan-plot', plotAllan(curves, { width, height: 420, unit }),
     'Allan deviation with 68 % intervals; dashed: the fitted model',
@@ -1009,7 +1009,7 @@ function renderNoise(noise, axes, used, rate) {
     const id = `noise-plot-${figures.length}`;
     const figure = element('figure', { id });
     figures.push(figure);
-    const curves = members.map((a) => ({ name: a.label, curve: noise[a.label].curve, fitted: noise[a.label].model?.fitted ?? null }));
+    const curves = members.map((a) => ({ name: `${a.label}${fitRejected(noise[a.label].model) ? ' (fit rejected)' : ''}`, curve: noise[a.label].curve, fitted: noise[a.label].model?.fitted ?? null }));
     const sensor = role === 'accel' ? 'Accelerometers' : 'Gyros';
     $('noise-charts').append(figure);
     draw(id, plotAllan(curves, { width, height: 420, unit: UNIT_TEXT[unit] ?? unit }),
@@ -1228,7 +1228,7 @@ function drawGmwm(label) {
   // plotAllan draws any curve in the shape of an Allan result (its kind and counts unused here).
   const curve = (tau, dev, low = [], high = []) => ({ kind: 'oadev', rate: noiseShown.rate, tau, dev, count: tau.map(() => 0), low, high });
   const lines = [
-    { name: `${label}: measured (95 %)`, curve: curve(wavelet.tau, wavelet.wv, wavelet.low, wavelet.high), fitted: fit.implied.wv },
+    { name: `${label}: measured (95 %)${fitRejected(fit) ? ', fit rejected' : ''}`, curve: curve(wavelet.tau, wavelet.wv, wavelet.low, wavelet.high), fitted: fit.implied.wv },
     ...fit.terms.map((t, k) => ({ name: termLabel(t, k, fit.terms), curve: curve(fit.implied.tau, t.wv), dashed: true })),
   ];
   const verdict = fitRejected(fit) ? 'rejected by its χ² test at 1 %' : 'not rejected by its χ² test';

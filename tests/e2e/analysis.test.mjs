@@ -83,6 +83,8 @@ test('the demo record goes through every section, and its share link reproduces 
   assert.match(headline[3], /^Rate random walk \(K\)/);
   assert.match(headline[4], /^Fit \(χ² test\)(fits|rejected)/);
   if (/rejected/.test(headline[4])) {
+    // The chart's legend says it too.
+    assert.match(await page.evaluate(() => window.gyrokit.charts['allan-plot']), /raw \(fit rejected\)/);
     // The advice can be acted on: the button fits the GMWM model of section 3.
     await page.click('#x-try-gmwm');
     await page.waitForFunction(() => document.body.dataset.gmwm === 'done', null, { timeout: 120_000 });
