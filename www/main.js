@@ -1247,10 +1247,17 @@ function termLabel(t, k, terms) {
   return gms.length > 1 ? `GM ${gms.indexOf(t) + 1}` : 'GM';
 }
 
+/** u·s and u·√s as engineers write them: rad/s·√s is rad/√s, m/s²·√s is m/s/√s. */
+function timesSeconds(u, half) {
+  const per = u.endsWith('/s') ? u.slice(0, -2) : u.endsWith('/s²') ? u.slice(0, -1) : null;
+  if (per == null) return half ? `${u}·√s` : `${u}·s`;
+  return half ? `${per}/√s` : per;
+}
+
 /** The values of one term, with intervals, in the axis unit u. */
 const GMWM_VALUES = {
-  QN: [['quantization', 'Q', (u) => `${u}·s`]],
-  WN: [['angleRandomWalk', 'N', (u) => `${u}·√s`]],
+  QN: [['quantization', 'Q', (u) => timesSeconds(u, false)]],
+  WN: [['angleRandomWalk', 'N', (u) => timesSeconds(u, true)]],
   RW: [['rateRandomWalk', 'K', (u) => `${u}/√s`]],
   DR: [['rateRamp', 'R', (u) => `${u}/s`]],
   GM: [['sigmaB', 'σ_b', (u) => u], ['tauC', 'τc', () => 's']],

@@ -100,7 +100,7 @@ test('GMWM on three gyro axes: auto, the chart and table, configs from the fit; 
   const svg = await page.evaluate(() => window.gyrokit.charts['gmwm-plot']);
   assert.match(svg, /wavelet variance \(rad\/s\)²/);
   assert.match(svg, />\s*WN\s*<\/text>/);
-  assert.match(await page.getAttribute('#gmwm-plot img', 'alt'), /GMWM model WN.*: N [0-9.e-]+ rad\/s·√s/);
+  assert.match(await page.getAttribute('#gmwm-plot img', 'alt'), /GMWM model WN.*: N [0-9.e-]+ rad\/√s/);
   await page.selectOption('#s-gmwm-axis', 'gyro_z [rad/s]');
   const svgZ = await page.evaluate(() => window.gyrokit.charts['gmwm-plot']);
   await page.locator('#gmwm').screenshot({ path: `${process.env.SCREENSHOTS ?? '/tmp'}/gmwm-auto-1280.png` });
