@@ -1194,7 +1194,10 @@ function renderGmwm() {
   const tables = [...byRole].map(([role, members]) => gmwmTable(role, members, gmwm));
   const notes = [
     ...failed.map((a) => `${a.label}: no GMWM fit (${gmwm.fits[a.label].error}); the config files cannot use it: fit other terms, or choose IEEE 952.`),
-    ...rejected.map((a) => `${a.label}: the GMWM model is rejected by its χ² test at 1 %: its values are struck through and are not to be trusted as they stand. Try other terms (“terms chosen by WVIC”, more GM terms), or the robust fit if the record has outliers.`),
+    ...rejected.map((a) => `${a.label}: the GMWM model is rejected by its χ² test at 1 %: its values are struck through and are not to be trusted as they stand. `
+      + (gmwm.choice === 'auto'
+        ? 'It is the best of the 63 candidate sums, so none fits: the record holds something these terms do not describe (a sensor\'s internal filter, quantization steps, a temperature drift). Tick the robust fit if it has outliers.'
+        : 'Try other terms (“terms chosen by WVIC”, more GM terms), or the robust fit if the record has outliers.')),
   ];
   $('gmwm-body').replaceChildren(...tables, element('ul', { class: 'warnings' }, ...notes.map((n) => element('li', {}, n))),
     ...(gmwm.choice === 'auto' ? [supportedList(axes, gmwm)] : []));
