@@ -1,7 +1,7 @@
 // The page's writing of a value with its interval (www/format.js; issue 21, point 2).
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { columnNotation, formatMean, formatMeasured } from '../www/format.js';
+import { columnFormatter, columnNotation, formatMean, formatMeasured, formatWithError } from '../www/format.js';
 
 const plain = (v) => String(v);
 
@@ -44,4 +44,20 @@ test('one notation per column: exponent as soon as one value needs it, the same 
   assert.deepEqual(formatMeasured(1.8941e-4, 1.885e-4, 1.904e-4, plain, 'fixed'), { value: '0.0001894', low: '0.0001885', high: '0.0001904' });
   // Without a notation each value picks its own, as before.
   assert.deepEqual(formatMeasured(0.0712, 0.059, 0.081, plain), { value: '0.071', low: '0.059', high: '0.081' });
+});
+
+test('an estimate with its standard error: the error to two digits, the estimate to the same digit', () => {
+  assert.deepEqual(formatWithError(-0.996341, 0.00123, plain), { value: '-0.9963', error: '0.0012' });
+  assert.deepEqual(formatWithError(5.81234, 0.0261, plain), { value: '5.812', error: '0.026' });
+  assert.deepEqual(formatWithError(1.23456e-5, 3.4e-7, plain), { value: '1.235e-5', error: '3.4e-7' });
+  assert.deepEqual(formatWithError(0.5671, 0.0123, plain, 'exponent'), { value: '5.67e-1', error: '1.2e-2' });
+  assert.deepEqual(formatWithError(1.5, NaN, plain), { value: '1.5', error: '—' });
+  assert.deepEqual(formatWithError(1.5, 0, plain), { value: '1.5', error: '0' });
+});
+
+test('plain numbers of a column share one notation', () => {
+  const mixed = columnFormatter([5.812, 4.2e-4]);
+  assert.deepEqual([mixed(5.812), mixed(4.2e-4), mixed(NaN), mixed(0)], ['5.812000e+0', '4.200000e-4', '—', '0']);
+  const fixed = columnFormatter([5.812, 0.0042]);
+  assert.deepEqual([fixed(5.812), fixed(0.0042)], ['5.812', '0.0042']);
 });

@@ -13,8 +13,14 @@ export function formatMeasured(value, low, high, fallback, notation = null) {
   if (![value, low, high].every(Number.isFinite) || !(width > 0)) {
     return { value: fallback(value), low: fallback(low), high: fallback(high) };
   }
-  const step = Math.floor(Math.log10(width)) - 1; // the decade of the last digit kept
-  const write = (v) => {
+  const write = writer(Math.floor(Math.log10(width)) - 1, notation);
+  return { value: write(value), low: write(low), high: write(high) };
+}
+
+/** Writes numbers to the decade `step` of their last digit, in `notation` (null: each by its
+ * magnitude). */
+function writer(step, notation) {
+  return (v) => {
     if (v === 0) return '0';
     const magnitude = Math.abs(v);
     if (notation === 'fixed' || (notation == null && fixedRange(magnitude))) {
@@ -25,7 +31,28 @@ export function formatMeasured(value, low, high, fallback, notation = null) {
     if (digits < 0) return '0';
     return v.toExponential(Math.min(16, digits));
   };
-  return { value: write(value), low: write(low), high: write(high) };
+}
+
+/** An estimate and its standard error as metrologists write them: the error to two
+ * significant digits, the estimate to the same digit (−0.99634 ± 0.0012 is −0.9963 and
+ * 0.0012). Without a usable error: `fallback` for both. */
+export function formatWithError(value, error, fallback, notation = null) {
+  if (!Number.isFinite(value) || !Number.isFinite(error) || !(error > 0)) {
+    return { value: fallback(value), error: Number.isFinite(error) ? fallback(error) : '—' };
+  }
+  const write = writer(Math.floor(Math.log10(error)) - 1, notation);
+  return { value: write(value), error: write(error) };
+}
+
+/** Plain numbers of one table column (no interval): seven significant digits, in one notation
+ * for the whole column (columnNotation of `values`); a dash for what is not finite. */
+export function columnFormatter(values) {
+  const notation = columnNotation(values);
+  return (v) => {
+    if (!Number.isFinite(v)) return '—';
+    if (v === 0) return '0';
+    return notation === 'fixed' ? String(Number(v.toPrecision(7))) : v.toExponential(6);
+  };
 }
 
 const fixedRange = (magnitude) => magnitude >= 1e-3 && magnitude < 1e7;

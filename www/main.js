@@ -3,7 +3,7 @@
 // window.gyrokit.report holds the analyze report shown (with the record's `table` summary) and
 // window.gyrokit.settings the settings that produced it.
 import initCharts, { plotLines, plotCorrelogram, plotAllan, plotGrid, kalibrYaml, filterConfig, convertNoiseModel } from './pkg/gyrokit.js';
-import { columnNotation, formatMean, formatMeasured } from './format.js';
+import { columnFormatter, columnNotation, formatMean, formatMeasured, formatWithError } from './format.js';
 import { jsonScript, offlineHtml, sourceFiles, withPayload } from './offline.js';
 import { UNIT_TEXT, isIncrement, knownUnit, rateUnitOf, roleOf, sanityChecks, summaryRows, unitsFor } from './imu.js';
 import { HASHED_TEXT, compareIdentity, fileIdentity, short } from './identity.js';
@@ -889,11 +889,15 @@ function render(report, plots, used = []) {
   // Prepare.
   const t = report.tests;
   const verdict = (ok, yes, no) => element('span', { class: ok ? 'good' : 'warn' }, ok ? yes : no);
+  // One notation per column (a mean below rounding is written 0 and does not count).
+  const described = [['raw record', report.raw], [`after ${s.difference} difference(s), mean removed`, report.prepared]];
+  const column = (key) => columnFormatter(described.map(([, d]) => d[key]));
+  const meanOf = columnFormatter(described.map(([, d]) => d.mean).filter((v, i) => formatMean(v, described[i][1].variance, String) === String(v)));
+  const [variance, std, skewness, kurtosis] = ['variance', 'std', 'skewness', 'kurtosis'].map(column);
   $('prepare-body').replaceChildren(
-    tableOf(['series', 'n', 'mean', 'variance', 'std', 'skewness', 'kurtosis'], [
-      ['raw record', report.raw], [`after ${s.difference} difference(s), mean removed`, report.prepared],
-    ].map(([name, d]) => [name, String(d.n), formatMean(d.mean, d.variance, formatNumber), formatNumber(d.variance), formatNumber(d.std),
-      formatNumber(d.skewness), formatNumber(d.kurtosis)]), 'The record before and after preparing'),
+    tableOf(['series', 'n', 'mean', 'variance', 'std', 'skewness', 'kurtosis'], described
+      .map(([name, d]) => [name, String(d.n), formatMean(d.mean, d.variance, meanOf), variance(d.variance), std(d.std),
+        skewness(d.skewness), kurtosis(d.kurtosis)]), 'The record before and after preparing'),
     tableOf(['test', 'statistic', 'p-value', 'verdict'], [
       ['ADF (null: unit root)', formatNumber(t.adf.statistic), formatP(t.adf.pValue),
         verdict(t.adf.pValue < 0.05, 'stationary (unit root rejected)', 'a unit root is not rejected')],
@@ -930,8 +934,14 @@ function render(report, plots, used = []) {
     element('p', { class: 'meta' }, `ARMA(${f.p}, ${f.q}) by ${f.method}, on ${f.samples} samples; `
       + `log-likelihood ${formatNumber(f.logLikelihood)}, AIC ${formatNumber(f.aic)}, BIC ${formatNumber(f.bic)}`
       + (f.converged ? '' : ` — did not converge: ${f.message ?? ''}`)),
-    tableOf(['parameter', 'estimate', 'standard error'],
-      names.map((n, i) => [n, formatNumber(values[i]), se[i] == null ? '—' : formatNumber(se[i])]), 'The model parameters'),
+    // Each estimate to the digit of its standard error's second figure, one notation per column.
+    tableOf(['parameter', 'estimate', 'standard error'], (() => {
+      const notation = columnNotation([...values, ...se.filter((v) => v != null)]);
+      return names.map((n, i) => {
+        const shown = formatWithError(values[i], se[i] ?? NaN, formatNumber, notation);
+        return [n, shown.value, shown.error];
+      });
+    })(), 'The model parameters'),
     tableOf(['residual test', 'statistic', 'p-value', 'verdict'], [
       ['Ljung–Box (null: white)', formatNumber(f.residualLjungBox.statistic), formatP(f.residualLjungBox.pValue),
         verdict(f.residualLjungBox.pValue > 0.05, 'white: the model took up the correlation', 'still correlated')],
@@ -963,8 +973,12 @@ function render(report, plots, used = []) {
   $('filter-body').replaceChildren(
     element('p', { class: 'meta' }, `Measurement-noise variance R = ${formatNumber(report.r)} (${unit})², ${source}`
       + `; adaptive ρ = ${s.rho}.${acted}`),
-    tableOf(['Table 1', 'mean', 'variance'], [...report.table1.map((r) => [r.signal, formatMean(r.mean, r.variance, formatNumber), formatNumber(r.variance)]),
-      ...failed.map((f) => [f.method, 'did not run (see below)', '—'])]),
+    tableOf(['Table 1', 'mean', 'variance'], (() => {
+      const means = columnFormatter(report.table1.map((r) => r.mean).filter((v, i) => formatMean(v, report.table1[i].variance, String) === String(v)));
+      const variances = columnFormatter(report.table1.map((r) => r.variance));
+      return [...report.table1.map((r) => [r.signal, formatMean(r.mean, r.variance, means), variances(r.variance)]),
+        ...failed.map((f) => [f.method, 'did not run (see below)', '—'])];
+    })()),
     element('ul', { class: 'warnings' }, ...notes),
   );
 

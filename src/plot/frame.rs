@@ -64,9 +64,15 @@ pub(super) struct Entry<'t> {
     pub name: &'t str,
     /// The colour.
     pub color: RGBColor,
-    /// Its marker ([`marker`]'s index); a series without one is dashed.
+    /// Its marker ([`marker`]'s index), if it has one.
     pub marker: Option<usize>,
+    /// Its dash pattern (dash, gap, px) if it is drawn dashed, else solid.
+    pub dash: Option<(u32, u32)>,
 }
+
+/// The dash patterns (dash, gap, px) of dashed series, one per series in turn, so that dashed
+/// curves of one chart differ by their pattern as well as by their colour.
+pub(super) const DASHES: [(u32, u32); 4] = [(6, 4), (2, 3), (12, 4), (8, 2)];
 
 /// The size plotters is given for text: its SVG writes `font-size` as this over 1.24, so 16
 /// is 12.9 px.
@@ -259,13 +265,15 @@ impl Frame<'_> {
         for (e, (at, row)) in self.legend.iter().zip(layout) {
             let left = x0 + at.round() as i32;
             let middle = (MARGIN as f64 + (row as f64 + 0.5) * LEGEND_ROW).round() as i32;
-            // A series without a marker is dashed: its mark is two dashes.
-            let dashes: &[(i32, i32)] = if e.marker.is_some() {
-                &[(0, 22)]
-            } else {
-                &[(0, 8), (14, 22)]
+            // The mark: a solid line, or the series' dashes over the same 22 px.
+            let dashes: Vec<(i32, i32)> = match e.dash {
+                None => vec![(0, 22)],
+                Some((dash, gap)) => (0..22)
+                    .step_by((dash + gap) as usize)
+                    .map(|a| (a, (a + dash as i32).min(22)))
+                    .collect(),
             };
-            for &(a, b) in dashes {
+            for (a, b) in dashes {
                 root.draw(&PathElement::new(
                     vec![(left + a, middle), (left + b, middle)],
                     e.color.stroke_width(2),

@@ -13,7 +13,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use frame::{marker, Entry, Frame, LinearChart, Ticks, TEXT_SIZE};
+use frame::{marker, Entry, Frame, LinearChart, Ticks, DASHES, TEXT_SIZE};
 
 mod inputs;
 
@@ -150,6 +150,7 @@ where
                     name: l.name,
                     color: PALETTE[k % PALETTE.len()],
                     marker: Some(k),
+                    dash: None,
                 })
                 .collect()
         } else {
@@ -323,14 +324,21 @@ where
                 name: l.name,
                 color: PALETTE[k % PALETTE.len()],
                 marker: (!l.dashed).then_some(k),
+                dash: l.dashed.then(|| dash_of(lines, k)),
             })
             .collect(),
     };
     let mut chart = frame.open(root, (t0..t1).log_scale(), (d0..d1).log_scale())?;
     for (k, line) in lines.iter().enumerate() {
-        draw_allan_line(&mut chart, line, k)?;
+        draw_allan_line(&mut chart, line, k, dash_of(lines, k))?;
     }
     frame.close(root, &mut chart)
+}
+
+/// The dash pattern of line `k` if it is dashed: the next of [`DASHES`] among the dashed lines.
+fn dash_of(lines: &[AllanLine], k: usize) -> (u32, u32) {
+    let before = lines[..k].iter().filter(|l| l.dashed).count();
+    DASHES[before % DASHES.len()]
 }
 
 /// Allan curve `k`: the deviation as a line with its marker at each τ, its interval as error
@@ -339,6 +347,7 @@ fn draw_allan_line<'a, DB: DrawingBackend + 'a>(
     chart: &mut LogChart<'a, DB>,
     line: &AllanLine,
     k: usize,
+    dash: (u32, u32),
 ) -> Result<()>
 where
     DB::ErrorType: 'static,
@@ -347,8 +356,14 @@ where
     let c = line.curve;
     let points = positive_points(&c.tau, &c.dev);
     if line.dashed {
+        let (dash, gap) = dash;
         chart
-            .draw_series(DashedLineSeries::new(points, 6, 4, color.stroke_width(2)))
+            .draw_series(DashedLineSeries::new(
+                points,
+                dash,
+                gap,
+                color.stroke_width(2),
+            ))
             .map_err(plot_error)?;
         return Ok(());
     }

@@ -847,3 +847,24 @@ fn wavelet_chart_takes_its_title_and_dashed_terms() {
     .unwrap();
     assert_eq!(chart_text(&s).y_title, ["Allan deviation (°/h)"]);
 }
+
+#[test]
+fn dashed_curves_differ_by_their_pattern_too() {
+    // Series are told apart by marker or dash as well as by colour (issue 21, point 1): each
+    // dashed curve of a chart takes the next pattern.
+    let c = curve_of(&[1.0, 2.0], &[1.0, 0.5]);
+    let line = |dashed| AllanLine {
+        name: "x",
+        curve: &c,
+        fitted: None,
+        dashed,
+    };
+    let lines = [line(false), line(true), line(true), line(true)];
+    let patterns: Vec<(u32, u32)> = (1..4).map(|k| dash_of(&lines, k)).collect();
+    assert_eq!(patterns, DASHES[..3]);
+    assert_eq!(
+        dash_of(&lines, 1),
+        DASHES[0],
+        "the solid line takes no pattern"
+    );
+}

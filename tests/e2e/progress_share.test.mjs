@@ -109,7 +109,11 @@ test('while an analysis runs: controls disabled, Cancel live, elapsed shown, pro
   const ticks = seen.filter((s, i) => i === 0 || s.elapsed !== seen[i - 1].elapsed).filter((s) => /^elapsed \d+ s$/.test(s.elapsed));
   const seconds = ticks.map((s) => Number(s.elapsed.match(/\d+/)[0]));
   // (A tick the busy machine delays can skip a second; it never stands still or goes back.)
-  assert.ok(seconds.length >= 3 && seconds.every((v, i) => i === 0 || (v > seconds[i - 1] && v <= seconds[i - 1] + 2)), `elapsed: ${seconds.join(' ')}`);
+  // The run lasts from about 2 s (an idle machine) to tens of seconds (a loaded one): the
+  // counter must reach its length, give or take the skipped tick.
+  const lasted = (seen[seen.length - 1].t - seen[0].t) / 1000;
+  assert.ok(seconds.length >= 2 && seconds[seconds.length - 1] >= Math.floor(lasted) - 2
+    && seconds.every((v, i) => i === 0 || (v > seconds[i - 1] && v <= seconds[i - 1] + 2)), `elapsed: ${seconds.join(' ')} over ${lasted.toFixed(1)} s`);
   const identify = seen.filter((s) => /identifying the model/.test(s.status));
   const values = [...new Set(identify.map((s) => s.value))];
   const span = identify.length ? identify.at(-1).t - identify[0].t : 0;
