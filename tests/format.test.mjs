@@ -51,6 +51,7 @@ test('an estimate with its standard error: the error to two digits, the estimate
   assert.deepEqual(formatWithError(5.81234, 0.0261, plain), { value: '5.812', error: '0.026' });
   assert.deepEqual(formatWithError(1.23456e-5, 3.4e-7, plain), { value: '1.235e-5', error: '3.4e-7' });
   assert.deepEqual(formatWithError(0.5671, 0.0123, plain, 'exponent'), { value: '5.67e-1', error: '1.2e-2' });
+  assert.deepEqual(formatWithError(-0.99746, 9.5e-4, plain, 'fixed', 'exponent'), { value: '-0.99746', error: '9.5e-4' });
   assert.deepEqual(formatWithError(1.5, NaN, plain), { value: '1.5', error: '—' });
   assert.deepEqual(formatWithError(1.5, 0, plain), { value: '1.5', error: '0' });
 });

@@ -35,13 +35,14 @@ function writer(step, notation) {
 
 /** An estimate and its standard error as metrologists write them: the error to two
  * significant digits, the estimate to the same digit (−0.99634 ± 0.0012 is −0.9963 and
- * 0.0012). Without a usable error: `fallback` for both. */
-export function formatWithError(value, error, fallback, notation = null) {
+ * 0.0012), each in its column's notation (null: by its magnitude). Without a usable error:
+ * `fallback` for both. */
+export function formatWithError(value, error, fallback, notation = null, errorNotation = notation) {
   if (!Number.isFinite(value) || !Number.isFinite(error) || !(error > 0)) {
     return { value: fallback(value), error: Number.isFinite(error) ? fallback(error) : '—' };
   }
-  const write = writer(Math.floor(Math.log10(error)) - 1, notation);
-  return { value: write(value), error: write(error) };
+  const step = Math.floor(Math.log10(error)) - 1;
+  return { value: writer(step, notation)(value), error: writer(step, errorNotation)(error) };
 }
 
 /** Plain numbers of one table column (no interval): seven significant digits, in one notation

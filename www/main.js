@@ -936,9 +936,10 @@ function render(report, plots, used = []) {
       + (f.converged ? '' : ` — did not converge: ${f.message ?? ''}`)),
     // Each estimate to the digit of its standard error's second figure, one notation per column.
     tableOf(['parameter', 'estimate', 'standard error'], (() => {
-      const notation = columnNotation([...values, ...se.filter((v) => v != null)]);
+      const notation = columnNotation(values);
+      const errorNotation = columnNotation(se.filter((v) => v != null));
       return names.map((n, i) => {
-        const shown = formatWithError(values[i], se[i] ?? NaN, formatNumber, notation);
+        const shown = formatWithError(values[i], se[i] ?? NaN, formatNumber, notation, errorNotation);
         return [n, shown.value, shown.error];
       });
     })(), 'The model parameters'),
