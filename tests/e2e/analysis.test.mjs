@@ -7,6 +7,7 @@ import assert from 'node:assert/strict';
 import { mkdir, readFile } from 'node:fs/promises';
 import { fileURLToPath } from 'node:url';
 import { launch, openPage } from '../../tools/browser.mjs';
+import { armaRecordCsv } from './harness.mjs';
 
 const root = fileURLToPath(new URL('../../www/', import.meta.url));
 const dist = new URL('../../dist/gyrokit.html', import.meta.url).href;
@@ -127,29 +128,7 @@ test('the demo record goes through every section, and its share link reproduces 
 });
 
 /** A seeded record of `rows` lines: time at 100 Hz and a rate whose difference is ARMA(1,1). */
-function recordCsv(rows) {
-  let state = 987654321;
-  const normal = () => {
-    let u = 0;
-    for (let k = 0; k < 12; k++) {
-      state = (state * 16807) % 2147483647;
-      u += state / 2147483647;
-    }
-    return u - 6;
-  };
-  const lines = ['t,gyro_z [deg/h]'];
-  let x = 500;
-  let e = 0;
-  let d = 0;
-  for (let i = 0; i < rows; i++) {
-    const next = normal();
-    d = 0.5 * d + next - 0.7 * e;
-    e = next;
-    x += d;
-    lines.push(`${(i / 100).toFixed(2)},${x.toPrecision(10)}`);
-  }
-  return `${lines.join('\n')}\n`;
-}
+const recordCsv = (rows) => armaRecordCsv(rows);
 
 test('dist/gyrokit.html works opened from disk', async () => {
   const { page, problems } = await open(dist, 'file://');

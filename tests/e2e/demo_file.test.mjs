@@ -2,53 +2,14 @@
 // record and settings inside, one HTML file that, opened from disk with nothing else, runs the
 // same analysis and gives the same numbers to the last bit; written from the served page and
 // again from the demo file itself (the offline page writes itself). Needs www/pkg/ (make build).
-import { after, before, test } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { mkdir, stat } from 'node:fs/promises';
-import { fileURLToPath, pathToFileURL } from 'node:url';
-import { launch, openPage } from '../../tools/browser.mjs';
+import { stat } from 'node:fs/promises';
+import { pathToFileURL } from 'node:url';
+import { openPage } from '../../tools/browser.mjs';
+import { armaRecordCsv, servedPage, shots } from './harness.mjs';
 
-const root = fileURLToPath(new URL('../../www/', import.meta.url));
-const shots = fileURLToPath(new URL('../../target/e2e/', import.meta.url));
-
-let server;
-let base;
-let browser;
-
-before(async () => {
-  ({ server, base, browser } = await launch(root));
-  await mkdir(shots, { recursive: true });
-});
-
-after(async () => {
-  await browser?.close();
-  server?.close();
-});
-
-/** A seeded 100 Hz gyro record (°/h) whose difference is an ARMA(1, 1). */
-function recordCsv(rows) {
-  let state = 123456789;
-  const normal = () => {
-    let u = 0;
-    for (let k = 0; k < 12; k++) {
-      state = (state * 16807) % 2147483647;
-      u += state / 2147483647;
-    }
-    return u - 6;
-  };
-  const lines = ['t,gyro_z [deg/h]'];
-  let x = 500;
-  let e = 0;
-  let d = 0;
-  for (let i = 0; i < rows; i++) {
-    const next = normal();
-    d = 0.5 * d + next - 0.7 * e;
-    e = next;
-    x += d;
-    lines.push(`${(i / 100).toFixed(2)},${x.toPrecision(10)}`);
-  }
-  return `${lines.join('\n')}\n`;
-}
+const env = servedPage();
 
 const settled = (page) => page.waitForFunction(() => ['done', 'error'].includes(document.body.dataset.state)
   && !document.getElementById('status').textContent.startsWith('Loading'), null, { timeout: 180_000 });
@@ -68,16 +29,16 @@ async function saveDemoFile(page, name) {
 
 /** Opens a demo file from disk and waits for its analysis. */
 async function openDemoFile(path) {
-  const opened = await openPage(browser, pathToFileURL(path).href, { origin: 'file://', viewport: { width: 1280, height: 900 } });
+  const opened = await openPage(env.browser, pathToFileURL(path).href, { origin: 'file://', viewport: { width: 1280, height: 900 } });
   await settled(opened.page);
   assert.equal(await opened.page.getAttribute('body', 'data-state'), 'done', await opened.page.textContent('#error'));
   return opened;
 }
 
 test('a demo file reproduces the analysis of the record inside it, opened from disk, to the last bit', async () => {
-  const { page, problems } = await openPage(browser, base, { viewport: { width: 1280, height: 900 } });
+  const { page, problems } = await openPage(env.browser, env.base, { viewport: { width: 1280, height: 900 } });
   await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
-  const csv = recordCsv(20_000);
+  const csv = armaRecordCsv(20_000, 123456789);
   await page.setInputFiles('#file', { name: 'my-gyro.csv', mimeType: 'text/csv', buffer: Buffer.from(csv) });
   await settled(page);
   assert.equal(await page.getAttribute('body', 'data-state'), 'done', await page.textContent('#error'));
@@ -111,7 +72,7 @@ test('a demo file reproduces the analysis of the record inside it, opened from d
 });
 
 test('the demo record needs no demo file: the button says why', async () => {
-  const { page } = await openPage(browser, base, { viewport: { width: 1280, height: 900 } });
+  const { page } = await openPage(env.browser, env.base, { viewport: { width: 1280, height: 900 } });
   await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
   await page.click('#demo');
   await settled(page);

@@ -2,14 +2,14 @@
 // (IEEE 952, terms chosen by WVIC, terms ticked), the wavelet-variance chart with each term's
 // curve, the parameter table with intervals and the verdict, a rejected fit marked, and the
 // config files written from the fit shown and saying which. Needs www/pkg/ (make build).
-import { after, before, test } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFile } from 'node:fs/promises';
 import { createRequire } from 'node:module';
-import { fileURLToPath } from 'node:url';
-import { launch, openPage } from '../../tools/browser.mjs';
+import { openPage } from '../../tools/browser.mjs';
+import { servedPage, shots } from './harness.mjs';
 
-const root = fileURLToPath(new URL('../../www/', import.meta.url));
+const env = servedPage();
 const axeSource = await readFile(createRequire(import.meta.url).resolve('axe-core/axe.min.js'), 'utf8');
 
 /** axe's serious and critical violations on the page (its source evaluated outside the CSP, as
@@ -20,19 +20,6 @@ async function graveViolations(page) {
     .filter((v) => v.impact === 'serious' || v.impact === 'critical')
     .map((v) => `${v.impact} ${v.id}: ${v.nodes.map((n) => n.target.join(' ')).join(' | ')}`));
 }
-
-let server;
-let base;
-let browser;
-
-before(async () => {
-  ({ server, base, browser } = await launch(root));
-});
-
-after(async () => {
-  await browser?.close();
-  server?.close();
-});
 
 /** Seeded gyro rates at `rate`: white noise of density n (rad/s/√Hz), a rate random walk of
  * density k (rad/s²/√Hz) and a first-order Gauss–Markov bias (σ_b, τc s; σ_b 0: none). */
@@ -67,7 +54,7 @@ const fit = async (page) => {
 };
 
 test('GMWM on three gyro axes: auto, the chart and table, configs from the fit; a wrong model is rejected and said', async () => {
-  const { page, problems } = await openPage(browser, base, { viewport: { width: 1280, height: 900 } });
+  const { page, problems } = await openPage(env.browser, env.base, { viewport: { width: 1280, height: 900 } });
   await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
   const rows = 100_000;
   const rate = 100;
@@ -103,11 +90,11 @@ test('GMWM on three gyro axes: auto, the chart and table, configs from the fit; 
   assert.match(await page.getAttribute('#gmwm-plot img', 'alt'), /GMWM model WN.*: N [0-9.e-]+ rad\/√s/);
   await page.selectOption('#s-gmwm-axis', 'gyro_z [rad/s]');
   const svgZ = await page.evaluate(() => window.gyrokit.charts['gmwm-plot']);
-  await page.locator('#gmwm').screenshot({ path: `${process.env.SCREENSHOTS ?? '/tmp'}/gmwm-auto-1280.png` });
+  await page.locator('#gmwm').screenshot({ path: `${shots}gmwm-auto-1280.png` });
   assert.deepEqual(await graveViolations(page), []);
   await page.setViewportSize({ width: 390, height: 844 });
   assert.deepEqual(await graveViolations(page), []);
-  await page.locator('#gmwm').screenshot({ path: `${process.env.SCREENSHOTS ?? '/tmp'}/gmwm-auto-390.png` });
+  await page.locator('#gmwm').screenshot({ path: `${shots}gmwm-auto-390.png` });
   await page.setViewportSize({ width: 1280, height: 900 });
   assert.match(svgZ, />\s*GM\s*<\/text>/);
   // The config files come from the GMWM fit and say so; N within 5 % of the truth.
@@ -135,7 +122,7 @@ test('GMWM on three gyro axes: auto, the chart and table, configs from the fit; 
   await page.selectOption('#s-model', 'ieee');
   assert.equal(await page.isHidden('#gmwm-out'), true);
   assert.match(await download(page, '#x-kalibr'), /^# noise model: IEEE 952/m);
-  await page.screenshot({ path: `${process.env.SCREENSHOTS ?? '/tmp'}/gmwm-ieee.png` });
+  await page.screenshot({ path: `${shots}gmwm-ieee.png` });
   assert.deepEqual(problems.console, []);
   await page.close();
 });
