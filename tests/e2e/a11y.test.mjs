@@ -6,16 +6,15 @@
 // axe runs inside the page under the page's own CSP: its source is evaluated through the
 // DevTools protocol (page.evaluate), which the CSP does not govern, instead of a <script> tag,
 // which it would block. Needs www/pkg/ (make build). Screenshots go to target/e2e/.
-import { after, before, test } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { existsSync } from 'node:fs';
-import { mkdir, readFile } from 'node:fs/promises';
+import { readFile } from 'node:fs/promises';
 import { createRequire } from 'node:module';
 import { fileURLToPath } from 'node:url';
-import { launch, openPage } from '../../tools/browser.mjs';
+import { openPage } from '../../tools/browser.mjs';
+import { servedPage, shots } from './harness.mjs';
 
-const root = fileURLToPath(new URL('../../www/', import.meta.url));
-const shots = fileURLToPath(new URL('../../target/e2e/', import.meta.url));
 const axeSource = await readFile(createRequire(import.meta.url).resolve('axe-core/axe.min.js'), 'utf8');
 
 /** The real records (../shared/realdata/SOURCES.md), read at test time; skipped when absent. */
@@ -26,19 +25,7 @@ const RECORDS = [`${realdata}smac_imudata_adis16405_imu1_gyro.csv`, `${realdata}
 
 const VIEWPORTS = { 1280: { width: 1280, height: 900 }, 390: { width: 390, height: 844 } };
 
-let server;
-let base;
-let browser;
-
-before(async () => {
-  ({ server, base, browser } = await launch(root));
-  await mkdir(shots, { recursive: true });
-});
-
-after(async () => {
-  await browser?.close();
-  server?.close();
-});
+const env = servedPage();
 
 /**
  * Opens the page at `width` with a switch that holds the worker's replies (its progress still
@@ -46,7 +33,7 @@ after(async () => {
  * takes, whatever the machine's speed; `window.releaseReplies()` delivers what was held.
  */
 async function open(width) {
-  const { page, problems } = await openPage(browser, base, { viewport: VIEWPORTS[width], init: holdable });
+  const { page, problems } = await openPage(env.browser, env.base, { viewport: VIEWPORTS[width], init: holdable });
   await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
   return { page, problems };
 }

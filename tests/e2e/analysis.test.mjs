@@ -2,34 +2,19 @@
 // section, a share link reproducing the same numbers, the self-contained dist/gyrokit.html from
 // file://, and a 1e6-row CSV analysed without a main-thread task over 200 ms.
 // Needs www/pkg/ (make build) and dist/gyrokit.html (make dist).
-import { after, before, test } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { mkdir, readFile } from 'node:fs/promises';
-import { fileURLToPath } from 'node:url';
-import { launch, openPage } from '../../tools/browser.mjs';
-import { armaRecordCsv } from './harness.mjs';
+import { readFile } from 'node:fs/promises';
+import { openPage } from '../../tools/browser.mjs';
+import { armaRecordCsv, servedPage, shots } from './harness.mjs';
 
-const root = fileURLToPath(new URL('../../www/', import.meta.url));
 const dist = new URL('../../dist/gyrokit.html', import.meta.url).href;
-const shots = fileURLToPath(new URL('../../target/e2e/', import.meta.url));
 const SECTIONS = ['prepare', 'identify', 'estimate', 'filter', 'allan', 'share'];
 
-let server;
-let base;
-let browser;
-
-before(async () => {
-  ({ server, base, browser } = await launch(root));
-  await mkdir(shots, { recursive: true });
-});
-
-after(async () => {
-  await browser?.close();
-  server?.close();
-});
+const env = servedPage();
 
 /** Opens `url` at 1200 × 900, recording problems and long tasks (tools/browser.mjs). */
-const open = (url, origin) => openPage(browser, url, { origin, viewport: { width: 1200, height: 900 } });
+const open = (url, origin) => openPage(env.browser, url, { origin, viewport: { width: 1200, height: 900 } });
 
 const settled = (page, timeout = 120_000) =>
   page.waitForFunction(() => ['done', 'error'].includes(document.body.dataset.state)
@@ -53,7 +38,7 @@ const numbers = (r) => ({ fit: r.fit, table1: r.table1, r: r.r,
   allan: r.allan.map((a) => ({ signal: a.signal, dev: a.curve.dev, model: a.model })) });
 
 test('the demo record goes through every section, and its share link reproduces the numbers', async () => {
-  const { page, problems } = await open(base, base);
+  const { page, problems } = await open(env.base, env.base);
   await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
   const start = Date.now();
   await page.click('#demo');
@@ -101,7 +86,7 @@ test('the demo record goes through every section, and its share link reproduces 
 
   const link = page.url();
   assert.match(link, /#/);
-  const again = await open(link, base);
+  const again = await open(link, env.base);
   await settled(again.page);
   assert.equal(await again.page.getAttribute('body', 'data-state'), 'done');
   const reproduced = await again.page.evaluate(() => window.gyrokit.report);
@@ -147,7 +132,7 @@ test('dist/gyrokit.html works opened from disk', async () => {
 });
 
 test('a 1e6-row record is analysed with no main-thread task over 200 ms', async () => {
-  const { page, problems } = await open(base, base);
+  const { page, problems } = await open(env.base, env.base);
   await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
   const csv = Buffer.from(recordCsv(1_000_000));
   // Only what the page does counts, from the input's change event on: handing a 20 MB buffer
@@ -173,7 +158,7 @@ test('a 1e6-row record is analysed with no main-thread task over 200 ms', async 
 });
 
 test('several axes are analysed at once and each can be shown', async () => {
-  const { page, problems } = await open(base, base);
+  const { page, problems } = await open(env.base, env.base);
   await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
   const one = recordCsv(20_000).trim().split('\n');
   const csv = `${one.map((line, i) => (i === 0 ? `${line},gyro_x [deg/h]`
@@ -196,7 +181,7 @@ test('several axes are analysed at once and each can be shown', async () => {
 });
 
 test('exports download, a saved report restores the view, and Cancel keeps the record', async () => {
-  const { page, problems } = await open(base, base);
+  const { page, problems } = await open(env.base, env.base);
   await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
   await page.setInputFiles('#file', { name: 'rec.csv', mimeType: 'text/csv', buffer: Buffer.from(recordCsv(20_000)) });
   await settled(page);
@@ -227,7 +212,7 @@ test('exports download, a saved report restores the view, and Cancel keeps the r
   assert.match(yaml.text, /update_rate: 100/);
 
   // A fresh page opened on the saved report shows the same numbers, no record needed.
-  const fresh = await open(base, base);
+  const fresh = await open(env.base, env.base);
   await fresh.page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
   await fresh.page.setInputFiles('#file', report.path);
   await settled(fresh.page);
@@ -256,7 +241,7 @@ test('exports download, a saved report restores the view, and Cancel keeps the r
 });
 
 test('a filter that did not run keeps its place: the legends, Table 1 and Table 2 say so, and its advice is a button', async () => {
-  const { page } = await open(base, base);
+  const { page } = await open(env.base, env.base);
   await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
   await page.click('#demo');
   await settled(page);
@@ -271,7 +256,7 @@ test('a filter that did not run keeps its place: the legends, Table 1 and Table 
   saved.report.table1 = saved.report.table1.filter((r) => r.signal !== 'adaptive');
   saved.plots.filters[k] = { method: 'adaptive', index: [], value: [] };
 
-  const { page: fresh, problems } = await open(base, base);
+  const { page: fresh, problems } = await open(env.base, env.base);
   await fresh.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
   await fresh.setInputFiles('#file', { name: 'diverged-report.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(saved)) });
   await settled(fresh);

@@ -3,29 +3,18 @@
 // start), every gyro and accelerometer axis analysed at once with the noise models first, the
 // Kalibr file with all four keys, and ROS 1 bags, MCAP and ULog files through the same flow.
 // Needs www/pkg/ (make build).
-import { after, before, test } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFile } from 'node:fs/promises';
 import { fileURLToPath } from 'node:url';
-import { launch, openPage } from '../../tools/browser.mjs';
+import { openPage } from '../../tools/browser.mjs';
+import { servedPage } from './harness.mjs';
 
-const root = fileURLToPath(new URL('../../www/', import.meta.url));
 const logs = fileURLToPath(new URL('../data/logs/', import.meta.url));
 
-let server;
-let base;
-let browser;
+const env = servedPage();
 
-before(async () => {
-  ({ server, base, browser } = await launch(root));
-});
-
-after(async () => {
-  await browser?.close();
-  server?.close();
-});
-
-const open = () => openPage(browser, base, { viewport: { width: 1200, height: 900 } });
+const open = () => openPage(env.browser, env.base, { viewport: { width: 1200, height: 900 } });
 const ready = (page) => page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
 /** Done, failed, or waiting for the user. */
 const settled = (page, timeout = 120_000) => page.waitForFunction(

@@ -2,28 +2,14 @@
 // upload a CSV through the file input, wait for data-state=done, check the figures shown against
 // the file's true mean and variance, then upload a bad CSV and check the error state.
 // Needs www/pkg/ built (make build). Screenshots go to target/e2e/.
-import { after, before, test } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { mkdir, writeFile } from 'node:fs/promises';
-import { fileURLToPath } from 'node:url';
-import { launch, openPage } from '../../tools/browser.mjs';
+import { writeFile } from 'node:fs/promises';
+import { openPage } from '../../tools/browser.mjs';
+import { servedPage, shots } from './harness.mjs';
 
-const root = fileURLToPath(new URL('../../www/', import.meta.url));
-const shots = fileURLToPath(new URL('../../target/e2e/', import.meta.url));
 
-let server;
-let base;
-let browser;
-
-before(async () => {
-  ({ server, base, browser } = await launch(root));
-  await mkdir(shots, { recursive: true });
-});
-
-after(async () => {
-  await browser?.close();
-  server?.close();
-});
+const env = servedPage();
 
 /** A seeded gyro-like record: time at 100 Hz and two axes of biased noise, printed as text. */
 function gyroCsv(rows) {
@@ -56,7 +42,7 @@ function trueStats(csv) {
 
 /** Opens the page at 1100 × 800, recording problems (tools/browser.mjs), once it is ready. */
 async function openReady() {
-  const opened = await openPage(browser, base, { viewport: { width: 1100, height: 800 } });
+  const opened = await openPage(env.browser, env.base, { viewport: { width: 1100, height: 800 } });
   await opened.page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
   return opened;
 }

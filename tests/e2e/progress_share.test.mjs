@@ -4,31 +4,17 @@
 // link records the file's name, size and SHA-256 and, opened with another file, asks before it
 // applies anything; an exported report opened again restores the form and the CSV export.
 // Needs www/pkg/ (make build). Screenshots go to target/e2e/.
-import { after, before, test } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { createHash } from 'node:crypto';
-import { mkdir, readFile } from 'node:fs/promises';
-import { fileURLToPath } from 'node:url';
-import { launch, openPage } from '../../tools/browser.mjs';
+import { readFile } from 'node:fs/promises';
+import { openPage } from '../../tools/browser.mjs';
+import { servedPage, shots } from './harness.mjs';
 
-const root = fileURLToPath(new URL('../../www/', import.meta.url));
-const shots = fileURLToPath(new URL('../../target/e2e/', import.meta.url));
 
-let server;
-let base;
-let browser;
+const env = servedPage();
 
-before(async () => {
-  ({ server, base, browser } = await launch(root));
-  await mkdir(shots, { recursive: true });
-});
-
-after(async () => {
-  await browser?.close();
-  server?.close();
-});
-
-const open = (url, width = 1280) => openPage(browser, url, { origin: base, viewport: { width, height: 900 } });
+const open = (url, width = 1280) => openPage(env.browser, url, { origin: env.base, viewport: { width, height: 900 } });
 const ready = (page) => page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
 const settled = (page, timeout = 180_000) =>
   page.waitForFunction(() => ['done', 'error', 'idle'].includes(document.body.dataset.state), null, { timeout });
@@ -75,7 +61,7 @@ const controlStates = (page) => page.evaluate(() => Object.fromEntries(
     .map((id) => [id, document.getElementById(id).disabled])));
 
 test('while an analysis runs: controls disabled, Cancel live, elapsed shown, progress moving in "identifying the model"', async () => {
-  const { page, problems } = await open(base);
+  const { page, problems } = await open(env.base);
   await ready(page);
   // Every change of the bar and the status line, with its time, from the page's own side.
   await page.evaluate(() => {
@@ -153,7 +139,7 @@ function longestPause(seen) {
 }
 
 test('Cancel during a run re-enables the controls, and a drop during a run loads nothing', async () => {
-  const { page, problems } = await open(base);
+  const { page, problems } = await open(env.base);
   await ready(page);
   await page.setInputFiles('#file', { name: 'rec.csv', mimeType: 'text/csv', buffer: Buffer.from(recordCsv(20_000)) });
   await settled(page);
@@ -183,7 +169,7 @@ test('Cancel during a run re-enables the controls, and a drop during a run loads
 
 test('a share link records the file identity; another file is named before its settings are applied', async () => {
   const csv = recordCsv(20_000);
-  const { page, problems } = await open(base);
+  const { page, problems } = await open(env.base);
   await ready(page);
   await page.setInputFiles('#file', { name: 'rec.csv', mimeType: 'text/csv', buffer: Buffer.from(csv) });
   await settled(page);
@@ -239,7 +225,7 @@ test('a share link records the file identity; another file is named before its s
 });
 
 test('a reimported report fills the form, and its CSV export works (the demo: at once; a file: once loaded)', async () => {
-  const { page, problems } = await open(base);
+  const { page, problems } = await open(env.base);
   await ready(page);
   await page.click('#demo');
   await settled(page);
@@ -256,7 +242,7 @@ test('a reimported report fills the form, and its CSV export works (the demo: at
   const json = await save(page, '#x-json');
   const kalibr = await save(page, '#x-kalibr');
 
-  const fresh = await open(base);
+  const fresh = await open(env.base);
   await ready(fresh.page);
   await fresh.page.setInputFiles('#file', json.path);
   await fresh.page.waitForFunction(() => document.body.dataset.state === 'done');
@@ -290,7 +276,7 @@ test('a reimported report fills the form, and its CSV export works (the demo: at
   await page.waitForFunction(() => document.body.dataset.state === 'done' && window.gyrokit.settings?.source?.kind === 'file');
   const fileJson = await save(page, '#x-json');
   const fileCsv = await save(page, '#x-csv');
-  const third = await open(base);
+  const third = await open(env.base);
   await ready(third.page);
   await third.page.setInputFiles('#file', fileJson.path);
   await third.page.waitForFunction(() => document.body.dataset.state === 'done');

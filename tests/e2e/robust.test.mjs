@@ -3,27 +3,15 @@
 // report import (P58–P62, P64), the CSV export after opening a report (P75), a CSV whose analysis
 // fails (P14, P15), Analyse clicked twice (P78), a tampered link (P37, P44, P46), 1e5 columns (P24).
 // Needs www/pkg/ (make build).
-import { after, before, test } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { fileURLToPath } from 'node:url';
-import { launch, openPage } from '../../tools/browser.mjs';
+import { openPage } from '../../tools/browser.mjs';
+import { servedPage } from './harness.mjs';
 
-const root = fileURLToPath(new URL('../../www/', import.meta.url));
 
-let server;
-let base;
-let browser;
+const env = servedPage();
 
-before(async () => {
-  ({ server, base, browser } = await launch(root));
-});
-
-after(async () => {
-  await browser?.close();
-  server?.close();
-});
-
-const open = (url) => openPage(browser, url, { origin: base, viewport: { width: 1200, height: 900 } });
+const open = (url) => openPage(env.browser, url, { origin: env.base, viewport: { width: 1200, height: 900 } });
 const ready = (page) => page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
 const settled = (page, timeout = 120_000) =>
   page.waitForFunction(() => ['done', 'error', 'idle'].includes(document.body.dataset.state) || document.body.dataset.needs, null, { timeout });
@@ -47,7 +35,7 @@ function walk(n, seed) {
 }
 
 test('duplicate column names: each column is analysed, not the first twice (P23)', async () => {
-  const { page, problems } = await open(base);
+  const { page, problems } = await open(env.base);
   await ready(page);
   const a = walk(3000, 3);
   const b = walk(3000, 11).map((v) => v * 10 + 500);
@@ -66,7 +54,7 @@ test('duplicate column names: each column is analysed, not the first twice (P23)
 });
 
 test('a report that cannot be shown leaves the view untouched; a saved report restores its CSV export', async () => {
-  const { page, problems } = await open(base);
+  const { page, problems } = await open(env.base);
   await ready(page);
   await page.click('#demo');
   await settled(page);
@@ -114,7 +102,7 @@ test('a report that cannot be shown leaves the view untouched; a saved report re
 });
 
 test('a CSV whose analysis fails clears the previous results, and the next file works (P14, P15)', async () => {
-  const { page, problems } = await open(base);
+  const { page, problems } = await open(env.base);
   await ready(page);
   await upload(page, 'good.csv', record({ gx: walk(3000, 5) }));
   await settled(page);
@@ -131,7 +119,7 @@ test('a CSV whose analysis fails clears the previous results, and the next file 
 });
 
 test('Analyse clicked twice: the second click, on a disabled button, starts nothing; done once (P78)', async () => {
-  const { page, problems } = await open(base);
+  const { page, problems } = await open(env.base);
   await ready(page);
   await upload(page, 'rec.csv', record({ gx: walk(100_000, 13) }, 100));
   await settled(page);
@@ -161,7 +149,7 @@ test('Analyse clicked twice: the second click, on a disabled button, starts noth
 
 test('a tampered link fails cleanly, and the demo button then works with the defaults (P37, P44, P46)', async () => {
   const link = { source: { kind: 'demo', seed: 1, n: 100000, rate: 100 }, difference: 4294967295, rho: 5, method: '<b>' };
-  const { page, problems } = await open(`${base}#${encodeURIComponent(JSON.stringify(link))}`);
+  const { page, problems } = await open(`${env.base}#${encodeURIComponent(JSON.stringify(link))}`);
   await page.waitForFunction(() => document.body.dataset.state === 'error', null, { timeout: 60_000 });
   await page.click('#demo');
   await page.waitForFunction(() => ['done', 'error'].includes(document.body.dataset.state)
@@ -176,7 +164,7 @@ test('a tampered link fails cleanly, and the demo button then works with the def
 });
 
 test('a file of 1e5 columns is refused within a second, naming the limit, and the page stays usable (P24)', async () => {
-  const { page, problems } = await open(base);
+  const { page, problems } = await open(env.base);
   await ready(page);
   const n = 100_000;
   const row = (k) => Array.from({ length: n }, (_, i) => ((i * 7 + k) % 13) / 10).join(',');
@@ -205,7 +193,7 @@ test('after a trap in the worker the page replaces it, and the next action works
   // p = 2^32 − 1 from a link traps in the core today (report #844); once the core refuses it, this
   // still checks that the next action works after the error.
   const link = { source: { kind: 'demo', seed: 2, n: 100000, rate: 100 }, p: 4294967295, q: 0 };
-  const { page, problems } = await open(`${base}#${encodeURIComponent(JSON.stringify(link))}`);
+  const { page, problems } = await open(`${env.base}#${encodeURIComponent(JSON.stringify(link))}`);
   await page.waitForFunction(() => document.body.dataset.state === 'error', null, { timeout: 60_000 });
   const message = await page.textContent('#error');
   if (/unreachable/.test(message)) assert.match(message, /worker was restarted/, message);
@@ -222,7 +210,7 @@ test('the chart exports survive hostile arguments in Chromium, each in a fresh i
   // The node harness (tests/hostile.test.mjs) skips these: plotters measures text through the DOM.
   // Not here: ranges near ±1.7e308, which plotters never finishes today (report #956, #958; the
   // page refuses such reports before drawing), and sizes above 1e4 pixels.
-  const { page } = await open(base);
+  const { page } = await open(env.base);
   await ready(page);
   const counts = await page.evaluate(async () => {
     const line = (y) => [{ name: 'a', x: y.map((_, i) => i), y }];
