@@ -105,7 +105,7 @@ fn median(v: &mut [f64]) -> f64 {
 }
 
 /// `(median, 1.4826 · MAD)` of `v`.
-fn robust_location_scale(v: &[f64]) -> (f64, f64) {
+pub(crate) fn robust_location_scale(v: &[f64]) -> (f64, f64) {
     let mut copy = v.to_vec();
     let centre = median(&mut copy);
     copy.iter_mut().for_each(|x| *x = (*x - centre).abs());

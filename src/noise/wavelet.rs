@@ -15,7 +15,14 @@
 //! first differences, 5σ̂) are replaced by the line between their neighbours: a per-scale
 //! estimate alone cannot reject an isolated spike at scales wider than about 1/(2ε) samples
 //! (ε the outlier rate), where every coefficient contains one (with 1 % of ±50σ spikes on
-//! WN + GM, the Huber estimate alone put the GM's σ_b and τc outside 10 %/20 %). Then, at each scale, the M-estimate of
+//! WN + GM, the Huber estimate alone put the GM's σ_b and τc outside 10 %/20 %). At the scales
+//! where at least half the windows hold no replaced sample only those are used (a replaced
+//! line is smoother than the noise it stands for: it biased the finest scales low beyond their
+//! intervals, WN covered in 0/50 seeds); at wider scales all are, less what the lines miss
+//! (`ε·Var r/(2m)`, r_k = y_k − (y_{k−1} + y_{k+1})/2; see `keep_clean`). Measured on 50 seeds
+//! each with 1 % of ±50σ spikes (`coverage_over_50_seeds`): rejected at 1 % in 0 (was 50) of
+//! WN + GM, 5 (50) of WN + 2 GM + RW, 25 (50) of QN + WN + RW + DR. Then, at each scale, the
+//! M-estimate of
 //! scale of Guerrier et al.: `ν̂²` solves
 //! `(1/M) Σ min(W²/ν², c²) = β(c)`, `β(c) = E min(Z², c²)` (Huber's ψ_c, "proposal 2"), which
 //! is consistent for Gaussian W. c is set by the asymptotic efficiency relative to the classical
@@ -181,6 +188,29 @@ pub fn wavelet_variance(y: &[f64], options: &WaveletOptions) -> Result<WaveletVa
     } else {
         None
     };
+    // The samples the cleaning replaced, as a running count: a coefficient whose window holds
+    // none of them is a clean one.
+    let replaced: Option<Vec<u32>> = cleaned.as_deref().map(|c| {
+        let mut count = 0u32;
+        let mut prefix = Vec::with_capacity(c.len() + 1);
+        prefix.push(0);
+        for (a, b) in c.iter().zip(y) {
+            count += (a != b) as u32;
+            prefix.push(count);
+        }
+        prefix
+    });
+    // What a replaced sample's line misses of the sample it stands for: about r_k = y_k −
+    // (y_{k−1} + y_{k+1})/2, of robust variance Var r; replaced at a rate ε, these misses add
+    // a white noise of variance ε·Var r to the windows that hold them (see keep_clean).
+    let missed = match &replaced {
+        Some(prefix) if n_replaced(prefix) > 0 => {
+            let r: Vec<f64> = y.windows(3).map(|w| w[1] - 0.5 * (w[0] + w[2])).collect();
+            let (_, s) = crate::noise::outliers::robust_location_scale(&r);
+            n_replaced(prefix) as f64 / y.len() as f64 * s * s
+        }
+        _ => 0.0,
+    };
     let x = cumulative(cleaned.as_deref().unwrap_or(y))?;
     let n = y.len();
     let mut result = WaveletVariance {
@@ -205,12 +235,24 @@ pub fn wavelet_variance(y: &[f64], options: &WaveletOptions) -> Result<WaveletVa
     let mut buffer = Vec::new();
     let mut m = 1usize;
     while m <= n / 2 && n - 2 * m + 1 >= 2 {
-        let count = n - 2 * m + 1;
+        let mut count = n - 2 * m + 1;
         let v = match huber {
             None => sum_of_squares(&x, m) / (4.0 * (m as f64).powi(2) * count as f64),
             Some((c, beta)) => {
                 coefficients(&x, m, &mut buffer)?;
-                huber_scale(&buffer, c, beta)
+                let mut all = true;
+                if let Some(prefix) = &replaced {
+                    all = !keep_clean(&mut buffer, prefix, m);
+                    count = buffer.len();
+                }
+                let v = huber_scale(&buffer, c, beta);
+                // Windows that hold replaced samples carry their misses: ε·Var r/(2m), the
+                // wavelet variance of that white noise, is taken off (never below half).
+                if all && missed > 0.0 {
+                    (v - missed / (2.0 * m as f64)).max(0.5 * v)
+                } else {
+                    v
+                }
             }
         };
         result.tau.push(m as f64 / rate);
@@ -226,6 +268,32 @@ pub fn wavelet_variance(y: &[f64], options: &WaveletOptions) -> Result<WaveletVa
         }
     }
     Ok(result)
+}
+
+/// Keeps the coefficients whose window (samples t … t + 2m − 1) holds no replaced sample, when
+/// at least half of them are such: where outliers are sparse, the line a run was replaced by
+/// does not enter the estimate (its smoothness would bias the finest scales low, by about the
+/// outlier rate, beyond their tight intervals); where every other window holds one (scales
+/// wider than about 1/(4ε)), all are kept, the replaced runs standing for the outliers, and
+/// the caller takes off what their lines miss. `prefix[i]` counts the replaced samples before
+/// i. Returns whether only the clean ones were kept.
+fn keep_clean(coefficients: &mut Vec<f64>, prefix: &[u32], m: usize) -> bool {
+    let clean = |t: usize| prefix[t + 2 * m] == prefix[t];
+    let kept = (0..coefficients.len()).filter(|&t| clean(t)).count();
+    if kept * 2 < coefficients.len() || kept < 2 {
+        return false;
+    }
+    let mut t = 0;
+    coefficients.retain(|_| {
+        t += 1;
+        clean(t - 1)
+    });
+    true
+}
+
+/// The number of replaced samples a running count ends with.
+fn n_replaced(prefix: &[u32]) -> u32 {
+    prefix.last().copied().unwrap_or(0)
 }
 
 /// `x_0 = 0`, `x_{i+1} = x_i + (y_i − ȳ)`.
