@@ -894,18 +894,19 @@ function render(report, plots, used = []) {
   const column = (key) => columnFormatter(described.map(([, d]) => d[key]));
   const meanOf = columnFormatter(described.map(([, d]) => d.mean).filter((v, i) => formatMean(v, described[i][1].variance, String) === String(v)));
   const [variance, std, skewness, kurtosis] = ['variance', 'std', 'skewness', 'kurtosis'].map(column);
+  const statistic = columnFormatter([t.adf, t.kpss, t.jarqueBera, t.ljungBox].map((x) => x.statistic));
   $('prepare-body').replaceChildren(
     tableOf(['series', 'n', 'mean', 'variance', 'std', 'skewness', 'kurtosis'], described
       .map(([name, d]) => [name, String(d.n), formatMean(d.mean, d.variance, meanOf), variance(d.variance), std(d.std),
         skewness(d.skewness), kurtosis(d.kurtosis)]), 'The record before and after preparing'),
     tableOf(['test', 'statistic', 'p-value', 'verdict'], [
-      ['ADF (null: unit root)', formatNumber(t.adf.statistic), formatP(t.adf.pValue),
+      ['ADF (null: unit root)', statistic(t.adf.statistic), formatP(t.adf.pValue),
         verdict(t.adf.pValue < 0.05, 'stationary (unit root rejected)', 'a unit root is not rejected')],
-      ['KPSS (null: stationary)', formatNumber(t.kpss.statistic), formatP(t.kpss.pValue),
+      ['KPSS (null: stationary)', statistic(t.kpss.statistic), formatP(t.kpss.pValue),
         verdict(t.kpss.pValue > 0.05, 'stationarity not rejected', 'not stationary')],
-      ['Jarque–Bera (null: normal)', formatNumber(t.jarqueBera.statistic), formatP(t.jarqueBera.pValue),
+      ['Jarque–Bera (null: normal)', statistic(t.jarqueBera.statistic), formatP(t.jarqueBera.pValue),
         verdict(t.jarqueBera.pValue > 0.05, 'normal', 'not normal')],
-      ['Ljung–Box, 10 lags (null: white)', formatNumber(t.ljungBox.statistic), formatP(t.ljungBox.pValue),
+      ['Ljung–Box, 10 lags (null: white)', statistic(t.ljungBox.statistic), formatP(t.ljungBox.pValue),
         verdict(t.ljungBox.pValue < 0.05, 'correlated: a model is worth fitting', 'white')],
     ], 'Tests of the prepared series'),
   );
@@ -930,6 +931,7 @@ function render(report, plots, used = []) {
   const se = f.stdErrors ?? [];
   const names = [...f.ar.map((_, i) => `φ${sub(i + 1)}`), ...f.ma.map((_, i) => `θ${sub(i + 1)}`), 'σ²'];
   const values = [...f.ar, ...f.ma, f.sigma2];
+  const residualStatistic = columnFormatter([f.residualLjungBox.statistic, f.residualJarqueBera.statistic]);
   $('estimate-body').replaceChildren(
     element('p', { class: 'meta' }, `ARMA(${f.p}, ${f.q}) by ${f.method}, on ${f.samples} samples; `
       + `log-likelihood ${formatNumber(f.logLikelihood)}, AIC ${formatNumber(f.aic)}, BIC ${formatNumber(f.bic)}`
@@ -944,9 +946,9 @@ function render(report, plots, used = []) {
       });
     })(), 'The model parameters'),
     tableOf(['residual test', 'statistic', 'p-value', 'verdict'], [
-      ['Ljung–Box (null: white)', formatNumber(f.residualLjungBox.statistic), formatP(f.residualLjungBox.pValue),
+      ['Ljung–Box (null: white)', residualStatistic(f.residualLjungBox.statistic), formatP(f.residualLjungBox.pValue),
         verdict(f.residualLjungBox.pValue > 0.05, 'white: the model took up the correlation', 'still correlated')],
-      ['Jarque–Bera (null: normal)', formatNumber(f.residualJarqueBera.statistic), formatP(f.residualJarqueBera.pValue),
+      ['Jarque–Bera (null: normal)', residualStatistic(f.residualJarqueBera.statistic), formatP(f.residualJarqueBera.pValue),
         verdict(f.residualJarqueBera.pValue > 0.05, 'normal', 'not normal')],
     ], 'Tests of the residuals'),
   );
@@ -1058,7 +1060,7 @@ function noiseTable(role, members, noise) {
       return element('span', rejected ? { class: 'rejected' } : {}, shown.value, element('br', {}),
         element('small', { class: 'interval' }, `${shown.low} … ${shown.high}`),
         ...(floor ? [element('br', {}), element('small', { class: 'floor' },
-          `floor 0.664·B = ${floorText} at τ ≈ ${Number(floor.tau.toPrecision(3))} s`)] : []));
+          `floor 0.664·B = ${floorText} at ${floor.where}`)] : []));
     }), verdictCell(noise[a.label].model)];
   });
   if (members.length > 1) {
@@ -1365,7 +1367,9 @@ function biasFloor(result) {
   if (!b || !fitted || !tau || fitted.length !== tau.length) return null;
   let at = 0;
   for (let i = 1; i < fitted.length; i++) if (fitted[i] < fitted[at]) at = i;
-  return { factor: 0.664, tau: tau[at] };
+  // Lowest at the longest τ: the curve has not turned up within the record.
+  const where = `τ ≈ ${Number(tau[at].toPrecision(3))} s${at === fitted.length - 1 ? ' (the longest τ: the floor is not reached within the record)' : ''}`;
+  return { factor: 0.664, tau: tau[at], where };
 }
 
 /** The coefficients of one Allan result in the units chosen above Table 2, for the sensor and
@@ -1458,7 +1462,7 @@ function headlineTable(report, converted, names) {
     [`${names[1]} (N)`, cell(c.angleRandomWalk)],
     [`${names[2]}, the IEEE 952 coefficient (B)`, cell(c.biasInstability)],
     [`${names[2]}, the floor datasheets quote (0.664·B)`, floor && c.biasInstability
-      ? element('span', {}, cell(c.biasInstability, floor.factor), element('br', {}), element('small', {}, `at τ ≈ ${Number(floor.tau.toPrecision(3))} s`))
+      ? element('span', {}, cell(c.biasInstability, floor.factor), element('br', {}), element('small', {}, `at ${floor.where}`))
       : cell(null)],
     [`${names[3]} (K)`, cell(c.rateRandomWalk)],
     ['Fit (χ² test)', verdictCell(raw.model)],
