@@ -1,7 +1,7 @@
 // The page's writing of a value with its interval (www/format.js; issue 21, point 2).
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { columnFormatter, columnNotation, formatMean, formatMeasured, formatWithError } from '../www/format.js';
+import { columnFormatter, columnNotation, formatMean, formatMeasured, formatRounded, formatWithError } from '../www/format.js';
 
 const plain = (v) => String(v);
 
@@ -61,4 +61,10 @@ test('plain numbers of a column share one notation', () => {
   assert.deepEqual([mixed(5.812), mixed(4.2e-4), mixed(NaN), mixed(0)], ['5.812000e+0', '4.200000e-4', '—', '0']);
   const fixed = columnFormatter([5.812, 0.0042]);
   assert.deepEqual([fixed(5.812), fixed(0.0042)], ['5.812', '0.0042']);
+});
+
+test('a dimensionless statistic below rounding is 0 with its tolerance', () => {
+  assert.equal(formatRounded(-1.994999e-16, 1, plain, '|skewness|'), '0 (|skewness| < 1e-12, rounding)');
+  assert.equal(formatRounded(-1.2, 1, plain, '|kurtosis|'), '-1.2');
+  assert.equal(formatRounded(3e-17, 1, plain, ''), '0 (< 1e-12)');
 });

@@ -73,9 +73,16 @@ export const ROUNDING = 1e-12;
 /** A mean written as 0 when it is below rounding against the values' spread (a demeaned
  * signal's −6.2e-17 is 0), with the tolerance said; else `fallback(mean)`. */
 export function formatMean(mean, variance, fallback) {
-  const tolerance = ROUNDING * Math.sqrt(variance);
-  if (Number.isFinite(mean) && tolerance > 0 && Math.abs(mean) < tolerance) {
-    return `0 (|mean| < ${tolerance.toExponential(0)}, rounding)`;
+  return formatRounded(mean, Math.sqrt(variance), fallback, '|mean|');
+}
+
+/** A value written as 0 when it is below rounding against `spread` (ROUNDING·spread; a
+ * dimensionless statistic such as a skewness takes spread 1), with the tolerance said as
+ * `what` < …, or briefly as 0 (< …) when `what` is ''; else `fallback(value)`. */
+export function formatRounded(value, spread, fallback, what = '|value|') {
+  const tolerance = ROUNDING * spread;
+  if (Number.isFinite(value) && tolerance > 0 && Math.abs(value) < tolerance) {
+    return what === '' ? `0 (< ${tolerance.toExponential(0)})` : `0 (${what} < ${tolerance.toExponential(0)}, rounding)`;
   }
-  return fallback(mean);
+  return fallback(value);
 }

@@ -3,7 +3,7 @@
 // window.gyrokit.report holds the analyze report shown (with the record's `table` summary) and
 // window.gyrokit.settings the settings that produced it.
 import initCharts, { plotLines, plotCorrelogram, plotAllan, plotGrid, kalibrYaml, filterConfig, convertNoiseModel } from './pkg/gyrokit.js';
-import { columnFormatter, columnNotation, formatMean, formatMeasured, formatWithError } from './format.js';
+import { columnFormatter, columnNotation, formatMean, formatMeasured, formatRounded, formatWithError } from './format.js';
 import { jsonScript, offlineHtml, sourceFiles, withPayload } from './offline.js';
 import { UNIT_TEXT, isIncrement, knownUnit, rateUnitOf, roleOf, sanityChecks, summaryRows, unitsFor } from './imu.js';
 import { HASHED_TEXT, compareIdentity, fileIdentity, short } from './identity.js';
@@ -855,12 +855,23 @@ function renderTable(t, name) {
   const fields = ['n', 'mean', 'variance', 'std', 'min', 'max', 'skewness', 'kurtosis'];
   const labels = t.labels ?? t.columns;
   const timeIndex = t.timeColumn == null ? -1 : t.columns.indexOf(t.timeColumn);
+  // One notation per column; a mean, skewness or kurtosis below rounding is 0 (< its
+  // tolerance; the cell's title holds the value): the skewness of a time column's even steps
+  // is −2e-16 of rounding.
+  const shownStats = t.stats.slice(0, MAX_COLUMNS_SHOWN).map((s) => s ?? {});
+  const spreadOf = { mean: (s) => s.std, skewness: () => 1, kurtosis: () => 1 };
+  const rounded = (field, s) => spreadOf[field] && formatRounded(s[field], spreadOf[field](s), String) !== String(s[field]);
+  const formats = Object.fromEntries(fields.map((field) => [field,
+    columnFormatter(shownStats.filter((s) => !rounded(field, s)).map((s) => s[field]))]));
   const rows = labels.slice(0, MAX_COLUMNS_SHOWN).map((column, i) => {
     const stats = t.stats[i] ?? {};
     const label = i === timeIndex ? `${column} (time)` : column;
+    const write = (field) => (spreadOf[field]
+      ? formatRounded(stats[field], spreadOf[field](stats), formats[field], '')
+      : formats[field](stats[field]));
     const cells = fields.map((field) =>
       element('td', { 'data-field': field, 'data-value': String(stats[field]), title: String(stats[field]) },
-        field === 'n' ? String(stats.n) : formatNumber(stats[field])));
+        field === 'n' ? String(stats.n) : write(field)));
     return element('tr', { 'data-column': column }, element('th', { scope: 'row' }, label), ...cells);
   });
   const more = labels.length - MAX_COLUMNS_SHOWN;
