@@ -441,9 +441,16 @@ where
     };
     let x_range = -0.5..cols as f64 - 0.5;
     let mut chart = frame.open(root, x_range, -0.5..rows as f64 - 0.5)?;
+    // Whole numbers when every value is 100 or more in size (a criterion's tenths are noise
+    // there, and "-67046.0" reads as a false digit), else tenths.
+    let decimals = if values.iter().flatten().flatten().all(|v| v.abs() >= 100.0) {
+        0
+    } else {
+        1
+    };
     for (p, row) in values.iter().enumerate() {
         for (q, v) in row.iter().enumerate() {
-            draw_cell(&mut chart, (p, q), *v, (lo, hi))?;
+            draw_cell(&mut chart, (p, q), *v, (lo, hi), decimals)?;
         }
     }
     let (cp, cq) = (chosen.0 as f64, chosen.1 as f64);
@@ -457,12 +464,13 @@ where
 }
 
 /// Cell (p, q) of the grid: coloured by its value within `lo..hi` (grey where the fit failed),
-/// its value (or "failed") written in it.
+/// its value to `decimals` (or "failed") written in it.
 fn draw_cell<DB: DrawingBackend>(
     chart: &mut LinearChart<'_, DB>,
     (p, q): (usize, usize),
     v: Option<f64>,
     (lo, hi): (f64, f64),
+    decimals: usize,
 ) -> Result<()>
 where
     DB::ErrorType: 'static,
@@ -484,7 +492,7 @@ where
             fill.filled(),
         )))
         .map_err(plot_error)?;
-    let text = v.map_or("failed".to_string(), |v| format!("{v:.1}"));
+    let text = v.map_or("failed".to_string(), |v| format!("{v:.decimals$}"));
     let dark = matches!(fill, RGBColor(r, _, _) if r < 110);
     let style = TextStyle::from((FONT, TEXT_SIZE - 1.0).into_font())
         .color(if dark { &WHITE } else { &BLACK })

@@ -674,6 +674,13 @@ fn grid_is_legible() {
             [0.0, 1.0, 2.0, 3.0]
         );
         assert_eq!(text.inside.len(), 16);
+        // Criteria of 100 or more are written whole: no false tenth.
+        assert!(
+            text.inside.iter().any(|t| t.text == "-123457")
+                && text.inside.iter().all(|t| !t.text.contains('.')),
+            "{:?}",
+            text.inside
+        );
     }
 }
 
