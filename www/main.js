@@ -1071,7 +1071,7 @@ function noiseTable(role, members, noise) {
       return element('span', rejected ? { class: 'rejected' } : {}, shown.value, element('br', {}),
         element('small', { class: 'interval' }, `${shown.low} … ${shown.high}`),
         ...(floor ? [element('br', {}), element('small', { class: 'floor' },
-          `floor 0.664·B = ${floorText} at ${floor.where}`)] : []));
+          `floor 0.664·B = ${floorText} at ${floor.where}`), ...(floor.note ? [element('br', {}), element('small', { class: 'floor' }, floor.note)] : [])] : []));
     }), verdictCell(noise[a.label].model)];
   });
   if (members.length > 1) {
@@ -1379,8 +1379,8 @@ function biasFloor(result) {
   let at = 0;
   for (let i = 1; i < fitted.length; i++) if (fitted[i] < fitted[at]) at = i;
   // Lowest at the longest τ: the curve has not turned up within the record.
-  const where = `τ ≈ ${Number(tau[at].toPrecision(3))} s${at === fitted.length - 1 ? ' (the longest τ: the floor is not reached within the record)' : ''}`;
-  return { factor: 0.664, tau: tau[at], where };
+  const last = at === fitted.length - 1;
+  return { factor: 0.664, tau: tau[at], where: `τ ≈ ${Number(tau[at].toPrecision(3))} s`, note: last ? '(the longest τ: not reached)' : null };
 }
 
 /** The coefficients of one Allan result in the units chosen above Table 2, for the sensor and
@@ -1473,7 +1473,7 @@ function headlineTable(report, converted, names) {
     [`${names[1]} (N)`, cell(c.angleRandomWalk)],
     [`${names[2]}, the IEEE 952 coefficient (B)`, cell(c.biasInstability)],
     [`${names[2]}, the floor datasheets quote (0.664·B)`, floor && c.biasInstability
-      ? element('span', {}, cell(c.biasInstability, floor.factor), element('br', {}), element('small', {}, `at ${floor.where}`))
+      ? element('span', {}, cell(c.biasInstability, floor.factor), element('br', {}), element('small', {}, `at ${floor.where}`), ...(floor.note ? [element('br', {}), element('small', {}, floor.note)] : []))
       : cell(null)],
     [`${names[3]} (K)`, cell(c.rateRandomWalk)],
     ['Fit (χ² test)', verdictCell(raw.model)],
