@@ -997,7 +997,7 @@ function render(report, plots, used = []) {
   );
 
   // Allan.
-  const curves = [...report.allan.map((a) => ({ name: `${a.signal}${fitRejected(a.model) ? ' (fit rejected)' : ''}`, curve: a.curve, fitted: a.model?.fitted ?? null })),
+  const curves = [...report.allan.map((a) => ({ name: `${a.signal}${fitMark(a.model, a.note)}`, curve: a.curve, fitted: a.model?.fitted ?? null })),
     ...failed.map((f) => ({ name: `${f.method}: did not run`, curve: { kind: 'oadev', rate: s.rate, tau: [], dev: [], count: [] } }))];
   draw('allan-plot', plotAllan(curves, { width, height: 420, unit }),
     'Allan deviation with 68 % intervals; dashed: the fitted model',
@@ -1037,7 +1037,7 @@ function renderNoise(noise, axes, used, rate) {
     const id = `noise-plot-${figures.length}`;
     const figure = element('figure', { id });
     figures.push(figure);
-    const curves = members.map((a) => ({ name: `${a.label}${fitRejected(noise[a.label].model) ? ' (fit rejected)' : ''}`, curve: noise[a.label].curve, fitted: noise[a.label].model?.fitted ?? null }));
+    const curves = members.map((a) => ({ name: `${a.label}${fitMark(noise[a.label].model, noise[a.label].note)}`, curve: noise[a.label].curve, fitted: noise[a.label].model?.fitted ?? null }));
     const sensor = role === 'accel' ? 'Accelerometers' : 'Gyros';
     $('noise-charts').append(figure);
     draw(id, plotAllan(curves, { width, height: 420, unit: UNIT_TEXT[unit] ?? unit }),
@@ -1096,6 +1096,12 @@ function noiseTable(role, members, noise) {
     for (const line of noise[a.label].model?.notes ?? []) notes.push(element('li', {}, `${a.label}: ${line}`));
   }
   return element('div', {}, tableOf(header, rows, `${role === 'accel' ? 'Accelerometer' : 'Gyro'} noise coefficients`), element('ul', { class: 'warnings' }, ...notes));
+}
+
+/** What a chart's legend says beside a curve whose fit was rejected or could not run. */
+function fitMark(model, note) {
+  if (fitRejected(model)) return ' (fit rejected)';
+  return !model && note ? ' (no fit)' : '';
 }
 
 /** Whether a fit's goodness-of-fit test rejects it at 1 %. */
