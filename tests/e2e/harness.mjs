@@ -24,11 +24,10 @@ export function servedPage() {
   return env;
 }
 
-/** A seeded 100 Hz gyro record in °/h whose first difference is an ARMA(1, 1)
- * (φ 0.5, θ −0.7), as CSV text with a time column: `rows` rows. */
-export function armaRecordCsv(rows, seed = 987654321) {
+/** Seeded near-normal draws: the sum of 12 Park–Miller uniforms less 6 (mean 0, variance 1). */
+export function seededNormal(seed) {
   let state = seed;
-  const normal = () => {
+  return () => {
     let u = 0;
     for (let k = 0; k < 12; k++) {
       state = (state * 16807) % 2147483647;
@@ -36,6 +35,12 @@ export function armaRecordCsv(rows, seed = 987654321) {
     }
     return u - 6;
   };
+}
+
+/** A seeded 100 Hz gyro record in °/h whose first difference is an ARMA(1, 1)
+ * (φ 0.5, θ −0.7), as CSV text with a time column: `rows` rows. */
+export function armaRecordCsv(rows, seed = 987654321) {
+  const normal = seededNormal(seed);
   const lines = ['t,gyro_z [deg/h]'];
   let x = 500;
   let e = 0;

@@ -9,7 +9,7 @@ import assert from 'node:assert/strict';
 import { createHash } from 'node:crypto';
 import { readFile } from 'node:fs/promises';
 import { openPage } from '../../tools/browser.mjs';
-import { servedPage, shots } from './harness.mjs';
+import { seededNormal, servedPage, shots } from './harness.mjs';
 
 
 const env = servedPage();
@@ -22,15 +22,7 @@ const settled = (page, timeout = 180_000) =>
 /** A seeded record of `rows` lines at `rate` Hz: a time column and `axes` gyro axes in °/h
  * whose difference is ARMA(1, 1); `tweak` changes one value (same length, other content). */
 function recordCsv(rows, { rate = 100, axes = 1, seed = 987654321, tweak = false } = {}) {
-  let state = seed;
-  const normal = () => {
-    let u = 0;
-    for (let k = 0; k < 12; k++) {
-      state = (state * 16807) % 2147483647;
-      u += state / 2147483647;
-    }
-    return u - 6;
-  };
+  const normal = seededNormal(seed);
   const names = ['gyro_z', 'gyro_x', 'gyro_y'].slice(0, axes);
   const lines = [`t,${names.map((n) => `${n} [deg/h]`).join(',')}`];
   const x = names.map(() => 500);
