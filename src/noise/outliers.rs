@@ -4,8 +4,10 @@
 //!
 //! - `difference` (default): v are the first differences `d_k = y_k − y_{k−1}`, which a slow
 //!   level (random walk, Gauss–Markov, drift) does not disturb. An outlier run is a step
-//!   `|d_k − med| > t σ̂` followed within [`MAX_RUN`] samples by a step of the opposite sign
-//!   beyond the same bound: samples `k … j−1` are flagged (an isolated spike is the run of one).
+//!   `|d_k − med| > t σ̂` followed within [`MAX_RUN`] samples by a step beyond the same bound
+//!   that brings the record back to within `t σ̂` of its level before the step: samples
+//!   `k … j−1` are flagged (an isolated spike is the run of one; two adjacent spikes of
+//!   opposite signs are one run of two).
 //!   A lone step without its return (a level shift) is not an outlier. The first and last sample
 //!   cannot be judged and are never flagged.
 //! - `rate`: v are the samples; `|y_k − med| > t σ̂` is flagged. For records whose level wanders
@@ -173,18 +175,29 @@ pub fn detect_outliers(y: &[f64], options: &OutlierOptions) -> Result<Outliers> 
 }
 
 /// The flags of the `difference` method for differences d (d_k = y_{k+1} − y_k here).
+///
+/// A run leaves at a step `|d_k − c| > bound` and ends at the first later step that is beyond
+/// the bound too and brings the record back to within the bound of its level before the run
+/// (`|y_{j+1} − y_k − c (j + 1 − k)| ≤ bound`). Asking only for a step of the opposite sign
+/// cut runs short: for a +50σ spike followed by a −50σ one the step between them is the
+/// "return", and the second spike stayed (143 of 10 130 spikes left in 1e6 samples, which
+/// biased the robust wavelet variance of white noise 27 % high at m = 4096).
 fn runs(d: &[f64], centre: f64, bound: f64) -> Vec<bool> {
     let n = d.len() + 1;
     let mut flags = vec![false; n];
     let mut k = 0;
     while k < d.len() {
-        let a = d[k] - centre;
-        if a.abs() > bound {
+        if (d[k] - centre).abs() > bound {
             let end = (k + 1 + MAX_RUN).min(d.len());
-            let back = (k + 1..end).find(|&j| {
-                let b = d[j] - centre;
-                b.abs() > bound && b.signum() != a.signum()
-            });
+            let mut offset = d[k] - centre; // y_{j+1} − y_k − c (j + 1 − k)
+            let mut back = None;
+            for (j, &dj) in d.iter().enumerate().take(end).skip(k + 1) {
+                offset += dj - centre;
+                if (dj - centre).abs() > bound && offset.abs() <= bound {
+                    back = Some(j);
+                    break;
+                }
+            }
             if let Some(j) = back {
                 // d_k = y_{k+1} − y_k leaves, d_j = y_{j+1} − y_j returns: y_{k+1} … y_j.
                 flags[k + 1..=j].iter_mut().for_each(|f| *f = true);
@@ -269,12 +282,17 @@ mod tests {
         for v in &mut y[500..503] {
             *v -= 30.0;
         }
+        // Two adjacent spikes of opposite signs, and of the same sign: one run each.
+        y[800] += 45.0;
+        y[801] -= 45.0;
+        y[900] -= 45.0;
+        y[901] -= 45.0;
         for v in &mut y[2000..] {
             *v += 50.0; // a level shift: not an outlier
         }
         let found = detect_outliers(&y, &OutlierOptions::default()).unwrap();
-        assert_eq!(found.positions, [100, 500, 501, 502]);
-        assert_eq!(found.count, 4);
+        assert_eq!(found.positions, [100, 500, 501, 502, 800, 801, 900, 901]);
+        assert_eq!(found.count, 8);
         let white: Vec<f64> = (0..1000)
             .map(|k| rng.normal() + if k == 7 { 20.0 } else { 0.0 })
             .collect();
@@ -291,7 +309,7 @@ mod tests {
             },
         )
         .unwrap();
-        assert_eq!(removed.cleaned.map(|c| c.len()), Some(y.len() - 4));
+        assert_eq!(removed.cleaned.map(|c| c.len()), Some(y.len() - 8));
         let clipped = detect_outliers(
             &y,
             &OutlierOptions {
