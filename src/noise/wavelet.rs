@@ -21,14 +21,16 @@
 //! intervals, WN covered in 0/50 seeds); at wider scales all are, less what the lines miss
 //! (`ε·Var r/(2m)`, r_k = y_k − (y_{k−1} + y_{k+1})/2; see `keep_clean`). Measured on 50 seeds
 //! each with 1 % of ±50σ spikes (`coverage_over_50_seeds`): rejected at 1 % in 0 (was 50) of
-//! WN + GM, 5 (50) of WN + 2 GM + RW, 25 (50) of QN + WN + RW + DR. Then, at each scale, the
-//! M-estimate of
-//! scale of Guerrier et al.: `ν̂²` solves
+//! WN + GM, 5 (50) of WN + 2 GM + RW, 9 (50) of QN + WN + RW + DR. Then, at each scale, the
+//! M-estimate of scale of Guerrier et al.: `ν̂²` solves
 //! `(1/M) Σ min(W²/ν², c²) = β(c)`, `β(c) = E min(Z², c²)` (Huber's ψ_c, "proposal 2"), which
-//! is consistent for Gaussian W. c is set by the asymptotic efficiency relative to the classical
-//! estimate for independent Gaussian W, `e(c) = 2 (E Z²1{|Z|<c})² / (E min(Z²,c²)² − β²)` (0.6 by
-//! default: c ≈ 1.22, β ≈ 0.62; see [`huber_constant`]). It is solved by Newton's method on the concave,
-//! piecewise-linear `h(s) = Σ min(W², c² s) − Mβ s`, from `s₀ = ΣW²/(Mβ)` (to the right of the root,
+//! is consistent for centred Gaussian W. c is set by the asymptotic efficiency relative to the
+//! classical estimate for independent Gaussian W,
+//! `e(c) = 2 (E Z²1{|Z|<c})² / (E min(Z²,c²)² − β²)` (0.6 by default: c ≈ 1.22, β ≈ 0.62; see
+//! [`huber_constant`]). The coefficients are not centred under a drift (every one is shifted by
+//! `ω m/2`), so the scale is taken about Huber's location μ̂ (same c) and `ν̂² = μ̂² + ŝ`
+//! ([`huber_second_moment`]). Each scale ŝ is solved by Newton's method on the concave,
+//! piecewise-linear `h(s) = Σ min((W − μ̂)², c² s) − Mβ s`, from `s₀ = Σ(W − μ̂)²/(Mβ)` (to the right of the root,
 //! so the iterates decrease monotonically to it). gmwm's own robust estimator uses Tukey's
 //! biweight instead (not compared here).
 //!
@@ -245,7 +247,7 @@ pub fn wavelet_variance(y: &[f64], options: &WaveletOptions) -> Result<WaveletVa
                     all = !keep_clean(&mut buffer, prefix, m);
                     count = buffer.len();
                 }
-                let v = huber_scale(&buffer, c, beta);
+                let v = huber_second_moment(&buffer, c, beta);
                 // Windows that hold replaced samples carry their misses: ε·Var r/(2m), the
                 // wavelet variance of that white noise, is taken off (never below half).
                 if all && missed > 0.0 {
@@ -393,19 +395,91 @@ pub fn huber_constant(efficiency: f64) -> (f64, f64) {
 
 /// The solution s of `(1/M) Σ min(W²/s, c²) = β` (Newton from the right; see the module notes).
 pub fn huber_scale(w: &[f64], c: f64, beta: f64) -> f64 {
+    huber_scale_about(w, 0.0, c, beta, None)
+}
+
+/// The robust second moment `μ̂² + ŝ` of the coefficients: Huber's location μ̂ (ψ_c) and the
+/// scale ŝ of `W − μ̂` ([`huber_scale_about`]), solved jointly by alternating (proposal 2).
+///
+/// The coefficients are not centred where a drift shifts them all by `ω m/2`, nor at the
+/// widest scales of a random walk, whose few independent windows share a mean. The scale
+/// alone, taken about 0, then reads a constant as spread and clips it: it put the robust
+/// wavelet variance of QN + WN + RW + DR 1.5× above the classical one at the widest scale
+/// (ln ratio 0.43, 20 seeds without outliers). For centred coefficients μ̂ ≈ 0 and this is
+/// the scale alone.
+pub fn huber_second_moment(w: &[f64], c: f64, beta: f64) -> f64 {
+    let mut s = huber_scale_about(w, 0.0, c, beta, None);
+    let mut mu = 0.0;
+    for _ in 0..10 {
+        let sigma = s.sqrt();
+        if !(sigma > 0.0 && sigma.is_finite()) {
+            break;
+        }
+        let before = mu;
+        mu = huber_location(w, mu, sigma, c);
+        // Centred coefficients (the usual case): the scale about 0 stands, to O(μ²/s) ≤ 1e-6.
+        if mu.abs() <= 1e-3 * sigma && before == 0.0 {
+            return s;
+        }
+        s = huber_scale_about(w, mu, c, beta, Some(s));
+        if (mu - before).abs() <= 1e-6 * sigma {
+            break;
+        }
+    }
+    mu * mu + s
+}
+
+/// Huber's location (ψ_c) at the fixed scale σ, by Newton steps on `Σ ψ_c((W − μ)/σ) = 0`
+/// for the current clipped set, from `mu`.
+fn huber_location(w: &[f64], mut mu: f64, sigma: f64, c: f64) -> f64 {
+    for _ in 0..50 {
+        let (mut psi, mut inside) = (0.0, 0.0);
+        for v in w {
+            let r = (v - mu) / sigma;
+            if r.abs() < c {
+                psi += r;
+                inside += 1.0;
+            } else {
+                psi += c * r.signum();
+            }
+        }
+        if inside == 0.0 {
+            break;
+        }
+        let step = sigma * psi / inside;
+        mu += step;
+        if step.abs() <= 1e-8 * sigma {
+            break;
+        }
+    }
+    mu
+}
+
+/// [`huber_scale`] of `W − μ`, from `start` when it lies right of the root (the previous
+/// solution, about a location farther from the centre), else from `Σ(W − μ)²/(Mβ)`.
+fn huber_scale_about(w: &[f64], mu: f64, c: f64, beta: f64, start: Option<f64>) -> f64 {
     let n = w.len() as f64;
-    let total: f64 = w.iter().map(|v| v * v).sum();
+    let total: f64 = w.iter().map(|v| (v - mu) * (v - mu)).sum();
     if total <= 0.0 {
         return 0.0;
     }
     let c2 = c * c;
-    let mut s = total / (n * beta);
+    let h = |s: f64| -> f64 {
+        w.iter()
+            .map(|v| ((v - mu) * (v - mu)).min(c2 * s))
+            .sum::<f64>()
+            - n * beta * s
+    };
+    let mut s = match start {
+        Some(s) if s > 0.0 && h(s) < 0.0 => s,
+        _ => total / (n * beta),
+    };
     for _ in 0..100 {
         let limit = c2 * s;
         let mut clipped = 0.0;
         let mut sum = 0.0;
         for v in w {
-            let v2 = v * v;
+            let v2 = (v - mu) * (v - mu);
             if v2 > limit {
                 clipped += 1.0;
                 sum += limit;
