@@ -1,6 +1,6 @@
 //! GMWM on simulated composites and real records (issue 18, points 1–7).
 //!
-//! The 50-seed recovery and coverage study is `#[ignore]`d (about a minute with the test
+//! The 50-seed recovery and coverage study is `#[ignore]`d (about five minutes with the test
 //! profile): `cargo test --test noise_gmwm -- --ignored --nocapture` prints the counts.
 
 use gyrokit::allan::simulate::{simulate_gyro, GyroNoise};
@@ -414,14 +414,24 @@ fn robust_fit_resists_one_percent_outliers() {
 }
 
 #[test]
-#[ignore = "the 50-seed study: about a minute; run with --ignored --nocapture"]
+#[ignore = "the 50-seed study: about five minutes; run with --ignored --nocapture"]
 fn coverage_over_50_seeds() {
+    // Asserted: every interval covers the truth in ≥ 90 % of seeds, the true model is rejected
+    // at 1 % in ≤ 10 %, and every parameter is within its tolerance in ≥ 90 % of seeds where
+    // the record can tell it to that: where the median 95 % half-width is within the tolerance.
+    // Where it is wider (the RW of WN + 2 GM + RW, the DR of QN + WN + RW + DR: about ±50 %
+    // at 1e6 samples) no estimator of that accuracy is within 10 % in 90 % of seeds; for the
+    // drift the bound is the mean of the walk's increments, whose standard error is γ/(ω√N)
+    // = 21 % of ω here, so even it is within 10 % in only about 37 % of seeds. Those counts
+    // are printed, not asserted.
+    let mut failures = Vec::new();
     for robust in [false, true] {
         for (name, components) in composites() {
             let names = truth_table(&components);
             let mut within = vec![0; names.len()];
             let mut covered = vec![0; names.len()];
             let mut rejected = 0;
+            let mut widths = vec![Vec::new(); names.len()];
             for seed in 0..50 {
                 let mut y = simulate(&components, N, 1000 + seed).unwrap();
                 if robust {
@@ -439,6 +449,11 @@ fn coverage_over_50_seeds() {
                     within[i] += *w as usize;
                     covered[i] += *c as usize;
                 }
+                for (i, ((_, truth, _), (_, lo, hi))) in
+                    names.iter().zip(fitted_table(&fit)).enumerate()
+                {
+                    widths[i].push((hi - lo) / (2.0 * truth));
+                }
                 rejected += fit.gof.rejected(0.01) as usize;
             }
             let label = if robust {
@@ -447,16 +462,34 @@ fn coverage_over_50_seeds() {
                 "classical"
             };
             println!("{name} ({label}): rejected at 1 % in {rejected}/50");
+            if rejected > 5 {
+                failures.push(format!("{name} ({label}): rejected in {rejected}/50"));
+            }
             for (i, (p, _, tol)) in names.iter().enumerate() {
+                widths[i].sort_by(f64::total_cmp);
+                let half = widths[i][25];
+                let attainable = half <= *tol;
                 println!(
-                    "  {p}: within {:.0} % in {}/50, covered in {}/50",
+                    "  {p}: within {:.0} % in {}/50{}, covered in {}/50, median half-width {:.1} %",
                     tol * 100.0,
                     within[i],
-                    covered[i]
+                    if attainable { "" } else { " (not attainable)" },
+                    covered[i],
+                    100.0 * half
                 );
+                if covered[i] < 45 {
+                    failures.push(format!(
+                        "{name} ({label}) {p}: covered in {}/50",
+                        covered[i]
+                    ));
+                }
+                if attainable && within[i] < 45 {
+                    failures.push(format!("{name} ({label}) {p}: within in {}/50", within[i]));
+                }
             }
         }
     }
+    assert!(failures.is_empty(), "{failures:#?}");
 }
 
 /// The two real records of ../shared/realdata, read at test time (never copied).

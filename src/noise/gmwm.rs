@@ -21,7 +21,9 @@
 //!   polished again from the previous optimum each time).
 //! - **Intervals** (delta method): `Cov θ̂ = A⁺ Dᵀ W Ω W D A⁺`, `A = Dᵀ W D`, D = ∂ν/∂θ at θ̂, Ω
 //!   the full covariance of ν̂ implied by the fitted model (divided by the efficiency for the
-//!   robust estimate); intervals are normal on the log of each positive parameter, on u for φ and
+//!   robust estimate), with a drift's cross term (the drift times the mean of the noise's
+//!   coefficients, [`super::covariance`]; it lies along the drift's column, so it widens the
+//!   drift's interval and stays out of the weights and of the log residuals' bias); intervals are normal on the log of each positive parameter, on u for φ and
 //!   τc, and by the delta method on ln σ_b². A parameter at its bound 0 has low = 0, high = z·se.
 //! - **Goodness of fit**: on `r_j = ln ν̂_j − ln ν_j(θ̂) − b_j`, with
 //!   `b_j = ψ(η_j/2) − ln(η_j/2)` the mean of `ln(χ²_η/η)` (η_j = 2ν_j⁴/Ω_jj), whose covariance
@@ -459,7 +461,11 @@ fn density(p: &Problem, spec: &Spec, c: &[f64], u: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-/// The variances of ν̂² implied by the model (floored at 1e-12 ν̂⁴ so none is zero).
+/// The variances of ν̂² implied by the model's noise (floored at 1e-12 ν̂⁴ so none is zero):
+/// the fit's weights. The drift's cross term is left out of them: it lies along the drift's
+/// own column (the mean of the noise shifts every scale as the drift does), so it widens the
+/// drift's interval but carries no information on the weighting; with it in the weights the
+/// drift came within 10 % in 9 of 50 seeds instead of 17 (QN + WN + RW + DR).
 fn model_variances(p: &Problem, spec: &Spec, e: &Estimate) -> Vec<f64> {
     let s = density(p, spec, &e.c, &e.u);
     p.grid
@@ -470,7 +476,29 @@ fn model_variances(p: &Problem, spec: &Spec, e: &Estimate) -> Vec<f64> {
         .collect()
 }
 
-/// The model's full covariance of ν̂² (row-major), divided by the efficiency.
+/// The drift's cross term `ω² m_j m_k Cov(W̄_j, W̄_k)` (row-major), if the model has a drift
+/// (see [`super::covariance`]): the constant it adds to every coefficient multiplies the mean
+/// of the noise's.
+fn drift_covariance(p: &Problem, spec: &Spec, e: &Estimate) -> Option<Vec<f64>> {
+    let at = |kind| spec.linear.iter().position(|&k| k == kind).map(|i| e.c[i]);
+    let omega2 = at(TermKind::Dr).filter(|&w| w > 0.0)?;
+    let gamma2 = at(TermKind::Rw).unwrap_or(0.0);
+    let mut stationary = e.c.clone();
+    if let Some(i) = spec.linear.iter().position(|&k| k == TermKind::Rw) {
+        stationary[i] = 0.0;
+    }
+    let s = density(p, spec, &stationary, &e.u);
+    let mut c = p.grid.mean_covariance(&s, gamma2);
+    let n = p.m.len();
+    for j in 0..n {
+        for k in 0..n {
+            c[j * n + k] *= omega2 * p.m[j] * p.m[k];
+        }
+    }
+    Some(c)
+}
+
+/// The covariance of ν̂² implied by the model's noise (row-major), divided by the efficiency.
 fn model_covariance(p: &Problem, spec: &Spec, e: &Estimate) -> DMatrix<f64> {
     let s = density(p, spec, &e.c, &e.u);
     let n = p.m.len();
@@ -479,6 +507,18 @@ fn model_covariance(p: &Problem, spec: &Spec, e: &Estimate) -> DMatrix<f64> {
         c[(j, j)] = c[(j, j)].max(1e-12 * p.nu[j] * p.nu[j]).max(1e-300);
     }
     c
+}
+
+/// The full covariance of ν̂²: the noise's ([`model_covariance`]) plus the drift's cross term.
+/// The log residuals' bias correction takes the noise's alone: the cross term is absorbed by
+/// the fitted drift and leaves no bias in them (with it, the true model was rejected at 1 % in
+/// 12 of 50 seeds of QN + WN + RW + DR).
+fn full_covariance(p: &Problem, spec: &Spec, e: &Estimate, noise: &DMatrix<f64>) -> DMatrix<f64> {
+    let n = p.m.len();
+    match drift_covariance(p, spec, e) {
+        Some(drift) => noise + DMatrix::from_row_slice(n, n, &drift) / p.efficiency,
+        None => noise.clone(),
+    }
 }
 
 /// The estimate for one model: data weights, then two rounds of model weights.
@@ -724,11 +764,12 @@ fn gmwm_gof(
     d: &DMatrix<f64>,
     free: &[bool],
     w: &[f64],
+    noise: &DMatrix<f64>,
     omega: &DMatrix<f64>,
 ) -> Result<Gof> {
     let n = nu.len();
     let fitted: Vec<f64> = nu.iter().map(|v| v.max(1e-300)).collect();
-    let residuals = log_residuals(p, &fitted, omega);
+    let residuals = log_residuals(p, &fitted, noise);
     let index: Vec<usize> = (0..free.len()).filter(|&i| free[i]).collect();
     let d_rel = DMatrix::from_fn(n, index.len(), |j, i| d[(j, index[i])] / fitted[j]);
     let omega_rel = DMatrix::from_fn(n, n, |j, k| omega[(j, k)] / (fitted[j] * fitted[k]));
@@ -868,11 +909,12 @@ fn build_fit(
     wv: &WaveletVariance,
     z: f64,
 ) -> Result<GmwmFit> {
-    let omega = model_covariance(p, spec, e);
+    let noise = model_covariance(p, spec, e);
+    let omega = full_covariance(p, spec, e, &noise);
     let (d, free) = jacobian(p, spec, e);
     let cov = parameter_covariance(&d, &free, &e.weights, &omega);
     let nu = implied(p, spec, &e.c, &e.u);
-    let gof = gmwm_gof(p, &nu, &d, &free, &e.weights, &omega)?;
+    let gof = gmwm_gof(p, &nu, &d, &free, &e.weights, &noise, &omega)?;
     Ok(GmwmFit {
         model: spec.kinds(),
         terms: report_terms(p, spec, e, &cov, 1.0 / wv.rate, z),
@@ -895,6 +937,10 @@ pub(crate) fn wvic(p: &Problem, spec: &Spec, e: &Estimate) -> (f64, f64) {
         .iter()
         .map(|v| v.max(1e-300))
         .collect();
+    // The noise's covariance alone: the drift's cross term is as large as the candidate's
+    // random walk makes it, so with it the true QN + WN + RW + DR paid a penalty its rivals
+    // without a walk did not (QN + WN + DR + GM chosen instead); the mode it adds lies along
+    // the drift's column, which every candidate with a drift fits alike.
     let omega = model_covariance(p, spec, e);
     let residuals = log_residuals(p, &nu, &omega);
     // η_j/2 = ν̂_j²/Var ν̂_j, the inverse variance of ln ν̂_j.
