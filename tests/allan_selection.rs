@@ -238,6 +238,17 @@ fn term_selection_on_fifty_seeds() {
                 c.name, k.exact, k.spurious
             ));
         }
+        // The 68 % intervals cover in about 34 of 50 (binomial sd 3.3): 55 % is two sd below.
+        // (The rate ramp's covered in 11 of 46 before its cross term entered the covariance.)
+        for j in 0..5 {
+            let found = k.errors[j].len();
+            if found > 0 && k.covered[j] * 100 < found * 55 {
+                failures.push(format!(
+                    "{} {}: 68 % interval covers {}/{found}",
+                    c.name, NAMES[j], k.covered[j]
+                ));
+            }
+        }
     }
     assert!(failures.is_empty(), "{failures:?}");
 }

@@ -333,6 +333,9 @@ fn weighted(curve: &AllanCurve, terms: [bool; 5]) -> Result<NoiseModel> {
 struct SupportFit {
     c: [f64; 5],
     variances: [f64; 5],
+    /// The variances under the null of each term's test: the ramp's cross term, which
+    /// vanishes with R = 0, left out (see [`select_terms`]).
+    null_variances: [f64; 5],
     gof: Option<Gof>,
 }
 
@@ -340,15 +343,23 @@ struct SupportFit {
 fn fit_support(points: &[Point], allowed: [bool; 5], tau0: f64) -> SupportFit {
     let (c, weights) = fit_coefficients(points, allowed, tau0);
     let sigma = points_covariance(points, &c, tau0);
+    let n = points.len();
+    let cross = DMatrix::from_fn(n, n, |i, j| {
+        ramp_covariance(&points[i], &points[j], &c, tau0)
+    });
+    let null = sandwich_covariance(points, &c, &weights, &(&sigma - cross));
     SupportFit {
         c,
+        null_variances: null,
         variances: sandwich_covariance(points, &c, &weights, &sigma),
         gof: verdict(points, &c, &weights, &sigma),
     }
 }
 
 /// The presence rule: the least significant present term under [`PRESENCE_Z`] standard errors
-/// goes, and the rest is refitted. A term dropped at two standard errors or more is named in
+/// goes, and the rest is refitted. The standard error is the one under the term's null
+/// (`null_variances`): the ramp's cross term is ∝ R² and absent when there is no ramp; with it,
+/// the ramp of N + K + R passed in 1 of 50 seeds, its honest interval being about ±50 %. A term dropped at two standard errors or more is named in
 /// the notes (never dropped silently). (Backward elimination by the rise of the verdict's
 /// statistic, Δχ² < 6.63, was measured beside it and added more spurious terms: 3 and 4 of 50
 /// on Q+N+B and N+K+R against 1 and 0.)
@@ -359,7 +370,7 @@ fn select_terms(points: &[Point], terms: [bool; 5], tau0: f64) -> (SupportFit, V
         let fit = fit_support(points, allowed, tau0);
         let weakest = (0..5)
             .filter(|&j| allowed[j] && fit.c[j] > 0.0)
-            .map(|j| (j, fit.c[j] / fit.variances[j].sqrt()))
+            .map(|j| (j, fit.c[j] / fit.null_variances[j].sqrt()))
             .filter(|(_, z)| z.is_nan() || *z < PRESENCE_Z)
             .min_by(|a, b| a.1.total_cmp(&b.1));
         for (a, c) in allowed.iter_mut().zip(fit.c) {
@@ -421,7 +432,9 @@ fn verdict(points: &[Point], c: &[f64; 5], weights: &[f64], sigma: &DMatrix<f64>
 }
 
 /// Σ, the covariance of the points' variance estimates under the model c
-/// ([`estimate_covariance`]), plus the model error on the diagonal.
+/// ([`estimate_covariance`]), plus the model error on the diagonal and the ramp's cross term
+/// ([`ramp_covariance`]). Σ gives the intervals and the verdict; the fit's weights leave the
+/// cross term out (it lies along the ramp's own column and only widens R's interval).
 fn points_covariance(points: &[Point], c: &[f64; 5], tau0: f64) -> DMatrix<f64> {
     let n = points.len();
     DMatrix::from_fn(n, n, |i, j| {
@@ -430,8 +443,53 @@ fn points_covariance(points: &[Point], c: &[f64; 5], tau0: f64) -> DMatrix<f64> 
         } else {
             0.0
         };
-        estimate_covariance(&points[i], &points[j], c, tau0) + model_error
+        estimate_covariance(&points[i], &points[j], c, tau0)
+            + model_error
+            + ramp_covariance(&points[i], &points[j], c, tau0)
     })
+}
+
+/// The ramp's cross term in `Cov(σ̂²(m₁), σ̂²(m₂))`. A ramp R adds the constant `R τ²` to every
+/// second difference `v_i`, so `σ̂² = Σ v²/(2τ²n)` gains `R v̄` (v̄ the noise's mean second
+/// difference) and its covariance `R² Cov(v̄₁, v̄₂)`. The sum of the v telescopes to the ends of the record:
+/// `Σ v = τ₀ (T^end·y − T^start·y)`, T a triangle of width 2m and area m² on the rate y. For
+/// a rate random walk (`γ² = K²τ₀` per sample) the two ends differ by a walk over n samples:
+/// `Cov(Σv₁, Σv₂) ≈ τ₀² γ² m₁² m₂² min(n₁, n₂)`; for white rate (`σ² = N²/τ₀`) the ends are
+/// independent: `2 τ₀² σ² Σ_t T₁(t) T₂(t)` (the triangles aligned at each end). Quantization
+/// and flicker are left out (the first telescopes to nothing; the second is flat where R
+/// shows). The same term in GMWM (`crate::noise::covariance`) took the drift's coverage from
+/// 27 to 49 of 50 seeds.
+fn ramp_covariance(p1: &Point, p2: &Point, c: &[f64; 5], tau0: f64) -> f64 {
+    if c[4] <= 0.0 {
+        return 0.0;
+    }
+    let (m1, m2) = (p1.m as f64, p2.m as f64);
+    let (n1, n2) = (p1.count as f64, p2.count as f64);
+    let white = c[1] / tau0;
+    let walk = c[3] * tau0;
+    let sum = tau0
+        * tau0
+        * (2.0 * white * triangle_product(m1, m2) + walk * m1 * m1 * m2 * m2 * n1.min(n2));
+    c[4] * sum / (n1 * n2)
+}
+
+/// `∫ T₁ T₂` for the triangles `T_m(t) = min(t, 2m − t)` on [0, 2m], both from t = 0: the
+/// product is quadratic between the kinks m₁, m₂, 2m₁, 2m₂, so Simpson's rule on each piece
+/// is exact.
+fn triangle_product(m1: f64, m2: f64) -> f64 {
+    let tri = |m: f64, t: f64| t.min(2.0 * m - t).max(0.0);
+    let f = |t: f64| tri(m1, t) * tri(m2, t);
+    let mut kinks = [0.0, m1, m2, 2.0 * m1, 2.0 * m2];
+    kinks.sort_by(f64::total_cmp);
+    let end = 2.0 * m1.min(m2);
+    kinks
+        .windows(2)
+        .filter(|w| w[0] < end)
+        .map(|w| {
+            let (a, b) = (w[0], w[1].min(end));
+            (b - a) / 6.0 * (f(a) + 4.0 * f(0.5 * (a + b)) + f(b))
+        })
+        .sum()
 }
 
 /// The fit of c ≥ 0 on the allowed terms by iteratively reweighted least squares, and its final
@@ -709,6 +767,24 @@ fn slopes(curve: &AllanCurve, terms: [bool; 5]) -> Result<NoiseModel> {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn triangles_multiply_in_closed_form() {
+        // ∫T² = 2m³/3; for m₂ ≥ 2m₁ the wide one is the line t under the narrow: m₁ · m₁².
+        assert!((triangle_product(8.0, 8.0) - 2.0 * 512.0 / 3.0).abs() < 1e-9);
+        assert!((triangle_product(8.0, 16.0) - 512.0).abs() < 1e-9);
+        assert!((triangle_product(64.0, 8.0) - 512.0).abs() < 1e-9);
+        // Between, against a fine midpoint sum.
+        let (m1, m2) = (10.0, 13.0);
+        let h = 1e-4;
+        let brute: f64 = (0..200_000)
+            .map(|i| {
+                let t = (i as f64 + 0.5) * h;
+                t.min(2.0 * m1 - t).max(0.0) * t.min(2.0 * m2 - t).max(0.0) * h
+            })
+            .sum();
+        assert!((triangle_product(m1, m2) / brute - 1.0).abs() < 1e-8);
+    }
+
     use super::*;
     use crate::allan::edf::edf_greenhall;
 
