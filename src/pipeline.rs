@@ -37,6 +37,28 @@ use crate::stats::{self, AdfResult, Correlogram, JarqueBera, KpssLags, KpssResul
 /// the grid have nothing to stand on.
 pub const MIN_SAMPLES: usize = 30;
 
+/// The longest record [`analyze`] takes: the whole method holds about 86 bytes per sample at
+/// its peak (measured, docs/benchmarks.md), and wasm32 has 4 GiB; it also bounds the time
+/// (3e7 samples took 116 s in Chromium). The page takes 3e7 (a browser worker has ~2.2 GB).
+pub const MAX_METHOD_SAMPLES: usize = 50_000_000;
+
+/// The longest record [`noise`] takes (about 34 bytes per sample at its peak).
+pub const MAX_NOISE_SAMPLES: usize = 100_000_000;
+
+/// Refuses a record longer than `limit`, naming its size and the limit.
+fn check_size(what: &'static str, n: usize, limit: usize, instead: &str) -> Result<()> {
+    if n <= limit {
+        return Ok(());
+    }
+    Err(Error::InvalidInput {
+        what,
+        message: format!(
+            "the record has {n} samples, more than the {limit} this is bounded to (the memory \
+             of wasm32 and the time); {instead}"
+        ),
+    })
+}
+
 /// The function named in errors.
 const WHAT: &str = "pipeline::analyze";
 
@@ -358,6 +380,12 @@ pub fn analyze(
     progress: &mut dyn FnMut(Stage, f64),
 ) -> Result<Report> {
     check(settings)?;
+    check_size(
+        "pipeline::analyze",
+        x.len(),
+        MAX_METHOD_SAMPLES,
+        "analyse a part of it, or take its noise model alone with analyzeNoise",
+    )?;
     progress(Stage::Prepare, Stage::Prepare.start());
     let prepared = prepare(x, settings)?;
     check_paper_r(&prepared.series, settings)?;
@@ -683,6 +711,12 @@ fn allan_options(settings: &Settings) -> AllanOptions {
 /// [`Error::InvalidOption`] for a setting out of range; the Allan deviation's input errors.
 pub fn noise(x: &[f64], settings: &Settings) -> Result<AllanResult> {
     check(settings)?;
+    check_size(
+        "pipeline::noise",
+        x.len(),
+        MAX_NOISE_SAMPLES,
+        "analyse a part of it",
+    )?;
     allan_result(
         "raw".into(),
         x,

@@ -1,6 +1,7 @@
 //! The JavaScript API (wasm32 only): converts, calls the core, converts back; nothing more.
 //!
-//! - In: series as `&[f64]` (wasm-bindgen copies a `Float64Array` or a `number[]`); whole numbers
+//! - In: series as a `Float64Array` or a `number[]`, copied in with a fallible allocation
+//!   ([`series_in`]: a series too big for wasm memory is an error naming its size); whole numbers
 //!   as `f64`, checked here, since wasm-bindgen would wrap them into `u32`; every options object
 //!   into the core's own options type through serde ([`options`]), so that the core owns every
 //!   default, name and check. Unknown keys are refused with the list of known ones, read from
@@ -102,6 +103,7 @@ const JS_NAMES: &[(&str, &str)] = &[
     ("noise::simulate", "the GMWM bootstrap (simulation)"),
     ("noise::wavelet_variance", "waveletVariance"),
     ("pipeline::analyze", "analyze"),
+    ("pipeline::noise", "analyzeNoise"),
     ("plot::svg", "chart"),
     ("series::demean", "demean"),
     ("series::describe", "describe"),
@@ -288,6 +290,41 @@ fn seed(value: f64) -> Result<u64, Error> {
 
 fn series_out(values: Vec<f64>) -> Float64Array {
     Float64Array::from(values.as_slice())
+}
+
+/// A series argument copied into wasm memory. A `Float64Array` is copied with a fallible
+/// allocation (wasm-bindgen's own copy of a `&[f64]` aborts the module when memory runs out,
+/// or throws "offset is out of bounds" past 4 GiB, before the core can refuse the size); a
+/// `number[]` or another typed array goes through `new Float64Array(value)` first, as
+/// wasm-bindgen's copy coerced it.
+fn series_in(value: &JsValue, function: &str, name: &str) -> Result<Vec<f64>, Failure> {
+    let array = if let Some(a) = value.dyn_ref::<Float64Array>() {
+        a.clone()
+    } else if Array::is_array(value) || js_sys::ArrayBuffer::is_view(value) {
+        Float64Array::new(value)
+    } else {
+        let found = if value.is_null() {
+            "null".to_string()
+        } else {
+            value.js_typeof().as_string().unwrap_or_default()
+        };
+        return Err(Failure(format!(
+            "{function}: {name} must be a Float64Array or an array of numbers, found {found}"
+        )));
+    };
+    let n = array.length() as usize;
+    let mut out = Vec::new();
+    out.try_reserve_exact(n).map_err(|_| {
+        Failure(format!(
+            "{function}: {name} has {n} values ({:.1} GB), more than the wasm module's memory \
+             can hold (wasm32: one block of at most 2 GiB, 268 435 455 values; 4 GiB in all, \
+             and the work needs more beside it)",
+            n as f64 * 8e-9
+        ))
+    })?;
+    out.resize(n, 0.0);
+    array.copy_to(&mut out);
+    Ok(out)
 }
 
 // ---- data ---------------------------------------------------------------------------------
@@ -509,26 +546,39 @@ const LOG_FINISHED: &str = "LogReader: finish() was already called";
 
 /// `describe(x)`: `{ n, mean, variance, std, min, max, skewness, kurtosis }`.
 #[wasm_bindgen]
-pub fn describe(x: &[f64]) -> Result<JsValue, Failure> {
+pub fn describe(
+    #[wasm_bindgen(unchecked_param_type = "Float64Array | number[]")] x: JsValue,
+) -> Result<JsValue, Failure> {
+    let x = &series_in(&x, "describe", "x")?;
     to_js(&series::describe(x)?)
 }
 
 /// `difference(x, order = 1)`: the `order`-th difference, `n - order` values.
 #[wasm_bindgen]
-pub fn difference(x: &[f64], order: Option<f64>) -> Result<Float64Array, Failure> {
+pub fn difference(
+    #[wasm_bindgen(unchecked_param_type = "Float64Array | number[]")] x: JsValue,
+    order: Option<f64>,
+) -> Result<Float64Array, Failure> {
+    let x = &series_in(&x, "difference", "x")?;
     let order = whole(order.unwrap_or(1.0), "order")?;
     Ok(series_out(series::difference(x, order)?))
 }
 
 /// `demean(x)`: `x` minus its mean.
 #[wasm_bindgen]
-pub fn demean(x: &[f64]) -> Result<Float64Array, Failure> {
+pub fn demean(
+    #[wasm_bindgen(unchecked_param_type = "Float64Array | number[]")] x: JsValue,
+) -> Result<Float64Array, Failure> {
+    let x = &series_in(&x, "demean", "x")?;
     Ok(series_out(series::demean(x)?))
 }
 
 /// `detrend(x)`: `x` minus its least-squares line.
 #[wasm_bindgen]
-pub fn detrend(x: &[f64]) -> Result<Float64Array, Failure> {
+pub fn detrend(
+    #[wasm_bindgen(unchecked_param_type = "Float64Array | number[]")] x: JsValue,
+) -> Result<Float64Array, Failure> {
+    let x = &series_in(&x, "detrend", "x")?;
     Ok(series_out(series::detrend(x)?))
 }
 
@@ -536,33 +586,54 @@ pub fn detrend(x: &[f64]) -> Result<Float64Array, Failure> {
 
 /// `acf(x, nlags)`: `{ values, band }`, statsmodels `acf(x, nlags, fft=True, adjusted=False)`.
 #[wasm_bindgen]
-pub fn acf(x: &[f64], nlags: f64) -> Result<JsValue, Failure> {
+pub fn acf(
+    #[wasm_bindgen(unchecked_param_type = "Float64Array | number[]")] x: JsValue,
+    nlags: f64,
+) -> Result<JsValue, Failure> {
+    let x = &series_in(&x, "acf", "x")?;
     to_js(&stats::acf(x, whole(nlags, "nlags")?)?)
 }
 
 /// `pacf(x, nlags)`: `{ values, band }`, statsmodels `pacf(x, nlags, method='ywm')`.
 #[wasm_bindgen]
-pub fn pacf(x: &[f64], nlags: f64) -> Result<JsValue, Failure> {
+pub fn pacf(
+    #[wasm_bindgen(unchecked_param_type = "Float64Array | number[]")] x: JsValue,
+    nlags: f64,
+) -> Result<JsValue, Failure> {
+    let x = &series_in(&x, "pacf", "x")?;
     to_js(&stats::pacf(x, whole(nlags, "nlags")?)?)
 }
 
 /// `adfTest(x, { maxLag?, autolag?, regression? })`: statsmodels `adfuller(x, regression='c')`.
 #[wasm_bindgen(js_name = adfTest)]
-pub fn adf_test(x: &[f64], options: JsValue) -> Result<JsValue, Failure> {
+pub fn adf_test(
+    #[wasm_bindgen(unchecked_param_type = "Float64Array | number[]")] x: JsValue,
+    options: JsValue,
+) -> Result<JsValue, Failure> {
+    let x = &series_in(&x, "adfTest", "x")?;
     let options: AdfOptions = self::options(options, "adfTest")?;
     to_js(&stats::adf_test(x, &options)?)
 }
 
 /// `kpssTest(x, { nlags?, regression? })`: statsmodels `kpss(x, regression='c', nlags='auto')`.
 #[wasm_bindgen(js_name = kpssTest)]
-pub fn kpss_test(x: &[f64], options: JsValue) -> Result<JsValue, Failure> {
+pub fn kpss_test(
+    #[wasm_bindgen(unchecked_param_type = "Float64Array | number[]")] x: JsValue,
+    options: JsValue,
+) -> Result<JsValue, Failure> {
+    let x = &series_in(&x, "kpssTest", "x")?;
     let options: KpssOptions = self::options(options, "kpssTest")?;
     to_js(&stats::kpss_test(x, options.nlags)?)
 }
 
 /// `ljungBox(x, lags, { modelDf? })`: statsmodels `acorr_ljungbox(x, lags, model_df)`.
 #[wasm_bindgen(js_name = ljungBox)]
-pub fn ljung_box(x: &[f64], lags: f64, options: JsValue) -> Result<JsValue, Failure> {
+pub fn ljung_box(
+    #[wasm_bindgen(unchecked_param_type = "Float64Array | number[]")] x: JsValue,
+    lags: f64,
+    options: JsValue,
+) -> Result<JsValue, Failure> {
+    let x = &series_in(&x, "ljungBox", "x")?;
     let options: LjungBoxOptions = self::options(options, "ljungBox")?;
     to_js(&stats::ljung_box(
         x,
@@ -573,7 +644,10 @@ pub fn ljung_box(x: &[f64], lags: f64, options: JsValue) -> Result<JsValue, Fail
 
 /// `jarqueBera(x)`: `{ statistic, pValue, skewness, kurtosis }`, statsmodels `jarque_bera`.
 #[wasm_bindgen(js_name = jarqueBera)]
-pub fn jarque_bera(x: &[f64]) -> Result<JsValue, Failure> {
+pub fn jarque_bera(
+    #[wasm_bindgen(unchecked_param_type = "Float64Array | number[]")] x: JsValue,
+) -> Result<JsValue, Failure> {
+    let x = &series_in(&x, "jarqueBera", "x")?;
     to_js(&stats::jarque_bera(x)?)
 }
 
@@ -583,7 +657,11 @@ pub fn jarque_bera(x: &[f64]) -> Result<JsValue, Failure> {
 /// sigma2, logLikelihood, aic, bic, stdErrors?, mean?, residuals: Float64Array, converged,
 /// message?, method }`.
 #[wasm_bindgen(js_name = fitArma)]
-pub fn fit_arma(x: &[f64], options: JsValue) -> Result<JsValue, Failure> {
+pub fn fit_arma(
+    #[wasm_bindgen(unchecked_param_type = "Float64Array | number[]")] x: JsValue,
+    options: JsValue,
+) -> Result<JsValue, Failure> {
+    let x = &series_in(&x, "fitArma", "x")?;
     let spec: ArmaSpec = self::options(options, "fitArma")?;
     to_js(&arma::fit(x, &spec)?)
 }
@@ -591,7 +669,11 @@ pub fn fit_arma(x: &[f64], options: JsValue) -> Result<JsValue, Failure> {
 /// `selectArmaOrder(x, { maxP?, maxQ?, method?, includeMean? })`: `{ aic: (number|null)[][],
 /// bic, best: { aic: { p, q }, bic: { p, q } }, failures: { p, q, message }[] }`.
 #[wasm_bindgen(js_name = selectArmaOrder)]
-pub fn select_arma_order(x: &[f64], options: JsValue) -> Result<JsValue, Failure> {
+pub fn select_arma_order(
+    #[wasm_bindgen(unchecked_param_type = "Float64Array | number[]")] x: JsValue,
+    options: JsValue,
+) -> Result<JsValue, Failure> {
+    let x = &series_in(&x, "selectArmaOrder", "x")?;
     let o: SelectOptions = self::options(options, "selectArmaOrder")?;
     to_js(&arma::select::select_order(
         x,
@@ -618,7 +700,12 @@ const NOISE_MODEL: &str = "the result of fitNoiseModel";
 /// innovations, innovationVariance, variance }` as `Float64Array`s, `r`, `logLikelihood`
 /// (exact), `qClipped`, `pClipped` (adaptive).
 #[wasm_bindgen(js_name = kalmanFilter)]
-pub fn kalman_filter(z: &[f64], model: JsValue, options: JsValue) -> Result<JsValue, Failure> {
+pub fn kalman_filter(
+    #[wasm_bindgen(unchecked_param_type = "Float64Array | number[]")] z: JsValue,
+    model: JsValue,
+    options: JsValue,
+) -> Result<JsValue, Failure> {
+    let z = &series_in(&z, "kalmanFilter", "z")?;
     let model: ArmaModel = required(model, "model", MODEL)?;
     let options: KalmanOptions = self::options(options, "kalmanFilter")?;
     to_js(&kalman::run(z, &model, &options)?)
@@ -629,7 +716,12 @@ pub fn kalman_filter(z: &[f64], model: JsValue, options: JsValue) -> Result<JsVa
 /// `analyze(x, settings?, onProgress?)`: the paper's method end to end (`pipeline::analyze`);
 /// `onProgress(stage, fraction)` is called as the work advances.
 #[wasm_bindgen]
-pub fn analyze(x: &[f64], settings: JsValue, on_progress: JsValue) -> Result<JsValue, Failure> {
+pub fn analyze(
+    #[wasm_bindgen(unchecked_param_type = "Float64Array | number[]")] x: JsValue,
+    settings: JsValue,
+    on_progress: JsValue,
+) -> Result<JsValue, Failure> {
+    let x = &series_in(&x, "analyze", "x")?;
     let settings: Settings = options(settings, "analyze")?;
     let callback = on_progress.dyn_into::<js_sys::Function>().ok();
     let mut progress = |stage: pipeline::Stage, fraction: f64| {
@@ -644,7 +736,11 @@ pub fn analyze(x: &[f64], settings: JsValue, on_progress: JsValue) -> Result<JsV
 /// `analyzeNoise(x, settings?)`: the sensor's noise model alone (`pipeline::noise`), equal to
 /// the `"raw"` entry of `analyze(x, settings).allan`.
 #[wasm_bindgen(js_name = analyzeNoise)]
-pub fn analyze_noise(x: &[f64], settings: JsValue) -> Result<JsValue, Failure> {
+pub fn analyze_noise(
+    #[wasm_bindgen(unchecked_param_type = "Float64Array | number[]")] x: JsValue,
+    settings: JsValue,
+) -> Result<JsValue, Failure> {
+    let x = &series_in(&x, "analyzeNoise", "x")?;
     let settings: Settings = options(settings, "analyzeNoise")?;
     to_js(&pipeline::noise(x, &settings)?)
 }
@@ -655,7 +751,11 @@ pub fn analyze_noise(x: &[f64], settings: JsValue) -> Result<JsValue, Failure> {
 /// dev, error, count, alpha, edf, low, high, confidence }` (NaN where an interval does not
 /// exist). `confidence: null` skips the intervals.
 #[wasm_bindgen(js_name = allanDeviation)]
-pub fn allan_deviation(y: &[f64], options: JsValue) -> Result<JsValue, Failure> {
+pub fn allan_deviation(
+    #[wasm_bindgen(unchecked_param_type = "Float64Array | number[]")] y: JsValue,
+    options: JsValue,
+) -> Result<JsValue, Failure> {
+    let y = &series_in(&y, "allanDeviation", "y")?;
     let options: allan::AllanOptions = self::options(options, "allanDeviation")?;
     to_js(&allan::allan_deviation(y, &options)?)
 }
@@ -718,7 +818,11 @@ pub fn filter_config(models: JsValue, options: JsValue) -> Result<String, Failur
 /// (`'m/s'`) as rates `Δ·rate`: `{ rates: Float64Array, unit: 'rad/s' | 'deg/s' | 'm/s^2',
 /// sensor }`, ready for `allanDeviation`.
 #[wasm_bindgen(js_name = incrementsToRate)]
-pub fn increments_to_rate(x: &[f64], options: JsValue) -> Result<JsValue, Failure> {
+pub fn increments_to_rate(
+    #[wasm_bindgen(unchecked_param_type = "Float64Array | number[]")] x: JsValue,
+    options: JsValue,
+) -> Result<JsValue, Failure> {
+    let x = &series_in(&x, "incrementsToRate", "x")?;
     let o: allan::units::IncrementOptions = required(options, "options", "{ unit, rate }")?;
     to_js(&allan::units::increments_to_rate(x, o.unit, o.rate)?)
 }
@@ -729,7 +833,11 @@ const CONFIG_MODELS: &str =
 /// `waveletVariance(y, { rate, robust?, confidence?, efficiency? })`: `{ tau, wv, low, high,
 /// robust }`, the Haar MODWT wavelet variance at τ_j = 2^(j−1)/rate (wv = oadev²/2).
 #[wasm_bindgen(js_name = waveletVariance)]
-pub fn wavelet_variance(y: &[f64], options: JsValue) -> Result<JsValue, Failure> {
+pub fn wavelet_variance(
+    #[wasm_bindgen(unchecked_param_type = "Float64Array | number[]")] y: JsValue,
+    options: JsValue,
+) -> Result<JsValue, Failure> {
+    let y = &series_in(&y, "waveletVariance", "y")?;
     let options: crate::noise::WaveletOptions = self::options(options, "waveletVariance")?;
     to_js(&crate::noise::wavelet_variance(y, &options)?)
 }
@@ -738,7 +846,11 @@ pub fn wavelet_variance(y: &[f64], options: JsValue) -> Result<JsValue, Failure>
 /// `{ model, terms, objective, gof, implied, candidates? }`, the GMWM fit of QN, WN, RW, DR and
 /// GM terms (`model: 'auto'` by default).
 #[wasm_bindgen(js_name = fitGmwm)]
-pub fn fit_gmwm(y: &[f64], options: JsValue) -> Result<JsValue, Failure> {
+pub fn fit_gmwm(
+    #[wasm_bindgen(unchecked_param_type = "Float64Array | number[]")] y: JsValue,
+    options: JsValue,
+) -> Result<JsValue, Failure> {
+    let y = &series_in(&y, "fitGmwm", "y")?;
     let options: crate::noise::GmwmOptions = self::options(options, "fitGmwm")?;
     to_js(&crate::noise::fit_gmwm(y, &options)?)
 }
@@ -748,7 +860,11 @@ pub fn fit_gmwm(y: &[f64], options: JsValue) -> Result<JsValue, Failure> {
 /// `decimate(x, columns)`: `{ index, value }` (`Float64Array`s), the minimum and maximum of
 /// each of `columns` runs of `x`, for drawing a long series.
 #[wasm_bindgen]
-pub fn decimate(x: &[f64], columns: f64) -> Result<JsValue, Failure> {
+pub fn decimate(
+    #[wasm_bindgen(unchecked_param_type = "Float64Array | number[]")] x: JsValue,
+    columns: f64,
+) -> Result<JsValue, Failure> {
+    let x = &series_in(&x, "decimate", "x")?;
     to_js(&plot::decimated(x, whole(columns, "columns")?))
 }
 
@@ -762,7 +878,13 @@ pub fn plot_lines(lines: JsValue, options: JsValue) -> Result<String, Failure> {
 
 /// `plotCorrelogram(values, band, { width?, height?, yLabel? })`: an SVG string.
 #[wasm_bindgen(js_name = plotCorrelogram)]
-pub fn plot_correlogram(values: &[f64], band: &[f64], options: JsValue) -> Result<String, Failure> {
+pub fn plot_correlogram(
+    #[wasm_bindgen(unchecked_param_type = "Float64Array | number[]")] values: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "Float64Array | number[]")] band: JsValue,
+    options: JsValue,
+) -> Result<String, Failure> {
+    let values = &series_in(&values, "plotCorrelogram", "values")?;
+    let band = &series_in(&band, "plotCorrelogram", "band")?;
     let options: ChartOptions = self::options(options, "plotCorrelogram")?;
     Ok(plot::correlogram_svg(values, band, &options)?)
 }
@@ -779,7 +901,12 @@ pub fn plot_allan(lines: JsValue, options: JsValue) -> Result<String, Failure> {
 /// `plotGrid(values, [p, q], { width?, height? })`: the AIC or BIC grid (`values[p][q]`, null
 /// where a cell failed) as an SVG heat map with the chosen cell outlined.
 #[wasm_bindgen(js_name = plotGrid)]
-pub fn plot_grid(values: JsValue, chosen: &[f64], options: JsValue) -> Result<String, Failure> {
+pub fn plot_grid(
+    values: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "Float64Array | number[]")] chosen: JsValue,
+    options: JsValue,
+) -> Result<String, Failure> {
+    let chosen = &series_in(&chosen, "plotGrid", "chosen")?;
     let values: Vec<Vec<Option<f64>>> = from_js(values, "values")?;
     let cell = |i: usize| chosen.get(i).map_or(Ok(0), |&v| whole(v, "chosen"));
     let options: ChartOptions = self::options(options, "plotGrid")?;

@@ -60,12 +60,8 @@ const HEAVY = process.env.REPORT_HEAVY === '1';
  * Each one's test fails once the case gives a clear error or a correct answer: then remove it.
  */
 export const openToday = {
-  // Heavy (REPORT_HEAVY=1), measured on 2026-12-16 with one worker:
-  '#992': "binding: a series of 6e8 values (4.8 GB) does not fit wasm32's 4 GiB; the glue's copy throws 'offset is out of bounds', naming neither the size nor the limit",
-  '#993': "binding: copying a series of 5.3e8 values (4.2 GB) into wasm memory aborts (unreachable) in the glue's allocation, before the core can refuse it",
-  '#999': "allanDeviation of 3e8 samples (octave): an allocation that is not fallible aborts (unreachable); 2e8 gives the clean 'operations' limit",
-  '#1000': 'analyze of 7e7 samples: no answer within the 180 s bound (3e7 take 116 s in Chromium); the core has no size limit (the page refuses beyond 2e7/3e7 per axis)',
-  '#1001': 'analyze of 1e8 samples: no answer within the 180 s bound, as #1000',
+  // None: the last five (#992, #993, #999, #1000, #1001, heavy) give clean errors since the
+  // series are copied in fallibly and analyze / analyzeNoise have their stated size bounds.
 };
 
 // ---- inputs ---------------------------------------------------------------------------------
