@@ -23,8 +23,9 @@
 //!   the full covariance of ν̂ implied by the fitted model (divided by the efficiency for the
 //!   robust estimate), with a drift's cross term (the drift times the mean of the noise's
 //!   coefficients, [`super::covariance`]; it lies along the drift's column, so it widens the
-//!   drift's interval and stays out of the weights and of the log residuals' bias); intervals are normal on the log of each positive parameter, on u for φ and
-//!   τc, and by the delta method on ln σ_b². A parameter at its bound 0 has low = 0, high = z·se.
+//!   drift's interval and stays out of the weights, of the log residuals' bias and of WVIC);
+//!   intervals are normal on the log of each positive parameter, on u for φ and τc, and by the
+//!   delta method on ln σ_b². A parameter at its bound 0 has low = 0, high = z·se.
 //! - **Goodness of fit**: on `r_j = ln ν̂_j − ln ν_j(θ̂) − b_j`, with
 //!   `b_j = ψ(η_j/2) − ln(η_j/2)` the mean of `ln(χ²_η/η)` (η_j = 2ν_j⁴/Ω_jj), whose covariance
 //!   is Ω in relative terms; `T = rᵀ Σ_r⁺ r`, `Σ_r = (I − P) Ω_r (I − P)ᵀ` with P the

@@ -21,7 +21,7 @@
 //! intervals, WN covered in 0/50 seeds); at wider scales all are, less what the lines miss
 //! (`ε·Var r/(2m)`, r_k = y_k − (y_{k−1} + y_{k+1})/2; see `keep_clean`). Measured on 50 seeds
 //! each with 1 % of ±50σ spikes (`coverage_over_50_seeds`): rejected at 1 % in 0 (was 50) of
-//! WN + GM, 5 (50) of WN + 2 GM + RW, 9 (50) of QN + WN + RW + DR. Then, at each scale, the
+//! WN + GM, 4 (50) of WN + 2 GM + RW, 4 (50) of QN + WN + RW + DR. Then, at each scale, the
 //! M-estimate of scale of Guerrier et al.: `ν̂²` solves
 //! `(1/M) Σ min(W²/ν², c²) = β(c)`, `β(c) = E min(Z², c²)` (Huber's ψ_c, "proposal 2"), which
 //! is consistent for centred Gaussian W. c is set by the asymptotic efficiency relative to the
@@ -30,8 +30,8 @@
 //! [`huber_constant`]). The coefficients are not centred under a drift (every one is shifted by
 //! `ω m/2`), so the scale is taken about Huber's location μ̂ (same c) and `ν̂² = μ̂² + ŝ`
 //! ([`huber_second_moment`]). Each scale ŝ is solved by Newton's method on the concave,
-//! piecewise-linear `h(s) = Σ min((W − μ̂)², c² s) − Mβ s`, from `s₀ = Σ(W − μ̂)²/(Mβ)` (to the right of the root,
-//! so the iterates decrease monotonically to it). gmwm's own robust estimator uses Tukey's
+//! piecewise-linear `h(s) = Σ min((W − μ̂)², c² s) − Mβ s`, from `s₀ = Σ(W − μ̂)²/(Mβ)`
+//! (to the right of the root, so the iterates decrease monotonically to it). gmwm's own robust estimator uses Tukey's
 //! biweight instead (not compared here).
 //!
 //! **Intervals**: `ν̂² ~ ν² χ²_η/η` with Percival & Walden's equivalent degrees of freedom
