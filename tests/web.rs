@@ -12,6 +12,11 @@ fn get(object: &JsValue, key: &str) -> JsValue {
     Reflect::get(object, &JsValue::from_str(key)).unwrap()
 }
 
+/// A series as the JS API takes it, a `Float64Array`.
+fn series(values: &[f64]) -> JsValue {
+    Float64Array::from(values).into()
+}
+
 /// Bytes as the JS API takes them, a `Uint8Array`.
 fn u8s(bytes: &[u8]) -> JsValue {
     js_sys::Uint8Array::from(bytes).into()
@@ -145,26 +150,28 @@ fn csv_parser_drains_into_the_same_table() {
 
 #[wasm_bindgen_test]
 fn describe_and_difference() {
-    let d = wasm::describe(&[1.0, 2.0, 3.0, 4.0]).unwrap();
+    let d = wasm::describe(series(&[1.0, 2.0, 3.0, 4.0])).unwrap();
     assert_eq!(get(&d, "n").as_f64(), Some(4.0));
     assert_eq!(get(&d, "mean").as_f64(), Some(2.5));
     assert!((get(&d, "variance").as_f64().unwrap() - 5.0 / 3.0).abs() < 1e-15);
-    let message = error_message(wasm::describe(&[1.0, f64::NAN]));
+    let message = error_message(wasm::describe(series(&[1.0, f64::NAN])));
     assert_eq!(
         message,
         "describe: x has NaN at index 1, not a finite number"
     );
     // Whole numbers are checked, not wrapped into u32.
     for bad in [-1.0, 1.5, f64::NAN, 4_294_967_297.0] {
-        let message = error_message(wasm::difference(&[1.0, 2.0, 3.0], Some(bad)));
+        let message = error_message(wasm::difference(series(&[1.0, 2.0, 3.0]), Some(bad)));
         assert!(message.starts_with("option `order`"), "{bad}: {message}");
     }
     assert_eq!(
-        wasm::difference(&[1.0, 4.0, 9.0], None).unwrap().to_vec(),
+        wasm::difference(series(&[1.0, 4.0, 9.0]), None)
+            .unwrap()
+            .to_vec(),
         vec![3.0, 5.0]
     );
     assert_eq!(
-        wasm::difference(&[1.0, 4.0, 9.0], Some(2.0))
+        wasm::difference(series(&[1.0, 4.0, 9.0]), Some(2.0))
             .unwrap()
             .to_vec(),
         vec![2.0]
@@ -190,19 +197,19 @@ fn ar1(n: usize) -> Vec<f64> {
 #[wasm_bindgen_test]
 fn correlograms_equal_the_core() {
     let x = ar1(400);
-    let a = wasm::acf(&x, 10.0).unwrap();
+    let a = wasm::acf(series(&x), 10.0).unwrap();
     assert_eq!(
         js_numbers(&get(&a, "values")),
         gyrokit::stats::acf(&x, 10).unwrap().values
     );
     assert_eq!(js_numbers(&get(&a, "band")).len(), 11);
-    let p = wasm::pacf(&x, 10.0).unwrap();
+    let p = wasm::pacf(series(&x), 10.0).unwrap();
     assert_eq!(
         js_numbers(&get(&p, "values")),
         gyrokit::stats::pacf(&x, 10).unwrap().values
     );
     assert_eq!(
-        error_message(wasm::pacf(&x, 300.0)),
+        error_message(wasm::pacf(series(&x), 300.0)),
         "pacf: nlags = 300 is too large for 400 values (at most 199)"
     );
 }
@@ -210,7 +217,7 @@ fn correlograms_equal_the_core() {
 #[wasm_bindgen_test]
 fn hypothesis_tests_return_plain_objects() {
     let x = ar1(500);
-    let adf = wasm::adf_test(&x, JsValue::UNDEFINED).unwrap();
+    let adf = wasm::adf_test(series(&x), JsValue::UNDEFINED).unwrap();
     let core = gyrokit::stats::adf_test(&x, &Default::default()).unwrap();
     assert_eq!(get(&adf, "statistic").as_f64(), Some(core.statistic));
     assert_eq!(get(&adf, "pValue").as_f64(), Some(core.p_value));
@@ -219,16 +226,16 @@ fn hypothesis_tests_return_plain_objects() {
     assert_eq!(get(&crit, "5%").as_f64(), Some(core.critical_values.five));
 
     let opts = js_sys::JSON::parse(r#"{"autolag": "BIC", "maxLag": 4}"#).unwrap();
-    let adf = wasm::adf_test(&x, opts).unwrap();
+    let adf = wasm::adf_test(series(&x), opts).unwrap();
     assert_eq!(get(&adf, "maxLag").as_f64(), Some(4.0));
     let opts = js_sys::JSON::parse(r#"{"regression": "ct"}"#).unwrap();
     assert_eq!(
-        error_message(wasm::adf_test(&x, opts)),
+        error_message(wasm::adf_test(series(&x), opts)),
         "option `regression`: unknown variant `ct`, expected `c`"
     );
 
     let opts = js_sys::JSON::parse(r#"{"nlags": "legacy"}"#).unwrap();
-    let kpss = wasm::kpss_test(&x, opts).unwrap();
+    let kpss = wasm::kpss_test(series(&x), opts).unwrap();
     assert_eq!(
         get(&kpss, "statistic").as_f64(),
         Some(
@@ -239,19 +246,25 @@ fn hypothesis_tests_return_plain_objects() {
     );
     let opts = js_sys::JSON::parse(r#"{"nlags": 3}"#).unwrap();
     assert_eq!(
-        get(&wasm::kpss_test(&x, opts).unwrap(), "lags").as_f64(),
+        get(&wasm::kpss_test(series(&x), opts).unwrap(), "lags").as_f64(),
         Some(3.0)
     );
 
     let opts = js_sys::JSON::parse(r#"{"modelDf": 2}"#).unwrap();
-    let lb = wasm::ljung_box(&x, 6.0, opts).unwrap();
+    let lb = wasm::ljung_box(series(&x), 6.0, opts).unwrap();
     assert_eq!(js_numbers(&get(&lb, "statistics")).len(), 6);
     assert!(get(&lb, "pValue").as_f64().unwrap() > 0.0);
 
-    let jb = wasm::jarque_bera(&x).unwrap();
+    let jb = wasm::jarque_bera(series(&x)).unwrap();
     assert!(get(&jb, "kurtosis").as_f64().unwrap() > 1.0);
-    assert_eq!(wasm::detrend(&[1.0, 2.0, 3.0]).unwrap().to_vec().len(), 3);
-    assert!(wasm::demean(&[1.0, 3.0]).unwrap().to_vec() == vec![-1.0, 1.0]);
+    assert_eq!(
+        wasm::detrend(series(&[1.0, 2.0, 3.0]))
+            .unwrap()
+            .to_vec()
+            .len(),
+        3
+    );
+    assert!(wasm::demean(series(&[1.0, 3.0])).unwrap().to_vec() == vec![-1.0, 1.0]);
 }
 
 #[wasm_bindgen_test]
@@ -303,7 +316,7 @@ fn fit_arma_and_simulate_arma() {
     assert_eq!(x, core);
 
     let options = js_sys::JSON::parse(r#"{"p": 2, "q": 1}"#).unwrap();
-    let fit = wasm::fit_arma(&x, options).unwrap();
+    let fit = wasm::fit_arma(series(&x), options).unwrap();
     let ar = js_numbers(&get(&fit, "ar"));
     assert!(
         (ar[0] - 0.6).abs() < 0.1 && (ar[1] + 0.3).abs() < 0.1,
@@ -318,22 +331,22 @@ fn fit_arma_and_simulate_arma() {
     let options =
         js_sys::JSON::parse(r#"{"p": 2, "q": 1, "method": "hannan-rissanen", "longArOrder": 6}"#)
             .unwrap();
-    let hr = wasm::fit_arma(&x, options).unwrap();
+    let hr = wasm::fit_arma(series(&x), options).unwrap();
     assert!(get(&hr, "logLikelihood").as_f64().unwrap().is_finite());
 
     let options = js_sys::JSON::parse(r#"{"p": 1}"#).unwrap();
     assert_eq!(
-        error_message(wasm::fit_arma(&x, options)),
+        error_message(wasm::fit_arma(series(&x), options)),
         "option `q`: is required"
     );
     let options = js_sys::JSON::parse(r#"{"p": 1, "q": 0, "method": "ml"}"#).unwrap();
     assert_eq!(
-        error_message(wasm::fit_arma(&x, options)),
+        error_message(wasm::fit_arma(series(&x), options)),
         "option `method`: unknown variant `ml`, expected one of `mle`, `hannan-rissanen`, `rls`"
     );
     let options = js_sys::JSON::parse(r#"{"p": 1, "q": 0}"#).unwrap();
     assert_eq!(
-        error_message(wasm::fit_arma(&[1.0; 100], options)),
+        error_message(wasm::fit_arma(series(&[1.0; 100]), options)),
         "fitArma: x is constant: there is nothing to model"
     );
     let bad = js_sys::JSON::parse(r#"{"ar": [1.2]}"#).unwrap();
@@ -351,7 +364,7 @@ fn select_arma_order_grid() {
     let model = js_sys::JSON::parse(r#"{"ar": [0.6], "ma": [0.5], "sigma2": 1.0}"#).unwrap();
     let x = wasm::simulate_arma(model, 2000.0, 5.0).unwrap().to_vec();
     let options = js_sys::JSON::parse(r#"{"maxP": 2, "maxQ": 2}"#).unwrap();
-    let selection = wasm::select_arma_order(&x, options).unwrap();
+    let selection = wasm::select_arma_order(series(&x), options).unwrap();
     let bic = Array::from(&get(&selection, "bic"));
     assert_eq!(bic.length(), 3);
     assert_eq!(Array::from(&bic.get(0)).length(), 3);
@@ -363,7 +376,7 @@ fn select_arma_order_grid() {
     assert_eq!(Array::from(&get(&selection, "failures")).length(), 0);
     let options = js_sys::JSON::parse(r#"{"maxP": 1, "maxQ": 1, "maxR": 1}"#).unwrap();
     assert_eq!(
-        error_message(wasm::select_arma_order(&x, options)),
+        error_message(wasm::select_arma_order(series(&x), options)),
         "option `maxR`: selectArmaOrder has no such option (known: maxP, maxQ, method, includeMean)"
     );
 }
@@ -383,7 +396,11 @@ fn kalman_filter_methods_and_errors() {
         .map(|(k, v)| v + if k % 2 == 0 { 0.7 } else { -0.7 })
         .collect();
     let run = |options: &str| {
-        wasm::kalman_filter(&z, model.clone(), js_sys::JSON::parse(options).unwrap())
+        wasm::kalman_filter(
+            series(&z),
+            model.clone(),
+            js_sys::JSON::parse(options).unwrap(),
+        )
     };
     let colored = run(r#"{"method": "colored", "r": 0.49}"#).unwrap();
     let exact = run(r#"{"method": "exact", "r": 0.49}"#).unwrap();
@@ -422,7 +439,7 @@ fn kalman_filter_methods_and_errors() {
     assert!(error_message(run(r#"{"method": "exact", "r": -1}"#)).contains("positive"));
     let bad = js_sys::JSON::parse(r#"{"ar": [1.1]}"#).unwrap();
     let e = wasm::kalman_filter(
-        &z,
+        series(&z),
         bad,
         js_sys::JSON::parse(r#"{"method": "exact"}"#).unwrap(),
     );
@@ -440,7 +457,8 @@ fn allan_deviation_with_intervals_and_errors() {
             v
         })
         .collect();
-    let run = |options: &str| wasm::allan_deviation(&y, js_sys::JSON::parse(options).unwrap());
+    let run =
+        |options: &str| wasm::allan_deviation(series(&y), js_sys::JSON::parse(options).unwrap());
     let curve = run(r#"{"rate": 1, "taus": [1, 10, 100]}"#).unwrap();
     let floats = |key: &str| -> Vec<f64> {
         Array::from(&get(&curve, key))
@@ -486,7 +504,7 @@ fn simulate_gyro_fit_noise_model_units_and_kalibr() {
     assert_eq!(y.length(), 200_000);
     assert_eq!(y.to_vec(), wasm::simulate_gyro(options).unwrap().to_vec());
     let curve = wasm::allan_deviation(
-        &y.to_vec(),
+        series(&y.to_vec()),
         js_sys::JSON::parse(r#"{"rate": 100}"#).unwrap(),
     )
     .unwrap();
@@ -548,7 +566,7 @@ fn simulate_gyro_fit_noise_model_units_and_kalibr() {
             .contains("unknown field `flicker`")
     );
     let mdev = wasm::allan_deviation(
-        &y.to_vec(),
+        series(&y.to_vec()),
         js_sys::JSON::parse(r#"{"rate": 100, "kind": "mdev"}"#).unwrap(),
     )
     .unwrap();
@@ -693,7 +711,7 @@ fn every_export_equals_the_core() {
     )
     .unwrap();
     let curve_core = allan::allan_deviation(&y, &allan::AllanOptions::new(50.0)).unwrap();
-    let curve_js = wasm::allan_deviation(&y, js(r#"{"rate": 50}"#)).unwrap();
+    let curve_js = wasm::allan_deviation(series(&y), js(r#"{"rate": 50}"#)).unwrap();
     let fit_core = allan::noise_model::fit_noise_model(
         &curve_core,
         Default::default(),
@@ -715,33 +733,37 @@ fn every_export_equals_the_core() {
         ),
         (
             "describe",
-            wasm::describe(&x).unwrap(),
+            wasm::describe(series(&x)).unwrap(),
             v(series::describe(&x)),
         ),
         (
             "difference",
-            wasm::difference(&walk, Some(2.0)).unwrap().into(),
+            wasm::difference(series(&walk), Some(2.0)).unwrap().into(),
             v(series::difference(&walk, 2)),
         ),
         (
             "demean",
-            wasm::demean(&x).unwrap().into(),
+            wasm::demean(series(&x)).unwrap().into(),
             v(series::demean(&x)),
         ),
         (
             "detrend",
-            wasm::detrend(&walk).unwrap().into(),
+            wasm::detrend(series(&walk)).unwrap().into(),
             v(series::detrend(&walk)),
         ),
-        ("acf", wasm::acf(&x, 12.0).unwrap(), v(stats::acf(&x, 12))),
+        (
+            "acf",
+            wasm::acf(series(&x), 12.0).unwrap(),
+            v(stats::acf(&x, 12)),
+        ),
         (
             "pacf",
-            wasm::pacf(&x, 12.0).unwrap(),
+            wasm::pacf(series(&x), 12.0).unwrap(),
             v(stats::pacf(&x, 12)),
         ),
         (
             "adfTest",
-            wasm::adf_test(&x, js(r#"{"autolag": "BIC"}"#)).unwrap(),
+            wasm::adf_test(series(&x), js(r#"{"autolag": "BIC"}"#)).unwrap(),
             v(stats::adf_test(
                 &x,
                 &from_str(r#"{"autolag": "BIC"}"#).unwrap(),
@@ -749,7 +771,7 @@ fn every_export_equals_the_core() {
         ),
         (
             "kpssTest",
-            wasm::kpss_test(&x, js(r#"{"nlags": 5}"#)).unwrap(),
+            wasm::kpss_test(series(&x), js(r#"{"nlags": 5}"#)).unwrap(),
             v(stats::kpss_test(
                 &x,
                 from_str::<stats::KpssOptions>(r#"{"nlags": 5}"#)
@@ -759,23 +781,23 @@ fn every_export_equals_the_core() {
         ),
         (
             "ljungBox",
-            wasm::ljung_box(&x, 8.0, js(r#"{"modelDf": 1}"#)).unwrap(),
+            wasm::ljung_box(series(&x), 8.0, js(r#"{"modelDf": 1}"#)).unwrap(),
             v(stats::ljung_box(&x, 8, 1)),
         ),
         (
             "jarqueBera",
-            wasm::jarque_bera(&x).unwrap(),
+            wasm::jarque_bera(series(&x)).unwrap(),
             v(stats::jarque_bera(&x)),
         ),
         (
             "fitArma",
-            wasm::fit_arma(&x, js(r#"{"p": 1, "q": 1}"#)).unwrap(),
+            wasm::fit_arma(series(&x), js(r#"{"p": 1, "q": 1}"#)).unwrap(),
             v(arma::fit(&x, &from_str(r#"{"p": 1, "q": 1}"#).unwrap())),
         ),
         (
             "fitArma hannan-rissanen",
             wasm::fit_arma(
-                &x,
+                series(&x),
                 js(r#"{"p": 1, "q": 1, "method": "hannan-rissanen", "longArOrder": 6}"#),
             )
             .unwrap(),
@@ -787,7 +809,7 @@ fn every_export_equals_the_core() {
         ),
         (
             "selectArmaOrder",
-            wasm::select_arma_order(&x, js(r#"{"maxP": 2, "maxQ": 1}"#)).unwrap(),
+            wasm::select_arma_order(series(&x), js(r#"{"maxP": 2, "maxQ": 1}"#)).unwrap(),
             {
                 let o: arma::select::SelectOptions = from_str(r#"{"maxP": 2, "maxQ": 1}"#).unwrap();
                 v(arma::select::select_order(
@@ -805,7 +827,12 @@ fn every_export_equals_the_core() {
         ),
         (
             "kalmanFilter classic",
-            wasm::kalman_filter(&z, js(paper), js(r#"{"method": "classic", "r": 2}"#)).unwrap(),
+            wasm::kalman_filter(
+                series(&z),
+                js(paper),
+                js(r#"{"method": "classic", "r": 2}"#),
+            )
+            .unwrap(),
             v(kalman::run(
                 &z,
                 &model,
@@ -814,7 +841,7 @@ fn every_export_equals_the_core() {
         ),
         (
             "kalmanFilter colored",
-            wasm::kalman_filter(&z, js(paper), js(r#"{"method": "colored"}"#)).unwrap(),
+            wasm::kalman_filter(series(&z), js(paper), js(r#"{"method": "colored"}"#)).unwrap(),
             v(kalman::run(
                 &z,
                 &model,
@@ -824,7 +851,7 @@ fn every_export_equals_the_core() {
         (
             "kalmanFilter adaptive",
             wasm::kalman_filter(
-                &z,
+                series(&z),
                 js(paper),
                 js(r#"{"method": "adaptive", "rho": 0.5, "r": 2}"#),
             )
@@ -838,7 +865,7 @@ fn every_export_equals_the_core() {
         (
             "kalmanFilter exact smooth",
             wasm::kalman_filter(
-                &z,
+                series(&z),
                 js(paper),
                 js(r#"{"method": "exact", "smooth": true, "r": 2}"#),
             )
@@ -851,7 +878,7 @@ fn every_export_equals_the_core() {
         ),
         (
             "analyze",
-            wasm::analyze(&walk, js(settings), JsValue::UNDEFINED).unwrap(),
+            wasm::analyze(series(&walk), js(settings), JsValue::UNDEFINED).unwrap(),
             v(pipeline::analyze(
                 &walk,
                 &from_str(settings).unwrap(),
@@ -860,7 +887,7 @@ fn every_export_equals_the_core() {
         ),
         (
             "analyzeNoise",
-            wasm::analyze_noise(&walk, js(settings)).unwrap(),
+            wasm::analyze_noise(series(&walk), js(settings)).unwrap(),
             v(pipeline::noise(&walk, &from_str(settings).unwrap())),
         ),
         (
@@ -871,7 +898,7 @@ fn every_export_equals_the_core() {
         (
             "allanDeviation mdev decade",
             wasm::allan_deviation(
-                &y,
+                series(&y),
                 js(r#"{"rate": 50, "kind": "mdev", "taus": "decade", "confidence": null}"#),
             )
             .unwrap(),
@@ -927,7 +954,7 @@ fn every_export_equals_the_core() {
         ),
         (
             "decimate",
-            wasm::decimate(&z, 37.0).unwrap(),
+            wasm::decimate(series(&z), 37.0).unwrap(),
             to_value(plot::decimated(&z, 37)).unwrap(),
         ),
         (
@@ -942,9 +969,13 @@ fn every_export_equals_the_core() {
         ),
         (
             "plotCorrelogram",
-            wasm::plot_correlogram(&[1.0, 0.5, -0.2], &[0.0, 0.3, 0.3], JsValue::UNDEFINED)
-                .unwrap()
-                .into(),
+            wasm::plot_correlogram(
+                series(&[1.0, 0.5, -0.2]),
+                series(&[0.0, 0.3, 0.3]),
+                JsValue::UNDEFINED,
+            )
+            .unwrap()
+            .into(),
             v(plot::correlogram_svg(
                 &[1.0, 0.5, -0.2],
                 &[0.0, 0.3, 0.3],
@@ -953,7 +984,7 @@ fn every_export_equals_the_core() {
         ),
         (
             "plotGrid",
-            wasm::plot_grid(js(grid), &[1.0, 1.0], JsValue::UNDEFINED)
+            wasm::plot_grid(js(grid), series(&[1.0, 1.0]), JsValue::UNDEFINED)
                 .unwrap()
                 .into(),
             v(plot::grid_svg(
@@ -1044,7 +1075,7 @@ fn every_export_equals_the_core() {
     ));
     cases.push((
         "incrementsToRate",
-        wasm::increments_to_rate(&x, js(r#"{"unit": "deg", "rate": 400}"#)).unwrap(),
+        wasm::increments_to_rate(series(&x), js(r#"{"unit": "deg", "rate": 400}"#)).unwrap(),
         v(allan::units::increments_to_rate(
             &x,
             allan::units::IncrementUnit::Deg,
