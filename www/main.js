@@ -461,7 +461,7 @@ function fillSettings(t, preset, from = 'share link') {
       + `${more} more are not shown.`)] : []));
   preferredAxis = typeof s.column === 'string' ? s.column : null;
   const rate = s.rate ?? t.sampleRate;
-  $('s-rate').value = rate == null ? '' : String(rate);
+  $('s-rate').value = typeof rate === 'number' && Number.isFinite(rate) ? String(rate) : '';
   $('rate-evidence').textContent = rateEvidence(t, s.rate, from);
   // Stamps with gaps give no rate; their median step is offered, never used unasked.
   const offer = rate == null && t.medianRate > 0 ? t.medianRate : null;
@@ -532,6 +532,10 @@ function columnEvidence(found) {
 
 /** Where the sample rate comes from, in words. */
 function rateEvidence(t, linkRate, from = 'share link') {
+  // A tampered link's rate that is no number leaves the field empty: the page says so and asks.
+  if (linkRate != null && !(typeof linkRate === 'number' && Number.isFinite(linkRate))) {
+    return `the ${from}'s rate, “${(typeof linkRate === 'string' ? linkRate : JSON.stringify(linkRate)).slice(0, 40)}”, is not a number: enter the rate in Hz`;
+  }
   if (linkRate != null) return `from the ${from} (${formatNumber(linkRate)} Hz)`;
   if (t.sampleRate != null && t.timeColumn != null) {
     const step = 1 / t.sampleRate;
