@@ -36,16 +36,9 @@
 //     P75 (CSV export after opening a report) the same test (#x-csv disabled)
 //     P78 (Analyse clicked twice)          'Analyse clicked twice: done only for the second request'
 //     (also P14, P15, P37, P44, ok-error in the report but with an inconsistent page state.)
-//   not covered by any test of tests/e2e/ (the lead will add these):
-//     P10 (tabs and spaces), P11 (CR-only, error names line 1), P12 (one column, header with a
-//     space), P13 (a line of blanks), P16 (CR-only blank-separated, 1e5 rows), P17, P18 (decimal
-//     comma), P19, P20 (EuRoC '#timestamp [ns]' header), P21 (ns timestamps), P22 ('time [ms]'),
-//     P26 (a 5e6-row CSV: decimate), P28 (long-AR order 1 with the MLE from the form), P41 (columns
-//     "notarray" / 5 in a link), P45 (rate "fast" in a link), P48 (p 3, q 1, longArOrder 1 in a
-//     link), P49 (rate 1e-300 in a link), P50, P51 (rFraction 0 / −5 in a link), P52 (p 20, q 10 in
-//     a link; Cancel), P84–P86 (plotLines / plotCorrelogram with ±1.7e308 in Chromium: the charts
-//     test of robust.test.mjs leaves them out, though in node they now return: #793, #956, #958),
-//     P89 (describe of 2.6e8 values in the worker).
+//   covered, tests/e2e/report_page_cases.test.mjs (one test per case, named by its P id):
+//     P10–P13, P16–P19, P26 (decimate of 5e6 in Chromium; the 105 MB file with REPORT_HEAVY=1),
+//     P28, P41, P45, P48–P52, P84–P86, P89 (REPORT_HEAVY=1).
 //   The 56 ok/ok-error P-cases are not listed one by one; tests/e2e/page.test.mjs ('a bad CSV sets
 //   the error state, names the line, …') covers the kind of P5, P7–P9.
 import { isMainThread } from 'node:worker_threads';

@@ -11,13 +11,16 @@
 // A case found open is listed in `openToday` with its reason: its test then fails once the case
 // passes (as in tests/report_cases.test.mjs), so that the map holds only what is really open.
 //
-// Heavy cases, run only with REPORT_HEAVY=1: P26 in full (a 105 MB, 5e6-row CSV through the page;
-// without it, `decimate` of 5e6 values, the cause of P26, is checked in the page), and P89
-// (`describe` of 2e8 and 2.6e8 values in a worker: about 4 GB of memory). Needs www/pkg/ (make
-// build). Screenshots go to target/e2e/report-P*.png. About 60 s on 2 cores without the heavy ones.
+// Heavy cases, run only with REPORT_HEAVY=1 (about 30 s more, and some 7 GB of memory at the
+// peak): P26 in full (a 105 MB, 5e6-row CSV written to target/e2e/ and analysed through the page;
+// without REPORT_HEAVY, `decimate` of 5e6 values, the cause of P26, is checked in the page), and
+// P89 (`describe` of 2e8, 2.6e8 and 5.4e8 values in a worker of the page's origin). Needs www/pkg/
+// (make build). Screenshots go to target/e2e/report-P*.png. 40–70 s on 2 cores without the
+// heavy ones. Run: node --test tests/e2e/report_page_cases.test.mjs.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { createWriteStream } from 'node:fs';
+import { rm } from 'node:fs/promises';
 import { once } from 'node:events';
 import { openPage } from '../../tools/browser.mjs';
 import { seededNormal, servedPage, shots } from './harness.mjs';
@@ -31,13 +34,15 @@ const HEAVY = process.env.REPORT_HEAVY === '1';
 export const openToday = {};
 
 const env = servedPage();
+/** The pages a case opened: closed when it ends, also when it fails. */
+const opened = new Set();
 
 // ---- the page -------------------------------------------------------------------------------
 
 /** Opens `url` (the page, or a share link) recording every change of <body data-state> in
  * `window.stateLog`, so that a test can wait for the end of the action it started. */
 async function open(url = env.base) {
-  const opened = await openPage(env.browser, url, {
+  const result = await openPage(env.browser, url, {
     origin: env.base,
     viewport: { width: 1200, height: 900 },
     init: () => {
@@ -47,7 +52,8 @@ async function open(url = env.base) {
       }).observe(document, { subtree: true, attributes: true, attributeFilter: ['data-state'] });
     },
   });
-  return opened;
+  opened.add(result.page);
+  return result;
 }
 
 /** What the user sees once the page stops working. */
@@ -120,18 +126,18 @@ async function answer(page, rate, axes) {
   return act(page, () => page.click('#run'));
 }
 
-/** The summary the reader gave: column names, rows, time column, rate. */
-const table = (page) => page.evaluate(() => {
-  const t = [...document.querySelectorAll('#summary tbody tr')].map((tr) => ({
-    column: tr.dataset.column,
-    n: Number(tr.querySelector('td[data-field="n"]')?.textContent),
-    mean: Number(tr.querySelector('td[data-field="mean"]')?.dataset.value),
-  }));
-  return t;
-});
+/** The summary table shown: each column's name, count and mean. */
+const table = (page) => page.evaluate(() => [...document.querySelectorAll('#summary tbody tr')].map((tr) => ({
+  column: tr.dataset.column,
+  n: Number(tr.querySelector('td[data-field="n"]')?.textContent),
+  mean: Number(tr.querySelector('td[data-field="mean"]')?.dataset.value),
+})));
 
 const mean = (x) => x.reduce((s, v) => s + v, 0) / x.length;
 const close = (a, b, tol = 1e-9) => Math.abs(a - b) <= tol * Math.max(1, Math.abs(b));
+
+/** Prints what a case ended in (node --test shows it as a comment). */
+const note = (id, out) => console.log(`${id}: ${out.state}${out.error ? ` — ${out.error}` : ''}`);
 
 async function shot(page, id) {
   await page.screenshot({ path: `${shots}report-${id}.png`, fullPage: true });
@@ -145,6 +151,9 @@ function pageCase(id, title, run, { heavy = false } = {}) {
       await run();
     } catch (error) {
       failure = error;
+    } finally {
+      for (const page of opened) await page.close({ runBeforeUnload: false }).catch(() => {});
+      opened.clear();
     }
     if (Object.hasOwn(openToday, id)) {
       assert.ok(failure, `${id} passes now: remove it from openToday (${openToday[id]})`);
@@ -164,9 +173,9 @@ function walk(n, seed, level = 0) {
   return Array.from({ length: n }, () => (w += 0.05 * normal()) + normal());
 }
 
-/** A page with no problem recorded but the ones `allowed` matches. */
-function noProblems(problems, allowed = /$^/) {
-  assert.deepEqual(problems.console.filter((m) => !allowed.test(m)), []);
+/** No console error, no uncaught exception and no request to another origin. */
+function noProblems(problems) {
+  assert.deepEqual(problems.console, []);
   assert.deepEqual(problems.foreign, []);
 }
 
@@ -296,6 +305,7 @@ for (const [id, title, integer] of [
     const { page, problems } = await open();
     await ready(page);
     const out = await choose(page, 'comma.csv', decimalComma(3000, integer, 17));
+    note(id, out);
     // Read as two integer columns, the record would be analysed calmly: it must be refused (or
     // read as one column of decimals).
     if (out.state === 'error') {
@@ -386,7 +396,7 @@ pageCase('P26', 'a valid 5e6-row CSV (105 MB, 100 Hz) is analysed to the end', a
   }
   file.end();
   await once(file, 'finish');
-  const out = await choose(page, 'p26.csv', path);
+  const out = await choose(page, 'p26.csv', path).finally(() => rm(path, { force: true }));
   assert.equal(out.state, 'done', `${out.status} ${out.error}`);
   const report = await page.evaluate(() => ({ n: window.gyrokit.report.raw.n, mean: window.gyrokit.report.raw.mean, rate: window.gyrokit.report.settings.rate }));
   assert.equal(report.n, n);
@@ -398,29 +408,37 @@ pageCase('P26', 'a valid 5e6-row CSV (105 MB, 100 Hz) is analysed to the end', a
 
 // ---- the form ---------------------------------------------------------------------------------
 
-pageCase('P28', "long-AR order 1, the MLE, and \"The paper's ARMA(3, 1)\": a clean refusal; cleared, it works", async () => {
+pageCase('P28', "long-AR order 1, the MLE, and \"The paper's ARMA(3, 1)\": the fit (or a clean refusal); cleared, the same fit", async () => {
   const { page, problems } = await open();
   await ready(page);
   assert.equal((await act(page, () => page.click('#demo'))).state, 'done');
   assert.equal(await page.inputValue('#s-method'), 'mle');
   await page.fill('#s-longar', '1');
   const out = await act(page, () => page.click('#paper-order'));
+  note('P28', out);
   if (out.state === 'error') {
     assertCleanError(out, /longArOrder/, /\b1\b/, /\b3\b/);
     await shot(page, 'P28');
-  } else {
-    assert.equal(out.state, 'done', out.status);
-    const fit = await page.evaluate(() => window.gyrokit.report.fit);
-    assert.deepEqual([fit.p, fit.q], [3, 1]);
   }
+  const first = out.state === 'done' ? await page.evaluate(() => window.gyrokit.report.fit) : null;
+  if (first) assertPaperModel(first);
   await page.fill('#s-longar', '');
   const again = await act(page, () => page.click('#run'));
   assert.equal(again.state, 'done', `${again.status} ${again.error}`);
   const fit = await page.evaluate(() => window.gyrokit.report.fit);
-  assert.deepEqual([fit.p, fit.q], [3, 1]);
+  assertPaperModel(fit);
+  // The MLE from other start values reaches the same maximum.
+  if (first) [...first.ar, ...first.ma].forEach((v, i) => assert.ok(Math.abs(v - [...fit.ar, ...fit.ma][i]) < 1e-3, `${first.ar} ${first.ma} vs ${fit.ar} ${fit.ma}`));
   noProblems(problems);
   await page.close();
 });
+
+/** An ARMA(3, 1) fit of the demo record near the model it is simulated from (eq. 4 of the paper:
+ * φ = (−0.5671, −0.2613, −0.0697), θ₁ = −0.9963; 1e5 samples give it to about 0.02). */
+function assertPaperModel(fit) {
+  assert.deepEqual([fit.p, fit.q], [3, 1]);
+  [...fit.ar, ...fit.ma].forEach((v, i) => assert.ok(Math.abs(v - [-0.5671, -0.2613, -0.0697, -0.9963][i]) < 0.05, `ARMA(3, 1): ${fit.ar} ${fit.ma}`));
+}
 
 // ---- share links ------------------------------------------------------------------------------
 
@@ -432,6 +450,7 @@ for (const columns of ['notarray', 5]) {
   pageCase('P41', `a link with columns = ${JSON.stringify(columns)} is ignored for the axis choice; the demo record is analysed`, async () => {
     const { page, problems } = await open(demoLink({ columns }));
     const out = await started(page);
+    note('P41', out);
     // The demo has one axis: a malformed `columns` chooses nothing, so the record's axis is analysed.
     if (out.state === 'error') assertCleanError(out, /columns/);
     else {
@@ -464,17 +483,21 @@ pageCase('P45', 'a link with rate "fast": the page says the link\'s rate is not 
   await page.close();
 });
 
-pageCase('P48', 'a link with p 3, q 1, longArOrder 1: a clean refusal naming longArOrder; the demo then works', async () => {
+pageCase('P48', 'a link with p 3, q 1, longArOrder 1: the ARMA(3, 1) fit (or a clean refusal); the demo then works', async () => {
   const { page, problems } = await open(demoLink({ p: 3, q: 1, longArOrder: 1 }));
   const out = await started(page);
+  note('P48', out);
   if (out.state === 'error') assertCleanError(out, /longArOrder/, /\b1\b/);
-  else assert.equal(out.state, 'done', `${out.status} ${out.error}`);
+  else {
+    assert.equal(out.state, 'done', `${out.status} ${out.error}`);
+    assertPaperModel(await page.evaluate(() => window.gyrokit.report.fit));
+  }
   await demoWorks(page);
   noProblems(problems);
   await page.close();
 });
 
-pageCase('P49', 'a link with rate 1e-300: stopped by the rate check; Analyse anyway is a clean error', async () => {
+pageCase('P49', 'a link with rate 1e-300: stopped by the rate check; Analyse anyway gives no trap and no NaN', async () => {
   const { page, problems } = await open(demoLink({ rate: 1e-300 }));
   const out = await started(page);
   // The page checks the rate before it starts: a blocking warning names it and the range.
@@ -484,8 +507,15 @@ pageCase('P49', 'a link with rate 1e-300: stopped by the rate check; Analyse any
   await shot(page, 'P49');
   // Pressed anyway: the core refuses it (the noise model's SVD trapped in the report) or answers.
   const forced = await act(page, () => page.click('#run'));
+  note('P49 (Analyse anyway)', forced);
   if (forced.state === 'error') assertCleanError(forced, /rate/);
-  else assert.equal(forced.state, 'done', forced.status);
+  else {
+    // Analysed at the rate the user confirmed: no NaN or ∞ shown, and the warning stays.
+    assert.equal(forced.state, 'done', forced.status);
+    assert.ok(forced.warnings.some((w) => /sample rate 1\.00e-300 Hz is outside/.test(w)));
+    const shown = await page.evaluate(() => document.body.innerText);
+    assert.doesNotMatch(shown, /NaN|Infinity|∞/);
+  }
   await demoWorks(page);
   noProblems(problems);
   await page.close();
@@ -495,6 +525,7 @@ for (const [id, rFraction] of [['P50', 0], ['P51', -5]]) {
   pageCase(id, `a link with rFraction ${rFraction}: refused, naming rFraction, not "done" with every filter failed`, async () => {
     const { page, problems } = await open(demoLink({ rFraction }));
     const out = await started(page);
+    note(id, out);
     assertCleanError(out, /rFraction/, new RegExp(`${rFraction}\\b`));
     await shot(page, id);
     await demoWorks(page);
@@ -514,6 +545,7 @@ pageCase('P52', 'a link with p 20, q 10: refused at once, naming the bound; the 
     await act(page, () => page.click('#cancel'));
     throw error;
   }
+  note('P52', out);
   assertCleanError(out, /\b(p|q)\b/, /20|10/);
   await shot(page, 'P52');
   await demoWorks(page);
@@ -555,6 +587,7 @@ for (const [id, [title, fn, args]] of Object.entries(CHARTS)) {
       await page.close({ runBeforeUnload: false }).catch(() => {});
       assert.fail(`hang: ${fn} did not return in 15 s`);
     }
+    console.log(`${id}: ${JSON.stringify(r)}`);
     if (r.error != null) {
       assert.equal(r.trap, false, r.error);
       assert.doesNotMatch(r.error, RAW, r.error);
@@ -571,7 +604,7 @@ for (const [id, [title, fn, args]] of Object.entries(CHARTS)) {
 
 // ---- the worker's memory ----------------------------------------------------------------------
 
-pageCase('P89', 'describe of 2e8 values in a worker works; 2.6e8 gives an Error naming the size, not a trap', async () => {
+pageCase('P89', 'describe in a worker: 2e8 and 2.6e8 values work; 5.4e8 (over wasm32\'s 4 GB) is an Error naming the size, not a trap', async () => {
   const { page, problems } = await open();
   await ready(page);
   // A worker of the page's origin (the CSP allows only those), served by the test.
@@ -581,7 +614,10 @@ pageCase('P89', 'describe of 2e8 values in a worker works; 2.6e8 gives an Error 
       init().then(() => postMessage('ready'));
       onmessage = ({ data: n }) => {
         let reply;
-        try { reply = { n: describe(n === 3 ? [1, 2, 3] : new Float64Array(n)).n }; }
+        let x;
+        try { x = n === 3 ? [1, 2, 3] : new Float64Array(n); }
+        catch (e) { postMessage({ jsAllocation: String(e?.message ?? e) }); return; }
+        try { reply = { n: describe(x).n }; }
         catch (e) { reply = { error: String(e?.message ?? e), trap: e instanceof WebAssembly.RuntimeError }; }
         postMessage(reply);
       };`,
@@ -591,22 +627,30 @@ pageCase('P89', 'describe of 2e8 values in a worker works; 2.6e8 gives an Error 
     const next = () => new Promise((resolve) => { worker.onmessage = ({ data }) => resolve(data); });
     await next();
     const out = [];
-    for (const n of [2e8, 2.6e8, 3]) {
+    for (const n of [2e8, 2.6e8, 5.4e8, 3]) {
       worker.postMessage(n);
       out.push(await next());
     }
     worker.terminate();
     return out;
   });
-  const [big, bigger, small] = replies;
+  const [big, bigger, beyond, small] = replies;
+  console.log(`P89: describe in a worker: 2e8 ${JSON.stringify(big)}, 2.6e8 ${JSON.stringify(bigger)}, 5.4e8 ${JSON.stringify(beyond)}`);
   assert.equal(big.n, 2e8, JSON.stringify(big));
-  if (bigger.error != null) {
-    assert.equal(bigger.trap, false, bigger.error);
-    assert.doesNotMatch(bigger.error, RAW, bigger.error);
-    assert.match(bigger.error, /260000000|2\.6e8|memory|too (large|long)/i, bigger.error);
-  } else {
-    assert.equal(bigger.n, 2.6e8);
+  // 2.6e8 (2.1 GB) trapped in the report; the right answer or a clean error naming the size now.
+  // 5.4e8 (4.3 GB) cannot fit in wasm32's 4 GB: a clean error naming the size.
+  for (const [n, r] of [[2.6e8, bigger], [5.4e8, beyond]]) {
+    if (r.jsAllocation != null) continue; // the test's own array could not be allocated
+    if (r.error != null) {
+      assert.equal(r.trap, false, r.error);
+      assert.doesNotMatch(r.error, RAW, r.error);
+      assert.match(r.error, new RegExp(`${n}|${n.toExponential().replace('+', '\\+')}|memory|too (large|long)`, 'i'), r.error);
+    } else {
+      assert.equal(r.n, n, JSON.stringify(r));
+      assert.ok(n < 5e8, `${n} values cannot fit in wasm32 memory: ${JSON.stringify(r)}`);
+    }
   }
+  assert.equal(beyond.jsAllocation, undefined, `the 5.4e8 case was not run: ${beyond.jsAllocation}`);
   // The instance still answers.
   assert.equal(small.n, 3, JSON.stringify(small));
   await demoWorks(page);
