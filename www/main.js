@@ -357,7 +357,7 @@ async function loadSource(next, message, presetSettings) {
   const check = readiness();
   if (check.missing.length > 0 || check.blocking.length > 0) {
     clearStaleOnAsk();
-    showStatus(`${name}: ${check.missing.length > 0 ? `tell the page ${check.missing.join(' and ')}` : 'check the warnings above'}, then press Analyse.`);
+    showStatus(`${name}: ${check.missing.length > 0 ? `tell the page ${check.missing.join(' and ')}` : 'check the warnings below'}, then press Analyse.`);
     setState('idle');
     document.body.dataset.needs = check.missing.length > 0 ? 'input' : 'confirm';
     return;
@@ -394,7 +394,7 @@ function askLinkChoice(linked, identity, differences) {
       fillSettings(table, linked, pendingFrom);
       const check = readiness();
       if (check.missing.length > 0 || check.blocking.length > 0) {
-        showStatus(`The settings are applied: ${check.missing.length > 0 ? `tell the page ${check.missing.join(' and ')}` : 'check the warnings above'}, then press Analyse.`);
+        showStatus(`The settings are applied: ${check.missing.length > 0 ? `tell the page ${check.missing.join(' and ')}` : 'check the warnings below'}, then press Analyse.`);
         return;
       }
       runAnalysis({ linked: true });
