@@ -350,6 +350,22 @@ pageCase('P19', "EuRoC imu0 header '#timestamp [ns],w_RS_S_x …': its columns, 
   await page.close();
 });
 
+pageCase('P22', "a time column in milliseconds, 'time [ms]': 200 Hz, not 0.2 Hz", async () => {
+  const { page, problems } = await open();
+  await ready(page);
+  const n = 3000;
+  const normal = seededNormal(22);
+  const values = Array.from({ length: n }, () => Number((0.5 + 0.02 * normal()).toFixed(6)));
+  const lines = values.map((v, i) => `${(i * 5).toFixed(0)},${v}`);
+  const out = await choose(page, 'ms.csv', `time [ms],gyro_x [deg/s]\n${lines.join('\n')}\n`);
+  assert.equal(out.state, 'done', `${out.status} ${out.error}`);
+  assert.match(out.meta, /time column “time \[ms\]” · sample rate 200 Hz/);
+  const r = await page.evaluate(() => { const x = window.gyrokit.report; return { n: x.raw.n, rate: x.settings.rate, unit: x.settings.rateUnit }; });
+  assert.deepEqual(r, { n, rate: 200, unit: 'deg/s' });
+  noProblems(problems);
+  await page.close();
+});
+
 // ---- a long record ----------------------------------------------------------------------------
 
 pageCase('P26', 'decimate of 5e6 values in Chromium (the cause of P26: its run bounds wrapped)', async () => {
