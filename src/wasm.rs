@@ -335,7 +335,21 @@ fn series_in(value: &JsValue, function: &str, name: &str) -> Result<Vec<f64>, Fa
 /// file that was not the one given (the report's cases #141–#145).
 fn bytes_arg(value: &JsValue, what: &'static str) -> Result<Vec<u8>, Error> {
     if let Some(bytes) = value.dyn_ref::<js_sys::Uint8Array>() {
-        return Ok(bytes.to_vec());
+        // Copied fallibly: `to_vec` aborts the module when the bytes do not fit.
+        let n = bytes.length() as usize;
+        let mut out = Vec::new();
+        out.try_reserve_exact(n).map_err(|_| Error::InvalidInput {
+            what,
+            message: format!(
+                "the bytes are {n} ({:.1} GB), more than the wasm module's memory can hold \
+                 (wasm32: one block of at most 2 GiB); read the file in chunks (CsvParser, \
+                 LogReader)",
+                n as f64 * 1e-9
+            ),
+        })?;
+        out.resize(n, 0);
+        bytes.copy_to(&mut out);
+        return Ok(out);
     }
     let found = if value.is_string() {
         "a string: encode it first, new TextEncoder().encode(text)".to_string()

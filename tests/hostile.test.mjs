@@ -306,7 +306,7 @@ if (!isMainThread) {
   // "offset is out of bounds") before the core could refuse its size. The series is now copied
   // with a fallible allocation; a size past one wasm32 block is an error naming it, and the
   // module goes on. (The 2.7e8 zeros are allocated lazily: this takes milliseconds.)
-  test('a series too big for wasm memory is refused by its size, and the module goes on', async () => {
+  test('a series or bytes too big for wasm memory are refused by their size, and the module goes on', async () => {
     const gk = await import(new URL('gyrokit.js?series-copy', PKG));
     await gk.default({ module_or_path: readFileSync(new URL('gyrokit_bg.wasm', PKG)) });
     assert.throws(() => gk.describe(new Float64Array(2.7e8)),
@@ -314,6 +314,7 @@ if (!isMainThread) {
     assert.throws(() => gk.allanDeviation(new Float64Array(3e8), { rate: 1 }), /allanDeviation: y has 300000000 values/);
     assert.throws(() => gk.describe('1,2,3'), /describe: x must be a Float64Array or an array of numbers, found string/);
     assert.throws(() => gk.describe(null), /found null/);
+    assert.throws(() => gk.parseCsv(new Uint8Array(2.2e9)), /parseCsv: the bytes are 2200000000 \(2\.2 GB\), more than the wasm module's memory can hold/);
     assert.equal(gk.describe([1, 2, 3]).mean, 2);
     assert.equal(gk.describe(new Float32Array([1, 2, 3, 6])).mean, 3);
     assert.equal(gk.describe(new Float64Array([4, 6])).mean, 5);
