@@ -17,7 +17,7 @@ mod number;
 #[cfg(target_arch = "wasm32")]
 mod simd;
 
-use number::{scan_number, FieldReader};
+use number::{read_long_integer, scan_number, FieldReader};
 
 /// What separates fields.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -180,7 +180,7 @@ fn read_row(
     let (last, init) = outputs.split_last_mut()?;
     let mut start = pos;
     for output in init {
-        let (value, end) = reader.read(input, start)?;
+        let (value, end) = read_field(reader, input, start)?;
         if *input.get(end)? != reader.separator() {
             return None;
         }
@@ -188,7 +188,7 @@ fn read_row(
         start = end + 1;
     }
     // The last field, ended by the line's end.
-    let (value, end) = reader.read(input, start)?;
+    let (value, end) = read_field(reader, input, start)?;
     let next = if *input.get(end)? == b'\n' {
         end + 1
     } else {
@@ -196,6 +196,14 @@ fn read_row(
     };
     *last.get_mut(row)? = value;
     Some(next)
+}
+
+/// A field by the 16-byte reader, or a long integer (a ns stamp) by [`read_long_integer`].
+#[inline(always)]
+fn read_field(reader: &FieldReader, input: &[u8], start: usize) -> Option<(f64, usize)> {
+    reader
+        .read(input, start)
+        .or_else(|| read_long_integer(input, start, reader.separator()))
 }
 
 /// After the last field, a '\r' at `end` followed by '\n' ends the line too: the position after.
@@ -329,6 +337,27 @@ mod tests {
         assert_eq!(columns[2], vec![3.0, 6.0]);
         assert_eq!(s.consumed, 15);
         assert!(s.all_lines);
+    }
+
+    #[test]
+    fn nanosecond_stamps_are_read_by_rows_and_correctly_rounded() {
+        // 16–19-digit integers (above 2^53: rounded to the nearest f64, as the general path
+        // does) are read with their rows; a 20-digit one by the field reader of `scan_line`.
+        let input = b"1700000000000000000,0.5\n-1700000000002500001,-0.25\n0000000000000001,1\n\
+                      17000000000000000000,2\n";
+        let mut columns = vec![Vec::new(), Vec::new()];
+        let s = scan_lines(input, Separator::Byte(b','), None, &mut columns);
+        let want: f64 = "-1700000000002500001".parse().unwrap();
+        assert_eq!(columns[0], vec![1.7e18, want, 1.0, 1.7e19]);
+        assert_eq!(columns[1], vec![0.5, -0.25, 1.0, 2.0]);
+        assert_eq!((s.lines, s.all_lines), (4, true));
+        let reader = FieldReader::new(b',');
+        let mut a = [0.0; 2];
+        let mut b = [0.0; 2];
+        let mut outputs: Vec<&mut [f64]> = vec![&mut a, &mut b];
+        let row = b"1700000000002500000,0.125\n................";
+        assert_eq!(read_row(row, 0, &reader, &mut outputs, 0), Some(26));
+        assert_eq!((a[0], b[0]), (1.7000000000025e18, 0.125));
     }
 
     #[test]

@@ -146,6 +146,31 @@ const POW10: [f64; 23] = [
     1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
 ];
 
+/// A plain integer field `[+-]? digits` of 16 to 19 digits at `start` (a nanosecond stamp: the
+/// 16-byte [`FieldReader`] cannot hold it), ended by the separator, '\r' or '\n': its value and
+/// the position of that byte. The digits make an exact u64 whose conversion to f64 rounds to
+/// nearest, so the value is the correctly rounded one, as the general path gives. Without it
+/// every row of a file with ns stamps left the fast path (parsing at a third of the speed).
+#[inline(never)]
+pub(super) fn read_long_integer(input: &[u8], start: usize, separator: u8) -> Option<(f64, usize)> {
+    let (negative, from) = match *input.get(start)? {
+        b'-' => (true, start + 1),
+        b'+' => (false, start + 1),
+        _ => (false, start),
+    };
+    let (mantissa, n, _) = digits(input.get(from..)?, 0);
+    if !(16..=19).contains(&n) {
+        return None;
+    }
+    let end = from + n;
+    let next = *input.get(end)?;
+    if next != separator && next != b'\n' && next != b'\r' {
+        return None;
+    }
+    let value = mantissa as f64;
+    Some((if negative { -value } else { value }, end))
+}
+
 /// A finite number `[+-]? digits [. digits] [(e|E) [+-]? digits]` at the start of `text`: its
 /// value and the rest of the text. Up to 19 significant digits with `m ≤ 2⁵³` and `|e| ≤ 22`
 /// is Clinger's exact case, one correctly rounded operation; anything else is fast-float2 on the
