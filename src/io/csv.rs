@@ -1962,20 +1962,26 @@ fn parse_integer(text: &[u8]) -> Option<i64> {
     if digits.is_empty() {
         return None;
     }
-    // Accumulated negatively, so that i64::MIN is read too.
-    let mut value: i64 = 0;
-    for &b in digits {
+    // Eighteen digits cannot overflow a u64 (10^18 < 2^63): no check per digit there (a ns
+    // epoch stamp has 19; this runs once a row); the rest is checked in i128.
+    let (head, tail) = digits.split_at(digits.len().min(18));
+    let mut value: u64 = 0;
+    for &b in head {
         let digit = b.wrapping_sub(b'0');
         if digit > 9 {
             return None;
         }
-        value = value.checked_mul(10)?.checked_sub(i64::from(digit))?;
+        value = value * 10 + u64::from(digit);
     }
-    if negative {
-        Some(value)
-    } else {
-        value.checked_neg()
+    let mut value = i128::from(value);
+    for &b in tail {
+        let digit = b.wrapping_sub(b'0');
+        if digit > 9 || value > i128::from(i64::MAX) {
+            return None;
+        }
+        value = value * 10 + i128::from(digit);
     }
+    i64::try_from(if negative { -value } else { value }).ok()
 }
 
 /// The names of a header split at tabs and at runs of two or more spaces, when that gives
@@ -2240,6 +2246,20 @@ impl std::fmt::Display for Rows {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn integers_are_read_exactly_to_the_ends_of_i64() {
+        assert_eq!(parse_integer(b"1700000000002500000"), Some(1_700_000_000_002_500_000));
+        assert_eq!(parse_integer(b"-9223372036854775808"), Some(i64::MIN));
+        assert_eq!(parse_integer(b"+9223372036854775807"), Some(i64::MAX));
+        assert_eq!(parse_integer(b"9223372036854775808"), None);
+        assert_eq!(parse_integer(b"-9223372036854775809"), None);
+        assert_eq!(parse_integer(&[b'7'; 400]), None);
+        assert_eq!(parse_integer(b"000000000000000000000042"), Some(42));
+        for bad in [&b""[..], b"-", b"12a", b"1.0", b" 1", b"1e3"] {
+            assert_eq!(parse_integer(bad), None, "{bad:?}");
+        }
+    }
 
     fn parse(text: &str) -> Result<CsvTable> {
         parse_csv(text.as_bytes(), CsvOptions::default())
