@@ -2249,7 +2249,10 @@ mod tests {
 
     #[test]
     fn integers_are_read_exactly_to_the_ends_of_i64() {
-        assert_eq!(parse_integer(b"1700000000002500000"), Some(1_700_000_000_002_500_000));
+        assert_eq!(
+            parse_integer(b"1700000000002500000"),
+            Some(1_700_000_000_002_500_000)
+        );
         assert_eq!(parse_integer(b"-9223372036854775808"), Some(i64::MIN));
         assert_eq!(parse_integer(b"+9223372036854775807"), Some(i64::MAX));
         assert_eq!(parse_integer(b"9223372036854775808"), None);
