@@ -359,8 +359,8 @@ fn fit_support(points: &[Point], allowed: [bool; 5], tau0: f64) -> SupportFit {
 /// The presence rule: the least significant present term under [`PRESENCE_Z`] standard errors
 /// goes, and the rest is refitted. The standard error is the one under the term's null
 /// (`null_variances`): the ramp's cross term is ∝ R² and absent when there is no ramp; with it,
-/// the ramp of N + K + R passed in 1 of 50 seeds, its honest interval being about ±50 %. A term dropped at two standard errors or more is named in
-/// the notes (never dropped silently). (Backward elimination by the rise of the verdict's
+/// the ramp of N + K + R passed in 1 of 50 seeds, its honest interval being about ±50 %. A term
+/// dropped at two standard errors or more is named in the notes (never dropped silently). (Backward elimination by the rise of the verdict's
 /// statistic, Δχ² < 6.63, was measured beside it and added more spurious terms: 3 and 4 of 50
 /// on Q+N+B and N+K+R against 1 and 0.)
 fn select_terms(points: &[Point], terms: [bool; 5], tau0: f64) -> (SupportFit, Vec<String>) {
@@ -451,8 +451,8 @@ fn points_covariance(points: &[Point], c: &[f64; 5], tau0: f64) -> DMatrix<f64> 
 
 /// The ramp's cross term in `Cov(σ̂²(m₁), σ̂²(m₂))`. A ramp R adds the constant `R τ²` to every
 /// second difference `v_i`, so `σ̂² = Σ v²/(2τ²n)` gains `R v̄` (v̄ the noise's mean second
-/// difference) and its covariance `R² Cov(v̄₁, v̄₂)`. The sum of the v telescopes to the ends of the record:
-/// `Σ v = τ₀ (T^end·y − T^start·y)`, T a triangle of width 2m and area m² on the rate y. For
+/// difference) and its covariance `R² Cov(v̄₁, v̄₂)`. The sum of the v telescopes to the ends of
+/// the record: `Σ v = τ₀ (T^end·y − T^start·y)`, T a triangle of width 2m and area m² on y. For
 /// a rate random walk (`γ² = K²τ₀` per sample) the two ends differ by a walk over n samples:
 /// `Cov(Σv₁, Σv₂) ≈ τ₀² γ² m₁² m₂² min(n₁, n₂)`; for white rate (`σ² = N²/τ₀`) the ends are
 /// independent: `2 τ₀² σ² Σ_t T₁(t) T₂(t)` (the triangles aligned at each end). Quantization
@@ -767,6 +767,9 @@ fn slopes(curve: &AllanCurve, terms: [bool; 5]) -> Result<NoiseModel> {
 
 #[cfg(test)]
 mod tests {
+    use super::*;
+    use crate::allan::edf::edf_greenhall;
+
     #[test]
     fn triangles_multiply_in_closed_form() {
         // ∫T² = 2m³/3; for m₂ ≥ 2m₁ the wide one is the line t under the narrow: m₁ · m₁².
@@ -784,9 +787,6 @@ mod tests {
             .sum();
         assert!((triangle_product(m1, m2) / brute - 1.0).abs() < 1e-8);
     }
-
-    use super::*;
-    use crate::allan::edf::edf_greenhall;
 
     const ALL: Terms<bool> = Terms {
         quantization: true,
