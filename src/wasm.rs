@@ -298,13 +298,17 @@ fn series_out(values: Vec<f64>) -> Float64Array {
 /// `number[]` or another typed array goes through `new Float64Array(value)` first, as
 /// wasm-bindgen's copy coerced it.
 fn series_in(value: &JsValue, function: &str, name: &str) -> Result<Vec<f64>, Failure> {
+    let bigint = value.is_instance_of::<js_sys::BigInt64Array>()
+        || value.is_instance_of::<js_sys::BigUint64Array>();
     let array = if let Some(a) = value.dyn_ref::<Float64Array>() {
         a.clone()
-    } else if Array::is_array(value) || js_sys::ArrayBuffer::is_view(value) {
+    } else if !bigint && (Array::is_array(value) || js_sys::ArrayBuffer::is_view(value)) {
         Float64Array::new(value)
     } else {
         let found = if value.is_null() {
             "null".to_string()
+        } else if bigint {
+            "a BigInt array (convert it: Float64Array.from(x, Number))".to_string()
         } else {
             value.js_typeof().as_string().unwrap_or_default()
         };

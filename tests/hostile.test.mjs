@@ -314,6 +314,7 @@ if (!isMainThread) {
     assert.throws(() => gk.allanDeviation(new Float64Array(3e8), { rate: 1 }), /allanDeviation: y has 300000000 values/);
     assert.throws(() => gk.describe('1,2,3'), /describe: x must be a Float64Array or an array of numbers, found string/);
     assert.throws(() => gk.describe(null), /found null/);
+    assert.throws(() => gk.describe(new BigInt64Array([1n, 2n])), /found a BigInt array \(convert it: Float64Array\.from\(x, Number\)\)/);
     assert.throws(() => gk.parseCsv(new Uint8Array(2.2e9)), /parseCsv: the bytes are 2200000000 \(2\.2 GB\), more than the wasm module's memory can hold/);
     assert.equal(gk.describe([1, 2, 3]).mean, 2);
     assert.equal(gk.describe(new Float32Array([1, 2, 3, 6])).mean, 3);
