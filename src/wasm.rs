@@ -317,8 +317,7 @@ fn series_in(value: &JsValue, function: &str, name: &str) -> Result<Vec<f64>, Fa
         )));
     };
     let n = array.length() as usize;
-    let mut out = Vec::new();
-    out.try_reserve_exact(n).map_err(|_| {
+    let mut out = zeroed(n).ok_or_else(|| {
         Failure(format!(
             "{function}: {name} has {n} values ({:.1} GB), more than the wasm module's memory \
              can hold (wasm32: one block of at most 2 GiB, 268 435 455 values; 4 GiB in all, \
@@ -326,9 +325,16 @@ fn series_in(value: &JsValue, function: &str, name: &str) -> Result<Vec<f64>, Fa
             n as f64 * 8e-9
         ))
     })?;
-    out.resize(n, 0.0);
     array.copy_to(&mut out);
     Ok(out)
+}
+
+/// `n` zeros in a buffer allocated fallibly (`vec![0; n]` aborts the module when it cannot).
+fn zeroed<T: Clone + Default>(n: usize) -> Option<Vec<T>> {
+    let mut out = Vec::new();
+    out.try_reserve_exact(n).ok()?;
+    out.resize(n, T::default());
+    Some(out)
 }
 
 // ---- data ---------------------------------------------------------------------------------
@@ -341,8 +347,7 @@ fn bytes_arg(value: &JsValue, what: &'static str) -> Result<Vec<u8>, Error> {
     if let Some(bytes) = value.dyn_ref::<js_sys::Uint8Array>() {
         // Copied fallibly: `to_vec` aborts the module when the bytes do not fit.
         let n = bytes.length() as usize;
-        let mut out = Vec::new();
-        out.try_reserve_exact(n).map_err(|_| Error::InvalidInput {
+        let mut out = zeroed(n).ok_or_else(|| Error::InvalidInput {
             what,
             message: format!(
                 "the bytes are {n} ({:.1} GB), more than the wasm module's memory can hold \
@@ -351,7 +356,6 @@ fn bytes_arg(value: &JsValue, what: &'static str) -> Result<Vec<u8>, Error> {
                 n as f64 * 1e-9
             ),
         })?;
-        out.resize(n, 0);
         bytes.copy_to(&mut out);
         return Ok(out);
     }

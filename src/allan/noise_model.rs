@@ -342,12 +342,13 @@ struct SupportFit {
 /// Fits c ≥ 0 on the allowed terms, with the covariance of ĉ and the verdict.
 fn fit_support(points: &[Point], allowed: [bool; 5], tau0: f64) -> SupportFit {
     let (c, weights) = fit_coefficients(points, allowed, tau0);
-    let sigma = points_covariance(points, &c, tau0);
+    let noise = points_covariance(points, &c, tau0);
     let n = points.len();
     let cross = DMatrix::from_fn(n, n, |i, j| {
         ramp_covariance(&points[i], &points[j], &c, tau0)
     });
-    let null = sandwich_covariance(points, &c, &weights, &(&sigma - cross));
+    let null = sandwich_covariance(points, &c, &weights, &noise);
+    let sigma = noise + cross;
     SupportFit {
         c,
         null_variances: null,
@@ -431,10 +432,11 @@ fn verdict(points: &[Point], c: &[f64; 5], weights: &[f64], sigma: &DMatrix<f64>
     goodness_of_fit_projected(&residuals, &covariance, &jacobian, &relative).ok()
 }
 
-/// Σ, the covariance of the points' variance estimates under the model c
-/// ([`estimate_covariance`]), plus the model error on the diagonal and the ramp's cross term
-/// ([`ramp_covariance`]). Σ gives the intervals and the verdict; the fit's weights leave the
-/// cross term out (it lies along the ramp's own column and only widens R's interval).
+/// The covariance of the points' variance estimates under the model c from its noise
+/// ([`estimate_covariance`]), plus the model error on the diagonal. Σ, which gives the
+/// intervals and the verdict, adds the ramp's cross term ([`ramp_covariance`], in
+/// [`fit_support`]); the fit's weights and the presence test leave it out (it lies along the
+/// ramp's own column and only widens R's interval).
 fn points_covariance(points: &[Point], c: &[f64; 5], tau0: f64) -> DMatrix<f64> {
     let n = points.len();
     DMatrix::from_fn(n, n, |i, j| {
@@ -443,9 +445,7 @@ fn points_covariance(points: &[Point], c: &[f64; 5], tau0: f64) -> DMatrix<f64> 
         } else {
             0.0
         };
-        estimate_covariance(&points[i], &points[j], c, tau0)
-            + model_error
-            + ramp_covariance(&points[i], &points[j], c, tau0)
+        estimate_covariance(&points[i], &points[j], c, tau0) + model_error
     })
 }
 

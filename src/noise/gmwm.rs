@@ -481,11 +481,12 @@ fn model_variances(p: &Problem, spec: &Spec, e: &Estimate) -> Vec<f64> {
 /// (see [`super::covariance`]): the constant it adds to every coefficient multiplies the mean
 /// of the noise's.
 fn drift_covariance(p: &Problem, spec: &Spec, e: &Estimate) -> Option<Vec<f64>> {
-    let at = |kind| spec.linear.iter().position(|&k| k == kind).map(|i| e.c[i]);
-    let omega2 = at(TermKind::Dr).filter(|&w| w > 0.0)?;
-    let gamma2 = at(TermKind::Rw).unwrap_or(0.0);
+    let index = |kind| spec.linear.iter().position(|&k| k == kind);
+    let omega2 = index(TermKind::Dr).map(|i| e.c[i]).filter(|&w| w > 0.0)?;
+    let walk = index(TermKind::Rw);
+    let gamma2 = walk.map_or(0.0, |i| e.c[i]);
     let mut stationary = e.c.clone();
-    if let Some(i) = spec.linear.iter().position(|&k| k == TermKind::Rw) {
+    if let Some(i) = walk {
         stationary[i] = 0.0;
     }
     let s = density(p, spec, &stationary, &e.u);

@@ -393,11 +393,6 @@ pub fn huber_constant(efficiency: f64) -> (f64, f64) {
     (c, huber_efficiency(c).0)
 }
 
-/// The solution s of `(1/M) Σ min(W²/s, c²) = β` (Newton from the right; see the module notes).
-pub fn huber_scale(w: &[f64], c: f64, beta: f64) -> f64 {
-    huber_scale_about(w, 0.0, c, beta, None)
-}
-
 /// The robust second moment `μ̂² + ŝ` of the coefficients: Huber's location μ̂ (ψ_c) and the
 /// scale ŝ of `W − μ̂` ([`huber_scale_about`]), solved jointly by alternating (proposal 2).
 ///
@@ -455,7 +450,8 @@ fn huber_location(w: &[f64], mut mu: f64, sigma: f64, c: f64) -> f64 {
     mu
 }
 
-/// [`huber_scale`] of `W − μ`, from `start` when it lies right of the root (the previous
+/// The solution s of `(1/M) Σ min((W − μ)²/s, c²) = β` (Newton from the right; see the module
+/// notes), from `start` when it lies right of the root (the previous
 /// solution, about a location farther from the centre), else from `Σ(W − μ)²/(Mβ)`.
 fn huber_scale_about(w: &[f64], mu: f64, c: f64, beta: f64, start: Option<f64>) -> f64 {
     let n = w.len() as f64;
