@@ -6,7 +6,7 @@
 // per axis on octave τ (which gives less: no fit, no intervals).
 //   node benches/imu_page.mjs <python> [rows]      (needs www/pkg/: make build)
 import { execFileSync } from 'node:child_process';
-import { createWriteStream, mkdirSync, statSync, writeFileSync } from 'node:fs';
+import { createWriteStream, mkdirSync, readFileSync, readdirSync, statSync, writeFileSync } from 'node:fs';
 import { once } from 'node:events';
 import { fileURLToPath } from 'node:url';
 import { launch, openPage } from '../tools/browser.mjs';
@@ -51,10 +51,50 @@ if (!exists) {
 }
 const bytes = statSync(path).size;
 
-// The page: file input to the noise models, then to the whole method.
+/** Resident memory (bytes) of this process's descendants (the browser's processes), from /proc. */
+function browserResident() {
+  const parent = new Map();
+  const resident = new Map();
+  for (const pid of readdirSync('/proc').filter((d) => /^\d+$/.test(d))) {
+    try {
+      const stat = readFileSync(`/proc/${pid}/stat`, 'utf8');
+      const fields = stat.slice(stat.lastIndexOf(')') + 2).split(' ');
+      parent.set(pid, fields[1]);
+      resident.set(pid, Number(fields[21]) * 4096);
+    } catch { /* the process ended */ }
+  }
+  const ours = (pid) => {
+    for (let p = pid, hops = 0; p && p !== '0' && hops < 64; p = parent.get(p), hops++) if (p === String(process.pid)) return true;
+    return false;
+  };
+  let total = 0;
+  for (const [pid, rss] of resident) if (pid !== String(process.pid) && ours(pid)) total += rss;
+  return total;
+}
+
+// The page: file input to the noise models, then to the whole method. The workers are recorded
+// (window.benchWorkers) so that each can be asked what it holds.
 const { server, base, browser } = await launch(root);
-const { page } = await openPage(browser, base, { viewport: { width: 1280, height: 900 } });
+const { page } = await openPage(browser, base, {
+  viewport: { width: 1280, height: 900 },
+  init: () => {
+    window.benchWorkers = [];
+    const Base = window.Worker;
+    window.Worker = class extends Base {
+      constructor(...args) {
+        super(...args);
+        window.benchWorkers.push(this);
+      }
+    };
+  },
+});
 await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
+// Every worker started and warmed up before the baseline is taken.
+await page.waitForFunction(() => window.benchWorkers.length >= Math.min(8, navigator.hardwareConcurrency || 1), null, { timeout: 60_000 });
+await new Promise((resolve) => setTimeout(resolve, 2000));
+const baseline = browserResident();
+let peak = baseline;
+const sampler = setInterval(() => { peak = Math.max(peak, browserResident()); }, 50);
 await page.evaluate(() => {
   document.getElementById('file').addEventListener('change', () => { window.changedAt = performance.now(); }, { capture: true });
   new MutationObserver(() => {
@@ -65,6 +105,19 @@ await page.setInputFiles('#file', path);
 await page.waitForFunction(() => window.noiseAt != null || ['error'].includes(document.body.dataset.state) || document.body.dataset.needs,
   null, { timeout: 600_000, polling: 100 });
 const noiseState = await page.evaluate(() => ({ needs: document.body.dataset.needs, error: document.getElementById('error').textContent }));
+const peakAtNoise = peak;
+// What each worker holds at data-noise="done": its wasm memory (its peak), the record's columns
+// and the copies handed to it.
+const held = await page.evaluate(() => Promise.all(window.benchWorkers.map((worker, k) => new Promise((resolve) => {
+  const id = -1 - k;
+  const listen = ({ data }) => {
+    if (data?.id !== id) return;
+    worker.removeEventListener('message', listen);
+    resolve(data.ok ? data.result : { error: data.error });
+  };
+  worker.addEventListener('message', listen);
+  worker.postMessage({ id, op: 'memory', args: {} });
+}))));
 if (noiseState.needs || noiseState.error) throw new Error(`the page did not reach the noise models: ${JSON.stringify(noiseState)}`);
 await page.waitForFunction(() => ['done', 'error'].includes(document.body.dataset.state), null, { timeout: 1_800_000, polling: 500 });
 const page6 = await page.evaluate(() => ({
@@ -76,6 +129,14 @@ const page6 = await page.evaluate(() => ({
   workers: Math.min(8, navigator.hardwareConcurrency || 1),
 }));
 const kalibr = await page.evaluate(() => !document.getElementById('x-kalibr').disabled);
+clearInterval(sampler);
+const MB = (b) => `${(b / 1e6).toFixed(0)} MB`;
+const columns = held.reduce((sum, w) => sum + (w.record ?? 0), 0);
+const copies = held.reduce((sum, w) => sum + (w.held ?? 0), 0);
+const memory = {
+  baseline, peakAtNoise, peakAtDone: peak, columns, copies,
+  wasm: held.map((w) => w.wasm),
+};
 await page.screenshot({ path: `${dir}imu-page.png`, fullPage: true });
 await browser.close();
 server.close();
@@ -100,6 +161,9 @@ const table = ['| workload | gyrokit (page, headless Chromium) | pandas + allant
   + `${py.toFixed(1)} s | ${(py / page6.noise).toFixed(1)}× | every axis's oadev, fit, intervals, verdict and the configs; `
   + `the script: read_csv + oadev per axis only (pandas ${pandasVersion}, allantools ${allanVersion}); ${page6.workers} workers |`,
   `| the same, to data-state=done (the paper's method on ${page6.axes} axes) | ${page6.done.toFixed(1)} s | — | — | state ${page6.state}${page6.error ? `: ${page6.error}` : ''}; Kalibr ready ${kalibr} |`,
+  `| memory at data-noise=done: the browser's resident rise | ${MB(peakAtNoise - baseline)} | — | — | `
+  + `the parsed columns ${MB(columns)}, the other workers' copies ${MB(copies)}, wasm memories ${memory.wasm.map(MB).join(' and ')} (their peaks) |`,
+  `| the same, to data-state=done | ${MB(peak - baseline)} | — | — | ${((peak - baseline) / columns).toFixed(1)}× the parsed columns |`,
 ].join('\n');
 console.log(table);
-writeFileSync(`${dir}imu_page.json`, JSON.stringify({ rows: ROWS, bytes, page: page6, python: py }));
+writeFileSync(`${dir}imu_page.json`, JSON.stringify({ rows: ROWS, bytes, page: page6, python: py, memory }));

@@ -78,12 +78,15 @@ let pool = [];
 const POOL_SIZE = Math.max(1, Math.min(8, navigator.hardwareConcurrency || 2));
 let coreReady;
 
-/** Starts (or restarts, after a cancel or a failure) the first worker; the others are stopped
- * and started again when needed. */
+/** Starts (or restarts, after a cancel or a failure) the first worker; the others are stopped,
+ * and started again once the first is ready, so that a multi-axis run finds them loaded and
+ * warmed up (the first holds the record alone until then). */
 function startWorker() {
   for (const computer of pool) computer.terminate();
-  pool = [new Computer()];
-  coreReady = pool[0].ready;
+  const first = new Computer();
+  pool = [first];
+  coreReady = first.ready;
+  coreReady.then(() => { if (pool[0] === first) workers(POOL_SIZE).catch(() => { /* started again when needed */ }); }, () => {});
   return coreReady;
 }
 

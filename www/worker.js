@@ -229,6 +229,17 @@ const ops = {
     return { report, plots };
   },
 
+  // What this worker holds, in bytes: its wasm memory (which only grows: its peak), the record's
+  // columns and the columns handed to it (for the benchmarks' memory figures).
+  memory() {
+    const bytes = (columns) => columns.reduce((sum, c) => sum + c.byteLength, 0);
+    return {
+      wasm: core?.memory?.buffer?.byteLength ?? null,
+      record: record ? bytes(record.data) : 0,
+      held: bytes([...held.values()]),
+    };
+  },
+
   // The filtered series of a column as CSV text: the values used first (as comments), then
   // time and one column per filter.
   exportCsv({ index, used }) {
@@ -267,7 +278,37 @@ function preparedSeries(x, order) {
   return y.map((v) => v - mean);
 }
 
-const ready = init();
+/** Runs the hot paths once on a small synthetic record, so that the browser's optimising
+ * compiler has tiered them up before a real record comes: a wasm function's first long call
+ * otherwise runs in the baseline tier throughout (measured: the first 4.4 M-sample noise model
+ * 0.87 s against 0.27–0.52 s for the next ones). Best effort: a failure here changes nothing. */
+function warmUp() {
+  const n = 20_000;
+  const lines = ['timestamp [ns],gyro_x [rad/s],gyro_y [rad/s],gyro_z [rad/s],acc_x [m/s^2],acc_y [m/s^2],acc_z [m/s^2]'];
+  let seed = 12345;
+  const noise = () => ((seed = (seed * 16807) % 2147483647) / 2147483647) - 0.5;
+  let walk = 0;
+  const x = new Float64Array(n);
+  for (let i = 0; i < n; i++) {
+    walk += 1e-3 * noise();
+    x[i] = walk + noise();
+    if (i < 2000) lines.push(`${1700000000000000000n + BigInt(i) * 2500000n},${x[i].toPrecision(9)},${noise().toPrecision(9)},0.001,9.80665,${noise()},-0.5`);
+  }
+  try {
+    const parser = new CsvParser({});
+    parser.push(new TextEncoder().encode(`${lines.join('\n')}\n`));
+    parser.finish();
+    describe(x);
+    analyzeNoise(x, { rate: 400, rateUnit: 'rad/s' });
+  } catch { /* the real call will report its own error */ }
+}
+
+/** The wasm instance's exports (its memory is measured by the `memory` operation). */
+let core = null;
+const ready = init().then((exports) => {
+  core = exports;
+  warmUp();
+});
 
 self.onmessage = async ({ data: { id, op, args } }) => {
   try {
