@@ -352,7 +352,14 @@ async function loadSource(next, message, presetSettings) {
     const restarted = isFatal(error) ? await recoverWorker() : '';
     if (gen !== generation) return;
     showStatus(`${name} could not be read.`);
-    showError(withNote(`${name}: ${error.message}`, restarted));
+    // The reader's decimal-comma refusal names its `delimiter` option: here it is a button.
+    const twoColumns = next.kind === 'file' && !next.options?.delimiter && error.message.includes(DELIMITER_ADVICE);
+    showError(withNote(`${name}: ${twoColumns ? error.message.replace(DELIMITER_ADVICE, 'press “Read it as two columns” below') : error.message}`, restarted));
+    if (twoColumns) {
+      showLinkCheck(`If ${name} does hold two columns separated by ',' (not decimals), read it so:`, [
+        ['Read it as two columns', () => loadFile(next.file, { ...next.options, delimiter: ',' })],
+      ]);
+    }
     return;
   }
   $('progress').hidden = true;
@@ -367,6 +374,9 @@ async function loadSource(next, message, presetSettings) {
   }
   await runAnalysis({ linked: preset != null });
 }
+
+/** The part of the reader's decimal-comma refusal that names the API's option. */
+const DELIMITER_ADVICE = "give delimiter ',' to read two columns";
 
 /** Says, in the box under the status line, what the link check found; `buttons` are
  * [text, action] pairs (none: a note that stays until the next load). */

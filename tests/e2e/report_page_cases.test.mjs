@@ -309,7 +309,12 @@ for (const [id, title, integer] of [
     // Read as two integer columns, the record would be analysed calmly: it must be refused (or
     // read as one column of decimals).
     if (out.state === 'error') {
-      assertCleanError(out, /comma\.csv/, /decimal comma/, /with '\.'/);
+      assertCleanError(out, /comma\.csv/, /decimal comma/, /with '\.'/, /press “Read it as two columns” below/);
+      assert.doesNotMatch(out.error, /give delimiter/, 'the page has no delimiter option: it offers a button');
+      // The button reads the file as the two columns it may be, and says nothing is decimal.
+      const two = await act(page, () => page.click('#link-check button'));
+      assert.equal(two.state, 'idle', `${two.status} ${two.error}`);
+      assert.deepEqual((await table(page)).map((r) => r.column), ['col1', 'col2']);
     } else {
       const rows = await table(page);
       assert.deepEqual(rows.map((r) => r.column).length, 1, `read as ${rows.map((r) => r.column).join(', ')}`);
