@@ -57,7 +57,9 @@ bench: tools bench-tools browser-tools
 	node benches/page.mjs | tee $(BENCH)/page.txt
 	node benches/imu_page.mjs $(PYTHON) | tee $(BENCH)/imu_page.txt
 	@[ -s $(BENCH)/imu-400hz.mcap ] || $(PYTHON) tests/data/logs/make_logs.py --big $(BENCH)/imu-400hz.mcap 1000 zstd
-	node benches/logs.mjs $(PYTHON) $(BENCH)/imu-400hz.mcap $(BENCH)/gyro-100mb.csv | tee $(BENCH)/logs.txt
+	@for c in lz4 none; do [ -s $(BENCH)/imu-400hz-$$c.mcap ] || $(PYTHON) tests/data/logs/make_logs.py --big $(BENCH)/imu-400hz-$$c.mcap 1000 $$c; done
+	node benches/logs.mjs $(PYTHON) $(BENCH)/imu-400hz.mcap $(BENCH)/imu-400hz-lz4.mcap $(BENCH)/imu-400hz-none.mcap \
+	  $(BENCH)/gyro-100mb.csv $(BENCH)/imu-4400000.csv | tee $(BENCH)/logs.txt
 	{ echo "# make bench, $$(date -u +%F), $$(nproc) cores, $$(free -g | awk '/Mem/ {print $$2}') GiB"; \
 	  for f in csv arma allan kalman analyze memory gmwm page imu_page logs; do echo; cat $(BENCH)/$$f.txt; done; \
 	  echo; echo "Native core (criterion, [low median high] of 10 samples):"; echo; cat $(BENCH)/criterion.txt; } > $(BENCH)/latest.md

@@ -4,13 +4,16 @@
 // mcap-ros2-support) on the same file in the same run, and the CSV reader's MB/s on the 100 MB
 // CSV of benches/csv_read.mjs for the issue's "at least as fast as the CSV reader". Peak memory:
 // the wasm memory (it only grows) against the columns kept.
-//   node benches/logs.mjs <python> <file.mcap> [csv]     (the MCAP: tests/data/logs/make_logs.py --big)
+// Further MCAPs (other chunk compressions) get gyrokit's row only; CSVs the CSV reader's.
+//   node benches/logs.mjs <python> <file.mcap> [more.mcap | file.csv]…   (MCAPs: tests/data/logs/make_logs.py --big)
 import { execFileSync } from 'node:child_process';
 import { closeSync, openSync, readFileSync, readSync, statSync, writeFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import * as gyrokit from '../www/pkg/gyrokit.js';
 
-const [python, path, csvPath] = process.argv.slice(2);
+const [python, path, ...more] = process.argv.slice(2);
+const csvPaths = more.filter((f) => f.endsWith('.csv'));
+const otherLogs = more.filter((f) => !f.endsWith('.csv'));
 const wasm = gyrokit.initSync({ module: readFileSync(fileURLToPath(new URL('../www/pkg/gyrokit_bg.wasm', import.meta.url))) });
 const dir = fileURLToPath(new URL('../target/bench/', import.meta.url));
 const ROUNDS = 3;
@@ -70,8 +73,14 @@ const rows = log.result.rows;
 const kept = log.result.data.reduce((s, c) => s + c.byteLength, 0);
 const peak = wasm.memory.buffer.byteLength;
 const checksum = [log.result.data[1].reduce((s, v) => s + v, 0), log.result.data[6].reduce((s, v) => s + v, 0)];
-const csv = csvPath ? best(() => csvStreamed(csvPath)) : null;
-const csvMbps = csv ? statSync(csvPath).size / 1e6 / csv.seconds : null;
+const csvs = csvPaths.map((file) => {
+  const { seconds, result } = best(() => csvStreamed(file));
+  return { file, seconds, rows: result.rows, columns: result.columns.length, mbps: statSync(file).size / 1e6 / seconds };
+});
+const others = otherLogs.map((file) => {
+  const { seconds, result } = best(() => streamed(file));
+  return { file, seconds, rows: result.rows, mbps: statSync(file).size / 1e6 / seconds };
+});
 
 const python_ = execFileSync(python, [fileURLToPath(new URL('./logs_reference.py', import.meta.url)), path, log.result.topic],
   { encoding: 'utf8', maxBuffer: 1 << 20 }).trim().split('\n').map((line) => JSON.parse(line));
@@ -87,8 +96,13 @@ for (const p of python_) {
     + `${same ? 'same messages and sums' : `DIFFERENT: ${p.messages} messages, sums ${p.checksum.slice(1)} vs ${checksum}`}; best of ${ROUNDS}, 4 MiB pieces |`);
 }
 lines.push(`| peak wasm memory reading that MCAP | ${(peak / 2 ** 20).toFixed(0)} MiB | — | — | the columns kept: ${(kept / 2 ** 20).toFixed(0)} MiB (${(peak / kept).toFixed(2)}×); the file is never held whole |`);
-if (csv) {
-  lines.push(`| CSV reader on ${(statSync(csvPath).size / 1e6).toFixed(0)} MB, the same way | ${csv.seconds.toFixed(2)} s (${csvMbps.toFixed(0)} MB/s) | — | MCAP / CSV ${(mbps / csvMbps).toFixed(2)}× in MB/s | |`);
+for (const o of others) {
+  lines.push(`| MCAP, ${(statSync(o.file).size / 1e6).toFixed(0)} MB, ${(o.rows / 1e6).toFixed(2)} M IMU messages (${o.file.match(/-(\w+)\.mcap$/)?.[1] ?? 'other'} chunks) | `
+    + `${o.seconds.toFixed(2)} s (${o.mbps.toFixed(0)} MB/s) | — | — | gyrokit only; best of ${ROUNDS} |`);
+}
+for (const c of csvs) {
+  lines.push(`| CSV reader on ${(statSync(c.file).size / 1e6).toFixed(0)} MB (${(c.rows / 1e6).toFixed(2)} M rows × ${c.columns}), the same way | `
+    + `${c.seconds.toFixed(2)} s (${c.mbps.toFixed(0)} MB/s) | — | — | the zstd MCAP at ${(mbps / c.mbps).toFixed(2)}× its MB/s${others.map((o) => `, ${o.file.match(/-(\w+)\.mcap$/)?.[1] ?? 'other'} at ${(o.mbps / c.mbps).toFixed(2)}×`).join('')} |`);
 }
 console.log(lines.join('\n'));
-writeFileSync(`${dir}logs.json`, JSON.stringify({ size, rows, seconds: log.seconds, peak, kept, python: python_, csv: csv && { seconds: csv.seconds, mbps: csvMbps } }));
+writeFileSync(`${dir}logs.json`, JSON.stringify({ size, rows, seconds: log.seconds, peak, kept, python: python_, csvs, others }));
