@@ -1,7 +1,8 @@
 //! Chunk decompression (bz2, lz4 frame, zstd), pure Rust, bounded by the size the chunk states.
 //!
 //! A [`Decompressor`] keeps its output buffer and zstd decoder from chunk to chunk, so a log of
-//! thousands of chunks allocates once.
+//! thousands of chunks allocates once. zstd is our own decoder ([`super::zstd`]), which writes
+//! straight into the output buffer.
 
 use std::io::Read;
 
@@ -13,7 +14,7 @@ pub(crate) const MAX_CHUNK: u64 = 1 << 30;
 /// Reusable decompression state.
 #[derive(Default)]
 pub(crate) struct Decompressor {
-    zstd: Option<ruzstd::decoding::FrameDecoder>,
+    zstd: Option<super::zstd::Decoder>,
     /// The last chunk's bytes.
     pub out: Vec<u8>,
 }
@@ -46,39 +47,32 @@ impl Decompressor {
                 "a chunk of {size} bytes uncompressed; at most {MAX_CHUNK} are read"
             )));
         }
-        self.out.clear();
         // Reserve no more than the compressed bytes could plausibly give; past that the output
         // grows as it comes.
         let plausible = (data.len() as u64)
             .saturating_mul(64)
             .saturating_add(1 << 16);
         let reserve = size.min(plausible) as usize;
+        if kind == "zstd" {
+            // The buffer is not cleared: the decoder overwrites it (no zero-filling each chunk).
+            let decoder = self.zstd.get_or_insert_with(Default::default);
+            return match decoder.decode(data, &mut self.out, size as usize, reserve) {
+                Ok(()) if self.out.len() as u64 == size => Ok(()),
+                Ok(()) => Err(bad(format!(
+                    "the zstd chunk decompresses to {} bytes, but says it has {size}",
+                    self.out.len()
+                ))),
+                Err(super::zstd::Error::TooLong { .. }) => Err(bad(format!(
+                    "the zstd chunk decompresses to {size}+ bytes, but says it has {size}"
+                ))),
+                Err(e) => Err(bad(format!("the zstd chunk does not decompress: {e}"))),
+            };
+        }
+        self.out.clear();
         self.out
             .try_reserve(reserve)
             .map_err(|_| bad(format!("no memory for a chunk of {size} bytes")))?;
         let result = match kind {
-            "zstd" if size <= plausible => {
-                let decoder = self
-                    .zstd
-                    .get_or_insert_with(ruzstd::decoding::FrameDecoder::new);
-                match decoder.decode_all_to_vec(data, &mut self.out) {
-                    Err(e) => Err(e.to_string()),
-                    // The frame's content checksum, when it has one, is checked.
-                    Ok(()) => match (
-                        decoder.get_checksum_from_data(),
-                        decoder.get_calculated_checksum(),
-                    ) {
-                        (Some(stored), Some(computed)) if stored != computed => Err(format!(
-                            "its checksum is {stored:#010x}, its content's {computed:#010x}"
-                        )),
-                        _ => Ok(()),
-                    },
-                }
-            }
-            "zstd" => match ruzstd::decoding::StreamingDecoder::new(data) {
-                Ok(d) => read_into(d, size, &mut self.out),
-                Err(e) => Err(e.to_string()),
-            },
             "bz2" => read_into(bzip2::read::BzDecoder::new(data), size, &mut self.out),
             "lz4" => read_into(
                 lz4_flex::frame::FrameDecoder::new(data),
@@ -119,10 +113,13 @@ pub(crate) fn decompress_partial(kind: &str, data: &[u8], size: u64) -> Vec<u8> 
         "" | "none" => return data[..data.len().min(size as usize)].to_vec(),
         "bz2" => Box::new(bzip2::read::BzDecoder::new(data)),
         "lz4" => Box::new(lz4_flex::frame::FrameDecoder::new(data)),
-        "zstd" => match ruzstd::decoding::StreamingDecoder::new(data) {
-            Ok(d) => Box::new(d),
-            Err(_) => return Vec::new(),
-        },
+        "zstd" => {
+            // The blocks before the cut; the error is the cut.
+            let mut out = Vec::new();
+            let reserve = data.len().saturating_mul(8);
+            let _ = super::zstd::Decoder::default().decode(data, &mut out, size as usize, reserve);
+            return out;
+        }
         _ => return Vec::new(),
     };
     let mut out = Vec::new();

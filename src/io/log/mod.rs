@@ -38,6 +38,7 @@ mod mcap;
 mod msgdef;
 mod ros1;
 mod ulog;
+mod zstd;
 
 use serde::{Deserialize, Serialize};
 
