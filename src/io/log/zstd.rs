@@ -765,31 +765,44 @@ fn copy_literals(dst: &mut [u8], to: usize, src: &[u8], from: usize, len: usize)
 #[inline(always)]
 fn copy_match(dst: &mut [u8], to: usize, offset: usize, len: usize) {
     let from = to - offset;
-    if offset >= 16 && to + len + 16 <= dst.len() {
-        // Each 16-byte step reads bytes written before it.
-        let (head, tail) = dst.split_at_mut(to);
-        tail[..16].copy_from_slice(&head[from..from + 16]);
-        if len > 16 {
-            let mut done = 16;
-            while done < len {
-                let (head, tail) = dst.split_at_mut(to + done);
-                tail[..16].copy_from_slice(&head[from + done..from + done + 16]);
-                done += 16;
-            }
+    if to + len + 16 > dst.len() {
+        // (Not with the slack the callers keep.)
+        for i in 0..len {
+            dst[to + i] = dst[from + i];
         }
-    } else if offset >= len {
-        dst.copy_within(from..from + len, to);
-    } else if offset >= 8 && to + len + 8 <= dst.len() {
+    } else if offset >= 32 && to + len + 32 <= dst.len() {
+        // Each 32-byte step reads bytes written before it.
         let mut done = 0;
         while done < len {
             let (head, tail) = dst.split_at_mut(to + done);
-            tail[..8].copy_from_slice(&head[from + done..from + done + 8]);
-            done += 8;
+            tail[..32].copy_from_slice(&head[from + done..from + done + 32]);
+            done += 32;
         }
+    } else if offset >= 16 {
+        // Each 16-byte step reads bytes written before it.
+        let mut done = 0;
+        while done < len {
+            let (head, tail) = dst.split_at_mut(to + done);
+            tail[..16].copy_from_slice(&head[from + done..from + done + 16]);
+            done += 16;
+        }
+    } else if offset == 1 {
+        let byte = dst[from];
+        dst[to..to + len].fill(byte);
     } else {
-        // A short period: the bytes repeat; copy byte by byte.
-        for i in 0..len {
+        // A short period: once `far - offset` bytes are written byte by byte, the same
+        // bytes repeat `far` back, a multiple of the period of at least 8 bytes.
+        const FAR: [usize; 8] = [8, 8, 8, 9, 8, 10, 12, 14]; // offset * ceil(8 / offset)
+        let far = if offset >= 8 { offset } else { FAR[offset] };
+        let first = (far - offset).min(len);
+        for i in 0..first {
             dst[to + i] = dst[from + i];
+        }
+        let mut done = first;
+        while done < len {
+            let (head, tail) = dst.split_at_mut(to + done);
+            tail[..8].copy_from_slice(&head[to + done - far..to + done - far + 8]);
+            done += 8;
         }
     }
 }
@@ -1408,19 +1421,19 @@ impl Decoder {
                 of_state = usize::from(of_c.next) + bits.read(u32::from(of_c.bits)) as usize;
                 bits.refill();
             }
-            if lit + ll > count {
-                return corrupt(
-                    seq_at,
-                    format!("sequence {i} needs more than the {count} literals"),
-                );
-            }
-            if op + ll + ml > end {
+            if lit + ll > count || op + ll + ml > end {
+                if lit + ll > count {
+                    return corrupt(
+                        seq_at,
+                        format!("sequence {i} needs more than the {count} literals"),
+                    );
+                }
                 return Err(too_long());
             }
             copy_literals(buf, op, literals, lit, ll);
             op += ll;
             lit += ll;
-            if offset == 0 || offset > op - frame_start {
+            if offset.wrapping_sub(1) >= op - frame_start {
                 return corrupt(
                     seq_at,
                     format!(
