@@ -41,7 +41,7 @@ impl fmt::Display for Error {
 type Result<T> = std::result::Result<T, Error>;
 
 /// The format's features, for the tests to show that their inputs exercise each one.
-#[cfg(test)]
+#[cfg(all(test, not(target_arch = "wasm32")))]
 const FEATURES: [&str; 25] = [
     "raw block",
     "RLE block",
@@ -111,6 +111,39 @@ const ML_BITS: [u8; 53] = [
 ];
 /// The largest offset code (its value has 31 extra bits).
 const OF_MAX: usize = 31;
+
+/// The code tables padded to 256 entries (past each code's largest: zeros, never used).
+const fn padded<T: Copy, const N: usize>(table: [T; N], zero: T) -> [T; 256] {
+    let mut out = [zero; 256];
+    let mut i = 0;
+    while i < N {
+        out[i] = table[i];
+        i += 1;
+    }
+    out
+}
+const LL_BASES: [u32; 256] = padded(LL_BASE, 0);
+const LL_EXTRAS: [u8; 256] = padded(LL_BITS, 0);
+const ML_BASES: [u32; 256] = padded(ML_BASE, 0);
+const ML_EXTRAS: [u8; 256] = padded(ML_BITS, 0);
+const OF_BASES: [u32; 256] = {
+    let mut out = [0u32; 256];
+    let mut i = 0;
+    while i <= OF_MAX {
+        out[i] = 1 << i;
+        i += 1;
+    }
+    out
+};
+const OF_EXTRAS: [u8; 256] = {
+    let mut out = [0u8; 256];
+    let mut i = 0;
+    while i <= OF_MAX {
+        out[i] = i as u8;
+        i += 1;
+    }
+    out
+};
 
 /// The predefined distributions and their accuracy logs (§ 3.1.1.3.2.2).
 const LL_DEFAULT: [i16; 36] = [
@@ -205,11 +238,17 @@ impl<'a> BackBits<'a> {
 /// `n` ≤ 24 bits of `src` from bit `at` on, read forwards (zeros past its end).
 fn forward_bits(src: &[u8], at: usize, n: u32) -> u32 {
     let byte = at >> 3;
-    let mut b = [0u8; 4];
-    for (i, v) in b.iter_mut().enumerate() {
-        *v = src.get(byte + i).copied().unwrap_or(0);
-    }
-    (u32::from_le_bytes(b) >> (at & 7)) & ((1u32 << n) - 1)
+    let word = match src.get(byte..byte + 4) {
+        Some(b) => u32::from_le_bytes([b[0], b[1], b[2], b[3]]),
+        None => {
+            let mut b = [0u8; 4];
+            for (i, v) in b.iter_mut().enumerate() {
+                *v = src.get(byte + i).copied().unwrap_or(0);
+            }
+            u32::from_le_bytes(b)
+        }
+    };
+    (word >> (at & 7)) & ((1u32 << n) - 1)
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -311,19 +350,24 @@ struct Cell {
     next: u16,
 }
 
-/// Builds the decoding table of the normalized counts `norm` (summing to 2^`log`, -1 meaning
-/// "less than 1") into `cells[..1 << log]`.
-fn build_cells(norm: &[i16], log: u32, cells: &mut [Cell]) -> std::result::Result<(), ()> {
+/// Spreads the symbols of the normalized counts `norm` (summing to 2^`log`, -1 meaning "less
+/// than 1") over the states of their decoding table, into `symbols[..1 << log]`; `next`
+/// receives each symbol's first state count (§ 4.1.1).
+fn spread(
+    norm: &[i16],
+    log: u32,
+    symbols: &mut [u8; 512],
+    next: &mut [u16; 256],
+) -> std::result::Result<(), ()> {
     let size = 1usize << log;
     let total: i32 = norm.iter().map(|&p| i32::from(p).abs()).sum();
-    if total != size as i32 || norm.len() > 256 || cells.len() < size {
+    if total != size as i32 || norm.len() > 256 || size > 512 {
         return Err(());
     }
-    let mut next = [0u16; 256];
     let mut high = size as isize - 1;
     for (s, &p) in norm.iter().enumerate() {
         if p == -1 {
-            cells[high as usize].symbol = s as u8;
+            symbols[high as usize] = s as u8;
             high -= 1;
             next[s] = 1;
         } else {
@@ -333,24 +377,53 @@ fn build_cells(norm: &[i16], log: u32, cells: &mut [Cell]) -> std::result::Resul
     let step = (size >> 1) + (size >> 3) + 3;
     let mask = size - 1;
     let mut pos = 0usize;
-    for (s, &p) in norm.iter().enumerate() {
-        for _ in 0..p.max(0) {
-            cells[pos].symbol = s as u8;
-            pos = (pos + step) & mask;
-            while pos as isize > high {
+    if high == size as isize - 1 {
+        // No "less than 1" symbols: every state takes the next symbol.
+        for (s, &p) in norm.iter().enumerate() {
+            for _ in 0..p {
+                symbols[pos & 511] = s as u8;
                 pos = (pos + step) & mask;
+            }
+        }
+    } else {
+        for (s, &p) in norm.iter().enumerate() {
+            for _ in 0..p.max(0) {
+                symbols[pos & 511] = s as u8;
+                pos = (pos + step) & mask;
+                while pos as isize > high {
+                    pos = (pos + step) & mask;
+                }
             }
         }
     }
     if pos != 0 {
         return Err(());
     }
-    for cell in &mut cells[..size] {
-        let x = next[cell.symbol as usize];
-        next[cell.symbol as usize] += 1;
-        let bits = log - (15 - x.leading_zeros());
-        cell.bits = bits as u8;
-        cell.next = ((u32::from(x) << bits) - size as u32) as u16;
+    Ok(())
+}
+
+/// The number of bits and the next state's base of state `x` (counted from the symbol's
+/// count up) in a table of 2^`log` states.
+#[inline(always)]
+fn fse_next(x: u16, log: u32) -> (u8, u16) {
+    let bits = log - (15 - x.leading_zeros());
+    (bits as u8, ((u32::from(x) << bits) - (1u32 << log)) as u16)
+}
+
+/// Builds the decoding table of the normalized counts `norm` into `cells[..1 << log]`.
+fn build_cells(norm: &[i16], log: u32, cells: &mut [Cell]) -> std::result::Result<(), ()> {
+    let mut symbols = [0u8; 512];
+    let mut next = [0u16; 256];
+    spread(norm, log, &mut symbols, &mut next)?;
+    for (cell, &symbol) in cells.iter_mut().zip(&symbols[..1 << log]) {
+        let x = next[symbol as usize];
+        next[symbol as usize] += 1;
+        let (bits, base) = fse_next(x, log);
+        *cell = Cell {
+            symbol,
+            bits,
+            next: base,
+        };
     }
     Ok(())
 }
@@ -412,31 +485,41 @@ impl Code {
             _ => 9,
         }
     }
+    /// The baseline and extra bits of each code (any table symbol ≤ 255 indexes them).
+    fn tables(self) -> (&'static [u32; 256], &'static [u8; 256]) {
+        match self {
+            Code::Literals => (&LL_BASES, &LL_EXTRAS),
+            Code::Matches => (&ML_BASES, &ML_EXTRAS),
+            Code::Offsets => (&OF_BASES, &OF_EXTRAS),
+        }
+    }
     fn cell(self, symbol: u8) -> SeqCell {
-        let s = symbol as usize;
-        let (base, extra) = match self {
-            Code::Literals => (LL_BASE[s], LL_BITS[s]),
-            Code::Matches => (ML_BASE[s], ML_BITS[s]),
-            Code::Offsets => (1u32 << s, symbol),
-        };
+        let (bases, extras) = self.tables();
         SeqCell {
-            base,
+            base: bases[symbol as usize],
             next: 0,
             bits: 0,
-            extra,
+            extra: extras[symbol as usize],
         }
     }
 }
 
 impl<const N: usize> SeqTable<N> {
     fn build(&mut self, code: Code, norm: &[i16], log: u32) -> std::result::Result<(), ()> {
-        let mut cells = [Cell::default(); 512];
-        build_cells(norm, log, &mut cells)?;
-        for (out, c) in self.cells.iter_mut().zip(&cells[..1 << log]) {
-            *out = SeqCell {
-                next: c.next,
-                bits: c.bits,
-                ..code.cell(c.symbol)
+        let mut symbols = [0u8; 512];
+        let mut next = [0u16; 256];
+        spread(norm, log, &mut symbols, &mut next)?;
+        let (bases, extras) = code.tables();
+        for (cell, &symbol) in self.cells.iter_mut().zip(&symbols[..1 << log]) {
+            let s = symbol as usize;
+            let x = next[s];
+            next[s] += 1;
+            let (bits, base) = fse_next(x, log);
+            *cell = SeqCell {
+                base: bases[s],
+                next: base,
+                bits,
+                extra: extras[s],
             };
         }
         self.log = log;
@@ -753,8 +836,13 @@ fn fse_weights(src: &[u8], at: usize, weights: &mut [u8; 256]) -> Result<usize> 
 fn copy_literals(dst: &mut [u8], to: usize, src: &[u8], from: usize, len: usize) {
     if len <= 16 && from + 16 <= src.len() && to + 16 <= dst.len() {
         dst[to..to + 16].copy_from_slice(&src[from..from + 16]);
-    } else if len <= 32 && from + 32 <= src.len() && to + 32 <= dst.len() {
-        dst[to..to + 32].copy_from_slice(&src[from..from + 32]);
+    } else if len <= 128 && from + len + 32 <= src.len() && to + len + 32 <= dst.len() {
+        // Steps of 32 bytes, cheaper than a call for these lengths.
+        let mut done = 0;
+        while done < len {
+            dst[to + done..to + done + 32].copy_from_slice(&src[from + done..from + done + 32]);
+            done += 32;
+        }
     } else {
         dst[to..to + len].copy_from_slice(&src[from..from + len]);
     }
