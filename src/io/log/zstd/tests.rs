@@ -28,7 +28,7 @@ fn imu_records(rng: &mut Rng, n: usize) -> Vec<u8> {
     let mut v = Vec::new();
     for i in 0..n {
         v.extend_from_slice(&[0x00, 0x01, 0x00, 0x00]);
-        v.extend_from_slice(&(i as u32 * 2_500_000).to_le_bytes());
+        v.extend_from_slice(&(i as u32).wrapping_mul(2_500_000).to_le_bytes());
         v.extend_from_slice(b"\x04\x00\x00\x00imu\x00");
         for k in 0..10 {
             let noise = (rng.next() % 2000) as f64 * 1e-6;
@@ -370,4 +370,26 @@ fn corrupted_and_cut_frames_give_an_error_or_the_reference_bytes() {
     // After all that, the decoder still decodes.
     let data = words(&mut Rng(5), 50_000);
     assert!(ours(&mut decoder, &compress(&data, 3, true, true), data.len()).unwrap() == data);
+}
+
+#[test]
+fn a_cut_frame_keeps_the_blocks_before_the_cut() {
+    let mut decoder = Decoder::default();
+    let data = imu_records(&mut Rng(8), 2000); // 6 blocks
+    let frame = compress(&data, 3, true, true);
+    let mut longest = 0;
+    for cut in (1..frame.len()).step_by(997) {
+        let mut out = Vec::new();
+        let e = decoder
+            .decode(&frame[..cut], &mut out, data.len(), data.len())
+            .unwrap_err();
+        assert!(e.to_string().contains("cut"), "cut at {cut}: {e}");
+        assert!(data.starts_with(&out), "cut at {cut}: not a prefix");
+        assert!(
+            out.len() % BLOCK_MAX == 0 && out.len() >= longest,
+            "cut at {cut}"
+        );
+        longest = out.len();
+    }
+    assert!(longest >= 4 * BLOCK_MAX, "{longest}");
 }
