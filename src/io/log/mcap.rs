@@ -158,10 +158,12 @@ impl Mcap {
         if let (true, Some(plan)) = (col.keeps(ch.topic), &ch.plan) {
             match plan.decode(c.rest()) {
                 Ok(v) => {
-                    let mut values = [0.0; 6];
-                    values[..3].copy_from_slice(&v.gyro);
-                    values[3..].copy_from_slice(&v.accel);
-                    col.sample(ch.topic, plan.has_stamp.then_some(v.stamp), log_ns, &values);
+                    col.sample(
+                        ch.topic,
+                        plan.has_stamp.then_some(v.stamp),
+                        log_ns,
+                        &v.values,
+                    );
                 }
                 Err(why) => {
                     self.bad.0 += 1;

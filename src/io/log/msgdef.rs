@@ -17,6 +17,14 @@
 //! header, then primitives aligned to their size counted from the byte after it; XCDR2 caps the
 //! alignment at 4) is read in both byte orders. A ROS 2 `builtin_interfaces/Time` is
 //! `int32 sec, uint32 nanosec`; a ROS 1 `time` is `uint32 sec, uint32 nsec`.
+//!
+//! Speed: the ops are compiled once more, per alignment cap, into a [`FixedLayout`]: runs of
+//! fixed-size fields cut at the strings and primitive sequences (`header.frame_id`), with the
+//! kept fields' offsets worked out for every residue a run can start at. A message is then read
+//! by reading each string's length and the ten kept values at their offsets. Whatever that
+//! cannot read (a short message, a definition with a sequence of messages) goes through the
+//! general walk over the ops, which names the offset where the message falls short; tests
+//! check that both give the same values and the same errors.
 
 /// A primitive type.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -370,8 +378,196 @@ fn strip_slots(ops: Vec<Op>) -> Vec<Op> {
 pub(crate) struct ImuValues {
     /// `header.stamp` in ns.
     pub stamp: i64,
-    pub gyro: [f64; 3],
-    pub accel: [f64; 3],
+    /// Gyro x, y, z then accel x, y, z: the [`Columns::Both`](super::collect::Columns) order.
+    pub values: [f64; 6],
+}
+
+/// What a message's reads give, before the stamp is put together.
+#[derive(Debug, Clone, Copy, Default)]
+struct Kept {
+    sec: i64,
+    nsec: i64,
+    values: [f64; 6],
+}
+
+impl Kept {
+    #[inline]
+    fn keep(&mut self, slot: Slot, v: Value) {
+        match slot {
+            Slot::StampSec => self.sec = v.int,
+            Slot::StampNsec => self.nsec = v.int,
+            Slot::StampTime => {
+                self.sec = v.int;
+                self.nsec = v.int2;
+            }
+            Slot::Gyro(i) => self.values[i] = v.float,
+            Slot::Accel(i) => self.values[3 + i] = v.float,
+        }
+    }
+
+    fn done(self) -> ImuValues {
+        ImuValues {
+            stamp: self.sec * 1_000_000_000 + self.nsec,
+            values: self.values,
+        }
+    }
+}
+
+/// The variable-length field that ends a [`Segment`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Tail {
+    /// A string: `u32` length, then the bytes.
+    Str,
+    /// A sequence of one primitive: `u32` count, then the elements, aligned to theirs.
+    Seq(Prim),
+}
+
+/// A read of a [`Segment`]: the slot, and where it lies for each start residue.
+#[derive(Debug, Clone)]
+struct FixedRead {
+    slot: Slot,
+    prim: Prim,
+    /// Offset from the segment's start, for a start at residue `r` (of the alignment cap).
+    at: [usize; 8],
+}
+
+/// A run of fixed-size ops and the variable-length field after it. Where its fields lie
+/// depends only on where it starts modulo the alignment cap (8, 4, or 1 when packed), so
+/// their offsets are worked out once for each of those residues.
+#[derive(Debug, Clone)]
+struct Segment {
+    /// Bytes from its start to the end of its last op, for each start residue.
+    len: [usize; 8],
+    reads: Vec<FixedRead>,
+    then: Option<Tail>,
+}
+
+/// The flattened ops compiled for one alignment cap: the definition as segments cut at its
+/// strings and sequences of primitives. A message is then read by finding each variable
+/// field's length and reading the kept fields at precomputed offsets, with none of the
+/// general walk's per-op dispatch. Definitions with a sequence of messages (whose elements
+/// may themselves vary) have none: they take the general path.
+#[derive(Debug, Clone)]
+struct FixedLayout {
+    max_align: usize,
+    segments: Vec<Segment>,
+}
+
+/// `pos` (counted from the alignment origin) rounded up to `n`, a power of two.
+fn align_up(pos: usize, n: usize) -> Option<usize> {
+    pos.checked_add(pos.wrapping_neg() & (n - 1))
+}
+
+impl FixedLayout {
+    /// The layout of `ops` with alignment capped at `max_align` (1, 4 or 8); `None` when the
+    /// ops have a sequence of messages or sizes past `usize`.
+    fn compile(ops: &[Op], max_align: usize) -> Option<FixedLayout> {
+        debug_assert!(matches!(max_align, 1 | 4 | 8));
+        let residues = 0..max_align;
+        let fresh = || {
+            let mut pos = [0usize; 8];
+            for r in residues.clone() {
+                pos[r] = r;
+            }
+            pos
+        };
+        let close = |pos: &[usize; 8]| {
+            let mut len = [0usize; 8];
+            for r in residues.clone() {
+                len[r] = pos[r] - r;
+            }
+            len
+        };
+        let mut segments = Vec::new();
+        // Each residue's simulated position, counted from the origin.
+        let mut pos = fresh();
+        let mut reads = Vec::new();
+        for op in ops {
+            let tail = match op {
+                Op::Read(Prim::Str, _) | Op::Skip(Prim::Str, _) => return None,
+                Op::Read(p, slot) => {
+                    let mut at = [0usize; 8];
+                    for r in residues.clone() {
+                        let start = align_up(pos[r], p.align().min(max_align))?;
+                        at[r] = start - r;
+                        pos[r] = start.checked_add(p.size())?;
+                    }
+                    if let Some(slot) = slot {
+                        reads.push(FixedRead {
+                            slot: *slot,
+                            prim: *p,
+                            at,
+                        });
+                    }
+                    continue;
+                }
+                Op::Skip(_, 0) => continue,
+                Op::Skip(p, n) => {
+                    let bytes = p.size().checked_mul(*n)?;
+                    for r in residues.clone() {
+                        pos[r] = align_up(pos[r], p.align().min(max_align))?.checked_add(bytes)?;
+                    }
+                    continue;
+                }
+                Op::Str => Tail::Str,
+                Op::Sequence(elem) => match elem.as_slice() {
+                    [Op::Read(p, _)] if *p != Prim::Str => Tail::Seq(*p),
+                    _ => return None,
+                },
+            };
+            segments.push(Segment {
+                len: close(&pos),
+                reads: std::mem::take(&mut reads),
+                then: Some(tail),
+            });
+            pos = fresh();
+        }
+        segments.push(Segment {
+            len: close(&pos),
+            reads,
+            then: None,
+        });
+        Some(FixedLayout {
+            max_align,
+            segments,
+        })
+    }
+
+    /// Reads `msg` (alignment counted from `origin`); `None` wherever the general walk would
+    /// fail, which then names the offset.
+    #[inline]
+    fn read<const LITTLE: bool>(&self, msg: &[u8], origin: usize) -> Option<ImuValues> {
+        let mask = self.max_align - 1;
+        let mut kept = Kept::default();
+        // Counted from the origin.
+        let mut pos = 0usize;
+        let body = msg.get(origin..)?;
+        for seg in &self.segments {
+            let r = pos & mask;
+            let end = pos.checked_add(seg.len[r])?;
+            let bytes = body.get(pos..end)?;
+            for read in &seg.reads {
+                let at = read.at[r];
+                let b = bytes.get(at..at + read.prim.size())?;
+                kept.keep(read.slot, value_of::<LITTLE>(read.prim, b)?);
+            }
+            pos = end;
+            let (elem_align, elem_size) = match seg.then {
+                None => continue,
+                Some(Tail::Str) => (1, 1),
+                Some(Tail::Seq(p)) => (p.align(), p.size()),
+            };
+            pos = align_up(pos, 4.min(self.max_align))?;
+            let n = body.get(pos..pos.checked_add(4)?)?;
+            let n = u32::from_le_bytes(order::<4, LITTLE>(n)?) as usize;
+            pos = align_up(pos + 4, elem_align.min(self.max_align))?;
+            pos = pos.checked_add(n.checked_mul(elem_size)?)?;
+            if pos > body.len() {
+                return None;
+            }
+        }
+        Some(kept.done())
+    }
 }
 
 /// How to read `sensor_msgs/Imu` (or any message with its fields) from its definition.
@@ -379,6 +575,9 @@ pub(crate) struct ImuValues {
 pub(crate) struct ImuPlan {
     ops: Vec<Op>,
     encoding: Encoding,
+    /// The fixed layouts for the alignment caps the encoding may use: 1 (ROS 1), 8 (XCDR1),
+    /// 4 (XCDR2); empty when the definition has none.
+    fixed: Vec<FixedLayout>,
     /// Whether `header.stamp` was found.
     pub has_stamp: bool,
 }
@@ -418,21 +617,27 @@ impl ImuPlan {
             }
         }
         let has_stamp = has(Slot::StampTime) || (has(Slot::StampSec) && has(Slot::StampNsec));
+        let ops = merge_skips(ops);
+        let caps: &[usize] = match encoding {
+            Encoding::Ros1 => &[1],
+            Encoding::Cdr => &[8, 4],
+        };
+        let fixed = caps
+            .iter()
+            .filter_map(|&cap| FixedLayout::compile(&ops, cap))
+            .collect();
         Ok(ImuPlan {
-            ops: merge_skips(ops),
+            ops,
             encoding,
+            fixed,
             has_stamp,
         })
     }
 
-    /// Decodes one message.
-    ///
-    /// # Errors
-    /// Where the message is shorter than its definition, or has an unknown CDR header: the
-    /// offset in the message and what was read.
-    pub(crate) fn decode(&self, msg: &[u8]) -> Result<ImuValues, String> {
-        let mut r = match self.encoding {
-            Encoding::Ros1 => Reader::new(msg, 0, true, 1),
+    /// Where the fields start, their byte order and alignment cap.
+    fn framing(&self, msg: &[u8]) -> Result<(usize, bool, usize), String> {
+        match self.encoding {
+            Encoding::Ros1 => Ok((0, true, 1)),
             Encoding::Cdr => {
                 let header = msg
                     .get(..4)
@@ -444,24 +649,45 @@ impl ImuPlan {
                     (0, 7) | (0, 11) => (true, 4),
                     (a, b) => return Err(format!("unknown CDR encapsulation {a:#04x} {b:#04x}")),
                 };
-                Reader::new(msg, 4, little, max_align)
+                Ok((4, little, max_align))
             }
-        };
-        let mut out = ImuValues::default();
-        let mut sec = 0i64;
-        let mut nsec = 0i64;
-        r.run(&self.ops, &mut |slot, value| match slot {
-            Slot::StampSec => sec = value.int,
-            Slot::StampNsec => nsec = value.int,
-            Slot::StampTime => {
-                sec = value.int;
-                nsec = value.int2;
+        }
+    }
+
+    /// Decodes one message: by its fixed layout when it has one, else (and for any message
+    /// the layout cannot read, so that the error names the offset) by the general walk.
+    ///
+    /// # Errors
+    /// Where the message is shorter than its definition, or has an unknown CDR header: the
+    /// offset in the message and what was read.
+    #[inline]
+    pub(crate) fn decode(&self, msg: &[u8]) -> Result<ImuValues, String> {
+        let (origin, little, max_align) = self.framing(msg)?;
+        if let Some(layout) = self.fixed.iter().find(|l| l.max_align == max_align) {
+            let fast = if little {
+                layout.read::<true>(msg, origin)
+            } else {
+                layout.read::<false>(msg, origin)
+            };
+            if let Some(v) = fast {
+                return Ok(v);
             }
-            Slot::Gyro(i) => out.gyro[i] = value.float,
-            Slot::Accel(i) => out.accel[i] = value.float,
-        })?;
-        out.stamp = sec * 1_000_000_000 + nsec;
-        Ok(out)
+        }
+        self.walk(msg, origin, little, max_align)
+    }
+
+    /// The general walk over the ops.
+    fn walk(
+        &self,
+        msg: &[u8],
+        origin: usize,
+        little: bool,
+        max_align: usize,
+    ) -> Result<ImuValues, String> {
+        let mut r = Reader::new(msg, origin, little, max_align);
+        let mut kept = Kept::default();
+        r.run(&self.ops, &mut |slot, value| kept.keep(slot, value))?;
+        Ok(kept.done())
     }
 }
 
@@ -470,6 +696,41 @@ struct Value {
     int: i64,
     int2: i64,
     float: f64,
+}
+
+/// The first `N` bytes of `b`, in little-endian order.
+#[inline(always)]
+fn order<const N: usize, const LITTLE: bool>(b: &[u8]) -> Option<[u8; N]> {
+    let mut a: [u8; N] = b.get(..N)?.try_into().ok()?;
+    if !LITTLE {
+        a.reverse();
+    }
+    Some(a)
+}
+
+/// The value of primitive `p` from its `p.size()` bytes `b` (`None` if fewer).
+#[inline(always)]
+fn value_of<const LITTLE: bool>(p: Prim, b: &[u8]) -> Option<Value> {
+    let mut v = Value::default();
+    match p {
+        Prim::Bool | Prim::U8 => v.int = i64::from(*b.first()?),
+        Prim::I8 => v.int = i64::from(*b.first()? as i8),
+        Prim::U16 => v.int = i64::from(u16::from_le_bytes(order::<2, LITTLE>(b)?)),
+        Prim::I16 => v.int = i64::from(i16::from_le_bytes(order::<2, LITTLE>(b)?)),
+        Prim::U32 => v.int = i64::from(u32::from_le_bytes(order::<4, LITTLE>(b)?)),
+        Prim::I32 => v.int = i64::from(i32::from_le_bytes(order::<4, LITTLE>(b)?)),
+        Prim::F32 => v.float = f64::from(f32::from_le_bytes(order::<4, LITTLE>(b)?)),
+        Prim::I64 | Prim::U64 => v.int = i64::from_le_bytes(order::<8, LITTLE>(b)?),
+        Prim::F64 => v.float = f64::from_le_bytes(order::<8, LITTLE>(b)?),
+        Prim::Time => {
+            // Two u32 in file order (ROS 1 only, little-endian).
+            let a = order::<8, LITTLE>(b)?;
+            v.int = i64::from(u32::from_le_bytes([a[0], a[1], a[2], a[3]]));
+            v.int2 = i64::from(u32::from_le_bytes([a[4], a[5], a[6], a[7]]));
+        }
+        Prim::Str => {}
+    }
+    Some(v)
 }
 
 struct Reader<'a> {
@@ -517,49 +778,18 @@ impl<'a> Reader<'a> {
     }
 
     fn u32(&mut self) -> Result<u32, String> {
-        self.align(4);
-        let b = self.take(4)?;
-        let b = [b[0], b[1], b[2], b[3]];
-        Ok(if self.little {
-            u32::from_le_bytes(b)
-        } else {
-            u32::from_be_bytes(b)
-        })
+        self.prim(Prim::U32).map(|v| v.int as u32)
     }
 
     fn prim(&mut self, p: Prim) -> Result<Value, String> {
         self.align(p.align());
         let b = self.take(p.size())?;
-        let mut raw = [0u8; 8];
-        let n = b.len();
-        if self.little {
-            raw[..n].copy_from_slice(b);
+        let v = if self.little {
+            value_of::<true>(p, b)
         } else {
-            for (i, &x) in b.iter().rev().enumerate() {
-                raw[i] = x;
-            }
-        }
-        let le = |k: usize| raw[k];
-        let u32_at = |k: usize| u32::from_le_bytes([le(k), le(k + 1), le(k + 2), le(k + 3)]);
-        let mut v = Value::default();
-        match p {
-            Prim::Bool | Prim::U8 => v.int = i64::from(raw[0]),
-            Prim::I8 => v.int = i64::from(raw[0] as i8),
-            Prim::U16 => v.int = i64::from(u16::from_le_bytes([raw[0], raw[1]])),
-            Prim::I16 => v.int = i64::from(i16::from_le_bytes([raw[0], raw[1]])),
-            Prim::U32 => v.int = i64::from(u32_at(0)),
-            Prim::I32 => v.int = i64::from(u32_at(0) as i32),
-            Prim::F32 => v.float = f64::from(f32::from_bits(u32_at(0))),
-            Prim::I64 | Prim::U64 => v.int = i64::from_le_bytes(raw),
-            Prim::F64 => v.float = f64::from_bits(u64::from_le_bytes(raw)),
-            Prim::Time => {
-                // Two u32 in file order (ROS 1 only, little-endian).
-                v.int = i64::from(u32_at(0));
-                v.int2 = i64::from(u32_at(4));
-            }
-            Prim::Str => {}
-        }
-        Ok(v)
+            value_of::<false>(p, b)
+        };
+        Ok(v.unwrap_or_default())
     }
 
     fn run(&mut self, ops: &[Op], keep: &mut dyn FnMut(Slot, Value)) -> Result<(), String> {
@@ -644,9 +874,285 @@ mod tests {
         msg.extend([0u8; 72]);
         let v = plan.decode(&msg).unwrap();
         assert_eq!(v.stamp, 12_000_000_345);
-        assert_eq!(v.gyro, [1.5, 2.5, 3.5]);
-        assert_eq!(v.accel, [-1.0, -2.0, 9.81]);
+        assert_eq!(v.values, [1.5, 2.5, 3.5, -1.0, -2.0, 9.81]);
         assert!(plan.decode(&msg[..msg.len() - 1]).is_err());
+    }
+
+    const ROS2_IMU: &str = "std_msgs/Header header\ngeometry_msgs/Quaternion orientation\n\
+        float64[9] orientation_covariance\ngeometry_msgs/Vector3 angular_velocity\n\
+        float64[9] angular_velocity_covariance\ngeometry_msgs/Vector3 linear_acceleration\n\
+        float64[9] linear_acceleration_covariance\n\
+        ================================================================================\n\
+        MSG: std_msgs/Header\nbuiltin_interfaces/Time stamp\nstring frame_id\n\
+        ================================================================================\n\
+        MSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n\
+        ================================================================================\n\
+        MSG: geometry_msgs/Quaternion\nfloat64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n\
+        ================================================================================\n\
+        MSG: geometry_msgs/Vector3\nfloat64 x\nfloat64 y\nfloat64 z\n";
+
+    /// A small xorshift generator: the tests' messages vary but are reproducible.
+    struct Rng(u64);
+
+    impl Rng {
+        fn next(&mut self) -> u64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            self.0
+        }
+
+        fn below(&mut self, n: u64) -> u64 {
+            self.next() % n
+        }
+    }
+
+    /// Writes a message of `ops` (random values, string lengths and sequence counts) as the
+    /// writers lay it out, and what each slot holds.
+    struct Writer<'a> {
+        out: Vec<u8>,
+        origin: usize,
+        little: bool,
+        max_align: usize,
+        rng: &'a mut Rng,
+        kept: Kept,
+    }
+
+    impl Writer<'_> {
+        fn align(&mut self, n: usize) {
+            let n = n.min(self.max_align);
+            while (self.out.len() - self.origin) % n != 0 {
+                self.out.push(0xAA);
+            }
+        }
+
+        fn bytes(&mut self, b: &[u8]) {
+            if self.little {
+                self.out.extend(b);
+            } else {
+                self.out.extend(b.iter().rev());
+            }
+        }
+
+        fn count(&mut self, n: u32) {
+            self.align(4);
+            self.bytes(&n.to_le_bytes());
+        }
+
+        fn prim(&mut self, p: Prim, slot: Option<Slot>) {
+            self.align(p.align());
+            let bits = self.rng.next();
+            let mut v = Value::default();
+            match p {
+                Prim::F64 => {
+                    let x = (bits % 2_000_001) as f64 / 1000.0 - 1000.0;
+                    v.float = x;
+                    self.bytes(&x.to_le_bytes());
+                }
+                Prim::F32 => {
+                    let x = (bits % 2_000_001) as f32 / 1000.0 - 1000.0;
+                    v.float = f64::from(x);
+                    self.bytes(&x.to_le_bytes());
+                }
+                Prim::I32 => {
+                    let x = bits as i32;
+                    v.int = i64::from(x);
+                    self.bytes(&x.to_le_bytes());
+                }
+                Prim::U32 => {
+                    let x = (bits % 1_000_000_000) as u32;
+                    v.int = i64::from(x);
+                    self.bytes(&x.to_le_bytes());
+                }
+                Prim::Time => {
+                    let (s, n) = ((bits >> 32) as u32, (bits % 1_000_000_000) as u32);
+                    v.int = i64::from(s);
+                    v.int2 = i64::from(n);
+                    // Little-endian: sec then nsec (a ROS 1 `time` is never in CDR, where the
+                    // reader takes it as one 64-bit word, sec in its low half).
+                    self.bytes(&(u64::from(s) | u64::from(n) << 32).to_le_bytes());
+                }
+                p => self.bytes(&bits.to_le_bytes()[..p.size()]),
+            }
+            if let Some(slot) = slot {
+                self.kept.keep(slot, v);
+            }
+        }
+
+        fn ops(&mut self, ops: &[Op]) {
+            for op in ops {
+                match op {
+                    Op::Read(p, slot) => self.prim(*p, *slot),
+                    Op::Skip(p, n) => (0..*n).for_each(|_| self.prim(*p, None)),
+                    Op::Str => {
+                        let n = self.rng.below(13) as u32;
+                        self.count(n + 1);
+                        (0..n).for_each(|_| self.out.push(b'a'));
+                        self.out.push(0); // the CDR string's NUL, counted in its length
+                    }
+                    Op::Sequence(elem) => {
+                        let n = self.rng.below(5) as u32;
+                        self.count(n);
+                        (0..n).for_each(|_| self.ops(elem));
+                    }
+                }
+            }
+        }
+    }
+
+    /// A message of `plan` in this byte order and alignment cap, and the values it holds.
+    fn message(
+        plan: &ImuPlan,
+        little: bool,
+        max_align: usize,
+        rng: &mut Rng,
+    ) -> (Vec<u8>, ImuValues) {
+        let mut w = Writer {
+            out: Vec::new(),
+            origin: 0,
+            little,
+            max_align,
+            rng,
+            kept: Kept::default(),
+        };
+        if plan.encoding == Encoding::Cdr {
+            w.out.extend([
+                0,
+                u8::from(little) + if max_align == 4 { 6 } else { 0 },
+                0,
+                0,
+            ]);
+            w.origin = 4;
+        }
+        w.ops(&plan.ops);
+        (w.out, w.kept.done())
+    }
+
+    /// Each message of `plan` read by its fixed layout equals the general walk and what was
+    /// written, and every truncation of it fails in both with the same error.
+    fn check_fast_equals_general(plan: &ImuPlan, seed: u64) {
+        let mut rng = Rng(seed);
+        let framings: &[(bool, usize)] = match plan.encoding {
+            Encoding::Ros1 => &[(true, 1)],
+            Encoding::Cdr => &[(true, 8), (false, 8), (true, 4), (false, 4)],
+        };
+        for &(little, max_align) in framings {
+            for _ in 0..40 {
+                let (msg, written) = message(plan, little, max_align, &mut rng);
+                let (origin, l, m) = plan.framing(&msg).unwrap();
+                assert_eq!((l, m), (little, max_align));
+                let general = plan.walk(&msg, origin, little, max_align).unwrap();
+                assert_eq!(general, written);
+                assert_eq!(plan.decode(&msg).unwrap(), written);
+                for cut in 0..msg.len() {
+                    let short = &msg[..cut];
+                    let walked = plan
+                        .framing(short)
+                        .and_then(|(o, l, m)| plan.walk(short, o, l, m));
+                    assert_eq!(plan.decode(short), walked, "cut at {cut}");
+                    assert!(walked.is_err(), "cut at {cut} of {}", msg.len());
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_fixed_layout_reads_what_the_general_walk_reads() {
+        for (text, encoding) in [(ROS2_IMU, Encoding::Cdr), (ROS1_IMU, Encoding::Ros1)] {
+            let plan = ImuPlan::new("sensor_msgs/Imu", text, encoding).unwrap();
+            let caps: Vec<usize> = plan.fixed.iter().map(|l| l.max_align).collect();
+            let expected: &[usize] = if encoding == Encoding::Cdr {
+                &[8, 4]
+            } else {
+                &[1]
+            };
+            assert_eq!(caps, expected);
+            check_fast_equals_general(&plan, 7);
+        }
+    }
+
+    #[test]
+    fn the_fixed_layout_follows_frame_ids_of_every_length() {
+        // Each length of frame_id moves the f64 fields to another residue of 8 (XCDR1) or 4.
+        let plan = ImuPlan::new("sensor_msgs/msg/Imu", ROS2_IMU, Encoding::Cdr).unwrap();
+        for little in [true, false] {
+            for xcdr2 in [false, true] {
+                for len in 0..=17u32 {
+                    let put = |out: &mut Vec<u8>, b: [u8; 8], n: usize| {
+                        if little {
+                            out.extend(&b[..n]);
+                        } else {
+                            out.extend(b[..n].iter().rev());
+                        }
+                    };
+                    let mut msg = vec![0, u8::from(little) + if xcdr2 { 6 } else { 0 }, 0, 0];
+                    put(&mut msg, (-5i64).to_le_bytes(), 4);
+                    put(&mut msg, 999_999_999u64.to_le_bytes(), 4);
+                    put(&mut msg, u64::from(len).to_le_bytes(), 4);
+                    msg.extend((0..len).map(|i| b'a' + i as u8));
+                    let cap = if xcdr2 { 4 } else { 8 };
+                    let mut value = 0.0;
+                    for _ in 0..(4 + 9 + 3 + 9 + 3 + 9) {
+                        while (msg.len() - 4) % cap != 0 {
+                            msg.push(0);
+                        }
+                        value += 0.25;
+                        put(&mut msg, f64::to_le_bytes(value), 8);
+                    }
+                    let v = plan.decode(&msg).unwrap();
+                    assert_eq!(v.stamp, -5_000_000_000 + 999_999_999);
+                    assert_eq!(
+                        v.values,
+                        [3.5, 3.75, 4.0, 6.5, 6.75, 7.0],
+                        "frame_id of {len}"
+                    );
+                    let (o, l, m) = plan.framing(&msg).unwrap();
+                    assert_eq!(plan.walk(&msg, o, l, m).unwrap(), v);
+                    assert!(plan.decode(&msg[..msg.len() - 1]).is_err());
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn varied_definitions_read_the_same_both_ways() {
+        // Strings, primitive sequences, odd-sized fields and float32 leaves before and between
+        // the wanted fields; ROS 1 time stamps; constants and defaults.
+        let defs = [
+            "Header header\nuint8[] blob\nint16 a\nVector3 angular_velocity\nstring s\nbool b\n\
+             float32[] fs\nVector3 linear_acceleration\nstring[2] tail\n\
+             ===\nMSG: std_msgs/Header\nuint32 seq\ntime stamp\nstring frame_id\n\
+             ===\nMSG: geometry_msgs/Vector3\nfloat64 x\nfloat64 y\nfloat64 z\n",
+            "int8 k\nstd_msgs/Header header\nint64 big\ngeometry_msgs/Vector3f angular_velocity\n\
+             uint16[3] u\ngeometry_msgs/Vector3 linear_acceleration\nint32 BIG=3\n\
+             ===\nMSG: std_msgs/Header\nbuiltin_interfaces/Time stamp\nstring<=8 frame_id\n\
+             ===\nMSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n\
+             ===\nMSG: geometry_msgs/Vector3f\nfloat32 x\nfloat32 y\nfloat32 z\n\
+             ===\nMSG: geometry_msgs/Vector3\nfloat64 x\nfloat64 y\nfloat64 z\n",
+            "float64[<=4] bounded\ngeometry_msgs/Vector3 angular_velocity\nstring a\nstring b\n\
+             uint8 c\ngeometry_msgs/Vector3 linear_acceleration\n\
+             ===\nMSG: geometry_msgs/Vector3\nfloat64 x\nfloat64 y\nfloat64 z\n",
+        ];
+        for (i, text) in defs.iter().enumerate() {
+            for encoding in [Encoding::Cdr, Encoding::Ros1] {
+                let plan = ImuPlan::new("geometry_msgs/Imu", text, encoding).unwrap();
+                assert!(!plan.fixed.is_empty(), "definition {i}");
+                check_fast_equals_general(&plan, 11 + i as u64);
+            }
+        }
+    }
+
+    #[test]
+    fn a_sequence_of_messages_takes_the_general_path() {
+        let text = "Header header\nKeyValue[] pairs\ngeometry_msgs/Vector3 angular_velocity\n\
+             geometry_msgs/Vector3 linear_acceleration\n\
+             ===\nMSG: std_msgs/Header\nbuiltin_interfaces/Time stamp\nstring frame_id\n\
+             ===\nMSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n\
+             ===\nMSG: diagnostic_msgs/KeyValue\nstring key\nfloat64 value\n\
+             ===\nMSG: geometry_msgs/Vector3\nfloat64 x\nfloat64 y\nfloat64 z\n";
+        let plan = ImuPlan::new("diagnostic_msgs/Imu", text, Encoding::Cdr).unwrap();
+        assert!(plan.fixed.is_empty());
+        check_fast_equals_general(&plan, 5);
     }
 
     #[test]

@@ -246,10 +246,7 @@ impl Ros1 {
             match plan.decode(rec.data) {
                 Ok(v) => {
                     let stamp = plan.has_stamp.then_some(v.stamp);
-                    let mut values = [0.0; 6];
-                    values[..3].copy_from_slice(&v.gyro);
-                    values[3..].copy_from_slice(&v.accel);
-                    c.sample(conn.topic, stamp, log_ns, &values);
+                    c.sample(conn.topic, stamp, log_ns, &v.values);
                 }
                 Err(why) => {
                     self.bad.0 += 1;
