@@ -259,6 +259,9 @@ impl Inner {
     }
 }
 
+/// The least of a new chunk copied at a time to complete a record cut at the last one's end.
+const MIN_COPY: usize = 1 << 16;
+
 /// The longest magic: what detection needs at most.
 const MAGIC_LEN: usize = 13;
 
@@ -335,6 +338,8 @@ pub struct LogReader {
     at: u64,
     done: bool,
     failed: Option<Error>,
+    /// [`MIN_COPY`] (smaller in tests, to take every branch of the copy on small files).
+    min_copy: usize,
 }
 
 impl LogReader {
@@ -350,6 +355,7 @@ impl LogReader {
             at: 0,
             done: false,
             failed: None,
+            min_copy: MIN_COPY,
         }
     }
 
@@ -385,19 +391,54 @@ impl LogReader {
         if self.done || chunk.is_empty() {
             return Ok(());
         }
-        if self.buf.is_empty() {
-            let at = self.at;
-            let used = self.process(chunk, at)?;
-            if let Some(left) = chunk.get(used..) {
-                self.buf.extend_from_slice(left);
+        // The file offset of `chunk[0]`.
+        let chunk_at = self.at + self.buf.len() as u64;
+        let mut from = 0usize;
+        if !self.buf.is_empty() {
+            // The record cut at the end of the last push is completed from the chunk's front,
+            // a piece at a time (doubling: the record may be long). Once the reader is past the
+            // bytes kept from before, it goes on in the chunk itself: the chunk is never copied
+            // whole.
+            let mut appended = 0usize;
+            loop {
+                let more = self
+                    .buf
+                    .len()
+                    .max(self.min_copy)
+                    .min(chunk.len() - appended);
+                self.buf
+                    .extend_from_slice(&chunk[appended..appended + more]);
+                appended += more;
+                let buf = std::mem::take(&mut self.buf);
+                let at = self.at;
+                let used = self.process(&buf, at)?;
+                self.buf = buf;
+                self.buf.drain(..used.min(self.buf.len()));
+                if self.done || self.at >= chunk_at {
+                    break;
+                }
+                if self.buf.is_empty() || appended == chunk.len() {
+                    // A jump back, or a record longer than what has come: wait for the bytes
+                    // from `next_offset`.
+                    return Ok(());
+                }
             }
-        } else {
-            self.buf.extend_from_slice(chunk);
-            let buf = std::mem::take(&mut self.buf);
-            let at = self.at;
-            let used = self.process(&buf, at)?;
-            self.buf = buf;
-            self.buf.drain(..used.min(self.buf.len()));
+            if self.done {
+                return Ok(());
+            }
+            let skip = self.at - chunk_at;
+            if skip >= chunk.len() as u64 {
+                return Ok(()); // a jump past the chunk (nothing is buffered then)
+            }
+            // What is buffered is the chunk's, from `skip`: read there instead.
+            self.buf.clear();
+            from = skip as usize;
+        }
+        let at = self.at;
+        let rest = &chunk[from..];
+        let used = self.process(rest, at)?;
+        if let Some(left) = rest.get(used..) {
+            self.buf.extend_from_slice(left);
         }
         Ok(())
     }
@@ -507,4 +548,54 @@ pub fn parse_log(bytes: &[u8], options: LogOptions) -> Result<LogTable> {
         reader.push(rest)?;
     }
     reader.finish()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Pushes `bytes` in pieces of the sizes of `steps` (in turn) from wherever the reader asks.
+    fn stream(bytes: &[u8], steps: &[usize], min_copy: usize, size_known: bool) -> LogTable {
+        let size = size_known.then_some(bytes.len() as u64);
+        let mut reader = LogReader::new(LogOptions::default(), size);
+        reader.min_copy = min_copy;
+        let mut k = 0;
+        while let Some(offset) = reader.next_offset() {
+            let start = offset as usize;
+            if start >= bytes.len() {
+                break;
+            }
+            let end = (start + steps[k % steps.len()]).min(bytes.len());
+            reader.push(&bytes[start..end]).unwrap();
+            k += 1;
+            assert!(k < 100 * bytes.len(), "the reader loops");
+        }
+        reader.finish().unwrap()
+    }
+
+    #[test]
+    fn a_record_cut_between_pushes_is_completed_piece_by_piece_then_read_in_place() {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/logs");
+        let mut read = 0;
+        for entry in std::fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+            if !matches!(ext, "bag" | "mcap" | "ulg") {
+                continue;
+            }
+            let bytes = std::fs::read(&path).unwrap();
+            let whole = parse_log(&bytes, LogOptions::default()).unwrap();
+            for steps in [&[100, 30_000][..], &[3, 50_000, 999], &[4096, 1 << 20]] {
+                for min_copy in [1, 64, 1 << 16] {
+                    for size_known in [true, false] {
+                        let t = stream(&bytes, steps, min_copy, size_known);
+                        assert_eq!(t.data, whole.data, "{path:?} {steps:?} {min_copy}");
+                        assert_eq!(t.warnings, whole.warnings, "{path:?} {steps:?}");
+                    }
+                }
+            }
+            read += 1;
+        }
+        assert!(read >= 10, "{read} files");
+    }
 }
