@@ -47,6 +47,39 @@ struct Channel {
     plan: Option<ImuPlan>,
 }
 
+/// The channels by id: a dense list and an index by id, so that each message finds its
+/// channel by one indexing (ids are `u16`: the index is at most 256 KiB).
+#[derive(Debug, Default)]
+struct Channels {
+    /// `slot[id]`: the position in `list`, or `NONE`.
+    slot: Vec<u32>,
+    list: Vec<Channel>,
+}
+
+impl Channels {
+    const NONE: u32 = u32::MAX;
+
+    #[inline]
+    fn get(&self, id: &u16) -> Option<&Channel> {
+        let at = *self.slot.get(usize::from(*id))?;
+        self.list.get(at as usize)
+    }
+
+    fn contains_key(&self, id: &u16) -> bool {
+        self.get(id).is_some()
+    }
+
+    /// Adds channel `id` (the caller checks it is new).
+    fn insert(&mut self, id: u16, channel: Channel) {
+        let id = usize::from(id);
+        if self.slot.len() <= id {
+            self.slot.resize(id + 1, Self::NONE);
+        }
+        self.slot[id] = self.list.len() as u32;
+        self.list.push(channel);
+    }
+}
+
 /// The MCAP reader.
 #[derive(Debug)]
 pub(crate) struct Mcap {
@@ -54,7 +87,7 @@ pub(crate) struct Mcap {
     state: State,
     /// Schemas: id → (name, encoding, text).
     schemas: HashMap<u16, (String, String, String)>,
-    channels: HashMap<u16, Channel>,
+    channels: Channels,
     /// From the summary: message counts per channel and the chunk indexes (offset, channels).
     stats: Option<Vec<(u16, u64)>>,
     chunk_index: Vec<(u64, Vec<u16>)>,
@@ -80,7 +113,7 @@ impl Mcap {
             file_size,
             state: State::Magic,
             schemas: HashMap::new(),
-            channels: HashMap::new(),
+            channels: Channels::default(),
             stats: None,
             chunk_index: Vec::new(),
             summary_start: 0,
@@ -142,11 +175,21 @@ impl Mcap {
     }
 
     fn message(&mut self, content: &[u8], at: u64, col: &mut Collector) -> Result<()> {
-        let mut c = Cursor::new(content, at, FORMAT);
-        let id = c.u16("message channel id")?;
-        c.skip(4, "message sequence")?;
-        let log_time = c.u64("message log time")?;
-        c.skip(8, "message publish time")?;
+        // Channel id (2 bytes), sequence (4), log time (8), publish time (8), then the data.
+        let (id, log_time, data) = match (content.get(..2), le_u64(content, 6), content.get(22..)) {
+            (Some(id), Some(log_time), Some(data)) => {
+                (u16::from_le_bytes([id[0], id[1]]), log_time, data)
+            }
+            _ => {
+                // Too short: the cursor names the field and offset.
+                let mut c = Cursor::new(content, at, FORMAT);
+                c.u16("message channel id")?;
+                c.skip(4, "message sequence")?;
+                c.u64("message log time")?;
+                c.skip(8, "message publish time")?;
+                return Err(bad(at, "a message record shorter than its header".into()));
+            }
+        };
         let Some(ch) = self.channels.get(&id) else {
             return Err(bad(
                 at,
@@ -156,7 +199,7 @@ impl Mcap {
         let log_ns = i64::try_from(log_time).unwrap_or(i64::MAX);
         col.message(ch.topic, log_ns);
         if let (true, Some(plan)) = (col.keeps(ch.topic), &ch.plan) {
-            match plan.decode(c.rest()) {
+            match plan.decode(data) {
                 Ok(v) => {
                     col.sample(
                         ch.topic,
