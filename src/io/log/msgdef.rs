@@ -111,6 +111,17 @@ pub(crate) enum Slot {
     Accel(usize),
 }
 
+impl Slot {
+    /// The index of an IMU value in [`ImuValues::values`].
+    fn column(self) -> Option<usize> {
+        match self {
+            Slot::Gyro(i) => Some(i),
+            Slot::Accel(i) => Some(3 + i),
+            _ => None,
+        }
+    }
+}
+
 /// A byte operation of a flattened definition.
 #[derive(Debug, Clone)]
 pub(crate) enum Op {
@@ -400,8 +411,11 @@ impl Kept {
                 self.sec = v.int;
                 self.nsec = v.int2;
             }
-            Slot::Gyro(i) => self.values[i] = v.float,
-            Slot::Accel(i) => self.values[3 + i] = v.float,
+            Slot::Gyro(_) | Slot::Accel(_) => {
+                if let Some(i) = slot.column() {
+                    self.values[i] = v.float;
+                }
+            }
         }
     }
 
@@ -438,6 +452,10 @@ struct FixedRead {
 struct Segment {
     /// Bytes from its start to the end of its last op, for each start residue.
     len: [usize; 8],
+    /// The `float64` leaves (the IMU values, mostly): index in [`ImuValues::values`] and
+    /// offsets, read with no dispatch.
+    floats: Vec<(usize, [usize; 8])>,
+    /// The other kept fields.
     reads: Vec<FixedRead>,
     then: Option<Tail>,
 }
@@ -482,6 +500,7 @@ impl FixedLayout {
         // Each residue's simulated position, counted from the origin.
         let mut pos = fresh();
         let mut reads = Vec::new();
+        let mut floats = Vec::new();
         for op in ops {
             let tail = match op {
                 Op::Read(Prim::Str, _) | Op::Skip(Prim::Str, _) => return None,
@@ -492,12 +511,14 @@ impl FixedLayout {
                         at[r] = start - r;
                         pos[r] = start.checked_add(p.size())?;
                     }
-                    if let Some(slot) = slot {
-                        reads.push(FixedRead {
+                    match (slot.and_then(Slot::column), slot) {
+                        (Some(i), _) if *p == Prim::F64 => floats.push((i, at)),
+                        (_, Some(slot)) => reads.push(FixedRead {
                             slot: *slot,
                             prim: *p,
                             at,
-                        });
+                        }),
+                        (_, None) => {}
                     }
                     continue;
                 }
@@ -517,6 +538,7 @@ impl FixedLayout {
             };
             segments.push(Segment {
                 len: close(&pos),
+                floats: std::mem::take(&mut floats),
                 reads: std::mem::take(&mut reads),
                 then: Some(tail),
             });
@@ -524,6 +546,7 @@ impl FixedLayout {
         }
         segments.push(Segment {
             len: close(&pos),
+            floats,
             reads,
             then: None,
         });
@@ -546,6 +569,11 @@ impl FixedLayout {
             let r = pos & mask;
             let end = pos.checked_add(seg.len[r])?;
             let bytes = body.get(pos..end)?;
+            for (i, at) in &seg.floats {
+                let at = at[r];
+                let b = bytes.get(at..at + 8)?;
+                *kept.values.get_mut(*i)? = f64::from_le_bytes(order::<8, LITTLE>(b)?);
+            }
             for read in &seg.reads {
                 let at = read.at[r];
                 let b = bytes.get(at..at + read.prim.size())?;
