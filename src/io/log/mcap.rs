@@ -19,6 +19,7 @@ use std::collections::HashMap;
 use super::bytes::{le_u64, Cursor};
 use super::collect::{Collector, Columns};
 use super::decompress::{Decompressor, MAX_CHUNK};
+use super::ids::ById;
 use super::msgdef::{normalize_type, Encoding, ImuPlan};
 use super::{Format, Step};
 use crate::error::{Error, Result};
@@ -47,39 +48,6 @@ struct Channel {
     plan: Option<ImuPlan>,
 }
 
-/// The channels by id: a dense list and an index by id, so that each message finds its
-/// channel by one indexing (ids are `u16`: the index is at most 256 KiB).
-#[derive(Debug, Default)]
-struct Channels {
-    /// `slot[id]`: the position in `list`, or `NONE`.
-    slot: Vec<u32>,
-    list: Vec<Channel>,
-}
-
-impl Channels {
-    const NONE: u32 = u32::MAX;
-
-    #[inline]
-    fn get(&self, id: &u16) -> Option<&Channel> {
-        let at = *self.slot.get(usize::from(*id))?;
-        self.list.get(at as usize)
-    }
-
-    fn contains_key(&self, id: &u16) -> bool {
-        self.get(id).is_some()
-    }
-
-    /// Adds channel `id` (the caller checks it is new).
-    fn insert(&mut self, id: u16, channel: Channel) {
-        let id = usize::from(id);
-        if self.slot.len() <= id {
-            self.slot.resize(id + 1, Self::NONE);
-        }
-        self.slot[id] = self.list.len() as u32;
-        self.list.push(channel);
-    }
-}
-
 /// The MCAP reader.
 #[derive(Debug)]
 pub(crate) struct Mcap {
@@ -87,7 +55,7 @@ pub(crate) struct Mcap {
     state: State,
     /// Schemas: id → (name, encoding, text).
     schemas: HashMap<u16, (String, String, String)>,
-    channels: Channels,
+    channels: ById<Channel>,
     /// From the summary: message counts per channel and the chunk indexes (offset, channels).
     stats: Option<Vec<(u16, u64)>>,
     chunk_index: Vec<(u64, Vec<u16>)>,
@@ -113,7 +81,7 @@ impl Mcap {
             file_size,
             state: State::Magic,
             schemas: HashMap::new(),
-            channels: Channels::default(),
+            channels: ById::default(),
             stats: None,
             chunk_index: Vec::new(),
             summary_start: 0,
@@ -142,7 +110,7 @@ impl Mcap {
         let schema_id = c.u16("channel schema id")?;
         let topic = c.string("channel topic")?;
         let encoding = c.string("channel message encoding")?;
-        if self.channels.contains_key(&id) {
+        if self.channels.contains(u32::from(id)) {
             return Ok(());
         }
         let (type_name, plan) = match self.schemas.get(&schema_id) {
@@ -165,7 +133,7 @@ impl Mcap {
             .map(|p| p.as_ref().map(|_| Columns::Both).map_err(Clone::clone));
         let topic = col.topic(topic, &type_name, imu);
         self.channels.insert(
-            id,
+            u32::from(id),
             Channel {
                 topic,
                 plan: plan.and_then(|p| p.ok()),
@@ -190,7 +158,7 @@ impl Mcap {
                 return Err(bad(at, "a message record shorter than its header".into()));
             }
         };
-        let Some(ch) = self.channels.get(&id) else {
+        let Some(ch) = self.channels.get(u32::from(id)) else {
             return Err(bad(
                 at,
                 format!("a message on channel {id}, which no channel record defined before it"),
@@ -349,7 +317,7 @@ impl Mcap {
         }
         let mut per_topic: HashMap<usize, u64> = HashMap::new();
         for (id, n) in self.stats.iter().flatten() {
-            if let Some(ch) = self.channels.get(id) {
+            if let Some(ch) = self.channels.get(u32::from(*id)) {
                 *per_topic.entry(ch.topic).or_default() += n;
             }
         }
@@ -362,8 +330,11 @@ impl Mcap {
             .chunk_index
             .iter()
             .filter(|(_, ids)| {
-                ids.iter()
-                    .any(|id| self.channels.get(id).is_some_and(|ch| ch.topic == chosen))
+                ids.iter().any(|id| {
+                    self.channels
+                        .get(u32::from(*id))
+                        .is_some_and(|ch| ch.topic == chosen)
+                })
             })
             .map(|(off, _)| *off)
             .filter(|&off| off >= MAGIC.len() as u64 && off < end)

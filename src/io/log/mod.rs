@@ -34,6 +34,7 @@
 mod bytes;
 mod collect;
 mod decompress;
+mod ids;
 mod mcap;
 mod msgdef;
 mod ros1;

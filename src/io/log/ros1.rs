@@ -17,6 +17,7 @@ use std::collections::HashMap;
 use super::bytes::{le_u32, Cursor};
 use super::collect::{Collector, Columns};
 use super::decompress::{Decompressor, MAX_CHUNK};
+use super::ids::ById;
 use super::msgdef::{Encoding, ImuPlan};
 use super::{Format, Step};
 use crate::error::{Error, Result};
@@ -48,7 +49,7 @@ struct Conn {
 pub(crate) struct Ros1 {
     file_size: Option<u64>,
     state: State,
-    conns: HashMap<u32, Conn>,
+    conns: ById<Conn>,
     /// From the chunk infos: (chunk_pos, [(conn, count)]).
     chunk_infos: Vec<(u64, Vec<(u32, u32)>)>,
     /// Chunk positions still to read (index mode), in reverse order.
@@ -61,19 +62,27 @@ pub(crate) struct Ros1 {
     dec: Decompressor,
 }
 
-/// One record's header fields and data.
+/// One record's header (its fields checked whole, read where asked: nothing is allocated per
+/// record) and data.
 struct Record<'a> {
-    fields: Vec<(&'a [u8], &'a [u8])>,
+    header: &'a [u8],
     data: &'a [u8],
     len: u64,
 }
 
 impl<'a> Record<'a> {
+    /// The value of the first field `name` (which holds no `=`).
     fn field(&self, name: &[u8]) -> Option<&'a [u8]> {
-        self.fields
-            .iter()
-            .find(|(n, _)| *n == name)
-            .map(|(_, v)| *v)
+        let mut rest = self.header;
+        while let Some(n) = le_u32(rest, 0) {
+            let end = (n as usize).checked_add(4)?;
+            let field = rest.get(4..end)?;
+            rest = &rest[end..];
+            if field.len() > name.len() && field[name.len()] == b'=' && field.starts_with(name) {
+                return Some(&field[name.len() + 1..]);
+            }
+        }
+        None
     }
 
     fn op(&self) -> Option<u8> {
@@ -136,27 +145,27 @@ fn record(
     if (data.len() as u64) < total {
         return Ok(Err(Some(total)));
     }
-    let fields = header_fields(&data[4..data_at], at + 4)?;
+    let header = &data[4..data_at];
+    check_header(header, at + 4)?;
     let body = &data[data_at + 4..total as usize];
     Ok(Ok(Record {
-        fields,
+        header,
         data: body,
         len: total,
     }))
 }
 
-/// The `name=value` fields of a record header.
-fn header_fields(header: &[u8], at: u64) -> Result<Vec<(&[u8], &[u8])>> {
+/// Checks that a record header is whole `name=value` fields, each after its `u32` length.
+fn check_header(header: &[u8], at: u64) -> Result<()> {
     let mut c = Cursor::new(header, at, FORMAT);
-    let mut fields = Vec::new();
     while c.remaining() > 0 {
         let n = c.u32("a header field's length")?;
         let field = c.take(u64::from(n), "a header field")?;
-        let eq =
-            memchr::memchr(b'=', field).ok_or_else(|| c.error("a header field without `=`"))?;
-        fields.push((&field[..eq], &field[eq + 1..]));
+        if !field.contains(&b'=') {
+            return Err(c.error("a header field without `=`"));
+        }
     }
-    Ok(fields)
+    Ok(())
 }
 
 /// The front of a record the file ends inside: its header, and the data that is there.
@@ -164,9 +173,10 @@ fn cut_record(data: &[u8], at: u64) -> Option<Record<'_>> {
     let header_len = le_u32(data, 0)?;
     let data_at = 4usize.checked_add(usize::try_from(header_len).ok()?)?;
     le_u32(data, data_at)?;
-    let fields = header_fields(data.get(4..data_at)?, at + 4).ok()?;
+    let header = data.get(4..data_at)?;
+    check_header(header, at + 4).ok()?;
     Some(Record {
-        fields,
+        header,
         data: data.get(data_at + 4..)?,
         len: data.len() as u64,
     })
@@ -177,7 +187,7 @@ impl Ros1 {
         Ros1 {
             file_size,
             state: State::Magic,
-            conns: HashMap::new(),
+            conns: ById::default(),
             chunk_infos: Vec::new(),
             targets: Vec::new(),
             index_pos: 0,
@@ -190,7 +200,7 @@ impl Ros1 {
     /// Registers a connection record.
     fn connection(&mut self, rec: &Record<'_>, at: u64, c: &mut Collector) -> Result<()> {
         let id = rec.u32("conn", at)?;
-        if self.conns.contains_key(&id) {
+        if self.conns.contains(id) {
             return Ok(());
         }
         let topic = String::from_utf8_lossy(rec.field(b"topic").unwrap_or_default()).into_owned();
@@ -233,7 +243,7 @@ impl Ros1 {
         let id = rec.u32("conn", at)?;
         let time = rec.u64("time", at)?;
         let log_ns = i64::from(time as u32) * 1_000_000_000 + i64::from((time >> 32) as u32);
-        let Some(conn) = self.conns.get(&id) else {
+        let Some(conn) = self.conns.get(id) else {
             return Err(bad(
                 at,
                 format!(
@@ -322,7 +332,7 @@ impl Ros1 {
         let mut per_topic: HashMap<usize, u64> = HashMap::new();
         for (_, counts) in &self.chunk_infos {
             for (conn, n) in counts {
-                if let Some(k) = self.conns.get(conn) {
+                if let Some(k) = self.conns.get(*conn) {
                     *per_topic.entry(k.topic).or_default() += u64::from(*n);
                 }
             }
@@ -336,7 +346,7 @@ impl Ros1 {
             .iter()
             .filter(|(_, counts)| {
                 counts.iter().any(|(conn, n)| {
-                    *n > 0 && self.conns.get(conn).is_some_and(|k| k.topic == chosen)
+                    *n > 0 && self.conns.get(*conn).is_some_and(|k| k.topic == chosen)
                 })
             })
             .map(|(pos, _)| *pos)
