@@ -43,9 +43,15 @@ impl<T> ById<T> {
         self.get(id).is_some()
     }
 
-    /// Adds `item` as `id`'s, unless `id` has one (the first is kept).
+    /// Sets `id`'s item (replacing the one it had, as a map would).
     pub(crate) fn insert(&mut self, id: u32, item: T) {
-        if self.contains(id) {
+        let at = if id < DENSE {
+            self.slot.get(id as usize).copied()
+        } else {
+            self.sparse.get(&id).copied()
+        };
+        if let Some(old) = at.and_then(|at| self.items.get_mut(at as usize)) {
+            *old = item;
             return;
         }
         let at = self.items.len() as u32;
@@ -72,10 +78,15 @@ mod tests {
         for id in [3, 0, 70_000, u32::MAX - 1, 65_535, 65_536] {
             m.insert(id, id.wrapping_mul(7));
         }
-        m.insert(3, 0); // the first is kept
         for id in [3, 0, 70_000, u32::MAX - 1, 65_535, 65_536] {
             assert_eq!(m.get(id), Some(&id.wrapping_mul(7)));
         }
+        m.insert(3, 1);
+        m.insert(70_000, 2);
+        assert_eq!(
+            (m.get(3), m.get(70_000), m.get(0)),
+            (Some(&1), Some(&2), Some(&0))
+        );
         for id in [1, 2, 4, 65_534, 69_999, u32::MAX] {
             assert_eq!(m.get(id), None);
         }

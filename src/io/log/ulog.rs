@@ -20,6 +20,7 @@
 use std::collections::HashMap;
 
 use super::collect::{Collector, Columns};
+use super::ids::ById;
 use super::{Format, Step};
 use crate::error::{Error, Result};
 
@@ -70,35 +71,39 @@ impl Kind {
     }
 
     /// The value at `at` of `data`, if all its bytes are there.
+    #[inline]
     fn read(self, data: &[u8], at: usize) -> Option<f64> {
-        let b = data.get(at..at.checked_add(self.size())?)?;
-        let mut raw = [0u8; 8];
-        raw[..b.len()].copy_from_slice(b);
         Some(match self {
-            Kind::I8 => f64::from(raw[0] as i8),
-            Kind::U8 => f64::from(raw[0]),
-            Kind::I16 => f64::from(i16::from_le_bytes([raw[0], raw[1]])),
-            Kind::U16 => f64::from(u16::from_le_bytes([raw[0], raw[1]])),
-            Kind::I32 => f64::from(i32::from_le_bytes([raw[0], raw[1], raw[2], raw[3]])),
-            Kind::U32 => f64::from(u32::from_le_bytes([raw[0], raw[1], raw[2], raw[3]])),
-            Kind::F32 => f64::from(f32::from_le_bytes([raw[0], raw[1], raw[2], raw[3]])),
-            Kind::I64 => i64::from_le_bytes(raw) as f64,
-            Kind::U64 => u64::from_le_bytes(raw) as f64,
-            Kind::F64 => f64::from_le_bytes(raw),
+            Kind::I8 => f64::from(*data.get(at)? as i8),
+            Kind::U8 => f64::from(*data.get(at)?),
+            Kind::I16 => f64::from(i16::from_le_bytes(le_bytes(data, at)?)),
+            Kind::U16 => f64::from(u16::from_le_bytes(le_bytes(data, at)?)),
+            Kind::I32 => f64::from(i32::from_le_bytes(le_bytes(data, at)?)),
+            Kind::U32 => f64::from(u32::from_le_bytes(le_bytes(data, at)?)),
+            Kind::F32 => f64::from(f32::from_le_bytes(le_bytes(data, at)?)),
+            Kind::I64 => i64::from_le_bytes(le_bytes(data, at)?) as f64,
+            Kind::U64 => u64::from_le_bytes(le_bytes(data, at)?) as f64,
+            Kind::F64 => f64::from_le_bytes(le_bytes(data, at)?),
         })
     }
 
-    /// An integer field (timestamps), exactly.
+    /// An unsigned integer field (timestamps), exactly; an `int64_t` as its bits.
+    #[inline]
     fn read_u64(self, data: &[u8], at: usize) -> Option<u64> {
-        let b = data.get(at..at.checked_add(self.size())?)?;
-        let mut raw = [0u8; 8];
-        raw[..b.len()].copy_from_slice(b);
-        matches!(
-            self,
-            Kind::U64 | Kind::I64 | Kind::U32 | Kind::U16 | Kind::U8
-        )
-        .then(|| u64::from_le_bytes(raw))
+        Some(match self {
+            Kind::U64 | Kind::I64 => u64::from_le_bytes(le_bytes(data, at)?),
+            Kind::U32 => u64::from(u32::from_le_bytes(le_bytes(data, at)?)),
+            Kind::U16 => u64::from(u16::from_le_bytes(le_bytes(data, at)?)),
+            Kind::U8 => u64::from(*data.get(at)?),
+            _ => return None,
+        })
     }
+}
+
+/// The `N` bytes at `at` of `data`, if they are there.
+#[inline(always)]
+fn le_bytes<const N: usize>(data: &[u8], at: usize) -> Option<[u8; N]> {
+    data.get(at..at.checked_add(N)?)?.try_into().ok()
 }
 
 /// A flattened field: its offset in the data, type and array length.
@@ -143,7 +148,7 @@ pub(crate) struct Ulog {
     header: bool,
     /// Formats: name → their field text.
     formats: HashMap<String, String>,
-    subs: HashMap<u16, Sub>,
+    subs: ById<Sub>,
     dropouts: (u64, u64),
     unknown_ids: (u64, Option<u64>),
     bad: (u64, Option<u64>),
@@ -325,7 +330,7 @@ impl Ulog {
         Ulog {
             header: false,
             formats: HashMap::new(),
-            subs: HashMap::new(),
+            subs: ById::default(),
             dropouts: (0, 0),
             unknown_ids: (0, None),
             bad: (0, None),
@@ -377,7 +382,7 @@ impl Ulog {
         if let Some(note) = note {
             c.note(topic, format!("{topic_name} — {note}"));
         }
-        self.subs.insert(id, Sub { topic, layout });
+        self.subs.insert(u32::from(id), Sub { topic, layout });
         Ok(())
     }
 
@@ -387,7 +392,7 @@ impl Ulog {
             self.bad.1.get_or_insert(at);
             return;
         };
-        let Some(sub) = self.subs.get(&id) else {
+        let Some(sub) = self.subs.get(u32::from(id)) else {
             self.unknown_ids.0 += 1;
             self.unknown_ids.1.get_or_insert(at);
             return;
