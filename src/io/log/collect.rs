@@ -449,22 +449,22 @@ struct Where {
 const LISTED: usize = 5;
 
 impl Where {
-    fn steps(stamps: &[i64], pred: impl Fn(i64) -> bool) -> Where {
-        let mut w = Where {
+    fn new() -> Where {
+        Where {
             first: Vec::new(),
             count: 0,
-        };
-        let t0 = stamps.first().copied().unwrap_or(0);
-        for (k, pair) in stamps.windows(2).enumerate() {
-            if pred(pair[1].saturating_sub(pair[0])) {
-                w.count += 1;
-                if w.first.len() < LISTED {
-                    w.first
-                        .push((k + 2, pair[1].saturating_sub(t0) as f64 / 1e9));
-                }
-            }
         }
-        w
+    }
+
+    /// Step `k` (from stamp `k` to `k + 1`, 0-based) holds the condition.
+    #[cold]
+    fn add(&mut self, k: usize, stamps: &[i64]) {
+        self.count += 1;
+        if self.first.len() < LISTED {
+            let t0 = stamps.first().copied().unwrap_or(0);
+            let t = stamps.get(k + 1).copied().unwrap_or(t0);
+            self.first.push((k + 2, t.saturating_sub(t0) as f64 / 1e9));
+        }
     }
 }
 
@@ -493,8 +493,22 @@ fn sample_rate(stamps: &[i64], warnings: &mut Vec<String>) -> (Option<f64>, Opti
         warnings.push("one sample: no sample rate".into());
         return (None, None);
     }
-    let backwards = Where::steps(stamps, |d| d < 0);
-    let repeated = Where::steps(stamps, |d| d == 0);
+    // Two passes over the steps besides the median's: the disordered ones, then (against the
+    // median) the gaps and irregular ones.
+    let mut steps: Vec<i64> = stamps
+        .windows(2)
+        .map(|w| w[1].saturating_sub(w[0]))
+        .collect();
+    let (mut backwards, mut repeated) = (Where::new(), Where::new());
+    for (k, &d) in steps.iter().enumerate() {
+        if d <= 0 {
+            if d < 0 {
+                backwards.add(k, stamps);
+            } else {
+                repeated.add(k, stamps);
+            }
+        }
+    }
     if backwards.count > 0 {
         warnings.push(format!(
             "stamps out of order (earlier than the previous one) at {backwards}"
@@ -505,10 +519,6 @@ fn sample_rate(stamps: &[i64], warnings: &mut Vec<String>) -> (Option<f64>, Opti
             "stamps repeated (equal to the previous one) at {repeated}"
         ));
     }
-    let mut steps: Vec<i64> = stamps
-        .windows(2)
-        .map(|w| w[1].saturating_sub(w[0]))
-        .collect();
     let middle = steps.len() / 2;
     let median = *steps.select_nth_unstable(middle).1;
     if median <= 0 {
@@ -516,7 +526,16 @@ fn sample_rate(stamps: &[i64], warnings: &mut Vec<String>) -> (Option<f64>, Opti
         return (None, None);
     }
     let med = median as f64;
-    let gaps = Where::steps(stamps, |d| d as f64 > 1.5 * med);
+    let (mut gaps, mut irregular) = (Where::new(), Where::new());
+    for (k, pair) in stamps.windows(2).enumerate() {
+        let d = pair[1].saturating_sub(pair[0]) as f64;
+        if d > 1.5 * med {
+            gaps.add(k, stamps);
+        }
+        if (d - med).abs() > 0.01 * med {
+            irregular.add(k, stamps);
+        }
+    }
     if gaps.count > 0 {
         warnings.push(format!(
             "gaps (a step over 1.5 × the median step {:.6} ms) at {gaps}",
@@ -530,7 +549,6 @@ fn sample_rate(stamps: &[i64], warnings: &mut Vec<String>) -> (Option<f64>, Opti
         ));
         return (None, Some(1e9 / med));
     }
-    let irregular = Where::steps(stamps, |d| (d as f64 - med).abs() > 0.01 * med);
     if irregular.count > 0 {
         warnings.push(format!(
             "irregular steps (over 1 % off the median step {:.6} ms) at {irregular}; the sample \

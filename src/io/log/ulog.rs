@@ -71,7 +71,7 @@ impl Kind {
     }
 
     /// The value at `at` of `data`, if all its bytes are there.
-    #[inline]
+    #[inline(always)]
     fn read(self, data: &[u8], at: usize) -> Option<f64> {
         Some(match self {
             Kind::I8 => f64::from(*data.get(at)? as i8),
