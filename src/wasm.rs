@@ -344,10 +344,19 @@ fn zeroed<T: Clone + Default>(n: usize) -> Option<Vec<T>> {
 /// bytes (a string as none, an ArrayBuffer as none, 300 as 44): the CSV reader then reported a
 /// file that was not the one given (the report's cases #141–#145).
 fn bytes_arg(value: &JsValue, what: &'static str) -> Result<Vec<u8>, Error> {
+    let mut out = Vec::new();
+    bytes_arg_into(value, what, &mut out)?;
+    Ok(out)
+}
+
+/// [`bytes_arg`] into `out`, whose memory is reused: a reader fed piece after piece allocates
+/// and zeroes its copy of a piece once, not at every piece.
+fn bytes_arg_into(value: &JsValue, what: &'static str, out: &mut Vec<u8>) -> Result<(), Error> {
     if let Some(bytes) = value.dyn_ref::<js_sys::Uint8Array>() {
         // Copied fallibly: `to_vec` aborts the module when the bytes do not fit.
         let n = bytes.length() as usize;
-        let mut out = zeroed(n).ok_or_else(|| Error::InvalidInput {
+        out.truncate(n);
+        out.try_reserve_exact(n - out.len()).map_err(|_| Error::InvalidInput {
             what,
             message: format!(
                 "the bytes are {n} ({:.1} GB), more than the wasm module's memory can hold \
@@ -356,8 +365,9 @@ fn bytes_arg(value: &JsValue, what: &'static str) -> Result<Vec<u8>, Error> {
                 n as f64 * 1e-9
             ),
         })?;
-        bytes.copy_to(&mut out);
-        return Ok(out);
+        out.resize(n, 0);
+        bytes.copy_to(out);
+        return Ok(());
     }
     let found = if value.is_string() {
         "a string: encode it first, new TextEncoder().encode(text)".to_string()
@@ -527,6 +537,8 @@ pub fn parse_log(
 #[wasm_bindgen(js_name = LogReader)]
 pub struct JsLogReader {
     inner: Option<log::LogReader>,
+    /// The pushed piece, copied out of JS memory.
+    piece: Vec<u8>,
 }
 
 #[wasm_bindgen(js_class = LogReader)]
@@ -538,6 +550,7 @@ impl JsLogReader {
         let size = file_size.map(|s| whole(s, "fileSize")).transpose()?;
         Ok(JsLogReader {
             inner: Some(log::LogReader::new(options, size.map(|s| s as u64))),
+            piece: Vec::new(),
         })
     }
 
@@ -553,13 +566,14 @@ impl JsLogReader {
         #[wasm_bindgen(unchecked_param_type = "Uint8Array")] chunk: JsValue,
     ) -> Result<(), Failure> {
         let reader = self.inner.as_mut().ok_or(Error::State(LOG_FINISHED))?;
-        let chunk = bytes_arg(&chunk, "io::log::push")?;
-        Ok(reader.push(&chunk)?)
+        bytes_arg_into(&chunk, "io::log::push", &mut self.piece)?;
+        Ok(reader.push(&self.piece)?)
     }
 
     /// Ends the input; returns what `parseLog` returns.
     pub fn finish(&mut self) -> Result<JsValue, Failure> {
         let reader = self.inner.take().ok_or(Error::State(LOG_FINISHED))?;
+        self.piece = Vec::new(); // its memory, for the table
         to_js(&reader.finish()?)
     }
 }
