@@ -356,15 +356,16 @@ fn bytes_arg_into(value: &JsValue, what: &'static str, out: &mut Vec<u8>) -> Res
         // Copied fallibly: `to_vec` aborts the module when the bytes do not fit.
         let n = bytes.length() as usize;
         out.truncate(n);
-        out.try_reserve_exact(n - out.len()).map_err(|_| Error::InvalidInput {
-            what,
-            message: format!(
-                "the bytes are {n} ({:.1} GB), more than the wasm module's memory can hold \
+        out.try_reserve_exact(n - out.len())
+            .map_err(|_| Error::InvalidInput {
+                what,
+                message: format!(
+                    "the bytes are {n} ({:.1} GB), more than the wasm module's memory can hold \
                  (wasm32: one block of at most 2 GiB); read the file in chunks (CsvParser, \
                  LogReader)",
-                n as f64 * 1e-9
-            ),
-        })?;
+                    n as f64 * 1e-9
+                ),
+            })?;
         out.resize(n, 0);
         bytes.copy_to(out);
         return Ok(());
