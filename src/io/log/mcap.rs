@@ -19,6 +19,7 @@ use std::collections::HashMap;
 use super::bytes::{le_u64, Cursor};
 use super::collect::{Collector, Columns};
 use super::decompress::{Decompressor, MAX_CHUNK};
+use super::ids::ById;
 use super::msgdef::{normalize_type, Encoding, ImuPlan};
 use super::{Format, Step};
 use crate::error::{Error, Result};
@@ -54,7 +55,7 @@ pub(crate) struct Mcap {
     state: State,
     /// Schemas: id → (name, encoding, text).
     schemas: HashMap<u16, (String, String, String)>,
-    channels: HashMap<u16, Channel>,
+    channels: ById<Channel>,
     /// From the summary: message counts per channel and the chunk indexes (offset, channels).
     stats: Option<Vec<(u16, u64)>>,
     chunk_index: Vec<(u64, Vec<u16>)>,
@@ -80,7 +81,7 @@ impl Mcap {
             file_size,
             state: State::Magic,
             schemas: HashMap::new(),
-            channels: HashMap::new(),
+            channels: ById::default(),
             stats: None,
             chunk_index: Vec::new(),
             summary_start: 0,
@@ -109,7 +110,7 @@ impl Mcap {
         let schema_id = c.u16("channel schema id")?;
         let topic = c.string("channel topic")?;
         let encoding = c.string("channel message encoding")?;
-        if self.channels.contains_key(&id) {
+        if self.channels.contains(u32::from(id)) {
             return Ok(());
         }
         let (type_name, plan) = match self.schemas.get(&schema_id) {
@@ -132,7 +133,7 @@ impl Mcap {
             .map(|p| p.as_ref().map(|_| Columns::Both).map_err(Clone::clone));
         let topic = col.topic(topic, &type_name, imu);
         self.channels.insert(
-            id,
+            u32::from(id),
             Channel {
                 topic,
                 plan: plan.and_then(|p| p.ok()),
@@ -142,12 +143,22 @@ impl Mcap {
     }
 
     fn message(&mut self, content: &[u8], at: u64, col: &mut Collector) -> Result<()> {
-        let mut c = Cursor::new(content, at, FORMAT);
-        let id = c.u16("message channel id")?;
-        c.skip(4, "message sequence")?;
-        let log_time = c.u64("message log time")?;
-        c.skip(8, "message publish time")?;
-        let Some(ch) = self.channels.get(&id) else {
+        // Channel id (2 bytes), sequence (4), log time (8), publish time (8), then the data.
+        let (id, log_time, data) = match (content.get(..2), le_u64(content, 6), content.get(22..)) {
+            (Some(id), Some(log_time), Some(data)) => {
+                (u16::from_le_bytes([id[0], id[1]]), log_time, data)
+            }
+            _ => {
+                // Too short: the cursor names the field and offset.
+                let mut c = Cursor::new(content, at, FORMAT);
+                c.u16("message channel id")?;
+                c.skip(4, "message sequence")?;
+                c.u64("message log time")?;
+                c.skip(8, "message publish time")?;
+                return Err(bad(at, "a message record shorter than its header".into()));
+            }
+        };
+        let Some(ch) = self.channels.get(u32::from(id)) else {
             return Err(bad(
                 at,
                 format!("a message on channel {id}, which no channel record defined before it"),
@@ -156,12 +167,14 @@ impl Mcap {
         let log_ns = i64::try_from(log_time).unwrap_or(i64::MAX);
         col.message(ch.topic, log_ns);
         if let (true, Some(plan)) = (col.keeps(ch.topic), &ch.plan) {
-            match plan.decode(c.rest()) {
+            match plan.decode(data) {
                 Ok(v) => {
-                    let mut values = [0.0; 6];
-                    values[..3].copy_from_slice(&v.gyro);
-                    values[3..].copy_from_slice(&v.accel);
-                    col.sample(ch.topic, plan.has_stamp.then_some(v.stamp), log_ns, &values);
+                    col.sample(
+                        ch.topic,
+                        plan.has_stamp.then_some(v.stamp),
+                        log_ns,
+                        &v.values,
+                    );
                 }
                 Err(why) => {
                     self.bad.0 += 1;
@@ -304,7 +317,7 @@ impl Mcap {
         }
         let mut per_topic: HashMap<usize, u64> = HashMap::new();
         for (id, n) in self.stats.iter().flatten() {
-            if let Some(ch) = self.channels.get(id) {
+            if let Some(ch) = self.channels.get(u32::from(*id)) {
                 *per_topic.entry(ch.topic).or_default() += n;
             }
         }
@@ -317,8 +330,11 @@ impl Mcap {
             .chunk_index
             .iter()
             .filter(|(_, ids)| {
-                ids.iter()
-                    .any(|id| self.channels.get(id).is_some_and(|ch| ch.topic == chosen))
+                ids.iter().any(|id| {
+                    self.channels
+                        .get(u32::from(*id))
+                        .is_some_and(|ch| ch.topic == chosen)
+                })
             })
             .map(|(off, _)| *off)
             .filter(|&off| off >= MAGIC.len() as u64 && off < end)
