@@ -761,7 +761,8 @@ async function runAnalysis({ linked = false } = {}) {
 /** The axes shared out over the workers (axis i on worker i mod the pool size); each worker
  * other than the first gets copies of its columns. */
 async function assign(axes, analysed, gen) {
-  const computers = await workers(axes.length);
+  // The pool may hold more workers than there are axes (all are started at page load).
+  const computers = (await workers(axes.length)).slice(0, Math.max(1, axes.length));
   const plan = computers.map((computer, k) => ({ computer, mine: axes.filter((_, i) => i % computers.length === k) }));
   for (const { computer, mine } of plan.slice(1)) {
     const columns = [];
