@@ -72,8 +72,8 @@ class Computer {
 }
 
 let nextId = 1;
-/** The workers: `pool[0]` holds the loaded record; the others, started when several axes are
- * analysed, get copies of their columns. One per core, at most eight. */
+/** The workers: `pool[0]` holds the loaded record; the others, started once it is ready, get
+ * copies of the columns of a multi-axis run. One per core, at most eight. */
 let pool = [];
 const POOL_SIZE = Math.max(1, Math.min(8, navigator.hardwareConcurrency || 2));
 let coreReady;
