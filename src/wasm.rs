@@ -408,6 +408,8 @@ pub fn parse_csv(
 pub struct JsCsvParser {
     inner: Option<csv::CsvParser>,
     columns: JsColumns,
+    /// The pushed chunk, copied out of JS memory (its buffer reused from push to push).
+    piece: Vec<u8>,
 }
 
 /// The rows drained so far: a `Float64Array` a column, its length the capacity.
@@ -485,6 +487,7 @@ impl JsCsvParser {
         Ok(JsCsvParser {
             inner: Some(csv::CsvParser::new(options).draining()),
             columns: JsColumns::default(),
+            piece: Vec::new(),
         })
     }
 
@@ -494,8 +497,8 @@ impl JsCsvParser {
         #[wasm_bindgen(unchecked_param_type = "Uint8Array")] chunk: JsValue,
     ) -> Result<(), Failure> {
         let parser = self.inner.as_mut().ok_or(Error::State(FINISHED))?;
-        let chunk = bytes_arg(&chunk, "io::csv::push")?;
-        parser.push(&chunk)?;
+        bytes_arg_into(&chunk, "io::csv::push", &mut self.piece)?;
+        parser.push(&self.piece)?;
         let expected = parser.expected_rows();
         self.columns
             .take_rows(expected, |sink| parser.drain_rows(sink));
@@ -505,6 +508,7 @@ impl JsCsvParser {
     /// Ends the input; returns what `parseCsv` returns.
     pub fn finish(&mut self) -> Result<JsValue, Failure> {
         let parser = self.inner.take().ok_or(Error::State(FINISHED))?;
+        self.piece = Vec::new(); // its memory, for the table
         let mut columns = std::mem::take(&mut self.columns);
         let expected = parser.expected_rows();
         let table = columns.take_rows(expected, |sink| parser.finish_draining(sink))?;
