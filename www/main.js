@@ -1096,17 +1096,26 @@ function noiseTable(role, members, noise) {
     const sums = terms.map((_, j) => summaryRows(cells.map((row) => row[j]?.value)));
     // The summary rows to the digits of the column: the largest as its own axis writes it, the
     // mean to the digit of the narrowest interval of the column.
+    // A summary taken from a rejected fit (the largest's own axis; for the mean, any axis) is
+    // struck through as that axis is: the configs write it.
+    const rejectedAxis = members.map((a) => fitRejected(noise[a.label].model));
     const summary = (j, v, which) => {
       if (v == null) return '—';
-      const column = cells.map((row) => row[j]).filter(Boolean);
-      const own = which === 'largest' ? column.find((c) => c.value === v) : null;
-      const width = own ? own.high - own.low : Math.min(...column.map((c) => c.high - c.low));
-      return formatMeasured(v, own ? own.low : v - width / 2, own ? own.high : v + width / 2, formatNumber, notations[j]).value;
+      const column = cells.map((row, i) => ({ cell: row[j], rejected: rejectedAxis[i] })).filter((c) => c.cell);
+      const own = which === 'largest' ? column.find((c) => c.cell.value === v) : null;
+      const width = own ? own.cell.high - own.cell.low : Math.min(...column.map((c) => c.cell.high - c.cell.low));
+      const text = formatMeasured(v, own ? own.cell.low : v - width / 2, own ? own.cell.high : v + width / 2, formatNumber, notations[j]).value;
+      const rejected = own ? own.rejected : column.some((c) => c.rejected);
+      return rejected ? element('span', { class: 'rejected', title: 'taken from a fit its test rejects' }, text) : text;
     };
     rows.push(['largest (the filter configs use it)', ...sums.map((x, j) => summary(j, x.largest, 'largest'))]);
     rows.push(['mean', ...sums.map((x, j) => summary(j, x.mean, 'mean'))]);
   }
   const notes = members.filter((a) => noise[a.label].note).map((a) => element('li', {}, `${a.label}: ${noise[a.label].note}`));
+  const rejectedLabels = members.filter((a) => fitRejected(noise[a.label].model)).map((a) => a.label);
+  if (members.length > 1 && rejectedLabels.length > 0) {
+    notes.push(element('li', {}, `The summary rows are struck through where they come from a rejected fit (${rejectedLabels.join(', ')}): the filter configs written from them say so in a WARNING line.`));
+  }
   for (const a of members) {
     if (fitRejected(noise[a.label].model)) {
       notes.push(element('li', {}, `${a.label}: the model does not fit the measured Allan deviation (rejected at 1 %): its coefficients are struck through and are not to be trusted as they stand. The curve may hold a term the IEEE 952 model lacks (a Gauss–Markov bias, say), outliers or a temperature drift: the GMWM noise model below has terms for a Gauss–Markov bias, and a robust fit for outliers.`));

@@ -52,6 +52,26 @@ async function check(page, what) {
   return { texts: texts.length, values: values.length };
 }
 
+/** Each noise table's summary rows struck through where they come from rejected fits: with
+ * every axis rejected, every summary cell; with none, no cell. Returns the tables' counts. */
+async function summaryMarks(page, what) {
+  const tables = await page.$$eval('#noise-body table', (all) => all.map((table) => {
+    const rows = [...table.querySelectorAll('tbody tr')];
+    const axes = rows.filter((r) => r.querySelector('.verdict'));
+    const summary = rows.filter((r) => /^(largest|mean)/.test(r.cells[0].textContent));
+    const cells = summary.flatMap((r) => [...r.cells].slice(1).filter((c) => c.textContent !== '—'));
+    return { axes: axes.length, rejected: axes.filter((r) => r.querySelector('.verdict.rejected')).length,
+      cells: cells.length, struck: cells.filter((c) => c.querySelector('.rejected')).length };
+  }));
+  for (const t of tables) {
+    if (t.axes < 2) continue;
+    assert.ok(t.cells > 0, `${what}: a table of ${t.axes} axes without summary rows`);
+    if (t.rejected === t.axes) assert.equal(t.struck, t.cells, `${what}: every fit rejected, yet ${t.cells - t.struck} summary cells shown plainly`);
+    if (t.rejected === 0) assert.equal(t.struck, 0, `${what}: no fit rejected, yet ${t.struck} summary cells struck`);
+  }
+  return tables;
+}
+
 test('chart text and measured values are written as issue 21 asks, on the demo and the real records', async () => {
   const { page, problems } = await openPage(env.browser, env.base, { viewport: { width: 1280, height: 900 } });
   await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
@@ -71,6 +91,7 @@ test('chart text and measured values are written as issue 21 asks, on the demo a
     }
     await page.waitForFunction(() => window.gyrokit.report != null && window.gyrokit.report !== window.previousReport
       && document.body.dataset.state === 'done', null, { timeout: 300_000 });
+    console.log(name, 'noise tables', await summaryMarks(page, name));
     await page.selectOption('#s-model', 'auto');
     await page.click('#fit-gmwm');
     await page.waitForFunction(() => document.body.dataset.gmwm === 'done', null, { timeout: 300_000 });
