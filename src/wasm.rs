@@ -445,16 +445,17 @@ impl JsColumns {
         let rows = self.rows as u32;
         let needed = self.rows + values.len();
         if (array.length() as usize) < needed {
-            // The estimate moves as the bytes come; growing to it alone would copy every
-            // column again on each push once it runs a little short (quadratic on a 0.5 GB
-            // file), so each growth is at least an eighth.
-            let capacity = match expected {
-                Some(e) if e >= needed => e.max(needed + needed / 8),
-                _ => needed + needed / 2,
-            };
-            // A typed array's length is at most 2³² − 1 here; a size hint far off the truth
-            // must not wrap it.
-            let grown = Float64Array::new_with_length(capacity.min(u32::MAX as usize) as u32);
+            // Sized once to the rows the size hint implies (growing with the estimate, which
+            // moves as the bytes come, copied every column a few dozen times: a third of a
+            // 0.5 GB parse); a hint too big to allocate falls back to growth by half, and one
+            // too big is trimmed at the end.
+            let grown = expected
+                .filter(|&e| e >= needed)
+                .and_then(try_float64_array)
+                .or_else(|| try_float64_array(needed + needed / 2))
+                .unwrap_or_else(|| {
+                    Float64Array::new_with_length(needed.min(u32::MAX as usize) as u32)
+                });
             grown.set(&array.subarray(0, rows), 0);
             *array = grown;
         }
@@ -462,7 +463,8 @@ impl JsColumns {
         values.len()
     }
 
-    /// The columns, `rows` long (a view when the array has room left).
+    /// The columns, `rows` long (a view when the array has a little room left; a copy when a
+    /// wrong size hint left much more).
     fn finish(self) -> Array {
         let rows = self.rows as u32;
         self.arrays
@@ -470,12 +472,29 @@ impl JsColumns {
             .map(|a| {
                 if a.length() == rows {
                     a
+                } else if a.length() - rows > rows / 16 + 1024 {
+                    try_float64_array(rows as usize).map_or_else(
+                        || a.subarray(0, rows),
+                        |exact| {
+                            exact.set(&a.subarray(0, rows), 0);
+                            exact
+                        },
+                    )
                 } else {
                     a.subarray(0, rows)
                 }
             })
             .collect()
     }
+}
+
+/// A zeroed `Float64Array` of `len` values, or `None` when JS cannot allocate it (a length
+/// over 2³² − 1, or no memory): `new_with_length` would throw through the module.
+fn try_float64_array(len: usize) -> Option<Float64Array> {
+    let len = u32::try_from(len).ok()?;
+    let constructor = Float64Array::new_with_length(0).constructor();
+    let array = js_sys::Reflect::construct(&constructor, &Array::of1(&len.into())).ok()?;
+    array.dyn_into().ok()
 }
 
 #[wasm_bindgen(js_class = CsvParser)]
@@ -499,7 +518,7 @@ impl JsCsvParser {
         let parser = self.inner.as_mut().ok_or(Error::State(FINISHED))?;
         bytes_arg_into(&chunk, "io::csv::push", &mut self.piece)?;
         parser.push(&self.piece)?;
-        let expected = parser.expected_rows();
+        let expected = parser.hinted_rows();
         self.columns
             .take_rows(expected, |sink| parser.drain_rows(sink));
         Ok(())
@@ -510,7 +529,7 @@ impl JsCsvParser {
         let parser = self.inner.take().ok_or(Error::State(FINISHED))?;
         self.piece = Vec::new(); // its memory, for the table
         let mut columns = std::mem::take(&mut self.columns);
-        let expected = parser.expected_rows();
+        let expected = parser.hinted_rows();
         let table = columns.take_rows(expected, |sink| parser.finish_draining(sink))?;
         // The table's own columns are empty (drained): its data are the JS arrays.
         let object = to_js(&table)?;

@@ -403,6 +403,13 @@ impl CsvParser {
         self.table.expected_rows
     }
 
+    /// The number of rows the size hint implies (2 % over), once the first rows have shown how
+    /// long a row is, whether or not that many bytes were pushed yet: the size to give arrays
+    /// allocated once, by a caller that can fall back when the hint was wrong.
+    pub fn hinted_rows(&self) -> Option<usize> {
+        self.table.hinted_rows
+    }
+
     /// Ends the input, hands the last rows to `sink` as [`drain_rows`](Self::drain_rows) does,
     /// and returns the table without its values (`data` holds empty columns: `sink` has had
     /// them all).
@@ -465,25 +472,29 @@ impl CsvParser {
         };
         while !input.is_empty() {
             if self.table.width.is_some() && tokenizer.between_records() {
-                // Until the columns are reserved, scan a window at a time so the reservation
-                // comes early.
+                // Until the columns are reserved, scan a small window at a time so the
+                // reservation comes early.
                 let window = if self.table.reserved {
-                    input.len()
+                    input.len().min(SCAN_WINDOW)
                 } else {
                     input.len().min(ESTIMATE_WINDOW)
                 };
                 let whole = window == input.len();
+                // The stamp field's ranges come from the fast path itself (a second pass over
+                // the lines for them took a sixth of a parse of ns stamps).
+                let stamp_field = self.table.stamp_column.filter(|_| self.table.capturing);
+                let mut ranges = std::mem::take(&mut self.table.stamp_ranges);
+                ranges.clear();
                 let scanned = fast::scan_lines(
                     &input[..window],
                     tokenizer.separator(),
                     self.options.comment,
                     &mut self.table.columns,
+                    stamp_field.map(|k| (k, &mut ranges)),
                 );
-                self.table.capture_lines(
-                    &input[..scanned.consumed],
-                    tokenizer.separator(),
-                    self.options.comment,
-                );
+                self.table
+                    .capture_ranges(&input[..scanned.consumed], &ranges);
+                self.table.stamp_ranges = ranges;
                 input = &input[scanned.consumed..];
                 self.line += scanned.lines;
                 self.consumed += scanned.consumed;
@@ -1100,6 +1111,9 @@ const ROWS_BEFORE_ESTIMATE: usize = 1024;
 /// Bytes the fast path takes at a time until the reservation is made.
 const ESTIMATE_WINDOW: usize = 64 * 1024;
 
+/// Bytes the fast path takes at a time after it (a window's stamp ranges are scratch memory).
+const SCAN_WINDOW: usize = 4 << 20;
+
 /// Turns records into columns, deciding the header on the first record.
 #[derive(Debug)]
 struct TableBuilder {
@@ -1130,8 +1144,10 @@ struct TableBuilder {
     drains: bool,
     /// Rows taken out by [`TableBuilder::drain`].
     drained: usize,
-    /// Rows the size hint implies, once estimated.
+    /// Rows the size hint implies, once estimated, bounded by the bytes pushed so far.
     expected_rows: Option<usize>,
+    /// Rows the size hint implies, not so bounded (a wrong hint makes it wrong).
+    hinted_rows: Option<usize>,
     /// Once rows are drained: each column's values so far where the time analysis may need the
     /// column whole, else `None`.
     kept: Vec<Option<Vec<f64>>>,
@@ -1160,6 +1176,8 @@ struct TableBuilder {
     /// not an integer (`capturing` is then false).
     stamps: Vec<i64>,
     capturing: bool,
+    /// Scratch: the stamp fields' ranges of the rows one fast-path scan took.
+    stamp_ranges: Vec<Range<usize>>,
     /// The time column's unit, decided on the first row that is converted.
     scale: Option<TimeScale>,
 }
@@ -1185,6 +1203,7 @@ impl TableBuilder {
             drains: false,
             drained: 0,
             expected_rows: None,
+            hinted_rows: None,
             kept: Vec::new(),
             notes: Vec::new(),
             detected_comma: false,
@@ -1198,6 +1217,7 @@ impl TableBuilder {
             stamp_column: None,
             stamps: Vec::new(),
             capturing: false,
+            stamp_ranges: Vec::new(),
             scale: None,
         }
     }
@@ -1275,24 +1295,14 @@ impl TableBuilder {
         self.stamps.push(stamp);
     }
 
-    /// The stamps of the rows the fast path took from `lines` (whole lines ended by `\n`: the
-    /// empty lines and the comments at a line's start it skipped, every other line is a row).
-    fn capture_lines(&mut self, lines: &[u8], separator: Separator, comment: Option<u8>) {
-        let Some(k) = self.stamp_column.filter(|_| self.capturing) else {
-            return;
-        };
-        let mut start = 0;
-        for end in memchr::memchr_iter(b'\n', lines) {
-            let line = &lines[start..end];
-            start = end + 1;
-            let line = line.strip_suffix(b"\r").unwrap_or(line);
-            if line.is_empty() || line.first() == comment.as_ref() {
-                continue;
-            }
-            self.capture_stamp(nth_field(line, separator, k).unwrap_or(b""));
+    /// The stamps of the rows the fast path took, from their stamp fields' byte ranges in
+    /// `input` (in row order).
+    fn capture_ranges(&mut self, input: &[u8], ranges: &[Range<usize>]) {
+        for range in ranges {
             if !self.capturing {
                 return;
             }
+            self.capture_stamp(input.get(range.clone()).unwrap_or(b""));
         }
     }
 
@@ -1328,9 +1338,7 @@ impl TableBuilder {
         let mut agree = exact.len();
         for (j, v) in column.iter_mut().enumerate() {
             *v = match (exact.get(j).filter(|_| j < agree), scale.first_stamp) {
-                (Some(&s), Some(s0)) if s as f64 == *v => {
-                    (i128::from(s) - i128::from(s0)) as f64 / per_second
-                }
+                (Some(&s), Some(s0)) if s as f64 == *v => stamp_offset(s, s0) / per_second,
                 (Some(_), Some(_)) => {
                     agree = j;
                     (*v - scale.first) / per_second
@@ -1394,6 +1402,7 @@ impl TableBuilder {
         };
         let estimate =
             |bytes: usize| (bytes.saturating_sub(start) as f64 / per_row * 1.02) as usize + 16;
+        self.hinted_rows = Some(estimate(total));
         let expected = estimate(total).min(estimate(self.pushed));
         if self.expected_rows.is_some_and(|e| e >= expected) {
             return Ok(());
@@ -1708,11 +1717,7 @@ impl TableBuilder {
         let found = match scale.first_stamp {
             Some(s0) if exact && offsets.try_reserve_exact(rows).is_ok() => {
                 // Integer differences, exact in an f64 below 2^53 units (104 days in ns).
-                offsets.extend(
-                    self.stamps
-                        .iter()
-                        .map(|&s| (i128::from(s) - i128::from(s0)) as f64),
-                );
+                offsets.extend(self.stamps.iter().map(|&s| stamp_offset(s, s0)));
                 analyse_time(name, &offsets, scale.per_second(), scale, warnings)
             }
             _ if converted => analyse_time(name, t, 1.0, scale, warnings),
@@ -1951,6 +1956,16 @@ fn time_unit(name: &str, t0: f64) -> (f64, UnitSource) {
     }
 }
 
+/// `s − s0` as the nearest f64: in i64 when it fits (one conversion instruction; i128 → f64 is
+/// a library call in wasm), else in i128.
+#[inline]
+fn stamp_offset(s: i64, s0: i64) -> f64 {
+    match s.checked_sub(s0) {
+        Some(d) => d as f64,
+        None => (i128::from(s) - i128::from(s0)) as f64,
+    }
+}
+
 /// An integer as a CSV writes it (an optional sign, then digits), exactly, when it fits an
 /// `i64`; anything else (a point, an exponent, blanks) is `None`.
 fn parse_integer(text: &[u8]) -> Option<i64> {
@@ -1962,9 +1977,10 @@ fn parse_integer(text: &[u8]) -> Option<i64> {
     if digits.is_empty() {
         return None;
     }
-    // Eighteen digits cannot overflow a u64 (10^18 < 2^63): no check per digit there (a ns
-    // epoch stamp has 19; this runs once a row); the rest is checked in i128.
-    let (head, tail) = digits.split_at(digits.len().min(18));
+    // Nineteen digits cannot overflow a u64 (10^19 < 2^64): no check per digit there (a ns
+    // epoch stamp has 19; this runs once a row), and no i128 (a library call in wasm); the
+    // rest, and the i64 range, are checked in i128.
+    let (head, tail) = digits.split_at(digits.len().min(19));
     let mut value: u64 = 0;
     for &b in head {
         let digit = b.wrapping_sub(b'0');

@@ -17,6 +17,8 @@ mod number;
 #[cfg(target_arch = "wasm32")]
 mod simd;
 
+use std::ops::Range;
+
 use number::{read_long_integer, scan_number, FieldReader};
 
 /// What separates fields.
@@ -38,11 +40,15 @@ pub(super) struct Scanned {
 
 /// Scans whole lines of `input` from the start, appending each row of numbers to `columns`
 /// (one value to each). Stops before the first line it cannot take or that is not terminated.
+///
+/// With `field` = `(k, ranges)`, the byte range of field `k` of every row taken is appended to
+/// `ranges`, in order (for the caller that keeps that field's text: the exact integer stamps).
 pub(super) fn scan_lines(
     input: &[u8],
     separator: Separator,
     comment: Option<u8>,
     columns: &mut [Vec<f64>],
+    mut field: Option<(usize, &mut Vec<Range<usize>>)>,
 ) -> Scanned {
     // Only lines ended by '\n' are taken; the tail after the last one is the general path's.
     let Some(end) = memchr::memrchr(b'\n', input).map(|i| i + 1) else {
@@ -61,7 +67,7 @@ pub(super) fn scan_lines(
     let mut batch = MAX_BATCH_ROWS;
     while pos < end {
         if let Some(reader) = &reader {
-            let read = read_rows(input, end, pos, reader, batch, columns);
+            let read = read_rows(input, end, pos, reader, batch, columns, field.as_mut());
             pos = read.end;
             lines += read.rows as u64;
             if read.whole {
@@ -74,8 +80,14 @@ pub(super) fn scan_lines(
                 break;
             }
         }
+        let rows_before = columns.first().map_or(0, Vec::len);
         match scan_line(&input[..end], pos, separator, comment, columns) {
             Some(next) => {
+                if let Some((k, ranges)) = field.as_mut() {
+                    if columns.first().map_or(0, Vec::len) > rows_before {
+                        ranges.push(field_range(input, pos, next, separator, *k));
+                    }
+                }
                 pos = next;
                 lines += 1;
             }
@@ -86,6 +98,26 @@ pub(super) fn scan_lines(
         consumed: pos,
         lines,
         all_lines: pos == end,
+    }
+}
+
+/// The byte range of field `k` of the row in `input[pos..next]` (its line end excluded).
+fn field_range(
+    input: &[u8],
+    pos: usize,
+    next: usize,
+    separator: Separator,
+    k: usize,
+) -> Range<usize> {
+    let line = &input[pos..next];
+    let line = line.strip_suffix(b"\n").unwrap_or(line);
+    let line = line.strip_suffix(b"\r").unwrap_or(line);
+    match super::nth_field(line, separator, k) {
+        Some(f) => {
+            let start = pos + (f.as_ptr() as usize - line.as_ptr() as usize);
+            start..start + f.len()
+        }
+        None => pos..pos,
     }
 }
 
@@ -114,6 +146,7 @@ fn read_rows(
     reader: &FieldReader,
     batch: usize,
     columns: &mut [Vec<f64>],
+    field: Option<&mut (usize, &mut Vec<Range<usize>>)>,
 ) -> Rows {
     let width = columns.len();
     let base = columns.first().map_or(0, Vec::len);
@@ -132,7 +165,24 @@ fn read_rows(
         column.resize(base + batch, 0.0);
     }
     let mut outputs: Vec<&mut [f64]> = columns.iter_mut().map(|c| &mut c[base..]).collect();
-    let (next, rows) = rows_into(input, pos, reader, batch, &mut outputs);
+    let (next, rows) = match field {
+        Some((k, ranges)) => {
+            let from = ranges.len();
+            ranges.resize(from + batch, 0..0);
+            let read = rows_into(
+                input,
+                pos,
+                reader,
+                batch,
+                &mut outputs,
+                *k,
+                &mut ranges[from..],
+            );
+            ranges.truncate(from + read.1);
+            read
+        }
+        None => rows_into(input, pos, reader, batch, &mut outputs, usize::MAX, &mut []),
+    };
     for column in columns.iter_mut() {
         column.truncate(base + rows);
     }
@@ -143,8 +193,9 @@ fn read_rows(
     }
 }
 
-/// Up to `batch` rows from `pos` into `outputs` (one slice a column, row 0 first): the position
-/// after the last row read, and the rows read.
+/// Up to `batch` rows from `pos` into `outputs` (one slice a column, row 0 first), and the range
+/// of field `k` of each into `ranges` (when it has room: `k` is `usize::MAX` without): the
+/// position after the last row read, and the rows read.
 #[inline(always)]
 fn rows_into(
     input: &[u8],
@@ -152,12 +203,17 @@ fn rows_into(
     reader: &FieldReader,
     batch: usize,
     outputs: &mut [&mut [f64]],
+    k: usize,
+    ranges: &mut [Range<usize>],
 ) -> (usize, usize) {
     let mut next = pos;
     let mut rows = 0;
     while rows < batch {
-        match read_row(input, next, reader, outputs, rows) {
-            Some(after) => {
+        match read_row(input, next, reader, outputs, rows, k) {
+            Some((after, range)) => {
+                if let Some(slot) = ranges.get_mut(rows) {
+                    *slot = range;
+                }
                 next = after;
                 rows += 1;
             }
@@ -168,7 +224,8 @@ fn rows_into(
 }
 
 /// The row at `pos` into row `row` of `outputs` (one slice a column); the position after its
-/// '\n'. `None` when it does not fit, with some of its values perhaps written.
+/// '\n', and the range of its field `k` (empty when it has none). `None` when it does not fit,
+/// with some of its values perhaps written.
 #[inline(always)]
 fn read_row(
     input: &[u8],
@@ -176,15 +233,20 @@ fn read_row(
     reader: &FieldReader,
     outputs: &mut [&mut [f64]],
     row: usize,
-) -> Option<usize> {
+    k: usize,
+) -> Option<(usize, Range<usize>)> {
     let (last, init) = outputs.split_last_mut()?;
     let mut start = pos;
-    for output in init {
+    let mut range = 0..0;
+    for (i, output) in init.iter_mut().enumerate() {
         let (value, end) = read_field(reader, input, start)?;
         if *input.get(end)? != reader.separator() {
             return None;
         }
         *output.get_mut(row)? = value;
+        if i == k {
+            range = start..end;
+        }
         start = end + 1;
     }
     // The last field, ended by the line's end.
@@ -195,7 +257,10 @@ fn read_row(
         crlf_end(input, end)?
     };
     *last.get_mut(row)? = value;
-    Some(next)
+    if init.len() == k {
+        range = start..end;
+    }
+    Some((next, range))
 }
 
 /// A field by the 16-byte reader, or a long integer (a ns stamp) by [`read_long_integer`].
@@ -322,7 +387,7 @@ mod tests {
     fn rows_and_stops() {
         let mut columns = vec![Vec::new(), Vec::new()];
         let input = b"1,2\n\n# c\n 3 , -4e1\r\n5,\"6\"\n7,8\n9";
-        let s = scan_lines(input, Separator::Byte(b','), Some(b'#'), &mut columns);
+        let s = scan_lines(input, Separator::Byte(b','), Some(b'#'), &mut columns, None);
         assert_eq!(columns, vec![vec![1.0, 3.0], vec![2.0, -40.0]]);
         assert_eq!(&input[s.consumed..s.consumed + 3], b"5,\"");
         assert_eq!(s.lines, 4);
@@ -333,6 +398,7 @@ mod tests {
             Separator::Whitespace,
             None,
             &mut columns,
+            None,
         );
         assert_eq!(columns[2], vec![3.0, 6.0]);
         assert_eq!(s.consumed, 15);
@@ -346,7 +412,7 @@ mod tests {
         let input = b"1700000000000000000,0.5\n-1700000000002500001,-0.25\n0000000000000001,1\n\
                       17000000000000000000,2\n";
         let mut columns = vec![Vec::new(), Vec::new()];
-        let s = scan_lines(input, Separator::Byte(b','), None, &mut columns);
+        let s = scan_lines(input, Separator::Byte(b','), None, &mut columns, None);
         let want: f64 = "-1700000000002500001".parse().unwrap();
         assert_eq!(columns[0], vec![1.7e18, want, 1.0, 1.7e19]);
         assert_eq!(columns[1], vec![0.5, -0.25, 1.0, 2.0]);
@@ -356,7 +422,10 @@ mod tests {
         let mut b = [0.0; 2];
         let mut outputs: Vec<&mut [f64]> = vec![&mut a, &mut b];
         let row = b"1700000000002500000,0.125\n................";
-        assert_eq!(read_row(row, 0, &reader, &mut outputs, 0), Some(26));
+        assert_eq!(
+            read_row(row, 0, &reader, &mut outputs, 0, 0),
+            Some((26, 0..19))
+        );
         assert_eq!((a[0], b[0]), (1.7000000000025e18, 0.125));
     }
 
@@ -368,6 +437,7 @@ mod tests {
             Separator::Byte(b','),
             Some(b'#'),
             &mut columns,
+            None,
         );
         assert_eq!(columns, vec![vec![1.0]]);
         assert_eq!((s.consumed, s.lines, s.all_lines), (6, 2, false));
