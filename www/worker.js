@@ -56,19 +56,27 @@ function summary(table) {
   };
 }
 
-/** The standard deviation of a column's first difference (n − 1 denominator), in one pass
- * without a copy (Welford's update; a spread for the unit check, not a reported statistic);
- * null when it is not finite. */
+/** The standard deviation of a column's first difference (n − 1 denominator), without a copy:
+ * the differences' mean is (x[n−1] − x[0]) / (n − 1) (their sum telescopes), then one pass of
+ * squares in two chains (a spread for the unit check, not a reported statistic; Welford's update,
+ * a division a value, took 30 ms a 4.4 M column); null when it is not finite. */
 function differenceStd(x) {
-  let mean = 0;
-  let m2 = 0;
-  for (let i = 1; i < x.length; i++) {
-    const d = x[i] - x[i - 1];
-    const delta = d - mean;
-    mean += delta / i;
-    m2 += delta * (d - mean);
+  const n = x.length;
+  const mean = (x[n - 1] - x[0]) / (n - 1);
+  let a = 0;
+  let b = 0;
+  let i = 1;
+  for (; i + 1 < n; i += 2) {
+    const d = x[i] - x[i - 1] - mean;
+    const e = x[i + 1] - x[i] - mean;
+    a += d * d;
+    b += e * e;
   }
-  const std = Math.sqrt(m2 / (x.length - 2));
+  if (i < n) {
+    const d = x[i] - x[i - 1] - mean;
+    a += d * d;
+  }
+  const std = Math.sqrt((a + b) / (n - 2));
   return Number.isFinite(std) ? std : null;
 }
 
