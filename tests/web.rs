@@ -132,6 +132,9 @@ fn csv_parser_drains_into_the_same_table() {
         ("{}", 997),
         ("{}", 1 << 16),
         (&*format!(r#"{{"sizeHint": {}}}"#, bytes.len()), 4093),
+        // A hint 100× too big (allocated, then trimmed), and one no array can hold.
+        (&*format!(r#"{{"sizeHint": {}}}"#, 100 * bytes.len()), 4093),
+        (r#"{"sizeHint": 1e15}"#, 4093),
     ] {
         let mut parser = wasm::JsCsvParser::new(js_sys::JSON::parse(options).unwrap()).unwrap();
         for piece in bytes.chunks(chunk) {
@@ -143,6 +146,13 @@ fn csv_parser_drains_into_the_same_table() {
         let gx: Float64Array = data.get(1).dyn_into().unwrap();
         assert_eq!(gx.length(), 20_000);
         assert_eq!(gx.get_index(19_999), f64::from((19_999 * 37) % 1000));
+        // The array holds the rows and little more: sized once to the hint when it is right
+        // (2 % over), trimmed when it was far too big.
+        let held = gx.buffer().byte_length() as usize / 8;
+        assert!(
+            held <= 20_000 + 20_000 / 16 + 1024,
+            "{options}: {held} values held for 20 000 rows"
+        );
     }
     let warnings = Array::from(&get(&whole, "warnings"));
     assert!(warnings.get(0).as_string().unwrap().contains("row 12346"));
