@@ -117,6 +117,19 @@ function loadInto(src) {
     : callWorker('demo', { seed: src.seed, n: src.n, rate: src.rate });
 }
 
+/** Reads the current record into the first worker again, after the workers were replaced for a
+ * reading that failed; '' when it is back, else a sentence for the error shown. */
+async function reloadPrevious() {
+  if (!source) return '';
+  try {
+    table = withLabels(await loadInto(source));
+    return '';
+  } catch (error) {
+    source = null;
+    return ` The previous record could not be read again (${error.message}): load it again.`;
+  }
+}
+
 /** Replaces the workers and loads the current record into the new first one, so that the next
  * action works; says so in the returned sentence (appended to the error shown). */
 async function recoverWorker() {
@@ -310,6 +323,11 @@ async function loadSource(next, message, presetSettings) {
   $('link-check').hidden = true;
   // The file's identity is hashed beside its reading, for the share link and the link check.
   if (next.kind === 'file') identityOf(next.file).then((identity) => { next.identity = identity; });
+  // Work still in flight for the previous record (the paper's method on its axes, a GMWM fit)
+  // would hold this reading behind it for seconds: the workers are replaced, their replies being
+  // stale anyway; should this reading fail, the previous record is read into them again.
+  const replaced = pool.some((c) => c.pending.size > 0);
+  if (replaced) startWorker();
   let preset;
   try {
     await coreReady;
@@ -349,7 +367,7 @@ async function loadSource(next, message, presetSettings) {
     if (gen !== generation) return;
     $('progress').hidden = true;
     if (error.message === 'cancelled') return;
-    const restarted = isFatal(error) ? await recoverWorker() : '';
+    const restarted = isFatal(error) ? await recoverWorker() : replaced ? await reloadPrevious() : '';
     if (gen !== generation) return;
     showStatus(`${name} could not be read.`);
     // The reader's decimal-comma refusal names its `delimiter` option: here it is a button.

@@ -47,8 +47,15 @@ function holdable() {
     window.holdReplies = false;
     for (const [listener, event] of window.heldReplies.splice(0)) listener(event);
   };
+  // The workers the page has started (each adds its message listeners once, when made).
+  const started = new WeakSet();
+  window.workersStarted = 0;
   const add = Worker.prototype.addEventListener;
   Worker.prototype.addEventListener = function (type, listener, options) {
+    if (!started.has(this)) {
+      started.add(this);
+      window.workersStarted += 1;
+    }
     if (type !== 'message') return add.call(this, type, listener, options);
     return add.call(this, type, (event) => {
       const final = event.data && 'id' in event.data && !event.data.progress;
@@ -239,5 +246,48 @@ test('one focus ring at a time, at least 3:1 against the page; field borders at 
   for (const { id, border, ground } of fields) {
     assert.ok(contrast(border, ground) >= 3, `${id}: border ${border} on ${ground}: ${contrast(border, ground).toFixed(2)}:1`);
   }
+  await page.close();
+});
+
+test('a file chosen while work is in flight is read by fresh workers at once; one that fails leaves the previous record usable', async () => {
+  const { page, problems } = await open(1280);
+  const csv = (rows) => {
+    const lines = ['time,Gyro X [deg/h]'];
+    let state = 7;
+    for (let i = 0; i < rows; i++) {
+      state = (state * 16807) % 2147483647;
+      lines.push(`${(i / 100).toFixed(2)},${(1000 + state / 2147483647).toPrecision(12)}`);
+    }
+    return Buffer.from(`${lines.join('\n')}\n`);
+  };
+  await page.waitForFunction(() => window.workersStarted >= Math.min(2, navigator.hardwareConcurrency || 2));
+  // The demo's reading is in flight (its reply held): a new file replaces the workers.
+  await page.evaluate(() => { window.holdReplies = true; });
+  await page.click('#demo');
+  await page.waitForFunction(() => window.heldReplies.length > 0);
+  const before = await page.evaluate(() => { window.holdReplies = false; return window.workersStarted; });
+  await page.setInputFiles('#file', { name: 'next.csv', mimeType: 'text/csv', buffer: csv(4000) });
+  await page.waitForFunction(() => document.body.dataset.state === 'done', null, { timeout: 120_000 });
+  assert.ok(await page.evaluate(() => window.workersStarted) > before, 'the busy workers were not replaced');
+  // The old reply, delivered now, changes nothing.
+  await page.evaluate(() => window.releaseReplies());
+  await new Promise((resolve) => setTimeout(resolve, 300));
+  assert.equal(await page.evaluate(() => window.gyrokit.report?.settings?.column ?? window.gyrokit.settings?.column), 'Gyro X [deg/h]');
+  assert.equal(await state(page), 'done');
+
+  // A run in flight, then a file that cannot be read: the error is shown and the record
+  // analysed before is read into the new workers again, so that Analyse works on it.
+  await page.evaluate(() => { window.holdReplies = true; });
+  await page.click('#run');
+  await page.waitForFunction(() => window.heldReplies.length > 0);
+  const again = await page.evaluate(() => { window.holdReplies = false; return window.workersStarted; });
+  await page.setInputFiles('#file', { name: 'bad.csv', mimeType: 'text/csv', buffer: Buffer.from('t,gx\n0,1\n0.01,2\n0.02,3,4\n') });
+  await page.waitForSelector('body[data-state="error"]');
+  assert.ok(await page.evaluate(() => window.workersStarted) > again);
+  assert.match(await page.textContent('#error'), /line 4/);
+  await page.evaluate(() => { window.heldReplies.splice(0); });
+  await page.click('#run');
+  await page.waitForFunction(() => document.body.dataset.state === 'done', null, { timeout: 120_000 });
+  assert.deepEqual(problems.console, []);
   await page.close();
 });
