@@ -417,6 +417,9 @@ pub struct JsCsvParser {
 struct JsColumns {
     arrays: Vec<Float64Array>,
     rows: usize,
+    /// An array of the hinted size could not be allocated: the hint is not tried again (each
+    /// failed try costs the engine a last-resort collection).
+    hint_failed: bool,
 }
 
 impl JsColumns {
@@ -439,6 +442,7 @@ impl JsColumns {
         if column == self.arrays.len() {
             self.arrays.push(Float64Array::new_with_length(0));
         }
+        let hint = expected.filter(|_| !self.hint_failed);
         let Some(array) = self.arrays.get_mut(column) else {
             return 0;
         };
@@ -449,9 +453,10 @@ impl JsColumns {
             // moves as the bytes come, copied every column a few dozen times: a third of a
             // 0.5 GB parse); a hint too big to allocate falls back to growth by half, and one
             // too big is trimmed at the end.
-            let grown = expected
-                .filter(|&e| e >= needed)
-                .and_then(try_float64_array)
+            let hinted = hint.filter(|&e| e >= needed);
+            let at_hint = hinted.and_then(try_float64_array);
+            self.hint_failed |= hinted.is_some() && at_hint.is_none();
+            let grown = at_hint
                 .or_else(|| try_float64_array(needed + needed / 2))
                 .unwrap_or_else(|| {
                     Float64Array::new_with_length(needed.min(u32::MAX as usize) as u32)

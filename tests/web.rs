@@ -132,7 +132,8 @@ fn csv_parser_drains_into_the_same_table() {
         ("{}", 997),
         ("{}", 1 << 16),
         (&*format!(r#"{{"sizeHint": {}}}"#, bytes.len()), 4093),
-        // A hint 100× too big (allocated, then trimmed), and one no array can hold.
+        // A hint 100× too big (allocated, then trimmed), and one far beyond any file (on wasm32
+        // its row count saturates near 4e8: allocated lazily or refused, the table is the same).
         (&*format!(r#"{{"sizeHint": {}}}"#, 100 * bytes.len()), 4093),
         (r#"{"sizeHint": 1e15}"#, 4093),
     ] {

@@ -48,6 +48,8 @@ class Computer {
 
   /** Sends one request; resolves with its result or rejects with its error. */
   call(op, args, { onProgress, transfer = [] } = {}) {
+    // Results kept from a run whose workers were replaced can no longer be asked for more.
+    if (this.replaced) return Promise.reject(new Error(REPLACED));
     if (this.dead) {
       const error = new Error('the computation worker failed');
       error.fatal = true;
@@ -67,9 +69,13 @@ class Computer {
 
   terminate() {
     this.worker.terminate();
+    this.replaced = true;
     this.rejectAll(new Error('cancelled'));
   }
 }
+
+/** Why a worker of results still shown cannot compute more for them. */
+const REPLACED = 'the workers that computed these results were replaced (a new file, or a cancel): press Analyse to compute them again';
 
 let nextId = 1;
 /** The workers: `pool[0]` holds the loaded record; the others, started once it is ready, get
@@ -125,6 +131,7 @@ async function reloadPrevious() {
     table = withLabels(await loadInto(source));
     return '';
   } catch (error) {
+    if (error.message === 'cancelled') return ''; // the cancel reads it again itself
     source = null;
     return ` The previous record could not be read again (${error.message}): load it again.`;
   }
@@ -139,6 +146,7 @@ async function recoverWorker() {
     if (source) table = withLabels(await loadInto(source));
     return ' The computation worker was restarted; the page is usable again.';
   } catch (error) {
+    if (error.message === 'cancelled') return ' The computation worker was restarted.'; // the cancel reads the record again
     source = null;
     return ` The computation worker was restarted, but the record could not be loaded again (${error.message}).`;
   }
@@ -1123,7 +1131,9 @@ function noiseTable(role, members, noise) {
       const own = which === 'largest' ? column.find((c) => c.cell.value === v) : null;
       const width = own ? own.cell.high - own.cell.low : Math.min(...column.map((c) => c.cell.high - c.cell.low));
       const text = formatMeasured(v, own ? own.cell.low : v - width / 2, own ? own.cell.high : v + width / 2, formatNumber, notations[j]).value;
-      const rejected = own ? own.rejected : column.some((c) => c.rejected);
+      // The axes the value comes from: every axis at the largest (ties), every finite one for the mean.
+      const from = column.filter((c) => (which === 'largest' ? c.cell.value === v : Number.isFinite(c.cell.value)));
+      const rejected = from.some((c) => c.rejected);
       return rejected ? element('span', { class: 'rejected', title: 'taken from a fit its test rejects' }, text) : text;
     };
     rows.push(['largest (the filter configs use it)', ...sums.map((x, j) => summary(j, x.largest, 'largest'))]);
@@ -1215,6 +1225,10 @@ async function fitGmwmAll() {
   }
   const shownNow = noiseShown;
   const { axes, plan, settings } = shownNow;
+  if (plan.some(({ computer }) => computer.replaced)) {
+    $('gmwm-status').textContent = `No GMWM fit: ${REPLACED}.`;
+    return;
+  }
   const robust = $('s-gmwm-robust').checked;
   const gen = generation;
   const fits = {};
@@ -1233,7 +1247,11 @@ async function fitGmwmAll() {
       }
     }));
   } catch (error) {
-    if (gen !== generation || noiseShown !== shownNow) return;
+    // A newer request took the page; if these results are still shown, so is the fit's state.
+    if (gen !== generation || noiseShown !== shownNow) {
+      if (noiseShown === shownNow) resetGmwm();
+      return;
+    }
     const restarted = isFatal(error) ? await recoverWorker() : '';
     resetGmwm();
     $('gmwm-status').textContent = withNote(`The GMWM fit stopped: ${error.message}`, restarted);
@@ -1241,7 +1259,10 @@ async function fitGmwmAll() {
   } finally {
     $('fit-gmwm').disabled = !noiseShown?.plan;
   }
-  if (gen !== generation || noiseShown !== shownNow) return;
+  if (gen !== generation || noiseShown !== shownNow) {
+    if (noiseShown === shownNow) resetGmwm();
+    return;
+  }
   shownNow.gmwm = { choice, robust, fits };
   try {
     renderGmwm();
@@ -1977,6 +1998,7 @@ $('x-csv').addEventListener('click', async () => {
     const failed = (shown.report?.filters ?? []).filter((f) => f.note).map((f) => `${f.method}: did not run (${f.note}); no column`);
     download(`${baseName()}-filtered.csv`, 'text/csv', await computer.call('exportCsv', { index, used: [...(shown.used ?? []), ...failed] }));
   } catch (error) {
+    if (error.message === 'cancelled') return; // a newer request owns the status
     showStatus(`The filtered series could not be exported: ${error.message}`);
   }
 });

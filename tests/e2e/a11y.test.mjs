@@ -275,17 +275,22 @@ test('a file chosen while work is in flight is read by fresh workers at once; on
   assert.equal(await page.evaluate(() => window.gyrokit.report?.settings?.column ?? window.gyrokit.settings?.column), 'Gyro X [deg/h]');
   assert.equal(await state(page), 'done');
 
-  // A run in flight, then a file that cannot be read: the error is shown and the record
-  // analysed before is read into the new workers again, so that Analyse works on it.
+  // A GMWM fit in flight, then a file that cannot be read: the error is shown, the record
+  // analysed before is read into the new workers again, the fit's state is reset, asking the
+  // replaced workers for more says so (never waits for ever), and Analyse works.
+  await page.selectOption('#s-model', 'auto');
   await page.evaluate(() => { window.holdReplies = true; });
-  await page.click('#run');
+  await page.click('#fit-gmwm');
   await page.waitForFunction(() => window.heldReplies.length > 0);
   const again = await page.evaluate(() => { window.holdReplies = false; return window.workersStarted; });
   await page.setInputFiles('#file', { name: 'bad.csv', mimeType: 'text/csv', buffer: Buffer.from('t,gx\n0,1\n0.01,2\n0.02,3,4\n') });
   await page.waitForSelector('body[data-state="error"]');
-  assert.ok(await page.evaluate(() => window.workersStarted) > again);
+  assert.ok(await page.evaluate(() => window.workersStarted) > again, 'the busy workers were not replaced');
   assert.match(await page.textContent('#error'), /line 4/);
   await page.evaluate(() => { window.heldReplies.splice(0); });
+  assert.doesNotMatch(await page.textContent('#gmwm-status'), /^Fitting/);
+  await page.click('#fit-gmwm');
+  await page.waitForFunction(() => /press Analyse/.test(document.getElementById('gmwm-status').textContent), null, { timeout: 30_000 });
   await page.click('#run');
   await page.waitForFunction(() => document.body.dataset.state === 'done', null, { timeout: 120_000 });
   assert.deepEqual(problems.console, []);
