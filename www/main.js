@@ -2223,9 +2223,8 @@ $('cancel').addEventListener('click', async () => {
   try {
     if (previous) {
       await coreReady;
-      const loaded = previous.kind === 'file'
-        ? await callWorker('load', { file: previous.file, options: {} })
-        : await callWorker('demo', { seed: previous.seed, n: previous.n, rate: previous.rate });
+      // With the options it was read with (a log's topic, a delimiter chosen on the page).
+      const loaded = await loadInto(previous);
       if (gen !== generation) return;
       table = withLabels(loaded);
       // The results of another record must not stay under this record's summary.

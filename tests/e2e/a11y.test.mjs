@@ -296,3 +296,24 @@ test('a file chosen while work is in flight is read by fresh workers at once; on
   assert.deepEqual(problems.console, []);
   await page.close();
 });
+
+test('a cancel reads the record again as it was read: a log\'s chosen topic stays the one analysed', async () => {
+  const { page, problems } = await open(1280);
+  await page.setInputFiles('#file', RECORDS[2]);
+  await page.waitForFunction(() => ['done', 'error'].includes(document.body.dataset.state), null, { timeout: 120_000 });
+  await page.selectOption('#s-topic', '/imu1');
+  await page.waitForFunction(() => document.body.dataset.state === 'done' && /\/imu1/.test(document.getElementById('table-meta').textContent), null, { timeout: 120_000 });
+  assert.match(await page.textContent('#status'), /\b80 samples analysed/);
+  await page.evaluate(() => { window.holdReplies = true; });
+  await page.click('#run');
+  await page.waitForFunction(() => window.heldReplies.length > 0);
+  await page.evaluate(() => { window.holdReplies = false; });
+  await page.click('#cancel');
+  await page.waitForFunction(() => /^Cancelled/.test(document.getElementById('status').textContent) && !/loading/.test(document.getElementById('status').textContent));
+  await page.evaluate(() => { window.heldReplies.splice(0); });
+  await page.click('#run');
+  await page.waitForFunction(() => document.body.dataset.state === 'done', null, { timeout: 120_000 });
+  assert.match(await page.textContent('#status'), /\b80 samples analysed/, 'after the cancel, another topic was analysed');
+  assert.deepEqual(problems.console, []);
+  await page.close();
+});
