@@ -1066,31 +1066,32 @@ const FILTER_TERMS = {
 function renderNoise(noise, axes, used, rate) {
   noiseShown = { noise, axes, used, rate, gmwm: null };
   resetGmwm();
-  const width = Math.min(1100, Math.max(320, document.querySelector('main').clientWidth - 8));
   const groups = new Map();
   for (const a of axes) {
     const key = `${a.role} ${rateUnitOf(a.role, a.unit)}`; // increments were analysed as rates
     if (!groups.has(key)) groups.set(key, []);
     groups.get(key).push(a);
   }
-  const figures = [];
+  const figures = [...groups.keys()].map((_, k) => element('figure', { id: `noise-plot-${k}` }));
   const tables = [];
-  $('noise-charts').replaceChildren();
-  for (const [key, members] of groups) {
+  // Each chart is drawn at the width its grid cell shows it: gyros and accelerometers sit side
+  // by side, and a chart drawn at the page's width was shown at half scale (its 12 px text at
+  // 5 px). The cells are laid out first, with the section shown.
+  $('noise-charts').replaceChildren(...figures);
+  $('noise').hidden = false;
+  for (const [k, [key, members]] of [...groups].entries()) {
     const [role, unit] = key.split(' ');
-    const id = `noise-plot-${figures.length}`;
-    const figure = element('figure', { id });
-    figures.push(figure);
+    const id = `noise-plot-${k}`;
+    const shownWidth = Math.floor(figures[k].getBoundingClientRect().width) || document.querySelector('main').clientWidth - 8;
+    const width = Math.min(1100, Math.max(320, shownWidth));
     const curves = members.map((a) => ({ name: `${a.label}${fitMark(noise[a.label].model, noise[a.label].note)}`, curve: noise[a.label].curve, fitted: noise[a.label].model?.fitted ?? null }));
     const sensor = role === 'accel' ? 'Accelerometers' : 'Gyros';
-    $('noise-charts').append(figure);
     draw(id, plotAllan(curves, { width, height: 420, unit: UNIT_TEXT[unit] ?? unit }),
       `${sensor} (${UNIT_TEXT[unit] ?? unit}): Allan deviation of ${members.map((a) => a.label).join(', ')}; dashed: each fitted model`,
       `${sensor}, Allan deviation in ${UNIT_TEXT[unit] ?? unit}. Fitted coefficients: `
       + `${members.map((a) => `${a.label}: ${coefficientsText(noise[a.label].converted, role, noise[a.label].note)}`).join('; ')}.`);
     tables.push(noiseTable(role, members, noise));
   }
-  $('noise-charts').replaceChildren(...figures);
   $('noise-body').replaceChildren(element('ul', { class: 'used' }, ...used.map((line) => element('li', {}, line))), ...tables);
   $('noise').hidden = false;
   for (const button of CONFIG_BUTTONS) button.disabled = false;

@@ -217,6 +217,11 @@ for (const [file, format, axes, gap] of [['ros1_lz4.bag', 'ROS 1 bag', 6, true],
     assert.match(await page.textContent('#table-meta'), new RegExp(`${format}, topic`));
     assert.equal(await page.evaluate(() => Object.keys(window.gyrokit.reports).length), axes);
     assert.match(await page.textContent('#rate-evidence'), gap ? /median step/ : /detected from the time column/);
+    // Each sensor's Allan chart is shown at the size it was drawn (gyros and accelerometers side
+    // by side: drawn at the page's width, they were shown at half scale, their text at 5 px).
+    const scales = await page.$$eval('#noise-charts img.chart', (images) => images.map((i) => (i.naturalWidth > 0 ? i.getBoundingClientRect().width / i.naturalWidth : 0)));
+    assert.equal(scales.length, axes === 6 ? 2 : 1);
+    for (const scale of scales) assert.ok(scale > 0.85, `an Allan chart shown at ${scale.toFixed(2)} of its drawn size`);
     assert.deepEqual(problems.console, []);
     await page.close();
   });
