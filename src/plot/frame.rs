@@ -127,6 +127,29 @@ fn fitting<R: Ranged<ValueType = f64>>(
     }
 }
 
+/// The labelled points of a log `axis` (of `count` labels, over `length` px) that are at least
+/// 1.25 text heights from each other: the decades first, then the others from the lowest up. As
+/// the bits of each point's value.
+fn spaced_log_points<R: Ranged<ValueType = f64>>(axis: &R, count: usize, length: f64) -> Vec<u64> {
+    let points = axis.key_points(BoldPoints(count));
+    let decade = |v: f64| v > 0.0 && (v.log10() - v.log10().round()).abs() < 1e-9;
+    let mut order: Vec<f64> = points.iter().copied().filter(|&v| decade(v)).collect();
+    let mut rest: Vec<f64> = points.iter().copied().filter(|&v| !decade(v)).collect();
+    rest.sort_by(f64::total_cmp);
+    order.extend(rest);
+    let mut kept: Vec<(f64, i32)> = Vec::new();
+    for v in order {
+        let at = axis.map(&v, (0, length as i32));
+        if kept
+            .iter()
+            .all(|&(_, k)| f64::from((at - k).abs()) >= 1.25 * TEXT_PX)
+        {
+            kept.push((v, at));
+        }
+    }
+    kept.into_iter().map(|(v, _)| v.to_bits()).collect()
+}
+
 /// The band left of the y axis: the y title (one line of text), a gap, the widest label and
 /// twice a tick to the axis (where plotters puts the labels' right end).
 fn band_left(y_labels: &[String]) -> u32 {
@@ -199,13 +222,14 @@ impl Frame<'_> {
         let (width, height) = (f64::from(width), f64::from(height));
         // Under: twice a tick, the labels, a gap, the x title.
         let under = 2 * TICK + (2.0 * TEXT_PX).ceil() as u32 + GAP + 2;
+        // The y axis's length, estimated on the whole chart less its bands.
+        let legend = legend_layout(&self.legend, width - f64::from(2 * MARGIN));
+        let legend_rows = legend.last().map_or(0, |l| l.1 + 1) as f64;
+        let y_room = height - f64::from(under + 2 * MARGIN) - legend_rows * LEGEND_ROW;
         let (x_count, y_count, x_labels, y_labels) = match self.ticks {
             Ticks::Mesh => {
                 // As many labels as fit along each axis with room between them (plotters
-                // takes at most 11), estimated on the whole chart less its bands.
-                let legend = legend_layout(&self.legend, width - f64::from(2 * MARGIN));
-                let rows = legend.last().map_or(0, |l| l.1 + 1) as f64;
-                let y_room = height - f64::from(under + 2 * MARGIN) - rows * LEGEND_ROW;
+                // takes at most 11).
                 let (y_count, y_labels) = fitting(&y, y_text, |labels| {
                     labels.len() as f64 * (2.0 * TEXT_PX) <= y_room
                 });
@@ -222,6 +246,19 @@ impl Frame<'_> {
                 axis_labels(&x, columns, x_text),
                 axis_labels(&y, rows, y_text),
             ),
+        };
+        // On a log axis spanning about a decade, plotters labels every multiple, and they crowd
+        // at the decade's top (0.009 on 0.01): a label too close to one kept is left blank (the
+        // decades are kept first), its grid line stays.
+        let kept = (self.y_log && matches!(self.ticks, Ticks::Mesh))
+            .then(|| spaced_log_points(&y, y_count, y_room));
+        let y_shown = |v: &f64| match &kept {
+            Some(k) if !k.contains(&v.to_bits()) => String::new(),
+            _ => y_text(v),
+        };
+        let y_labels = match &kept {
+            Some(_) => axis_labels(&y, y_count, &y_shown),
+            None => y_labels,
         };
         let left = band_left(&y_labels);
         // Right: half the widest x label, centred on the axis' end.
@@ -247,7 +284,7 @@ impl Frame<'_> {
         mesh.x_labels(x_count)
             .y_labels(y_count)
             .x_label_formatter(x_text)
-            .y_label_formatter(y_text)
+            .y_label_formatter(&y_shown)
             .x_desc(self.x_title)
             .y_desc(self.y_title)
             .label_style(font.clone())

@@ -875,3 +875,45 @@ fn dashed_curves_differ_by_their_pattern_too() {
         "the solid line takes no pattern"
     );
 }
+
+#[test]
+fn allan_chart_spanning_a_decade_keeps_its_y_labels_apart() {
+    // Deviations over about one decade (0.0012 to 0.012, as a short record gives): plotters
+    // labels every multiple, and 0.008, 0.009 and 0.01 crowd at the top; those too close to a
+    // kept label are left blank. (A value it lists twice is drawn twice on itself: same text,
+    // same place.)
+    let tau: Vec<f64> = (0..=6).map(|k| 0.0025 * 2f64.powi(k)).collect();
+    let dev: Vec<f64> = tau.iter().map(|t| 0.0006 / t.sqrt()).collect();
+    let curve = curve_of(&tau, &dev);
+    let lines = [AllanLine {
+        name: "gyro_x",
+        curve: &curve,
+        fitted: Some(&curve.dev),
+        dashed: false,
+    }];
+    for (width, height) in [(470, 420), (720, 420), (1100, 300)] {
+        let s = svg(width, height, |root| {
+            draw_allan(root, &lines, "Allan deviation (rad/s)")
+        })
+        .unwrap();
+        let ticks: Vec<Label> = labels(&s)
+            .into_iter()
+            .filter(|l| !l.rotated && l.anchor == "end" && !l.text.is_empty())
+            .collect();
+        assert!(
+            ticks.len() >= 2,
+            "{width} × {height}: {:?}",
+            ticks.iter().map(|l| &l.text).collect::<Vec<_>>()
+        );
+        for (i, a) in ticks.iter().enumerate() {
+            for b in ticks[i + 1..].iter().filter(|b| b.text != a.text) {
+                assert!(
+                    !text_box(a).overlaps(&text_box(b)),
+                    "{width} × {height}: y labels {:?} and {:?} overlap",
+                    a.text,
+                    b.text
+                );
+            }
+        }
+    }
+}
