@@ -1075,8 +1075,8 @@ function renderNoise(noise, axes, used, rate) {
   const figures = [...groups.keys()].map((_, k) => element('figure', { id: `noise-plot-${k}` }));
   const tables = [];
   // Each chart is drawn at the width its grid cell shows it: gyros and accelerometers sit side
-  // by side, and a chart drawn at the page's width was shown at half scale (its 12 px text at
-  // 5 px). The cells are laid out first, with the section shown.
+  // by side, and a chart drawn at the page's width was shown at about half scale (its 12 px
+  // text at 6 px). The cells are laid out first, with the section shown.
   $('noise-charts').replaceChildren(...figures);
   $('noise').hidden = false;
   for (const [k, [key, members]] of [...groups].entries()) {
@@ -1123,8 +1123,8 @@ function noiseTable(role, members, noise) {
     const sums = terms.map((_, j) => summaryRows(cells.map((row) => row[j]?.value)));
     // The summary rows to the digits of the column: the largest as its own axis writes it, the
     // mean to the digit of the narrowest interval of the column.
-    // A summary taken from a rejected fit (the largest's own axis; for the mean, any axis) is
-    // struck through as that axis is: the configs write it.
+    // A summary taken from a rejected fit (for the largest, an axis at that value; for the
+    // mean, any axis in it) is struck through as that axis is: the configs write it.
     const rejectedAxis = members.map((a) => fitRejected(noise[a.label].model));
     const summary = (j, v, which) => {
       if (v == null) return '—';
