@@ -123,33 +123,34 @@ function loadInto(src) {
     : callWorker('demo', { seed: src.seed, n: src.n, rate: src.rate });
 }
 
-/** Reads the current record into the first worker again, after the workers were replaced for a
- * reading that failed; '' when it is back, else a sentence for the error shown. */
-async function reloadPrevious() {
-  if (!source) return '';
+/** Reads the current record into the (new) first worker again: null once it is back, else the
+ * error, the record then dropped (not for a cancel, which reads it again itself). */
+async function readAgain() {
   try {
-    table = withLabels(await loadInto(source));
-    return '';
+    await coreReady;
+    if (source) table = withLabels(await loadInto(source));
+    return null;
   } catch (error) {
-    if (error.message === 'cancelled') return ''; // the cancel reads it again itself
-    source = null;
-    return ` The previous record could not be read again (${error.message}): load it again.`;
+    if (error.message !== 'cancelled') source = null;
+    return error;
   }
+}
+
+/** The previous record read again after the workers were replaced for a reading that failed:
+ * '' when it is back, else a sentence for the error shown. */
+async function reloadPrevious() {
+  const error = await readAgain();
+  return !error || error.message === 'cancelled' ? '' : ` The previous record could not be read again (${error.message}): load it again.`;
 }
 
 /** Replaces the workers and loads the current record into the new first one, so that the next
  * action works; says so in the returned sentence (appended to the error shown). */
 async function recoverWorker() {
   startWorker();
-  try {
-    await coreReady;
-    if (source) table = withLabels(await loadInto(source));
-    return ' The computation worker was restarted; the page is usable again.';
-  } catch (error) {
-    if (error.message === 'cancelled') return ' The computation worker was restarted.'; // the cancel reads the record again
-    source = null;
-    return ` The computation worker was restarted, but the record could not be loaded again (${error.message}).`;
-  }
+  const error = await readAgain();
+  if (!error) return ' The computation worker was restarted; the page is usable again.';
+  if (error.message === 'cancelled') return ' The computation worker was restarted.'; // the cancel reads the record again
+  return ` The computation worker was restarted, but the record could not be loaded again (${error.message}).`;
 }
 
 // ---- state --------------------------------------------------------------------------------
