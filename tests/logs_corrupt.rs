@@ -266,3 +266,42 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn a_message_that_cannot_be_decoded_is_warned_whether_the_file_is_read_by_its_index_or_in_order() {
+    // A message that cannot be decoded is skipped, and a warning says so, also when the index
+    // was read (the reader then stops after the topic's last chunk, before the file's end).
+    for name in ["ros2_none.mcap", "ros1_none.bag"] {
+        let mut bytes = std::fs::read(format!("{DIR}{name}")).unwrap();
+        let whole = parse_log(&bytes, LogOptions::default()).unwrap();
+        // The first IMU message's frame_id length (u32, little-endian, before "imu_link…") made
+        // larger than the message: that message cannot be decoded.
+        let at = bytes
+            .windows(8)
+            .position(|w| w == b"imu_link")
+            .expect("a frame_id");
+        bytes[at - 1] = 0x7f;
+        for size_known in [true, false] {
+            let mut reader = LogReader::new(
+                LogOptions::default(),
+                size_known.then_some(bytes.len() as u64),
+            );
+            while let Some(offset) = reader.next_offset() {
+                let start = offset as usize;
+                if start >= bytes.len() {
+                    break;
+                }
+                reader.push(&bytes[start..]).unwrap();
+            }
+            let t = reader.finish().unwrap();
+            assert_eq!(t.rows, whole.rows - 1, "{name} size known {size_known}");
+            assert!(
+                t.warnings
+                    .iter()
+                    .any(|w| w.contains("1 IMU messages could not be decoded")),
+                "{name} size known {size_known}: {:?}",
+                t.warnings
+            );
+        }
+    }
+}

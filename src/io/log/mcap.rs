@@ -448,12 +448,16 @@ impl Format for Mcap {
         }
     }
 
-    fn end(&mut self, left: &[u8], at: u64, col: &mut Collector) -> Result<()> {
+    fn close(&mut self, col: &mut Collector) {
         if let (n, Some(first)) = (self.bad.0, self.bad.1.take()) {
             col.warnings.push(format!(
                 "{n} IMU messages could not be decoded and were skipped; the first at {first}"
             ));
         }
+    }
+
+    fn end(&mut self, left: &[u8], at: u64, col: &mut Collector) -> Result<()> {
+        self.close(col);
         match self.state {
             State::Summary => {
                 return Err(bad(at, "the summary section ends inside a record".into()))

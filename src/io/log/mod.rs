@@ -233,7 +233,11 @@ pub(crate) trait Format {
     /// Reads from `data`, the file's bytes from offset `at`.
     fn step(&mut self, data: &[u8], at: u64, c: &mut Collector) -> Result<Step>;
     /// The input ended at `at` with `left` unread: a warning for a cut record, or an error.
+    /// Says what [`close`](Self::close) says first.
     fn end(&mut self, left: &[u8], at: u64, c: &mut Collector) -> Result<()>;
+    /// The reading is over (also when it stopped early, after an index's last chunk): warnings
+    /// for what was skipped on the way.
+    fn close(&mut self, _c: &mut Collector) {}
 }
 
 #[derive(Debug)]
@@ -526,7 +530,9 @@ impl LogReader {
         let Some(mut inner) = self.inner.take() else {
             return Err(Error::State("io::log: no format detected"));
         };
-        if !self.done {
+        if self.done {
+            inner.format().close(&mut self.collector);
+        } else {
             let at = self.at;
             inner.format().end(&self.buf, at, &mut self.collector)?;
         }

@@ -454,12 +454,16 @@ impl Format for Ros1 {
         self.record_step(data, at, c)
     }
 
-    fn end(&mut self, left: &[u8], at: u64, c: &mut Collector) -> Result<()> {
+    fn close(&mut self, c: &mut Collector) {
         if let (n, Some(first)) = (self.bad.0, self.bad.1.take()) {
             c.warnings.push(format!(
                 "{n} IMU messages could not be decoded and were skipped; the first at {first}"
             ));
         }
+    }
+
+    fn end(&mut self, left: &[u8], at: u64, c: &mut Collector) -> Result<()> {
+        self.close(c);
         if self.state == State::Index {
             // The index ended early: read what it lists.
             return Err(bad(
