@@ -14,7 +14,7 @@
 //!
 //! The names and keys are the contract of `docs/api.md`.
 
-use js_sys::{Array, Float64Array, Object};
+use js_sys::{Array, Float64Array, Object, Uint8Array};
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 use wasm_bindgen::prelude::*;
@@ -87,6 +87,8 @@ const JS_NAMES: &[(&str, &str)] = &[
     ("io::csv::push", "CsvParser.push"),
     ("io::log::parse_log", "parseLog"),
     ("io::log::push", "LogReader.push"),
+    ("io::log::append_share", "LogReader.appendShare"),
+    ("io::log::finish_share", "LogReader.finishShare"),
     (
         "kalman::estimate_r",
         "kalmanFilter (R by maximum likelihood)",
@@ -559,10 +561,15 @@ pub fn parse_log(
     to_js(&log::parse_log(&bytes, options)?)
 }
 
-/// `new LogReader(options?, fileSize?)`, `.nextOffset()`, `.push(chunk)`, `.finish()`: the same
-/// reader fed in pieces, never the whole file: push the bytes that start at `nextOffset()`
-/// (it may jump, to an index at the end and then to the chunks that hold the topic) until it
-/// is `undefined`, then `finish()`.
+/// `new LogReader(options?, fileSize?, share?)`, `.nextOffset()`, `.push(chunk)`, `.finish()`:
+/// the same reader fed in pieces, never the whole file: push the bytes that start at
+/// `nextOffset()` (it may jump, to an index at the end and then to the chunks that hold the
+/// topic) until it is `undefined`, then `finish()`.
+///
+/// Side by side (one reader per worker): `share: { index, of }` takes that share of an indexed
+/// log's chunks. Share k > 0 ends with `finishShare()` (a `Uint8Array`); share 0, its own chunks
+/// read, takes each in turn while `sharesPending()` is above 0 with `appendShare(bytes)`, or,
+/// when one fails or never comes, `readRest()` and reads those chunks itself; then `finish()`.
 #[wasm_bindgen(js_name = LogReader)]
 pub struct JsLogReader {
     inner: Option<log::LogReader>,
@@ -574,13 +581,91 @@ pub struct JsLogReader {
 impl JsLogReader {
     /// A reader with the options of `parseLog`; `fileSize` (bytes) lets it read an index.
     #[wasm_bindgen(constructor)]
-    pub fn new(options: JsValue, file_size: Option<f64>) -> Result<JsLogReader, Failure> {
+    pub fn new(
+        options: JsValue,
+        file_size: Option<f64>,
+        share: JsValue,
+    ) -> Result<JsLogReader, Failure> {
         let options: log::LogOptions = self::options(options, "LogReader")?;
         let size = file_size.map(|s| whole(s, "fileSize")).transpose()?;
+        let share = if share.is_undefined() || share.is_null() {
+            log::Share::WHOLE
+        } else {
+            let s: ShareOption = self::options(share, "LogReader share")?;
+            log::Share::new(s.index, s.of)?
+        };
         Ok(JsLogReader {
-            inner: Some(log::LogReader::new(options, size.map(|s| s as u64))),
+            inner: Some(log::LogReader::with_share(
+                options,
+                size.map(|s| s as u64),
+                share,
+            )),
             piece: Vec::new(),
         })
+    }
+
+    /// Share 0, its own chunks read: the shares still to append (0: none, or not split).
+    #[wasm_bindgen(js_name = sharesPending)]
+    pub fn shares_pending(&self) -> usize {
+        self.inner
+            .as_ref()
+            .map_or(0, log::LogReader::shares_pending)
+    }
+
+    /// Share 0: appends the next share's `finishShare()` bytes.
+    #[wasm_bindgen(js_name = appendShare)]
+    pub fn append_share(
+        &mut self,
+        #[wasm_bindgen(unchecked_param_type = "Uint8Array")] bytes: JsValue,
+    ) -> Result<(), Failure> {
+        let reader = self.inner.as_mut().ok_or(Error::State(LOG_FINISHED))?;
+        let Some(bytes) = bytes.dyn_ref::<Uint8Array>() else {
+            let mut none = Vec::new();
+            bytes_arg_into(&bytes, "io::log::append_share", &mut none)?;
+            return Err(Error::State("io::log: the share must be a Uint8Array").into());
+        };
+        // Copied in pieces straight into the columns: a share of 6.5 M samples is 0.4 GB.
+        let len = bytes.length() as usize;
+        Ok(reader.append_share_from(len, &mut |at, out| {
+            bytes
+                .subarray(at as u32, (at + out.len()) as u32)
+                .copy_to(out);
+        })?)
+    }
+
+    /// Share 0: the chunks of the shares not appended are read here (`nextOffset()` asks).
+    #[wasm_bindgen(js_name = readRest)]
+    pub fn read_rest(&mut self) {
+        if let Some(r) = self.inner.as_mut() {
+            r.read_rest();
+        }
+    }
+
+    /// A share k > 0: what it read, for share 0's `appendShare`.
+    #[wasm_bindgen(js_name = finishShare)]
+    pub fn finish_share(&mut self) -> Result<Uint8Array, Failure> {
+        let reader = self.inner.take().ok_or(Error::State(LOG_FINISHED))?;
+        self.piece = Vec::new();
+        let share = reader.finish_share()?;
+        let len = share.encoded_len();
+        let out = u32::try_from(len)
+            .ok()
+            .and_then(|n| {
+                let constructor = Uint8Array::new_with_length(0).constructor();
+                js_sys::Reflect::construct(&constructor, &Array::of1(&n.into())).ok()
+            })
+            .and_then(|a| a.dyn_into::<Uint8Array>().ok())
+            .ok_or(Error::InvalidInput {
+                what: "io::log::finish_share",
+                message: format!("{len} bytes for the share could not be allocated"),
+            })?;
+        let mut at = 0u32;
+        share.encode(|piece| {
+            let end = at + piece.len() as u32;
+            out.subarray(at, end).copy_from(piece);
+            at = end;
+        });
+        Ok(out)
     }
 
     /// The offset of the next bytes wanted, or `undefined` when the reader needs no more.
@@ -608,6 +693,14 @@ impl JsLogReader {
 }
 
 const LOG_FINISHED: &str = "LogReader: finish() was already called";
+
+/// `{ index, of }` of `new LogReader(…, share)`.
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ShareOption {
+    index: usize,
+    of: usize,
+}
 
 /// `describe(x)`: `{ n, mean, variance, std, min, max, skewness, kurtosis }`.
 #[wasm_bindgen]

@@ -2,7 +2,7 @@
 #![cfg(target_arch = "wasm32")]
 
 use gyrokit::wasm;
-use js_sys::{Array, Float64Array, Reflect};
+use js_sys::{Array, Float64Array, Object, Reflect};
 use wasm_bindgen::{JsCast, JsValue};
 use wasm_bindgen_test::*;
 
@@ -1116,8 +1116,12 @@ fn log_reader_streams_what_it_asks_for() {
         &include_bytes!("data/logs/px4.ulg")[..],
     ] {
         let whole = wasm::parse_log(u8s(bytes), JsValue::UNDEFINED).unwrap();
-        let mut reader =
-            wasm::JsLogReader::new(JsValue::UNDEFINED, Some(bytes.len() as f64)).unwrap();
+        let mut reader = wasm::JsLogReader::new(
+            JsValue::UNDEFINED,
+            Some(bytes.len() as f64),
+            JsValue::UNDEFINED,
+        )
+        .unwrap();
         while let Some(offset) = reader.next_offset() {
             let start = offset as usize;
             let end = (start + 4096).min(bytes.len());
@@ -1144,10 +1148,62 @@ fn log_reader_streams_what_it_asks_for() {
         message.starts_with("parseLog: the bytes must be a Uint8Array, found a string"),
         "{message}"
     );
-    let mut reader = wasm::JsLogReader::new(JsValue::UNDEFINED, None).unwrap();
+    let mut reader = wasm::JsLogReader::new(JsValue::UNDEFINED, None, JsValue::UNDEFINED).unwrap();
     let message = error_message(reader.push(Array::of2(&300.into(), &10.into()).into()));
     assert!(
         message.starts_with("LogReader.push: the bytes must be a Uint8Array, found an Array"),
         "{message}"
     );
+}
+
+/// Two JS LogReaders side by side (shares 0 and 1 of 2), the second's bytes appended by the
+/// first, give parseLog's table; bytes that are not a share are refused and the first reads
+/// those chunks itself; a bad share option is named.
+#[wasm_bindgen_test]
+fn log_readers_side_by_side_give_one_readers_table() {
+    let json = |v: &JsValue| String::from(js_sys::JSON::stringify(v).unwrap());
+    let share = |k: u32| {
+        let o = Object::new();
+        Reflect::set(&o, &"index".into(), &k.into()).unwrap();
+        Reflect::set(&o, &"of".into(), &2.into()).unwrap();
+        JsValue::from(o)
+    };
+    let feed = |r: &mut wasm::JsLogReader, bytes: &[u8]| {
+        while let Some(offset) = r.next_offset() {
+            let start = offset as usize;
+            let end = (start + 4096).min(bytes.len());
+            r.push(u8s(&bytes[start..end])).unwrap();
+        }
+    };
+    for bytes in [
+        &include_bytes!("data/logs/ros2_zstd.mcap")[..],
+        &include_bytes!("data/logs/ros1_bz2.bag")[..],
+    ] {
+        let whole = json(&wasm::parse_log(u8s(bytes), JsValue::UNDEFINED).unwrap());
+        for garbled in [false, true] {
+            let size = Some(bytes.len() as f64);
+            let mut first = wasm::JsLogReader::new(JsValue::UNDEFINED, size, share(0)).unwrap();
+            feed(&mut first, bytes);
+            assert_eq!(first.shares_pending(), 1);
+            let mut second = wasm::JsLogReader::new(JsValue::UNDEFINED, size, share(1)).unwrap();
+            feed(&mut second, bytes);
+            let part = second.finish_share().unwrap();
+            if garbled {
+                part.set_index(3, 0);
+                assert!(first.append_share(part.into()).is_err());
+                first.read_rest();
+                feed(&mut first, bytes);
+            } else {
+                first.append_share(part.into()).unwrap();
+            }
+            assert_eq!(first.shares_pending(), 0);
+            assert_eq!(json(&first.finish().unwrap()), whole, "garbled {garbled}");
+        }
+    }
+    let o = Object::new();
+    Reflect::set(&o, &"index".into(), &2.into()).unwrap();
+    Reflect::set(&o, &"of".into(), &2.into()).unwrap();
+    let message =
+        error_message(wasm::JsLogReader::new(JsValue::UNDEFINED, None, o.into()).map(|_| ()));
+    assert!(message.contains("share 2 of 2"), "{message}");
 }

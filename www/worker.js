@@ -13,8 +13,9 @@ import init, {
 const PROGRESS_EVERY = 100;
 /** Columns of the drawn series (min and max each). */
 const PLOT_COLUMNS = 900;
-/** Bytes read from a log file per slice (the file is never read whole). */
-const LOG_SLICE = 4 << 20;
+/** Bytes read from a log file per slice (the file is never read whole), and slices read ahead. */
+const LOG_SLICE = 16 << 20;
+const LOG_AHEAD = 2;
 /** The readers' file types: a log by its name or its first bytes, else a CSV. */
 const LOG_NAME = /\.(bag|mcap|ulg)$/i;
 
@@ -115,33 +116,81 @@ async function readCsv(file, options, progress) {
 }
 
 /** Reads a log by File.slice where the reader asks (it may jump to the index and then to the
- * chunks that hold the topic): only the topic's columns are kept, never the whole file. */
-async function readLog(file, options, progress) {
-  const reader = new LogReader(options, file.size);
-  const slice = (at) => {
-    const bytes = file.slice(at, at + LOG_SLICE).arrayBuffer();
-    bytes.catch(() => { /* reported when awaited; a slice read ahead may go unused */ });
-    return { at, bytes };
-  };
-  let last = 0;
-  // The slice after the one being decoded is read meanwhile (measured: 10 % off a 100 MB MCAP):
-  // the reader mostly asks for the bytes that follow; it jumps only to the index and to the
-  // chunks that hold the topic.
-  let ahead = null;
+ * chunks that hold the topic): only the topic's columns are kept, never the whole file.
+ * `split`, for a log read by several workers side by side: `{ share: { index, of } }`, and for
+ * share 0 `shareOf(k)`, which resolves with share k's bytes (null when it failed). Share 0
+ * appends each (reading a failed one's chunks itself) and returns the table; the others return
+ * their bytes. */
+async function readLog(file, options, progress, split) {
+  const reader = new LogReader(options, file.size, split?.share);
   try {
-    for (let at; (at = reader.nextOffset()) !== undefined;) {
-      const current = ahead?.at === at ? ahead : slice(at);
-      ahead = at + LOG_SLICE < file.size ? slice(at + LOG_SLICE) : null;
-      reader.push(new Uint8Array(await current.bytes));
-      if (performance.now() - last > PROGRESS_EVERY) {
-        last = performance.now();
-        progress({ stage: 'read', done: Math.min(file.size, at + LOG_SLICE), total: file.size });
+    await pump(reader, file, progress);
+    if (split?.share.index > 0) return reader.finishShare();
+    for (let k = 1; reader.sharesPending() > 0; k++) {
+      let bytes = await split.shareOf(k);
+      let appended = false;
+      if (bytes) {
+        try {
+          reader.appendShare(bytes);
+          appended = true;
+        } catch { /* not the share expected: its chunks are read here */ }
+      }
+      bytes = null; // its memory, for the table
+      if (!appended) {
+        reader.readRest();
+        await pump(reader, file, progress);
       }
     }
     return reader.finish();
   } finally {
     try { reader.free(); } catch { /* already consumed, or the instance is dead */ }
   }
+}
+
+/** Pushes the slices `reader` asks for until it needs none. The next LOG_AHEAD slices are read
+ * meanwhile (the reader mostly asks for the bytes that follow; it jumps only to the index and
+ * to the topic's chunks). Measured on a 1 GB MCAP in Chromium: the waits for the file 1.2 s
+ * with 4 MiB slices and one ahead, 0.8 s with 16 MiB and two. */
+async function pump(reader, file, progress) {
+  const reading = new Map();
+  const slice = (at) => {
+    let bytes = reading.get(at);
+    if (!bytes) {
+      bytes = file.slice(at, at + LOG_SLICE).arrayBuffer();
+      bytes.catch(() => { /* reported when awaited; a slice read ahead may go unused */ });
+      reading.set(at, bytes);
+    }
+    return bytes;
+  };
+  let last = 0;
+  for (let at; (at = reader.nextOffset()) !== undefined;) {
+    const current = slice(at);
+    for (const key of reading.keys()) if (key < at || key > at + LOG_AHEAD * LOG_SLICE) reading.delete(key);
+    for (let k = 1; k <= LOG_AHEAD && at + k * LOG_SLICE < file.size; k++) slice(at + k * LOG_SLICE);
+    reader.push(new Uint8Array(await current));
+    reading.delete(at);
+    if (performance.now() - last > PROGRESS_EVERY) {
+      last = performance.now();
+      progress({ stage: 'read', done: Math.min(file.size, at + LOG_SLICE), total: file.size });
+    }
+  }
+}
+
+/** Shares of split log reads that came from the other workers: `${token}:${index}` → bytes,
+ * kept only while that read is in progress (`splitReads`). */
+const sharesIn = new Map();
+const shareWaiters = new Map();
+const splitReads = new Set();
+
+/** Share `index` of the split read `token`, once it comes. */
+function shareOf(token, index) {
+  const key = `${token}:${index}`;
+  if (sharesIn.has(key)) {
+    const bytes = sharesIn.get(key);
+    sharesIn.delete(key);
+    return Promise.resolve(bytes);
+  }
+  return new Promise((resolve) => shareWaiters.set(key, resolve));
 }
 
 /** The column an operation is about: one held here, or one of the record. */
@@ -161,14 +210,48 @@ function columnOf(index) {
 const ops = {
   // Reads a CSV or a log file and describes each column. The previous record is replaced only
   // once the new one has been read. `options` are the reader's (a log's `topic`).
-  async load({ file, options = {} }, progress) {
+  // `split: { token, of }`: a log read with the other workers (`readShare`), this worker
+  // reading share 0 and taking the others' from `shareIn`.
+  async load({ file, options = {}, split }, progress) {
     const log = await isLog(file);
-    const table = log ? await readLog(file, options, progress) : await readCsv(file, options, progress);
+    let table;
+    if (log && split) {
+      splitReads.add(split.token);
+      try {
+        table = await readLog(file, options, progress,
+          { share: { index: 0, of: split.of }, shareOf: (k) => shareOf(split.token, k) });
+      } finally {
+        splitReads.delete(split.token);
+        for (const key of [...sharesIn.keys()]) if (key.startsWith(`${split.token}:`)) sharesIn.delete(key);
+      }
+    } else {
+      table = log ? await readLog(file, options, progress) : await readCsv(file, options, progress);
+    }
     table.source = { kind: 'file', name: file.name, bytes: file.size };
     record = table;
     held = new Map();
     outputs = {};
     return summary(table);
+  },
+
+  // Share `index` of `of` of a log's chunks, read beside the worker that reads share 0: its
+  // bytes (moved, not copied), for that worker's `shareIn`; null for a file that is no log.
+  async readShare({ file, options = {}, index, of }) {
+    if (!(await isLog(file))) return null;
+    return readLog(file, options, () => {}, { share: { index, of } });
+  },
+
+  // Share `index` of the split read `token` (null: it failed): to the read waiting for it.
+  shareIn({ token, index, bytes }) {
+    const key = `${token}:${index}`;
+    const waiter = shareWaiters.get(key);
+    if (waiter) {
+      shareWaiters.delete(key);
+      waiter(bytes);
+    } else if (splitReads.has(token)) {
+      sharesIn.set(key, bytes);
+    }
+    return null;
   },
 
   // The demo record, seeded: an HRG rate record (°/h) with a bias of 1000 °/h whose first
@@ -334,8 +417,8 @@ self.onmessage = async ({ data: { id, op, args } }) => {
     await ready;
     if (!Object.hasOwn(ops, op)) throw new Error(`unknown operation ${op}`);
     const result = await ops[op](args, (progress) => self.postMessage({ id, progress }));
-    // A column copy is moved, not copied again.
-    const transfer = result instanceof Float64Array ? [result.buffer] : [];
+    // A column copy or a log share is moved, not copied again.
+    const transfer = result instanceof Float64Array || result instanceof Uint8Array ? [result.buffer] : [];
     self.postMessage({ id, ok: true, result }, transfer);
   } catch (error) {
     self.postMessage({ id, ok: false, error: error?.message ?? String(error) });

@@ -226,3 +226,60 @@ for (const [file, format, axes, gap] of [['ros1_lz4.bag', 'ROS 1 bag', 6, true],
     await page.close();
   });
 }
+
+// A ROS bag or MCAP is read by the two workers side by side, each a share of its chunks: the
+// table the page gets is the one reader's (the core's parseLog, here in node), also when the
+// second worker's share fails (the first then reads those chunks itself).
+test('a log read by both workers gives the one reader\'s table, also when one share fails', async () => {
+  const { initSync, parseLog, describe } = await import('../../www/pkg/gyrokit.js');
+  initSync({ module: await readFile(fileURLToPath(new URL('../../www/pkg/gyrokit_bg.wasm', import.meta.url))) });
+  for (const file of ['ros1_bz2.bag', 'ros2_zstd.mcap']) {
+    const expected = parseLog(await readFile(`${logs}${file}`), {});
+    for (const failing of [false, true]) {
+      const instrument = (fail) => {
+          window.posted = [];
+          window.loads = [];
+          const W = window.Worker;
+          let count = 0;
+          window.Worker = class extends W {
+            constructor(...a) {
+              super(...a);
+              const me = count++;
+              const post = this.postMessage.bind(this);
+              const ids = new Map();
+              this.postMessage = (msg, ...rest) => {
+                if (msg?.op) {
+                  window.posted.push({ worker: me, op: msg.op });
+                  ids.set(msg.id, msg.op);
+                  // A share that fails: its reader refuses the share's index.
+                  if (fail && msg.op === 'readShare') msg = { ...msg, args: { ...msg.args, index: 99 } };
+                }
+                return post(msg, ...rest);
+              };
+              this.addEventListener('message', ({ data }) => {
+                if (ids.get(data?.id) === 'load' && data.ok) window.loads.push(data.result);
+                if (ids.get(data?.id) === 'readShare') window.shareFailed = !data.ok;
+              });
+            }
+          };
+      };
+      const { page, problems } = await openPage(env.browser, env.base, {
+        viewport: { width: 1200, height: 900 }, init: `(${instrument})(${failing})`,
+      });
+      await ready(page);
+      await page.setInputFiles('#file', `${logs}${file}`);
+      await page.waitForFunction(() => window.loads.length > 0, null, { timeout: 60_000 });
+      const { posted, load, shareFailed } = await page.evaluate(() => ({ posted: window.posted, load: window.loads[0], shareFailed: window.shareFailed }));
+      const what = `${file}${failing ? ', its share failing' : ''}`;
+      assert.ok(posted.some((p) => p.op === 'readShare' && p.worker === 1), `${what}: the second worker reads a share`);
+      assert.ok(posted.some((p) => p.op === 'shareIn' && p.worker === 0), `${what}: the first gets it`);
+      assert.equal(shareFailed, failing, what);
+      assert.equal(load.rows, expected.rows, what);
+      assert.deepEqual(load.warnings, expected.warnings, what);
+      assert.equal(load.sampleRate ?? null, expected.sampleRate ?? null, what);
+      assert.deepEqual(load.stats, expected.data.map((c) => describe(c)), `${what}: every column's statistics`);
+      assert.deepEqual(problems.console, []);
+      await page.close();
+    }
+  }
+});

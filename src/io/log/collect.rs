@@ -3,6 +3,7 @@
 
 use std::collections::HashMap;
 
+use super::share::{read_words, LogShare, Share, ShareHead, SPLIT_LIMIT};
 use super::{LogFormat, LogTable, StampChoice, StampSource, TopicInfo};
 use crate::error::{Error, Result};
 use crate::io::columns::{Axis, ColumnInfo, Role};
@@ -16,7 +17,7 @@ pub(crate) enum Columns {
 }
 
 impl Columns {
-    fn count(self) -> usize {
+    pub(crate) fn count(self) -> usize {
         match self {
             Columns::Both => 6,
             Columns::Gyro | Columns::Accel => 3,
@@ -43,7 +44,10 @@ pub(crate) struct Topic {
 /// The samples kept from one topic.
 #[derive(Debug, Default)]
 struct Series {
+    /// The stamps used (in a share k > 0: the primary stamps, 0 where there is none).
     stamps: Vec<i64>,
+    /// In a share k > 0: the log times (which stamp is used is decided in share 0).
+    log: Vec<i64>,
     columns: Vec<Vec<f64>>,
     /// The primary stamp (header / timestamp_sample) is used, not the log time.
     primary: bool,
@@ -66,10 +70,18 @@ pub(crate) struct Collector {
     counted: bool,
     /// Warnings of the readers.
     pub warnings: Vec<String>,
+    /// The share of the chunks this reader takes.
+    share: Share,
+    /// Share 0 of a split read: the chunks of each other share, still to append.
+    pending: std::collections::VecDeque<Vec<u64>>,
+    /// A share k > 0: the chunks it takes.
+    taken: Vec<u64>,
+    /// Warnings given before the chunks were read (every share gives them).
+    planned_warnings: usize,
 }
 
 impl Collector {
-    pub(crate) fn new(wanted: Option<String>, stamp: StampChoice) -> Self {
+    pub(crate) fn new(wanted: Option<String>, stamp: StampChoice, share: Share) -> Self {
         Collector {
             topics: Vec::new(),
             by_name: HashMap::new(),
@@ -78,7 +90,156 @@ impl Collector {
             chosen: None,
             counted: false,
             warnings: Vec::new(),
+            share,
+            pending: Default::default(),
+            taken: Vec::new(),
+            planned_warnings: 0,
         }
+    }
+
+    /// Whether this reader reads a log that has no usable index (scanned in order): share 0
+    /// does; the others read nothing then.
+    pub(crate) fn scans(&self) -> bool {
+        self.share.index == 0
+    }
+
+    /// The chunks an index lists for the chosen topic (in file order) that this reader reads:
+    /// its share's run when the read is split, else all of them (share 0) or none.
+    pub(crate) fn plan(&mut self, targets: Vec<u64>) -> Vec<u64> {
+        self.planned_warnings = self.warnings.len();
+        match self.share.runs(&targets, self.columns_bytes()) {
+            None if self.share.index == 0 => targets,
+            None => Vec::new(),
+            Some(mut runs) => {
+                let mine = std::mem::take(&mut runs[self.share.index]);
+                if self.share.index == 0 {
+                    self.pending = runs.into_iter().skip(1).collect();
+                } else {
+                    self.taken.clone_from(&mine);
+                }
+                mine
+            }
+        }
+    }
+
+    /// What the chosen topic's columns and stamps take, bytes, from the index's count.
+    fn columns_bytes(&self) -> u64 {
+        self.chosen.and_then(|c| self.topics.get(c)).map_or(0, |t| {
+            let cols = match t.imu {
+                Some(Ok(c)) => c.count(),
+                _ => 6,
+            } as u64;
+            t.count.saturating_mul(cols + 2).saturating_mul(8)
+        })
+    }
+
+    /// Share 0 of a split read: the other shares still to append.
+    pub(crate) fn shares_pending(&self) -> usize {
+        self.pending.len()
+    }
+
+    /// Share 0: the chunks of the shares not appended, to read itself.
+    pub(crate) fn take_pending(&mut self) -> Vec<u64> {
+        self.pending.drain(..).flatten().collect()
+    }
+
+    /// A share k > 0: what it read, for share 0.
+    pub(crate) fn into_share(mut self, bad: (u64, Option<String>)) -> LogShare {
+        let chosen = self.chosen.and_then(|c| self.topics.get_mut(c));
+        let (chosen, series) = match chosen {
+            Some(t) => (t.name.clone(), t.series.take().unwrap_or_default()),
+            None => (String::new(), Series::default()),
+        };
+        let warnings = self
+            .warnings
+            .split_off(self.planned_warnings.min(self.warnings.len()));
+        LogShare {
+            taken: std::mem::take(&mut self.taken),
+            topics: self
+                .topics
+                .into_iter()
+                .map(|t| (t.name, t.type_name, t.imu))
+                .collect(),
+            chosen,
+            stamps: series.stamps,
+            log: series.log,
+            columns: series.columns,
+            warnings,
+            bad,
+        }
+    }
+
+    /// Share 0: appends the next share, as if its samples had been read here after these:
+    /// `head`, then its samples, which `read(at, out)` gives from byte `at` of the share on
+    /// (primary stamps, log times, each column; [`LogShare::encode`]).
+    ///
+    /// # Errors
+    /// [`Error::State`] when it is not the share expected next (its chunks or topic differ),
+    /// or its columns do not match the topic's; nothing is changed then.
+    pub(crate) fn append_share(
+        &mut self,
+        head: ShareHead,
+        read: &mut dyn FnMut(usize, &mut [u8]),
+        mut at: usize,
+    ) -> Result<()> {
+        let expected = self.pending.front().ok_or(Error::State(
+            "io::log: no share is expected (the read is not split, or all are in)",
+        ))?;
+        let chosen = self.chosen.and_then(|c| self.topics.get(c).map(|t| (c, t)));
+        let Some((c, topic)) = chosen else {
+            return Err(Error::State(
+                "io::log: a share came before the topic was chosen",
+            ));
+        };
+        let cols = match topic.imu {
+            Some(Ok(cols)) => cols.count(),
+            _ => 0,
+        };
+        if *expected != head.taken || topic.name != head.chosen || head.columns != cols {
+            return Err(Error::State(
+                "io::log: the share is not the one expected next",
+            ));
+        }
+        self.pending.pop_front();
+        for (name, type_name, imu) in head.topics {
+            self.topic(&name, &type_name, imu);
+        }
+        let stamp = self.stamp;
+        let rows = head.rows;
+        let t = &mut self.topics[c];
+        let series = t.series.get_or_insert_with(|| Series {
+            columns: vec![Vec::new(); cols],
+            ..Series::default()
+        });
+        if !series.decided && rows > 0 {
+            // The share's first sample is the log's first: it decides, as in `sample`.
+            let mut first = [0u8; 8];
+            read(at, &mut first);
+            series.decided = true;
+            series.primary = match stamp {
+                StampChoice::Auto => i64::from_le_bytes(first) != 0,
+                StampChoice::Sensor => true,
+                StampChoice::Log => false,
+            };
+        }
+        let before = series.stamps.len();
+        // The primary stamps, or the log times after them.
+        let used = if series.primary { at } else { at + 8 * rows };
+        read_words(read, used, rows, &mut series.stamps, i64::from_le_bytes);
+        if series.primary {
+            series.zero_stamps +=
+                series.stamps[before..].iter().filter(|&&p| p == 0).count() as u64;
+        }
+        at += 16 * rows;
+        for column in &mut series.columns {
+            read_words(read, at, rows, column, f64::from_le_bytes);
+            at += 8 * rows;
+        }
+        if !self.counted {
+            t.samples += rows as u64;
+        }
+        self.warnings.extend(head.warnings);
+        Ok(())
     }
 
     /// The index of topic `name`, registered with this type and IMU columns if new.
@@ -161,13 +322,23 @@ impl Collector {
         self.chosen = self.choose().ok();
         if let Some(t) = self.chosen.and_then(|c| self.topics.get_mut(c)) {
             if let (Some(Ok(cols)), None) = (&t.imu, &t.series) {
-                let n = usize::try_from(t.count.min(max_samples)).unwrap_or(0);
+                let mut n = usize::try_from(t.count.min(max_samples)).unwrap_or(0);
+                // A share k > 0 of a split read holds about its part (and grows if the split
+                // is uneven); share 0 ends with all, as does a read too big to split.
+                let split =
+                    (t.count as u128 * (cols.count() as u128 + 2) * 8) <= u128::from(SPLIT_LIMIT);
+                if self.share.index > 0 && split {
+                    n = n / self.share.of + n / 16;
+                }
                 let mut series = Series {
                     columns: vec![Vec::new(); cols.count()],
                     ..Series::default()
                 };
                 // Best effort: without the memory the columns grow as they are read.
                 let _ = series.stamps.try_reserve_exact(n);
+                if self.share.index > 0 {
+                    let _ = series.log.try_reserve_exact(n);
+                }
                 for c in &mut series.columns {
                     let _ = c.try_reserve_exact(n);
                 }
@@ -194,6 +365,15 @@ impl Collector {
             columns: vec![Vec::new(); cols.count()],
             ..Series::default()
         });
+        if self.share.index > 0 {
+            // Both stamps: share 0 decides which one is used.
+            series.stamps.push(primary.unwrap_or(0));
+            series.log.push(log_ns);
+            for (column, &v) in series.columns.iter_mut().zip(values) {
+                column.push(v);
+            }
+            return;
+        }
         if !series.decided {
             series.decided = true;
             series.primary = match stamp {

@@ -313,6 +313,9 @@ impl Mcap {
         let usable = self.stats.is_some() && !self.chunk_index.is_empty();
         if !usable {
             self.state = State::Records;
+            if !col.scans() {
+                return Step::Done;
+            }
             return Step::Seek(MAGIC.len() as u64);
         }
         let mut per_topic: HashMap<usize, u64> = HashMap::new();
@@ -341,6 +344,7 @@ impl Mcap {
             .collect();
         targets.sort_unstable();
         targets.dedup();
+        let mut targets = col.plan(targets);
         targets.reverse();
         self.targets = targets;
         self.state = State::Chunks;
@@ -435,6 +439,7 @@ impl Format for Mcap {
                         self.state = State::Footer;
                         Ok(Step::Seek(size - TAIL))
                     }
+                    _ if !col.scans() => Ok(Step::Done),
                     _ => Ok(Step::Consumed(MAGIC.len())),
                 }
             }
@@ -442,7 +447,11 @@ impl Format for Mcap {
                 if (data.len() as u64) < TAIL {
                     return Ok(Step::NeedMore);
                 }
-                Ok(self.footer(data, at))
+                let step = self.footer(data, at);
+                if self.state == State::Records && !col.scans() {
+                    return Ok(Step::Done); // no summary: scanned by share 0
+                }
+                Ok(step)
             }
             _ => self.record_step(data, at, col),
         }
@@ -454,6 +463,17 @@ impl Format for Mcap {
                 "{n} IMU messages could not be decoded and were skipped; the first at {first}"
             ));
         }
+    }
+
+    fn skipped(&mut self) -> Option<&mut (u64, Option<String>)> {
+        Some(&mut self.bad)
+    }
+
+    fn resume(&mut self, mut targets: Vec<u64>) -> Option<u64> {
+        targets.reverse();
+        self.targets = targets;
+        self.state = State::Chunks;
+        self.targets.pop()
     }
 
     fn end(&mut self, left: &[u8], at: u64, col: &mut Collector) -> Result<()> {

@@ -38,8 +38,11 @@ mod ids;
 mod mcap;
 mod msgdef;
 mod ros1;
+mod share;
 mod ulog;
 mod zstd;
+
+pub use share::{LogShare, Share};
 
 use serde::{Deserialize, Serialize};
 
@@ -238,6 +241,15 @@ pub(crate) trait Format {
     /// The reading is over (also when it stopped early, after an index's last chunk): warnings
     /// for what was skipped on the way.
     fn close(&mut self, _c: &mut Collector) {}
+    /// The count and first of the messages that could not be decoded (merged across shares).
+    fn skipped(&mut self) -> Option<&mut (u64, Option<String>)> {
+        None
+    }
+    /// Reads these chunks (file offsets, in order) next, after an index's last chunk; returns
+    /// the first. `None` for a format without an index.
+    fn resume(&mut self, _targets: Vec<u64>) -> Option<u64> {
+        None
+    }
 }
 
 #[derive(Debug)]
@@ -353,10 +365,17 @@ impl LogReader {
     /// of the file first and skip what it does not need (the caller must then push the bytes
     /// from [`next_offset`](Self::next_offset)); without it, it scans forward.
     pub fn new(options: LogOptions, file_size: Option<u64>) -> Self {
+        Self::with_share(options, file_size, Share::WHOLE)
+    }
+
+    /// A reader of one share of an indexed log's chunks, beside readers of the others (see
+    /// [`share`](mod@share)): share 0 makes the table ([`append_share`](Self::append_share)),
+    /// the others [`finish_share`](Self::finish_share).
+    pub fn with_share(options: LogOptions, file_size: Option<u64>, share: Share) -> Self {
         LogReader {
             file_size,
             inner: None,
-            collector: Collector::new(options.topic, options.stamp),
+            collector: Collector::new(options.topic, options.stamp, share),
             buf: Vec::new(),
             at: 0,
             done: false,
@@ -510,7 +529,109 @@ impl LogReader {
             LogFormat::Mcap => Inner::Mcap(mcap::Mcap::new(self.file_size)),
             LogFormat::Ulog => Inner::Ulog(ulog::Ulog::new()),
         });
+        if format == LogFormat::Ulog && !self.collector.scans() {
+            self.done = true; // no index: share 0 reads it all
+        }
         Ok(true)
+    }
+
+    /// Share 0 of a split read, its own chunks read: the shares still to append, in order.
+    pub fn shares_pending(&self) -> usize {
+        if self.failed.is_some() {
+            0
+        } else {
+            self.collector.shares_pending()
+        }
+    }
+
+    /// Share 0: appends the next share's samples (from [`finish_share`](Self::finish_share) of
+    /// share 1, then 2, …), once its own chunks are read.
+    ///
+    /// # Errors
+    /// As [`append_share_bytes`](Self::append_share_bytes).
+    pub fn append_share(&mut self, share: &LogShare) -> Result<()> {
+        self.append_share_bytes(&share.to_bytes())
+    }
+
+    /// [`append_share`](Self::append_share) of an encoded share ([`LogShare::encode`]).
+    ///
+    /// # Errors
+    /// As [`append_share_from`](Self::append_share_from).
+    pub fn append_share_bytes(&mut self, bytes: &[u8]) -> Result<()> {
+        self.append_share_from(bytes.len(), &mut |at, out| {
+            out.copy_from_slice(&bytes[at..at + out.len()]);
+        })
+    }
+
+    /// [`append_share`](Self::append_share) of an encoded share of `len` bytes that
+    /// `read(at, out)` copies from where it lies (a JS buffer: the samples are copied in pieces,
+    /// never whole). `read` is only asked for bytes within `len`.
+    ///
+    /// # Errors
+    /// [`Error::State`] when this reader has not read its own chunks, or the share is not the
+    /// one expected next; [`Error::BadLog`] when the bytes are no share. Nothing is changed
+    /// then: read its chunks with [`read_rest`](Self::read_rest). The reader's own error if it
+    /// failed.
+    pub fn append_share_from(
+        &mut self,
+        len: usize,
+        read: &mut dyn FnMut(usize, &mut [u8]),
+    ) -> Result<()> {
+        if let Some(e) = &self.failed {
+            return Err(e.clone());
+        }
+        if !self.done {
+            return Err(Error::State(
+                "io::log: a share appended before the reader's own chunks were read",
+            ));
+        }
+        let (head, at) = share::ShareHead::read(len, read)?;
+        let (n, first) = head.bad.clone();
+        self.collector.append_share(head, read, at)?;
+        if let Some(bad) = self.inner.as_mut().and_then(|i| i.format().skipped()) {
+            bad.0 += n;
+            if bad.1.is_none() {
+                bad.1 = first;
+            }
+        }
+        Ok(())
+    }
+
+    /// Share 0: the chunks of the shares not appended are read by this reader
+    /// ([`next_offset`](Self::next_offset) asks for them).
+    pub fn read_rest(&mut self) {
+        let rest = self.collector.take_pending();
+        if rest.is_empty() || self.failed.is_some() {
+            return;
+        }
+        if let Some(first) = self.inner.as_mut().and_then(|i| i.format().resume(rest)) {
+            self.done = false;
+            self.at = first;
+            self.buf.clear();
+        }
+    }
+
+    /// A share k > 0: what it read, for share 0's [`append_share`](Self::append_share).
+    ///
+    /// # Errors
+    /// As [`push`](Self::push); [`Error::State`] when its chunks were not all read.
+    pub fn finish_share(mut self) -> Result<LogShare> {
+        if let Some(e) = self.failed.take() {
+            return Err(e);
+        }
+        let bad = self
+            .inner
+            .as_mut()
+            .and_then(|i| i.format().skipped())
+            .map(std::mem::take)
+            .unwrap_or_default();
+        let share = self.collector.into_share(bad);
+        if !self.done && !share.taken.is_empty() {
+            return Err(Error::State(
+                "io::log: the share's chunks were not all read",
+            ));
+        }
+        Ok(share)
     }
 
     /// Ends the input and returns the table of the chosen topic.
@@ -521,6 +642,12 @@ impl LogReader {
     pub fn finish(mut self) -> Result<LogTable> {
         if let Some(e) = self.failed.take() {
             return Err(e);
+        }
+        if self.collector.shares_pending() > 0 {
+            // A table without them would lack their samples.
+            return Err(Error::State(
+                "io::log: shares of a split read were neither appended nor read (read_rest)",
+            ));
         }
         if self.inner.is_none() {
             let head = std::mem::take(&mut self.buf);

@@ -354,6 +354,7 @@ impl Ros1 {
             .collect();
         targets.sort_unstable();
         targets.dedup();
+        let mut targets = c.plan(targets);
         targets.reverse();
         self.targets = targets;
         self.state = State::Chunks;
@@ -380,6 +381,9 @@ impl Ros1 {
                     self.chunk_infos.clear();
                     self.state = State::Records;
                     self.scan_only = true;
+                    if !c.scans() {
+                        return Ok(Step::Done);
+                    }
                     return Ok(Step::Seek(MAGIC_LEN));
                 }
                 return Ok(Step::NeedMore); // cut short: `end` says so
@@ -400,6 +404,9 @@ impl Ros1 {
                          recorded, or cut short): its records were read in order",
                         self.index_pos
                     ));
+                }
+                if !c.scans() {
+                    return Ok(Step::Done); // read in order by share 0
                 }
             }
             (State::Index, Some(0x07)) => self.connection(&r, at, c)?,
@@ -460,6 +467,17 @@ impl Format for Ros1 {
                 "{n} IMU messages could not be decoded and were skipped; the first at {first}"
             ));
         }
+    }
+
+    fn skipped(&mut self) -> Option<&mut (u64, Option<String>)> {
+        Some(&mut self.bad)
+    }
+
+    fn resume(&mut self, mut targets: Vec<u64>) -> Option<u64> {
+        targets.reverse();
+        self.targets = targets;
+        self.state = State::Chunks;
+        self.targets.pop()
     }
 
     fn end(&mut self, left: &[u8], at: u64, c: &mut Collector) -> Result<()> {

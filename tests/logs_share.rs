@@ -1,0 +1,264 @@
+//! A log read by several readers side by side (shares of its chunks, appended by share 0) gives
+//! the table, warnings and errors of one reader; a share that fails or does not match is read by
+//! share 0 itself.
+#![cfg(not(target_arch = "wasm32"))]
+
+use gyrokit::io::log::{parse_log, LogOptions, LogReader, LogShare, LogTable, Share, StampChoice};
+
+const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/logs/");
+
+fn files() -> Vec<(String, Vec<u8>)> {
+    let mut out: Vec<(String, Vec<u8>)> = std::fs::read_dir(DIR)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| {
+            matches!(
+                p.extension().and_then(|e| e.to_str()),
+                Some("bag" | "mcap" | "ulg")
+            )
+        })
+        .map(|p| {
+            (
+                p.file_name().unwrap().to_string_lossy().into_owned(),
+                std::fs::read(&p).unwrap(),
+            )
+        })
+        .collect();
+    out.sort();
+    out
+}
+
+/// Pushes what `reader` asks for, `step` bytes at a time, until it asks for nothing.
+fn feed(reader: &mut LogReader, bytes: &[u8], step: usize) -> gyrokit::Result<()> {
+    let mut pushes = 0;
+    while let Some(offset) = reader.next_offset() {
+        let start = offset as usize;
+        if start >= bytes.len() {
+            break;
+        }
+        reader.push(&bytes[start..(start + step).min(bytes.len())])?;
+        pushes += 1;
+        assert!(pushes < 10 * bytes.len() + 10, "the reader loops");
+    }
+    Ok(())
+}
+
+/// Share k's result, through its encoding (as it crosses between workers).
+fn share(
+    bytes: &[u8],
+    options: &LogOptions,
+    k: usize,
+    of: usize,
+    step: usize,
+) -> gyrokit::Result<LogShare> {
+    let mut r = LogReader::with_share(
+        options.clone(),
+        Some(bytes.len() as u64),
+        Share::new(k, of).unwrap(),
+    );
+    feed(&mut r, bytes, step)?;
+    let s = r.finish_share()?;
+    Ok(LogShare::decode(&s.to_bytes()).unwrap())
+}
+
+/// The read split in `of` shares; `lost`: the shares whose result never comes.
+fn split(
+    bytes: &[u8],
+    options: &LogOptions,
+    of: usize,
+    step: usize,
+    lost: &[usize],
+) -> (gyrokit::Result<LogTable>, usize) {
+    let mut first = LogReader::with_share(
+        options.clone(),
+        Some(bytes.len() as u64),
+        Share::new(0, of).unwrap(),
+    );
+    if let Err(e) = feed(&mut first, bytes, step) {
+        return (Err(e), 0);
+    }
+    let mut appended = 0;
+    for k in 1..of {
+        if first.shares_pending() == 0 {
+            break;
+        }
+        let ok = match (lost.contains(&k), share(bytes, options, k, of, step)) {
+            (false, Ok(s)) => first.append_share(&s).is_ok(),
+            _ => false,
+        };
+        if !ok {
+            first.read_rest();
+            if let Err(e) = feed(&mut first, bytes, step) {
+                return (Err(e), appended);
+            }
+            break;
+        }
+        appended += 1;
+    }
+    assert_eq!(first.shares_pending(), 0);
+    (first.finish(), appended)
+}
+
+fn same(a: &gyrokit::Result<LogTable>, b: &gyrokit::Result<LogTable>, what: &str) {
+    match (a, b) {
+        (Ok(a), Ok(b)) => {
+            assert_eq!(format!("{a:?}"), format!("{b:?}"), "{what}");
+        }
+        (Err(a), Err(b)) => assert_eq!(a.to_string(), b.to_string(), "{what}"),
+        _ => panic!(
+            "{what}: {:?} against {:?}",
+            a.as_ref().map(|t| t.rows),
+            b.as_ref().map(|t| t.rows)
+        ),
+    }
+}
+
+#[test]
+fn every_file_split_in_shares_reads_as_one_reader_reads_it() {
+    let mut split_reads = 0;
+    for (name, bytes) in files() {
+        for options in [
+            LogOptions::default(),
+            LogOptions {
+                stamp: StampChoice::Log,
+                ..LogOptions::default()
+            },
+        ] {
+            let whole = parse_log(&bytes, options.clone());
+            for of in [2, 3, 5] {
+                for step in [777, 1 << 20] {
+                    let (t, appended) = split(&bytes, &options, of, step, &[]);
+                    same(
+                        &t,
+                        &whole,
+                        &format!("{name} in {of} shares, pieces of {step}"),
+                    );
+                    split_reads += usize::from(appended > 0);
+                }
+            }
+        }
+    }
+    // The indexed MCAPs and bags are split; ULog and files without an index are not.
+    assert!(split_reads >= 40, "{split_reads} split reads");
+}
+
+#[test]
+fn a_share_that_never_comes_is_read_by_share_0_itself() {
+    for (name, bytes) in files() {
+        let whole = parse_log(&bytes, LogOptions::default());
+        for (of, lost) in [
+            (2, &[1][..]),
+            (3, &[1][..]),
+            (3, &[2][..]),
+            (4, &[1, 3][..]),
+        ] {
+            let (t, _) = split(&bytes, &LogOptions::default(), of, 4096, lost);
+            same(&t, &whole, &format!("{name} in {of} shares, {lost:?} lost"));
+        }
+    }
+}
+
+#[test]
+fn a_share_of_another_split_or_topic_is_refused_and_changes_nothing() {
+    let bytes = std::fs::read(format!("{DIR}ros2_zstd.mcap")).unwrap();
+    let whole = parse_log(&bytes, LogOptions::default());
+    let options = LogOptions::default();
+    // Finished without its share, share 0 refuses: its table would lack the share's samples.
+    let mut early = LogReader::with_share(
+        options.clone(),
+        Some(bytes.len() as u64),
+        Share::new(0, 2).unwrap(),
+    );
+    feed(&mut early, &bytes, 4096).unwrap();
+    let err = early.finish().unwrap_err().to_string();
+    assert!(err.contains("neither appended nor read"), "{err}");
+    let mut first = LogReader::with_share(
+        options.clone(),
+        Some(bytes.len() as u64),
+        Share::new(0, 2).unwrap(),
+    );
+    feed(&mut first, &bytes, 4096).unwrap();
+    assert_eq!(first.shares_pending(), 1);
+    // Share 1 of 3 covers other chunks; share 1 of 2 of another topic holds other samples.
+    let other_split = share(&bytes, &options, 1, 3, 4096).unwrap();
+    let err = first.append_share(&other_split).unwrap_err().to_string();
+    assert!(err.contains("not the one expected"), "{err}");
+    let imu1 = LogOptions {
+        topic: Some("/imu1".into()),
+        ..LogOptions::default()
+    };
+    assert!(first
+        .append_share(&share(&bytes, &imu1, 1, 2, 4096).unwrap())
+        .is_err());
+    assert_eq!(first.shares_pending(), 1);
+    first
+        .append_share(&share(&bytes, &options, 1, 2, 4096).unwrap())
+        .unwrap();
+    assert!(
+        first.append_share(&LogShare::default()).is_err(),
+        "no share is expected now"
+    );
+    same(&first.finish(), &whole, "after the refusals");
+}
+
+#[test]
+fn a_corrupt_chunk_in_a_share_gives_the_error_one_reader_gives() {
+    // A byte flipped in each chunk's compressed data in turn: the whole read's error (or table),
+    // whichever share holds the chunk.
+    let bytes = std::fs::read(format!("{DIR}ros1_bz2.bag")).unwrap();
+    let mut compared = 0;
+    for at in (bytes.len() / 10..bytes.len() * 9 / 10).step_by(bytes.len() / 40) {
+        let mut m = bytes.clone();
+        m[at] ^= 0x55;
+        let whole = parse_log(&m, LogOptions::default());
+        let (t, _) = split(&m, &LogOptions::default(), 2, 4096, &[]);
+        same(&t, &whole, &format!("byte {at} flipped"));
+        compared += usize::from(whole.is_err());
+    }
+    assert!(compared >= 5, "{compared} corruptions gave an error");
+}
+
+#[test]
+fn messages_that_cannot_be_decoded_are_counted_across_shares() {
+    // The frame_id length of the first and of the last IMU message made larger than the message:
+    // one undecodable message in share 0 and one in the last share, or only the last one's.
+    for name in ["ros2_none.mcap", "ros1_none.bag"] {
+        let bytes = std::fs::read(format!("{DIR}{name}")).unwrap();
+        let links: Vec<usize> = bytes
+            .windows(8)
+            .enumerate()
+            .filter(|(_, w)| *w == b"imu_link")
+            .map(|(i, _)| i)
+            .collect();
+        assert!(links.len() > 10, "{name}");
+        for which in [
+            vec![links[0], links[links.len() - 1]],
+            vec![links[links.len() - 1]],
+        ] {
+            let mut m = bytes.clone();
+            for &at in &which {
+                m[at - 1] = 0x7f;
+            }
+            let whole = parse_log(&m, LogOptions::default());
+            let needle = format!("{} IMU messages could not be decoded", which.len());
+            assert!(
+                whole
+                    .as_ref()
+                    .unwrap()
+                    .warnings
+                    .iter()
+                    .any(|w| w.contains(&needle)),
+                "{name}"
+            );
+            for of in [2, 3] {
+                let (t, appended) = split(&m, &LogOptions::default(), of, 4096, &[]);
+                assert!(appended > 0, "{name}: split");
+                same(
+                    &t,
+                    &whole,
+                    &format!("{name} with {} undecodable, {of} shares", which.len()),
+                );
+            }
+        }
+    }
+}
