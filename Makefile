@@ -60,8 +60,9 @@ bench: tools bench-tools browser-tools
 	@for c in lz4 none; do [ -s $(BENCH)/imu-400hz-$$c.mcap ] || $(PYTHON) tests/data/logs/make_logs.py --big $(BENCH)/imu-400hz-$$c.mcap 1000 $$c; done
 	node benches/logs.mjs $(PYTHON) $(BENCH)/imu-400hz.mcap $(BENCH)/imu-400hz-lz4.mcap $(BENCH)/imu-400hz-none.mcap \
 	  $(BENCH)/gyro-100mb.csv $(BENCH)/imu-4400000.csv | tee $(BENCH)/logs.txt
+	node benches/logs_page.mjs $(BENCH)/imu-400hz.mcap $(BENCH)/imu-400hz-lz4.mcap $(BENCH)/imu-4400000.csv | tee $(BENCH)/logs_page.txt
 	{ echo "# make bench, $$(date -u +%F), $$(nproc) cores, $$(free -g | awk '/Mem/ {print $$2}') GiB"; \
-	  for f in csv arma allan kalman analyze memory gmwm page imu_page logs; do echo; cat $(BENCH)/$$f.txt; done; \
+	  for f in csv arma allan kalman analyze memory gmwm page imu_page logs logs_page; do echo; cat $(BENCH)/$$f.txt; done; \
 	  echo; echo "Native core (criterion, [low median high] of 10 samples):"; echo; cat $(BENCH)/criterion.txt; } > $(BENCH)/latest.md
 	@echo "wrote $(BENCH)/latest.md"
 

@@ -85,6 +85,10 @@ const others = otherLogs.map((file) => {
 const python_ = execFileSync(python, [fileURLToPath(new URL('./logs_reference.py', import.meta.url)), path, log.result.topic],
   { encoding: 'utf8', maxBuffer: 1 << 20 }).trim().split('\n').map((line) => JSON.parse(line));
 
+// The C reference zstd decoder alone on the same chunks, natively: the ceiling of any decoder.
+const czstd = JSON.parse(execFileSync(python, [fileURLToPath(new URL('./logs_reference.py', import.meta.url)), path, log.result.topic, 'czstd'],
+  { encoding: 'utf8', maxBuffer: 1 << 20 }).trim());
+
 const mbps = size / 1e6 / log.seconds;
 const lines = ['| workload | gyrokit (wasm, node) | reference | ratio | note |', '|---|---|---|---|---|'];
 for (const p of python_) {
@@ -95,6 +99,9 @@ for (const p of python_) {
     + `${p.reader} ${p.version}: ${p.seconds.toFixed(2)} s (${p.mb_per_s.toFixed(0)} MB/s) | ${(p.seconds / log.seconds).toFixed(1)}× | `
     + `${same ? 'same messages and sums' : `DIFFERENT: ${p.messages} messages, sums ${p.checksum.slice(1)} vs ${checksum}`}; best of ${ROUNDS}, 4 MiB pieces |`);
 }
+lines.push(`| the same file's ${czstd.chunks} zstd chunks decompressed, nothing else | — | ${czstd.version}, native, one thread: ${czstd.seconds.toFixed(2)} s `
+  + `(${czstd.mb_per_s.toFixed(0)} MB/s of file, ${czstd.out_mb_per_s.toFixed(0)} MB/s out) | ${(mbps / czstd.mb_per_s).toFixed(2)}× | `
+  + `gyrokit's whole read against the C decoder alone: no decoder in one thread reads this file faster than that column |`);
 lines.push(`| peak wasm memory reading that MCAP | ${(peak / 2 ** 20).toFixed(0)} MiB | — | — | the columns kept: ${(kept / 2 ** 20).toFixed(0)} MiB (${(peak / kept).toFixed(2)}×); the file is never held whole |`);
 for (const o of others) {
   lines.push(`| MCAP, ${(statSync(o.file).size / 1e6).toFixed(0)} MB, ${(o.rows / 1e6).toFixed(2)} M IMU messages (${o.file.match(/-(\w+)\.mcap$/)?.[1] ?? 'other'} chunks) | `
@@ -105,4 +112,4 @@ for (const c of csvs) {
     + `${c.seconds.toFixed(2)} s (${c.mbps.toFixed(0)} MB/s) | — | — | the zstd MCAP at ${(mbps / c.mbps).toFixed(2)}× its MB/s${others.map((o) => `, ${o.file.match(/-(\w+)\.mcap$/)?.[1] ?? 'other'} at ${(o.mbps / c.mbps).toFixed(2)}×`).join('')} |`);
 }
 console.log(lines.join('\n'));
-writeFileSync(`${dir}logs.json`, JSON.stringify({ size, rows, seconds: log.seconds, peak, kept, python: python_, csvs, others }));
+writeFileSync(`${dir}logs.json`, JSON.stringify({ size, rows, seconds: log.seconds, peak, kept, python: python_, czstd, csvs, others }));

@@ -262,3 +262,142 @@ fn messages_that_cannot_be_decoded_are_counted_across_shares() {
         }
     }
 }
+
+/// The first chunk record of an MCAP or a ROS 1 bag, and where its length is written.
+fn first_chunk(bytes: &[u8]) -> (usize, usize) {
+    let u32_at = |i: usize| u32::from_le_bytes(bytes[i..i + 4].try_into().unwrap()) as usize;
+    let u64_at = |i: usize| u64::from_le_bytes(bytes[i..i + 8].try_into().unwrap()) as usize;
+    if bytes.starts_with(b"\x89MCAP") {
+        let mut at = 8;
+        while bytes[at] != 0x06 {
+            at += 9 + u64_at(at + 1);
+        }
+        (at, at + 1)
+    } else {
+        let mut at = 13;
+        loop {
+            let header_len = u32_at(at);
+            let header = &bytes[at + 4..at + 4 + header_len];
+            let data_len_at = at + 4 + header_len;
+            if header.windows(4).any(|w| w == b"op=\x05") {
+                return (at, data_len_at);
+            }
+            at = data_len_at + 4 + u32_at(data_len_at);
+        }
+    }
+}
+
+#[test]
+fn a_chunk_in_share_0_that_runs_past_the_end_stops_the_split_read_where_one_reader_stops() {
+    // One reader waits for the chunk's bytes until the file ends, reads the whole messages at
+    // its front and stops: share 0 must not read the other shares' chunks then.
+    for name in [
+        "ros1_none.bag",
+        "ros2_none.mcap",
+        "ros2_zstd.mcap",
+        "ros1_lz4.bag",
+    ] {
+        let mut m = std::fs::read(format!("{DIR}{name}")).unwrap();
+        let (at, len_at) = first_chunk(&m);
+        let past = (m.len() - at + 1000) as u64;
+        if name.ends_with(".mcap") {
+            m[len_at..len_at + 8].copy_from_slice(&past.to_le_bytes());
+        } else {
+            m[len_at..len_at + 4].copy_from_slice(&(past as u32).to_le_bytes());
+        }
+        let whole = parse_log(&m, LogOptions::default());
+        for of in [2, 3] {
+            let (t, _) = split(&m, &LogOptions::default(), of, 4096, &[]);
+            same(
+                &t,
+                &whole,
+                &format!("{name}: first chunk past the end, {of} shares"),
+            );
+        }
+    }
+}
+
+#[test]
+fn a_damaged_index_is_read_in_order_or_an_error_never_a_silent_loss_or_a_loop() {
+    let u64_at = |b: &[u8], i: usize| u64::from_le_bytes(b[i..i + 8].try_into().unwrap()) as usize;
+    let first_index_entry = |m: &[u8]| {
+        let mut at = u64_at(m, m.len() - 37 + 9);
+        while m[at] != 0x08 {
+            at += 9 + u64_at(m, at + 1);
+        }
+        at + 9 + 16 // its chunk_start_offset
+    };
+    // MCAP: the first chunk index entry made to point at the footer, outside the data: the
+    // records are read in order, every message kept, and it is said.
+    let mut m = std::fs::read(format!("{DIR}ros2_zstd.mcap")).unwrap();
+    let footer = m.len() - 37;
+    let entry = first_index_entry(&m);
+    m[entry..entry + 8].copy_from_slice(&(footer as u64).to_le_bytes());
+    let whole = parse_log(&m, LogOptions::default());
+    let t = whole.as_ref().unwrap();
+    assert_eq!(t.rows, 200);
+    assert!(
+        t.warnings
+            .iter()
+            .any(|w| w.contains("outside the data section")),
+        "{:?}",
+        t.warnings
+    );
+    same(
+        &split(&m, &LogOptions::default(), 2, 4096, &[]).0,
+        &whole,
+        "MCAP, outside",
+    );
+    // The record the entry points at made a footer's (opcode 0x02): an error, not a silent stop.
+    let mut f = std::fs::read(format!("{DIR}ros2_zstd.mcap")).unwrap();
+    let entry = first_index_entry(&f);
+    let chunk_at = u64_at(&f, entry);
+    f[chunk_at] = 0x02;
+    let whole = parse_log(&f, LogOptions::default());
+    let err = whole.as_ref().unwrap_err().to_string();
+    assert!(err.contains("opcode 0x02, not a chunk"), "{err}");
+    same(
+        &split(&f, &LogOptions::default(), 2, 4096, &[]).0,
+        &whole,
+        "MCAP, footer opcode",
+    );
+    // ROS 1: the first chunk_pos made the file's end: read in order, every message kept.
+    let mut b = std::fs::read(format!("{DIR}ros1_lz4.bag")).unwrap();
+    let whole_before = parse_log(&b, LogOptions::default()).unwrap();
+    let p = b.windows(10).position(|w| w == b"chunk_pos=").unwrap() + 10;
+    let end = b.len() as u64;
+    b[p..p + 8].copy_from_slice(&end.to_le_bytes());
+    let whole = parse_log(&b, LogOptions::default());
+    let t = whole.as_ref().unwrap();
+    assert_eq!(t.rows, whole_before.rows);
+    assert!(
+        t.warnings.iter().any(|w| w.contains("outside the data")),
+        "{:?}",
+        t.warnings
+    );
+    same(
+        &split(&b, &LogOptions::default(), 2, 4096, &[]).0,
+        &whole,
+        "ROS 1, outside",
+    );
+    // ROS 1: every chunk_pos made the bag header's (byte 13): it looped before.
+    let mut b = std::fs::read(format!("{DIR}ros1_lz4.bag")).unwrap();
+    let positions: Vec<usize> = b
+        .windows(10)
+        .enumerate()
+        .filter(|(_, w)| *w == b"chunk_pos=")
+        .map(|(i, _)| i + 10)
+        .collect();
+    assert!(!positions.is_empty());
+    for p in positions {
+        b[p..p + 8].copy_from_slice(&13u64.to_le_bytes());
+    }
+    let whole = parse_log(&b, LogOptions::default());
+    let err = whole.as_ref().unwrap_err().to_string();
+    assert!(err.contains("not a chunk"), "{err}");
+    same(
+        &split(&b, &LogOptions::default(), 2, 4096, &[]).0,
+        &whole,
+        "ROS 1",
+    );
+}

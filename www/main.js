@@ -454,8 +454,9 @@ function callWorkerFor(next, onProgress) {
     : callWorker('demo', { seed: next.seed, n: next.n, rate: next.rate });
 }
 
-/** Logs whose chunks an index lists: read by every worker side by side, each a share. */
+/** Logs whose chunks an index lists: read by the workers side by side, each a share. */
 const SPLIT_NAME = /\.(bag|mcap)$/i;
+const MAX_SHARES = 4;
 
 /** Loads a file into the first worker; a ROS bag or MCAP is read by all the workers, each a
  * share of its chunks, the first appending the others' (measured on two cores, three runs
@@ -463,8 +464,9 @@ const SPLIT_NAME = /\.(bag|mcap)$/i;
  * by the first worker itself. */
 async function loadFileSplit(next, onProgress) {
   const args = { file: next.file, options: next.options ?? {} };
+  // At most MAX_SHARES readers: the first holds the others' shares while it appends them.
   const helpers = SPLIT_NAME.test(next.file.name) && POOL_SIZE > 1
-    ? await workers(POOL_SIZE).then((all) => all.slice(1), () => [])
+    ? await workers(POOL_SIZE).then((all) => all.slice(1, MAX_SHARES), () => [])
     : [];
   const first = pool[0];
   if (helpers.length === 0 || helpers.some((h) => h.dead)) return first.call('load', args, { onProgress });
@@ -475,7 +477,11 @@ async function loadFileSplit(next, onProgress) {
     const index = i + 1;
     helper.call('readShare', { ...args, index, of })
       .then((bytes) => first.call('shareIn', { token, index, bytes }, { transfer: bytes ? [bytes.buffer] : [] }),
-        () => first.call('shareIn', { token, index, bytes: null }))
+        (error) => {
+          // A trapped helper's instance is dead: the next multi-worker step replaces it.
+          if (isFatal(error)) helper.dead = true;
+          return first.call('shareIn', { token, index, bytes: null });
+        })
       .catch(() => { /* the first worker was replaced: its reading is gone too */ });
   });
   return loading;

@@ -123,8 +123,10 @@ async function readCsv(file, options, progress) {
  * their bytes. */
 async function readLog(file, options, progress, split) {
   const reader = new LogReader(options, file.size, split?.share);
+  // Share 0 of n reads about the first n-th of the file: its progress is shown scaled to it.
+  const scale = split?.share.index === 0 ? split.share.of : 1;
   try {
-    await pump(reader, file, progress);
+    await pump(reader, file, ({ done, total, ...rest }) => progress({ ...rest, done: Math.min(total, done * scale), total }));
     if (split?.share.index > 0) return reader.finishShare();
     for (let k = 1; reader.sharesPending() > 0; k++) {
       let bytes = await split.shareOf(k);
@@ -213,10 +215,10 @@ const ops = {
   // `split: { token, of }`: a log read with the other workers (`readShare`), this worker
   // reading share 0 and taking the others' from `shareIn`.
   async load({ file, options = {}, split }, progress) {
+    if (split) splitReads.add(split.token); // before any await: a share may come at once
     const log = await isLog(file);
     let table;
     if (log && split) {
-      splitReads.add(split.token);
       try {
         table = await readLog(file, options, progress,
           { share: { index: 0, of: split.of }, shareOf: (k) => shareOf(split.token, k) });
@@ -225,6 +227,7 @@ const ops = {
         for (const key of [...sharesIn.keys()]) if (key.startsWith(`${split.token}:`)) sharesIn.delete(key);
       }
     } else {
+      if (split) splitReads.delete(split.token);
       table = log ? await readLog(file, options, progress) : await readCsv(file, options, progress);
     }
     table.source = { kind: 'file', name: file.name, bytes: file.size };

@@ -3,7 +3,7 @@
 
 use std::collections::HashMap;
 
-use super::share::{read_words, LogShare, Share, ShareHead, SPLIT_LIMIT};
+use super::share::{read_words, LogShare, Share, ShareHead};
 use super::{LogFormat, LogTable, StampChoice, StampSource, TopicInfo};
 use crate::error::{Error, Result};
 use crate::io::columns::{Axis, ColumnInfo, Role};
@@ -78,6 +78,10 @@ pub(crate) struct Collector {
     taken: Vec<u64>,
     /// Warnings given before the chunks were read (every share gives them).
     planned_warnings: usize,
+    /// The most samples the file's size allows (bounds the reservations).
+    max_samples: u64,
+    /// A share k > 0 that cannot be handed over ([`Self::depends_on_earlier_chunks`]).
+    pub(crate) unsure: bool,
 }
 
 impl Collector {
@@ -94,6 +98,8 @@ impl Collector {
             pending: Default::default(),
             taken: Vec::new(),
             planned_warnings: 0,
+            max_samples: 0,
+            unsure: false,
         }
     }
 
@@ -116,9 +122,37 @@ impl Collector {
                     self.pending = runs.into_iter().skip(1).collect();
                 } else {
                     self.taken.clone_from(&mine);
+                    self.reserve_share(mine.len(), targets.len());
                 }
                 mine
             }
+        }
+    }
+
+    /// A share k > 0: its columns reserved to its part of the count (its chunks of all), and a
+    /// little more (best effort: they grow if the chunks hold more).
+    fn reserve_share(&mut self, mine: usize, all: usize) {
+        let max = self.max_samples;
+        let Some(t) = self.chosen.and_then(|c| self.topics.get_mut(c)) else {
+            return;
+        };
+        let n = t.count.min(max) as u128;
+        let part = usize::try_from(n * mine as u128 / all.max(1) as u128 + n / 64).unwrap_or(0);
+        if let Some(series) = &mut t.series {
+            let _ = series.stamps.try_reserve_exact(part);
+            let _ = series.log.try_reserve_exact(part);
+            for c in &mut series.columns {
+                let _ = c.try_reserve_exact(part);
+            }
+        }
+    }
+
+    /// A share k > 0 met something that the chunks before its run define (an MCAP channel
+    /// whose schema it does not know): what it read may differ from one reader's, so it is not
+    /// handed over (share 0 reads its chunks itself).
+    pub(crate) fn depends_on_earlier_chunks(&mut self) {
+        if self.share.index > 0 {
+            self.unsure = true;
         }
     }
 
@@ -199,6 +233,21 @@ impl Collector {
             return Err(Error::State(
                 "io::log: the share is not the one expected next",
             ));
+        }
+        // Room for its samples first (nothing changed when there is none).
+        if let Some(series) = &mut self.topics[c].series {
+            let rows = head.rows;
+            let room = series.stamps.try_reserve(rows).is_ok()
+                && series
+                    .columns
+                    .iter_mut()
+                    .all(|v| v.try_reserve(rows).is_ok());
+            if !room {
+                return Err(Error::InvalidInput {
+                    what: "io::log::append_share",
+                    message: format!("no memory for the share's {rows} samples"),
+                });
+            }
         }
         self.pending.pop_front();
         for (name, type_name, imu) in head.topics {
@@ -323,12 +372,11 @@ impl Collector {
         if let Some(t) = self.chosen.and_then(|c| self.topics.get_mut(c)) {
             if let (Some(Ok(cols)), None) = (&t.imu, &t.series) {
                 let mut n = usize::try_from(t.count.min(max_samples)).unwrap_or(0);
-                // A share k > 0 of a split read holds about its part (and grows if the split
-                // is uneven); share 0 ends with all, as does a read too big to split.
-                let split =
-                    (t.count as u128 * (cols.count() as u128 + 2) * 8) <= u128::from(SPLIT_LIMIT);
-                if self.share.index > 0 && split {
-                    n = n / self.share.of + n / 16;
+                self.max_samples = max_samples;
+                // A share k > 0 reserves its part once the plan is made (`plan`); share 0 ends
+                // with all, as does a read not split.
+                if self.share.index > 0 {
+                    n = 0;
                 }
                 let mut series = Series {
                     columns: vec![Vec::new(); cols.count()],

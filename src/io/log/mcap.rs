@@ -114,7 +114,13 @@ impl Mcap {
             return Ok(());
         }
         let (type_name, plan) = match self.schemas.get(&schema_id) {
-            None => (String::from("(no schema)"), None),
+            None => {
+                if schema_id != 0 && self.state == State::Chunks {
+                    // Its schema may be in a chunk another share read.
+                    col.depends_on_earlier_chunks();
+                }
+                (String::from("(no schema)"), None)
+            }
             Some((name, schema_enc, text)) => {
                 let is_imu = normalize_type(name) == "sensor_msgs/Imu";
                 let plan = is_imu.then(|| match (encoding, schema_enc.as_str()) {
@@ -329,6 +335,25 @@ impl Mcap {
             return Step::Done;
         };
         let end = self.summary_start.min(self.footer_at);
+        let magic = MAGIC.len() as u64;
+        if let Some((off, _)) = self
+            .chunk_index
+            .iter()
+            .find(|(off, _)| *off < magic || *off >= end)
+        {
+            // A damaged index: its chunks are found by reading the records in order (dropping
+            // the chunk it misplaces would lose its messages silently).
+            col.warnings.push(format!(
+                "the chunk index lists a chunk at byte {off}, outside the data section (bytes \
+                 {magic} to {end}): the records were read in order instead"
+            ));
+            self.state = State::Records;
+            return if col.scans() {
+                Step::Seek(magic)
+            } else {
+                Step::Done
+            };
+        }
         let mut targets: Vec<u64> = self
             .chunk_index
             .iter()
@@ -340,7 +365,6 @@ impl Mcap {
                 })
             })
             .map(|(off, _)| *off)
-            .filter(|&off| off >= MAGIC.len() as u64 && off < end)
             .collect();
         targets.sort_unstable();
         targets.dedup();
@@ -409,17 +433,18 @@ impl Mcap {
                     return Ok(self.plan_chunks(col));
                 }
             }
-            (_, 0x02) => return Ok(Step::Done), // the footer: the end of the data
             (State::Chunks, 0x06) => {
                 self.chunk(content, at, col, false)?;
                 return Ok(self.next_target());
             }
             (State::Chunks, _) => {
+                // (A footer here too: stopping would drop the chunks after it silently.)
                 return Err(bad(
                     at,
                     format!("the chunk index points to a record of opcode {op:#04x}, not a chunk"),
                 ));
             }
+            (_, 0x02) => return Ok(Step::Done), // the footer: the end of the data
             _ => self.record(op, content, at, col)?,
         }
         Ok(Step::Consumed(total as usize))

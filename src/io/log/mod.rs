@@ -536,8 +536,12 @@ impl LogReader {
     }
 
     /// Share 0 of a split read, its own chunks read: the shares still to append, in order.
+    ///
+    /// 0 also when the reader stopped before the end of its own chunks (the input ended inside
+    /// one, as in a file cut short or a chunk whose length runs past the end): one reader stops
+    /// there too, so the other shares' chunks are not read.
     pub fn shares_pending(&self) -> usize {
-        if self.failed.is_some() {
+        if self.failed.is_some() || !self.done {
             0
         } else {
             self.collector.shares_pending()
@@ -600,6 +604,9 @@ impl LogReader {
     /// Share 0: the chunks of the shares not appended are read by this reader
     /// ([`next_offset`](Self::next_offset) asks for them).
     pub fn read_rest(&mut self) {
+        if !self.done {
+            return; // stopped inside its own chunks: `finish` ends there, as one reader does
+        }
         let rest = self.collector.take_pending();
         if rest.is_empty() || self.failed.is_some() {
             return;
@@ -625,10 +632,17 @@ impl LogReader {
             .and_then(|i| i.format().skipped())
             .map(std::mem::take)
             .unwrap_or_default();
+        let unsure = self.collector.unsure;
         let share = self.collector.into_share(bad);
         if !self.done && !share.taken.is_empty() {
             return Err(Error::State(
                 "io::log: the share's chunks were not all read",
+            ));
+        }
+        if unsure {
+            return Err(Error::State(
+                "io::log: the share's chunks depend on earlier ones (a channel whose schema it \
+                 does not know): read them in share 0",
             ));
         }
         Ok(share)
@@ -643,7 +657,10 @@ impl LogReader {
         if let Some(e) = self.failed.take() {
             return Err(e);
         }
-        if self.collector.shares_pending() > 0 {
+        if !self.done {
+            // The input ended inside this reader's own chunks: one reader stops there too.
+            self.collector.take_pending();
+        } else if self.collector.shares_pending() > 0 {
             // A table without them would lack their samples.
             return Err(Error::State(
                 "io::log: shares of a split read were neither appended nor read (read_rest)",

@@ -341,6 +341,26 @@ impl Ros1 {
         let Some(chosen) = c.counts_from_index(&counts, self.file_size.unwrap_or(0) / 32) else {
             return Step::Done; // the error is given at the end
         };
+        let misplaced = self
+            .chunk_infos
+            .iter()
+            .find(|(p, _)| *p < MAGIC_LEN || *p >= self.index_pos);
+        if let Some((p, _)) = misplaced {
+            // A damaged index: its chunks are found by reading the records in order (dropping
+            // the chunk it misplaces would lose its messages silently).
+            c.warnings.push(format!(
+                "the bag's index lists a chunk at byte {p}, outside the data (bytes {MAGIC_LEN} to \
+                 {}): its records were read in order instead",
+                self.index_pos
+            ));
+            self.state = State::Records;
+            self.scan_only = true;
+            return if c.scans() {
+                Step::Seek(MAGIC_LEN)
+            } else {
+                Step::Done
+            };
+        }
         let mut targets: Vec<u64> = self
             .chunk_infos
             .iter()
@@ -350,7 +370,6 @@ impl Ros1 {
                 })
             })
             .map(|(pos, _)| *pos)
-            .filter(|&p| p >= MAGIC_LEN && p < self.index_pos)
             .collect();
         targets.sort_unstable();
         targets.dedup();
@@ -392,6 +411,20 @@ impl Ros1 {
         };
         let len = r.len as usize;
         match (self.state, r.op()) {
+            (State::Chunks, Some(0x05)) => {
+                self.chunk(&r, at, c, false)?;
+                return Ok(self.next_target());
+            }
+            (State::Chunks, op) => {
+                // (A bag header here too: jumping to its index again would loop.)
+                return Err(bad(
+                    at,
+                    format!("the index's chunk_pos points to a record of op {op:?}, not a chunk"),
+                ));
+            }
+            (State::Index, Some(0x07)) => self.connection(&r, at, c)?,
+            (State::Index, Some(0x06)) => self.chunk_info(&r, at)?,
+            (State::Index, _) => {}
             (_, Some(0x03)) => {
                 self.index_pos = r.u64("index_pos", at)?;
                 if let (Some(size), false) = (self.file_size, self.scan_only) {
@@ -408,19 +441,6 @@ impl Ros1 {
                 if !c.scans() {
                     return Ok(Step::Done); // read in order by share 0
                 }
-            }
-            (State::Index, Some(0x07)) => self.connection(&r, at, c)?,
-            (State::Index, Some(0x06)) => self.chunk_info(&r, at)?,
-            (State::Index, _) => {}
-            (State::Chunks, Some(0x05)) => {
-                self.chunk(&r, at, c, false)?;
-                return Ok(self.next_target());
-            }
-            (State::Chunks, op) => {
-                return Err(bad(
-                    at,
-                    format!("the index's chunk_pos points to a record of op {op:?}, not a chunk"),
-                ));
             }
             (_, Some(0x05)) => {
                 self.chunk(&r, at, c, false)?;
