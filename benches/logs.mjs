@@ -1,5 +1,5 @@
 // Reading a large MCAP of 400 Hz ROS 2 IMU messages (issue 20, point 5), in the wasm build under
-// node, as the page's worker reads a dropped file: `LogReader` fed 4 MiB pieces at the offsets it
+// node, as the page's worker reads a dropped file: `LogReader` fed 16 MiB pieces at the offsets it
 // asks for (the file is never held whole), beside the Python readers (rosbags; mcap with
 // mcap-ros2-support) on the same file in the same run, and the CSV reader's MB/s on the 100 MB
 // CSV of benches/csv_read.mjs for the issue's "at least as fast as the CSV reader". Peak memory:
@@ -18,16 +18,18 @@ const wasm = gyrokit.initSync({ module: readFileSync(fileURLToPath(new URL('../w
 const dir = fileURLToPath(new URL('../target/bench/', import.meta.url));
 const ROUNDS = 3;
 const PIECE = 4 << 20;
+/** The page's worker reads a log by 16 MiB slices (www/worker.js LOG_SLICE). */
+const LOG_PIECE = 16 << 20;
 
 /** The file through LogReader in pieces, as the worker does with File.slice. */
 function streamed(file) {
   const size = statSync(file).size;
   const fd = openSync(file);
   const reader = new gyrokit.LogReader({}, size);
-  const buffer = new Uint8Array(PIECE);
+  const buffer = new Uint8Array(LOG_PIECE);
   try {
     for (let at; (at = reader.nextOffset()) !== undefined;) {
-      const n = readSync(fd, buffer, 0, PIECE, at);
+      const n = readSync(fd, buffer, 0, LOG_PIECE, at);
       if (n === 0) break;
       reader.push(buffer.subarray(0, n));
     }
@@ -97,7 +99,7 @@ for (const p of python_) {
     && Math.abs(p.checksum[2] - checksum[1]) <= 1e-9 * Math.abs(checksum[1]);
   lines.push(`| MCAP, ${(size / 1e6).toFixed(0)} MB, ${(rows / 1e6).toFixed(2)} M IMU messages (zstd) | ${log.seconds.toFixed(2)} s (${mbps.toFixed(0)} MB/s) | `
     + `${p.reader} ${p.version}: ${p.seconds.toFixed(2)} s (${p.mb_per_s.toFixed(0)} MB/s) | ${(p.seconds / log.seconds).toFixed(1)}× | `
-    + `${same ? 'same messages and sums' : `DIFFERENT: ${p.messages} messages, sums ${p.checksum.slice(1)} vs ${checksum}`}; best of ${ROUNDS}, 4 MiB pieces |`);
+    + `${same ? 'same messages and sums' : `DIFFERENT: ${p.messages} messages, sums ${p.checksum.slice(1)} vs ${checksum}`}; best of ${ROUNDS}, 16 MiB pieces |`);
 }
 lines.push(`| the same file's ${czstd.chunks} zstd chunks decompressed, nothing else | — | ${czstd.version}, native, one thread: ${czstd.seconds.toFixed(2)} s `
   + `(${czstd.mb_per_s.toFixed(0)} MB/s of file, ${czstd.out_mb_per_s.toFixed(0)} MB/s out) | ${(mbps / czstd.mb_per_s).toFixed(2)}× | `

@@ -639,6 +639,12 @@ impl LogReader {
                 "io::log: the share's chunks were not all read",
             ));
         }
+        let rows = share.stamps.len();
+        if share.log.len() != rows || share.columns.iter().any(|c| c.len() != rows) {
+            return Err(Error::State(
+                "io::log: the share's columns differ in length",
+            ));
+        }
         if unsure {
             return Err(Error::State(
                 "io::log: the share's chunks depend on earlier ones (a channel whose schema it \
