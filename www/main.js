@@ -340,8 +340,12 @@ async function loadSource(next, message, presetSettings) {
   let preset;
   try {
     await coreReady;
-    const onProgress = ({ done, total }) =>
-      showProgress(total > 0 ? done / total : 1, `Reading ${name}: ${Math.round((100 * done) / total)} % of ${formatBytes(total)}…`);
+    // After the bytes (a 1 GB log: seconds each): the workers' shares appended, the columns
+    // described.
+    const onProgress = ({ stage, done, total, rows }) => showProgress(stage === 'read' && total > 0 ? done / total : 1,
+      stage === 'join' ? `Reading ${name}: joining the workers' shares…`
+        : stage === 'describe' ? `Reading ${name}: describing its ${Number(rows).toLocaleString('en')} rows…`
+          : `Reading ${name}: ${Math.round((100 * done) / total)} % of ${formatBytes(total)}…`);
     const loaded = await callWorkerFor(next, onProgress);
     if (gen !== generation) return;
     source = next;

@@ -128,6 +128,7 @@ async function readLog(file, options, progress, split) {
   try {
     await pump(reader, file, ({ done, total, ...rest }) => progress({ ...rest, done: Math.min(total, done * scale), total }));
     if (split?.share.index > 0) return reader.finishShare();
+    if (reader.sharesPending() > 0) progress({ stage: 'join' });
     for (let k = 1; reader.sharesPending() > 0; k++) {
       let bytes = await split.shareOf(k);
       let appended = false;
@@ -231,6 +232,7 @@ const ops = {
       table = log ? await readLog(file, options, progress) : await readCsv(file, options, progress);
     }
     table.source = { kind: 'file', name: file.name, bytes: file.size };
+    progress({ stage: 'describe', rows: table.rows });
     record = table;
     held = new Map();
     outputs = {};
