@@ -372,6 +372,11 @@ fn bytes_arg_into(value: &JsValue, what: &'static str, out: &mut Vec<u8>) -> Res
         bytes.copy_to(out);
         return Ok(());
     }
+    Err(not_bytes(value, what))
+}
+
+/// Why `value` is not a bytes argument (a `Uint8Array`), naming what it is.
+fn not_bytes(value: &JsValue, what: &'static str) -> Error {
     let found = if value.is_string() {
         "a string: encode it first, new TextEncoder().encode(text)".to_string()
     } else if value.is_instance_of::<js_sys::ArrayBuffer>() {
@@ -383,10 +388,10 @@ fn bytes_arg_into(value: &JsValue, what: &'static str, out: &mut Vec<u8>) -> Res
     } else {
         format!("a {}", value.js_typeof().as_string().unwrap_or_default())
     };
-    Err(Error::InvalidInput {
+    Error::InvalidInput {
         what,
         message: format!("the bytes must be a Uint8Array, found {found}"),
-    })
+    }
 }
 
 /// `parseCsv(bytes, options?)`: the whole file at once.
@@ -498,8 +503,12 @@ impl JsColumns {
 /// A zeroed `Float64Array` of `len` values, or `None` when JS cannot allocate it (a length
 /// over 2³² − 1, or no memory): `new_with_length` would throw through the module.
 fn try_float64_array(len: usize) -> Option<Float64Array> {
+    try_typed_array(Float64Array::new_with_length(0).constructor(), len)
+}
+
+/// A typed array of `len` elements made by `constructor` (fallibly, as above).
+fn try_typed_array<T: JsCast>(constructor: js_sys::Function, len: usize) -> Option<T> {
     let len = u32::try_from(len).ok()?;
-    let constructor = Float64Array::new_with_length(0).constructor();
     let array = js_sys::Reflect::construct(&constructor, &Array::of1(&len.into())).ok()?;
     array.dyn_into().ok()
 }
@@ -620,9 +629,7 @@ impl JsLogReader {
     ) -> Result<(), Failure> {
         let reader = self.inner.as_mut().ok_or(Error::State(LOG_FINISHED))?;
         let Some(bytes) = bytes.dyn_ref::<Uint8Array>() else {
-            let mut none = Vec::new();
-            bytes_arg_into(&bytes, "io::log::append_share", &mut none)?;
-            return Err(Error::State("io::log: the share must be a Uint8Array").into());
+            return Err(not_bytes(&bytes, "io::log::append_share").into());
         };
         // Copied in pieces straight into the columns: a share of 6.5 M samples is 0.4 GB.
         let len = bytes.length() as usize;
@@ -648,13 +655,7 @@ impl JsLogReader {
         self.piece = Vec::new();
         let share = reader.finish_share()?;
         let len = share.encoded_len();
-        let out = u32::try_from(len)
-            .ok()
-            .and_then(|n| {
-                let constructor = Uint8Array::new_with_length(0).constructor();
-                js_sys::Reflect::construct(&constructor, &Array::of1(&n.into())).ok()
-            })
-            .and_then(|a| a.dyn_into::<Uint8Array>().ok())
+        let out: Uint8Array = try_typed_array(Uint8Array::new_with_length(0).constructor(), len)
             .ok_or(Error::InvalidInput {
                 what: "io::log::finish_share",
                 message: format!("{len} bytes for the share could not be allocated"),

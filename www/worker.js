@@ -2,8 +2,9 @@
 // request { id, op, args } gets one reply { id, ok, result | error }, and long operations send
 // { id, progress: { … } } on the way. A "ready" (or "fatal") message says whether the core could
 // be loaded. The page runs one such worker per core: the first holds the loaded record; the
-// others get copies of the columns they analyse (`hold`). The main thread gets summaries and
-// decimated series.
+// others get copies of the columns they analyse (`hold`), and read shares of a ROS bag's or
+// MCAP's chunks for it (`readShare`, `shareIn`). The main thread gets summaries and decimated
+// series.
 import init, {
   CsvParser, LogReader, analyze, analyzeNoise, decimate, describe, fitGmwm, incrementsToRate, simulateArma,
   waveletVariance,

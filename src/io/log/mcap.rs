@@ -10,8 +10,8 @@
 //!
 //! With the file size known, the footer and summary are read first. When they give the counts
 //! and the chunk index, the topic is chosen and only the chunks that hold it are read, in file
-//! order. Otherwise (no size, no summary, no chunk index, a file cut short) every record is read
-//! in order. Messages: `cdr` with a `ros2msg` schema, or `ros1` with a `ros1msg` schema; IMU
+//! order. Otherwise (no size, no summary, no chunk index, an index listing a chunk outside the
+//! data, a file cut short) every record is read in order. Messages: `cdr` with a `ros2msg` schema, or `ros1` with a `ros1msg` schema; IMU
 //! types are `sensor_msgs/msg/Imu` and `sensor_msgs/Imu`.
 
 use std::collections::HashMap;
@@ -479,14 +479,6 @@ impl Format for Mcap {
                 Ok(step)
             }
             _ => self.record_step(data, at, col),
-        }
-    }
-
-    fn close(&mut self, col: &mut Collector) {
-        if let (n, Some(first)) = (self.bad.0, self.bad.1.take()) {
-            col.warnings.push(format!(
-                "{n} IMU messages could not be decoded and were skipped; the first at {first}"
-            ));
         }
     }
 

@@ -18,6 +18,8 @@
 //! (connections and chunk infos at `index_pos`) likewise. Only the samples of IMU topics are
 //! kept (of the chosen one when it is known before reading), 8 bytes per value: a multi-GB log is
 //! read in the memory of its IMU columns plus one chunk. [`parse_log`] does it all for a buffer.
+//! Several readers can read one indexed log side by side, each a share of its chunks, the first
+//! appending the others' samples ([`Share`]; `share.rs`).
 //!
 //! The table: `time` (s from the first stamp, differences taken in integer ns), then `gyro_x…z`
 //! (rad/s) and/or `accel_x…z` (m/s²). Stamps: the sensor's (ROS `header.stamp`, ULog
@@ -238,9 +240,17 @@ pub(crate) trait Format {
     /// The input ended at `at` with `left` unread: a warning for a cut record, or an error.
     /// Says what [`close`](Self::close) says first.
     fn end(&mut self, left: &[u8], at: u64, c: &mut Collector) -> Result<()>;
-    /// The reading is over (also when it stopped early, after an index's last chunk): warnings
-    /// for what was skipped on the way.
-    fn close(&mut self, _c: &mut Collector) {}
+    /// The reading is over (also when it stopped early, after an index's last chunk): the
+    /// warning for the messages [`skipped`](Self::skipped), once.
+    fn close(&mut self, c: &mut Collector) {
+        if let Some((n, first)) = self.skipped() {
+            if let Some(first) = first.take() {
+                c.warnings.push(format!(
+                    "{n} IMU messages could not be decoded and were skipped; the first at {first}"
+                ));
+            }
+        }
+    }
     /// The count and first of the messages that could not be decoded (merged across shares).
     fn skipped(&mut self) -> Option<&mut (u64, Option<String>)> {
         None

@@ -481,14 +481,6 @@ impl Format for Ros1 {
         self.record_step(data, at, c)
     }
 
-    fn close(&mut self, c: &mut Collector) {
-        if let (n, Some(first)) = (self.bad.0, self.bad.1.take()) {
-            c.warnings.push(format!(
-                "{n} IMU messages could not be decoded and were skipped; the first at {first}"
-            ));
-        }
-    }
-
     fn skipped(&mut self) -> Option<&mut (u64, Option<String>)> {
         Some(&mut self.bad)
     }

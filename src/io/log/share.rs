@@ -11,9 +11,9 @@
 //! expects and appends them in order; when a share fails or does not match, share 0 reads those
 //! chunks itself ([`super::LogReader::read_rest`]).
 //!
-//! A file without a usable index (scanned in order), a ULog, or a topic whose columns would
-//! exceed [`SPLIT_LIMIT`] (share 0 would hold its own and a share's samples at once) is not
-//! split: share 0 reads it all and the others read nothing.
+//! A file without a usable index (scanned in order), a ULog, fewer chunks than readers, or a
+//! topic whose columns would exceed [`SPLIT_LIMIT`] (share 0 would hold its own and a share's
+//! samples at once) is not split: share 0 reads it all and the others read nothing.
 
 use super::bytes::Cursor;
 use super::collect::Columns;
