@@ -602,6 +602,7 @@ function columnEvidence(found) {
   const parts = [];
   if (found.role === 'gyro' || found.role === 'accel') parts.push(`detected: ${found.role === 'gyro' ? 'gyro' : 'accelerometer'}${found.axis ? ` ${found.axis}` : ''}`);
   if (found.unit) parts.push(`unit ${UNIT_TEXT[found.unit]} from the ${table?.format && table.format !== 'csv' ? 'message definition' : 'header'}`);
+  if (isIncrement(found.role, found.unit)) parts.push(`an increment per sample (${found.role === 'gyro' ? 'Δθ' : 'Δv'}), analysed as a rate: Δ × the sample rate`);
   else if (found.readerUnit) parts.push(`the header says “${found.readerUnit}”, a unit the page cannot use here`);
   else if (found.role === 'gyro' || found.role === 'accel') parts.push('unit not named in the header');
   return parts.join('; ');
@@ -929,7 +930,7 @@ function renderTable(t, name) {
   const rate = t.sampleRate == null ? 'not detected' : `${formatNumber(t.sampleRate)} Hz`;
   const time = t.timeColumn == null ? 'none' : `“${t.timeColumn}”`;
   const kind = { ros1: 'ROS 1 bag', mcap: 'MCAP log', ulog: 'PX4 ULog' }[t.format];
-  const layout = { euroc: 'EuRoC / ASL', kalibr: 'Kalibr CSV', 'sensor-logger': 'sensor-logger app', phyphox: 'phyphox' }[t.layout];
+  const layout = { euroc: 'EuRoC / ASL', kalibr: 'Kalibr CSV', 'sensor-logger': 'sensor-logger app', phyphox: 'phyphox', px4: 'PX4 ulog2csv' }[t.layout];
   $('table-meta').textContent = `${name}: ${kind ? `${kind}, topic “${t.topic}”, ` : ''}${layout ? `${layout} layout, ` : ''}`
     + `${t.rows} rows · time column ${time} · sample rate ${rate}`;
   $('warnings').replaceChildren(...(t.warnings ?? []).slice(0, MAX_COLUMNS_SHOWN).map((text) => element('li', {}, String(text))));

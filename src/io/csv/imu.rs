@@ -10,13 +10,18 @@
 //! `delta_vel`. A unit is the text a person writes (`"rad/s"`, `"deg/h"`, `"m/s^2"`, `"g"`; for
 //! increments `"rad"`, `"deg"`, `"m/s"`); one the name does not give stays `None`, never a guess,
 //! and one that does not fit the column (`gyro_x [m/s^2]`) is dropped with a warning. Bare `x`,
-//! `y`, `z` are gyro or accelerometer axes only with a cue: a unit tag, or the file name
-//! (`Gyroscope.csv`); otherwise they are `other`, with a warning that asks.
+//! `y`, `z` are gyro or accelerometer axes only with a cue: a rate or specific-force unit tag
+//! (not an angle or a velocity: `x [deg]` is mostly an orientation), or the file name
+//! (`Gyroscope.csv`); otherwise they are `other`, with a warning that asks. An angular
+//! acceleration (`angular_acceleration_x`, `ang_acc_y`) is no accelerometer. An index names the
+//! axis (`gyro[0]`); PX4's `ulog2csv` fields (`gyro_rad[0]`, `accelerometer_m_s2[1]`,
+//! `delta_angle[2]`, `delta_velocity[0]`) carry the units PX4 defines for them.
 //!
 //! Layouts, each stated in a warning with its evidence: EuRoC/ASL (`#timestamp [ns]`,
 //! `w_RS_S_*`, `a_RS_S_*`), Kalibr's IMU CSV (`timestamp,omega_*,alpha_*`), the Sensor Logger
 //! phone apps (`time` in ns since 1970, `seconds_elapsed`, `z,y,x`; one file per sensor) and
-//! phyphox (`"Time (s)";"Gyroscope x (rad/s)"`, `;` and decimal commas).
+//! phyphox (`"Time (s)";"Gyroscope x (rad/s)"`, `;` and decimal commas), PX4's `ulog2csv`
+//! (`timestamp`, `gyro_rad[0]`, …).
 
 use serde::Serialize;
 
@@ -34,6 +39,9 @@ pub enum Layout {
     SensorLogger,
     /// phyphox exports: `"Time (s)","Gyroscope x (rad/s)",…`.
     Phyphox,
+    /// PX4's `ulog2csv` of `sensor_combined` or `vehicle_imu`: `timestamp` (µs since boot),
+    /// `gyro_rad[0]`, `accelerometer_m_s2[0]`, `delta_angle[0]`, `delta_velocity[0]`, ….
+    Px4,
 }
 
 /// What a sensor name says the column measures.
@@ -131,9 +139,9 @@ const SUFFIXES: [(&str, &str); 16] = [
 fn canonical_unit(tag: &str) -> Option<(&'static str, Kind)> {
     let key: String = tag
         .replace("**", "^")
-        .replace('²', "^2")
         .replace("⁻¹", "^-1")
         .replace("⁻²", "^-2")
+        .replace('²', "^2")
         .replace('°', "deg")
         .replace(['µ', 'μ'], "u")
         .split_whitespace()
@@ -179,10 +187,7 @@ fn fits(sensor: Sensor, kind: Kind) -> bool {
 
 /// A name (lower case, no unit) as sensor and axis: `gyro_x`, `gx`, `angular_velocity.x`.
 fn sensor_axis(base: &str) -> Option<(Sensor, Axis)> {
-    let tokens: Vec<&str> = base
-        .split(['_', '.', ' ', '-', ':', '/'])
-        .filter(|t| !t.is_empty())
-        .collect();
+    let tokens = tokens(base);
     let (last, init) = tokens.split_last()?;
     let axis = |c: &str| match c {
         "x" => Some(Axis::X),
@@ -208,6 +213,13 @@ fn sensor_axis(base: &str) -> Option<(Sensor, Axis)> {
     stem_sensor(&joined).map(|s| (s, a))
 }
 
+/// The words of a name.
+fn tokens(base: &str) -> Vec<&str> {
+    base.split(['_', '.', ' ', '-', ':', '/'])
+        .filter(|t| !t.is_empty())
+        .collect()
+}
+
 /// The sensor a stem names: the whole stem, else its end (three letters or more: `imu0_gyro`).
 fn stem_sensor(tokens: &[&str]) -> Option<Sensor> {
     let lookup = |s: &str| {
@@ -223,10 +235,40 @@ fn stem_sensor(tokens: &[&str]) -> Option<Sensor> {
             None
         }
     };
-    (0..tokens.len()).find_map(|i| {
+    let (i, sensor) = (0..tokens.len()).find_map(|i| {
         let stem = tokens.get(i..)?.join("_");
-        (i == 0 || stem.len() >= 3).then(|| lookup(&stem)).flatten()
-    })
+        (i == 0 || stem.len() >= 3)
+            .then(|| lookup(&stem))
+            .flatten()
+            .map(|sensor| (i, sensor))
+    })?;
+    // `angular_acceleration_x`, `ang_acc_y`: a rate of the angular rate, not a specific force.
+    let angular = i > 0 && ANGULAR.contains(&tokens[i - 1]);
+    (!(angular && sensor == Sensor::Accel)).then_some(sensor)
+}
+
+/// Words that make an acceleration angular.
+const ANGULAR: [&str; 4] = ["angular", "ang", "rotational", "rot"];
+
+/// PX4's vector fields as `ulog2csv` writes them (`gyro_rad[0]`, the index the axis), with the
+/// sensor and the unit PX4 defines for them (uORB `sensor_combined`, `vehicle_imu`).
+const PX4_FIELDS: [(&str, Sensor, &str); 4] = [
+    ("gyro_rad", Sensor::Gyro, "rad/s"),
+    ("accelerometer_m_s2", Sensor::Accel, "m/s^2"),
+    ("delta_angle", Sensor::GyroIncrement, "rad"),
+    ("delta_velocity", Sensor::AccelIncrement, "m/s"),
+];
+
+/// A name ending in an index `[0]`, `[1]`, `[2]` (or `(0)` …) as its base and axis.
+fn indexed(lower: &str) -> Option<(&str, Axis)> {
+    let (base, rest) = lower.rsplit_once(['[', '('])?;
+    let axis = match rest.trim_end_matches([']', ')']).trim() {
+        "0" => Axis::X,
+        "1" => Axis::Y,
+        "2" => Axis::Z,
+        _ => return None,
+    };
+    Some((base.trim(), axis))
 }
 
 /// What one name says, before any file-level cue.
@@ -243,6 +285,24 @@ struct Named {
 /// Reads a column name: its sensor, axis and unit (see the module docs).
 fn read_name(name: &str) -> Option<Named> {
     let lower = name.trim().to_lowercase();
+    if let Some((base, axis)) = indexed(&lower) {
+        if let Some(&(_, sensor, unit)) = PX4_FIELDS.iter().find(|f| f.0 == base) {
+            return Some(Named {
+                sensor,
+                axis,
+                unit: Some(unit),
+                misfit: None,
+            });
+        }
+        // `gyro[0]`, `imu_acc[2]`: the sensor from the base, no unit.
+        let sensor = stem_sensor(&tokens(base))?;
+        return Some(Named {
+            sensor,
+            axis,
+            unit: None,
+            misfit: None,
+        });
+    }
     let (base, tag) = match lower.find(['[', '(']) {
         Some(open) => {
             let tag = lower[open + 1..].trim_end().trim_end_matches([']', ')']);
@@ -275,13 +335,14 @@ fn read_name(name: &str) -> Option<Named> {
         if fits(sensor, kind) {
             named.unit = Some(unit);
             if sensor == Sensor::Bare {
-                // The unit is the cue: a rate is a gyro, a specific force an accelerometer.
-                named.sensor = match kind {
-                    Kind::Rate => Sensor::Gyro,
-                    Kind::Accel => Sensor::Accel,
-                    Kind::Angle => Sensor::GyroIncrement,
-                    Kind::Velocity => Sensor::AccelIncrement,
-                };
+                // The unit is the cue: a rate is a gyro, a specific force an accelerometer. An
+                // angle or a velocity is not: `x [deg]` is far more often an orientation, `x
+                // [m/s]` a velocity, than an increment per sample; the user says.
+                match kind {
+                    Kind::Rate => named.sensor = Sensor::Gyro,
+                    Kind::Accel => named.sensor = Sensor::Accel,
+                    Kind::Angle | Kind::Velocity => named.unit = None,
+                }
             }
         } else {
             named.misfit = Some(unit);
@@ -468,12 +529,31 @@ fn layout(
     }
     if has("timestamp") && (has("omega_x") || has("alpha_x")) {
         warnings.push(format!(
-            "layout: Kalibr IMU CSV (the header `{}`: omega_* gyro, alpha_* accelerometer, \
-             time stamps in ns). Kalibr means rad/s and m/s^2, but the file names no unit, so \
-             the units are left unset",
+            "layout: Kalibr IMU CSV (the header `{}`: omega_* gyro, alpha_* accelerometer; \
+             Kalibr writes its time stamps in ns). Kalibr means rad/s and m/s^2, but the file \
+             names no unit, so the units are left unset",
             shown()
         ));
         return Some(Layout::Kalibr);
+    }
+    let px4: Vec<&str> = PX4_FIELDS
+        .iter()
+        .map(|f| f.0)
+        .filter(|field| {
+            lower
+                .iter()
+                .any(|n| indexed(n).is_some_and(|(b, _)| b == *field))
+        })
+        .collect();
+    if has("timestamp") && !px4.is_empty() {
+        warnings.push(format!(
+            "layout: PX4 ulog2csv export (the header `{}`: `timestamp`, and {} with the axis as \
+             the index [0], [1], [2], in the units PX4 defines for them: gyro_rad rad/s, \
+             accelerometer_m_s2 m/s^2, delta_angle rad, delta_velocity m/s)",
+            shown(),
+            px4.join(", ")
+        ));
+        return Some(Layout::Px4);
     }
     let bare = read
         .iter()
@@ -607,6 +687,114 @@ mod tests {
         assert_eq!((n.unit, n.misfit), (None, Some("m/s^2")));
         // A tag naming no known unit: no unit, no guess.
         assert_eq!(info("gyro_x [LSB]").2, None);
+    }
+
+    #[test]
+    fn indexed_and_px4_names() {
+        for (name, sensor, axis, unit) in [
+            ("gyro_rad[0]", Sensor::Gyro, Axis::X, Some("rad/s")),
+            ("gyro_rad[2]", Sensor::Gyro, Axis::Z, Some("rad/s")),
+            (
+                "accelerometer_m_s2[1]",
+                Sensor::Accel,
+                Axis::Y,
+                Some("m/s^2"),
+            ),
+            (
+                "delta_angle[0]",
+                Sensor::GyroIncrement,
+                Axis::X,
+                Some("rad"),
+            ),
+            (
+                "delta_velocity[2]",
+                Sensor::AccelIncrement,
+                Axis::Z,
+                Some("m/s"),
+            ),
+            ("gyro[1]", Sensor::Gyro, Axis::Y, None),
+            ("imu_acc(2)", Sensor::Accel, Axis::Z, None),
+        ] {
+            assert_eq!(info(name), (Some(sensor), Some(axis), unit), "{name}");
+        }
+        // An index past the three axes, or on no sensor, names no axis.
+        for name in ["gyro_rad[3]", "q[0]", "accelerometer_clipping[0]"] {
+            assert_eq!(info(name).0, None, "{name}");
+        }
+        let names: Vec<String> = [
+            "timestamp",
+            "gyro_rad[0]",
+            "gyro_rad[1]",
+            "gyro_rad[2]",
+            "gyro_integral_dt",
+            "accelerometer_timestamp_relative",
+            "accelerometer_m_s2[0]",
+            "accelerometer_m_s2[1]",
+            "accelerometer_m_s2[2]",
+        ]
+        .map(String::from)
+        .to_vec();
+        let d = detect(&names, None, |_| None, false, None);
+        assert_eq!(d.layout, Some(Layout::Px4));
+        assert!(d.warnings[0].contains("PX4 ulog2csv"), "{:?}", d.warnings);
+        let roles: Vec<Role> = d.info.iter().map(|i| i.role).collect();
+        assert_eq!(roles[1..4], [Role::Gyro; 3]);
+        assert_eq!(roles[6..9], [Role::Accel; 3]);
+        assert_eq!(roles[4], Role::Other);
+    }
+
+    #[test]
+    fn angular_accelerations_are_not_accelerometers() {
+        for name in [
+            "angular_acceleration_x",
+            "ang_acc_y",
+            "angular_acceleration.z",
+            "rot_accel_x",
+        ] {
+            assert_eq!(info(name).0, None, "{name}");
+        }
+        assert_eq!(info("linear_acceleration.x").0, Some(Sensor::Accel));
+    }
+
+    #[test]
+    fn a_bare_axis_with_an_angle_or_a_velocity_is_not_taken_for_an_increment() {
+        for name in ["x [deg]", "y [rad]", "z [m/s]", "x (deg)"] {
+            assert_eq!(
+                info(name),
+                (
+                    Some(Sensor::Bare),
+                    Some(read_name(name).unwrap().axis),
+                    None
+                ),
+                "{name}"
+            );
+        }
+        let names: Vec<String> = ["time", "x [deg]", "y [deg]", "z [deg]"]
+            .map(String::from)
+            .to_vec();
+        let d = detect(&names, Some((0, "s")), |_| None, false, None);
+        assert!(
+            d.info[1..]
+                .iter()
+                .all(|i| i.role == Role::Other && i.unit.is_none()),
+            "{:?}",
+            d.info
+        );
+        assert!(
+            d.warnings.iter().any(|w| w.contains("which sensor")),
+            "{:?}",
+            d.warnings
+        );
+        // A rate or a specific force stays a cue.
+        assert_eq!(info("x [deg/s]").0, Some(Sensor::Gyro));
+        assert_eq!(info("x [m/s^2]").0, Some(Sensor::Accel));
+    }
+
+    #[test]
+    fn superscript_units() {
+        assert_eq!(info("acc_x [m s⁻²]").2, Some("m/s^2"));
+        assert_eq!(info("gyro_x [rad s⁻¹]").2, Some("rad/s"));
+        assert_eq!(info("acc_x [m/s²]").2, Some("m/s^2"));
     }
 
     #[test]
