@@ -1041,7 +1041,7 @@ fn every_export_equals_the_core() {
         ),
         (
             "filterConfig vins-fusion",
-            r#"{"format": "vins-fusion", "rateUnit": "rad/s", "accelUnit": "g", "inflation": 10}"#,
+            r#"{"format": "vins-fusion", "rate": 50, "rateUnit": "rad/s", "accelUnit": "g", "inflation": 10}"#,
         ),
         (
             "filterConfig px4",

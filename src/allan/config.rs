@@ -42,7 +42,8 @@ use serde::Deserialize;
 use crate::allan::noise_model::{Coefficient, NoiseModel, FLICKER_FLOOR};
 use crate::allan::terms::{Sensor, Term, Terms};
 use crate::allan::units::{
-    factor_and_unit, kalibr_yaml, sample_unit, AccelUnit, RateUnit, SampleUnit, UnitSystem,
+    factor_and_unit, kalibr_yaml, sample_unit, yaml_float, AccelUnit, RateUnit, SampleUnit,
+    UnitSystem,
 };
 use crate::error::{Error, Result};
 use crate::noise::TermKind;
@@ -78,8 +79,9 @@ pub struct ImuModels {
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(untagged)]
 pub enum Axes {
-    /// One per axis (x, y, z when there are three).
-    Many(Vec<AxisModel>),
+    /// One per axis (x, y, z when there are three); `null` for an axis without a model (its
+    /// fit failed), which keeps the other axes' names and is named in a WARNING line.
+    Many(Vec<Option<AxisModel>>),
     /// One for the sensor.
     One(AxisModel),
 }
@@ -254,7 +256,7 @@ pub fn filter_config(input: &ConfigInput, options: &ConfigOptions) -> Result<Str
     let text = match options.format {
         Format::Kalibr => w.kalibr(required_rate(options)?, options.topic.as_deref()),
         Format::Openvins => w.openvins(required_rate(options)?, options.topic.as_deref()),
-        Format::VinsFusion => w.vins_fusion(options.topic.as_deref()),
+        Format::VinsFusion => w.vins_fusion(required_rate(options)?, options.topic.as_deref()),
         Format::Px4 => w.px4(options.predict_us.unwrap_or(PX4_PREDICT_US)),
         Format::GaussMarkov => w.gauss_markov(),
     };
@@ -292,7 +294,10 @@ fn check_options(o: &ConfigOptions) -> Result<()> {
             ),
         )
     };
-    let rated = matches!(format, Format::Kalibr | Format::Openvins);
+    let rated = matches!(
+        format,
+        Format::Kalibr | Format::Openvins | Format::VinsFusion
+    );
     if o.rate.is_some() && !rated {
         return Err(unused("rate"));
     }
@@ -341,8 +346,13 @@ fn required_rate(o: &ConfigOptions) -> Result<f64> {
         None => Err(invalid(
             "rate",
             format!(
-                "is required by the {:?} format (its update_rate, Hz)",
-                o.format
+                "is required by the '{}' format ({}, Hz)",
+                o.format.js_name(),
+                if o.format == Format::VinsFusion {
+                    "its keys are per-sample values at the IMU's rate"
+                } else {
+                    "its update_rate"
+                }
             ),
         )),
     }
@@ -361,11 +371,11 @@ struct Axis {
     gm: Vec<(f64, f64)>,
 }
 
-/// The axes of one sensor with their unit.
+/// The axes of one sensor with their unit (None: an axis given as `null`, no model).
 #[derive(Debug, Clone)]
 struct SensorModels {
     unit: SampleUnit,
-    axes: Vec<Axis>,
+    axes: Vec<Option<Axis>>,
 }
 
 /// The IMU as the writers see it.
@@ -378,7 +388,7 @@ struct Imu {
 impl Imu {
     fn resolve(input: &ConfigInput, o: &ConfigOptions) -> Result<Imu> {
         let (gyro, accel) = match input {
-            ConfigInput::Single(m) => (Some(std::slice::from_ref(m)), None),
+            ConfigInput::Single(m) => (Some(vec![Some(m)]), None),
             ConfigInput::Imu(imu) => (
                 imu.gyro.as_ref().map(Axes::list),
                 imu.accel.as_ref().map(Axes::list),
@@ -386,6 +396,16 @@ impl Imu {
         };
         let gyro = gyro.filter(|a| !a.is_empty());
         let accel = accel.filter(|a| !a.is_empty());
+        for (name, axes) in [("gyro", &gyro), ("accel", &accel)] {
+            if axes.as_ref().is_some_and(|a| a.iter().all(Option::is_none)) {
+                return Err(Error::InvalidInput {
+                    what: WHAT,
+                    message: format!(
+                        "{name}: every axis is null (no model): leave {name} out instead"
+                    ),
+                });
+            }
+        }
         if gyro.is_none() && accel.is_none() {
             return Err(Error::InvalidInput {
                 what: WHAT,
@@ -401,7 +421,7 @@ impl Imu {
                 "is given but no accel model is".into(),
             ));
         }
-        let resolve = |sensor: Sensor, models: &[AxisModel]| -> Result<SensorModels> {
+        let resolve = |sensor: Sensor, models: &[Option<&AxisModel>]| -> Result<SensorModels> {
             let unit = match sensor {
                 Sensor::Gyro => sample_unit(sensor, o.rate_unit, None)?,
                 Sensor::Accel => sample_unit(sensor, None, o.accel_unit)?,
@@ -409,22 +429,25 @@ impl Imu {
             let axes = models
                 .iter()
                 .enumerate()
-                .map(|(i, m)| Axis::resolve(m, sensor, i, models.len()))
+                .map(|(i, m)| {
+                    m.map(|m| Axis::resolve(m, sensor, i, models.len()))
+                        .transpose()
+                })
                 .collect::<Result<_>>()?;
             Ok(SensorModels { unit, axes })
         };
         Ok(Imu {
-            gyro: gyro.map(|g| resolve(Sensor::Gyro, g)).transpose()?,
-            accel: accel.map(|a| resolve(Sensor::Accel, a)).transpose()?,
+            gyro: gyro.map(|g| resolve(Sensor::Gyro, &g)).transpose()?,
+            accel: accel.map(|a| resolve(Sensor::Accel, &a)).transpose()?,
         })
     }
 }
 
 impl Axes {
-    fn list(&self) -> &[AxisModel] {
+    fn list(&self) -> Vec<Option<&AxisModel>> {
         match self {
-            Axes::Many(v) => v,
-            Axes::One(m) => std::slice::from_ref(m),
+            Axes::Many(v) => v.iter().map(Option::as_ref).collect(),
+            Axes::One(m) => vec![Some(m)],
         }
     }
 }
@@ -521,7 +544,7 @@ fn from_gmwm(g: &GmwmModel) -> Axis {
     Axis {
         terms,
         confidence: f64::NAN,
-        source: "fitGmwm".into(),
+        source: GMWM_SOURCE.into(),
         gm,
     }
 }
@@ -544,14 +567,14 @@ impl SensorModels {
         let all: Vec<Option<f64>> = self
             .axes
             .iter()
-            .map(|a| a.terms[term].map(|c| c.value * f))
+            .map(|a| a.as_ref().and_then(|a| a.terms[term]).map(|c| c.value * f))
             .collect();
         let (axis, value) = all
             .iter()
             .enumerate()
             .filter_map(|(i, v)| v.map(|v| (i, v)))
             .max_by(|a, b| a.1.total_cmp(&b.1))?;
-        let c = self.axes.get(axis)?.terms[term]?;
+        let c = self.axes.get(axis)?.as_ref()?.terms[term]?;
         Some(Pick {
             value,
             low: c.low * f,
@@ -565,7 +588,35 @@ impl SensorModels {
     fn sensor(&self) -> Sensor {
         self.unit.sensor()
     }
+
+    /// The labels of the axes given as `null`.
+    fn missing(&self) -> Vec<String> {
+        let n = self.axes.len();
+        (0..n)
+            .filter(|&i| self.axes[i].is_none())
+            .map(|i| axis_label(i, n))
+            .collect()
+    }
+
+    /// Whether every axis with a model is a GMWM fit (a term it lacks is not in its model).
+    fn all_gmwm(&self) -> bool {
+        self.axes.iter().flatten().all(|a| a.source == GMWM_SOURCE)
+    }
+
+    /// The largest upper interval end of a term over the axes, in SI (NaN: none known).
+    fn highest(&self, term: Term) -> f64 {
+        let (f, _) = factor_and_unit(term, self.unit, UnitSystem::Si);
+        self.axes
+            .iter()
+            .flatten()
+            .filter_map(|a| a.terms[term].map(|c| c.high * f))
+            .filter(|h| h.is_finite() && *h > 0.0)
+            .fold(f64::NAN, f64::max)
+    }
 }
+
+/// The source named for a `fitGmwm` model.
+const GMWM_SOURCE: &str = "fitGmwm";
 
 // ---- the writers ------------------------------------------------------------------------
 
@@ -602,7 +653,7 @@ impl Writer<'_> {
         if !x.is_finite() && self.overflow.get().is_none() {
             self.overflow.set(Some(key));
         }
-        format!("{x:.6e}")
+        yaml_float(x)
     }
 
     fn sensor(&self, sensor: Sensor) -> Option<&SensorModels> {
@@ -617,7 +668,8 @@ impl Writer<'_> {
         let mut out = String::new();
         for s in [&self.imu.gyro, &self.imu.accel].into_iter().flatten() {
             let n = s.axes.len();
-            let mut sources: Vec<&str> = s.axes.iter().map(|a| a.source.as_str()).collect();
+            let mut sources: Vec<&str> =
+                s.axes.iter().flatten().map(|a| a.source.as_str()).collect();
             sources.dedup();
             out += &format!(
                 "# {}: {n} axis model{} ({}){}\n",
@@ -631,49 +683,85 @@ impl Writer<'_> {
                 }
             );
         }
+        for s in [&self.imu.gyro, &self.imu.accel].into_iter().flatten() {
+            for label in s.missing() {
+                out += &format!(
+                    "# WARNING: {} axis {label}: no model given (null): the values below exclude it\n",
+                    sensor_word(s.sensor())
+                );
+            }
+        }
         if self.inflation != 1.0 {
             out += &format!(
-                "# inflation: every noise value below is the fit's × {} (option inflation)\n",
-                self.inflation
+                "# inflation: every noise value below is the fit's × {f}: σ × {f} (variance × {f}²; \
+                 option inflation)\n",
+                f = self.inflation
             );
         }
         out
     }
 
-    /// `key: value   # what, unit, axes, interval`, or a comment when there is no value.
+    /// `key: value   # what, unit, axes, interval`, or a comment when there is no value (a
+    /// term not shown, or a value not positive: no filter takes a density ≤ 0). `unit`: the
+    /// unit written (None: the continuous SI unit when `scale` is 1, else none).
     fn line(
         &self,
         indent: &str,
         key: &'static str,
-        sensor: Sensor,
-        term: Term,
+        (sensor, term): (Sensor, Term),
         scale: f64,
+        unit: Option<&str>,
     ) -> String {
         let Some(s) = self.sensor(sensor) else {
             return format!("{indent}# {key}: no {} model given\n", sensor_word(sensor));
         };
         let name = term.name(sensor);
         let Some(p) = s.pick(term) else {
+            if s.all_gmwm() {
+                return format!(
+                    "{indent}# {key}: not in the GMWM model (no {} term: {name} {}; fit one, or put \
+                     an upper bound of your own)\n",
+                    gmwm_type(term),
+                    term.symbol()
+                );
+            }
             return format!(
                 "{indent}# {key}: not shown by the data ({name} {}; put an upper bound of your own)\n",
                 term.symbol()
             );
         };
         let f = scale * self.inflation;
-        let unit = if scale == 1.0 {
-            p.unit.to_string()
-        } else {
-            String::new()
+        let unit = match unit {
+            Some(u) => u.to_string(),
+            None if scale == 1.0 => p.unit.to_string(),
+            None => String::new(),
         };
-        format!(
-            "{indent}{key}: {}   # {name} {}{}{}{}\n",
-            self.num(key, p.value * f),
-            term.symbol(),
-            if unit.is_empty() {
-                String::new()
+        let unit = if unit.is_empty() {
+            String::new()
+        } else {
+            format!(", {unit}")
+        };
+        let written = p.value * f;
+        if written <= 0.0 {
+            let high = s.highest(term) * f;
+            let bound = if high.is_finite() {
+                format!(
+                    "its interval reaches {}{unit}: write at least that, or an upper bound of your own",
+                    yaml_float(high)
+                )
             } else {
-                format!(", {unit}")
-            },
+                "no interval: put an upper bound of your own".into()
+            };
+            return format!(
+                "{indent}# {key}: not written: the fit gives 0 ({name} {}, at its bound; a filter \
+                 takes no value ≤ 0); {bound}\n",
+                term.symbol()
+            );
+        }
+        format!(
+            "{indent}{key}: {}   # {name} {}{unit}{}{}\n",
+            self.num(key, written),
+            term.symbol(),
             axes_note(&p, f),
             interval_note(s, &p, f),
         )
@@ -684,7 +772,7 @@ impl Writer<'_> {
         out += KALIBR_CONVENTION;
         out += &self.provenance(true);
         for (sensor, term, key) in KALIBR_KEYS {
-            out += &self.line("", key, sensor, term, 1.0);
+            out += &self.line("", key, (sensor, term), 1.0, None);
         }
         out += &topic_line("", "rostopic", topic);
         out += &format!("update_rate: {rate}   # Hz\n");
@@ -713,32 +801,59 @@ impl Writer<'_> {
             KALIBR_KEYS[0],
             KALIBR_KEYS[1],
         ] {
-            out += &self.line("  ", key, sensor, term, 1.0);
+            out += &self.line("  ", key, (sensor, term), 1.0, None);
         }
         out += &topic_line("  ", "rostopic", topic);
         out += "  time_offset: 0.0   # s, Kalibr's camera-IMU calibration gives it\n";
-        out += &format!("  update_rate: {rate:?}   # Hz\n");
+        out += &format!("  update_rate: {}   # Hz\n", yaml_rate(rate));
         out
     }
 
-    fn vins_fusion(&self, topic: Option<&str>) -> String {
+    fn vins_fusion(&self, rate: f64, topic: Option<&str>) -> String {
         let mut out = String::from("# IMU noise from gyrokit, for VINS-Fusion's config yaml.\n");
-        out += "# Convention: continuous-time noise densities as in Kalibr's IMU noise model, σ \
-                (not σ²), SI units: acc_n m/s²/√Hz, gyr_n rad/s/√Hz, acc_w m/s³/√Hz, gyr_w \
-                rad/s²/√Hz. VINS-Fusion calls them standard deviations without a time base; \
-                these are what Kalibr and most VINS users enter. Its example files use values \
-                10–100 times an Allan fit's (see option inflation).\n";
+        out += "# Convention: discrete, per IMU sample at the rate f below, σ (not σ²), SI units: \
+                acc_n m/s², gyr_n rad/s, acc_w m/s³, gyr_w rad/s². VINS-Fusion's midpoint \
+                integration (integration_base.h) adds (dt/2)²·gyr_n² at each end of a step, \
+                0.5·dt²·gyr_n² per step, to the angle, and dt²·gyr_w² to the bias (acc \
+                likewise): matching the continuous N²·dt and K²·dt gives gyr_n = N·√(2f) and \
+                gyr_w = K·√f, N and K the continuous densities of Kalibr's imu.yaml (each \
+                line's comment ends with the continuous value; its axes and interval are \
+                discrete, as the key).\n";
+        out += &format!(
+            "# f = {} Hz (option rate, the rate analysed): √(2f) = {:.6}, √f = {:.6}. At another \
+             IMU rate the keys change: write them again for it. Its example files use values \
+             10–100 times an Allan fit's (see option inflation).\n",
+            yaml_rate(rate),
+            (2.0 * rate).sqrt(),
+            rate.sqrt()
+        );
         out += &self.provenance(true);
         if topic.is_some() {
             out += &topic_line("", "imu_topic", topic);
         }
-        for (sensor, term, key) in [
-            (Sensor::Accel, Term::AngleRandomWalk, "acc_n"),
-            (Sensor::Gyro, Term::AngleRandomWalk, "gyr_n"),
-            (Sensor::Accel, Term::RateRandomWalk, "acc_w"),
-            (Sensor::Gyro, Term::RateRandomWalk, "gyr_w"),
+        for (sensor, term, key, unit) in [
+            (Sensor::Accel, Term::AngleRandomWalk, "acc_n", "m/s²"),
+            (Sensor::Gyro, Term::AngleRandomWalk, "gyr_n", "rad/s"),
+            (Sensor::Accel, Term::RateRandomWalk, "acc_w", "m/s³"),
+            (Sensor::Gyro, Term::RateRandomWalk, "gyr_w", "rad/s²"),
         ] {
-            out += &self.line("", key, sensor, term, 1.0);
+            let scale = match term {
+                Term::AngleRandomWalk => (2.0 * rate).sqrt(),
+                _ => rate.sqrt(),
+            };
+            let line = self.line("", key, (sensor, term), scale, Some(unit));
+            out += &match self.sensor(sensor).and_then(|s| s.pick(term)) {
+                Some(p) if !line.starts_with('#') => {
+                    line.trim_end().to_string()
+                        + &format!(
+                            "; continuous {} = {:.4e} {}\n",
+                            term.symbol(),
+                            p.value * self.inflation,
+                            p.unit
+                        )
+                }
+                _ => line,
+            };
         }
         out
     }
@@ -746,8 +861,9 @@ impl Writer<'_> {
     fn px4(&self, predict_us: f64) -> String {
         let dt = predict_us * 1e-6;
         let mut out = String::from(
-            "# PX4 EKF2 IMU noise from gyrokit (`param set NAME VALUE` in the MAVLink shell, or a \
-             parameter file).\n",
+            "# PX4 EKF2 IMU noise from gyrokit: a shell script of `param set NAME VALUE` lines, for \
+             the MAVLink console (nsh) or an airframe/extras script; not a QGroundControl .params \
+             file.\n",
         );
         out +=
             "# Convention: discrete, per EKF2 prediction step dt: EKF2 adds (dt·EKF2_GYR_NOISE)² \
@@ -795,13 +911,14 @@ impl Writer<'_> {
                 "m/s³",
             ),
         ] {
-            let line = self.line("", key, sensor, term, scale);
+            let line = self.line("", key, (sensor, term), scale, Some(""));
             // `key: v   # …` → `param set key v   # unit, …`
             out += &match line.split_once(": ") {
                 Some((k, rest)) if !k.starts_with('#') => {
                     let (v, note) = rest.split_once("   # ").unwrap_or((rest.trim_end(), ""));
+                    let range = px4_range_note(key, v.parse().unwrap_or(f64::NAN));
                     format!(
-                        "param set {k} {v}   # {unit}, {}",
+                        "param set {k} {v}   # {unit}, {}{range}",
                         if note.is_empty() { "\n" } else { note }
                     )
                 }
@@ -810,6 +927,33 @@ impl Writer<'_> {
         }
         out
     }
+}
+
+/// PX4's documented range of its IMU noise parameters (its `ekf2` parameter definitions: the
+/// ground station and `param set` hold a value to them).
+const PX4_RANGES: [(&str, f64, f64); 4] = [
+    ("EKF2_GYR_NOISE", 1e-4, 0.1),
+    ("EKF2_ACC_NOISE", 0.01, 1.0),
+    ("EKF2_GYR_B_NOISE", 0.0, 0.01),
+    ("EKF2_ACC_B_NOISE", 0.0, 0.01),
+];
+
+/// `# WARNING …` lines when `v` lies outside the parameter's documented range.
+fn px4_range_note(key: &str, v: f64) -> String {
+    let Some(&(_, min, max)) = PX4_RANGES.iter().find(|r| r.0 == key) else {
+        return String::new();
+    };
+    let side = if v < min {
+        format!("below PX4's documented minimum {min}")
+    } else if v > max {
+        format!("above PX4's documented maximum {max}")
+    } else {
+        return String::new();
+    };
+    format!(
+        "# WARNING: {key} {v:e} is {side}: PX4's ground station refuses it and the firmware may \
+         clamp it; an inflation (option inflation) or PX4's value is what EKF2 will run with\n"
+    )
 }
 
 const KALIBR_CONVENTION: &str = "# Convention: continuous-time noise densities of Kalibr's IMU \
@@ -829,6 +973,27 @@ fn topic_line(indent: &str, key: &str, topic: Option<&str>) -> String {
         None => {
             format!("{indent}{key}: /imu0   # a placeholder (option topic): your IMU's topic\n")
         }
+    }
+}
+
+/// The GMWM term type of a coefficient.
+fn gmwm_type(term: Term) -> &'static str {
+    match term {
+        Term::Quantization => "QN",
+        Term::AngleRandomWalk => "WN",
+        Term::BiasInstability => "GM",
+        Term::RateRandomWalk => "RW",
+        Term::RateRamp => "DR",
+    }
+}
+
+/// A rate as YAML reads a float (`200.0`, `0.5`): Display never uses an exponent.
+fn yaml_rate(rate: f64) -> String {
+    let text = format!("{rate}");
+    if text.contains('.') {
+        text
+    } else {
+        text + ".0"
     }
 }
 
@@ -856,7 +1021,11 @@ fn axes_note(p: &Pick, f: f64) -> String {
 
 /// `; 68 % interval a … b` when the interval is known.
 fn interval_note(s: &SensorModels, p: &Pick, f: f64) -> String {
-    let confidence = s.axes.get(p.axis).map_or(f64::NAN, |a| a.confidence);
+    let confidence = s
+        .axes
+        .get(p.axis)
+        .and_then(Option::as_ref)
+        .map_or(f64::NAN, |a| a.confidence);
     if !(p.low.is_finite() && p.high.is_finite()) {
         return String::new();
     }
@@ -925,47 +1094,62 @@ pub fn gm_from_bias_instability(
     Ok((FLICKER_FLOOR * b / GM_PEAK.1, tau_min / GM_PEAK.0, tau_min))
 }
 
-/// One row of the Gauss–Markov table: sensor, axis label, σ (SI), unit, τc (s), source text.
-type GmRow = (Sensor, String, f64, &'static str, f64, String);
+/// One Gauss–Markov bias of an axis: σ (SI), τc (s), where it came from.
+struct GmBias {
+    sigma: f64,
+    tau: f64,
+    source: String,
+}
+
+/// The Gauss–Markov biases of each axis of a sensor, in axis order (label kept), or why an
+/// axis has none.
+type AxisBiases = Vec<(String, std::result::Result<Vec<GmBias>, String>)>;
 
 impl Writer<'_> {
-    fn gm_rows(&self, s: &SensorModels) -> (Vec<GmRow>, Vec<String>) {
+    fn gm_biases(&self, s: &SensorModels) -> AxisBiases {
         let (f, unit) = factor_and_unit(Term::BiasInstability, s.unit, UnitSystem::Si);
         let n = s.axes.len();
-        let (mut rows, mut missing) = (Vec::new(), Vec::new());
-        for (i, a) in s.axes.iter().enumerate() {
-            let label = axis_label(i, n);
-            let sensor = s.sensor();
-            if !a.gm.is_empty() {
-                for &(sigma, tau) in &a.gm {
-                    rows.push((
-                        sensor,
-                        label.clone(),
-                        sigma * f,
-                        unit,
-                        tau,
-                        "fitGmwm GM term".into(),
-                    ));
-                }
-                continue;
-            }
-            match gm_from_bias_instability(&a.terms) {
-                Ok((sigma, tau, tau_min)) => rows.push((
-                    sensor,
-                    label,
-                    sigma * f,
-                    unit,
-                    tau,
-                    format!(
-                        "B = {:.4e} {unit}, τmin = {:.4} s",
-                        a.terms.bias_instability.map_or(f64::NAN, |c| c.value) * f,
-                        tau_min
-                    ),
-                )),
-                Err(why) => missing.push(format!("{} {label}: {why}", sensor_word(sensor))),
-            }
-        }
-        (rows, missing)
+        s.axes
+            .iter()
+            .enumerate()
+            .map(|(i, a)| {
+                let label = axis_label(i, n);
+                let biases = match a {
+                    None => Err("no model given (null)".to_string()),
+                    Some(a) if !a.gm.is_empty() => Ok(a
+                        .gm
+                        .iter()
+                        .enumerate()
+                        .map(|(k, &(sigma, tau))| GmBias {
+                            sigma: sigma * f,
+                            tau,
+                            source: if a.gm.len() == 1 {
+                                "fitGmwm GM term".into()
+                            } else {
+                                format!("fitGmwm GM term {} of {}", k + 1, a.gm.len())
+                            },
+                        })
+                        .collect()),
+                    Some(a) if a.source == GMWM_SOURCE => {
+                        Err("no GM term in the GMWM model".to_string())
+                    }
+                    Some(a) => gm_from_bias_instability(&a.terms)
+                        .map(|(sigma, tau, tau_min)| {
+                            vec![GmBias {
+                                sigma: sigma * f,
+                                tau,
+                                source: format!(
+                                    "B = {:.4e} {unit}, τmin = {:.4} s",
+                                    a.terms.bias_instability.map_or(f64::NAN, |c| c.value) * f,
+                                    tau_min
+                                ),
+                            }]
+                        })
+                        .map_err(str::to_string),
+                };
+                (label, biases)
+            })
+            .collect()
     }
 
     fn gauss_markov(&self) -> String {
@@ -987,56 +1171,97 @@ impl Writer<'_> {
             GM_PEAK.0
         );
         out += &self.provenance(false);
-        out += "# sensor axis sigma unit tau_c_s source\n";
-        let mut all_rows = Vec::new();
+        out += "# The table (comments, so that the file stays YAML): sensor axis sigma unit \
+                tau_c_s source\n";
+        let mut all = Vec::new();
         for s in [&self.imu.gyro, &self.imu.accel].into_iter().flatten() {
-            let (rows, missing) = self.gm_rows(s);
-            for (sensor, label, sigma, unit, tau, source) in &rows {
-                out += &format!(
-                    "{} {label} {} {unit} {}   # {source}\n",
-                    sensor_word(*sensor),
-                    self.num("sigma", sigma * self.inflation),
-                    self.num("tau_c", *tau)
-                );
+            let (_, unit) = factor_and_unit(Term::BiasInstability, s.unit, UnitSystem::Si);
+            let word = sensor_word(s.sensor());
+            let biases = self.gm_biases(s);
+            for (label, b) in &biases {
+                match b {
+                    Ok(b) => {
+                        for g in b {
+                            let sigma = g.sigma * self.inflation;
+                            out += &if sigma > 0.0 {
+                                format!(
+                                    "# {word} {label} {} {unit} {}   # {}\n",
+                                    self.num("sigma", sigma),
+                                    self.num("tau_c", g.tau),
+                                    g.source
+                                )
+                            } else {
+                                format!(
+                                    "# {word} {label}: {} with sigma = {sigma} (at its bound): no \
+                                     Gauss–Markov bias\n",
+                                    g.source
+                                )
+                            };
+                        }
+                    }
+                    Err(why) => out += &format!("# {word} {label}: {why}: no Gauss–Markov bias\n"),
+                }
             }
-            for m in missing {
-                out += &format!("# {m}: no Gauss–Markov bias\n");
-            }
-            all_rows.push((s, rows));
+            all.push((s, biases));
         }
-        out += &self.kf_gins(&all_rows);
+        out += &self.kf_gins(&all);
         out
     }
 
-    /// KF-GINS's `imunoise` block, when every sensor has one or three axes with their values.
-    fn kf_gins(&self, rows: &[(&SensorModels, Vec<GmRow>)]) -> String {
+    /// KF-GINS's `imunoise` block: every sensor with one model or three axes, each axis with
+    /// N and exactly one Gauss–Markov bias, both positive; else not written, saying which axis
+    /// lacks what (never a value moved to another axis).
+    fn kf_gins(&self, sensors: &[(&SensorModels, AxisBiases)]) -> String {
         let mut out = String::from(
             "# KF-GINS (kf-gins.yaml, imunoise): arw deg/√h and vrw m/s/√h from N; gbstd deg/h and \
-             abstd mGal (1e-5 m/s²) from sigma; one corrtime (h) for all axes: the geometric mean \
-             of the tau_c above. gsstd, asstd (scale factors) are not a noise model's: add them.\n",
+             abstd mGal (1e-5 m/s²) from sigma, one Gauss–Markov bias per axis; one corrtime (h) \
+             for all axes: the geometric mean of the axes' tau_c. gsstd, asstd (scale factors) \
+             are not a noise model's: add them.\n",
         );
-        let mut lines = Vec::new();
-        let mut taus = Vec::new();
-        for (s, gm) in rows {
+        let (mut lines, mut taus, mut why) = (Vec::new(), Vec::new(), Vec::new());
+        for (s, biases) in sensors {
+            let word = sensor_word(s.sensor());
             let (n_key, b_key, n_scale, b_scale) = match s.sensor() {
                 Sensor::Gyro => ("arw", "gbstd", 60.0f64.to_degrees(), 3600f64.to_degrees()),
                 Sensor::Accel => ("vrw", "abstd", 60.0, 1e5),
             };
+            if !matches!(s.axes.len(), 1 | 3) {
+                why.push(format!(
+                    "{word}: {} axes (KF-GINS takes 3, or one model for all three)",
+                    s.axes.len()
+                ));
+                continue;
+            }
             let (f, _) = factor_and_unit(Term::AngleRandomWalk, s.unit, UnitSystem::Si);
-            let n: Option<Vec<f64>> = s
-                .axes
-                .iter()
-                .map(|a| a.terms.angle_random_walk.map(|c| c.value * f * n_scale))
-                .collect();
-            let b: Vec<f64> = gm.iter().map(|r| r.2 * b_scale).collect();
-            let (Some(n), true) = (n, b.len() == s.axes.len()) else {
-                return out + "# not written: an axis lacks N or a Gauss–Markov bias\n";
-            };
-            if !matches!(n.len(), 1 | 3) {
-                return out + "# not written: KF-GINS takes 3 axes (or one model for all three)\n";
+            let (mut n, mut b) = (Vec::new(), Vec::new());
+            for (a, (label, bias)) in s.axes.iter().zip(biases) {
+                let Some(a) = a else {
+                    why.push(format!("{word} axis {label}: no model given (null)"));
+                    continue;
+                };
+                match a.terms.angle_random_walk.map(|c| c.value) {
+                    Some(v) if v > 0.0 => n.push(v * f * n_scale),
+                    Some(v) => why.push(format!("{word} axis {label}: N = {v} (at its bound)")),
+                    None => why.push(format!("{word} axis {label}: no N (white noise)")),
+                }
+                match bias {
+                    Ok(g) if g.len() == 1 && g[0].sigma > 0.0 => {
+                        b.push(g[0].sigma * b_scale);
+                        taus.push(g[0].tau);
+                    }
+                    Ok(g) if g.len() == 1 => why.push(format!(
+                        "{word} axis {label}: its Gauss–Markov sigma is {} (at its bound)",
+                        g[0].sigma
+                    )),
+                    Ok(g) => why.push(format!(
+                        "{word} axis {label}: {} Gauss–Markov terms (KF-GINS takes one per axis)",
+                        g.len()
+                    )),
+                    Err(e) => why.push(format!("{word} axis {label}: {e}")),
+                }
             }
             let three = |v: &[f64]| {
-                let v: Vec<f64> = if v.len() == 1 {
+                let v = if v.len() == 1 {
                     vec![v[0]; 3]
                 } else {
                     v.to_vec()
@@ -1046,11 +1271,24 @@ impl Writer<'_> {
                     .collect::<Vec<_>>()
                     .join(", ")
             };
-            lines.push(format!("  {n_key}: [{}]\n", three(&n)));
-            lines.push(format!("  {b_key}: [{}]\n", three(&b)));
-            taus.extend(gm.iter().map(|r| r.4));
+            if n.len() == s.axes.len() && b.len() == s.axes.len() {
+                lines.push(format!("  {n_key}: [{}]\n", three(&n)));
+                lines.push(format!("  {b_key}: [{}]\n", three(&b)));
+            }
+        }
+        if !why.is_empty() {
+            return out + &format!("# not written: {}\n", why.join("; "));
         }
         let mean = (taus.iter().map(|t| t.ln()).sum::<f64>() / taus.len() as f64).exp();
+        let (lo, hi) = taus.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &t| {
+            (lo.min(t), hi.max(t))
+        });
+        if hi > lo {
+            out += &format!(
+                "# corrtime: the axes' tau_c run from {lo:.4e} to {hi:.4e} s; one value for all \
+                 is a compromise\n"
+            );
+        }
         out += "imunoise:\n";
         for l in lines {
             out += &l;
@@ -1095,7 +1333,7 @@ mod tests {
             (!v.is_empty()).then(|| {
                 Axes::Many(
                     v.into_iter()
-                        .map(|m| AxisModel::Allan(Box::new(m)))
+                        .map(|m| Some(AxisModel::Allan(Box::new(m))))
                         .collect(),
                 )
             })
@@ -1264,17 +1502,17 @@ mod tests {
         )
         .unwrap();
         assert!(
-            text.contains("gyroscope 1 2.000000e-5 rad/s 1.500000e2   # fitGmwm GM term"),
+            text.contains("# gyroscope 1 2.000000e-05 rad/s 1.500000e+02   # fitGmwm GM term"),
             "{text}"
         );
         // One model: KF-GINS gets it on all three axes; arw in deg/√h, gbstd in deg/h.
         let arw = 5e-5 * 60.0 * 180.0 / std::f64::consts::PI;
         assert!(
-            text.contains(&format!("  arw: [{arw:.6e}, {arw:.6e}, {arw:.6e}]")),
+            text.contains(&format!("  arw: [{a}, {a}, {a}]", a = yaml_float(arw))),
             "{text}"
         );
         assert!(
-            text.contains(&format!("  corrtime: {:.6e}", 150.0 / 3600.0)),
+            text.contains(&format!("  corrtime: {}", yaml_float(150.0 / 3600.0))),
             "{text}"
         );
         // A misspelt key reads as a model without coefficients, which is refused.
@@ -1300,7 +1538,11 @@ mod tests {
         let sigma = FLICKER_FLOOR * b / GM_PEAK.1;
         let tau = 3f64.sqrt() * n / k / GM_PEAK.0;
         assert!(
-            text.contains(&format!("gyroscope 1 {sigma:.6e} rad/s {tau:.6e}")),
+            text.contains(&format!(
+                "# gyroscope 1 {} rad/s {}",
+                yaml_float(sigma),
+                yaml_float(tau)
+            )),
             "{text}"
         );
         assert!((sigma / b - 1.076).abs() < 1e-3);
@@ -1311,7 +1553,7 @@ mod tests {
             "{text}"
         );
         assert!(
-            text.contains("# not written: an axis lacks N or a Gauss–Markov bias"),
+            text.contains("# not written: accelerometer axis 1: no bias instability B in the fit"),
             "{text}"
         );
         assert!(text.contains("# Convention: continuous time"));
@@ -1327,7 +1569,7 @@ mod tests {
         );
         assert!((value(&px4, "EKF2_ACC_B_NOISE") / 7.0e-4 - 1.0).abs() < 1e-6);
         assert!(
-            px4.contains("param set EKF2_ACC_NOISE 2.600000e-2   # m/s², velocity random walk N"),
+            px4.contains("param set EKF2_ACC_NOISE 2.600000e-02   # m/s², velocity random walk N"),
             "{px4}"
         );
         assert!(px4.contains("PX4's default"));
@@ -1340,9 +1582,8 @@ mod tests {
         )
         .unwrap();
         assert!((value(&slow, "EKF2_GYR_NOISE") / (1.9e-4 / 0.004f64.sqrt()) - 1.0).abs() < 1e-6);
-        let vins = filter_config(&six_axes(), &options(Format::VinsFusion)).unwrap();
-        assert_eq!(value(&vins, "acc_n"), 2.6e-3);
-        assert_eq!(value(&vins, "gyr_w"), 2.6e-6);
+        let vins = filter_config(&six_axes(), &rated(Format::VinsFusion)).unwrap();
+        assert!((value(&vins, "acc_n") / (2.6e-3 * 800f64.sqrt()) - 1.0).abs() < 1e-6);
         assert!(!vins.contains("imu_topic"));
         let ov = filter_config(
             &six_axes(),
@@ -1359,6 +1600,265 @@ mod tests {
         );
         assert_eq!(value(&ov, "gyroscope_random_walk"), 2.6e-6);
         assert!(ov.contains("  update_rate: 200.0   # Hz"));
+    }
+
+    /// A GMWM model of the given terms: ("WN", N), ("RW", K) with an interval, ("GM", σ, τc).
+    fn gmwm(terms: &[(&str, f64, f64)]) -> serde_json::Value {
+        let terms: Vec<serde_json::Value> = terms
+            .iter()
+            .map(|&(kind, a, b)| match kind {
+                "WN" => serde_json::json!({ "type": "WN", "angleRandomWalk": a }),
+                "RW" => serde_json::json!({ "type": "RW", "rateRandomWalk": a,
+                    "low": { "rateRandomWalk": 0.0 }, "high": { "rateRandomWalk": b } }),
+                _ => serde_json::json!({ "type": "GM", "sigmaB": a, "tauC": b }),
+            })
+            .collect();
+        serde_json::json!({ "terms": terms })
+    }
+
+    fn gyro_gmwm(axes: Vec<serde_json::Value>) -> ConfigInput {
+        serde_json::from_value(serde_json::json!({ "gyro": axes })).unwrap()
+    }
+
+    fn gyro_options(format: Format) -> ConfigOptions {
+        ConfigOptions {
+            accel_unit: None,
+            rate: matches!(
+                format,
+                Format::Kalibr | Format::Openvins | Format::VinsFusion
+            )
+            .then_some(100.0),
+            ..options(format)
+        }
+    }
+
+    #[test]
+    fn kf_gins_takes_one_gauss_markov_term_per_axis_never_rows_shifted() {
+        // x: two GM terms, y: one, z: none (a random walk instead). Before: gbstd [x1, x2, y]
+        // written as x, y, z and corrtime the mean of all three rows.
+        let input = gyro_gmwm(vec![
+            gmwm(&[("WN", 1e-3, 0.0), ("GM", 1e-5, 10.0), ("GM", 2e-5, 1000.0)]),
+            gmwm(&[("WN", 1e-3, 0.0), ("GM", 3e-5, 100.0)]),
+            gmwm(&[("WN", 1e-3, 0.0), ("RW", 1e-6, 2e-6)]),
+        ]);
+        let text = filter_config(&input, &gyro_options(Format::GaussMarkov)).unwrap();
+        assert!(
+            !text.contains("gbstd") || text.contains("# not written"),
+            "{text}"
+        );
+        assert!(!text.contains("imunoise:"), "{text}");
+        assert!(
+            text.contains("gyroscope axis x: 2 Gauss–Markov terms"),
+            "{text}"
+        );
+        assert!(text.contains("gyroscope axis z: "), "{text}");
+        // The table keeps each term on its own axis.
+        assert!(
+            text.contains("# gyroscope x 1.000000e-05 rad/s 1.000000e+01"),
+            "{text}"
+        );
+        assert!(
+            text.contains("# gyroscope x 2.000000e-05 rad/s 1.000000e+03"),
+            "{text}"
+        );
+        assert!(
+            text.contains("# gyroscope y 3.000000e-05 rad/s 1.000000e+02"),
+            "{text}"
+        );
+        // One term per axis: written in axis order, corrtime the mean of those three.
+        let input = gyro_gmwm(vec![
+            gmwm(&[("WN", 1e-3, 0.0), ("GM", 1e-5, 10.0)]),
+            gmwm(&[("WN", 2e-3, 0.0), ("GM", 2e-5, 1000.0)]),
+            gmwm(&[("WN", 3e-3, 0.0), ("GM", 3e-5, 100.0)]),
+        ]);
+        let text = filter_config(&input, &gyro_options(Format::GaussMarkov)).unwrap();
+        let deg_h = 3600f64.to_degrees();
+        let want: Vec<String> = [1e-5, 2e-5, 3e-5]
+            .iter()
+            .map(|s| yaml_float(s * deg_h))
+            .collect();
+        assert!(
+            text.contains(&format!("  gbstd: [{}]", want.join(", "))),
+            "{text}"
+        );
+        assert!(
+            text.contains(&format!("  corrtime: {}", yaml_float(100.0 / 3600.0))),
+            "{text}"
+        );
+    }
+
+    /// Every `key: value` of a file (outside comments), with the file's name.
+    fn values(text: &str) -> Vec<(String, String)> {
+        let mut out = Vec::new();
+        for line in text.lines() {
+            let code = line.split('#').next().unwrap_or("").trim();
+            let code = code.strip_prefix("- ").unwrap_or(code);
+            let (key, rest) = match code.split_once(':') {
+                Some((k, v)) => (k.trim().to_string(), v.trim()),
+                None if code.starts_with("param set ") => {
+                    let mut w = code.split_whitespace().skip(2);
+                    (w.next().unwrap().to_string(), w.next().unwrap_or(""))
+                }
+                None => (code.to_string(), code),
+            };
+            let rest = rest.trim_start_matches('[').trim_end_matches(']');
+            for v in rest.split(',').map(str::trim).filter(|v| !v.is_empty()) {
+                if v.starts_with(|c: char| c.is_ascii_digit() || c == '-' || c == '.') {
+                    out.push((key.clone(), v.to_string()));
+                }
+            }
+        }
+        out
+    }
+
+    /// A YAML 1.1 float: `[-+]?([0-9][0-9_]*)?\.[0-9.]*([eE][-+][0-9]+)?`, or an integer.
+    fn yaml11_number(v: &str) -> bool {
+        let v = v.strip_prefix(['-', '+']).unwrap_or(v);
+        if !v.is_empty() && v.bytes().all(|b| b.is_ascii_digit()) {
+            return true;
+        }
+        let (mantissa, exponent) = match v.find(['e', 'E']) {
+            Some(i) => (&v[..i], Some(&v[i + 1..])),
+            None => (v, None),
+        };
+        let Some((int, frac)) = mantissa.split_once('.') else {
+            return false;
+        };
+        let digits = |s: &str| s.bytes().all(|b| b.is_ascii_digit());
+        let exponent_ok =
+            exponent.is_none_or(|e| e.len() > 1 && e.starts_with(['-', '+']) && digits(&e[1..]));
+        digits(int) && digits(frac) && exponent_ok
+    }
+
+    /// Every file, for an input and its options by format.
+    fn every_file(input: &ConfigInput, o: impl Fn(Format) -> ConfigOptions) -> Vec<String> {
+        [
+            Format::Kalibr,
+            Format::Openvins,
+            Format::VinsFusion,
+            Format::Px4,
+            Format::GaussMarkov,
+        ]
+        .into_iter()
+        .map(|f| filter_config(input, &o(f)).unwrap())
+        .collect()
+    }
+
+    fn rated(format: Format) -> ConfigOptions {
+        ConfigOptions {
+            rate: matches!(
+                format,
+                Format::Kalibr | Format::Openvins | Format::VinsFusion
+            )
+            .then_some(400.0),
+            ..options(format)
+        }
+    }
+
+    #[test]
+    fn every_number_in_every_file_reads_as_a_yaml_1_1_float() {
+        let with_b = imu(
+            vec![model(1.251e-4, 2e-5, 2e-6); 3],
+            vec![model(2.5e-3, 1e-4, 7e-5)],
+        );
+        for text in every_file(&with_b, rated) {
+            let numbers = values(&text);
+            assert!(numbers.len() >= 4, "{text}");
+            for (key, v) in numbers {
+                assert!(yaml11_number(&v), "{key}: {v} in\n{text}");
+            }
+        }
+        assert!(yaml11_number("1.251000e+00") && yaml11_number("400") && yaml11_number("0.0"));
+        assert!(!yaml11_number("1.251000e0") && !yaml11_number("2e-5"));
+        // The Gauss–Markov file is YAML: its table is comments, then `imunoise:`.
+        let gm = filter_config(&with_b, &options(Format::GaussMarkov)).unwrap();
+        for line in gm.lines() {
+            let t = line.trim_start();
+            assert!(
+                t.is_empty() || t.starts_with('#') || t.contains(": ") || t.ends_with(':'),
+                "{line:?} in\n{gm}"
+            );
+        }
+        assert!(gm.contains("\nimunoise:\n"), "{gm}");
+    }
+
+    #[test]
+    fn a_zero_is_never_written_as_a_number() {
+        // A GMWM random walk at its bound 0 (interval 0 … 3e-6), a GM term at σ = 0.
+        let input = gyro_gmwm(vec![gmwm(&[
+            ("WN", 1e-3, 0.0),
+            ("RW", 0.0, 3e-6),
+            ("GM", 0.0, 50.0),
+        ])]);
+        for text in every_file(&input, gyro_options) {
+            for (key, v) in values(&text) {
+                let x: f64 = v.parse().unwrap();
+                assert!(
+                    x > 0.0
+                        || matches!(key.as_str(), "- [1.0" | "T_i_b" | "time_offset")
+                        || v == "0.0",
+                    "{key}: {v} in\n{text}"
+                );
+            }
+        }
+        let kalibr = filter_config(&input, &gyro_options(Format::Kalibr)).unwrap();
+        assert!(
+            kalibr.contains("# gyroscope_random_walk: not written: the fit gives 0"),
+            "{kalibr}"
+        );
+        assert!(kalibr.contains("3.000000e-06"), "{kalibr}");
+        let gm = filter_config(&input, &gyro_options(Format::GaussMarkov)).unwrap();
+        assert!(!gm.contains("imunoise:"), "{gm}");
+    }
+
+    #[test]
+    fn vins_fusion_keys_are_discrete_at_the_rate() {
+        // Its midpoint step adds 2·(dt/2)²·gyr_n² to the angle and dt²·gyr_w² to the bias:
+        // N²·dt and K²·dt give gyr_n = N·√(2f), gyr_w = K·√f.
+        let vins = filter_config(&six_axes(), &rated(Format::VinsFusion)).unwrap();
+        let close = |a: f64, b: f64| (a / b - 1.0).abs() < 1e-6;
+        assert!(
+            close(value(&vins, "gyr_n"), 1.9e-4 * 800f64.sqrt()),
+            "{vins}"
+        );
+        assert!(
+            close(value(&vins, "acc_n"), 2.6e-3 * 800f64.sqrt()),
+            "{vins}"
+        );
+        assert!(close(value(&vins, "gyr_w"), 2.6e-6 * 20.0), "{vins}");
+        assert!(close(value(&vins, "acc_w"), 7.0e-5 * 20.0), "{vins}");
+        assert!(vins.contains("continuous"), "{vins}");
+        assert!(
+            vins.contains("continuous N = 1.9000e-4 rad/s/√Hz"),
+            "{vins}"
+        );
+        let e = filter_config(&six_axes(), &options(Format::VinsFusion)).unwrap_err();
+        assert!(
+            matches!(e, Error::InvalidOption { ref name, .. } if name == "rate"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_missing_axis_keeps_the_others_names_and_is_named() {
+        let m = |n: f64| serde_json::to_value(model(n, 0.0, 1e-6)).unwrap();
+        let input: ConfigInput =
+            serde_json::from_value(serde_json::json!({ "gyro": [m(1e-4), null, m(3e-4)] }))
+                .unwrap();
+        let yaml = filter_config(&input, &gyro_options(Format::Kalibr)).unwrap();
+        assert!(
+            yaml.contains("largest: axis z of x 1.0000e-4, y —, z 3.0000e-4"),
+            "{yaml}"
+        );
+        assert!(
+            yaml.contains("# WARNING: gyroscope axis y: no model given"),
+            "{yaml}"
+        );
+        let gm = filter_config(&input, &gyro_options(Format::GaussMarkov)).unwrap();
+        assert!(gm.contains("gyroscope axis y: no model given"), "{gm}");
+        let all_null: ConfigInput =
+            serde_json::from_value(serde_json::json!({ "gyro": [null, null] })).unwrap();
+        assert!(filter_config(&all_null, &gyro_options(Format::Px4)).is_err());
     }
 
     #[test]

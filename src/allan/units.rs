@@ -393,16 +393,23 @@ pub fn kalibr_yaml(model: &NoiseModel, unit: RateUnit, rate: f64) -> Result<Stri
     }
     model.check("allan::units::kalibr_yaml", "model")?;
     let si = convert(model, unit, UnitSystem::Si);
-    let line = |key: &str, c: &Option<Converted>, what: &str| match c {
+    let line = |key: &str, c: &Option<Converted>, what: &str| {
+        match c {
+        Some(c) if c.value > 0.0 && c.value.is_finite() => format!(
+            "{key}: {}   # {what}, {} (continuous time; {})\n",
+            yaml_float(c.value),
+            c.unit,
+            interval_words(model.confidence, c.low, c.high),
+        ),
+        // Kalibr refuses a density ≤ 0: a fitted 0 is no number to write.
         Some(c) => format!(
-            "{key}: {:.6e}   # {what}, {} (continuous time; {:.0} % interval {:.3e} … {:.3e})\n",
+            "# {key}: not written: the fit gives {} ({what}, {}; {}): put an upper bound of your own\n",
             c.value,
             c.unit,
-            100.0 * model.confidence,
-            c.low,
-            c.high
+            interval_words(model.confidence, c.low, c.high),
         ),
         None => format!("# {key}: not shown by the data ({what})\n"),
+    }
     };
     Ok(format!(
         "# Gyroscope noise from gyrokit's Allan fit ({:?}), for Kalibr's imu.yaml.\n{}{}update_rate: {rate}   # Hz\n",
@@ -418,6 +425,36 @@ pub fn kalibr_yaml(model: &NoiseModel, unit: RateUnit, rate: f64) -> Result<Stri
             "rate random walk K"
         ),
     ))
+}
+
+/// `x` as YAML 1.1 (Kalibr's PyYAML `safe_load`) reads a float: a dot and a signed exponent of
+/// two digits or more, `1.251000e+00`, `2.000000e-05` (Rust's `{:.6e}` writes `1.251000e0`,
+/// which YAML 1.1 reads as a string). Non-finite values as `{:e}` (the writers refuse them).
+pub fn yaml_float(x: f64) -> String {
+    let text = format!("{x:.6e}");
+    match text.split_once('e') {
+        Some((mantissa, exponent)) if x.is_finite() => {
+            let (sign, digits) = match exponent.strip_prefix('-') {
+                Some(d) => ('-', d),
+                None => ('+', exponent),
+            };
+            format!("{mantissa}e{sign}{digits:0>2}")
+        }
+        _ => text,
+    }
+}
+
+/// `95 % interval a … b`, `interval a … b` (no confidence), or `no interval`.
+fn interval_words(confidence: f64, low: f64, high: f64) -> String {
+    if !(low.is_finite() && high.is_finite()) {
+        return "no interval".into();
+    }
+    let level = if confidence.is_finite() {
+        format!("{:.0} % ", 100.0 * confidence)
+    } else {
+        String::new()
+    };
+    format!("{level}interval {low:.3e} … {high:.3e}")
 }
 
 #[cfg(test)]
@@ -551,11 +588,11 @@ mod tests {
     fn kalibr_lines() {
         let yaml = kalibr_yaml(&model(2.0e-4, 3.0e-6), RateUnit::RadPerSecond, 200.0).unwrap();
         assert!(
-            yaml.contains("gyroscope_noise_density: 2.000000e-4"),
+            yaml.contains("gyroscope_noise_density: 2.000000e-04"),
             "{yaml}"
         );
         assert!(
-            yaml.contains("gyroscope_random_walk: 3.000000e-6"),
+            yaml.contains("gyroscope_random_walk: 3.000000e-06"),
             "{yaml}"
         );
         assert!(yaml.contains("update_rate: 200"), "{yaml}");
@@ -566,6 +603,34 @@ mod tests {
         );
         assert!(kalibr_yaml(&model(1.0, 1.0), RateUnit::RadPerSecond, 0.0).is_err());
         assert!(serde_json::from_str::<RateUnit>("\"rpm\"").is_err());
+        // A model without intervals says so (it wrote `NaN % interval NaN … NaN`).
+        let mut bare = model(2.0e-4, 3.0e-6);
+        bare.confidence = f64::NAN;
+        bare.terms.angle_random_walk = Some(Coefficient {
+            value: 2.0e-4,
+            low: f64::NAN,
+            high: f64::NAN,
+        });
+        let yaml = kalibr_yaml(&bare, RateUnit::RadPerSecond, 200.0).unwrap();
+        assert!(!yaml.contains("NaN"), "{yaml}");
+        assert!(yaml.contains("(continuous time; no interval)"), "{yaml}");
+        // A fitted 0 is not a number Kalibr takes: a comment.
+        let mut zero = model(2.0e-4, 3.0e-6);
+        zero.terms.rate_random_walk.as_mut().unwrap().value = 0.0;
+        zero.terms.rate_random_walk.as_mut().unwrap().low = 0.0;
+        let yaml = kalibr_yaml(&zero, RateUnit::RadPerSecond, 200.0).unwrap();
+        assert!(
+            yaml.contains("# gyroscope_random_walk: not written: the fit gives 0"),
+            "{yaml}"
+        );
+    }
+
+    #[test]
+    fn yaml_floats_have_a_dot_and_a_signed_exponent() {
+        assert_eq!(yaml_float(1.251), "1.251000e+00");
+        assert_eq!(yaml_float(2e-5), "2.000000e-05");
+        assert_eq!(yaml_float(-3.5e120), "-3.500000e+120");
+        assert_eq!(yaml_float(0.0), "0.000000e+00");
     }
 
     /// Models no fit returns, each with the words its refusal must contain (the report's cases
