@@ -16,8 +16,14 @@
 //!   `*_random_walk` in rad/s²/√Hz, m/s³/√Hz); both tools discretize them themselves (σ_d =
 //!   N/√Δt, σ_bd = K·√Δt).
 //! - VINS-Fusion: its config calls `acc_n`, `gyr_n`, `acc_w`, `gyr_w` "standard deviations"
-//!   without a time base; the file gives the same continuous-time densities as Kalibr (what
-//!   Kalibr's noise-model page and most VINS users enter) and says so.
+//!   without a time base. Its midpoint pre-integration (`integration_base.h`) adds
+//!   `(dt/2)²·gyr_n²` at each end of a step, `0.5·dt²·gyr_n²` per step, to the angle's
+//!   variance and `dt²·gyr_w²` to the bias's (acc likewise): per-sample values. Matching the
+//!   continuous `N²·dt` and `K²·dt` at the analysed rate f = 1/dt gives `gyr_n = N·√(2f)`,
+//!   `gyr_w = K·√f`; the file writes those (option `rate` required) with N and K in comments.
+//!
+//! No value that is not positive is written as a number (a GMWM term at its bound 0: no filter
+//! takes a density ≤ 0); every number is written as YAML 1.1 reads a float ([`yaml_float`]).
 //! - PX4 EKF2: per prediction step dt (`EKF2_PREDICT_US`, 10 000 µs by default), EKF2 adds
 //!   `(dt·EKF2_GYR_NOISE)²` to each angle's variance and `(dt·EKF2_GYR_B_NOISE)²` to each gyro
 //!   bias's (likewise `ACC` for velocity and accelerometer bias), i.e. they are σ of the rate
@@ -671,10 +677,15 @@ impl Writer<'_> {
             let mut sources: Vec<&str> =
                 s.axes.iter().flatten().map(|a| a.source.as_str()).collect();
             sources.dedup();
+            let models = s.axes.iter().flatten().count();
             out += &format!(
-                "# {}: {n} axis model{} ({}){}\n",
+                "# {}: {} ({}){}\n",
                 sensor_word(s.sensor()),
-                if n == 1 { "" } else { "s" },
+                match (models == n, n) {
+                    (true, 1) => "1 axis model".to_string(),
+                    (true, _) => format!("{n} axis models"),
+                    (false, _) => format!("{n} axes, {models} with a model"),
+                },
                 sources.join(", "),
                 if n > 1 && largest {
                     "; each key takes the largest axis, as Kalibr users do"
@@ -951,8 +962,8 @@ fn px4_range_note(key: &str, v: f64) -> String {
         return String::new();
     };
     format!(
-        "# WARNING: {key} {v:e} is {side}: PX4's ground station refuses it and the firmware may \
-         clamp it; an inflation (option inflation) or PX4's value is what EKF2 will run with\n"
+        "# WARNING: {key} {v:e} is {side}: PX4's ground station refuses it and PX4 may hold it \
+         to the range, so EKF2 would run with another value than this one\n"
     )
 }
 
@@ -1573,6 +1584,20 @@ mod tests {
             "{px4}"
         );
         assert!(px4.contains("PX4's default"));
+        // Within EKF2's documented ranges: no warning; × 1000 above them: one per key.
+        assert!(!px4.contains("WARNING"), "{px4}");
+        let loud = filter_config(
+            &six_axes(),
+            &ConfigOptions {
+                inflation: Some(1000.0),
+                ..options(Format::Px4)
+            },
+        )
+        .unwrap();
+        assert!(
+            loud.contains("# WARNING: EKF2_ACC_NOISE 2.6e1 is above PX4's documented maximum 1"),
+            "{loud}"
+        );
         let slow = filter_config(
             &six_axes(),
             &ConfigOptions {
@@ -1852,6 +1877,10 @@ mod tests {
         );
         assert!(
             yaml.contains("# WARNING: gyroscope axis y: no model given"),
+            "{yaml}"
+        );
+        assert!(
+            yaml.contains("# gyroscope: 3 axes, 2 with a model"),
             "{yaml}"
         );
         let gm = filter_config(&input, &gyro_options(Format::GaussMarkov)).unwrap();
