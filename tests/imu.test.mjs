@@ -4,7 +4,7 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import {
-  G, GYRO_UNITS, ACCEL_UNITS, impliedDensity, isIncrement, knownUnit, rateUnitOf, roleOf, sanityChecks, summaryRows,
+  G, GYRO_UNITS, ACCEL_UNITS, configModels, impliedDensity, isIncrement, knownUnit, rateUnitOf, roleOf, sanityChecks, summaryRows,
   unitsBySpread, unitsFor,
 } from '../www/imu.js';
 
@@ -99,4 +99,21 @@ test('increments: Δθ and Δv per sample are offered, analysed as Δ·rate, and
   const wrong = sanityChecks({ rate, rows: 1e6, columns: columns('m/s^2') }).filter((c) => /gravity/.test(c.text));
   assert.equal(wrong.length, 1);
   assert.match(wrong[0].text, /in Δv in m\/s per sample/);
+});
+
+test('a config keeps every axis in its place: one without a fit is null and named, never dropped', () => {
+  const axes = [
+    { role: 'gyro', label: 'gx' }, { role: 'gyro', label: 'gy' }, { role: 'gyro', label: 'gz' },
+    { role: 'accel', label: 'ax' }, { role: 'accel', label: 'ay' }, { role: 'accel', label: 'az' },
+  ];
+  const fits = { gx: 'mx', gz: 'mz', ax: 'ma', ay: 'mb', az: 'mc' };
+  const { input, warnings } = configModels(axes, (a) => ({ model: fits[a.label] ?? null, reason: 'too few τ' }));
+  // Before: .filter(Boolean) gave [mx, mz], written as axes 1 and 2.
+  assert.deepEqual(input, { gyro: ['mx', null, 'mz'], accel: ['ma', 'mb', 'mc'] });
+  assert.deepEqual(warnings, ['WARNING: gyro axis y (gy): no fit (too few τ); the values below exclude it']);
+  // No axis of a sensor fitted: the sensor is left out, and each axis named.
+  const none = configModels(axes.slice(3), () => ({ model: null, reason: undefined }));
+  assert.deepEqual(none.input, {});
+  assert.equal(none.warnings.length, 3);
+  assert.match(none.warnings[0], /^WARNING: accel axis x \(ax\): no fit \(not fitted\); no accel value is written$/);
 });

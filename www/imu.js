@@ -156,6 +156,29 @@ export function summaryRows(values) {
   return { largest: Math.max(...live), mean: live.reduce((s, v) => s + v, 0) / live.length };
 }
 
+/** The models a filter config is written from, per sensor in axis order. An axis without a
+ * model stays in its place as null, so the files keep the axes' names (x, y, z by position), and
+ * is named in a WARNING line of each file; a sensor none of whose axes has a model is left out,
+ * named the same way. `axes`: [{ role, label }]; `modelOf(axis)`: { model, reason } (model null:
+ * no fit, reason: why). Returns { input: { gyro?, accel? }, warnings: [line] }. */
+export function configModels(axes, modelOf) {
+  const input = {};
+  const warnings = [];
+  for (const role of ['gyro', 'accel']) {
+    const members = axes.filter((a) => a.role === role);
+    const entries = members.map((a) => ({ label: a.label, ...modelOf(a) }));
+    const position = (i) => (entries.length === 3 ? 'xyz'[i] : String(i + 1));
+    const fitted = entries.some((e) => e.model);
+    entries.forEach((e, i) => {
+      if (e.model) return;
+      warnings.push(`WARNING: ${role} axis ${position(i)} (${e.label}): no fit (${e.reason || 'not fitted'}); `
+        + (fitted ? 'the values below exclude it' : `no ${role} value is written`));
+    });
+    if (fitted) input[role] = entries.map((e) => e.model ?? null);
+  }
+  return { input, warnings };
+}
+
 function fmt(v) {
   if (!Number.isFinite(v)) return String(v);
   const a = Math.abs(v);

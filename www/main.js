@@ -5,7 +5,7 @@
 import initCharts, { plotLines, plotCorrelogram, plotAllan, plotGrid, kalibrYaml, filterConfig, convertNoiseModel } from './pkg/gyrokit.js';
 import { columnFormatter, columnNotation, formatMean, formatMeasured, formatRounded, formatWithError } from './format.js';
 import { jsonScript, offlineHtml, sourceFiles, withPayload } from './offline.js';
-import { UNIT_TEXT, isIncrement, knownUnit, rateUnitOf, roleOf, sanityChecks, summaryRows, unitsFor } from './imu.js';
+import { UNIT_TEXT, configModels, isIncrement, knownUnit, rateUnitOf, roleOf, sanityChecks, summaryRows, unitsFor } from './imu.js';
 import { HASHED_TEXT, compareIdentity, fileIdentity, short } from './identity.js';
 
 const $ = (id) => document.getElementById(id);
@@ -1175,7 +1175,10 @@ function noiseTable(role, members, noise) {
       const rejected = from.some((c) => c.rejected);
       return rejected ? element('span', { class: 'rejected', title: 'taken from a fit its test rejects' }, text) : text;
     };
-    rows.push(['largest (the filter configs use it)', ...sums.map((x, j) => summary(j, x.largest, 'largest'))]);
+    // The configs take this row with IEEE 952 chosen (with GMWM, each axis's GMWM fit instead).
+    const unfitted = members.filter((a) => !noise[a.label].model).map((a) => a.label);
+    const excludes = unfitted.length > 0 ? `; excludes ${unfitted.join(', ')}: no fit` : '';
+    rows.push([`largest (the IEEE 952 configs use it${excludes})`, ...sums.map((x, j) => summary(j, x.largest, 'largest'))]);
     rows.push(['mean', ...sums.map((x, j) => summary(j, x.mean, 'mean'))]);
   }
   const notes = members.filter((a) => noise[a.label].note).map((a) => element('li', {}, `${a.label}: ${noise[a.label].note}`));
@@ -2078,27 +2081,28 @@ function configText(format) {
     return units[0];
   };
   const { gmwm } = noiseShown;
-  const modelOf = (a) => {
-    if (!gmwm) return noise[a.label].model;
+  // An axis without a fit stays in its place (null): the files keep the axes' names and say
+  // which is missing; a dropped axis would relabel the others.
+  const fitOf = (a) => {
+    if (!gmwm) return { model: noise[a.label].model ?? null, reason: noise[a.label].note };
     const entry = gmwm.fits[a.label];
-    if (!entry?.fit) throw new Error(`${a.label} has no GMWM fit (${entry?.error ?? 'not fitted'}): fit other terms, or choose IEEE 952`);
-    return entry.fit;
+    return { model: entry?.fit ?? null, reason: entry?.error ? `GMWM: ${entry.error}` : 'no GMWM fit' };
   };
-  const models = (role) => of(role).map(modelOf).filter(Boolean);
-  // Kalibr and OpenVINS write the rate (update_rate); the others take none.
-  const options = ['kalibr', 'openvins'].includes(format) ? { rate: noiseShown.rate } : {};
+  const modelOf = (a) => fitOf(a).model;
+  const { input, warnings: missing } = configModels(axes, fitOf);
+  // Kalibr and OpenVINS write the rate (update_rate); VINS-Fusion's keys are per sample at it.
+  const options = ['kalibr', 'openvins', 'vins-fusion'].includes(format) ? { rate: noiseShown.rate } : {};
   const inflation = Number($('s-inflation').value || 1);
   if (!(inflation >= 1 && Number.isFinite(inflation))) throw new Error(`the inflation factor must be a number ≥ 1 (1: off), found “${$('s-inflation').value}”`);
   if (inflation !== 1) options.inflation = inflation;
-  const input = {};
-  if (models('gyro').length > 0) { input.gyro = models('gyro'); options.rateUnit = unitOf('gyro'); }
-  if (models('accel').length > 0) { input.accel = models('accel'); options.accelUnit = unitOf('accel'); }
+  if (input.gyro) options.rateUnit = unitOf('gyro');
+  if (input.accel) options.accelUnit = unitOf('accel');
   if (!input.gyro && !input.accel) throw new Error('no axis has a fitted noise model');
   const text = format === 'kalibr' ? kalibrYaml(input, options) : filterConfig(input, { format, ...options });
   const rejected = axes.filter((a) => fitRejected(modelOf(a))).map((a) => a.label);
   const warning = rejected.length === 0 ? []
     : [`WARNING: the noise model of ${rejected.join(', ')} is rejected by its goodness-of-fit test at 1 %; the values below from it are not to be trusted as they stand`];
-  const comments = [...warning, `noise model: ${fitName(gmwm)}`, ...used].map((line) => `# ${line}`).join('\n');
+  const comments = [...missing, ...warning, `noise model: ${fitName(gmwm)}`, ...used].map((line) => `# ${line}`).join('\n');
   // OpenCV's reader (OpenVINS) needs its %YAML line first.
   const directive = text.match(/^%YAML[^\n]*\n/)?.[0] ?? '';
   return `${directive}${comments}\n${text.slice(directive.length)}`;
