@@ -965,7 +965,9 @@ pub fn kalibr_yaml(models: JsValue, options: JsValue) -> Result<String, Failure>
 
 /// `filterConfig(models, { format, rate?, rateUnit?, accelUnit?, topic?, inflation?, predictUs?
 /// })`: the configuration file `format` names (`'kalibr' | 'openvins' | 'vins-fusion' | 'px4' |
-/// 'gauss-markov'`) for `{ gyro, accel }` models, as a string that states its convention.
+/// 'gauss-markov'`) for `{ gyro, accel }` models (an axis of an array may be `null`: no model,
+/// named in a WARNING line), as a string that states its convention; `rate` is required by
+/// kalibr, openvins and vins-fusion (whose keys are per sample at that rate).
 #[wasm_bindgen(js_name = filterConfig)]
 pub fn filter_config(models: JsValue, options: JsValue) -> Result<String, Failure> {
     let models: allan::config::ConfigInput = required(models, "models", CONFIG_MODELS)?;
@@ -987,7 +989,7 @@ pub fn increments_to_rate(
 }
 
 const CONFIG_MODELS: &str =
-    "a fitNoiseModel result, or { gyro, accel } of fitNoiseModel or fitGmwm results";
+    "a fitNoiseModel result, or { gyro, accel } of fitNoiseModel or fitGmwm results (null for an axis without one)";
 
 /// `waveletVariance(y, { rate, robust?, confidence?, efficiency? })`: `{ tau, wv, low, high,
 /// robust }`, the Haar MODWT wavelet variance at τ_j = 2^(j−1)/rate (wv = oadev²/2).

@@ -62,7 +62,7 @@ const WHAT: &str = "allan::config";
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(
     untagged,
-    expecting = "a fitNoiseModel (or fitGmwm) result, or { gyro, accel } of them, each one model or an array with one per axis"
+    expecting = "a fitNoiseModel (or fitGmwm) result, or { gyro, accel } of them, each one model or an array with one per axis (null for an axis without a model)"
 )]
 pub enum ConfigInput {
     /// `{ gyro?, accel? }`.
