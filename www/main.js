@@ -1335,7 +1335,7 @@ function renderGmwm() {
   }
   const tables = [...byRole].map(([role, members]) => gmwmTable(role, members, gmwm));
   const notes = [
-    ...failed.map((a) => `${a.label}: no GMWM fit (${gmwm.fits[a.label].error}); the config files cannot use it: fit other terms, or choose IEEE 952.`),
+    ...failed.map((a) => `${a.label}: no GMWM fit (${gmwm.fits[a.label].error}); the config files leave it out and name it in a WARNING line: fit other terms, or choose IEEE 952.`),
     ...rejected.map((a) => `${a.label}: the GMWM model is rejected by its χ² test at 1 %: its values are struck through and are not to be trusted as they stand. `
       + (gmwm.choice === 'auto'
         ? 'It is the best of the 63 candidate sums, so none fits: the record holds something these terms do not describe (a sensor\'s internal filter, quantization steps, a temperature drift). Tick the robust fit if it has outliers.'
