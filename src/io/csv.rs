@@ -258,10 +258,19 @@ pub struct CsvTable {
     /// The layout the header shows, when it is a known one.
     pub layout: Option<Layout>,
     /// The unit of the time column's stamps as the file writes them (`"s"`, `"ms"`, `"us"`,
-    /// `"ns"`), from its name, else from the magnitude of a count since 1970, else seconds.
+    /// `"ns"`, `"min"`, `"h"`), from its name, else from the magnitude of a count since 1970,
+    /// else seconds (assumed); `None` when the unit is not known (see `time_unit_source`).
     pub time_unit: Option<&'static str>,
+    /// Where `time_unit` came from: `"name"`, `"magnitude"` (a date from 2000 to 2100 counted
+    /// since 1970), `"assumed"` (seconds: nothing said so; the caller should confirm it), or
+    /// `"unknown"` (the name gives a unit that is not a time unit, or the values are too large
+    /// for seconds and no such date: no `time_unit`, `sample_rate` or `time_step`; ask).
+    pub time_unit_source: Option<&'static str>,
     /// The time column's mean step, s.
     pub time_step: Option<f64>,
+    /// When `time_unit_source` is `"assumed"` or `"unknown"` and the steps give a rate: the
+    /// mean step as the file writes it (in its own unit u, a rate of (u per second) / this).
+    pub time_step_written: Option<f64>,
     /// When the time column (chosen by name) is in ms, µs or ns, its first stamp in
     /// `time_unit` (the exact integer when the stamps are integers, else the shortest decimal
     /// of its f64): the column then holds seconds from that stamp (see the module doc).
@@ -269,7 +278,8 @@ pub struct CsvTable {
 }
 
 /// As the JS API gives it: `{ columns, data, rows, sampleRate?, timeColumn?, roles, axes,
-/// units, info, layout, timeUnit?, timeStep?, timeStart?, warnings }`, the time column by
+/// units, info, layout, timeUnit?, timeUnitSource?, timeStep?, timeStepWritten?, timeStart?,
+/// warnings }`, the time column by
 /// name (`timeStart` a string, so that a ns stamp keeps every digit), each column a bulk series (a `Float64Array` in JS), and the columns' roles, axes and units as arrays
 /// beside `columns`, as [`crate::io::log::LogTable`] gives them.
 impl serde::Serialize for CsvTable {
@@ -297,8 +307,14 @@ impl serde::Serialize for CsvTable {
         if let Some(unit) = self.time_unit {
             table.serialize_entry("timeUnit", unit)?;
         }
+        if let Some(source) = self.time_unit_source {
+            table.serialize_entry("timeUnitSource", source)?;
+        }
         if let Some(step) = self.time_step {
             table.serialize_entry("timeStep", &step)?;
+        }
+        if let Some(step) = self.time_step_written {
+            table.serialize_entry("timeStepWritten", &step)?;
         }
         if let Some(start) = &self.time_start {
             table.serialize_entry("timeStart", start)?;
@@ -494,6 +510,11 @@ impl CsvParser {
                 );
                 self.table
                     .capture_ranges(&input[..scanned.consumed], &ranges);
+                self.table.check_fast_lines(
+                    &input[..scanned.consumed],
+                    tokenizer.separator(),
+                    self.line,
+                );
                 self.table.stamp_ranges = ranges;
                 input = &input[scanned.consumed..];
                 self.line += scanned.lines;
@@ -1164,8 +1185,17 @@ struct TableBuilder {
     /// Over the rows drained so far: column 1 all integers, column 2 all non-negative integers,
     /// column 2 all in [100, 1000) (the decimal-comma check).
     comma_suspect: [bool; 3],
+    /// Every row so far has a second field written as digits with an optional exponent
+    /// (`5`, `234E-3`), the text of a decimal comma's fraction (the decimal-comma check).
+    comma_digits: bool,
+    /// The first data row's line and text (the decimal-comma check names it).
+    first_data_line: Option<(u64, String)>,
     /// Fields are separated by `;`: a comma in a number is a decimal mark.
     semicolon: bool,
+    /// With `;` between fields: the first cell read with a decimal point, and the first with
+    /// a decimal comma (line, column, text): a file with both is refused.
+    first_point: Option<(u64, usize, String)>,
+    first_comma: Option<(u64, usize, String)>,
     /// Cells read with a decimal comma.
     decimal_commas: usize,
     /// The file name (a cue for bare axes).
@@ -1211,7 +1241,11 @@ impl TableBuilder {
             pushed: 0,
             per_row: None,
             comma_suspect: [true; 3],
+            comma_digits: true,
+            first_data_line: None,
             semicolon: false,
+            first_point: None,
+            first_comma: None,
             decimal_commas: 0,
             file_name: options.file_name.clone(),
             stamp_column: None,
@@ -1331,19 +1365,18 @@ impl TableBuilder {
         let Some(scale) = self.scale.filter(|s| s.unit != 1.0) else {
             return;
         };
-        let per_second = scale.per_second();
         let exact = self.stamps.get(self.drained..).unwrap_or(&[]);
         // A stamp kept must be its row's value, rounded (a guard: should they ever disagree,
         // the stamps from there on are dropped and the values used).
         let mut agree = exact.len();
         for (j, v) in column.iter_mut().enumerate() {
             *v = match (exact.get(j).filter(|_| j < agree), scale.first_stamp) {
-                (Some(&s), Some(s0)) if s as f64 == *v => stamp_offset(s, s0) / per_second,
+                (Some(&s), Some(s0)) if s as f64 == *v => scale.seconds(stamp_offset(s, s0)),
                 (Some(_), Some(_)) => {
                     agree = j;
-                    (*v - scale.first) / per_second
+                    scale.seconds(*v - scale.first)
                 }
-                _ => (*v - scale.first) / per_second,
+                _ => scale.seconds(*v - scale.first),
             };
         }
         if agree < exact.len() {
@@ -1494,6 +1527,20 @@ impl TableBuilder {
                 first: self.first,
             });
         }
+        if self.detected_comma && self.first == "first row" {
+            if self.first_data_line.is_none() {
+                let cells: Vec<_> = fields
+                    .iter()
+                    .map(|f| String::from_utf8_lossy(&bytes[f.clone()]))
+                    .collect();
+                self.first_data_line = Some((line, cells.join(",").chars().take(60).collect()));
+            }
+            if self.comma_digits {
+                self.comma_digits = fields
+                    .get(1)
+                    .is_some_and(|f| digit_group(&bytes[f.clone()]));
+            }
+        }
         let mut row = std::mem::take(&mut self.row);
         row.clear();
         for (column, field) in fields.iter().enumerate() {
@@ -1530,13 +1577,15 @@ impl TableBuilder {
         }
         self.width = Some(width);
         self.columns = vec![Vec::new(); width];
+        // A row of numbers and non-finite literals (`0.1,NaN`) with at least one number is data
+        // (its `NaN` then an error): taken as a header, it lost a row silently.
+        let is_number = |cell: &[u8]| {
+            parse_number(cell).is_some() || (self.semicolon && decimal_comma(cell).is_some())
+        };
         let is_header = self.header.unwrap_or_else(|| {
-            fields.iter().any(|f| {
-                let cell = bytes[f.clone()].trim_ascii();
-                !cell.is_empty()
-                    && parse_number(cell).is_none()
-                    && !(self.semicolon && decimal_comma(cell).is_some())
-            })
+            let cells = || fields.iter().map(|f| bytes[f.clone()].trim_ascii());
+            let text = cells().any(|c| !c.is_empty() && !is_number(c) && !is_non_finite(c));
+            text || !cells().any(is_number) && cells().any(is_non_finite)
         });
         if is_header {
             self.first = "header";
@@ -1626,9 +1675,21 @@ impl TableBuilder {
 
     fn cell(&mut self, text: &[u8], line: u64, column: usize) -> Result<f64> {
         let trimmed = text.trim_ascii();
-        let value = parse_number(trimmed).or_else(|| {
+        let value = parse_number(trimmed);
+        if self.semicolon
+            && value.is_some()
+            && self.first_point.is_none()
+            && trimmed.contains(&b'.')
+        {
+            self.first_point = Some((line, column + 1, String::from_utf8_lossy(trimmed).into()));
+        }
+        let value = value.or_else(|| {
             let value = self.semicolon.then(|| decimal_comma(trimmed)).flatten();
             self.decimal_commas += usize::from(value.is_some());
+            if value.is_some() && self.first_comma.is_none() {
+                self.first_comma =
+                    Some((line, column + 1, String::from_utf8_lossy(trimmed).into()));
+            }
             value
         });
         value.ok_or_else(|| match std::str::from_utf8(text) {
@@ -1656,22 +1717,89 @@ impl TableBuilder {
     /// (`12,5` `0,0123` `1,234.5`), is more likely decimal commas or thousands separators than
     /// two columns: refused, naming the fix.
     fn check_decimal_comma(&self) -> Result<()> {
+        self.check_decimal_marks()?;
         if !self.detected_comma || self.first != "first row" || self.columns.len() != 2 {
             return Ok(());
         }
         let [whole, ints, thousands] = comma_flags(&self.columns, self.comma_suspect);
-        if whole && (ints || thousands) {
+        if whole && (ints || thousands || self.comma_digits) {
+            let at = self
+                .first_data_line
+                .as_ref()
+                .map_or(String::new(), |(line, text)| {
+                    format!("; line {line} reads `{text}`")
+                });
             return Err(Error::InvalidInput {
                 what: "io::csv::parse_csv",
-                message: "every row has two comma-separated fields, an integer and a digit \
-                          group (like `12,5` or `1,234.5`): are these decimal commas or \
-                          thousands separators? Write decimals with '.' and no thousands \
-                          separator (or separate fields with ';'), or give delimiter ',' to \
-                          read two columns"
-                    .into(),
+                message: format!(
+                    "every row has two comma-separated fields, an integer and a digit group \
+                     (like `12,5`, `1,25E-3` or `1,234.5`{at}): are these decimal commas or \
+                     thousands separators? Write decimals with '.' and no thousands separator \
+                     (or separate fields with ';'), or give delimiter ',' to read two columns"
+                ),
             });
         }
         Ok(())
+    }
+
+    /// A `;`-separated file with decimal commas and decimal points both is refused, naming a
+    /// cell of each: `1.000` there may be a thousands separator or a decimal point.
+    fn check_decimal_marks(&self) -> Result<()> {
+        let (Some((pl, pc, pt)), Some((cl, cc, ct))) = (&self.first_point, &self.first_comma)
+        else {
+            return Ok(());
+        };
+        let name = |c: usize| self.names.get(c - 1).map_or("", String::as_str);
+        Err(Error::InvalidInput {
+            what: "io::csv::parse_csv",
+            message: format!(
+                "the file mixes decimal marks: CSV line {pl}, column {pc} (`{}`) holds `{pt}` \
+                 with a point, line {cl}, column {cc} (`{}`) holds `{ct}` with a comma; the \
+                 fields are separated by ';', so a comma is a decimal mark, and a point may then \
+                 be a thousands separator: write every number with one decimal mark (and no \
+                 thousands separator)",
+                name(*pc),
+                name(*cc)
+            ),
+        })
+    }
+
+    /// The lines the fast path took (whole lines of `input`): for the decimal-comma checks,
+    /// the second field's text of each (a headerless two-column `,` file), and the first cell
+    /// with a decimal point (a `;` file). `line` is the line before `input`.
+    fn check_fast_lines(&mut self, input: &[u8], separator: Separator, line: u64) {
+        let digits = self.comma_digits
+            && self.detected_comma
+            && self.first == "first row"
+            && self.width == Some(2);
+        let points = self.semicolon && self.first_point.is_none() && input.contains(&b'.');
+        if !digits && !points {
+            return;
+        }
+        for (k, text) in input.split(|&b| b == b'\n').enumerate() {
+            let text = text.strip_suffix(b"\r").unwrap_or(text);
+            if text.trim_ascii().is_empty() || is_comment_line(text, self.comment) {
+                continue;
+            }
+            if digits && self.comma_digits {
+                self.comma_digits = nth_field(text, separator, 1).is_some_and(digit_group);
+            }
+            if points && self.first_point.is_none() {
+                let mut fields = text.split(|&b| b == b';').enumerate();
+                if let Some((column, cell)) = fields.find(|(_, f)| f.contains(&b'.')) {
+                    let cell = cell.trim_ascii();
+                    self.first_point = Some((
+                        line + 1 + k as u64,
+                        column + 1,
+                        String::from_utf8_lossy(cell).into(),
+                    ));
+                }
+            }
+            let looking = digits && self.comma_digits || points && self.first_point.is_none();
+            if !looking {
+                return;
+            }
+        }
     }
 
     /// Column `i` whole: after draining, only a kept one (a drained column was not kept because
@@ -1806,7 +1934,7 @@ impl TableBuilder {
         };
         let detected = imu::detect(
             written,
-            found.map(|(i, f, converted, _)| (i, if converted { "s" } else { f.unit })),
+            found.and_then(|(i, f, converted, _)| Some((i, if converted { "s" } else { f.unit? }))),
             other_time_unit,
             self.semicolon,
             self.file_name.as_deref(),
@@ -1828,8 +1956,10 @@ impl TableBuilder {
             warnings,
             info: detected.info,
             layout: detected.layout,
-            time_unit: found.map(|(_, f, _, _)| f.unit),
+            time_unit: found.and_then(|(_, f, _, _)| f.unit),
+            time_unit_source: found.map(|(_, f, _, _)| f.source.label()),
             time_step: found.and_then(|(_, f, _, _)| f.step),
+            time_step_written: found.and_then(|(_, f, _, _)| f.step_written),
             time_start: found.and_then(|(_, _, converted, scale)| converted.then(|| scale.start())),
         })
     }
@@ -1848,6 +1978,22 @@ fn comma_flags(columns: &[Vec<f64>], flags: [bool; 3]) -> [bool; 3] {
     ]
 }
 
+/// Digits with an optional exponent (`5`, `234E-3`): the text after a decimal comma.
+fn digit_group(text: &[u8]) -> bool {
+    let digits = |t: &[u8]| !t.is_empty() && t.iter().all(u8::is_ascii_digit);
+    let text = text.trim_ascii();
+    match text.iter().position(|&b| b == b'e' || b == b'E') {
+        None => digits(text),
+        Some(e) => {
+            let exponent = &text[e + 1..];
+            let exponent = (exponent.strip_prefix(b"+"))
+                .or(exponent.strip_prefix(b"-"))
+                .unwrap_or(exponent);
+            digits(&text[..e]) && digits(exponent)
+        }
+    }
+}
+
 /// A number written with a decimal comma (`-0,5`, `1,25e-3`; one comma, no point), or `None`.
 fn decimal_comma(text: &[u8]) -> Option<f64> {
     let comma = text.iter().position(|&b| b == b',')?;
@@ -1861,6 +2007,11 @@ fn decimal_comma(text: &[u8]) -> Option<f64> {
     let mut point = text.to_vec();
     point[comma] = b'.';
     parse_number(&point)
+}
+
+/// A non-finite number as a CSV writer prints it: `NaN`, `inf`, `-Infinity`, … (any case).
+fn is_non_finite(text: &[u8]) -> bool {
+    fast_float2::parse::<f64, _>(text).is_ok_and(|v: f64| !v.is_finite())
 }
 
 /// A finite number, or `None`.
@@ -1880,7 +2031,10 @@ fn other_time_unit(name: &str) -> Option<Option<&'static str>> {
     if lower.starts_with("seconds") {
         return Some(Some("s"));
     }
-    Some(unit_of_name(name).map(unit_label))
+    Some(match unit_of_name(name) {
+        NameUnit::Known(unit) => Some(unit_label(unit)),
+        NameUnit::Unknown | NameUnit::Absent => None,
+    })
 }
 
 fn is_time_name(name: &str) -> bool {
@@ -1894,30 +2048,52 @@ fn is_time_name(name: &str) -> bool {
         .iter()
         .find_map(|(suffix, _)| base.strip_suffix(suffix))
         .unwrap_or(&base);
-    TIME_NAMES.contains(&base.as_str()) || TIME_NAMES.contains(&stem)
+    TIME_NAMES.contains(&base.as_str())
+        || TIME_NAMES.contains(&stem)
+        || ROS_NS_TIME_NAMES.contains(&base.as_str())
 }
 
 /// Suffixes of time-column names that give the unit, and its length in seconds.
 const UNIT_SUFFIXES: [(&str, f64); 4] = [("_ms", 1e-3), ("_us", 1e-6), ("_ns", 1e-9), ("_s", 1.0)];
 
-/// The unit a time column's name states (`[ms]`, `(us)`, `[µs]`, `time_ns`), in seconds.
-fn unit_of_name(name: &str) -> Option<f64> {
+/// The unit a time column's name states.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum NameUnit {
+    /// A time unit, in seconds.
+    Known(f64),
+    /// A unit in brackets that is not a time unit the reader knows (`time [fortnights]`).
+    Unknown,
+    /// The name gives no unit.
+    Absent,
+}
+
+/// The unit a time column's name states (`[ms]`, `(us)`, `[µs]`, `[min]`, `[h]`, `time_ns`;
+/// ROS's `%time` and `field.header.stamp` are ns).
+fn unit_of_name(name: &str) -> NameUnit {
     let lower = name.trim().to_lowercase();
+    if ROS_NS_TIME_NAMES.contains(&lower.as_str()) {
+        return NameUnit::Known(1e-9);
+    }
     if let Some(open) = lower.find(['[', '(']) {
         let unit = lower[open + 1..].trim_end_matches([']', ')', ' ']).trim();
         return match unit {
-            "s" | "sec" | "secs" | "seconds" => Some(1.0),
-            "ms" | "msec" => Some(1e-3),
-            "us" | "µs" | "μs" | "usec" => Some(1e-6),
-            "ns" | "nsec" => Some(1e-9),
-            _ => None,
+            "s" | "sec" | "secs" | "second" | "seconds" => NameUnit::Known(1.0),
+            "ms" | "msec" | "msecs" => NameUnit::Known(1e-3),
+            "us" | "µs" | "μs" | "usec" | "usecs" => NameUnit::Known(1e-6),
+            "ns" | "nsec" | "nsecs" => NameUnit::Known(1e-9),
+            "min" | "mins" | "minute" | "minutes" => NameUnit::Known(60.0),
+            "h" | "hr" | "hrs" | "hour" | "hours" => NameUnit::Known(3600.0),
+            _ => NameUnit::Unknown,
         };
     }
     UNIT_SUFFIXES
         .iter()
         .find(|(suffix, _)| lower.ends_with(suffix))
-        .map(|&(_, unit)| unit)
+        .map_or(NameUnit::Absent, |&(_, unit)| NameUnit::Known(unit))
 }
+
+/// ROS `rostopic echo -p` CSVs: the receive time and the message's stamp, both ns since 1970.
+const ROS_NS_TIME_NAMES: [&str; 2] = ["%time", "field.header.stamp"];
 
 /// Where a time column's unit came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -1926,33 +2102,65 @@ enum UnitSource {
     Name,
     /// The first value can only be a count since 1970 in this unit.
     Epoch,
-    /// Nothing gives it: seconds.
+    /// Nothing gives it: seconds (the caller should confirm it).
     Assumed,
+    /// The name gives a unit that is not a time unit, or the first value is too large for
+    /// seconds and no date from 2000 to 2100 in ms, µs or ns: the stamps are kept as written
+    /// and no rate is derived (the caller must ask).
+    Unknown,
+}
+
+impl UnitSource {
+    /// As the API gives it (`timeUnitSource`).
+    fn label(self) -> &'static str {
+        match self {
+            UnitSource::Name => "name",
+            UnitSource::Epoch => "magnitude",
+            UnitSource::Assumed => "assumed",
+            UnitSource::Unknown => "unknown",
+        }
+    }
 }
 
 /// The label of a unit given in seconds.
 fn unit_label(unit: f64) -> &'static str {
-    [(1e-3, "ms"), (1e-6, "us"), (1e-9, "ns")]
-        .into_iter()
-        .find(|&(u, _)| u == unit)
-        .map_or("s", |(_, label)| label)
+    [
+        (1e-3, "ms"),
+        (1e-6, "us"),
+        (1e-9, "ns"),
+        (60.0, "min"),
+        (3600.0, "h"),
+    ]
+    .into_iter()
+    .find(|&(u, _)| u == unit)
+    .map_or("s", |(_, label)| label)
 }
 
 /// The unit of a time column (seconds per unit): from its name, else from the magnitude of its
-/// first value when that can only be a count since 1970 in ns, µs or ms, else seconds.
+/// first value when that is a date from 2000 to 2100 counted since 1970 in ns, µs or ms, else
+/// seconds (assumed) when the value is plausible as seconds, else unknown.
 fn time_unit(name: &str, t0: f64) -> (f64, UnitSource) {
-    if let Some(unit) = unit_of_name(name) {
-        return (unit, UnitSource::Name);
+    match unit_of_name(name) {
+        NameUnit::Known(unit) => return (unit, UnitSource::Name),
+        NameUnit::Unknown => return (1.0, UnitSource::Unknown),
+        NameUnit::Absent => {}
     }
-    // Seconds since 1970 are about 1.7e9 today: 1e3, 1e6 and 1e9 times that are ms, µs, ns.
-    // A count since 1970 is positive and, in ns, below 1e20 (the year 5138): a first stamp of
-    // ±1.7e308 is no such count (it was read in ns, the report's case #101).
-    match t0 {
-        a if a >= 1e20 => (1.0, UnitSource::Assumed),
-        a if a >= 1e17 => (1e-9, UnitSource::Epoch),
-        a if a >= 1e14 => (1e-6, UnitSource::Epoch),
-        a if a >= 1e11 => (1e-3, UnitSource::Epoch),
-        _ => (1.0, UnitSource::Assumed),
+    // Seconds since 1970 of 2000-01-01 and 2100-01-01: the dates a count since 1970 may be.
+    // Before, any first stamp from 1e11 was taken as ms since 1970 (a date in 1973): µs since
+    // boot after 28 h were read as ms.
+    const FROM: f64 = 946_684_800.0;
+    const UNTIL: f64 = 4_102_444_800.0;
+    for (unit, per_second) in [(1e-3, 1e3), (1e-6, 1e6), (1e-9, 1e9)] {
+        if (FROM * per_second..UNTIL * per_second).contains(&t0) {
+            return (unit, UnitSource::Epoch);
+        }
+    }
+    // Seconds below 1e11 (3 000 years) are plausible (and negative ones, no count since 1970);
+    // more is no unit the reader can tell.
+    if t0 < 1e11 {
+        (1.0, UnitSource::Assumed)
+    } else {
+        (1.0, UnitSource::Unknown)
     }
 }
 
@@ -2062,10 +2270,15 @@ fn is_bad_row(e: &Error) -> bool {
 #[derive(Debug, Clone, Copy)]
 struct TimeFound {
     rate: Option<f64>,
-    /// The unit of the stamps as the file writes them.
-    unit: &'static str,
+    /// The unit of the stamps as the file writes them (`None`: not known).
+    unit: Option<&'static str>,
     /// Mean step, s.
     step: Option<f64>,
+    /// Where the unit came from.
+    source: UnitSource,
+    /// When the unit is assumed or unknown: the mean step as written, when the steps give a
+    /// rate (the caller's unit u then gives the rate u⁻¹ / this).
+    step_written: Option<f64>,
 }
 
 /// The unit of a time column's stamps, decided once from its name or first value.
@@ -2081,9 +2294,24 @@ struct TimeScale {
 }
 
 impl TimeScale {
-    /// Units per second, exactly (1, 1e3, 1e6, 1e9).
+    /// Units per second, exactly for s, ms, µs, ns (1, 1e3, 1e6, 1e9); 1/60 and 1/3600 for
+    /// minutes and hours.
     fn per_second(self) -> f64 {
-        (1.0 / self.unit).round()
+        if self.unit < 1.0 {
+            (1.0 / self.unit).round()
+        } else {
+            1.0 / self.unit
+        }
+    }
+
+    /// `units` of this unit in seconds (a division by an exact integer below 1 s, a
+    /// multiplication by an exact integer above).
+    fn seconds(self, units: f64) -> f64 {
+        if self.unit < 1.0 {
+            units / self.per_second()
+        } else {
+            units * self.unit
+        }
     }
 
     /// The first stamp as written: exactly when it is an integer.
@@ -2106,10 +2334,13 @@ fn analyse_time(
     warnings: &mut Vec<String>,
 ) -> TimeFound {
     let label = unit_label(scale.unit);
+    let unknown = scale.source == UnitSource::Unknown;
     let mut found = TimeFound {
         rate: None,
-        unit: label,
+        unit: (!unknown).then_some(label),
         step: None,
+        source: scale.source,
+        step_written: None,
     };
     if let ([first, .., last], n) = (t, t.len()) {
         found.step = Some(span_step(*first, *last, n) / t_per_second);
@@ -2123,6 +2354,39 @@ fn analyse_time(
             ));
             found.rate = None;
         }
+    }
+    if matches!(scale.source, UnitSource::Assumed | UnitSource::Unknown) {
+        // Read as written (t_per_second is 1): the step is in the file's own unit.
+        found.step_written = found.rate.and(found.step);
+    }
+    if unknown {
+        let step = found.step.map_or(String::new(), |step| {
+            format!(
+                "; mean step {} in the file's unit (in s: {} Hz, ms: {} Hz, µs: {} Hz, ns: {} Hz)",
+                six_digits(step),
+                six_digits(1.0 / step),
+                six_digits(1e3 / step),
+                six_digits(1e6 / step),
+                six_digits(1e9 / step)
+            )
+        });
+        let t0 = scale.first;
+        warnings.push(match unit_of_name(name) {
+            NameUnit::Unknown => format!(
+                "time column `{name}`: its name gives a unit that is not a time unit the reader \
+                 knows (s, ms, us, ns, min, h): the stamps are kept as written and no sample \
+                 rate was derived{step}; give the unit (`time [ms]`) or the rate"
+            ),
+            _ => format!(
+                "time column `{name}` names no unit, and its first value {t0:e} is too large \
+                 for seconds and no date from 2000 to 2100 counted since 1970 in ms, µs or ns: \
+                 the stamps are kept as written and no sample rate was derived{step}; give the \
+                 unit (`{name} [us]`) or the rate"
+            ),
+        });
+        found.step = None;
+        found.rate = None;
+        return found;
     }
     let step = match (found.step, found.rate) {
         (Some(step), Some(rate)) => {
@@ -2140,12 +2404,13 @@ fn analyse_time(
         UnitSource::Name => format!("time column `{name}`: in {label} (its name says so){step}"),
         UnitSource::Epoch => format!(
             "time column `{name}` names no unit; its first value {t0:e} is a count since 1970 \
-             in {label} (in seconds it would be after the year 5000), so it was read in \
-             {label}{step}; put the unit in the name (`{name} [s]`) to choose it"
+             in {label} (a date from 2000 to 2100), so it was read in {label}{step}; put the \
+             unit in the name (`{name} [s]`) to choose it"
         ),
-        UnitSource::Assumed => format!(
-            "time column `{name}` names no unit: read in seconds{step}; put the unit in the \
-             name (`{name} [ms]`) if it is not seconds"
+        // (An unknown unit was said above.)
+        UnitSource::Assumed | UnitSource::Unknown => format!(
+            "time column `{name}` names no unit: read in seconds (assumed: confirm it){step}; \
+             put the unit in the name (`{name} [ms]`) if it is not seconds"
         ),
     });
     if let Some(rate) = found.rate.filter(|r| !(1e-3..=1e6).contains(r)) {
