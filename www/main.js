@@ -537,9 +537,16 @@ function fillSettings(t, preset, from = 'share link') {
     ...(more > 0 ? [element('p', { class: 'meta' }, `The first ${MAX_COLUMNS_SHOWN} of ${columns.length} columns are offered; `
       + `${more} more are not shown.`)] : []));
   preferredAxis = typeof s.column === 'string' ? s.column : null;
-  const rate = s.rate ?? t.sampleRate;
+  // Stamps whose unit nothing names: the link's (or report's) unit, else the user's choice.
+  const asked = asksTimeUnit(t);
+  const linkUnit = asked && Object.hasOwn(TIME_UNITS, s.timeUnit) ? s.timeUnit : '';
+  $('time-unit-row').hidden = !asked;
+  $('s-timeunit').value = linkUnit;
+  $('time-unit-evidence').textContent = asked ? timeUnitEvidence(t) : '';
+  const rate = s.rate ?? (linkUnit ? rateInUnit(t, linkUnit) : t.sampleRate);
   $('s-rate').value = typeof rate === 'number' && Number.isFinite(rate) ? String(rate) : '';
-  $('rate-evidence').textContent = rateEvidence(t, s.rate, from);
+  $('rate-evidence').textContent = s.rate == null && linkUnit ? rateFromUnitEvidence(t, linkUnit, `the ${from}'s`)
+    : rateEvidence(t, s.rate, from);
   // Stamps with gaps give no rate; their median step is offered, never used unasked.
   const offer = rate == null && t.medianRate > 0 ? t.medianRate : null;
   $('use-median-rate').hidden = offer == null;
@@ -607,6 +614,39 @@ function columnEvidence(found) {
   return parts.join('; ');
 }
 
+/** The units a time column's stamps may be in, when the file does not say: seconds per unit. */
+const TIME_UNITS = { s: 1, ms: 1e-3, us: 1e-6, ns: 1e-9 };
+const TIME_UNIT_TEXT = { s: 's', ms: 'ms', us: 'µs', ns: 'ns' };
+
+/** Whether the reader could not tell the unit of the time column's stamps (it assumed seconds,
+ * or the name or the magnitude gives no known unit): the page then asks for it. */
+function asksTimeUnit(t) {
+  return t?.timeColumn != null && ['assumed', 'unknown'].includes(t.timeUnitSource);
+}
+
+/** The rate the stamps give in `unit`, when they are regular (the mean step as written). */
+function rateInUnit(t, unit) {
+  return t?.timeStepWritten > 0 && TIME_UNITS[unit] ? 1 / (t.timeStepWritten * TIME_UNITS[unit]) : null;
+}
+
+/** The evidence of the time-unit question: why it is asked, the mean step, and the rate each
+ * unit would give. */
+function timeUnitEvidence(t) {
+  const why = t.timeUnitSource === 'assumed' ? `the time column “${t.timeColumn}” names no unit`
+    : `the unit of the time column “${t.timeColumn}” is not known (see the warnings above)`;
+  if (!(t.timeStepWritten > 0)) return `${why}, and its steps give no rate (see the warnings above): choose the unit, or enter the rate`;
+  const rates = Object.keys(TIME_UNITS).map((u) => `in ${TIME_UNIT_TEXT[u]}: ${formatNumber(rateInUnit(t, u))} Hz`);
+  return `${why}: its mean step is ${formatNumber(t.timeStepWritten)} as written; ${rates.join(', ')}. Choose the unit of its stamps`;
+}
+
+/** Where the rate comes from when the user (or a link) chose the stamps' unit. */
+function rateFromUnitEvidence(t, unit, by = 'your') {
+  const rate = rateInUnit(t, unit);
+  if (rate == null) return `stamps in ${TIME_UNIT_TEXT[unit]} (${by} choice), but their steps give no rate (see the warnings above): enter it`;
+  return `from the time column “${t.timeColumn}”, stamps in ${TIME_UNIT_TEXT[unit]} (${by} choice): mean step `
+    + `${formatDuration(t.timeStepWritten * TIME_UNITS[unit])}, ${formatNumber(rate)} Hz`;
+}
+
 /** Where the sample rate comes from, in words. */
 function rateEvidence(t, linkRate, from = 'share link') {
   // A tampered link's rate that is no number leaves the field empty: the page says so and asks.
@@ -621,6 +661,7 @@ function rateEvidence(t, linkRate, from = 'share link') {
   }
   if (t.sampleRate != null && t.source?.kind === 'demo') return 'the demo record is simulated at this rate';
   if (t.sampleRate != null) return 'detected from the stamps';
+  if (asksTimeUnit(t)) return 'not derived: the unit of the time stamps is not known: choose it above, or enter the rate';
   if (t.medianRate > 0) {
     return `not derived: the stamps have gaps or run backwards (see the warnings above); their median step gives ${formatNumber(t.medianRate)} Hz. Enter the rate, or use that one`;
   }
@@ -650,7 +691,10 @@ function readiness() {
   const axes = chosenAxes();
   const rate = Number($('s-rate').value);
   const missing = [];
-  if ($('s-rate').value === '' || !(rate > 0)) missing.push('the sample rate');
+  if ($('s-rate').value === '' || !(rate > 0)) {
+    missing.push(asksTimeUnit(table) && $('s-timeunit').value === ''
+      ? `the unit of the time column “${table.timeColumn}” (or the sample rate)` : 'the sample rate');
+  }
   if (axes.length === 0) missing.push('which columns are gyro or accelerometer axes');
   else if (axes.some((c) => c.role === 'other')) missing.push('the role of each chosen column');
   else if (axes.some((c) => !c.unit)) missing.push(`the unit of ${axes.filter((c) => !c.unit).map((c) => `“${c.label}”`).join(', ')}`);
@@ -669,6 +713,9 @@ function updateChecks() {
 
 /** The axis a share link asks to show. */
 let preferredAxis = null;
+/** The unit of the time stamps the user chose for the analysis shown (the link keeps it, as it
+ * keeps a rate entered by hand); null when the file named it. */
+let timeUnitUsed = null;
 
 /** The form's inputs that syncOrderInputs enables (by the order choice, and not while work runs). */
 const ORDER_INPUTS = ['s-p', 's-q', 's-criterion'];
@@ -733,6 +780,7 @@ async function runAnalysis({ linked = false } = {}) {
     showError(`Before the analysis, tell the page ${check.missing.join(' and ')}.`);
     return;
   }
+  timeUnitUsed = asksTimeUnit(table) && $('s-timeunit').value ? $('s-timeunit').value : null;
   if (table.rows > MAX_NOISE_SAMPLES) {
     showError(`The record has ${table.rows} samples per axis; this page analyses at most ${MAX_NOISE_SAMPLES} `
       + '(the memory of a browser worker). Analyse a part of it (split the file), or decimate it.');
@@ -889,6 +937,7 @@ function showAxis(column, settings, axes, used) {
     columns: axes.map((a) => a.label),
     roles: Object.fromEntries(axes.map((a) => [a.label, a.role])),
     units: Object.fromEntries(axes.map((a) => [a.label, a.unit])),
+    ...(timeUnitUsed ? { timeUnit: timeUnitUsed } : {}),
     column,
     source: describeSource(),
   };
@@ -926,7 +975,8 @@ function renderTopics(t) {
 }
 
 function renderTable(t, name) {
-  const rate = t.sampleRate == null ? 'not detected' : `${formatNumber(t.sampleRate)} Hz`;
+  const rate = t.sampleRate != null ? `${formatNumber(t.sampleRate)} Hz`
+    : asksTimeUnit(t) ? 'not known (the unit of the time stamps is asked below)' : 'not detected';
   const time = t.timeColumn == null ? 'none' : `“${t.timeColumn}”`;
   const kind = { ros1: 'ROS 1 bag', mcap: 'MCAP log', ulog: 'PX4 ULog' }[t.format];
   const layout = { euroc: 'EuRoC / ASL', kalibr: 'Kalibr CSV', 'sensor-logger': 'sensor-logger app', phyphox: 'phyphox' }[t.layout];
@@ -1870,7 +1920,7 @@ async function restoreReportRecord(saved, savedTable, gen) {
 
 /** The analyze settings of a saved report's (or link's) settings: without the page's own fields. */
 function coreSettings(settings) {
-  const { columns: _c, roles: _r, units: _u, column: _col, source: _s, ...core } = settings;
+  const { columns: _c, roles: _r, units: _u, timeUnit: _t, column: _col, source: _s, ...core } = settings;
   return core;
 }
 
@@ -2225,6 +2275,14 @@ $('s-rate').addEventListener('input', () => {
   $('rate-evidence').textContent = detected != null && value === detected ? rateEvidence(table, null)
     : `entered by you${detected != null ? ` (the stamps give ${formatNumber(detected)} Hz)` : table?.medianRate > 0 ? ` (the stamps' median step gives ${formatNumber(table.medianRate)} Hz)` : ''}`;
   $('use-median-rate').hidden = true;
+  updateChecks();
+});
+$('s-timeunit').addEventListener('change', () => {
+  // The rate from the stamps in the chosen unit; a rate entered by hand is replaced.
+  const unit = $('s-timeunit').value;
+  const rate = unit ? rateInUnit(table, unit) : null;
+  $('s-rate').value = rate != null ? String(rate) : '';
+  $('rate-evidence').textContent = unit ? rateFromUnitEvidence(table, unit) : rateEvidence(table, null);
   updateChecks();
 });
 $('use-median-rate').addEventListener('click', () => {

@@ -33,10 +33,13 @@ let outputs = {};
 
 function summary(table) {
   const n = table.columns.length;
+  // Stamps in an assumed or unknown unit give no rate until the user names the unit: the
+  // page asks (the rate as if seconds is never shown as detected).
+  const asksTimeUnit = table.timeColumn != null && ['assumed', 'unknown'].includes(table.timeUnitSource);
   return {
     columns: table.columns,
     rows: table.rows,
-    sampleRate: table.sampleRate ?? null,
+    sampleRate: asksTimeUnit ? null : table.sampleRate ?? null,
     medianRate: table.medianRate ?? null,
     timeColumn: table.timeColumn ?? null,
     roles: table.roles ?? Array(n).fill(null),
@@ -44,6 +47,8 @@ function summary(table) {
     units: table.units ?? Array(n).fill(null),
     layout: table.layout ?? null,
     timeUnit: table.timeUnit ?? null,
+    timeUnitSource: table.timeUnitSource ?? null,
+    timeStepWritten: table.timeStepWritten ?? null,
     timeStart: table.timeStart ?? table.startNs ?? null,
     format: table.format ?? 'csv',
     topics: table.topics ?? null,
@@ -92,7 +97,8 @@ async function isLog(file) {
 
 /** Streams a CSV through the parser (memory: the columns plus one chunk). */
 async function readCsv(file, options, progress) {
-  const parser = new CsvParser({ ...options, sizeHint: file.size });
+  // The file's name is a cue for bare axes (Sensor Logger's `z,y,x` in Gyroscope.csv).
+  const parser = new CsvParser({ fileName: file.name, ...options, sizeHint: file.size });
   const reader = file.stream().getReader();
   let done = 0;
   let last = 0;

@@ -195,7 +195,7 @@ test('exports download, a saved report restores the view, and Cancel keeps the r
   const csv = await save('#x-csv');
   // The values used come first, as comments.
   const comments = csv.text.split('\n').filter((line) => line.startsWith('#'));
-  assert.match(comments[0], /^# sample rate 100 Hz \(detected from the time column “t”/);
+  assert.match(comments[0], /^# sample rate 100 Hz \(detected from the time column “t \[s\]”/);
   assert.match(comments[1], /^# “gyro_z \[deg\/h\]”: gyro, °\/h$/);
   const lines = csv.text.trim().split('\n').filter((line) => !line.startsWith('#'));
   const live = await page.evaluate(() => window.gyrokit.report.filters.filter((f) => f.note == null).map((f) => f.method));

@@ -63,7 +63,7 @@ test('GMWM on three gyro axes: auto, the chart and table, configs from the fit; 
   const axes = [gyro(rows, rate, truth, 5), gyro(rows, rate, truth, 6), gyro(rows, rate, { ...truth, sigmaB: 2e-3, tauC: 5 }, 7)];
   const lines = Array.from({ length: rows }, (_, i) => [(i / rate).toFixed(2), ...axes.map((c) => c[i].toPrecision(10))].join(','));
   await page.setInputFiles('#file', { name: 'gyro3.csv', mimeType: 'text/csv',
-    buffer: Buffer.from(`t,gyro_x [rad/s],gyro_y [rad/s],gyro_z [rad/s]\n${lines.join('\n')}\n`) });
+    buffer: Buffer.from(`t [s],gyro_x [rad/s],gyro_y [rad/s],gyro_z [rad/s]\n${lines.join('\n')}\n`) });
   await page.waitForFunction(() => document.body.dataset.noise === 'done' || document.body.dataset.state === 'error', null, { timeout: 120_000 });
   assert.equal(await page.evaluate(() => document.body.dataset.noise), 'done', await text(page, '#error'));
 

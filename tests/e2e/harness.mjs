@@ -41,7 +41,7 @@ export function seededNormal(seed) {
  * (φ 0.5, θ −0.7), as CSV text with a time column: `rows` rows. */
 export function armaRecordCsv(rows, seed = 987654321) {
   const normal = seededNormal(seed);
-  const lines = ['t,gyro_z [deg/h]'];
+  const lines = ['t [s],gyro_z [deg/h]'];
   let x = 500;
   let e = 0;
   let d = 0;

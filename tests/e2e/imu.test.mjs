@@ -77,7 +77,7 @@ test('a unit the header does not name is asked for, never assumed', async () => 
   const { page, problems } = await open();
   await ready(page);
   const x = white(20_000, 100, (0.5 * DEG) / 60, 0, 9);
-  await upload(page, 'nounit.csv', `t,gx\n${x.map((v, i) => `${(i / 100).toFixed(2)},${v.toPrecision(10)}`).join('\n')}\n`);
+  await upload(page, 'nounit.csv', `t [s],gx\n${x.map((v, i) => `${(i / 100).toFixed(2)},${v.toPrecision(10)}`).join('\n')}\n`);
   await settled(page);
   const asked = await state(page);
   assert.equal(asked.needs, 'input', JSON.stringify(asked));
@@ -91,11 +91,56 @@ test('a unit the header does not name is asked for, never assumed', async () => 
   await page.close();
 });
 
+test('stamps whose unit nothing names: the page asks for the unit, shows what each gives, and the link keeps the choice', async () => {
+  const { page, problems } = await open();
+  await ready(page);
+  // Integer ms stamps at 1 kHz under a bare `t` (the review's case: read as seconds, 1 Hz).
+  const x = white(20_000, 1000, (0.5 * DEG) / 60, 0, 13);
+  const a = white(20_000, 1000, 2.5e-3, 9.81, 14);
+  const text = `t,gyro_x [deg/s],acc_z [m/s^2]\n${x.map((v, i) => `${i},${(v / DEG).toPrecision(10)},${a[i].toPrecision(10)}`).join('\n')}\n`;
+  await upload(page, 'ms.csv', text);
+  await settled(page);
+  const asked = await state(page);
+  assert.equal(asked.needs, 'input', JSON.stringify(asked));
+  assert.match(asked.status, /unit of the time column “t”/);
+  assert.equal(asked.report, false);
+  assert.equal(await page.isVisible('#s-timeunit'), true);
+  assert.equal(await page.inputValue('#s-rate'), '');
+  assert.match(await page.textContent('#table-meta'), /sample rate not known/);
+  const evidence = await page.textContent('#time-unit-evidence');
+  assert.match(evidence, /names no unit: its mean step is 1 as written; in s: 1 Hz, in ms: 1000 Hz, in µs: 1000000 Hz, in ns: 1\.000000e\+9 Hz/);
+  await page.selectOption('#s-timeunit', 'ms');
+  assert.equal(await page.inputValue('#s-rate'), '1000');
+  assert.match(await page.textContent('#rate-evidence'), /stamps in ms \(your choice\): mean step 1 ms, 1000 Hz/);
+  await page.click('#run');
+  await page.waitForFunction(() => document.body.dataset.noise === 'done' || document.body.dataset.state === 'error', null, { timeout: 120_000 });
+  assert.equal(await page.evaluate(() => document.body.dataset.noise), 'done', (await state(page)).error);
+  await page.waitForFunction(() => ['done', 'error'].includes(document.body.dataset.state), null, { timeout: 300_000 });
+  const settings = await page.evaluate(() => window.gyrokit.settings);
+  assert.equal(settings.rate, 1000);
+  assert.equal(settings.timeUnit, 'ms');
+  assert.match(await page.textContent('#used'), /sample rate 1000 Hz \(from the time column “t”, stamps in ms \(your choice\)/);
+  // The link (its hash) on the same file: the unit is the link's, nothing is asked.
+  const hash = await page.evaluate(() => location.hash);
+  await page.close();
+  const again = await openPage(env.browser, `${env.base}${hash}`, { origin: env.base, viewport: { width: 1200, height: 900 } });
+  await ready(again.page);
+  await upload(again.page, 'ms.csv', text);
+  await again.page.waitForFunction(() => document.body.dataset.noise === 'done' || document.body.dataset.state === 'error' || document.body.dataset.needs,
+    null, { timeout: 120_000 });
+  assert.equal(await again.page.evaluate(() => document.body.dataset.needs ?? null), null, JSON.stringify(await state(again.page)));
+  assert.equal(await again.page.inputValue('#s-timeunit'), 'ms');
+  assert.equal(await again.page.inputValue('#s-rate'), '1000');
+  assert.deepEqual(problems.console, []);
+  assert.deepEqual(again.problems.console, []);
+  await again.page.close();
+});
+
 test('rad/s values labelled °/h: the page warns and waits for the user (the MTi-G case)', async () => {
   const { page, problems } = await open();
   await ready(page);
   const x = white(20_000, 100, (1.9 * DEG) / 60, 0, 5); // rad/s
-  await upload(page, 'mislabelled.csv', `t,gx [deg/h]\n${x.map((v, i) => `${(i / 100).toFixed(2)},${v.toPrecision(10)}`).join('\n')}\n`);
+  await upload(page, 'mislabelled.csv', `t [s],gx [deg/h]\n${x.map((v, i) => `${(i / 100).toFixed(2)},${v.toPrecision(10)}`).join('\n')}\n`);
   await settled(page);
   const asked = await state(page);
   assert.equal(asked.needs, 'confirm', JSON.stringify(asked));
@@ -119,7 +164,7 @@ test('six axes: every axis analysed, the noise models first, Kalibr with all fou
   // (crossing the white noise near τ = 5 s, τ = √3·N/K).
   const g = ['x', 'y', 'z'].map((_, k) => white(rows, rate, 1.888e-4, 0.001 * k, 11 + k, 6.5e-5));
   const a = ['x', 'y', 'z'].map((_, k) => white(rows, rate, 2.502e-3, k === 2 ? 9.81 : 0.1, 21 + k, 8.7e-4));
-  const header = 't,gyro_x [rad/s],gyro_y [rad/s],gyro_z [rad/s],acc_x [m/s^2],acc_y [m/s^2],acc_z [m/s^2]';
+  const header = 't [s],gyro_x [rad/s],gyro_y [rad/s],gyro_z [rad/s],acc_x [m/s^2],acc_y [m/s^2],acc_z [m/s^2]';
   const lines = Array.from({ length: rows }, (_, i) => [(i / rate).toFixed(2), ...g.map((c) => c[i].toPrecision(10)), ...a.map((c) => c[i].toPrecision(10))].join(','));
   await upload(page, 'imu.csv', `${header}\n${lines.join('\n')}\n`);
   await page.waitForFunction(() => document.body.dataset.noise === 'done' || document.body.dataset.state === 'error' || document.body.dataset.needs,
@@ -179,7 +224,7 @@ test('angle increments (Δθ per sample) are detected, analysed as rates and sai
   const rate = 200;
   // Δθ = rate sample / rate: the simulator's gyro density with a random walk, integrated per sample.
   const g = ['x', 'y', 'z'].map((_, k) => white(rows, rate, 1.888e-4, 0.002 * k, 31 + k, 6.5e-5).map((w) => w / rate));
-  const header = 'timestamp,dtheta_x [rad],dtheta_y [rad],dtheta_z [rad]';
+  const header = 'timestamp [s],dtheta_x [rad],dtheta_y [rad],dtheta_z [rad]';
   const lines = Array.from({ length: rows }, (_, i) => [(i / rate).toFixed(3), ...g.map((c) => c[i].toPrecision(10))].join(','));
   await upload(page, 'increments.csv', `${header}\n${lines.join('\n')}\n`);
   await page.waitForFunction(() => document.body.dataset.noise === 'done' || document.body.dataset.state === 'error' || document.body.dataset.needs,

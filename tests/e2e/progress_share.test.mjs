@@ -24,7 +24,7 @@ const settled = (page, timeout = 180_000) =>
 function recordCsv(rows, { rate = 100, axes = 1, seed = 987654321, tweak = false } = {}) {
   const normal = seededNormal(seed);
   const names = ['gyro_z', 'gyro_x', 'gyro_y'].slice(0, axes);
-  const lines = [`t,${names.map((n) => `${n} [deg/h]`).join(',')}`];
+  const lines = [`t [s],${names.map((n) => `${n} [deg/h]`).join(',')}`];
   const x = names.map(() => 500);
   const e = names.map(() => 0);
   const d = names.map(() => 0);
@@ -142,7 +142,7 @@ test('Cancel during a run re-enables the controls, and a drop during a run loads
       cancel: document.getElementById('cancel').disabled || document.getElementById('cancel').hidden };
     // A drop starts nothing while work runs, and says so.
     const data = new DataTransfer();
-    data.items.add(new File(['t,g [deg/h]\n0,1\n'], 'dropped.csv', { type: 'text/csv' }));
+    data.items.add(new File(['t [s],g [deg/h]\n0,1\n'], 'dropped.csv', { type: 'text/csv' }));
     document.getElementById('drop').dispatchEvent(new DragEvent('drop', { dataTransfer: data, bubbles: true, cancelable: true }));
     working.status = document.getElementById('status').textContent;
     document.getElementById('cancel').click();

@@ -209,7 +209,7 @@ function crOnly(rows, bad) {
   const gx = walk(rows, 11, 100);
   const gy = walk(rows, 12, -40);
   const lines = gx.map((v, i) => `${(i / 100).toFixed(2)},${v.toFixed(4)},${i + 2 === bad ? 'abc' : gy[i].toFixed(4)}`);
-  return { text: `t,gx [deg/h],gy [deg/h]\r${lines.join('\r')}\r`, gx };
+  return { text: `t [s],gx [deg/h],gy [deg/h]\r${lines.join('\r')}\r`, gx };
 }
 
 pageCase('P11', 'CR-only line endings: the bad cell is named at its own line, and the fixed file reads', async () => {
@@ -223,7 +223,7 @@ pageCase('P11', 'CR-only line endings: the bad cell is named at its own line, an
   const good = crOnly(3000, -1);
   const done = await choose(page, 'cr.csv', good.text);
   assert.equal(done.state, 'done', `${done.status} ${done.error}`);
-  assert.match(done.meta, /3000 rows · time column “t” · sample rate 100 Hz/);
+  assert.match(done.meta, /3000 rows · time column “t \\[s\\]” · sample rate 100 Hz/);
   const reports = await page.evaluate(() => Object.fromEntries(Object.entries(window.gyrokit.reports).map(([c, r]) => [c, r.raw])));
   assert.deepEqual(Object.keys(reports).sort(), ['gx [deg/h]', 'gy [deg/h]']);
   assert.ok(close(reports['gx [deg/h]'].mean, mean(good.gx.map((v) => Number(v.toFixed(4))))));

@@ -23,7 +23,7 @@ function record(columns, rate = 10) {
   const names = Object.keys(columns);
   const n = columns[names[0]].length;
   const lines = Array.from({ length: n }, (_, i) => [(i / rate).toFixed(3), ...names.map((c) => columns[c][i])].join(','));
-  return `t,${names.map((c) => `${c} [deg/h]`).join(',')}\n${lines.join('\n')}\n`;
+  return `t [s],${names.map((c) => `${c} [deg/h]`).join(',')}\n${lines.join('\n')}\n`;
 }
 
 /** A seeded random walk plus noise, n values. */
@@ -40,7 +40,7 @@ test('duplicate column names: each column is analysed, not the first twice (P23)
   const a = walk(3000, 3);
   const b = walk(3000, 11).map((v) => v * 10 + 500);
   const lines = a.map((v, i) => `${(i / 10).toFixed(1)},${v},${b[i]}`);
-  await upload(page, 'dup.csv', `t,gx [deg/h],gx [deg/h]\n${lines.join('\n')}\n`);
+  await upload(page, 'dup.csv', `t [s],gx [deg/h],gx [deg/h]\n${lines.join('\n')}\n`);
   // Both are gyro columns, so both are analysed without asking.
   await page.waitForFunction(() => document.body.dataset.state === 'done' && Object.keys(window.gyrokit.reports).length === 2,
     null, { timeout: 120_000 });
