@@ -136,6 +136,21 @@ test('stamps whose unit nothing names: the page asks for the unit, shows what ea
   await again.page.close();
 });
 
+test('the file\'s name reaches the reader: Sensor Logger\'s bare z, y, x in Gyroscope.csv are gyro axes', async () => {
+  const { page, problems } = await open();
+  await ready(page);
+  const x = white(3000, 100, 1e-3, 0, 17);
+  const first = 1698312345123456789n;
+  const lines = x.map((v, i) => `${first + BigInt(i) * 10_000_000n},${(i / 100).toFixed(2)},${v.toPrecision(8)},${(-v).toPrecision(8)},${(2 * v).toPrecision(8)}`);
+  await upload(page, 'Gyroscope.csv', `time,seconds_elapsed,z,y,x\n${lines.join('\n')}\n`);
+  await settled(page);
+  for (const axis of ['x', 'y', 'z']) {
+    assert.equal(await page.inputValue(`.column-choice[data-column="${axis}"] select.role`), 'gyro', axis);
+  }
+  assert.deepEqual(problems.console, []);
+  await page.close();
+});
+
 test('rad/s values labelled °/h: the page warns and waits for the user (the MTi-G case)', async () => {
   const { page, problems } = await open();
   await ready(page);
