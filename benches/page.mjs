@@ -14,7 +14,7 @@ mkdirSync(dir, { recursive: true });
 // A seeded 1e6-row record: time at 100 Hz, a rate whose difference is ARMA(1, 1).
 let state = 987654321;
 const uniform = () => (state = (state * 16807) % 2147483647) / 2147483647;
-const lines = ['t,gyro_z [deg/h]'];
+const lines = ['t [s],gyro_z [deg/h]'];
 let x = 500;
 let e = 0;
 let d = 0;

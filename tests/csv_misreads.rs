@@ -235,3 +235,66 @@ fn ros_percent_time_is_a_ns_time_column() {
     );
     assert_eq!(t.sample_rate, Some(200.0));
 }
+
+/// The head of a `rostopic echo -p` CSV of sensor_msgs/Imu (covariances cut short).
+const ROS_HEADER: &str = "%time,field.header.seq,field.header.stamp,field.header.frame_id,\
+field.orientation.x,field.orientation.y,field.orientation.z,field.orientation.w,\
+field.angular_velocity.x,field.angular_velocity.y,field.angular_velocity.z,\
+field.linear_acceleration.x,field.linear_acceleration.y,field.linear_acceleration.z";
+
+fn ros_rows(n: usize, frame: impl Fn(usize) -> String) -> String {
+    rows(n, |i| {
+        let t = 1_700_000_000_000_000_000u64 + 5_000_000 * i as u64;
+        format!(
+            "{t},{i},{},{},0,0,0,1,0.01,0.02,0.03,0.1,0.2,9.8",
+            t - 1_000_000,
+            frame(i)
+        )
+    })
+}
+
+/// Point 7: a text column (ROS's frame_id, `imu4` on every row) made the whole file an error.
+#[test]
+fn a_text_column_from_the_first_data_row_is_left_out_with_a_warning() {
+    let text = format!("{ROS_HEADER}\n{}", ros_rows(400, |_| "imu4".into()));
+    let whole = parse(&text).unwrap();
+    for t in [whole.clone(), parse_chunked(&text, 61).unwrap()] {
+        assert_eq!(t.columns.len(), 13);
+        assert!(!t.columns.iter().any(|c| c == "field.header.frame_id"));
+        assert_eq!(t.data.len(), 13);
+        assert_eq!(t.columns[0], "%time");
+        assert_eq!(t.time_column, Some(0));
+        assert_eq!(t.sample_rate, Some(200.0));
+        assert_eq!(t.columns[3], "field.orientation.x");
+        assert_eq!(t.data[7], vec![0.01; 400]);
+        assert!(
+            warned(&t, "column 4 `field.header.frame_id` (`imu4`); left out"),
+            "{:?}",
+            t.warnings
+        );
+        assert_eq!(t.info.len(), 13);
+    }
+    // Drained (the page's path): the columns handed out are the table's, renumbered.
+    let mut parser = CsvParser::new(CsvOptions::default()).draining();
+    let mut got: Vec<Vec<f64>> = vec![Vec::new(); 13];
+    for piece in text.as_bytes().chunks(500) {
+        parser.push(piece).unwrap();
+        parser.drain_rows(|i, values| got[i].extend_from_slice(values));
+    }
+    let t = parser
+        .finish_draining(|i, values| got[i].extend_from_slice(values))
+        .unwrap();
+    assert_eq!(t.columns, whole.columns);
+    assert_eq!(got, whole.data);
+    // A column of numbers with one bad cell is still an error; so is a text cell that is not
+    // on the first data row.
+    let bad = format!(
+        "{ROS_HEADER}\n{}",
+        ros_rows(5, |i| if i == 3 { "x".into() } else { "4".into() })
+    );
+    let message = parse(&bad).unwrap_err().to_string();
+    assert!(message.contains("line 5, column 4"), "{message}");
+    // A headerless row of text is still a header, and a row all of text still an error.
+    let message = parse("a,b\nx,y\n1,2\n").unwrap_err().to_string();
+    assert!(message.contains("line 2"), "{message}");
+}

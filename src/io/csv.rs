@@ -12,7 +12,11 @@
 //!   verbatim (trimmed), headerless files get `col1`, `col2`, …;
 //! - `#` comment lines, blank lines, a UTF-8 BOM, one trailing delimiter at the end of a line;
 //! - cells parsed as correctly rounded f64; a cell that is not a finite number is an error naming
-//!   its line, column and text, or with [`BadRows::Skip`] its row is skipped and counted.
+//!   its line, column and text, or with [`BadRows::Skip`] its row is skipped and counted; under
+//!   a header, a column that is text from the first data row (ROS's `field.header.frame_id`)
+//!   is left out of the table with a warning;
+//! - `;`-separated files with decimal commas and points both, and headerless `,` files whose
+//!   rows are an integer and a digit group (`12,5`, `1,25E-3`), are refused, naming where.
 //!
 //! Two paths read the same language: lines of plain unquoted numbers go through a fused
 //! tokenise-and-parse loop ([`fast`]), everything else through csv-core; the general path is the
@@ -23,9 +27,11 @@
 //! irregular steps, gaps (a step over 1.5 × the median) and non-increasing time are reported in
 //! `warnings` with their data-row numbers (1-based, header not counted).
 //!
-//! The time unit comes from the name (`time [ms]`, `t_us`, `timestamp [ns]`), else from the
-//! first value when it can only be a count since 1970 (≥ 1e11: ms, ≥ 1e14: µs, ≥ 1e17: ns), else
-//! it is seconds; one warning states it, where it came from, and the mean step.
+//! The time unit comes from the name (`time [ms]`, `t_us`, `timestamp [ns]`, `time [min]`,
+//! ROS's `%time` in ns), else from the first value when it is a date from 2000 to 2100 counted
+//! since 1970 in ms, µs or ns, else it is assumed to be seconds (below 1e11) or unknown (a name's
+//! unit that is no time unit, or a larger first value: no unit, no rate); `time_unit_source`
+//! and one warning state where it came from, with the mean step.
 //!
 //! Stamps in ms, µs or ns. A time column chosen by name (the default names, or
 //! [`TimeColumn::Named`]) in ms, µs or ns is given as **seconds from its first stamp**, and
@@ -1210,6 +1216,11 @@ struct TableBuilder {
     stamp_ranges: Vec<Range<usize>>,
     /// The time column's unit, decided on the first row that is converted.
     scale: Option<TimeScale>,
+    /// Columns (of the header) whose cell in the first data row is text, not a number (ROS's
+    /// `field.header.frame_id`): their cells are not read, and they are left out of the table
+    /// with a warning. Decided on the first data row (`text_checked`).
+    text_columns: Vec<usize>,
+    text_checked: bool,
 }
 
 impl TableBuilder {
@@ -1253,6 +1264,8 @@ impl TableBuilder {
             capturing: false,
             stamp_ranges: Vec::new(),
             scale: None,
+            text_columns: Vec::new(),
+            text_checked: false,
         }
     }
 
@@ -1281,7 +1294,15 @@ impl TableBuilder {
             self.comma_suspect = comma_flags(&self.columns, self.comma_suspect);
         }
         for ((i, column), kept) in self.columns.iter_mut().enumerate().zip(&mut self.kept) {
-            sink(i, column);
+            // A text column is no column of the table: the others are handed out renumbered.
+            match self.text_columns.binary_search(&i) {
+                Ok(_) => {
+                    *kept = None;
+                    column.clear();
+                    continue;
+                }
+                Err(before) => sink(i - before, column),
+            }
             if let Some(values) = kept {
                 let increasing = || {
                     values.last().is_none_or(|&last| column[0] > last)
@@ -1541,9 +1562,20 @@ impl TableBuilder {
                     .is_some_and(|f| digit_group(&bytes[f.clone()]));
             }
         }
+        // The first data row only (the fast path may have taken it: then there are none).
+        if !self.text_checked {
+            self.text_checked = true;
+            if self.rows() == 0 {
+                self.find_text_columns(bytes, fields, line);
+            }
+        }
         let mut row = std::mem::take(&mut self.row);
         row.clear();
         for (column, field) in fields.iter().enumerate() {
+            if !self.text_columns.is_empty() && self.text_columns.binary_search(&column).is_ok() {
+                row.push(f64::NAN);
+                continue;
+            }
             match self.cell(&bytes[field.clone()], line, column) {
                 Ok(v) => row.push(v),
                 Err(e) => {
@@ -1612,6 +1644,77 @@ impl TableBuilder {
             self.capturing = self.stamp_column.is_some();
             self.record(bytes, fields, line)
         }
+    }
+
+    /// The columns whose cell in the first data row (on `line`) is text: not starting with a
+    /// digit, a sign or a mark, no non-finite literal, and valid UTF-8 without NUL bytes.
+    /// Only under a header, never the time column, and never every column (a row of text
+    /// there is no data: it stays an error).
+    fn find_text_columns(&mut self, bytes: &[u8], fields: &[Range<usize>], line: u64) {
+        if self.first != "header" {
+            return;
+        }
+        let text: Vec<usize> = (fields.iter().enumerate())
+            .filter(|&(column, f)| {
+                let cell = bytes[f.clone()].trim_ascii();
+                // Text starts with no digit, sign or mark (so it is no number, and `12abc` or
+                // `1,2.5` stays a bad number); `NaN` and `inf` are numbers.
+                let numeric = matches!(
+                    cell.first(),
+                    None | Some(b'0'..=b'9' | b'+' | b'-' | b'.' | b',')
+                );
+                !numeric
+                    && Some(column) != self.stamp_column
+                    && !is_non_finite(cell)
+                    && !cell.contains(&0)
+                    && std::str::from_utf8(cell).is_ok()
+            })
+            .map(|(column, _)| column)
+            .collect();
+        if text.is_empty() || text.len() == fields.len() {
+            return;
+        }
+        let shown: Vec<String> = (text.iter().take(LISTED_ROWS))
+            .map(|&c| {
+                let cell = String::from_utf8_lossy(bytes[fields[c].clone()].trim_ascii());
+                let cell: String = cell.chars().take(40).collect();
+                format!("column {} `{}` (`{cell}`)", c + 1, self.names[c])
+            })
+            .collect();
+        let more = text.len().saturating_sub(LISTED_ROWS);
+        let more = if more > 0 {
+            format!(" and {more} more")
+        } else {
+            String::new()
+        };
+        self.notes.push(format!(
+            "text, not numbers, in the first data row (line {line}): {}{more}; left out of the \
+             table (a column of numbers with a bad cell is still an error)",
+            shown.join(", ")
+        ));
+        self.text_columns = text;
+    }
+
+    /// The text columns (see [`Self::find_text_columns`]) taken out of the table, before it
+    /// is analysed: the names, the columns, the kept values and the time column's index.
+    fn drop_text_columns(&mut self) {
+        for &c in self.text_columns.iter().rev() {
+            self.names.remove(c);
+            if !self.written_names.is_empty() {
+                self.written_names.remove(c);
+            }
+            self.columns.remove(c);
+            if c < self.kept.len() {
+                self.kept.remove(c);
+            }
+            if let Some(k) = self.stamp_column.filter(|&k| k > c) {
+                self.stamp_column = Some(k - 1);
+            }
+        }
+        if let Some(width) = &mut self.width {
+            *width -= self.text_columns.len();
+        }
+        self.text_columns.clear();
     }
 
     /// The header read again as `names` (see [`names_at_wide_gaps`]), before any row.
@@ -1879,6 +1982,8 @@ impl TableBuilder {
             return Err(Error::NoDataRows { columns: width });
         }
         self.check_decimal_comma()?;
+        self.drop_text_columns();
+        let width = self.width.unwrap_or(width);
         let mut warnings = std::mem::take(&mut self.notes);
         if self.skipped > 0 {
             let lines: Vec<String> = self.skipped_lines.iter().map(u64::to_string).collect();

@@ -252,7 +252,7 @@ test('one focus ring at a time, at least 3:1 against the page; field borders at 
 test('a file chosen while work is in flight is read by fresh workers at once; one that fails leaves the previous record usable', async () => {
   const { page, problems } = await open(1280);
   const csv = (rows) => {
-    const lines = ['time,Gyro X [deg/h]'];
+    const lines = ['time [s],Gyro X [deg/h]'];
     let state = 7;
     for (let i = 0; i < rows; i++) {
       state = (state * 16807) % 2147483647;

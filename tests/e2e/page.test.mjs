@@ -18,7 +18,7 @@ function gyroCsv(rows) {
     state = (state * 16807) % 2147483647;
     return state / 2147483647;
   };
-  const lines = ['time,Gyro X [deg/h],Gyro Y [deg/h]'];
+  const lines = ['time [s],Gyro X [deg/h],Gyro Y [deg/h]'];
   for (let i = 0; i < rows; i++) {
     const gx = 1000 + (uniform() - 0.5) * 3;
     const gy = -2.5 + (uniform() + uniform() - 1) * 0.01;
@@ -71,7 +71,7 @@ test('a CSV chosen in the file input shows its true mean and variance', async ()
   assert.match(meta, /sample rate 2 Hz/);
   const report = await page.evaluate(() => window.gyrokit.report);
   assert.equal(report.table.rows, 500);
-  assert.deepEqual(report.table.columns, ['time', 'Gyro X [deg/h]', 'Gyro Y [deg/h]']);
+  assert.deepEqual(report.table.columns, ['time [s]', 'Gyro X [deg/h]', 'Gyro Y [deg/h]']);
 
   // Choosing the same file from disk twice (after editing it, say) loads it twice.
   const onDisk = `${shots}same.csv`;

@@ -223,7 +223,7 @@ pageCase('P11', 'CR-only line endings: the bad cell is named at its own line, an
   const good = crOnly(3000, -1);
   const done = await choose(page, 'cr.csv', good.text);
   assert.equal(done.state, 'done', `${done.status} ${done.error}`);
-  assert.match(done.meta, /3000 rows · time column “t \\[s\\]” · sample rate 100 Hz/);
+  assert.match(done.meta, /3000 rows · time column “t \[s\]” · sample rate 100 Hz/);
   const reports = await page.evaluate(() => Object.fromEntries(Object.entries(window.gyrokit.reports).map(([c, r]) => [c, r.raw])));
   assert.deepEqual(Object.keys(reports).sort(), ['gx [deg/h]', 'gy [deg/h]']);
   assert.ok(close(reports['gx [deg/h]'].mean, mean(good.gx.map((v) => Number(v.toFixed(4))))));
@@ -404,7 +404,7 @@ pageCase('P26', 'a valid 5e6-row CSV (105 MB, 100 Hz) is analysed to the end', a
   const normal = seededNormal(26);
   let sum = 0;
   let w = 1000;
-  file.write('time,Gyro X [deg/h]\n');
+  file.write('time [s],Gyro X [deg/h]\n');
   for (let i = 0; i < n; i += 10_000) {
     const lines = [];
     for (let k = i; k < i + 10_000; k++) {
