@@ -37,7 +37,7 @@ test: tools browser-tools
 	CHROMEDRIVER=$(CHROMEDRIVER) wasm-pack test --headless --chrome -- --test web
 	$(MAKE) --no-print-directory dist
 	node --test tests/e2e/
-	node --test tests/imu.test.mjs tests/format.test.mjs tests/identity.test.mjs
+	node --test tests/imu.test.mjs tests/format.test.mjs tests/identity.test.mjs tests/csv_time.test.mjs
 	node --test tests/hostile.test.mjs
 	node --test tests/report_cases.test.mjs
 
