@@ -294,6 +294,18 @@ fn a_text_column_from_the_first_data_row_is_left_out_with_a_warning() {
     );
     let message = parse(&bad).unwrap_err().to_string();
     assert!(message.contains("line 5, column 4"), "{message}");
+    // A column of text must be text on every row: a number later is an error at its line.
+    let message = parse("a,b\n\"x\ny\",3\n4,5\n").unwrap_err().to_string();
+    assert!(
+        message.contains("CSV line 4, column 1 (a): `4` is a number in a column of text"),
+        "{message}"
+    );
+    let late = format!(
+        "{ROS_HEADER}\n{}",
+        ros_rows(300, |i| if i == 250 { "7".into() } else { "imu4".into() })
+    );
+    let message = parse_chunked(&late, 100).unwrap_err().to_string();
+    assert!(message.contains("CSV line 252, column 4"), "{message}");
     // A headerless row of text is still a header, and a row all of text still an error.
     let message = parse("a,b\nx,y\n1,2\n").unwrap_err().to_string();
     assert!(message.contains("line 2"), "{message}");

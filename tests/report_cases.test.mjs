@@ -607,7 +607,9 @@ function buildCases() {
   csv(66, 'ok', 'csv-number-1e308', { run: parse('x\n1e308\n2\n'), ...ok(first(1e308)) });
   csv(78, 'ok', 'csv-long-digits-300', { run: parse(`x\n${'1'.repeat(300)}\n2\n`), ...ok((r) => Math.abs(r.data[0][0] / 1.1111111111111112e299 - 1) < 1e-15 || `${r.data[0][0]}`) });
   csv(91, 'ok', 'csv-time-gap', { run: parse('t,x\n0,1\n0.1,2\n0.2,3\n0.9,4\n1.0,5\n'), ...ok(warns(/gap/)) });
-  csv(109, 'ok', 'csv-chunk-every-size-quoted-nl', { run: everyChunk(enc('a,b\n"x\ny",3\n4,5\n')), ...ok(allMatch(/CSV line [23], column 1 \(a\)/)) });
+  // Column a is text on the first data row ("x\ny"), so the number on line 4 is the error (after
+  // the quoted line end, counted at every chunk size).
+  csv(109, 'ok', 'csv-chunk-every-size-quoted-nl', { run: everyChunk(enc('a,b\n"x\ny",3\n4,5\n')), ...ok(allMatch(/CSV line 4, column 1 \(a\): `4` is a number in a column of text/)) });
   csv(135, 'ok', 'csv-skewed-long-first-rows', {
     run: (gk) => {
       const text = `a,b\n${Array.from({ length: 202000 }, (_, i) => (i < 2000 ? `${i}.123456789012,${i}.123456789012` : `${i},0`)).join('\n')}\n`;

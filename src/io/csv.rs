@@ -493,7 +493,11 @@ impl CsvParser {
             return Ok(());
         };
         while !input.is_empty() {
-            if self.table.width.is_some() && tokenizer.between_records() {
+            // With a text column every line is the general path's (whose lines it checks).
+            if self.table.width.is_some()
+                && self.table.text_columns.is_empty()
+                && tokenizer.between_records()
+            {
                 // Until the columns are reserved, scan a small window at a time so the
                 // reservation comes early.
                 let window = if self.table.reserved {
@@ -1221,6 +1225,8 @@ struct TableBuilder {
     /// with a warning. Decided on the first data row (`text_checked`).
     text_columns: Vec<usize>,
     text_checked: bool,
+    /// The first data row's cell of each text column (for the error when a later one is not).
+    text_first: Vec<String>,
 }
 
 impl TableBuilder {
@@ -1266,6 +1272,7 @@ impl TableBuilder {
             scale: None,
             text_columns: Vec::new(),
             text_checked: false,
+            text_first: Vec::new(),
         }
     }
 
@@ -1572,7 +1579,26 @@ impl TableBuilder {
         let mut row = std::mem::take(&mut self.row);
         row.clear();
         for (column, field) in fields.iter().enumerate() {
-            if !self.text_columns.is_empty() && self.text_columns.binary_search(&column).is_ok() {
+            if let Ok(k) = self.text_columns.binary_search(&column) {
+                let cell = bytes[field.clone()].trim_ascii();
+                if starts_like_a_number(cell) {
+                    self.row = row;
+                    return Err(Error::InvalidInput {
+                        what: "io::csv::parse_csv",
+                        message: format!(
+                            "CSV line {line}, column {} ({}): `{}` is a number in a column of \
+                             text (the first data row holds `{}`): a column is either text or \
+                             numbers",
+                            column + 1,
+                            self.names[column],
+                            String::from_utf8_lossy(cell)
+                                .chars()
+                                .take(40)
+                                .collect::<String>(),
+                            self.text_first[k]
+                        ),
+                    });
+                }
                 row.push(f64::NAN);
                 continue;
             }
@@ -1659,11 +1685,7 @@ impl TableBuilder {
                 let cell = bytes[f.clone()].trim_ascii();
                 // Text starts with no digit, sign or mark (so it is no number, and `12abc` or
                 // `1,2.5` stays a bad number); `NaN` and `inf` are numbers.
-                let numeric = matches!(
-                    cell.first(),
-                    None | Some(b'0'..=b'9' | b'+' | b'-' | b'.' | b',')
-                );
-                !numeric
+                !starts_like_a_number(cell)
                     && Some(column) != self.stamp_column
                     && !is_non_finite(cell)
                     && !cell.contains(&0)
@@ -1692,6 +1714,12 @@ impl TableBuilder {
              table (a column of numbers with a bad cell is still an error)",
             shown.join(", ")
         ));
+        self.text_first = (text.iter())
+            .map(|&c| {
+                let cell = String::from_utf8_lossy(bytes[fields[c].clone()].trim_ascii());
+                cell.chars().take(40).collect()
+            })
+            .collect();
         self.text_columns = text;
     }
 
@@ -2112,6 +2140,15 @@ fn decimal_comma(text: &[u8]) -> Option<f64> {
     let mut point = text.to_vec();
     point[comma] = b'.';
     parse_number(&point)
+}
+
+/// Whether a cell starts as a number does (a digit, a sign or a decimal mark), or is empty: no
+/// text then (`12abc`, `1,2.5` are bad numbers, not text).
+fn starts_like_a_number(cell: &[u8]) -> bool {
+    matches!(
+        cell.first(),
+        None | Some(b'0'..=b'9' | b'+' | b'-' | b'.' | b',')
+    )
 }
 
 /// A non-finite number as a CSV writer prints it: `NaN`, `inf`, `-Infinity`, … (any case).
