@@ -674,3 +674,35 @@ fn a_blank_separated_header_with_spaces_in_its_names() {
         .to_string();
     assert!(e.contains("2 fields, but the header has 3"), "{e}");
 }
+
+#[test]
+fn px4_ulog2csv() {
+    // sensor_combined as PX4's ulog2csv writes it: `timestamp` in µs since boot (250 Hz here).
+    let header = "timestamp,gyro_rad[0],gyro_rad[1],gyro_rad[2],gyro_integral_dt,\
+                  accelerometer_timestamp_relative,accelerometer_m_s2[0],accelerometer_m_s2[1],\
+                  accelerometer_m_s2[2],accelerometer_integral_dt,accelerometer_clipping\n";
+    let body = rows(
+        500,
+        |i| (12_345_678 + 4000 * i).to_string(),
+        ",0.001,-0.002,0.0005,4000,0,0.05,-0.03,-9.81,4000,0",
+    );
+    let t = parse(&format!("{header}{body}"));
+    assert_eq!(t.layout, Some(Layout::Px4));
+    assert_eq!(t.time_unit, Some("us"));
+    assert_eq!(t.time_unit_source, Some("layout"));
+    assert_eq!(t.sample_rate, Some(250.0));
+    assert_eq!(
+        roles(&t),
+        [Time, Gyro, Gyro, Gyro, Other, Other, Accel, Accel, Accel, Other, Other]
+    );
+    assert_eq!(axes(&t)[1..4], [Some(X), Some(Y), Some(Z)]);
+    assert_eq!(units(&t)[1], Some("rad/s"));
+    assert_eq!(units(&t)[6], Some("m/s^2"));
+    assert!(warned(&t, "PX4's ulog2csv writes it"), "{:?}", t.warnings);
+    // The same `timestamp` beside no PX4 field names no unit: asked, not taken for µs.
+    let plain = parse(&format!(
+        "timestamp,gx\n{}",
+        rows(50, |i| (1000 * i).to_string(), ",0.1")
+    ));
+    assert_eq!(plain.time_unit_source, Some("assumed"));
+}

@@ -1339,7 +1339,7 @@ impl TableBuilder {
         };
         if self.stamps.is_empty() {
             let name = self.stamp_column.and_then(|k| self.names.get(k));
-            if name.is_none_or(|name| time_unit(name, stamp as f64).0 == 1.0) {
+            if name.is_none_or(|name| layout_time_unit(&self.names, name, stamp as f64).0 == 1.0) {
                 self.capturing = false;
                 return;
             }
@@ -1382,7 +1382,7 @@ impl TableBuilder {
             let Some(&first) = column.first() else {
                 return;
             };
-            let (unit, source) = time_unit(&self.names[k], first);
+            let (unit, source) = layout_time_unit(&self.names, &self.names[k], first);
             self.scale = Some(TimeScale {
                 unit,
                 source,
@@ -1961,7 +1961,7 @@ impl TableBuilder {
             Some(scale) => scale,
             None => {
                 let first = *t.first()?;
-                let (unit, source) = time_unit(name, first);
+                let (unit, source) = layout_time_unit(&self.names, name, first);
                 TimeScale {
                     unit,
                     source,
@@ -2244,6 +2244,8 @@ enum UnitSource {
     Name,
     /// The first value can only be a count since 1970 in this unit.
     Epoch,
+    /// The file's layout defines it (PX4's `ulog2csv`: `timestamp` in µs).
+    Layout,
     /// Nothing gives it: seconds (the caller should confirm it).
     Assumed,
     /// The name gives a unit that is not a time unit, or the first value is too large for
@@ -2258,6 +2260,7 @@ impl UnitSource {
         match self {
             UnitSource::Name => "name",
             UnitSource::Epoch => "magnitude",
+            UnitSource::Layout => "layout",
             UnitSource::Assumed => "assumed",
             UnitSource::Unknown => "unknown",
         }
@@ -2304,6 +2307,16 @@ fn time_unit(name: &str, t0: f64) -> (f64, UnitSource) {
     } else {
         (1.0, UnitSource::Unknown)
     }
+}
+
+/// The unit of time column `name` whose first value is `t0` ([`time_unit`]), or the one the
+/// layout of the header `names` defines for it: PX4's `ulog2csv` writes `timestamp` in µs since
+/// boot.
+fn layout_time_unit(names: &[String], name: &str, t0: f64) -> (f64, UnitSource) {
+    if name.trim().eq_ignore_ascii_case("timestamp") && imu::is_px4(names) {
+        return (1e-6, UnitSource::Layout);
+    }
+    time_unit(name, t0)
 }
 
 /// `s − s0` as the nearest f64: in i64 when it fits (one conversion instruction; i128 → f64 is
@@ -2548,6 +2561,9 @@ fn analyse_time(
             "time column `{name}` names no unit; its first value {t0:e} is a count since 1970 \
              in {label} (a date from 2000 to 2100), so it was read in {label}{step}; put the \
              unit in the name (`{name} [s]`) to choose it"
+        ),
+        UnitSource::Layout => format!(
+            "time column `{name}`: in {label}, as PX4's ulog2csv writes it (µs since boot){step}"
         ),
         // (An unknown unit was said above.)
         UnitSource::Assumed | UnitSource::Unknown => format!(

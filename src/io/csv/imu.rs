@@ -500,6 +500,25 @@ fn file_cue(file_name: Option<&str>) -> Option<Sensor> {
     }
 }
 
+/// Whether the names are those of PX4's `ulog2csv` (a `timestamp` and a PX4 vector field).
+pub(super) fn is_px4(names: &[String]) -> bool {
+    let lower: Vec<String> = names.iter().map(|n| n.trim().to_lowercase()).collect();
+    lower.iter().any(|n| n == "timestamp") && !px4_fields(&lower).is_empty()
+}
+
+/// The PX4 vector fields among the (lower-case) names.
+fn px4_fields(lower: &[String]) -> Vec<&'static str> {
+    PX4_FIELDS
+        .iter()
+        .map(|f| f.0)
+        .filter(|field| {
+            lower
+                .iter()
+                .any(|n| indexed(n).is_some_and(|(b, _)| b == *field))
+        })
+        .collect()
+}
+
 /// The layout the names show, with a warning giving the evidence.
 fn layout(
     names: &[String],
