@@ -15,8 +15,10 @@
 //! from the definition, never assumed. ROS 1 serialization is packed little-endian, strings and
 //! sequences prefixed by a `u32` length. CDR (OMG XTypes 1.3, §7.4: the 4-byte encapsulation
 //! header, then primitives aligned to their size counted from the byte after it; XCDR2 caps the
-//! alignment at 4) is read in both byte orders. A ROS 2 `builtin_interfaces/Time` is
-//! `int32 sec, uint32 nanosec`; a ROS 1 `time` is `uint32 sec, uint32 nsec`.
+//! alignment at 4) is read in both byte orders; D_CDR2 and PL_CDR2 (appendable and mutable
+//! types, encapsulations 0x0008 to 0x000b) are refused: their lengths and member headers are not
+//! read. A ROS 2 `builtin_interfaces/Time` is `int32 sec, uint32 nanosec`; a ROS 1 `time` is
+//! `uint32 sec, uint32 nsec`.
 //!
 //! Speed: the ops are compiled once more, per alignment cap, into a [`FixedLayout`]: runs of
 //! fixed-size fields cut at the strings and primitive sequences (`header.frame_id`), with the
@@ -673,8 +675,22 @@ impl ImuPlan {
                 let (little, max_align) = match (header[0], header[1]) {
                     (0, 0) => (false, 8),
                     (0, 1) => (true, 8),
-                    (0, 6) | (0, 10) => (false, 4),
-                    (0, 7) | (0, 11) => (true, 4),
+                    (0, 6) => (false, 4),
+                    (0, 7) => (true, 4),
+                    // Appendable (D_CDR2) and mutable (PL_CDR2) types put a length or a member
+                    // header before the fields: read as plain CDR2 they would give wrong values.
+                    (0, b @ (8 | 9)) => {
+                        return Err(format!(
+                            "CDR encapsulation 0x000{b:x} (D_CDR2: an appendable type, each \
+                             struct behind a length) is not read; only plain CDR and XCDR2 are"
+                        ))
+                    }
+                    (0, b @ (10 | 11)) => {
+                        return Err(format!(
+                            "CDR encapsulation 0x000{b:x} (PL_CDR2: a mutable type, each field \
+                             behind a member header) is not read; only plain CDR and XCDR2 are"
+                        ))
+                    }
                     (a, b) => return Err(format!("unknown CDR encapsulation {a:#04x} {b:#04x}")),
                 };
                 Ok((4, little, max_align))
@@ -1139,6 +1155,26 @@ mod tests {
                     assert!(plan.decode(&msg[..msg.len() - 1]).is_err());
                 }
             }
+        }
+    }
+
+    #[test]
+    fn appendable_and_mutable_encapsulations_are_refused_not_read_as_plain() {
+        // A message long enough for the plain layout: read as XCDR2 it would give values.
+        let plan = ImuPlan::new("sensor_msgs/msg/Imu", ROS2_IMU, Encoding::Cdr).unwrap();
+        let mut msg = vec![0, 7, 0, 0];
+        msg.extend([0u8; 8]);
+        msg.extend(1u32.to_le_bytes());
+        msg.extend([b'a', 0, 0, 0]);
+        msg.extend([0u8; 37 * 8]);
+        assert!(plan.decode(&msg).is_ok());
+        for (kind, code) in [("D_CDR2", 8), ("D_CDR2", 9), ("PL_CDR2", 10), ("PL_CDR2", 11)] {
+            msg[1] = code;
+            let e = plan.decode(&msg).unwrap_err();
+            assert!(
+                e.contains(&format!("0x000{code:x}")) && e.contains(kind),
+                "{code}: {e}"
+            );
         }
     }
 
