@@ -58,7 +58,13 @@ pub(crate) struct Mcap {
     channels: ById<Channel>,
     /// From the summary: message counts per channel and the chunk indexes (offset, channels).
     stats: Option<Vec<(u16, u64)>>,
+    /// The statistics' message count (all channels, in chunks or not).
+    stats_messages: u64,
     chunk_index: Vec<(u64, Vec<u16>)>,
+    /// Messages the chunk indexes account for (from their message index lengths); `None` when a
+    /// chunk index has no message indexes (the spec's "no indexing available") or a length
+    /// that is not whole message index records.
+    indexed_messages: Option<u64>,
     summary_start: u64,
     footer_at: u64,
     targets: Vec<u64>,
@@ -83,7 +89,9 @@ impl Mcap {
             schemas: HashMap::new(),
             channels: ById::default(),
             stats: None,
+            stats_messages: 0,
             chunk_index: Vec::new(),
+            indexed_messages: Some(0),
             summary_start: 0,
             footer_at: 0,
             targets: Vec::new(),
@@ -283,7 +291,8 @@ impl Mcap {
             0x03 => self.schema(content, at)?,
             0x04 => self.channel(content, at, col)?,
             0x0B => {
-                c.skip(8 + 2 + 4 + 4 + 4 + 4 + 16, "statistics")?;
+                self.stats_messages = c.u64("statistics message count")?;
+                c.skip(2 + 4 + 4 + 4 + 4 + 16, "statistics")?;
                 let n = c.u32("statistics channel counts length")?;
                 let mut m = Cursor::new(
                     c.take(u64::from(n), "statistics channel counts")?,
@@ -307,6 +316,15 @@ impl Mcap {
                     ids.push(m.u16("channel id")?);
                     m.skip(8, "message index offset")?;
                 }
+                // A message index record: opcode, length, channel id, u32 array length (15
+                // bytes), then 16 bytes (log time, offset) per message.
+                let index_bytes = c.u64("message index length")?;
+                let records = 15 * ids.len() as u64;
+                let messages = index_bytes
+                    .checked_sub(records)
+                    .filter(|b| b % 16 == 0 && !ids.is_empty())
+                    .map(|b| b / 16);
+                self.indexed_messages = self.indexed_messages.zip(messages).map(|(a, b)| a + b);
                 self.chunk_index.push((offset, ids));
             }
             _ => {}
@@ -316,7 +334,20 @@ impl Mcap {
 
     /// After the summary: choose the topic and the chunks to read, or scan.
     fn plan_chunks(&mut self, col: &mut Collector) -> Step {
-        let usable = self.stats.is_some() && !self.chunk_index.is_empty();
+        // The chunks an index lists hold every message only when the statistics count no more
+        // than the message indexes do (messages may lie outside chunks), and the channels are
+        // known (a summary may leave them out); else the records are read in order, which is
+        // exact (and not split: the shares after the first read nothing).
+        let all_indexed = self.indexed_messages == Some(self.stats_messages);
+        let counted: u64 = self.stats.iter().flatten().map(|(_, n)| n).sum();
+        let channels_known = counted == self.stats_messages
+            && self
+                .stats
+                .iter()
+                .flatten()
+                .all(|(id, _)| self.channels.contains(u32::from(*id)));
+        let usable =
+            self.stats.is_some() && !self.chunk_index.is_empty() && all_indexed && channels_known;
         if !usable {
             self.state = State::Records;
             if !col.scans() {

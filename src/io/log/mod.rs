@@ -14,7 +14,8 @@
 //! Streaming ([`LogReader`]): bytes are pushed in chunks of any size, from the offset the reader
 //! asks for ([`LogReader::next_offset`]). Without the file's size the reader scans forward once.
 //! With it, it may ask to jump: an MCAP's footer and summary at the end are read first, the topic
-//! is chosen from the statistics, and only the chunks that hold it are read; a ROS 1 bag's index
+//! is chosen from the statistics, and only the chunks that hold it are read (unless the summary
+//! may miss messages: then the file is read in order); a ROS 1 bag's index
 //! (connections and chunk infos at `index_pos`) likewise. Only the samples of IMU topics are
 //! kept (of the chosen one when it is known before reading), 8 bytes per value: a multi-GB log is
 //! read in the memory of its IMU columns plus one chunk. [`parse_log`] does it all for a buffer.

@@ -176,6 +176,35 @@ def write_mcap_ros2(path, compression, summary, chunked, imus, status):
         w.finish()
 
 
+def write_mcap_variant(path, imus, variant):
+    """The summaries and layouts the mcap library writes when asked, that an indexed read must
+    not trust blindly: "norepeat" (statistics and chunk index, no channels or schemas in the
+    summary), "chunkindex" (chunk index without message indexes), "tail" (the last 50 messages
+    after the last chunk, outside any chunk, while the chunk index lists the chunks)."""
+    imu_def = TS2.generate_msgdef(IMU, ros_version=2)[0]
+    encode_imu = serialize_dynamic("sensor_msgs/msg/Imu", imu_def)["sensor_msgs/msg/Imu"]
+    kwargs = {"chunk_size": 4096, "compression": CompressionType.ZSTD}
+    if variant == "norepeat":
+        kwargs.update(repeat_channels=False, repeat_schemas=False)
+    if variant == "chunkindex":
+        kwargs.update(index_types=IndexType.CHUNK)
+    msgs = list(interleave(imus))
+    with open(path, "wb") as f:
+        w = McapWriter(f, **kwargs)
+        w.start(profile="ros2", library="gyrokit make_logs.py")
+        schema = w.register_schema(IMU, "ros2msg", imu_def.encode())
+        chans = {topic: w.register_channel(topic, "cdr", schema) for topic in imus}
+        for seq, (log_ns, topic, i) in enumerate(msgs):
+            if variant == "tail" and seq == len(msgs) - 50:
+                # The writer has no public switch for this: close the open chunk and write the
+                # rest unchunked, as a writer that stops chunking (or appends) does.
+                w._Writer__finalize_chunk()
+                w._Writer__chunk_builder = None
+            data = encode_imu(ros2_imu_dict(imus[topic], i))
+            w.add_message(chans[topic], log_time=log_ns, data=data, publish_time=log_ns, sequence=seq)
+        w.finish()
+
+
 def write_mcap_ros1(path, imus):
     """ROS 1 messages in MCAP: rosbags' ROS 1 serializer, the mcap library's writer."""
     imu_def = TS1.generate_msgdef(IMU, ros_version=1)[0]
@@ -377,6 +406,10 @@ def main_small():
     files["ros2_zstd_split.mcap"] = imus_entry("mcap", split, "sensor_msgs/msg/Imu", "std_msgs/msg/String", names_split)
     write_ros1(OUT / "ros1_lz4_split.bag", Bag1Writer.CompressionFormat.LZ4, split, status)
     files["ros1_lz4_split.bag"] = imus_entry("ros1", split, "sensor_msgs/Imu", "std_msgs/String", names_split)
+    for variant in ("norepeat", "chunkindex", "tail"):
+        name = f"ros2_{variant}.mcap"
+        write_mcap_variant(OUT / name, {"/imu0": plain}, variant)
+        files[name] = imus_entry("mcap", {"/imu0": plain}, "sensor_msgs/msg/Imu", None, {"/imu0": "imu0_plain"})
     write_mcap_ros1(OUT / "ros1_in.mcap", two)
     files["ros1_in.mcap"] = imus_entry("mcap", two, "sensor_msgs/Imu", None, names2)
 
