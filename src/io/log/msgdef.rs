@@ -1168,7 +1168,12 @@ mod tests {
         msg.extend([b'a', 0, 0, 0]);
         msg.extend([0u8; 37 * 8]);
         assert!(plan.decode(&msg).is_ok());
-        for (kind, code) in [("D_CDR2", 8), ("D_CDR2", 9), ("PL_CDR2", 10), ("PL_CDR2", 11)] {
+        for (kind, code) in [
+            ("D_CDR2", 8),
+            ("D_CDR2", 9),
+            ("PL_CDR2", 10),
+            ("PL_CDR2", 11),
+        ] {
             msg[1] = code;
             let e = plan.decode(&msg).unwrap_err();
             assert!(
