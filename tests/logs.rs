@@ -138,7 +138,7 @@ fn every_file_reads_every_imu_topic_exactly() {
             check_series(&table, series, "stamp_ns", &format!("{name} {topic}"));
             let source = table.stamp;
             if table.format == LogFormat::Ulog {
-                let want = if topic == "sensor_combined" {
+                let want = if topic.starts_with("sensor_combined") {
                     StampSource::Timestamp
                 } else {
                     StampSource::TimestampSample

@@ -39,6 +39,8 @@ pub(crate) struct Topic {
     series: Option<Series>,
     /// How its columns were made, when that is more than a copy (said in the warnings).
     note: Option<String>,
+    /// Warnings about its data, given when it is read (after the note).
+    cautions: Vec<String>,
 }
 
 /// The samples kept from one topic.
@@ -55,6 +57,8 @@ struct Series {
     zero_stamps: u64,
     /// Whether `primary` has been decided (at the first sample).
     decided: bool,
+    /// The sensor's stamp was asked for, but the topic has none: the log time is used.
+    no_sensor_stamp: bool,
 }
 
 /// Everything read so far.
@@ -312,6 +316,7 @@ impl Collector {
             last: None,
             series: None,
             note: None,
+            cautions: Vec::new(),
         });
         self.by_name.insert(name.to_owned(), i);
         i
@@ -321,6 +326,27 @@ impl Collector {
     pub(crate) fn note(&mut self, i: usize, note: String) {
         if let Some(t) = self.topics.get_mut(i) {
             t.note = Some(note);
+        }
+    }
+
+    /// A warning about topic `i`'s data, given when it is the topic read.
+    pub(crate) fn caution(&mut self, i: usize, warning: String) {
+        if let Some(t) = self.topics.get_mut(i) {
+            t.cautions.push(warning);
+        }
+    }
+
+    /// Topic `i` gives its gyro columns only (its accelerometer values are not samples): the
+    /// accelerometer columns kept so far are dropped. For a reader that is not split (ULog).
+    pub(crate) fn drop_accel(&mut self, i: usize) {
+        let Some(t) = self.topics.get_mut(i) else {
+            return;
+        };
+        if t.imu == Some(Ok(Columns::Both)) {
+            t.imu = Some(Ok(Columns::Gyro));
+            if let Some(series) = &mut t.series {
+                series.columns.truncate(3);
+            }
         }
     }
 
@@ -426,7 +452,10 @@ impl Collector {
             series.decided = true;
             series.primary = match stamp {
                 StampChoice::Auto => primary.is_some_and(|p| p != 0),
-                StampChoice::Sensor => true,
+                StampChoice::Sensor => {
+                    series.no_sensor_stamp = primary.is_none();
+                    primary.is_some()
+                }
                 StampChoice::Log => false,
             };
         }
@@ -563,8 +592,25 @@ impl Collector {
                 t0
             ),
         );
+        let mut at = 1;
         if let Some(note) = topic.note.take() {
-            warnings.insert(1, note);
+            warnings.insert(at, note);
+            at += 1;
+        }
+        if series.no_sensor_stamp {
+            warnings.insert(
+                at,
+                format!(
+                    "stamp 'sensor' was asked for, but {} has no sensor stamp apart from the one \
+                     used",
+                    topic.name
+                ),
+            );
+            at += 1;
+        }
+        for caution in std::mem::take(&mut topic.cautions) {
+            warnings.insert(at, caution);
+            at += 1;
         }
         if series.zero_stamps > 0 {
             warnings.push(format!(

@@ -39,6 +39,22 @@ impl<T> ById<T> {
         self.items.get(at as usize)
     }
 
+    /// The item of `id`, to change.
+    #[inline]
+    pub(crate) fn get_mut(&mut self, id: u32) -> Option<&mut T> {
+        let at = if id < DENSE {
+            *self.slot.get(id as usize)?
+        } else {
+            *self.sparse.get(&id)?
+        };
+        self.items.get_mut(at as usize)
+    }
+
+    /// Every item, in the order of their first insertion.
+    pub(crate) fn values(&self) -> impl Iterator<Item = &T> {
+        self.items.iter()
+    }
+
     pub(crate) fn contains(&self, id: u32) -> bool {
         self.get(id).is_some()
     }

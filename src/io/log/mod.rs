@@ -72,7 +72,9 @@ pub enum StampChoice {
     /// The sensor's stamp, or the log time when the first sensor stamp is zero (the default).
     #[default]
     Auto,
-    /// The sensor's stamp (ROS `header.stamp`, ULog `timestamp_sample`).
+    /// The sensor's stamp (ROS `header.stamp`, ULog `timestamp_sample`); for a topic without
+    /// one (`sensor_combined`, whose `timestamp` is the gyro's sample time) the log time, with a
+    /// warning.
     Sensor,
     /// The time the logger recorded (bag / MCAP log time, ULog `timestamp`).
     Log,
@@ -88,7 +90,7 @@ pub enum StampSource {
     LogTime,
     /// ULog `timestamp_sample`.
     TimestampSample,
-    /// ULog `timestamp` (publication time).
+    /// ULog `timestamp` (the publication time; for `sensor_combined`, the gyro's sample time).
     Timestamp,
 }
 
@@ -98,7 +100,9 @@ impl StampSource {
             StampSource::Header => "header.stamp (the sensor's time)",
             StampSource::LogTime => "the log time (when the recorder received each message)",
             StampSource::TimestampSample => "timestamp_sample (the sensor's sample time)",
-            StampSource::Timestamp => "timestamp (the publication time)",
+            StampSource::Timestamp => {
+                "timestamp (the publication time; for sensor_combined, the gyro's sample time)"
+            }
         }
     }
 }

@@ -124,6 +124,8 @@ enum Layout {
         values: Vec<(Field, usize)>,
         /// Divisors (µs fields) for increments: `vehicle_imu`.
         per: Vec<Field>,
+        /// `sensor_combined`'s `accelerometer_timestamp_relative`.
+        accel_rel: Option<Field>,
     },
     /// `sensor_*_fifo`.
     Fifo {
@@ -140,6 +142,135 @@ enum Layout {
 struct Sub {
     topic: usize,
     layout: Option<Layout>,
+    /// What its samples say about how they were logged (one-sample-per-message topics).
+    seen: Option<Seen>,
+}
+
+/// `accelerometer_timestamp_relative` marking an invalid accelerometer sample (PX4's
+/// `RELATIVE_TIMESTAMP_INVALID`).
+const RELATIVE_TIMESTAMP_INVALID: i64 = 0x7fff_ffff;
+
+/// Under this rate (Hz) a `sensor_gyro` / `sensor_accel` log is the logger's subsample: PX4
+/// publishes them at the sensor's rate (hundreds of Hz and more).
+const POINT_SAMPLES_MIN_RATE: f64 = 50.0;
+
+/// What a topic's samples say about how the logger kept them.
+#[derive(Debug, Default)]
+struct Seen {
+    name: String,
+    messages: u64,
+    /// The first and the previous stamp (µs).
+    first: Option<u64>,
+    last: u64,
+    /// `vehicle_imu`: steps, steps whose integration interval covers under 90 % of them,
+    /// and those intervals' and steps' sums (µs).
+    steps: u64,
+    short: u64,
+    short_dt: f64,
+    short_step: f64,
+    /// `sensor_combined`: invalid accelerometer samples, the first's message number, and the
+    /// range of the valid relative stamps (µs).
+    invalid_accel: u64,
+    first_invalid: u64,
+    relative: Option<(i64, i64)>,
+}
+
+impl Seen {
+    /// One message: its stamp (µs), integration interval (µs) and accelerometer offset.
+    fn observe(&mut self, t: u64, dt: Option<f64>, relative: Option<i64>) {
+        self.messages += 1;
+        if self.first.is_none() {
+            self.first = Some(t);
+        } else if let (Some(dt), true) = (dt, t > self.last) {
+            let step = (t - self.last) as f64;
+            self.steps += 1;
+            if dt < 0.9 * step {
+                self.short += 1;
+                self.short_dt += dt;
+                self.short_step += step;
+            }
+        }
+        self.last = t;
+        match relative {
+            Some(RELATIVE_TIMESTAMP_INVALID) => {
+                self.invalid_accel += 1;
+                if self.invalid_accel == 1 {
+                    self.first_invalid = self.messages;
+                }
+            }
+            Some(r) => {
+                let (lo, hi) = self.relative.unwrap_or((r, r));
+                self.relative = Some((lo.min(r), hi.max(r)));
+            }
+            None => {}
+        }
+    }
+
+    /// The warnings of a topic read: how the logger subsampled it, and whether its
+    /// accelerometer samples can be shown (if not, its accelerometer columns are dropped).
+    fn cautions(&self, topic: usize, c: &mut Collector) {
+        let name = &self.name;
+        let mean_step = match self.first {
+            Some(f) if self.messages > 1 => {
+                (self.last.saturating_sub(f)) as f64 / (self.messages - 1) as f64
+            }
+            _ => return,
+        };
+        let other = "read sensor_combined or sensor_gyro_fifo / sensor_accel_fifo (all the \
+                     sensor's samples) for them";
+        if name == "vehicle_imu" && self.short * 2 > self.steps {
+            c.caution(
+                topic,
+                format!(
+                    "subsampled: {name}'s increments (delta_angle_dt, delta_velocity_dt) cover \
+                     {:.2} % of the time between its samples (a {:.0} µs integral every {:.0} µs \
+                     in {} of {} steps): the logger subsampled the topic, so Allan-variance \
+                     noise figures from it are not the sensor's; {other}",
+                    100.0 * self.short_dt / self.short_step,
+                    self.short_dt / self.short as f64,
+                    self.short_step / self.short as f64,
+                    self.short,
+                    self.steps
+                ),
+            );
+        }
+        let rate = 1e6 / mean_step;
+        if (name == "sensor_gyro" || name == "sensor_accel") && rate < POINT_SAMPLES_MIN_RATE {
+            c.caution(
+                topic,
+                format!(
+                    "subsampled: {name} is logged at {rate:.3} Hz, far below the sensor's rate: \
+                     the logger subsampled it (each value one sample), so Allan-variance noise \
+                     figures from it are not the sensor's; {other}"
+                ),
+            );
+        }
+        if self.invalid_accel > 0 {
+            c.drop_accel(topic);
+            c.caution(
+                topic,
+                format!(
+                    "{name}: {} of {} messages mark their accelerometer sample invalid \
+                     (accelerometer_timestamp_relative = 0x7fffffff; the first is message {}): \
+                     the accelerometer columns are left out, the gyro read alone; read \
+                     sensor_accel for the accelerometer",
+                    self.invalid_accel, self.messages, self.first_invalid
+                ),
+            );
+        } else if let Some((lo, hi)) = self.relative {
+            if (hi - lo) as f64 > 0.05 * mean_step {
+                c.caution(
+                    topic,
+                    format!(
+                        "{name}: the accelerometer samples are at timestamp + \
+                         accelerometer_timestamp_relative, which varies from {lo} to {hi} µs \
+                         (the step is {mean_step:.0} µs): the accelerometer columns are put at \
+                         the gyro's times"
+                    ),
+                );
+            }
+        }
+    }
 }
 
 /// The ULog reader.
@@ -152,6 +283,11 @@ pub(crate) struct Ulog {
     dropouts: (u64, u64),
     unknown_ids: (u64, Option<u64>),
     bad: (u64, Option<u64>),
+    /// The flag bits' appended offsets still ahead (ascending, nonzero): where data appended
+    /// after the log was written starts (DATA_APPENDED).
+    appended: Vec<u64>,
+    /// Messages cut by appended data: (their byte, the appended offset).
+    cut_by_append: Vec<(u64, u64)>,
 }
 
 fn bad(offset: u64, message: String) -> Error {
@@ -258,6 +394,7 @@ fn layout(
                     timestamp,
                     values,
                     per: Vec::new(),
+                    accel_rel: Some(get("accelerometer_timestamp_relative")?),
                 },
                 Columns::Both,
             )
@@ -275,6 +412,7 @@ fn layout(
                     timestamp,
                     values,
                     per: Vec::new(),
+                    accel_rel: None,
                 },
                 cols,
             )
@@ -289,6 +427,7 @@ fn layout(
                     timestamp,
                     values,
                     per,
+                    accel_rel: None,
                 },
                 Columns::Both,
             )
@@ -334,6 +473,8 @@ impl Ulog {
             dropouts: (0, 0),
             unknown_ids: (0, None),
             bad: (0, None),
+            appended: Vec::new(),
+            cut_by_append: Vec::new(),
         }
     }
 
@@ -382,7 +523,18 @@ impl Ulog {
         if let Some(note) = note {
             c.note(topic, format!("{topic_name} — {note}"));
         }
-        self.subs.insert(u32::from(id), Sub { topic, layout });
+        let seen = matches!(layout, Some(Layout::Plain { .. })).then(|| Seen {
+            name: name.clone(),
+            ..Seen::default()
+        });
+        self.subs.insert(
+            u32::from(id),
+            Sub {
+                topic,
+                layout,
+                seen,
+            },
+        );
         Ok(())
     }
 
@@ -392,19 +544,25 @@ impl Ulog {
             self.bad.1.get_or_insert(at);
             return;
         };
-        let Some(sub) = self.subs.get(u32::from(id)) else {
+        let Some(Sub {
+            topic,
+            layout,
+            seen,
+        }) = self.subs.get_mut(u32::from(id))
+        else {
             self.unknown_ids.0 += 1;
             self.unknown_ids.1.get_or_insert(at);
             return;
         };
         let data = &body[2..];
-        let topic = sub.topic;
+        let topic = *topic;
+        let layout = &*layout;
         let ts = |f: &Field| {
             f.kind
                 .read_u64(data, f.offset)
                 .map(|t| i64::try_from(t.saturating_mul(1000)).unwrap_or(i64::MAX))
         };
-        let log = match &sub.layout {
+        let log = match layout {
             Some(Layout::Plain { timestamp, .. } | Layout::Fifo { timestamp, .. }) => ts(timestamp),
             None => data.get(..8).map(|b| {
                 let mut raw = [0u8; 8];
@@ -416,12 +574,13 @@ impl Ulog {
         if !c.keeps(topic) {
             return;
         }
-        let ok = match &sub.layout {
+        let ok = match layout {
             Some(Layout::Plain {
                 sample,
+                timestamp,
                 values,
                 per,
-                ..
+                accel_rel,
             }) => (|| {
                 let primary = match sample {
                     Some(f) => Some(ts(f)?),
@@ -440,6 +599,20 @@ impl Ulog {
                         }
                         None => x,
                     };
+                }
+                if let Some(seen) = seen.as_mut() {
+                    let stamp = sample.as_ref().unwrap_or(timestamp);
+                    let t = stamp.kind.read_u64(data, stamp.offset)?;
+                    let mut dt = None;
+                    for d in per.iter() {
+                        let x = d.kind.read(data, d.offset)?;
+                        dt = Some(dt.map_or(x, |m: f64| m.min(x)));
+                    }
+                    let rel = match accel_rel {
+                        Some(f) => Some(f.kind.read(data, f.offset)? as i64),
+                        None => None,
+                    };
+                    seen.observe(t, dt, rel);
                 }
                 c.sample(topic, primary, log?, &v[..values.len()]);
                 Some(())
@@ -498,6 +671,14 @@ impl Ulog {
                 {
                     return Err(bad(at, format!("unknown incompatible flags {incompat:?}")));
                 }
+                if incompat.first().is_some_and(|b| b & 1 != 0) {
+                    let mut offsets: Vec<u64> = (0..3)
+                        .filter_map(|k| le_bytes::<8>(body, 16 + 8 * k).map(u64::from_le_bytes))
+                        .filter(|&o| o > at)
+                        .collect();
+                    offsets.sort_unstable();
+                    self.appended = offsets;
+                }
             }
             b'O' => {
                 self.dropouts.0 += 1;
@@ -540,6 +721,20 @@ impl Format for Ulog {
         let mut pos = 0usize;
         while let Some(h) = data.get(pos..pos + 3) {
             let size = usize::from(u16::from_le_bytes([h[0], h[1]]));
+            let here = at + pos as u64;
+            if let Some(&next) = self.appended.first() {
+                if here >= next {
+                    self.appended.remove(0);
+                    continue;
+                }
+                if here + 3 + size as u64 > next {
+                    // The log was cut inside this message and data appended after it (as
+                    // pyulog reads it): the cut message is dropped, the reading goes on there.
+                    self.cut_by_append.push((here, next));
+                    self.appended.remove(0);
+                    return Ok(Step::Seek(next));
+                }
+            }
             let Some(body) = data.get(pos + 3..pos + 3 + size) else {
                 break;
             };
@@ -563,6 +758,18 @@ impl Format for Ulog {
         if let (n, Some(first)) = self.unknown_ids {
             c.warnings.push(format!(
                 "{n} data messages of no subscription were skipped; the first at byte {first}"
+            ));
+        }
+        for sub in self.subs.values() {
+            if let Some(seen) = &sub.seen {
+                seen.cautions(sub.topic, c);
+            }
+        }
+        for (cut, next) in &self.cut_by_append {
+            c.warnings.push(format!(
+                "the log was cut at byte {cut}, inside a message, and data appended at byte \
+                 {next} (ULog appended data): the cut message was dropped and the reading went \
+                 on at byte {next}"
             ));
         }
         if let (n, Some(first)) = self.bad {

@@ -319,6 +319,83 @@ def write_ulog(path):
     path.write_bytes(out.getvalue())
 
 
+def ulog_head(names, subscriptions, incompat=0):
+    """Header, flag bits, the formats of `names` and the subscriptions [(multi_id, name)]; the
+    byte where the flag bits' appended offsets are."""
+    out = bytearray(b"ULog\x01\x12\x35" + bytes([1]) + struct.pack("<Q", 1_000_000))
+    appended_at = len(out) + 3 + 16
+    out += ulog_msg("B", bytes(8) + bytes([incompat]) + bytes(7) + bytes(24))
+    for name in names:
+        out += ulog_msg("F", f"{name}:{ULOG_FORMATS[name]}".encode())
+    for msg_id, (multi, name) in enumerate(subscriptions):
+        out += ulog_msg("A", struct.pack("<BH", multi, msg_id) + name.encode())
+    return out, appended_at
+
+
+def point_sample(t, dev, v):
+    """A sensor_gyro / sensor_accel payload sampled at t µs (trailing padding not logged)."""
+    return struct.pack("<QQI", t + 150, t, dev) + v.astype("<f4").tobytes() + struct.pack("<fI", 41.5, 0) + bytes([0, 0, 0, 1])
+
+
+def write_ulog_appended(path, reference):
+    """ULog appended data (DATA_APPENDED): 50 sensor_gyro messages, the start of a 51st (the log
+    cut there), then 49 more at the offset the flag bits give (the spec: appended data may be
+    any message of the data section). `reference`: the same 99 whole messages without the cut
+    and the flag: pyulog's values from it are the oracle, because pyulog 1.3.0 closes its
+    subscriptions at the appended offset and drops the data messages after it."""
+    rng = np.random.default_rng(21)
+    out, appended_at = ulog_head(["sensor_gyro"], [(0, "sensor_gyro")], incompat=1)
+    ref, _ = ulog_head(["sensor_gyro"], [(0, "sensor_gyro")])
+    msgs = [ulog_msg("D", struct.pack("<H", 0) + point_sample(5_000_000 + 2500 * i, 1, rng.normal(0, 0.01, 3)))
+            for i in range(100)]
+    for m in msgs[:50]:
+        out += m
+    out += msgs[50][:20]
+    out[appended_at:appended_at + 8] = struct.pack("<Q", len(out))
+    for m in msgs[51:]:
+        out += m
+    for m in msgs[:50] + msgs[51:]:
+        ref += m
+    path.write_bytes(bytes(out))
+    reference.write_bytes(bytes(ref))
+
+
+def write_ulog_logged(path):
+    """How PX4's default logger keeps IMU topics: vehicle_imu every 500 ms (each a 4 ms
+    increment), sensor_gyro / sensor_accel every 1000 ms; sensor_combined with every other
+    accelerometer sample invalid (accelerometer_timestamp_relative = 0x7fffffff, accel fields
+    zero) and, as instance 1, with an accelerometer offset that varies over the step."""
+    rng = np.random.default_rng(22)
+    subs = [(0, "vehicle_imu"), (0, "sensor_gyro"), (0, "sensor_accel"), (0, "sensor_combined"), (1, "sensor_combined")]
+    out, _ = ulog_head(["vehicle_imu", "sensor_gyro", "sensor_accel", "sensor_combined"], subs)
+    recs = []
+    t0 = 5_000_000
+    for i in range(20):
+        t = t0 + 500_000 * i
+        da = (rng.normal(0, 0.01, 3) * 4e-3).astype("<f4")
+        dv = (rng.normal([0, 0, -9.81], 0.05) * 4e-3).astype("<f4")
+        p = struct.pack("<QQII", t + 50, t, 7, 1) + da.tobytes() + dv.tobytes()
+        recs.append((t + 50, 0, p + struct.pack("<HHBBBB", 4000, 4000, 0, 0, 1, 1)))
+    for i in range(10):
+        t = t0 + 100 + 1_000_000 * i
+        recs.append((t + 150, 1, point_sample(t, 1, rng.normal(0, 0.01, 3))))
+        recs.append((t + 160, 2, point_sample(t + 10, 7, rng.normal([0, 0, -9.81], 0.05))))
+    for sub in (3, 4):
+        for i in range(60):
+            t = t0 + 200 + 4000 * i
+            g = rng.normal(0, 0.01, 3).astype("<f4")
+            a = rng.normal([0, 0, -9.81], 0.05).astype("<f4")
+            rel = -1000 - 30 * i if sub == 4 else (0x7FFFFFFF if i % 2 else -120)
+            if rel == 0x7FFFFFFF:
+                a = np.zeros(3, "<f4")
+            p = struct.pack("<Q", t) + g.tobytes() + struct.pack("<Ii", 4000, rel) + a.tobytes()
+            recs.append((t, sub, p + struct.pack("<IBBBB", 4000, 0, 0, 1, 1)))
+    recs.sort(key=lambda r: r[0])
+    for _, sub, payload in recs:
+        out += ulog_msg("D", struct.pack("<H", sub) + payload)
+    path.write_bytes(bytes(out))
+
+
 def f32(values):
     return [float(np.float32(v)) for v in values]
 
@@ -419,6 +496,22 @@ def main_small():
         all_series["ulog:" + name] = s
     files["px4.ulg"] = {"format": "ulog", "topics": topics, "default_topic": "sensor_gyro_fifo",
                         "series": {name: "ulog:" + name for name in found}}
+    with tempfile.TemporaryDirectory() as tmp:
+        reference = pathlib.Path(tmp) / "appended_reference.ulg"
+        write_ulog_appended(OUT / "px4_appended.ulg", reference)
+        oracle = {"px4_appended.ulg": ulog_expected(reference)}
+    write_ulog_logged(OUT / "px4_logged.ulg")
+    oracle["px4_logged.ulg"] = ulog_expected(OUT / "px4_logged.ulg")
+    for name, default in (("px4_appended.ulg", "sensor_gyro"), ("px4_logged.ulg", "sensor_combined")):
+        _, topics, found = oracle[name]
+        stem = name.split(".")[0]
+        if name == "px4_logged.ulg":
+            # Its accelerometer samples are half invalid: gyrokit reads the gyro alone.
+            found["sensor_combined"].pop("accel")
+        for topic, s in found.items():
+            all_series[f"{stem}:{topic}"] = s
+        files[name] = {"format": "ulog", "topics": topics, "default_topic": default,
+                       "series": {topic: f"{stem}:{topic}" for topic in found}}
     for s in all_series.values():
         s.pop("orientation", None)
         s.pop("covariance", None)
