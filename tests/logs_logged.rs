@@ -132,3 +132,41 @@ fn mcap_messages_outside_the_indexed_chunks_are_read() {
         assert_eq!(t.topics[0].count, 200, "{name}");
     }
 }
+
+#[test]
+fn topic_samples_are_the_samples_read_and_a_fifo_topics_rate_its_samples() {
+    // A FIFO topic not read: its rate is its samples' (16 per message at 125 µs), not its
+    // messages'.
+    let t = read("px4.ulg", "sensor_combined", StampChoice::Auto);
+    let fifo = t
+        .topics
+        .iter()
+        .find(|x| x.name == "sensor_gyro_fifo")
+        .unwrap();
+    assert_eq!((fifo.count, fifo.samples), (50, 800));
+    let rate = fifo.rate.unwrap();
+    assert!((rate - 8000.0).abs() < 1.0, "{rate}");
+    // The topic read: its samples are the rows, not the index's count, when messages fail.
+    let mut bytes = std::fs::read(format!("{DIR}ros2_none.mcap")).unwrap();
+    let stamp = b"\x00\x01\x00\x00\x00\xf1\x53\x65";
+    let mut altered = 0;
+    for at in 0..bytes.len() - stamp.len() {
+        if &bytes[at..at + stamp.len()] == stamp && altered < 3 {
+            bytes[at + 1] = 0x0b; // PL_CDR2: refused
+            altered += 1;
+        }
+    }
+    assert_eq!(altered, 3);
+    let t = parse_log(
+        &bytes,
+        LogOptions {
+            topic: Some("/imu0".into()),
+            ..LogOptions::default()
+        },
+    )
+    .unwrap();
+    let topic = t.topics.iter().find(|x| x.name == t.topic).unwrap();
+    assert_eq!(topic.count, 200);
+    assert_eq!(topic.samples, t.rows as u64);
+    assert!(t.rows < 200, "{}", t.rows);
+}

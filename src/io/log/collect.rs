@@ -365,6 +365,14 @@ impl Collector {
         }
     }
 
+    /// Counts `n` samples of topic `i` that are not kept (a FIFO message's, so that the topic's
+    /// rate is its samples').
+    pub(crate) fn count_samples(&mut self, i: usize, n: u64) {
+        if let Some(t) = self.topics.get_mut(i) {
+            t.samples = t.samples.saturating_add(n);
+        }
+    }
+
     /// Counts one message of topic `i` logged at `log_ns`.
     pub(crate) fn message(&mut self, i: usize, log_ns: i64) {
         if self.counted {
@@ -666,18 +674,30 @@ impl Collector {
                     (Some(a), Some(b)) if b > a => Some(b.saturating_sub(a) as f64 / 1e9),
                     _ => None,
                 };
-                let n = if i == chosen {
-                    t.samples.max(1)
-                } else {
-                    t.count
+                // The topic read: the samples it gave (an index's count includes messages that
+                // could not be decoded); another: its samples when known (a FIFO message holds
+                // several), else its messages.
+                let read = matches!((&t.series, i == chosen), (Some(_), true));
+                let samples = match (&t.series, read) {
+                    (Some(s), true) => s.stamps.len() as u64,
+                    _ => t.samples,
                 };
+                // The span of the stamps read, or of the messages' log times: a FIFO message's
+                // samples reach back before its time, so its rate is the messages' times the
+                // samples per message.
+                let per_message = if read || samples == 0 || t.count == 0 {
+                    1.0
+                } else {
+                    samples as f64 / t.count as f64
+                };
+                let n = if read { samples } else { t.count };
                 TopicInfo {
                     name: t.name.clone(),
                     type_name: t.type_name.clone(),
                     count: t.count,
-                    samples: t.samples,
+                    samples,
                     imu: matches!(t.imu, Some(Ok(_))),
-                    rate: span.map(|s| (n.saturating_sub(1)) as f64 / s),
+                    rate: span.map(|s| n.saturating_sub(1) as f64 / s * per_message),
                     start: first.map(|f| f as f64 / 1e9),
                     end: last.map(|l| l as f64 / 1e9),
                 }

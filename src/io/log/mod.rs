@@ -129,12 +129,14 @@ pub struct TopicInfo {
     pub type_name: String,
     /// Messages (from the index when the reader used one).
     pub count: u64,
-    /// Samples it gives (a FIFO message gives several); 0 for a topic that is not IMU data or
-    /// was not read.
+    /// Samples it gives (a FIFO message gives several; for the topic read, the samples read,
+    /// without the messages that could not be decoded); 0 for a topic that is not IMU data or
+    /// was not read (a ULog FIFO topic not read: its messages' `samples` summed).
     pub samples: u64,
     /// Whether it is an IMU topic that can be read.
     pub imu: bool,
-    /// Messages per second, (count − 1) / (end − start) (samples for the topic read).
+    /// Messages per second, (count − 1) / (end − start), or samples per second when its
+    /// samples are known (the topic read, a FIFO topic).
     pub rate: Option<f64>,
     /// First log time, s (for the topic read: its first stamp); `None` when not read.
     pub start: Option<f64>,

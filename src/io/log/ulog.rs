@@ -1,12 +1,19 @@
 //! PX4 ULog (docs.px4.io, "ULog File Format"), version 1.
 //!
 //! A 16-byte header (magic `ULog\x01\x12\x35`, version, timestamp), then messages of `u16` size,
-//! `u8` type, content. Read here: `B` flag bits (an unknown incompatible flag is an error), `F`
-//! formats (`name:type field;…`, types `int8_t` … `uint64_t`, `float`, `double`, `bool`, `char`,
-//! nested formats, arrays `[n]`; fields named `_padding…` take their bytes, and padding at the end
-//! of a message may be left out of its data), `A` subscriptions (multi id, msg id, name), `D` data
-//! (msg id, then the fields packed in format order, little-endian) and `O` dropouts (reported as
-//! warnings); other types are skipped.
+//! `u8` type, content. Read here: `B` flag bits (an unknown incompatible flag is an error; with
+//! DATA_APPENDED, a message running into an appended offset is dropped, warned, and the reading
+//! goes on at the offset), `F` formats (`name:type field;…`, types `int8_t` … `uint64_t`,
+//! `float`, `double`, `bool`, `char`, nested formats, arrays `[n]`; fields named `_padding…` take
+//! their bytes, and padding at the end of a message may be left out of its data), `A`
+//! subscriptions (multi id, msg id, name), `D` data (msg id, then the fields packed in format
+//! order, little-endian) and `O` dropouts (reported as warnings); other types are skipped.
+//!
+//! How the logger kept a topic is checked and said: `vehicle_imu` increments covering clearly
+//! less than the time between samples and `sensor_gyro` / `sensor_accel` under 50 Hz (PX4's
+//! default logger subsamples them) give a warning starting `subsampled:`; `sensor_combined` with
+//! an accelerometer sample marked invalid (`accelerometer_timestamp_relative` = 0x7fffffff) is
+//! read without its accelerometer columns, with a warning.
 //!
 //! IMU topics (PX4 `msg/`): `sensor_combined` (`gyro_rad[3]`, `accelerometer_m_s2[3]`, time
 //! `timestamp`), `sensor_gyro` / `sensor_accel` (`x`, `y`, `z` at `timestamp_sample`),
@@ -572,6 +579,11 @@ impl Ulog {
         };
         c.message(topic, log.unwrap_or(0));
         if !c.keeps(topic) {
+            if let Some(Layout::Fifo { samples, .. }) = layout {
+                if let Some(n) = samples.kind.read_u64(data, samples.offset) {
+                    c.count_samples(topic, n);
+                }
+            }
             return;
         }
         let ok = match layout {
