@@ -655,11 +655,21 @@ function readiness() {
   if (axes.length === 0) missing.push('which columns are gyro or accelerometer axes');
   else if (axes.some((c) => c.role === 'other')) missing.push('the role of each chosen column');
   else if (axes.some((c) => !c.unit)) missing.push(`the unit of ${axes.filter((c) => !c.unit).map((c) => `“${c.label}”`).join(', ')}`);
-  const checks = missing.length > 0 || !table ? [] : sanityChecks({
+  const checks = missing.length > 0 || !table ? [] : [...subsampledChecks(table), ...sanityChecks({
     rate, rows: table.rows,
     columns: axes.map((c) => ({ ...c, mean: table.stats[c.index]?.mean, spread: table.spreads?.[c.index] ?? null })),
-  });
+  })];
   return { missing, checks, blocking: checks.filter((c) => c.blocking) };
+}
+
+/** The log reader's `subsampled:` warnings (the logger kept part of the sensor's samples: noise
+ * figures from them are not the sensor's), as blocking checks: the analysis waits for the user. */
+function subsampledChecks(t) {
+  return (t.warnings ?? []).map(String).filter(isSubsampled).map((text) => ({ blocking: true, text }));
+}
+
+function isSubsampled(text) {
+  return text.startsWith('subsampled:');
 }
 
 /** Shows the sanity warnings for the current choices. */
@@ -933,7 +943,8 @@ function renderTable(t, name) {
   const layout = { euroc: 'EuRoC / ASL', kalibr: 'Kalibr CSV', 'sensor-logger': 'sensor-logger app', phyphox: 'phyphox', px4: 'PX4 ulog2csv' }[t.layout];
   $('table-meta').textContent = `${name}: ${kind ? `${kind}, topic “${t.topic}”, ` : ''}${layout ? `${layout} layout, ` : ''}`
     + `${t.rows} rows · time column ${time} · sample rate ${rate}`;
-  $('warnings').replaceChildren(...(t.warnings ?? []).slice(0, MAX_COLUMNS_SHOWN).map((text) => element('li', {}, String(text))));
+  $('warnings').replaceChildren(...(t.warnings ?? []).slice(0, MAX_COLUMNS_SHOWN)
+    .map((text) => element('li', { class: isSubsampled(String(text)) ? 'warn' : '' }, String(text))));
   summaryOf = t;
   const fields = ['n', 'mean', 'variance', 'std', 'min', 'max', 'skewness', 'kurtosis'];
   const labels = t.labels ?? t.columns;

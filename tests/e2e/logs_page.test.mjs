@@ -1,0 +1,30 @@
+// A log topic the logger subsampled (PX4's vehicle_imu every 500 ms): the page shows the
+// reader's `subsampled:` warning among the table's warnings, marked, and among the checks
+// before a run, and waits for the user instead of starting the analysis by itself.
+// Needs www/pkg/ (make build).
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { fileURLToPath } from 'node:url';
+import { openPage } from '../../tools/browser.mjs';
+import { servedPage } from './harness.mjs';
+
+const logs = fileURLToPath(new URL('../data/logs/', import.meta.url));
+
+const env = servedPage();
+
+test('a subsampled log topic is shown as such and not analysed unasked', async () => {
+  const { page, problems } = await openPage(env.browser, env.base, { viewport: { width: 1200, height: 900 } });
+  await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
+  await page.setInputFiles('#file', `${logs}px4_logged.ulg`);
+  await page.waitForFunction(() => ['done', 'error'].includes(document.body.dataset.state) || document.body.dataset.needs, null, { timeout: 120_000 });
+  await page.selectOption('#s-topic', 'vehicle_imu');
+  await page.waitForFunction(() => document.getElementById('table-meta').textContent.includes('vehicle_imu')
+    && (document.body.dataset.needs || ['done', 'error'].includes(document.body.dataset.state)), null, { timeout: 120_000 });
+  assert.equal(await page.evaluate(() => document.body.dataset.needs), 'confirm');
+  const marked = await page.$$eval('#warnings li.warn', (items) => items.map((li) => li.textContent));
+  assert.equal(marked.length, 1, JSON.stringify(marked));
+  assert.match(marked[0], /^subsampled: vehicle_imu's increments .* cover 0\.80 %/);
+  assert.match(await page.textContent('#checks'), /subsampled: vehicle_imu/);
+  assert.deepEqual(problems.console, []);
+  await page.close();
+});
