@@ -14,7 +14,8 @@
 //! Streaming ([`LogReader`]): bytes are pushed in chunks of any size, from the offset the reader
 //! asks for ([`LogReader::next_offset`]). Without the file's size the reader scans forward once.
 //! With it, it may ask to jump: an MCAP's footer and summary at the end are read first, the topic
-//! is chosen from the statistics, and only the chunks that hold it are read; a ROS 1 bag's index
+//! is chosen from the statistics, and only the chunks that hold it are read (unless the summary
+//! may miss messages: then the file is read in order); a ROS 1 bag's index
 //! (connections and chunk infos at `index_pos`) likewise. Only the samples of IMU topics are
 //! kept (of the chosen one when it is known before reading), 8 bytes per value: a multi-GB log is
 //! read in the memory of its IMU columns plus one chunk. [`parse_log`] does it all for a buffer.
@@ -71,7 +72,9 @@ pub enum StampChoice {
     /// The sensor's stamp, or the log time when the first sensor stamp is zero (the default).
     #[default]
     Auto,
-    /// The sensor's stamp (ROS `header.stamp`, ULog `timestamp_sample`).
+    /// The sensor's stamp (ROS `header.stamp`, ULog `timestamp_sample`); for a topic without
+    /// one (`sensor_combined`, whose `timestamp` is the gyro's sample time) the log time, with a
+    /// warning.
     Sensor,
     /// The time the logger recorded (bag / MCAP log time, ULog `timestamp`).
     Log,
@@ -87,7 +90,7 @@ pub enum StampSource {
     LogTime,
     /// ULog `timestamp_sample`.
     TimestampSample,
-    /// ULog `timestamp` (publication time).
+    /// ULog `timestamp` (the publication time; for `sensor_combined`, the gyro's sample time).
     Timestamp,
 }
 
@@ -97,7 +100,9 @@ impl StampSource {
             StampSource::Header => "header.stamp (the sensor's time)",
             StampSource::LogTime => "the log time (when the recorder received each message)",
             StampSource::TimestampSample => "timestamp_sample (the sensor's sample time)",
-            StampSource::Timestamp => "timestamp (the publication time)",
+            StampSource::Timestamp => {
+                "timestamp (the publication time; for sensor_combined, the gyro's sample time)"
+            }
         }
     }
 }
@@ -124,12 +129,14 @@ pub struct TopicInfo {
     pub type_name: String,
     /// Messages (from the index when the reader used one).
     pub count: u64,
-    /// Samples it gives (a FIFO message gives several); 0 for a topic that is not IMU data or
-    /// was not read.
+    /// Samples it gives (a FIFO message gives several; for the topic read, the samples read,
+    /// without the messages that could not be decoded); 0 for a topic that is not IMU data or
+    /// was not read (a ULog FIFO topic not read: its messages' `samples` summed).
     pub samples: u64,
     /// Whether it is an IMU topic that can be read.
     pub imu: bool,
-    /// Messages per second, (count − 1) / (end − start) (samples for the topic read).
+    /// Messages per second, (count − 1) / (end − start), or samples per second when its
+    /// samples are known (the topic read, a FIFO topic).
     pub rate: Option<f64>,
     /// First log time, s (for the topic read: its first stamp); `None` when not read.
     pub start: Option<f64>,
