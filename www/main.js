@@ -609,9 +609,9 @@ function columnEvidence(found) {
   const parts = [];
   if (found.role === 'gyro' || found.role === 'accel') parts.push(`detected: ${found.role === 'gyro' ? 'gyro' : 'accelerometer'}${found.axis ? ` ${found.axis}` : ''}`);
   if (found.unit) parts.push(`unit ${UNIT_TEXT[found.unit]} from the ${table?.format && table.format !== 'csv' ? 'message definition' : 'header'}`);
-  if (isIncrement(found.role, found.unit)) parts.push(`an increment per sample (${found.role === 'gyro' ? 'Δθ' : 'Δv'}), analysed as a rate: Δ × the sample rate`);
   else if (found.readerUnit) parts.push(`the header says “${found.readerUnit}”, a unit the page cannot use here`);
   else if (found.role === 'gyro' || found.role === 'accel') parts.push('unit not named in the header');
+  if (isIncrement(found.role, found.unit)) parts.push('analysed as the rate Δ × the sample rate');
   return parts.join('; ');
 }
 

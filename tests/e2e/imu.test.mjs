@@ -187,6 +187,10 @@ test('six axes: every axis analysed, the noise models first, Kalibr with all fou
   const noise = await state(page);
   assert.equal(noise.noise, 'done', JSON.stringify(noise));
   assert.equal(await page.isEnabled('#x-kalibr'), true);
+  for (const column of ['gyro_x [rad/s]', 'acc_z [m/s^2]']) {
+    const evidence = await page.textContent(`.column-choice[data-column="${column}"] .evidence`);
+    assert.match(evidence, /^detected: (gyro|accelerometer) [xz]; unit (rad\/s|m\/s²) from the header$/, evidence);
+  }
   const [download] = await Promise.all([page.waitForEvent('download'), page.click('#x-kalibr')]);
   const yaml = await readFile(await download.path(), 'utf8');
   for (const key of ['gyroscope_noise_density', 'gyroscope_random_walk', 'accelerometer_noise_density', 'accelerometer_random_walk', 'update_rate']) {
@@ -247,6 +251,11 @@ test('angle increments (Δθ per sample) are detected, analysed as rates and sai
   const noise = await state(page);
   assert.equal(noise.noise, 'done', JSON.stringify(noise));
   assert.equal(await page.inputValue('.column-choice[data-column="dtheta_x [rad]"] select.unit'), 'rad');
+  // The evidence says where the unit came from and that the column is an increment, and
+  // nothing else (a unit the page uses is never called one it cannot use).
+  const evidence = await page.textContent('.column-choice[data-column="dtheta_x [rad]"] .evidence');
+  assert.equal(evidence, 'detected: gyro x; unit Δθ in rad per sample from the header; analysed as the rate Δ × the sample rate');
+  assert.doesNotMatch(evidence, /cannot use/, evidence);
   const [download] = await Promise.all([page.waitForEvent('download'), page.click('#x-kalibr')]);
   const yaml = await readFile(await download.path(), 'utf8');
   assert.match(yaml, /Δθ in rad per sample, analysed as the rate Δ × 200 Hz in rad\/s/, yaml);
