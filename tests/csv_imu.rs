@@ -706,3 +706,49 @@ fn px4_ulog2csv() {
     ));
     assert_eq!(plain.time_unit_source, Some("assumed"));
 }
+
+#[test]
+fn mavlink_names_and_time_units_in_their_names() {
+    // HIGHRES_IMU as a MAVLink log exporter writes it: µs since boot, axis letters first.
+    let body = rows(
+        200,
+        |i| (5_000_000 + 2500 * i).to_string(),
+        ",0.01,-0.02,-9.8,0.001,0.002,-0.001",
+    );
+    let t = parse(&format!(
+        "time_usec,xacc,yacc,zacc,xgyro,ygyro,zgyro\n{body}"
+    ));
+    assert_eq!(
+        (t.time_unit, t.time_unit_source, t.sample_rate),
+        (Some("us"), Some("name"), Some(400.0))
+    );
+    assert_eq!(roles(&t), [Time, Accel, Accel, Accel, Gyro, Gyro, Gyro]);
+    assert_eq!(axes(&t)[4..], [Some(X), Some(Y), Some(Z)]);
+    // Units MAVLink messages differ in (raw, mG, m/s²; mrad/s, rad/s): left to the user.
+    assert!(units(&t)[1..].iter().all(Option::is_none));
+    // Other names that carry their unit.
+    for (name, unit, rate) in [
+        ("time_boot_ms", "ms", 100.0),
+        ("seconds", "s", 100.0),
+        ("time_sec", "s", 100.0),
+        ("t_nsec", "ns", 100.0),
+    ] {
+        let step = match unit {
+            "ms" => 10.0,
+            "ns" => 1e7,
+            _ => 0.01,
+        };
+        let text = format!(
+            "{name},gx\n{}",
+            rows(50, |i| format!("{}", i as f64 * step), ",0.1")
+        );
+        let t = parse(&text);
+        assert_eq!(
+            (t.time_unit, t.time_unit_source),
+            (Some(unit), Some("name")),
+            "{name}: {:?}",
+            t.warnings
+        );
+        assert!((t.sample_rate.unwrap() / rate - 1.0).abs() < 1e-9, "{name}");
+    }
+}

@@ -1088,7 +1088,7 @@ impl WhitespaceLines {
 }
 
 /// Names recognised as a time column, compared lower-case, without a unit in brackets.
-const TIME_NAMES: [&str; 11] = [
+const TIME_NAMES: [&str; 13] = [
     "t",
     "time",
     "timestamp",
@@ -1100,6 +1100,9 @@ const TIME_NAMES: [&str; 11] = [
     "elapsed",
     "time_sec",
     "seconds_elapsed",
+    "elapsed_seconds",
+    // MAVLink's `time_boot_ms` (its `time_usec` is `time` with a unit suffix).
+    "time_boot",
 ];
 
 /// At most this many fields on a line: a wider one is refused before a column is made for each.
@@ -2196,7 +2199,26 @@ fn is_time_name(name: &str) -> bool {
 }
 
 /// Suffixes of time-column names that give the unit, and its length in seconds.
-const UNIT_SUFFIXES: [(&str, f64); 4] = [("_ms", 1e-3), ("_us", 1e-6), ("_ns", 1e-9), ("_s", 1.0)];
+const UNIT_SUFFIXES: [(&str, f64); 9] = [
+    ("_msec", 1e-3),
+    ("_usec", 1e-6),
+    ("_nsec", 1e-9),
+    ("_secs", 1.0),
+    ("_sec", 1.0),
+    ("_ms", 1e-3),
+    ("_us", 1e-6),
+    ("_ns", 1e-9),
+    ("_s", 1.0),
+];
+
+/// Time-column names that are a unit themselves (seconds).
+const SECONDS_NAMES: [&str; 5] = [
+    "sec",
+    "secs",
+    "seconds",
+    "seconds_elapsed",
+    "elapsed_seconds",
+];
 
 /// The unit a time column's name states.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -2215,6 +2237,9 @@ fn unit_of_name(name: &str) -> NameUnit {
     let lower = name.trim().to_lowercase();
     if ROS_NS_TIME_NAMES.contains(&lower.as_str()) {
         return NameUnit::Known(1e-9);
+    }
+    if SECONDS_NAMES.contains(&lower.as_str()) {
+        return NameUnit::Known(1.0);
     }
     if let Some(open) = lower.find(['[', '(']) {
         let unit = lower[open + 1..].trim_end_matches([']', ')', ' ']).trim();

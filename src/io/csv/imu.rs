@@ -4,7 +4,7 @@
 //! A name is read case-insensitively as `<sensor><axis>` with an optional unit tag, bracketed
 //! (`gyro_x [rad/s]`, `w_RS_S_x [rad s^-1]`, `Gyroscope x (rad/s)`) or suffixed (`gyro_x_dps`,
 //! `acc_x_mps2`). Sensors: gyro `g`, `gyr`, `gyro`, `gyroscope`, `w`, `omega`, `rot`,
-//! `angular_velocity`, `w_RS_S`; accelerometer `a`, `acc`, `accel`, `acceleration`,
+//! `angular_velocity`, `angvel`, `w_RS_S`; accelerometer `a`, `acc`, `accel`, `acceleration`,
 //! `linear_acceleration`, `alpha` (Kalibr's CSV name for specific force), `a_RS_S`; increments
 //! (angle or velocity per sample: issue 19 point 6) `dtheta`, `delta_angle`, `dang`, `dv`,
 //! `delta_vel`. A unit is the text a person writes (`"rad/s"`, `"deg/h"`, `"m/s^2"`, `"g"`; for
@@ -13,7 +13,8 @@
 //! `y`, `z` are gyro or accelerometer axes only with a cue: a rate or specific-force unit tag
 //! (not an angle or a velocity: `x [deg]` is mostly an orientation), or the file name
 //! (`Gyroscope.csv`); otherwise they are `other`, with a warning that asks. An angular
-//! acceleration (`angular_acceleration_x`, `ang_acc_y`) is no accelerometer. An index names the
+//! acceleration (`angular_acceleration_x`, `ang_acc_y`) is no accelerometer. The axis letter may
+//! come first, as MAVLink writes it (`xgyro`, `yacc`). An index names the
 //! axis (`gyro[0]`); PX4's `ulog2csv` fields (`gyro_rad[0]`, `accelerometer_m_s2[1]`,
 //! `delta_angle[2]`, `delta_velocity[0]`) carry the units PX4 defines for them.
 //!
@@ -66,7 +67,7 @@ enum Kind {
     Velocity,
 }
 
-const GYRO: [&str; 13] = [
+const GYRO: [&str; 15] = [
     "g",
     "gyr",
     "gyro",
@@ -80,6 +81,8 @@ const GYRO: [&str; 13] = [
     "w_rs_s",
     "rotation_rate",
     "rotationrate",
+    "angvel",
+    "ang_vel",
 ];
 const ACCEL: [&str; 12] = [
     "a",
@@ -116,7 +119,7 @@ const ACCEL_INCREMENT: [&str; 7] = [
 ];
 
 /// Unit tags as written after `_` at the end of a name, with the unit they name.
-const SUFFIXES: [(&str, &str); 16] = [
+const SUFFIXES: [(&str, &str); 17] = [
     ("_rad_s", "rad/s"),
     ("_dps", "deg/s"),
     ("_deg_s", "deg/s"),
@@ -124,6 +127,7 @@ const SUFFIXES: [(&str, &str); 16] = [
     ("_dph", "deg/h"),
     ("_mps2", "m/s^2"),
     ("_m_s2", "m/s^2"),
+    ("_ms2", "m/s^2"),
     ("_mg", "mg"),
     ("_ug", "ug"),
     ("_g", "g"),
@@ -204,13 +208,21 @@ fn sensor_axis(base: &str) -> Option<(Sensor, Axis)> {
     // The axis letter joined to the sensor: `gx`, `accx`, `gyrox`.
     let split = last.len().checked_sub(1)?;
     let (stem, letter) = (last.get(..split)?, last.get(split..)?);
-    let a = axis(letter)?;
-    if stem.is_empty() {
-        return None;
+    if let (Some(a), false) = (axis(letter), stem.is_empty()) {
+        let mut joined: Vec<&str> = init.to_vec();
+        joined.push(stem);
+        if let Some(sensor) = stem_sensor(&joined) {
+            return Some((sensor, a));
+        }
     }
-    let mut joined: Vec<&str> = init.to_vec();
-    joined.push(stem);
-    stem_sensor(&joined).map(|s| (s, a))
+    // The axis letter first, as MAVLink writes them: `xgyro`, `yacc` (a stem of three letters
+    // or more, so that `xa` or `yaw` name nothing).
+    let (letter, stem) = (last.get(..1)?, last.get(1..)?);
+    let a = axis(letter)?;
+    (init.is_empty() && stem.len() >= 3)
+        .then(|| stem_sensor(&[stem]))
+        .flatten()
+        .map(|s| (s, a))
 }
 
 /// The words of a name.
@@ -760,6 +772,23 @@ mod tests {
         assert_eq!(roles[1..4], [Role::Gyro; 3]);
         assert_eq!(roles[6..9], [Role::Accel; 3]);
         assert_eq!(roles[4], Role::Other);
+    }
+
+    #[test]
+    fn mavlink_and_other_spellings() {
+        for (name, sensor, axis, unit) in [
+            ("xgyro", Sensor::Gyro, Axis::X, None),
+            ("zgyro", Sensor::Gyro, Axis::Z, None),
+            ("yacc", Sensor::Accel, Axis::Y, None),
+            ("AngVel_X", Sensor::Gyro, Axis::X, None),
+            ("ang_vel_y", Sensor::Gyro, Axis::Y, None),
+            ("acc_x_ms2", Sensor::Accel, Axis::X, Some("m/s^2")),
+        ] {
+            assert_eq!(info(name), (Some(sensor), Some(axis), unit), "{name}");
+        }
+        for name in ["yaw", "xa", "xmag", "zabs", "x_gyro_extra"] {
+            assert_eq!(info(name).0, None, "{name}");
+        }
     }
 
     #[test]
