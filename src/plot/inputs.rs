@@ -67,12 +67,26 @@ pub struct AllanLineData {
     pub name: String,
     /// The curve.
     pub curve: AllanCurve,
-    /// The fitted model's deviation per τ.
-    #[serde(default, deserialize_with = "nullable_floats")]
+    /// The fitted model's deviation per τ; absent or `null` for an axis with no fit.
+    #[serde(default, deserialize_with = "absent_or_nullable_floats")]
     pub fitted: Vec<f64>,
     /// Drawn as a dashed line with no markers or intervals (a model term's own curve).
     #[serde(default)]
     pub dashed: bool,
+}
+
+/// [`nullable_floats`], or none for `null` (the page gives `fitted: null` for an axis whose model
+/// could not be fitted: before, that refused the whole chart, and the page's run with it).
+fn absent_or_nullable_floats<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<Vec<f64>, D::Error> {
+    struct Floats(Vec<f64>);
+    impl<'de> Deserialize<'de> for Floats {
+        fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+            nullable_floats(d).map(Floats)
+        }
+    }
+    Ok(Option::<Floats>::deserialize(d)?.map_or_else(Vec::new, |f| f.0))
 }
 
 /// Overlaid time series (default 720 × 300).

@@ -917,3 +917,23 @@ fn allan_chart_spanning_a_decade_keeps_its_y_labels_apart() {
         }
     }
 }
+
+#[test]
+fn an_axis_without_a_fit_is_drawn_without_its_model() {
+    // The page gives `fitted: null` for an axis whose model could not be fitted (a dead,
+    // constant axis: its deviations are all 0). Before, that refused the whole chart.
+    let tau: Vec<f64> = (0..8).map(|j| 0.01 * 2f64.powi(j)).collect();
+    let dev: Vec<f64> = tau.iter().map(|t| 1e-4 / t.sqrt()).collect();
+    let curve = |dev: &[f64]| {
+        serde_json::json!({ "kind": "oadev", "rate": 100.0, "tau": tau, "dev": dev,
+            "count": vec![100; tau.len()] })
+    };
+    let lines: Vec<AllanLineData> = serde_json::from_value(serde_json::json!([
+        { "name": "gyro_x", "curve": curve(&dev), "fitted": dev },
+        { "name": "gyro_y (no fit)", "curve": curve(&vec![0.0; tau.len()]), "fitted": null },
+    ]))
+    .unwrap();
+    assert!(lines[1].fitted.is_empty());
+    let s = allan_svg(&lines, &ChartOptions::default()).unwrap();
+    assert!(s.starts_with("<svg") && s.contains("gyro_x") && s.contains("gyro_y (no fit)"));
+}

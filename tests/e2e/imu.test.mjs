@@ -236,6 +236,26 @@ test('six axes: every axis analysed, the noise models first, Kalibr with all fou
   await page.close();
 });
 
+test('a dead axis (no fit) beside a live one: the noise models finish, and each config names the axis left out', async () => {
+  const { page, problems } = await open();
+  await ready(page);
+  const rate = 100;
+  const rows = 30_000;
+  const g = white(rows, rate, 1e-4, 0.001, 41);
+  const lines = Array.from({ length: rows }, (_, i) => `${(i / rate).toFixed(2)},${g[i].toPrecision(10)},0.001`);
+  await upload(page, 'dead.csv', `t [s],gyro_x [rad/s],gyro_y [rad/s]\n${lines.join('\n')}\n`);
+  // Before, the Allan chart refused the dead axis's `fitted: null` and the page stopped there.
+  await page.waitForFunction(() => document.body.dataset.noise === 'done' || document.body.dataset.state === 'error', null, { timeout: 120_000 });
+  assert.equal(await page.evaluate(() => document.body.dataset.noise), 'done', await page.textContent('#error'));
+  const [download] = await Promise.all([page.waitForEvent('download'), page.click('#x-kalibr')]);
+  const yaml = await readFile(await download.path(), 'utf8');
+  assert.match(yaml, /^# WARNING: gyro axis 2 \(gyro_y \[rad\/s\]\): no fit \(.+\); the values below exclude it$/m, yaml);
+  const density = Number(yaml.match(/^gyroscope_noise_density: (\S+)/m)[1]);
+  assert.ok(Math.abs(density / 1e-4 - 1) < 0.05, `gyroscope_noise_density ${density}`);
+  assert.deepEqual(problems.console, []);
+  await page.close();
+});
+
 test('angle increments (Δθ per sample) are detected, analysed as rates and said so', async () => {
   const { page, problems } = await open();
   await ready(page);
