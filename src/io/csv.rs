@@ -1139,6 +1139,15 @@ fn too_long(line: u64) -> Error {
 /// At most this many rows are listed in one warning.
 const LISTED_ROWS: usize = 5;
 
+/// `" and {n} more"` after a shortened list, or nothing when it was whole.
+fn and_more(n: usize) -> String {
+    if n > 0 {
+        format!(" and {n} more")
+    } else {
+        String::new()
+    }
+}
+
 /// Rows read before the size hint is turned into a reservation.
 const ROWS_BEFORE_ESTIMATE: usize = 1024;
 
@@ -1706,12 +1715,7 @@ impl TableBuilder {
                 format!("column {} `{}` (`{cell}`)", c + 1, self.names[c])
             })
             .collect();
-        let more = text.len().saturating_sub(LISTED_ROWS);
-        let more = if more > 0 {
-            format!(" and {more} more")
-        } else {
-            String::new()
-        };
+        let more = and_more(text.len().saturating_sub(LISTED_ROWS));
         self.notes.push(format!(
             "text, not numbers, in the first data row (line {line}): {}{more}; left out of the \
              table (a column of numbers with a bad cell is still an error)",
@@ -1794,12 +1798,7 @@ impl TableBuilder {
                 .take(LISTED_ROWS)
                 .map(String::as_str)
                 .collect();
-            let more = renamed.len().saturating_sub(LISTED_ROWS);
-            let more = if more > 0 {
-                format!(" and {more} more")
-            } else {
-                String::new()
-            };
+            let more = and_more(renamed.len().saturating_sub(LISTED_ROWS));
             self.notes.push(format!(
                 "the header repeats column names; made unique: {}{more}",
                 shown.join(", ")
@@ -2018,12 +2017,7 @@ impl TableBuilder {
         let mut warnings = std::mem::take(&mut self.notes);
         if self.skipped > 0 {
             let lines: Vec<String> = self.skipped_lines.iter().map(u64::to_string).collect();
-            let more = self.skipped - self.skipped_lines.len();
-            let more = if more > 0 {
-                format!(" and {more} more")
-            } else {
-                String::new()
-            };
+            let more = and_more(self.skipped - self.skipped_lines.len());
             warnings.push(format!(
                 "skipped {} bad row{} (line{} {}{more})",
                 self.skipped,

@@ -567,15 +567,7 @@ fn layout(
         ));
         return Some(Layout::Kalibr);
     }
-    let px4: Vec<&str> = PX4_FIELDS
-        .iter()
-        .map(|f| f.0)
-        .filter(|field| {
-            lower
-                .iter()
-                .any(|n| indexed(n).is_some_and(|(b, _)| b == *field))
-        })
-        .collect();
+    let px4 = px4_fields(&lower);
     if has("timestamp") && !px4.is_empty() {
         warnings.push(format!(
             "layout: PX4 ulog2csv export (the header `{}`: `timestamp`, and {} with the axis as \
