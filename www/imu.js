@@ -103,14 +103,22 @@ export function unitsBySpread(role, spread, rate) {
     .filter((u) => { const n = impliedDensity(spread, rate, siFactor(role, u, rate)); return n >= range[0] && n <= range[1]; });
 }
 
+/** Whether a reader's warning says the logger subsampled the topic (PX4's per-IMU topics). */
+export function isSubsampled(text) {
+  return text.startsWith('subsampled:');
+}
+
 /**
  * The checks before a run, each `{ text, blocking }`: a blocking one stops the automatic start
  * (the user reads it and presses Analyse). `columns` are the columns to analyse, each
  * `{ label, role, unit, mean, spread }` (spread: the standard deviation of the first
- * difference); `rate` in Hz; `rows` the record's length.
+ * difference); `rate` in Hz; `rows` the record's length; `warnings` the reader's (its
+ * `subsampled:` ones block).
  */
-export function sanityChecks({ columns, rate, rows }) {
-  const out = [];
+export function sanityChecks({ columns, rate, rows, warnings = [] }) {
+  // A log reader's `subsampled:` warning (the logger kept part of the sensor's samples: noise
+  // figures from them are not the sensor's) holds the run until the user has seen it.
+  const out = warnings.map(String).filter(isSubsampled).map((text) => ({ blocking: true, text }));
   if (!(rate > 0) || !Number.isFinite(rate)) return out;
   if (rate < RATE_RANGE[0] || rate > RATE_RANGE[1]) {
     out.push({ blocking: true, text: `The sample rate ${fmt(rate)} Hz is outside ${RATE_RANGE[0]} Hz … ${fmt(RATE_RANGE[1])} Hz: check it (a time column in ms read as s gives 1000× too low).` });

@@ -5,7 +5,7 @@
 import initCharts, { plotLines, plotCorrelogram, plotAllan, plotGrid, kalibrYaml, filterConfig, convertNoiseModel } from './pkg/gyrokit.js';
 import { columnFormatter, columnNotation, formatMean, formatMeasured, formatRounded, formatWithError } from './format.js';
 import { jsonScript, offlineHtml, sourceFiles, withPayload } from './offline.js';
-import { UNIT_TEXT, configModels, isIncrement, knownUnit, rateUnitOf, roleOf, sanityChecks, summaryRows, unitsFor } from './imu.js';
+import { UNIT_TEXT, configModels, isIncrement, isSubsampled, knownUnit, rateUnitOf, roleOf, sanityChecks, summaryRows, unitsFor } from './imu.js';
 import { HASHED_TEXT, compareIdentity, fileIdentity, short } from './identity.js';
 
 const $ = (id) => document.getElementById(id);
@@ -699,21 +699,11 @@ function readiness() {
   if (axes.length === 0) missing.push('which columns are gyro or accelerometer axes');
   else if (axes.some((c) => c.role === 'other')) missing.push('the role of each chosen column');
   else if (axes.some((c) => !c.unit)) missing.push(`the unit of ${axes.filter((c) => !c.unit).map((c) => `“${c.label}”`).join(', ')}`);
-  const checks = missing.length > 0 || !table ? [] : [...subsampledChecks(table), ...sanityChecks({
-    rate, rows: table.rows,
+  const checks = missing.length > 0 || !table ? [] : sanityChecks({
+    rate, rows: table.rows, warnings: table.warnings ?? [],
     columns: axes.map((c) => ({ ...c, mean: table.stats[c.index]?.mean, spread: table.spreads?.[c.index] ?? null })),
-  })];
+  });
   return { missing, checks, blocking: checks.filter((c) => c.blocking) };
-}
-
-/** The log reader's `subsampled:` warnings (the logger kept part of the sensor's samples: noise
- * figures from them are not the sensor's), as blocking checks: the analysis waits for the user. */
-function subsampledChecks(t) {
-  return (t.warnings ?? []).map(String).filter(isSubsampled).map((text) => ({ blocking: true, text }));
-}
-
-function isSubsampled(text) {
-  return text.startsWith('subsampled:');
 }
 
 /** Shows the sanity warnings for the current choices. */
