@@ -2177,6 +2177,9 @@ fn other_time_unit(name: &str) -> Option<Option<&'static str>> {
 }
 
 fn is_time_name(name: &str) -> bool {
+    if names_a_temperature(name) {
+        return false;
+    }
     let base = name
         .split(['[', '('])
         .next()
@@ -2190,6 +2193,18 @@ fn is_time_name(name: &str) -> bool {
     TIME_NAMES.contains(&base.as_str())
         || TIME_NAMES.contains(&stem)
         || ROS_NS_TIME_NAMES.contains(&base.as_str())
+}
+
+/// Whether a name's bracketed unit is a temperature (`T [degC]`, `T (K)`): such a `T` is no time.
+fn names_a_temperature(name: &str) -> bool {
+    let lower = name.trim().to_lowercase();
+    lower.find(['[', '(']).is_some_and(|open| {
+        let unit = lower[open + 1..].trim_end_matches([']', ')', ' ']).trim();
+        matches!(
+            unit,
+            "degc" | "°c" | "deg c" | "c" | "celsius" | "k" | "kelvin" | "degf" | "°f" | "f"
+        )
+    })
 }
 
 /// Suffixes of time-column names that give the unit, and its length in seconds.
@@ -2975,6 +2990,22 @@ mod tests {
             parse_csv(b"t,x\n0,1\n1,2\n", off).unwrap().sample_rate,
             None
         );
+    }
+
+    #[test]
+    fn a_temperature_named_t_is_no_time() {
+        let t = parse_csv(
+            b"T [degC],gx\n25.1,1\n25.0,2\n25.2,3\n",
+            CsvOptions::default(),
+        )
+        .unwrap();
+        assert_eq!(t.time_column, None);
+        let t = parse_csv(b"t,T (K),gx\n0,298.1,1\n1,298.0,2\n", CsvOptions::default()).unwrap();
+        assert_eq!(t.time_column, Some(0));
+        assert_eq!(t.sample_rate, Some(1.0));
+        // A time unit in the brackets keeps `T` a time column.
+        let t = parse_csv(b"T [s],gx\n0,1\n0.5,2\n1,3\n", CsvOptions::default()).unwrap();
+        assert_eq!((t.time_column, t.sample_rate), (Some(0), Some(2.0)));
     }
 
     #[test]
