@@ -512,9 +512,29 @@ struct Prepared {
 /// Stage 1: difference, demean, describe and test.
 fn prepare(x: &[f64], settings: &Settings) -> Result<Prepared> {
     let raw = series::describe(x)?;
+    if raw.n > 0 && raw.min == raw.max {
+        return Err(Error::InvalidInput {
+            what: WHAT,
+            message: format!(
+                "the record is constant (all {} samples are {}): a dead or saturated axis has no \
+                 random error to model",
+                raw.n, raw.min
+            ),
+        });
+    }
     let prepared = series::demean(&series::difference(x, settings.difference)?)?;
     series::check_series(WHAT, "the prepared series", &prepared, MIN_SAMPLES)?;
     let description = series::describe(&prepared)?;
+    if description.min == description.max {
+        return Err(Error::InvalidInput {
+            what: WHAT,
+            message: format!(
+                "after {} difference(s) the record is constant (it is a polynomial of that \
+                 degree, with no random error to model)",
+                settings.difference
+            ),
+        });
+    }
     let fit_data = &prepared[..prepared.len().min(settings.fit_samples)];
     let adf = stats::AdfOptions {
         max_lag: Some(adf_max_lag(fit_data.len())),
@@ -933,6 +953,29 @@ mod tests {
         // Colored equals exact (the corrected recursion is the optimal filter).
         let (c, e) = (&report.filters[1].estimate, &report.filters[3].estimate);
         assert!(c.iter().zip(e).all(|(a, b)| (a - b).abs() < 1e-8));
+    }
+
+    #[test]
+    fn a_constant_record_is_refused_by_name() {
+        let run = |x: &[f64], difference| {
+            let s = Settings {
+                difference,
+                ..Settings::default()
+            };
+            analyze(x, &s, &mut |_, _| {}).unwrap_err().to_string()
+        };
+        let e = run(&[0.001; 500], 1);
+        assert!(
+            e.contains("the record is constant (all 500 samples are 0.001)"),
+            "{e}"
+        );
+        // A straight line differenced once: constant.
+        let line: Vec<f64> = (0..500).map(|k| k as f64).collect();
+        let e = run(&line, 1);
+        assert!(
+            e.contains("after 1 difference(s) the record is constant"),
+            "{e}"
+        );
     }
 
     #[test]

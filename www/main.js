@@ -286,6 +286,7 @@ function clearResults() {
   $('kalibr').hidden = true;
   shown = null;
   results = {};
+  showMethodFailures({});
   window.gyrokit.report = null;
   window.gyrokit.reports = {};
   window.gyrokit.settings = null;
@@ -837,16 +838,27 @@ async function runAnalysis({ linked = false } = {}) {
       const total = axes.reduce((t, a) => t + fraction[a.label], 0) / axes.length;
       showProgress(0.1 + 0.9 * total, `The paper's method on “${label}”${axes.length > 1 ? ` (${axes.length} axes)` : ''}: ${stages[stage] ?? stage}…`);
     };
+    // An axis the method cannot run on (a dead, constant axis, say) stops that axis only: the
+    // others finish and the failure is named beside them. A crashed worker or a cancel stops all.
+    const failed = {};
     await Promise.all(computers.map(async ({ computer, mine }) => {
       for (const axis of mine) {
         current = axis.label;
-        next[axis.label] = await computer.call('analyze', { index: axis.index, settings: axisSettings(settings, axis) }, {
-          onProgress: ({ stage, fraction: f }) => {
-            if (gen !== generation) return;
-            fraction[axis.label] = f;
-            say(axis.label, stage);
-          },
-        });
+        try {
+          next[axis.label] = await computer.call('analyze', { index: axis.index, settings: axisSettings(settings, axis) }, {
+            onProgress: ({ stage, fraction: f }) => {
+              if (gen !== generation) return;
+              fraction[axis.label] = f;
+              say(axis.label, stage);
+            },
+          });
+        } catch (error) {
+          if (isFatal(error) || error.message === 'cancelled' || axes.length === 1) throw error;
+          if (gen !== generation) return;
+          failed[axis.label] = error.message;
+          fraction[axis.label] = 1;
+          continue;
+        }
         next[axis.label].computer = computer;
         next[axis.label].axis = axis;
         if (gen !== generation) return;
@@ -854,10 +866,15 @@ async function runAnalysis({ linked = false } = {}) {
     }));
     // A newer request (another click on Analyse, a new file, a cancel) owns the page now.
     if (gen !== generation) return;
+    if (Object.keys(next).length === 0) {
+      current = null;
+      throw new Error(`The paper's method failed on every axis: ${
+        Object.entries(failed).map(([label, message]) => `“${label}”: ${message}`).join('; ')}`);
+    }
     // The link records the file's hash: it is computed beside the reading, and waited for here.
     if (source?.kind === 'file') source.identity = await identityOf(source.file);
     if (gen !== generation) return;
-    showResults(next, axes, settings, analysed, used, linked);
+    showResults(next, axes, settings, analysed, used, linked, failed);
   } catch (error) {
     if (gen !== generation) return;
     $('progress').hidden = true;
@@ -866,8 +883,8 @@ async function runAnalysis({ linked = false } = {}) {
     if (gen !== generation) return;
     if (linked) linkedFailed = true;
     const cleared = shown && !sameSource(shown.table, summaryOf) ? clearStale() : '';
-    showStatus(`The analysis of “${current}” stopped.`);
-    showError(withNote(`Analysis of “${current}”: ${error.message}`, cleared + restarted));
+    showStatus(current === null ? 'The analysis stopped.' : `The analysis of “${current}” stopped.`);
+    showError(withNote(current === null ? error.message : `Analysis of “${current}”: ${error.message}`, cleared + restarted));
   }
 }
 
@@ -889,12 +906,14 @@ async function assign(axes, analysed, gen) {
   return plan;
 }
 
-/** Shows the paper's method's results once every axis has them. */
-function showResults(next, axes, settings, analysed, used, linked) {
+/** Shows the paper's method's results once every axis has them (or has failed: `failed` maps
+ * such an axis to its error, named above the results; its noise model stays shown). */
+function showResults(next, axes, settings, analysed, used, linked, failed = {}) {
   const previous = { shown, results, resultsTable };
   results = next;
   resultsTable = analysed;
-  const labels = axes.map((a) => a.label);
+  const labels = axes.map((a) => a.label).filter((label) => label in next);
+  showMethodFailures(failed);
   const axis = $('s-axis');
   axis.replaceChildren(...labels.map((c) => element('option', { value: c }, c)));
   axis.value = labels.includes(preferredAxis) ? preferredAxis : labels[0];
@@ -910,9 +929,23 @@ function showResults(next, axes, settings, analysed, used, linked) {
   linkedFailed = false;
   void linked;
   const report = results[axis.value].report;
+  const lost = Object.keys(failed).length;
   showStatus(`${labels.length > 1 ? `${labels.length} axes` : `“${axis.value}”`}: ${report.raw.n} samples analysed; `
-    + `“${axis.value}” shown, ARMA(${report.fit.p}, ${report.fit.q}).`);
+    + `“${axis.value}” shown, ARMA(${report.fit.p}, ${report.fit.q}).`
+    + (lost ? ` The paper's method failed on ${lost} ${lost > 1 ? 'axes' : 'axis'} (named above the results).` : ''));
   setState('done');
+}
+
+/** Names the axes the paper's method failed on, each with its error (`window.gyrokit.failures`). */
+function showMethodFailures(failed) {
+  const entries = Object.entries(failed);
+  window.gyrokit.failures = { ...failed };
+  const note = $('method-failed');
+  note.hidden = entries.length === 0;
+  note.textContent = entries.length === 0 ? '' : `The paper's method could not run on ${
+    entries.map(([label, message]) => `“${label}” (${message})`).join(', ')}: ${
+    entries.length > 1 ? 'their' : 'its'} noise model above stands; the results below are of the other ${
+    Object.keys(results).length > 1 ? 'axes' : `axis, “${Object.keys(results)[0]}”`}.`;
 }
 
 /** A message followed by further sentences (each starting with a space), with a full stop between. */
@@ -2239,6 +2272,8 @@ $('x-link').addEventListener('click', async () => {
 window.gyrokit = {
   report: null,
   settings: null,
+  /** The axes the paper's method failed on, each with its error (the others' reports stand). */
+  failures: {},
   /** The SVG text of each chart shown, by the id of its figure. */
   charts,
   /** Loads a File or Blob as if it had been dropped on the page. */

@@ -252,6 +252,21 @@ test('a dead axis (no fit) beside a live one: the noise models finish, and each 
   assert.match(yaml, /^# WARNING: gyro axis 2 \(gyro_y \[rad\/s\]\): no fit \(.+\); the values below exclude it$/m, yaml);
   const density = Number(yaml.match(/^gyroscope_noise_density: (\S+)/m)[1]);
   assert.ok(Math.abs(density / 1e-4 - 1) < 0.05, `gyroscope_noise_density ${density}`);
+  // The paper's method cannot run on the dead axis; the live one's results come all the same,
+  // and the dead one is named with its error (before, it stopped every axis's method).
+  await settled(page);
+  const after = await state(page);
+  assert.equal(after.state, 'done', JSON.stringify(after));
+  const { reports, failures } = await page.evaluate(() => ({
+    reports: Object.keys(window.gyrokit.reports), failures: window.gyrokit.failures,
+  }));
+  assert.deepEqual(reports, ['gyro_x [rad/s]']);
+  assert.deepEqual(Object.keys(failures), ['gyro_y [rad/s]']);
+  assert.match(failures['gyro_y [rad/s]'], /constant/);
+  assert.ok(await page.isVisible('#method-failed'));
+  assert.match(await page.textContent('#method-failed'), /could not run on “gyro_y \[rad\/s\]” \(.*constant.*\)/);
+  assert.match(after.status, /failed on 1 axis/);
+  assert.ok(await page.isVisible('#allan-plot'));
   assert.deepEqual(problems.console, []);
   await page.close();
 });
