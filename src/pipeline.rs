@@ -62,6 +62,11 @@ fn check_size(what: &'static str, n: usize, limit: usize, instead: &str) -> Resu
 /// The function named in errors.
 const WHAT: &str = "pipeline::analyze";
 
+/// A prepared series whose std is at most this fraction of the record's largest |value| is
+/// rounding error, not noise (f64 rounds at 1.1e-16; no sensor's noise is that far below its
+/// range).
+const ROUNDING_FLOOR: f64 = 1e-12;
+
 /// How the order is chosen on the grid: `'bic'` or `'aic'`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -525,21 +530,23 @@ fn prepare(x: &[f64], settings: &Settings) -> Result<Prepared> {
     let prepared = series::demean(&series::difference(x, settings.difference)?)?;
     series::check_series(WHAT, "the prepared series", &prepared, MIN_SAMPLES)?;
     let description = series::describe(&prepared)?;
-    if description.min == description.max {
+    // Constant to rounding: a ramp (a time or counter column given a sensor's role) differenced
+    // leaves only rounding error, ~1e-16 of its values, which would be modelled as a signal.
+    let scale = raw.min.abs().max(raw.max.abs());
+    if description.std <= ROUNDING_FLOOR * scale {
         return Err(Error::InvalidInput {
             what: WHAT,
             message: format!(
-                "after {} difference(s) the record is constant (it is a polynomial of that \
-                 degree, with no random error to model)",
-                settings.difference
+                "after {} difference(s) the record is constant to rounding (std {:.3e}, not above \
+                 {ROUNDING_FLOOR:e} × its largest |value| {scale:.6e}): a polynomial of that \
+                 degree (a time or counter column?) has no random error to model",
+                settings.difference, description.std
             ),
         });
     }
     let fit_data = &prepared[..prepared.len().min(settings.fit_samples)];
-    let adf = stats::AdfOptions {
-        max_lag: Some(adf_max_lag(fit_data.len())),
-        ..stats::AdfOptions::default()
-    };
+    // statsmodels' `adfuller` defaults: lag bound 12 (n/100)^¼, lag chosen by AIC.
+    let adf = stats::AdfOptions::default();
     let tests = Tests {
         adf: stats::adf_test(fit_data, &adf)?,
         kpss: stats::kpss_test(fit_data, KpssLags::Auto)?,
@@ -776,13 +783,6 @@ fn sample_unit(settings: &Settings) -> SampleUnit {
     }
 }
 
-/// statsmodels' default ADF lag bound, capped at 24 (the chosen lag is far below it on gyro
-/// data, and each lag is a column of the regression).
-fn adf_max_lag(n: usize) -> usize {
-    let default = (12.0 * (n as f64 / 100.0).powf(0.25)).ceil() as usize;
-    default.min(24).min((n / 2).saturating_sub(2))
-}
-
 /// The Ljung–Box result at its largest lag only.
 fn last_lag(lb: LjungBox) -> LjungBox {
     LjungBox {
@@ -976,6 +976,13 @@ mod tests {
             e.contains("after 1 difference(s) the record is constant"),
             "{e}"
         );
+        // A ramp of stamps in seconds: differenced, only rounding is left.
+        let stamps: Vec<f64> = (0..500).map(|k| k as f64 / 100.0).collect();
+        let e = run(&stamps, 1);
+        assert!(e.contains("constant to rounding"), "{e}");
+        // A parabola needs two differences; with one, it is a signal (a ramp of differences).
+        let parabola: Vec<f64> = (0..500).map(|k| (k * k) as f64).collect();
+        assert!(run(&parabola, 2).contains("after 2 difference(s)"));
     }
 
     #[test]

@@ -1073,18 +1073,21 @@ function render(report, plots, used = []) {
   const meanOf = columnFormatter(described.map(([, d]) => d.mean).filter((v, i) => formatMean(v, described[i][1].variance, String) === String(v)));
   const [variance, std, skewness, kurtosis] = ['variance', 'std', 'skewness', 'kurtosis'].map(column);
   const statistic = columnFormatter([t.adf, t.kpss, t.jarqueBera, t.ljungBox].map((x) => x.statistic));
+  // ADF and KPSS run on the values the model is fitted on (statsmodels' defaults otherwise).
+  const fitted = Math.min(report.prepared.n, s.fitSamples);
   $('prepare-body').replaceChildren(
     tableOf(['series', 'n', 'mean', 'variance', 'std', 'skewness', 'kurtosis'], described
       .map(([name, d]) => [name, String(d.n), formatMean(d.mean, d.variance, meanOf), variance(d.variance), std(d.std),
         skewness(d.skewness), kurtosis(d.kurtosis)]), 'The record before and after preparing'),
-    tableOf(['test', 'statistic', 'p-value', 'verdict'], [
-      ['ADF (null: unit root)', statistic(t.adf.statistic), formatP(t.adf.pValue),
+    tableOf(['test', 'on', 'statistic', 'p-value', 'verdict'], [
+      [`ADF (null: unit root), lag ${t.adf.usedLag} by AIC of ≤ ${t.adf.maxLag}${t.adf.usedLag === t.adf.maxLag ? ' (the bound)' : ''}`,
+        `first ${fitted} values`, statistic(t.adf.statistic), formatP(t.adf.pValue),
         verdict(t.adf.pValue < 0.05, 'stationary (unit root rejected)', 'a unit root is not rejected')],
-      ['KPSS (null: stationary)', statistic(t.kpss.statistic), formatP(t.kpss.pValue),
+      [`KPSS (null: stationary), ${t.kpss.lags} lags`, `first ${fitted} values`, statistic(t.kpss.statistic), formatP(t.kpss.pValue),
         verdict(t.kpss.pValue > 0.05, 'stationarity not rejected', 'not stationary')],
-      ['Jarque–Bera (null: normal)', statistic(t.jarqueBera.statistic), formatP(t.jarqueBera.pValue),
+      ['Jarque–Bera (null: normal)', `all ${report.prepared.n} values`, statistic(t.jarqueBera.statistic), formatP(t.jarqueBera.pValue),
         verdict(t.jarqueBera.pValue > 0.05, 'normal', 'not normal')],
-      ['Ljung–Box, 10 lags (null: white)', statistic(t.ljungBox.statistic), formatP(t.ljungBox.pValue),
+      ['Ljung–Box, 10 lags (null: white)', `all ${report.prepared.n} values`, statistic(t.ljungBox.statistic), formatP(t.ljungBox.pValue),
         verdict(t.ljungBox.pValue < 0.05, 'correlated: a model is worth fitting', 'white')],
     ], 'Tests of the prepared series'),
   );
@@ -1113,7 +1116,7 @@ function render(report, plots, used = []) {
   $('estimate-body').replaceChildren(
     element('p', { class: 'meta' }, `ARMA(${f.p}, ${f.q}) by ${f.method}, on ${f.samples} samples; `
       + `log-likelihood ${formatNumber(f.logLikelihood)}, AIC ${formatNumber(f.aic)}, BIC ${formatNumber(f.bic)}`
-      + (f.converged ? '' : ` — did not converge: ${f.message ?? ''}`)),
+      + (f.converged ? '' : ` — ${modelProblem(f)}`)),
     // Each estimate to the digit of its standard error's second figure, one notation per column.
     tableOf(['parameter', 'estimate', 'standard error'], (() => {
       const notation = columnNotation(values);
@@ -1144,6 +1147,17 @@ function render(report, plots, used = []) {
     `The prepared signal and the filter outputs over ${formatNumber(report.raw.n * dt)} s; `
     + `variance (${unit})²: ${report.table1.map((r) => `${r.signal} ${formatNumber(r.variance)}`).join(', ')}.`);
   const notes = failed.map((x) => element('li', {}, `${x.method} did not run: ${x.note}`, ...filterAdvice(x.note)));
+  if (!f.converged) {
+    notes.unshift(element('li', { class: 'warn' }, `The filters ran on the fitted ARMA(${f.p}, ${f.q}), which ${modelProblem(f, true)}: `
+      + 'their outputs and Tables 1 and 2 rest on it. Exact maximum likelihood, or another order, may give a usable model.'));
+  }
+  const fm = report.filterModel;
+  const same = (a, b) => a.length === b.length && a.every((v, i) => v === b[i]);
+  const refitted = fm && !(same(fm.ar, f.ar) && same(fm.ma, f.ma) && fm.sigma2 === f.sigma2)
+    ? ` The filters ran on the model re-estimated with R on all ${report.prepared.n} values, not on the fit above: `
+      + `${[...fm.ar.map((v, i) => `φ${sub(i + 1)} = ${formatNumber(v)}`), ...fm.ma.map((v, i) => `θ${sub(i + 1)} = ${formatNumber(v)}`),
+        `σ² = ${formatNumber(fm.sigma2)}`].join(', ')}.`
+    : '';
   const source = { given: 'given', paper: `from eq. (27) with r = ${s.rFraction ?? 0.1}`,
     mle: 'by maximum likelihood (φ, θ held)', 'mle-joint': 'by maximum likelihood with φ, θ and σ²' }[report.rSource] ?? '';
   const repairs = report.filters.find((x) => x.repairs)?.repairs;
@@ -1153,7 +1167,7 @@ function render(report, plots, used = []) {
     : '';
   $('filter-body').replaceChildren(
     element('p', { class: 'meta' }, `Measurement-noise variance R = ${formatNumber(report.r)} (${unit})², ${source}`
-      + `; adaptive ρ = ${s.rho}.${acted}`),
+      + `; adaptive ρ = ${s.rho}.${refitted}${acted}`),
     tableOf(['Table 1', 'mean', 'variance'], (() => {
       const means = columnFormatter(report.table1.map((r) => r.mean).filter((v, i) => formatMean(v, report.table1[i].variance, String) === String(v)));
       const variances = columnFormatter(report.table1.map((r) => r.variance));
@@ -1173,6 +1187,14 @@ function render(report, plots, used = []) {
   renderTable2(report);
 
   for (const id of ['prepare', 'identify', 'estimate', 'filter', 'allan', 'share']) $(id).hidden = false;
+}
+
+/** What is wrong with a fit that did not converge: an iterative fit's failure to converge, or
+ * an estimate that is not stationary or invertible (`the estimate is …`, any method). */
+function modelProblem(fit, asVerb = false) {
+  const message = fit.message ?? '';
+  if (/^the estimate is /.test(message)) return asVerb ? message.replace(/^the estimate /, '') : message;
+  return `did not converge${message ? `: ${message}` : ''}`;
 }
 
 // ---- the noise models of every axis --------------------------------------------------------
@@ -1971,6 +1993,24 @@ function reportNumbers(report) {
 
 /** The CSV of a saved report: the filtered series computed again from its record (loaded in
  * the first worker) with its settings, exported only if they give the report's numbers. */
+/** The method's values behind the filtered series, for the CSV's comment lines: the settings
+ * that shape them, the model fitted and the one the filters ran on, R and its source (full
+ * precision: the file alone says how it was made). */
+function methodLines(report) {
+  const s = report.settings;
+  const f = report.fit;
+  const full = (v) => (v == null ? 'null' : Number(v).toPrecision(12));
+  const model = (m) => [...m.ar.map((v, i) => `φ${i + 1} ${full(v)}`), ...m.ma.map((v, i) => `θ${i + 1} ${full(v)}`),
+    `σ² ${full(m.sigma2)}`].join(', ');
+  const fm = report.filterModel;
+  return [
+    `prepared: ${s.difference} difference(s), mean removed; ${report.prepared.n} values`,
+    `model: ARMA(${f.p}, ${f.q}) by ${f.method} on ${f.samples} values${f.converged ? '' : ` (${modelProblem(f)})`}: ${model(f)}`,
+    ...(fm ? [`filters ran on: ${model(fm)}`] : []),
+    `R ${full(report.r)} (${report.rSource}${report.rSource === 'paper' ? `, r = ${s.rFraction}` : ''}); adaptive ρ ${s.rho}; safeguard ${s.guard}`,
+  ];
+}
+
 async function savedReportCsv() {
   const { report, settings, column } = shown;
   const recorded = settings?.source;
@@ -1995,7 +2035,7 @@ async function savedReportCsv() {
       throw new Error('the record gives other numbers than the saved report (it was made by another version of gyrokit, or edited): '
         + 'press Analyse to analyse the record again, then export');
     }
-    const csv = await callWorker('exportCsv', { index, used: shown.used ?? [] });
+    const csv = await callWorker('exportCsv', { index, used: [...(shown.used ?? []), ...methodLines(report)] });
     if (gen !== generation) return null;
     return csv;
   } finally {
@@ -2123,7 +2163,8 @@ $('x-csv').addEventListener('click', async () => {
     const computer = results[shown?.column]?.computer;
     if (index == null || !computer) throw new Error('the filtered series are kept only for an analysis run on this page, not for a saved report');
     const failed = (shown.report?.filters ?? []).filter((f) => f.note).map((f) => `${f.method}: did not run (${f.note}); no column`);
-    download(`${baseName()}-filtered.csv`, 'text/csv', await computer.call('exportCsv', { index, used: [...(shown.used ?? []), ...failed] }));
+    download(`${baseName()}-filtered.csv`, 'text/csv', await computer.call('exportCsv',
+      { index, used: [...(shown.used ?? []), ...methodLines(shown.report), ...failed] }));
   } catch (error) {
     if (error.message === 'cancelled') return; // a newer request owns the status
     showStatus(`The filtered series could not be exported: ${error.message}`);

@@ -330,6 +330,7 @@ const ops = {
     const signal = decimate(preparedSeries(x, settings.difference ?? 1), PLOT_COLUMNS);
     outputs[index] = {
       rate: report.settings.rate,
+      difference: report.settings.difference,
       filters: report.filters.map((f) => ({ method: f.method, estimate: f.estimate })),
     };
     const plots = {
@@ -355,16 +356,19 @@ const ops = {
   },
 
   // The filtered series of a column as CSV text: the values used first (as comments), then
-  // time and one column per filter.
+  // time and one column per filter. Prepared sample k is raw sample k + d (d differences), so
+  // it is stamped (k + d) / rate from the record's first sample, as the page draws it.
   exportCsv({ index, used }) {
     const output = outputs[index];
     if (!output) throw new Error(`column ${index + 1} has not been analysed`);
     const live = output.filters.filter((f) => f.estimate.length > 0);
     const lines = (used ?? []).map((line) => `# ${line}`);
+    const d = output.difference ?? 1;
+    lines.push(`# t [s]: the time of prepared sample k, (k + ${d}) / ${output.rate} Hz from the record's first sample`);
     lines.push(['t [s]', ...live.map((f) => f.method)].join(','));
     const n = live[0]?.estimate.length ?? 0;
     for (let k = 0; k < n; k++) {
-      lines.push([(k / output.rate).toPrecision(12), ...live.map((f) => f.estimate[k].toPrecision(12))].join(','));
+      lines.push([((k + d) / output.rate).toPrecision(12), ...live.map((f) => f.estimate[k].toPrecision(12))].join(','));
     }
     return `${lines.join('\n')}\n`;
   },

@@ -201,6 +201,12 @@ test('exports download, a saved report restores the view, and Cancel keeps the r
   const live = await page.evaluate(() => window.gyrokit.report.filters.filter((f) => f.note == null).map((f) => f.method));
   assert.ok(live.includes('exact'));
   assert.equal(lines[0], ['t [s]', ...live].join(','));
+  // The file says how its series were made: the model, the one the filters ran on, and R.
+  assert.ok(comments.some((c) => /^# model: ARMA\(\d, \d\) by \S+ on \d+ values: φ1 -?\d/.test(c)), comments.join('\n'));
+  assert.ok(comments.some((c) => /^# filters ran on: φ1 /.test(c)), comments.join('\n'));
+  assert.ok(comments.some((c) => /^# R \d\S* \(\w[\w-]*.*\); adaptive ρ 0\.5; safeguard \w+$/.test(c)), comments.join('\n'));
+  // Prepared sample 0 is raw sample 1 (one difference): at 0.01 s, as the chart draws it.
+  assert.match(lines[1], /^0\.0100000000000,/);
   assert.equal(lines.length, 20_000); // the differenced series: one sample fewer, plus the header
   const report = await save('#x-json');
   const saved = JSON.parse(report.text);
