@@ -1244,7 +1244,12 @@ function renderNoise(noise, axes, used, rate) {
 
 /** The per-axis table of one sensor, with its summary rows. */
 function noiseTable(role, members, noise) {
-  const terms = FILTER_TERMS[role] ?? FILTER_TERMS.gyro;
+  // The three terms filters take, and Q and R beside them when an axis's fit has them (a fit
+  // with a ramp but no K must not read as a sensor with neither).
+  const names = TERM_NAMES[role] ?? TERM_NAMES.gyro;
+  const has = (key) => members.some((a) => noise[a.label].converted?.[key] != null);
+  const terms = [...(has('quantization') ? [['quantization', 'Q', names[0]]] : []), ...(FILTER_TERMS[role] ?? FILTER_TERMS.gyro),
+    ...(has('rateRamp') ? [['rateRamp', 'R', names[4]]] : [])];
   const cells = members.map((a) => terms.map(([key]) => noise[a.label].converted?.[key] ?? null));
   const unitOf = (j) => cells.map((row) => row[j]?.unit).find(Boolean);
   const header = [role === 'accel' ? 'Accelerometer axis' : 'Gyro axis',
@@ -1258,10 +1263,14 @@ function noiseTable(role, members, noise) {
       const floor = terms[j][0] === 'biasInstability' ? biasFloor(noise[a.label]) : null;
       const shown = formatMeasured(c.value, c.low, c.high, formatNumber, notations[j]);
       const floorText = floor && formatMeasured(floor.factor * c.value, floor.factor * c.low, floor.factor * c.high, formatNumber, notations[j]).value;
+      // The fitted curve's minimum in the table's unit (B has the unit of the deviation).
+      const minimumText = floor && formatNumber(Number((floor.minimum * (c.value / noise[a.label].model.biasInstability.value)).toPrecision(3)));
       return element('span', rejected ? { class: 'rejected' } : {}, shown.value, element('br', {}),
         element('small', { class: 'interval' }, `${shown.low} … ${shown.high}`),
         ...(floor ? [element('br', {}), element('small', { class: 'floor' },
-          `floor 0.664·B = ${floorText} at ${floor.where}`), ...(floor.note ? [element('br', {}), element('small', { class: 'floor' }, floor.note)] : [])] : []));
+          `0.664·B = ${floorText} (B alone)`), element('br', {}), element('small', { class: 'floor' },
+          `fitted minimum ${minimumText} at ${floor.where}`),
+        ...(floor.note ? [element('br', {}), element('small', { class: 'floor' }, floor.note)] : [])] : []));
     }), verdictCell(noise[a.label].model)];
   });
   if (members.length > 1) {
@@ -1280,15 +1289,24 @@ function noiseTable(role, members, noise) {
       // The axes the value comes from: every axis at the largest (ties), every finite one for the mean.
       const from = column.filter((c) => (which === 'largest' ? c.cell.value === v : Number.isFinite(c.cell.value)));
       const rejected = from.some((c) => c.rejected);
-      return rejected ? element('span', { class: 'rejected', title: 'taken from a fit its test rejects' }, text) : text;
+      // Of fewer axes than the table has: said (an axis whose data do not show the term is not
+      // in it, and one without a fit neither).
+      const partial = which === 'mean' && from.length < members.length
+        ? [element('br', {}), element('small', { class: 'interval' }, `of ${from.length} of ${members.length} axes`)] : [];
+      return element('span', rejected ? { class: 'rejected', title: 'taken from a fit its test rejects' } : {}, text, ...partial);
     };
     // The configs take this row with IEEE 952 chosen (with GMWM, each axis's GMWM fit instead).
     const unfitted = members.filter((a) => !noise[a.label].model).map((a) => a.label);
     const excludes = unfitted.length > 0 ? `; excludes ${unfitted.join(', ')}: no fit` : '';
-    rows.push([`largest (the IEEE 952 configs use it${excludes})`, ...sums.map((x, j) => summary(j, x.largest, 'largest'))]);
+    rows.push([element('span', {}, 'largest', element('br', {}), element('small', {}, `the IEEE 952 configs use it${excludes}`)),
+      ...sums.map((x, j) => summary(j, x.largest, 'largest'))]);
     rows.push(['mean', ...sums.map((x, j) => summary(j, x.mean, 'mean'))]);
   }
   const notes = members.filter((a) => noise[a.label].note).map((a) => element('li', {}, `${a.label}: ${noise[a.label].note}`));
+  const unwritten = terms.filter(([key]) => key === 'quantization' || key === 'rateRamp').map(([, symbol]) => symbol);
+  if (unwritten.length > 0) {
+    notes.push(element('li', {}, `${unwritten.join(' and ')}: in the fit of an axis, shown here; the filter configs have no key for ${unwritten.length > 1 ? 'them' : 'it'}, and do not write ${unwritten.length > 1 ? 'them' : 'it'}.`));
+  }
   const rejectedLabels = members.filter((a) => fitRejected(noise[a.label].model)).map((a) => a.label);
   if (members.length > 1 && rejectedLabels.length > 0) {
     notes.push(element('li', {}, `The summary rows are struck through where they come from a rejected fit (${rejectedLabels.join(', ')}): the filter configs written from them say so in a WARNING line.`));
@@ -1590,8 +1608,9 @@ const TERM_NAMES = {
   accel: ['Velocity quantization', 'Velocity random walk', 'Bias instability', 'Acceleration random walk', 'Acceleration ramp'],
 };
 
-/** The bias-instability floor as datasheets quote it: 0.664·B, at the τ where the fitted
- * Allan deviation is lowest. */
+/** The bias-instability floor: 0.664·B (the B term alone), and the fitted Allan deviation's
+ * minimum (`minimum`, in the model's unit; N and K add to B there) and its τ, which is what a
+ * datasheet's "bias instability" usually quotes. */
 function biasFloor(result) {
   const b = result?.model?.biasInstability;
   const fitted = result?.model?.fitted;
@@ -1601,7 +1620,7 @@ function biasFloor(result) {
   for (let i = 1; i < fitted.length; i++) if (fitted[i] < fitted[at]) at = i;
   // Lowest at the longest τ: the curve has not turned up within the record.
   const last = at === fitted.length - 1;
-  return { factor: 0.664, tau: tau[at], where: `τ ≈ ${Number(tau[at].toPrecision(3))} s`, note: last ? '(the longest τ: not reached)' : null };
+  return { factor: 0.664, minimum: fitted[at], tau: tau[at], where: `τ ≈ ${Number(tau[at].toPrecision(3))} s`, note: last ? '(the longest τ: not reached)' : null };
 }
 
 /** The coefficients of one Allan result in the units chosen above Table 2, for the sensor and
@@ -1693,8 +1712,10 @@ function headlineTable(report, converted, names) {
   const rows = [
     [`${names[1]} (N)`, cell(c.angleRandomWalk)],
     [`${names[2]}, the IEEE 952 coefficient (B)`, cell(c.biasInstability)],
-    [`${names[2]}, the floor datasheets quote (0.664·B)`, floor && c.biasInstability
-      ? element('span', {}, cell(c.biasInstability, floor.factor), element('br', {}), element('small', {}, `at ${floor.where}`), ...(floor.note ? [element('br', {}), element('small', {}, floor.note)] : []))
+    [`${names[2]}, the B term's floor (0.664·B)`, floor && c.biasInstability
+      ? element('span', {}, cell(c.biasInstability, floor.factor), element('br', {}),
+        element('small', {}, `the fitted curve's minimum, which datasheets quote: ${formatNumber(Number((floor.minimum * (c.biasInstability.value / raw.model.biasInstability.value)).toPrecision(3)))} ${c.biasInstability.unit} at ${floor.where}`),
+        ...(floor.note ? [element('br', {}), element('small', {}, floor.note)] : []))
       : cell(null)],
     [`${names[3]} (K)`, cell(c.rateRandomWalk)],
     ['Fit (χ² test)', verdictCell(raw.model)],

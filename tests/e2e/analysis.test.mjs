@@ -57,14 +57,15 @@ test('the demo record goes through every section, and its share link reproduces 
   assert.match(await page.textContent('#allan-body thead'), /Angle random walk \(N\), °\/√h/);
   assert.match(await page.textContent('#allan-body thead'), /Bias instability \(B\)/);
   if (report.allan[0].model?.biasInstability) {
-    assert.match(await page.textContent('#noise-body'), /floor 0\.664·B = \S+ at τ ≈ \S+ s/);
+    assert.match(await page.textContent('#noise-body'), /0\.664·B = \S+ \(B alone\)fitted minimum \S+ at τ ≈ \S+ s/);
   }
   // The headline comes before Table 2: N, B as the coefficient and as the floor, K, the verdict.
   const headline = await page.$$eval('#allan-headline tbody tr', (trs) => trs.map((tr) => tr.textContent));
   assert.equal(headline.length, 5, JSON.stringify(headline));
   assert.match(headline[0], /^Angle random walk \(N\)\S* ?[0-9.e-]+ °\/√h/);
   assert.match(headline[1], /Bias instability, the IEEE 952 coefficient \(B\)/);
-  assert.match(headline[2], /the floor datasheets quote \(0\.664·B\)/);
+  assert.match(headline[2], /the B term's floor \(0\.664·B\)/);
+  if (report.allan[0].model?.biasInstability) assert.match(headline[2], /the fitted curve's minimum, which datasheets quote: \S+ °\/h at/);
   if (report.allan[0].model?.biasInstability) assert.match(headline[2], /at τ ≈ \S+ s/);
   assert.match(headline[3], /^Rate random walk \(K\)/);
   assert.match(headline[4], /^Fit \(χ² test\)(fits|rejected)/);
