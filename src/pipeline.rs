@@ -934,6 +934,11 @@ mod tests {
         assert_eq!(stages.last().unwrap(), &(Stage::Done, 1.0));
         assert_eq!(report.prepared.n, 4000);
         assert!(report.prepared.mean.abs() < 1e-12);
+        // ADF with statsmodels' `adfuller` defaults (lag bound 12 (n/100)^¼ = 31 at n = 4000, AIC).
+        let prepared = series::demean(&series::difference(&x, 1).unwrap()).unwrap();
+        let adf = stats::adf_test(&prepared, &stats::AdfOptions::default()).unwrap();
+        assert_eq!(report.tests.adf.max_lag, 31);
+        assert_eq!(report.tests.adf.statistic, adf.statistic);
         assert_eq!((report.fit.p, report.fit.q), (3, 1));
         assert!(
             (report.fit.estimate.ma[0] + 0.9963).abs() < 0.02,
