@@ -340,6 +340,12 @@ async function loadSource(next, message, presetSettings) {
   if (replaced) startWorker();
   let preset;
   try {
+    // A file loaded for a link (or report, or demo file) is read as the link's record was: with
+    // its reader options (the log topic, a delimiter chosen), unless the page gives its own.
+    if (next.kind === 'file' && next.options == null && presetSettings == null && pendingLinked?.reader != null) {
+      next.readerFrom = pendingFrom;
+      next.options = linkedReader(pendingLinked);
+    }
     await coreReady;
     // After the bytes (a 1 GB log: seconds each): the workers' shares appended, the columns
     // described.
@@ -384,6 +390,20 @@ async function loadSource(next, message, presetSettings) {
     const restarted = isFatal(error) ? await recoverWorker() : replaced ? await reloadPrevious() : '';
     if (gen !== generation) return;
     showStatus(`${name} could not be read.`);
+    if (next.readerFrom) {
+      // Never another topic (another IMU) in silence: the link's settings wait for its file.
+      const from = next.readerFrom;
+      showError(withNote(`${name} could not be read as the ${from} says (${readerText(pendingLinked?.reader)}): ${error.message}. `
+        + `The ${from}'s settings are not applied.`, restarted));
+      showLinkCheck(`This ${from} was made for a record read with ${readerText(pendingLinked?.reader)}; ${name} cannot be read so. `
+        + `Load the ${from}'s file, or read ${name} without the ${from}:`, [
+        [`Read ${name} without the ${from}'s settings`, () => {
+          pendingLinked = null;
+          loadFile(next.file);
+        }],
+      ], true);
+      return;
+    }
     // The reader's decimal-comma refusal names its `delimiter` option: here it is a button.
     const twoColumns = next.kind === 'file' && !next.options?.delimiter && error.message.includes(DELIMITER_ADVICE);
     showError(withNote(`${name}: ${twoColumns ? error.message.replace(DELIMITER_ADVICE, 'press “Read it as two columns” below') : error.message}`, restarted));
@@ -405,6 +425,40 @@ async function loadSource(next, message, presetSettings) {
     return;
   }
   await runAnalysis({ linked: preset != null });
+}
+
+/** The reader options a link (report, demo file) records, checked: null when it has none (an
+ * older link: the file is read with the defaults, as it was then). */
+function linkedReader(linked) {
+  const reader = linked?.reader;
+  if (reader == null) return null;
+  if (!isPlain(reader)) throw new Error(`its reader options are not an object: ${JSON.stringify(reader)}`);
+  for (const [key, value] of Object.entries(reader)) {
+    if (!READER_OPTIONS.includes(key)) throw new Error(`its reader option “${key}” is not one this page passes (${READER_OPTIONS.join(', ')})`);
+    if (typeof value !== 'string') throw new Error(`its reader option ${key}, ${JSON.stringify(value)}, is not text`);
+  }
+  return { ...reader };
+}
+
+/** The reader options the page may pass (and a link records): a log's topic, a CSV's
+ * delimiter, a log's stamp. */
+const READER_OPTIONS = ['topic', 'delimiter', 'stamp'];
+
+/** Reader options in words: topic “imu”, delimiter “,”. */
+function readerText(reader) {
+  if (!isPlain(reader)) return 'reader options it does not give';
+  return Object.entries(reader).map(([key, value]) => `${key} “${typeof value === 'string' ? value : JSON.stringify(value)}”`).join(', ');
+}
+
+/** The reader options the record shown was read with, for its link and report: those the page
+ * passed, and a log's topic as the reader took it (by default the IMU topic with the most
+ * samples), so that the link reads that topic again. Null for the demo, or a file read with
+ * the defaults that has no topic. */
+function readerUsed(t) {
+  if (source?.kind !== 'file') return null;
+  const used = Object.fromEntries(Object.entries(source.options ?? {}).filter(([key, value]) => READER_OPTIONS.includes(key) && value != null));
+  if (typeof t?.topic === 'string') used.topic = t.topic;
+  return Object.keys(used).length > 0 ? used : null;
 }
 
 /** The part of the reader's decimal-comma refusal that names the API's option. */
@@ -431,7 +485,7 @@ function askLinkChoice(linked, identity, differences) {
   const was = `“${recorded.name ?? 'a file'}”${Number.isFinite(recorded.bytes) ? ` (${formatBytes(recorded.bytes)}` : ' ('}`
     + `${typeof recorded.sha256 === 'string' ? `${Number.isFinite(recorded.bytes) ? ', ' : ''}SHA-256 ${short(recorded.sha256)}…` : ''})`;
   showLinkCheck(`This ${pendingFrom}'s settings were made for ${was.replace(' ()', '')}. The file loaded, “${identity.name}”, differs in ${differences.join(' and ')}. `
-    + 'Its settings were not applied: the form shows what was detected in this file.', [
+    + `Its settings were not applied: the form shows what was detected in this file${source?.readerFrom ? `, read as the ${pendingFrom} says (${readerText(source.options)})` : ''}.`, [
     [`Apply the ${pendingFrom}'s settings to this file`, () => {
       pendingLinked = null;
       $('link-check').hidden = true;
@@ -448,6 +502,11 @@ function askLinkChoice(linked, identity, differences) {
       pendingLinked = null;
       $('link-check').hidden = true;
       delete document.body.dataset.needs;
+      // Read with the link's reader options: read again with this file's own (the defaults).
+      if (source?.kind === 'file' && source.readerFrom) {
+        loadFile(source.file);
+        return;
+      }
       showStatus(`The ${pendingFrom}'s settings are dropped; ${identity.name} is analysed with the settings above when you press Analyse.`);
     }],
   ], true);
@@ -972,6 +1031,7 @@ function showAxis(column, settings, axes, used) {
     roles: Object.fromEntries(axes.map((a) => [a.label, a.role])),
     units: Object.fromEntries(axes.map((a) => [a.label, a.unit])),
     ...(timeUnitUsed ? { timeUnit: timeUnitUsed } : {}),
+    ...(readerUsed(resultsTable) ? { reader: readerUsed(resultsTable) } : {}),
     column,
     source: describeSource(),
   };
