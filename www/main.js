@@ -1450,7 +1450,7 @@ async function fitGmwmAll() {
     if (noiseShown === shownNow) resetGmwm();
     return;
   }
-  shownNow.gmwm = { choice, robust, fits };
+  shownNow.gmwm = { choice, robust, fits, axes };
   try {
     renderGmwm();
   } catch (error) {
@@ -1463,7 +1463,8 @@ async function fitGmwmAll() {
 
 /** The GMWM part: the chart of the axis chosen, a table of every axis, the verdicts. */
 function renderGmwm() {
-  const { axes, gmwm } = noiseShown;
+  const { gmwm } = noiseShown;
+  const { axes } = gmwm;
   const labels = axes.map((a) => a.label);
   const select = $('s-gmwm-axis');
   const keep = select.value;
@@ -1502,7 +1503,8 @@ function axisUnitText(a) {
 /** The chart of one axis: the measured wavelet variance with its intervals and the implied
  * curve (dashed), and each term's own curve (dashed, no markers). */
 function drawGmwm(label) {
-  const { axes, gmwm } = noiseShown;
+  const { gmwm } = noiseShown;
+  const { axes } = gmwm;
   const axis = axes.find((a) => a.label === label);
   const entry = gmwm.fits[label];
   const id = 'gmwm-plot';
@@ -1513,6 +1515,11 @@ function drawGmwm(label) {
     return;
   }
   const { fit, wavelet } = entry;
+  if (!wavelet) {
+    figure.append(element('p', { class: 'meta' }, `${label}: GMWM model ${fit.model.join(' + ')}, from the saved report. `
+      + 'Its chart is not drawn: the report does not hold the measured wavelet variance (a report saved before it did). The table and the config files are the report\'s fit.'));
+    return;
+  }
   const u = axisUnitText(axis);
   const width = Math.min(1100, Math.max(320, document.querySelector('main').clientWidth - 8));
   // plotAllan draws any curve in the shape of an Allan result (its kind and counts unused here).
@@ -1975,7 +1982,79 @@ function restoreReportNoise(saved, used) {
   } catch {
     noiseShown = null;
     $('noise').hidden = true;
+    return;
   }
+  restoreReportGmwm(saved.noiseModel, settings, used);
+}
+
+/** The GMWM noise model a saved report recorded (its noiseModel), shown as it was and written
+ * into the config files, as before the report was saved; not fitted again (the report holds no
+ * data). One that cannot be read is said so, and the configs stay with the IEEE 952 fit. */
+function restoreReportGmwm(saved, settings, used) {
+  if (saved?.fit !== 'fitGmwm') return;
+  let gmwm;
+  try {
+    gmwm = savedGmwm(saved, settings);
+  } catch (error) {
+    $('gmwm-status').textContent = `This report's GMWM noise model was not restored (${error.message}): `
+      + 'the config files are written from the IEEE 952 fit of the report\'s axis, not from the GMWM fit it recorded.';
+    return;
+  }
+  noiseShown.gmwm = { ...gmwm, used: [...used, `from the saved report: the GMWM fit it recorded of ${gmwm.axes.length} ${gmwm.axes.length > 1 ? 'axes' : 'axis'}, not fitted again`] };
+  // The form says the model shown (set without its change events, which would drop the fit).
+  $('s-model').value = gmwm.choice === 'auto' ? 'auto' : 'terms';
+  $('gmwm-terms').hidden = gmwm.choice === 'auto';
+  if (gmwm.choice !== 'auto') {
+    for (const id of GMWM_TERM_IDS) $(id).checked = gmwm.choice.includes($(id).value);
+    $('gm-count').value = String(gmwm.choice.filter((t) => t === 'GM').length);
+  }
+  $('s-gmwm-robust').checked = gmwm.robust;
+  try {
+    renderGmwm();
+  } catch (error) {
+    resetGmwm();
+    $('gmwm-status').textContent = `This report's GMWM noise model could not be shown (${error.message}): `
+      + 'the config files are written from the IEEE 952 fit of the report\'s axis, not from the GMWM fit it recorded.';
+    return;
+  }
+  $('gmwm-status').textContent += ' Restored from the saved report, as it was fitted (to fit it again, load the record).';
+  document.body.dataset.gmwm = 'done';
+}
+
+/** A saved report's GMWM noise model checked: { choice, robust, axes, fits }, or an error that
+ * names what is wrong. */
+function savedGmwm(saved, settings) {
+  const terms = Object.keys(GMWM_VALUES);
+  const choice = saved.choice;
+  if (!(choice === 'auto' || (Array.isArray(choice) && choice.length > 0 && choice.every((t) => terms.includes(t))))) {
+    throw new Error(`its choice of terms, ${JSON.stringify(choice)}, is not 'auto' or a list of ${terms.join(', ')}`);
+  }
+  if (typeof saved.robust !== 'boolean') throw new Error('its robust option is not true or false');
+  if (!isPlain(saved.axes) || Object.keys(saved.axes).length === 0) throw new Error('it has no axes');
+  const roles = isPlain(saved.roles) ? saved.roles : settings.roles ?? {};
+  const units = isPlain(saved.units) ? saved.units : settings.units ?? {};
+  const wavelets = isPlain(saved.wavelets) ? saved.wavelets : {};
+  const isNumbers = (v) => Array.isArray(v) && v.every((x) => typeof x === 'number' || x === null);
+  const axes = [];
+  const fits = {};
+  for (const [label, fit] of Object.entries(saved.axes)) {
+    const role = roles[label];
+    if (role !== 'gyro' && role !== 'accel') throw new Error(`the role of “${label}” is not recorded`);
+    if (typeof units[label] !== 'string') throw new Error(`the unit of “${label}” is not recorded`);
+    axes.push({ label, role, unit: units[label] });
+    if (isPlain(fit) && typeof fit.error === 'string') {
+      fits[label] = { error: fit.error };
+      continue;
+    }
+    const valid = isPlain(fit) && Array.isArray(fit.model) && fit.model.every((t) => terms.includes(t))
+      && Array.isArray(fit.terms) && fit.terms.every((t) => isPlain(t) && terms.includes(t.type) && isPlain(t.low) && isPlain(t.high))
+      && isPlain(fit.implied) && isNumbers(fit.implied.tau) && isNumbers(fit.implied.wv) && (fit.gof == null || isPlain(fit.gof));
+    if (!valid) throw new Error(`the fit of “${label}” is not a GMWM fit (model, terms, implied)`);
+    const wavelet = wavelets[label];
+    const drawable = isPlain(wavelet) && ['tau', 'wv', 'low', 'high'].every((k) => isNumbers(wavelet[k]));
+    fits[label] = drawable ? { fit, wavelet } : { fit };
+  }
+  return { choice, robust: saved.robust, axes, fits };
 }
 
 /** The record of a saved report's settings, for the form and the CSV export: the demo's is
@@ -2165,10 +2244,20 @@ $('x-json').addEventListener('click', () => {
  * its model (the GMWM fits without their candidates' list, which the fit names). */
 function noiseModelExport() {
   if (!noiseShown) return null;
-  const { gmwm, axes, noise } = noiseShown;
+  const { gmwm, noise } = noiseShown;
+  const axes = gmwm ? gmwm.axes : noiseShown.axes;
   const fit = gmwm ? 'fitGmwm' : 'fitNoiseModel';
   const perAxis = Object.fromEntries(axes.map((a) => [a.label, gmwm ? (gmwm.fits[a.label]?.fit ?? { error: gmwm.fits[a.label]?.error }) : noise[a.label].model ?? null]));
-  return { fit, name: fitName(gmwm), ...(gmwm ? { choice: gmwm.choice, robust: gmwm.robust } : {}), axes: perAxis };
+  // With GMWM, what reopening the report needs to show the fit as it was: each axis's role and
+  // unit (the configs' units) and the measured wavelet variance (its chart).
+  const gmwmParts = gmwm ? {
+    choice: gmwm.choice,
+    robust: gmwm.robust,
+    roles: Object.fromEntries(axes.map((a) => [a.label, a.role])),
+    units: Object.fromEntries(axes.map((a) => [a.label, a.unit])),
+    wavelets: Object.fromEntries(axes.filter((a) => gmwm.fits[a.label]?.wavelet).map((a) => [a.label, gmwm.fits[a.label].wavelet])),
+  } : {};
+  return { fit, name: fitName(gmwm), ...gmwmParts, axes: perAxis };
 }
 $('x-csv').addEventListener('click', async () => {
   try {
@@ -2217,7 +2306,9 @@ for (const button of CONFIG_BUTTONS) {
  * axis), with the values used as comments. Kalibr's is kalibrYaml's text. */
 function configText(format) {
   if (!noiseShown) throw new Error('no noise model yet');
-  const { noise, axes, used } = noiseShown;
+  const { noise, gmwm } = noiseShown;
+  const axes = gmwm ? gmwm.axes : noiseShown.axes;
+  const used = gmwm?.used ?? noiseShown.used;
   const of = (role) => axes.filter((a) => a.role === role);
   const unitOf = (role) => {
     // The unit the models were fitted in (increments were analysed as rates).
@@ -2225,7 +2316,6 @@ function configText(format) {
     if (units.length > 1) throw new Error(`the ${role} axes have different units (${units.join(', ')}): a filter takes one model per sensor`);
     return units[0];
   };
-  const { gmwm } = noiseShown;
   // An axis without a fit stays in its place (null): the files keep the axes' names and say
   // which is missing; a dropped axis would relabel the others.
   const fitOf = (a) => {

@@ -126,3 +126,65 @@ test('GMWM on three gyro axes: auto, the chart and table, configs from the fit; 
   assert.deepEqual(problems.console, []);
   await page.close();
 });
+
+test('a saved report reopened shows the GMWM fit it recorded, and its config files are written from it as before', async () => {
+  const { page, problems } = await openPage(env.browser, env.base, { viewport: { width: 1280, height: 900 } });
+  await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
+  const rows = 20_000;
+  const rate = 100;
+  const truth = { n: 1.888e-4, k: 1e-4 };
+  const axes = [gyro(rows, rate, truth, 5), gyro(rows, rate, { ...truth, sigmaB: 2e-3, tauC: 5 }, 7)];
+  const lines = Array.from({ length: rows }, (_, i) => [(i / rate).toFixed(2), ...axes.map((c) => c[i].toPrecision(10))].join(','));
+  await page.setInputFiles('#file', { name: 'gyro2.csv', mimeType: 'text/csv',
+    buffer: Buffer.from(`t [s],gyro_x [rad/s],gyro_y [rad/s]\n${lines.join('\n')}\n`) });
+  await page.waitForFunction(() => ['done', 'error'].includes(document.body.dataset.state) && document.body.dataset.noise === 'done', null, { timeout: 180_000 });
+  assert.equal(await page.getAttribute('body', 'data-state'), 'done', await text(page, '#error'));
+  await page.selectOption('#s-model', 'auto');
+  await page.check('#s-gmwm-robust');
+  await fit(page);
+  assert.equal(await page.evaluate(() => document.body.dataset.gmwm), 'done', await text(page, '#gmwm-status'));
+  const before = await download(page, '#x-openvins');
+  assert.match(before, /^# noise model: GMWM \(fitGmwm, terms chosen by WVIC, robust\)/m, before);
+  const tableBefore = await page.$$eval('#gmwm-body table tbody tr', (trs) => trs.map((tr) => tr.textContent));
+  const [saved] = await Promise.all([page.waitForEvent('download'), page.click('#x-json')]);
+  const path = `${shots}gmwm-report.json`;
+  await saved.saveAs(path);
+  assert.equal(JSON.parse(await readFile(path, 'utf8')).noiseModel.fit, 'fitGmwm');
+
+  const { page: reopened, problems: reopenedProblems } = await openPage(env.browser, env.base, { viewport: { width: 1280, height: 900 } });
+  await reopened.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
+  await reopened.setInputFiles('#file', path);
+  await reopened.waitForFunction(() => document.body.dataset.state === 'done');
+  assert.equal(await reopened.evaluate(() => document.body.dataset.gmwm), 'done', await text(reopened, '#gmwm-status'));
+  assert.match(await text(reopened, '#gmwm-status'), /Shown: GMWM \(fitGmwm, terms chosen by WVIC, robust\) on 2 axes.*Restored from the saved report/);
+  assert.equal(await reopened.inputValue('#s-model'), 'auto');
+  assert.equal(await reopened.isChecked('#s-gmwm-robust'), true);
+  assert.deepEqual(await reopened.$$eval('#gmwm-body table tbody tr', (trs) => trs.map((tr) => tr.textContent)), tableBefore);
+  assert.match(await reopened.evaluate(() => window.gyrokit.charts['gmwm-plot']), /wavelet variance \(rad\/s\)²/);
+  // The config file: the GMWM fit of both axes, the values as before saving.
+  const after = await download(reopened, '#x-openvins');
+  assert.match(after, /^# noise model: GMWM \(fitGmwm, terms chosen by WVIC, robust\)/m, after);
+  const values = (t) => t.split('\n').filter((line) => !line.startsWith('#')).join('\n');
+  assert.equal(values(after), values(before));
+  await reopened.locator('#gmwm').screenshot({ path: `${shots}gmwm-restored-1280.png` });
+
+  // A report saved before the wavelet variances were kept: the fit and the configs, no chart,
+  // said so. One whose GMWM model cannot be read: said not restored, the configs say IEEE 952.
+  const report = JSON.parse(await readFile(path, 'utf8'));
+  const variant = async (name, change) => {
+    const copy = structuredClone(report);
+    change(copy.noiseModel);
+    await reopened.setInputFiles('#file', { name, mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(copy)) });
+    await reopened.waitForFunction((n) => document.body.dataset.state === 'done' && document.getElementById('status').textContent.startsWith(n), name);
+  };
+  await variant('older.json', (model) => { delete model.wavelets; });
+  assert.match(await text(reopened, '#gmwm-charts'), /Its chart is not drawn: the report does not hold the measured wavelet variance/);
+  assert.equal(values(await download(reopened, '#x-openvins')), values(before));
+  await variant('broken.json', (model) => { model.choice = ['XX']; });
+  assert.match(await text(reopened, '#gmwm-status'), /GMWM noise model was not restored \(its choice of terms, \["XX"\], is not/);
+  assert.match(await download(reopened, '#x-openvins'), /^# noise model: IEEE 952/m);
+  assert.deepEqual(problems.console, []);
+  assert.deepEqual(reopenedProblems.console, []);
+  await page.close();
+  await reopened.close();
+});
