@@ -424,7 +424,7 @@ async function loadSource(next, message, presetSettings) {
     document.body.dataset.needs = check.missing.length > 0 ? 'input' : 'confirm';
     return;
   }
-  await runAnalysis({ linked: preset != null });
+  await runAnalysis({ linked: preset != null, gmwm: preset?.gmwm });
 }
 
 /** The reader options a link (report, demo file) records, checked: null when it has none (an
@@ -496,7 +496,7 @@ function askLinkChoice(linked, identity, differences) {
         showStatus(`The settings are applied: ${check.missing.length > 0 ? `tell the page ${check.missing.join(' and ')}` : 'check the warnings below'}, then press Analyse.`);
         return;
       }
-      runAnalysis({ linked: true });
+      runAnalysis({ linked: true, gmwm: linked.gmwm });
     }],
     ["Keep this file's own settings", () => {
       pendingLinked = null;
@@ -833,7 +833,9 @@ function usedValues(settings, axes) {
 
 /** Runs every chosen axis, in parallel on the workers: first each axis's noise model (then
  * `data-noise="done"`), then the paper's whole method on each (then `data-state="done"`). */
-async function runAnalysis({ linked = false } = {}) {
+/** Analyses the record with the form's settings; `gmwm` is a link's GMWM model ({ choice,
+ * robust }), fitted again once the noise models are shown. */
+async function runAnalysis({ linked = false, gmwm = null } = {}) {
   const gen = ++generation;
   const { axes, settings } = readSettings();
   const check = readiness();
@@ -886,6 +888,7 @@ async function runAnalysis({ linked = false } = {}) {
         + `takes at most ${MAX_METHOD_SAMPLES} samples per axis in a browser worker; this record has ${analysed.rows}: `
         + 'analyse a part of it for that.');
       setState('done');
+      if (gmwm != null) fitLinkedGmwm(gmwm);
       return;
     }
     // 2. The paper's method, every axis, each with its own progress.
@@ -934,6 +937,7 @@ async function runAnalysis({ linked = false } = {}) {
     if (source?.kind === 'file') source.identity = await identityOf(source.file);
     if (gen !== generation) return;
     showResults(next, axes, settings, analysed, used, linked, failed);
+    if (gmwm != null) fitLinkedGmwm(gmwm);
   } catch (error) {
     if (gen !== generation) return;
     $('progress').hidden = true;
@@ -1034,6 +1038,7 @@ function showAxis(column, settings, axes, used) {
     ...(readerUsed(resultsTable) ? { reader: readerUsed(resultsTable) } : {}),
     column,
     source: describeSource(),
+    ...(noiseShown?.gmwm && noiseShown.settings === settings ? { gmwm: linkedGmwmOf(noiseShown.gmwm) } : {}),
   };
   window.gyrokit.report = { ...report, table: plainTable(resultsTable), column, used };
   window.gyrokit.reports = Object.fromEntries(Object.entries(results).map(([c, r]) => [c, r.report]));
@@ -1391,7 +1396,10 @@ function fitName(gmwm) {
 
 /** Back to the IEEE 952 model: the GMWM fits are dropped and the config files use IEEE 952. */
 function resetGmwm() {
-  if (noiseShown) noiseShown.gmwm = null;
+  if (noiseShown) {
+    noiseShown.gmwm = null;
+    linkGmwm(noiseShown);
+  }
   $('gmwm-out').hidden = true;
   $('gmwm-charts').replaceChildren();
   $('gmwm-body').replaceChildren();
@@ -1459,6 +1467,52 @@ async function fitGmwmAll() {
     return;
   }
   document.body.dataset.gmwm = 'done';
+  linkGmwm(shownNow);
+}
+
+/** The GMWM model a link records: the choice of terms and the robust option (the link is
+ * opened with the record, and fits it again). */
+function linkedGmwmOf(gmwm) {
+  return { choice: gmwm.choice, robust: gmwm.robust };
+}
+
+/** The link (and the report's settings) of the analysis shown take the GMWM model fitted on its
+ * noise models, or drop it when that fit goes: opened, the link fits the same model again. */
+function linkGmwm(of) {
+  const settings = window.gyrokit.settings;
+  if (!settings || !shown || shown.saved || !of || of.settings !== shown.settings) return;
+  const { gmwm: _dropped, ...rest } = settings;
+  const next = of.gmwm ? { ...rest, gmwm: linkedGmwmOf(of.gmwm) } : rest;
+  if (JSON.stringify(next) === JSON.stringify(settings)) return;
+  window.gyrokit.settings = next;
+  updateShareLink(next);
+}
+
+/** A link's GMWM model, fitted again on the noise models just shown (the form set to it); one
+ * this page cannot fit is said so, and the configs stay with IEEE 952. */
+function fitLinkedGmwm(gmwm) {
+  const terms = Object.keys(GMWM_VALUES);
+  const choice = gmwm?.choice;
+  const valid = isPlain(gmwm) && typeof gmwm.robust === 'boolean'
+    && (choice === 'auto' || (Array.isArray(choice) && choice.length > 0 && choice.every((t) => terms.includes(t))));
+  if (!valid) {
+    $('gmwm-status').textContent = `The ${pendingFrom}'s GMWM model, ${JSON.stringify(gmwm)}, is not one this page fits `
+      + `(choice 'auto' or terms of ${terms.join(', ')}, robust true or false): it was not fitted, and the config files are written from the IEEE 952 fit.`;
+    return;
+  }
+  setGmwmForm(gmwm);
+  fitGmwmAll();
+}
+
+/** The GMWM form set to a model, without its change events (which would drop a fit shown). */
+function setGmwmForm({ choice, robust }) {
+  $('s-model').value = choice === 'auto' ? 'auto' : 'terms';
+  $('gmwm-terms').hidden = choice === 'auto';
+  if (choice !== 'auto') {
+    for (const id of GMWM_TERM_IDS) $(id).checked = choice.includes($(id).value);
+    $('gm-count').value = String(choice.filter((t) => t === 'GM').length);
+  }
+  $('s-gmwm-robust').checked = robust;
 }
 
 /** The GMWM part: the chart of the axis chosen, a table of every axis, the verdicts. */
@@ -1996,19 +2050,15 @@ function restoreReportGmwm(saved, settings, used) {
   try {
     gmwm = savedGmwm(saved, settings);
   } catch (error) {
+    $('s-model').value = 'ieee';
+    $('gmwm-terms').hidden = true;
     $('gmwm-status').textContent = `This report's GMWM noise model was not restored (${error.message}): `
       + 'the config files are written from the IEEE 952 fit of the report\'s axis, not from the GMWM fit it recorded.';
     return;
   }
   noiseShown.gmwm = { ...gmwm, used: [...used, `from the saved report: the GMWM fit it recorded of ${gmwm.axes.length} ${gmwm.axes.length > 1 ? 'axes' : 'axis'}, not fitted again`] };
-  // The form says the model shown (set without its change events, which would drop the fit).
-  $('s-model').value = gmwm.choice === 'auto' ? 'auto' : 'terms';
-  $('gmwm-terms').hidden = gmwm.choice === 'auto';
-  if (gmwm.choice !== 'auto') {
-    for (const id of GMWM_TERM_IDS) $(id).checked = gmwm.choice.includes($(id).value);
-    $('gm-count').value = String(gmwm.choice.filter((t) => t === 'GM').length);
-  }
-  $('s-gmwm-robust').checked = gmwm.robust;
+  // The form says the model shown.
+  setGmwmForm(gmwm);
   try {
     renderGmwm();
   } catch (error) {

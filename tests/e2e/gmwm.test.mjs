@@ -183,8 +183,66 @@ test('a saved report reopened shows the GMWM fit it recorded, and its config fil
   await variant('broken.json', (model) => { model.choice = ['XX']; });
   assert.match(await text(reopened, '#gmwm-status'), /GMWM noise model was not restored \(its choice of terms, \["XX"\], is not/);
   assert.match(await download(reopened, '#x-openvins'), /^# noise model: IEEE 952/m);
+  await reopened.locator('#gmwm').screenshot({ path: `${shots}gmwm-not-restored-1280.png` });
   assert.deepEqual(problems.console, []);
   assert.deepEqual(reopenedProblems.console, []);
   await page.close();
   await reopened.close();
+});
+
+test('a share link carries the GMWM model shown: opened with the same file, it fits that model again; IEEE 952 chosen, the link drops it', async () => {
+  const { page, problems } = await openPage(env.browser, env.base, { viewport: { width: 1280, height: 900 } });
+  await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
+  const rows = 20_000;
+  const rate = 100;
+  const axes = [gyro(rows, rate, { n: 1.888e-4, k: 1e-4 }, 5), gyro(rows, rate, { n: 1.888e-4, k: 1e-4, sigmaB: 2e-3, tauC: 5 }, 7)];
+  const lines = Array.from({ length: rows }, (_, i) => [(i / rate).toFixed(2), ...axes.map((c) => c[i].toPrecision(10))].join(','));
+  const file = { name: 'gyro2.csv', mimeType: 'text/csv', buffer: Buffer.from(`t [s],gyro_x [rad/s],gyro_y [rad/s]\n${lines.join('\n')}\n`) };
+  await page.setInputFiles('#file', file);
+  await page.waitForFunction(() => ['done', 'error'].includes(document.body.dataset.state) && document.body.dataset.noise === 'done', null, { timeout: 180_000 });
+  assert.equal(await page.getAttribute('body', 'data-state'), 'done', await text(page, '#error'));
+  assert.equal(await page.evaluate(() => window.gyrokit.settings.gmwm), undefined);
+  await page.selectOption('#s-model', 'terms');
+  await page.selectOption('#gm-count', '1');
+  await fit(page);
+  assert.equal(await page.evaluate(() => document.body.dataset.gmwm), 'done', await text(page, '#gmwm-status'));
+  assert.deepEqual(await page.evaluate(() => window.gyrokit.settings.gmwm), { choice: ['WN', 'RW', 'GM'], robust: false });
+  const link = await page.getAttribute('#share-link', 'href');
+  assert.match(decodeURIComponent(link), /"gmwm":\{"choice":\["WN","RW","GM"\],"robust":false\}/);
+  const before = await download(page, '#x-kalibr');
+  assert.match(before, /^# noise model: GMWM \(fitGmwm, terms WN \+ RW \+ GM\)/m, before);
+
+  const { page: again, problems: againProblems } = await openPage(env.browser, env.base + link, { viewport: { width: 1280, height: 900 } });
+  await again.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
+  await again.setInputFiles('#file', file);
+  await again.waitForFunction(() => document.body.dataset.state === 'done' && document.body.dataset.gmwm === 'done', null, { timeout: 180_000 });
+  assert.equal(await again.inputValue('#s-model'), 'terms');
+  assert.equal(await again.inputValue('#gm-count'), '1');
+  const values = (t) => t.split('\n').filter((line) => !line.startsWith('#')).join('\n');
+  const after = await download(again, '#x-kalibr');
+  assert.match(after, /^# noise model: GMWM \(fitGmwm, terms WN \+ RW \+ GM\)/m, after);
+  assert.equal(values(after), values(before));
+  assert.equal(await again.getAttribute('#share-link', 'href'), link, 'the link reproduced is the link');
+
+  // A link whose GMWM model this page cannot fit: analysed, and said not fitted.
+  const tampered = JSON.parse(decodeURIComponent(link.slice(1)));
+  tampered.gmwm = { choice: ['XX'], robust: false };
+  const { page: bad, problems: badProblems } = await openPage(env.browser, `${env.base}#${encodeURIComponent(JSON.stringify(tampered))}`, { viewport: { width: 1280, height: 900 } });
+  await bad.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
+  await bad.setInputFiles('#file', file);
+  await bad.waitForFunction(() => document.body.dataset.state === 'done', null, { timeout: 180_000 });
+  assert.match(await text(bad, '#gmwm-status'), /The share link's GMWM model, .*"XX".*, is not one this page fits .*it was not fitted, and the config files are written from the IEEE 952 fit/);
+  assert.match(await download(bad, '#x-kalibr'), /^# noise model: IEEE 952/m);
+  await bad.locator('#gmwm').screenshot({ path: `${shots}gmwm-link-bad-1280.png` });
+  assert.deepEqual(badProblems.console, []);
+  await bad.close();
+
+  // Back to IEEE 952: the link no longer asks for the GMWM fit.
+  await page.selectOption('#s-model', 'ieee');
+  assert.equal(await page.evaluate(() => window.gyrokit.settings.gmwm), undefined);
+  assert.doesNotMatch(decodeURIComponent(await page.getAttribute('#share-link', 'href')), /gmwm/);
+  assert.deepEqual(problems.console, []);
+  assert.deepEqual(againProblems.console, []);
+  await page.close();
+  await again.close();
 });
