@@ -6,7 +6,7 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFile } from 'node:fs/promises';
-import { fileURLToPath } from 'node:url';
+import { fileURLToPath, pathToFileURL } from 'node:url';
 import { openPage } from '../../tools/browser.mjs';
 import { seededNormal, servedPage, shots } from './harness.mjs';
 
@@ -83,6 +83,20 @@ test('a log read on a non-default topic: its link and its report read that topic
   for (const opened of [first, again, reopened, old]) {
     assert.deepEqual(opened.problems.console, []);
     await opened.page.close();
+  }
+});
+
+test('a demo file of a log read on a non-default topic analyses that topic again', async () => {
+  const first = await analysedOnSecondImu();
+  const path = await save(first.page, '#x-demo-file');
+  const opened = await openPage(env.browser, pathToFileURL(path).href, { origin: 'file://', viewport: { width: 1280, height: 900 } });
+  await opened.page.waitForFunction(() => ['done', 'error'].includes(document.body.dataset.state) && window.gyrokit.report, null, { timeout: 180_000 });
+  assert.equal(await opened.page.getAttribute('body', 'data-state'), 'done', await opened.page.textContent('#error'));
+  assert.match(await meta(opened.page), /topic “sensor_combined:1”/);
+  assert.deepEqual(await raw(opened.page), await raw(first.page));
+  for (const page of [first, opened]) {
+    assert.deepEqual(page.problems.console, []);
+    await page.page.close();
   }
 });
 
