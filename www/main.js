@@ -887,8 +887,9 @@ async function runAnalysis({ linked = false, gmwm = null } = {}) {
       showStatus(`The noise models of ${axes.length} axes are shown. The paper's whole method (ARMA, the four filters) `
         + `takes at most ${MAX_METHOD_SAMPLES} samples per axis in a browser worker; this record has ${analysed.rows}: `
         + 'analyse a part of it for that.');
+      if (gmwm != null) await fitLinkedGmwm(gmwm);
+      if (gen !== generation) return;
       setState('done');
-      if (gmwm != null) fitLinkedGmwm(gmwm);
       return;
     }
     // 2. The paper's method, every axis, each with its own progress.
@@ -936,8 +937,11 @@ async function runAnalysis({ linked = false, gmwm = null } = {}) {
     // The link records the file's hash: it is computed beside the reading, and waited for here.
     if (source?.kind === 'file') source.identity = await identityOf(source.file);
     if (gen !== generation) return;
+    // A link's GMWM model is fitted again before the results are shown: once done, the page
+    // shows (and links) what the link's page did.
+    if (gmwm != null) await fitLinkedGmwm(gmwm);
+    if (gen !== generation) return;
     showResults(next, axes, settings, analysed, used, linked, failed);
-    if (gmwm != null) fitLinkedGmwm(gmwm);
   } catch (error) {
     if (gen !== generation) return;
     $('progress').hidden = true;
@@ -1501,7 +1505,8 @@ function fitLinkedGmwm(gmwm) {
     return;
   }
   setGmwmForm(gmwm);
-  fitGmwmAll();
+  showStatus(`Fitting the ${pendingFrom}'s GMWM model (${fitName(gmwm)})…`);
+  return fitGmwmAll();
 }
 
 /** The GMWM form set to a model, without its change events (which would drop a fit shown). */
