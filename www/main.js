@@ -340,6 +340,12 @@ async function loadSource(next, message, presetSettings) {
   if (replaced) startWorker();
   let preset;
   try {
+    // A file loaded for a link (or report, or demo file) is read as the link's record was: with
+    // its reader options (the log topic, a delimiter chosen), unless the page gives its own.
+    if (next.kind === 'file' && next.options == null && presetSettings == null && pendingLinked?.reader != null) {
+      next.readerFrom = pendingFrom;
+      next.options = linkedReader(pendingLinked);
+    }
     await coreReady;
     // After the bytes (a 1 GB log: seconds each): the workers' shares appended, the columns
     // described.
@@ -384,6 +390,20 @@ async function loadSource(next, message, presetSettings) {
     const restarted = isFatal(error) ? await recoverWorker() : replaced ? await reloadPrevious() : '';
     if (gen !== generation) return;
     showStatus(`${name} could not be read.`);
+    if (next.readerFrom) {
+      // Never another topic (another IMU) in silence: the link's settings wait for its file.
+      const from = next.readerFrom;
+      showError(withNote(`${name} could not be read as the ${from} says (${readerText(pendingLinked?.reader)}): ${error.message}. `
+        + `The ${from}'s settings are not applied.`, restarted));
+      showLinkCheck(`This ${from} was made for a record read with ${readerText(pendingLinked?.reader)}; ${name} cannot be read so. `
+        + `Load the ${from}'s file, or read ${name} without the ${from}:`, [
+        [`Read ${name} without the ${from}'s settings`, () => {
+          pendingLinked = null;
+          loadFile(next.file);
+        }],
+      ], true);
+      return;
+    }
     // The reader's decimal-comma refusal names its `delimiter` option: here it is a button.
     const twoColumns = next.kind === 'file' && !next.options?.delimiter && error.message.includes(DELIMITER_ADVICE);
     showError(withNote(`${name}: ${twoColumns ? error.message.replace(DELIMITER_ADVICE, 'press “Read it as two columns” below') : error.message}`, restarted));
@@ -404,7 +424,41 @@ async function loadSource(next, message, presetSettings) {
     document.body.dataset.needs = check.missing.length > 0 ? 'input' : 'confirm';
     return;
   }
-  await runAnalysis({ linked: preset != null });
+  await runAnalysis({ linked: preset != null, gmwm: preset?.gmwm });
+}
+
+/** The reader options a link (report, demo file) records, checked: null when it has none (an
+ * older link: the file is read with the defaults, as it was then). */
+function linkedReader(linked) {
+  const reader = linked?.reader;
+  if (reader == null) return null;
+  if (!isPlain(reader)) throw new Error(`its reader options are not an object: ${JSON.stringify(reader)}`);
+  for (const [key, value] of Object.entries(reader)) {
+    if (!READER_OPTIONS.includes(key)) throw new Error(`its reader option “${key}” is not one this page passes (${READER_OPTIONS.join(', ')})`);
+    if (typeof value !== 'string') throw new Error(`its reader option ${key}, ${JSON.stringify(value)}, is not text`);
+  }
+  return { ...reader };
+}
+
+/** The reader options the page may pass (and a link records): a log's topic, a CSV's
+ * delimiter, a log's stamp. */
+const READER_OPTIONS = ['topic', 'delimiter', 'stamp'];
+
+/** Reader options in words: topic “imu”, delimiter “,”. */
+function readerText(reader) {
+  if (!isPlain(reader)) return 'reader options it does not give';
+  return Object.entries(reader).map(([key, value]) => `${key} “${typeof value === 'string' ? value : JSON.stringify(value)}”`).join(', ');
+}
+
+/** The reader options the record shown was read with, for its link and report: those the page
+ * passed, and a log's topic as the reader took it (by default the IMU topic with the most
+ * samples), so that the link reads that topic again. Null for the demo, or a file read with
+ * the defaults that has no topic. */
+function readerUsed(t) {
+  if (source?.kind !== 'file') return null;
+  const used = Object.fromEntries(Object.entries(source.options ?? {}).filter(([key, value]) => READER_OPTIONS.includes(key) && value != null));
+  if (typeof t?.topic === 'string') used.topic = t.topic;
+  return Object.keys(used).length > 0 ? used : null;
 }
 
 /** The part of the reader's decimal-comma refusal that names the API's option. */
@@ -431,7 +485,7 @@ function askLinkChoice(linked, identity, differences) {
   const was = `“${recorded.name ?? 'a file'}”${Number.isFinite(recorded.bytes) ? ` (${formatBytes(recorded.bytes)}` : ' ('}`
     + `${typeof recorded.sha256 === 'string' ? `${Number.isFinite(recorded.bytes) ? ', ' : ''}SHA-256 ${short(recorded.sha256)}…` : ''})`;
   showLinkCheck(`This ${pendingFrom}'s settings were made for ${was.replace(' ()', '')}. The file loaded, “${identity.name}”, differs in ${differences.join(' and ')}. `
-    + 'Its settings were not applied: the form shows what was detected in this file.', [
+    + `Its settings were not applied: the form shows what was detected in this file${source?.readerFrom ? `, read as the ${pendingFrom} says (${readerText(source.options)})` : ''}.`, [
     [`Apply the ${pendingFrom}'s settings to this file`, () => {
       pendingLinked = null;
       $('link-check').hidden = true;
@@ -442,12 +496,17 @@ function askLinkChoice(linked, identity, differences) {
         showStatus(`The settings are applied: ${check.missing.length > 0 ? `tell the page ${check.missing.join(' and ')}` : 'check the warnings below'}, then press Analyse.`);
         return;
       }
-      runAnalysis({ linked: true });
+      runAnalysis({ linked: true, gmwm: linked.gmwm });
     }],
     ["Keep this file's own settings", () => {
       pendingLinked = null;
       $('link-check').hidden = true;
       delete document.body.dataset.needs;
+      // Read with the link's reader options: read again with this file's own (the defaults).
+      if (source?.kind === 'file' && source.readerFrom) {
+        loadFile(source.file);
+        return;
+      }
       showStatus(`The ${pendingFrom}'s settings are dropped; ${identity.name} is analysed with the settings above when you press Analyse.`);
     }],
   ], true);
@@ -774,7 +833,9 @@ function usedValues(settings, axes) {
 
 /** Runs every chosen axis, in parallel on the workers: first each axis's noise model (then
  * `data-noise="done"`), then the paper's whole method on each (then `data-state="done"`). */
-async function runAnalysis({ linked = false } = {}) {
+/** Analyses the record with the form's settings; `gmwm` is a link's GMWM model ({ choice,
+ * robust }), fitted again once the noise models are shown. */
+async function runAnalysis({ linked = false, gmwm = null } = {}) {
   const gen = ++generation;
   const { axes, settings } = readSettings();
   const check = readiness();
@@ -826,6 +887,8 @@ async function runAnalysis({ linked = false } = {}) {
       showStatus(`The noise models of ${axes.length} axes are shown. The paper's whole method (ARMA, the four filters) `
         + `takes at most ${MAX_METHOD_SAMPLES} samples per axis in a browser worker; this record has ${analysed.rows}: `
         + 'analyse a part of it for that.');
+      if (gmwm != null) await fitLinkedGmwm(gmwm);
+      if (gen !== generation) return;
       setState('done');
       return;
     }
@@ -873,6 +936,10 @@ async function runAnalysis({ linked = false } = {}) {
     }
     // The link records the file's hash: it is computed beside the reading, and waited for here.
     if (source?.kind === 'file') source.identity = await identityOf(source.file);
+    if (gen !== generation) return;
+    // A link's GMWM model is fitted again before the results are shown: once done, the page
+    // shows (and links) what the link's page did.
+    if (gmwm != null) await fitLinkedGmwm(gmwm);
     if (gen !== generation) return;
     showResults(next, axes, settings, analysed, used, linked, failed);
   } catch (error) {
@@ -972,8 +1039,10 @@ function showAxis(column, settings, axes, used) {
     roles: Object.fromEntries(axes.map((a) => [a.label, a.role])),
     units: Object.fromEntries(axes.map((a) => [a.label, a.unit])),
     ...(timeUnitUsed ? { timeUnit: timeUnitUsed } : {}),
+    ...(readerUsed(resultsTable) ? { reader: readerUsed(resultsTable) } : {}),
     column,
     source: describeSource(),
+    ...(noiseShown?.gmwm && noiseShown.settings === settings ? { gmwm: linkedGmwmOf(noiseShown.gmwm) } : {}),
   };
   window.gyrokit.report = { ...report, table: plainTable(resultsTable), column, used };
   window.gyrokit.reports = Object.fromEntries(Object.entries(results).map(([c, r]) => [c, r.report]));
@@ -1371,7 +1440,10 @@ function fitName(gmwm) {
 
 /** Back to the IEEE 952 model: the GMWM fits are dropped and the config files use IEEE 952. */
 function resetGmwm() {
-  if (noiseShown) noiseShown.gmwm = null;
+  if (noiseShown) {
+    noiseShown.gmwm = null;
+    linkGmwm(noiseShown);
+  }
   $('gmwm-out').hidden = true;
   $('gmwm-charts').replaceChildren();
   $('gmwm-body').replaceChildren();
@@ -1430,7 +1502,7 @@ async function fitGmwmAll() {
     if (noiseShown === shownNow) resetGmwm();
     return;
   }
-  shownNow.gmwm = { choice, robust, fits };
+  shownNow.gmwm = { choice, robust, fits, axes };
   try {
     renderGmwm();
   } catch (error) {
@@ -1439,11 +1511,59 @@ async function fitGmwmAll() {
     return;
   }
   document.body.dataset.gmwm = 'done';
+  linkGmwm(shownNow);
+}
+
+/** The GMWM model a link records: the choice of terms and the robust option (the link is
+ * opened with the record, and fits it again). */
+function linkedGmwmOf(gmwm) {
+  return { choice: gmwm.choice, robust: gmwm.robust };
+}
+
+/** The link (and the report's settings) of the analysis shown take the GMWM model fitted on its
+ * noise models, or drop it when that fit goes: opened, the link fits the same model again. */
+function linkGmwm(of) {
+  const settings = window.gyrokit.settings;
+  if (!settings || !shown || shown.saved || !of || of.settings !== shown.settings) return;
+  const { gmwm: _dropped, ...rest } = settings;
+  const next = of.gmwm ? { ...rest, gmwm: linkedGmwmOf(of.gmwm) } : rest;
+  if (JSON.stringify(next) === JSON.stringify(settings)) return;
+  window.gyrokit.settings = next;
+  updateShareLink(next);
+}
+
+/** A link's GMWM model, fitted again on the noise models just shown (the form set to it); one
+ * this page cannot fit is said so, and the configs stay with IEEE 952. */
+function fitLinkedGmwm(gmwm) {
+  const terms = Object.keys(GMWM_VALUES);
+  const choice = gmwm?.choice;
+  const valid = isPlain(gmwm) && typeof gmwm.robust === 'boolean'
+    && (choice === 'auto' || (Array.isArray(choice) && choice.length > 0 && choice.every((t) => terms.includes(t))));
+  if (!valid) {
+    $('gmwm-status').textContent = `The ${pendingFrom}'s GMWM model, ${JSON.stringify(gmwm)}, is not one this page fits `
+      + `(choice 'auto' or terms of ${terms.join(', ')}, robust true or false): it was not fitted, and the config files are written from the IEEE 952 fit.`;
+    return;
+  }
+  setGmwmForm(gmwm);
+  showStatus(`Fitting the ${pendingFrom}'s GMWM model (${fitName(gmwm)})…`);
+  return fitGmwmAll();
+}
+
+/** The GMWM form set to a model, without its change events (which would drop a fit shown). */
+function setGmwmForm({ choice, robust }) {
+  $('s-model').value = choice === 'auto' ? 'auto' : 'terms';
+  $('gmwm-terms').hidden = choice === 'auto';
+  if (choice !== 'auto') {
+    for (const id of GMWM_TERM_IDS) $(id).checked = choice.includes($(id).value);
+    $('gm-count').value = String(choice.filter((t) => t === 'GM').length);
+  }
+  $('s-gmwm-robust').checked = robust;
 }
 
 /** The GMWM part: the chart of the axis chosen, a table of every axis, the verdicts. */
 function renderGmwm() {
-  const { axes, gmwm } = noiseShown;
+  const { gmwm } = noiseShown;
+  const { axes } = gmwm;
   const labels = axes.map((a) => a.label);
   const select = $('s-gmwm-axis');
   const keep = select.value;
@@ -1482,7 +1602,8 @@ function axisUnitText(a) {
 /** The chart of one axis: the measured wavelet variance with its intervals and the implied
  * curve (dashed), and each term's own curve (dashed, no markers). */
 function drawGmwm(label) {
-  const { axes, gmwm } = noiseShown;
+  const { gmwm } = noiseShown;
+  const { axes } = gmwm;
   const axis = axes.find((a) => a.label === label);
   const entry = gmwm.fits[label];
   const id = 'gmwm-plot';
@@ -1493,6 +1614,11 @@ function drawGmwm(label) {
     return;
   }
   const { fit, wavelet } = entry;
+  if (!wavelet) {
+    figure.append(element('p', { class: 'meta' }, `${label}: GMWM model ${fit.model.join(' + ')}, from the saved report. `
+      + 'Its chart is not drawn: the report does not hold the measured wavelet variance (a report saved before it did). The table and the config files are the report\'s fit.'));
+    return;
+  }
   const u = axisUnitText(axis);
   const width = Math.min(1100, Math.max(320, document.querySelector('main').clientWidth - 8));
   // plotAllan draws any curve in the shape of an Allan result (its kind and counts unused here).
@@ -1958,7 +2084,75 @@ function restoreReportNoise(saved, used) {
   } catch {
     noiseShown = null;
     $('noise').hidden = true;
+    return;
   }
+  restoreReportGmwm(saved.noiseModel, settings, used);
+}
+
+/** The GMWM noise model a saved report recorded (its noiseModel), shown as it was and written
+ * into the config files, as before the report was saved; not fitted again (the report holds no
+ * data). One that cannot be read is said so, and the configs stay with the IEEE 952 fit. */
+function restoreReportGmwm(saved, settings, used) {
+  if (saved?.fit !== 'fitGmwm') return;
+  let gmwm;
+  try {
+    gmwm = savedGmwm(saved, settings);
+  } catch (error) {
+    $('s-model').value = 'ieee';
+    $('gmwm-terms').hidden = true;
+    $('gmwm-status').textContent = `This report's GMWM noise model was not restored (${error.message}): `
+      + 'the config files are written from the IEEE 952 fit of the report\'s axis, not from the GMWM fit it recorded.';
+    return;
+  }
+  noiseShown.gmwm = { ...gmwm, used: [...used, `from the saved report: the GMWM fit it recorded of ${gmwm.axes.length} ${gmwm.axes.length > 1 ? 'axes' : 'axis'}, not fitted again`] };
+  // The form says the model shown.
+  setGmwmForm(gmwm);
+  try {
+    renderGmwm();
+  } catch (error) {
+    resetGmwm();
+    $('gmwm-status').textContent = `This report's GMWM noise model could not be shown (${error.message}): `
+      + 'the config files are written from the IEEE 952 fit of the report\'s axis, not from the GMWM fit it recorded.';
+    return;
+  }
+  $('gmwm-status').textContent += ' Restored from the saved report, as it was fitted (to fit it again, load the record).';
+  document.body.dataset.gmwm = 'done';
+}
+
+/** A saved report's GMWM noise model checked: { choice, robust, axes, fits }, or an error that
+ * names what is wrong. */
+function savedGmwm(saved, settings) {
+  const terms = Object.keys(GMWM_VALUES);
+  const choice = saved.choice;
+  if (!(choice === 'auto' || (Array.isArray(choice) && choice.length > 0 && choice.every((t) => terms.includes(t))))) {
+    throw new Error(`its choice of terms, ${JSON.stringify(choice)}, is not 'auto' or a list of ${terms.join(', ')}`);
+  }
+  if (typeof saved.robust !== 'boolean') throw new Error('its robust option is not true or false');
+  if (!isPlain(saved.axes) || Object.keys(saved.axes).length === 0) throw new Error('it has no axes');
+  const roles = isPlain(saved.roles) ? saved.roles : settings.roles ?? {};
+  const units = isPlain(saved.units) ? saved.units : settings.units ?? {};
+  const wavelets = isPlain(saved.wavelets) ? saved.wavelets : {};
+  const isNumbers = (v) => Array.isArray(v) && v.every((x) => typeof x === 'number' || x === null);
+  const axes = [];
+  const fits = {};
+  for (const [label, fit] of Object.entries(saved.axes)) {
+    const role = roles[label];
+    if (role !== 'gyro' && role !== 'accel') throw new Error(`the role of “${label}” is not recorded`);
+    if (typeof units[label] !== 'string') throw new Error(`the unit of “${label}” is not recorded`);
+    axes.push({ label, role, unit: units[label] });
+    if (isPlain(fit) && typeof fit.error === 'string') {
+      fits[label] = { error: fit.error };
+      continue;
+    }
+    const valid = isPlain(fit) && Array.isArray(fit.model) && fit.model.every((t) => terms.includes(t))
+      && Array.isArray(fit.terms) && fit.terms.every((t) => isPlain(t) && terms.includes(t.type) && isPlain(t.low) && isPlain(t.high))
+      && isPlain(fit.implied) && isNumbers(fit.implied.tau) && isNumbers(fit.implied.wv) && (fit.gof == null || isPlain(fit.gof));
+    if (!valid) throw new Error(`the fit of “${label}” is not a GMWM fit (model, terms, implied)`);
+    const wavelet = wavelets[label];
+    const drawable = isPlain(wavelet) && ['tau', 'wv', 'low', 'high'].every((k) => isNumbers(wavelet[k]));
+    fits[label] = drawable ? { fit, wavelet } : { fit };
+  }
+  return { choice, robust: saved.robust, axes, fits };
 }
 
 /** The record of a saved report's settings, for the form and the CSV export: the demo's is
@@ -2166,10 +2360,20 @@ $('x-json').addEventListener('click', () => {
  * its model (the GMWM fits without their candidates' list, which the fit names). */
 function noiseModelExport() {
   if (!noiseShown) return null;
-  const { gmwm, axes, noise } = noiseShown;
+  const { gmwm, noise } = noiseShown;
+  const axes = gmwm ? gmwm.axes : noiseShown.axes;
   const fit = gmwm ? 'fitGmwm' : 'fitNoiseModel';
   const perAxis = Object.fromEntries(axes.map((a) => [a.label, gmwm ? (gmwm.fits[a.label]?.fit ?? { error: gmwm.fits[a.label]?.error }) : noise[a.label].model ?? null]));
-  return { fit, name: fitName(gmwm), ...(gmwm ? { choice: gmwm.choice, robust: gmwm.robust } : {}), axes: perAxis };
+  // With GMWM, what reopening the report needs to show the fit as it was: each axis's role and
+  // unit (the configs' units) and the measured wavelet variance (its chart).
+  const gmwmParts = gmwm ? {
+    choice: gmwm.choice,
+    robust: gmwm.robust,
+    roles: Object.fromEntries(axes.map((a) => [a.label, a.role])),
+    units: Object.fromEntries(axes.map((a) => [a.label, a.unit])),
+    wavelets: Object.fromEntries(axes.filter((a) => gmwm.fits[a.label]?.wavelet).map((a) => [a.label, gmwm.fits[a.label].wavelet])),
+  } : {};
+  return { fit, name: fitName(gmwm), ...gmwmParts, axes: perAxis };
 }
 $('x-csv').addEventListener('click', async () => {
   try {
@@ -2219,7 +2423,9 @@ for (const button of CONFIG_BUTTONS) {
  * axis), with the values used as comments. Kalibr's is kalibrYaml's text. */
 function configText(format) {
   if (!noiseShown) throw new Error('no noise model yet');
-  const { noise, axes, used } = noiseShown;
+  const { noise, gmwm } = noiseShown;
+  const axes = gmwm ? gmwm.axes : noiseShown.axes;
+  const used = gmwm?.used ?? noiseShown.used;
   const of = (role) => axes.filter((a) => a.role === role);
   const unitOf = (role) => {
     // The unit the models were fitted in (increments were analysed as rates).
@@ -2227,7 +2433,6 @@ function configText(format) {
     if (units.length > 1) throw new Error(`the ${role} axes have different units (${units.join(', ')}): a filter takes one model per sensor`);
     return units[0];
   };
-  const { gmwm } = noiseShown;
   // An axis without a fit stays in its place (null): the files keep the axes' names and say
   // which is missing; a dropped axis would relabel the others.
   const fitOf = (a) => {
