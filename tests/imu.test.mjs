@@ -47,6 +47,15 @@ test('rad/s read as °/h is caught (the MTi-G case: ARW 1.9 °/√h)', () => {
   assert.deepEqual(unitsBySpread('gyro', spread, 100), ['deg/s', 'rad/s', 'deg']);
 });
 
+test('rows skipped in a file with no time column hold the run; with stamps they do not', () => {
+  const warnings = ['skipped 2 bad rows (lines 52, 72)'];
+  const checks = sanityChecks({ rate: 100, rows: 1e5, columns: [], warnings });
+  assert.equal(checks.length, 1, JSON.stringify(checks));
+  assert.ok(checks[0].blocking);
+  assert.match(checks[0].text, /^The reader skipped 2 bad rows \(lines 52, 72\) and the file has no time column/);
+  assert.deepEqual(sanityChecks({ rate: 100, rows: 1e5, columns: [], warnings, timeColumn: 't [s]' }), []);
+});
+
 test('accelerometers: a gravity norm of 1 g only in another unit is caught', () => {
   const at = (unit, means) => sanityChecks({
     rate: 200, rows: 1e6,

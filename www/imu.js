@@ -115,10 +115,15 @@ export function isSubsampled(text) {
  * difference); `rate` in Hz; `rows` the record's length; `warnings` the reader's (its
  * `subsampled:` ones block).
  */
-export function sanityChecks({ columns, rate, rows, warnings = [] }) {
+export function sanityChecks({ columns, rate, rows, warnings = [], timeColumn = null }) {
   // A log reader's `subsampled:` warning (the logger kept part of the sensor's samples: noise
   // figures from them are not the sensor's) holds the run until the user has seen it.
   const out = warnings.map(String).filter(isSubsampled).map((text) => ({ blocking: true, text }));
+  // Rows skipped where no stamps show the gaps: the samples either side are joined silently.
+  const skipped = warnings.map(String).find((w) => /^skipped \d+ bad rows?/.test(w));
+  if (skipped && timeColumn == null) {
+    out.push({ blocking: true, text: `The reader ${skipped} and the file has no time column: the samples either side of each skipped row are joined as if one sample period apart. Check that they are few, then press Analyse.` });
+  }
   if (!(rate > 0) || !Number.isFinite(rate)) return out;
   if (rate < RATE_RANGE[0] || rate > RATE_RANGE[1]) {
     out.push({ blocking: true, text: `The sample rate ${fmt(rate)} Hz is outside ${RATE_RANGE[0]} Hz … ${fmt(RATE_RANGE[1])} Hz: check it (a time column in ms read as s gives 1000× too low).` });

@@ -411,6 +411,13 @@ async function loadSource(next, message, presetSettings) {
       showLinkCheck(`If ${name} does hold two columns separated by ',' (not decimals), read it so:`, [
         ['Read it as two columns', () => loadFile(next.file, { ...next.options, delimiter: ',' })],
       ]);
+    } else if (next.kind === 'file' && !next.options?.onBadRow && BAD_ROW.test(error.message)) {
+      // A bad cell (a logger's NaN, an empty field) or a ragged row: the reader can skip such
+      // rows, and the table's warnings then name them; the time column shows the gaps.
+      showLinkCheck(`${name} has a row that is not a row of numbers. The page can skip every such row and read the rest: `
+        + 'the warnings then name the lines skipped, and the time stamps (if the file has them) show the gaps they leave.', [
+        ['Skip the bad rows', () => loadFile(next.file, { ...next.options, onBadRow: 'skip' })],
+      ]);
     }
     return;
   }
@@ -442,7 +449,11 @@ function linkedReader(linked) {
 
 /** The reader options the page may pass (and a link records): a log's topic, a CSV's
  * delimiter, a log's stamp. */
-const READER_OPTIONS = ['topic', 'delimiter', 'stamp'];
+const READER_OPTIONS = ['topic', 'delimiter', 'stamp', 'onBadRow'];
+
+/** The CSV reader's refusal of a data row it could skip with `onBadRow: 'skip'` (a cell that is
+ * no number, a row of another width). */
+const BAD_ROW = /^CSV line \d+(, column \d+ .*: expected a number|: \d+ fields?, but the header has)/;
 
 /** Reader options in words: topic “imu”, delimiter “,”. */
 function readerText(reader) {
@@ -760,7 +771,7 @@ function readiness() {
   else if (axes.some((c) => c.role === 'other')) missing.push('the role of each chosen column');
   else if (axes.some((c) => !c.unit)) missing.push(`the unit of ${axes.filter((c) => !c.unit).map((c) => `“${c.label}”`).join(', ')}`);
   const checks = missing.length > 0 || !table ? [] : sanityChecks({
-    rate, rows: table.rows, warnings: table.warnings ?? [],
+    rate, rows: table.rows, warnings: table.warnings ?? [], timeColumn: table.timeColumn ?? null,
     columns: axes.map((c) => ({ ...c, mean: table.stats[c.index]?.mean, spread: table.spreads?.[c.index] ?? null })),
   });
   return { missing, checks, blocking: checks.filter((c) => c.blocking) };

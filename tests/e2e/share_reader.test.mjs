@@ -154,3 +154,37 @@ test('a file read as two columns on the page: its link reads it so again', async
     await opened.page.close();
   }
 });
+
+test('a CSV with a bad cell: the page offers to skip the bad rows, says which, and the link skips them again', async () => {
+  const normal = seededNormal(23);
+  const lines = Array.from({ length: 20_000 }, (_, i) => `${(i / 100).toFixed(2)},${(1e-3 * normal()).toPrecision(8)}`);
+  lines[5000] = '50.00,NaN'; // a logger's dropout
+  lines[9000] = '90.00,'; // an empty cell
+  const file = { name: 'dropouts.csv', mimeType: 'text/csv', buffer: Buffer.from(`t [s],gyro_x [rad/s]\n${lines.join('\n')}\n`) };
+  const { page, problems } = await open(env.base);
+  await ready(page);
+  await page.setInputFiles('#file', file);
+  await page.waitForFunction(() => document.body.dataset.state === 'error');
+  assert.match(await page.textContent('#error'), /CSV line 5002, column 2 \(gyro_x \[rad\/s\]\): expected a number, found "NaN"/);
+  await page.click('#link-check button:has-text("Skip the bad rows")');
+  // The stamps show the gaps the skipped rows leave: no rate is derived, the user gives it.
+  await page.waitForFunction(() => document.body.dataset.needs === 'input', null, { timeout: 60_000 });
+  assert.match(await page.textContent('#warnings'), /skipped 2 bad rows \(lines 5002, 9002\)/);
+  assert.match(await page.textContent('#warnings'), /has gaps .* at rows 5001, 9000; no sample rate was derived/);
+  await page.fill('#s-rate', '100');
+  await page.click('#run');
+  await page.waitForFunction(() => document.body.dataset.state === 'done' && window.gyrokit.report, null, { timeout: 120_000 });
+  assert.equal((await raw(page)).n, 19_998);
+  assert.equal((await page.evaluate(() => window.gyrokit.settings.reader)).onBadRow, 'skip');
+  const link = await page.getAttribute('#share-link', 'href');
+  const again = await open(env.base + link);
+  await ready(again.page);
+  await again.page.setInputFiles('#file', file);
+  await again.page.waitForFunction(() => ['done', 'error'].includes(document.body.dataset.state) && window.gyrokit.report !== undefined, null, { timeout: 120_000 });
+  assert.equal(await again.page.getAttribute('body', 'data-state'), 'done', await again.page.textContent('#error'));
+  assert.deepEqual(await raw(again.page), await raw(page));
+  for (const opened of [{ page, problems }, again]) {
+    assert.deepEqual(opened.problems.console, []);
+    await opened.page.close();
+  }
+});
