@@ -2088,9 +2088,17 @@ function restoreReportNoise(saved, used) {
   if (!raw || typeof column !== 'string') return;
   const role = settings.roles?.[column] ?? (s.sensor === 'accel' ? 'accel' : 'gyro');
   const unit = settings.units?.[column] ?? (role === 'accel' ? s.accelUnit : s.rateUnit);
+  // Every axis's noise model when the report holds them (reports since they were saved), else
+  // the one axis of its method.
+  const every = savedNoise(saved.noiseModel?.noise);
   try {
-    renderNoise({ [column]: raw }, [{ label: column, role, unit }],
-      [...used, `from the saved report: the noise model of “${column}”, the one axis it holds`], s.rate);
+    if (every) {
+      renderNoise(every.noise, every.axes,
+        [...used, `from the saved report: the noise models of its ${every.axes.length} ${every.axes.length > 1 ? 'axes' : 'axis'}, not computed again`], s.rate);
+    } else {
+      renderNoise({ [column]: raw }, [{ label: column, role, unit }],
+        [...used, `from the saved report: the noise model of “${column}”, the one axis it holds`], s.rate);
+    }
     document.body.dataset.noise = 'done';
   } catch {
     noiseShown = null;
@@ -2098,6 +2106,22 @@ function restoreReportNoise(saved, used) {
     return;
   }
   restoreReportGmwm(saved.noiseModel, settings, used);
+}
+
+/** A saved report's noise results of every axis, checked: { noise, axes } or null (none, or
+ * not in the form this page writes: the report's one axis is shown then). */
+function savedNoise(saved) {
+  if (!isPlain(saved)) return null;
+  const entries = Object.entries(saved);
+  const fine = entries.length > 0 && entries.every(([, r]) => isPlain(r) && ['gyro', 'accel'].includes(r.role)
+    && typeof r.unit === 'string' && isPlain(r.curve) && Array.isArray(r.curve.tau) && Array.isArray(r.curve.dev)
+    && r.curve.tau.length === r.curve.dev.length && (r.model === null || isPlain(r.model)) && (r.converted === null || isPlain(r.converted))
+    && (r.model === null || Array.isArray(r.model.fitted)));
+  if (!fine) return null;
+  return {
+    noise: Object.fromEntries(entries.map(([label, { curve, model, converted, note }]) => [label, { curve, model, converted, note }])),
+    axes: entries.map(([label, r]) => ({ label, role: r.role, unit: r.unit })),
+  };
 }
 
 /** The GMWM noise model a saved report recorded (its noiseModel), shown as it was and written
@@ -2384,7 +2408,13 @@ function noiseModelExport() {
     units: Object.fromEntries(axes.map((a) => [a.label, a.unit])),
     wavelets: Object.fromEntries(axes.filter((a) => gmwm.fits[a.label]?.wavelet).map((a) => [a.label, gmwm.fits[a.label].wavelet])),
   } : {};
-  return { fit, name: fitName(gmwm), ...gmwmParts, axes: perAxis };
+  // Every axis's Allan result (curve, fit, converted terms), so that reopening the report shows
+  // every axis and writes the same config files (the report's method holds one axis's).
+  const every = Object.fromEntries(noiseShown.axes.map((a) => {
+    const { curve, model, converted, note } = noise[a.label] ?? {};
+    return [a.label, { role: a.role, unit: a.unit, curve, model: model ?? null, converted: converted ?? null, note: note ?? null }];
+  }));
+  return { fit, name: fitName(gmwm), ...gmwmParts, axes: perAxis, noise: every };
 }
 $('x-csv').addEventListener('click', async () => {
   try {

@@ -176,6 +176,27 @@ test('several axes are analysed at once and each can be shown', async () => {
   assert.deepEqual(settings.columns, ['gyro_z [deg/h]', 'gyro_x [deg/h]']);
   assert.equal(settings.column, 'gyro_x [deg/h]');
   await assertFilled(page);
+  // A saved report holds every axis's noise model: reopened, it shows both axes and writes the
+  // same config file (before, the one axis of its method, and a Kalibr file of that axis alone).
+  const save = async (p, button) => {
+    const [download] = await Promise.all([p.waitForEvent('download'), p.click(button)]);
+    const path = `${shots}two-${download.suggestedFilename()}`;
+    await download.saveAs(path);
+    return { text: await readFile(path, 'utf8'), path };
+  };
+  const kalibr = await save(page, '#x-kalibr');
+  const json = await save(page, '#x-json');
+  const fresh = await open(env.base, env.base);
+  await fresh.page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
+  await fresh.page.setInputFiles('#file', json.path);
+  await fresh.page.waitForFunction(() => document.body.dataset.state === 'done' && document.body.dataset.noise === 'done');
+  assert.equal(await fresh.page.locator('#noise-body tbody tr').count(), 4, 'two axes, the largest and the mean');
+  const values = (text) => text.split('\n').filter((line) => !line.startsWith('#')).join('\n');
+  const again = await save(fresh.page, '#x-kalibr');
+  assert.equal(values(again.text), values(kalibr.text));
+  assert.match(again.text, /gyroscope: 2 axis models/);
+  assert.deepEqual(fresh.problems.console, []);
+  await fresh.page.close();
   assert.deepEqual(problems.console, []);
   assert.deepEqual(problems.foreign, []);
   await page.close();
