@@ -1160,10 +1160,11 @@ function render(report, plots, used = []) {
       .map(([name, d]) => [name, String(d.n), formatMean(d.mean, d.variance, meanOf), variance(d.variance), std(d.std),
         skewness(d.skewness), kurtosis(d.kurtosis)]), 'The record before and after preparing'),
     tableOf(['test', 'on', 'statistic', 'p-value', 'verdict'], [
-      [`ADF (null: unit root), lag ${t.adf.usedLag} by AIC of ≤ ${t.adf.maxLag}${t.adf.usedLag === t.adf.maxLag ? ' (the bound)' : ''}`,
+      [element('span', {}, 'ADF (null: unit root)', element('br', {}),
+        element('small', {}, `lag ${t.adf.usedLag} by AIC, of ≤ ${t.adf.maxLag}${t.adf.usedLag === t.adf.maxLag ? ' (the bound)' : ''}`)),
         `first ${fitted} values`, statistic(t.adf.statistic), formatP(t.adf.pValue),
         verdict(t.adf.pValue < 0.05, 'stationary (unit root rejected)', 'a unit root is not rejected')],
-      [`KPSS (null: stationary), ${t.kpss.lags} lags`, `first ${fitted} values`, statistic(t.kpss.statistic), formatP(t.kpss.pValue),
+      [element('span', {}, 'KPSS (null: stationary)', element('br', {}), element('small', {}, `${t.kpss.lags} lags`)), `first ${fitted} values`, statistic(t.kpss.statistic), formatP(t.kpss.pValue),
         verdict(t.kpss.pValue > 0.05, 'stationarity not rejected', 'not stationary')],
       ['Jarque–Bera (null: normal)', `all ${report.prepared.n} values`, statistic(t.jarqueBera.statistic), formatP(t.jarqueBera.pValue),
         verdict(t.jarqueBera.pValue > 0.05, 'normal', 'not normal')],
