@@ -1008,7 +1008,7 @@ fn yaml_rate(rate: f64) -> String {
     }
 }
 
-/// `; axis y of x 1.2e-4, y 1.3e-4, z —` for several axes, nothing for one.
+/// `; largest: axis y (x: 1.2e-4, y: 1.3e-4, z: —)` for several axes, nothing for one.
 fn axes_note(p: &Pick, f: f64) -> String {
     let n = p.all.len();
     if n < 2 {
@@ -1020,11 +1020,11 @@ fn axes_note(p: &Pick, f: f64) -> String {
         .enumerate()
         .map(|(i, v)| {
             let v = v.map_or("—".to_string(), |v| format!("{:.4e}", v * f));
-            format!("{} {v}", axis_label(i, n))
+            format!("{}: {v}", axis_label(i, n))
         })
         .collect();
     format!(
-        "; largest: axis {} of {}",
+        "; largest: axis {} ({})",
         axis_label(p.axis, n),
         all.join(", ")
     )
@@ -1437,7 +1437,7 @@ mod tests {
         assert_eq!(value(&yaml, "accelerometer_noise_density"), 2.6e-3);
         assert_eq!(value(&yaml, "accelerometer_random_walk"), 7.0e-5);
         assert!(
-            yaml.contains("largest: axis y of x 1.8000e-4, y 1.9000e-4, z 1.7000e-4"),
+            yaml.contains("largest: axis y (x: 1.8000e-4, y: 1.9000e-4, z: 1.7000e-4)"),
             "{yaml}"
         );
         assert!(yaml.contains("# Convention: continuous-time noise densities"));
@@ -1872,7 +1872,7 @@ mod tests {
                 .unwrap();
         let yaml = filter_config(&input, &gyro_options(Format::Kalibr)).unwrap();
         assert!(
-            yaml.contains("largest: axis z of x 1.0000e-4, y —, z 3.0000e-4"),
+            yaml.contains("largest: axis z (x: 1.0000e-4, y: —, z: 3.0000e-4)"),
             "{yaml}"
         );
         assert!(
