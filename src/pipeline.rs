@@ -62,10 +62,10 @@ fn check_size(what: &'static str, n: usize, limit: usize, instead: &str) -> Resu
 /// The function named in errors.
 const WHAT: &str = "pipeline::analyze";
 
-/// A prepared series whose std is at most this fraction of the record's largest |value| is
-/// rounding error, not noise (f64 rounds at 1.1e-16; no sensor's noise is that far below its
-/// range).
-const ROUNDING_FLOOR: f64 = 1e-12;
+/// A prepared series none of whose values exceeds this many units in the last place of the
+/// record's largest |value| (per difference taken) is rounding error, not noise: a differenced
+/// ramp leaves 1–2 ulps; a record of real noise on a huge offset (1e15 + N(0, 3)) leaves tens.
+const ROUNDING_ULPS: f64 = 4.0;
 
 /// How the order is chosen on the grid: `'bic'` or `'aic'`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -531,16 +531,18 @@ fn prepare(x: &[f64], settings: &Settings) -> Result<Prepared> {
     series::check_series(WHAT, "the prepared series", &prepared, MIN_SAMPLES)?;
     let description = series::describe(&prepared)?;
     // Constant to rounding: a ramp (a time or counter column given a sensor's role) differenced
-    // leaves only rounding error, ~1e-16 of its values, which would be modelled as a signal.
+    // leaves only rounding error, an ulp or two of its values, which would be modelled as a signal.
     let scale = raw.min.abs().max(raw.max.abs());
-    if description.std <= ROUNDING_FLOOR * scale {
+    let ulps = description.min.abs().max(description.max.abs()) / (f64::EPSILON * scale);
+    if ulps <= ROUNDING_ULPS * 2f64.powi(settings.difference as i32) {
         return Err(Error::InvalidInput {
             what: WHAT,
             message: format!(
-                "after {} difference(s) the record is constant to rounding (std {:.3e}, not above \
-                 {ROUNDING_FLOOR:e} × its largest |value| {scale:.6e}): a polynomial of that \
-                 degree (a time or counter column?) has no random error to model",
-                settings.difference, description.std
+                "after {} difference(s) the record is constant to rounding (every value within \
+                 {ulps:.1} units in the last place of its largest |value| {scale:.6e}): a \
+                 polynomial of that degree (a time or counter column?) has no random error to \
+                 model",
+                settings.difference
             ),
         });
     }
@@ -988,6 +990,19 @@ mod tests {
         // A parabola needs two differences; with one, it is a signal (a ramp of differences).
         let parabola: Vec<f64> = (0..500).map(|k| (k * k) as f64).collect();
         assert!(run(&parabola, 2).contains("after 2 difference(s)"));
+        // Real noise on a huge offset is noise (at 1e15 an ulp is 0.125; the steps are tens).
+        let mut rng = crate::random::Rng::new(5);
+        let mut level = 0.0;
+        let offset: Vec<f64> = (0..3000)
+            .map(|_| {
+                level += rng.normal();
+                1e15 + level + 2.0 * rng.normal()
+            })
+            .collect();
+        let s = Settings::default();
+        if let Err(e) = analyze(&offset, &s, &mut |_, _| {}) {
+            assert!(!e.to_string().contains("constant"), "{e}");
+        }
     }
 
     #[test]
