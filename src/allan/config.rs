@@ -1336,6 +1336,7 @@ mod tests {
             fitted: Vec::new(),
             gof: None,
             notes: Vec::new(),
+            dropped: Vec::new(),
         }
     }
 

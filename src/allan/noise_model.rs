@@ -14,7 +14,11 @@
 //!   Intervals are `c ± z·se` at the curve's confidence, as square roots. Where the data do not
 //!   show a term — its coefficient is zero, or under three standard errors (`PRESENCE_Z`) —
 //!   it is dropped, the rest refitted, and it is reported as `None` (named in `notes` when it
-//!   had two standard errors or more).
+//!   had two standard errors or more). Its share of the curve then moves into the terms kept,
+//!   whose intervals would take the smaller model as known: where leaving a term out moved a
+//!   kept term by more than that term's standard error, the kept term's interval is widened to
+//!   take in its interval in the fit that had the dropped term, and a note says so at any z.
+//!   Each dropped term is in `dropped` with its z, its upper bound and the fit that kept it.
 //!   The verdict (`gof`) is `T = rᵀ Σ_r⁺ r` on the residuals r = measured − fitted Allan
 //!   variance, with Σ_r their covariance under the fitted model projected through the fit
 //!   (`crate::noise::goodness_of_fit_projected`), df = points − terms fitted.
@@ -102,9 +106,42 @@ pub struct NoiseModel {
     #[serde(default, skip_deserializing)]
     pub gof: Option<Gof>,
     /// Warnings on the fit: terms nearly collinear over the τ range the data support, terms
-    /// left out whose evidence was borderline.
+    /// left out whose evidence was borderline or whose removal moved the others.
     #[serde(default)]
     pub notes: Vec<String>,
+    /// The terms the weighted fit left out under [`PRESENCE_Z`] standard errors, each with the
+    /// fit that kept it (empty for the slope reading).
+    #[serde(default)]
+    pub dropped: Vec<DroppedTerm>,
+}
+
+/// A term the weighted fit left out because the data showed it by fewer than [`PRESENCE_Z`]
+/// standard errors, and the fit that still had it. Leaving a term out moves its share of the
+/// curve into the others; where that moved a kept term by more than its standard error, the
+/// kept term's interval is widened to take in its interval in `with` (the smaller model is not
+/// known to be true), and a note says so.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct DroppedTerm {
+    /// The term left out.
+    pub term: Term,
+    /// Its squared coefficient over its standard error (under its absence) when it was left
+    /// out.
+    pub z: f64,
+    /// The upper end of its interval in `with`, at the curve's confidence, in the input unit.
+    #[serde(
+        default = "crate::allan::no_value",
+        deserialize_with = "crate::allan::nullable_float"
+    )]
+    pub upper: f64,
+    /// The fit with the term kept: every coefficient with its interval.
+    pub with: Terms<Option<Coefficient>>,
+    /// That fit's χ² verdict.
+    #[serde(default, skip_deserializing)]
+    pub gof: Option<Gof>,
+    /// The kept terms whose interval was widened to take in their interval in `with`.
+    #[serde(default)]
+    pub widened: Vec<Term>,
 }
 
 impl NoiseModel {
@@ -299,21 +336,55 @@ fn weighted(curve: &AllanCurve, terms: [bool; 5]) -> Result<NoiseModel> {
         });
     }
     let tau0 = 1.0 / curve.rate;
-    let (fit, notes) = select_terms(&points, terms, tau0);
-    let (c, covariance) = (fit.c, fit.variances);
-    let allowed = c.map(|v| v > 0.0);
+    let steps = select_terms(&points, terms, tau0);
+    let fit = &steps[steps.len() - 1].fit;
     let z = Normal::standard().inverse_cdf(0.5 + curve.confidence / 2.0);
-    let coefficient = |j: usize| -> Option<Coefficient> {
-        (allowed[j] && c[j] > 0.0).then(|| {
-            let se = covariance[j].sqrt();
-            Coefficient {
-                value: c[j].sqrt(),
-                low: (c[j] - z * se).max(0.0).sqrt(),
-                high: (c[j] + z * se).sqrt(),
+    // Each present term's interval, on the squared coefficient.
+    let mut bounds = [(f64::NAN, f64::NAN); 5];
+    for j in (0..5).filter(|&j| fit.c[j] > 0.0) {
+        bounds[j] = squared_interval(fit.c[j], fit.variances[j], z);
+    }
+    let mut notes = Vec::new();
+    let mut dropped = Vec::new();
+    for pair in steps.windows(2) {
+        let (before, after) = (&pair[0], &pair[1].fit);
+        let Some((j, term_z)) = before.left_out else {
+            continue;
+        };
+        let with = coefficients(&before.fit.c, &before.fit.variances, z);
+        // The terms of the final fit that leaving this one out moved by more than their
+        // standard error in the fit without it (what that fit's interval takes for known).
+        let mut moved = Vec::new();
+        for i in (0..5).filter(|&i| fit.c[i] > 0.0 && after.c[i] > 0.0 && before.fit.c[i] > 0.0) {
+            let se = after.variances[i].sqrt();
+            let shift = after.c[i] - before.fit.c[i];
+            if shift.abs() > se {
+                let (low, high) = squared_interval(before.fit.c[i], before.fit.variances[i], z);
+                bounds[i] = (bounds[i].0.min(low), bounds[i].1.max(high));
+                moved.push((i, shift / se, (before.fit.c[i] / after.c[i]).sqrt() - 1.0));
             }
+        }
+        let upper = with[Term::ALL[j]].map_or(f64::NAN, |c| c.high);
+        if term_z >= NOTE_Z || !moved.is_empty() {
+            notes.push(dropped_note(j, term_z, upper, &moved, curve.confidence));
+        }
+        dropped.push(DroppedTerm {
+            term: Term::ALL[j],
+            z: term_z,
+            upper,
+            with,
+            gof: before.fit.gof,
+            widened: moved.iter().map(|&(i, ..)| Term::ALL[i]).collect(),
+        });
+    }
+    let coefficient = |j: usize| -> Option<Coefficient> {
+        (fit.c[j] > 0.0).then(|| Coefficient {
+            value: fit.c[j].sqrt(),
+            low: bounds[j].0.max(0.0).sqrt(),
+            high: bounds[j].1.sqrt(),
         })
     };
-    let roots = c.map(|v| v.max(0.0).sqrt());
+    let roots = fit.c.map(|v| v.max(0.0).sqrt());
     Ok(NoiseModel {
         terms: Terms::from_fn(|t| coefficient(t.index())),
         method: FitMethod::Weighted,
@@ -325,7 +396,90 @@ fn weighted(curve: &AllanCurve, terms: [bool; 5]) -> Result<NoiseModel> {
             .collect(),
         gof: fit.gof,
         notes,
+        dropped,
     })
+}
+
+/// `c ± z·se` on a squared coefficient.
+fn squared_interval(c: f64, variance: f64, z: f64) -> (f64, f64) {
+    let se = variance.sqrt();
+    (c - z * se, c + z * se)
+}
+
+/// A value to three significant digits, in fixed notation from 1e-3 to 1e4.
+fn three_digits(x: f64) -> String {
+    if x.is_finite() && x != 0.0 && (1e-3..1e4).contains(&x.abs()) {
+        let decimals = (2.0 - x.abs().log10().floor()).max(0.0) as usize;
+        format!("{x:.decimals$}")
+    } else {
+        format!("{x:.2e}")
+    }
+}
+
+/// A relative change as a signed percentage to two significant digits (`+0.27 %`, `-17 %`).
+fn percent(change: f64) -> String {
+    let p = 100.0 * change;
+    let decimals = (1.0 - p.abs().log10().floor()).clamp(0.0, 3.0) as usize;
+    format!("{p:+.decimals$} %")
+}
+
+/// The coefficients of a fit with their intervals at `z` standard errors.
+fn coefficients(c: &[f64; 5], variances: &[f64; 5], z: f64) -> Terms<Option<Coefficient>> {
+    Terms::from_fn(|t| {
+        let j = t.index();
+        (c[j] > 0.0).then(|| {
+            let (low, high) = squared_interval(c[j], variances[j], z);
+            Coefficient {
+                value: c[j].sqrt(),
+                low: low.max(0.0).sqrt(),
+                high: high.sqrt(),
+            }
+        })
+    })
+}
+
+/// The note on a term left out at `z` standard errors: its upper bound, and the kept terms it
+/// moved (`(term, shift in its standard errors, relative change of the coefficient)`, the
+/// change being what keeping the term would do).
+fn dropped_note(
+    j: usize,
+    z: f64,
+    upper: f64,
+    moved: &[(usize, f64, f64)],
+    confidence: f64,
+) -> String {
+    let mut note = format!(
+        "{} left out: {z:.1} standard errors, under the {PRESENCE_Z} needed (at most {} {} at \
+         {:.0} %, u the samples' unit)",
+        TERM_NAMES[j],
+        three_digits(upper),
+        TERM_UNITS[j],
+        100.0 * confidence
+    );
+    if !moved.is_empty() {
+        let changes: Vec<String> = moved
+            .iter()
+            .map(|&(i, shift, change)| {
+                format!(
+                    "{} by {} ({:.1} of its standard errors)",
+                    TERM_NAMES[i],
+                    percent(change),
+                    shift.abs()
+                )
+            })
+            .collect();
+        let symbols: Vec<&str> = moved.iter().map(|&(i, ..)| Term::ALL[i].symbol()).collect();
+        let whose = if symbols.len() == 1 {
+            format!("the interval of {} is", symbols[0])
+        } else {
+            format!("the intervals of {} are", symbols.join(" and "))
+        };
+        note += &format!(
+            ". Kept, it would change {}: {whose} widened to take in that fit's",
+            changes.join(", ")
+        );
+    }
+    note
 }
 
 /// One fit on a support: the coefficients, the fit's weights, the variances of ĉ (∞ off the
@@ -360,13 +514,14 @@ fn fit_support(points: &[Point], allowed: [bool; 5], tau0: f64) -> SupportFit {
 /// The presence rule: the least significant present term under [`PRESENCE_Z`] standard errors
 /// goes, and the rest is refitted. The standard error is the one under the term's null
 /// (`null_variances`): the ramp's cross term is ∝ R² and absent when there is no ramp; with it,
-/// the ramp of N + K + R passed in 1 of 50 seeds, its honest interval being about ±50 %. A term
-/// dropped at two standard errors or more is named in the notes (never dropped silently). (Backward elimination by the rise of the verdict's
+/// the ramp of N + K + R passed in 1 of 50 seeds, its honest interval being about ±50 %. Each
+/// fit is returned, with the term it then left out, so that [`weighted`] can name the terms and
+/// widen the intervals they moved. (Backward elimination by the rise of the verdict's
 /// statistic, Δχ² < 6.63, was measured beside it and added more spurious terms: 3 and 4 of 50
 /// on Q+N+B and N+K+R against 1 and 0.)
-fn select_terms(points: &[Point], terms: [bool; 5], tau0: f64) -> (SupportFit, Vec<String>) {
+fn select_terms(points: &[Point], terms: [bool; 5], tau0: f64) -> Vec<Step> {
     let mut allowed = terms;
-    let mut notes = Vec::new();
+    let mut steps = Vec::new();
     loop {
         let fit = fit_support(points, allowed, tau0);
         let weakest = (0..5)
@@ -377,22 +532,29 @@ fn select_terms(points: &[Point], terms: [bool; 5], tau0: f64) -> (SupportFit, V
         for (a, c) in allowed.iter_mut().zip(fit.c) {
             *a &= c > 0.0;
         }
-        match weakest {
-            Some((j, z)) => {
-                if z >= NOTE_Z {
-                    notes.push(format!(
-                        "{} left out: {z:.1} standard errors, under the {PRESENCE_Z} needed",
-                        TERM_NAMES[j]
-                    ));
-                }
-                allowed[j] = false;
-            }
-            None => return (fit, notes),
+        if let Some((term, _)) = weakest {
+            allowed[term] = false;
         }
-        if !allowed.iter().any(|&a| a) {
-            return (fit, notes);
+        // The last term is kept, however weak: the fit needs one.
+        if weakest.is_none() || !allowed.iter().any(|&a| a) {
+            steps.push(Step {
+                fit,
+                left_out: None,
+            });
+            return steps;
         }
+        steps.push(Step {
+            fit,
+            left_out: weakest.filter(|(_, z)| z.is_finite()),
+        });
     }
+}
+
+/// One fit of [`select_terms`], and the term it then left out with its z (`None` on the last,
+/// the fit shown, and where the z was not a number).
+struct Step {
+    fit: SupportFit,
+    left_out: Option<(usize, f64)>,
 }
 
 /// The terms' names in notes.
@@ -409,8 +571,12 @@ const TERM_NAMES: [&str; 5] = [
 /// simulated records without one.
 const PRESENCE_Z: f64 = 3.0;
 
-/// A term dropped at this many standard errors or more is named in the notes.
+/// A term dropped at this many standard errors or more is named in the notes (at any z when
+/// leaving it out moved a kept term by more than that term's standard error).
 const NOTE_Z: f64 = 2.0;
+
+/// The units of the terms, u the samples' unit.
+const TERM_UNITS: [&str; 5] = ["u·s", "u·√s", "u", "u/√s", "u/s"];
 
 /// The χ² verdict on the residuals `sᵢ − μᵢ(ĉ)` under their covariance Σ, projected through
 /// the fit (the weights are diagonal, not Σ⁻¹): [`goodness_of_fit_projected`] with the
@@ -762,6 +928,7 @@ fn slopes(curve: &AllanCurve, terms: [bool; 5]) -> Result<NoiseModel> {
         fitted: Vec::new(),
         gof: None,
         notes: Vec::new(),
+        dropped: Vec::new(),
     })
 }
 

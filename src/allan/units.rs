@@ -483,6 +483,7 @@ mod tests {
             fitted: Vec::new(),
             gof: None,
             notes: Vec::new(),
+            dropped: Vec::new(),
         }
     }
 
