@@ -1295,7 +1295,8 @@ function noiseTable(role, members, noise) {
   }
   for (const a of members) {
     if (fitRejected(noise[a.label].model)) {
-      notes.push(element('li', {}, `${a.label}: the model does not fit the measured Allan deviation (rejected at 1 %): its coefficients are struck through and are not to be trusted as they stand. The curve may hold a term the IEEE 952 model lacks (a Gauss–Markov bias, say), outliers or a temperature drift: the GMWM noise model below has terms for a Gauss–Markov bias, and a robust fit for outliers.`));
+      const leftOut = leftOutText(noise[a.label].model, role);
+      notes.push(element('li', {}, `${a.label}: the model does not fit the measured Allan deviation (rejected at 1 %): its coefficients are struck through and are not to be trusted as they stand. ${leftOut ? `${leftOut} ` : ''}${leftOut ? 'Otherwise, the' : 'The'} curve may hold a term the IEEE 952 model lacks (a Gauss–Markov bias, say), outliers or a temperature drift: the GMWM noise model below has terms for a Gauss–Markov bias, and a robust fit for outliers.`));
     }
     for (const line of noise[a.label].model?.notes ?? []) notes.push(element('li', {}, `${a.label}: ${line}`));
   }
@@ -1306,6 +1307,21 @@ function noiseTable(role, members, noise) {
 function fitMark(model, note) {
   if (fitRejected(model)) return ' (fit rejected)';
   return !model && note ? ' (no fit)' : '';
+}
+
+/** What a rejected fit says first: the terms it left out near the three standard errors
+ * needed (two or more), which may be what it misses, with the verdict of the fit that kept
+ * each; '' when there are none. */
+function leftOutText(model, sensor) {
+  const names = TERM_NAMES[sensor] ?? TERM_NAMES.gyro;
+  const suspects = (model?.dropped ?? []).filter((d) => d.z >= 2);
+  if (suspects.length === 0) return '';
+  const described = suspects.map((d) => {
+    const j = TERMS.findIndex(([key]) => key === d.term);
+    const kept = d.gof ? (d.gof.pValue >= 0.01 ? `; with it kept, the fit passes: p = ${d.gof.pValue.toPrecision(2)}` : '; with it kept, the fit is rejected too') : '';
+    return `${names[j].toLowerCase()} ${TERMS[j][1]} (${d.z.toFixed(1)} standard errors${kept})`;
+  });
+  return `The fit left out ${described.join(' and ')}, under the 3 standard errors it needs to show a term: the misfit may be ${suspects.length > 1 ? 'those terms' : 'that term'}, too weak in this record to be shown (a longer record would tell).`;
 }
 
 /** Whether a fit's goodness-of-fit test rejects it at 1 %. */
@@ -1703,8 +1719,9 @@ function headlineTable(report, converted, names) {
   if (rejected) {
     const button = element('button', { type: 'button', class: 'button secondary', id: 'x-try-gmwm' }, 'Fit a GMWM model instead');
     button.addEventListener('click', tryGmwm);
+    const leftOut = leftOutText(raw.model, report.settings.sensor === 'accel' ? 'accel' : 'gyro');
     advice.push(element('p', { class: 'warning' }, 'The IEEE 952 model does not fit the raw record (rejected at 1 %): the values above are struck through and are not to be trusted as they stand. '
-      + 'A Gauss–Markov bias, outliers or a drift the five power laws lack may be the cause: the GMWM noise model of section 3 has terms for them. '), button);
+      + (leftOut ? `${leftOut} Otherwise, a` : 'A') + ' Gauss–Markov bias, outliers or a drift the five power laws lack may be the cause: the GMWM noise model of section 3 has terms for them. '), button);
   }
   return element('div', { class: 'headline' }, element('h3', {}, 'The sensor at a glance (the raw record)'),
     tableOf(['Term', 'Value (interval)'], rows, 'The sensor at a glance'), ...advice);
