@@ -948,6 +948,17 @@ pub fn simulate_gyro(options: JsValue) -> Result<Float64Array, Failure> {
 /// `accelUnit` (`'m/s^2' | 'g' | 'mg' | 'ug'`), the gyro (default) `rateUnit`.
 #[wasm_bindgen(js_name = convertNoiseModel)]
 pub fn convert_noise_model(model: JsValue, options: JsValue) -> Result<JsValue, Failure> {
+    if model.is_object() && !Array::is_array(&model) {
+        let keys: Vec<String> = Object::keys(model.unchecked_ref::<Object>())
+            .iter()
+            .filter_map(|k| k.as_string())
+            .collect();
+        NoiseModel::check_keys(
+            keys.iter().map(String::as_str),
+            "allan::units::convert",
+            "model",
+        )?;
+    }
     let model: NoiseModel = required(model, "model", NOISE_MODEL)?;
     let o: allan::units::ConvertOptions = self::options(options, "convertNoiseModel")?;
     to_js(&allan::units::convert_with(&model, &o)?)

@@ -108,6 +108,53 @@ pub struct NoiseModel {
 }
 
 impl NoiseModel {
+    /// The keys of a `fitNoiseModel` result besides the five coefficients'.
+    pub const OTHER_KEYS: [&'static str; 5] = ["method", "confidence", "fitted", "gof", "notes"];
+
+    /// Refuses, by its keys, an object that is not a `fitNoiseModel` result (a model comes back
+    /// from JS, and serde reads a flattened struct without looking at the keys it does not
+    /// know: a misspelt or snake_case coefficient, a `fitGmwm` or `analyzeNoise` result read
+    /// as a model with no coefficient at all). The error names the first unknown key and the
+    /// keys expected, with a hint for the results of the other fits.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] naming the key.
+    pub fn check_keys<'a>(
+        keys: impl IntoIterator<Item = &'a str>,
+        what: &'static str,
+        arg: &str,
+    ) -> Result<()> {
+        // The key is quoted, not in backticks: the JS message camel-cases backticked names, and
+        // a snake_case key must be named as it was written.
+        let keys: Vec<&str> = keys.into_iter().collect();
+        let known =
+            |k: &str| Term::ALL.iter().any(|t| t.key() == k) || Self::OTHER_KEYS.contains(&k);
+        let Some(unknown) = keys.iter().find(|k| !known(k)) else {
+            return Ok(());
+        };
+        let hint = if keys.contains(&"terms") {
+            " This is a fitGmwm result: its terms are per GMWM term (WN, RW, GM, …), not the              five IEEE 952 coefficients; pass it to filterConfig or kalibrYaml, which read it."
+                .to_string()
+        } else if keys.contains(&"model") && keys.contains(&"curve") {
+            " This looks like an analyzeNoise result: pass its `model` (its `converted` is              converted already)."
+                .to_string()
+        } else {
+            String::new()
+        };
+        let expected: Vec<&str> = Term::ALL
+            .iter()
+            .map(|t| t.key())
+            .chain(Self::OTHER_KEYS)
+            .collect();
+        Err(Error::InvalidInput {
+            what,
+            message: format!(
+                "{arg}: unknown key \"{unknown}\" (expected a fitNoiseModel result, with keys {}).{hint}",
+                expected.join(", ")
+            ),
+        })
+    }
+
     /// Refuses a model that no fit returns, before it is converted or written to a file (a
     /// model comes back from JS, where any number can be put in it): a coefficient whose value
     /// is not finite and ≥ 0, an interval end that is negative or infinite (NaN, JS `null`, is

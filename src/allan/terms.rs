@@ -56,6 +56,17 @@ impl Term {
         self as usize
     }
 
+    /// Its key in the JS API, e.g. `angleRandomWalk`.
+    pub fn key(self) -> &'static str {
+        [
+            "quantization",
+            "angleRandomWalk",
+            "biasInstability",
+            "rateRandomWalk",
+            "rateRamp",
+        ][self.index()]
+    }
+
     /// The Rust field of [`Terms`] that holds it, e.g. `angle_random_walk`.
     pub fn field(self) -> &'static str {
         [

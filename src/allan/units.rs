@@ -282,10 +282,21 @@ pub fn convert_sample(model: &NoiseModel, unit: SampleUnit, system: UnitSystem) 
 ///
 /// # Errors
 /// [`Error::InvalidOption`] when the sensor's unit is missing or the other sensor's is given;
-/// [`Error::InvalidInput`] for a model no fit returns ([`NoiseModel::check`]).
+/// [`Error::InvalidInput`] for a model no fit returns ([`NoiseModel::check`]) or one with no
+/// coefficient at all (every term null would read as "the data show none of them", which no
+/// fit says: the config writers refuse it alike).
 pub fn convert_with(model: &NoiseModel, options: &ConvertOptions) -> Result<ConvertedModel> {
     let unit = options.unit()?;
-    model.check("allan::units::convert", "model")?;
+    model.check(CONVERT, "model")?;
+    if model.terms.iter().all(|(_, c)| c.is_none()) {
+        return Err(Error::InvalidInput {
+            what: CONVERT,
+            message: "model: the model has no coefficient (expected a fitNoiseModel result with \
+                      at least one of quantization, angleRandomWalk, biasInstability, \
+                      rateRandomWalk, rateRamp)"
+                .into(),
+        });
+    }
     Ok(convert_sample(model, unit, options.system))
 }
 
@@ -339,6 +350,8 @@ pub struct Rates {
 
 /// The function named in errors.
 const INCREMENTS: &str = "allan::units::increments_to_rate";
+/// The function named in [`convert_with`]'s errors.
+const CONVERT: &str = "allan::units::convert";
 
 /// Per-sample increments Δθ or Δv as rates, `y_k = Δ_k · rate` (the mean rate over each
 /// interval), ready for the Allan analysis in the unit [`IncrementUnit::rate_unit`] gives.
@@ -483,6 +496,52 @@ mod tests {
             fitted: Vec::new(),
             gof: None,
             notes: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn convert_refuses_a_model_with_no_coefficient() {
+        let options = ConvertOptions {
+            rate_unit: Some(RateUnit::DegPerSecond),
+            ..ConvertOptions::default()
+        };
+        let mut empty = model(1.0, 0.0);
+        empty.terms = Terms::splat(None);
+        let e = convert_with(&empty, &options).unwrap_err().to_string();
+        assert!(e.contains("no coefficient"), "{e}");
+        assert!(convert_with(&model(1.0, 0.0), &options).is_ok());
+    }
+
+    #[test]
+    fn a_model_with_unknown_keys_is_refused_by_name() {
+        let what = "allan::units::convert";
+        // A fitNoiseModel result's own keys pass.
+        let json = serde_json::to_value(model(1.0, 1.0)).unwrap();
+        let keys: Vec<String> = json.as_object().unwrap().keys().cloned().collect();
+        NoiseModel::check_keys(keys.iter().map(String::as_str), what, "model").unwrap();
+        for (keys, named, hint) in [
+            (vec!["angle_random_walk"], "\"angle_random_walk\"", ""),
+            (vec!["angleRandomWalkk"], "\"angleRandomWalkk\"", ""),
+            (
+                vec!["model", "terms", "objective", "gof", "implied"],
+                "\"model\"",
+                "fitGmwm result",
+            ),
+            (
+                vec!["signal", "curve", "model", "converted", "note"],
+                "\"signal\"",
+                "analyzeNoise result",
+            ),
+        ] {
+            let e = NoiseModel::check_keys(keys.iter().copied(), what, "model")
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(named), "{keys:?}: {e}");
+            assert!(
+                e.contains("angleRandomWalk, biasInstability"),
+                "{keys:?}: {e}"
+            );
+            assert!(e.contains(hint), "{keys:?}: {e}");
         }
     }
 
