@@ -664,3 +664,53 @@ fn auto_selection_over_seeds() {
         assert!(right * 10 >= seeds * 8, "{name}: {right}/{seeds}");
     }
 }
+
+/// A term the data do not show (its parameter at the bound 0) gets a one-sided upper bound
+/// `[0, U]`, U = z·se(U) with the term's own column in the covariance (it was [0, 0]: no
+/// column, no variance). The bound covers a small true term whenever the fit puts it at 0.
+#[test]
+fn a_term_at_its_bound_has_an_upper_bound() {
+    let white = [Component::Wn { sigma2: 1.0 }];
+    let y = simulate(&white, 200_000, 21).unwrap();
+    for (model, key) in [
+        (vec![TermKind::Wn, TermKind::Rw], "gamma2"),
+        (vec![TermKind::Wn, TermKind::Dr], "omega"),
+        (vec![TermKind::Qn, TermKind::Wn], "q2"),
+    ] {
+        let fit = fit_gmwm(&y, &options(&model)).unwrap();
+        let t = fit.terms.iter().find(|t| t.at_bound).unwrap_or_else(|| {
+            panic!(
+                "{model:?}: no term at its bound on white noise: {:?}",
+                fit.terms
+            )
+        });
+        let json = serde_json::to_value(&t.high).unwrap();
+        let high = json[key].as_f64().unwrap_or(f64::NAN);
+        assert!(
+            high.is_finite() && high > 0.0,
+            "{model:?}: {} at its bound, upper bound {high} ({json})",
+            t.kind.name()
+        );
+    }
+    // A random walk too small to be seen in every record: where the fit puts it at 0, its
+    // upper bound still covers it.
+    // At its bound in 6 of 20 seeds; z·se taken at 0 (not at the bound U) covered it in none.
+    let gamma2 = 2e-9;
+    let truth = [Component::Wn { sigma2: 1.0 }, Component::Rw { gamma2 }];
+    let (mut bound, mut covered) = (0, 0);
+    for seed in 1..=20 {
+        let y = simulate(&truth, 200_000, seed).unwrap();
+        let fit = fit_gmwm(&y, &options(&[TermKind::Wn, TermKind::Rw])).unwrap();
+        let rw = &fit.terms[1];
+        if rw.at_bound {
+            bound += 1;
+            covered += usize::from(rw.high.gamma2.is_some_and(|h| h >= gamma2));
+        }
+    }
+    println!("RW γ² = {gamma2}: at its bound in {bound}/20 seeds, covered in {covered}");
+    assert!(bound >= 3, "the study needs seeds at the bound: {bound}/20");
+    assert!(
+        covered as f64 >= 0.9 * bound as f64,
+        "{covered}/{bound} covered"
+    );
+}

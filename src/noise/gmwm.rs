@@ -7,6 +7,13 @@
 //!   constrained ≥ 0; each GM's `u = ln β` (φ = e^{−β}, β = Δt/τc) lies in
 //!   `[ln(2/m_max), ln 3]`: τc from Δt/3 to half the longest τ (a GM whose τc is longer has no
 //!   visible plateau and cannot be told from a random walk; one that is shorter is white noise).
+//!   A GM with τc under Δt is white noise seen through a filter (consecutive samples
+//!   correlated, as a sensor's anti-alias filter makes them), not a bias: the config writers
+//!   ([`crate::allan::config`]) write no Gauss–Markov bias from it and count it in N as the
+//!   white noise of the same low-frequency density, `N² = σ_b²·Δt·(1 + φ)/(1 − φ)`. It is
+//!   kept in the fit and in `'auto'`: on the ADIS16405 and MTi-G records every candidate with a
+//!   GM puts one there, and without them the best candidate (WN + RW) has a WVIC of 32 106
+//!   against 97 for RW + GM on the ADIS record.
 //!   GMs are reported by increasing τc. For given u the
 //!   linear part is an exact non-negative least squares (variable projection), so the search runs
 //!   over the GMs' u alone (≤ 3 dimensions).
@@ -25,7 +32,11 @@
 //!   coefficients, [`super::covariance`]; it lies along the drift's column, so it widens the
 //!   drift's interval and stays out of the weights, of the log residuals' bias and of WVIC);
 //!   intervals are normal on the log of each positive parameter, on u for φ and τc, and by the
-//!   delta method on ln σ_b². A parameter at its bound 0 has low = 0, high = z·se.
+//!   delta method on ln σ_b². A parameter at its bound 0 has low = 0 and high the U with
+//!   U = z·se(U), se(U) that of the fit with its column added to the free ones and Ω taken with
+//!   the parameter at U (the one-sided test on the unconstrained estimate, inverted: see
+//!   [`upper_bounds`]); `high` has no value when no such U exists or the column is collinear
+//!   with the others, and a GM at its bound has no φ or τc interval.
 //! - **Goodness of fit**: on `r_j = ln ν̂_j − ln ν_j(θ̂) − b_j`, with
 //!   `b_j = ψ(η_j/2) − ln(η_j/2)` the mean of `ln(χ²_η/η)` (η_j = 2ν_j⁴/Ω_jj), whose covariance
 //!   is Ω in relative terms; `T = rᵀ Σ_r⁺ r`, `Σ_r = (I − P) Ω_r (I − P)ᵀ` with P the
@@ -596,7 +607,22 @@ fn pinv_psd_unscaled(a: &DMatrix<f64>) -> (DMatrix<f64>, usize) {
     (out, rank)
 }
 
-/// `A⁺ Dᵀ W Ω W D A⁺` over the free parameters, embedded in the full parameter matrix.
+/// `A⁺ Dᵀ W Ω W D A⁺` over the parameters `index`, and whether A has full rank.
+fn sandwich(
+    d: &DMatrix<f64>,
+    index: &[usize],
+    w: &[f64],
+    omega: &DMatrix<f64>,
+) -> (DMatrix<f64>, bool) {
+    let df = d.select_columns(index);
+    let wd = DMatrix::from_diagonal(&DVector::from_column_slice(w)) * &df;
+    let (a_inv, rank) = pinv_psd(&(df.transpose() * &wd));
+    let middle = wd.transpose() * omega * &wd;
+    (&a_inv * middle * &a_inv, rank == index.len())
+}
+
+/// `A⁺ Dᵀ W Ω W D A⁺` over the free parameters, embedded in the full parameter matrix (a
+/// parameter at its bound has variance 0 here: see [`upper_bounds`]).
 fn parameter_covariance(
     d: &DMatrix<f64>,
     free: &[bool],
@@ -609,17 +635,94 @@ fn parameter_covariance(
     if index.is_empty() {
         return full;
     }
-    let df = d.select_columns(&index);
-    let wd = DMatrix::from_diagonal(&DVector::from_column_slice(w)) * &df;
-    let (a_inv, _) = pinv_psd(&(df.transpose() * &wd));
-    let middle = wd.transpose() * omega * &wd;
-    let cov = &a_inv * middle * &a_inv;
+    let (cov, _) = sandwich(d, &index, w, omega);
     for (r, &i) in index.iter().enumerate() {
         for (c, &k) in index.iter().enumerate() {
             full[(i, k)] = cov[(r, c)];
         }
     }
     full
+}
+
+/// The upper end of the interval of each linear parameter at its bound 0 (NaN for the others,
+/// and where none can be read), by inverting the one-sided test on the unconstrained estimate:
+/// the U with `U = z·se(U)`, se(U) the delta-method standard error of the parameter with its
+/// column added to the free ones, Ω that of the fitted model with the parameter set to U and
+/// the weights that model gives (as the fit's rounds of model weights would).
+/// The estimate being at 0 means the unconstrained one is ≤ 0, which a true value above U
+/// would give with probability under Φ(−z). se must be taken at U, not at 0: ν̂'s variance
+/// grows with the term, and `z·se(0)` covered a random walk of γ² = 2e-9 (white noise σ² = 1,
+/// 2e5 samples) in none of the 6 of 20 seeds where the fit put it at 0. When z·se(U) stays
+/// above U (a term whose relative error is over 1/z at every size: a random walk seen at a
+/// few long scales only) no upper bound can be read: NaN.
+fn upper_bounds(
+    p: &Problem,
+    spec: &Spec,
+    e: &Estimate,
+    d: &DMatrix<f64>,
+    free: &[bool],
+    z: f64,
+) -> Vec<f64> {
+    let index: Vec<usize> = (0..free.len()).filter(|&i| free[i]).collect();
+    let linear = spec.linear.len() + spec.gm;
+    (0..linear)
+        .map(|i| {
+            if free[i] || e.c[i] > 0.0 {
+                return f64::NAN;
+            }
+            let mut with = index.clone();
+            with.push(i);
+            let excess = |u: f64| {
+                let mut at = e.clone();
+                at.c[i] = u;
+                // The weights the fit would end with at U (its rounds of model weights).
+                let w: Vec<f64> = model_variances(p, spec, &at)
+                    .iter()
+                    .map(|v| 1.0 / v)
+                    .collect();
+                let omega = full_covariance(p, spec, &at, &model_covariance(p, spec, &at));
+                let (cov, full_rank) = sandwich(d, &with, &w, &omega);
+                let v = cov[(with.len() - 1, with.len() - 1)];
+                if full_rank && v > 0.0 && v.is_finite() {
+                    z * v.sqrt() - u
+                } else {
+                    f64::NAN
+                }
+            };
+            let first = excess(0.0);
+            if !(first > 0.0) {
+                return f64::NAN;
+            }
+            // Bracket the root by doubling from z·se(0), then bisect on the log scale.
+            let (mut lo, mut hi) = (0.0, first);
+            let mut found = false;
+            for _ in 0..60 {
+                match excess(hi) {
+                    g if g.is_nan() => return f64::NAN,
+                    g if g <= 0.0 => {
+                        found = true;
+                        break;
+                    }
+                    _ => {
+                        lo = hi;
+                        hi *= 2.0;
+                    }
+                }
+            }
+            if !found {
+                return f64::NAN;
+            }
+            for _ in 0..40 {
+                let mid = if lo > 0.0 { (lo * hi).sqrt() } else { 0.5 * hi };
+                if excess(mid) > 0.0 {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            hi
+        })
+        .collect()
 }
 
 /// The verdict of a fit whose linearised projection is known: `T = rᵀ Σ_r⁺ r` with
@@ -779,13 +882,14 @@ fn gmwm_gof(
     goodness_of_fit_projected(&residuals, &omega_rel, &d_rel, &w_rel)
 }
 
-/// The interval of a positive parameter v with standard error se (log-normal), or [0, z·se] at 0.
-fn positive_interval(v: f64, se: f64, z: f64) -> (f64, f64) {
+/// The interval of a positive parameter v with standard error se (log-normal), or [0, upper]
+/// at 0 (upper from [`upper_bounds`], NaN: none).
+fn positive_interval(v: f64, se: f64, upper: f64, z: f64) -> (f64, f64) {
     if v > 0.0 {
         let r = (z * se / v).min(700.0);
         (v * (-r).exp(), v * r.exp())
     } else {
-        (0.0, z * se)
+        (0.0, upper)
     }
 }
 
@@ -795,16 +899,18 @@ fn report_terms(
     spec: &Spec,
     e: &Estimate,
     cov: &DMatrix<f64>,
+    upper: &[f64],
     dt: f64,
     z: f64,
 ) -> Vec<Term> {
     let l = spec.linear.len();
     let g = spec.gm;
     let se = |i: usize| cov[(i, i)].max(0.0).sqrt();
+    let upper = |i: usize| upper.get(i).copied().unwrap_or(f64::NAN);
     let mut terms = Vec::new();
     for (i, &kind) in spec.linear.iter().enumerate() {
         let v = e.c[i];
-        let (lo, hi) = positive_interval(v, se(i), z);
+        let (lo, hi) = positive_interval(v, se(i), upper(i), z);
         let make = |c: f64| {
             let mut t = TermValues::default();
             match kind {
@@ -835,7 +941,11 @@ fn report_terms(
             kind,
             value: make(v),
             low: make(lo),
-            high: make(hi),
+            high: if hi.is_nan() {
+                TermValues::default()
+            } else {
+                make(hi)
+            },
             wv,
             at_bound: v <= 0.0,
         });
@@ -844,7 +954,7 @@ fn report_terms(
     for k in (0..g).rev() {
         let (ci, ui) = (l + k, l + g + k);
         let (s2, u) = (e.c[ci], e.u[k]);
-        let (s2_lo, s2_hi) = positive_interval(s2, se(ci), z);
+        let (s2_lo, s2_hi) = positive_interval(s2, se(ci), upper(ci), z);
         let beta = u.exp();
         let d = 2.0 * beta * (-2.0 * beta).exp() / -(-2.0 * beta).exp_m1();
         let var_ln = if s2 > 0.0 {
@@ -872,6 +982,18 @@ fn report_terms(
         // φ falls with u, τc with u: their low ends come from the high end of u.
         low.phi = Some((-u_hi.exp()).exp());
         high.phi = Some((-u_lo.exp()).exp());
+        if s2 <= 0.0 {
+            // At its bound the term has no shape: its φ and τc are where the search stopped,
+            // with no interval; σ² and σ_b have the upper bound alone (none when not readable).
+            for t in [&mut low, &mut high] {
+                t.phi = None;
+                t.tau_c = None;
+            }
+            if s2_hi.is_nan() {
+                high.sigma2 = None;
+                high.sigma_b = None;
+            }
+        }
         let wv = p.m.iter().map(|&m| s2 * gm_basis(beta, m)).collect();
         terms.push(Term {
             kind: TermKind::Gm,
@@ -897,7 +1019,7 @@ pub(crate) fn point_values(spec: &Spec, e: &Estimate, dt: f64) -> Vec<TermValues
         efficiency: 1.0,
         u_box: (0.0, 0.0),
     };
-    report_terms(&p, spec, e, &zero, dt, 0.0)
+    report_terms(&p, spec, e, &zero, &[], dt, 0.0)
         .into_iter()
         .map(|t| t.value)
         .collect()
@@ -915,11 +1037,12 @@ fn build_fit(
     let omega = full_covariance(p, spec, e, &noise);
     let (d, free) = jacobian(p, spec, e);
     let cov = parameter_covariance(&d, &free, &e.weights, &omega);
+    let upper = upper_bounds(p, spec, e, &d, &free, z);
     let nu = implied(p, spec, &e.c, &e.u);
     let gof = gmwm_gof(p, &nu, &d, &free, &e.weights, &noise, &omega)?;
     Ok(GmwmFit {
         model: spec.kinds(),
-        terms: report_terms(p, spec, e, &cov, 1.0 / wv.rate, z),
+        terms: report_terms(p, spec, e, &cov, &upper, 1.0 / wv.rate, z),
         objective: e.objective,
         gof,
         implied: Implied {
