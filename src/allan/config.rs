@@ -107,6 +107,17 @@ pub enum AxisModel {
 pub struct GmwmModel {
     /// The fitted terms.
     pub terms: Vec<GmwmTerm>,
+    /// The scales of the fit, the first of which is the sample interval (absent: not known).
+    #[serde(default)]
+    pub implied: Option<GmwmScales>,
+}
+
+/// The scales of a `fitGmwm` result's `implied` (its `wv` is not read).
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+pub struct GmwmScales {
+    /// τ, s: the first is the sample interval Δt.
+    #[serde(default)]
+    pub tau: Vec<f64>,
 }
 
 /// One GMWM term as `fitGmwm` returns it.
@@ -375,6 +386,9 @@ struct Axis {
     source: String,
     /// GMWM `GM` terms: (σ_b, τc) in u and s.
     gm: Vec<(f64, f64)>,
+    /// GMWM `GM` terms with τc under the sample interval: (σ_b, τc, Δt) in u, s and s. White
+    /// noise seen through a filter, not a bias: no writer takes them as one; N counts them.
+    sub_sample_gm: Vec<(f64, f64, f64)>,
 }
 
 /// The axes of one sensor with their unit (None: an axis given as `null`, no model).
@@ -482,11 +496,15 @@ impl Axis {
                         format!("{:?}", m.method).to_lowercase()
                     ),
                     gm: Vec::new(),
+                    sub_sample_gm: Vec::new(),
                 }
             }
             AxisModel::Gmwm(g) => from_gmwm(g),
         };
-        if axis.terms.iter().all(|(_, c)| c.is_none()) && axis.gm.is_empty() {
+        if axis.terms.iter().all(|(_, c)| c.is_none())
+            && axis.gm.is_empty()
+            && axis.sub_sample_gm.is_empty()
+        {
             return Err(Error::InvalidInput {
                 what: WHAT,
                 message: format!(
@@ -513,6 +531,8 @@ impl Axis {
         if let Some((s, t)) = axis
             .gm
             .iter()
+            .copied()
+            .chain(axis.sub_sample_gm.iter().map(|&(s, t, _)| (s, t)))
             .find(|(s, t)| !(s.is_finite() && *s >= 0.0 && t.is_finite() && *t > 0.0))
         {
             return Err(Error::InvalidInput {
@@ -524,10 +544,17 @@ impl Axis {
     }
 }
 
-/// The N, K, Q, R and GM terms of a GMWM fit (a term at its bound 0 is kept: its value says so).
+/// The N, K, Q, R and GM terms of a GMWM fit (a term at its bound 0 is kept: its value says so;
+/// a GM with τc under the sample interval, `implied.tau[0]`, is set apart).
 fn from_gmwm(g: &GmwmModel) -> Axis {
     let mut terms: Terms<Option<Coefficient>> = Terms::splat(None);
     let mut gm = Vec::new();
+    let mut sub_sample_gm = Vec::new();
+    let dt = g
+        .implied
+        .as_ref()
+        .and_then(|i| i.tau.first().copied())
+        .filter(|t| t.is_finite() && *t > 0.0);
     for t in &g.terms {
         let pick = |f: fn(&GmwmValues) -> Option<f64>| {
             f(&t.value).map(|value| Coefficient {
@@ -541,17 +568,37 @@ fn from_gmwm(g: &GmwmModel) -> Axis {
             TermKind::Wn => terms.angle_random_walk = pick(|v| v.angle_random_walk),
             TermKind::Rw => terms.rate_random_walk = pick(|v| v.rate_random_walk),
             TermKind::Dr => terms.rate_ramp = pick(|v| v.rate_ramp),
-            TermKind::Gm => gm.push((
-                t.value.sigma_b.unwrap_or(f64::NAN),
-                t.value.tau_c.unwrap_or(f64::NAN),
-            )),
+            TermKind::Gm => {
+                let sigma = t.value.sigma_b.unwrap_or(f64::NAN);
+                let tau = t.value.tau_c.unwrap_or(f64::NAN);
+                match dt {
+                    Some(dt) if tau < dt => sub_sample_gm.push((sigma, tau, dt)),
+                    _ => gm.push((sigma, tau)),
+                }
+            }
         }
+    }
+    if !sub_sample_gm.is_empty() {
+        // N² adds up over the white parts; the sum's interval would need the fit's covariance
+        // of the terms (they trade off), which the result does not carry: none is written.
+        let wn = terms.angle_random_walk.map_or(0.0, |c| c.value);
+        let total = sub_sample_gm
+            .iter()
+            .map(|&g| white_equivalent(g).powi(2))
+            .sum::<f64>()
+            + wn * wn;
+        terms.angle_random_walk = Some(Coefficient {
+            value: total.sqrt(),
+            low: f64::NAN,
+            high: f64::NAN,
+        });
     }
     Axis {
         terms,
         confidence: f64::NAN,
         source: GMWM_SOURCE.into(),
         gm,
+        sub_sample_gm,
     }
 }
 
@@ -770,11 +817,12 @@ impl Writer<'_> {
             );
         }
         format!(
-            "{indent}{key}: {}   # {name} {}{unit}{}{}\n",
+            "{indent}{key}: {}   # {name} {}{unit}{}{}{}\n",
             self.num(key, written),
             term.symbol(),
             axes_note(&p, f),
             interval_note(s, &p, f),
+            sub_sample_in_n(s, &p, term),
         )
     }
 
@@ -1030,6 +1078,21 @@ fn axes_note(p: &Pick, f: f64) -> String {
     )
 }
 
+/// For N from a GMWM fit with a GM term shorter than a sample: that it is counted in.
+fn sub_sample_in_n(s: &SensorModels, p: &Pick, term: Term) -> &'static str {
+    let counted = s
+        .axes
+        .get(p.axis)
+        .and_then(Option::as_ref)
+        .is_some_and(|a| !a.sub_sample_gm.is_empty());
+    if term == Term::AngleRandomWalk && counted {
+        "; with the white noise of a GM term whose tau_c is under the sample interval \
+         (N² = σ_b²·Δt·(1 + φ)/(1 − φ)), no interval"
+    } else {
+        ""
+    }
+}
+
 /// `; 68 % interval a … b` when the interval is known.
 fn interval_note(s: &SensorModels, p: &Pick, f: f64) -> String {
     let confidence = s
@@ -1116,6 +1179,23 @@ struct GmBias {
 /// axis has none.
 type AxisBiases = Vec<(String, std::result::Result<Vec<GmBias>, String>)>;
 
+/// Why a GMWM GM term with τc under the sample interval is no Gauss–Markov bias.
+fn sub_sample_note((sigma, tau, dt): (f64, f64, f64), f: f64, unit: &str) -> String {
+    format!(
+        "its GM term (sigma {:.4e} {unit}, tau_c {tau:.4e} s) is shorter than the sample \
+         interval {dt:.4e} s: white noise seen through a filter (the sensor's, say), not a bias; \
+         counted in N as white noise of the same low-frequency density",
+        sigma * f
+    )
+}
+
+/// The white noise N (u·√s) with the low-frequency density of a GM term (σ_b, τc, Δt): the
+/// AR(1) `b_k = φ b_{k−1} + e_k` sums to `Var e/(1 − φ)² = σ_b²(1 + φ)/(1 − φ)` per sample.
+fn white_equivalent((sigma, tau, dt): (f64, f64, f64)) -> f64 {
+    let phi = (-dt / tau).exp();
+    sigma * (dt * (1.0 + phi) / (1.0 - phi)).sqrt()
+}
+
 impl Writer<'_> {
     fn gm_biases(&self, s: &SensorModels) -> AxisBiases {
         let (f, unit) = factor_and_unit(Term::BiasInstability, s.unit, UnitSystem::Si);
@@ -1141,9 +1221,10 @@ impl Writer<'_> {
                             },
                         })
                         .collect()),
-                    Some(a) if a.source == GMWM_SOURCE => {
-                        Err("no GM term in the GMWM model".to_string())
-                    }
+                    Some(a) if a.source == GMWM_SOURCE => Err(match a.sub_sample_gm.first() {
+                        Some(&g) => sub_sample_note(g, f, unit),
+                        None => "no GM term in the GMWM model".to_string(),
+                    }),
                     Some(a) => gm_from_bias_instability(&a.terms)
                         .map(|(sigma, tau, tau_min)| {
                             vec![GmBias {
@@ -1186,12 +1267,19 @@ impl Writer<'_> {
                 tau_c_s source\n";
         let mut all = Vec::new();
         for s in [&self.imu.gyro, &self.imu.accel].into_iter().flatten() {
-            let (_, unit) = factor_and_unit(Term::BiasInstability, s.unit, UnitSystem::Si);
+            let (g_factor, unit) = factor_and_unit(Term::BiasInstability, s.unit, UnitSystem::Si);
             let word = sensor_word(s.sensor());
             let biases = self.gm_biases(s);
-            for (label, b) in &biases {
+            for (axis, (label, b)) in s.axes.iter().zip(&biases) {
                 match b {
                     Ok(b) => {
+                        // Other GM terms of the axis, too short to be a bias, are named.
+                        for &g in axis.iter().flat_map(|a| &a.sub_sample_gm) {
+                            out += &format!(
+                                "# {word} {label}: {}: no Gauss–Markov bias from it\n",
+                                sub_sample_note(g, g_factor, unit)
+                            );
+                        }
                         for g in b {
                             let sigma = g.sigma * self.inflation;
                             out += &if sigma > 0.0 {
@@ -1834,6 +1922,64 @@ mod tests {
         assert!(kalibr.contains("3.000000e-06"), "{kalibr}");
         let gm = filter_config(&input, &gyro_options(Format::GaussMarkov)).unwrap();
         assert!(!gm.contains("imunoise:"), "{gm}");
+    }
+
+    #[test]
+    fn a_gm_shorter_than_a_sample_is_no_bias() {
+        // The ADIS16405 x axis's 'auto' fit of before: RW + GM with τc = 5.5 ms at 100 Hz.
+        let with_scales = |mut m: serde_json::Value| {
+            m["implied"] = serde_json::json!({ "tau": [0.01, 0.02, 0.04], "wv": [1.0, 0.5, 0.25] });
+            m
+        };
+        let short = with_scales(gmwm(&[("RW", 1e-3, 2e-3), ("GM", 0.349, 0.0055)]));
+        let gm = filter_config(
+            &gyro_gmwm(vec![short.clone()]),
+            &gyro_options(Format::GaussMarkov),
+        )
+        .unwrap();
+        assert!(gm.contains("counted in N"), "{gm}");
+        assert!(!gm.contains("# gyroscope 1 "), "{gm}");
+        assert!(
+            gm.contains("shorter than the sample interval 1.0000e-2 s: white noise"),
+            "{gm}"
+        );
+        assert!(!gm.contains("imunoise:"), "{gm}");
+        // Kalibr's noise density is that GM's white noise: N² = σ_b²·Δt·(1 + φ)/(1 − φ).
+        let phi = (-0.01f64 / 0.0055).exp();
+        let n = 0.349 * (0.01 * (1.0 + phi) / (1.0 - phi)).sqrt();
+        let kalibr = filter_config(&gyro_gmwm(vec![short]), &gyro_options(Format::Kalibr)).unwrap();
+        let as_wn = filter_config(
+            &gyro_gmwm(vec![gmwm(&[("WN", n, 0.0), ("RW", 1e-3, 2e-3)])]),
+            &gyro_options(Format::Kalibr),
+        )
+        .unwrap();
+        let close = |a: f64, b: f64| (a / b - 1.0).abs() < 1e-6;
+        assert!(
+            close(
+                value(&kalibr, "gyroscope_noise_density"),
+                value(&as_wn, "gyroscope_noise_density")
+            ),
+            "{kalibr}\n{as_wn}"
+        );
+        assert!(
+            kalibr.contains("tau_c is under the sample interval"),
+            "{kalibr}"
+        );
+        // With a GM of τc ≥ Δt too, that one is the bias and the short one is named.
+        let both = with_scales(gmwm(&[
+            ("WN", 1e-3, 0.0),
+            ("GM", 0.349, 0.0055),
+            ("GM", 1e-3, 50.0),
+        ]));
+        let gm = filter_config(&gyro_gmwm(vec![both]), &gyro_options(Format::GaussMarkov)).unwrap();
+        assert!(gm.contains("# gyroscope 1 "), "{gm}");
+        assert!(gm.contains("5.000000e+01"), "{gm}");
+        assert!(!gm.contains("5.500000e-03"), "{gm}");
+        assert!(gm.contains("no Gauss–Markov bias from it"), "{gm}");
+        // Without `implied` (the sample interval not known) the term is taken as it is.
+        let bare = gmwm(&[("RW", 1e-3, 2e-3), ("GM", 0.349, 0.0055)]);
+        let gm = filter_config(&gyro_gmwm(vec![bare]), &gyro_options(Format::GaussMarkov)).unwrap();
+        assert!(gm.contains("# gyroscope 1 "), "{gm}");
     }
 
     #[test]
