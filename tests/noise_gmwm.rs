@@ -684,7 +684,7 @@ fn a_term_at_its_bound_has_an_upper_bound() {
                 fit.terms
             )
         });
-        let json = serde_json::to_value(&t.high).unwrap();
+        let json = serde_json::to_value(t.high).unwrap();
         let high = json[key].as_f64().unwrap_or(f64::NAN);
         assert!(
             high.is_finite() && high > 0.0,

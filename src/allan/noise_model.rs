@@ -133,10 +133,12 @@ impl NoiseModel {
             return Ok(());
         };
         let hint = if keys.contains(&"terms") {
-            " This is a fitGmwm result: its terms are per GMWM term (WN, RW, GM, …), not the              five IEEE 952 coefficients; pass it to filterConfig or kalibrYaml, which read it."
+            " This is a fitGmwm result: its terms are per GMWM term (WN, RW, GM, …), not the \
+             five IEEE 952 coefficients; pass it to filterConfig or kalibrYaml, which read it."
                 .to_string()
         } else if keys.contains(&"model") && keys.contains(&"curve") {
-            " This looks like an analyzeNoise result: pass its `model` (its `converted` is              converted already)."
+            " This looks like an analyzeNoise result: pass its `model` (its `converted` is \
+             converted already)."
                 .to_string()
         } else {
             String::new()

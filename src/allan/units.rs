@@ -542,6 +542,7 @@ mod tests {
                 "{keys:?}: {e}"
             );
             assert!(e.contains(hint), "{keys:?}: {e}");
+            assert!(!e.contains("  "), "{keys:?}: a run of spaces in {e}");
         }
     }
 

@@ -690,7 +690,7 @@ fn upper_bounds(
                 }
             };
             let first = excess(0.0);
-            if !(first > 0.0) {
+            if first.is_nan() || first <= 0.0 {
                 return f64::NAN;
             }
             // Bracket the root by doubling from z·se(0), then bisect on the log scale.
