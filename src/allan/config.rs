@@ -804,11 +804,12 @@ impl Writer<'_> {
             let high = s.highest(term) * f;
             let bound = if high.is_finite() {
                 format!(
-                    "its interval reaches {}{unit}: write at least that, or an upper bound of your own",
+                    "its upper bound is {}{unit} (the interval's high end): write that, or a bound of \
+                     your own, if the filter needs a value",
                     yaml_float(high)
                 )
             } else {
-                "no interval: put an upper bound of your own".into()
+                "no upper bound can be read: put one of your own".into()
             };
             return format!(
                 "{indent}# {key}: not written: the fit gives 0 ({name} {}, at its bound; a filter \
