@@ -1485,7 +1485,7 @@ function drawGmwm(label) {
   ];
   const verdict = fitRejected(fit) ? 'rejected by its χ² test at 1 %' : 'not rejected by its χ² test';
   // The alt text states the values (a screen reader cannot read the curves).
-  const values = fit.terms.flatMap((t) => GMWM_VALUES[t.type].filter(([key]) => t[key] != null)
+  const values = fit.terms.flatMap((t) => GMWM_VALUES[t.type].filter(([key]) => t[key] != null && !(t.atBound && key === 'tauC'))
     .map(([key, symbol, unit]) => `${symbol} ${formatMeasured(t[key], t.low[key], t.high[key], formatNumber).value} ${unit(u)}`));
   draw(id, plotAllan(lines, { width, height: 420, unit: u, yLabel: `wavelet variance (${u})²` }),
     `${label}: Haar wavelet variance with 95 % intervals, the GMWM model ${fit.model.join(' + ')} (dashed, the first curve's colour; ${verdict}) and each term's own curve (dashed)`,
@@ -1538,11 +1538,29 @@ function gmwmTable(role, members, gmwm) {
         for (const [key, symbol, unit] of GMWM_VALUES[kind]) {
           if (parts.length > 0) parts.push(element('br', {}));
           if (t[key] == null) continue;
+          if (t.atBound) {
+            // The value is 0: its interval is an upper bound alone (none readable: n/a); a GM at
+            // its bound has no shape, so its τc (where the search stopped) is not shown.
+            if (key === 'tauC') {
+              parts.push(`${symbol}: none (the term is at 0)`);
+              continue;
+            }
+            const high = t.high[key];
+            parts.push(`${symbol} = 0 ${unit(u)}`, element('br', {}), element('small', { class: 'interval' },
+              Number.isFinite(high) && high > 0 ? `upper bound ${formatNumber(Number(high.toPrecision(2)))}` : 'upper bound n/a'));
+            continue;
+          }
           const shown = formatMeasured(t[key], t.low[key], t.high[key], formatNumber, notation[key]);
           parts.push(`${symbol} = ${shown.value} ${unit(u)}`, element('br', {}),
             element('small', { class: 'interval' }, `${shown.low} … ${shown.high}`));
         }
         if (t.atBound) parts.push(element('br', {}), element('small', {}, 'at its bound 0: not shown by the data'));
+        // A GM shorter than one sample is white noise seen through a filter, not a bias.
+        const dt = fit.implied.tau[0];
+        if (t.type === 'GM' && !t.atBound && t.tauC < dt) {
+          parts.push(element('br', {}), element('small', { class: 'sub-sample' },
+            `τc under the sample interval (${formatNumber(dt)} s): white noise seen through a filter, not a bias; the config files count it in N`));
+        }
       }
       return element('span', rejected ? { class: 'rejected' } : {}, ...parts);
     });
@@ -1611,6 +1629,8 @@ function coefficientsIn(a, system, settings) {
   if (system === 'gyro') return a.converted;
   const accel = settings.sensor === 'accel';
   const unitOptions = accel ? { sensor: 'accel', accelUnit: settings.accelUnit } : { rateUnit: settings.rateUnit };
+  // convertNoiseModel refuses a model with no coefficient (a fit can show none): nothing to convert.
+  if (TERMS.every(([key]) => a.model[key] == null)) return Object.fromEntries(TERMS.map(([key]) => [key, null]));
   if (system === 'si') return convertNoiseModel(a.model, { ...unitOptions, system: 'si' });
   const own = accel ? settings.accelUnit : settings.rateUnit;
   const u = UNIT_TEXT[own] ?? own;

@@ -118,6 +118,19 @@ test('GMWM on three gyro axes: auto, the chart and table, configs from the fit; 
   assert.match(rejectedYaml, /^# WARNING: the noise model of gyro_x \[rad\/s\], gyro_y \[rad\/s\], gyro_z \[rad\/s\] is rejected/m, rejectedYaml);
   assert.match(rejectedYaml, /^# noise model: GMWM \(fitGmwm, terms QN\)/m, rejectedYaml);
 
+  // A term the data do not show (quantization on these records) is at its bound 0: the table
+  // gives its upper bound, never an interval "0 … 0"; the files write no number for it.
+  for (const id of ['#gm-wn', '#gm-rw']) await page.check(id);
+  await fit(page);
+  const qn = await page.$$eval('#gmwm-body table tbody tr', (trs) => trs.map((tr) => tr.children[2].textContent));
+  assert.ok(qn.some((cell) => /at its bound 0/.test(cell)), qn.join(' | '));
+  for (const cell of qn.filter((c) => /at its bound 0/.test(c))) {
+    assert.match(cell, /Q = 0 rad\/s·s|Q = 0 rad/, cell);
+    assert.match(cell, /upper bound (\d|n\/a)/, cell);
+    assert.doesNotMatch(cell, /0 … 0/, cell);
+  }
+  await page.locator('#gmwm').screenshot({ path: `${shots}gmwm-bound-1280.png` });
+
   // Back to IEEE 952.
   await page.selectOption('#s-model', 'ieee');
   assert.equal(await page.isHidden('#gmwm-out'), true);
