@@ -236,3 +236,69 @@ fn real_records_print_their_terms_and_notes() {
         }
     }
 }
+
+/// The ROS simulator's gyro (N 1.888e-4 rad/s/√Hz, K 2.557e-6 rad/s²/√Hz) at 400 Hz over an
+/// hour: K's Wald z is 2–2.5, under the 3 needed, yet the fit without K is rejected (χ² in the
+/// hundreds on 19 df) while the fit with it passes. Before, K was left out and every config
+/// file said the data do not show a random walk (K shown 0/8, fits passing 2/8); a term the
+/// verdict needs is now kept (6/8, passing 8/8).
+#[test]
+fn a_term_the_verdict_needs_is_kept() {
+    let (n, k) = (1.888e-4, 2.557e-6);
+    let noise = GyroNoise {
+        angle_random_walk: n,
+        rate_random_walk: k,
+        ..GyroNoise::default()
+    };
+    let rate = 400.0;
+    let seeds: Vec<u64> = (1..=8).collect();
+    let models: Vec<NoiseModel> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..2)
+            .map(|t| {
+                let (seeds, noise) = (&seeds, &noise);
+                scope.spawn(move || {
+                    seeds
+                        .iter()
+                        .skip(t)
+                        .step_by(2)
+                        .map(|&s| {
+                            let y = simulate_gyro(rate, 1_440_000, s, noise).unwrap();
+                            let curve = allan_deviation(&y, &AllanOptions::new(rate)).unwrap();
+                            let m =
+                                fit_noise_model(&curve, FitMethod::Weighted, Terms::splat(true));
+                            (s, m.unwrap())
+                        })
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        let mut all: Vec<_> = handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap())
+            .collect();
+        all.sort_by_key(|(s, _)| *s);
+        all.into_iter().map(|(_, m)| m).collect()
+    });
+    let (mut shown, mut covered, mut passed) = (0, 0, 0);
+    for (seed, m) in seeds.iter().zip(&models) {
+        let t = &m.terms;
+        shown += usize::from(t.rate_random_walk.is_some());
+        covered += usize::from(covers(&t.rate_random_walk, k) == Some(true));
+        passed += usize::from(m.gof.is_some_and(|g| g.p_value >= 0.01));
+        println!(
+            "seed {seed}: N {} K {} p {:?}",
+            show(&t.angle_random_walk),
+            show(&t.rate_random_walk),
+            m.gof.map(|g| g.p_value)
+        );
+    }
+    println!("K shown {shown}/8, its interval covers the truth {covered}/8, fits pass {passed}/8");
+    // Before: K shown 0/8, fits passing 2/8. Where the fit without K passes too (2 seeds
+    // here), the verdict does not need it and the z rule stands.
+    assert!(shown >= 6, "K shown on {shown} of 8 records");
+    assert!(
+        covered >= 4,
+        "K's interval covers the truth on {covered} of 8"
+    );
+    assert!(passed >= 7, "the fit passes on {passed} of 8");
+}

@@ -571,15 +571,38 @@ fn fit_support(points: &[Point], allowed: [bool; 5], tau0: f64) -> SupportFit {
 fn select_terms(points: &[Point], terms: [bool; 5], tau0: f64) -> Vec<Step> {
     let mut allowed = terms;
     let mut steps = Vec::new();
+    // Terms under PRESENCE_Z that the fit cannot do without (kept from then on).
+    let mut needed = [false; 5];
     loop {
         let fit = fit_support(points, allowed, tau0);
-        let weakest = (0..5)
-            .filter(|&j| allowed[j] && fit.c[j] > 0.0)
-            .map(|j| (j, fit.c[j] / fit.null_variances[j].sqrt()))
-            .filter(|(_, z)| z.is_nan() || *z < PRESENCE_Z)
-            .min_by(|a, b| a.1.total_cmp(&b.1));
         for (a, c) in allowed.iter_mut().zip(fit.c) {
             *a &= c > 0.0;
+        }
+        let mut weak: Vec<(usize, f64)> = (0..5)
+            .filter(|&j| allowed[j] && !needed[j])
+            .map(|j| (j, fit.c[j] / fit.null_variances[j].sqrt()))
+            .filter(|(_, z)| z.is_nan() || *z < PRESENCE_Z)
+            .collect();
+        weak.sort_by(|a, b| a.1.total_cmp(&b.1));
+        // The weakest term the fit can do without: one whose removal turns a fit its verdict
+        // accepts into one it rejects is needed, whatever its z (the Wald z of nearly collinear
+        // terms, B and K over a short record, is small while the fit without one misses the
+        // curve). A rise of the statistic alone is no test here: see above.
+        let mut weakest = None;
+        for (term, z) in weak {
+            if allowed.iter().filter(|&&a| a).count() > 1 {
+                let mut without = allowed;
+                without[term] = false;
+                let after = fit_support(points, without, tau0);
+                if let (Some(with), Some(after)) = (fit.gof, after.gof) {
+                    if !with.rejected(REJECT_LEVEL) && after.rejected(REJECT_LEVEL) {
+                        needed[term] = true;
+                        continue;
+                    }
+                }
+            }
+            weakest = Some((term, z));
+            break;
         }
         if let Some((term, _)) = weakest {
             allowed[term] = false;
@@ -619,6 +642,10 @@ const TERM_NAMES: [&str; 5] = [
 /// at two, sampled flicker noise (not flat at τ₀) made a quantization term appear in 3 of 25
 /// simulated records without one.
 const PRESENCE_Z: f64 = 3.0;
+
+/// A term under [`PRESENCE_Z`] is kept when the fit with it passes its verdict at this level
+/// and the fit without it does not (the level at which the page calls a fit rejected).
+const REJECT_LEVEL: f64 = 0.01;
 
 /// A term dropped at this many standard errors or more is named in the notes (at any z when
 /// leaving it out moved a kept term by more than that term's standard error).
