@@ -228,6 +228,19 @@ fn gaps_and_out_of_order_stamps_are_warned_with_their_samples() {
         "{:?}",
         u.warnings
     );
+    // The default topic has the gyro alone: the topics with the accelerometer are named.
+    let alone = u
+        .warnings
+        .iter()
+        .find(|w| w.contains("gives the gyro alone"))
+        .unwrap_or_else(|| panic!("{}: {:?}", u.topic, u.warnings));
+    assert!(
+        alone.starts_with(&format!(
+            "{} gives the gyro alone: the accelerometer is on ",
+            u.topic
+        )) && alone.contains("sensor_combined"),
+        "{alone}"
+    );
     let imu0 = t.topics.iter().find(|x| x.name == "/imu0").unwrap();
     assert_eq!((imu0.count, imu0.imu), (200, true));
     let rate = imu0.rate.unwrap();

@@ -1611,8 +1611,8 @@ function renderGmwm() {
     ...failed.map((a) => `${a.label}: no GMWM fit (${gmwm.fits[a.label].error}); the config files leave it out and name it in a WARNING line: fit other terms, or choose IEEE 952.`),
     ...rejected.map((a) => `${a.label}: the GMWM model is rejected by its χ² test at 1 %: its values are struck through and are not to be trusted as they stand. `
       + (gmwm.choice === 'auto'
-        ? 'It is the best of the 63 candidate sums, so none fits: the record holds something these terms do not describe (a sensor\'s internal filter, quantization steps, a temperature drift). Tick the robust fit if it has outliers.'
-        : 'Try other terms (“terms chosen by WVIC”, more GM terms), or the robust fit if the record has outliers.')),
+        ? `It is the best of the 63 candidate sums, so none fits: the record holds something these terms do not describe (a sensor's internal filter, quantization steps, a temperature drift).${gmwm.robust ? ' The robust fit, which takes outliers out, does not fit either.' : ' Tick the robust fit if it has outliers.'}`
+        : `Try other terms (“terms chosen by WVIC”, more GM terms)${gmwm.robust ? '' : ', or the robust fit if the record has outliers'}.`)),
   ];
   $('gmwm-body').replaceChildren(...tables, element('ul', { class: 'warnings' }, ...notes.map((n) => element('li', {}, n))),
     ...(gmwm.choice === 'auto' ? [supportedList(axes, gmwm)] : []));
@@ -2523,6 +2523,10 @@ function configText(format) {
   const { input, warnings: missing } = configModels(axes, fitOf);
   // Kalibr and OpenVINS write the rate (update_rate); VINS-Fusion's keys are per sample at it.
   const options = ['kalibr', 'openvins', 'vins-fusion'].includes(format) ? { rate: noiseShown.rate } : {};
+  // A ROS log's topic read is the IMU's topic (rostopic, imu_topic), not a placeholder.
+  if (['kalibr', 'openvins', 'vins-fusion'].includes(format) && table?.topic && ['ros1', 'mcap'].includes(table.format)) {
+    options.topic = table.topic;
+  }
   const inflation = Number($('s-inflation').value || 1);
   if (!(inflation >= 1 && Number.isFinite(inflation))) throw new Error(`the inflation factor must be a number ≥ 1 (1: off), found “${$('s-inflation').value}”`);
   if (inflation !== 1) options.inflation = inflation;
@@ -2660,7 +2664,7 @@ $('s-rate').addEventListener('input', () => {
   const detected = table?.sampleRate;
   const value = Number($('s-rate').value);
   $('rate-evidence').textContent = detected != null && value === detected ? rateEvidence(table, null)
-    : `entered by you${detected != null ? ` (the stamps give ${formatNumber(detected)} Hz)` : table?.medianRate > 0 ? ` (the stamps' median step gives ${formatNumber(table.medianRate)} Hz)` : ''}`;
+    : `entered by you${detected != null ? `; the stamps give ${formatNumber(detected)} Hz` : table?.medianRate > 0 ? `; the stamps' median step gives ${formatNumber(table.medianRate)} Hz` : ''}`;
   $('use-median-rate').hidden = true;
   updateChecks();
 });

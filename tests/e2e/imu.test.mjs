@@ -326,6 +326,14 @@ for (const [file, format, axes, gap] of [['ros1_lz4.bag', 'ROS 1 bag', 6, true],
     const scales = await page.$$eval('#noise-charts img.chart', (images) => images.map((i) => (i.naturalWidth > 0 ? i.getBoundingClientRect().width / i.naturalWidth : 0)));
     assert.equal(scales.length, axes === 6 ? 2 : 1);
     for (const scale of scales) assert.ok(scale > 0.85, `an Allan chart shown at ${scale.toFixed(2)} of its drawn size`);
+    // A ROS log's Kalibr file names the topic read, not the placeholder.
+    if (format !== 'PX4 ULog') {
+      const [download] = await Promise.all([page.waitForEvent('download'), page.click('#x-kalibr')]);
+      const yaml = await readFile(await download.path(), 'utf8');
+      const topic = await page.evaluate(() => window.gyrokit.settings.reader?.topic);
+      assert.ok(topic, 'the topic read');
+      assert.match(yaml, new RegExp(`^rostopic: ${topic}\\s*$`, 'm'), yaml);
+    }
     assert.deepEqual(problems.console, []);
     await page.close();
   });

@@ -620,6 +620,35 @@ impl Collector {
             warnings.insert(at, caution);
             at += 1;
         }
+        if cols != Columns::Both {
+            // One sensor read where the log has the other on other topics: said, with their names.
+            let other = if cols == Columns::Gyro {
+                Columns::Accel
+            } else {
+                Columns::Gyro
+            };
+            let names: Vec<&str> = self
+                .topics
+                .iter()
+                .filter(|t| matches!(t.imu, Some(Ok(c)) if c == Columns::Both || c == other))
+                .map(|t| t.name.as_str())
+                .collect();
+            if !names.is_empty() {
+                let (read, missing) = match cols {
+                    Columns::Gyro => ("gyro", "accelerometer"),
+                    _ => ("accelerometer", "gyro"),
+                };
+                warnings.insert(
+                    at,
+                    format!(
+                        "{} gives the {read} alone: the {missing} is on {} (choose it as the topic)",
+                        self.topics[chosen].name,
+                        names.join(", ")
+                    ),
+                );
+            }
+        }
+        let topic = &mut self.topics[chosen];
         if series.zero_stamps > 0 {
             warnings.push(format!(
                 "{} of {} messages of {} have a zero {}",
