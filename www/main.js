@@ -837,7 +837,11 @@ function usedValues(settings, axes) {
   const rate = `sample rate ${formatNumber(settings.rate)} Hz (${$('rate-evidence').textContent})`;
   const units = axes.map((a) => `“${a.label}”: ${a.role === 'accel' ? 'accelerometer' : 'gyro'}, ${UNIT_TEXT[a.unit] ?? a.unit}${
     isIncrement(a.role, a.unit) ? `, analysed as the rate Δ × ${formatNumber(settings.rate)} Hz in ${UNIT_TEXT[rateUnitOf(a.role, a.unit)]}` : ''}`);
-  return [rate, ...units];
+  // Gaps in the stamps: the samples are analysed as if one period apart all the same.
+  const gaps = (table?.warnings ?? []).map(String).find((w) => /\bgaps \(a step over/.test(w));
+  const where = gaps?.match(/\) at ([^;]+)/)?.[1];
+  const joined = gaps ? [`the stamps have gaps${where ? ` at ${where}` : ''} (steps over 1.5 × the median step): the samples are analysed as one record, one period apart`] : [];
+  return [rate, ...units, ...joined];
 }
 
 // ---- analysis -----------------------------------------------------------------------------
@@ -1363,7 +1367,7 @@ function noiseTable(role, members, noise) {
     const rejectedAxis = members.map((a) => fitRejected(noise[a.label].model));
     const summary = (j, v, which) => {
       if (v == null) return '—';
-      const column = cells.map((row, i) => ({ cell: row[j], rejected: rejectedAxis[i] })).filter((c) => c.cell);
+      const column = cells.map((row, i) => ({ cell: row[j], rejected: rejectedAxis[i], label: members[i].label })).filter((c) => c.cell);
       const own = which === 'largest' ? column.find((c) => c.cell.value === v) : null;
       const width = own ? own.cell.high - own.cell.low : Math.min(...column.map((c) => c.cell.high - c.cell.low));
       const text = formatMeasured(v, own ? own.cell.low : v - width / 2, own ? own.cell.high : v + width / 2, formatNumber, notations[j]).value;
@@ -1372,8 +1376,12 @@ function noiseTable(role, members, noise) {
       const rejected = from.some((c) => c.rejected);
       // Of fewer axes than the table has: said (an axis whose data do not show the term is not
       // in it, and one without a fit neither).
-      const partial = which === 'mean' && from.length < members.length
-        ? [element('br', {}), element('small', { class: 'interval' }, `of ${from.length} of ${members.length} axes`)] : [];
+      // The largest names its axis (a row of largest values mixes axes); the mean says when it
+      // is of fewer axes than the table has.
+      const partial = which === 'largest' && members.length > 1
+        ? [element('br', {}), element('small', { class: 'interval' }, from.map((c) => c.label).join(', '))]
+        : which === 'mean' && from.length < members.length
+          ? [element('br', {}), element('small', { class: 'interval' }, `of ${from.length} of ${members.length} axes`)] : [];
       return element('span', rejected ? { class: 'rejected', title: 'taken from a fit its test rejects' } : {}, text, ...partial);
     };
     // The configs take this row with IEEE 952 chosen (with GMWM, each axis's GMWM fit instead).
@@ -1420,7 +1428,12 @@ function leftOutText(model, sensor) {
     const kept = d.gof ? (d.gof.pValue >= 0.01 ? `; with it kept, the fit passes: p = ${d.gof.pValue.toPrecision(2)}` : '; with it kept, the fit is rejected too') : '';
     return `${names[j].toLowerCase()} ${TERMS[j][1]} (${d.z.toFixed(1)} standard errors${kept})`;
   });
-  return `The fit left out ${described.join(' and ')}, under the 3 standard errors it needs to show a term: the misfit may be ${suspects.length > 1 ? 'those terms' : 'that term'}, too weak in this record to be shown (a longer record would tell).`;
+  // A term whose fit passes is kept by the fit itself (its verdict needs it); a report saved
+  // before that rule may still hold one.
+  const curable = suspects.some((d) => d.gof && d.gof.pValue >= 0.01);
+  return `The fit left out ${described.join(' and ')}, under the 3 standard errors it needs to show a term: ${curable
+    ? `the misfit may be ${suspects.length > 1 ? 'those terms' : 'that term'}, too weak in this record to be shown (a longer record would tell).`
+    : `kept, ${suspects.length > 1 ? 'they do' : 'it does'} not make the model fit either.`}`;
 }
 
 /** Whether a fit's goodness-of-fit test rejects it at 1 %. */
@@ -1607,7 +1620,9 @@ function renderGmwm() {
     byRole.get(a.role).push(a);
   }
   const tables = [...byRole].map(([role, members]) => gmwmTable(role, members, gmwm));
+  const level = axes.map((a) => gmwm.fits[a.label]?.fit?.confidence).find((c) => Number.isFinite(c));
   const notes = [
+    ...(level ? [`The intervals below are at ${Math.round(100 * level)} % (the IEEE 952 table's above at ${Math.round(100 * (noiseShown?.axes?.map((a) => noiseShown.noise[a.label]?.model?.confidence).find(Number.isFinite) ?? 0.683))} %).`] : []),
     ...failed.map((a) => `${a.label}: no GMWM fit (${gmwm.fits[a.label].error}); the config files leave it out and name it in a WARNING line: fit other terms, or choose IEEE 952.`),
     ...rejected.map((a) => `${a.label}: the GMWM model is rejected by its χ² test at 1 %: its values are struck through and are not to be trusted as they stand. `
       + (gmwm.choice === 'auto'

@@ -110,6 +110,9 @@ pub struct GmwmModel {
     /// The scales of the fit, the first of which is the sample interval (absent: not known).
     #[serde(default)]
     pub implied: Option<GmwmScales>,
+    /// The confidence of the terms' intervals (absent: not known, and not stated).
+    #[serde(default)]
+    pub confidence: Option<f64>,
 }
 
 /// The scales of a `fitGmwm` result's `implied` (its `wv` is not read).
@@ -595,7 +598,10 @@ fn from_gmwm(g: &GmwmModel) -> Axis {
     }
     Axis {
         terms,
-        confidence: f64::NAN,
+        confidence: g
+            .confidence
+            .filter(|c| c.is_finite() && *c > 0.0 && *c < 1.0)
+            .unwrap_or(f64::NAN),
         source: GMWM_SOURCE.into(),
         gm,
         sub_sample_gm,
@@ -1319,6 +1325,7 @@ impl Writer<'_> {
              are not a noise model's: add them.\n",
         );
         let (mut lines, mut taus, mut why) = (Vec::new(), Vec::new(), Vec::new());
+        let mut notes = Vec::new();
         for (s, biases) in sensors {
             let word = sensor_word(s.sensor());
             let (n_key, b_key, n_scale, b_scale) = match s.sensor() {
@@ -1372,12 +1379,29 @@ impl Writer<'_> {
                     .join(", ")
             };
             if n.len() == s.axes.len() && b.len() == s.axes.len() {
+                if s.axes.len() == 1 {
+                    notes.push(format!(
+                        "# {word}: one model given: its {n_key} and {b_key} are written for x, y \
+                         and z alike\n"
+                    ));
+                }
                 lines.push(format!("  {n_key}: [{}]\n", three(&n)));
                 lines.push(format!("  {b_key}: [{}]\n", three(&b)));
             }
         }
         if !why.is_empty() {
             return out + &format!("# not written: {}\n", why.join("; "));
+        }
+        for (sensor, keys) in [(Sensor::Gyro, "arw, gbstd"), (Sensor::Accel, "vrw, abstd")] {
+            if !sensors.iter().any(|(s, _)| s.sensor() == sensor) {
+                notes.push(format!(
+                    "# no {} model given: {keys} not written\n",
+                    sensor_word(sensor)
+                ));
+            }
+        }
+        for note in notes {
+            out += &note;
         }
         let mean = (taus.iter().map(|t| t.ln()).sum::<f64>() / taus.len() as f64).exp();
         let (lo, hi) = taus.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &t| {
@@ -1612,6 +1636,17 @@ mod tests {
             text.contains(&format!("  arw: [{a}, {a}, {a}]", a = yaml_float(arw))),
             "{text}"
         );
+        // … and says so; the accelerometer's keys are said to be missing.
+        assert!(
+            text.contains(
+                "# gyroscope: one model given: its arw and gbstd are written for x, y and z alike"
+            ),
+            "{text}"
+        );
+        assert!(
+            text.contains("# no accelerometer model given: vrw, abstd not written"),
+            "{text}"
+        );
         assert!(
             text.contains(&format!("  corrtime: {}", yaml_float(150.0 / 3600.0))),
             "{text}"
@@ -1745,6 +1780,23 @@ mod tests {
             .then_some(100.0),
             ..options(format)
         }
+    }
+
+    #[test]
+    fn a_gmwm_interval_states_its_confidence() {
+        let mut model = gmwm(&[("WN", 1e-3, 0.0), ("RW", 1e-6, 2e-6)]);
+        let config = |model: &serde_json::Value| {
+            let input = gyro_gmwm(vec![model.clone()]);
+            filter_config(&input, &gyro_options(Format::Kalibr)).unwrap()
+        };
+        // Without the fit's confidence the level is not guessed; with it, it is written.
+        assert!(config(&model).contains("; interval "), "{}", config(&model));
+        model["confidence"] = serde_json::json!(0.95);
+        let text = config(&model);
+        assert!(
+            text.contains("; 95 % interval 0.000e0 … 2.000e-6") || text.contains("; 95 % interval"),
+            "{text}"
+        );
     }
 
     #[test]

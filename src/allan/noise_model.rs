@@ -146,7 +146,8 @@ pub struct DroppedTerm {
 
 impl NoiseModel {
     /// The keys of a `fitNoiseModel` result besides the five coefficients'.
-    pub const OTHER_KEYS: [&'static str; 5] = ["method", "confidence", "fitted", "gof", "notes"];
+    pub const OTHER_KEYS: [&'static str; 6] =
+        ["method", "confidence", "fitted", "gof", "notes", "dropped"];
 
     /// Refuses, by its keys, an object that is not a `fitNoiseModel` result (a model comes back
     /// from JS, and serde reads a flattened struct without looking at the keys it does not

@@ -520,6 +520,32 @@ mod tests {
         let json = serde_json::to_value(model(1.0, 1.0)).unwrap();
         let keys: Vec<String> = json.as_object().unwrap().keys().cloned().collect();
         NoiseModel::check_keys(keys.iter().map(String::as_str), what, "model").unwrap();
+        // … and those of a real fit, every key of the struct (`dropped` among them).
+        let curve = crate::allan::allan_deviation(
+            &crate::allan::simulate::simulate_gyro(
+                100.0,
+                100_000,
+                1,
+                &crate::allan::simulate::GyroNoise {
+                    angle_random_walk: 1.0,
+                    bias_instability: 0.1,
+                    ..Default::default()
+                },
+            )
+            .unwrap(),
+            &crate::allan::AllanOptions::new(100.0),
+        )
+        .unwrap();
+        let fitted = crate::allan::noise_model::fit_noise_model(
+            &curve,
+            crate::allan::noise_model::FitMethod::Weighted,
+            crate::allan::terms::Terms::splat(true),
+        )
+        .unwrap();
+        let json = serde_json::to_value(&fitted).unwrap();
+        let keys: Vec<String> = json.as_object().unwrap().keys().cloned().collect();
+        assert!(keys.iter().any(|k| k == "dropped"), "{keys:?}");
+        NoiseModel::check_keys(keys.iter().map(String::as_str), what, "model").unwrap();
         for (keys, named, hint) in [
             (vec!["angle_random_walk"], "\"angle_random_walk\"", ""),
             (vec!["angleRandomWalkk"], "\"angleRandomWalkk\"", ""),

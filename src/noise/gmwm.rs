@@ -244,6 +244,8 @@ pub struct GmwmFit {
     pub gof: Gof,
     /// The fitted model's wavelet variance.
     pub implied: Implied,
+    /// The confidence of the terms' intervals (`confidence` of the options).
+    pub confidence: f64,
     /// The ranked candidates of `'auto'`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub candidates: Option<Vec<Candidate>>,
@@ -1048,6 +1050,10 @@ fn build_fit(
         implied: Implied {
             tau: wv.tau.clone(),
             wv: nu,
+        },
+        confidence: {
+            use statrs::distribution::{ContinuousCDF, Normal};
+            2.0 * Normal::standard().cdf(z) - 1.0
         },
         candidates: None,
         wavelet: wv.clone(),

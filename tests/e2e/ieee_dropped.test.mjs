@@ -1,8 +1,9 @@
-// A rejected IEEE 952 fit that left a real term out near the three standard errors it needs:
-// the page's advice names that term first, not only a term the model lacks (a Gauss–Markov
-// bias). The record is the review's: N 30 °/h·√s and B 5 °/h at 100 Hz over 2000 s (seed 32),
-// where B is left out at 2.6 standard errors and the fit without it is rejected. Before, the
-// advice blamed 'a term the IEEE 952 model lacks (a Gauss–Markov bias, say)'. Needs www/pkg/.
+// A term the IEEE 952 fit would leave out under the three standard errors it asks of a term,
+// where the fit without it is rejected and the fit with it passes: the fit keeps it, and the
+// page shows it. The record is the review's: N 30 °/h·√s and B 5 °/h at 100 Hz over 2000 s
+// (seed 32), where B's z is 2.6. Before, B was left out, the fit rejected and struck through,
+// and the advice blamed 'a term the IEEE 952 model lacks (a Gauss–Markov bias, say)'.
+// Needs www/pkg/.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFile } from 'node:fs/promises';
@@ -14,15 +15,14 @@ initSync({ module: await readFile(new URL('../../www/pkg/gyrokit_bg.wasm', impor
 
 const env = servedPage();
 
-test('a rejected fit that left out B at 2.6 standard errors names B in its advice', async () => {
+test('a term the verdict needs (B at 2.6 standard errors) is kept and shown, its interval covering the truth', async () => {
   const rate = 100;
   const y = simulateGyro({ rate, n: 200_000, seed: 32, angleRandomWalk: 30, biasInstability: 5 });
-  // What the page will show, computed here first: B dropped near the threshold, fit rejected.
   const { model } = analyzeNoise(y, { rate, rateUnit: 'deg/h' });
-  const b = model.dropped.find((d) => d.term === 'biasInstability');
-  assert.ok(b && b.z >= 2 && b.z < 3, JSON.stringify(model.dropped));
-  assert.ok(model.gof.pValue < 0.01, JSON.stringify(model.gof));
-  console.log(`B left out at z = ${b.z.toFixed(2)}, upper ${b.upper.toPrecision(3)} °/h; with B kept p = ${b.gof?.pValue}`);
+  const b = model.biasInstability;
+  assert.ok(b && b.low <= 5 && 5 <= b.high, JSON.stringify(b));
+  assert.ok(model.gof.pValue >= 0.01, JSON.stringify(model.gof));
+  assert.ok(!model.dropped.some((d) => d.term === 'biasInstability'), JSON.stringify(model.dropped));
 
   const { page, problems } = await openPage(env.browser, env.base, { viewport: { width: 1280, height: 900 } });
   await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
@@ -31,13 +31,9 @@ test('a rejected fit that left out B at 2.6 standard errors names B in its advic
     buffer: Buffer.from(`t [s],gyro_z [deg/h]\n${lines.join('\n')}\n`) });
   await page.waitForFunction(() => document.body.dataset.noise === 'done' || document.body.dataset.state === 'error', null, { timeout: 120_000 });
   assert.equal(await page.evaluate(() => document.body.dataset.noise), 'done', await page.textContent('#error'));
-  const notes = await page.$$eval('#noise-body ul.warnings li', (lis) => lis.map((li) => li.textContent));
-  const advice = notes.find((n) => /does not fit the measured Allan deviation/.test(n));
-  assert.ok(advice, JSON.stringify(notes));
-  assert.match(advice, /The fit left out bias instability B \(2\.\d standard errors/);
-  assert.match(advice, /the misfit may be that term/);
-  // The model's own note, with its bound, is listed as well.
-  assert.ok(notes.some((n) => /bias instability B left out: 2\.\d standard errors/.test(n)), JSON.stringify(notes));
-  await page.locator('#noise-body').screenshot({ path: `${shots}ieee-dropped-advice.png` });
+  const body = await page.textContent('#noise-body');
+  assert.match(body, /0\.664·B = /, 'B is shown, with its floor');
+  assert.doesNotMatch(body, /does not fit the measured Allan deviation/);
+  await page.locator('#noise-body').screenshot({ path: `${shots}ieee-kept.png` });
   assert.deepEqual(problems, { console: [], foreign: [] });
 });
