@@ -1379,9 +1379,9 @@ function noiseTable(role, members, noise) {
       // The largest names its axis (a row of largest values mixes axes); the mean says when it
       // is of fewer axes than the table has.
       const partial = which === 'largest' && members.length > 1
-        ? [element('br', {}), element('small', { class: 'interval' }, from.map((c) => c.label).join(', '))]
+        ? [element('br', {}), element('small', { class: 'axes-note' }, from.map((c) => c.label).join(', '))]
         : which === 'mean' && from.length < members.length
-          ? [element('br', {}), element('small', { class: 'interval' }, `of ${from.length} of ${members.length} axes`)] : [];
+          ? [element('br', {}), element('small', { class: 'axes-note' }, `of ${from.length} of ${members.length} axes`)] : [];
       return element('span', rejected ? { class: 'rejected', title: 'taken from a fit its test rejects' } : {}, text, ...partial);
     };
     // The configs take this row with IEEE 952 chosen (with GMWM, each axis's GMWM fit instead).
@@ -1733,7 +1733,7 @@ function gmwmTable(role, members, gmwm) {
               continue;
             }
             const high = t.high[key];
-            parts.push(`${symbol} = 0 ${unit(u)}`, element('br', {}), element('small', { class: 'interval' },
+            parts.push(`${symbol} = 0 ${unit(u)}`, element('br', {}), element('small', { class: 'bound' },
               Number.isFinite(high) && high > 0 ? `upper bound ${formatNumber(Number(high.toPrecision(2)))}` : 'upper bound n/a'));
             continue;
           }
