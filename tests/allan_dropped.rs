@@ -18,9 +18,9 @@ use gyrokit::allan::{allan_deviation, AllanOptions};
 
 const RATE: f64 = 100.0;
 
-fn fit(noise: &GyroNoise, samples: usize, seed: u64) -> NoiseModel {
-    let y = simulate_gyro(RATE, samples, seed, noise).unwrap();
-    let curve = allan_deviation(&y, &AllanOptions::new(RATE)).unwrap();
+fn fit(noise: &GyroNoise, rate: f64, samples: usize, seed: u64) -> NoiseModel {
+    let y = simulate_gyro(rate, samples, seed, noise).unwrap();
+    let curve = allan_deviation(&y, &AllanOptions::new(rate)).unwrap();
     fit_noise_model(&curve, FitMethod::Weighted, Terms::splat(true)).unwrap()
 }
 
@@ -31,6 +31,7 @@ fn covers(c: &Option<Coefficient>, truth: f64) -> Option<bool> {
 /// The fits of `seeds`, two threads.
 fn fits(
     noise: &GyroNoise,
+    rate: f64,
     samples: usize,
     seeds: std::ops::RangeInclusive<u64>,
 ) -> Vec<NoiseModel> {
@@ -44,7 +45,7 @@ fn fits(
                         .iter()
                         .skip(t)
                         .step_by(2)
-                        .map(|&s| (s, fit(noise, samples, s)))
+                        .map(|&s| (s, fit(noise, rate, samples, s)))
                         .collect::<Vec<_>>()
                 })
             })
@@ -76,7 +77,7 @@ fn overlapping_b_and_k_keep_honest_intervals() {
         rate_random_walk: k,
         ..GyroNoise::default()
     };
-    let models = fits(&noise, 300_000, 1..=20);
+    let models = fits(&noise, RATE, 300_000, 1..=20);
     let (mut b_shown, mut b_cov, mut k_shown, mut k_cov, mut noted, mut silent_drop) =
         (0, 0, 0, 0, 0, 0);
     for (seed, m) in (1..).zip(&models) {
@@ -137,7 +138,7 @@ fn the_docs_model_on_a_short_record_names_what_it_left_out() {
         rate_random_walk: k,
         ..GyroNoise::default()
     };
-    let models = fits(&noise, 30_000, 1..=12);
+    let models = fits(&noise, RATE, 30_000, 1..=12);
     let (mut b_shown, mut b_cov, mut calm_wrong) = (0, 0, 0);
     for (seed, m) in (1..).zip(&models) {
         let t = &m.terms;
@@ -250,37 +251,9 @@ fn a_term_the_verdict_needs_is_kept() {
         rate_random_walk: k,
         ..GyroNoise::default()
     };
-    let rate = 400.0;
-    let seeds: Vec<u64> = (1..=8).collect();
-    let models: Vec<NoiseModel> = std::thread::scope(|scope| {
-        let handles: Vec<_> = (0..2)
-            .map(|t| {
-                let (seeds, noise) = (&seeds, &noise);
-                scope.spawn(move || {
-                    seeds
-                        .iter()
-                        .skip(t)
-                        .step_by(2)
-                        .map(|&s| {
-                            let y = simulate_gyro(rate, 1_440_000, s, noise).unwrap();
-                            let curve = allan_deviation(&y, &AllanOptions::new(rate)).unwrap();
-                            let m =
-                                fit_noise_model(&curve, FitMethod::Weighted, Terms::splat(true));
-                            (s, m.unwrap())
-                        })
-                        .collect::<Vec<_>>()
-                })
-            })
-            .collect();
-        let mut all: Vec<_> = handles
-            .into_iter()
-            .flat_map(|h| h.join().unwrap())
-            .collect();
-        all.sort_by_key(|(s, _)| *s);
-        all.into_iter().map(|(_, m)| m).collect()
-    });
+    let models = fits(&noise, 400.0, 1_440_000, 1..=8);
     let (mut shown, mut covered, mut passed) = (0, 0, 0);
-    for (seed, m) in seeds.iter().zip(&models) {
+    for (seed, m) in (1..).zip(&models) {
         let t = &m.terms;
         shown += usize::from(t.rate_random_walk.is_some());
         covered += usize::from(covers(&t.rate_random_walk, k) == Some(true));

@@ -113,7 +113,8 @@ export function isSubsampled(text) {
  * (the user reads it and presses Analyse). `columns` are the columns to analyse, each
  * `{ label, role, unit, mean, spread }` (spread: the standard deviation of the first
  * difference); `rate` in Hz; `rows` the record's length; `warnings` the reader's (its
- * `subsampled:` ones block).
+ * `subsampled:` ones block); `timeColumn` the time column's name, null when there is none
+ * (rows the reader skipped then hold the run: nothing shows where they were).
  */
 export function sanityChecks({ columns, rate, rows, warnings = [], timeColumn = null }) {
   // A log reader's `subsampled:` warning (the logger kept part of the sensor's samples: noise

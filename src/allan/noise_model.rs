@@ -562,7 +562,8 @@ fn fit_support(points: &[Point], allowed: [bool; 5], tau0: f64) -> SupportFit {
 }
 
 /// The presence rule: the least significant present term under [`PRESENCE_Z`] standard errors
-/// goes, and the rest is refitted. The standard error is the one under the term's null
+/// goes, and the rest is refitted; a term whose removal turns a fit its verdict accepts into
+/// one it rejects is needed and stays (at [`REJECT_LEVEL`]), the next weakest going instead. The standard error is the one under the term's null
 /// (`null_variances`): the ramp's cross term is ∝ R² and absent when there is no ramp; with it,
 /// the ramp of N + K + R passed in 1 of 50 seeds, its honest interval being about ±50 %. Each
 /// fit is returned, with the term it then left out, so that [`weighted`] can name the terms and

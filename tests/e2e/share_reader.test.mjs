@@ -25,6 +25,21 @@ const save = async (page, button) => {
   return path;
 };
 
+/** Opens `link` in a fresh page with `file`: it must reach done with the raw statistics of the
+ * page `first` shows; both pages are then closed, with no console error. */
+async function sameFromLink(link, file, first) {
+  const again = await open(env.base + link);
+  await ready(again.page);
+  await again.page.setInputFiles('#file', file);
+  await again.page.waitForFunction(() => ['done', 'error'].includes(document.body.dataset.state) && window.gyrokit.report !== undefined, null, { timeout: 120_000 });
+  assert.equal(await again.page.getAttribute('body', 'data-state'), 'done', await again.page.textContent('#error'));
+  assert.deepEqual(await raw(again.page), await raw(first.page));
+  for (const opened of [first, again]) {
+    assert.deepEqual(opened.problems.console, []);
+    await opened.page.close();
+  }
+}
+
 /** The px4 log analysed on its second IMU, `sensor_combined:1` (the default is `sensor_combined`). */
 async function analysedOnSecondImu() {
   const opened = await open(env.base);
@@ -143,16 +158,7 @@ test('a file read as two columns on the page: its link reads it so again', async
   assert.deepEqual(await page.evaluate(() => window.gyrokit.settings.reader), { delimiter: ',' });
   const link = await page.getAttribute('#share-link', 'href');
 
-  const again = await open(env.base + link);
-  await ready(again.page);
-  await again.page.setInputFiles('#file', file);
-  await again.page.waitForFunction(() => ['done', 'error'].includes(document.body.dataset.state) && window.gyrokit.report !== undefined, null, { timeout: 120_000 });
-  assert.equal(await again.page.getAttribute('body', 'data-state'), 'done', await again.page.textContent('#error'));
-  assert.deepEqual(await raw(again.page), await raw(page));
-  for (const opened of [{ page, problems }, again]) {
-    assert.deepEqual(opened.problems.console, []);
-    await opened.page.close();
-  }
+  await sameFromLink(link, file, { page, problems });
 });
 
 test('a CSV with a bad cell: the page offers to skip the bad rows, says which, and the link skips them again', async () => {
@@ -177,14 +183,5 @@ test('a CSV with a bad cell: the page offers to skip the bad rows, says which, a
   assert.equal((await raw(page)).n, 19_998);
   assert.equal((await page.evaluate(() => window.gyrokit.settings.reader)).onBadRow, 'skip');
   const link = await page.getAttribute('#share-link', 'href');
-  const again = await open(env.base + link);
-  await ready(again.page);
-  await again.page.setInputFiles('#file', file);
-  await again.page.waitForFunction(() => ['done', 'error'].includes(document.body.dataset.state) && window.gyrokit.report !== undefined, null, { timeout: 120_000 });
-  assert.equal(await again.page.getAttribute('body', 'data-state'), 'done', await again.page.textContent('#error'));
-  assert.deepEqual(await raw(again.page), await raw(page));
-  for (const opened of [{ page, problems }, again]) {
-    assert.deepEqual(opened.problems.console, []);
-    await opened.page.close();
-  }
+  await sameFromLink(link, file, { page, problems });
 });
