@@ -158,6 +158,14 @@ for (const file of RECORDS) {
         await page.waitForSelector('body[data-state="done"]', { timeout: 300_000 });
         await assertAccessible(page, `${name}, ${width} px, done`);
         await assertNoSidewaysTables(page, width);
+        // The GMWM table chosen by WVIC: on the ADIS16405 record its GM cells carry a
+        // sentence-long note (a term faster than one sample), which pushed the verdict column out
+        // of sight at 1280 px.
+        await page.selectOption('#s-model', 'auto');
+        await page.click('#fit-gmwm');
+        await page.waitForSelector('body[data-gmwm="done"]', { timeout: 300_000 });
+        await assertAccessible(page, `${name}, ${width} px, GMWM fitted`);
+        await assertNoSidewaysTables(page, width);
         await page.screenshot({ path: `${shots}a11y-${name.replace(/\.\w+$/, '')}-${width}.png`, fullPage: true });
         assert.deepEqual(problems.console, []);
         await page.close();
