@@ -1672,8 +1672,12 @@ function drawGmwm(label) {
   ];
   const verdict = fitRejected(fit) ? 'rejected by its χ² test at 1 %' : 'not rejected by its χ² test';
   // The alt text states the values (a screen reader cannot read the curves).
+  const units = gmwmDisplayUnits(axis);
   const values = fit.terms.flatMap((t) => GMWM_VALUES[t.type].filter(([key]) => t[key] != null && !(t.atBound && key === 'tauC'))
-    .map(([key, symbol, unit]) => `${symbol} ${formatMeasured(t[key], t.low[key], t.high[key], formatNumber).value} ${unit(u)}`));
+    .map(([key, symbol, unit]) => {
+      const v = gmwmShown(t, key, unit, u, units);
+      return `${symbol} ${formatMeasured(v.value, v.low, v.high, formatNumber).value} ${v.unit}`;
+    }));
   draw(id, plotAllan(lines, { width, height: 420, unit: u, yLabel: `wavelet variance (${u})²` }),
     `${label}: Haar wavelet variance with 95 % intervals, the GMWM model ${fit.model.join(' + ')} (dashed, the first curve's colour; ${verdict}) and each term's own curve (dashed)`,
     `${label}: GMWM model ${fit.model.join(' + ')}, ${verdict}: ${values.join(', ')}`);
@@ -1702,20 +1706,49 @@ const GMWM_VALUES = {
   GM: [['sigmaB', 'σ_b', (u) => u], ['tauC', 'τc', () => 's']],
 };
 
+/** The scales and units that take a GMWM value in the axis unit u to the units of the IEEE 952
+ * table above it (σ_b takes B's, τc stays in s): both tables then read the same quantity alike
+ * (N = 0.0439 °/√s beside 2.28 °/√h read as two sensors). Every conversion is a scale, so a
+ * model of ones converted gives them. `null`: the axis's unit has no conversion. */
+function gmwmDisplayUnits(a) {
+  const ones = Object.fromEntries(TERMS.map(([key]) => [key, { value: 1, low: 1, high: 1 }]));
+  const options = a.role === 'accel' ? { sensor: 'accel', accelUnit: rateUnitOf(a.role, a.unit) } : { rateUnit: rateUnitOf(a.role, a.unit) };
+  try {
+    const c = convertNoiseModel({ ...ones, method: 'weighted', confidence: 0.5, fitted: [], notes: [], dropped: [] }, options);
+    const scale = ({ value, unit }) => ({ factor: value, unit });
+    return { quantization: scale(c.quantization), angleRandomWalk: scale(c.angleRandomWalk), sigmaB: scale(c.biasInstability),
+      rateRandomWalk: scale(c.rateRandomWalk), rateRamp: scale(c.rateRamp), tauC: { factor: 1, unit: 's' } };
+  } catch {
+    return null;
+  }
+}
+
+/** A GMWM term's value, interval and unit, in the IEEE 952 table's units when the axis's unit
+ * has them (otherwise in u, as fitted). */
+function gmwmShown(t, key, unit, u, units) {
+  const to = units?.[key];
+  const scaled = (v) => (to && Number.isFinite(v) ? v * to.factor : v);
+  return { value: scaled(t[key]), low: scaled(t.low[key]), high: scaled(t.high[key]), unit: to ? to.unit : unit(u) };
+}
+
 /** The table of one sensor's axes: a column per term type, the verdict last. */
 function gmwmTable(role, members, gmwm) {
   const kinds = ['QN', 'WN', 'RW', 'DR', 'GM'].filter((k) => members.some((a) => gmwm.fits[a.label]?.fit?.model.includes(k)));
   const names = { QN: 'Quantization (QN)', WN: role === 'accel' ? 'Velocity random walk (WN)' : 'Angle random walk (WN)',
     RW: role === 'accel' ? 'Acceleration random walk (RW)' : 'Rate random walk (RW)', DR: 'Drift (DR)', GM: 'Gauss–Markov (GM)' };
   const header = [role === 'accel' ? 'Accelerometer axis' : 'Gyro axis', 'Model', ...kinds.map((k) => names[k]), 'Fit (χ² test)'];
-  // One notation per column and quantity (σ_b and τc share the GM column).
-  const notation = Object.fromEntries(Object.values(GMWM_VALUES).flat().map(([key]) => [key, columnNotation(members
-    .flatMap((a) => gmwm.fits[a.label]?.fit?.terms ?? []).filter((t) => t[key] != null).flatMap((t) => [t[key], t.low[key], t.high[key]]))]));
+  const units = Object.fromEntries(members.map((a) => [a.label, gmwmDisplayUnits(a)]));
+  // One notation per column and quantity (σ_b and τc share the GM column), in the units shown.
+  const notation = Object.fromEntries(Object.values(GMWM_VALUES).flat().map(([key, , unit]) => [key, columnNotation(members
+    .flatMap((a) => (gmwm.fits[a.label]?.fit?.terms ?? []).filter((t) => t[key] != null)
+      .map((t) => gmwmShown(t, key, unit, axisUnitText(a), units[a.label])))
+    .flatMap((v) => [v.value, v.low, v.high]))]));
   const rows = members.map((a) => {
     const entry = gmwm.fits[a.label];
     if (!entry?.fit) return [a.label, 'no fit', ...kinds.map(() => '—'), entry?.error ?? '—'];
     const { fit } = entry;
     const u = axisUnitText(a);
+    const axisUnits = units[a.label];
     const rejected = fitRejected(fit);
     const cells = kinds.map((kind) => {
       const terms = fit.terms.filter((t) => t.type === kind);
@@ -1732,13 +1765,14 @@ function gmwmTable(role, members, gmwm) {
               parts.push(`${symbol}: none (the term is at 0)`);
               continue;
             }
-            const high = t.high[key];
-            parts.push(`${symbol} = 0 ${unit(u)}`, element('br', {}), element('small', { class: 'bound' },
+            const { high, unit: shownUnit } = gmwmShown(t, key, unit, u, axisUnits);
+            parts.push(`${symbol} = 0 ${shownUnit}`, element('br', {}), element('small', { class: 'bound' },
               Number.isFinite(high) && high > 0 ? `upper bound ${formatNumber(Number(high.toPrecision(2)))}` : 'upper bound n/a'));
             continue;
           }
-          const shown = formatMeasured(t[key], t.low[key], t.high[key], formatNumber, notation[key]);
-          parts.push(`${symbol} = ${shown.value} ${unit(u)}`, element('br', {}),
+          const v = gmwmShown(t, key, unit, u, axisUnits);
+          const shown = formatMeasured(v.value, v.low, v.high, formatNumber, notation[key]);
+          parts.push(`${symbol} = ${shown.value} ${v.unit}`, element('br', {}),
             element('small', { class: 'interval' }, `${shown.low} … ${shown.high}`));
         }
         if (t.atBound) parts.push(element('br', {}), element('small', {}, 'at its bound 0: not shown by the data'));

@@ -87,7 +87,14 @@ test('GMWM on three gyro axes: auto, the chart and table, configs from the fit; 
   const svg = await page.evaluate(() => window.gyrokit.charts['gmwm-plot']);
   assert.match(svg, /wavelet variance \(rad\/s\)²/);
   assert.match(svg, />\s*WN\s*<\/text>/);
-  assert.match(await page.getAttribute('#gmwm-plot img', 'alt'), /GMWM model WN.*: N [0-9.e-]+ rad\/√s/);
+  // In the IEEE 952 table's units (it wrote N in rad/√s beside the IEEE table's °/√h).
+  assert.match(await page.getAttribute('#gmwm-plot img', 'alt'), /GMWM model WN.*: N [0-9.e-]+ °\/√h/);
+  const ieeeN = await page.$$eval('#noise-body table', ([t]) => {
+    const column = [...t.querySelectorAll('thead th')].findIndex((th) => /Angle random walk/.test(th.textContent));
+    return [...t.querySelectorAll('tbody tr')].slice(0, 3).map((tr) => Number(tr.children[column].querySelector('span')?.firstChild.textContent));
+  });
+  const gmwmN = table.map((row) => Number(row[2].match(/N = ([0-9.]+) °\/√h/)?.[1]));
+  for (const [i, n] of gmwmN.entries()) assert.ok(Math.abs(n / ieeeN[i] - 1) < 0.05, `GMWM N ${n} °/√h against IEEE 952 N ${ieeeN[i]} °/√h: ${table[i][2]}`);
   await page.selectOption('#s-gmwm-axis', 'gyro_z [rad/s]');
   const svgZ = await page.evaluate(() => window.gyrokit.charts['gmwm-plot']);
   await page.locator('#gmwm').screenshot({ path: `${shots}gmwm-auto-1280.png` });
@@ -125,7 +132,7 @@ test('GMWM on three gyro axes: auto, the chart and table, configs from the fit; 
   const qn = await page.$$eval('#gmwm-body table tbody tr', (trs) => trs.map((tr) => tr.children[2].textContent));
   assert.ok(qn.some((cell) => /at its bound 0/.test(cell)), qn.join(' | '));
   for (const cell of qn.filter((c) => /at its bound 0/.test(c))) {
-    assert.match(cell, /Q = 0 rad\/s·s|Q = 0 rad/, cell);
+    assert.match(cell, /Q = 0 µrad/, cell);
     assert.match(cell, /upper bound (\d|n\/a)/, cell);
     assert.doesNotMatch(cell, /0 … 0/, cell);
   }
