@@ -321,6 +321,9 @@ pub struct AllanResult {
     pub converted: Option<ConvertedModel>,
     /// Why there is no model.
     pub note: Option<String>,
+    /// The lattice the samples sit on (a sensor's LSB), if any: its step and what its
+    /// rounding makes of the Allan variance at τ₀.
+    pub lattice: Option<series::Lattice>,
 }
 
 /// What `analyze` returns.
@@ -774,6 +777,7 @@ fn allan_result(
         curve,
         model,
         note,
+        lattice: series::lattice(data),
     })
 }
 

@@ -191,6 +191,70 @@ pub(crate) fn scaled_mean(x: &[f64], f: f64) -> f64 {
     neumaier_sum(x, f) / x.len() as f64
 }
 
+/// The samples' quantization: every value is `x₀ + k·step` for an integer k (a sensor's LSB, or
+/// integer counts), found from the first differences: `step` is the smallest nonzero |Δ|, and
+/// every Δ must be a whole multiple of it to [`LATTICE_TOLERANCE`] (the decimals a CSV holds
+/// differ from exact multiples by a few ulps of the values).
+///
+/// Rounding to a step q adds white noise of variance q²/12 when the noise spans a step or more
+/// (Widrow's condition, which holds to about 1 % of q²/12 from σ ≳ q/2): at τ₀ it is `share` of
+/// the Allan variance σ₁² = ½·mean(Δ²), part of N. Under one step the rounding error follows the
+/// signal instead: the short-τ Allan deviation is biased (σ 0.01 under a step of 0.05 reads 40 %
+/// low) and no term of the model is the sensor's noise.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct Lattice {
+    /// The step, in the samples' unit.
+    pub step: f64,
+    /// The Allan deviation at τ₀, √(½·mean(Δ²)), in steps.
+    pub noise_steps: f64,
+    /// q²/12 over the Allan variance at τ₀: the part of it the rounding makes (when
+    /// `noise_steps` ≥ 1).
+    pub share: f64,
+}
+
+/// How far from a whole number of steps a first difference may be and still be on the lattice.
+pub const LATTICE_TOLERANCE: f64 = 1e-6;
+
+/// The lattice the samples sit on, if any ([`Lattice`]); `None` for values off any lattice, a
+/// constant series or one with fewer than two values. One pass, stopped at the first
+/// difference off the lattice (real-valued noise is found off it within a few samples). A
+/// lattice whose one-step differences never occur (values printed to six decimals, say, whose
+/// noise spans thousands of steps) is not found: its rounding is negligible.
+///
+/// ```
+/// let x: Vec<f64> = [3, 5, 4, 4, 6, 2].iter().map(|&k| 0.1 + 0.05 * k as f64).collect();
+/// let l = gyrokit::series::lattice(&x).unwrap();
+/// assert!((l.step - 0.05).abs() < 1e-12);
+/// assert!(gyrokit::series::lattice(&[0.1, 0.25, 0.3333]).is_none());
+/// ```
+pub fn lattice(x: &[f64]) -> Option<Lattice> {
+    let step = x
+        .windows(2)
+        .map(|w| (w[1] - w[0]).abs())
+        .filter(|&d| d > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    if !step.is_finite() {
+        return None;
+    }
+    let mut squares = 0.0;
+    for w in x.windows(2) {
+        let d = w[1] - w[0];
+        let r = d / step;
+        if !r.is_finite() || (r - r.round()).abs() > LATTICE_TOLERANCE {
+            return None;
+        }
+        // Δ in steps is a whole number: the sum of its squares is exact.
+        squares += r.round() * r.round();
+    }
+    let allan = (0.5 * squares / (x.len() - 1) as f64).sqrt();
+    Some(Lattice {
+        step,
+        noise_steps: allan,
+        share: 1.0 / (12.0 * allan * allan),
+    })
+}
+
 /// `x` minus its mean.
 ///
 /// # Errors
@@ -548,6 +612,57 @@ fn neumaier_sum(x: &[f64], f: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// White noise of σ rounded to a step q (written as decimals, as a CSV holds them), on an
+    /// offset.
+    fn rounded(sigma: f64, q: f64, offset: f64, n: usize, seed: u64) -> Vec<f64> {
+        let mut rng = crate::random::Rng::new(seed);
+        (0..n)
+            .map(|_| {
+                let k = (sigma * rng.normal() / q).round();
+                format!("{}", offset + k * q).parse().unwrap()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn lattice_of_a_rounded_record() {
+        // The ADIS16405's case: noise of 6.4 steps of 0.05 °/s, on a bias of 0.4.
+        let x = rounded(0.32, 0.05, 0.4, 100_000, 1);
+        let l = lattice(&x).expect("on a lattice");
+        assert!((l.step / 0.05 - 1.0).abs() < 1e-9, "{l:?}");
+        // σ₁² = σ² + q²/12 for the rounded white noise.
+        let sigma1 = (0.32f64.powi(2) + 0.05f64.powi(2) / 12.0).sqrt() / 0.05;
+        assert!(
+            (l.noise_steps / sigma1 - 1.0).abs() < 0.01,
+            "{l:?} against {sigma1}"
+        );
+        assert!((l.share - 1.0 / (12.0 * l.noise_steps.powi(2))).abs() < 1e-15);
+        assert!(l.share > 1e-3 && l.share < 3e-3, "{l:?}");
+        // Under one step (σ 0.01, step 0.05), and on a large offset.
+        let l = lattice(&rounded(0.01, 0.05, 1e6, 100_000, 2)).expect("on a lattice");
+        assert!(
+            (l.step / 0.05 - 1.0).abs() < 1e-6 && l.noise_steps < 1.0,
+            "{l:?}"
+        );
+    }
+
+    #[test]
+    fn no_lattice_for_real_valued_noise_or_a_constant() {
+        let mut rng = crate::random::Rng::new(3);
+        let x: Vec<f64> = (0..10_000).map(|_| rng.normal()).collect();
+        assert_eq!(lattice(&x), None);
+        // Noise written to six decimals: its smallest difference is hundreds of steps of 1e-6,
+        // so the lattice is not found, nor would its rounding matter.
+        let x: Vec<f64> = x
+            .iter()
+            .map(|v| format!("{v:.6}").parse().unwrap())
+            .collect();
+        assert!(lattice(&x).is_none_or(|l| l.share < 1e-9));
+        assert_eq!(lattice(&[2.0; 10]), None);
+        assert_eq!(lattice(&[1.0]), None);
+        assert_eq!(lattice(&[-1e308, 1e308, 0.0]), None);
+    }
 
     #[test]
     fn moments_of_a_small_sample() {

@@ -1322,7 +1322,8 @@ function renderNoise(noise, axes, used, rate) {
       + `${members.map((a) => `${a.label}: ${coefficientsText(noise[a.label].converted, role, noise[a.label].note)}`).join('; ')}.`);
     tables.push(noiseTable(role, members, noise));
   }
-  $('noise-body').replaceChildren(element('ul', { class: 'used' }, ...used.map((line) => element('li', {}, line))), ...tables);
+  const lattices = axes.map((a) => latticeLine(a, noise[a.label].lattice)).filter(Boolean);
+  $('noise-body').replaceChildren(element('ul', { class: 'used' }, ...[...used, ...lattices].map((line) => element('li', {}, line))), ...tables);
   $('noise').hidden = false;
   for (const button of CONFIG_BUTTONS) button.disabled = false;
 }
@@ -1406,6 +1407,10 @@ function noiseTable(role, members, noise) {
       notes.push(element('li', {}, `${a.label}: the model does not fit the measured Allan deviation (rejected at 1 %): its coefficients are struck through and are not to be trusted as they stand. ${leftOut ? `${leftOut} ` : ''}${leftOut ? 'Otherwise, the' : 'The'} curve may hold a term the IEEE 952 model lacks (a Gauss–Markov bias, say), outliers or a temperature drift: the GMWM noise model below has terms for a Gauss–Markov bias, and a robust fit for outliers.`));
     }
     for (const line of noise[a.label].model?.notes ?? []) notes.push(element('li', {}, `${a.label}: ${line}`));
+    const lattice = noise[a.label].lattice;
+    if (lattice && lattice.noiseSteps < 1) {
+      notes.push(element('li', {}, `${a.label}: the noise at τ₀ is ${lattice.noiseSteps.toPrecision(2)} of the samples' step (${formatNumber(Number(lattice.step.toPrecision(6)))} ${axisUnitText(a)}): under one step the rounding is not white noise but follows the signal, so the Allan deviation at short τ is biased (σ 0.01 under a step of 0.05 reads 40 % low) and Q and N are not the sensor's noise. A finer resolution (or a dithered output) is needed to measure them.`));
+    }
   }
   return element('div', {}, tableOf(header, rows, `${role === 'accel' ? 'Accelerometer' : 'Gyro'} noise coefficients`), element('ul', { class: 'warnings' }, ...notes));
 }
@@ -1434,6 +1439,18 @@ function leftOutText(model, sensor) {
   return `The fit left out ${described.join(' and ')}, under the 3 standard errors it needs to show a term: ${curable
     ? `the misfit may be ${suspects.length > 1 ? 'those terms' : 'that term'}, too weak in this record to be shown (a longer record would tell).`
     : `kept, ${suspects.length > 1 ? 'they do' : 'it does'} not make the model fit either.`}`;
+}
+
+/** The lattice an axis's samples sit on, as a used line: its step, and the share of the Allan
+ * variance at τ₀ its rounding (white noise of q²/12) makes; null when the samples are on no
+ * lattice or its rounding is under 0.1 % of it (values printed to a few decimals). */
+function latticeLine(a, lattice) {
+  if (!lattice || (lattice.noiseSteps >= 1 && lattice.share < 1e-3)) return null;
+  const step = `${formatNumber(Number(lattice.step.toPrecision(6)))} ${axisUnitText(a)}`;
+  const said = lattice.noiseSteps >= 1
+    ? `its rounding, white noise of q²/12, is ${(100 * lattice.share).toPrecision(2)} % of the Allan variance at τ₀ and is counted in N`
+    : `the noise at τ₀ is under one step (${lattice.noiseSteps.toPrecision(2)}): see the warning below the table`;
+  return `“${a.label}”: samples on steps of q = ${step} (detected: every difference a whole number of steps; the noise at τ₀ is ${lattice.noiseSteps.toPrecision(3)} steps); ${said}`;
 }
 
 /** Whether a fit's goodness-of-fit test rejects it at 1 %. */

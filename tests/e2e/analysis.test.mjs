@@ -303,3 +303,25 @@ test('a filter that did not run keeps its place: the legends, Table 1 and Table 
   assert.deepEqual(problems.console, []);
   await fresh.close();
 });
+
+test('samples on a coarse lattice: its step is stated; noise under one step is warned about', async () => {
+  const { page, problems } = await open(env.base);
+  await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
+  // Seeded white noise rounded to 0.05 °/s (the ADIS16405's LSB): x spans 6 steps, y a fifth
+  // of one (its Allan deviation at τ₀ reads about 40 % low).
+  let s = 7;
+  const u = () => ((s = (s * 16807) % 2147483647) + 0.5) / 2147483647;
+  const gauss = () => Math.sqrt(-2 * Math.log(u())) * Math.cos(2 * Math.PI * u());
+  const step = (v) => (Math.round(v / 0.05) * 0.05).toFixed(2);
+  const rows = Array.from({ length: 20_000 }, (_, i) => `${(i / 100).toFixed(2)},${step(0.3 * gauss())},${step(0.01 * gauss())}`);
+  await page.setInputFiles('#file', { name: 'lsb.csv', mimeType: 'text/csv', buffer: Buffer.from(`t [s],gyro_x [deg/s],gyro_y [deg/s]\n${rows.join('\n')}\n`) });
+  await page.waitForFunction(() => document.body.dataset.noise === 'done' || document.body.dataset.state === 'error', null, { timeout: 120_000 });
+  const used = await page.$$eval('#noise-body ul.used li', (l) => l.map((x) => x.textContent));
+  const x = used.find((line) => line.startsWith('“gyro_x [deg/s]”: samples on steps'));
+  assert.match(x ?? '', /steps of q = 0\.05 °\/s .*the noise at τ₀ is 6\.\d+ steps\); its rounding, white noise of q²\/12, is 0\.\d+ % of the Allan variance/, used.join('\n'));
+  const warnings = await page.$$eval('#noise-body ul.warnings li', (l) => l.map((w) => w.textContent));
+  assert.ok(warnings.some((w) => /^gyro_y \[deg\/s\]: the noise at τ₀ is 0\.\d+ of the samples' step \(0\.05 °\/s\): under one step/.test(w)), warnings.join('\n'));
+  assert.ok(!warnings.some((w) => /^gyro_x .*under one step/.test(w)), 'x spans several steps: no warning');
+  assert.deepEqual(problems.console, []);
+  await page.close();
+});
