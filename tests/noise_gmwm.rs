@@ -714,3 +714,42 @@ fn a_term_at_its_bound_has_an_upper_bound() {
         "{covered}/{bound} covered"
     );
 }
+
+/// White noise seen through a filter (the ADIS16405's case: a GM term with τc under one
+/// sample) gives one white-noise density N with an interval from the fit's covariance: on 20
+/// seeds of WN + an AR(1) of φ 0.3 (τc 0.83 Δt), the 95 % interval covers the true N in ≥ 17.
+#[test]
+fn white_noise_through_a_filter_has_one_density_with_an_interval() {
+    let (sigma2, phi, innovation) = (1.0, 0.3, 2.0);
+    let truth = [
+        Component::Wn { sigma2 },
+        Component::Gm {
+            phi,
+            sigma2: innovation,
+        },
+    ];
+    // N² = Δt·(σ²_WN + σ²/(1−φ)²): the low-frequency density of the sum.
+    let n_true = ((sigma2 + innovation / ((1.0 - phi) * (1.0 - phi))) / RATE).sqrt();
+    let (mut found, mut covered) = (0, 0);
+    let mut widths = Vec::new();
+    for seed in 1..=20 {
+        let y = simulate(&truth, 200_000, seed).unwrap();
+        let fit = fit_gmwm(&y, &options(&[TermKind::Wn, TermKind::Gm])).unwrap();
+        let Some(w) = fit.white_noise else { continue };
+        found += 1;
+        assert!(w.low < w.value && w.value < w.high, "{w:?}");
+        covered += usize::from(w.low <= n_true && n_true <= w.high);
+        widths.push(w.high / w.low - 1.0);
+    }
+    println!(
+        "N = {n_true:.5}: a fast GM in {found}/20 fits, covered in {covered}; widths {:.3?}",
+        widths
+    );
+    assert!(found >= 18, "{found}/20 fits put the GM under one sample");
+    assert!(covered >= 17 * found / 20, "{covered}/{found} covered");
+    // A GM slower than one sample is a bias: no white part is reported.
+    let slow = [Component::Wn { sigma2 }, gm(0.01, 0.5)];
+    let y = simulate(&slow, 200_000, 1).unwrap();
+    let fit = fit_gmwm(&y, &options(&[TermKind::Wn, TermKind::Gm])).unwrap();
+    assert_eq!(fit.white_noise, None);
+}

@@ -1695,6 +1695,11 @@ function drawGmwm(label) {
       const v = gmwmShown(t, key, unit, u, units);
       return `${symbol} ${formatMeasured(v.value, v.low, v.high, formatNumber).value} ${v.unit}`;
     }));
+  if (fit.whiteNoise) {
+    const w = fit.whiteNoise;
+    const v = gmwmShown({ angleRandomWalk: w.value, low: { angleRandomWalk: w.low }, high: { angleRandomWalk: w.high } }, 'angleRandomWalk', GMWM_VALUES.WN[0][2], u, units);
+    values.push(`white part (with the GM under one sample) N ${formatMeasured(v.value, v.low, v.high, formatNumber).value} ${v.unit}`);
+  }
   draw(id, plotAllan(lines, { width, height: 420, unit: u, yLabel: `wavelet variance (${u})²` }),
     `${label}: Haar wavelet variance with 95 % intervals, the GMWM model ${fit.model.join(' + ')} (dashed, the first curve's colour; ${verdict}) and each term's own curve (dashed)`,
     `${label}: GMWM model ${fit.model.join(' + ')}, ${verdict}: ${values.join(', ')}`);
@@ -1750,7 +1755,9 @@ function gmwmShown(t, key, unit, u, units) {
 
 /** The table of one sensor's axes: a column per term type, the verdict last. */
 function gmwmTable(role, members, gmwm) {
-  const kinds = ['QN', 'WN', 'RW', 'DR', 'GM'].filter((k) => members.some((a) => gmwm.fits[a.label]?.fit?.model.includes(k)));
+  // WN's column also holds the white part of a GM faster than one sample (whiteNoise).
+  const kinds = ['QN', 'WN', 'RW', 'DR', 'GM'].filter((k) => members.some((a) => gmwm.fits[a.label]?.fit?.model.includes(k)
+    || (k === 'WN' && gmwm.fits[a.label]?.fit?.whiteNoise)));
   const names = { QN: 'Quantization (QN)', WN: role === 'accel' ? 'Velocity random walk (WN)' : 'Angle random walk (WN)',
     RW: role === 'accel' ? 'Acceleration random walk (RW)' : 'Rate random walk (RW)', DR: 'Drift (DR)', GM: 'Gauss–Markov (GM)' };
   const header = [role === 'accel' ? 'Accelerometer axis' : 'Gyro axis', 'Model', ...kinds.map((k) => names[k]), 'Fit (χ² test)'];
@@ -1769,8 +1776,18 @@ function gmwmTable(role, members, gmwm) {
     const rejected = fitRejected(fit);
     const cells = kinds.map((kind) => {
       const terms = fit.terms.filter((t) => t.type === kind);
-      if (terms.length === 0) return '—';
       const parts = [];
+      if (kind === 'WN' && fit.whiteNoise) {
+        // The N the config files write: WN with the GM under one sample, one interval.
+        const [, symbol, unit] = GMWM_VALUES.WN[0];
+        const w = fit.whiteNoise;
+        const v = gmwmShown({ angleRandomWalk: w.value, low: { angleRandomWalk: w.low }, high: { angleRandomWalk: w.high } }, 'angleRandomWalk', unit, u, axisUnits);
+        const shown = formatMeasured(v.value, v.low, v.high, formatNumber, notation.angleRandomWalk);
+        parts.push(`${symbol} = ${shown.value} ${v.unit}`, element('br', {}), element('small', { class: 'interval' }, `${shown.low} … ${shown.high}`),
+          element('br', {}), element('small', { class: 'sub-sample' }, `the white part: ${terms.length > 0 ? 'WN and ' : ''}the GM under one sample; the config files write it`));
+        return element('span', rejected ? { class: 'rejected' } : {}, ...parts);
+      }
+      if (terms.length === 0) return '—';
       for (const t of terms) {
         for (const [key, symbol, unit] of GMWM_VALUES[kind]) {
           if (parts.length > 0) parts.push(element('br', {}));

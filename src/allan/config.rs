@@ -113,6 +113,29 @@ pub struct GmwmModel {
     /// The confidence of the terms' intervals (absent: not known, and not stated).
     #[serde(default)]
     pub confidence: Option<f64>,
+    /// The white part as one density with its interval, when a GM is faster than one sample
+    /// (absent: none, or a result from before it was returned).
+    #[serde(default, rename = "whiteNoise")]
+    pub white_noise: Option<GmwmWhite>,
+}
+
+/// A `fitGmwm` result's `whiteNoise`: N in u·√s with its interval.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+pub struct GmwmWhite {
+    /// N.
+    pub value: f64,
+    /// Lower end (absent or `null`: none).
+    #[serde(
+        default = "crate::allan::no_value",
+        deserialize_with = "crate::allan::nullable_float"
+    )]
+    pub low: f64,
+    /// Upper end.
+    #[serde(
+        default = "crate::allan::no_value",
+        deserialize_with = "crate::allan::nullable_float"
+    )]
+    pub high: f64,
 }
 
 /// The scales of a `fitGmwm` result's `implied` (its `wv` is not read).
@@ -582,18 +605,22 @@ fn from_gmwm(g: &GmwmModel) -> Axis {
         }
     }
     if !sub_sample_gm.is_empty() {
-        // N² adds up over the white parts; the sum's interval would need the fit's covariance
-        // of the terms (they trade off), which the result does not carry: none is written.
+        // N² adds up over the white parts; its interval comes with the fit (`whiteNoise`, from
+        // the fit's covariance of the terms, which trade off), or is not known.
         let wn = terms.angle_random_walk.map_or(0.0, |c| c.value);
         let total = sub_sample_gm
             .iter()
             .map(|&g| white_equivalent(g).powi(2))
             .sum::<f64>()
             + wn * wn;
+        let interval = g
+            .white_noise
+            .filter(|w| (w.value / total.sqrt() - 1.0).abs() < 1e-9)
+            .map_or((f64::NAN, f64::NAN), |w| (w.low, w.high));
         terms.angle_random_walk = Some(Coefficient {
             value: total.sqrt(),
-            low: f64::NAN,
-            high: f64::NAN,
+            low: interval.0,
+            high: interval.1,
         });
     }
     Axis {
@@ -1087,16 +1114,21 @@ fn axes_note(p: &Pick, f: f64) -> String {
 
 /// For N from a GMWM fit with a GM term shorter than a sample: that it is counted in.
 fn sub_sample_in_n(s: &SensorModels, p: &Pick, term: Term) -> &'static str {
-    let counted = s
-        .axes
-        .get(p.axis)
-        .and_then(Option::as_ref)
-        .is_some_and(|a| !a.sub_sample_gm.is_empty());
-    if term == Term::AngleRandomWalk && counted {
-        "; with the white noise of a GM term whose tau_c is under the sample interval \
-         (N² = σ_b²·Δt·(1 + φ)/(1 − φ)), no interval"
-    } else {
-        ""
+    let axis = s.axes.get(p.axis).and_then(Option::as_ref);
+    let counted = axis.is_some_and(|a| !a.sub_sample_gm.is_empty());
+    let with_interval = axis
+        .and_then(|a| a.terms.angle_random_walk)
+        .is_some_and(|c| c.high.is_finite());
+    match (term == Term::AngleRandomWalk && counted, with_interval) {
+        (false, _) => "",
+        (true, true) => {
+            "; with the white noise of a GM term whose tau_c is under the sample interval \
+             (N² = σ_b²·Δt·(1 + φ)/(1 − φ)), its interval from the fit's covariance of both"
+        }
+        (true, false) => {
+            "; with the white noise of a GM term whose tau_c is under the sample interval \
+             (N² = σ_b²·Δt·(1 + φ)/(1 − φ)), no interval"
+        }
     }
 }
 
@@ -2001,7 +2033,11 @@ mod tests {
         // Kalibr's noise density is that GM's white noise: N² = σ_b²·Δt·(1 + φ)/(1 − φ).
         let phi = (-0.01f64 / 0.0055).exp();
         let n = 0.349 * (0.01 * (1.0 + phi) / (1.0 - phi)).sqrt();
-        let kalibr = filter_config(&gyro_gmwm(vec![short]), &gyro_options(Format::Kalibr)).unwrap();
+        let kalibr = filter_config(
+            &gyro_gmwm(vec![short.clone()]),
+            &gyro_options(Format::Kalibr),
+        )
+        .unwrap();
         let as_wn = filter_config(
             &gyro_gmwm(vec![gmwm(&[("WN", n, 0.0), ("RW", 1e-3, 2e-3)])]),
             &gyro_options(Format::Kalibr),
@@ -2016,9 +2052,29 @@ mod tests {
             "{kalibr}\n{as_wn}"
         );
         assert!(
-            kalibr.contains("tau_c is under the sample interval"),
+            kalibr.contains("tau_c is under the sample interval") && kalibr.contains("no interval"),
             "{kalibr}"
         );
+        // With the fit's whiteNoise (its interval from the fit's covariance), that interval is
+        // written; one for another N (a hand-edited result) is not taken.
+        let mut with_white = short.clone();
+        with_white["whiteNoise"] =
+            serde_json::json!({ "value": n, "low": 0.9 * n, "high": 1.1 * n });
+        let kalibr = filter_config(
+            &gyro_gmwm(vec![with_white.clone()]),
+            &gyro_options(Format::Kalibr),
+        )
+        .unwrap();
+        assert!(
+            kalibr.contains("its interval from the fit's covariance"),
+            "{kalibr}"
+        );
+        let interval = format!("interval {:.3e} … {:.3e}", 0.9 * n, 1.1 * n);
+        assert!(kalibr.contains(&interval), "{interval} in {kalibr}");
+        with_white["whiteNoise"]["value"] = serde_json::json!(2.0 * n);
+        let kalibr =
+            filter_config(&gyro_gmwm(vec![with_white]), &gyro_options(Format::Kalibr)).unwrap();
+        assert!(kalibr.contains("no interval"), "{kalibr}");
         // With a GM of τc ≥ Δt too, that one is the bias and the short one is named.
         let both = with_scales(gmwm(&[
             ("WN", 1e-3, 0.0),

@@ -184,6 +184,64 @@ pub struct Term {
     pub at_bound: bool,
 }
 
+/// The white part of a fit as one white-noise density N (u·√s, the unit of a WN term's N): its
+/// WN term and every GM term with τc under the sample interval Δt (white noise seen through a
+/// filter, the sensor's own: consecutive samples correlated, no bias over any τ a filter cares
+/// about). An AR(1) of innovation variance σ² has the low-frequency density of white noise of
+/// variance σ²/(1−φ)² per sample, so `N² = Δt·(σ²_WN + Σ σ²_k/(1−φ_k)²)`. The interval is the
+/// delta method on ln N² through the fit's covariance of (σ²_WN, σ²_k, u_k), the terms trading
+/// off against each other (they share the short scales), at the fit's confidence.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct WhiteNoise {
+    /// N, u·√s.
+    pub value: f64,
+    /// Lower end of its interval.
+    pub low: f64,
+    /// Upper end.
+    pub high: f64,
+}
+
+/// [`WhiteNoise`] of an estimate, `None` when it has no GM faster than one sample.
+fn white_noise(
+    spec: &Spec,
+    e: &Estimate,
+    cov: &DMatrix<f64>,
+    dt: f64,
+    z: f64,
+) -> Option<WhiteNoise> {
+    let (l, g) = (spec.linear.len(), spec.gm);
+    // τc = Δt/β: under one sample where β = e^u > 1.
+    let fast: Vec<usize> = (0..g)
+        .filter(|&k| e.u[k].exp() > 1.0 && e.c[l + k] > 0.0)
+        .collect();
+    if fast.is_empty() {
+        return None;
+    }
+    let mut gradient = DVector::zeros(cov.nrows());
+    let mut f = 0.0;
+    if let Some(i) = spec.linear.iter().position(|&k| k == TermKind::Wn) {
+        f += e.c[i].max(0.0);
+        gradient[i] = 1.0;
+    }
+    for k in fast {
+        let (ci, ui) = (l + k, l + g + k);
+        let beta = e.u[k].exp();
+        let phi = (-beta).exp();
+        let one_minus = -(-beta).exp_m1();
+        f += e.c[ci] / (one_minus * one_minus);
+        gradient[ci] = 1.0 / (one_minus * one_minus);
+        // ∂φ/∂u = −βφ, so ∂(1−φ)⁻²/∂u = −2βφ(1−φ)⁻³.
+        gradient[ui] = -2.0 * e.c[ci] * beta * phi / one_minus.powi(3);
+    }
+    let variance = (gradient.transpose() * cov * &gradient)[(0, 0)];
+    let (low, high) = positive_interval(f, variance.max(0.0).sqrt(), f64::NAN, z);
+    Some(WhiteNoise {
+        value: (f * dt).sqrt(),
+        low: (low * dt).sqrt(),
+        high: (high * dt).sqrt(),
+    })
+}
+
 /// A χ² goodness-of-fit verdict.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(rename_all = "camelCase")]
@@ -246,6 +304,10 @@ pub struct GmwmFit {
     pub implied: Implied,
     /// The confidence of the terms' intervals (`confidence` of the options).
     pub confidence: f64,
+    /// The white part as one density, when the fit has a GM faster than one sample (absent
+    /// otherwise): see [`WhiteNoise`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub white_noise: Option<WhiteNoise>,
     /// The ranked candidates of `'auto'`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub candidates: Option<Vec<Candidate>>,
@@ -1045,6 +1107,7 @@ fn build_fit(
     Ok(GmwmFit {
         model: spec.kinds(),
         terms: report_terms(p, spec, e, &cov, &upper, 1.0 / wv.rate, z),
+        white_noise: white_noise(spec, e, &cov, 1.0 / wv.rate, z),
         objective: e.objective,
         gof,
         implied: Implied {
