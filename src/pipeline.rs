@@ -217,7 +217,7 @@ impl Stage {
     }
 }
 
-/// The statistical tests of the prepared series.
+/// The statistical tests of the prepared series, and the stationarity tests of the raw record.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(rename_all = "camelCase")]
 pub struct Tests {
@@ -229,6 +229,21 @@ pub struct Tests {
     pub jarque_bera: JarqueBera,
     /// Ljung–Box at 10 lags (null: white).
     pub ljung_box: LjungBox,
+    /// ADF and KPSS of the raw record, before any difference.
+    pub raw: RawTests,
+}
+
+/// ADF and KPSS of the raw record, run as on the prepared series (the first `fit_samples`
+/// values, the same options): whether the record needed a difference at all. A gyro's output is
+/// often white noise plus slow terms, stationary already; its difference then has an MA root at
+/// the unit circle (over-differencing), which these tests, not the prepared series', reveal.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct RawTests {
+    /// Augmented Dickey–Fuller (null: a unit root).
+    pub adf: AdfResult,
+    /// KPSS (null: stationary).
+    pub kpss: KpssResult,
 }
 
 /// The fitted model (its residual series is not serialised), with what the report adds.
@@ -554,6 +569,15 @@ fn prepare(x: &[f64], settings: &Settings) -> Result<Prepared> {
         kpss: stats::kpss_test(fit_data, KpssLags::Auto)?,
         jarque_bera: stats::jarque_bera(&prepared)?,
         ljung_box: last_lag(stats::ljung_box(&prepared, 10, 0)?),
+        // After the prepared series' tests: a raw start too flat to test (a stuck sensor) has
+        // a constant difference there, refused above with the prepared series named.
+        raw: {
+            let raw_fit = &x[..x.len().min(settings.fit_samples)];
+            RawTests {
+                adf: stats::adf_test(raw_fit, &adf)?,
+                kpss: stats::kpss_test(raw_fit, KpssLags::Auto)?,
+            }
+        },
     };
     Ok(Prepared {
         raw,
@@ -960,6 +984,41 @@ mod tests {
         // Colored equals exact (the corrected recursion is the optimal filter).
         let (c, e) = (&report.filters[1].estimate, &report.filters[3].estimate);
         assert!(c.iter().zip(e).all(|(a, b)| (a - b).abs() < 1e-8));
+    }
+
+    #[test]
+    fn the_raw_record_is_tested_as_the_prepared_one_is() {
+        let mut rng = crate::random::Rng::new(5);
+        // A gyro's output: white noise about a bias, with a slow term; stationary already.
+        let white: Vec<f64> = (0..3000)
+            .map(|k| 20.0 + rng.normal() + 0.1 * (k as f64 / 900.0).sin())
+            .collect();
+        // Its running sum: a unit root, which only the difference removes.
+        let walk: Vec<f64> = white
+            .iter()
+            .scan(0.0, |sum, v| {
+                *sum += v - 20.0;
+                Some(*sum)
+            })
+            .collect();
+        let settings = Settings {
+            fit_samples: 2000,
+            ..Settings::default()
+        };
+        for (x, stationary) in [(&white, true), (&walk, false)] {
+            let tests = prepare(x, &settings).unwrap().tests;
+            // The same sub-sample and options as the prepared series: the first fitSamples values.
+            let first = &x[..2000];
+            let adf = stats::adf_test(first, &stats::AdfOptions::default()).unwrap();
+            assert_eq!(tests.raw.adf, adf);
+            assert_eq!(
+                tests.raw.kpss,
+                stats::kpss_test(first, KpssLags::Auto).unwrap()
+            );
+            assert_eq!(tests.raw.adf.p_value < 0.01, stationary, "{:?}", tests.raw);
+            // The difference looks stationary either way: only the raw tests tell them apart.
+            assert!(tests.adf.p_value < 0.01, "{:?}", tests.adf);
+        }
     }
 
     #[test]
