@@ -1070,8 +1070,9 @@ pub fn plot_allan(lines: JsValue, options: JsValue) -> Result<String, Failure> {
     Ok(plot::allan_svg(&lines, &options)?)
 }
 
-/// `plotGrid(values, [p, q], { width?, height? })`: the AIC or BIC grid (`values[p][q]`, null
-/// where a cell failed) as an SVG heat map with the chosen cell outlined.
+/// `plotGrid(values, [p, q], { width?, height?, cells? })`: the AIC or BIC grid (`values[p][q]`,
+/// null where a cell failed) as an SVG heat map with the chosen cell outlined, each cell writing
+/// its value (`cells: 'value'`, the default) or its difference from the lowest (`'delta'`).
 #[wasm_bindgen(js_name = plotGrid)]
 pub fn plot_grid(
     values: JsValue,

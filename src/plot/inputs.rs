@@ -7,7 +7,8 @@ use serde::{Deserialize, Serialize};
 use crate::allan::{nullable_floats, AllanCurve};
 use crate::error::{Error, Result};
 use crate::plot::{
-    decimate, draw_allan, draw_correlogram, draw_grid, draw_lines, svg, AllanLine, Line,
+    decimate, draw_allan, draw_correlogram, draw_grid_cells, draw_lines, svg, AllanLine, GridCells,
+    Line,
 };
 
 /// The size (pixels) and labels of a chart; absent sizes take each chart's default.
@@ -24,6 +25,8 @@ pub struct ChartOptions {
     pub y_label: String,
     /// The unit of the deviations (Allan chart).
     pub unit: String,
+    /// What each cell writes (order grid): its value, or its difference from the lowest.
+    pub cells: GridCells,
 }
 
 /// The largest width or height (pixels) of a chart: a chart is an SVG for a page, and a larger
@@ -148,7 +151,7 @@ pub fn allan_svg(lines: &[AllanLineData], options: &ChartOptions) -> Result<Stri
 }
 
 /// The AIC or BIC grid (`values[p][q]`, `None` where a cell failed) as a heat map with the
-/// chosen cell outlined (default 360 × 260).
+/// chosen cell outlined (default 360 × 260), each cell writing what `options.cells` says.
 ///
 /// # Errors
 /// [`Error::InvalidOption`] for a width or height outside 1..=[`MAX_CHART_SIZE`]; what the
@@ -159,7 +162,9 @@ pub fn grid_svg(
     options: &ChartOptions,
 ) -> Result<String> {
     let (width, height) = options.size(360, 260)?;
-    svg(width, height, |root| draw_grid(root, values, chosen))
+    svg(width, height, |root| {
+        draw_grid_cells(root, values, chosen, options.cells)
+    })
 }
 
 /// A long series cut to `columns` runs, each drawn by its minimum and maximum (in their order):

@@ -405,8 +405,21 @@ where
     Ok(())
 }
 
-/// The criterion over the (p, q) grid as a heat map (lighter: lower), the chosen cell outlined
-/// (the chart has no title: the page names the criterion in its caption).
+/// What each cell of the order grid writes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum GridCells {
+    /// The criterion itself (whole numbers from 100 up, else tenths).
+    #[default]
+    Value,
+    /// The difference from the grid's lowest (Δ, "0" in the lowest cell, "+0.05" …): criteria of
+    /// 1e5 written whole hide near-ties (four orders within 0.14 all written "-149849").
+    Delta,
+}
+
+/// The criterion over the (p, q) grid as a heat map (lighter: lower), the chosen cell outlined,
+/// each cell writing its value (the chart has no title: the page names the criterion in its
+/// caption). [`draw_grid_cells`] writes the difference from the lowest instead.
 ///
 /// # Errors
 /// What the backend reports.
@@ -414,6 +427,22 @@ pub fn draw_grid<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     values: &[Vec<Option<f64>>],
     chosen: (usize, usize),
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    draw_grid_cells(root, values, chosen, GridCells::Value)
+}
+
+/// [`draw_grid`], each cell writing what `cells` says.
+///
+/// # Errors
+/// What the backend reports.
+pub fn draw_grid_cells<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    values: &[Vec<Option<f64>>],
+    chosen: (usize, usize),
+    cells: GridCells,
 ) -> Result<()>
 where
     DB::ErrorType: 'static,
@@ -448,9 +477,13 @@ where
     } else {
         1
     };
+    let label = |v: f64| match cells {
+        GridCells::Value => format!("{v:.decimals$}"),
+        GridCells::Delta => delta_label(v - lo),
+    };
     for (p, row) in values.iter().enumerate() {
         for (q, v) in row.iter().enumerate() {
-            draw_cell(&mut chart, (p, q), *v, (lo, hi), decimals)?;
+            draw_cell(&mut chart, (p, q), *v, (lo, hi), v.map(label))?;
         }
     }
     let (cp, cq) = (chosen.0 as f64, chosen.1 as f64);
@@ -463,14 +496,29 @@ where
     frame.close(root, &mut chart)
 }
 
+/// A difference from the grid's lowest criterion: "0" there, hundredths below 10 (a difference
+/// of 2 is the usual bar for a real preference, so near-ties must read apart), tenths below 100,
+/// whole numbers above.
+fn delta_label(delta: f64) -> String {
+    if delta == 0.0 {
+        "0".into()
+    } else if delta < 10.0 {
+        format!("+{delta:.2}")
+    } else if delta < 100.0 {
+        format!("+{delta:.1}")
+    } else {
+        format!("+{delta:.0}")
+    }
+}
+
 /// Cell (p, q) of the grid: coloured by its value within `lo..hi` (grey where the fit failed),
-/// its value to `decimals` (or "failed") written in it.
+/// its `label` (or "failed") written in it.
 fn draw_cell<DB: DrawingBackend>(
     chart: &mut LinearChart<'_, DB>,
     (p, q): (usize, usize),
     v: Option<f64>,
     (lo, hi): (f64, f64),
-    decimals: usize,
+    label: Option<String>,
 ) -> Result<()>
 where
     DB::ErrorType: 'static,
@@ -492,7 +540,7 @@ where
             fill.filled(),
         )))
         .map_err(plot_error)?;
-    let text = v.map_or("failed".to_string(), |v| format!("{v:.decimals$}"));
+    let text = label.unwrap_or_else(|| "failed".to_string());
     let dark = matches!(fill, RGBColor(r, _, _) if r < 110);
     let style = TextStyle::from((FONT, TEXT_SIZE - 1.0).into_font())
         .color(if dark { &WHITE } else { &BLACK })

@@ -348,6 +348,52 @@ fn grid_labels_each_cell_and_its_orders() {
 }
 
 #[test]
+fn grid_cells_can_write_the_difference_from_the_lowest() {
+    // The AIC grid of the MTi-G record's difference (20 000 values): four orders within 0.14,
+    // which whole numbers write alike ("-149849"), and one failed cell.
+    let grid = vec![
+        vec![Some(-135846.692), Some(-149848.732), Some(-149848.779)],
+        vec![Some(-141872.115), Some(-149848.821), None],
+        vec![Some(-144170.134), Some(-149848.872), Some(-149846.946)],
+    ];
+    let labels = |cells| {
+        let options = ChartOptions {
+            cells,
+            ..ChartOptions::default()
+        };
+        let s = grid_svg(&grid, (2, 1), &options).unwrap();
+        let mut text: Vec<String> = check_legible(&s)
+            .inside
+            .into_iter()
+            .map(|l| l.text)
+            .collect();
+        text.sort();
+        text
+    };
+    let values = labels(GridCells::Value);
+    assert_eq!(
+        values.iter().filter(|t| *t == "-149849").count(),
+        4,
+        "{values:?}"
+    );
+    // The default is the value, as before the option.
+    assert_eq!(values, {
+        let s = grid_svg(&grid, (2, 1), &ChartOptions::default()).unwrap();
+        let mut text: Vec<String> = chart_text(&s).inside.into_iter().map(|l| l.text).collect();
+        text.sort();
+        text
+    });
+    assert_eq!(
+        labels(GridCells::Delta),
+        ["+0.05", "+0.09", "+0.14", "+1.93", "+14002", "+5679", "+7977", "0", "failed"]
+    );
+    // The option reads as the page writes it.
+    let read: ChartOptions = serde_json::from_str(r#"{"width":300,"cells":"delta"}"#).unwrap();
+    assert_eq!(read.cells, GridCells::Delta);
+    assert!(serde_json::from_str::<ChartOptions>(r#"{"cells":"deltas"}"#).is_err());
+}
+
+#[test]
 fn decimation_keeps_every_excursion() {
     let mut x: Vec<f64> = (0..10_000).map(|k| (k as f64 * 0.01).sin()).collect();
     x[4321] = 50.0;
