@@ -1156,38 +1156,56 @@ function render(report, plots, used = []) {
   const column = (key) => columnFormatter(described.map(([, d]) => d[key]));
   const meanOf = columnFormatter(described.map(([, d]) => d.mean).filter((v, i) => formatMean(v, described[i][1].variance, String) === String(v)));
   const [variance, std, skewness, kurtosis] = ['variance', 'std', 'skewness', 'kurtosis'].map(column);
-  const statistic = columnFormatter([t.adf, t.kpss, t.jarqueBera, t.ljungBox].map((x) => x.statistic));
+  // The raw record's ADF and KPSS: whether the difference was needed (absent in a report saved
+  // before they were run; the same as the prepared series' without a difference).
+  const raw = s.difference > 0 ? t.raw : null;
+  const statistic = columnFormatter([t.adf, t.kpss, t.jarqueBera, t.ljungBox, ...(raw ? [raw.adf, raw.kpss] : [])].map((x) => x.statistic));
   // ADF and KPSS run on the values the model is fitted on (statsmodels' defaults otherwise).
   const fitted = Math.min(report.prepared.n, s.fitSamples);
+  const adfRow = (adf, on, yes, no) => [element('span', {}, 'ADF (null: unit root)', element('br', {}),
+    element('small', {}, `lag ${adf.usedLag} by AIC, of ≤ ${adf.maxLag}${adf.usedLag === adf.maxLag ? ' (the bound)' : ''}`)),
+  on, statistic(adf.statistic), formatTestP(adf), verdict(adf.pValue < 0.05, yes, no)];
+  const kpssRow = (kpss, on, no) => [element('span', {}, 'KPSS (null: stationary)', element('br', {}), element('small', {}, `${kpss.lags} lags`)),
+    on, statistic(kpss.statistic), formatTestP(kpss), verdict(kpss.pValue > 0.05, 'stationarity not rejected', no)];
+  const rawOn = raw ? `the raw record: first ${Math.min(report.raw.n, s.fitSamples)} values` : '';
   $('prepare-body').replaceChildren(
     tableOf(['series', 'n', 'mean', 'variance', 'std', 'skewness', 'kurtosis'], described
       .map(([name, d]) => [name, String(d.n), formatMean(d.mean, d.variance, meanOf), variance(d.variance), std(d.std),
         skewness(d.skewness), kurtosis(d.kurtosis)]), 'The record before and after preparing'),
     tableOf(['test', 'on', 'statistic', 'p-value', 'verdict'], [
-      [element('span', {}, 'ADF (null: unit root)', element('br', {}),
-        element('small', {}, `lag ${t.adf.usedLag} by AIC, of ≤ ${t.adf.maxLag}${t.adf.usedLag === t.adf.maxLag ? ' (the bound)' : ''}`)),
-        `first ${fitted} values`, statistic(t.adf.statistic), formatP(t.adf.pValue),
-        verdict(t.adf.pValue < 0.05, 'stationary (unit root rejected)', 'a unit root is not rejected')],
-      [element('span', {}, 'KPSS (null: stationary)', element('br', {}), element('small', {}, `${t.kpss.lags} lags`)), `first ${fitted} values`, statistic(t.kpss.statistic), formatP(t.kpss.pValue),
-        verdict(t.kpss.pValue > 0.05, 'stationarity not rejected', 'not stationary')],
-      ['Jarque–Bera (null: normal)', `all ${report.prepared.n} values`, statistic(t.jarqueBera.statistic), formatP(t.jarqueBera.pValue),
+      ...(raw ? [adfRow(raw.adf, rawOn, 'stationary already (unit root rejected)', 'a unit root is not rejected: a difference is needed'),
+        kpssRow(raw.kpss, rawOn, 'not stationary: a difference is needed')] : []),
+      adfRow(t.adf, `prepared: first ${fitted} values`, 'stationary (unit root rejected)', 'a unit root is not rejected'),
+      kpssRow(t.kpss, `prepared: first ${fitted} values`, 'not stationary'),
+      ['Jarque–Bera (null: normal)', `prepared: all ${report.prepared.n} values`, statistic(t.jarqueBera.statistic), formatP(t.jarqueBera.pValue),
         verdict(t.jarqueBera.pValue > 0.05, 'normal', 'not normal')],
-      ['Ljung–Box, 10 lags (null: white)', `all ${report.prepared.n} values`, statistic(t.ljungBox.statistic), formatP(t.ljungBox.pValue),
+      ['Ljung–Box, 10 lags (null: white)', `prepared: all ${report.prepared.n} values`, statistic(t.ljungBox.statistic), formatP(t.ljungBox.pValue),
         verdict(t.ljungBox.pValue < 0.05, 'correlated: a model is worth fitting', 'white')],
-    ], 'Tests of the prepared series'),
+    ], raw ? 'Tests of the raw record and the prepared series' : 'Tests of the prepared series'),
+    s.difference > 0 ? element('p', { class: 'meta', id: 'raw-verdict' }, rawRecordVerdict(t.raw, s.difference)) : null,
   );
 
   // Identify.
   const half = Math.max(300, Math.floor((width - 24) / 3));
+  // The band kinds (docs/api.md): the ACF's widens with the lags below it, the PACF's does not.
   draw('acf-plot', plotCorrelogram(Float64Array.from(report.acf.values), Float64Array.from(report.acf.band),
-    { width: half, height: 240, yLabel: 'ACF' }), 'ACF of the prepared series', correlogramText('ACF', report.acf));
+    { width: half, height: 240, yLabel: 'ACF' }), `ACF of the prepared series; band: 95 % Bartlett, ±1.96·√((1 + 2 Σ r²)/N) over the lags below`,
+  correlogramText('ACF', report.acf, 'Bartlett band'));
   draw('pacf-plot', plotCorrelogram(Float64Array.from(report.pacf.values), Float64Array.from(report.pacf.band),
-    { width: half, height: 240, yLabel: 'PACF' }), 'PACF of the prepared series', correlogramText('PACF', report.pacf));
+    { width: half, height: 240, yLabel: 'PACF' }), 'PACF of the prepared series; band: ±1.96/√N',
+  correlogramText('PACF', report.pacf, '±1.96/√N band'));
   if (report.grid) {
     const criterion = s.criterion.toUpperCase();
-    draw('grid-plot', plotGrid(report.grid[s.criterion], Uint32Array.from([report.fit.p, report.fit.q]),
-      { width: half, height: 240 }), `${criterion} over (p, q); outlined: ARMA(${report.fit.p}, ${report.fit.q})`,
-      gridText(criterion, report.grid[s.criterion], report.fit));
+    const values = report.grid[s.criterion];
+    const failures = report.grid.failures ?? [];
+    const { nearTies } = gridOrders(values);
+    // The cells write Δ from the lowest: criteria of 1e5 written whole would read alike.
+    draw('grid-plot', plotGrid(values, Uint32Array.from([report.fit.p, report.fit.q]), { width: half, height: 240, cells: 'delta' }),
+      [`${criterion} minus its lowest (Δ) over (p, q), lighter where lower; outlined: ARMA(${report.fit.p}, ${report.fit.q})`,
+        nearTies.length || failures.length ? element('ul', { class: 'grid-notes' },
+          nearTies.length ? element('li', {}, `Within 2 of the lowest, so not clearly worse: ${nearTies.map(({ p, q, delta }) => `ARMA(${p}, ${q}) ${formatDelta(delta)}`).join(', ')}.`) : null,
+          ...failures.map(({ p, q, message }) => element('li', { class: 'warn' }, `ARMA(${p}, ${q}) failed: ${message}.`))) : null],
+      gridText(criterion, values, report.fit, failures));
   } else {
     $('grid-plot').replaceChildren(element('figcaption', {}, `Order fixed at ARMA(${report.fit.p}, ${report.fit.q}).`));
   }
@@ -1195,7 +1213,8 @@ function render(report, plots, used = []) {
   // Estimate.
   const f = report.fit;
   const se = f.stdErrors ?? [];
-  const names = [...f.ar.map((_, i) => `φ${sub(i + 1)}`), ...f.ma.map((_, i) => `θ${sub(i + 1)}`), 'σ²'];
+  // φ and θ have no unit; σ², the innovations' variance, is in the samples' unit squared (as R).
+  const names = [...f.ar.map((_, i) => `φ${sub(i + 1)}`), ...f.ma.map((_, i) => `θ${sub(i + 1)}`), `σ², (${unit})²`];
   const values = [...f.ar, ...f.ma, f.sigma2];
   const residualStatistic = columnFormatter([f.residualLjungBox.statistic, f.residualJarqueBera.statistic]);
   $('estimate-body').replaceChildren(
@@ -1217,6 +1236,7 @@ function render(report, plots, used = []) {
       ['Jarque–Bera (null: normal)', residualStatistic(f.residualJarqueBera.statistic), formatP(f.residualJarqueBera.pValue),
         verdict(f.residualJarqueBera.pValue > 0.05, 'normal', 'not normal')],
     ], 'Tests of the residuals'),
+    maRootWarning(f, report),
   );
 
   // Filter.
@@ -1276,6 +1296,121 @@ function render(report, plots, used = []) {
 
 /** What is wrong with a fit that did not converge: an iterative fit's failure to converge, or
  * an estimate that is not stationary or invertible (`the estimate is …`, any method). */
+/** The roots of c[0] + c[1] z + … + c[n] z^n (c[n] ≠ 0) as [re, im] pairs, by Durand–Kerner's
+ * simultaneous iteration (an MA polynomial: n ≤ a few). */
+function polynomialRoots(c) {
+  const n = c.length - 1;
+  const mul = ([a, b], [x, y]) => [a * x - b * y, a * y + b * x];
+  const div = ([a, b], [x, y]) => { const d = x * x + y * y; return [(a * x + b * y) / d, (b * x - a * y) / d]; };
+  // Horner on the monic polynomial.
+  const value = (z) => c.slice(0, n).reduceRight((acc, k) => { const m = mul(acc, z); return [m[0] + k / c[n], m[1]]; }, [1, 0]);
+  let roots = Array.from({ length: n }, (_, k) => { let z = [1, 0]; for (let j = 0; j < k; j++) z = mul(z, [0.4, 0.9]); return z; });
+  for (let iteration = 0; iteration < 500; iteration++) {
+    let moved = 0;
+    roots = roots.map((z, i) => {
+      let d = [1, 0];
+      roots.forEach((w, j) => { if (j !== i) d = mul(d, [z[0] - w[0], z[1] - w[1]]); });
+      const step = div(value(z), d);
+      moved = Math.max(moved, Math.hypot(...step) / Math.max(1, Math.hypot(...z)));
+      return [z[0] - step[0], z[1] - step[1]];
+    });
+    if (moved < 1e-15) break;
+  }
+  return roots;
+}
+
+/** How near the unit circle an MA root may lie before the page says so: 1 % of its modulus.
+ * The θ's standard errors alone do not tell: they are a normal approximation, which fails at the
+ * boundary, and on the difference of white noise (an MA root at 1 exactly) exact maximum
+ * likelihood put θ₁ at −0.9919 … −0.9993, 2 to 8 standard errors inside, on 8 seeds of 1e4. */
+const MA_ROOT_MARGIN = 0.01;
+
+/** The MA root of `fit` nearest the unit circle, when it lies within 2 standard errors of it
+ * (of the root's modulus, by the delta method with the θ's errors added in full, which no
+ * correlation between them exceeds) or within MA_ROOT_MARGIN: the model is then close to
+ * non-invertible. `null` otherwise. */
+function nearUnitMaRoot(fit) {
+  const theta = [...fit.ma];
+  while (theta.length && theta[theta.length - 1] === 0) theta.pop();
+  if (!theta.length || !theta.every(Number.isFinite)) return null;
+  const se = theta.map((_, j) => fit.stdErrors?.[fit.ar.length + j]);
+  const known = se.every((e) => Number.isFinite(e));
+  const c = [1, ...theta];
+  let nearest = null;
+  for (const r of polynomialRoots(c)) {
+    const modulus = Math.hypot(...r);
+    // |θ'(r)|: how far the root moves per unit change of a coefficient (∂r/∂θⱼ = −rʲ/θ'(r)).
+    let slope = [0, 0];
+    let power = [1, 0];
+    for (let j = 1; j < c.length; j++) {
+      slope = [slope[0] + j * c[j] * power[0], slope[1] + j * c[j] * power[1]];
+      power = [power[0] * r[0] - power[1] * r[1], power[0] * r[1] + power[1] * r[0]];
+    }
+    const error = known ? se.reduce((sum, e, j) => sum + modulus ** (j + 1) * e, 0) / Math.hypot(...slope) : null;
+    const near = Math.abs(modulus - 1) <= MA_ROOT_MARGIN || (error != null && modulus - 1 <= 2 * error);
+    if (near && (nearest == null || modulus < nearest.modulus)) nearest = { root: r, modulus, error };
+  }
+  return nearest;
+}
+
+/** The Estimate section's warning of an MA root at the unit circle (`null` when there is none):
+ * what it means, and that the raw record's tests say whether the difference was needed. The
+ * page says; the difference order stays as set. */
+function maRootWarning(fit, report) {
+  const near = nearUnitMaRoot(fit);
+  if (!near) return null;
+  const s = report.settings;
+  const [re, im] = near.root;
+  const at = Math.abs(im) < 1e-9 ? formatNumber(re) : `${formatNumber(re)} ${im < 0 ? '−' : '+'} ${formatNumber(Math.abs(im))}i`;
+  const distance = near.modulus - 1;
+  // Two figures: the distance and the error are judged, not read to the digit.
+  const two = (v) => String(Number(v.toPrecision(2)));
+  const side = `${two(Math.abs(distance))} ${distance < 0 ? 'inside' : 'outside'} the unit circle`;
+  // One θ: the root's standard error follows from θ's; more: a bound (their errors added).
+  const errors = near.error == null
+    ? 'θ has no standard errors'
+    : fit.ma.length > 1 ? `its standard error, from θ's, at most ${two(near.error)}`
+      : `${two(Math.abs(distance) / near.error)} times its standard error of ${two(near.error)}`;
+  const parts = [`An MA root of the fitted model, z = ${at}, lies ${side} (${errors}): the model is close to non-invertible, `
+    + 'and standard errors, a normal approximation, do not hold this near the boundary.'];
+  // The factor (1 − z) that a difference of a stationary record leaves in its MA part.
+  if (s.difference > 0 && re > 0 && Math.abs(im) < 0.05 * near.modulus) {
+    const raw = report.tests?.raw;
+    parts.push(`A root at z ≈ 1 is what differencing a record that is stationary already leaves (over-differencing): the difference may not have been needed. `
+      + (raw ? `The raw record's tests (Prepare) say whether it is stationary: ${rawTestsSaid(raw)}.`
+        : 'Tests of the raw record would say whether it is stationary (this report was saved without them).'));
+  }
+  const fm = report.filterModel;
+  const sameMa = !fm || (fm.ma.length === fit.ma.length && fm.ma.every((v, i) => v === fit.ma[i]));
+  parts.push(sameMa ? 'The filters below run on this model, near non-invertibility.'
+    : 'The filters below run on the model re-estimated with R (see there), not on this one.');
+  if (s.difference > 0) parts.push(`The paper differences once; the difference order (${s.difference}) is a setting, kept as chosen.`);
+  return element('ul', { class: 'warnings' }, element('li', { class: 'warn', 'data-warning': 'ma-unit-root' }, parts.join(' ')));
+}
+
+/** The raw record's ADF and KPSS in words, and what they conclude together. */
+function rawTestsSaid(raw) {
+  const unitRoot = raw.adf.pValue >= 0.05;
+  const stationary = raw.kpss.pValue > 0.05;
+  const tests = `ADF ${unitRoot ? 'does not reject' : 'rejects'} a unit root (p ${formatTestP(raw.adf)}), `
+    + `KPSS ${stationary ? 'does not reject' : 'rejects'} stationarity (p ${formatTestP(raw.kpss)})`;
+  if (!unitRoot && stationary) return `${tests}: by both it is stationary already`;
+  if (unitRoot && !stationary) return `${tests}: by both it is not stationary, and the difference is needed`;
+  if (!unitRoot) return `${tests}: it is neither a random walk nor stationary about one level (slow terms, a bias instability or a drift, move it), and the two do not settle it`;
+  return `${tests}: neither rejects its null, and the two do not settle it`;
+}
+
+/** What the raw record's ADF and KPSS say of the difference (`raw` absent: a report saved
+ * before they were run). The page says; the difference order stays the user's setting. */
+function rawRecordVerdict(raw, difference) {
+  if (!raw) return 'This report was saved before the raw record was tested: it does not say whether the difference was needed.';
+  const made = difference === 1 ? 'the difference' : `the ${difference} differences`;
+  const overDifferenced = raw.adf.pValue < 0.05 && raw.kpss.pValue > 0.05;
+  return `Whether ${made} was needed: on the raw record ${rawTestsSaid(raw)}.`
+    + (overDifferenced ? ` A stationary record differenced is over-differenced: an MA root at the unit circle (see the model below).` : '')
+    + (raw.adf.pValue < 0.05 ? ' The paper differences once; the difference order is a setting.' : '');
+}
+
 function modelProblem(fit, asVerb = false) {
   const message = fit.message ?? '';
   if (/^the estimate is /.test(message)) return asVerb ? message.replace(/^the estimate /, '') : message;
@@ -1981,28 +2116,52 @@ function coefficientsText(converted, role, note, required = true) {
   return parts.join(', ') || 'no term resolved';
 }
 
-/** A correlogram's text alternative: the first lags' values and the lags outside the band. */
-function correlogramText(name, { values, band }) {
+/** A correlogram's text alternative: the first lags' values and the lags outside `bandName`. */
+function correlogramText(name, { values, band }, bandName) {
   const lags = [...values.keys()].slice(1);
   const outside = lags.filter((k) => Math.abs(values[k]) > (band[k] ?? Infinity));
   const first = lags.slice(0, 3).map((k) => `lag ${k}: ${Number.isFinite(values[k]) ? values[k].toFixed(3) : '—'}`).join(', ');
-  return `${name} at lags 1 to ${lags.length}; ${first}; ${outside.length} of ${lags.length} lags outside the 5 % band`
+  return `${name} at lags 1 to ${lags.length}; ${first}; ${outside.length} of ${lags.length} lags outside the 5 % ${bandName}`
     + `${outside.length ? ` (${outside.slice(0, 8).join(', ')}${outside.length > 8 ? ', …' : ''})` : ''}.`;
 }
 
-/** The order grid's text alternative: the chosen order and its criterion, and the lowest. */
-function gridText(criterion, values, fit) {
+/** The order grid's lowest cell, and the other cells within 2 of it (a difference of AIC or BIC
+ * under 2 is no clear preference), nearest first. */
+function gridOrders(values) {
   let best = null;
   values.forEach((row, p) => row.forEach((v, q) => { if (v != null && (best == null || v < best.v)) best = { p, q, v }; }));
+  const nearTies = [];
+  values.forEach((row, p) => row.forEach((v, q) => {
+    if (best && v != null && (p !== best.p || q !== best.q) && v - best.v <= 2) nearTies.push({ p, q, delta: v - best.v });
+  }));
+  return { best, nearTies: nearTies.sort((a, b) => a.delta - b.delta) };
+}
+
+/** A difference from the grid's lowest, as its cells write it (src/plot/mod.rs, delta_label). */
+function formatDelta(delta) {
+  if (delta === 0) return '0';
+  return `+${delta.toFixed(delta < 10 ? 2 : delta < 100 ? 1 : 0)}`;
+}
+
+/** The order grid's text alternative: the chosen order and its criterion, the lowest, the
+ * orders within 2 of it, and the cells that failed with their reasons. */
+function gridText(criterion, values, fit, failures = []) {
+  const { best, nearTies } = gridOrders(values);
   const chosen = values[fit.p]?.[fit.q];
-  return `${criterion} for p 0 to ${values.length - 1} and q 0 to ${(values[0]?.length ?? 1) - 1}; `
+  const ties = nearTies.length
+    ? `; within 2 of the lowest: ${nearTies.map(({ p, q, delta }) => `ARMA(${p}, ${q}) (${formatDelta(delta)})`).join(', ')}`
+    : best ? '; no other order within 2 of the lowest' : '';
+  const failed = failures.length
+    ? `; failed: ${failures.map(({ p, q, message }) => `ARMA(${p}, ${q}) (${message})`).join(', ')}`
+    : '';
+  return `${criterion} for p 0 to ${values.length - 1} and q 0 to ${(values[0]?.length ?? 1) - 1}, each cell its difference from the lowest; `
     + `chosen ARMA(${fit.p}, ${fit.q})${chosen != null ? ` at ${chosen.toFixed(1)}` : ''}`
-    + `${best ? `; lowest ARMA(${best.p}, ${best.q}) at ${best.v.toFixed(1)}` : ''}.`;
+    + `${best ? `; lowest ARMA(${best.p}, ${best.q}) at ${best.v.toFixed(1)}` : ''}${ties}${failed}.`;
 }
 
 /** Shows a chart as an image of its SVG (an <img>, so the page's style policy need not allow
  * the SVG's inline styles). `alt`, its text alternative, states the key values (the caption
- * under it says what it shows). */
+ * under it says what it shows: a text, or a list of texts and nodes, when `alt` is given). */
 function draw(id, svg, caption, alt = caption) {
   charts[id] = svg;
   if (chartUrls[id]) {
@@ -2011,7 +2170,7 @@ function draw(id, svg, caption, alt = caption) {
   }
   chartUrls[id] = URL.createObjectURL(new Blob([svg], { type: 'image/svg+xml' }));
   const image = element('img', { class: 'chart', src: chartUrls[id], alt });
-  $(id).replaceChildren(image, element('figcaption', {}, caption));
+  $(id).replaceChildren(image, element('figcaption', {}, ...[caption].flat()));
 }
 
 /** A table in its scroll box. `name` names the box for keyboard and screen-reader users (it
@@ -2065,6 +2224,17 @@ function formatNumber(value) {
 function formatP(p) {
   if (!Number.isFinite(p)) return '—';
   return p < 1e-4 ? '< 0.0001' : p.toFixed(4);
+}
+
+/** A unit-root test's p-value as written: beyond the end of the table it is read from a
+ * bound, never the end value as if exact. KPSS's p is interpolated in 0.01 … 0.10
+ * (`pValueBeyondTable` says which way); ADF's MacKinnon p is 1 only past τ = 2.74, where it is
+ * above 0.999 (and 0 below τ = −18.83, which formatP writes "< 0.0001"). */
+function formatTestP(test) {
+  if (test.pValueBeyondTable === 'greater') return `> ${test.pValue.toFixed(2)}`;
+  if (test.pValueBeyondTable === 'smaller') return `< ${test.pValue.toFixed(2)}`;
+  if (test.pValue === 1) return '> 0.999';
+  return formatP(test.pValue);
 }
 
 function formatBytes(n) {
@@ -2437,6 +2607,8 @@ function checkReport(report, plots) {
   if (!Number.isInteger(s.difference) || s.difference < 0) fail(`settings.difference is ${JSON.stringify(s.difference)}, not a difference order`);
   objects(report, 'report', ['raw', 'prepared', 'tests', 'acf', 'pacf', 'fit']);
   objects(report.tests, 'tests', ['adf', 'kpss', 'jarqueBera', 'ljungBox']);
+  // Absent in a report saved before the raw record was tested.
+  if (report.tests.raw != null) objects(report.tests.raw, 'tests.raw', ['adf', 'kpss']);
   for (const k of ['acf', 'pacf']) {
     numbers(report[k].values, `${k}.values`, 1e6);
     numbers(report[k].band, `${k}.band`, 1e6);
