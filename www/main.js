@@ -1376,9 +1376,10 @@ function maRootWarning(fit, report) {
   // The factor (1 − z) that a difference of a stationary record leaves in its MA part.
   if (s.difference > 0 && re > 0 && Math.abs(im) < 0.05 * near.modulus) {
     const raw = report.tests?.raw;
-    parts.push(`A root at z ≈ 1 is what differencing a record that is stationary already leaves (over-differencing): the difference may not have been needed. `
-      + (raw ? `The raw record's tests (Prepare) say whether it is stationary: ${rawTestsSaid(raw)}.`
-        : 'Tests of the raw record would say whether it is stationary (this report was saved without them).'));
+    const over = 'A root at z ≈ 1 is what differencing a record that is stationary already leaves (over-differencing)';
+    if (!raw) parts.push(`${over}: the difference may not have been needed. Tests of the raw record would say whether it is stationary (this report was saved without them).`);
+    else if (raw.adf.pValue < 0.05) parts.push(`${over}: the difference may not have been needed. The raw record's tests (Prepare) say whether it is stationary: ${rawTestsSaid(raw)}.`);
+    else parts.push(`${over}; here the raw record's tests (Prepare) find a unit root: ${rawTestsSaid(raw)}.`);
   }
   const fm = report.filterModel;
   const sameMa = !fm || (fm.ma.length === fit.ma.length && fm.ma.every((v, i) => v === fit.ma[i]));
