@@ -1204,7 +1204,7 @@ function render(report, plots, used = []) {
       [`${criterion} minus its lowest (Δ) over (p, q), lighter where lower; outlined: ARMA(${report.fit.p}, ${report.fit.q})`,
         nearTies.length || failures.length ? element('ul', { class: 'grid-notes' },
           nearTies.length ? element('li', {}, `Within 2 of the lowest, so not clearly worse: ${nearTies.map(({ p, q, delta }) => `ARMA(${p}, ${q}) ${formatDelta(delta)}`).join(', ')}.`) : null,
-          ...failures.map(({ p, q, message }) => element('li', { class: 'warn' }, `ARMA(${p}, ${q}) failed: ${message}.`))) : null],
+          ...failures.map(({ p, q, message }) => element('li', { class: 'warn' }, `ARMA(${p}, ${q}) failed: ${String(message).replace(/\.$/, '')}.`))) : null],
       gridText(criterion, values, report.fit, failures));
   } else {
     $('grid-plot').replaceChildren(element('figcaption', {}, `Order fixed at ARMA(${report.fit.p}, ${report.fit.q}).`));
