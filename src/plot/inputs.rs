@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::allan::{nullable_floats, AllanCurve};
+use crate::allan::{nullable_floats, AllanCurve, Kind};
 use crate::error::{Error, Result};
 use crate::plot::{
     decimate, draw_allan, draw_correlogram, draw_grid, draw_lines, svg, AllanLine, Line,
@@ -122,8 +122,8 @@ pub fn correlogram_svg(values: &[f64], band: &[f64], options: &ChartOptions) -> 
 }
 
 /// Allan deviations with intervals and fitted models (default 720 × 420); the y title is
-/// `options.y_label`, or "Allan deviation (unit)" when it is empty (a wavelet variance is drawn
-/// the same way under its own title).
+/// `options.y_label`, or when it is empty the curves' kind and unit ([`deviation_title`]; a
+/// wavelet variance is drawn the same way under its own title).
 ///
 /// # Errors
 /// [`Error::InvalidOption`] for a width or height outside 1..=[`MAX_CHART_SIZE`]; what the
@@ -140,11 +140,44 @@ pub fn allan_svg(lines: &[AllanLineData], options: &ChartOptions) -> Result<Stri
         .collect();
     let (width, height) = options.size(720, 420)?;
     let y_title = if options.y_label.is_empty() {
-        format!("Allan deviation ({})", options.unit)
+        let kinds: Vec<Kind> = lines.iter().map(|l| l.curve.kind).collect();
+        deviation_title(&kinds, &options.unit)
     } else {
         options.y_label.clone()
     };
     svg(width, height, |root| draw_allan(root, &lines, &y_title))
+}
+
+/// The y title of curves of `kinds` in `unit` (the rate samples'): "Allan deviation (°/s)",
+/// "Modified Allan deviation", "Hadamard deviation", or "Time deviation (°)", tdev being
+/// τ·mdev/√3, in unit·s ("°/s" becomes "°"); "Deviation" when the kinds differ.
+pub fn deviation_title(kinds: &[Kind], unit: &str) -> String {
+    let first = kinds.first().copied().unwrap_or_default();
+    let (name, unit) = if kinds.iter().any(|&k| k != first) {
+        // tdev beside the others has no one unit.
+        let unit = if kinds.contains(&Kind::Tdev) {
+            ""
+        } else {
+            unit
+        };
+        ("Deviation", unit.to_string())
+    } else {
+        match first {
+            Kind::Adev | Kind::Oadev => ("Allan deviation", unit.to_string()),
+            Kind::Mdev => ("Modified Allan deviation", unit.to_string()),
+            Kind::Hdev | Kind::Ohdev => ("Hadamard deviation", unit.to_string()),
+            Kind::Tdev => match unit.strip_suffix("/s") {
+                Some(angle) => ("Time deviation", angle.to_string()),
+                None if unit.is_empty() => ("Time deviation", String::new()),
+                None => ("Time deviation", format!("{unit}·s")),
+            },
+        }
+    };
+    if unit.is_empty() {
+        name.to_string()
+    } else {
+        format!("{name} ({unit})")
+    }
 }
 
 /// The AIC or BIC grid (`values[p][q]`, `None` where a cell failed) as a heat map with the

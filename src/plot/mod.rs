@@ -18,8 +18,8 @@ use frame::{marker, Entry, Frame, LinearChart, Ticks, DASHES, TEXT_SIZE};
 mod inputs;
 
 pub use inputs::{
-    allan_svg, correlogram_svg, decimated, grid_svg, lines_svg, AllanLineData, ChartOptions,
-    Decimated, LineData,
+    allan_svg, correlogram_svg, decimated, deviation_title, grid_svg, lines_svg, AllanLineData,
+    ChartOptions, Decimated, LineData,
 };
 
 use crate::allan::AllanCurve;

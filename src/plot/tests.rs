@@ -856,6 +856,61 @@ fn wavelet_chart_takes_its_title_and_dashed_terms() {
 }
 
 #[test]
+fn the_y_title_names_the_kind_and_its_unit() {
+    // tdev is τ·mdev/√3: of rate samples in °/s it is in °, not °/s.
+    let mut rng = crate::random::Rng::new(8);
+    let y: Vec<f64> = (0..2000).map(|_| rng.normal()).collect();
+    for (kind, want) in [
+        (Kind::Oadev, "Allan deviation (°/s)"),
+        (Kind::Adev, "Allan deviation (°/s)"),
+        (Kind::Mdev, "Modified Allan deviation (°/s)"),
+        (Kind::Hdev, "Hadamard deviation (°/s)"),
+        (Kind::Ohdev, "Hadamard deviation (°/s)"),
+        (Kind::Tdev, "Time deviation (°)"),
+    ] {
+        let curve = allan_deviation(
+            &y,
+            &AllanOptions {
+                kind,
+                ..AllanOptions::new(100.0)
+            },
+        )
+        .unwrap();
+        let line = AllanLineData {
+            name: "x".into(),
+            curve,
+            fitted: Vec::new(),
+            dashed: false,
+        };
+        let options = ChartOptions {
+            unit: "°/s".into(),
+            ..ChartOptions::default()
+        };
+        let s = allan_svg(&[line], &options).unwrap();
+        let rotated: Vec<String> = labels(&s)
+            .into_iter()
+            .filter(|l| l.rotated)
+            .map(|l| l.text)
+            .collect();
+        assert_eq!(rotated, [want], "{kind:?}");
+    }
+    assert_eq!(
+        deviation_title(&[Kind::Tdev], "mV"),
+        "Time deviation (mV·s)"
+    );
+    assert_eq!(deviation_title(&[Kind::Tdev], ""), "Time deviation");
+    assert_eq!(deviation_title(&[Kind::Oadev], ""), "Allan deviation");
+    assert_eq!(
+        deviation_title(&[Kind::Oadev, Kind::Mdev], "°/s"),
+        "Deviation (°/s)"
+    );
+    assert_eq!(
+        deviation_title(&[Kind::Oadev, Kind::Tdev], "°/s"),
+        "Deviation"
+    );
+}
+
+#[test]
 fn dashed_curves_differ_by_their_pattern_too() {
     // Series are told apart by marker or dash as well as by colour (issue 21, point 1): each
     // dashed curve of a chart takes the next pattern.
