@@ -111,6 +111,7 @@ fn nbs14_10_point_set() {
 #[test]
 fn allantools_on_stored_series() {
     let (mut worst, mut worst_interval, mut checked_intervals): (f64, f64, usize) = (0.0, 0.0, 0);
+    let mut assumed = 0;
     for name in ["white_rate", "random_walk_rate", "gauss_markov"] {
         let g = common::load("allan", name);
         let y = common::floats(&g["y"]);
@@ -161,6 +162,16 @@ fn allantools_on_stored_series() {
                         alphas,
                         "{name} {kind} {grid}"
                     );
+                    // Beyond 30 averages allantools identifies nothing: there the golden α
+                    // is the widest interval's, from its edf_greenhall.
+                    let identified: Vec<bool> = want["alphaIdentified"]
+                        .as_array()
+                        .unwrap()
+                        .iter()
+                        .map(|v| v.as_bool().unwrap())
+                        .collect();
+                    assert_eq!(got.alpha_identified, identified, "{name} {kind} {grid}");
+                    assumed += identified.iter().filter(|&&i| !i).count();
                     checked_intervals += 1;
                 }
                 let counts: Vec<u64> = want["count"]
@@ -188,8 +199,9 @@ fn allantools_on_stored_series() {
         }
     }
     println!("allantools: worst relative deviation {worst:.1e} over 3 series x 6 kinds x 2 grids");
-    println!("intervals (noise id, Greenhall EDF, χ²) on {checked_intervals} curves: worst {worst_interval:.1e}");
+    println!("intervals (noise id, Greenhall EDF, χ²) on {checked_intervals} curves: worst {worst_interval:.1e}, {assumed} τ with α assumed");
     assert!(checked_intervals >= 15);
+    assert!(assumed >= 30, "{assumed}");
 }
 
 #[test]

@@ -165,10 +165,16 @@ pub struct AllanCurve {
     pub error: Vec<f64>,
     /// Number of differences averaged.
     pub count: Vec<usize>,
-    /// The power-law exponent α of the rate noise identified at each τ (2 white phase … −2
-    /// random-walk rate), empty without intervals.
+    /// The power-law exponent α of the rate noise (2 white phase … −2 random-walk rate) the
+    /// interval at each τ assumes, empty without intervals: identified there, clamped to the
+    /// range the kind converges for, where `alpha_identified`; else (fewer than 30 averaged
+    /// values) the α of 2 … −2 with the fewest degrees of freedom, the widest interval.
     #[serde(default)]
     pub alpha: Vec<i32>,
+    /// Whether `alpha` at each τ was identified from the data (`alphaIdentified`), empty without
+    /// intervals (and in curves written before it existed).
+    #[serde(default, rename = "alphaIdentified")]
+    pub alpha_identified: Vec<bool>,
     /// Greenhall's equivalent degrees of freedom (NaN where his algorithm does not apply).
     #[serde(default, deserialize_with = "nullable_floats")]
     pub edf: Vec<f64>,
@@ -201,6 +207,7 @@ impl AllanCurve {
         for (name, len) in [
             ("error", self.error.len()),
             ("alpha", self.alpha.len()),
+            ("alphaIdentified", self.alpha_identified.len()),
             ("edf", self.edf.len()),
             ("low", self.low.len()),
             ("high", self.high.len()),
@@ -265,7 +272,8 @@ pub(crate) fn nullable_floats<'de, D: serde::Deserializer<'de>>(
 /// ```
 ///
 /// # Errors
-/// [`Error::InvalidInput`] for fewer than 3 samples or a non-finite one; [`Error::InvalidOption`]
+/// [`Error::InvalidInput`] for fewer than 3 samples, a non-finite one, or a constant record (rate
+/// data all equal, phase data rising by one step); [`Error::InvalidOption`]
 /// for a rate that is not positive, a confidence outside (0, 1), or a grid that leaves no τ.
 pub fn allan_deviation(data: &[f64], options: &AllanOptions) -> Result<AllanCurve> {
     check_options(data, options)?;
@@ -274,7 +282,14 @@ pub fn allan_deviation(data: &[f64], options: &AllanOptions) -> Result<AllanCurv
     // The deviations are computed at unit scale (data · 2^-e, τ₀ = 1) and scaled back.
     let phase = phase_of(data, options.data_type, scale)?;
     let intervals = options.confidence.is_some();
-    let factors = tau_grid(phase.len(), data.len(), rate, &options.taus, intervals)?;
+    let factors = tau_grid(
+        phase.len(),
+        data.len(),
+        rate,
+        &options.taus,
+        options.kind,
+        intervals,
+    )?;
     let deviations = sweep(&phase, &factors, 1.0, options.kind);
     let mut curve = AllanCurve {
         kind: options.kind,
@@ -284,6 +299,7 @@ pub fn allan_deviation(data: &[f64], options: &AllanOptions) -> Result<AllanCurv
         error: Vec::new(),
         count: Vec::new(),
         alpha: Vec::new(),
+        alpha_identified: Vec::new(),
         edf: Vec::new(),
         low: Vec::new(),
         high: Vec::new(),
@@ -344,8 +360,8 @@ fn scale_back(curve: &mut AllanCurve, scale: Scale, data_type: DataType) -> Resu
 /// The name [`allan_deviation`]'s input errors carry.
 const WHAT: &str = "allan::allan_deviation";
 
-/// At least 3 samples, a positive finite rate, a confidence in (0, 1) if any. (The samples'
-/// finiteness is checked with the phase, where it costs no extra pass.)
+/// At least 3 samples that are not constant, a positive finite rate, a confidence in (0, 1) if
+/// any. (The samples' finiteness is checked with the phase, where it costs no extra pass.)
 fn check_options(data: &[f64], options: &AllanOptions) -> Result<()> {
     if data.len() < 3 {
         check_series(WHAT, "y", data, 3)?;
@@ -355,6 +371,28 @@ fn check_options(data: &[f64], options: &AllanOptions) -> Result<()> {
         return Err(Error::InvalidOption {
             name: "rate".into(),
             message: format!("the sample rate must be positive (Hz), found {rate}"),
+        });
+    }
+    // A stuck sensor: every deviation would be 0, a calm curve with intervals of width 0.
+    // (Exact equality: the scan stops at the first sample that differs.)
+    let constant = match options.data_type {
+        DataType::Rate => data.iter().all(|&v| v == data[0]),
+        DataType::Phase => {
+            let step = data[1] - data[0];
+            data.windows(2).all(|w| w[1] - w[0] == step)
+        }
+    };
+    if constant {
+        let what = match options.data_type {
+            DataType::Rate => format!("y is constant (every sample is {})", data[0]),
+            DataType::Phase => format!(
+                "y (phase) rises by the same {} every sample: the rate is constant",
+                data[1] - data[0]
+            ),
+        };
+        return Err(Error::InvalidInput {
+            what: WHAT,
+            message: format!("{what}; there is no noise to analyse (a stuck sensor?)"),
         });
     }
     if let Some(c) = options.confidence {
@@ -399,23 +437,28 @@ fn phase_of(data: &[f64], data_type: DataType, scale: Scale) -> Result<Cow<'_, [
     }
 }
 
-/// The averaging factors of `taus` for `phase_len` phase points ([`averaging_factors`]),
-/// refused when their passes over the record would exceed [`MAX_DIFFERENCES`] (`samples`, the
-/// record's length, is named in the refusal).
+/// The averaging factors of `taus` for `phase_len` phase points ([`averaging_factors`]) that
+/// give `kind` more than one difference, refused when their passes over the record would
+/// exceed [`MAX_DIFFERENCES`] (`samples`, the record's length, is named in the refusal).
 fn tau_grid(
     phase_len: usize,
     samples: usize,
     rate: f64,
     taus: &Taus,
+    kind: Kind,
     intervals: bool,
 ) -> Result<Vec<usize>> {
-    let factors = averaging_factors(phase_len, rate, taus);
-    // Every τ costs a pass over the record, and its noise identification (with intervals)
-    // another: `all` is quadratic.
-    let identification = if intervals { samples as f64 } else { 0.0 };
+    let mut factors = averaging_factors(phase_len, rate, taus);
+    factors.retain(|&m| differences(kind, phase_len, m) > 1);
+    // Every τ costs a pass over the record, and its noise identification (with intervals,
+    // while 30 block means remain) another: `all` is quadratic.
     let work: f64 = factors
         .iter()
-        .map(|&m| phase_len.saturating_sub(2 * m) as f64 + identification)
+        .map(|&m| {
+            let identification = intervals && samples / m >= 30;
+            phase_len.saturating_sub(2 * m) as f64
+                + if identification { samples as f64 } else { 0.0 }
+        })
         .sum();
     if work > MAX_DIFFERENCES {
         return Err(Error::InvalidOption {
@@ -430,6 +473,20 @@ fn tau_grid(
         });
     }
     Ok(factors)
+}
+
+/// How many differences `kind` averages at factor m on `len` phase points (as [`sweep`] counts
+/// them): the starts of the second (Allan) or third (Hadamard, modified) differences of span m,
+/// every one or every m-th.
+fn differences(kind: Kind, len: usize, m: usize) -> usize {
+    match kind {
+        Kind::Oadev => len.saturating_sub(2 * m),
+        Kind::Ohdev => len.saturating_sub(3 * m),
+        Kind::Mdev | Kind::Tdev if len > 3 * m => len + 1 - 3 * m,
+        Kind::Mdev | Kind::Tdev => 0,
+        Kind::Adev => len.saturating_sub(2 * m).div_ceil(m),
+        Kind::Hdev => len.saturating_sub(3 * m).div_ceil(m),
+    }
 }
 
 /// The deviation of `kind` and its number of differences at each averaging factor.
@@ -477,9 +534,10 @@ fn keep_defined(
 }
 
 /// The most operations one call does: differences (`all` costs about n²/4 of them) and, with
-/// intervals, a pass per τ for the noise identification (n per τ, so n²/2 for `all`), about 3 ns
-/// each in the wasm build (report case 693: 29 s at n = 2e5 under the old limit of 1e10). So
-/// `all` runs to about 36 500 samples with intervals (about 3 s) and 63 000 without.
+/// intervals, a pass per τ for the noise identification while 30 block means remain (n per τ,
+/// so n²/30 for `all`), about 3 ns each in the wasm build (report case 693: 29 s at n = 2e5
+/// under the old limit of 1e10). So `all` runs to about 59 000 samples with intervals and
+/// 63 000 without (about 3 s).
 pub const MAX_DIFFERENCES: f64 = 1e9;
 
 /// `x_0 = 0`, `x_{i+1} = x_i + (y_i · f - centre)` (τ₀ = 1, f the unit scale). Any centre near
@@ -732,7 +790,7 @@ mod tests {
 
     #[test]
     fn all_is_bounded() {
-        let y = vec![0.0; 300_000];
+        let y: Vec<f64> = (0..300_000).map(|k| f64::from(k % 7)).collect();
         let all = AllanOptions {
             taus: Taus::All,
             confidence: None,
@@ -740,8 +798,52 @@ mod tests {
         };
         let e = allan_deviation(&y, &all).unwrap_err().to_string();
         assert!(e.contains("'octave'"), "{e}");
+        // The τ it would return (m < L/2 on L = 300 001 phase points), not every m < L.
+        assert!(e.contains("149999 τ on 300000 samples"), "{e}");
         let small = allan_deviation(&y[..2000], &all).unwrap();
         assert_eq!(small.tau.len(), 999);
+    }
+
+    #[test]
+    fn the_grid_keeps_the_factors_the_sweep_keeps() {
+        // `differences` decides which τ cost a pass (and count in a refusal): it must count as
+        // the sweep does.
+        let mut rng = crate::random::Rng::new(6);
+        for len in [10, 11, 12, 13, 49, 50, 64, 97] {
+            let x: Vec<f64> = (0..len).map(|_| rng.normal()).collect();
+            let ms: Vec<usize> = (1..len).collect();
+            for kind in [
+                Kind::Adev,
+                Kind::Oadev,
+                Kind::Mdev,
+                Kind::Hdev,
+                Kind::Ohdev,
+                Kind::Tdev,
+            ] {
+                for (&m, (_, n)) in ms.iter().zip(sweep(&x, &ms, 1.0, kind)) {
+                    assert_eq!(differences(kind, len, m), n, "{kind:?} len {len} m {m}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_constant_record_is_refused() {
+        let stuck = vec![0.4; 1000];
+        let e = allan_deviation(&stuck, &AllanOptions::new(100.0)).unwrap_err();
+        assert!(e.to_string().contains("y is constant"), "{e}");
+        let ramp: Vec<f64> = (0..1000).map(|k| 0.5 * f64::from(k)).collect();
+        let phase = AllanOptions {
+            data_type: DataType::Phase,
+            ..AllanOptions::new(100.0)
+        };
+        let e = allan_deviation(&ramp, &phase).unwrap_err();
+        assert!(e.to_string().contains("the rate is constant"), "{e}");
+        // One sample off is a record (a quantised sensor's rare step).
+        let mut blip = stuck.clone();
+        blip[500] = 0.45;
+        assert!(allan_deviation(&blip, &AllanOptions::new(100.0)).is_ok());
+        assert!(allan_deviation(&ramp, &AllanOptions::new(100.0)).is_ok());
     }
 
     #[test]

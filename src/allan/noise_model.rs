@@ -1067,6 +1067,7 @@ mod tests {
             dev,
             count: ms.iter().map(|m| N + 1 - 2 * m).collect(),
             alpha: vec![0; n],
+            alpha_identified: vec![true; n],
             edf,
             confidence: crate::allan::uncertainty::ONE_SIGMA,
         }

@@ -47,12 +47,19 @@ pub fn confidence_interval(dev: f64, edf: f64, confidence: f64) -> Result<(f64, 
     Ok((low, high))
 }
 
-/// Fills `alpha`, `edf`, `low` and `high` of `curve`, whose τ are the averaging factors `ms` of
-/// `data` (`phase_points` phase points), as Stable32 does: the noise is identified on `data` at
-/// each m while at least 30 averaged values remain, and the last identification is carried on to
-/// the longer τ (white rate noise when even m = 1 has too few). α is clamped to where the variance
-/// converges and Greenhall's algorithm applies (2 - 2d ≤ α ≤ 2, d the difference order of the
-/// kind); where it still refuses, edf, low and high are NaN.
+/// Fills `alpha`, `alpha_identified`, `edf`, `low` and `high` of `curve`, whose τ are the
+/// averaging factors `ms` of `data` (`phase_points` phase points).
+///
+/// While at least 30 averaged values remain at m, the noise is identified there (lag-1
+/// autocorrelation, as allantools), α clamped to where the variance converges and Greenhall's
+/// algorithm applies (2 - 2d ≤ α ≤ 2, d the difference order of the kind). Beyond, or where
+/// the series at m is constant, it cannot be: no α is carried from a shorter τ (30–60 block
+/// means tell α from α ± 1 poorly, and a carried white or flicker phase α gave 68 % intervals
+/// that covered the truth 13–15 % of the time). There α is the one of the five power-law
+/// noises α = 2 … −2 (white and flicker phase, angle random walk, bias instability, rate random
+/// walk) giving the fewest degrees of freedom, so the interval is the widest any of them gives
+/// (the first of 2, 1, 0, … on a tie). Where Greenhall's algorithm refuses every α, edf, low
+/// and high are NaN.
 pub(crate) fn fill_intervals(
     curve: &mut AllanCurve,
     ms: &[usize],
@@ -68,13 +75,9 @@ pub(crate) fn fill_intervals(
         Kind::Hdev => (3, false, false),
         Kind::Ohdev => (3, true, false),
     };
-    let mut alpha = 0;
-    let mut sweep = NoiseIdSweep::new(data, data_type);
-    for (&m, &dev) in ms.iter().zip(&curve.dev) {
-        if let Ok(id) = sweep.at(m, 0, 2) {
-            alpha = id.alpha_int.clamp(2 - 2 * d as i32, 2);
-        }
-        let edf = edf_greenhall(
+    let supported = 2 - 2 * d as i32..=2;
+    let edf_of = |alpha: i32, m: usize| {
+        edf_greenhall(
             alpha,
             d,
             m as f64,
@@ -84,14 +87,38 @@ pub(crate) fn fill_intervals(
         )
         .ok()
         .filter(|e| e.is_finite() && *e > 0.0)
-        .unwrap_or(f64::NAN);
+    };
+    let mut sweep = NoiseIdSweep::new(data, data_type);
+    for (&m, &dev) in ms.iter().zip(&curve.dev) {
+        // The factors rise, so once too few values remain none will follow (no more passes).
+        let identified = if sweep.values_at(m) >= MIN_VALUES {
+            sweep.at(m, 0, 2).ok()
+        } else {
+            None
+        };
+        let (alpha, edf) = match identified {
+            Some(id) => {
+                let alpha = id.alpha_int.clamp(*supported.start(), *supported.end());
+                (alpha, edf_of(alpha, m))
+            }
+            None => (-2..=2)
+                .rev()
+                .filter_map(|alpha| edf_of(alpha, m).map(|edf| (alpha, edf)))
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .map_or((0, None), |(alpha, edf)| (alpha, Some(edf))),
+        };
+        let edf = edf.unwrap_or(f64::NAN);
         let (low, high) = confidence_interval(dev, edf, confidence).unwrap_or((f64::NAN, f64::NAN));
         curve.alpha.push(alpha);
+        curve.alpha_identified.push(identified.is_some());
         curve.edf.push(edf);
         curve.low.push(low);
         curve.high.push(high);
     }
 }
+
+/// The fewest averaged values the lag-1 method identifies the noise from.
+const MIN_VALUES: usize = 30;
 
 /// The noise identified at one averaging factor.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -118,7 +145,8 @@ pub fn lag1_acf(x: &[f64]) -> f64 {
 /// `dmin` and `dmax` times (allantools uses 0 and 2).
 ///
 /// # Errors
-/// [`Error::InvalidInput`] when fewer than 30 values remain after averaging (too few to tell).
+/// [`Error::InvalidInput`] when fewer than 30 values remain after averaging (too few to tell),
+/// or when the averaged, detrended series is constant (its autocorrelation is 0/0).
 pub fn noise_id(
     x: &[f64],
     m: usize,
@@ -149,6 +177,16 @@ impl<'a> NoiseIdSweep<'a> {
             data_type,
             f: crate::series::Scale::of(x).down(),
             means: None,
+        }
+    }
+
+    /// How many values the identification at averaging factor `m` works on: the complete
+    /// blocks of rate data, the decimated points of phase data.
+    pub(crate) fn values_at(&self, m: usize) -> usize {
+        let m = m.max(1);
+        match self.data_type {
+            DataType::Rate => self.x.len() / m,
+            DataType::Phase => self.x.len().div_ceil(m),
         }
     }
 
@@ -200,7 +238,7 @@ fn identify(
     dmin: usize,
     dmax: usize,
 ) -> Result<NoiseId> {
-    if series.len() < 30 {
+    if series.len() < MIN_VALUES {
         return Err(Error::InvalidInput {
             what: "allan::noise_id",
             message: format!(
@@ -213,6 +251,16 @@ fn identify(
     let mut d = 0;
     loop {
         let r1 = lag1_acf(&series);
+        if !r1.is_finite() {
+            // 0/0: a constant series (after detrending and d differences) has no noise to type.
+            return Err(Error::InvalidInput {
+                what: "allan::noise_id",
+                message: format!(
+                    "the series at averaging factor {m} is constant after {d} differences: \
+                     no noise to identify"
+                ),
+            });
+        }
         let rho = r1 / (1.0 + r1);
         if d >= dmin && (rho < 0.25 || d >= dmax) {
             let alpha = -2.0 * (rho + d as f64) + phase_offset as f64;
@@ -344,6 +392,118 @@ mod tests {
         assert!(polynomial_residuals(&line, 1)
             .iter()
             .all(|v| v.abs() < 1e-12));
+    }
+
+    #[test]
+    fn a_constant_series_has_no_noise_type() {
+        // Period 4: the block means of 4 are all equal, and their lag-1 correlation is 0/0.
+        let x: Vec<f64> = (0..400).map(|k| f64::from(k % 4)).collect();
+        let e = noise_id(&x, 4, DataType::Rate, 0, 2).unwrap_err();
+        assert!(e.to_string().contains("constant"), "{e}");
+        assert!(noise_id(&x, 3, DataType::Rate, 0, 2).is_ok());
+        // allan_deviation takes that τ as unidentified: the widest interval, not an α of 0/0.
+        let curve = crate::allan::allan_deviation(
+            &x,
+            &crate::allan::AllanOptions {
+                taus: crate::allan::Taus::Explicit(vec![3.0, 4.0]),
+                ..crate::allan::AllanOptions::new(1.0)
+            },
+        )
+        .unwrap();
+        assert_eq!(curve.alpha_identified, [true, false]);
+    }
+
+    /// Coverage of the intervals at one sigma on `seeds` simulated records of `n` samples of
+    /// white (`walk` false) or random-walk rate noise, counted by τ, whether α was identified
+    /// and the α the interval assumes: `(m, identified, alpha) → (records, covered)`.
+    fn coverage(
+        seeds: u64,
+        n: usize,
+        walk: bool,
+    ) -> std::collections::BTreeMap<(usize, bool, i32), (usize, usize)> {
+        let mut counts = std::collections::BTreeMap::new();
+        for seed in 1..=seeds {
+            let mut rng = crate::random::Rng::new(seed);
+            let mut level = 0.0;
+            let y: Vec<f64> = (0..n)
+                .map(|_| {
+                    if walk {
+                        level += rng.normal();
+                        level
+                    } else {
+                        rng.normal()
+                    }
+                })
+                .collect();
+            let curve =
+                crate::allan::allan_deviation(&y, &crate::allan::AllanOptions::new(1.0)).unwrap();
+            for (i, &tau) in curve.tau.iter().enumerate() {
+                let m = tau.round();
+                // The Allan deviation of unit white noise, or of the walk of unit steps
+                // (Σ of the (2m - 1) triangle weights squared: m(2m² + 1)/3).
+                let truth = if walk {
+                    ((2.0 * m * m + 1.0) / (6.0 * m)).sqrt()
+                } else {
+                    1.0 / m.sqrt()
+                };
+                let key = (m as usize, curve.alpha_identified[i], curve.alpha[i]);
+                let entry = counts.entry(key).or_insert((0, 0));
+                entry.0 += 1;
+                if curve.low[i] <= truth && truth <= curve.high[i] {
+                    entry.1 += 1;
+                }
+            }
+        }
+        counts
+    }
+
+    /// Prints the coverage table and checks the intervals where α was not identified: covering
+    /// at least nominally in all and in every group of 10 records or more (a carried white
+    /// phase α covered 13–15 % of the time).
+    fn check_coverage(seeds: u64, n: usize) {
+        for walk in [false, true] {
+            let counts = coverage(seeds, n, walk);
+            let (mut records, mut covered) = (0, 0);
+            for (&(m, identified, alpha), &(k, c)) in &counts {
+                let share = c as f64 / k as f64;
+                println!(
+                    "{} m {m:>6} {} α {alpha:>2}: {k:>4} records, covered {:>5.1} %",
+                    if walk { "walk " } else { "white" },
+                    if identified {
+                        "identified"
+                    } else {
+                        "assumed   "
+                    },
+                    100.0 * share
+                );
+                if !identified {
+                    records += k;
+                    covered += c;
+                    assert!(
+                        k < 10 || share >= 0.6,
+                        "m {m} α {alpha} assumed: {c} of {k} covered"
+                    );
+                }
+            }
+            let share = covered as f64 / records as f64;
+            println!("assumed α: {covered} of {records} covered");
+            // Three standard errors below nominal (the τ of one record are not independent,
+            // so this is loose; the per-group check is the sharp one).
+            let floor = ONE_SIGMA - 3.0 * (ONE_SIGMA * (1.0 - ONE_SIGMA) / records as f64).sqrt();
+            assert!(records > 0 && share >= floor, "{covered} of {records}");
+        }
+    }
+
+    #[test]
+    fn intervals_where_alpha_is_assumed_cover_the_truth() {
+        check_coverage(150, 20_000);
+    }
+
+    /// The long version: `cargo test --release --lib coverage_over_300 -- --ignored --nocapture`.
+    #[test]
+    #[ignore]
+    fn coverage_over_300_records_of_1e5() {
+        check_coverage(300, 100_000);
     }
 
     #[test]

@@ -26,29 +26,40 @@ EDF_ARGS = {"adev": (2, False, False), "oadev": (2, True, False), "mdev": (2, Tr
             "tdev": (2, True, True), "hdev": (3, False, False), "ohdev": (3, True, False)}
 
 
-def stable32_intervals(y, rate, kind, taus, dev):
-    """Stable32's way with allantools' pieces: the noise identified at each averaging factor m
-    (autocorr_noise_id on the rate data) while at least 30 averages remain, else the last one
-    carried on (white rate noise at first); alpha clamped to [2 - 2d, 2]; Greenhall's EDF with
-    N = len(y) + 1 phase points; the chi-squared interval at one sigma. NaN where edf_greenhall
-    raises or returns a non-positive value."""
+def curve_intervals(y, rate, kind, taus, dev):
+    """gyrokit's intervals with allantools' pieces: the noise identified at each averaging factor
+    m (autocorr_noise_id on the rate data) while at least 30 averages remain, alpha clamped to
+    [2 - 2d, 2]; beyond (where allantools identifies nothing), the alpha of 2 ... -2 giving the
+    smallest ci.edf_greenhall (the widest interval), the first of 2, 1, 0, ... on a tie; Greenhall's
+    EDF with N = len(y) + 1 phase points; the chi-squared interval at one sigma. NaN where
+    edf_greenhall raises or returns a non-positive value (for every alpha, beyond 30 averages)."""
     d, overlapping, modified = EDF_ARGS[kind]
-    alpha = 0
-    out = {"alpha": [], "edf": [], "low": [], "high": []}
-    for tau, value in zip(taus, dev):
-        m = int(round(tau * rate))
-        if len(y) // m >= 30:
-            alpha_int = ci.autocorr_noise_id(y, m, data_type="freq")[0]
-            alpha = int(min(max(alpha_int, 2 - 2 * d), 2))
+    out = {"alpha": [], "alphaIdentified": [], "edf": [], "low": [], "high": []}
+
+    def edf_of(alpha, m):
         try:
             edf = float(ci.edf_greenhall(alpha, d, m, len(y) + 1, overlapping, modified))
         except Exception:
-            edf = float("nan")
-        if not edf > 0:
-            edf = float("nan")
+            return float("nan")
+        return edf if edf > 0 else float("nan")
+
+    for tau, value in zip(taus, dev):
+        m = int(round(tau * rate))
+        identified = len(y) // m >= 30
+        if identified:
+            alpha_int = ci.autocorr_noise_id(y, m, data_type="freq")[0]
+            alpha = int(min(max(alpha_int, 2 - 2 * d), 2))
+            edf = edf_of(alpha, m)
+        else:
+            alpha, edf = 0, float("nan")
+            for candidate in range(2, -3, -1):
+                e = edf_of(candidate, m)
+                if e == e and not (edf <= e):
+                    alpha, edf = candidate, e
         low, high = (ci.confidence_interval(value, edf, ci.ONE_SIGMA_CI) if edf == edf
                      else (float("nan"), float("nan")))
         out["alpha"].append(alpha)
+        out["alphaIdentified"].append(identified)
         for key, v in [("edf", edf), ("low", low), ("high", high)]:
             out[key].append(None if v != v else float(v))
     return out
@@ -78,7 +89,7 @@ def main():
                 golden[f"{kind}_{grid}"] = {
                     "tau": list(map(float, taus)), "dev": list(map(float, dev)),
                     "error": list(map(float, err)), "count": list(map(int, ns)),
-                    **stable32_intervals(y, rate, kind, taus, dev),
+                    **curve_intervals(y, rate, kind, taus, dev),
                 }
         phase = allantools.frequency2phase(y, rate)
         golden["phase"] = phase.tolist()
