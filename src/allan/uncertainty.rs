@@ -458,8 +458,8 @@ mod tests {
     }
 
     /// Prints the coverage table and checks the intervals where α was not identified: covering
-    /// at least nominally in all and in every group of 10 records or more (a carried white
-    /// phase α covered 13–15 % of the time).
+    /// nominally in all (within three standard errors) and at least 60 % in every group (τ, α)
+    /// of 10 records or more (a carried flicker phase α covered 10–50 % of the time).
     fn check_coverage(seeds: u64, n: usize) {
         for walk in [false, true] {
             let counts = coverage(seeds, n, walk);
