@@ -1265,13 +1265,55 @@ function render(report, plots, used = []) {
   // Allan.
   const curves = [...report.allan.map((a) => ({ name: `${a.signal}${fitMark(a.model, a.note)}`, curve: a.curve, fitted: a.model?.fitted ?? null })),
     ...failed.map((f) => ({ name: `${f.method}: did not run`, curve: { kind: 'oadev', rate: s.rate, tau: [], dev: [], count: [] } }))];
+  const shown = report.allan.map((a) => a.curve);
   draw('allan-plot', plotAllan(curves, { width, height: 420, unit }),
-    'Allan deviation with 68 % intervals; dashed: the fitted model',
-    `Allan deviation of ${curves.map((c) => c.name).join(', ')}. Fitted coefficients: `
+    `${deviationName(shown)} with ${intervalsName(shown)}; dashed: the fitted model.${intervalNotes(shown)}`,
+    `${deviationName(shown)} of ${curves.map((c) => c.name).join(', ')}. Fitted coefficients: `
     + `${report.allan.map((a) => `${a.signal}: ${coefficientsText(a.converted, s.sensor, a.note, a.signal === 'raw')}`).join('; ')}.`);
   renderTable2(report);
 
   for (const id of ['prepare', 'identify', 'estimate', 'filter', 'allan', 'share']) $(id).hidden = false;
+}
+
+/** The name of the deviation `curves` (allanDeviation results) hold, by their kind (an
+ * imported report's may be any). */
+function deviationName(curves) {
+  const names = { oadev: 'Allan deviation', adev: 'Allan deviation (non-overlapping)', mdev: 'modified Allan deviation',
+    hdev: 'Hadamard deviation', ohdev: 'Hadamard deviation', tdev: 'time deviation' };
+  const kinds = [...new Set(curves.map((c) => c.kind ?? 'oadev'))];
+  const name = kinds.length === 1 ? names[kinds[0]] ?? kinds[0] : 'deviation';
+  return name[0].toUpperCase() + name.slice(1);
+}
+
+/** "68 % intervals" at the curves' confidence (an imported report's own), or "no intervals". */
+function intervalsName(curves) {
+  const levels = [...new Set(curves.map((c) => c.confidence).filter((c) => c > 0 && c < 1))];
+  if (levels.length === 0) return 'no intervals';
+  return `${levels.map((c) => `${Number((100 * c).toFixed(1))} %`.replace(/^68\.3 %$/, '68 %')).join(' / ')} intervals`;
+}
+
+/** Where the intervals of `curves` are not the data's own: beyond the last τ where the noise
+ * type was identified (fewer than 30 averages remain), each interval is the widest of the five
+ * noise types'; a point without an EDF has no interval at all, and its bare marker is not a
+ * precise value. '' when neither applies (or the curves predate alphaIdentified). */
+function intervalNotes(curves) {
+  const notes = [];
+  const lastIdentified = curves.filter((c) => c.alphaIdentified?.length === c.tau.length && c.alphaIdentified.includes(false))
+    .map((c) => {
+      const k = c.alphaIdentified.lastIndexOf(true);
+      return k >= 0 ? c.tau[k] : 0;
+    });
+  if (lastIdentified.length > 0) {
+    const beyond = Math.min(...lastIdentified);
+    notes.push(beyond > 0
+      ? ` Beyond τ = ${formatNumber(beyond)} s the record holds fewer than 30 averages and the noise type could not be identified: the intervals there take the widest of the five noise types.`
+      : ' The record is too short to identify the noise type at any τ: every interval takes the widest of the five noise types.');
+  }
+  const bare = curves.reduce((n, c) => n + (c.edf ?? []).filter((e, i) => !(e > 0) && c.dev[i] > 0).length, 0);
+  if (bare > 0 && curves.some((c) => c.confidence > 0)) {
+    notes.push(` ${bare === 1 ? 'One point has' : `${bare} points have`} no interval (Greenhall's degrees of freedom do not apply there): a marker without error bars is not a precise value.`);
+  }
+  return notes.join('');
 }
 
 /** What is wrong with a fit that did not converge: an iterative fit's failure to converge, or
@@ -1316,9 +1358,10 @@ function renderNoise(noise, axes, used, rate) {
     const width = Math.min(1100, Math.max(320, shownWidth));
     const curves = members.map((a) => ({ name: `${a.label}${fitMark(noise[a.label].model, noise[a.label].note)}`, curve: noise[a.label].curve, fitted: noise[a.label].model?.fitted ?? null }));
     const sensor = role === 'accel' ? 'Accelerometers' : 'Gyros';
+    const shown = curves.map((c) => c.curve);
     draw(id, plotAllan(curves, { width, height: 420, unit: UNIT_TEXT[unit] ?? unit }),
-      `${sensor} (${UNIT_TEXT[unit] ?? unit}): Allan deviation of ${members.map((a) => a.label).join(', ')}; dashed: each fitted model`,
-      `${sensor}, Allan deviation in ${UNIT_TEXT[unit] ?? unit}. Fitted coefficients: `
+      `${sensor} (${UNIT_TEXT[unit] ?? unit}): ${deviationName(shown)} of ${members.map((a) => a.label).join(', ')} with ${intervalsName(shown)}; dashed: each fitted model.${intervalNotes(shown)}`,
+      `${sensor}, ${deviationName(shown)} in ${UNIT_TEXT[unit] ?? unit}. Fitted coefficients: `
       + `${members.map((a) => `${a.label}: ${coefficientsText(noise[a.label].converted, role, noise[a.label].note)}`).join('; ')}.`);
     tables.push(noiseTable(role, members, noise));
   }

@@ -89,6 +89,21 @@ test('a report that cannot be shown leaves the view untouched; a saved report re
   await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('good.json'));
   assert.equal(await page.getAttribute('body', 'data-state'), 'done');
   assert.equal(await page.isDisabled('#x-csv'), false);
+  // The Allan caption says the report's kind and confidence, and where the noise type could not
+  // be identified (the octave grid's longest τ hold fewer than 30 averages).
+  const allanCaption = () => page.textContent('#allan-plot figcaption');
+  assert.match(await allanCaption(), /^Allan deviation with 68 % intervals; dashed: the fitted model\. Beyond τ = \S+ s .*could not be identified: the intervals there take the widest/);
+  const relabelled = structuredClone(saved);
+  for (const a of relabelled.report.allan) Object.assign(a.curve, { kind: 'mdev', confidence: 0.95 });
+  await page.setInputFiles('#file', { name: 'mdev.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(relabelled)) });
+  await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('mdev.json'));
+  assert.match(await allanCaption(), /^Modified Allan deviation with 95 % intervals/);
+  // A report written before alphaIdentified existed says nothing of it (and shows).
+  const older = structuredClone(saved);
+  for (const a of older.report.allan) delete a.curve.alphaIdentified;
+  await page.setInputFiles('#file', { name: 'older.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(older)) });
+  await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('older.json'));
+  assert.doesNotMatch(await allanCaption(), /Beyond τ/);
   // A report whose numbers the record does not give again exports nothing, and says why.
   const edited = structuredClone(saved);
   edited.report.table1[0].variance *= 1.5;
