@@ -26,7 +26,7 @@ use crate::allan::units::{
     convert_sample, AccelUnit, ConvertedModel, RateUnit, SampleUnit, UnitSystem,
 };
 use crate::allan::{allan_deviation, AllanCurve, AllanOptions, Kind, Taus};
-use crate::arma::select::{select_order_with_progress, OrderSelection};
+use crate::arma::select::{select_order_and_fits, GridFits, OrderSelection};
 use crate::arma::{self, ArmaFit, ArmaModel, ArmaSpec, Method};
 use crate::error::{Error, Result};
 use crate::kalman;
@@ -398,7 +398,12 @@ pub fn analyze(
     progress(Stage::Identify, Stage::Identify.start());
     let identified = identify(&prepared.series, fit_data, settings, progress)?;
     progress(Stage::Estimate, Stage::Estimate.start());
-    let fit = estimate(fit_data, identified.order, settings)?;
+    let fit = estimate(
+        fit_data,
+        identified.order,
+        identified.grid_fits.as_ref(),
+        settings,
+    )?;
     progress(Stage::Filter, Stage::Filter.start());
     let model = fit.estimate.model();
     let noise = kalman::RChoice::noise(settings.r, settings.r_fraction);
@@ -568,6 +573,8 @@ struct Identified {
     acf: Correlogram,
     pacf: Correlogram,
     grid: Option<OrderSelection>,
+    /// The grid's fits, whose chosen cell the estimate completes.
+    grid_fits: Option<GridFits>,
     order: (usize, usize),
 }
 
@@ -582,15 +589,15 @@ fn identify(
     let acf = stats::acf(prepared, nlags)?;
     // len ≥ MIN_SAMPLES, so the PACF's bound len/2 - 1 is at least 14.
     let pacf = stats::pacf(prepared, nlags.min(prepared.len() / 2 - 1).max(1))?;
-    let (grid, order) = match (settings.p, settings.q) {
-        (Some(p), Some(q)) => (None, (p, q)),
+    let (grid, grid_fits, order) = match (settings.p, settings.q) {
+        (Some(p), Some(q)) => (None, None, (p, q)),
         _ => {
             let template = spec(settings, 0, 0);
             // The grid's cells move the progress through the stage.
             let mut cell = |done: usize, cells: usize| {
                 progress(Stage::Identify, Stage::Identify.part(done, cells))
             };
-            let grid = select_order_with_progress(
+            let (grid, fits) = select_order_and_fits(
                 fit_data,
                 settings.max_p,
                 settings.max_q,
@@ -601,13 +608,14 @@ fn identify(
                 Criterion::Aic => grid.best.aic,
                 Criterion::Bic => grid.best.bic,
             };
-            (Some(grid), (best.p, best.q))
+            (Some(grid), Some(fits), (best.p, best.q))
         }
     };
     Ok(Identified {
         acf,
         pacf,
         grid,
+        grid_fits,
         order,
     })
 }
@@ -621,9 +629,24 @@ fn spec(settings: &Settings, p: usize, q: usize) -> ArmaSpec {
     }
 }
 
-/// Stage 3: the fit and the tests of its residuals.
-fn estimate(fit_data: &[f64], (p, q): (usize, usize), settings: &Settings) -> Result<FitSummary> {
-    let mut fit = arma::fit(fit_data, &spec(settings, p, q))?;
+/// Stage 3: the fit and the tests of its residuals. An MLE of an order the grid fitted is its
+/// cell's estimate, completed (standard errors, residuals), not a new search: the grid searched
+/// from Hannan–Rissanen (all a new search does) and from the neighbouring cell, and kept the
+/// better, so the grid's cell and the fit shown below it are the same model.
+fn estimate(
+    fit_data: &[f64],
+    (p, q): (usize, usize),
+    grid_fits: Option<&GridFits>,
+    settings: &Settings,
+) -> Result<FitSummary> {
+    let spec = spec(settings, p, q);
+    let cell = grid_fits
+        .and_then(|fits| fits.get(p)?.get(q)?.as_ref())
+        .filter(|_| spec.method == Method::Mle);
+    let mut fit = match cell {
+        Some(found) => arma::complete_fit(fit_data, &spec, found)?,
+        None => arma::fit(fit_data, &spec)?,
+    };
     let lags = 10.max(p + q + 1);
     // The residuals are tested here and not carried in the report.
     let residuals = std::mem::take(&mut fit.residuals);

@@ -12,10 +12,18 @@
 //!   its inverse Hessian started from the numerical one at the start values; written here (a
 //!   smooth objective in a handful of dimensions; statsmodels uses L-BFGS on the same
 //!   likelihood). Start: the Hannan–Rissanen estimate when it is proper, else zero.
+//! - Mean (`include_mean`): profiled out for each (φ, θ) as the GLS mean, which is the exact
+//!   maximum-likelihood mean ([`state_space::profile_mean_log_likelihood`]; statsmodels'
+//!   `ARIMA(trend='c')`), not the sample mean: with an MA root near the unit circle the two
+//!   differ much (ADIS16405 differenced, ARMA(1, 1): logL 21.7 apart).
+//! - Starts: from Hannan–Rissanen, and from a given start (a grid's neighbour) too when that
+//!   differs; the higher likelihood is kept.
 //! - Standard errors: the inverse of the numerical Hessian of the full log-likelihood in
-//!   (φ, θ, σ²) at the optimum (statsmodels' `cov_params_approx`; note that statsmodels' `bse`
+//!   (φ, θ, σ², μ) at the optimum (statsmodels' `cov_params_approx`; note that statsmodels' `bse`
 //!   default to the outer product of gradients, which differs in finite samples, by 14 % for θ
-//!   near −1 on the paper's model).
+//!   near −1 on the paper's model), taken in the unconstrained coordinates and carried to (φ, θ)
+//!   by the delta method, so that no probe leaves the stationary, invertible region. When there
+//!   are none, `std_errors_note` says why.
 //!
 //! Non-convergence is reported (`converged: false` and why), never hidden.
 
@@ -59,8 +67,8 @@ pub fn fit_from(
     let n = x.len() as f64;
     let objective = |u: &[f64]| -> f64 {
         let (ar, ma) = constrain(u, p);
-        match concentrated_log_likelihood(&ar, &ma, x) {
-            Ok((ll, _)) if ll.is_finite() => -ll / n,
+        match profile(&ar, &ma, x, spec.include_mean) {
+            Ok((ll, _, _)) if ll.is_finite() => -ll / n,
             _ => f64::INFINITY,
         }
     };
@@ -73,32 +81,70 @@ pub fn fit_from(
             unconstrain(&ar, &ma)
         })?
     });
+    // From both starts when they differ, keeping the higher likelihood: near an MA root at the
+    // unit circle the two often end in different local optima (ADIS16405 differenced, ARMA(3, 2):
+    // logL 1.04 apart, either way round on other records), and the grid's cell and the fit of
+    // the same order must not disagree.
     let hr = start_values(x, spec);
-    let start = match warm {
-        Some(w) if objective(&w) <= objective(&hr) => w,
-        _ => hr,
-    };
-    let search = bfgs(&objective, start);
+    let mut search = bfgs(&objective, hr.clone());
+    if let Some(w) = warm.filter(|w| *w != hr) {
+        let other = bfgs(&objective, w);
+        // A converged search before one that stopped, then the higher likelihood.
+        let better = match (other.converged, search.converged) {
+            (true, false) => true,
+            (false, true) => false,
+            _ => objective(&other.u) < objective(&search.u),
+        };
+        if better {
+            search = other;
+        }
+    }
     let (ar, ma) = constrain(&search.u, p);
-    let (_, sigma2) = concentrated_log_likelihood(&ar, &ma, x)?;
+    let (_, sigma2, mean) = profile(&ar, &ma, x, spec.include_mean)?;
     let model = ArmaModel { ar, ma, sigma2 };
-    let std_errors = with_std_errors
-        .then(|| standard_errors(&model, x))
-        .flatten();
-    Ok(ArmaFit {
-        ar: model.ar,
-        ma: model.ma,
+    let mut fit = ArmaFit {
+        ar: Vec::new(),
+        ma: Vec::new(),
         sigma2,
         log_likelihood: f64::NAN,
         aic: f64::NAN,
         bic: f64::NAN,
-        std_errors,
-        mean: None,
+        std_errors: None,
+        std_errors_note: None,
+        mean: spec.include_mean.then_some(mean),
+        mean_std_error: None,
         residuals: Vec::new(),
         converged: search.converged,
         message: search.message,
         method: Method::Mle,
-    })
+    };
+    if with_std_errors {
+        add_standard_errors(&mut fit, &model, x);
+    }
+    fit.ar = model.ar;
+    fit.ma = model.ma;
+    Ok(fit)
+}
+
+/// The concentrated log-likelihood, σ̂² and μ̂ (0 without a mean) at (φ, θ).
+fn profile(ar: &[f64], ma: &[f64], x: &[f64], with_mean: bool) -> Result<(f64, f64, f64)> {
+    if with_mean {
+        state_space::profile_mean_log_likelihood(ar, ma, x)
+    } else {
+        concentrated_log_likelihood(ar, ma, x).map(|(ll, sigma2)| (ll, sigma2, 0.0))
+    }
+}
+
+/// Fills `fit.std_errors` (and `mean_std_error` with a mean), or `std_errors_note` with why
+/// none, at `model` and `fit.mean` on `x`.
+pub(crate) fn add_standard_errors(fit: &mut ArmaFit, model: &ArmaModel, x: &[f64]) {
+    match standard_errors(model, fit.mean, x) {
+        Ok((se, mean_se)) => {
+            fit.std_errors = Some(se);
+            fit.mean_std_error = mean_se;
+        }
+        Err(why) => fit.std_errors_note = Some(why),
+    }
 }
 
 /// `u ↦ (φ, θ)`: stationary and invertible by construction.
@@ -357,25 +403,188 @@ fn update_inverse_hessian(
     }
 }
 
-/// √diag of the inverse of minus the numerical Hessian of logL in (φ, θ, σ²); `None` when it is
-/// not positive definite.
-fn standard_errors(model: &ArmaModel, x: &[f64]) -> Option<Vec<f64>> {
+/// The standard errors of (φ, θ, σ²) and of the mean (when `mean` is given), or why there are
+/// none: √diag of the inverse of minus the numerical Hessian of the full log-likelihood.
+///
+/// The Hessian is taken in the search's unconstrained coordinates `u` (with σ² and μ as they
+/// are) and carried to (φ, θ) by the delta method, `Cov(φ, θ) = J Cov(u) Jᵀ`, `J = ∂(φ, θ)/∂u`:
+/// at the optimum this is the Hessian in (φ, θ) itself, but every probe stays stationary and
+/// invertible, where steps in (φ, θ) cross the boundary near it (an AR(1) at φ = 0.99996 with a
+/// step of 1e-4 gave NaN). The likelihood is a quadratic in μ, so its step is σ-sized.
+fn standard_errors(
+    model: &ArmaModel,
+    mean: Option<f64>,
+    x: &[f64],
+) -> std::result::Result<(Vec<f64>, Option<f64>), String> {
     let (p, q) = (model.ar.len(), model.ma.len());
-    let k = p + q + 1;
-    let theta: Vec<f64> = [model.ar.clone(), model.ma.clone(), vec![model.sigma2]].concat();
-    let ll = |t: &[f64]| -> f64 {
-        let m = ArmaModel {
-            ar: t[..p].to_vec(),
-            ma: t[p..p + q].to_vec(),
-            sigma2: t[p + q],
-        };
-        state_space::log_likelihood(&m, x).unwrap_or(f64::NAN)
+    let k = p + q;
+    let Some(u) = unconstrain_unclamped(&model.ar, &model.ma) else {
+        return Err(
+            "the estimate lies on the boundary of the stationary and invertible region \
+                    (a partial autocorrelation of ±1 to rounding): the likelihood has no \
+                    curvature there to invert"
+                .into(),
+        );
     };
-    // Steps of 1e-4 relative: the Hessian is the same to 4 digits from 1e-3 to 1e-5.
-    let h: Vec<f64> = theta.iter().map(|v| 1e-4 * v.abs().max(1e-2)).collect();
-    let hessian = central_hessian(&ll, &theta, ll(&theta), &h);
-    let information = -hessian;
-    let covariance = information.cholesky()?.inverse();
-    let se: Vec<f64> = (0..k).map(|i| covariance[(i, i)].sqrt()).collect();
-    se.iter().all(|v| v.is_finite()).then_some(se)
+    let mut w = u.clone();
+    w.push(model.sigma2);
+    w.extend(mean);
+    let shifted = |mu: f64| -> Vec<f64> { x.iter().map(|v| v - mu).collect() };
+    let ll = |t: &[f64]| -> f64 {
+        let (ar, ma) = constrain(&t[..k], p);
+        let m = ArmaModel {
+            ar,
+            ma,
+            sigma2: t[k],
+        };
+        let value = match t.get(k + 1) {
+            Some(&mu) => state_space::log_likelihood(&m, &shifted(mu)),
+            None => state_space::log_likelihood(&m, x),
+        };
+        value.unwrap_or(f64::NAN)
+    };
+    let sigma = model.sigma2.sqrt();
+    let pilot: Vec<f64> = w
+        .iter()
+        .enumerate()
+        .map(|(i, v)| match i {
+            i if i < k => 1e-4 * v.abs().max(1.0),
+            i if i == k => 1e-4 * v.abs(),
+            _ => 1e-4 * v.abs().max(sigma),
+        })
+        .collect();
+    let value = ll(&w);
+    let h = curvature_steps(&ll, &w, value, &pilot, k);
+    let hessian = central_hessian(&ll, &w, value, &h);
+    if hessian.iter().any(|v| !v.is_finite()) {
+        return Err("the likelihood is not finite next to the estimate".into());
+    }
+    let Some(cholesky) = (-hessian).cholesky() else {
+        return Err(
+            "the information matrix (minus the Hessian of the log-likelihood) is not \
+                    positive definite at the estimate: the likelihood is flat or curves up in \
+                    some direction, as when AR and MA roots nearly cancel (a smaller order \
+                    fits as well)"
+                .into(),
+        );
+    };
+    let covariance = cholesky.inverse();
+    // J = ∂(φ, θ)/∂u by central differences of the map (no likelihood involved).
+    let mut jacobian = DMatrix::<f64>::zeros(k, k);
+    let mut probe = u.clone();
+    for j in 0..k {
+        let step = 1e-6 * u[j].abs().max(1.0);
+        probe[j] = u[j] + step;
+        let (ar_up, ma_up) = constrain(&probe, p);
+        probe[j] = u[j] - step;
+        let (ar_down, ma_down) = constrain(&probe, p);
+        probe[j] = u[j];
+        let up = ar_up.iter().chain(&ma_up);
+        let down = ar_down.iter().chain(&ma_down);
+        for (i, (a, b)) in up.zip(down).enumerate() {
+            jacobian[(i, j)] = (a - b) / (2.0 * step);
+        }
+    }
+    let coefficients = &jacobian * covariance.view((0, 0), (k, k)) * jacobian.transpose();
+    let mut se: Vec<f64> = (0..k).map(|i| coefficients[(i, i)].sqrt()).collect();
+    se.push(covariance[(k, k)].sqrt());
+    let mean_se = mean.map(|_| covariance[(k + 1, k + 1)].sqrt());
+    if se.iter().chain(&mean_se).all(|v| v.is_finite()) {
+        Ok((se, mean_se))
+    } else {
+        Err("the inverse of the information matrix has non-finite entries".into())
+    }
+}
+
+/// The steps of the Hessian of `ll` at `w` (where it is `value`): the `pilot` steps, each rescaled
+/// so that the second difference along it is [`CURVATURE_STEP_CHANGE`], about 0.03 standard
+/// errors. The likelihood is a sum of N terms with rounding of about √N·ε·|logL| (1e-10 at
+/// N = 3·10⁴), and a relative step of 1e-4 can move it by far less than that: in u near the unit
+/// root (φ = 0.99997, u = 145) by 3e-8, which put 1 % of noise on the standard error. Kept within
+/// 10³ of the pilot either way, and σ²'s (index `k`) below a tenth of σ².
+fn curvature_steps(
+    ll: &dyn Fn(&[f64]) -> f64,
+    w: &[f64],
+    value: f64,
+    pilot: &[f64],
+    k: usize,
+) -> Vec<f64> {
+    let mut probe = w.to_vec();
+    (0..w.len())
+        .map(|i| {
+            let h = pilot[i];
+            probe[i] = w[i] + h;
+            let up = ll(&probe);
+            probe[i] = w[i] - h;
+            let down = ll(&probe);
+            probe[i] = w[i];
+            let change = value - 0.5 * (up + down);
+            if !(change.is_finite() && change > 0.0) {
+                return h;
+            }
+            let step = h * (CURVATURE_STEP_CHANGE / change).sqrt();
+            let step = step.clamp(1e-3 * h, 1e3 * h);
+            if i == k {
+                step.min(0.1 * w[k])
+            } else {
+                step
+            }
+        })
+        .collect()
+}
+
+/// The fall of the log-likelihood one Hessian step away from the optimum.
+const CURVATURE_STEP_CHANGE: f64 = 5e-4;
+
+/// The inverse of [`constrain`] without [`unconstrain`]'s clamping (which is for start values),
+/// or `None` on or beyond the boundary (a partial autocorrelation of ±1, to rounding).
+fn unconstrain_unclamped(ar: &[f64], ma: &[f64]) -> Option<Vec<f64>> {
+    let negated: Vec<f64> = ma.iter().map(|t| -t).collect();
+    let mut r = ar_to_partial(ar)?;
+    r.extend(ar_to_partial(&negated)?);
+    let u: Vec<f64> = r.iter().map(|r| r / (1.0 - r * r).sqrt()).collect();
+    u.iter().all(|v| v.is_finite()).then_some(u)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::arma::simulate::simulate_arma;
+
+    fn model(ar: &[f64], ma: &[f64], sigma2: f64) -> ArmaModel {
+        ArmaModel {
+            ar: ar.to_vec(),
+            ma: ma.to_vec(),
+            sigma2,
+        }
+    }
+
+    #[test]
+    fn standard_errors_say_why_when_there_are_none() {
+        let x = simulate_arma(&model(&[0.5], &[], 1.0), 2000, 3).unwrap();
+        // On the boundary: no curvature to invert.
+        let why = standard_errors(&model(&[1.0], &[], 1.0), None, &x).unwrap_err();
+        assert!(why.contains("boundary"), "{why}");
+        // σ² three times its optimum: the likelihood curves up in σ² there.
+        let fit = fit(&x, &ArmaSpec::new(1, 0)).unwrap();
+        let why = standard_errors(&model(&fit.ar, &[], 3.0 * fit.sigma2), None, &x).unwrap_err();
+        assert!(why.contains("not positive definite"), "{why}");
+        // At the optimum they are there, and the fit says nothing.
+        let mut done = fit.clone();
+        add_standard_errors(&mut done, &fit.model(), &x);
+        assert!(done.std_errors.is_some() && done.std_errors_note.is_none());
+    }
+
+    #[test]
+    fn a_neighbours_start_and_hannan_rissanens_give_the_better_optimum() {
+        // From a start in the worse of two optima the search also runs from Hannan–Rissanen
+        // and keeps the higher likelihood: never below the fit from Hannan–Rissanen alone.
+        let x = simulate_arma(&model(&[0.5, -0.3], &[0.4], 1.0), 3000, 11).unwrap();
+        let spec = ArmaSpec::new(2, 1);
+        let plain = fit(&x, &spec).unwrap();
+        let far = model(&[-0.9], &[0.9], 1.0);
+        let warm = fit_from(&x, &spec, Some(&far), false).unwrap();
+        let ll = |f: &ArmaFit| concentrated_log_likelihood(&f.ar, &f.ma, &x).unwrap().0;
+        assert!(ll(&warm) >= ll(&plain) - 1e-9 * ll(&plain).abs());
+    }
 }

@@ -107,7 +107,8 @@ pub struct ArmaSpec {
     /// How the long AR is fitted.
     #[serde(default)]
     pub long_ar_method: LongArMethod,
-    /// Estimate a mean (and fit the model to `x - mean`).
+    /// Estimate a mean (and fit the model to `x - mean`): by MLE jointly with the model (the
+    /// GLS mean, profiled out; statsmodels' `trend='c'`), by the residual methods the sample mean.
     #[serde(default)]
     pub include_mean: bool,
 }
@@ -209,8 +210,14 @@ pub struct ArmaFit {
     pub bic: f64,
     /// Standard errors of (φ, θ, σ²) where the method gives them.
     pub std_errors: Option<Vec<f64>>,
-    /// The estimated mean, with `include_mean`.
+    /// Why `std_errors` is absent (a residual method; the MLE's information matrix not positive
+    /// definite or not finite at the estimate), when it is.
+    pub std_errors_note: Option<String>,
+    /// The estimated mean, with `include_mean`: by MLE the maximum-likelihood (GLS) mean, by the
+    /// residual methods the sample mean.
     pub mean: Option<f64>,
+    /// The standard error of `mean` (MLE only).
+    pub mean_std_error: Option<f64>,
     /// The residuals the method defines (for the residual methods: those of the second stage);
     /// a bulk series (a `Float64Array` in JS), left out when empty.
     #[serde(
@@ -263,6 +270,42 @@ pub fn fit(x: &[f64], spec: &ArmaSpec) -> Result<ArmaFit> {
     })
 }
 
+/// The MLE of `spec` on `x` completed at `found`, an MLE of the same spec on the same `x` made
+/// without standard errors (the order grid's cell): the standard errors and the residuals at
+/// that estimate, with no new search, so that the grid's cell and the fit agree exactly.
+///
+/// # Errors
+/// As [`ArmaSpec::check`].
+pub fn complete_fit(x: &[f64], spec: &ArmaSpec, found: &ArmaFit) -> Result<ArmaFit> {
+    spec.check(x)?;
+    let scale = crate::series::Scale::of(x);
+    let centre = if spec.include_mean {
+        crate::series::scaled_mean(x, scale.down())
+    } else {
+        0.0
+    };
+    fit_prepared(x, spec, |data| {
+        let model = ArmaModel {
+            ar: found.ar.clone(),
+            ma: found.ma.clone(),
+            sigma2: scale.up_unchecked(found.sigma2, -2),
+        };
+        let mut fit = ArmaFit {
+            sigma2: model.sigma2,
+            std_errors: None,
+            std_errors_note: None,
+            mean: found.mean.map(|m| scale.up_unchecked(m, -1) - centre),
+            mean_std_error: None,
+            residuals: Vec::new(),
+            ..found.clone()
+        };
+        if spec.method == Method::Mle {
+            mle::add_standard_errors(&mut fit, &model, data);
+        }
+        Ok(fit)
+    })
+}
+
 /// Brings `x` to unit scale (`x · 2^-e`, exact; see [`crate::series::Scale`]) and centres it when
 /// the spec asks for a mean, runs `estimate` on it, scores the result, and takes it back to the
 /// units of `x`: φ and θ are scale-free, σ² (and its standard error) scale by `2^2e`, the mean
@@ -281,8 +324,18 @@ pub(crate) fn fit_prepared(
     let centre = mean.unwrap_or(0.0);
     let data = crate::series::try_collect(x.len(), x.iter().map(|v| v * f - centre), WHAT, "x")?;
     let mut fitted = estimate(&data)?;
-    score(&mut fitted, &data, spec);
-    fitted.mean = mean.map(|m| scale.up_unchecked(m, 1));
+    // The MLE's mean is the GLS one, found on the centred data: the model is scored on the data
+    // less it.
+    match fitted.mean.filter(|&d| d != 0.0) {
+        Some(d) => {
+            let residual =
+                crate::series::try_collect(data.len(), data.iter().map(|v| v - d), WHAT, "x")?;
+            score(&mut fitted, &residual, spec);
+        }
+        None => score(&mut fitted, &data, spec),
+    }
+    fitted.mean = mean.map(|m| scale.up_unchecked(m + fitted.mean.unwrap_or(0.0), 1));
+    fitted.mean_std_error = fitted.mean_std_error.map(|se| scale.up_unchecked(se, 1));
     fitted.sigma2 = scale.up(fitted.sigma2, 2, WHAT, "the innovation variance sigma2")?;
     let k = spec.p + spec.q;
     if let Some(se) = fitted.std_errors.as_mut().and_then(|se| se.get_mut(k)) {

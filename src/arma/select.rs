@@ -2,10 +2,10 @@
 //!
 //! Every cell is fitted by the chosen method (exact MLE by default) and scored by its exact
 //! log-likelihood, `AIC = -2 logL + 2k`, `BIC = -2 logL + k ln N`, k = p + q + 1 (+1 with a mean).
-//! Cells are visited by increasing p + q, and each MLE starts from the better (higher
-//! likelihood) of its fitted neighbours (p-1, q) and (p, q-1), padded with a zero coefficient:
-//! the same model one order up, so the search starts no worse than the smaller model (or from
-//! Hannan–Rissanen, when that is better still). A cell
+//! Cells are visited by increasing p + q, and each MLE is searched from the better (higher
+//! likelihood) of its fitted neighbours (p-1, q) and (p, q-1), padded with a zero coefficient
+//! (the same model one order up, so no worse than the smaller model), and from Hannan–Rissanen;
+//! the higher likelihood of the two is kept. A cell
 //! that fails (an error, no convergence, an improper estimate) is `None`, with its reason kept.
 //! The cells' standard errors are not computed: only the criteria are kept.
 
@@ -123,6 +123,26 @@ pub fn select_order_with_progress(
     template: &ArmaSpec,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<OrderSelection> {
+    select_order_and_fits(x, max_p, max_q, template, progress).map(|(selection, _)| selection)
+}
+
+/// The fit of every cell of a grid, `fits[p][q]` (`None` where it failed): without standard
+/// errors or residuals (see [`crate::arma::complete_fit`]).
+pub type GridFits = Vec<Vec<Option<ArmaFit>>>;
+
+/// [`select_order_with_progress`] and the cells' fits, so that the chosen order's fit can be
+/// completed at the grid's optimum rather than searched for again (a new search may end in
+/// another local optimum, and the fit shown would not be the grid's cell).
+///
+/// # Errors
+/// As [`select_order`].
+pub fn select_order_and_fits(
+    x: &[f64],
+    max_p: usize,
+    max_q: usize,
+    template: &ArmaSpec,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<(OrderSelection, GridFits)> {
     check_grid(max_p, max_q)?;
     let cells = (max_p + 1) * (max_q + 1);
     let mut done = 0;
@@ -157,7 +177,11 @@ pub fn select_order_with_progress(
                 fit(x, &spec)
             };
             match result {
-                Ok(f) if f.converged && f.log_likelihood.is_finite() => fits[p][q] = Some(f),
+                Ok(mut f) if f.converged && f.log_likelihood.is_finite() => {
+                    // Only the estimate is kept (a grid of 45 cells of 10⁶ residuals is 360 MB).
+                    f.residuals = Vec::new();
+                    fits[p][q] = Some(f)
+                }
                 Ok(f) => failures.push(Failure {
                     p,
                     q,
@@ -202,7 +226,7 @@ pub fn select_order_with_progress(
             ),
         });
     };
-    Ok(OrderSelection {
+    let selection = OrderSelection {
         aic,
         bic,
         best: Best {
@@ -210,7 +234,8 @@ pub fn select_order_with_progress(
             bic: best_bic,
         },
         failures,
-    })
+    };
+    Ok((selection, fits))
 }
 
 /// Refuses orders above [`crate::arma::MAX_ORDER`] and grids above [`MAX_GRID_CELLS`].

@@ -328,6 +328,48 @@ pub fn concentrated_log_likelihood(ar: &[f64], ma: &[f64], x: &[f64]) -> Result<
     Ok((ll, sigma2))
 }
 
+/// As [`concentrated_log_likelihood`] for `x = μ + y`, y the ARMA process, with the mean μ
+/// profiled out too: `(logL, σ̂², μ̂)` at the maximum over μ and σ² for these φ, θ.
+///
+/// The filter is linear in the data, so the innovations of `x - μ` are `v_t - μ w_t`, where
+/// `w_t` are those of a series of ones through the same filter (the same `f_t`). The
+/// likelihood is then a quadratic in μ, maximised by the GLS mean
+/// `μ̂ = Σ w_t v_t/f_t / Σ w_t²/f_t`, with `Σ (v_t - μ̂ w_t)²/f_t = Σ v_t²/f_t - μ̂ Σ w_t v_t/f_t`.
+/// With an MA root near the unit circle (a differenced record) μ̂ differs much from the sample
+/// mean, and so does the likelihood. Two runs of the filter; `x` should be roughly centred
+/// (the subtraction above then loses nothing).
+///
+/// # Errors
+/// As [`innovations`].
+pub fn profile_mean_log_likelihood(ar: &[f64], ma: &[f64], x: &[f64]) -> Result<(f64, f64, f64)> {
+    let model = ArmaModel {
+        ar: ar.to_vec(),
+        ma: ma.to_vec(),
+        sigma2: 1.0,
+    };
+    let ss = ArmaStateSpace::new(&model)?;
+    let ones = vec![1.0; x.len()];
+    // w_t / f_t, per step.
+    let mut weights = try_with_capacity(x.len(), "arma::state_space", "the mean's weights")?;
+    let mut ww = 0.0;
+    ss.filter(&ones, |w, f| {
+        weights.push(w / f);
+        ww += w * w / f;
+    })?;
+    let (mut wv, mut vv, mut t) = (0.0, 0.0, 0);
+    let filtered = ss.filter(x, |v, f| {
+        wv += weights[t] * v;
+        vv += v * v / f;
+        t += 1;
+    })?;
+    let mean = wv / ww;
+    let n = x.len() as f64;
+    let sigma2 = (vv - mean * wv) / n;
+    let ll =
+        -0.5 * n * ((2.0 * std::f64::consts::PI).ln() + sigma2.ln() + 1.0) - 0.5 * filtered.log_f;
+    Ok((ll, sigma2, mean))
+}
+
 impl ArmaStateSpace {
     /// Runs the Kalman filter over `x`, calling `step(v_t, F_t)` for each observation; returns
     /// the step from which the steady state was used and Σ ln F_t.
