@@ -1230,13 +1230,17 @@ function render(report, plots, used = []) {
         return [n, shown.value, shown.error];
       });
     })(), 'The model parameters'),
+    // Why a standard error is "—" (a residual method gives none; an MLE on the boundary, or one
+    // whose information matrix is not positive definite, has none that holds).
+    ...(f.stdErrorsNote && (f.stdErrors == null || values.some((_, i) => se[i] == null))
+      ? [element('p', { class: 'meta' }, `No standard errors: ${String(f.stdErrorsNote).replace(/\.$/, '')}.`)] : []),
     tableOf(['residual test', 'statistic', 'p-value', 'verdict'], [
       ['Ljung–Box (null: white)', residualStatistic(f.residualLjungBox.statistic), formatP(f.residualLjungBox.pValue),
         verdict(f.residualLjungBox.pValue > 0.05, 'white: the model took up the correlation', 'still correlated')],
       ['Jarque–Bera (null: normal)', residualStatistic(f.residualJarqueBera.statistic), formatP(f.residualJarqueBera.pValue),
         verdict(f.residualJarqueBera.pValue > 0.05, 'normal', 'not normal')],
     ], 'Tests of the residuals'),
-    maRootWarning(f, report),
+    ...[maRootWarning(f, report)].filter(Boolean),
   );
 
   // Filter.
@@ -1379,6 +1383,7 @@ function nearUnitMaRoot(fit) {
   const known = se.every((e) => Number.isFinite(e));
   const c = [1, ...theta];
   let nearest = null;
+  let atOne = false;
   for (const r of polynomialRoots(c)) {
     const modulus = Math.hypot(...r);
     // |θ'(r)|: how far the root moves per unit change of a coefficient (∂r/∂θⱼ = −rʲ/θ'(r)).
@@ -1390,9 +1395,12 @@ function nearUnitMaRoot(fit) {
     }
     const error = known ? se.reduce((sum, e, j) => sum + modulus ** (j + 1) * e, 0) / Math.hypot(...slope) : null;
     const near = Math.abs(modulus - 1) <= MA_ROOT_MARGIN || (error != null && modulus - 1 <= 2 * error);
-    if (near && (nearest == null || modulus < nearest.modulus)) nearest = { root: r, modulus, error };
+    if (near && (nearest == null || modulus < nearest.modulus)) nearest = { root: r, modulus, error, atOne: false };
+    // A root near z = 1 (what a difference leaves), which need not be the nearest (an MA(2)
+    // with θ ≈ (0, −1) has roots near ±1).
+    if (near && r[0] > 0 && Math.abs(r[1]) < 0.05 * modulus) atOne = true;
   }
-  return nearest;
+  return nearest && { ...nearest, atOne };
 }
 
 /** The Estimate section's warning of an MA root at the unit circle (`null` when there is none):
@@ -1416,7 +1424,7 @@ function maRootWarning(fit, report) {
   const parts = [`An MA root of the fitted model, z = ${at}, lies ${side} (${errors}): the model is close to non-invertible, `
     + 'and standard errors, a normal approximation, do not hold this near the boundary.'];
   // The factor (1 − z) that a difference of a stationary record leaves in its MA part.
-  if (s.difference > 0 && re > 0 && Math.abs(im) < 0.05 * near.modulus) {
+  if (s.difference > 0 && near.atOne) {
     const raw = report.tests?.raw;
     const over = 'A root at z ≈ 1 is what differencing a record that is stationary already leaves (over-differencing)';
     if (!raw) parts.push(`${over}: the difference may not have been needed. Tests of the raw record would say whether it is stationary (this report was saved without them).`);

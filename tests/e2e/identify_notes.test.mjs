@@ -68,7 +68,7 @@ test('a stationary record: the raw tests, KPSS as a bound, the MA root at the un
   const theta = report.fit.ma;
   assert.ok(theta.length >= 1 && theta.reduce((a, b) => a + b, 0) < -0.95, `θ = ${theta}`);
   const warning = await page.textContent('#estimate-body [data-warning="ma-unit-root"]');
-  assert.match(warning, /z = 1\.0\d+, lies 0\.0\d+ outside the unit circle \(([\d.]+ times its standard error|its standard error, from θ.s, at most)/);
+  assert.match(warning, /z = -?1\.0\d+, lies 0\.0\d+ outside the unit circle \(([\d.]+ times its standard error|its standard error, from θ.s, at most)/);
   assert.match(warning, /over-differencing\): the difference may not have been needed/);
   assert.match(warning, /The raw record's tests \(Prepare\) say whether it is stationary: ADF rejects a unit root .*: by both it is stationary already\./);
   assert.match(warning, /near non-invertibility/);
@@ -108,6 +108,8 @@ test('a record that needs its difference: the raw tests say so, and no MA root i
   assert.match(raw[0][4], /a unit root is not rejected: a difference is needed/);
   assert.match(await page.textContent('#raw-verdict'), /ADF does not reject a unit root .*: (by both it is not stationary, and the difference is needed|neither rejects its null)/);
   assert.equal(await page.locator('[data-warning="ma-unit-root"]').count(), 0);
+  // No warning is no text at all (a null child was written as the word "null").
+  assert.deepEqual(await page.$eval('#estimate-body', (body) => [...body.childNodes].filter((n) => n.nodeType === Node.TEXT_NODE).map((n) => n.textContent)), []);
   assert.deepEqual(problems.console, []);
   await page.close();
 });
