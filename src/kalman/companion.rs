@@ -66,6 +66,9 @@ pub(super) struct System {
     pub g0: Vec<DMatrix<f64>>,
     /// `1/(1 + Σθ²)`: the share of `Q̂[0,0]` that no past data can predict (σ̂² = it · Q̂[0,0]).
     pub unpredictable: f64,
+    /// The spectral radius [`Guard::Floor`] keeps the state prediction's closed loop within
+    /// ([`loop_bound`]; [`LOOP_BOUND`] until [`System::with_loop_bound`] sets it).
+    pub loop_bound: f64,
     /// The filter.
     pub kind: Kind,
 }
@@ -125,8 +128,24 @@ impl System {
             p0: DMatrix::from_fn(d, d, |i, j| gamma[i.abs_diff(j)]),
             g0,
             unpredictable: 1.0 / lag0,
+            loop_bound: LOOP_BOUND,
             kind,
         })
+    }
+
+    /// The system with [`Guard::Floor`]'s loop bound tied to the model and R ([`loop_bound`]).
+    ///
+    /// # Errors
+    /// Those of the exact state space for the model.
+    pub fn with_loop_bound(mut self, model: &ArmaModel, r: f64) -> Result<Self> {
+        if let Kind::Adaptive {
+            guard: Guard::Floor,
+            ..
+        } = self.kind
+        {
+            self.loop_bound = loop_bound(super::steady_loop_radius(model, r)?);
+        }
+        Ok(self)
     }
 
     /// [`Guard::Floor`]'s lower bound `σ̂² + R` on the innovation variances the noise projection
@@ -281,7 +300,7 @@ pub(super) fn dense(z: &[f64], sys: &System, r: f64) -> Result<FilterOutput> {
                 let weights: Vec<DVector<f64>> = (history.iter().enumerate())
                     .map(|(j, past)| &past.u[j] / past.s)
                     .collect();
-                shrink = loop_scale(&sys.phi, &gain, &weights);
+                shrink = loop_scale(&sys.phi, &gain, &weights, sys.loop_bound);
                 repairs.loop_shrunk += usize::from(shrink < 1.0);
             }
         }
@@ -290,9 +309,20 @@ pub(super) fn dense(z: &[f64], sys: &System, r: f64) -> Result<FilterOutput> {
     Ok(out)
 }
 
-/// The spectral radius the closed loop of the guarded adaptive filter's state prediction is
-/// kept within.
+/// The largest spectral radius the closed loop of the guarded adaptive filter's state prediction
+/// is ever allowed (the bound before it was tied to the model, and its ceiling now).
 pub(super) const LOOP_BOUND: f64 = 0.9999;
+
+/// [`Guard::Floor`]'s bound on the spectral radius of the adaptive filter's closed loop, from the
+/// optimal (exact) filter's steady closed-loop radius `r*` for the same model and R:
+/// `(1 + r*)/2`, at most [`LOOP_BOUND`]. Its time constant `1/(1 − bound)` is twice the optimal
+/// filter's: the adaptive filter may forget the past more slowly than the optimal one, but not
+/// without limit. A fixed 0.9999 let the loop settle next to 1 on ADIS16405 X (φ = 0.18,
+/// θ = −0.998): a near-integrator whose output drifted (mean 0.24 of the signal's std on 50 000
+/// samples, DC gain about −555); with the tied bound (0.949 there) its mean is 5e-4 of the std.
+pub(super) fn loop_bound(optimal_radius: f64) -> f64 {
+    (0.5 * (1.0 + optimal_radius)).min(LOOP_BOUND)
+}
 
 /// [`Guard::Floor`]'s last safeguard: the factor γ ∈ (0, 1] by which the noise projection's
 /// weights `w_j = u^{(j)}/S` of the next prediction are shrunk so that the frozen closed loop of
@@ -300,18 +330,23 @@ pub(super) const LOOP_BOUND: f64 = 0.9999;
 /// recursion `x̂_{k+1|k} = Φ (x̂_{k|k-1} + K_k e_k) + Σ_j w_j e_{k+1-j}`, `e_k = z_k - H x̂_{k|k-1}`
 /// is `ξ_{k+1} = A ξ_k + (input)` with
 /// `A = [[Φ(I - K_k H) - w_1 H, w_2 … w_q], [-H, 0], [0, shift]]`. When its spectral radius
-/// exceeds [`LOOP_BOUND`] (each innovation would be a growing multiple of the last: the
-/// divergence of the paper's rules), γ is the largest factor, found by bisection, that brings it
-/// within; else 1.
-pub(super) fn loop_scale(phi: &DMatrix<f64>, gain: &DVector<f64>, weights: &[DVector<f64>]) -> f64 {
+/// exceeds `bound` ([`loop_bound`]; beyond 1 each innovation would be a growing multiple of the
+/// last: the divergence of the paper's rules; near 1 the filter is an integrator), γ is the
+/// largest factor, found by bisection, that brings it within; else 1.
+pub(super) fn loop_scale(
+    phi: &DMatrix<f64>,
+    gain: &DVector<f64>,
+    weights: &[DVector<f64>],
+    bound: f64,
+) -> f64 {
     if weights.is_empty() {
         return 1.0;
     }
-    loop_scale_by(|gamma| closed_loop_radius(phi, gain, weights, gamma) <= LOOP_BOUND)
+    loop_scale_by(|gamma| closed_loop_radius(phi, gain, weights, gamma) <= bound)
 }
 
 /// [`loop_scale`]'s search, given whether the spectral radius of `A` with the weights scaled by
-/// γ is within [`LOOP_BOUND`]: 1 if it is at γ = 1, 0 if it is not at γ = 0, else the largest
+/// γ is within the bound: 1 if it is at γ = 1, 0 if it is not at γ = 0, else the largest
 /// γ that is, to 2⁻³⁰ by bisection.
 pub(super) fn loop_scale_by(mut within: impl FnMut(f64) -> bool) -> f64 {
     if within(1.0) {

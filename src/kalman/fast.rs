@@ -18,7 +18,7 @@ use std::collections::VecDeque;
 
 use nalgebra::{DMatrix, DVector, RowSVector, SMatrix, SVector};
 
-use super::companion::{self, alpha, Repairs, System, LOOP_BOUND};
+use super::companion::{self, alpha, Repairs, System};
 use super::stability;
 use super::{diverged, Divergence, FilterOutput, Guard};
 use crate::error::Result;
@@ -227,12 +227,13 @@ fn loop_scale<const N: usize>(
     }
     let phi_k = phi * gain;
     let mut dense: Option<(DVector<f64>, Vec<DVector<f64>>)> = None;
-    stability::loop_scale(phi_row, phi_k.as_slice(), weights, test, |gamma| {
+    let bound = sys.loop_bound;
+    stability::loop_scale(phi_row, phi_k.as_slice(), weights, bound, test, |gamma| {
         let (dense_gain, dense_weights) = dense.get_or_insert_with(|| {
             let w = weights.chunks_exact(N).map(DVector::from_column_slice);
             (DVector::from_column_slice(gain.as_slice()), w.collect())
         });
-        companion::closed_loop_radius(&sys.phi, dense_gain, dense_weights, gamma) <= LOOP_BOUND
+        companion::closed_loop_radius(&sys.phi, dense_gain, dense_weights, gamma) <= bound
     })
 }
 

@@ -36,7 +36,7 @@
 //! defective triple root in the tests below: 1.7e-5), hence δ = 1e-4; the band costs
 //! eigenvalues only at the bisection's last steps and for radii in (0.9998, 1.0).
 
-use super::companion::{self, LOOP_BOUND};
+use super::companion;
 
 /// The relative width of the band around the bound that the test leaves to the eigenvalues.
 pub(super) const MARGIN: f64 = 1e-4;
@@ -70,7 +70,7 @@ pub(super) fn within(
     None
 }
 
-/// [`companion::loop_scale`]'s γ with each decision taken by [`within`] at [`LOOP_BOUND`], and
+/// [`companion::loop_scale`]'s γ with each decision taken by [`within`] at `bound`, and
 /// by `by_eigenvalues` (whether the eigenvalue radius at γ is within the bound) only where
 /// [`within`] leaves it: the same γ as the eigenvalues alone whenever the two agree outside the
 /// margin. Arguments as for [`within`]; no weights (q = 0) give 1.
@@ -78,6 +78,7 @@ pub(super) fn loop_scale(
     phi_row: &[f64],
     phi_k: &[f64],
     weights: &[f64],
+    bound: f64,
     scratch: &mut Scratch,
     mut by_eigenvalues: impl FnMut(f64) -> bool,
 ) -> f64 {
@@ -85,7 +86,7 @@ pub(super) fn loop_scale(
         return 1.0;
     }
     companion::loop_scale_by(|gamma| {
-        within(phi_row, phi_k, weights, gamma, LOOP_BOUND, scratch)
+        within(phi_row, phi_k, weights, gamma, bound, scratch)
             .unwrap_or_else(|| by_eigenvalues(gamma))
     })
 }
@@ -220,6 +221,7 @@ fn schur_stable(r: f64, scratch: &mut Scratch) -> Option<bool> {
 
 #[cfg(test)]
 mod tests {
+    use super::companion::LOOP_BOUND;
     use super::*;
     use nalgebra::{DMatrix, DVector};
 
@@ -403,6 +405,7 @@ mod tests {
                 &self.phi_row,
                 phi_k.as_slice(),
                 &self.flat(),
+                LOOP_BOUND,
                 &mut scratch,
                 |g| {
                     left += 1;
@@ -536,7 +539,8 @@ mod tests {
     fn loop_scale_is_bitwise_the_eigenvalue_one() {
         let (mut outcomes, mut left, mut bisected_calls) = ([0usize; 3], 0usize, 0usize);
         for (case, sys) in systems().iter().enumerate() {
-            let by_eigenvalues = companion::loop_scale(&sys.phi, &sys.gain, &sys.weights);
+            let by_eigenvalues =
+                companion::loop_scale(&sys.phi, &sys.gain, &sys.weights, LOOP_BOUND);
             let (fast, calls) = sys.fast_scale();
             assert_eq!(
                 fast.to_bits(),
