@@ -503,3 +503,98 @@ fn the_paper_rules_diverge_where_the_guard_runs() {
     assert!(!e.contains('\n'), "one line: {e}");
     assert!(guarded.estimate.iter().all(|v| v.is_finite()));
 }
+
+/// The guarded adaptive filter is no integrator (review finding 1): on the page's defaults'
+/// model (ARMA(1,1), φ = 0.18, θ = −0.999) its loop was bounded at a fixed 0.9999, so it settled
+/// next to 1 and amplified any slow content: a constant input of 5 gave estimates down to −993,
+/// an offset of 0.05 on 3000 ADIS16405 X samples a mean of −27.6. With the bound tied to the
+/// optimal filter's loop the estimates of a constant stay within its size (−1.7 … 2.2), and an
+/// offset of 0.05 moves the output's mean by −0.36 (the exact filter's by 0.044): a DC gain of
+/// about −7, not −555. It is still not the optimal filter's.
+#[test]
+fn the_guarded_adaptive_filter_is_no_integrator() {
+    let model = ArmaModel {
+        ar: vec![0.18],
+        ma: vec![-0.999],
+        sigma2: 0.118,
+    };
+    let adaptive = Method::Adaptive { rho: 0.5 };
+    let constant = vec![5.0; 500];
+    let r = paper_measurement_noise(&constant, 0.1);
+    let out = filter(&constant, &model, adaptive, r).unwrap();
+    let (low, high) = (out.estimate.iter())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
+            (l.min(v), h.max(v))
+        });
+    println!("constant 5: adaptive estimates {low} … {high}");
+    assert!(low > -5.0 && high < 5.0, "{low} … {high}");
+    let (_, z) = measured(&model, 20_000, 0.002, 17);
+    let r = paper_measurement_noise(&z, 0.1);
+    let shifted: Vec<f64> = z.iter().map(|v| v + 0.05).collect();
+    let mean = |m: Method, z: &[f64]| {
+        describe(&filter(z, &model, m, r).unwrap().estimate)
+            .unwrap()
+            .mean
+    };
+    let moved = mean(adaptive, &shifted) - mean(adaptive, &z);
+    let exact = mean(Method::Exact, &shifted) - mean(Method::Exact, &z);
+    println!("offset 0.05 moves the mean by {moved} (adaptive), {exact} (exact)");
+    assert!(moved.abs() < 0.5 && exact.abs() < 0.06, "{moved}, {exact}");
+}
+
+/// The smoother refuses a non-finite result as the filter does, and no divergence advises R by
+/// maximum likelihood where the variances overflowed (review finding 5: σ² = 1e300 gave 2999
+/// NaN of 3000 smoothed values without an error, and `colored` advised `r: 'mle'`).
+#[test]
+fn overflowing_variances_are_errors_that_say_rescale() {
+    let model = ArmaModel {
+        ar: vec![0.18],
+        ma: vec![-0.999],
+        sigma2: 1e300,
+    };
+    let (_, z) = measured(
+        &ArmaModel {
+            sigma2: 0.118,
+            ..model.clone()
+        },
+        3000,
+        0.002,
+        5,
+    );
+    let r = paper_measurement_noise(&z, 0.1);
+    let e = kalman::smooth(&z, &model, r).unwrap_err().to_string();
+    assert!(e.contains("not finite") && e.contains("rescale z"), "{e}");
+    for method in [
+        Method::Colored,
+        Method::Classic,
+        Method::Adaptive { rho: 0.5 },
+    ] {
+        if let Err(e) = filter(&z, &model, method, r) {
+            let e = e.to_string();
+            assert!(
+                e.contains("rescale z") && !e.contains("'mle'"),
+                "{method:?}: {e}"
+            );
+        }
+    }
+}
+
+/// A z far from zero-mean carries a warning (review finding 6: with z + 1e8 eq. (27)'s R is
+/// 1e14 and every filter outputs about 2e-7); a demeaned z does not.
+#[test]
+fn an_offset_z_carries_a_warning() {
+    let (_, z) = measured(&paper(), 2000, 2.0, 3);
+    let centred = gyrokit::series::demean(&z).unwrap();
+    let out = filter(&centred, &paper(), Method::Exact, 2.0).unwrap();
+    assert_eq!(out.warning, None);
+    let shifted: Vec<f64> = centred.iter().map(|v| v + 1e8).collect();
+    let options = FilterOptions::default();
+    for method in [Method::Exact, Method::Colored] {
+        let out = kalman::filter_with(&shifted, &paper(), method, &options).unwrap();
+        let warning = out.warning.unwrap_or_default();
+        assert!(
+            warning.contains("no mean term") && warning.contains("into R"),
+            "{warning}"
+        );
+    }
+}

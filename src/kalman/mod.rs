@@ -37,7 +37,9 @@
 //!   variance: the bound every method is judged by.
 //!
 //! All start from `x̂_{0|-1} = 0` and the stationary covariance of the state. `estimate[k]` is
-//! `x̂(k|k)`, `variance[k]` its error variance, `innovation_variance[k] = S_k`.
+//! `x̂(k|k)`, `variance[k]` the filter's own `P(k|k)[0,0]`, `innovation_variance[k] = S_k`: the
+//! error and innovation variances for `exact` and `colored`, close to them for `classic`, and
+//! far below the real ones for `adaptive` (see [`FilterOutput`]).
 //! The dense forms (nalgebra `DMatrix`) are the obviously-correct ones; filters of state
 //! dimension up to [`fast::MAX_DIM`] run on the fixed-size path of [`fast`] unless
 //! [`Path::Dense`] is asked for, and the tests compare the two.
@@ -138,10 +140,17 @@ pub struct FilterOutput {
     /// `e_k = z_k - x̂(k|k-1)`.
     #[serde(serialize_with = "crate::series::bulk")]
     pub innovations: Vec<f64>,
-    /// `S_k`, the variance of `e_k`.
+    /// `S_k`, the filter's own variance of `e_k`: the true one for `exact` and `colored`;
+    /// close to it for `classic` (which ignores the noise's correlation); for `adaptive` only
+    /// what its gain is computed from, not the variance its innovations have (on a model fitted
+    /// to MTi-G X their variance was 177 times S).
     #[serde(serialize_with = "crate::series::bulk")]
     pub innovation_variance: Vec<f64>,
-    /// `P(k|k)[0,0]`, the error variance of `x̂(k|k)`.
+    /// `P(k|k)[0,0]`, the filter's own covariance of `x̂(k|k)`'s error. For `exact` and
+    /// `colored` it is the error variance (their mean square error against the truth matches it
+    /// to 1 %, and smoothed, `P(k|N)[0,0]`); for `classic` within about 2 %; for `adaptive` it is
+    /// not an error variance at all: its α-shrunk gain and Q̂ understate the real mean square
+    /// error 3 to 7760 times on simulated records (`docs/filters.md`).
     #[serde(serialize_with = "crate::series::bulk")]
     pub variance: Vec<f64>,
     /// `-½ Σ (ln 2π + ln S_k + e_k²/S_k)` (the exact filter only).
@@ -164,9 +173,14 @@ pub struct FilterOutput {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub s_floored: Option<usize>,
     /// Steps at which [`Guard::Floor`] shrank the noise projection's weights so that the state
-    /// prediction's closed loop stays stable (spectral radius ≤ 0.9999; adaptive only).
+    /// prediction's closed loop stays within `(1 + r*)/2`, r* the exact filter's steady
+    /// closed-loop radius ([`steady_loop_radius`]), at most 0.9999 (adaptive only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub loop_shrunk: Option<usize>,
+    /// Why the output may not be what the caller expects, though the filter ran: z's mean is
+    /// large against its spread ([`offset_warning`]). Absent when there is nothing to say.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub warning: Option<String>,
     /// The measurement-noise variance the filter used.
     pub r: f64,
     /// Where it came from.
@@ -264,6 +278,7 @@ pub fn filter_with(
         Method::Exact => {
             let mut out = exact(z, &model, r, options.path)?;
             out.set_source(r, r_source, model);
+            out.warning = offset_warning(z, r_source);
             return Ok(out);
         }
         // ρ ≥ 1 makes the weight (1 − ρᵏ)/(1 − ρ) of eq. (23) grow without bound.
@@ -280,13 +295,44 @@ pub fn filter_with(
         Method::Classic => Kind::Classic,
         Method::Colored => Kind::Colored,
     };
-    let system = System::new(&model, kind)?;
+    let system = System::new(&model, kind)?.with_loop_bound(&model, r)?;
     let mut out = match options.path {
         Path::Fast => fast::companion(z, &system, r)?,
         Path::Dense => companion::dense(z, &system, r)?,
     };
     out.set_source(r, r_source, model);
+    out.warning = offset_warning(z, r_source);
     Ok(out)
+}
+
+/// How large z's mean may be against its standard deviation before the output carries a
+/// warning: at 0.1, eq. (27)'s R is 1 % above what the spread alone gives.
+pub const OFFSET_RATIO: f64 = 0.1;
+
+/// The warning for a z whose mean is more than [`OFFSET_RATIO`] of its standard deviation: the
+/// model has no mean term, so the filters take the offset for signal (x̂ follows it with the
+/// filter's DC gain), and eq. (27), `R = mean((r z)²)`, counts the mean² into R. `None` for a
+/// z of fewer than 2 values or a mean within the ratio.
+pub fn offset_warning(z: &[f64], source: RSource) -> Option<String> {
+    let d = crate::series::describe(z).ok()?;
+    if !(d.mean.abs() > OFFSET_RATIO * d.std) {
+        return None;
+    }
+    let r_part = if source == RSource::Paper {
+        format!(
+            " and eq. (27) counts the mean² into R ({:.0} % of it)",
+            100.0 * d.mean * d.mean / (d.mean * d.mean + d.variance)
+        )
+    } else {
+        String::new()
+    };
+    Some(format!(
+        "z's mean ({:e}) is {:.2} of its standard deviation ({:e}): the ARMA model has no mean \
+         term, so the filter takes the offset for signal{r_part}; remove the mean (demean z) first",
+        d.mean,
+        d.mean.abs() / d.std,
+        d.std
+    ))
 }
 
 /// A positive, finite measurement-noise variance.
@@ -308,6 +354,8 @@ pub(crate) struct Divergence {
     first_repair: Option<usize>,
     /// R.
     r: f64,
+    /// The variance of the model's process noise (σ²(1 + Σθ²), or Q̂₀'s σ²).
+    noise: f64,
 }
 
 impl Divergence {
@@ -316,23 +364,55 @@ impl Divergence {
             adaptive: sys.adaptive(),
             first_repair: repairs.first,
             r,
+            noise: sys.q0[(0, 0)],
         }
     }
 
-    fn plain(r: f64) -> Self {
+    fn plain(r: f64, model: &ArmaModel) -> Self {
         Divergence {
             adaptive: None,
             first_repair: None,
             r,
+            noise: model.sigma2 * (1.0 + model.ma.iter().map(|t| t * t).sum::<f64>()),
         }
+    }
+
+    /// Whether the variances themselves are beyond what f64 products survive (1e150).
+    fn overflowed(&self) -> bool {
+        !(self.noise <= 1e150 && self.r <= 1e150)
     }
 }
 
 /// The one-line error of a filter whose estimates stopped being finite at step `k`: the cause
-/// and the one setting that makes it run.
+/// and what makes it run. Not R by maximum likelihood: it is refused on the real records
+/// (the likelihood rises to R = 0), and it cannot help where σ² or R overflowed.
 fn diverged(k: usize, why: Divergence) -> Error {
     let r = why.r;
-    let message = match why.adaptive {
+    let message = if why.overflowed() {
+        let filter = if why.adaptive.is_some() {
+            "the adaptive filter"
+        } else {
+            "the filter"
+        };
+        format!(
+            "{filter} diverged at step {k}: the noise variance {:e} and R = {r:e} are so large \
+             that its covariances overflow f64; rescale z (and with it σ² and R) to values \
+             near 1",
+            why.noise
+        )
+    } else {
+        diverged_within_range(k, &why)
+    };
+    Error::InvalidInput {
+        what: "kalman::filter",
+        message,
+    }
+}
+
+/// [`diverged`]'s message where the variances are within range.
+fn diverged_within_range(k: usize, why: &Divergence) -> String {
+    let r = why.r;
+    match why.adaptive {
         Some((_, Guard::Paper)) => {
             let from = why
                 .first_repair
@@ -346,17 +426,15 @@ fn diverged(k: usize, why: Divergence) -> Error {
         }
         Some((rho, Guard::Floor)) => format!(
             "the adaptive filter diverged at step {k}: the noise estimate Q̂ of eq. (25) grew \
-                 without bound with R = {r:e} and ρ = {rho}; set r to 'mle' (R by maximum \
-                 likelihood) to run it"
+             without bound with R = {r:e} and ρ = {rho}; the colored and exact filters, whose \
+             noise is the model's, do not estimate Q̂ and run on these data"
         ),
         None => format!(
             "the filter diverged at step {k}: its estimates are no longer finite with \
-                 R = {r:e}; set r to 'mle' to run it"
+             R = {r:e} and noise variance {:e}; check the model (a root on or near the unit \
+             circle) and the scale of z",
+            why.noise
         ),
-    };
-    Error::InvalidInput {
-        what: "kalman::filter",
-        message,
     }
 }
 
@@ -381,6 +459,18 @@ fn nearest_psd(a: &DMatrix<f64>) -> (DMatrix<f64>, bool) {
 /// As [`filter`].
 pub fn riccati_bound(model: &ArmaModel, r: f64) -> Result<f64> {
     check_r(r)?;
+    Ok(steady_riccati(model, r)?.filtered[(0, 0)])
+}
+
+/// The exact filter's steady state: its transition, predicted and filtered covariances.
+struct SteadyState {
+    transition: DMatrix<f64>,
+    predicted: DMatrix<f64>,
+    filtered: DMatrix<f64>,
+}
+
+/// The Riccati recursion of [`riccati_bound`] iterated until `P(k|k)[0,0]` settles.
+fn steady_riccati(model: &ArmaModel, r: f64) -> Result<SteadyState> {
     let ss = ArmaStateSpace::new(model)?;
     let n = ss.dim;
     let t = ss.transition();
@@ -393,13 +483,46 @@ pub fn riccati_bound(model: &ArmaModel, r: f64) -> Result<f64> {
         let column = p.column(0).clone_owned();
         let filtered = &p - &column * column.transpose() / s;
         let value = filtered[(0, 0)];
-        if (value - previous).abs() <= 1e-14 * value.abs() {
-            return Ok(value);
+        if (value - previous).abs() <= 1e-14 * value.abs() || !value.is_finite() {
+            return Ok(SteadyState {
+                transition: t,
+                predicted: p,
+                filtered,
+            });
         }
         previous = value;
-        p = &t * filtered * t.transpose() + &q;
+        p = &t * &filtered * t.transpose() + &q;
     }
-    Ok(previous)
+    let filtered = &p - p.column(0) * p.row(0) / (p[(0, 0)] + r);
+    Ok(SteadyState {
+        transition: t,
+        predicted: p,
+        filtered,
+    })
+}
+
+/// The spectral radius of the optimal (exact) filter's steady closed loop `T (I − K H)`,
+/// `K = P Hᵀ / (H P Hᵀ + R)`: how fast the optimal filter for this model and R forgets its past.
+/// The guarded adaptive filter's loop is bounded from it ([`companion::loop_bound`]).
+///
+/// # Errors
+/// Those of the exact state space for the model.
+pub fn steady_loop_radius(model: &ArmaModel, r: f64) -> Result<f64> {
+    let steady = steady_riccati(model, r)?;
+    let n = steady.predicted.nrows();
+    let gain = steady.predicted.column(0) / (steady.predicted[(0, 0)] + r);
+    let mut i_kh = DMatrix::<f64>::identity(n, n);
+    for i in 0..n {
+        i_kh[(i, 0)] -= gain[i];
+    }
+    let closed = &steady.transition * i_kh;
+    let radius = closed
+        .complex_eigenvalues()
+        .iter()
+        .map(|c| c.norm())
+        .fold(0.0, f64::max);
+    // A loop the eigenvalues cannot size (non-finite covariances) leaves the ceiling in place.
+    Ok(if radius.is_finite() { radius } else { 1.0 })
 }
 
 /// The exact filter followed by the Rauch–Tung–Striebel smoother: `estimate[k] = x̂(k|N)`,
@@ -438,7 +561,37 @@ pub fn smooth(z: &[f64], model: &ArmaModel, r: f64) -> Result<FilterOutput> {
         out.estimate[k] = a_s[0];
         out.variance[k] = p_s[(0, 0)];
     }
+    // As for the filter itself: a smoothed value that is not finite is an error, not a NaN
+    // handed on (σ² = 1e300 overflows P in the backward pass while the filter stays finite).
+    let bad = (out.estimate.iter().zip(&out.variance))
+        .position(|(a, p)| !(a.is_finite() && p.is_finite()));
+    if let Some(k) = bad {
+        return Err(Error::InvalidInput {
+            what: "kalman::smooth",
+            message: format!(
+                "the smoother's estimate at step {k} is not finite: {}",
+                overflow_advice(model, r).unwrap_or_else(|| {
+                    "its covariances left f64 (a model root near the unit circle?); filter \
+                     without smoothing, or check the model"
+                        .into()
+                })
+            ),
+        });
+    }
     Ok(out)
+}
+
+/// What to say when the model's or R's scale is what overflowed: σ² (times the MA's gain) or R
+/// beyond 1e150, whose products in P leave f64; `None` otherwise.
+fn overflow_advice(model: &ArmaModel, r: f64) -> Option<String> {
+    let scale = model.sigma2 * (1.0 + model.ma.iter().map(|t| t * t).sum::<f64>());
+    (scale > 1e150 || r > 1e150 || !scale.is_finite()).then(|| {
+        format!(
+            "σ² = {:e} and R = {r:e} are so large that the covariances overflow f64; rescale z \
+             (and with it σ² and R) to values near 1",
+            model.sigma2
+        )
+    })
 }
 
 /// One step of the exact filter, kept for the smoother.
@@ -459,7 +612,7 @@ fn exact(z: &[f64], model: &ArmaModel, r: f64, path: Path) -> Result<FilterOutpu
         let p0 = DMatrix::from_row_slice(ss.dim, ss.dim, &ss.stationary_covariance()?);
         let out = fast::exact(z, &t, &q, &p0, r)?;
         return match out.estimate.iter().position(|v| !v.is_finite()) {
-            Some(k) => Err(diverged(k, Divergence::plain(r))),
+            Some(k) => Err(diverged(k, Divergence::plain(r, model))),
             None => Ok(out),
         };
     }
@@ -525,6 +678,7 @@ impl FilterOutput {
             p_floored: None,
             s_floored: None,
             loop_shrunk: None,
+            warning: None,
             r: f64::NAN,
             r_source: RSource::Given,
             model: ArmaModel {

@@ -138,6 +138,7 @@ pub fn run(z: &[f64], model: &ArmaModel, options: &KalmanOptions) -> Result<Filt
             let (r, source, model) = noise::resolve(z, model, &filter_options.r)?;
             let mut out = smooth(z, &model, r)?;
             out.set_source(r, source, model);
+            out.warning = super::offset_warning(z, source);
             Ok(out)
         }
         (true, _) => Err(Error::InvalidOption {
