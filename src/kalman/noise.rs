@@ -77,6 +77,12 @@ pub struct RFit {
 
 /// λ = R/σ² below this counts as the boundary R = 0.
 const LAMBDA_FLOOR: f64 = 1e-8;
+/// λ at which the likelihood stands for its limit as R → 0 (the exact filter runs with R > 0).
+const LAMBDA_NULL: f64 = 1e-14;
+/// The 5 % critical value of the likelihood-ratio test of R = 0, a parameter on the boundary of
+/// its range: the statistic is ½χ²₀ + ½χ²₁ under the null, so the one-sided 5 % point is the
+/// χ²₁'s 10 % point, 2.706.
+const LR_CRITICAL: f64 = 2.705543454095404;
 /// The grid of ln λ the held search starts from.
 const GRID: (f64, f64, f64) = (-20.0, 8.0, 0.5);
 
@@ -127,7 +133,17 @@ pub fn estimate_r(z: &[f64], model: &ArmaModel, joint: bool) -> Result<RFit> {
         })?;
     let (ar, ma) = constrain(&best.u[..p + q], p);
     let lambda = best.u[p + q].exp();
-    finish(z, ar, ma, lambda, true, best.converged, best.message)
+    // The null's likelihood: the larger at R → 0 of the optimum's φ, θ and the given ones (the
+    // fit without R, as a rule), a lower bound on the R = 0 profile: the test errs towards
+    // calling R = 0 not rejected only as far as that bound falls short.
+    let null = [(model.ar.as_slice(), model.ma.as_slice())];
+    let fit = Fitted {
+        lambda,
+        joint: true,
+        converged: best.converged,
+        message: best.message,
+    };
+    finish(z, ar, ma, fit, &null)
 }
 
 /// The held fit: a grid over ln λ, then BFGS from its best point.
@@ -144,15 +160,13 @@ fn held(z: &[f64], model: &ArmaModel) -> RFit {
         .unwrap_or(0.0);
     let search = bfgs(&objective, vec![start]);
     let lambda = search.u.first().copied().unwrap_or(start).exp();
-    let done = finish(
-        z,
-        model.ar.clone(),
-        model.ma.clone(),
+    let fit = Fitted {
         lambda,
-        false,
-        search.converged,
-        search.message,
-    );
+        joint: false,
+        converged: search.converged,
+        message: search.message,
+    };
+    let done = finish(z, model.ar.clone(), model.ma.clone(), fit, &[]);
     done.unwrap_or_else(|e| RFit {
         r: f64::NAN,
         model: model.clone(),
@@ -163,26 +177,54 @@ fn held(z: &[f64], model: &ArmaModel) -> RFit {
     })
 }
 
-/// The fit at λ: σ̂², R̂ = λσ̂², logL, and the boundary check.
-fn finish(
-    z: &[f64],
-    ar: Vec<f64>,
-    ma: Vec<f64>,
+/// Where a search for λ ended.
+struct Fitted {
     lambda: f64,
     joint: bool,
     converged: bool,
     message: Option<String>,
+}
+
+/// The fit at λ: σ̂², R̂ = λσ̂², logL, and the boundary check: R = 0 when λ is below
+/// [`LAMBDA_FLOOR`], or when the likelihood-ratio test against R → 0 (φ, θ the fit's and those of
+/// `null`, the larger likelihood taken) does not reject R = 0 at 5 % ([`LR_CRITICAL`]): an R the
+/// data cannot tell from 0 is not reported as an estimate (MTi-G X, 5000 values, ARMA(2, 1)
+/// jointly: R/σ² = 7.6e-8 with 2ΔlogL = 0.0045).
+fn finish(
+    z: &[f64],
+    ar: Vec<f64>,
+    ma: Vec<f64>,
+    fit: Fitted,
+    null: &[(&[f64], &[f64])],
 ) -> Result<RFit> {
+    let Fitted {
+        lambda,
+        joint,
+        converged,
+        message,
+    } = fit;
     let (log_likelihood, sigma2) =
         concentrated(z, &ar, &ma, lambda).ok_or_else(|| Error::InvalidInput {
             what: "kalman::estimate_r",
             message: format!("the likelihood is not finite at R/σ² = {lambda:e}"),
         })?;
-    let boundary = lambda < LAMBDA_FLOOR;
-    let message = if boundary {
+    let at_zero = std::iter::once((ar.as_slice(), ma.as_slice()))
+        .chain(null.iter().copied())
+        .filter_map(|(a, m)| concentrated(z, a, m, LAMBDA_NULL).map(|(ll, _)| ll))
+        .fold(f64::NEG_INFINITY, f64::max);
+    let ratio = 2.0 * (log_likelihood - at_zero);
+    let boundary = lambda < LAMBDA_FLOOR || ratio < LR_CRITICAL;
+    let message = if lambda < LAMBDA_FLOOR {
         Some(format!(
             "the likelihood rises towards R = 0 (R/σ² = {lambda:.1e} at the end of the \
-             search): the data show no white measurement noise beyond the model's own"
+             search, below 1e-8): the data show no white measurement noise beyond the model's \
+             own"
+        ))
+    } else if boundary {
+        Some(format!(
+            "the likelihood cannot tell R from 0 (R/σ² = {lambda:.1e}, but the likelihood-ratio \
+             test against R = 0 does not reject it: 2ΔlogL = {ratio:.2e} < {LR_CRITICAL:.2}, 5 % \
+             one-sided): the data show no white measurement noise beyond the model's own"
         ))
     } else {
         message
