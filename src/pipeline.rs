@@ -13,7 +13,9 @@
 //! 4. Filter: classic, colored, adaptive (ρ, `guard`) and exact on the prepared series, for any
 //!    (p, q), with the measurement noise R given, from eq. (27) with `r_fraction`, or by maximum
 //!    likelihood, resolved once and reported with its source; a filter that cannot run says why
-//!    in its note.
+//!    in its note, and one that ran but whose output amplifies the record's slow content (an
+//!    integrator: [`degenerate_output`]) carries a warning, repeated on its Table 1 and Table 2
+//!    entries.
 //! 5. Compare: Table 1 (mean, variance) of the prepared signal and each output; Table 2, the
 //!    Allan deviation and the five coefficients of the raw record (the sensor's own), of the
 //!    prepared signal and of each output (the paper's Table 2), in the input unit and in gyro units.
@@ -262,6 +264,10 @@ pub struct FilterResult {
     pub estimate: Vec<f64>,
     /// Why it does not apply.
     pub note: Option<String>,
+    /// Why its output, though it ran, is not to be trusted ([`degenerate_output`]): absent when
+    /// nothing was found. Table 1 and Table 2 carry it on the filter's rows.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub warning: Option<String>,
     /// How often the adaptive filter's safeguards acted: Q̂ clipped to PSD, `P(k|k-1)` clipped,
     /// floored, past S floored, the loop's weights shrunk (adaptive only).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -305,6 +311,9 @@ pub struct Table1Row {
     pub mean: f64,
     /// Variance (n − 1).
     pub variance: f64,
+    /// The filter's [`FilterResult::warning`]: this row is not to be trusted.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub warning: Option<String>,
 }
 
 /// The Allan analysis of one signal.
@@ -321,6 +330,9 @@ pub struct AllanResult {
     pub converted: Option<ConvertedModel>,
     /// Why there is no model.
     pub note: Option<String>,
+    /// The filter's [`FilterResult::warning`]: this signal is not to be trusted.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub warning: Option<String>,
 }
 
 /// What `analyze` returns.
@@ -657,7 +669,7 @@ fn filter(
         ..kalman::FilterOptions::default()
     };
     let count = methods.len();
-    methods
+    let mut results: Vec<FilterResult> = methods
         .into_iter()
         .enumerate()
         .map(|(k, (name, method))| {
@@ -672,10 +684,86 @@ fn filter(
                 method: name.into(),
                 estimate,
                 note,
+                warning: None,
                 repairs,
             }
         })
-        .collect()
+        .collect();
+    let exact = results
+        .iter()
+        .find(|f| f.method == "exact" && !f.estimate.is_empty())
+        .map(|f| f.estimate.clone());
+    for result in results.iter_mut().filter(|f| f.method != "exact") {
+        result.warning = degenerate_output(prepared, exact.as_deref(), result);
+    }
+    results
+}
+
+/// The number of consecutive blocks whose means measure an output's slow level.
+const LEVEL_BLOCKS: usize = 20;
+
+/// How many times the optimal filter's (and the signal's) slow level a filter's output may have
+/// before it is called degenerate. A linear estimate of x from z passes a level on with a gain
+/// near 1 (the exact filter's is at most ~1); on the real records the adaptive filter's level is
+/// 0.5–2.8 times the exact filter's when it works, and 400–550 times when its loop sat next to 1
+/// (an integrator, DC gain about −555: ADIS16405 X under the 0.9999 bound).
+const LEVEL_RATIO: f64 = 10.0;
+
+/// The slow level of `y`: the RMS of its means over [`LEVEL_BLOCKS`] consecutive blocks (its
+/// content at periods of n/20 samples and longer, its mean included); `None` when the record
+/// is too short for blocks of 10 values.
+fn slow_level(y: &[f64]) -> Option<f64> {
+    let len = y.len() / LEVEL_BLOCKS;
+    if len < 10 {
+        return None;
+    }
+    let squares: f64 = y
+        .chunks_exact(len)
+        .take(LEVEL_BLOCKS)
+        .map(|block| (block.iter().sum::<f64>() / len as f64).powi(2))
+        .sum();
+    Some((squares / LEVEL_BLOCKS as f64).sqrt())
+}
+
+/// Why a filter's output is not an estimate of x, or `None`: its slow level ([`slow_level`]) is
+/// more than [`LEVEL_RATIO`] times both the exact filter's and the signal's, i.e. it amplifies
+/// the record's slow content (a drifting offset that Table 1's mean and Table 2's long τ would
+/// show as results). The message names the figures and, for the adaptive filter, how often the
+/// loop guard acted.
+fn degenerate_output(
+    prepared: &[f64],
+    exact: Option<&[f64]>,
+    result: &FilterResult,
+) -> Option<String> {
+    let output = slow_level(&result.estimate)?;
+    let signal = slow_level(prepared)?;
+    let optimal = exact.and_then(slow_level).unwrap_or(signal);
+    let reference = optimal.max(signal);
+    if !(output > LEVEL_RATIO * reference) || !output.is_finite() {
+        return None;
+    }
+    let n = result.estimate.len();
+    let mean = result.estimate.iter().sum::<f64>() / n as f64;
+    let std = series::describe(prepared)
+        .map(|d| d.std)
+        .unwrap_or(f64::NAN);
+    let against = if exact.is_some() {
+        "the exact filter's"
+    } else {
+        "the signal's"
+    };
+    let guard = result.repairs.map_or(String::new(), |r| {
+        format!(
+            "; the loop guard acted at {} of {} steps",
+            r.loop_shrunk,
+            n.saturating_sub(1)
+        )
+    });
+    Some(format!(
+        "not to be trusted: its slow level (the RMS of its means over {LEVEL_BLOCKS} blocks) is          {output:.3e}, {:.0} times {against} ({optimal:.3e}), and its mean is {mean:.3e} ({:.2} of          the signal's std): the filter amplifies the record's slow content (an integrator), so its          mean, variance and Allan deviation are not those of an estimate{guard}",
+        output / optimal,
+        mean.abs() / std,
+    ))
 }
 
 /// Stage 5: Table 1 and the Allan analysis of the raw record, the signal and each output.
@@ -691,6 +779,7 @@ fn compare(
         signal: "signal".into(),
         mean: prepared.description.mean,
         variance: prepared.description.variance,
+        warning: None,
     }];
     for f in &live {
         let d = series::describe(&f.estimate)?;
@@ -698,6 +787,7 @@ fn compare(
             signal: f.method.clone(),
             mean: d.mean,
             variance: d.variance,
+            warning: f.warning.clone(),
         });
     }
     let options = allan_options(settings);
@@ -708,7 +798,7 @@ fn compare(
             .map(|f| (f.method.clone(), f.estimate.as_slice())),
     );
     let count = signals.len();
-    let allan = signals
+    let mut allan: Vec<AllanResult> = signals
         .into_iter()
         .enumerate()
         .map(|(k, (signal, data))| {
@@ -718,6 +808,11 @@ fn compare(
             result
         })
         .collect::<Result<_>>()?;
+    for result in &mut allan {
+        result.warning = (live.iter())
+            .find(|f| f.method == result.signal)
+            .and_then(|f| f.warning.clone());
+    }
     Ok((table1, allan))
 }
 
@@ -774,6 +869,7 @@ fn allan_result(
         curve,
         model,
         note,
+        warning: None,
     })
 }
 
@@ -1085,5 +1181,82 @@ mod tests {
         }
         let e = analyze(&x[..20], &Settings::default(), &mut |_, _| {}).unwrap_err();
         assert!(e.to_string().contains("at least 30"), "{e}");
+    }
+
+    /// A filter output that amplifies the record's slow content is flagged, with its figures,
+    /// and the flag reaches Table 1's and Table 2's rows; the optimal filter's own output, a
+    /// smoothed one and the signal are not (review finding 1: the near-integrator's biased
+    /// output went into both tables with a neutral line only).
+    #[test]
+    fn a_degenerate_filter_output_is_flagged_in_both_tables() {
+        let model = ArmaModel {
+            ar: vec![0.18],
+            ma: vec![-0.999],
+            sigma2: 0.118,
+        };
+        let prepared = simulate_arma(&model, 20_000, 5).unwrap();
+        let exact = kalman::filter(&prepared, &model, kalman::Method::Exact, 2e-3).unwrap();
+        let result = |method: &str, estimate: Vec<f64>| FilterResult {
+            method: method.into(),
+            estimate,
+            note: None,
+            warning: None,
+            repairs: None,
+        };
+        let own = result("classic", exact.estimate.clone());
+        assert_eq!(
+            degenerate_output(&prepared, Some(&exact.estimate), &own),
+            None
+        );
+        let halved = result("adaptive", prepared.iter().map(|v| 0.5 * v).collect());
+        assert_eq!(
+            degenerate_output(&prepared, Some(&exact.estimate), &halved),
+            None
+        );
+        // An integrator's drift: a slow wander of 0.1, a quarter of the signal's std.
+        let n = prepared.len() as f64;
+        let drifted: Vec<f64> = (prepared.iter().enumerate())
+            .map(|(k, v)| 0.5 * v + 0.1 + 0.05 * (6.0 * k as f64 / n).sin())
+            .collect();
+        let mut bad = result("adaptive", drifted);
+        bad.repairs = Some(Repairs {
+            q_clipped: 0,
+            p_clipped: 0,
+            p_floored: 19_992,
+            s_floored: 0,
+            loop_shrunk: 19_981,
+        });
+        let warning = degenerate_output(&prepared, Some(&exact.estimate), &bad).unwrap();
+        assert!(
+            warning.starts_with("not to be trusted") && warning.contains("19981 of 19999 steps"),
+            "{warning}"
+        );
+        bad.warning = Some(warning.clone());
+        let x: Vec<f64> = prepared
+            .iter()
+            .scan(0.0, |s, v| {
+                *s += v;
+                Some(*s)
+            })
+            .collect();
+        let prepared = prepare(&x, &Settings::default()).unwrap();
+        let filters = vec![result("exact", exact.estimate), bad];
+        let settings = Settings {
+            rate: 100.0,
+            ..Settings::default()
+        };
+        let (table1, allan) = compare(&x, &prepared, &filters, &settings, &mut |_, _| {}).unwrap();
+        let row = table1.iter().find(|r| r.signal == "adaptive").unwrap();
+        assert_eq!(row.warning.as_deref(), Some(warning.as_str()));
+        let entry = allan.iter().find(|a| a.signal == "adaptive").unwrap();
+        assert_eq!(entry.warning.as_deref(), Some(warning.as_str()));
+        assert!(table1
+            .iter()
+            .filter(|r| r.signal != "adaptive")
+            .all(|r| r.warning.is_none()));
+        assert!(allan
+            .iter()
+            .filter(|a| a.signal != "adaptive")
+            .all(|a| a.warning.is_none()));
     }
 }

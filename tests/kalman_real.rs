@@ -134,6 +134,9 @@ fn analyze_reports_four_filters_on_each_real_record() {
         assert_eq!(report.filters.len(), 4, "{name}");
         for f in &report.filters {
             assert!(f.note.is_none(), "{name} {}: {:?}", f.method, f.note);
+            // None is degenerate at the defaults (under the fixed 0.9999 loop bound the adaptive
+            // filter on ADIS X was a near-integrator: its slow level 544 times the exact's).
+            assert!(f.warning.is_none(), "{name} {}: {:?}", f.method, f.warning);
             assert_eq!(f.estimate.len(), x.len() - 1, "{name} {}", f.method);
             assert!(
                 f.estimate.iter().all(|v| v.is_finite()),
@@ -151,4 +154,74 @@ fn analyze_reports_four_filters_on_each_real_record() {
             report.table1.iter().map(|r| r.variance).collect::<Vec<_>>()
         );
     }
+}
+
+/// The page's defaults on the first 50 000 rows of ADIS16405 X (review finding 1): BIC picks
+/// ARMA(1,1), φ = 0.18, θ = −0.998. Under the fixed 0.9999 loop bound the adaptive filter was a
+/// near-integrator: its mean was 0.1087, 0.24 of the signal's std, its slow level 459 times the
+/// exact filter's, and nothing but a neutral repair count said so. With the bound tied to the
+/// optimal filter's loop its mean is within 1 % of the std and it carries no warning; Table 1
+/// and Table 2 carry none either.
+#[test]
+fn the_adaptive_filter_is_no_integrator_on_adis_x() {
+    use gyrokit::pipeline::{analyze, Settings};
+    if !std::path::Path::new(DIR).is_dir() {
+        println!("skipped: {DIR} is absent (the real records are not part of the repository)");
+        return;
+    }
+    let mut x = read_column(RECORDS[1].1, RECORDS[1].2).unwrap();
+    x.truncate(50_000);
+    let settings = Settings {
+        rate: 100.0,
+        ..Settings::default()
+    };
+    let report = analyze(&x, &settings, &mut |_, _| {}).unwrap();
+    let std = report.prepared.std;
+    let adaptive = report
+        .table1
+        .iter()
+        .find(|r| r.signal == "adaptive")
+        .unwrap();
+    println!(
+        "ADIS X 50 000: ARMA({}, {}), adaptive mean {:.4e} ({:.2e} of the std), repairs {:?}",
+        report.fit.p,
+        report.fit.q,
+        adaptive.mean,
+        adaptive.mean.abs() / std,
+        report.filters[2].repairs
+    );
+    assert!(adaptive.mean.abs() < 0.01 * std, "{}", adaptive.mean);
+    assert!(report.filters.iter().all(|f| f.warning.is_none()));
+    assert!(report.table1.iter().all(|r| r.warning.is_none()));
+    assert!(report.allan.iter().all(|a| a.warning.is_none()));
+}
+
+/// R by maximum likelihood jointly with an ARMA(2,1) on the first 5000 values of MTi-G X
+/// (differenced, demeaned; review finding 3). From statsmodels' ARMA(2,1) the search ended at
+/// R/σ² = 7.6e-8, just above the 1e-8 floor, and was reported as a converged R = 3.3e-12,
+/// though the likelihood-ratio test against R = 0 gives 0.0045 (the 5 % critical value is
+/// 2.71); from gyrokit's own fit it ends at R/σ² = 4.1e-5, 2ΔlogL = 3e-9, and was reported as a
+/// converged R = 1.8e-9. Either is the boundary.
+#[test]
+fn an_r_the_likelihood_cannot_tell_from_zero_is_the_boundary() {
+    use gyrokit::kalman::estimate_r;
+    if !std::path::Path::new(DIR).is_dir() {
+        println!("skipped: {DIR} is absent (the real records are not part of the repository)");
+        return;
+    }
+    let mut x = read_column(RECORDS[0].1, RECORDS[0].2).unwrap();
+    x.truncate(5000);
+    let z = demean(&difference(&x, 1).unwrap()).unwrap();
+    let model = fit(&z, &ArmaSpec::new(2, 1)).unwrap().model();
+    let r = estimate_r(&z, &model, true).unwrap();
+    println!(
+        "MTi-G X 5000, ARMA(2,1) joint: R = {:e} (R/σ² = {:e}), converged {}, {:?}",
+        r.r,
+        r.r / r.model.sigma2,
+        r.converged,
+        r.message
+    );
+    assert!(!r.converged, "R = {:e} reported as converged", r.r);
+    let message = r.message.unwrap_or_default();
+    assert!(message.contains("R = 0"), "{message}");
 }
