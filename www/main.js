@@ -1249,16 +1249,28 @@ function render(report, plots, used = []) {
   const acted = repairs && (s.guard ?? 'floor') === 'floor'
     ? ` The adaptive filter's safeguard acted: P(k|k-1) floored at ${repairs.pFloored} steps, past S floored ${repairs.sFloored} times, `
       + `the loop shrunk at ${repairs.loopShrunk} steps (Q̂ clipped to PSD at ${repairs.qClipped}).`
+      + (2 * Math.max(repairs.pFloored, repairs.loopShrunk) > report.prepared.n
+        ? ' It acted at most steps: this output is the guarded filter\'s, not that of the paper\'s rules alone.' : '')
     : '';
+  // A filter that ran but whose output is not an estimate (the core's warning: an integrator's
+  // slow level) is said first, and its rows in Tables 1 and 2 are struck through with the reason.
+  const untrusted = report.filters.filter((x) => x.warning);
   $('filter-body').replaceChildren(
     element('p', { class: 'meta' }, `Measurement-noise variance R = ${formatNumber(report.r)} (${unit})², ${source}`
       + `; adaptive ρ = ${s.rho}.${refitted}${acted}`),
-    tableOf(['Table 1', 'mean', 'variance'], (() => {
+    ...untrusted.map((x) => element('p', { class: 'warning' }, `The ${x.method} filter's output is ${x.warning}. `
+      + 'Its rows in Table 1 and Table 2 are struck through: they are not results.')),
+    tableOf(['Table 1', 'mean', 'variance (n − 1)'], (() => {
       const means = columnFormatter(report.table1.map((r) => r.mean).filter((v, i) => formatMean(v, report.table1[i].variance, String) === String(v)));
       const variances = columnFormatter(report.table1.map((r) => r.variance));
-      return [...report.table1.map((r) => [r.signal, formatMean(r.mean, r.variance, means), variances(r.variance)]),
+      const struck = (r, text) => (r.warning ? element('span', { class: 'rejected', title: `not to be trusted: ${r.warning}` }, text) : text);
+      return [...report.table1.map((r) => [r.warning ? `${r.signal} (not to be trusted: see above)` : r.signal,
+        struck(r, formatMean(r.mean, r.variance, means)), struck(r, variances(r.variance))]),
         ...failed.map((f) => [f.method, 'did not run (see below)', '—'])];
     })()),
+    element('p', { class: 'meta' }, 'Table 1: “signal” is the prepared series (differenced and demeaned); each filter\'s row is its whole output, '
+      + 'its start included; the variance has divisor n − 1. A filter\'s variance column is its output\'s spread, not its error: the filters\' own '
+      + 'P(k|k) is the error variance only for the colored and exact filters (classic: within about 2 %; adaptive: far below its real error).'),
     element('ul', { class: 'warnings' }, ...notes),
   );
 
@@ -1871,18 +1883,23 @@ function renderTable2(report) {
     return `${names[j]} (${symbol})${any ? `, ${any[key].unit}` : ''}`;
   }), 'Fit (χ² test)'];
   const notations = TERMS.map(([key]) => columnNotation(converted.flatMap((c) => (c?.[key] ? [c[key].value, c[key].low, c[key].high] : []))));
-  const rows = report.allan.map((a, i) => [a.signal === 'raw' ? 'raw record (the sensor)' : a.signal,
+  // A degenerate filter output (the core's warning) is struck through as a rejected fit is.
+  const untrusted = (a) => a.warning ?? report.filters.find((f) => f.method === a.signal)?.warning;
+  const rows = report.allan.map((a, i) => [a.signal === 'raw' ? 'raw record (the sensor)' : untrusted(a) ? `${a.signal} (not to be trusted)` : a.signal,
     ...TERMS.map(([key], j) => {
       const c = converted[i]?.[key];
       if (!c) return a.note ? 'no fit' : '—';
       const shown = formatMeasured(c.value, c.low, c.high, formatNumber, notations[j]);
-      return element('span', fitRejected(a.model) ? { class: 'rejected' } : {}, shown.value, element('br', {}),
-        element('small', { class: 'interval' }, `${shown.low} … ${shown.high}`));
-    }), verdictCell(a.model)]);
+      const struck = fitRejected(a.model) || untrusted(a);
+      return element('span', struck ? { class: 'rejected', ...(untrusted(a) ? { title: `not to be trusted: ${untrusted(a)}` } : {}) } : {},
+        shown.value, element('br', {}), element('small', { class: 'interval' }, `${shown.low} … ${shown.high}`));
+    }), untrusted(a) ? element('span', { class: 'verdict rejected' }, 'not to be trusted', element('br', {}),
+      element('small', {}, 'see the filter section')) : verdictCell(a.model)]);
   for (const f of report.filters.filter((x) => x.note)) rows.push([f.method, 'did not run (see the filter section)', ...TERMS.map(() => '—'), '—']);
   const rejected = report.allan.filter((a) => fitRejected(a.model)).map((a) => (a.signal === 'raw' ? 'the raw record' : a.signal));
   const signal = report.allan.find((b) => b.signal === 'signal');
   const change = report.allan.filter((a) => a.signal !== 'raw' && a.signal !== 'signal').map((a) => {
+    if (untrusted(a)) return `${a.signal}: not a result (its output is not to be trusted: see the filter section)`;
     const parts = TERMS.map(([key, symbol]) => {
       const before = signal?.model?.[key]?.value;
       const after = a.model?.[key]?.value;
@@ -1895,6 +1912,8 @@ function renderTable2(report) {
     tableOf(header, rows, 'Table 2'),
     ...(rejected.length === 0 ? [] : [element('p', { class: 'warning' },
       `The IEEE 952 model does not fit ${rejected.join(', ')} (rejected at 1 % by the χ² test on the Allan variances): those coefficients are struck through and are not to be trusted as they stand.`)]),
+    ...report.allan.filter(untrusted).map((a) => element('p', { class: 'warning' },
+      `The ${a.signal} filter's output is not to be trusted (its slow level is far above the exact filter's: an integrator): its coefficients are struck through, and its rate of change is not a result.`)),
     element('p', { class: 'meta' }, `Rate of change against the signal (the paper's Table 2): ${change.join('; ')}.`),
   );
 }

@@ -268,6 +268,47 @@ test('exports download, a saved report restores the view, and Cancel keeps the r
   await page.close();
 });
 
+test('a degenerate filter output is a warning, struck through in Table 1 and Table 2, and its rate of change is not a result', async () => {
+  const { page } = await open(env.base, env.base);
+  await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
+  await page.click('#demo');
+  await settled(page);
+  const [download] = await Promise.all([page.waitForEvent('download'), page.click('#x-json')]);
+  const saved = JSON.parse(await readFile(await download.path(), 'utf8'));
+  await page.close();
+  // The core's flag on a filter that ran as an integrator (the adaptive filter under the former
+  // 0.9999 loop bound on ADIS16405 X): on its filter, Table 1 and Table 2 entries.
+  const warning = 'not to be trusted: its slow level (the RMS of its means over 20 blocks) is 1.096e-1, 459 times the exact filter\'s (2.389e-4), and its mean is 1.087e-1 (0.24 of the signal\'s std): the filter amplifies the record\'s slow content (an integrator), so its mean, variance and Allan deviation are not those of an estimate; the loop guard acted at 49983 of 49999 steps';
+  for (const list of [saved.report.filters, saved.report.table1]) {
+    const entry = list.find((f) => (f.method ?? f.signal) === 'adaptive');
+    entry.warning = warning;
+  }
+  saved.report.allan.find((a) => a.signal === 'adaptive').warning = warning;
+
+  const { page: fresh, problems } = await open(env.base, env.base);
+  await fresh.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
+  await fresh.setInputFiles('#file', { name: 'degenerate-report.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(saved)) });
+  await settled(fresh);
+  assert.equal(await fresh.getAttribute('body', 'data-state'), 'done', await fresh.textContent('#error'));
+  assert.match(await fresh.textContent('#filter-body p.warning'), /adaptive filter's output is not to be trusted: .*459 times.*struck through/);
+  const rowOf = (selector, name) => fresh.$$eval(`${selector} tbody tr`, (trs, n) => {
+    const tr = trs.find((t) => t.textContent.startsWith(n));
+    return tr && { text: tr.textContent, struck: tr.querySelectorAll('td .rejected').length, cells: tr.querySelectorAll('td').length };
+  }, name);
+  const t1 = await rowOf('#filter-body', 'adaptive');
+  assert.match(t1.text, /not to be trusted/);
+  assert.equal(t1.struck, 2, 'mean and variance struck through');
+  const exact1 = await rowOf('#filter-body', 'exact');
+  assert.equal(exact1.struck, 0);
+  const t2 = await rowOf('#allan-body', 'adaptive');
+  assert.match(t2.text, /not to be trusted/);
+  assert.ok(t2.struck >= 1, 'its coefficients struck through');
+  assert.match(await fresh.textContent('#allan-body'), /adaptive: not a result/);
+  assert.match(await fresh.textContent('#filter-body'), /divisor n − 1/);
+  assert.deepEqual(problems.console, []);
+  await fresh.close();
+});
+
 test('a filter that did not run keeps its place: the legends, Table 1 and Table 2 say so, and its advice is a button', async () => {
   const { page } = await open(env.base, env.base);
   await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
