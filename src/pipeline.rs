@@ -739,7 +739,7 @@ fn degenerate_output(
     let signal = slow_level(prepared)?;
     let optimal = exact.and_then(slow_level).unwrap_or(signal);
     let reference = optimal.max(signal);
-    if !(output > LEVEL_RATIO * reference) || !output.is_finite() {
+    if output <= LEVEL_RATIO * reference || !(output.is_finite() && reference.is_finite()) {
         return None;
     }
     let n = result.estimate.len();

@@ -315,7 +315,7 @@ pub const OFFSET_RATIO: f64 = 0.1;
 /// z of fewer than 2 values or a mean within the ratio.
 pub fn offset_warning(z: &[f64], source: RSource) -> Option<String> {
     let d = crate::series::describe(z).ok()?;
-    if !(d.mean.abs() > OFFSET_RATIO * d.std) {
+    if d.mean.abs() <= OFFSET_RATIO * d.std || !d.std.is_finite() {
         return None;
     }
     let r_part = if source == RSource::Paper {
