@@ -134,8 +134,9 @@ pub fn estimate_r(z: &[f64], model: &ArmaModel, joint: bool) -> Result<RFit> {
     let (ar, ma) = constrain(&best.u[..p + q], p);
     let lambda = best.u[p + q].exp();
     // The null's likelihood: the larger at R → 0 of the optimum's φ, θ and the given ones (the
-    // fit without R, as a rule), a lower bound on the R = 0 profile: the test errs towards
-    // calling R = 0 not rejected only as far as that bound falls short.
+    // fit without R, as a rule), a lower bound on the R = 0 profile, so the ratio is at least
+    // the profile's: a ratio below the critical value proves the boundary; one above it may
+    // still overstate the evidence against R = 0 by as much as that bound falls short.
     let null = [(model.ar.as_slice(), model.ma.as_slice())];
     let fit = Fitted {
         lambda,
