@@ -882,7 +882,15 @@ async function runAnalysis({ linked = false, gmwm = null } = {}) {
     await Promise.all(computers.map(async ({ computer, mine }) => {
       for (const axis of mine) {
         current = axis.label;
-        noise[axis.label] = await computer.call('noise', { index: axis.index, settings: axisSettings(settings, axis) });
+        try {
+          noise[axis.label] = await computer.call('noise', { index: axis.index, settings: axisSettings(settings, axis) });
+        } catch (error) {
+          // An axis the core refuses (a stuck sensor's constant record) has no curve and no
+          // fit; the others go on, and the table and each config file name it with its error.
+          if (isFatal(error) || error.message === 'cancelled' || axes.length === 1) throw error;
+          if (gen !== generation) return;
+          noise[axis.label] = { signal: 'raw', curve: emptyCurve(settings.rate), model: null, converted: null, note: error.message, lattice: null };
+        }
         if (gen !== generation) return;
         finished += 1;
         showProgress(0.1 * (finished / axes.length), `Noise models: ${finished} of ${axes.length} axes…`);
@@ -968,6 +976,12 @@ async function runAnalysis({ linked = false, gmwm = null } = {}) {
     showStatus(current === null ? 'The analysis stopped.' : `The analysis of “${current}” stopped.`);
     showError(withNote(current === null ? error.message : `Analysis of “${current}”: ${error.message}`, cleared + restarted));
   }
+}
+
+/** An Allan result with no points and no confidence, for an axis the core refused (drawn as
+ * nothing, and not counted in the captions' interval level). */
+function emptyCurve(rate) {
+  return { kind: 'oadev', rate, tau: [], dev: [], error: [], count: [], alpha: [], alphaIdentified: [], edf: [], low: [], high: [], confidence: NaN };
 }
 
 /** The axes shared out over the workers (axis i on worker i mod the pool size); each worker
