@@ -490,7 +490,14 @@ fn allan_deviation_with_intervals_and_errors() {
         assert!(low[k] < dev[k] && dev[k] < high[k]);
     }
     assert!(floats("edf").iter().all(|e| *e > 1.0));
-    assert_eq!(floats("alpha"), [0.0, 0.0, 0.0]);
+    // At τ = 100 only 10 block means remain: the noise type is not identified there, and the
+    // interval takes the widest (α = −2 for oadev).
+    assert_eq!(floats("alpha"), [0.0, 0.0, -2.0]);
+    let identified: Vec<bool> = Array::from(&get(&curve, "alphaIdentified"))
+        .iter()
+        .map(|v| v.as_bool().unwrap())
+        .collect();
+    assert_eq!(identified, [true, true, false]);
     // The other kinds and grids by name; intervals skipped with confidence: null.
     let decade =
         run(r#"{"rate": 2, "kind": "mdev", "taus": "decade", "confidence": null}"#).unwrap();
