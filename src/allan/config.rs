@@ -113,29 +113,10 @@ pub struct GmwmModel {
     /// The confidence of the terms' intervals (absent: not known, and not stated).
     #[serde(default)]
     pub confidence: Option<f64>,
-    /// The white part as one density with its interval, when a GM is faster than one sample
-    /// (absent: none, or a result from before it was returned).
+    /// The white part as one density N (u·√s) with its interval, when a GM is faster than one
+    /// sample (absent: none, or a result from before it was returned).
     #[serde(default, rename = "whiteNoise")]
-    pub white_noise: Option<GmwmWhite>,
-}
-
-/// A `fitGmwm` result's `whiteNoise`: N in u·√s with its interval.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
-pub struct GmwmWhite {
-    /// N.
-    pub value: f64,
-    /// Lower end (absent or `null`: none).
-    #[serde(
-        default = "crate::allan::no_value",
-        deserialize_with = "crate::allan::nullable_float"
-    )]
-    pub low: f64,
-    /// Upper end.
-    #[serde(
-        default = "crate::allan::no_value",
-        deserialize_with = "crate::allan::nullable_float"
-    )]
-    pub high: f64,
+    pub white_noise: Option<Coefficient>,
 }
 
 /// The scales of a `fitGmwm` result's `implied` (its `wv` is not read).
