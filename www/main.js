@@ -314,9 +314,17 @@ function showProgress(fraction, text) {
 
 /** Loads a CSV or log File (or a report .json) and analyses it once its rate and units are
  * known. `options` are the reader's (a log's `topic`). */
-async function loadFile(file, options) {
+async function loadFile(file, options, notRead = []) {
   if (/\.json$/i.test(file.name)) return importReport(file);
-  await loadSource({ kind: 'file', file, options }, `Reading ${file.name} (${formatBytes(file.size)})…`);
+  await loadSource({ kind: 'file', file, options, notRead }, `Reading ${file.name} (${formatBytes(file.size)})…`);
+}
+
+/** The warning for files dropped with the one read: gyrokit reads one record at a time. */
+function notReadWarning(name, notRead) {
+  const list = notRead.map((n) => `“${n}”`).join(', ');
+  return `${notRead.length + 1} files were dropped; only “${name}” was read (one record at a time). `
+    + `Not read: ${list}. Drop each on its own to analyse it (for a sensor logger's one file per sensor, `
+    + 'its noise model and config files then hold that sensor alone).';
 }
 
 async function loadDemo(seed, settings) {
@@ -356,7 +364,9 @@ async function loadSource(next, message, presetSettings) {
     const loaded = await callWorkerFor(next, onProgress);
     if (gen !== generation) return;
     source = next;
-    table = withLabels(loaded);
+    table = withLabels(next.notRead?.length > 0
+      ? { ...loaded, warnings: [notReadWarning(next.file.name, next.notRead), ...(loaded.warnings ?? [])] }
+      : loaded);
     renderTable(table, name);
     // A link's settings go to a file only once its identity is checked against the link's.
     const linked = presetSettings == null && next.kind === 'file' ? pendingLinked : null;
@@ -409,14 +419,14 @@ async function loadSource(next, message, presetSettings) {
     showError(withNote(`${name}: ${twoColumns ? error.message.replace(DELIMITER_ADVICE, 'press “Read it as two columns” below') : error.message}`, restarted));
     if (twoColumns) {
       showLinkCheck(`If ${name} does hold two columns separated by ',' (not decimals), read it so:`, [
-        ['Read it as two columns', () => loadFile(next.file, { ...next.options, delimiter: ',' })],
+        ['Read it as two columns', () => loadFile(next.file, { ...next.options, delimiter: ',' }, next.notRead)],
       ]);
     } else if (next.kind === 'file' && !next.options?.onBadRow && BAD_ROW.test(error.message)) {
       // A bad cell (a logger's NaN, an empty field) or a ragged row: the reader can skip such
       // rows, and the table's warnings then name them; the time column shows the gaps.
       showLinkCheck(`${name} has a row that is not a row of numbers. The page can skip every such row and read the rest: `
         + 'the warnings then name the lines skipped, and the time stamps (if the file has them) show the gaps they leave.', [
-        ['Skip the bad rows', () => loadFile(next.file, { ...next.options, onBadRow: 'skip' })],
+        ['Skip the bad rows', () => loadFile(next.file, { ...next.options, onBadRow: 'skip' }, next.notRead)],
       ]);
     }
     return;
@@ -3024,7 +3034,7 @@ $('use-median-rate').addEventListener('click', () => {
   updateChecks();
 });
 $('s-topic').addEventListener('change', () => {
-  if (source?.kind === 'file') loadFile(source.file, { topic: $('s-topic').value });
+  if (source?.kind === 'file') loadFile(source.file, { topic: $('s-topic').value }, source.notRead);
 });
 $('s-table2').addEventListener('change', () => { if (shown) renderTable2(shown.report); });
 $('s-axis').addEventListener('change', () => {
@@ -3087,14 +3097,16 @@ for (const type of ['dragleave', 'drop']) {
 }
 drop.addEventListener('drop', (event) => {
   event.preventDefault();
-  const [file] = event.dataTransfer.files;
+  const [file, ...others] = event.dataTransfer.files;
   if (!file) return;
   // As the file input is disabled while work runs, a drop then starts nothing: it says so.
   if (document.body.dataset.state === 'working') {
     showStatus(`${file.name} was not loaded: work is running. Wait for it to end, or press Cancel, then drop the file again.`);
     return;
   }
-  loadFile(file);
+  // One record at a time: the files not read are named with the one read (a sensor logger
+  // writes one file per sensor), never dropped in silence.
+  loadFile(file, undefined, others.map((f) => f.name));
 });
 // A file dropped beside the zone must not make the browser navigate away from the page.
 window.addEventListener('dragover', (event) => event.preventDefault());

@@ -159,6 +159,28 @@ test('Cancel during a run re-enables the controls, and a drop during a run loads
   await page.close();
 });
 
+test('several files dropped at once: the one read and the ones not read are named, in the table and the report', async () => {
+  const { page, problems } = await open(env.base);
+  await ready(page);
+  const csv = recordCsv(20_000);
+  await page.evaluate((text) => {
+    const data = new DataTransfer();
+    data.items.add(new File([text], 'Gyroscope.csv', { type: 'text/csv' }));
+    data.items.add(new File([text], 'Accelerometer.csv', { type: 'text/csv' }));
+    data.items.add(new File(['x\n1\n'], 'Gravity.csv', { type: 'text/csv' }));
+    document.getElementById('drop').dispatchEvent(new DragEvent('drop', { dataTransfer: data, bubbles: true, cancelable: true }));
+  }, csv);
+  await page.waitForFunction(() => document.body.dataset.state === 'done', null, { timeout: 180_000 });
+  assert.match(await page.textContent('#table-meta'), /^Gyroscope\.csv/);
+  const first = await page.textContent('#warnings li');
+  assert.match(first, /^3 files were dropped; only “Gyroscope\.csv” was read/);
+  assert.match(first, /Not read: “Accelerometer\.csv”, “Gravity\.csv”\./);
+  const warnings = await page.evaluate(() => window.gyrokit.report.table.warnings);
+  assert.equal(warnings[0], first);
+  assert.deepEqual(problems.console, []);
+  await page.close();
+});
+
 test('a share link records the file identity; another file is named before its settings are applied', async () => {
   const csv = recordCsv(20_000);
   const { page, problems } = await open(env.base);
