@@ -162,8 +162,8 @@ fn allantools_on_stored_series() {
                         alphas,
                         "{name} {kind} {grid}"
                     );
-                    // Beyond 30 averages allantools identifies nothing: there the golden α
-                    // is the widest interval's, from its edf_greenhall.
+                    // The golden α is the widest interval's (its edf_greenhall) among the classes
+                    // kept: those near allantools' lag-1 estimate, or all beyond 30 averages.
                     let identified: Vec<bool> = want["alphaIdentified"]
                         .as_array()
                         .unwrap()
@@ -171,6 +171,14 @@ fn allantools_on_stored_series() {
                         .map(|v| v.as_bool().unwrap())
                         .collect();
                     assert_eq!(got.alpha_identified, identified, "{name} {kind} {grid}");
+                    // The classes the lag-1 estimate cannot exclude (two standard deviations).
+                    let ranges: Vec<[i32; 2]> = want["alphaRange"]
+                        .as_array()
+                        .unwrap()
+                        .iter()
+                        .map(|v| [0, 1].map(|k| v[k].as_i64().unwrap() as i32))
+                        .collect();
+                    assert_eq!(got.alpha_range, ranges, "{name} {kind} {grid}");
                     assumed += identified.iter().filter(|&&i| !i).count();
                     checked_intervals += 1;
                 }

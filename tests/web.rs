@@ -490,14 +490,26 @@ fn allan_deviation_with_intervals_and_errors() {
         assert!(low[k] < dev[k] && dev[k] < high[k]);
     }
     assert!(floats("edf").iter().all(|e| *e > 1.0));
-    // At τ = 100 only 10 block means remain: the noise type is not identified there, and the
-    // interval takes the widest (α = −2 for oadev).
+    // At τ = 10, 100 block means leave white rate noise (α 0) or flicker phase (1) within the
+    // lag-1 estimate's spread: both are kept, the interval takes the wider (0), and the type is
+    // not called identified. At τ = 100 only 10 remain: every type is kept, and the interval
+    // takes the widest (α = −2 for oadev). (allan::uncertainty's nbs14 test, natively.)
     assert_eq!(floats("alpha"), [0.0, 0.0, -2.0]);
     let identified: Vec<bool> = Array::from(&get(&curve, "alphaIdentified"))
         .iter()
         .map(|v| v.as_bool().unwrap())
         .collect();
-    assert_eq!(identified, [true, true, false]);
+    assert_eq!(identified, [true, false, false]);
+    let ranges: Vec<f64> = Array::from(&get(&curve, "alphaRange"))
+        .iter()
+        .flat_map(|r| {
+            Array::from(&r)
+                .iter()
+                .map(|v| v.as_f64().unwrap())
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    assert_eq!(ranges, [0.0, 0.0, 0.0, 1.0, -2.0, 2.0]);
     // The other kinds and grids by name; intervals skipped with confidence: null.
     let decade =
         run(r#"{"rate": 2, "kind": "mdev", "taus": "decade", "confidence": null}"#).unwrap();

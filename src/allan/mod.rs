@@ -18,6 +18,8 @@
 //! confidence intervals: [`uncertainty`].
 
 pub mod config;
+#[cfg(test)]
+mod coverage;
 pub mod edf;
 pub mod noise_model;
 pub mod simulate;
@@ -166,15 +168,21 @@ pub struct AllanCurve {
     /// Number of differences averaged.
     pub count: Vec<usize>,
     /// The power-law exponent α of the rate noise (2 white phase … −2 random-walk rate) the
-    /// interval at each τ assumes, empty without intervals: identified there, clamped to the
-    /// range the kind converges for, where `alpha_identified`; else (fewer than 30 averaged
-    /// values) the α of 2 … −2 with the fewest degrees of freedom, the widest interval.
+    /// interval at each τ assumes, empty without intervals: of the classes in `alpha_range`,
+    /// the one with the fewest degrees of freedom, the widest interval.
     #[serde(default)]
     pub alpha: Vec<i32>,
-    /// Whether `alpha` at each τ was identified from the data (`alphaIdentified`), empty without
-    /// intervals (and in curves written before it existed).
+    /// Whether the data left `alpha` the only class at each τ (`alphaIdentified`): the lag-1
+    /// estimate, from at least 30 averaged values, within two of its standard deviations of no
+    /// other class. Empty without intervals (and in curves written before it existed).
     #[serde(default, rename = "alphaIdentified")]
     pub alpha_identified: Vec<bool>,
+    /// The classes of α the interval at each τ chose from, `[lowest, highest]` (`alphaRange`):
+    /// those within two standard deviations of the lag-1 estimate (clamped to the range the kind
+    /// converges for), or `[-2, 2]` where fewer than 30 averaged values remain. Empty without
+    /// intervals (and in curves written before it existed).
+    #[serde(default, rename = "alphaRange")]
+    pub alpha_range: Vec<[i32; 2]>,
     /// Greenhall's equivalent degrees of freedom (NaN where his algorithm does not apply).
     #[serde(default, deserialize_with = "nullable_floats")]
     pub edf: Vec<f64>,
@@ -208,6 +216,7 @@ impl AllanCurve {
             ("error", self.error.len()),
             ("alpha", self.alpha.len()),
             ("alphaIdentified", self.alpha_identified.len()),
+            ("alphaRange", self.alpha_range.len()),
             ("edf", self.edf.len()),
             ("low", self.low.len()),
             ("high", self.high.len()),
@@ -300,6 +309,7 @@ pub fn allan_deviation(data: &[f64], options: &AllanOptions) -> Result<AllanCurv
         count: Vec::new(),
         alpha: Vec::new(),
         alpha_identified: Vec::new(),
+        alpha_range: Vec::new(),
         edf: Vec::new(),
         low: Vec::new(),
         high: Vec::new(),

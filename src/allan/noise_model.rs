@@ -1068,6 +1068,7 @@ mod tests {
             count: ms.iter().map(|m| N + 1 - 2 * m).collect(),
             alpha: vec![0; n],
             alpha_identified: vec![true; n],
+            alpha_range: vec![[0, 0]; n],
             edf,
             confidence: crate::allan::uncertainty::ONE_SIGMA,
         }

@@ -189,25 +189,70 @@ pub fn simulate_gyro(rate: f64, n: usize, seed: u64, noise: &GyroNoise) -> Resul
     Ok(y)
 }
 
+/// The exact Allan variance, at averaging factor `m`, of the records [`simulate_gyro`] makes
+/// with `rate`, `n` and `noise` (the expectation over seeds; the oadev's too): the truth a
+/// coverage study checks intervals against. Unlike the module notes' `σ²(τ)` it is exact at
+/// every m: white `N²/τ`, quantization `3Q²/τ²`, random walk `K²τ₀ (2m² + 1)/(6m)`, ramp
+/// `R²τ²/2`, and for the flicker term the sum over its Gauss–Markov parts of
+/// `(Var S₁ − Cov(S₁, S₂))/m²`, S₁, S₂ the sums of two adjacent blocks of m.
+pub fn simulated_allan_variance(rate: f64, n: usize, noise: &GyroNoise, m: usize) -> f64 {
+    let tau0 = 1.0 / rate;
+    let mm = m as f64;
+    let tau = mm * tau0;
+    let mut avar = noise.angle_random_walk.powi(2) / tau
+        + 3.0 * noise.quantization.powi(2) / (tau * tau)
+        + noise.rate_random_walk.powi(2) * tau0 * (2.0 * mm * mm + 1.0) / (6.0 * mm)
+        + noise.rate_ramp.powi(2) * tau * tau / 2.0;
+    if noise.bias_instability > 0.0 {
+        for (variance, phi) in flicker_parts(n, tau0, noise.bias_instability) {
+            // Autocovariance c(k) = v φ^k: Var S₁ = Σ_{|k|<m} (m − |k|) c(k),
+            // Cov(S₁, S₂) = Σ_{k=1}^{2m−1} min(k, 2m − k) c(k).
+            let (mut var_s, mut cov, mut power) = (mm * variance, 0.0, 1.0);
+            for k in 1..2 * m {
+                power *= phi;
+                let c = variance * power;
+                if k < m {
+                    var_s += 2.0 * (m - k) as f64 * c;
+                }
+                cov += k.min(2 * m - k) as f64 * c;
+            }
+            avar += (var_s - cov) / (mm * mm);
+        }
+    }
+    avar
+}
+
+/// The Gauss–Markov parts of the flicker term: (variance, φ) of each, as [`add_flicker`] draws
+/// them.
+fn flicker_parts(n: usize, tau0: f64, b: f64) -> Vec<(f64, f64)> {
+    let ratio = 10f64.powf(1.0 / POLES_PER_DECADE);
+    let variance = b * b * ratio.ln() / std::f64::consts::PI;
+    // From 0.3/τ₀ down to two decades below the record's lowest frequency.
+    let lowest = 0.01 / (n as f64 * tau0);
+    let mut corner = 0.3 / tau0;
+    let mut parts = Vec::new();
+    while corner > lowest {
+        parts.push((
+            variance,
+            (-2.0 * std::f64::consts::PI * corner * tau0).exp(),
+        ));
+        corner /= ratio;
+    }
+    parts
+}
+
 /// The name [`simulate_gyro`]'s input errors carry.
 const WHAT: &str = "allan::simulate_gyro";
 
 /// Adds flicker rate noise of one-sided PSD `b²/(π f)` (see the module notes).
 fn add_flicker(y: &mut [f64], tau0: f64, b: f64, rng: &mut Rng) {
-    let ratio = 10f64.powf(1.0 / POLES_PER_DECADE);
-    let variance = b * b * ratio.ln() / std::f64::consts::PI;
-    // From 0.3/τ₀ down to two decades below the record's lowest frequency.
-    let lowest = 0.01 / (y.len() as f64 * tau0);
-    let mut corner = 0.3 / tau0;
-    while corner > lowest {
-        let phi = (-2.0 * std::f64::consts::PI * corner * tau0).exp();
+    for (variance, phi) in flicker_parts(y.len(), tau0, b) {
         let drive = (variance * (1.0 - phi * phi)).sqrt();
         let mut g = variance.sqrt() * rng.normal(); // stationary start
         for v in y.iter_mut() {
             *v += g;
             g = phi * g + drive * rng.normal();
         }
-        corner /= ratio;
     }
 }
 
@@ -307,6 +352,30 @@ mod tests {
             (mean_ratio - 1.0).abs() < 0.1,
             "rate random walk: {mean_ratio}"
         );
+    }
+
+    #[test]
+    fn the_exact_allan_variance_is_the_model_where_the_model_holds() {
+        let none = GyroNoise::default();
+        let flicker = GyroNoise {
+            bias_instability: 1.0,
+            ..none
+        };
+        // Flat (2 ln2/π) B² from 2τ₀ to a quarter of the record, within −1.4 … +2.1 %.
+        let flat = 2.0 * std::f64::consts::LN_2 / std::f64::consts::PI;
+        for m in [2, 16, 256, 4096, 25_000] {
+            let r = simulated_allan_variance(1.0, 100_000, &flicker, m) / flat;
+            assert!((0.985..1.022).contains(&r), "m {m}: {r}");
+        }
+        let walk = GyroNoise {
+            rate_random_walk: 0.5,
+            ..none
+        };
+        // K²τ/3 at long τ (τ₀ = 0.01), and one step's variance over two at m = 1.
+        let r = simulated_allan_variance(100.0, 1000, &walk, 10_000) / (0.25 * 100.0 / 3.0);
+        assert!((r - 1.0).abs() < 1e-6, "{r}");
+        let one = simulated_allan_variance(1.0, 1000, &walk, 1);
+        assert!((one - 0.25 / 2.0).abs() < 1e-15, "{one}");
     }
 
     #[test]

@@ -47,19 +47,20 @@ pub fn confidence_interval(dev: f64, edf: f64, confidence: f64) -> Result<(f64, 
     Ok((low, high))
 }
 
-/// Fills `alpha`, `alpha_identified`, `edf`, `low` and `high` of `curve`, whose τ are the
-/// averaging factors `ms` of `data` (`phase_points` phase points).
+/// Fills `alpha`, `alpha_identified`, `alpha_range`, `edf`, `low` and `high` of `curve`, whose
+/// τ are the averaging factors `ms` of `data` (`phase_points` phase points), by [`Rule::DEFAULT`].
 ///
-/// While at least 30 averaged values remain at m, the noise is identified there (lag-1
-/// autocorrelation, as allantools), α clamped to where the variance converges and Greenhall's
-/// algorithm applies (2 - 2d ≤ α ≤ 2, d the difference order of the kind). Beyond, or where
-/// the series at m is constant, it cannot be: no α is carried from a shorter τ (30–60 block
-/// means tell α from α ± 1 poorly, and a carried white or flicker phase α gave 68 % intervals
-/// that covered the truth 13–15 % of the time). There α is the one of the five power-law
-/// noises α = 2 … −2 (white and flicker phase, angle random walk, bias instability, rate random
-/// walk) giving the fewest degrees of freedom, so the interval is the widest any of them gives
-/// (the first of 2, 1, 0, … on a tie). Where Greenhall's algorithm refuses every α, edf, low
-/// and high are NaN.
+/// While at least 30 averaged values remain at m, the lag-1 autocorrelation (as allantools)
+/// estimates α, and every power-law class within two of its sampling standard deviations at
+/// that many values is kept (clamped to where the variance converges and Greenhall's algorithm
+/// applies, 2 - 2d ≤ α ≤ 2, d the difference order of the kind): the rounded class alone is a
+/// coin toss between neighbours at 30–60 values (white rate noise read as flicker phase at some
+/// τ, and 68 % intervals that covered the truth 17–36 % of the time there). With fewer values,
+/// or where the series at m is constant, every class of α = 2 … −2 is kept (white and flicker
+/// phase, angle random walk, bias instability, rate random walk). The interval takes the kept α
+/// with the fewest degrees of freedom, the widest (the first of 2, 1, 0, … on a tie);
+/// `alpha_identified` says where the data left a single class. Where Greenhall's algorithm
+/// refuses every α, edf, low and high are NaN.
 pub(crate) fn fill_intervals(
     curve: &mut AllanCurve,
     ms: &[usize],
@@ -68,6 +69,68 @@ pub(crate) fn fill_intervals(
     data_type: DataType,
     confidence: f64,
 ) {
+    fill_intervals_by(
+        curve,
+        ms,
+        data,
+        phase_points,
+        data_type,
+        confidence,
+        Rule::DEFAULT,
+    );
+}
+
+/// How the α classes an interval may assume are chosen at each τ (the interval then takes the
+/// widest of them). The coverage study (`allan::coverage`) measures each.
+#[derive(Debug, Clone, Copy, PartialEq)]
+// The rules other than the default live for the coverage study (tests) alone.
+#[cfg_attr(not(test), allow(dead_code))]
+pub(crate) enum Rule {
+    /// The rounded lag-1 class alone where at least `min_values` values remain, every class
+    /// below (the rule until 2026-12-17, with 30).
+    Rounded {
+        /// The fewest values the lag-1 method is trusted with.
+        min_values: usize,
+    },
+    /// Every class within `z` sampling standard deviations of the lag-1 estimate where at least
+    /// `min_values` values remain (Bartlett's variance of r₁, by the delta method), every class
+    /// below.
+    Spread {
+        /// The fewest values the lag-1 method is used with.
+        min_values: usize,
+        /// How many standard deviations.
+        z: f64,
+    },
+    /// [`Rule::Spread`] where at least `min_values` remain; from 4 to `min_values` block means,
+    /// the B1 ratio's rounded class (NIST SP 1065 §5.6, as Stable32: standard over Allan
+    /// variance of the block means; it cannot tell α = 1 from 2, so both are kept), every class
+    /// below.
+    SpreadThenB1 {
+        /// As [`Rule::Spread`].
+        min_values: usize,
+        /// As [`Rule::Spread`].
+        z: f64,
+    },
+}
+
+impl Rule {
+    /// What [`fill_intervals`] uses: chosen by the coverage study (`allan::coverage`).
+    pub(crate) const DEFAULT: Rule = Rule::Spread {
+        min_values: MIN_VALUES,
+        z: 2.0,
+    };
+}
+
+/// [`fill_intervals`] by `rule`.
+pub(crate) fn fill_intervals_by(
+    curve: &mut AllanCurve,
+    ms: &[usize],
+    data: &[f64],
+    phase_points: usize,
+    data_type: DataType,
+    confidence: f64,
+    rule: Rule,
+) {
     let (d, overlapping, modified) = match curve.kind {
         Kind::Adev => (2, false, false),
         Kind::Oadev => (2, true, false),
@@ -75,7 +138,7 @@ pub(crate) fn fill_intervals(
         Kind::Hdev => (3, false, false),
         Kind::Ohdev => (3, true, false),
     };
-    let supported = 2 - 2 * d as i32..=2;
+    let supported = (2 - 2 * d as i32, 2);
     let edf_of = |alpha: i32, m: usize| {
         edf_greenhall(
             alpha,
@@ -88,33 +151,86 @@ pub(crate) fn fill_intervals(
         .ok()
         .filter(|e| e.is_finite() && *e > 0.0)
     };
+    let min_values = match rule {
+        Rule::Rounded { min_values }
+        | Rule::Spread { min_values, .. }
+        | Rule::SpreadThenB1 { min_values, .. } => min_values.max(MIN_VALUES),
+    };
     let mut sweep = NoiseIdSweep::new(data, data_type);
     for (&m, &dev) in ms.iter().zip(&curve.dev) {
+        let values = sweep.values_at(m);
         // The factors rise, so once too few values remain none will follow (no more passes).
-        let identified = if sweep.values_at(m) >= MIN_VALUES {
+        let identified = if values >= min_values {
             sweep.at(m, 0, 2).ok()
         } else {
             None
         };
-        let (alpha, edf) = match identified {
-            Some(id) => {
-                let alpha = id.alpha_int.clamp(*supported.start(), *supported.end());
-                (alpha, edf_of(alpha, m))
-            }
-            None => (-2..=2)
-                .rev()
-                .filter_map(|alpha| edf_of(alpha, m).map(|edf| (alpha, edf)))
-                .min_by(|a, b| a.1.total_cmp(&b.1))
-                .map_or((0, None), |(alpha, edf)| (alpha, Some(edf))),
+        let clamp = |(low, high): (i32, i32)| {
+            (
+                low.clamp(supported.0, supported.1),
+                high.clamp(supported.0, supported.1),
+            )
         };
+        let range = match (identified, rule) {
+            (Some(id), Rule::Rounded { .. }) => clamp((id.alpha_int, id.alpha_int)),
+            (Some(id), Rule::Spread { z, .. } | Rule::SpreadThenB1 { z, .. }) => {
+                clamp(id.plausible(values - id.d, z))
+            }
+            (None, Rule::SpreadThenB1 { .. }) if values >= 4 => {
+                b1_class(&sweep.rate_block_means(m)).unwrap_or(EVERY_CLASS)
+            }
+            (None, _) => EVERY_CLASS,
+        };
+        let (alpha, edf) = (range.0..=range.1)
+            .rev()
+            .filter_map(|alpha| edf_of(alpha, m).map(|edf| (alpha, edf)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map_or((range.1, None), |(alpha, edf)| (alpha, Some(edf)));
         let edf = edf.unwrap_or(f64::NAN);
         let (low, high) = confidence_interval(dev, edf, confidence).unwrap_or((f64::NAN, f64::NAN));
         curve.alpha.push(alpha);
-        curve.alpha_identified.push(identified.is_some());
+        curve
+            .alpha_identified
+            .push(identified.is_some() && range.0 == range.1);
+        curve.alpha_range.push([range.0, range.1]);
         curve.edf.push(edf);
         curve.low.push(low);
         curve.high.push(high);
     }
+}
+
+/// The classes an interval may assume where the data tell nothing: α = −2 … 2.
+const EVERY_CLASS: (i32, i32) = (-2, 2);
+
+/// The B1 ratio's class range of the block `means`: the sample variance over the Allan
+/// variance of the means, against Barnes' `B1(N, μ) = N(1 − N^μ) / (2(N − 1)(1 − 2^μ))` for
+/// μ = −α − 1 (α ≤ 0; μ = −2 for α = 1 and 2 alike), the nearest on a log scale. `None` for a
+/// constant series.
+fn b1_class(means: &[f64]) -> Option<(i32, i32)> {
+    let n = means.len() as f64;
+    let mean = means.iter().sum::<f64>() / n;
+    let variance = means.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    let allan = means.windows(2).map(|w| (w[1] - w[0]).powi(2)).sum::<f64>() / (2.0 * (n - 1.0));
+    let ratio = variance / allan;
+    if !(ratio.is_finite() && ratio > 0.0) {
+        return None;
+    }
+    let b1 = |mu: f64| {
+        if mu == 0.0 {
+            n * n.ln() / (2.0 * (n - 1.0) * std::f64::consts::LN_2)
+        } else {
+            n * (1.0 - n.powf(mu)) / (2.0 * (n - 1.0) * (1.0 - 2f64.powf(mu)))
+        }
+    };
+    // μ = −2 (α 1 or 2), −1 (α 0), 0 (α −1), 1 (α −2).
+    let (best, _) = [-2.0, -1.0, 0.0, 1.0]
+        .iter()
+        .map(|&mu| (mu, (ratio.ln() - b1(mu).ln()).abs()))
+        .min_by(|a, b| a.1.total_cmp(&b.1))?;
+    Some(match best as i32 {
+        -2 => (1, 2),
+        mu => (-mu - 1, -mu - 1),
+    })
 }
 
 /// The fewest averaged values the lag-1 method identifies the noise from.
@@ -131,6 +247,23 @@ pub struct NoiseId {
     pub d: usize,
     /// `δ = r₁/(1 + r₁)` of the last series.
     pub rho: f64,
+}
+
+impl NoiseId {
+    /// The α classes within `z` sampling standard deviations of the estimate, from `values`
+    /// values (after the differences): `(lowest, highest)`. The spread of r₁ is Bartlett's for
+    /// a first-order autoregression, `√((1 − r₁²)/values)`, carried to `α = −2(δ + d)` by
+    /// `dδ/dr₁ = 1/(1 + r₁)²`.
+    pub fn plausible(&self, values: usize, z: f64) -> (i32, i32) {
+        let r1 = self.rho / (1.0 - self.rho);
+        let spread_r1 = ((1.0 - r1 * r1).max(0.0) / values.max(1) as f64).sqrt();
+        let spread = 2.0 * z * spread_r1 / (1.0 + r1).powi(2);
+        let (low, high) = (self.alpha - spread, self.alpha + spread);
+        // The rounded class is always kept (NaN spreads, if any, keep it alone).
+        let low = (low.round() as i32).min(self.alpha_int);
+        let high = (high.round() as i32).max(self.alpha_int);
+        (low, high)
+    }
 }
 
 /// The lag-1 autocorrelation `Σ (x_n - x̄)(x_{n+1} - x̄) / Σ (x_n - x̄)²`.
@@ -207,6 +340,27 @@ impl<'a> NoiseIdSweep<'a> {
             }
         };
         identify(series, m, self.data_type, dmin, dmax)
+    }
+
+    /// The rate block means at m (scaled), from phase data the differences of every m-th
+    /// point over m.
+    pub(crate) fn rate_block_means(&mut self, m: usize) -> Vec<f64> {
+        let m = m.max(1);
+        match self.data_type {
+            DataType::Rate => {
+                let means = self.block_means(m);
+                self.means = Some((m, means.clone()));
+                means
+            }
+            DataType::Phase => {
+                let f = self.f;
+                let points: Vec<f64> = self.x.iter().step_by(m).map(|v| v * f).collect();
+                points
+                    .windows(2)
+                    .map(|w| (w[1] - w[0]) / m as f64)
+                    .collect()
+            }
+        }
     }
 
     /// The means of the blocks of m scaled values (the last, incomplete block left out).
@@ -410,7 +564,8 @@ mod tests {
             },
         )
         .unwrap();
-        assert_eq!(curve.alpha_identified, [true, false]);
+        assert!(!curve.alpha_identified[1]);
+        assert_eq!(curve.alpha_range[1], [-2, 2]);
     }
 
     /// Coverage of the intervals at one sigma on `seeds` simulated records of `n` samples of
@@ -504,6 +659,34 @@ mod tests {
     #[ignore]
     fn coverage_over_300_records_of_1e5() {
         check_coverage(300, 100_000);
+    }
+
+    #[test]
+    fn nbs14_1000_points_at_1_10_100() {
+        // The set tests/web.rs reads through the wasm binding (SP 1065's NBS14), natively.
+        let mut n: u64 = 1_234_567_890;
+        let y: Vec<f64> = (0..1000)
+            .map(|_| {
+                let v = n as f64 / 2_147_483_647.0;
+                n = 16807 * n % 2_147_483_647;
+                v
+            })
+            .collect();
+        let curve = crate::allan::allan_deviation(
+            &y,
+            &crate::allan::AllanOptions {
+                taus: crate::allan::Taus::Explicit(vec![1.0, 10.0, 100.0]),
+                ..crate::allan::AllanOptions::new(1.0)
+            },
+        )
+        .unwrap();
+        println!(
+            "{:?} {:?} {:?}",
+            curve.alpha, curve.alpha_identified, curve.alpha_range
+        );
+        assert_eq!(curve.alpha, [0, 0, -2]);
+        assert_eq!(curve.alpha_identified, [true, false, false]);
+        assert_eq!(curve.alpha_range, [[0, 0], [0, 1], [-2, 2]]);
     }
 
     #[test]

@@ -10,6 +10,7 @@ on a grid of deviations, degrees of freedom and confidence levels. See tests/dat
 """
 import itertools
 import json
+import math
 import warnings
 from pathlib import Path
 
@@ -26,15 +27,33 @@ EDF_ARGS = {"adev": (2, False, False), "oadev": (2, True, False), "mdev": (2, Tr
             "tdev": (2, True, True), "hdev": (3, False, False), "ohdev": (3, True, False)}
 
 
+def round_half_away(x):
+    """Rust's f64::round: halves away from zero (Python's round goes to even)."""
+    return int(math.copysign(math.floor(abs(x) + 0.5), x))
+
+
+def plausible(alpha_int, alpha, d, rho, values, z=2.0):
+    """gyrokit's NoiseId::plausible: the alpha classes within z sampling standard deviations of
+    the lag-1 estimate from `values` values (after d differences). r1 = rho / (1 - rho); its
+    spread is Bartlett's for an AR(1), sqrt((1 - r1^2) / values), carried to alpha = -2(rho + d)
+    by d rho / d r1 = 1 / (1 + r1)^2. The rounded class is always kept."""
+    r1 = rho / (1.0 - rho)
+    spread = 2.0 * z * math.sqrt(max(0.0, 1.0 - r1 * r1) / max(1, values)) / (1.0 + r1) ** 2
+    return (min(round_half_away(alpha - spread), alpha_int),
+            max(round_half_away(alpha + spread), alpha_int))
+
+
 def curve_intervals(y, rate, kind, taus, dev):
-    """gyrokit's intervals with allantools' pieces: the noise identified at each averaging factor
-    m (autocorr_noise_id on the rate data) while at least 30 averages remain, alpha clamped to
-    [2 - 2d, 2]; beyond (where allantools identifies nothing), the alpha of 2 ... -2 giving the
-    smallest ci.edf_greenhall (the widest interval), the first of 2, 1, 0, ... on a tie; Greenhall's
-    EDF with N = len(y) + 1 phase points; the chi-squared interval at one sigma. NaN where
-    edf_greenhall raises or returns a non-positive value (for every alpha, beyond 30 averages)."""
+    """gyrokit's intervals with allantools' pieces: at each averaging factor m where at least
+    30 averages remain, autocorr_noise_id on the rate data and every alpha class within two of
+    its standard deviations (plausible), clamped to [2 - 2d, 2]; beyond (where allantools
+    identifies nothing), every alpha of -2 ... 2. The interval takes the class with the smallest
+    ci.edf_greenhall (the widest interval), the first of 2, 1, 0, ... on a tie; alphaIdentified
+    is whether one class alone was kept; Greenhall's EDF with N = len(y) + 1 phase points; the
+    chi-squared interval at one sigma. NaN where edf_greenhall raises or returns a non-positive
+    value for every class kept."""
     d, overlapping, modified = EDF_ARGS[kind]
-    out = {"alpha": [], "alphaIdentified": [], "edf": [], "low": [], "high": []}
+    out = {"alpha": [], "alphaIdentified": [], "alphaRange": [], "edf": [], "low": [], "high": []}
 
     def edf_of(alpha, m):
         try:
@@ -45,22 +64,25 @@ def curve_intervals(y, rate, kind, taus, dev):
 
     for tau, value in zip(taus, dev):
         m = int(round(tau * rate))
-        identified = len(y) // m >= 30
-        if identified:
-            alpha_int = ci.autocorr_noise_id(y, m, data_type="freq")[0]
-            alpha = int(min(max(alpha_int, 2 - 2 * d), 2))
-            edf = edf_of(alpha, m)
+        values = len(y) // m
+        if values >= 30:
+            alpha_int, alpha_est, diffs, rho = ci.autocorr_noise_id(y, m, data_type="freq")
+            low, high = plausible(int(alpha_int), alpha_est, diffs, rho, values - diffs)
+            low, high = (min(max(v, 2 - 2 * d), 2) for v in (low, high))
+            measured = True
         else:
-            alpha, edf = 0, float("nan")
-            for candidate in range(2, -3, -1):
-                e = edf_of(candidate, m)
-                if e == e and not (edf <= e):
-                    alpha, edf = candidate, e
-        low, high = (ci.confidence_interval(value, edf, ci.ONE_SIGMA_CI) if edf == edf
-                     else (float("nan"), float("nan")))
+            low, high, measured = -2, 2, False
+        alpha, edf = high, float("nan")
+        for candidate in range(high, low - 1, -1):
+            e = edf_of(candidate, m)
+            if e == e and not (edf <= e):
+                alpha, edf = candidate, e
+        low_end, high_end = (ci.confidence_interval(value, edf, ci.ONE_SIGMA_CI) if edf == edf
+                             else (float("nan"), float("nan")))
         out["alpha"].append(alpha)
-        out["alphaIdentified"].append(identified)
-        for key, v in [("edf", edf), ("low", low), ("high", high)]:
+        out["alphaIdentified"].append(measured and low == high)
+        out["alphaRange"].append([low, high])
+        for key, v in [("edf", edf), ("low", low_end), ("high", high_end)]:
             out[key].append(None if v != v else float(v))
     return out
 
