@@ -349,13 +349,23 @@ fn curve_by(
     curve
 }
 
+/// A record of `allantools_conformance`: name, file, column, data type, and Stable32's
+/// tables of it (kind, file).
+type Conformance = (
+    &'static str,
+    &'static str,
+    usize,
+    DataType,
+    &'static [(Kind, &'static str)],
+);
+
 /// Stable32's α (the `Alpha` column of its tables in `allantools_conformance`) against the
 /// α the rule until 2026-12-17 and today's assume, and whether Stable32's lies in today's
 /// `alpha_range`: printed per table, split at 30 block means.
 /// `cargo test --lib allan::coverage::stable32 -- --nocapture`.
 #[test]
 fn stable32_alpha_against_ours() {
-    let cases: [(&str, &str, usize, DataType, &[(Kind, &str)]); 3] = [
+    let cases: [Conformance; 3] = [
         (
             "OCXO (frequency)",
             "allantools_conformance/ocxo/ocxo_frequency.txt",
