@@ -676,7 +676,7 @@ function buildCases() {
   num(671, 'ok-error', 'allan-taus-bogus', { run: (gk) => gk.allanDeviation(white(1e4), { rate: 100, taus: 'weekly' }), ...okErr(/option `taus`/) });
   num(681, 'ok-error', 'allan-kind-bogus', { run: (gk) => gk.allanDeviation(white(1e4), { rate: 100, kind: 'totdev' }), ...okErr(/option `kind`/) });
   num(691, 'ok-error', 'allan-conf-string', { run: (gk) => gk.allanDeviation(white(1e4), { rate: 100, confidence: '0.9' }), ...okErr(/confidence|invalid type/) });
-  num(703, 'ok-error', 'fitNoise-3pts', { run: edited((c) => { for (const k of ['tau', 'dev', 'error', 'count', 'alpha', 'alphaIdentified', 'edf', 'low', 'high']) c[k] = c[k].slice(0, 3); }), ...okErr(/3 points/) });
+  num(703, 'ok-error', 'fitNoise-3pts', { run: edited((c) => { for (const k of ['tau', 'dev', 'error', 'count', 'alpha', 'alphaIdentified', 'alphaRange', 'edf', 'low', 'high']) c[k] = c[k].slice(0, 3); }), ...okErr(/3 points/) });
   num(723, 'ok', 'fitNoise-rate0', { run: edited((c) => { c.rate = 0; }), error: /rate/, value: allFinite });
   num(733, 'ok', 'fitNoise-json-roundtrip', { run: (gk) => gk.fitNoiseModel(JSON.parse(JSON.stringify(curve(gk)))), ...ok((r) => !!r.angleRandomWalk || 'no angle random walk') });
   num(745, 'ok-error', 'simGyro-n-string', { run: (gk) => gk.simulateGyro({ rate: 100, n: '10', seed: 1 }), ...okErr(/\bn\b|invalid type/) });

@@ -981,7 +981,7 @@ async function runAnalysis({ linked = false, gmwm = null } = {}) {
 /** An Allan result with no points and no confidence, for an axis the core refused (drawn as
  * nothing, and not counted in the captions' interval level). */
 function emptyCurve(rate) {
-  return { kind: 'oadev', rate, tau: [], dev: [], error: [], count: [], alpha: [], alphaIdentified: [], edf: [], low: [], high: [], confidence: NaN };
+  return { kind: 'oadev', rate, tau: [], dev: [], error: [], count: [], alpha: [], alphaIdentified: [], alphaRange: [], edf: [], low: [], high: [], confidence: NaN };
 }
 
 /** The axes shared out over the workers (axis i on worker i mod the pool size); each worker
@@ -1342,22 +1342,41 @@ function intervalsName(curves) {
   return `${levels.map((c) => `${Number((100 * c).toFixed(1))} %`.replace(/^68\.3 %$/, '68 %')).join(' / ')} intervals`;
 }
 
-/** Where the intervals of `curves` are not the data's own: beyond the last τ where the noise
- * type was identified (fewer than 30 averages remain), each interval is the widest of the five
- * noise types'; a point without an EDF has no interval at all, and its bare marker is not a
- * precise value. '' when neither applies (or the curves predate alphaIdentified). */
+/** Where the intervals of `curves` are not the data's own: beyond the last τ where the data
+ * narrowed the noise type (fewer than 30 averages remain; alphaRange spans all five types), each
+ * interval is the widest of the five noise types'; at shorter τ where the lag-1 estimate leaves
+ * neighbouring types possible (alphaIdentified false, alphaRange narrower), the widest of those;
+ * a point without an EDF has no interval at all, and its bare marker is not a precise value.
+ * '' when none applies (or the curves predate alphaIdentified). */
 function intervalNotes(curves) {
   const notes = [];
-  const lastIdentified = curves.filter((c) => c.alphaIdentified?.length === c.tau.length && c.alphaIdentified.includes(false))
+  const every = (r) => r[0] <= -2 && r[1] >= 2;
+  const typed = curves.filter((c) => c.alphaIdentified?.length === c.tau.length && c.alphaIdentified.includes(false))
     .map((c) => {
-      const k = c.alphaIdentified.lastIndexOf(true);
-      return k >= 0 ? c.tau[k] : 0;
+      const ranges = c.alphaRange?.length === c.tau.length ? c.alphaRange : null;
+      // k: how many τ lie before the tail where every type is kept.
+      let k = c.alphaIdentified.lastIndexOf(true) + 1;
+      if (ranges) {
+        k = c.tau.length;
+        while (k > 0 && !c.alphaIdentified[k - 1] && every(ranges[k - 1])) k -= 1;
+      }
+      const ambiguous = ranges ? c.tau.slice(0, k).filter((_, i) => !c.alphaIdentified[i]) : [];
+      return { beyond: k > 0 ? c.tau[k - 1] : 0, tail: k < c.tau.length, ambiguous };
     });
-  if (lastIdentified.length > 0) {
-    const beyond = Math.min(...lastIdentified);
+  const tails = typed.filter((t) => t.tail);
+  if (tails.length > 0) {
+    const beyond = Math.min(...tails.map((t) => t.beyond));
     notes.push(beyond > 0
       ? ` Beyond τ = ${formatNumber(beyond)} s the record holds fewer than 30 averages and the noise type could not be identified: the intervals there take the widest of the five noise types.`
       : ' The record is too short to identify the noise type at any τ: every interval takes the widest of the five noise types.');
+  }
+  // The τ (of any curve) where neighbouring types were kept, each named once.
+  const ambiguous = [...new Set(typed.flatMap((t) => t.ambiguous))].sort((a, b) => a - b);
+  if (ambiguous.length > 0) {
+    const where = ambiguous.length === 1
+      ? `At τ = ${formatNumber(ambiguous[0])} s`
+      : `At ${ambiguous.length} τ (${formatNumber(ambiguous[0])} s to ${formatNumber(ambiguous[ambiguous.length - 1])} s)`;
+    notes.push(` ${where} the averages leave neighbouring noise types possible: the intervals there take the widest of them.`);
   }
   const bare = curves.reduce((n, c) => n + (c.edf ?? []).filter((e, i) => !(e > 0) && c.dev[i] > 0).length, 0);
   if (bare > 0 && curves.some((c) => c.confidence > 0)) {

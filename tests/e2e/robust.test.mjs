@@ -93,6 +93,8 @@ test('a report that cannot be shown leaves the view untouched; a saved report re
   // be identified (the octave grid's longest τ hold fewer than 30 averages).
   const allanCaption = () => page.textContent('#allan-plot figcaption');
   assert.match(await allanCaption(), /^Allan deviation with 68 % intervals; dashed: the fitted model\. Beyond τ = \S+ s .*could not be identified: the intervals there take the widest/);
+  // And where, with 30 averages or more, the lag-1 estimate left neighbouring types (alphaRange).
+  assert.match(await allanCaption(), / At \d+ τ \(\S+ s to \S+ s\) the averages leave neighbouring noise types possible: the intervals there take the widest of them\./);
   const relabelled = structuredClone(saved);
   for (const a of relabelled.report.allan) Object.assign(a.curve, { kind: 'mdev', confidence: 0.95 });
   await page.setInputFiles('#file', { name: 'mdev.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(relabelled)) });
