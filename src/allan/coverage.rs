@@ -567,3 +567,20 @@ fn real_gyro_records_before_and_after() {
         }
     }
 }
+
+/// The non-overlapping adev (same truth, other degrees of freedom), the old rule and today's:
+/// `cargo test --lib allan::coverage::adev -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn adev_study_of_the_old_and_new_rule() {
+    let rules = [Rule::Rounded { min_values: 30 }, Rule::DEFAULT];
+    for (name, noise) in noises() {
+        for (rule, study) in rules
+            .iter()
+            .zip(study(&noise, 100_000, 150, Kind::Adev, &rules))
+        {
+            print(name, rule, &study);
+            println!("  fails: {:?}", failures(&study, 0.6));
+        }
+    }
+}
