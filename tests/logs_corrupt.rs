@@ -271,9 +271,14 @@ proptest! {
 fn a_message_that_cannot_be_decoded_is_warned_whether_the_file_is_read_by_its_index_or_in_order() {
     // A message that cannot be decoded is skipped, and a warning says so, also when the index
     // was read (the reader then stops after the topic's last chunk, before the file's end).
+    // The MCAP chunk's CRC would refuse the altered chunk first (tested below): unchecked here.
+    let options = LogOptions {
+        verify_crc: false,
+        ..LogOptions::default()
+    };
     for name in ["ros2_none.mcap", "ros1_none.bag"] {
         let mut bytes = std::fs::read(format!("{DIR}{name}")).unwrap();
-        let whole = parse_log(&bytes, LogOptions::default()).unwrap();
+        let whole = parse_log(&bytes, options.clone()).unwrap();
         // The first IMU message's frame_id length (u32, little-endian, before "imu_link…") made
         // larger than the message: that message cannot be decoded.
         let at = bytes
@@ -282,10 +287,8 @@ fn a_message_that_cannot_be_decoded_is_warned_whether_the_file_is_read_by_its_in
             .expect("a frame_id");
         bytes[at - 1] = 0x7f;
         for size_known in [true, false] {
-            let mut reader = LogReader::new(
-                LogOptions::default(),
-                size_known.then_some(bytes.len() as u64),
-            );
+            let mut reader =
+                LogReader::new(options.clone(), size_known.then_some(bytes.len() as u64));
             while let Some(offset) = reader.next_offset() {
                 let start = offset as usize;
                 if start >= bytes.len() {

@@ -12,6 +12,7 @@ fn read(name: &str, topic: &str, stamp: StampChoice) -> LogTable {
     let options = LogOptions {
         topic: Some(topic.into()),
         stamp,
+        ..LogOptions::default()
     };
     parse_log(&bytes, options).unwrap_or_else(|e| panic!("{name} {topic}: {e}"))
 }
@@ -161,6 +162,8 @@ fn topic_samples_are_the_samples_read_and_a_fifo_topics_rate_its_samples() {
         &bytes,
         LogOptions {
             topic: Some("/imu0".into()),
+            // The chunks' CRCs would refuse the altered chunks first.
+            verify_crc: false,
             ..LogOptions::default()
         },
     )

@@ -222,6 +222,11 @@ fn a_corrupt_chunk_in_a_share_gives_the_error_one_reader_gives() {
 fn messages_that_cannot_be_decoded_are_counted_across_shares() {
     // The frame_id length of the first and of the last IMU message made larger than the message:
     // one undecodable message in share 0 and one in the last share, or only the last one's.
+    // (The MCAP chunks' CRCs would refuse the altered chunks first: unchecked here.)
+    let options = LogOptions {
+        verify_crc: false,
+        ..LogOptions::default()
+    };
     for name in ["ros2_none.mcap", "ros1_none.bag"] {
         let bytes = std::fs::read(format!("{DIR}{name}")).unwrap();
         let links: Vec<usize> = bytes
@@ -239,7 +244,7 @@ fn messages_that_cannot_be_decoded_are_counted_across_shares() {
             for &at in &which {
                 m[at - 1] = 0x7f;
             }
-            let whole = parse_log(&m, LogOptions::default());
+            let whole = parse_log(&m, options.clone());
             let needle = format!("{} IMU messages could not be decoded", which.len());
             assert!(
                 whole
@@ -251,7 +256,7 @@ fn messages_that_cannot_be_decoded_are_counted_across_shares() {
                 "{name}"
             );
             for of in [2, 3] {
-                let (t, appended) = split(&m, &LogOptions::default(), of, 4096, &[]);
+                let (t, appended) = split(&m, &options, of, 4096, &[]);
                 assert!(appended > 0, "{name}: split");
                 same(
                     &t,

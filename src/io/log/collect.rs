@@ -3,8 +3,12 @@
 
 use std::collections::HashMap;
 
+use super::msgdef::ImuValues;
 use super::share::{read_words, LogShare, Share, ShareHead};
-use super::{LogFormat, LogTable, StampChoice, StampSource, TopicInfo};
+use super::{
+    LogFormat, LogIntegrity, LogTable, StampChoice, StampSource, StatedVariance, TopicInfo,
+    VarianceRange,
+};
 use crate::error::{Error, Result};
 use crate::io::columns::{Axis, ColumnInfo, Role};
 
@@ -59,6 +63,49 @@ struct Series {
     decided: bool,
     /// The sensor's stamp was asked for, but the topic has none: the log time is used.
     no_sensor_stamp: bool,
+    /// Per sample, [`GYRO_FLAGGED`] and [`ACCEL_FLAGGED`]: what the message flags as not
+    /// provided (element 0 of its covariance −1). Empty until a message flags one; then as
+    /// long as `stamps`.
+    flags: Vec<u8>,
+    /// The stated variances (gyro, accel) of the messages that state them.
+    stated: [Option<VarianceRange>; 2],
+}
+
+/// A `sensor_msgs/Imu` flags its angular velocity as not provided.
+pub(crate) const GYRO_FLAGGED: u8 = 1;
+/// … its linear acceleration.
+pub(crate) const ACCEL_FLAGGED: u8 = 2;
+
+/// `a` and `b` together.
+pub(crate) fn merge_ranges(
+    a: Option<VarianceRange>,
+    b: Option<VarianceRange>,
+) -> Option<VarianceRange> {
+    match (a, b) {
+        (Some(mut a), Some(b)) => {
+            a.messages += b.messages;
+            for k in 0..3 {
+                a.min[k] = a.min[k].min(b.min[k]);
+                a.max[k] = a.max[k].max(b.max[k]);
+            }
+            Some(a)
+        }
+        (a, b) => a.or(b),
+    }
+}
+
+/// Appends `other`'s flags (`other_rows` samples) to `flags` (`rows` samples), each empty
+/// when no sample of it is flagged.
+pub(crate) fn append_flags(flags: &mut Vec<u8>, rows: usize, other: &[u8], other_rows: usize) {
+    match (flags.is_empty(), other.is_empty()) {
+        (_, true) if !flags.is_empty() => flags.resize(rows + other_rows, 0),
+        (_, true) => {}
+        (true, false) => {
+            flags.resize(rows, 0);
+            flags.extend_from_slice(other);
+        }
+        (false, false) => flags.extend_from_slice(other),
+    }
 }
 
 /// Everything read so far.
@@ -86,6 +133,8 @@ pub(crate) struct Collector {
     max_samples: u64,
     /// A share k > 0 that cannot be handed over ([`Self::depends_on_earlier_chunks`]).
     pub(crate) unsure: bool,
+    /// MCAP: the chunks read whose CRC was checked, absent, not checked.
+    pub(crate) integrity: LogIntegrity,
 }
 
 impl Collector {
@@ -104,6 +153,7 @@ impl Collector {
             planned_warnings: 0,
             max_samples: 0,
             unsure: false,
+            integrity: LogIntegrity::default(),
         }
     }
 
@@ -204,6 +254,9 @@ impl Collector {
             columns: series.columns,
             warnings,
             bad,
+            flags: series.flags,
+            stated: series.stated,
+            integrity: self.integrity,
         }
     }
 
@@ -276,6 +329,12 @@ impl Collector {
             };
         }
         let before = series.stamps.len();
+        for (mine, theirs) in series.stated.iter_mut().zip(head.stated) {
+            *mine = merge_ranges(*mine, theirs);
+        }
+        self.integrity.crc_checked += head.integrity.crc_checked;
+        self.integrity.crc_absent += head.integrity.crc_absent;
+        self.integrity.crc_unchecked += head.integrity.crc_unchecked;
         // The primary stamps, or the log times after them.
         let used = if series.primary { at } else { at + 8 * rows };
         read_words(read, used, rows, &mut series.stamps, i64::from_le_bytes);
@@ -288,6 +347,14 @@ impl Collector {
             read_words(read, at, rows, column, f64::from_le_bytes);
             at += 8 * rows;
         }
+        let mut flags = Vec::new();
+        if head.flagged {
+            flags.resize(rows, 0);
+            for (k, piece) in flags.chunks_mut(1 << 16).enumerate() {
+                read(at + (k << 16), piece);
+            }
+        }
+        append_flags(&mut series.flags, before, &flags, rows);
         if !self.counted {
             t.samples += rows as u64;
         }
@@ -482,6 +549,139 @@ impl Collector {
         }
     }
 
+    /// Keeps one `sensor_msgs/Imu` sample as [`sample`](Self::sample) does, with what its
+    /// covariances say: element 0 at −1 flags the angular velocity or the linear acceleration
+    /// as not provided (decided on at the end, [`Self::leave_out_flagged`]); a diagonal not all
+    /// zero is a stated variance. `has_variance`: whether the definition has the gyro, accel
+    /// covariance (none: nothing flagged, nothing stated).
+    pub(crate) fn sample_imu(
+        &mut self,
+        i: usize,
+        primary: Option<i64>,
+        log_ns: i64,
+        v: &ImuValues,
+        has_variance: [bool; 2],
+    ) {
+        self.sample(i, primary, log_ns, &v.values);
+        let Some(series) = self.topics.get_mut(i).and_then(|t| t.series.as_mut()) else {
+            return;
+        };
+        let row = series.stamps.len().saturating_sub(1);
+        let mut bits = 0;
+        for (k, bit) in [GYRO_FLAGGED, ACCEL_FLAGGED].into_iter().enumerate() {
+            let diagonal = [
+                v.variance[3 * k],
+                v.variance[3 * k + 1],
+                v.variance[3 * k + 2],
+            ];
+            if !has_variance[k] {
+                continue;
+            }
+            if diagonal[0] == -1.0 {
+                bits |= bit;
+            } else if diagonal.iter().any(|&d| d != 0.0) {
+                let one = VarianceRange {
+                    messages: 1,
+                    min: diagonal,
+                    max: diagonal,
+                };
+                series.stated[k] = merge_ranges(series.stated[k], Some(one));
+            }
+        }
+        if bits != 0 && series.flags.is_empty() {
+            series.flags.resize(row, 0);
+        }
+        if bits != 0 || !series.flags.is_empty() {
+            series.flags.push(bits);
+        }
+    }
+
+    /// The chosen topic's samples flagged as not provided, handled: a sensor flagged in every
+    /// message loses its columns; one flagged in some messages loses those messages (both
+    /// sensors', so that the columns stay aligned in time; the gap shows in the time column).
+    /// Returns the warnings, or the error when both sensors are flagged in every message.
+    fn leave_out_flagged(&mut self, chosen: usize) -> Result<Vec<String>> {
+        let topic = &mut self.topics[chosen];
+        let Some(series) = topic.series.as_mut() else {
+            return Ok(Vec::new());
+        };
+        if series.flags.is_empty() {
+            return Ok(Vec::new());
+        }
+        let n = series.stamps.len();
+        let name = topic.name.clone();
+        let sensors = [
+            (GYRO_FLAGGED, "angular_velocity", "gyro"),
+            (ACCEL_FLAGGED, "linear_acceleration", "accelerometer"),
+        ];
+        let count = |bit: u8| series.flags.iter().filter(|&&f| f & bit != 0).count();
+        let every = |bit: u8| count(bit) == n;
+        if every(GYRO_FLAGGED) && every(ACCEL_FLAGGED) {
+            return Err(Error::InvalidInput {
+                what: "io::log::parse_log",
+                message: format!(
+                    "every one of the {n} messages of {name} flags both angular_velocity and \
+                     linear_acceleration as not provided (element 0 of their covariance is −1): \
+                     it holds no IMU data"
+                ),
+            });
+        }
+        let mut warnings = Vec::new();
+        let mut dropped_rows = 0u8;
+        for (bit, field, sensor) in sensors {
+            let flagged = count(bit);
+            if flagged == 0 {
+                continue;
+            }
+            if flagged == n {
+                warnings.push(format!(
+                    "{name}: every one of its {n} messages flags {field} as not provided \
+                     ({field}_covariance[0] = −1): the {sensor} columns are left out (their \
+                     values are not data)"
+                ));
+                continue;
+            }
+            dropped_rows |= bit;
+            let first = series.flags.iter().position(|&f| f & bit != 0).unwrap_or(0);
+            let t = series.stamps[first].saturating_sub(series.stamps[0]) as f64 / 1e9;
+            warnings.push(format!(
+                "{name}: {flagged} of its {n} messages flag {field} as not provided \
+                 ({field}_covariance[0] = −1), the first at message {} ({t:.6} s after the \
+                 first message read): those messages are left out of the table, all their \
+                 columns, so that what remains is data (the time column shows the gaps)",
+                first + 1
+            ));
+        }
+        if series.columns.len() != 6 {
+            // Not a `sensor_msgs/Imu` (it alone flags): nothing to leave out.
+        } else if every(GYRO_FLAGGED) {
+            series.columns.drain(..3);
+            topic.imu = Some(Ok(Columns::Accel));
+        } else if every(ACCEL_FLAGGED) {
+            series.columns.truncate(3);
+            topic.imu = Some(Ok(Columns::Gyro));
+        }
+        if dropped_rows != 0 {
+            let flags = std::mem::take(&mut series.flags);
+            let keep = |k: usize| flags[k] & dropped_rows == 0;
+            compact(&mut series.stamps, keep);
+            for column in &mut series.columns {
+                compact(column, keep);
+            }
+            if series.stamps.is_empty() {
+                return Err(Error::InvalidInput {
+                    what: "io::log::parse_log",
+                    message: format!(
+                        "every message of {name} flags its angular velocity or its linear \
+                         acceleration as not provided: no message is left; {}",
+                        warnings.join("; ")
+                    ),
+                });
+            }
+        }
+        Ok(warnings)
+    }
+
     /// The topic to read: the named one, or the IMU topic with the most samples.
     fn choose(&self) -> Result<usize> {
         if let Some(name) = &self.wanted {
@@ -573,7 +773,12 @@ impl Collector {
             Ok(c) => c,
             Err(e) => return Err(self.with_warnings(e)),
         };
+        let flagged = match self.leave_out_flagged(chosen) {
+            Ok(w) => w,
+            Err(e) => return Err(self.with_warnings(e)),
+        };
         let topics = self.topic_infos(chosen);
+        let integrity = (format == LogFormat::Mcap).then_some(self.integrity);
         let mut warnings = std::mem::take(&mut self.warnings);
         let topic = &mut self.topics[chosen];
         let cols = match topic.imu {
@@ -616,10 +821,17 @@ impl Collector {
             );
             at += 1;
         }
-        for caution in std::mem::take(&mut topic.cautions) {
+        for caution in std::mem::take(&mut topic.cautions)
+            .into_iter()
+            .chain(flagged)
+        {
             warnings.insert(at, caution);
             at += 1;
         }
+        let stated_variance = match series.stated {
+            [None, None] => None,
+            [gyro, accel] => Some(StatedVariance { gyro, accel }),
+        };
         if cols != Columns::Both {
             // One sensor read where the log has the other on other topics: said, with their names.
             let other = if cols == Columns::Gyro {
@@ -630,8 +842,11 @@ impl Collector {
             let names: Vec<&str> = self
                 .topics
                 .iter()
-                .filter(|t| matches!(t.imu, Some(Ok(c)) if c == Columns::Both || c == other))
-                .map(|t| t.name.as_str())
+                .enumerate()
+                .filter(|&(i, t)| {
+                    i != chosen && matches!(t.imu, Some(Ok(c)) if c == Columns::Both || c == other)
+                })
+                .map(|(_, t)| t.name.as_str())
                 .collect();
             if !names.is_empty() {
                 let (read, missing) = match cols {
@@ -683,6 +898,8 @@ impl Collector {
             warnings,
             stamp: source,
             start_ns: t0,
+            integrity,
+            stated_variance,
         })
     }
 
@@ -733,6 +950,18 @@ impl Collector {
             })
             .collect()
     }
+}
+
+/// Keeps the elements `k` of `v` for which `keep(k)` holds, in order.
+fn compact<T: Copy>(v: &mut Vec<T>, keep: impl Fn(usize) -> bool) {
+    let mut to = 0;
+    for from in 0..v.len() {
+        if keep(from) {
+            v[to] = v[from];
+            to += 1;
+        }
+    }
+    v.truncate(to);
 }
 
 fn stamp_source(format: LogFormat, primary: bool) -> StampSource {

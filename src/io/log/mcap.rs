@@ -71,6 +71,8 @@ pub(crate) struct Mcap {
     /// Decode failures: count and the first.
     bad: (u64, Option<String>),
     dec: Decompressor,
+    /// Check each chunk's records against its CRC-32 ([`super::LogOptions::verify_crc`]).
+    verify_crc: bool,
 }
 
 fn bad(offset: u64, message: String) -> Error {
@@ -82,8 +84,9 @@ fn bad(offset: u64, message: String) -> Error {
 }
 
 impl Mcap {
-    pub(crate) fn new(file_size: Option<u64>) -> Self {
+    pub(crate) fn new(file_size: Option<u64>, verify_crc: bool) -> Self {
         Mcap {
+            verify_crc,
             file_size,
             state: State::Magic,
             schemas: HashMap::new(),
@@ -183,11 +186,12 @@ impl Mcap {
         if let (true, Some(plan)) = (col.keeps(ch.topic), &ch.plan) {
             match plan.decode(data) {
                 Ok(v) => {
-                    col.sample(
+                    col.sample_imu(
                         ch.topic,
                         plan.has_stamp.then_some(v.stamp),
                         log_ns,
-                        &v.values,
+                        &v,
+                        plan.has_variance,
                     );
                 }
                 Err(why) => {
@@ -207,7 +211,7 @@ impl Mcap {
         let mut c = Cursor::new(content, at, FORMAT);
         c.skip(16, "chunk start and end times")?;
         let size = c.u64("chunk uncompressed size")?;
-        c.skip(4, "chunk CRC")?;
+        let crc = c.u32("chunk CRC")?;
         let kind = c.string("chunk compression")?.to_owned();
         let n = c.u64("chunk records length")?;
         let records = if cut {
@@ -216,9 +220,54 @@ impl Mcap {
             c.take(n, "chunk records")?
         };
         let inner = self.dec.chunk(&kind, records, size, cut, FORMAT, at)?;
+        if !cut {
+            // Before any of its records is used: a damaged chunk gives no value.
+            self.check_crc(&inner, crc, &kind, at, col)?;
+        }
         let result = self.chunk_records(&inner, &kind, at, col, cut);
         self.dec.give_back(inner);
         result
+    }
+
+    /// Checks a chunk's decompressed records against the CRC-32 it states (0: none stated),
+    /// counting what was checked.
+    fn check_crc(
+        &self,
+        records: &[u8],
+        stated: u32,
+        kind: &str,
+        at: u64,
+        col: &mut Collector,
+    ) -> Result<()> {
+        let counts = &mut col.integrity;
+        if stated == 0 {
+            counts.crc_absent += 1;
+            return Ok(());
+        }
+        if !self.verify_crc {
+            counts.crc_unchecked += 1;
+            return Ok(());
+        }
+        let actual = crc32fast::hash(records);
+        if actual != stated {
+            return Err(bad(
+                at,
+                format!(
+                    "the {} chunk's records ({} bytes{}) have CRC-32 {actual:#010x}, but the \
+                     chunk states {stated:#010x}: the chunk is damaged, none of its values is \
+                     used (the option verifyCrc: false reads it unchecked)",
+                    if kind.is_empty() {
+                        "uncompressed"
+                    } else {
+                        kind
+                    },
+                    records.len(),
+                    if kind.is_empty() { "" } else { " decompressed" },
+                ),
+            ));
+        }
+        counts.crc_checked += 1;
+        Ok(())
     }
 
     /// The records of a chunk, uncompressed.

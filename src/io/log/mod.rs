@@ -108,7 +108,7 @@ impl StampSource {
 }
 
 /// What the caller may choose.
-#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields, rename_all = "camelCase")]
 pub struct LogOptions {
     /// The topic to read (ROS topic, or ULog message name with `:N` for instance N > 0); by
@@ -116,6 +116,32 @@ pub struct LogOptions {
     pub topic: Option<String>,
     /// Which stamp gives the time column.
     pub stamp: StampChoice,
+    /// Whether an MCAP chunk's records are checked against the CRC-32 the chunk states (the
+    /// default); `false` reads them unchecked, counted in [`LogIntegrity::crc_unchecked`].
+    pub verify_crc: bool,
+}
+
+impl Default for LogOptions {
+    fn default() -> Self {
+        LogOptions {
+            topic: None,
+            stamp: StampChoice::default(),
+            verify_crc: true,
+        }
+    }
+}
+
+/// What was checked of an MCAP file's chunks (those read: with an index, the chunks that hold
+/// the topic). Counts of chunks, summed over the shares of a split read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct LogIntegrity {
+    /// Chunks whose decompressed records matched their stated CRC-32.
+    pub crc_checked: u64,
+    /// Chunks that state no CRC (0: the writer computed none), read unchecked.
+    pub crc_absent: u64,
+    /// Chunks with a CRC, read unchecked because `verify_crc` was `false`.
+    pub crc_unchecked: u64,
 }
 
 /// One topic of the log.
@@ -176,10 +202,43 @@ pub struct LogTable {
     pub stamp: StampSource,
     /// The first stamp, ns (the time column counts from it).
     pub start_ns: i64,
+    /// MCAP: the chunks whose CRC was checked, absent or not checked; `None` for the other
+    /// formats (they carry no checksum).
+    pub integrity: Option<LogIntegrity>,
+    /// The variances the driver states on the diagonal of the `sensor_msgs/Imu` covariances,
+    /// when any message states them; `None` for the other formats.
+    pub stated_variance: Option<StatedVariance>,
+}
+
+/// The range of the covariance diagonals the messages of the topic read state, per sensor
+/// (in the column's unit squared): the driver's own figure, to set beside the measured noise.
+/// Only messages whose diagonal is not all zero ("unknown", by the message's definition) and
+/// whose element 0 is not −1 ("not provided") count.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct StatedVariance {
+    /// `angular_velocity_covariance[0, 4, 8]`, (rad/s)².
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gyro: Option<VarianceRange>,
+    /// `linear_acceleration_covariance[0, 4, 8]`, (m/s²)².
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub accel: Option<VarianceRange>,
+}
+
+/// The least and greatest stated variance of each axis, and the messages that state one.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct VarianceRange {
+    /// Messages with a stated diagonal.
+    pub messages: u64,
+    /// Per axis x, y, z.
+    pub min: [f64; 3],
+    /// Per axis x, y, z.
+    pub max: [f64; 3],
 }
 
 /// `{ format, topics, topic, columns, data, rows, sampleRate?, medianRate?, timeColumn?, roles, axes, units,
-/// info, warnings, stamp, startNs }`: each column a bulk series (a `Float64Array` in JS), the
+/// info, warnings, stamp, startNs, integrity?, statedVariance? }`: each column a bulk series (a `Float64Array` in JS), the
 /// time column by name, the columns' roles, axes and units as arrays beside `columns` (and as
 /// `info`), and the first stamp in ns as a decimal string (it exceeds 2^53).
 impl Serialize for LogTable {
@@ -212,6 +271,12 @@ impl Serialize for LogTable {
         map.serialize_entry("warnings", &self.warnings)?;
         map.serialize_entry("stamp", &self.stamp)?;
         map.serialize_entry("startNs", &self.start_ns.to_string())?;
+        if let Some(integrity) = &self.integrity {
+            map.serialize_entry("integrity", integrity)?;
+        }
+        if let Some(stated) = &self.stated_variance {
+            map.serialize_entry("statedVariance", stated)?;
+        }
         map.end()
     }
 }
@@ -366,6 +431,7 @@ pub fn detect_format(head: &[u8], at_end: bool) -> Result<Option<LogFormat>> {
 #[derive(Debug)]
 pub struct LogReader {
     file_size: Option<u64>,
+    verify_crc: bool,
     inner: Option<Inner>,
     collector: Collector,
     /// Bytes not yet used; `buf[0]` is at file offset `at`.
@@ -391,6 +457,7 @@ impl LogReader {
     pub fn with_share(options: LogOptions, file_size: Option<u64>, share: Share) -> Self {
         LogReader {
             file_size,
+            verify_crc: options.verify_crc,
             inner: None,
             collector: Collector::new(options.topic, options.stamp, share),
             buf: Vec::new(),
@@ -543,7 +610,7 @@ impl LogReader {
         };
         self.inner = Some(match format {
             LogFormat::Ros1 => Inner::Ros1(ros1::Ros1::new(self.file_size)),
-            LogFormat::Mcap => Inner::Mcap(mcap::Mcap::new(self.file_size)),
+            LogFormat::Mcap => Inner::Mcap(mcap::Mcap::new(self.file_size, self.verify_crc)),
             LogFormat::Ulog => Inner::Ulog(ulog::Ulog::new()),
         });
         if format == LogFormat::Ulog && !self.collector.scans() {
@@ -657,7 +724,8 @@ impl LogReader {
             ));
         }
         let rows = share.stamps.len();
-        if share.log.len() != rows || share.columns.iter().any(|c| c.len() != rows) {
+        let flags_ok = share.flags.is_empty() || share.flags.len() == rows;
+        if share.log.len() != rows || share.columns.iter().any(|c| c.len() != rows) || !flags_ok {
             return Err(Error::State(
                 "io::log: the share's columns differ in length",
             ));

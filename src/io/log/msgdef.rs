@@ -111,18 +111,31 @@ pub(crate) enum Slot {
     StampTime,
     Gyro(usize),
     Accel(usize),
+    /// Diagonal element `i` (matrix element `4i`) of `angular_velocity_covariance`.
+    GyroVariance(usize),
+    /// Diagonal element `i` of `linear_acceleration_covariance`.
+    AccelVariance(usize),
 }
 
 impl Slot {
-    /// The index of an IMU value in [`ImuValues::values`].
+    /// The index of a float in [`Kept::values`]: the six IMU values, then the six variances.
     fn column(self) -> Option<usize> {
         match self {
             Slot::Gyro(i) => Some(i),
             Slot::Accel(i) => Some(3 + i),
+            Slot::GyroVariance(i) => Some(6 + i),
+            Slot::AccelVariance(i) => Some(9 + i),
             _ => None,
         }
     }
 }
+
+/// The covariance matrices whose diagonal is read: element 0 is also the message's "not
+/// provided" flag (−1: the estimate is to be disregarded).
+const COVARIANCES: [(&str, fn(usize) -> Slot); 2] = [
+    ("angular_velocity_covariance", Slot::GyroVariance),
+    ("linear_acceleration_covariance", Slot::AccelVariance),
+];
 
 /// A byte operation of a flattened definition.
 #[derive(Debug, Clone)]
@@ -308,7 +321,16 @@ impl Flattener<'_> {
                 format!("{prefix}.{}", f.name)
             };
             let mut one = Vec::new();
-            if let Some(prim) = Prim::from_name(&f.base) {
+            let prim = Prim::from_name(&f.base);
+            let covariance = COVARIANCES.iter().find(|(name, _)| *name == path);
+            if let (Some(p @ (Prim::F64 | Prim::F32)), Some((_, slot)), Array::Fixed(9)) =
+                (prim, covariance, f.array)
+            {
+                // A 3 × 3 matrix, row major: its diagonal is elements 0, 4 and 8.
+                out.extend((0..9).map(|k| Op::Read(p, (k % 4 == 0).then(|| slot(k / 4)))));
+                continue;
+            }
+            if let Some(prim) = prim {
                 one.push(match prim {
                     Prim::Str => Op::Str,
                     _ => Op::Read(prim, slot_for(&path, prim)),
@@ -393,6 +415,10 @@ pub(crate) struct ImuValues {
     pub stamp: i64,
     /// Gyro x, y, z then accel x, y, z: the [`Columns::Both`](super::collect::Columns) order.
     pub values: [f64; 6],
+    /// The covariances' diagonals, in the same order (0 where the definition has none).
+    /// `variance[0]` and `variance[3]` are elements 0 of the matrices: −1 flags the angular
+    /// velocity, the linear acceleration, as not provided.
+    pub variance: [f64; 6],
 }
 
 /// What a message's reads give, before the stamp is put together.
@@ -400,7 +426,8 @@ pub(crate) struct ImuValues {
 struct Kept {
     sec: i64,
     nsec: i64,
-    values: [f64; 6],
+    /// The values, then the variances ([`Slot::column`]).
+    values: [f64; 12],
 }
 
 impl Kept {
@@ -413,7 +440,7 @@ impl Kept {
                 self.sec = v.int;
                 self.nsec = v.int2;
             }
-            Slot::Gyro(_) | Slot::Accel(_) => {
+            Slot::Gyro(_) | Slot::Accel(_) | Slot::GyroVariance(_) | Slot::AccelVariance(_) => {
                 if let Some(i) = slot.column() {
                     self.values[i] = v.float;
                 }
@@ -422,9 +449,14 @@ impl Kept {
     }
 
     fn done(self) -> ImuValues {
+        let mut values = [0.0; 6];
+        let mut variance = [0.0; 6];
+        values.copy_from_slice(&self.values[..6]);
+        variance.copy_from_slice(&self.values[6..]);
         ImuValues {
             stamp: self.sec * 1_000_000_000 + self.nsec,
-            values: self.values,
+            values,
+            variance,
         }
     }
 }
@@ -610,6 +642,9 @@ pub(crate) struct ImuPlan {
     fixed: Vec<FixedLayout>,
     /// Whether `header.stamp` was found.
     pub has_stamp: bool,
+    /// Whether `angular_velocity_covariance`, `linear_acceleration_covariance` (`float64[9]`
+    /// or `float32[9]`) were found: without them no message is flagged "not provided".
+    pub has_variance: [bool; 2],
 }
 
 impl ImuPlan {
@@ -647,6 +682,7 @@ impl ImuPlan {
             }
         }
         let has_stamp = has(Slot::StampTime) || (has(Slot::StampSec) && has(Slot::StampNsec));
+        let has_variance = [has(Slot::GyroVariance(0)), has(Slot::AccelVariance(0))];
         let ops = merge_skips(ops);
         let caps: &[usize] = match encoding {
             Encoding::Ros1 => &[1],
@@ -661,6 +697,7 @@ impl ImuPlan {
             encoding,
             fixed,
             has_stamp,
+            has_variance,
         })
     }
 

@@ -256,7 +256,7 @@ impl Ros1 {
             match plan.decode(rec.data) {
                 Ok(v) => {
                     let stamp = plan.has_stamp.then_some(v.stamp);
-                    c.sample(conn.topic, stamp, log_ns, &v.values);
+                    c.sample_imu(conn.topic, stamp, log_ns, &v, plan.has_variance);
                 }
                 Err(why) => {
                     self.bad.0 += 1;

@@ -17,6 +17,7 @@
 
 use super::bytes::Cursor;
 use super::collect::Columns;
+use super::{LogIntegrity, VarianceRange};
 use crate::error::{Error, Result};
 
 /// Columns (bytes) above which a read is not split.
@@ -86,9 +87,15 @@ pub struct LogShare {
     pub(crate) warnings: Vec<String>,
     /// Messages that could not be decoded: count and the first.
     pub(crate) bad: (u64, Option<String>),
+    /// Per sample, what its message flags as not provided (empty when none does).
+    pub(crate) flags: Vec<u8>,
+    /// The variances its messages state (gyro, accel).
+    pub(crate) stated: [Option<VarianceRange>; 2],
+    /// The CRCs of its chunks.
+    pub(crate) integrity: LogIntegrity,
 }
 
-const MAGIC: &[u8; 8] = b"GKSHARE1";
+const MAGIC: &[u8; 8] = b"GKSHARE2";
 const WHAT: &str = "log share";
 
 fn columns_code(c: &Option<std::result::Result<Columns, String>>) -> u8 {
@@ -146,9 +153,21 @@ pub(crate) struct ShareHead {
     pub(crate) columns: usize,
     pub(crate) warnings: Vec<String>,
     pub(crate) bad: (u64, Option<String>),
+    /// The samples' flags follow the columns (one byte a sample).
+    pub(crate) flagged: bool,
+    pub(crate) stated: [Option<VarianceRange>; 2],
+    pub(crate) integrity: LogIntegrity,
 }
 
 impl ShareHead {
+    /// Bytes of the samples: the two stamps and the columns, 8 bytes each, then the flags.
+    fn samples_len(&self) -> Option<usize> {
+        self.rows
+            .checked_mul(8)
+            .and_then(|r| r.checked_mul(self.columns + 2))
+            .and_then(|b| b.checked_add(if self.flagged { self.rows } else { 0 }))
+    }
+
     fn write<F: FnMut(&[u8])>(&self, w: &mut Writer<'_, F>) {
         w.u64(self.taken.len() as u64);
         for &t in &self.taken {
@@ -175,6 +194,20 @@ impl ShareHead {
         if let Some(first) = &self.bad.1 {
             w.str(first);
         }
+        let i = &self.integrity;
+        for n in [i.crc_checked, i.crc_absent, i.crc_unchecked] {
+            w.u64(n);
+        }
+        for range in &self.stated {
+            w.bytes(&[u8::from(range.is_some())]);
+            if let Some(r) = range {
+                w.u64(r.messages);
+                for v in r.min.iter().chain(&r.max) {
+                    w.bytes(&v.to_le_bytes());
+                }
+            }
+        }
+        w.bytes(&[u8::from(self.flagged)]);
     }
 
     fn len(&self) -> usize {
@@ -217,15 +250,12 @@ impl ShareHead {
         let mut head = vec![0u8; n];
         read(16, &mut head);
         let h = ShareHead::decode(&head)?;
-        let arrays = h
-            .rows
-            .checked_mul(8)
-            .and_then(|r| r.checked_mul(h.columns + 2));
-        if arrays != Some(total - 16 - n) {
+        if h.samples_len() != Some(total - 16 - n) {
             return Err(Cursor::new(&[], (16 + n) as u64, WHAT).error(format!(
-                "{} rows of {} columns announced, {} bytes of samples",
+                "{} rows of {} columns{} announced, {} bytes of samples",
                 h.rows,
                 h.columns,
+                if h.flagged { " and flags" } else { "" },
                 total - 16 - n
             )));
         }
@@ -277,6 +307,27 @@ impl ShareHead {
             0 => None,
             _ => Some(c.string("undecoded first")?.to_owned()),
         };
+        let integrity = LogIntegrity {
+            crc_checked: c.u64("CRCs checked")?,
+            crc_absent: c.u64("CRCs absent")?,
+            crc_unchecked: c.u64("CRCs unchecked")?,
+        };
+        let mut stated = [None; 2];
+        for range in &mut stated {
+            if c.take(1, "stated variance")?[0] != 0 {
+                let messages = c.u64("stated variance messages")?;
+                let mut v = [0.0; 6];
+                for x in &mut v {
+                    *x = f64::from_bits(c.u64("stated variance")?);
+                }
+                *range = Some(VarianceRange {
+                    messages,
+                    min: [v[0], v[1], v[2]],
+                    max: [v[3], v[4], v[5]],
+                });
+            }
+        }
+        let flagged = c.take(1, "flags")?[0] != 0;
         if c.remaining() != 0 {
             return Err(c.error(format!("{} bytes after the head's end", c.remaining())));
         }
@@ -288,6 +339,9 @@ impl ShareHead {
             columns: columns as usize,
             warnings,
             bad: (bad_count, first),
+            flagged,
+            stated,
+            integrity,
         })
     }
 }
@@ -330,12 +384,16 @@ impl LogShare {
             columns: self.columns.len(),
             warnings: self.warnings.clone(),
             bad: self.bad.clone(),
+            flagged: !self.flags.is_empty(),
+            stated: self.stated,
+            integrity: self.integrity,
         }
     }
 
     /// The encoded size, bytes.
     pub fn encoded_len(&self) -> usize {
-        16 + self.head().len() + 8 * self.stamps.len() * (self.columns.len() + 2)
+        let head = self.head();
+        16 + head.len() + head.samples_len().unwrap_or(usize::MAX - 16 - head.len())
     }
 
     /// Writes the share to `sink` in pieces (little-endian; strings with a `u32` length): the
@@ -359,6 +417,9 @@ impl LogShare {
             for v in c {
                 w.bytes(&v.to_le_bytes());
             }
+        }
+        for piece in self.flags.chunks(1 << 16) {
+            w.bytes(piece);
         }
         w.flush();
     }
@@ -390,6 +451,11 @@ impl LogShare {
             at += 8 * h.rows;
             columns.push(c);
         }
+        let flags = if h.flagged {
+            bytes[at..at + h.rows].to_vec()
+        } else {
+            Vec::new()
+        };
         Ok(LogShare {
             taken: h.taken,
             topics: h.topics,
@@ -399,6 +465,9 @@ impl LogShare {
             columns,
             warnings: h.warnings,
             bad: h.bad,
+            flags,
+            stated: h.stated,
+            integrity: h.integrity,
         })
     }
 }
@@ -429,6 +498,20 @@ mod tests {
             columns: (0..6).map(|k| vec![k as f64, -0.5, f64::NAN]).collect(),
             warnings: vec!["w1".into(), "ü".into()],
             bad: (2, Some("byte 9: short".into())),
+            flags: vec![0, 3, 1],
+            stated: [
+                None,
+                Some(VarianceRange {
+                    messages: 2,
+                    min: [1e-4, 2e-4, 3e-4],
+                    max: [1e-4, 2.5e-4, 3e-4],
+                }),
+            ],
+            integrity: LogIntegrity {
+                crc_checked: 4,
+                crc_absent: 1,
+                crc_unchecked: 0,
+            },
         }
     }
 
@@ -444,6 +527,9 @@ mod tests {
         assert_eq!(back.log, s.log);
         assert_eq!(back.warnings, s.warnings);
         assert_eq!(back.bad, s.bad);
+        assert_eq!(back.flags, s.flags);
+        assert_eq!(back.stated, s.stated);
+        assert_eq!(back.integrity, s.integrity);
         for (a, b) in back.columns.iter().zip(&s.columns) {
             assert_eq!(
                 a.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),

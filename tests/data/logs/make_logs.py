@@ -64,6 +64,34 @@ def series(seed, n, gap_at=None, swap_at=None, t0=T0):
     }
 
 
+# A driver without an accelerometer, whose gyro drops out for a few messages: element 0 of a
+# covariance at -1 says "not provided" (sensor_msgs/Imu), the values are then zero.
+FLAGGED_GYRO = [40, 41, 42, 43, 44, 150, 151]
+GYRO_VARIANCE = [1e-6, 2e-6, 3e-6]  # the driver's stated diagonal, (rad/s)^2
+
+
+def flagged_series(seed, n):
+    """A series whose every message flags the linear acceleration as not provided and whose
+    messages FLAGGED_GYRO flag the angular velocity; the others state GYRO_VARIANCE."""
+    s = series(seed, n)
+    s["covariance"] = []
+    for i in range(n):
+        c = [0.0] * 27
+        c[0] = -1.0  # no orientation either
+        for k, v in enumerate(GYRO_VARIANCE):
+            c[9 + 4 * k] = v
+        if i in FLAGGED_GYRO:
+            c[9:18] = [-1.0] + [0.0] * 8
+            s["gyro"][i] = [0.0, 0.0, 0.0]
+        c[18] = -1.0
+        s["accel"][i] = [0.0, 0.0, 0.0]
+        s["covariance"].append(c)
+    s["flagged_gyro"] = FLAGGED_GYRO
+    s["flagged_accel"] = list(range(n))
+    s["gyro_variance"] = GYRO_VARIANCE
+    return s
+
+
 def imu_msg(ts, s, i, ros1):
     """The i-th message of series s as a rosbags message object."""
     t = ts.types
@@ -489,6 +517,16 @@ def main_small():
         files[name] = imus_entry("mcap", {"/imu0": plain}, "sensor_msgs/msg/Imu", None, {"/imu0": "imu0_plain"})
     write_mcap_ros1(OUT / "ros1_in.mcap", two)
     files["ros1_in.mcap"] = imus_entry("mcap", two, "sensor_msgs/Imu", None, names2)
+    # Covariances flagging "not provided": not in `files` (their tables leave out what is
+    # flagged), listed under "flagged" with the series they were written from.
+    flagged = flagged_series(6, 200)
+    all_series["imu0_flagged"] = flagged
+    only = {"/imu0": flagged}
+    write_ros1(OUT / "ros1_flagged.bag", Bag1Writer.CompressionFormat.LZ4, only, status)
+    write_mcap_ros2(OUT / "ros2_flagged.mcap", CompressionType.LZ4, True, True, only, status)
+    write_mcap_ros1(OUT / "ros1_in_flagged.mcap", only)
+    flagged_files = {name: {"topic": "/imu0", "series": "imu0_flagged"}
+                     for name in ("ros1_flagged.bag", "ros2_flagged.mcap", "ros1_in_flagged.mcap")}
 
     write_ulog(OUT / "px4.ulg")
     _, topics, found = ulog_expected(OUT / "px4.ulg")
@@ -515,8 +553,9 @@ def main_small():
     for s in all_series.values():
         s.pop("orientation", None)
         s.pop("covariance", None)
-    (OUT / "expected.json").write_text(json.dumps({"series": all_series, "files": files}, separators=(",", ":")))
-    for name in sorted(files):
+    (OUT / "expected.json").write_text(json.dumps({"series": all_series, "files": files, "flagged": flagged_files},
+                                                  separators=(",", ":")))
+    for name in sorted(files) + sorted(flagged_files):
         print(f"{name}: {os.path.getsize(OUT / name)} bytes")
 
 
