@@ -6,6 +6,8 @@
 // the wasm memory (it only grows) against the columns kept.
 // Further MCAPs (other chunk compressions) get gyrokit's row only; CSVs the CSV reader's.
 //   node benches/logs.mjs <python> <file.mcap> [more.mcap | file.csv]…   (MCAPs: tests/data/logs/make_logs.py --big)
+//   node benches/logs.mjs --crc <file.mcap>…   the cost of the chunk CRC check: each MCAP read with
+//                                              and without it (verifyCrc), gyrokit only
 import { execFileSync } from 'node:child_process';
 import { closeSync, openSync, readFileSync, readSync, statSync, writeFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
@@ -22,10 +24,10 @@ const PIECE = 4 << 20;
 const LOG_PIECE = 16 << 20;
 
 /** The file through LogReader in pieces, as the worker does with File.slice. */
-function streamed(file) {
+function streamed(file, options = {}) {
   const size = statSync(file).size;
   const fd = openSync(file);
-  const reader = new gyrokit.LogReader({}, size);
+  const reader = new gyrokit.LogReader(options, size);
   const buffer = new Uint8Array(LOG_PIECE);
   try {
     for (let at; (at = reader.nextOffset()) !== undefined;) {
@@ -68,6 +70,31 @@ const best = (run) => {
   }
   return { seconds, result };
 };
+
+if (python === '--crc') {
+  // Each file with the check and without it, alternately, best of ROUNDS each.
+  const lines = ['| file | chunks read | with the CRC check | without (verifyCrc: false) | cost |', '|---|---|---|---|---|'];
+  for (const file of [path, ...more]) {
+    const mb = statSync(file).size / 1e6;
+    const on = { seconds: Infinity };
+    const off = { seconds: Infinity };
+    for (let r = 0; r < ROUNDS; r++) {
+      for (const [into, options] of [[on, {}], [off, { verifyCrc: false }]]) {
+        const t = performance.now();
+        const result = streamed(file, options);
+        const seconds = (performance.now() - t) / 1000;
+        if (seconds < into.seconds) Object.assign(into, { seconds, result });
+      }
+    }
+    const i = on.result.integrity;
+    const kind = file.match(/-(\w+)\.mcap$/)?.[1] ?? 'zstd';
+    lines.push(`| ${(mb).toFixed(0)} MB MCAP, ${kind} chunks, ${(on.result.rows / 1e6).toFixed(2)} M messages | ${i.crcChecked} checked, ${i.crcAbsent} without CRC | `
+      + `${on.seconds.toFixed(2)} s (${(mb / on.seconds).toFixed(0)} MB/s) | ${off.seconds.toFixed(2)} s (${(mb / off.seconds).toFixed(0)} MB/s) | `
+      + `+${(on.seconds - off.seconds).toFixed(2)} s (${((on.seconds / off.seconds - 1) * 100).toFixed(1)} %) |`);
+  }
+  console.log(lines.join('\n'));
+  process.exit(0);
+}
 
 const size = statSync(path).size;
 const log = best(() => streamed(path));

@@ -557,9 +557,10 @@ impl JsCsvParser {
 
 const FINISHED: &str = "CsvParser: finish() was already called";
 
-/// `parseLog(bytes, { topic?, stamp? })`: a ROS 1 bag, an MCAP file or a PX4 ULog read whole;
-/// what `parseCsv` returns (the IMU topic's columns with their roles, axes and units) plus
-/// `format`, `topics`, `topic`, `stamp` and `startNs`.
+/// `parseLog(bytes, { topic?, stamp?, verifyCrc? })`: a ROS 1 bag, an MCAP file or a PX4 ULog
+/// read whole; what `parseCsv` returns (the IMU topic's columns with their roles, axes and
+/// units) plus `format`, `topics`, `topic`, `stamp`, `startNs`, and `integrity` (MCAP chunk
+/// CRCs) and `statedVariance` (the Imu covariances' diagonals) when the file has them.
 #[wasm_bindgen(js_name = parseLog)]
 pub fn parse_log(
     #[wasm_bindgen(unchecked_param_type = "Uint8Array")] bytes: JsValue,

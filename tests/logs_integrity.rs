@@ -318,11 +318,7 @@ fn a_byte_changed_inside_a_chunk_is_an_error_at_the_chunk_not_a_wrong_value() {
             .unwrap_or_else(|| panic!("{name}: no gyro value found as written"));
         let mut m = bytes.clone();
         m[at] ^= 0x5A;
-        let chunk = *records(&m, 0x06)
-            .iter()
-            .filter(|&&c| c < at)
-            .last()
-            .unwrap();
+        let chunk = *records(&m, 0x06).iter().rfind(|&&c| c < at).unwrap();
         // Unchecked, the reader takes the changed value calmly (as before the check).
         let unchecked = LogOptions {
             verify_crc: false,

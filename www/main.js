@@ -1106,6 +1106,30 @@ function renderTopics(t) {
   if (t.topic) $('s-topic').value = t.topic;
 }
 
+/** What was checked of an MCAP's chunks (the chunks read): whether the CRCs were checked. */
+function integrityText(integrity) {
+  if (!integrity) return '';
+  const { crcChecked: checked, crcAbsent: absent, crcUnchecked: unchecked } = integrity;
+  const chunks = (n) => `${n} chunk${n === 1 ? '' : 's'}`;
+  const parts = [];
+  if (checked) parts.push(`CRC-32 checked on ${chunks(checked)}`);
+  if (absent) parts.push(`${chunks(absent)} without a CRC (not checked)`);
+  if (unchecked) parts.push(`${chunks(unchecked)} read without checking their CRC`);
+  return ` · ${parts.length ? parts.join(', ') : 'no chunks (no CRC to check)'}`;
+}
+
+/** The variances the driver states in its sensor_msgs/Imu covariances (their diagonals). */
+function statedText(stated) {
+  if (!stated) return '';
+  const sensors = [['gyro', 'gyro', '(rad/s)²'], ['accel', 'accelerometer', '(m/s²)²']];
+  const parts = sensors.filter(([key]) => stated[key]).map(([key, label, unit]) => {
+    const { min, max } = stated[key];
+    const axes = ['x', 'y', 'z'].map((axis, i) => `${axis} ${formatNumber(min[i])}${min[i] === max[i] ? '' : `–${formatNumber(max[i])}`}`);
+    return `${label} ${axes.join(', ')} ${unit}`;
+  });
+  return ` · variances the driver states (covariance diagonal): ${parts.join('; ')}`;
+}
+
 function renderTable(t, name) {
   const rate = t.sampleRate != null ? `${formatNumber(t.sampleRate)} Hz`
     : asksTimeUnit(t) ? 'not known (the unit of the time stamps is asked below)' : 'not detected';
@@ -1113,7 +1137,7 @@ function renderTable(t, name) {
   const kind = { ros1: 'ROS 1 bag', mcap: 'MCAP log', ulog: 'PX4 ULog' }[t.format];
   const layout = { euroc: 'EuRoC / ASL', kalibr: 'Kalibr CSV', 'sensor-logger': 'sensor-logger app', phyphox: 'phyphox', px4: 'PX4 ulog2csv' }[t.layout];
   $('table-meta').textContent = `${name}: ${kind ? `${kind}, topic “${t.topic}”, ` : ''}${layout ? `${layout} layout, ` : ''}`
-    + `${t.rows} rows · time column ${time} · sample rate ${rate}`;
+    + `${t.rows} rows · time column ${time} · sample rate ${rate}${integrityText(t.integrity)}${statedText(t.statedVariance)}`;
   $('warnings').replaceChildren(...(t.warnings ?? []).slice(0, MAX_COLUMNS_SHOWN)
     .map((text) => element('li', { class: isSubsampled(String(text)) ? 'warn' : '' }, String(text))));
   summaryOf = t;

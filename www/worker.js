@@ -53,6 +53,8 @@ function summary(table) {
     format: table.format ?? 'csv',
     topics: table.topics ?? null,
     topic: table.topic ?? null,
+    integrity: table.integrity ?? null,
+    statedVariance: table.statedVariance ?? null,
     warnings: table.warnings,
     stats: table.data.map((column) => describe(column)),
     // The point-to-point spread of each column (the standard deviation of its first

@@ -130,9 +130,12 @@ impl Slot {
     }
 }
 
+/// The slot of a covariance's diagonal element (axis 0, 1, 2).
+type SlotOfAxis = fn(usize) -> Slot;
+
 /// The covariance matrices whose diagonal is read: element 0 is also the message's "not
 /// provided" flag (−1: the estimate is to be disregarded).
-const COVARIANCES: [(&str, fn(usize) -> Slot); 2] = [
+const COVARIANCES: [(&str, SlotOfAxis); 2] = [
     ("angular_velocity_covariance", Slot::GyroVariance),
     ("linear_acceleration_covariance", Slot::AccelVariance),
 ];
