@@ -28,3 +28,27 @@ test('a subsampled log topic is shown as such and not analysed unasked', async (
   assert.deepEqual(problems.console, []);
   await page.close();
 });
+
+// An MCAP whose driver flags the accelerometer as not provided in every message and the gyro in
+// 7 of 200 (make_logs.py): read by both workers, the page shows the gyro columns alone, the
+// reader's warnings, that every chunk read was checked against its CRC, and the variances the
+// driver states.
+test('a flagged sensor is left out, and the page says the chunk CRCs were checked', async () => {
+  const { page, problems } = await openPage(env.browser, env.base, { viewport: { width: 1200, height: 900 } });
+  await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
+  await page.setInputFiles('#file', `${logs}ros2_flagged.mcap`);
+  await page.waitForFunction(() => document.getElementById('table-meta').textContent.includes('ros2_flagged')
+    && (document.body.dataset.needs || ['done', 'error'].includes(document.body.dataset.state)), null, { timeout: 120_000 });
+  const meta = await page.textContent('#table-meta');
+  assert.match(meta, /193 rows/);
+  assert.match(meta, /CRC-32 checked on \d+ chunks/);
+  assert.doesNotMatch(meta, /without a CRC|without checking/);
+  assert.match(meta, /variances the driver states \(covariance diagonal\): gyro x 1\.000000e-6, y 2\.000000e-6, z 3\.000000e-6 \(rad\/s\)²/);
+  const warnings = await page.$$eval('#warnings li', (items) => items.map((li) => li.textContent).join('\n'));
+  assert.match(warnings, /every one of its 200 messages flags linear_acceleration as not provided/);
+  assert.match(warnings, /7 of its 200 messages flag angular_velocity as not provided/);
+  const columns = await page.$$eval('#summary tbody tr', (rows) => rows.map((tr) => tr.cells[0]?.textContent ?? ''));
+  assert.ok(!columns.some((c) => /accel/.test(c)), JSON.stringify(columns));
+  assert.deepEqual(problems.console, []);
+  await page.close();
+});
