@@ -647,8 +647,8 @@ impl Collector {
             warnings.push(format!(
                 "{name}: {flagged} of its {n} messages flag {field} as not provided \
                  ({field}_covariance[0] = −1), the first at message {} ({t:.6} s after the \
-                 first message read): those messages are left out of the table, all their \
-                 columns, so that what remains is data (the time column shows the gaps)",
+                 first message read): those messages are left out of the table, every column \
+                 of them (the columns share one time column), and the holes show as gaps",
                 first + 1
             ));
         }

@@ -248,7 +248,7 @@ impl Mcap {
             counts.crc_unchecked += 1;
             return Ok(());
         }
-        let actual = crc32fast::hash(records);
+        let actual = super::crc::crc32(records);
         if actual != stated {
             return Err(bad(
                 at,

@@ -36,6 +36,7 @@
 
 mod bytes;
 mod collect;
+mod crc;
 mod decompress;
 mod ids;
 mod mcap;
