@@ -87,7 +87,7 @@ if (python === '--crc') {
       }
     }
     const i = on.result.integrity;
-    const kind = file.match(/-(\w+)\.mcap$/)?.[1] ?? 'zstd';
+    const kind = file.match(/-(zstd|lz4|none)\.mcap$/)?.[1] ?? 'zstd'; // make_logs.py --big's default
     lines.push(`| ${(mb).toFixed(0)} MB MCAP, ${kind} chunks, ${(on.result.rows / 1e6).toFixed(2)} M messages | ${i.crcChecked} checked, ${i.crcAbsent} without CRC | `
       + `${on.seconds.toFixed(2)} s (${(mb / on.seconds).toFixed(0)} MB/s) | ${off.seconds.toFixed(2)} s (${(mb / off.seconds).toFixed(0)} MB/s) | `
       + `+${(on.seconds - off.seconds).toFixed(2)} s (${((on.seconds / off.seconds - 1) * 100).toFixed(1)} %) |`);
