@@ -291,6 +291,16 @@ fn every_chunk_read_is_checked_against_its_crc_and_counted_in_every_share() {
             }
         }
     }
+    // rosbags' MCAP writer states no CRC (0): counted as absent, read unchecked.
+    let t = parse_log(&file("ros2_rosbags.mcap"), LogOptions::default()).unwrap();
+    assert_eq!(
+        t.integrity,
+        Some(LogIntegrity {
+            crc_checked: 0,
+            crc_absent: 1,
+            crc_unchecked: 0
+        })
+    );
     // Unchunked: no chunk, nothing to check; ROS 1 bags carry no CRC.
     let t = parse_log(&file("ros2_unchunked.mcap"), LogOptions::default()).unwrap();
     assert_eq!(t.integrity, Some(LogIntegrity::default()));
