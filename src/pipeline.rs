@@ -287,6 +287,10 @@ pub struct FilterResult {
     /// floored, past S floored, the loop's weights shrunk (adaptive only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub repairs: Option<Repairs>,
+    /// The adaptive filter's loop's DC gain, the mean over the steps ([`kalman::FilterOutput`]'s
+    /// `dc_gain`; adaptive only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dc_gain: Option<f64>,
 }
 
 /// The adaptive filter's repair counts (see [`kalman::FilterOutput`]).
@@ -303,6 +307,8 @@ pub struct Repairs {
     pub s_floored: usize,
     /// Steps whose projection weights were shrunk.
     pub loop_shrunk: usize,
+    /// Steps at which the shrinking held the loop's DC gain within [0, 1].
+    pub dc_held: usize,
 }
 
 impl Repairs {
@@ -313,6 +319,7 @@ impl Repairs {
             p_floored: out.p_floored.unwrap_or(0),
             s_floored: out.s_floored.unwrap_or(0),
             loop_shrunk: out.loop_shrunk.unwrap_or(0),
+            dc_held: out.dc_held.unwrap_or(0),
         })
     }
 }
@@ -723,10 +730,10 @@ fn filter(
         .into_iter()
         .enumerate()
         .map(|(k, (name, method))| {
-            let (repairs, estimate, note) =
+            let (repairs, dc_gain, estimate, note) =
                 match kalman::filter_with(prepared, model, method, &options) {
-                    Ok(out) => (Repairs::of(&out), out.estimate, None),
-                    Err(e) => (None, Vec::new(), Some(e.detail())),
+                    Ok(out) => (Repairs::of(&out), out.dc_gain, out.estimate, None),
+                    Err(e) => (None, None, Vec::new(), Some(e.detail())),
                 };
             // Each filter moves the progress through the stage (a long record takes seconds).
             progress(Stage::Filter, Stage::Filter.part(k + 1, count));
@@ -736,6 +743,7 @@ fn filter(
                 note,
                 warning: None,
                 repairs,
+                dc_gain,
             }
         })
         .collect();
@@ -775,11 +783,22 @@ fn slow_level(y: &[f64]) -> Option<f64> {
     Some((squares / LEVEL_BLOCKS as f64).sqrt())
 }
 
+/// How far outside [0, 1] an adaptive filter's loop DC gain ([`FilterResult::dc_gain`]) may be
+/// before its output is flagged. Every optimal filter's DC gain lies in [0, 1]; the guarded
+/// filter's is held there. Before that bound the adaptive filter's loop on the differenced real
+/// records had DC gains of −7.5 (ADIS16405 X), −1.0 (Y), −0.85 (MTi-G X) and −0.07 (Z) against
+/// the exact filter's +0.87: a quarter outside the band flags the first three, and no filter
+/// that works (classic 0.99, colored and exact 0.87, the guarded adaptive filter 0.00).
+const DC_MARGIN: f64 = 0.25;
+
 /// Why a filter's output is not an estimate of x, or `None`: its slow level ([`slow_level`]) is
 /// more than [`LEVEL_RATIO`] times both the exact filter's and the signal's, i.e. it amplifies
 /// the record's slow content (a drifting offset that Table 1's mean and Table 2's long τ would
-/// show as results). The message names the figures and, for the adaptive filter, how often the
-/// loop guard acted.
+/// show as results); or its loop's DC gain is more than [`DC_MARGIN`] outside [0, 1], i.e. it
+/// passes slow content (bias drift, what Table 2's B and K measure) amplified or sign-flipped
+/// though its slow level may look ordinary (a differenced record has little slow content to
+/// amplify: the DC gain of −7.5 left ADIS16405 X's slow level at 1.8 times the exact filter's).
+/// The message names the figures and, for the adaptive filter, how often the loop guard acted.
 fn degenerate_output(
     prepared: &[f64],
     exact: Option<&[f64]>,
@@ -789,10 +808,31 @@ fn degenerate_output(
     let signal = slow_level(prepared)?;
     let optimal = exact.and_then(slow_level).unwrap_or(signal);
     let reference = optimal.max(signal);
-    if output <= LEVEL_RATIO * reference || !(output.is_finite() && reference.is_finite()) {
-        return None;
-    }
     let n = result.estimate.len();
+    let guard = result.repairs.map_or(String::new(), |r| {
+        format!(
+            "; the loop guard acted at {} of {} steps",
+            r.loop_shrunk,
+            n.saturating_sub(1)
+        )
+    });
+    let integrator =
+        output > LEVEL_RATIO * reference && output.is_finite() && reference.is_finite();
+    if !integrator {
+        let outside = |g: &f64| g.is_finite() && !(-DC_MARGIN..=1.0 + DC_MARGIN).contains(g);
+        let dc = result.dc_gain.filter(outside)?;
+        let what = if dc < 0.0 {
+            "with its sign flipped"
+        } else {
+            "amplified"
+        };
+        return Some(format!(
+            "not to be trusted: its loop's DC gain (from z to x̂, the mean over the steps) is \
+             {dc:.3}, outside [0, 1], where every optimal filter's lies: slow content (bias drift, \
+             what Table 2's B and K measure) comes out {what}, so its mean, long-τ Allan \
+             deviation and coefficients are not those of an estimate{guard}"
+        ));
+    }
     let mean = result.estimate.iter().sum::<f64>() / n as f64;
     let std = series::describe(prepared)
         .map(|d| d.std)
@@ -802,15 +842,11 @@ fn degenerate_output(
     } else {
         "the signal's"
     };
-    let guard = result.repairs.map_or(String::new(), |r| {
-        format!(
-            "; the loop guard acted at {} of {} steps",
-            r.loop_shrunk,
-            n.saturating_sub(1)
-        )
-    });
     Some(format!(
-        "not to be trusted: its slow level (the RMS of its means over {LEVEL_BLOCKS} blocks) is          {output:.3e}, {:.0} times {against} ({optimal:.3e}), and its mean is {mean:.3e} ({:.2} of          the signal's std): the filter amplifies the record's slow content (an integrator), so its          mean, variance and Allan deviation are not those of an estimate{guard}",
+        "not to be trusted: its slow level (the RMS of its means over {LEVEL_BLOCKS} blocks) is \
+         {output:.3e}, {:.0} times {against} ({optimal:.3e}), and its mean is {mean:.3e} ({:.2} of \
+         the signal's std): the filter amplifies the record's slow content (an integrator), so its \
+         mean, variance and Allan deviation are not those of an estimate{guard}",
         output / optimal,
         mean.abs() / std,
     ))
@@ -1288,6 +1324,7 @@ mod tests {
             note: None,
             warning: None,
             repairs: None,
+            dc_gain: None,
         };
         let own = result("classic", exact.estimate.clone());
         assert_eq!(
@@ -1311,6 +1348,7 @@ mod tests {
             p_floored: 19_992,
             s_floored: 0,
             loop_shrunk: 19_981,
+            dc_held: 0,
         });
         let warning = degenerate_output(&prepared, Some(&exact.estimate), &bad).unwrap();
         assert!(
@@ -1344,5 +1382,54 @@ mod tests {
             .iter()
             .filter(|a| a.signal != "adaptive")
             .all(|a| a.warning.is_none()));
+    }
+
+    /// An output whose slow level looks ordinary but whose loop's DC gain is well outside
+    /// [0, 1] is flagged (before the DC bound, the adaptive filter on ADIS16405 X had −7.5 with
+    /// a slow level 1.8 times the exact filter's, and no warning); DC gains inside the band, or
+    /// within its margin, or unknown are not.
+    #[test]
+    fn a_sign_flipping_loop_is_flagged() {
+        let model = ArmaModel {
+            ar: vec![0.18],
+            ma: vec![-0.999],
+            sigma2: 0.118,
+        };
+        let prepared = simulate_arma(&model, 20_000, 5).unwrap();
+        let exact = kalman::filter(&prepared, &model, kalman::Method::Exact, 2e-3).unwrap();
+        let with_gain = |dc_gain: Option<f64>| FilterResult {
+            method: "adaptive".into(),
+            estimate: exact.estimate.iter().map(|v| 0.5 * v).collect(),
+            note: None,
+            warning: None,
+            repairs: None,
+            dc_gain,
+        };
+        for ok in [
+            None,
+            Some(0.0),
+            Some(0.88),
+            Some(-0.07),
+            Some(1.2),
+            Some(f64::NAN),
+        ] {
+            let flag = degenerate_output(&prepared, Some(&exact.estimate), &with_gain(ok));
+            assert_eq!(flag, None, "{ok:?}");
+        }
+        for (bad, what) in [
+            (-7.5, "sign flipped"),
+            (-0.85, "sign flipped"),
+            (3.0, "amplified"),
+        ] {
+            let flag = degenerate_output(&prepared, Some(&exact.estimate), &with_gain(Some(bad)))
+                .unwrap_or_default();
+            assert!(
+                flag.starts_with("not to be trusted: its loop's DC gain")
+                    && flag.contains(&format!("{bad:.3}"))
+                    && flag.contains(what)
+                    && !flag.contains("  "),
+                "{bad}: {flag}"
+            );
+        }
     }
 }

@@ -509,8 +509,9 @@ fn the_paper_rules_diverge_where_the_guard_runs() {
 /// next to 1 and amplified any slow content: a constant input of 5 gave estimates down to −993,
 /// an offset of 0.05 on 3000 ADIS16405 X samples a mean of −27.6. With the bound tied to the
 /// optimal filter's loop the estimates of a constant stay within its size (−1.7 … 2.2), and an
-/// offset of 0.05 moves the output's mean by −0.36 (the exact filter's by 0.044): a DC gain of
-/// about −7, not −555. It is still not the optimal filter's.
+/// offset of 0.05 moved the output's mean by −0.36 (the exact filter's by 0.044): a DC gain of
+/// about −7, not −555, but still slow content amplified with its sign flipped. With the loop's
+/// DC gain held in [0, 1] (where every optimal filter's lies) the offset moves it by 0.000.
 #[test]
 fn the_guarded_adaptive_filter_is_no_integrator() {
     let model = ArmaModel {
@@ -540,6 +541,54 @@ fn the_guarded_adaptive_filter_is_no_integrator() {
     let exact = mean(Method::Exact, &shifted) - mean(Method::Exact, &z);
     println!("offset 0.05 moves the mean by {moved} (adaptive), {exact} (exact)");
     assert!(moved.abs() < 0.5 && exact.abs() < 0.06, "{moved}, {exact}");
+    assert!(
+        (-0.05..=1.05).contains(&(moved / 0.05)),
+        "DC gain {}",
+        moved / 0.05
+    );
+    let out = filter(&z, &model, adaptive, r).unwrap();
+    let loop_gain = out.dc_gain.unwrap();
+    println!("loop DC gain {loop_gain}, held at {:?} steps", out.dc_held);
+    assert!((-1e-6..=1.0).contains(&loop_gain), "{loop_gain}");
+    assert!(out.dc_held.unwrap() > 10_000, "{:?}", out.dc_held);
+}
+
+/// The paper's rules keep their loop: the DC bound is the floor guard's alone, and the loop's
+/// DC gain is reported under either guard (on ARMA(1,1) φ = 0.9, θ = 0.5, where the paper's
+/// rules run, 0.80 under the floor guard, whose loop bound acts, and 0.83 under the paper's
+/// rules: θ > 0 raises the DC gain, and the DC bound never acts).
+#[test]
+fn the_dc_bound_is_the_floor_guards_alone() {
+    let model = ArmaModel {
+        ar: vec![0.9],
+        ma: vec![0.5],
+        sigma2: 1.0,
+    };
+    let (_, z) = measured(&model, 5000, 1.0, 23);
+    let run = |guard| {
+        let options = FilterOptions {
+            r: MeasurementNoise::Given(1.0),
+            guard,
+            ..FilterOptions::default()
+        };
+        kalman::filter_with(&z, &model, Method::Adaptive { rho: 0.5 }, &options).unwrap()
+    };
+    let (floor, paper) = (run(Guard::Floor), run(Guard::Paper));
+    println!(
+        "DC gain floor {:?} (held {:?}), paper {:?} (held {:?})",
+        floor.dc_gain, floor.dc_held, paper.dc_gain, paper.dc_held
+    );
+    assert_eq!(paper.dc_held, Some(0));
+    assert_eq!(floor.dc_held, Some(0));
+    let (f, p) = (floor.dc_gain.unwrap(), paper.dc_gain.unwrap());
+    assert!(
+        (0.0..=1.0).contains(&f) && (0.0..=1.0).contains(&p),
+        "{f}, {p}"
+    );
+    assert_eq!(
+        filter(&z, &model, Method::Exact, 1.0).unwrap().dc_gain,
+        None
+    );
 }
 
 /// The smoother refuses a non-finite result as the filter does, and no divergence advises R by

@@ -212,10 +212,32 @@ pub(super) struct Repairs {
     /// Steps at which the noise projection's weights were shrunk to keep the state prediction's
     /// closed loop stable ([`loop_scale`]).
     pub loop_shrunk: usize,
+    /// Steps at which the weights at full size would have put the frozen loop's DC gain outside
+    /// [0, 1], so that they were shrunk to at most [`dc_limit`].
+    pub dc_held: usize,
     /// Past innovation variances raised to `σ̂² + R` for the projection (each time one was raised).
     pub s_floored: usize,
     /// The first step at which the predicted variance was clipped or floored.
     pub first: Option<usize>,
+    /// The sum and count of the frozen loop's DC gains ([`dc_gain`], the weights as they are
+    /// applied), over the steps where it is finite.
+    pub dc_sum: f64,
+    pub dc_steps: usize,
+}
+
+impl Repairs {
+    /// Adds a step's DC gain to the mean (a non-finite one is left out).
+    pub fn add_dc(&mut self, gain: f64) {
+        if gain.is_finite() {
+            self.dc_sum += gain;
+            self.dc_steps += 1;
+        }
+    }
+
+    /// The mean DC gain over the steps, or `None` when no step had a finite one.
+    pub fn dc_gain(&self) -> Option<f64> {
+        (self.dc_steps > 0).then(|| self.dc_sum / self.dc_steps as f64)
+    }
 }
 
 /// The dense recursion: the derivation, term by term, with no shortcut.
@@ -300,9 +322,21 @@ pub(super) fn dense(z: &[f64], sys: &System, r: f64) -> Result<FilterOutput> {
                 let weights: Vec<DVector<f64>> = (history.iter().enumerate())
                     .map(|(j, past)| &past.u[j] / past.s)
                     .collect();
-                shrink = loop_scale(&sys.phi, &gain, &weights, sys.loop_bound);
+                let phi_row: Vec<f64> = sys.phi.row(0).iter().copied().collect();
+                let flat: Vec<f64> = weights.iter().flat_map(|w| w.iter().copied()).collect();
+                let limit = dc_limit(&phi_row, (&sys.phi * &gain).as_slice(), gain[0], &flat);
+                shrink = loop_scale(&sys.phi, &gain, &weights, sys.loop_bound, limit);
                 repairs.loop_shrunk += usize::from(shrink < 1.0);
+                repairs.dc_held += usize::from(limit < 1.0);
             }
+        }
+        if sys.adaptive().is_some() {
+            let phi_row: Vec<f64> = sys.phi.row(0).iter().copied().collect();
+            let flat: Vec<f64> = (history.iter().enumerate())
+                .flat_map(|(j, past)| (&past.u[j] / past.s).iter().copied().collect::<Vec<_>>())
+                .collect();
+            let phi_k = &sys.phi * &gain;
+            repairs.add_dc(dc_gain(&phi_row, phi_k.as_slice(), gain[0], &flat, shrink));
         }
     }
     out.set_repairs(sys, &repairs);
@@ -333,25 +367,37 @@ pub(super) fn loop_bound(optimal_radius: f64) -> f64 {
 /// exceeds `bound` ([`loop_bound`]; beyond 1 each innovation would be a growing multiple of the
 /// last: the divergence of the paper's rules; near 1 the filter is an integrator), γ is the
 /// largest factor, found by bisection, that brings it within; else 1.
+///
+/// γ is also at most `dc_limit` ([`dc_limit`]): the largest factor that keeps the frozen loop's
+/// DC gain within [0, 1].
 pub(super) fn loop_scale(
     phi: &DMatrix<f64>,
     gain: &DVector<f64>,
     weights: &[DVector<f64>],
     bound: f64,
+    dc_limit: f64,
 ) -> f64 {
     if weights.is_empty() {
         return 1.0;
     }
-    loop_scale_by(|gamma| closed_loop_radius(phi, gain, weights, gamma) <= bound)
+    loop_scale_by(dc_limit, |gamma| {
+        closed_loop_radius(phi, gain, weights, gamma) <= bound
+    })
 }
 
 /// [`loop_scale`]'s search, given whether the spectral radius of `A` with the weights scaled by
-/// γ is within the bound: 1 if it is at γ = 1, 0 if it is not at γ = 0, else the largest
-/// γ that is, to 2⁻³⁰ by bisection.
-pub(super) fn loop_scale_by(mut within: impl FnMut(f64) -> bool) -> f64 {
-    if within(1.0) {
+/// γ is within the bound, and the DC gain's limit on γ: 1 if the radius is within at γ = 1 and
+/// the limit is at least 1; the limit itself if it is below 1 and the radius is within there;
+/// 0 if the radius is not within at γ = 0; else the largest γ below both, to 2⁻³⁰ by bisection.
+pub(super) fn loop_scale_by(dc_limit: f64, mut radius_within: impl FnMut(f64) -> bool) -> f64 {
+    if dc_limit < 1.0 {
+        if radius_within(dc_limit) {
+            return dc_limit;
+        }
+    } else if radius_within(1.0) {
         return 1.0;
     }
+    let mut within = |gamma: f64| gamma <= dc_limit && radius_within(gamma);
     if !within(0.0) {
         return 0.0;
     }
@@ -365,6 +411,75 @@ pub(super) fn loop_scale_by(mut within: impl FnMut(f64) -> bool) -> f64 {
         }
     }
     lo
+}
+
+/// [`Guard::Floor`]'s bound on the loop's low-frequency response: the largest γ ≥ 0 for which the
+/// frozen loop of [`loop_scale`] (gain K = `gain0` at the top, `Φ K` = `phi_k`, weights
+/// `w_j` = `weights`, one after the other, `phi_row` Φ's first row) has its DC gain, from z to
+/// x̂(k|k), within [0, 1]; ∞ when no γ ≥ 0 leaves the band (or none can reach it).
+///
+/// With a constant input every innovation is the same e, so the predicted state is
+/// `x̂ = Φ x̂ + b e`, `b = Φ K + γ Σ_j w_j`, and `e = z − H x̂`, `x̂(k|k) = H x̂ + K₀ e`:
+/// with `h = H (I − Φ)⁻¹ b`, the DC gain is `G = (h + K₀)/(1 + h)`, and `G − 1 = (K₀ − 1)/(1 + h)`.
+/// As 0 < K₀ < 1, G ∈ [0, 1] iff `h ≥ −K₀`, and h is linear in γ: `h = h_K + γ h_w`. Every optimal
+/// filter's DC gain lies in [0, 1] (it is `1 − R/√(S·(f_x(0) + R))`, f_x the signal's spectral
+/// density, S its innovation variance), so a gain outside is the adaptive filter's own: an MA
+/// root near 1 (θ ≈ −1, the differenced gyro record) makes `Σ w_j` nearly cancel `I − Φ`, and
+/// the projection then passes slow content amplified with its sign flipped (DC gain −7.5 on
+/// ADIS16405 X at the page's defaults, the optimal filter's +0.88). `H (I − Φ)⁻¹ v` for the
+/// companion Φ: `y_i = y_0 + Σ_{m=1}^{i} v_m` for i ≥ 1, and row 0 gives
+/// `y_0 = (v_0 + Σ_{j≥1} φ_{j+1} Σ_{m=1}^{j} v_m)/(1 − Σ φ)`.
+pub(super) fn dc_limit(phi_row: &[f64], phi_k: &[f64], gain0: f64, weights: &[f64]) -> f64 {
+    let Some((h_gain, h_weights)) = dc_levels(phi_row, phi_k, weights) else {
+        return f64::INFINITY;
+    };
+    let at_zero = h_gain + gain0;
+    // No γ leaves the band (the weights raise h), or γ = 0 is already outside it: no limit.
+    if !(h_weights < 0.0 && at_zero >= 0.0 && at_zero.is_finite()) {
+        return f64::INFINITY;
+    }
+    at_zero / -h_weights
+}
+
+/// The frozen loop's DC gain `G = (h + K₀)/(1 + h)`, `h = h_K + γ h_w`, of [`dc_limit`] (the
+/// weights scaled by `gamma`); NaN for a non-stationary Φ.
+pub(super) fn dc_gain(
+    phi_row: &[f64],
+    phi_k: &[f64],
+    gain0: f64,
+    weights: &[f64],
+    gamma: f64,
+) -> f64 {
+    match dc_levels(phi_row, phi_k, weights) {
+        Some((h_gain, h_weights)) => {
+            let h = h_gain + gamma * h_weights;
+            (h + gain0) / (1.0 + h)
+        }
+        None => f64::NAN,
+    }
+}
+
+/// `(h_K, h_w)` of [`dc_limit`]: `H (I − Φ)⁻¹ Φ K` and `H (I − Φ)⁻¹ Σ_j w_j` (no weights: 0);
+/// `None` unless `1 − Σ φ > 0`.
+fn dc_levels(phi_row: &[f64], phi_k: &[f64], weights: &[f64]) -> Option<(f64, f64)> {
+    let d = phi_row.len();
+    let a1 = 1.0 - phi_row.iter().sum::<f64>();
+    // NaN fails `a1 > 0.0` too.
+    let stationary = a1 > 0.0;
+    if d == 0 || phi_k.len() != d || weights.len() % d != 0 || !stationary {
+        return None;
+    }
+    let level = |v: &dyn Fn(usize) -> f64| -> f64 {
+        let (mut partial, mut sum) = (0.0, v(0));
+        for (j, phi) in phi_row.iter().enumerate().skip(1) {
+            partial += v(j);
+            sum += phi * partial;
+        }
+        sum / a1
+    };
+    let h_gain = level(&|i| phi_k[i]);
+    let h_weights = level(&|i| weights.iter().skip(i).step_by(d).sum::<f64>());
+    Some((h_gain, h_weights))
 }
 
 /// The spectral radius of [`loop_scale`]'s `A` with the weights scaled by `gamma`.
@@ -451,4 +566,108 @@ fn repair(
         repairs.first = Some(k);
     }
     pp
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The DC gain of the frozen loop from its state space, `C (I − A)⁻¹ B + D` with `A` of
+    /// [`loop_scale`], `B = [Φ K + γ w₁; 1; 0…]`, `C = [(1 − K₀) H, 0…]`, `D = K₀`.
+    fn dense_dc_gain(phi: &DMatrix<f64>, gain: &DVector<f64>, w: &[DVector<f64>], g: f64) -> f64 {
+        let (d, q) = (phi.nrows(), w.len());
+        let n = d + q - 1;
+        let phi_k = phi * gain;
+        let mut a = DMatrix::<f64>::zeros(n, n);
+        a.view_mut((0, 0), (d, d)).copy_from(phi);
+        let mut b = DVector::<f64>::zeros(n);
+        for i in 0..d {
+            a[(i, 0)] -= phi_k[i] + g * w[0][i];
+            b[i] = phi_k[i] + g * w[0][i];
+        }
+        for (j, wj) in w.iter().enumerate().skip(1) {
+            for i in 0..d {
+                a[(i, d + j - 1)] = g * wj[i];
+            }
+        }
+        if q > 1 {
+            a[(d, 0)] = -1.0;
+            b[d] = 1.0;
+            for j in 1..q - 1 {
+                a[(d + j, d + j - 1)] = 1.0;
+            }
+        }
+        let x = (DMatrix::identity(n, n) - a).lu().solve(&b).unwrap();
+        (1.0 - gain[0]) * x[0] + gain[0]
+    }
+
+    /// [`dc_gain`] is the state space's DC gain, and at [`dc_limit`] (when finite) the DC gain
+    /// is 0 and inside [0, 1] below it, for random stationary systems of d ≤ 4, q ≤ 3.
+    #[test]
+    fn the_dc_gain_and_its_limit_agree_with_the_state_space() {
+        let mut rng = crate::random::Rng::new(3);
+        let mut limited = 0;
+        for case in 0..3000 {
+            let (d, q) = (1 + case % 4, 1 + (case / 4) % 3);
+            let partial: Vec<f64> = (0..d).map(|_| 0.9 * (2.0 * rng.uniform() - 1.0)).collect();
+            let phi_row = crate::arma::state_space::partial_to_ar(&partial);
+            let phi = DMatrix::from_fn(d, d, |i, j| match i {
+                0 => phi_row[j],
+                _ if j + 1 == i => 1.0,
+                _ => 0.0,
+            });
+            let gain = DVector::from_fn(d, |i, _| {
+                if i == 0 {
+                    rng.uniform()
+                } else {
+                    0.5 * rng.normal()
+                }
+            });
+            let w: Vec<DVector<f64>> = (0..q)
+                .map(|_| DVector::from_fn(d, |_, _| 0.6 * rng.normal()))
+                .collect();
+            let flat: Vec<f64> = w.iter().flat_map(|v| v.iter().copied()).collect();
+            let phi_k = &phi * &gain;
+            for g in [0.0, 0.3, 1.0] {
+                let want = dense_dc_gain(&phi, &gain, &w, g);
+                let got = dc_gain(&phi_row, phi_k.as_slice(), gain[0], &flat, g);
+                if want.abs() < 1e6 {
+                    assert!(
+                        (got - want).abs() <= 1e-8 * (1.0 + want.abs()),
+                        "case {case}: {got} vs {want}"
+                    );
+                }
+            }
+            let limit = dc_limit(&phi_row, phi_k.as_slice(), gain[0], &flat);
+            if limit.is_finite() {
+                limited += 1;
+                let at = dc_gain(&phi_row, phi_k.as_slice(), gain[0], &flat, limit);
+                assert!(at.abs() < 1e-9, "case {case}: {at} at the limit {limit}");
+                let below = dc_gain(&phi_row, phi_k.as_slice(), gain[0], &flat, 0.5 * limit);
+                assert!((0.0..=1.0).contains(&below), "case {case}: {below}");
+            } else {
+                // No limit: every γ ≥ 0 keeps the gain in [0, 1], or γ = 0 is outside already.
+                let at_zero = dc_gain(&phi_row, phi_k.as_slice(), gain[0], &flat, 0.0);
+                let at_ten = dc_gain(&phi_row, phi_k.as_slice(), gain[0], &flat, 10.0);
+                assert!(
+                    !(0.0..=1.0).contains(&at_zero) || (0.0..=1.0).contains(&at_ten),
+                    "case {case}: {at_zero}, {at_ten}"
+                );
+            }
+        }
+        assert!(limited > 300, "{limited}");
+    }
+
+    /// The search returns the DC limit itself when the radius allows it, and the radius's
+    /// γ when that is smaller.
+    #[test]
+    fn the_search_takes_the_smaller_of_the_two_limits() {
+        assert_eq!(loop_scale_by(0.3, |_| true), 0.3);
+        assert_eq!(loop_scale_by(f64::INFINITY, |_| true), 1.0);
+        let gamma = loop_scale_by(0.8, |g| g <= 0.5);
+        assert!((gamma - 0.5).abs() < 1e-8 && gamma <= 0.5, "{gamma}");
+        let gamma = loop_scale_by(0.2, |g| g <= 0.5);
+        assert_eq!(gamma, 0.2);
+        assert_eq!(loop_scale_by(0.2, |_| false), 0.0);
+    }
 }

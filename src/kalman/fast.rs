@@ -160,9 +160,26 @@ fn companion_n<const N: usize>(z: &[f64], sys: &System, r: f64) -> Result<Filter
             history.truncate(lags);
             g_last = g;
             if s_floor > 0.0 {
-                shrink = loop_scale((sys, &phi), &gain, &history, &mut scratch);
+                shrink = loop_scale(
+                    (sys, &phi),
+                    &gain,
+                    &history,
+                    &mut scratch,
+                    &mut repairs.dc_held,
+                );
                 repairs.loop_shrunk += usize::from(shrink < 1.0);
             }
+        }
+        if adaptive.is_some() {
+            let weights = &mut scratch.weights;
+            weights.clear();
+            for (j, past) in history.iter().enumerate() {
+                weights.extend_from_slice((past.u[j] / past.s).as_slice());
+            }
+            let phi_k = phi * gain;
+            let phi_row = &scratch.phi_row;
+            let dc = companion::dc_gain(phi_row, phi_k.as_slice(), gain[0], weights, shrink);
+            repairs.add_dc(dc);
         }
         pred_last = pred_p;
         run = if steady { run + 1 } else { 0 };
@@ -206,12 +223,14 @@ fn floor_history<const N: usize>(history: &mut VecDeque<Past<N>>, floor: f64) ->
 /// [`companion::loop_scale`] for the weights `w_j = u^{(j)}/S` of the next prediction, with the
 /// same decisions: each by the Schur–Cohn test of [`stability::within`] on `A`'s characteristic
 /// polynomial, and by the eigenvalues of the dense `A` only where that test leaves it (a radius
-/// within its margin of the bound). On most steps this is one test at γ = 1.
+/// within its margin of the bound), with γ at most the DC gain's [`companion::dc_limit`]
+/// (counted in `dc_held` when it is below 1). On most steps this is one test at γ = 1.
 fn loop_scale<const N: usize>(
     (sys, phi): (&System, &SMatrix<f64, N, N>),
     gain: &SVector<f64, N>,
     history: &VecDeque<Past<N>>,
     scratch: &mut LoopScratch,
+    dc_held: &mut usize,
 ) -> f64 {
     let LoopScratch {
         phi_row,
@@ -228,13 +247,22 @@ fn loop_scale<const N: usize>(
     let phi_k = phi * gain;
     let mut dense: Option<(DVector<f64>, Vec<DVector<f64>>)> = None;
     let bound = sys.loop_bound;
-    stability::loop_scale(phi_row, phi_k.as_slice(), weights, bound, test, |gamma| {
-        let (dense_gain, dense_weights) = dense.get_or_insert_with(|| {
-            let w = weights.chunks_exact(N).map(DVector::from_column_slice);
-            (DVector::from_column_slice(gain.as_slice()), w.collect())
-        });
-        companion::closed_loop_radius(&sys.phi, dense_gain, dense_weights, gamma) <= bound
-    })
+    let limit = companion::dc_limit(phi_row, phi_k.as_slice(), gain[0], weights);
+    *dc_held += usize::from(limit < 1.0);
+    stability::loop_scale(
+        phi_row,
+        phi_k.as_slice(),
+        weights,
+        (bound, limit),
+        test,
+        |gamma| {
+            let (dense_gain, dense_weights) = dense.get_or_insert_with(|| {
+                let w = weights.chunks_exact(N).map(DVector::from_column_slice);
+                (DVector::from_column_slice(gain.as_slice()), w.collect())
+            });
+            companion::closed_loop_radius(&sys.phi, dense_gain, dense_weights, gamma) <= bound
+        },
+    )
 }
 
 /// What [`loop_scale`] reuses from step to step: Φ's first row, the weights (one after the

@@ -174,9 +174,24 @@ pub struct FilterOutput {
     pub s_floored: Option<usize>,
     /// Steps at which [`Guard::Floor`] shrank the noise projection's weights so that the state
     /// prediction's closed loop stays within `(1 + r*)/2`, r* the exact filter's steady
-    /// closed-loop radius ([`steady_loop_radius`]), at most 0.9999 (adaptive only).
+    /// closed-loop radius ([`steady_loop_radius`]), at most 0.9999, and its DC gain within
+    /// [0, 1] (adaptive only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub loop_shrunk: Option<usize>,
+    /// Steps at which the weights at full size would have put the frozen loop's DC gain (from z
+    /// to x̂(k|k)) outside [0, 1], where every optimal filter's lies, and [`Guard::Floor`] held it
+    /// there (adaptive only; `Some(0)` under [`Guard::Paper`]). On the differenced gyro records
+    /// (an MA root near 1) the weights alone gave DC gains down to −7.5: slow content amplified
+    /// with its sign flipped.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dc_held: Option<usize>,
+    /// The mean over the steps of the adaptive filter's frozen loop's DC gain, from z to
+    /// x̂(k|k), with the noise projection's weights as applied (adaptive only, under either
+    /// guard). Every optimal filter's lies in [0, 1] (the exact filter's was 0.87–0.88 on the
+    /// differenced real records); under [`Guard::Floor`] the adaptive filter's is held there, and
+    /// outside it slow content comes out amplified or with its sign flipped.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dc_gain: Option<f64>,
     /// Why the output may not be what the caller expects, though the filter ran: z's mean is
     /// large against its spread ([`offset_warning`]). Absent when there is nothing to say.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -678,6 +693,8 @@ impl FilterOutput {
             p_floored: None,
             s_floored: None,
             loop_shrunk: None,
+            dc_held: None,
+            dc_gain: None,
             warning: None,
             r: f64::NAN,
             r_source: RSource::Given,
@@ -704,6 +721,8 @@ impl FilterOutput {
             self.p_floored = Some(repairs.p_floored);
             self.s_floored = Some(repairs.s_floored);
             self.loop_shrunk = Some(repairs.loop_shrunk);
+            self.dc_held = Some(repairs.dc_held);
+            self.dc_gain = repairs.dc_gain();
         }
     }
 

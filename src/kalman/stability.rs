@@ -73,19 +73,20 @@ pub(super) fn within(
 /// [`companion::loop_scale`]'s γ with each decision taken by [`within`] at `bound`, and
 /// by `by_eigenvalues` (whether the eigenvalue radius at γ is within the bound) only where
 /// [`within`] leaves it: the same γ as the eigenvalues alone whenever the two agree outside the
-/// margin. Arguments as for [`within`]; no weights (q = 0) give 1.
+/// margin. Arguments as for [`within`], with the DC gain's limit on γ
+/// ([`companion::dc_limit`]); no weights (q = 0) give 1.
 pub(super) fn loop_scale(
     phi_row: &[f64],
     phi_k: &[f64],
     weights: &[f64],
-    bound: f64,
+    (bound, dc_limit): (f64, f64),
     scratch: &mut Scratch,
     mut by_eigenvalues: impl FnMut(f64) -> bool,
 ) -> f64 {
     if weights.is_empty() {
         return 1.0;
     }
-    companion::loop_scale_by(|gamma| {
+    companion::loop_scale_by(dc_limit, |gamma| {
         within(phi_row, phi_k, weights, gamma, bound, scratch)
             .unwrap_or_else(|| by_eigenvalues(gamma))
     })
@@ -405,7 +406,7 @@ mod tests {
                 &self.phi_row,
                 phi_k.as_slice(),
                 &self.flat(),
-                LOOP_BOUND,
+                (LOOP_BOUND, f64::INFINITY),
                 &mut scratch,
                 |g| {
                     left += 1;
@@ -540,7 +541,7 @@ mod tests {
         let (mut outcomes, mut left, mut bisected_calls) = ([0usize; 3], 0usize, 0usize);
         for (case, sys) in systems().iter().enumerate() {
             let by_eigenvalues =
-                companion::loop_scale(&sys.phi, &sys.gain, &sys.weights, LOOP_BOUND);
+                companion::loop_scale(&sys.phi, &sys.gain, &sys.weights, LOOP_BOUND, f64::INFINITY);
             let (fast, calls) = sys.fast_scale();
             assert_eq!(
                 fast.to_bits(),
