@@ -511,7 +511,8 @@ fn the_paper_rules_diverge_where_the_guard_runs() {
 /// optimal filter's loop the estimates of a constant stay within its size (−1.7 … 2.2), and an
 /// offset of 0.05 moved the output's mean by −0.36 (the exact filter's by 0.044): a DC gain of
 /// about −7, not −555, but still slow content amplified with its sign flipped. With the loop's
-/// DC gain held in [0, 1] (where every optimal filter's lies) the offset moves it by 0.000.
+/// DC gain held in [0, 1] (where every optimal filter's lies) the offset moves it by 5e-6, and
+/// the estimates of a constant 5 lie in 0 … 2.2.
 #[test]
 fn the_guarded_adaptive_filter_is_no_integrator() {
     let model = ArmaModel {

@@ -95,7 +95,12 @@ fn the_four_filters_complete_on_the_real_records_at_the_defaults() {
                 out.loop_shrunk,
             ) {
                 (Some(a), Some(b), Some(c), Some(d), Some(e)) => {
-                    format!("Q̂ clipped {a}, P clipped {b}, P floored {c}, S floored {d}, loop shrunk {e}")
+                    format!(
+                        "Q̂ clipped {a}, P clipped {b}, P floored {c}, S floored {d}, loop shrunk {e} \
+                         (DC held {}), DC gain {:.4}",
+                        out.dc_held.unwrap_or(0),
+                        out.dc_gain.unwrap_or(f64::NAN)
+                    )
                 }
                 _ => String::new(),
             };

@@ -1286,12 +1286,15 @@ function render(report, plots, used = []) {
   const repairs = report.filters.find((x) => x.repairs)?.repairs;
   const acted = repairs && (s.guard ?? 'floor') === 'floor'
     ? ` The adaptive filter's safeguard acted: P(k|k-1) floored at ${repairs.pFloored} steps, past S floored ${repairs.sFloored} times, `
-      + `the loop shrunk at ${repairs.loopShrunk} steps (Q̂ clipped to PSD at ${repairs.qClipped}).`
+      + `the loop shrunk at ${repairs.loopShrunk} steps`
+      + (repairs.dcHeld ? `, at ${repairs.dcHeld} of them to hold its DC gain in [0, 1], where the optimal filter's lies` : '')
+      + ` (Q̂ clipped to PSD at ${repairs.qClipped}).`
       + (2 * Math.max(repairs.pFloored, repairs.loopShrunk) > report.prepared.n
         ? ' It acted at most steps: this output is the guarded filter\'s, not that of the paper\'s rules alone.' : '')
     : '';
   // A filter that ran but whose output is not an estimate (the core's warning: an integrator's
-  // slow level) is said first, and its rows in Tables 1 and 2 are struck through with the reason.
+  // slow level, or a loop DC gain outside [0, 1]) is said first, and its rows in Tables 1 and 2
+  // are struck through with the reason.
   const untrusted = report.filters.filter((x) => x.warning);
   $('filter-body').replaceChildren(
     element('p', { class: 'meta' }, `Measurement-noise variance R = ${formatNumber(report.r)} (${unit})², ${source}`

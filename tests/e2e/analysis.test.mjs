@@ -284,6 +284,12 @@ test('a degenerate filter output is a warning, struck through in Table 1 and Tab
     entry.warning = warning;
   }
   saved.report.allan.find((a) => a.signal === 'adaptive').warning = warning;
+  // The guard's count of steps at which it held the loop's DC gain in [0, 1] is said.
+  const adaptive = saved.report.filters.find((f) => f.method === 'adaptive');
+  assert.ok(adaptive.repairs, 'the adaptive filter reports its repairs');
+  assert.equal(typeof adaptive.repairs.dcHeld, 'number');
+  assert.equal(typeof adaptive.dcGain, 'number');
+  adaptive.repairs.dcHeld = 123;
 
   const { page: fresh, problems } = await open(env.base, env.base);
   await fresh.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
@@ -291,6 +297,7 @@ test('a degenerate filter output is a warning, struck through in Table 1 and Tab
   await settled(fresh);
   assert.equal(await fresh.getAttribute('body', 'data-state'), 'done', await fresh.textContent('#error'));
   assert.match(await fresh.textContent('#filter-body p.warning'), /adaptive filter's output is not to be trusted: .*459 times.*struck through/);
+  assert.match(await fresh.textContent('#filter-body'), /the loop shrunk at \d+ steps, at 123 of them to hold its DC gain in \[0, 1\]/);
   const rowOf = (selector, name) => fresh.$$eval(`${selector} tbody tr`, (trs, n) => {
     const tr = trs.find((t) => t.textContent.startsWith(n));
     return tr && { text: tr.textContent, struck: tr.querySelectorAll('td .rejected').length, cells: tr.querySelectorAll('td').length };
