@@ -220,8 +220,11 @@ fn the_adaptive_filter_passes_slow_content_as_an_estimate_on_the_real_records() 
 }
 
 /// The same with no difference taken (the page's `difference: 0`): the rate record itself,
-/// whose slow content (bias drift) is what Table 2's B and K measure.
+/// whose slow content (bias drift) is what Table 2's B and K measure. The adaptive filter's DC
+/// gain was 0.49–0.90 there before the DC bound too, and the bound does not act. A measurement
+/// (the order grid on the raw records takes about 95 s): run with `--ignored`.
 #[test]
+#[ignore = "about 95 s: run with --ignored"]
 fn the_adaptive_filter_passes_slow_content_as_an_estimate_on_the_undifferenced_records() {
     real_records(0);
 }

@@ -28,7 +28,9 @@
 //!   `P(k|k-1)[0,0] ≥ σ̂² = Q̂[0,0]/(1 + Σθ²)`, the variance of the part of the noise that no
 //!   past data can predict (the `ε(k)` in `w(k)`); the optimal filter meets that bound on its
 //!   own, and with it the feedback of an MA(1) is at most |θ₁| < 1 (`p_floored` counts the
-//!   steps where it acted). R is the caller's ([`MeasurementNoise`]). Note that
+//!   steps where it acted); it also bounds the state prediction's frozen closed loop, its
+//!   spectral radius (`companion::loop_scale`) and its DC gain (`companion::dc_limit`:
+//!   within [0, 1], where every optimal filter's lies; `dc_held`). R is the caller's ([`MeasurementNoise`]). Note that
 //!   `α_k → 1/(1 - ρ)` shrinks the gain: the output is smoothed harder, which lowers its variance
 //!   whether or not it is closer to the truth.
 //! - [`Method::Exact`]: the ordinary Kalman filter on the exact ARMA state space
@@ -100,7 +102,9 @@ pub enum Path {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Guard {
-    /// Also keep `P(k|k-1)[0,0] ≥ Q̂[0,0]/(1 + Σθ²)`, the unpredictable part of the noise.
+    /// Also keep `P(k|k-1)[0,0] ≥ Q̂[0,0]/(1 + Σθ²)`, the unpredictable part of the noise, the
+    /// past S the projection divides by at least `σ̂² + R`, and the state prediction's frozen
+    /// closed loop within `(1 + r*)/2` with its DC gain in [0, 1] (`docs/filters.md`).
     #[default]
     Floor,
     /// The paper's rules unchanged (Q̂ and P(k|k-1) kept PSD by clipping eigenvalues only), as
