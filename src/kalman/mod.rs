@@ -28,7 +28,9 @@
 //!   `P(k|k-1)[0,0] ≥ σ̂² = Q̂[0,0]/(1 + Σθ²)`, the variance of the part of the noise that no
 //!   past data can predict (the `ε(k)` in `w(k)`); the optimal filter meets that bound on its
 //!   own, and with it the feedback of an MA(1) is at most |θ₁| < 1 (`p_floored` counts the
-//!   steps where it acted). R is the caller's ([`MeasurementNoise`]). Note that
+//!   steps where it acted); it also bounds the state prediction's frozen closed loop, its
+//!   spectral radius (`companion::loop_scale`) and its DC gain (`companion::dc_limit`:
+//!   within [0, 1], where every optimal filter's lies; `dc_held`). R is the caller's ([`MeasurementNoise`]). Note that
 //!   `α_k → 1/(1 - ρ)` shrinks the gain: the output is smoothed harder, which lowers its variance
 //!   whether or not it is closer to the truth.
 //! - [`Method::Exact`]: the ordinary Kalman filter on the exact ARMA state space
@@ -100,7 +102,9 @@ pub enum Path {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Guard {
-    /// Also keep `P(k|k-1)[0,0] ≥ Q̂[0,0]/(1 + Σθ²)`, the unpredictable part of the noise.
+    /// Also keep `P(k|k-1)[0,0] ≥ Q̂[0,0]/(1 + Σθ²)`, the unpredictable part of the noise, the
+    /// past S the projection divides by at least `σ̂² + R`, and the state prediction's frozen
+    /// closed loop within `(1 + r*)/2` with its DC gain in [0, 1] (`docs/filters.md`).
     #[default]
     Floor,
     /// The paper's rules unchanged (Q̂ and P(k|k-1) kept PSD by clipping eigenvalues only), as
@@ -174,9 +178,24 @@ pub struct FilterOutput {
     pub s_floored: Option<usize>,
     /// Steps at which [`Guard::Floor`] shrank the noise projection's weights so that the state
     /// prediction's closed loop stays within `(1 + r*)/2`, r* the exact filter's steady
-    /// closed-loop radius ([`steady_loop_radius`]), at most 0.9999 (adaptive only).
+    /// closed-loop radius ([`steady_loop_radius`]), at most 0.9999, and its DC gain within
+    /// [0, 1] (adaptive only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub loop_shrunk: Option<usize>,
+    /// Steps at which the weights at full size would have put the frozen loop's DC gain (from z
+    /// to x̂(k|k)) outside [0, 1], where every optimal filter's lies, and [`Guard::Floor`] held it
+    /// there (adaptive only; `Some(0)` under [`Guard::Paper`]). On the differenced gyro records
+    /// (an MA root near 1) the weights alone gave DC gains down to −7.5: slow content amplified
+    /// with its sign flipped.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dc_held: Option<usize>,
+    /// The mean over the steps of the adaptive filter's frozen loop's DC gain, from z to
+    /// x̂(k|k), with the noise projection's weights as applied (adaptive only, under either
+    /// guard). Every optimal filter's lies in [0, 1] (the exact filter's was 0.87–0.88 on the
+    /// differenced real records); under [`Guard::Floor`] the adaptive filter's is held there, and
+    /// outside it slow content comes out amplified or with its sign flipped.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dc_gain: Option<f64>,
     /// Why the output may not be what the caller expects, though the filter ran: z's mean is
     /// large against its spread ([`offset_warning`]). Absent when there is nothing to say.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -678,6 +697,8 @@ impl FilterOutput {
             p_floored: None,
             s_floored: None,
             loop_shrunk: None,
+            dc_held: None,
+            dc_gain: None,
             warning: None,
             r: f64::NAN,
             r_source: RSource::Given,
@@ -704,6 +725,8 @@ impl FilterOutput {
             self.p_floored = Some(repairs.p_floored);
             self.s_floored = Some(repairs.s_floored);
             self.loop_shrunk = Some(repairs.loop_shrunk);
+            self.dc_held = Some(repairs.dc_held);
+            self.dc_gain = repairs.dc_gain();
         }
     }
 
