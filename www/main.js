@@ -1318,11 +1318,15 @@ function render(report, plots, used = []) {
   const source = { given: 'given', paper: `from eq. (27) with r = ${s.rFraction ?? 0.1}`,
     mle: 'by maximum likelihood (φ, θ held)', 'mle-joint': 'by maximum likelihood with φ, θ and σ²' }[report.rSource] ?? '';
   const repairs = report.filters.find((x) => x.repairs)?.repairs;
+  const adaptiveDc = report.filters.find((x) => x.repairs)?.dcGain;
   const acted = repairs && (s.guard ?? 'floor') === 'floor'
     ? ` The adaptive filter's safeguard acted: P(k|k-1) floored at ${repairs.pFloored} steps, past S floored ${repairs.sFloored} times, `
       + `the loop shrunk at ${repairs.loopShrunk} steps`
       + (repairs.dcHeld ? `, at ${repairs.dcHeld} of them to hold its DC gain in [0, 1], where the optimal filter's lies` : '')
       + ` (Q̂ clipped to PSD at ${repairs.qClipped}).`
+      + (repairs.dcHeld && adaptiveDc != null && adaptiveDc < 0.5
+        ? ` Held so, its loop passes little of the signal's slow part (mean DC gain ${formatNumber(adaptiveDc)}): its long-τ Allan deviation, `
+          + 'and any B or K of it in Table 2, read low for that reason, not as better filtering than the exact filter\'s.' : '')
       + (2 * Math.max(repairs.pFloored, repairs.loopShrunk) > report.prepared.n
         ? ' It acted at most steps: this output is the guarded filter\'s, not that of the paper\'s rules alone.' : '')
     : '';

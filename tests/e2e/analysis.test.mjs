@@ -290,6 +290,9 @@ test('a degenerate filter output is a warning, struck through in Table 1 and Tab
   assert.equal(typeof adaptive.repairs.dcHeld, 'number');
   assert.equal(typeof adaptive.dcGain, 'number');
   adaptive.repairs.dcHeld = 123;
+  // Held at the band's lower edge, the loop passes no slow content: its long-τ deviation reads
+  // low, and the page says that is the guard, not better filtering.
+  adaptive.dcGain = 0.0001;
 
   const { page: fresh, problems } = await open(env.base, env.base);
   await fresh.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
@@ -298,6 +301,7 @@ test('a degenerate filter output is a warning, struck through in Table 1 and Tab
   assert.equal(await fresh.getAttribute('body', 'data-state'), 'done', await fresh.textContent('#error'));
   assert.match(await fresh.textContent('#filter-body p.warning'), /adaptive filter's output is not to be trusted: .*459 times.*struck through/);
   assert.match(await fresh.textContent('#filter-body'), /the loop shrunk at \d+ steps, at 123 of them to hold its DC gain in \[0, 1\]/);
+  assert.match(await fresh.textContent('#filter-body'), /passes little of the signal's slow part \(mean DC gain 1(\.0+)?e-4\): its long-τ Allan deviation.*read low for that reason, not as better filtering/);
   const rowOf = (selector, name) => fresh.$$eval(`${selector} tbody tr`, (trs, n) => {
     const tr = trs.find((t) => t.textContent.startsWith(n));
     return tr && { text: tr.textContent, struck: tr.querySelectorAll('td .rejected').length, cells: tr.querySelectorAll('td').length };
