@@ -107,6 +107,7 @@ fn format_of(entry: &Value) -> LogFormat {
     match entry["format"].as_str().unwrap() {
         "ros1" => LogFormat::Ros1,
         "mcap" => LogFormat::Mcap,
+        "ros2-db3" => LogFormat::Ros2Db3,
         _ => LogFormat::Ulog,
     }
 }

@@ -36,12 +36,14 @@
 
 mod bytes;
 mod collect;
+mod db3;
 mod decompress;
 mod ids;
 mod mcap;
 mod msgdef;
 mod ros1;
 mod share;
+mod sqlite;
 mod ulog;
 mod zstd;
 
@@ -63,6 +65,9 @@ pub enum LogFormat {
     Mcap,
     /// PX4 ULog.
     Ulog,
+    /// A ROS 2 bag in SQLite 3 (rosbag2's `sqlite3` storage, `.db3`).
+    #[serde(rename = "ros2-db3")]
+    Ros2Db3,
 }
 
 /// Which stamp becomes the time column.
@@ -274,6 +279,7 @@ enum Inner {
     Ros1(ros1::Ros1),
     Mcap(mcap::Mcap),
     Ulog(ulog::Ulog),
+    Db3(db3::Db3),
 }
 
 impl Inner {
@@ -282,6 +288,7 @@ impl Inner {
             Inner::Ros1(r) => r,
             Inner::Mcap(r) => r,
             Inner::Ulog(r) => r,
+            Inner::Db3(r) => r,
         }
     }
 
@@ -290,6 +297,7 @@ impl Inner {
             Inner::Ros1(_) => LogFormat::Ros1,
             Inner::Mcap(_) => LogFormat::Mcap,
             Inner::Ulog(_) => LogFormat::Ulog,
+            Inner::Db3(_) => LogFormat::Ros2Db3,
         }
     }
 }
@@ -298,7 +306,9 @@ impl Inner {
 const MIN_COPY: usize = 1 << 16;
 
 /// The longest magic: what detection needs at most.
-const MAGIC_LEN: usize = 13;
+const MAGIC_LEN: usize = 16;
+/// The first bytes an error shows.
+const SHOWN_LEN: usize = 13;
 
 /// The format of a file from its first bytes: `Ok(None)` while too few bytes have come.
 ///
@@ -306,10 +316,11 @@ const MAGIC_LEN: usize = 13;
 /// [`Error::InvalidInput`] when the bytes are none of the three formats (or a ROS bag of
 /// another version).
 pub fn detect_format(head: &[u8], at_end: bool) -> Result<Option<LogFormat>> {
-    const MAGICS: [(&[u8], LogFormat); 3] = [
+    const MAGICS: [(&[u8], LogFormat); 4] = [
         (b"#ROSBAG V2.0\n", LogFormat::Ros1),
         (b"\x89MCAP0\r\n", LogFormat::Mcap),
         (b"ULog\x01\x12\x35", LogFormat::Ulog),
+        (sqlite::MAGIC, LogFormat::Ros2Db3),
     ];
     for (magic, format) in MAGICS {
         if head.starts_with(magic) {
@@ -324,7 +335,7 @@ pub fn detect_format(head: &[u8], at_end: bool) -> Result<Option<LogFormat>> {
     }
     let shown: String = head
         .iter()
-        .take(MAGIC_LEN)
+        .take(SHOWN_LEN)
         .map(|&b| if b.is_ascii_graphic() { b as char } else { '.' })
         .collect();
     Err(Error::InvalidInput {
@@ -336,7 +347,8 @@ pub fn detect_format(head: &[u8], at_end: bool) -> Result<Option<LogFormat>> {
         } else {
             format!(
                 "the first bytes {shown:?} are not a ROS 1 bag (#ROSBAG V2.0), an MCAP \
-                 (\\x89MCAP0) or a ULog (ULog\\x01\\x12\\x35) file"
+                 (\\x89MCAP0), a ULog (ULog\\x01\\x12\\x35) or a ROS 2 bag in SQLite (SQLite \
+                 format 3) file"
             )
         },
     })
@@ -545,9 +557,10 @@ impl LogReader {
             LogFormat::Ros1 => Inner::Ros1(ros1::Ros1::new(self.file_size)),
             LogFormat::Mcap => Inner::Mcap(mcap::Mcap::new(self.file_size)),
             LogFormat::Ulog => Inner::Ulog(ulog::Ulog::new()),
+            LogFormat::Ros2Db3 => Inner::Db3(db3::Db3::new(self.file_size)),
         });
-        if format == LogFormat::Ulog && !self.collector.scans() {
-            self.done = true; // no index: share 0 reads it all
+        if matches!(format, LogFormat::Ulog | LogFormat::Ros2Db3) && !self.collector.scans() {
+            self.done = true; // not split: share 0 reads it all
         }
         Ok(true)
     }
@@ -755,7 +768,7 @@ mod tests {
         for entry in std::fs::read_dir(dir).unwrap() {
             let path = entry.unwrap().path();
             let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
-            if !matches!(ext, "bag" | "mcap" | "ulg") {
+            if !matches!(ext, "bag" | "mcap" | "ulg" | "db3") {
                 continue;
             }
             let bytes = std::fs::read(&path).unwrap();

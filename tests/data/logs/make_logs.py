@@ -219,6 +219,74 @@ def write_mcap_ros1(path, imus):
         w.finish()
 
 
+# --- ROS 2 bags in SQLite (.db3), rosbag2's storage up to Humble ---------------------------
+
+def db3_streams(imus, status, camera):
+    """(log time, topic, index) of every message, and the serializer of each topic."""
+    streams = dict(imus, **{"/status": status, "/camera": camera})
+    return interleave(streams)
+
+
+def camera_series(n):
+    """A topic of messages larger than a page (their rows spill onto overflow pages)."""
+    return {"log_ns": [T0 + LATENCY + 50_000_000 * i + 5 for i in range(n)]}
+
+
+def db3_payload(topic, i, imus, long_frames):
+    """The CDR bytes of message i of `topic` (rosbags' serializer)."""
+    if topic == "/status":
+        return TS2.serialize_cdr(TS2.types["std_msgs/msg/String"](data=f"ok {i}"), "std_msgs/msg/String")
+    if topic == "/camera":
+        t = TS2.types
+        sec, nsec = divmod(T0 + 50_000_000 * i, 1_000_000_000)
+        img = t["sensor_msgs/msg/CompressedImage"](
+            header=t["std_msgs/msg/Header"](stamp=t["builtin_interfaces/msg/Time"](sec=sec, nanosec=nsec), frame_id="cam"),
+            format="jpeg", data=np.frombuffer(bytes((i * 7 + k) % 251 for k in range(6000)), dtype=np.uint8))
+        return TS2.serialize_cdr(img, "sensor_msgs/msg/CompressedImage")
+    msg = imu_msg(TS2, imus[topic], i, False)
+    if topic in long_frames:
+        # A frame id longer than a page: the IMU message itself spills onto overflow pages.
+        msg.header.frame_id = f"imu_link{i % 3}_" + "x" * (1500 + 37 * (i % 5))
+    return TS2.serialize_cdr(msg, IMU)
+
+
+def write_ros2_bag(path, imus, status, camera, storage, long_frames=(), compression=False):
+    """A ROS 2 bag written by rosbags (`storage`: SQLITE3 or MCAP); its one storage file is
+    copied to `path`."""
+    tmp = pathlib.Path(tempfile.mkdtemp()) / "bag"
+    writer = Bag2Writer(tmp, version=9, storage_plugin=storage)
+    if compression:
+        from rosbags.rosbag2 import CompressionFormat, CompressionMode
+
+        writer.set_compression(CompressionMode.MESSAGE, CompressionFormat.ZSTD)
+    with writer:
+        conns = {topic: writer.add_connection(topic, IMU, typestore=TS2) for topic in imus}
+        conns["/status"] = writer.add_connection("/status", "std_msgs/msg/String", typestore=TS2)
+        conns["/camera"] = writer.add_connection("/camera", "sensor_msgs/msg/CompressedImage", typestore=TS2)
+        for log_ns, topic, i in db3_streams(imus, status, camera):
+            writer.write(conns[topic], log_ns, db3_payload(topic, i, imus, long_frames))
+    (stored,) = [f for f in tmp.iterdir() if f.suffix in (".db3", ".mcap")]
+    shutil.copyfile(stored, path)
+    shutil.rmtree(tmp.parent)
+
+
+def db3_rewrite(path, page_size=None, humble=False):
+    """Rewrites a .db3 as SQLite lays it out anew (VACUUM): with another page size, or as ROS 2
+    Humble's rosbag2 writes it (no message_definitions or metadata tables, no
+    type_description_hash column)."""
+    import sqlite3
+
+    con = sqlite3.connect(path)
+    if humble:
+        con.executescript("DROP TABLE message_definitions; DROP TABLE metadata; "
+                          "ALTER TABLE topics DROP COLUMN type_description_hash;")
+    if page_size:
+        con.execute(f"PRAGMA page_size={page_size}")
+    con.commit()
+    con.execute("VACUUM")
+    con.close()
+
+
 # --- ULog, written to PX4's spec (docs.px4.io, "ULog File Format") -------------------------
 
 ULOG_FORMATS = {
@@ -489,6 +557,34 @@ def main_small():
         files[name] = imus_entry("mcap", {"/imu0": plain}, "sensor_msgs/msg/Imu", None, {"/imu0": "imu0_plain"})
     write_mcap_ros1(OUT / "ros1_in.mcap", two)
     files["ros1_in.mcap"] = imus_entry("mcap", two, "sensor_msgs/Imu", None, names2)
+
+    # ROS 2 bags in SQLite: as Humble writes them (no definitions), as rosbags (Iron-like, with
+    # definitions; 1024-byte pages and an IMU topic of frame ids longer than a page, so that
+    # IMU rows spill onto overflow pages), with messages zstd-compressed one by one; and the
+    # rosbags bag's messages in MCAP, which must read the same.
+    db3_imu = series(6, 2000)
+    long_imu = series(7, 60, t0=T0 + 7 * STEP // 3)
+    all_series["db3_imu0"] = db3_imu
+    all_series["db3_long"] = long_imu
+    camera = camera_series(12)
+    camera_topic = {"name": "/camera", "type": "sensor_msgs/msg/CompressedImage", "count": 12}
+    db3_sets = (
+        ("ros2_humble.db3", {"/imu0": db3_imu, "/imu1": imu1}, {"/imu0": "db3_imu0", "/imu1": "imu1"}, (), False),
+        ("ros2_rosbags.db3", {"/imu0": db3_imu, "/imu_long": long_imu}, {"/imu0": "db3_imu0", "/imu_long": "db3_long"}, ("/imu_long",), False),
+        ("ros2_zstd_msg.db3", {"/imu0": db3_imu}, {"/imu0": "db3_imu0"}, (), True),
+    )
+    for name, imus, names, long_frames, compression in db3_sets:
+        write_ros2_bag(OUT / name, imus, status, camera, StoragePlugin.SQLITE3, long_frames, compression)
+        if name == "ros2_humble.db3":
+            db3_rewrite(OUT / name, humble=True)
+        if name == "ros2_rosbags.db3":
+            db3_rewrite(OUT / name, page_size=1024)
+        files[name] = imus_entry("ros2-db3", imus, "sensor_msgs/msg/Imu", "std_msgs/msg/String", names)
+        files[name]["topics"].append(camera_topic)
+    twin = db3_sets[1]
+    write_ros2_bag(OUT / "ros2_db3_twin.mcap", twin[1], status, camera, StoragePlugin.MCAP, twin[3])
+    files["ros2_db3_twin.mcap"] = imus_entry("mcap", twin[1], "sensor_msgs/msg/Imu", "std_msgs/msg/String", twin[2])
+    files["ros2_db3_twin.mcap"]["topics"].append(camera_topic)
 
     write_ulog(OUT / "px4.ulg")
     _, topics, found = ulog_expected(OUT / "px4.ulg")
