@@ -72,7 +72,7 @@ pub enum Error {
     /// A robotics log (ROS 1 bag, MCAP, ULog) whose bytes are not what its format says.
     #[error("{format} file, byte {offset}: {message}")]
     BadLog {
-        /// `"ROS 1 bag"`, `"MCAP"` or `"ULog"`.
+        /// `"ROS 1 bag"`, `"MCAP"`, `"ULog"` or `"ROS 2 bag (SQLite)"`.
         format: &'static str,
         /// Offset in the file of the record or field that is wrong.
         offset: u64,

@@ -19,11 +19,13 @@
 //! so at the end the `messages` b-tree is walked from its root, and only the leaves it reaches
 //! are taken, in key order (pages of other tables, or free pages holding stale rows, are
 //! dropped). Overflow pages are followed as they come. A message leaf met before the topics
-//! were known, an overflow page that lies before its cell, a page a tree reaches that was not
-//! kept: those pages are read again by jumping back ([`Step::Seek`]; with the file size known),
-//! page by page in file order. Peak memory: the IMU samples, about 72 bytes each until the end
-//! (then moved into the table's columns), plus 4 bytes per interior child and a few dozen per
-//! leaf page, plus the slice being read. A bag is read by one reader (not split into shares).
+//! were known is kept whole (up to [`RAW_BYTES`]) and read from memory once they are; past that,
+//! and for an overflow page that lies before its cell or a page a tree reaches that was not kept,
+//! the page is read again by jumping back ([`Step::Seek`], with the file size known), page by
+//! page in file order. Peak memory: the IMU samples, about 72 bytes each until the end (then
+//! moved into the table's columns), plus 4 bytes per interior child and a few dozen per leaf
+//! page, the rows of the small tables, the pages kept whole (at most [`RAW_BYTES`]), plus the
+//! slice being read. A bag is read by one reader (not split into shares).
 //!
 //! A file cut short: the pages before the cut are read; the message leaves the tree cannot
 //! reach any more (their interior page lies past the cut) but that follow the last leaf it
@@ -42,6 +44,9 @@ const FORMAT: &str = "ROS 2 bag (SQLite)";
 /// The rows of tables other than `messages` kept while the file is read: beyond this, their
 /// pages are read again when a tree needs them.
 const SMALL_BYTES: usize = 64 << 20;
+/// The pages kept whole to be read again from memory (a message leaf met before the topics
+/// are known); past this they are read again from the file (with its size known).
+const RAW_BYTES: usize = 64 << 20;
 /// The longest row of a table other than `messages` assembled from overflow pages.
 const MAX_ROW: u64 = 16 << 20;
 /// The longest IMU message read (assembled from overflow pages, or decompressed).
@@ -145,8 +150,10 @@ enum Stored {
     Interior(Vec<u32>),
     Small(Vec<Row>),
     Messages(Box<MessageLeaf>),
-    /// A leaf to read again once what it needs is known.
+    /// A leaf to read again (from the file) once what it needs is known.
     Deferred,
+    /// The same, its bytes kept (within [`RAW_BYTES`]).
+    Raw(Vec<u8>),
     /// A page that does not read: the byte and why (an error only if a tree reaches it).
     Bad(Box<(u64, String)>),
 }
@@ -202,6 +209,11 @@ pub(crate) struct Db3 {
     revisit: BTreeSet<u32>,
     roles: HashMap<u32, Role>,
     revisited: HashSet<u32>,
+    /// Kept pages ([`Stored::Raw`]) a tree needs, to read from memory.
+    in_memory: Vec<(u32, Role)>,
+    raw_bytes: usize,
+    /// [`RAW_BYTES`] (less in tests).
+    pub(crate) raw_limit: usize,
     /// Pages that are past the end of the file (cut short).
     cut: bool,
     bad: (u64, Option<String>),
@@ -228,6 +240,9 @@ impl Db3 {
             revisit: BTreeSet::new(),
             roles: HashMap::new(),
             revisited: HashSet::new(),
+            in_memory: Vec::new(),
+            raw_bytes: 0,
+            raw_limit: RAW_BYTES,
             cut: false,
             bad: (0, None),
             zstd: None,
@@ -327,12 +342,14 @@ impl Db3 {
                 let asked = role.is_some();
                 match role.unwrap_or_else(|| self.classify(p, &cells)) {
                     Role::Small => {
-                        self.small_leaf(p, &cells, asked);
+                        if !self.small_leaf(p, &cells, asked) {
+                            self.defer(p, data);
+                        }
                         self.try_plan(col);
                     }
                     Role::Messages => {
                         if self.topics.is_none() {
-                            self.pages.insert(p, Stored::Deferred);
+                            self.defer(p, data);
                         } else {
                             let leaf = self.message_leaf(p, &cells, col);
                             self.pages.insert(p, Stored::Messages(Box::new(leaf)));
@@ -369,14 +386,25 @@ impl Db3 {
         }
     }
 
-    fn small_leaf(&mut self, p: u32, cells: &[Cell], must_keep: bool) {
+    /// A leaf to read again: kept whole within [`RAW_BYTES`], else read again from the file.
+    fn defer(&mut self, p: u32, data: &[u8]) {
+        if self.raw_bytes + data.len() <= self.raw_limit {
+            self.raw_bytes += data.len();
+            self.pages.insert(p, Stored::Raw(data.to_vec()));
+        } else {
+            self.pages.insert(p, Stored::Deferred);
+        }
+    }
+
+    /// Keeps the rows of a leaf of a table other than `messages`; `false` when they would
+    /// exceed [`SMALL_BYTES`] (unless `must_keep`).
+    fn small_leaf(&mut self, p: u32, cells: &[Cell], must_keep: bool) -> bool {
         let bytes: usize = cells
             .iter()
             .map(|c| c.payload_len.min(MAX_ROW) as usize)
             .sum();
         if !must_keep && self.small_bytes.saturating_add(bytes) > SMALL_BYTES {
-            self.pages.insert(p, Stored::Deferred);
-            return;
+            return false;
         }
         self.small_bytes = self.small_bytes.saturating_add(bytes);
         let base = self.offset(p);
@@ -404,13 +432,20 @@ impl Db3 {
             });
         }
         self.pages.insert(p, Stored::Small(rows));
+        true
     }
 
     /// Waits for overflow page `next` of a record: read when the scan reaches it, or again.
     fn await_page(&mut self, next: u32, a: Assembly) {
         let readable = next >= 1 && self.last_page.is_none_or(|last| next <= last);
         if !readable || self.awaiting.contains_key(&next) {
-            return; // the record stays incomplete: said where it is needed
+            let why = if readable {
+                format!("its overflow page {next} is claimed by another record")
+            } else {
+                format!("its overflow page {next} lies past the end of the file")
+            };
+            self.fail(&a, &why);
+            return;
         }
         if next <= self.current || self.state == State::Revisit {
             self.revisit.insert(next);
@@ -426,6 +461,21 @@ impl Db3 {
             self.complete(a, col);
         } else if next != p && next != 0 {
             self.await_page(next, a);
+        } else {
+            let why = format!(
+                "its overflow pages end at page {p} with {} of its {} bytes",
+                a.buf.len(),
+                a.total
+            );
+            self.fail(&a, &why);
+        }
+    }
+
+    /// A record whose overflow pages cannot all be read: a message is counted as not decoded
+    /// (a row of another table is an error where it is needed).
+    fn fail(&mut self, a: &Assembly, why: &str) {
+        if let Target::Sample { .. } = a.target {
+            note_bad(&mut self.bad, a.at, why);
         }
     }
 
@@ -622,6 +672,14 @@ impl Db3 {
                 }
                 Some(Stored::Small(_)) => role == Role::Messages,
                 Some(Stored::Messages(_)) => role == Role::Small,
+                Some(Stored::Raw(_)) => {
+                    if !queue {
+                        return Ok(Walk::Incomplete);
+                    }
+                    self.in_memory.push((p, role));
+                    queued = true;
+                    continue;
+                }
                 Some(Stored::Deferred) | None => true,
                 Some(Stored::Bad(b)) => {
                     if !queue {
@@ -924,6 +982,16 @@ impl Db3 {
     /// key order, to the collector.
     fn resolve(&mut self, col: &mut Collector) -> Result<Step> {
         loop {
+            if !self.in_memory.is_empty() {
+                for (p, role) in std::mem::take(&mut self.in_memory) {
+                    if let Some(Stored::Raw(bytes)) = self.pages.remove(&p) {
+                        self.raw_bytes -= bytes.len();
+                        self.revisited.insert(p);
+                        self.page(p, &bytes, col, Some(role));
+                    }
+                }
+                continue;
+            }
             if let Some(p) = self.revisit.pop_first() {
                 if self.can_seek() && self.last_page.is_none_or(|last| p <= last) {
                     self.revisited.insert(p);
@@ -943,7 +1011,7 @@ impl Db3 {
                 }
             }
             if self.topics.is_none() && !self.topics_plan(col, true)? {
-                if self.revisit.is_empty() {
+                if self.revisit.is_empty() && self.in_memory.is_empty() {
                     return Err(bad(0, "the topics table does not read".into()));
                 }
                 continue;
@@ -961,9 +1029,7 @@ impl Db3 {
     fn assemble(&mut self, mut leaves: Vec<u32>, missed: bool, col: &mut Collector) {
         // Records whose overflow pages never came.
         for (_, a) in std::mem::take(&mut self.awaiting) {
-            if let Target::Sample { .. } = a.target {
-                note_bad(&mut self.bad, a.at, "its overflow pages are missing");
-            }
+            self.fail(&a, "its overflow pages are missing");
         }
         if missed {
             // Leaves after the last one reached, that the tree no longer reaches.

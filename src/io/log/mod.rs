@@ -1,11 +1,18 @@
-//! Robotics logs in: ROS 1 bags, MCAP (ROS 2 and ROS 1 messages), PX4 ULog — the IMU topic of a
-//! log as a table of time, gyro and accelerometer columns, read in pure Rust and in chunks.
+//! Robotics logs in: ROS 1 bags, MCAP (ROS 2 and ROS 1 messages), ROS 2 bags in SQLite (`.db3`),
+//! PX4 ULog — the IMU topic of a log as a table of time, gyro and accelerometer columns, read in
+//! pure Rust and in chunks.
 //!
 //! Formats, told apart by their magic bytes:
 //! - ROS 1 bag v2.0 (`#ROSBAG V2.0\n`; wiki.ros.org/Bags/Format/2.0): chunks uncompressed, bz2 or
 //!   lz4; `sensor_msgs/Imu` decoded from the connection's own message definition ([`msgdef`]).
 //! - MCAP (`\x89MCAP0\r\n`; mcap.dev/spec): `sensor_msgs/msg/Imu` in CDR (`ros2msg` schemas) or
 //!   ROS 1 messages (`ros1msg`), chunks uncompressed, zstd or lz4, with or without summary.
+//! - ROS 2 bag in SQLite 3 (`SQLite format 3\0`; sqlite.org/fileformat2.html; rosbag2's
+//!   `sqlite3` storage, the default up to Humble): `sensor_msgs/msg/Imu` in CDR from the tables
+//!   `topics`, `messages` and (Iron on) `message_definitions`, else the standard definition with
+//!   a warning; per-message zstd decompressed. Our own read-only SQLite reader ([`sqlite`]), the
+//!   file read once in order a page at a time, the `messages` b-tree walked at the end
+//!   ([`db3`]: design and peak memory); not split into shares.
 //! - PX4 ULog (`ULog\x01\x12\x35`; docs.px4.io, ULog File Format): `sensor_combined`,
 //!   `sensor_gyro`, `sensor_accel`, `vehicle_imu` (increments over their dt, given as rates) and
 //!   `sensor_gyro_fifo` / `sensor_accel_fifo` unpacked sample by sample: value = raw × scale,
@@ -16,7 +23,8 @@
 //! With it, it may ask to jump: an MCAP's footer and summary at the end are read first, the topic
 //! is chosen from the statistics, and only the chunks that hold it are read (unless the summary
 //! may miss messages: then the file is read in order); a ROS 1 bag's index
-//! (connections and chunk infos at `index_pos`) likewise. Only the samples of IMU topics are
+//! (connections and chunk infos at `index_pos`) likewise; a `.db3` is read in order, jumping back
+//! only to pages it could not place the first time. Only the samples of IMU topics are
 //! kept (of the chosen one when it is known before reading), 8 bytes per value: a multi-GB log is
 //! read in the memory of its IMU columns plus one chunk. [`parse_log`] does it all for a buffer.
 //! Several readers can read one indexed log side by side, each a share of its chunks, the first
@@ -279,7 +287,7 @@ enum Inner {
     Ros1(ros1::Ros1),
     Mcap(mcap::Mcap),
     Ulog(ulog::Ulog),
-    Db3(db3::Db3),
+    Db3(Box<db3::Db3>),
 }
 
 impl Inner {
@@ -288,7 +296,7 @@ impl Inner {
             Inner::Ros1(r) => r,
             Inner::Mcap(r) => r,
             Inner::Ulog(r) => r,
-            Inner::Db3(r) => r,
+            Inner::Db3(r) => &mut **r,
         }
     }
 
@@ -557,7 +565,7 @@ impl LogReader {
             LogFormat::Ros1 => Inner::Ros1(ros1::Ros1::new(self.file_size)),
             LogFormat::Mcap => Inner::Mcap(mcap::Mcap::new(self.file_size)),
             LogFormat::Ulog => Inner::Ulog(ulog::Ulog::new()),
-            LogFormat::Ros2Db3 => Inner::Db3(db3::Db3::new(self.file_size)),
+            LogFormat::Ros2Db3 => Inner::Db3(Box::new(db3::Db3::new(self.file_size))),
         });
         if matches!(format, LogFormat::Ulog | LogFormat::Ros2Db3) && !self.collector.scans() {
             self.done = true; // not split: share 0 reads it all
@@ -759,6 +767,33 @@ mod tests {
             assert!(k < 100 * bytes.len(), "the reader loops");
         }
         reader.finish().unwrap()
+    }
+
+    #[test]
+    fn a_db3_whose_topics_come_after_its_messages_reads_its_pages_again_by_jumping_back() {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/logs");
+        let bytes = std::fs::read(format!("{dir}/ros2_late_topics.db3")).unwrap();
+        let whole = parse_log(&bytes, LogOptions::default()).unwrap();
+        // No page kept whole: the message pages met before the topics are read again.
+        let mut reader = LogReader::new(LogOptions::default(), Some(bytes.len() as u64));
+        reader.push(&bytes[..16]).unwrap();
+        let Some(Inner::Db3(db3)) = reader.inner.as_mut() else {
+            panic!("not read as a db3");
+        };
+        db3.raw_limit = 0;
+        let (mut pushes, mut back) = (0, 0);
+        let mut last = 0;
+        while let Some(offset) = reader.next_offset() {
+            back += usize::from(offset < last);
+            last = offset;
+            let start = offset as usize;
+            reader.push(&bytes[start..(start + (64 << 10)).min(bytes.len())]).unwrap();
+            pushes += 1;
+        }
+        let t = reader.finish().unwrap();
+        assert_eq!(t.data, whole.data);
+        assert_eq!(t.warnings, whole.warnings);
+        assert!(back >= 1 && pushes > bytes.len() / (64 << 10), "{back} jumps back, {pushes} pushes");
     }
 
     #[test]

@@ -451,15 +451,9 @@ mod tests {
     fn local_sizes_follow_the_spec() {
         // 4096-byte pages: up to 4061 bytes stay; past that M = 489 plus the remainder.
         assert_eq!(local_size(4061, 4096), 4061);
-        assert_eq!(local_size(4062, 4096), 489 + (4062 - 489) % 4092);
-        assert_eq!(local_size(10_000, 4096), {
-            let k = 489 + (10_000 - 489) % 4092;
-            if k <= 4061 {
-                k
-            } else {
-                489
-            }
-        });
+        // K = M + (P − M) mod (U − 4): 4062 gives 4062 > X, so M; 10 000 gives 1816.
+        assert_eq!(local_size(4062, 4096), 489);
+        assert_eq!(local_size(10_000, 4096), 1816);
     }
 
     #[test]

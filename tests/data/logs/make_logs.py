@@ -287,6 +287,29 @@ def db3_rewrite(path, page_size=None, humble=False):
     con.close()
 
 
+def db3_late_topics(src, path, extra):
+    """The rows of `src` written again with the messages first and the topics after them, with
+    `extra` more topics whose QoS text is long: the topics table outgrows its root page, and
+    its leaves come after every message page (a reader in file order meets the messages before
+    it knows their topics)."""
+    import sqlite3
+
+    path.unlink(missing_ok=True)
+    old = sqlite3.connect(src)
+    con = sqlite3.connect(path)
+    for (sql,) in old.execute("SELECT sql FROM sqlite_schema WHERE sql IS NOT NULL"):
+        con.execute(sql)
+    con.executemany("INSERT INTO messages VALUES (?, ?, ?, ?)", old.execute("SELECT * FROM messages ORDER BY id"))
+    topics = old.execute("SELECT * FROM topics ORDER BY id").fetchall()
+    qos = "- history: 3\n  depth: 0\n  reliability: 1\n  durability: 2\n" * 12
+    topics += [(len(topics) + 1 + k, f"/unused{k}", "std_msgs/msg/String", "cdr", qos) for k in range(extra)]
+    con.executemany("INSERT INTO topics VALUES (?, ?, ?, ?, ?)", topics)
+    con.execute("INSERT INTO schema SELECT * FROM (SELECT 3, 'humble')")
+    con.commit()
+    con.close()
+    old.close()
+
+
 # --- ULog, written to PX4's spec (docs.px4.io, "ULog File Format") -------------------------
 
 ULOG_FORMATS = {
@@ -581,6 +604,10 @@ def main_small():
             db3_rewrite(OUT / name, page_size=1024)
         files[name] = imus_entry("ros2-db3", imus, "sensor_msgs/msg/Imu", "std_msgs/msg/String", names)
         files[name]["topics"].append(camera_topic)
+    db3_late_topics(OUT / "ros2_humble.db3", OUT / "ros2_late_topics.db3", 30)
+    late_entry = json.loads(json.dumps(files["ros2_humble.db3"]))
+    late_entry["topics"] += [{"name": f"/unused{k}", "type": "std_msgs/msg/String", "count": 0} for k in range(30)]
+    files["ros2_late_topics.db3"] = late_entry
     twin = db3_sets[1]
     write_ros2_bag(OUT / "ros2_db3_twin.mcap", twin[1], status, camera, StoragePlugin.MCAP, twin[3])
     files["ros2_db3_twin.mcap"] = imus_entry("mcap", twin[1], "sensor_msgs/msg/Imu", "std_msgs/msg/String", twin[2])
