@@ -1120,7 +1120,7 @@ function renderTable(t, name) {
   const rate = t.sampleRate != null ? `${formatNumber(t.sampleRate)} Hz`
     : asksTimeUnit(t) ? 'not known (the unit of the time stamps is asked below)' : 'not detected';
   const time = t.timeColumn == null ? 'none' : `“${t.timeColumn}”`;
-  const kind = { ros1: 'ROS 1 bag', mcap: 'MCAP log', ulog: 'PX4 ULog' }[t.format];
+  const kind = { ros1: 'ROS 1 bag', mcap: 'MCAP log', ulog: 'PX4 ULog', 'ros2-db3': 'ROS 2 bag (SQLite)' }[t.format];
   const layout = { euroc: 'EuRoC / ASL', kalibr: 'Kalibr CSV', 'sensor-logger': 'sensor-logger app', phyphox: 'phyphox', px4: 'PX4 ulog2csv' }[t.layout];
   $('table-meta').textContent = `${name}: ${kind ? `${kind}, topic “${t.topic}”, ` : ''}${layout ? `${layout} layout, ` : ''}`
     + `${t.rows} rows · time column ${time} · sample rate ${rate}`;
@@ -2874,7 +2874,7 @@ function configText(format) {
   // Kalibr and OpenVINS write the rate (update_rate); VINS-Fusion's keys are per sample at it.
   const options = ['kalibr', 'openvins', 'vins-fusion'].includes(format) ? { rate: noiseShown.rate } : {};
   // A ROS log's topic read is the IMU's topic (rostopic, imu_topic), not a placeholder.
-  if (['kalibr', 'openvins', 'vins-fusion'].includes(format) && table?.topic && ['ros1', 'mcap'].includes(table.format)) {
+  if (['kalibr', 'openvins', 'vins-fusion'].includes(format) && table?.topic && ['ros1', 'mcap', 'ros2-db3'].includes(table.format)) {
     options.topic = table.topic;
   }
   const inflation = Number($('s-inflation').value || 1);

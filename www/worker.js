@@ -18,7 +18,7 @@ const PLOT_COLUMNS = 900;
 const LOG_SLICE = 16 << 20;
 const LOG_AHEAD = 2;
 /** The readers' file types: a log by its name or its first bytes, else a CSV. */
-const LOG_NAME = /\.(bag|mcap|ulg)$/i;
+const LOG_NAME = /\.(bag|mcap|ulg|db3)$/i;
 
 /** The paper's eq. (4): φ = (−0.5671, −0.2613, −0.0697), θ₁ = −0.9963, σ² = 5.812 (°/h)². */
 const PAPER_MODEL = { ar: [-0.5671, -0.2613, -0.0697], ma: [-0.9963], sigma2: 5.812 };
@@ -87,12 +87,14 @@ function differenceStd(x) {
   return Number.isFinite(std) ? std : null;
 }
 
-/** Whether a file is a log (ROS 1 bag, MCAP, ULog): by its name, or by its magic bytes. */
+/** Whether a file is a log (ROS 1 bag, MCAP, ULog, ROS 2 bag in SQLite): by its name, or by its
+ * magic bytes. */
 async function isLog(file) {
   if (LOG_NAME.test(file.name)) return true;
-  const head = new Uint8Array(await file.slice(0, 13).arrayBuffer());
+  const head = new Uint8Array(await file.slice(0, 16).arrayBuffer());
   const text = String.fromCharCode(...head);
-  return text.startsWith('#ROSBAG V2.0') || text.startsWith('\x89MCAP') || text.startsWith('ULog\x01\x12\x35');
+  return text.startsWith('#ROSBAG V2.0') || text.startsWith('\x89MCAP') || text.startsWith('ULog\x01\x12\x35')
+    || text.startsWith('SQLite format 3\0');
 }
 
 /** Streams a CSV through the parser (memory: the columns plus one chunk). */

@@ -28,3 +28,21 @@ test('a subsampled log topic is shown as such and not analysed unasked', async (
   assert.deepEqual(problems.console, []);
   await page.close();
 });
+
+test('a ROS 2 bag in SQLite (.db3, as Humble records it) is read like its MCAP', async () => {
+  const { page, problems } = await openPage(env.browser, env.base, { viewport: { width: 1200, height: 900 } });
+  await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Ready'));
+  assert.match(await page.getAttribute('#file', 'accept'), /\.db3/);
+  await page.setInputFiles('#file', `${logs}ros2_humble.db3`);
+  await page.waitForFunction(() => ['done', 'error'].includes(document.body.dataset.state) || document.body.dataset.needs, null, { timeout: 120_000 });
+  const state = await page.evaluate(() => ({ state: document.body.dataset.state, needs: document.body.dataset.needs, status: document.getElementById('status').textContent }));
+  assert.equal(state.state, 'done', JSON.stringify(state));
+  const meta = await page.textContent('#table-meta');
+  assert.match(meta, /ros2_humble\.db3: ROS 2 bag \(SQLite\), topic “\/imu0”, 2000 rows/, meta);
+  assert.match(meta, /sample rate 400 Hz/, meta);
+  const warnings = await page.$$eval('#warnings li', (items) => items.map((li) => li.textContent));
+  assert.ok(warnings.some((w) => /stores no message definitions .*standard ROS 2 layout of sensor_msgs\/msg\/Imu/.test(w)), JSON.stringify(warnings));
+  assert.equal(await page.evaluate(() => Object.keys(window.gyrokit.reports).length), 6);
+  assert.deepEqual(problems.console, []);
+  await page.close();
+});
