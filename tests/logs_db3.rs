@@ -8,7 +8,12 @@ use gyrokit::io::log::{parse_log, LogFormat, LogOptions, LogReader, LogTable};
 use gyrokit::Error;
 
 const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/logs/");
-const DB3: [&str; 3] = ["ros2_humble.db3", "ros2_rosbags.db3", "ros2_zstd_msg.db3"];
+const DB3: [&str; 4] = [
+    "ros2_humble.db3",
+    "ros2_rosbags.db3",
+    "ros2_zstd_msg.db3",
+    "ros2_late_topics.db3",
+];
 
 fn file(name: &str) -> Vec<u8> {
     std::fs::read(format!("{DIR}{name}")).unwrap()
@@ -112,6 +117,18 @@ fn a_cut_db3_keeps_the_messages_before_the_cut_and_says_so() {
     for name in DB3 {
         let bytes = file(name);
         let whole = parse_log(&bytes, LogOptions::default()).unwrap();
+        if name == "ros2_late_topics.db3" {
+            // Its topics are in its last pages: cut before them, no message can be placed.
+            let cut = bytes.len() / 2;
+            let err = parse_log(&bytes[..cut], LogOptions::default()).unwrap_err();
+            assert!(
+                err.to_string()
+                    .contains("cut before the pages of its topics table"),
+                "{err}"
+            );
+            assert!(offset_of(&err).is_some_and(|at| at < cut as u64), "{err}");
+            continue;
+        }
         for fraction in [0.5, 0.8, 0.97] {
             let cut = (bytes.len() as f64 * fraction) as usize;
             for t in [
@@ -258,6 +275,30 @@ fn cuts_and_flipped_bytes_anywhere_give_a_table_or_an_error_naming_the_byte_neve
                     assert!(at.is_none_or(|a| a < b.len() as u64), "{name}: {e}");
                 }
             }
+        }
+    }
+}
+
+#[test]
+fn no_message_of_the_test_bags_is_skipped_read_whole_or_as_a_stream() {
+    for name in DB3 {
+        let bytes = file(name);
+        let whole = parse_log(&bytes, LogOptions::default()).unwrap();
+        for t in whole.topics.iter().filter(|t| t.imu) {
+            for read in [parse_log(&bytes, topic(&t.name)), forward(&bytes, 4096)] {
+                let read = read.unwrap();
+                assert!(
+                    !read
+                        .warnings
+                        .iter()
+                        .any(|w| w.contains("could not be decoded")),
+                    "{name} {}: {:?}",
+                    t.name,
+                    read.warnings
+                );
+            }
+            let read = parse_log(&bytes, topic(&t.name)).unwrap();
+            assert_eq!(read.rows as u64, t.count, "{name} {}", t.name);
         }
     }
 }

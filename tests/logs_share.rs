@@ -14,7 +14,7 @@ fn files() -> Vec<(String, Vec<u8>)> {
         .filter(|p| {
             matches!(
                 p.extension().and_then(|e| e.to_str()),
-                Some("bag" | "mcap" | "ulg")
+                Some("bag" | "mcap" | "ulg" | "db3")
             )
         })
         .map(|p| {

@@ -51,6 +51,8 @@ const RAW_BYTES: usize = 64 << 20;
 const MAX_ROW: u64 = 16 << 20;
 /// The longest IMU message read (assembled from overflow pages, or decompressed).
 const MAX_MESSAGE: u64 = 64 << 20;
+/// The pages that are no b-tree pages kept, the last ones met.
+const RECENT: usize = 64;
 const ZSTD_MAGIC: [u8; 4] = [0x28, 0xB5, 0x2F, 0xFD];
 
 /// `sensor_msgs/msg/Imu` as ROS 2 defines it (rosidl; the text rosbag2 and MCAP writers store),
@@ -131,6 +133,8 @@ struct Sample {
     stamped: bool,
     /// `None` while its overflow pages are read, or when it could not be decoded.
     v: Option<ImuValues>,
+    /// Its overflow pages are being read.
+    pending: bool,
 }
 
 /// What a leaf page of `messages` gave.
@@ -209,6 +213,8 @@ pub(crate) struct Db3 {
     revisit: BTreeSet<u32>,
     roles: HashMap<u32, Role>,
     revisited: HashSet<u32>,
+    /// The last pages met that are no b-tree pages (page 0: a spare buffer).
+    recent: std::collections::VecDeque<(u32, Vec<u8>)>,
     /// Kept pages ([`Stored::Raw`]) a tree needs, to read from memory.
     in_memory: Vec<(u32, Role)>,
     raw_bytes: usize,
@@ -240,6 +246,7 @@ impl Db3 {
             revisit: BTreeSet::new(),
             roles: HashMap::new(),
             revisited: HashSet::new(),
+            recent: Default::default(),
             in_memory: Vec::new(),
             raw_bytes: 0,
             raw_limit: RAW_BYTES,
@@ -305,7 +312,7 @@ impl Db3 {
     /// Reads page `p` (`data`: its bytes); `role` when it is read again for a tree.
     fn page(&mut self, p: u32, data: &[u8], col: &mut Collector, role: Option<Role>) {
         if let Some(a) = self.awaiting.remove(&p) {
-            self.overflow_page(p, a, data, col);
+            self.overflow_page(p, a, data);
             return;
         }
         let base = self.offset(p);
@@ -321,7 +328,9 @@ impl Db3 {
         };
         match parsed {
             Page::Other => {
-                if role.is_some() {
+                if role.is_none() {
+                    self.keep_recent(p, data);
+                } else {
                     let message = format!(
                         "page {p} is in a table's b-tree but is no table b-tree page (its type \
                          byte is {:#04x})",
@@ -351,8 +360,12 @@ impl Db3 {
                         if self.topics.is_none() {
                             self.defer(p, data);
                         } else {
-                            let leaf = self.message_leaf(p, &cells, col);
+                            let (leaf, spilled) = self.message_leaf(p, &cells, col);
                             self.pages.insert(p, Stored::Messages(Box::new(leaf)));
+                            // (Once the leaf is in: a record may complete at once.)
+                            for (first, a) in spilled {
+                                self.await_page(first, a);
+                            }
                         }
                     }
                 }
@@ -409,6 +422,7 @@ impl Db3 {
         self.small_bytes = self.small_bytes.saturating_add(bytes);
         let base = self.offset(p);
         let mut rows = Vec::with_capacity(cells.len());
+        let mut spilled = Vec::new();
         for (k, c) in cells.iter().enumerate() {
             let at = base + c.at as u64;
             let payload = match c.overflow {
@@ -420,7 +434,7 @@ impl Db3 {
                         total: c.payload_len,
                         at,
                     };
-                    self.await_page(first, a);
+                    spilled.push((first, a));
                     None
                 }
                 Some(_) => None,
@@ -432,55 +446,108 @@ impl Db3 {
             });
         }
         self.pages.insert(p, Stored::Small(rows));
+        // (Once the rows are in: a record may complete at once.)
+        for (first, a) in spilled {
+            self.await_page(first, a);
+        }
         true
     }
 
-    /// Waits for overflow page `next` of a record: read when the scan reaches it, or again.
-    fn await_page(&mut self, next: u32, a: Assembly) {
-        let readable = next >= 1 && self.last_page.is_none_or(|last| next <= last);
-        if !readable || self.awaiting.contains_key(&next) {
-            let why = if readable {
-                format!("its overflow page {next} is claimed by another record")
-            } else {
-                format!("its overflow page {next} lies past the end of the file")
-            };
-            self.fail(&a, &why);
+    /// Follows a record's overflow chain from page `next`: a page the scan has passed is read
+    /// from the recent pages kept, else read again; a later one is read when the scan gets there.
+    fn await_page(&mut self, mut next: u32, mut a: Assembly) {
+        loop {
+            let readable = next >= 1 && self.last_page.is_none_or(|last| next <= last);
+            if !readable || self.awaiting.contains_key(&next) {
+                let why = if readable {
+                    format!("its overflow page {next} is claimed by another record")
+                } else {
+                    format!("its overflow page {next} lies past the end of the file")
+                };
+                self.fail(&a, &why);
+                return;
+            }
+            if next <= self.current || self.state == State::Revisit {
+                if let Some(k) = self.recent.iter().position(|(p, _)| *p == next) {
+                    let (p, bytes) = self.recent.remove(k).expect("found");
+                    let step = self.append(p, &mut a, &bytes);
+                    self.recent.push_front((0, bytes)); // its buffer, to reuse
+                    match step {
+                        Ok(None) => self.complete(a),
+                        Ok(Some(n)) => {
+                            next = n;
+                            continue;
+                        }
+                        Err(why) => self.fail(&a, &why),
+                    }
+                    return;
+                }
+                self.revisit.insert(next);
+            }
+            self.awaiting.insert(next, a);
             return;
         }
-        if next <= self.current || self.state == State::Revisit {
-            self.revisit.insert(next);
-        }
-        self.awaiting.insert(next, a);
     }
 
-    fn overflow_page(&mut self, p: u32, mut a: Assembly, data: &[u8], col: &mut Collector) {
+    /// Adds overflow page `p` to the record: the next page it needs (`None`: it is complete).
+    fn append(
+        &self,
+        p: u32,
+        a: &mut Assembly,
+        data: &[u8],
+    ) -> std::result::Result<Option<u32>, String> {
         let (next, content) = sqlite::overflow(data, self.usable);
         let need = (a.total - a.buf.len() as u64) as usize;
         a.buf.extend_from_slice(&content[..need.min(content.len())]);
         if a.buf.len() as u64 == a.total {
-            self.complete(a, col);
+            Ok(None)
         } else if next != p && next != 0 {
-            self.await_page(next, a);
+            Ok(Some(next))
         } else {
-            let why = format!(
+            Err(format!(
                 "its overflow pages end at page {p} with {} of its {} bytes",
                 a.buf.len(),
                 a.total
-            );
-            self.fail(&a, &why);
+            ))
         }
+    }
+
+    fn overflow_page(&mut self, p: u32, mut a: Assembly, data: &[u8]) {
+        match self.append(p, &mut a, data) {
+            Ok(None) => self.complete(a),
+            Ok(Some(next)) => self.await_page(next, a),
+            Err(why) => self.fail(&a, &why),
+        }
+    }
+
+    /// Keeps a page that is no b-tree page among the last [`RECENT`] (an overflow page may come
+    /// before the cell that points to it, as VACUUM lays them out).
+    fn keep_recent(&mut self, p: u32, data: &[u8]) {
+        let mut buf = if self.recent.len() >= RECENT {
+            self.recent.pop_front().map(|(_, b)| b).unwrap_or_default()
+        } else {
+            Vec::new()
+        };
+        buf.clear();
+        buf.extend_from_slice(data);
+        self.recent.push_back((p, buf));
     }
 
     /// A record whose overflow pages cannot all be read: a message is counted as not decoded
     /// (a row of another table is an error where it is needed).
     fn fail(&mut self, a: &Assembly, why: &str) {
-        if let Target::Sample { .. } = a.target {
+        if let Target::Sample { page, sample, .. } = a.target {
             note_bad(&mut self.bad, a.at, why);
+            if let Some(Stored::Messages(leaf)) = self.pages.get_mut(&page) {
+                if let Some(s) = leaf.samples.get_mut(sample) {
+                    s.pending = false;
+                }
+            }
         }
     }
 
     /// A record whose overflow pages are all read.
-    fn complete(&mut self, a: Assembly, _col: &mut Collector) {
+    fn complete(&mut self, a: Assembly) {
         match a.target {
             Target::Row { page, row } => {
                 if let Some(Stored::Small(rows)) = self.pages.get_mut(&page) {
@@ -522,14 +589,21 @@ impl Db3 {
                 if let Some(Stored::Messages(leaf)) = self.pages.get_mut(&page) {
                     if let Some(s) = leaf.samples.get_mut(sample) {
                         s.v = v;
+                        s.pending = false;
                     }
                 }
             }
         }
     }
 
-    /// A leaf of `messages`, the topics known.
-    fn message_leaf(&mut self, p: u32, cells: &[Cell], col: &mut Collector) -> MessageLeaf {
+    /// A leaf of `messages`, the topics known; and its IMU records that spill onto overflow
+    /// pages (their first page), to follow once the leaf is kept.
+    fn message_leaf(
+        &mut self,
+        p: u32,
+        cells: &[Cell],
+        col: &mut Collector,
+    ) -> (MessageLeaf, Vec<(u32, Assembly)>) {
         let base = self.offset(p);
         let mut leaf = MessageLeaf {
             first: cells.first().map_or(0, |c| c.rowid),
@@ -537,7 +611,7 @@ impl Db3 {
             ..MessageLeaf::default()
         };
         let (Some(t), Some(topics)) = (self.tables.as_ref(), self.topics.as_ref()) else {
-            return leaf;
+            return (leaf, Vec::new());
         };
         let mut counts: HashMap<usize, (u64, i64, i64)> = HashMap::new();
         let mut pending = Vec::new();
@@ -591,6 +665,7 @@ impl Db3 {
                 log: stamp,
                 stamped: plan.has_stamp,
                 v: None,
+                pending: false,
             };
             match (data, c.overflow, data_col) {
                 (Some(Value::Blob(b)), None, _) => {
@@ -606,6 +681,7 @@ impl Db3 {
                     }
                 }
                 (_, Some(first), Some(dc)) if dc.is_blob() && c.payload_len <= MAX_MESSAGE => {
+                    sample.pending = true;
                     pending.push((
                         leaf.samples.len(),
                         first,
@@ -632,20 +708,26 @@ impl Db3 {
             .map(|(t, (n, a, b))| (t, n, a, b))
             .collect();
         leaf.counts.sort_unstable_by_key(|c| c.0);
-        for (sample, first, buf, total, at, id) in pending {
-            let a = Assembly {
-                target: Target::Sample {
+        let spilled = pending
+            .into_iter()
+            .map(|(sample, first, buf, total, at, id)| {
+                let target = Target::Sample {
                     page: p,
                     sample,
                     id,
-                },
-                buf,
-                total,
-                at,
-            };
-            self.await_page(first, a);
-        }
-        leaf
+                };
+                (
+                    first,
+                    Assembly {
+                        target,
+                        buf,
+                        total,
+                        at,
+                    },
+                )
+            })
+            .collect();
+        (leaf, spilled)
     }
 
     /// The leaves of the tree at `root` in key order. `queue`: pages it needs that are not
@@ -1079,6 +1161,11 @@ impl Db3 {
                 }
             }
             for s in &leaf.samples {
+                if s.pending {
+                    // (Never left so: every record completes or fails; counted, not lost.)
+                    let at = self.offset(p);
+                    note_bad(&mut self.bad, at, "its overflow pages were not read");
+                }
                 let topic = s.topic as usize;
                 col.message(topic, s.log);
                 if let Some(v) = &s.v {

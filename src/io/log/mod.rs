@@ -787,13 +787,18 @@ mod tests {
             back += usize::from(offset < last);
             last = offset;
             let start = offset as usize;
-            reader.push(&bytes[start..(start + (64 << 10)).min(bytes.len())]).unwrap();
+            reader
+                .push(&bytes[start..(start + (64 << 10)).min(bytes.len())])
+                .unwrap();
             pushes += 1;
         }
         let t = reader.finish().unwrap();
         assert_eq!(t.data, whole.data);
         assert_eq!(t.warnings, whole.warnings);
-        assert!(back >= 1 && pushes > bytes.len() / (64 << 10), "{back} jumps back, {pushes} pushes");
+        assert!(
+            back >= 1 && pushes > bytes.len() / (64 << 10),
+            "{back} jumps back, {pushes} pushes"
+        );
     }
 
     #[test]
