@@ -430,6 +430,26 @@ impl Collector {
         self.chosen
     }
 
+    /// Room for `n` more samples of topic `i`, for a reader that knows how many it is about to
+    /// give (a `.db3`'s leaves, decoded before they are handed over in key order): the columns
+    /// are then allocated once. Best effort: without the memory they grow as they are read.
+    pub(crate) fn reserve(&mut self, i: usize, n: usize) {
+        let Some(t) = self.topics.get_mut(i) else {
+            return;
+        };
+        let Some(Ok(cols)) = t.imu else {
+            return;
+        };
+        let series = t.series.get_or_insert_with(|| Series {
+            columns: vec![Vec::new(); cols.count()],
+            ..Series::default()
+        });
+        let _ = series.stamps.try_reserve_exact(n);
+        for c in &mut series.columns {
+            let _ = c.try_reserve_exact(n);
+        }
+    }
+
     /// Keeps one sample of topic `i`: its primary stamp (header stamp, ULog timestamp_sample)
     /// if it has one, its log time, and its values in [`Columns`] order.
     pub(crate) fn sample(&mut self, i: usize, primary: Option<i64>, log_ns: i64, values: &[f64]) {

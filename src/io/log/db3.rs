@@ -22,10 +22,14 @@
 //! were known is kept whole (up to [`RAW_BYTES`]) and read from memory once they are; past that,
 //! and for an overflow page that lies before its cell or a page a tree reaches that was not kept,
 //! the page is read again by jumping back ([`Step::Seek`], with the file size known), page by
-//! page in file order. Peak memory: the IMU samples, about 72 bytes each until the end (then
-//! moved into the table's columns), plus 4 bytes per interior child and a few dozen per leaf
-//! page, the rows of the small tables, the pages kept whole (at most [`RAW_BYTES`]), plus the
-//! slice being read. A bag is read by one reader (not split into shares).
+//! page in file order. Peak memory: the IMU samples decoded, 80 bytes each until the end, then
+//! the table's columns (allocated once, to the count: 56 bytes a sample), plus 4 bytes per
+//! interior child and a few dozen per leaf page, the rows of the small tables, the pages kept
+//! whole (at most [`RAW_BYTES`]) and the last [`RECENT`] non-b-tree pages, plus the slice being
+//! read. Measured in wasm on a 109 MB bag of 277 777 IMU messages (one topic, 4 KiB pages, read
+//! by 16 MiB slices): 69.5 MB of wasm memory, of which about 18 MB the slice; about 185 bytes
+//! per IMU message in all, 3.3× the table's 15.6 MB. A bag is read by one reader (not split
+//! into shares).
 //!
 //! A file cut short: the pages before the cut are read; the message leaves the tree cannot
 //! reach any more (their interior page lies past the cut) but that follow the last leaf it
@@ -1148,6 +1152,18 @@ impl Db3 {
                  the messages read before the cut were kept ({added} of their pages found by \
                  their row ids, the tree's pages that pointed to them being lost)"
             ));
+        }
+        // The columns allocated once, to the samples the leaves hold.
+        let mut per_topic: HashMap<u32, usize> = HashMap::new();
+        for p in &leaves {
+            if let Some(Stored::Messages(leaf)) = self.pages.get(p) {
+                for s in &leaf.samples {
+                    *per_topic.entry(s.topic).or_default() += usize::from(s.v.is_some());
+                }
+            }
+        }
+        for (topic, n) in per_topic.into_iter().filter(|&(_, n)| n > 0) {
+            col.reserve(topic as usize, n);
         }
         let mut unknown = (0u64, None);
         for p in leaves {
