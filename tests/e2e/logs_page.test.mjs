@@ -6,7 +6,7 @@ import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { fileURLToPath } from 'node:url';
 import { openPage } from '../../tools/browser.mjs';
-import { servedPage } from './harness.mjs';
+import { servedPage, shots } from './harness.mjs';
 
 const logs = fileURLToPath(new URL('../data/logs/', import.meta.url));
 
@@ -43,6 +43,8 @@ test('a ROS 2 bag in SQLite (.db3, as Humble records it) is read like its MCAP',
   const warnings = await page.$$eval('#warnings li', (items) => items.map((li) => li.textContent));
   assert.ok(warnings.some((w) => /stores no message definitions .*standard ROS 2 layout of sensor_msgs\/msg\/Imu/.test(w)), JSON.stringify(warnings));
   assert.equal(await page.evaluate(() => Object.keys(window.gyrokit.reports).length), 6);
+  await (await page.$('#table-meta')).scrollIntoViewIfNeeded();
+  await page.screenshot({ path: `${shots}logs_db3.png` });
   assert.deepEqual(problems.console, []);
   await page.close();
 });

@@ -1031,10 +1031,9 @@ impl Db3 {
                             _ if stores_definitions => {
                                 format!("the bag stores no definition of {type_name}")
                             }
-                            _ => format!(
-                                "the bag stores no message definitions (ROS 2 Humble and \
-                                 earlier do not), so none of {type_name}"
-                            ),
+                            _ => "the bag stores no message definitions (ROS 2 Humble and \
+                                  earlier do not)"
+                                .to_owned(),
                         };
                         caution = Some(format!(
                             "{why}: {topic_name} was read with the standard ROS 2 layout of \
