@@ -102,8 +102,8 @@ fn a_sensor_flagged_not_provided_is_left_out_exactly_in_every_imu_path() {
     let flagged = exp["flagged"].as_object().unwrap();
     assert_eq!(
         flagged.len(),
-        3,
-        "a ROS 1 bag, ROS 2 CDR in MCAP, ROS 1 in MCAP"
+        4,
+        "a ROS 1 bag, ROS 2 CDR in MCAP, ROS 1 in MCAP, a ROS 2 .db3"
     );
     for (name, entry) in flagged {
         let series = &exp["series"][entry["series"].as_str().unwrap()];
@@ -189,7 +189,9 @@ fn a_sensor_flagged_not_provided_is_left_out_exactly_in_every_imu_path() {
             f.warnings
         );
         assert_eq!(f.stated_variance, t.stated_variance, "{name} forward");
-        for of in [2, 3] {
+        // A .db3 is not split (share 0 reads it all).
+        let shares: &[usize] = if name.ends_with(".db3") { &[] } else { &[2, 3] };
+        for &of in shares {
             let (s, appended) = split(&bytes, &options, of);
             assert!(appended > 0, "{name} in {of} shares: not split");
             same(&s, &Ok(t.clone()), &format!("{name} in {of} shares"));
