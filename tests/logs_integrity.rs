@@ -221,6 +221,45 @@ fn a_file_that_states_no_flag_keeps_both_sensors_and_gives_the_stated_variances(
     assert_eq!((t.stated_variance, t.integrity), (None, None));
 }
 
+#[test]
+fn a_stated_diagonal_that_is_no_variance_is_not_shown() {
+    // ros2_none.mcap (uncompressed chunks) with one gyro variance negated in every message:
+    // read unchecked (the chunks' CRCs no longer match), it states no gyro variance, and says why.
+    let mut bytes = file("ros2_none.mcap");
+    let stated = parse_log(&bytes, LogOptions::default())
+        .unwrap()
+        .stated_variance
+        .expect("stated")
+        .gyro
+        .expect("gyro");
+    let v = stated.min[1];
+    assert!(v > 0.0 && stated.max[1] == v);
+    let (from, to) = (v.to_le_bytes(), (-v).to_le_bytes());
+    let mut changed = 0;
+    for at in 0..bytes.len() - 8 {
+        if bytes[at..at + 8] == from {
+            bytes[at..at + 8].copy_from_slice(&to);
+            changed += 1;
+        }
+    }
+    assert!(changed > 0);
+    let options = LogOptions {
+        verify_crc: false,
+        ..LogOptions::default()
+    };
+    let t = parse_log(&bytes, options).unwrap();
+    let stated = t.stated_variance.expect("the accelerometer's still stated");
+    assert_eq!(stated.gyro, None);
+    assert!(stated.accel.is_some());
+    assert!(
+        t.warnings.iter().any(|w| w.contains(
+            "the diagonal of angular_velocity_covariance is not a variance in every message"
+        ) && w.contains(&format!("{:e}", -v))),
+        "{:?}",
+        t.warnings
+    );
+}
+
 /// The file offsets of the MCAP records with this opcode, top level.
 fn records(bytes: &[u8], op: u8) -> Vec<usize> {
     let mut at = 8;

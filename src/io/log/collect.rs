@@ -600,9 +600,12 @@ impl Collector {
             if diagonal[0] == -1.0 {
                 bits |= bit;
             } else if diagonal.iter().any(|&d| d != 0.0) {
+                // A NaN would vanish in the ranges' min and max: kept as −∞, which, as any
+                // negative value, keeps the range from being shown as variances.
+                let min = diagonal.map(|d| if d.is_nan() { f64::NEG_INFINITY } else { d });
                 let one = VarianceRange {
                     messages: 1,
-                    min: diagonal,
+                    min,
                     max: diagonal,
                 };
                 series.stated[k] = merge_ranges(series.stated[k], Some(one));
@@ -848,7 +851,26 @@ impl Collector {
             warnings.insert(at, caution);
             at += 1;
         }
-        let stated_variance = match series.stated {
+        // A diagonal with a negative or non-finite value is no variance: not shown, said.
+        let mut stated = series.stated;
+        for (range, (field, sensor)) in stated.iter_mut().zip([
+            ("angular_velocity_covariance", "gyro"),
+            ("linear_acceleration_covariance", "accelerometer"),
+        ]) {
+            let Some(r) = *range else { continue };
+            let valid = |v: &f64| v.is_finite() && *v >= 0.0;
+            if !(r.min.iter().all(valid) && r.max.iter().all(valid)) {
+                let least = r.min.iter().copied().fold(f64::INFINITY, f64::min);
+                warnings.push(format!(
+                    "{}: the diagonal of {field} is not a variance in every message (least \
+                     value {least:e}; a variance is finite and ≥ 0): the variances the driver \
+                     states for the {sensor} are not shown",
+                    topic.name
+                ));
+                *range = None;
+            }
+        }
+        let stated_variance = match stated {
             [None, None] => None,
             [gyro, accel] => Some(StatedVariance { gyro, accel }),
         };

@@ -59,8 +59,9 @@ def series(seed, n, gap_at=None, swap_at=None, t0=T0):
         "gyro": rng.normal(0.0, 0.01, (n, 3)).tolist(),
         "accel": rng.normal([0.0, 0.0, 9.81], 0.05, (n, 3)).tolist(),
         "orientation": rng.normal(0.0, 1.0, (n, 4)).tolist(),
-        # one covariance per series (distinct values, so a misplaced offset shows)
-        "covariance": [rng.normal(0.0, 1e-3, 27).tolist()] * n,
+        # one covariance per series (distinct values, so a misplaced offset shows; positive, so
+        # that the diagonals are variances)
+        "covariance": [np.abs(rng.normal(0.0, 1e-3, 27)).tolist()] * n,
     }
 
 
