@@ -39,7 +39,7 @@
 use std::collections::{BTreeSet, HashMap, HashSet};
 
 use super::collect::{Collector, Columns};
-use super::msgdef::{normalize_type, Encoding, ImuPlan, ImuValues};
+use super::msgdef::{normalize_type, Encoding, ImuPlan, ImuValues, ROS2_IMU_DEFINITION};
 use super::sqlite::{self, Cell, Column, Page, Value};
 use super::{Format, Step};
 use crate::error::{Error, Result};
@@ -58,21 +58,6 @@ const MAX_MESSAGE: u64 = 64 << 20;
 /// The pages that are no b-tree pages kept, the last ones met.
 const RECENT: usize = 64;
 const ZSTD_MAGIC: [u8; 4] = [0x28, 0xB5, 0x2F, 0xFD];
-
-/// `sensor_msgs/msg/Imu` as ROS 2 defines it (rosidl; the text rosbag2 and MCAP writers store),
-/// for bags that store no definition.
-const STANDARD_IMU: &str = "std_msgs/Header header\ngeometry_msgs/Quaternion orientation\n\
-    float64[9] orientation_covariance\ngeometry_msgs/Vector3 angular_velocity\n\
-    float64[9] angular_velocity_covariance\ngeometry_msgs/Vector3 linear_acceleration\n\
-    float64[9] linear_acceleration_covariance\n\
-    ================================================================================\n\
-    MSG: std_msgs/Header\nbuiltin_interfaces/Time stamp\nstring frame_id\n\
-    ================================================================================\n\
-    MSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n\
-    ================================================================================\n\
-    MSG: geometry_msgs/Quaternion\nfloat64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n\
-    ================================================================================\n\
-    MSG: geometry_msgs/Vector3\nfloat64 x\nfloat64 y\nfloat64 z\n";
 
 fn bad(offset: u64, message: String) -> Error {
     Error::BadLog {
@@ -1040,7 +1025,7 @@ impl Db3 {
                              sensor_msgs/msg/Imu (header.stamp, frame_id, orientation, \
                              angular_velocity, linear_acceleration and their covariances, CDR)"
                         ));
-                        ImuPlan::new("sensor_msgs/msg/Imu", STANDARD_IMU, Encoding::Cdr)
+                        ImuPlan::new("sensor_msgs/msg/Imu", ROS2_IMU_DEFINITION, Encoding::Cdr)
                     }
                 }
             });

@@ -28,6 +28,22 @@
 //! general walk over the ops, which names the offset where the message falls short; tests
 //! check that both give the same values and the same errors.
 
+/// `sensor_msgs/msg/Imu` as ROS 2 defines it (rosidl; the text rosbag2 and MCAP writers store),
+/// for bags that store no definition (a ROS 2 Humble `.db3`).
+pub(crate) const ROS2_IMU_DEFINITION: &str =
+    "std_msgs/Header header\ngeometry_msgs/Quaternion orientation\n\
+    float64[9] orientation_covariance\ngeometry_msgs/Vector3 angular_velocity\n\
+    float64[9] angular_velocity_covariance\ngeometry_msgs/Vector3 linear_acceleration\n\
+    float64[9] linear_acceleration_covariance\n\
+    ================================================================================\n\
+    MSG: std_msgs/Header\nbuiltin_interfaces/Time stamp\nstring frame_id\n\
+    ================================================================================\n\
+    MSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n\
+    ================================================================================\n\
+    MSG: geometry_msgs/Quaternion\nfloat64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n\
+    ================================================================================\n\
+    MSG: geometry_msgs/Vector3\nfloat64 x\nfloat64 y\nfloat64 z\n";
+
 /// A primitive type.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Prim {
@@ -962,19 +978,6 @@ mod tests {
         assert!(plan.decode(&msg[..msg.len() - 1]).is_err());
     }
 
-    const ROS2_IMU: &str = "std_msgs/Header header\ngeometry_msgs/Quaternion orientation\n\
-        float64[9] orientation_covariance\ngeometry_msgs/Vector3 angular_velocity\n\
-        float64[9] angular_velocity_covariance\ngeometry_msgs/Vector3 linear_acceleration\n\
-        float64[9] linear_acceleration_covariance\n\
-        ================================================================================\n\
-        MSG: std_msgs/Header\nbuiltin_interfaces/Time stamp\nstring frame_id\n\
-        ================================================================================\n\
-        MSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n\
-        ================================================================================\n\
-        MSG: geometry_msgs/Quaternion\nfloat64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n\
-        ================================================================================\n\
-        MSG: geometry_msgs/Vector3\nfloat64 x\nfloat64 y\nfloat64 z\n";
-
     /// A small xorshift generator: the tests' messages vary but are reproducible.
     struct Rng(u64);
 
@@ -1142,7 +1145,10 @@ mod tests {
 
     #[test]
     fn the_fixed_layout_reads_what_the_general_walk_reads() {
-        for (text, encoding) in [(ROS2_IMU, Encoding::Cdr), (ROS1_IMU, Encoding::Ros1)] {
+        for (text, encoding) in [
+            (ROS2_IMU_DEFINITION, Encoding::Cdr),
+            (ROS1_IMU, Encoding::Ros1),
+        ] {
             let plan = ImuPlan::new("sensor_msgs/Imu", text, encoding).unwrap();
             let caps: Vec<usize> = plan.fixed.iter().map(|l| l.max_align).collect();
             let expected: &[usize] = if encoding == Encoding::Cdr {
@@ -1158,7 +1164,7 @@ mod tests {
     #[test]
     fn the_fixed_layout_follows_frame_ids_of_every_length() {
         // Each length of frame_id moves the f64 fields to another residue of 8 (XCDR1) or 4.
-        let plan = ImuPlan::new("sensor_msgs/msg/Imu", ROS2_IMU, Encoding::Cdr).unwrap();
+        let plan = ImuPlan::new("sensor_msgs/msg/Imu", ROS2_IMU_DEFINITION, Encoding::Cdr).unwrap();
         for little in [true, false] {
             for xcdr2 in [false, true] {
                 for len in 0..=17u32 {
@@ -1201,7 +1207,7 @@ mod tests {
     #[test]
     fn appendable_and_mutable_encapsulations_are_refused_not_read_as_plain() {
         // A message long enough for the plain layout: read as XCDR2 it would give values.
-        let plan = ImuPlan::new("sensor_msgs/msg/Imu", ROS2_IMU, Encoding::Cdr).unwrap();
+        let plan = ImuPlan::new("sensor_msgs/msg/Imu", ROS2_IMU_DEFINITION, Encoding::Cdr).unwrap();
         let mut msg = vec![0, 7, 0, 0];
         msg.extend([0u8; 8]);
         msg.extend(1u32.to_le_bytes());
